@@ -1,0 +1,8 @@
+find_package(Python REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG REQUIRED)
+
+file(GLOB KINSTACK_BINDING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+pybind11_add_module(_core MODULE WITH_SOABI ${KINSTACK_BINDING_SOURCES})
+target_link_libraries(_core PRIVATE kinstack::kinstack)
+target_compile_definitions(_core PRIVATE KINSTACK_VERSION="${PROJECT_VERSION}")
+install(TARGETS _core DESTINATION kinstack)

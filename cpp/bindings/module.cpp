@@ -1,0 +1,100 @@
+#include "bindings.hpp"
+
+namespace kinstack {
+namespace bindings {
+
+std::string shapeString(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) {
+    s += std::to_string(a.shape(i));
+    if (a.ndim() == 1 || i + 1 < a.ndim()) s += i + 1 < a.ndim() ? ", " : ",";
+  }
+  return s + ")";
+}
+
+VectorMap vectorView(const Array& a, const char* what, Eigen::Index expected) {
+  if (a.ndim() != 1 || (expected >= 0 && a.shape(0) != expected)) {
+    const std::string exp = expected >= 0 ? "(" + std::to_string(expected) + ",)" : "(n,)";
+    throw ShapeError(std::string(what) + ": expected shape " + exp + ", received " + shapeString(a));
+  }
+  return VectorMap(a.data(), a.shape(0));
+}
+
+MatrixMap matrixView(const Array& a, const char* what, Eigen::Index rows, Eigen::Index cols) {
+  if (a.ndim() != 2 || (rows >= 0 && a.shape(0) != rows) || (cols >= 0 && a.shape(1) != cols)) {
+    const std::string r = rows >= 0 ? std::to_string(rows) : "m";
+    const std::string c = cols >= 0 ? std::to_string(cols) : "n";
+    throw ShapeError(std::string(what) + ": expected shape (" + r + ", " + c + "), received " + shapeString(a));
+  }
+  return MatrixMap(a.data(), a.shape(0), a.shape(1));
+}
+
+std::vector<BaseAxis> parseBase(const py::object& base) {
+  if (py::isinstance<py::str>(base)) return baseAxesFromPreset(base.cast<std::string>());
+  if (!py::isinstance<py::sequence>(base)) {
+    throw InvalidArgument("base must be a preset name or a sequence of axis names, received an object of type " +
+                          std::string(py::str(base.get_type().attr("__name__"))));
+  }
+  std::vector<std::string> names;
+  for (const auto& item : base.cast<py::sequence>()) {
+    if (!py::isinstance<py::str>(item)) {
+      throw InvalidArgument("base axis names must be strings, received " + std::string(py::repr(item)));
+    }
+    names.push_back(item.cast<std::string>());
+  }
+  return baseAxesFromNames(names);
+}
+
+void registerErrors(py::module_& m) {
+  auto make = [&m](const char* name, const char* doc, py::tuple bases) {
+    const std::string qualified = std::string("kinstack.") + name;
+    PyObject* type = PyErr_NewExceptionWithDoc(qualified.c_str(), doc, bases.ptr(), nullptr);
+    if (!type) throw py::error_already_set();
+    // The module holds one reference; the translator keeps the other for the
+    // life of the process (no static py::object, which would be destroyed
+    // after the interpreter).
+    m.attr(name) = py::reinterpret_borrow<py::object>(type);
+    return type;
+  };
+  auto h = [](PyObject* o) { return py::handle(o); };
+  static PyObject* error = make("Error", "Root of every error kinstack raises.", py::make_tuple(h(PyExc_Exception)));
+  static PyObject* file_error =
+      make("FileError", "A file could not be opened or read.", py::make_tuple(h(error), h(PyExc_OSError)));
+  static PyObject* model_error = make(
+      "ModelError", "Invalid robot description: malformed URDF, unknown link, unsupported joint, no degree of freedom.",
+      py::make_tuple(h(error), h(PyExc_ValueError)));
+  static PyObject* invalid = make("InvalidArgumentError",
+                                   "Invalid argument: unknown name, inconsistent thresholds, value out of range.",
+                                   py::make_tuple(h(error), h(PyExc_ValueError)));
+  static PyObject* shape = make("ShapeError", "An array has the wrong shape.", py::make_tuple(h(invalid)));
+  static PyObject* nonfinite = make("NonFiniteError", "An input contains NaN or infinity.", py::make_tuple(h(invalid)));
+
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const NonFiniteError& e) {
+      PyErr_SetString(nonfinite, e.what());
+    } catch (const ShapeError& e) {
+      PyErr_SetString(shape, e.what());
+    } catch (const InvalidArgument& e) {
+      PyErr_SetString(invalid, e.what());
+    } catch (const ModelError& e) {
+      PyErr_SetString(model_error, e.what());
+    } catch (const FileError& e) {
+      // OSError(errno, strerror, filename) would need an errno; the message names the file.
+      PyErr_SetString(file_error, e.what());
+    } catch (const Error& e) {
+      PyErr_SetString(error, e.what());
+    }
+  });
+}
+
+}  // namespace bindings
+}  // namespace kinstack
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "kinstack native core: robot models, kinematics and the task-priority solver.";
+  m.attr("__version__") = KINSTACK_VERSION;
+  kinstack::bindings::registerErrors(m);
+  kinstack::bindings::bindRobot(m);
+}

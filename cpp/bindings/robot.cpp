@@ -1,0 +1,179 @@
+// Python binding of kinstack::Robot (model + kinematics workspace).
+#include <limits>
+
+#include "bindings.hpp"
+
+namespace kinstack {
+namespace bindings {
+
+namespace {
+
+py::tuple axesTuple(const RobotModel& model) {
+  py::tuple t(model.baseAxes().size());
+  for (std::size_t i = 0; i < model.baseAxes().size(); ++i) t[i] = py::str(baseAxisName(model.baseAxes()[i]));
+  return t;
+}
+
+Eigen::Matrix4d poseMatrix(const Eigen::Isometry3d& T) { return T.matrix(); }
+
+}  // namespace
+
+void bindRobot(py::module_& m) {
+  py::class_<Robot, std::shared_ptr<Robot>>(m, "Robot", R"doc(
+A vehicle-manipulator system: an immutable chain model plus its own kinematics workspace.
+
+Frames and conventions (see README, "Conventions"):
+
+* ``eta = [x, y, z, roll, pitch, yaw]`` is the pose of the base body frame {B} in the world
+  frame {W}, in [m] and [rad], with ``R_world_body = Rz(yaw) @ Ry(pitch) @ Rx(roll)``.
+* ``q`` holds the arm joint positions in chain order, [rad] (revolute) or [m] (prismatic).
+* ``zeta = [base rates in base_axes order; joint rates]`` is the quasi-velocity vector of length
+  ``dof``: yaw, pitch and roll rates [rad/s] (rates of the RPY angles), then the body-frame linear
+  velocities v_x, v_y, v_z [m/s], only for the controlled axes, then the joint rates.
+
+Build one with :meth:`from_urdf` or :meth:`from_dh`.
+)doc")
+      .def_static(
+          "from_urdf",
+          [](const std::string& path, const std::string& tip, const py::object& root, const py::object& base) {
+            const std::string root_name = root.is_none() ? std::string() : root.cast<std::string>();
+            return std::make_shared<Robot>(RobotModel::fromUrdfFile(path, tip, root_name, parseBase(base)));
+          },
+          py::arg("path"), py::arg("tip"), py::arg("root") = py::none(), py::arg("base") = "fixed",
+          R"doc(
+Load the chain from link ``root`` to link ``tip`` of a URDF file.
+
+Args:
+    path: URDF file. Visual and collision geometry is ignored, so meshes need not exist.
+    tip: the end-effector link; its origin is the point whose velocity the Jacobian gives.
+    root: first link of the chain (default: the URDF's root link, taken as the body frame {B}).
+    base: a preset (``"fixed"``, ``"unicycle"``, ``"planar"``, ``"girona500"``, ``"floating"``)
+        or a sequence of controlled base axes in canonical order, a subset of
+        ``("yaw", "pitch", "roll", "x", "y", "z")``.
+
+Raises:
+    FileError: the file is missing or unreadable.
+    ModelError: malformed XML, unknown link, unsupported joint on the chain, no degree of freedom.
+    InvalidArgumentError: unknown base preset or axis.
+)doc")
+      .def_static(
+          "from_dh",
+          [](const Array& dh, const py::object& base, const py::object& mount, const py::object& limits) {
+            const MatrixMap D = matrixView(dh, "dh", -1, 4);
+            Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+            if (!mount.is_none()) {
+              const Array mount_array = Array::ensure(mount);
+              if (!mount_array) throw InvalidArgument("mount: expected a 4x4 array of numbers");
+              const MatrixMap M = matrixView(mount_array, "mount", 4, 4);
+              checks::finite("mount", M);
+              if (!M.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 1e-12)) {
+                throw InvalidArgument("mount: the last row of a homogeneous transform must be [0, 0, 0, 1]");
+              }
+              T.matrix() = M;
+            }
+            Eigen::MatrixXd L;
+            if (!limits.is_none()) {
+              const Array limits_array = Array::ensure(limits);
+              if (!limits_array) throw InvalidArgument("limits: expected an (n, 2) array of numbers");
+              L = matrixView(limits_array, "limits", D.rows(), 2);
+            }
+            return std::make_shared<Robot>(RobotModel::fromDh(D, parseBase(base), T, L));
+          },
+          py::arg("dh"), py::arg("base") = "fixed", py::arg("mount") = py::none(), py::arg("limits") = py::none(),
+          R"doc(
+An all-revolute arm from standard Denavit-Hartenberg parameters.
+
+Args:
+    dh: ``(n, 4)`` rows ``(d [m], theta_offset [rad], a [m], alpha [rad])``; link ``i`` is
+        ``Tz(d) Rz(q_i + theta_offset) Tx(a) Rx(alpha)``, as in the lecture.
+    base: base preset or axes, as in :meth:`from_urdf`.
+    mount: ``4x4`` transform ``B_T_0`` from the body frame to the arm's base frame
+        (default: identity).
+    limits: ``(n, 2)`` joint limits ``[lower, upper]`` [rad]; default unlimited.
+
+Joints are named ``joint1`` ... ``jointn``; the tip is called ``ee``.
+)doc")
+      .def_property_readonly(
+          "dof", [](const Robot& r) { return r.model().dof(); },
+          "Length of zeta: n_base + n_joints.")
+      .def_property_readonly(
+          "n_base", [](const Robot& r) { return r.model().nBase(); }, "Number of controlled base axes.")
+      .def_property_readonly(
+          "n_joints", [](const Robot& r) { return r.model().nJoints(); }, "Number of movable arm joints.")
+      .def_property_readonly(
+          "base_axes", [](const Robot& r) { return axesTuple(r.model()); },
+          "Controlled base axes, in zeta order (a subset of yaw, pitch, roll, x, y, z).")
+      .def_property_readonly(
+          "joint_names",
+          [](const Robot& r) {
+            std::vector<std::string> names;
+            for (const auto& j : r.model().joints()) names.push_back(j.name);
+            return names;
+          },
+          "Arm joint names in chain order.")
+      .def_property_readonly(
+          "joint_types",
+          [](const Robot& r) {
+            std::vector<std::string> types;
+            for (const auto& j : r.model().joints())
+              types.push_back(j.type == JointModel::Type::Revolute ? "revolute" : "prismatic");
+            return types;
+          },
+          "Arm joint types in chain order: 'revolute' or 'prismatic'.")
+      .def_property_readonly(
+          "joint_limits",
+          [](const Robot& r) {
+            Eigen::MatrixX2d L(r.model().nJoints(), 2);
+            for (int i = 0; i < r.model().nJoints(); ++i) L.row(i) << r.model().joint(i).lower, r.model().joint(i).upper;
+            return L;
+          },
+          "``(n_joints, 2)`` array of [lower, upper] limits [rad] or [m]; -inf, inf for continuous joints.")
+      .def_property_readonly(
+          "root_link", [](const Robot& r) { return r.model().rootLink(); }, "First link of the chain.")
+      .def_property_readonly(
+          "tip_link", [](const Robot& r) { return r.model().tipLink(); }, "End-effector link.")
+      .def(
+          "joint_index",
+          [](const Robot& r, const std::string& name) { return r.model().jointIndex(name); }, py::arg("name"),
+          "Index of the joint called ``name`` in q (raises InvalidArgumentError listing the names).")
+      .def(
+          "ee_pose",
+          [](Robot& r, const Array& eta, const Array& q) {
+            const auto e = vectorView(eta, "eta", 6);
+            const auto qq = vectorView(q, "q", r.model().nJoints());
+            return poseMatrix(r.eePose(e, qq));
+          },
+          py::arg("eta"), py::arg("q"), R"doc(
+Pose of the tip link in the world frame.
+
+Args:
+    eta: ``(6,)`` base pose ``[x, y, z, roll, pitch, yaw]`` [m, rad].
+    q: ``(n_joints,)`` joint positions [rad or m].
+
+Returns:
+    ``(4, 4)`` homogeneous transform ``T_world_tip``.
+)doc")
+      .def(
+          "jacobian",
+          [](Robot& r, const Array& eta, const Array& q) {
+            const auto e = vectorView(eta, "eta", 6);
+            const auto qq = vectorView(q, "q", r.model().nJoints());
+            return Eigen::MatrixXd(r.jacobian(e, qq));
+          },
+          py::arg("eta"), py::arg("q"), R"doc(
+Geometric Jacobian of the tip.
+
+Returns:
+    ``(6, dof)`` array ``J`` with ``[v; w] = J @ zeta``: ``v`` the linear velocity of the tip's
+    origin [m/s] and ``w`` its angular velocity [rad/s], both in world axes.
+)doc")
+      .def("__repr__", [](const Robot& r) {
+        std::string axes;
+        for (auto a : r.model().baseAxes()) axes += std::string(axes.empty() ? "" : ", ") + baseAxisName(a);
+        return "<kinstack.Robot " + r.model().rootLink() + " -> " + r.model().tipLink() + ", base axes (" + axes +
+               "), " + std::to_string(r.model().nJoints()) + " joints, dof " + std::to_string(r.model().dof()) + ">";
+      });
+}
+
+}  // namespace bindings
+}  // namespace kinstack

@@ -1,0 +1,39 @@
+// KinematicsData: the workspace that goes with one RobotModel.
+//
+// Built once from a model, it owns every buffer the kinematics writes, so that
+// computeKinematics() in a control loop allocates nothing. One model can serve
+// several workspaces (one per controller or thread).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "kinstack/rotation.hpp"
+#include "kinstack/robot_model.hpp"
+
+namespace kinstack {
+
+struct KinematicsData {
+  explicit KinematicsData(const RobotModel& model);
+
+  /// Pose of the body frame in the world, from eta.
+  Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
+  /// Pose of the tip link in the world.
+  Eigen::Isometry3d T_world_tip = Eigen::Isometry3d::Identity();
+  /// Geometric Jacobian of the tip, 6 x dof: rows [v; w], the linear velocity
+  /// of the tip origin [m/s] and the angular velocity [rad/s], both in world
+  /// axes, produced by zeta (columns in quasi-velocity order).
+  Matrix6Xd J_world_tip;
+  /// Joint origins and unit axes in the world, one per arm joint.
+  std::vector<Eigen::Vector3d> joint_origin_world;
+  std::vector<Eigen::Vector3d> joint_axis_world;
+  /// The state last passed to computeKinematics.
+  Vector6d eta = Vector6d::Zero();
+  Eigen::VectorXd q;
+  /// Size of the model the workspace was built for (a consistency check).
+  int dof = 0;
+  int n_joints = 0;
+};
+
+}  // namespace kinstack

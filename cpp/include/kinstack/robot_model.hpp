@@ -1,0 +1,104 @@
+// RobotModel: the immutable description of a vehicle-manipulator system.
+//
+// The chain, from the world frame {W} to the tip, is
+//   T_world_tip = T_world_body(eta) * T_body_root * prod_i (F_i * M_i(q_i)) * F_tip
+// where T_world_body(eta) is the base pose (eta = [x, y, z, roll, pitch, yaw],
+// R = Rz(yaw) Ry(pitch) Rx(roll)), T_body_root the arm mount (B_T_0 of the
+// lecture; identity for a URDF, whose root link is the body frame), F_i the
+// fixed transform in front of joint i and M_i its motion (rotation about, or
+// translation along, its unit axis).
+//
+// The quasi-velocity vector is zeta = [base rates in baseAxes() order; joint
+// rates], of length dof() = nBase() + nJoints() (see base_axes.hpp).
+//
+// A model is built once (fromUrdfFile, fromUrdfString, fromDh) and never
+// changes; share it between controllers with std::shared_ptr<const RobotModel>.
+// Everything that changes during control lives in KinematicsData.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "kinstack/base_axes.hpp"
+
+namespace kinstack {
+
+/// One movable joint of the arm.
+struct JointModel {
+  enum class Type { Revolute, Prismatic };
+  std::string name;
+  Type type = Type::Revolute;
+  /// Fixed transform from the previous joint's moved frame (or the arm root)
+  /// to this joint's frame; the joint axis passes through its origin.
+  Eigen::Isometry3d T_prev_joint = Eigen::Isometry3d::Identity();
+  /// Unit axis in this joint's frame.
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+  /// Limits [rad] or [m]; -inf / +inf for continuous or unlimited joints.
+  double lower = -std::numeric_limits<double>::infinity();
+  double upper = std::numeric_limits<double>::infinity();
+};
+
+class RobotModel {
+ public:
+  /// Assembles a model; every argument is checked (unit axes, lower <= upper,
+  /// at least one degree of freedom). Prefer the named constructors below.
+  RobotModel(std::vector<BaseAxis> base_axes, const Eigen::Isometry3d& T_body_root, std::vector<JointModel> joints,
+             const Eigen::Isometry3d& T_last_tip, std::string root_link, std::string tip_link);
+
+  /// Loads the chain from link `root` (empty: the URDF's root link) to link
+  /// `tip` of a URDF file. Visual and collision geometry is ignored, so meshes
+  /// need not exist. Throws FileError (missing or unreadable file) or
+  /// ModelError (malformed XML, unknown link, unsupported joint on the chain,
+  /// no degree of freedom).
+  static RobotModel fromUrdfFile(const std::string& path, const std::string& tip, const std::string& root,
+                                 const std::vector<BaseAxis>& base_axes);
+
+  /// As fromUrdfFile, from the XML text; `source` names it in error messages.
+  static RobotModel fromUrdfString(const std::string& xml, const std::string& tip, const std::string& root,
+                                   const std::vector<BaseAxis>& base_axes, const std::string& source = "<string>");
+
+  /// All-revolute arm from standard Denavit-Hartenberg rows (d [m],
+  /// theta_offset [rad], a [m], alpha [rad]) with the link transform
+  /// Tz(d) Rz(q + theta_offset) Tx(a) Rx(alpha). `mount` is B_T_0, the pose
+  /// of the arm's base in the body frame. `limits` is (n, 2) [rad] or empty
+  /// (unlimited). Joints are named joint1..jointn, the tip "ee".
+  static RobotModel fromDh(const Eigen::MatrixXd& dh, const std::vector<BaseAxis>& base_axes,
+                           const Eigen::Isometry3d& mount, const Eigen::MatrixXd& limits);
+
+  int dof() const { return static_cast<int>(base_axes_.size() + joints_.size()); }
+  int nBase() const { return static_cast<int>(base_axes_.size()); }
+  int nJoints() const { return static_cast<int>(joints_.size()); }
+  const std::vector<BaseAxis>& baseAxes() const { return base_axes_; }
+  /// True if `axis` is controlled, i.e. has a column in the Jacobian.
+  bool controls(BaseAxis axis) const { return base_column_[static_cast<int>(axis)] >= 0; }
+  /// Column of `axis` in zeta, or -1 when it is not controlled.
+  int baseColumn(BaseAxis axis) const { return base_column_[static_cast<int>(axis)]; }
+  const std::vector<JointModel>& joints() const { return joints_; }
+  const JointModel& joint(int i) const { return joints_.at(static_cast<std::size_t>(i)); }
+  /// Index of the joint called `name` among the arm joints (0-based); throws
+  /// InvalidArgument listing the joint names when there is none.
+  int jointIndex(const std::string& name) const;
+  /// Throws InvalidArgument unless 0 <= index < nJoints().
+  void checkJointIndex(int index) const;
+  const Eigen::Isometry3d& T_body_root() const { return T_body_root_; }
+  const Eigen::Isometry3d& T_last_tip() const { return T_last_tip_; }
+  const std::string& rootLink() const { return root_link_; }
+  const std::string& tipLink() const { return tip_link_; }
+
+ private:
+  std::vector<BaseAxis> base_axes_;
+  int base_column_[6];
+  Eigen::Isometry3d T_body_root_;
+  std::vector<JointModel> joints_;
+  Eigen::Isometry3d T_last_tip_;
+  std::string root_link_;
+  std::string tip_link_;
+};
+
+using RobotModelPtr = std::shared_ptr<const RobotModel>;
+
+}  // namespace kinstack

@@ -1,0 +1,53 @@
+// Roll-pitch-yaw conventions, used everywhere in kinstack:
+//   eta = [x, y, z, roll, pitch, yaw] is the pose of the base body frame {B}
+//   in the world frame {W}; R_world_body = Rz(yaw) Ry(pitch) Rx(roll).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace kinstack {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix6Xd = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+using Matrix3Xd = Eigen::Matrix<double, 3, Eigen::Dynamic>;
+
+/// R = Rz(yaw) Ry(pitch) Rx(roll) [rad].
+inline Eigen::Matrix3d rotationFromRpy(double roll, double pitch, double yaw) {
+  const double cr = std::cos(roll), sr = std::sin(roll);
+  const double cp = std::cos(pitch), sp = std::sin(pitch);
+  const double cy = std::cos(yaw), sy = std::sin(yaw);
+  Eigen::Matrix3d R;
+  R << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
+      sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,   //
+      -sp, cp * sr, cp * cr;
+  return R;
+}
+
+/// Inverse of rotationFromRpy: [roll, pitch, yaw] with pitch in [-pi/2, pi/2].
+/// At pitch = +-pi/2 (gimbal lock) roll is set to 0 and yaw carries the rest.
+inline Eigen::Vector3d rpyFromRotation(const Eigen::Matrix3d& R) {
+  const double pitch = std::atan2(-R(2, 0), std::hypot(R(0, 0), R(1, 0)));
+  if (std::hypot(R(0, 0), R(1, 0)) < 1e-12) {
+    return {0.0, pitch, std::atan2(-R(0, 1), R(1, 1))};
+  }
+  return {std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0))};
+}
+
+/// Pose of {B} in {W} from eta = [x, y, z, roll, pitch, yaw].
+inline Eigen::Isometry3d poseFromEta(const Vector6d& eta) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = rotationFromRpy(eta[3], eta[4], eta[5]);
+  T.translation() = eta.head<3>();
+  return T;
+}
+
+/// Orientation error in world axes [rad]: the rotation vector (axis times
+/// angle, angle in [0, pi]) of R_target * R_current^T. Commanding the angular
+/// velocity w = K e (world axes) turns R_current towards R_target.
+inline Eigen::Vector3d orientationError(const Eigen::Matrix3d& R_target, const Eigen::Matrix3d& R_current) {
+  const Eigen::AngleAxisd aa(R_target * R_current.transpose());
+  return aa.angle() * aa.axis();
+}
+
+}  // namespace kinstack

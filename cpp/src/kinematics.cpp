@@ -1,0 +1,94 @@
+#include "kinstack/kinematics.hpp"
+
+#include "kinstack/checks.hpp"
+
+namespace kinstack {
+
+KinematicsData::KinematicsData(const RobotModel& model)
+    : J_world_tip(Matrix6Xd::Zero(6, model.dof())),
+      joint_origin_world(static_cast<std::size_t>(model.nJoints()), Eigen::Vector3d::Zero()),
+      joint_axis_world(static_cast<std::size_t>(model.nJoints()), Eigen::Vector3d::UnitZ()),
+      q(Eigen::VectorXd::Zero(model.nJoints())),
+      dof(model.dof()),
+      n_joints(model.nJoints()) {}
+
+void checkState(const RobotModel& model, const KinematicsData& data, const Eigen::Ref<const Eigen::VectorXd>& eta,
+                const Eigen::Ref<const Eigen::VectorXd>& q) {
+  checks::vectorSize("eta", eta.size(), 6);
+  checks::vectorSize("q", q.size(), model.nJoints());
+  checks::finite("eta", eta);
+  checks::finite("q", q);
+  if (data.dof != model.dof() || data.n_joints != model.nJoints()) {
+    throw ShapeError("KinematicsData was built for a model with " + std::to_string(data.dof) +
+                     " degrees of freedom, but the model has " + std::to_string(model.dof()));
+  }
+}
+
+void computeKinematics(const RobotModel& model, KinematicsData& data, const Eigen::Ref<const Eigen::VectorXd>& eta,
+                       const Eigen::Ref<const Eigen::VectorXd>& q) {
+  checkState(model, data, eta, q);
+  computeKinematicsUnchecked(model, data, eta, q);
+}
+
+void computeKinematicsUnchecked(const RobotModel& model, KinematicsData& data,
+                                const Eigen::Ref<const Eigen::VectorXd>& eta,
+                                const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
+  data.eta = eta;
+  data.q = q;
+  const double roll = eta[3], pitch = eta[4], yaw = eta[5];
+  data.T_world_body.linear() = rotationFromRpy(roll, pitch, yaw);
+  data.T_world_body.translation() = eta.head<3>();
+
+  Eigen::Isometry3d T = data.T_world_body * model.T_body_root();
+  const auto& joints = model.joints();
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    const JointModel& j = joints[i];
+    T = T * j.T_prev_joint;
+    data.joint_origin_world[i] = T.translation();
+    data.joint_axis_world[i] = T.linear() * j.axis;
+    if (j.type == JointModel::Type::Revolute) {
+      T.linear() = T.linear() * Eigen::AngleAxisd(q[static_cast<Eigen::Index>(i)], j.axis).toRotationMatrix();
+    } else {
+      T.translation() += data.joint_axis_world[i] * q[static_cast<Eigen::Index>(i)];
+    }
+  }
+  data.T_world_tip = T * model.T_last_tip();
+
+  // Columns of the virtual base joints (lecture 4, section 2.2): the rates of
+  // yaw, pitch and roll turn the whole system about axes through the body
+  // origin; v_x, v_y, v_z translate it along the body axes.
+  const Eigen::Vector3d p_tip = data.T_world_tip.translation();
+  const Eigen::Vector3d r = p_tip - data.T_world_body.translation();
+  const Eigen::Matrix3d& R = data.T_world_body.linear();
+  auto& J = data.J_world_tip;
+  auto rotational = [&](int col, const Eigen::Vector3d& axis) {
+    J.col(col).head<3>() = axis.cross(r);
+    J.col(col).tail<3>() = axis;
+  };
+  const int cy = model.baseColumn(BaseAxis::Yaw), cp = model.baseColumn(BaseAxis::Pitch),
+            cr = model.baseColumn(BaseAxis::Roll);
+  if (cy >= 0) rotational(cy, Eigen::Vector3d::UnitZ());
+  if (cp >= 0) rotational(cp, Eigen::Vector3d(-std::sin(yaw), std::cos(yaw), 0.0));
+  if (cr >= 0) rotational(cr, R.col(0));
+  for (int k = 0; k < 3; ++k) {
+    const int c = model.baseColumn(static_cast<BaseAxis>(static_cast<int>(BaseAxis::X) + k));
+    if (c >= 0) {
+      J.col(c).head<3>() = R.col(k);
+      J.col(c).tail<3>().setZero();
+    }
+  }
+  const int nb = model.nBase();
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    const int c = nb + static_cast<int>(i);
+    const Eigen::Vector3d& a = data.joint_axis_world[i];
+    if (joints[i].type == JointModel::Type::Revolute) {
+      J.col(c).head<3>() = a.cross(p_tip - data.joint_origin_world[i]);
+      J.col(c).tail<3>() = a;
+    } else {
+      J.col(c).head<3>() = a;
+      J.col(c).tail<3>().setZero();
+    }
+  }
+}
+
+}  // namespace kinstack

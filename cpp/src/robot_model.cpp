@@ -1,0 +1,110 @@
+#include "kinstack/robot_model.hpp"
+
+#include <cmath>
+
+#include "kinstack/checks.hpp"
+#include "kinstack/errors.hpp"
+
+namespace kinstack {
+
+namespace {
+void checkIsometry(const char* what, const Eigen::Isometry3d& T) {
+  checks::finite(what, T.matrix());
+  const Eigen::Matrix3d R = T.linear();
+  if (!(R.transpose() * R).isIdentity(1e-9) || R.determinant() < 0) {
+    throw InvalidArgument(std::string(what) + ": the rotation part is not a proper rotation matrix");
+  }
+}
+}  // namespace
+
+RobotModel::RobotModel(std::vector<BaseAxis> base_axes, const Eigen::Isometry3d& T_body_root,
+                       std::vector<JointModel> joints, const Eigen::Isometry3d& T_last_tip, std::string root_link,
+                       std::string tip_link)
+    : base_axes_(std::move(base_axes)),
+      T_body_root_(T_body_root),
+      joints_(std::move(joints)),
+      T_last_tip_(T_last_tip),
+      root_link_(std::move(root_link)),
+      tip_link_(std::move(tip_link)) {
+  for (int& c : base_column_) c = -1;
+  for (std::size_t i = 0; i < base_axes_.size(); ++i) {
+    const int a = static_cast<int>(base_axes_[i]);
+    if (base_column_[a] >= 0 || (i > 0 && a < static_cast<int>(base_axes_[i - 1]))) {
+      throw InvalidArgument("base axes must be distinct and in the canonical order yaw, pitch, roll, x, y, z");
+    }
+    base_column_[a] = static_cast<int>(i);
+  }
+  checkIsometry("mount transform (body to arm root)", T_body_root_);
+  checkIsometry("tip transform", T_last_tip_);
+  for (auto& j : joints_) {
+    checkIsometry(("origin of joint '" + j.name + "'").c_str(), j.T_prev_joint);
+    const double norm = j.axis.norm();
+    if (!std::isfinite(norm) || norm < 1e-12) {
+      throw ModelError("joint '" + j.name + "' has a zero or non-finite axis");
+    }
+    j.axis /= norm;
+    if (std::isnan(j.lower) || std::isnan(j.upper) || j.lower > j.upper) {
+      throw ModelError("joint '" + j.name + "' has invalid limits [" + std::to_string(j.lower) + ", " +
+                       std::to_string(j.upper) + "]: lower must not exceed upper");
+    }
+  }
+  if (dof() == 0) {
+    throw ModelError("the chain from '" + root_link_ + "' to '" + tip_link_ +
+                     "' has no movable joint and the base is fixed: the model has no degree of freedom");
+  }
+}
+
+int RobotModel::jointIndex(const std::string& name) const {
+  for (std::size_t i = 0; i < joints_.size(); ++i) {
+    if (joints_[i].name == name) return static_cast<int>(i);
+  }
+  std::string names;
+  for (const auto& j : joints_) names += (names.empty() ? "'" : ", '") + j.name + "'";
+  throw InvalidArgument("unknown joint '" + name + "'; the chain's joints are: " + names);
+}
+
+void RobotModel::checkJointIndex(int index) const {
+  if (index < 0 || index >= nJoints()) {
+    throw InvalidArgument("joint index " + std::to_string(index) + " is out of range; the chain has " +
+                          std::to_string(nJoints()) + " joints (0 to " + std::to_string(nJoints() - 1) + ")");
+  }
+}
+
+RobotModel RobotModel::fromDh(const Eigen::MatrixXd& dh, const std::vector<BaseAxis>& base_axes,
+                              const Eigen::Isometry3d& mount, const Eigen::MatrixXd& limits) {
+  if (dh.cols() != 4) {
+    throw ShapeError("dh: expected shape (n, 4) with rows (d, theta_offset, a, alpha), received (" +
+                     std::to_string(dh.rows()) + ", " + std::to_string(dh.cols()) + ")");
+  }
+  checks::finite("dh", dh);
+  if (limits.size() != 0) {
+    checks::matrixShape("limits", limits.rows(), limits.cols(), dh.rows(), 2);
+    for (Eigen::Index i = 0; i < limits.rows(); ++i) {
+      for (int k = 0; k < 2; ++k) {
+        if (std::isnan(limits(i, k))) throw NonFiniteError("limits: entry (" + std::to_string(i) + ", " + std::to_string(k) + ") is nan");
+      }
+    }
+  }
+  // Tz(d) Rz(q + theta) Tx(a) Rx(alpha): the joint rotates about z of the
+  // frame reached by Tz(d) Rz(theta) from the previous link frame; Tx(a)
+  // Rx(alpha) follows the motion and is carried into the next joint's origin.
+  std::vector<JointModel> joints;
+  Eigen::Isometry3d carry = Eigen::Isometry3d::Identity();
+  for (Eigen::Index i = 0; i < dh.rows(); ++i) {
+    const double d = dh(i, 0), theta = dh(i, 1), a = dh(i, 2), alpha = dh(i, 3);
+    JointModel j;
+    j.name = "joint" + std::to_string(i + 1);
+    j.type = JointModel::Type::Revolute;
+    j.T_prev_joint = carry * Eigen::Translation3d(0, 0, d) * Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ());
+    j.axis = Eigen::Vector3d::UnitZ();
+    if (limits.size() != 0) {
+      j.lower = limits(i, 0);
+      j.upper = limits(i, 1);
+    }
+    joints.push_back(j);
+    carry = Eigen::Translation3d(a, 0, 0) * Eigen::AngleAxisd(alpha, Eigen::Vector3d::UnitX());
+  }
+  return RobotModel(base_axes, mount, std::move(joints), carry, "base", "ee");
+}
+
+}  // namespace kinstack

@@ -1,0 +1,29 @@
+"""kinstack: task-priority kinematic control of vehicle-manipulator systems.
+
+Conventions (see README, "Conventions"): world frame {W}, base body frame {B};
+``eta = [x, y, z, roll, pitch, yaw]`` [m, rad] with ``R = Rz(yaw) Ry(pitch) Rx(roll)``;
+twists ``[v; w]`` (linear, then angular) in world axes; quasi-velocities
+``zeta = [base rates in base_axes order; joint rates]``.
+"""
+
+from kinstack._core import (
+    Error,
+    FileError,
+    InvalidArgumentError,
+    ModelError,
+    NonFiniteError,
+    Robot,
+    ShapeError,
+    __version__,
+)
+
+__all__ = [
+    "Error",
+    "FileError",
+    "InvalidArgumentError",
+    "ModelError",
+    "NonFiniteError",
+    "Robot",
+    "ShapeError",
+    "__version__",
+]
