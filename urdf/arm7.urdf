@@ -9,90 +9,90 @@
   <link name="link1">
     <visual><geometry><cylinder radius="0.05" length="0.2"/></geometry></visual>
     <collision><geometry><cylinder radius="0.05" length="0.2"/></geometry></collision>
-    <inertial><mass value="2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="2.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
   </link>
   <joint name="joint1" type="revolute">
     <parent link="base"/><child link="link1"/>
-    <origin xyz="0 0 0.333" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
+    <origin xyz="0.0 0.0 0.333" rpy="0.0 0.0 0.0"/>
+    <axis xyz="0.0 0.0 1.0"/>
     <limit lower="-2.8973" upper="2.8973" effort="10" velocity="1"/>
   </joint>
   <link name="link2">
     <visual><geometry><cylinder radius="0.05" length="0.2"/></geometry></visual>
     <collision><geometry><cylinder radius="0.05" length="0.2"/></geometry></collision>
-    <inertial><mass value="2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="2.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
   </link>
   <joint name="joint2" type="revolute">
     <parent link="link1"/><child link="link2"/>
-    <origin xyz="0 0 0" rpy="-1.57079632679 0 0"/>
-    <axis xyz="0 0 1"/>
+    <origin xyz="0.0 0.0 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
+    <axis xyz="0.0 0.0 1.0"/>
     <limit lower="-1.7628" upper="1.7628" effort="10" velocity="1"/>
   </joint>
   <link name="link3">
     <visual><geometry><cylinder radius="0.05" length="0.2"/></geometry></visual>
     <collision><geometry><cylinder radius="0.05" length="0.2"/></geometry></collision>
-    <inertial><mass value="2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="2.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
   </link>
   <joint name="joint3" type="revolute">
     <parent link="link2"/><child link="link3"/>
-    <origin xyz="0 -0.316 0" rpy="1.57079632679 0 0"/>
-    <axis xyz="0 0 1"/>
+    <origin xyz="0.0 -0.316 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+    <axis xyz="0.0 0.0 1.0"/>
     <limit lower="-2.8973" upper="2.8973" effort="10" velocity="1"/>
   </joint>
   <link name="link4">
     <visual><geometry><cylinder radius="0.05" length="0.2"/></geometry></visual>
     <collision><geometry><cylinder radius="0.05" length="0.2"/></geometry></collision>
-    <inertial><mass value="2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="2.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
   </link>
   <joint name="joint4" type="revolute">
     <parent link="link3"/><child link="link4"/>
-    <origin xyz="0.0825 0 0" rpy="1.57079632679 0 0"/>
-    <axis xyz="0 0 1"/>
+    <origin xyz="0.0825 0.0 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+    <axis xyz="0.0 0.0 1.0"/>
     <limit lower="-3.0718" upper="-0.0698" effort="10" velocity="1"/>
   </joint>
   <link name="link5">
     <visual><geometry><cylinder radius="0.05" length="0.2"/></geometry></visual>
     <collision><geometry><cylinder radius="0.05" length="0.2"/></geometry></collision>
-    <inertial><mass value="2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="2.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
   </link>
   <joint name="joint5" type="revolute">
     <parent link="link4"/><child link="link5"/>
-    <origin xyz="-0.0825 0.384 0" rpy="-1.57079632679 0 0"/>
-    <axis xyz="0 0 1"/>
+    <origin xyz="-0.0825 0.384 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
+    <axis xyz="0.0 0.0 1.0"/>
     <limit lower="-2.8973" upper="2.8973" effort="10" velocity="1"/>
   </joint>
   <link name="link6">
     <visual><geometry><cylinder radius="0.05" length="0.2"/></geometry></visual>
     <collision><geometry><cylinder radius="0.05" length="0.2"/></geometry></collision>
-    <inertial><mass value="2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="2.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
   </link>
   <joint name="joint6" type="revolute">
     <parent link="link5"/><child link="link6"/>
-    <origin xyz="0 0 0" rpy="1.57079632679 0 0"/>
-    <axis xyz="0 0 1"/>
+    <origin xyz="0.0 0.0 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+    <axis xyz="0.0 0.0 1.0"/>
     <limit lower="-0.0175" upper="3.7525" effort="10" velocity="1"/>
   </joint>
   <link name="link7">
     <visual><geometry><cylinder radius="0.05" length="0.2"/></geometry></visual>
     <collision><geometry><cylinder radius="0.05" length="0.2"/></geometry></collision>
-    <inertial><mass value="2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="2.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
   </link>
   <joint name="joint7" type="revolute">
     <parent link="link6"/><child link="link7"/>
-    <origin xyz="0.088 0 0" rpy="1.57079632679 0 0"/>
-    <axis xyz="0 0 1"/>
+    <origin xyz="0.088 0.0 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+    <axis xyz="0.0 0.0 1.0"/>
     <limit lower="-2.8973" upper="2.8973" effort="10" velocity="1"/>
   </joint>
   <link name="flange">
   </link>
   <joint name="flange_joint" type="fixed">
     <parent link="link7"/><child link="flange"/>
-    <origin xyz="0 0 0.107" rpy="0 0 0"/>
+    <origin xyz="0.0 0.0 0.107" rpy="0.0 0.0 0.0"/>
   </joint>
   <link name="tcp">
   </link>
   <joint name="tcp_joint" type="fixed">
     <parent link="flange"/><child link="tcp"/>
-    <origin xyz="0 0 0.1034" rpy="0 0 -0.785398163397"/>
+    <origin xyz="0.0 0.0 0.1034" rpy="0.0 0.0 -0.7853981633974483"/>
   </joint>
 </robot>

@@ -53,7 +53,7 @@ def rpy(R):
 
 def num(x: float) -> str:
     x = 0.0 if abs(x) < 1e-12 else x
-    return f"{x:.12g}"
+    return repr(float(x))  # shortest text that reads back as the same double
 
 
 def origin(T) -> str:

@@ -5,13 +5,13 @@
   <link name="girona500">
     <visual><geometry><mesh filename="package://girona500_description/meshes/girona500.dae"/></geometry></visual>
     <collision><geometry><mesh filename="package://girona500_description/meshes/girona500.dae"/></geometry></collision>
-    <inertial><mass value="140"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="140.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
   </link>
   <link name="camera">
   </link>
   <joint name="camera_joint" type="fixed">
     <parent link="girona500"/><child link="camera"/>
-    <origin xyz="0.6 0 0.3" rpy="1.57079632679 0 0"/>
+    <origin xyz="0.6 0.0 0.3" rpy="1.5707963267948966 0.0 0.0"/>
   </joint>
   <link name="arm_link1">
     <visual><geometry><cylinder radius="0.03" length="0.1"/></geometry></visual>
@@ -20,9 +20,9 @@
   </link>
   <joint name="arm_joint1" type="revolute">
     <parent link="girona500"/><child link="arm_link1"/>
-    <origin xyz="0.73 0 0.51" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-1.57079632679" upper="1.57079632679" effort="10" velocity="1"/>
+    <origin xyz="0.73 0.0 0.51" rpy="0.0 0.0 0.0"/>
+    <axis xyz="0.0 0.0 1.0"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="10" velocity="1"/>
   </joint>
   <link name="arm_link2">
     <visual><geometry><cylinder radius="0.03" length="0.1"/></geometry></visual>
@@ -31,8 +31,8 @@
   </link>
   <joint name="arm_joint2" type="revolute">
     <parent link="arm_link1"/><child link="arm_link2"/>
-    <origin xyz="0.1 0 0" rpy="-1.57079632679 0 0"/>
-    <axis xyz="0 0 1"/>
+    <origin xyz="0.1 0.0 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
+    <axis xyz="0.0 0.0 1.0"/>
     <limit lower="-1.2" upper="1.2" effort="10" velocity="1"/>
   </joint>
   <link name="arm_link3">
@@ -42,9 +42,9 @@
   </link>
   <joint name="arm_joint3" type="revolute">
     <parent link="arm_link2"/><child link="arm_link3"/>
-    <origin xyz="0.45 0 0" rpy="0 0 1.57079632679"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-1" upper="2" effort="10" velocity="1"/>
+    <origin xyz="0.45 0.0 0.0" rpy="0.0 0.0 1.5707963267948966"/>
+    <axis xyz="0.0 0.0 1.0"/>
+    <limit lower="-1.0" upper="2.0" effort="10" velocity="1"/>
   </joint>
   <link name="arm_link4">
     <visual><geometry><cylinder radius="0.03" length="0.1"/></geometry></visual>
@@ -53,13 +53,13 @@
   </link>
   <joint name="arm_joint4" type="continuous">
     <parent link="arm_link3"/><child link="arm_link4"/>
-    <origin xyz="0 -0.35 0" rpy="1.57079632679 0 0"/>
-    <axis xyz="0 0 1"/>
+    <origin xyz="0.0 -0.35 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+    <axis xyz="0.0 0.0 1.0"/>
   </joint>
   <link name="ee">
   </link>
   <joint name="arm_ee_joint" type="fixed">
     <parent link="arm_link4"/><child link="ee"/>
-    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
   </joint>
 </robot>

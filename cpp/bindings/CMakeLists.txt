@@ -6,3 +6,7 @@ pybind11_add_module(_core MODULE WITH_SOABI ${KINSTACK_BINDING_SOURCES})
 target_link_libraries(_core PRIVATE kinstack::kinstack)
 target_compile_definitions(_core PRIVATE KINSTACK_VERSION="${PROJECT_VERSION}")
 install(TARGETS _core DESTINATION kinstack)
+
+# The robot descriptions travel with the Python package (kinstack.urdf_path()).
+file(GLOB KINSTACK_URDFS ${PROJECT_SOURCE_DIR}/urdf/*.urdf)
+install(FILES ${KINSTACK_URDFS} DESTINATION kinstack/urdf)

@@ -16,6 +16,7 @@ from kinstack._core import (
     ShapeError,
     __version__,
 )
+from kinstack.robots import load_robot, urdf_path
 
 __all__ = [
     "Error",
@@ -26,4 +27,6 @@ __all__ = [
     "Robot",
     "ShapeError",
     "__version__",
+    "load_robot",
+    "urdf_path",
 ]

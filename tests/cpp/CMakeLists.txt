@@ -1,1 +1,35 @@
+find_package(GTest REQUIRED CONFIG)
+include(GoogleTest)
 
+# Shared location of the robot descriptions for the tests.
+set(KINSTACK_TEST_DEFS KINSTACK_URDF_DIR="${PROJECT_SOURCE_DIR}/urdf")
+
+function(kinstack_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE kinstack::kinstack GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_link_libraries(${name} PRIVATE ${orocos_kdl_LIBRARIES})
+  target_compile_definitions(${name} PRIVATE ${KINSTACK_TEST_DEFS})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+kinstack_add_test(test_kinematics kinematics.cpp)
+kinstack_add_test(test_model_errors model_errors.cpp)
+
+# Counting allocations replaces malloc; the sanitizers replace it too.
+if(NOT KINSTACK_SANITIZE)
+  kinstack_add_test(test_no_allocation no_allocation.cpp)
+endif()
+
+# The installed package: install into a temporary prefix, build examples/cpp
+# against it with find_package(kinstack), run the program.
+if(NOT KINSTACK_SANITIZE)
+  add_test(NAME installed_package_example
+    COMMAND ${CMAKE_COMMAND}
+      -DBUILD_DIR=${PROJECT_BINARY_DIR}
+      -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/installed_example
+      -DGENERATOR=${CMAKE_GENERATOR}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/installed_example.cmake)
+  set_tests_properties(installed_package_example PROPERTIES TIMEOUT 600)
+endif()

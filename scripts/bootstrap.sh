@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Installs what kinstack needs, and only what is missing, so that it is quick
+# when everything is there:
+#   1. Debian packages (apt-get; as root, or through sudo),
+#   2. a virtual environment in .venv (Debian's Python refuses system-wide pip, PEP 668),
+#   3. the Python dependencies and the project itself (rebuilt only when its sources change).
+# Usage: scripts/bootstrap.sh [--test]   (--test adds the test-only dependencies)
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+WITH_TEST=0
+[[ "${1:-}" == "--test" ]] && WITH_TEST=1
+
+APT_PACKAGES=(g++ make cmake git python3 python3-dev python3-venv python3-pip
+              libeigen3-dev liborocos-kdl-dev liburdfdom-dev libgtest-dev)
+missing=()
+for p in "${APT_PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "[bootstrap] installing Debian packages: ${missing[*]}"
+  SUDO=""
+  [[ $(id -u) -ne 0 ]] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+PY="$ROOT/.venv/bin/python"
+if [[ ! -x "$PY" ]]; then
+  echo "[bootstrap] creating the virtual environment .venv"
+  python3 -m venv "$ROOT/.venv"
+fi
+
+pip_quiet() { "$PY" -m pip install -q --disable-pip-version-check "$@" 2>&1 | grep -v "^WARNING: Location" || true; }
+
+# Dependencies: reinstalled only when the requirement lists change.
+REQS="scikit-build-core>=0.10 pybind11>=2.12 numpy>=1.22"
+[[ $WITH_TEST == 1 ]] && REQS="$REQS pytest>=7 pin>=2.7 pybind11-stubgen>=2.5"
+REQ_STAMP="$ROOT/.venv/.kinstack-reqs"
+if [[ ! -f "$REQ_STAMP" ]] || ! grep -qxF "$REQS" "$REQ_STAMP"; then
+  echo "[bootstrap] installing Python packages: $REQS"
+  # shellcheck disable=SC2086
+  pip_quiet $REQS
+  "$PY" -c "import numpy, pybind11, scikit_build_core" # fails loudly if the install did
+  echo "$REQS" >> "$REQ_STAMP"
+fi
+
+# The project: rebuilt only when a tracked source file changed.
+SRC_HASH=$( (git ls-files -z -- CMakeLists.txt pyproject.toml cmake cpp python 2>/dev/null || true) \
+  | xargs -0 -r sha1sum 2>/dev/null | sha1sum | cut -d' ' -f1)
+PROJ_STAMP="$ROOT/.venv/.kinstack-build"
+if [[ ! -f "$PROJ_STAMP" ]] || [[ "$(cat "$PROJ_STAMP")" != "$SRC_HASH" ]] || ! "$PY" -c "import kinstack" 2>/dev/null; then
+  echo "[bootstrap] building and installing kinstack into .venv"
+  "$PY" -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps "$ROOT" 2>&1 \
+    | grep -v "^WARNING: Location" || true
+  "$PY" -c "import kinstack"
+  echo "$SRC_HASH" > "$PROJ_STAMP"
+fi

@@ -1,0 +1,75 @@
+// The control-loop calls allocate nothing after construction: every call to
+// malloc (which operator new uses) is counted while they run.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+
+#include "test_helpers.hpp"
+
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+extern "C" void* malloc(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(std::size_t n, std::size_t m) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(n, m);
+}
+extern "C" void* realloc(void* p, std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, n);
+}
+
+namespace kinstack {
+namespace test {
+/// Counts the allocations made while f runs.
+template <typename F>
+long countAllocations(F&& f) {
+  g_allocations = 0;
+  g_counting = true;
+  f();
+  g_counting = false;
+  return g_allocations.load();
+}
+}  // namespace test
+}  // namespace kinstack
+
+using namespace kinstack;
+
+TEST(NoAllocation, CounterSeesAllocations) {
+  // The counter itself works: a vector that grows is seen.
+  const long n = test::countAllocations([] {
+    std::vector<double> v(100);
+    v[0] = 1;
+    asm volatile("" : : "g"(v.data()) : "memory");
+  });
+  EXPECT_GE(n, 1);
+}
+
+TEST(NoAllocation, ComputeKinematicsOnTenDofMobileManipulator) {
+  const RobotModel model = RobotModel::fromUrdfFile(test::urdfPath("arm7.urdf"), "tcp", "", baseAxesFromPreset("planar"));
+  ASSERT_EQ(model.dof(), 10);
+  KinematicsData data(model);
+  std::mt19937 gen(1);
+  std::vector<test::State> states;
+  for (int i = 0; i < 100; ++i) states.push_back(test::randomState(model, gen));
+  double sink = 0;
+  const long n = test::countAllocations([&] {
+    for (int k = 0; k < 10000; ++k) {
+      const auto& s = states[static_cast<std::size_t>(k % 100)];
+      computeKinematics(model, data, s.eta, s.q);
+      sink += data.J_world_tip(0, 0);
+    }
+  });
+  EXPECT_EQ(n, 0);
+  EXPECT_TRUE(std::isfinite(sink));
+}

@@ -1,0 +1,93 @@
+"""Shared fixtures: the robots of urdf/, random states, finite differences."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import kinstack
+
+ROOT = Path(__file__).resolve().parents[2]
+URDF_DIR = ROOT / "urdf"
+
+# (file, tip) of every robot in urdf/; tests iterate over all of them.
+URDF_ROBOTS = {
+    "girona500_arm": ("girona500_arm.urdf", "ee"),
+    "arm7": ("arm7.urdf", "tcp"),
+}
+
+BASE_PRESETS = ["fixed", "unicycle", "planar", "girona500", "floating"]
+
+
+def load_generator():
+    """urdf/generate.py as a module (its DH tables and URDF writer)."""
+    spec = importlib.util.spec_from_file_location("kinstack_urdf_generate", URDF_DIR / "generate.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def load(name: str, base="fixed") -> kinstack.Robot:
+    path, tip = URDF_ROBOTS[name]
+    return kinstack.Robot.from_urdf(str(URDF_DIR / path), tip, base=base)
+
+
+def random_state(robot: kinstack.Robot, rng: np.random.Generator):
+    """A random eta with non-zero roll and pitch, and q inside the joint limits."""
+    eta = np.concatenate([rng.uniform(-2, 2, 3), rng.uniform(-0.6, 0.6, 2), rng.uniform(-math.pi, math.pi, 1)])
+    lim = np.clip(robot.joint_limits, -math.pi, math.pi)
+    q = rng.uniform(lim[:, 0], lim[:, 1])
+    return eta, q
+
+
+def rotation_log(R: np.ndarray) -> np.ndarray:
+    """Rotation vector (axis * angle) of R, for angles well below pi."""
+    c = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
+    angle = math.acos(c)
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if angle < 1e-12:
+        return 0.5 * w
+    return angle / (2.0 * math.sin(angle)) * w
+
+
+def rpy_matrix(roll, pitch, yaw):
+    cr, sr, cp, sp, cy, sy = map(float, (np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)))
+    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return Rz @ Ry @ Rx
+
+
+def finite_difference_jacobian(robot: kinstack.Robot, eta, q, h: float = 1e-6) -> np.ndarray:
+    """Central differences of ee_pose along each quasi-velocity, written out from the
+    conventions alone: a base rate moves its RPY angle, a body-frame linear velocity moves
+    the base along the body axis R[:, k], a joint rate moves its joint."""
+    R = rpy_matrix(*eta[3:])
+    angle_index = {"roll": 3, "pitch": 4, "yaw": 5}
+    body_axis = {"x": 0, "y": 1, "z": 2}
+    J = np.zeros((6, robot.dof))
+    for col in range(robot.dof):
+        d_eta = np.zeros(6)
+        d_q = np.zeros(robot.n_joints)
+        if col < robot.n_base:
+            axis = robot.base_axes[col]
+            if axis in angle_index:
+                d_eta[angle_index[axis]] = 1.0
+            else:
+                d_eta[:3] = R[:, body_axis[axis]]
+        else:
+            d_q[col - robot.n_base] = 1.0
+        Tp = robot.ee_pose(eta + h * d_eta, q + h * d_q)
+        Tm = robot.ee_pose(eta - h * d_eta, q - h * d_q)
+        J[:3, col] = (Tp[:3, 3] - Tm[:3, 3]) / (2 * h)
+        J[3:, col] = rotation_log(Tp[:3, :3] @ Tm[:3, :3].T) / (2 * h)
+    return J
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(20261212)

@@ -1,0 +1,81 @@
+"""Pose and Jacobian against Pinocchio (an independent implementation).
+
+The arm comes from Pinocchio's own URDF parser. For the mobile base the test builds, in
+Pinocchio, the chain the lecture describes: a fixed placement at the base position, revolute
+joints about z (yaw), y (pitch) and x (roll), prismatic joints along the rotated x, y and z,
+then the arm. Its joint velocities are exactly kinstack's quasi-velocities, so the columns of
+the controlled axes must match kinstack's Jacobian.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import BASE_PRESETS, URDF_DIR, URDF_ROBOTS, load, random_state
+
+pin = pytest.importorskip("pinocchio")
+
+AXIS_JOINTS = [("yaw", "RZ"), ("pitch", "RY"), ("roll", "RX"), ("x", "PX"), ("y", "PY"), ("z", "PZ")]
+
+
+def pin_config(model, q_arm: np.ndarray, q_base: np.ndarray | None = None) -> np.ndarray:
+    """Pinocchio configuration: continuous joints take (cos, sin)."""
+    values = list(q_base) if q_base is not None else []
+    values += list(q_arm)
+    out, k = [], 0
+    for joint in model.joints[1:]:
+        if joint.nq == 2:
+            out += [np.cos(values[k]), np.sin(values[k])]
+        else:
+            out.append(values[k])
+        k += 1
+    return np.array(out)
+
+
+def vehicle_model(arm, eta):
+    base = pin.Model()
+    parent = 0
+    placement = pin.SE3(np.eye(3), np.asarray(eta[:3], dtype=float))
+    for name, kind in AXIS_JOINTS:
+        parent = base.addJoint(parent, getattr(pin, f"JointModel{kind}")(), placement, name)
+        placement = pin.SE3.Identity()
+    body = base.addFrame(pin.Frame("body", parent, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+    return pin.appendModel(base, arm, body, pin.SE3.Identity())
+
+
+@pytest.mark.parametrize("name", sorted(URDF_ROBOTS))
+def test_fixed_base_pose_and_jacobian(name, rng):
+    path, tip = URDF_ROBOTS[name]
+    robot = load(name)
+    model = pin.buildModelFromUrdf(str(URDF_DIR / path))
+    data = model.createData()
+    frame = model.getFrameId(tip)
+    assert [model.names[i] for i in range(1, model.njoints)] == robot.joint_names
+    for _ in range(20):
+        _, q = random_state(robot, rng)
+        qp = pin_config(model, q)
+        pin.framesForwardKinematics(model, data, qp)
+        np.testing.assert_allclose(robot.ee_pose(np.zeros(6), q), data.oMf[frame].homogeneous, atol=1e-10)
+        J = pin.computeFrameJacobian(model, data, qp, frame, pin.LOCAL_WORLD_ALIGNED)
+        np.testing.assert_allclose(robot.jacobian(np.zeros(6), q), J, atol=1e-10)
+
+
+@pytest.mark.parametrize("name", sorted(URDF_ROBOTS))
+@pytest.mark.parametrize("base", BASE_PRESETS[1:])
+def test_mobile_base_pose_and_jacobian(name, base, rng):
+    path, tip = URDF_ROBOTS[name]
+    robot = load(name, base)
+    arm = pin.buildModelFromUrdf(str(URDF_DIR / path))
+    for _ in range(10):
+        eta, q = random_state(robot, rng)
+        model = vehicle_model(arm, eta)
+        data = model.createData()
+        frame = model.getFrameId(tip)
+        qp = pin_config(model, q, q_base=[eta[5], eta[4], eta[3], 0.0, 0.0, 0.0])
+        pin.framesForwardKinematics(model, data, qp)
+        np.testing.assert_allclose(robot.ee_pose(eta, q), data.oMf[frame].homogeneous, atol=1e-10)
+        J = pin.computeFrameJacobian(model, data, qp, frame, pin.LOCAL_WORLD_ALIGNED)
+        columns = [i for i, (axis, _) in enumerate(AXIS_JOINTS) if axis in robot.base_axes]
+        columns += list(range(6, 6 + robot.n_joints))
+        np.testing.assert_allclose(robot.jacobian(eta, q), J[:, columns], atol=1e-10)

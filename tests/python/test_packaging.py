@@ -1,0 +1,58 @@
+"""Packaging: type stubs, shipped URDFs and the command line stay in step with the code."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import kinstack
+from conftest import ROOT, URDF_DIR, load_generator
+
+
+def test_committed_stubs_match_the_module(tmp_path):
+    stubgen = shutil.which("pybind11-stubgen", path=str(Path(sys.executable).parent))
+    if stubgen is None:
+        pytest.skip("pybind11-stubgen is not installed (a test dependency: scripts/bootstrap.sh --test)")
+    subprocess.run([stubgen, "kinstack._core", "--numpy-array-use-type-var", "-o", str(tmp_path)], check=True, capture_output=True)
+    generated = (tmp_path / "kinstack" / "_core.pyi").read_text()
+    committed = (ROOT / "python" / "kinstack" / "_core.pyi").read_text()
+    assert generated == committed, "python/kinstack/_core.pyi is stale: run scripts/stubs.sh"
+
+
+def test_committed_urdfs_match_the_generator():
+    gen = load_generator()
+    for name, make in gen.ROBOTS.items():
+        assert (URDF_DIR / name).read_text() == make(), f"urdf/{name} is stale: run python urdf/generate.py"
+
+
+def test_shipped_urdfs_are_the_repository_ones():
+    for name in kinstack.robots.ROBOTS:
+        shipped = kinstack.urdf_path(name)
+        assert shipped.read_text() == (URDF_DIR / shipped.name).read_text()
+
+
+def test_load_robot_and_unknown_name():
+    robot = kinstack.load_robot("girona500_arm")
+    assert robot.base_axes == ("yaw", "x", "y", "z")
+    assert kinstack.load_robot("girona500_arm", base="fixed").dof == 4
+    with pytest.raises(kinstack.InvalidArgumentError, match="shipped robots: arm7, girona500_arm"):
+        kinstack.load_robot("nautilus")
+
+
+def test_cli_demo_prints_pose_and_jacobian():
+    out = subprocess.run([sys.executable, "-m", "kinstack.cli", "demo"], check=True, capture_output=True, text=True).stdout
+    assert "T_world_tip" in out and "J_world_tip" in out
+    robot = kinstack.load_robot("girona500_arm")
+    T = robot.ee_pose(np.array([1.0, 2.0, 5.0, 0.05, -0.03, 0.7]), np.full(4, 0.3))
+    assert f"{T[0, 3]:.4f}" in out
+
+
+def test_cli_reports_errors_cleanly():
+    proc = subprocess.run([sys.executable, "-m", "kinstack.cli", "demo", "--base", "hovercraft"], capture_output=True, text=True)
+    assert proc.returncode == 1
+    assert "unknown base preset" in proc.stderr and "Traceback" not in proc.stderr
