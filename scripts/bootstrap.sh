@@ -34,7 +34,7 @@ fi
 pip_quiet() { "$PY" -m pip install -q --disable-pip-version-check "$@" 2>&1 | grep -v "^WARNING: Location" || true; }
 
 # Dependencies: reinstalled only when the requirement lists change.
-REQS="scikit-build-core>=0.10 pybind11>=2.12 numpy>=1.22"
+REQS="scikit-build-core>=0.10 pybind11>=3.0 numpy>=1.22"
 [[ $WITH_TEST == 1 ]] && REQS="$REQS pytest>=7 pin>=2.7 pybind11-stubgen>=2.5"
 REQ_STAMP="$ROOT/.venv/.kinstack-reqs"
 if [[ ! -f "$REQ_STAMP" ]] || ! grep -qxF "$REQS" "$REQ_STAMP"; then
@@ -45,9 +45,12 @@ if [[ ! -f "$REQ_STAMP" ]] || ! grep -qxF "$REQS" "$REQ_STAMP"; then
   echo "$REQS" >> "$REQ_STAMP"
 fi
 
-# The project: rebuilt only when a tracked source file changed.
-SRC_HASH=$( (git ls-files -z -- CMakeLists.txt pyproject.toml cmake cpp python 2>/dev/null || true) \
-  | xargs -0 -r sha1sum 2>/dev/null | sha1sum | cut -d' ' -f1)
+# The project: rebuilt only when a source file changed (tracked or new).
+hash_sources() {
+  git ls-files -z --cached --others --exclude-standard -- CMakeLists.txt pyproject.toml cmake cpp python urdf \
+    | while IFS= read -r -d '' f; do [[ -f "$f" ]] && sha1sum "$f"; done | sha1sum | cut -d' ' -f1
+}
+SRC_HASH="$(hash_sources 2>/dev/null || echo unknown)"
 PROJ_STAMP="$ROOT/.venv/.kinstack-build"
 if [[ ! -f "$PROJ_STAMP" ]] || [[ "$(cat "$PROJ_STAMP")" != "$SRC_HASH" ]] || ! "$PY" -c "import kinstack" 2>/dev/null; then
   echo "[bootstrap] building and installing kinstack into .venv"

@@ -37,6 +37,13 @@ std::vector<BaseAxis> parseBase(const py::object& base);
 
 void registerErrors(py::module_& m);
 void bindRobot(py::module_& m);
+void bindTasks(py::module_& m);
+void bindController(py::module_& m);
+
+/// Eigen copies of a numpy input, with kinstack's shape messages.
+Eigen::Vector3d vector3(const py::object& obj, const char* what);
+Eigen::VectorXd vectorX(const py::object& obj, const char* what, Eigen::Index expected);
+Eigen::MatrixXd matrixX(const py::object& obj, const char* what, Eigen::Index rows, Eigen::Index cols);
 
 }  // namespace bindings
 }  // namespace kinstack

@@ -29,6 +29,26 @@ MatrixMap matrixView(const Array& a, const char* what, Eigen::Index rows, Eigen:
   return MatrixMap(a.data(), a.shape(0), a.shape(1));
 }
 
+Array asArray(const py::object& obj, const char* what) {
+  Array a = Array::ensure(obj);
+  if (!a) {
+    PyErr_Clear();
+    throw InvalidArgument(std::string(what) + ": expected an array of numbers, received an object of type " +
+                          std::string(py::str(obj.get_type().attr("__name__"))));
+  }
+  return a;
+}
+
+Eigen::Vector3d vector3(const py::object& obj, const char* what) { return vectorView(asArray(obj, what), what, 3); }
+
+Eigen::VectorXd vectorX(const py::object& obj, const char* what, Eigen::Index expected) {
+  return vectorView(asArray(obj, what), what, expected);
+}
+
+Eigen::MatrixXd matrixX(const py::object& obj, const char* what, Eigen::Index rows, Eigen::Index cols) {
+  return matrixView(asArray(obj, what), what, rows, cols);
+}
+
 std::vector<BaseAxis> parseBase(const py::object& base) {
   if (py::isinstance<py::str>(base)) return baseAxesFromPreset(base.cast<std::string>());
   if (!py::isinstance<py::sequence>(base)) {
@@ -97,4 +117,6 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = KINSTACK_VERSION;
   kinstack::bindings::registerErrors(m);
   kinstack::bindings::bindRobot(m);
+  kinstack::bindings::bindTasks(m);
+  kinstack::bindings::bindController(m);
 }

@@ -10,23 +10,31 @@ from kinstack._core import (
     Error,
     FileError,
     InvalidArgumentError,
+    KinematicsState,
     ModelError,
     NonFiniteError,
     Robot,
     ShapeError,
+    TaskPriority,
     __version__,
+    solve,
 )
+from kinstack import tasks
 from kinstack.robots import load_robot, urdf_path
 
 __all__ = [
     "Error",
     "FileError",
     "InvalidArgumentError",
+    "KinematicsState",
     "ModelError",
     "NonFiniteError",
     "Robot",
     "ShapeError",
+    "TaskPriority",
     "__version__",
+    "solve",
+    "tasks",
     "load_robot",
     "urdf_path",
 ]

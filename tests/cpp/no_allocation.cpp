@@ -73,3 +73,46 @@ TEST(NoAllocation, ComputeKinematicsOnTenDofMobileManipulator) {
   EXPECT_EQ(n, 0);
   EXPECT_TRUE(std::isfinite(sink));
 }
+
+TEST(NoAllocation, TaskPriorityUpdateWithEveryTaskKind) {
+  auto model = std::make_shared<const RobotModel>(
+      RobotModel::fromUrdfFile(test::urdfPath("arm7.urdf"), "tcp", "", baseAxesFromPreset("planar")));
+  ASSERT_EQ(model->dof(), 10);
+  using namespace kinstack::tasks;
+  std::vector<TaskPriority::TaskPtr> stack;
+  for (int j = 0; j < 7; ++j) stack.push_back(std::make_shared<JointLimit>(j, 0.3, 0.5));
+  stack.push_back(std::make_shared<Obstacle>(Eigen::Vector3d(0.5, 0.0, 0.5), 0.1, 0.3, 0.4));
+  stack.push_back(std::make_shared<Obstacle>(Eigen::Vector3d(0.2, 0.3, 0.6), 0.1, 0.3, 0.4, 1.0, true));
+  Eigen::Isometry3d goal = Eigen::Isometry3d::Identity();
+  goal.translation() << 0.6, 0.2, 0.4;
+  stack.push_back(std::make_shared<Pose>(goal, 1.0));
+  stack.push_back(std::make_shared<Position>(Eigen::Vector3d(0.5, 0.1, 0.5), 0.5));
+  stack.push_back(std::make_shared<Orientation>(Eigen::Matrix3d::Identity(), 0.5));
+  stack.push_back(std::make_shared<JointPosition>(std::string("joint4"), -1.5, 1.0));
+  stack.push_back(std::make_shared<Configuration>(Eigen::VectorXd::Zero(7), 0.2));
+  stack.push_back(std::make_shared<BasePosition>(Eigen::Vector3d(1.0, 0.0, 0.0), 0.5));
+  stack.push_back(std::make_shared<BaseHeading>(0.3, 0.5));
+  ControllerOptions options;
+  options.damping = 0.01;
+  options.max_velocity = Eigen::VectorXd::Constant(1, 0.5);
+  TaskPriority ctrl(model, stack, options);
+
+  std::mt19937 gen(5);
+  std::vector<test::State> states;
+  for (int i = 0; i < 200; ++i) states.push_back(test::randomState(*model, gen));
+  Eigen::VectorXd out(10);
+  double sink = 0;
+  Eigen::VectorXd seen_active = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(stack.size()));
+  const long n = test::countAllocations([&] {
+    for (int k = 0; k < 5000; ++k) {
+      const auto& s = states[static_cast<std::size_t>(k % 200)];
+      sink += ctrl.update(s.eta, s.q)[0];
+      sink += static_cast<double>(ctrl.update(s.eta, s.q, out));
+      seen_active += ctrl.activations().cwiseAbs();
+    }
+  });
+  EXPECT_EQ(n, 0);
+  EXPECT_TRUE(std::isfinite(sink));
+  // The loop exercised the set tasks: each joint limit and obstacle switched on at some point.
+  for (int i = 0; i < 9; ++i) EXPECT_GT(seen_active[i], 0) << ctrl.tasks()[static_cast<std::size_t>(i)]->name();
+}

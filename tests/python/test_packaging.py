@@ -19,9 +19,12 @@ def test_committed_stubs_match_the_module(tmp_path):
     if stubgen is None:
         pytest.skip("pybind11-stubgen is not installed (a test dependency: scripts/bootstrap.sh --test)")
     subprocess.run([stubgen, "kinstack._core", "--numpy-array-use-type-var", "-o", str(tmp_path)], check=True, capture_output=True)
-    generated = (tmp_path / "kinstack" / "_core.pyi").read_text()
-    committed = (ROOT / "python" / "kinstack" / "_core.pyi").read_text()
-    assert generated == committed, "python/kinstack/_core.pyi is stale: run scripts/stubs.sh"
+    generated_dir = tmp_path / "kinstack" / "_core"
+    committed_dir = ROOT / "python" / "kinstack" / "_core"
+    generated = sorted(p.name for p in generated_dir.glob("*.pyi"))
+    assert generated == sorted(p.name for p in committed_dir.glob("*.pyi")), "stub files differ: run scripts/stubs.sh"
+    for name in generated:
+        assert (generated_dir / name).read_text() == (committed_dir / name).read_text(), f"{name} is stale: run scripts/stubs.sh"
 
 
 def test_committed_urdfs_match_the_generator():

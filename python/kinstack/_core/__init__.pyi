@@ -2,6 +2,7 @@
 kinstack native core: robot models, kinematics and the task-priority solver.
 """
 from __future__ import annotations
+import collections.abc
 from kinstack import Error
 from kinstack import FileError
 from kinstack import InvalidArgumentError
@@ -11,7 +12,8 @@ from kinstack import ShapeError
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Error', 'FileError', 'InvalidArgumentError', 'ModelError', 'NonFiniteError', 'Robot', 'ShapeError']
+from . import tasks
+__all__: list[str] = ['Error', 'FileError', 'InvalidArgumentError', 'KinematicsState', 'ModelError', 'NonFiniteError', 'Robot', 'ShapeError', 'TaskPriority', 'solve', 'tasks']
 class Robot:
     """
     A vehicle-manipulator system: an immutable chain model plus its own kinematics workspace.
@@ -130,4 +132,109 @@ class Robot:
         """
         End-effector link.
         """
+class KinematicsState:
+    """
+    Read-only view of the kinematics of the current state, handed to custom tasks.
+    
+    Attributes are copies: ``eta`` (6,), ``q`` (n_joints,), ``T_world_body`` and ``T_world_tip``
+    (4, 4), ``J_world_tip`` (6, dof) with rows [v; w] in world axes.
+    """
+    @property
+    def J_world_tip(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def T_world_body(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        ...
+    @property
+    def T_world_tip(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        ...
+    @property
+    def eta(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def q(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+class TaskPriority:
+    """
+    Task-priority controller of a robot.
+    
+    Args:
+        robot: a :class:`kinstack.Robot` (its model is shared, not copied).
+        tasks: tasks in priority order (first = highest); set tasks (joint limits, obstacles) belong
+            at the top.
+        damping: lambda >= 0 of the velocity update (see :func:`kinstack.solve`).
+        max_velocity: None, one bound for every DOF or one per DOF ([rad/s] or [m/s]); when any
+            component of zeta would exceed its bound, zeta is scaled down uniformly, which keeps its
+            direction and the priorities.
+        tolerance: singular values <= tolerance count as zero.
+    
+    Each :meth:`update` refreshes every task's Jacobian, desired velocity and activation from the
+    current state, then runs the recursion.
+    """
+    def __init__(self, robot: Robot, tasks: collections.abc.Sequence[tasks.Task], damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_velocity: typing.Any = None, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06) -> None:
+        ...
+    def reset(self) -> None:
+        """
+        Clear the hysteresis state of every task and the last command.
+        """
+    def update(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        One control cycle.
+        
+        Args:
+            eta: (6,) measured base pose [m, rad]. q: (n_joints,) measured joint positions.
+        
+        Returns:
+            zeta (dof,): base rates in ``robot.base_axes`` order, then joint rates.
+        """
+    @property
+    def activations(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Activation of each task after the last update.
+        """
+    @property
+    def damping(self) -> float:
+        ...
+    @damping.setter
+    def damping(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def dof(self) -> int:
+        ...
+    @property
+    def status(self) -> str:
+        """
+        Outcome of the last update: 'ok', 'rank_deficient', 'saturated', ...
+        """
+    @property
+    def tasks(self) -> list[tasks.Task]:
+        """
+        The tasks, in priority order.
+        """
+    @property
+    def velocity_scale(self) -> float:
+        """
+        Uniform scale (<= 1) applied by max_velocity in the last update.
+        """
+    @property
+    def zeta(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        zeta of the last update.
+        """
+def solve(tasks: collections.abc.Sequence, damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+    """
+    The extended recursive task-priority algorithm (lecture 4, section 1.4) on explicit tasks.
+    
+    Args:
+        tasks: sequence of ``(J, xdot, a)`` in priority order (first = highest), ``J`` of shape
+            ``(m_i, n)``, ``xdot`` ``(m_i,)``, activation ``a`` (0 omits the task).
+        damping: lambda >= 0. 0: Moore-Penrose pseudo-inverse from the SVD. > 0: damped least
+            squares ``V diag(s / (s^2 + lambda^2)) U^T`` in the velocity update, while the null-space
+            projector stays exact.
+        tolerance: singular values <= tolerance count as zero (default 1e-6).
+    
+    Returns:
+        ``zeta`` (n,) with ``zeta_i = zeta_(i-1) + pinv(J_i P_(i-1)) (a_i xdot_i - J_i zeta_(i-1))``,
+        ``P_i = P_(i-1) - pinv(J_i P_(i-1)) J_i P_(i-1)``.
+    """
 __version__: str = '0.1.0'

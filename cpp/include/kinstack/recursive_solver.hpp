@@ -1,0 +1,84 @@
+// The extended recursive task-priority algorithm (lecture 4, section 1.4).
+//
+//   zeta_0 = 0, P_0 = I
+//   for i = 1..k:
+//     if a_i != 0:
+//       Jbar_i = J_i P_{i-1}
+//       zeta_i = zeta_{i-1} + pinv(Jbar_i) (a_i xdot_i - J_i zeta_{i-1})
+//       P_i    = P_{i-1} - pinv(Jbar_i) Jbar_i
+//     else: zeta_i = zeta_{i-1}, P_i = P_{i-1}     (the task is skipped)
+//
+// pinv is computed from the SVD Jbar_i = U S V^T. Singular values at or below
+// `tolerance` count as zero, both for the velocity update and for the
+// null-space projector, which is P_i = P_{i-1} - V_r V_r^T over the kept
+// singular vectors (exactly pinv(Jbar) Jbar). With damping lambda > 0 the
+// velocity update uses damped least squares, V diag(s / (s^2 + lambda^2)) U^T,
+// while the projector stays exact, so that priorities are still respected.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/SVD>
+#include <vector>
+
+#include "kinstack/status.hpp"
+
+namespace kinstack {
+
+/// One level of the stack as the solver sees it: J_i (m_i x n), xdot_i (m_i)
+/// and the activation a_i (0 skips the task; equality tasks use 1).
+struct TaskTerm {
+  const Eigen::MatrixXd* J = nullptr;
+  const Eigen::VectorXd* xdot = nullptr;
+  double activation = 1.0;
+};
+
+struct SolverOptions {
+  /// Damping lambda >= 0 of the velocity update (same units as the singular
+  /// values of J). 0: exact Moore-Penrose pseudo-inverse.
+  double damping = 0.0;
+  /// Singular values <= tolerance are treated as zero (rank decision).
+  double tolerance = 1e-6;
+};
+
+class RecursiveSolver {
+ public:
+  /// Sizes every buffer for `dof` unknowns and tasks of `task_dims` rows.
+  /// Throws InvalidArgument for dof < 1, a dimension < 1 or invalid options.
+  RecursiveSolver(int dof, const std::vector<int>& task_dims, SolverOptions options = {});
+
+  /// Runs the algorithm on terms[0..numTasks()-1] and writes zeta (size dof).
+  /// Sizes must match the construction (checked; InvalidInput otherwise), as
+  /// must finiteness of every active J and xdot. Never allocates, never throws.
+  /// On failure zeta is zero.
+  Status solve(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd> zeta) noexcept;
+
+  int dof() const { return dof_; }
+  int numTasks() const { return static_cast<int>(levels_.size()); }
+  const SolverOptions& options() const { return options_; }
+  /// Throws InvalidArgument for negative or non-finite values.
+  void setOptions(const SolverOptions& options);
+  /// Rank of Jbar_i in the last solve (0 for skipped tasks).
+  int rank(int task) const { return levels_[static_cast<std::size_t>(task)].rank; }
+  /// Smallest kept singular value of Jbar_i in the last solve (0 if none).
+  double minSingularValue(int task) const { return levels_[static_cast<std::size_t>(task)].min_sv; }
+  /// The projector P_k after the last solve (n x n).
+  const Eigen::MatrixXd& nullSpaceProjector() const { return P_; }
+
+ private:
+  struct Level {
+    Level(int m, int n);
+    Eigen::MatrixXd Jbar;
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd;
+    Eigen::VectorXd residual, w;
+    int rank = 0;
+    double min_sv = 0.0;
+  };
+  static void checkOptions(const SolverOptions& options);
+
+  int dof_;
+  SolverOptions options_;
+  std::vector<Level> levels_;
+  Eigen::MatrixXd P_;
+};
+
+}  // namespace kinstack

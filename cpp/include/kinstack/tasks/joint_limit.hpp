@@ -1,0 +1,51 @@
+// Joint-limit set task (lecture 4, section 1.2; 1 row).
+#pragma once
+
+#include <limits>
+#include <optional>
+
+#include "kinstack/activation.hpp"
+#include "kinstack/tasks/joint_ref.hpp"
+#include "kinstack/tasks/task.hpp"
+
+namespace kinstack {
+namespace tasks {
+
+/// Keeps q_j inside [lower, upper]. sigma = q_j, J = e_(n_base + j)^T,
+/// xdot = rate [rad/s or m/s] (the lecture's xdot = 1), activation from
+/// IntervalHysteresis: a = -1 near the upper limit (moves the joint down at
+/// `rate`), +1 near the lower limit, 0 inside. Place it above the goal tasks.
+///
+/// activation (alpha) and deactivation (delta > alpha) are distances from the
+/// limit [rad or m]. Limits default to the robot's (a continuous joint needs
+/// explicit ones).
+class JointLimit : public Task {
+ public:
+  JointLimit(JointRef joint, double activation, double deactivation, std::optional<double> lower = std::nullopt,
+             std::optional<double> upper = std::nullopt, double rate = 1.0);
+  int jointIndex() const { return index_; }
+  double rate() const { return rate_; }
+  void setRate(double rate);
+  /// The activation state machine (valid once bound).
+  const IntervalHysteresis& hysteresis() const { return *hysteresis_; }
+  double lower() const { return hysteresis_->lower(); }
+  double upper() const { return hysteresis_->upper(); }
+  void update(const RobotModel& model, const KinematicsData& data) override;
+  void reset() override {
+    if (hysteresis_) hysteresis_->reset();
+  }
+
+ protected:
+  void onBind(const RobotModel& model) override;
+
+ private:
+  JointRef joint_;
+  double alpha_, delta_;
+  std::optional<double> lower_, upper_;
+  double rate_;
+  int index_ = -1;
+  std::optional<IntervalHysteresis> hysteresis_;
+};
+
+}  // namespace tasks
+}  // namespace kinstack

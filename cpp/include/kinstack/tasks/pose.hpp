@@ -1,0 +1,26 @@
+// Pose of the tip in the world (6 rows: position, then orientation).
+#pragma once
+
+#include <Eigen/Geometry>
+
+#include "kinstack/tasks/task.hpp"
+
+namespace kinstack {
+namespace tasks {
+
+/// J = J_world_tip; error = [target position - p_tip [m]; rotation vector of
+/// R_target R_tip^T [rad]], world axes; xdot = feedforward + K error.
+class Pose : public EqualityTask {
+ public:
+  explicit Pose(const Eigen::Isometry3d& target, double gain = 1.0);
+  /// New target T_world_tip; throws unless it is a finite rigid transform.
+  void setTarget(const Eigen::Isometry3d& target);
+  const Eigen::Isometry3d& target() const { return target_; }
+  void update(const RobotModel& model, const KinematicsData& data) override;
+
+ private:
+  Eigen::Isometry3d target_;
+};
+
+}  // namespace tasks
+}  // namespace kinstack

@@ -1,0 +1,107 @@
+// Task: one level of the priority stack (lecture 4, section 1.1).
+//
+// A task has a Jacobian J (dim x dof, columns in zeta order), a desired task
+// velocity xdot (dim) and an activation a. Equality tasks always have a = 1
+// and xdot = sigma_dot_d + K sigma_tilde (feed-forward plus gain times error);
+// set tasks switch a between 0 and +-1 with hysteresis. Tasks never touch the
+// solver: the controller calls update() with the kinematics of the current
+// state, then hands (J, xdot, a) to the RecursiveSolver.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+#include "kinstack/kinematics_data.hpp"
+#include "kinstack/robot_model.hpp"
+
+namespace kinstack {
+namespace tasks {
+
+class Task {
+ public:
+  enum class Kind { Equality, Set };
+
+  virtual ~Task() = default;
+  Task(const Task&) = delete;
+  Task& operator=(const Task&) = delete;
+
+  /// Human-readable name, for logs and plots (e.g. "position", "joint_limit[arm_joint2]").
+  const std::string& name() const { return name_; }
+  void setName(std::string name) { name_ = std::move(name); }
+  Kind kind() const { return kind_; }
+  /// Number of rows (m_i); 0 until bound when it depends on the robot.
+  int dim() const { return dim_; }
+
+  /// Prepares the task for `model`: resolves joint names, checks that the task
+  /// fits and sizes every buffer (the only place a task allocates). Throws
+  /// InvalidArgument naming the problem.
+  void bind(const RobotModel& model);
+  bool isBound() const { return bound_dof_ >= 0; }
+
+  /// Refreshes J, xdot, the activation and the error from `data`, which holds
+  /// the kinematics of the current state. Never allocates.
+  virtual void update(const RobotModel& model, const KinematicsData& data) = 0;
+  /// Clears internal state (hysteresis). Targets and gains are kept.
+  virtual void reset() {}
+
+  const Eigen::MatrixXd& jacobian() const { return J_; }
+  const Eigen::VectorXd& desiredVelocity() const { return xdot_; }
+  double activation() const { return activation_; }
+  /// Task error sigma_tilde = sigma_d - sigma for equality tasks; for set tasks
+  /// the signed distance to the border of the safe set (>= 0 inside).
+  const Eigen::VectorXd& error() const { return error_; }
+
+ protected:
+  Task(std::string name, int dim, Kind kind) : name_(std::move(name)), kind_(kind), dim_(dim) {}
+  /// Task-specific checks and set-up; may change dim (e.g. one row per joint).
+  virtual void onBind(const RobotModel& model) { (void)model; }
+  void setDim(int dim) { dim_ = dim; }
+
+  Eigen::MatrixXd J_;
+  Eigen::VectorXd xdot_;
+  Eigen::VectorXd error_;
+  double activation_ = 1.0;
+
+ private:
+  std::string name_;
+  Kind kind_;
+  int dim_;
+  int bound_dof_ = -1;
+  const RobotModel* bound_model_ = nullptr;
+};
+
+/// Base of the equality tasks: xdot = feedforward + K .* error, with a gain K
+/// >= 0 [1/s] per row (a scalar is broadcast). With a controller period dt,
+/// K dt < 2 keeps the discrete loop stable; K dt <= 1 avoids overshoot.
+class EqualityTask : public Task {
+ public:
+  /// Scalar gain [1/s], >= 0 and finite (InvalidArgument otherwise).
+  void setGain(double gain);
+  /// One gain per row; size dim() once bound.
+  void setGain(const Eigen::VectorXd& gain);
+  /// Gains per row (after binding; before, the scalar broadcast if any).
+  const Eigen::VectorXd& gain() const { return gain_; }
+  /// Feed-forward task velocity sigma_dot_d (size dim); zero by default.
+  void setFeedforward(const Eigen::VectorXd& feedforward);
+  const Eigen::VectorXd& feedforward() const { return feedforward_; }
+
+ protected:
+  EqualityTask(std::string name, int dim, double gain);
+  void onBind(const RobotModel& model) override;
+  /// Subclass hook for their own checks and sizing.
+  virtual void onBindEquality(const RobotModel& model) { (void)model; }
+  /// xdot = feedforward + gain .* error (call at the end of update()).
+  void composeDesiredVelocity() {
+    xdot_ = feedforward_;
+    xdot_ += gain_.cwiseProduct(error_);
+  }
+
+ private:
+  double scalar_gain_;
+  bool per_row_gain_ = false;
+  Eigen::VectorXd gain_;
+  Eigen::VectorXd feedforward_;
+};
+
+}  // namespace tasks
+}  // namespace kinstack

@@ -1,0 +1,166 @@
+// The equality tasks: Position, Orientation, Pose, JointPosition,
+// Configuration, BasePosition, BaseHeading.
+#include "kinstack/checks.hpp"
+#include "kinstack/errors.hpp"
+#include "kinstack/rotation.hpp"
+#include "kinstack/tasks/base_heading.hpp"
+#include "kinstack/tasks/base_position.hpp"
+#include "kinstack/tasks/configuration.hpp"
+#include "kinstack/tasks/joint_position.hpp"
+#include "kinstack/tasks/orientation.hpp"
+#include "kinstack/tasks/pose.hpp"
+#include "kinstack/tasks/position.hpp"
+
+namespace kinstack {
+namespace tasks {
+
+namespace {
+void requireFinite(const std::string& what, double v) {
+  if (!std::isfinite(v)) throw NonFiniteError(what + " must be finite, received " + std::to_string(v));
+}
+}  // namespace
+
+void checkRotation(const char* what, const Eigen::Matrix3d& R) {
+  checks::finite(what, R);
+  if (!(R.transpose() * R).isIdentity(1e-6) || R.determinant() < 0) {
+    throw InvalidArgument(std::string(what) + ": not a rotation matrix (R^T R != I or det(R) < 0)");
+  }
+}
+
+// --- Position ---
+Position::Position(const Eigen::Vector3d& target, double gain) : EqualityTask("position", 3, gain) { setTarget(target); }
+
+void Position::setTarget(const Eigen::Vector3d& target) {
+  checks::finite("Position target", target);
+  target_ = target;
+}
+
+void Position::update(const RobotModel&, const KinematicsData& data) {
+  J_ = data.J_world_tip.topRows<3>();
+  error_ = target_ - data.T_world_tip.translation();
+  composeDesiredVelocity();
+}
+
+// --- Orientation ---
+Orientation::Orientation(const Eigen::Matrix3d& target, double gain) : EqualityTask("orientation", 3, gain) {
+  setTarget(target);
+}
+
+void Orientation::setTarget(const Eigen::Matrix3d& target) {
+  checkRotation("Orientation target", target);
+  target_ = target;
+}
+
+void Orientation::update(const RobotModel&, const KinematicsData& data) {
+  J_ = data.J_world_tip.bottomRows<3>();
+  error_ = orientationError(target_, data.T_world_tip.linear());
+  composeDesiredVelocity();
+}
+
+// --- Pose ---
+Pose::Pose(const Eigen::Isometry3d& target, double gain) : EqualityTask("pose", 6, gain) { setTarget(target); }
+
+void Pose::setTarget(const Eigen::Isometry3d& target) {
+  checks::finite("Pose target", target.matrix());
+  checkRotation("Pose target", target.linear());
+  target_ = target;
+}
+
+void Pose::update(const RobotModel&, const KinematicsData& data) {
+  J_ = data.J_world_tip;
+  error_.head<3>() = target_.translation() - data.T_world_tip.translation();
+  error_.tail<3>() = orientationError(target_.linear(), data.T_world_tip.linear());
+  composeDesiredVelocity();
+}
+
+// --- JointPosition ---
+JointPosition::JointPosition(JointRef joint, double target, double gain)
+    : EqualityTask("joint_position[" + joint.label() + "]", 1, gain), joint_(std::move(joint)) {
+  setTarget(target);
+}
+
+void JointPosition::setTarget(double target) {
+  requireFinite("JointPosition target", target);
+  target_ = target;
+}
+
+void JointPosition::onBindEquality(const RobotModel& model) { index_ = joint_.resolve(model); }
+
+void JointPosition::update(const RobotModel& model, const KinematicsData& data) {
+  J_.setZero();
+  J_(0, model.nBase() + index_) = 1.0;
+  error_[0] = target_ - data.q[index_];
+  composeDesiredVelocity();
+}
+
+// --- Configuration ---
+Configuration::Configuration(const Eigen::VectorXd& target, double gain)
+    : EqualityTask("configuration", static_cast<int>(target.size()), gain) {
+  setTarget(target);
+}
+
+void Configuration::setTarget(const Eigen::VectorXd& target) {
+  if (isBound() || dim() > 0) checks::vectorSize("Configuration target", target.size(), dim());
+  checks::finite("Configuration target", target);
+  target_ = target;
+}
+
+void Configuration::onBindEquality(const RobotModel& model) {
+  checks::vectorSize("Configuration target (one entry per arm joint)", target_.size(), model.nJoints());
+}
+
+void Configuration::update(const RobotModel& model, const KinematicsData& data) {
+  J_.setZero();
+  J_.rightCols(model.nJoints()).setIdentity();
+  error_ = target_ - data.q;
+  composeDesiredVelocity();
+}
+
+// --- BasePosition ---
+BasePosition::BasePosition(const Eigen::Vector3d& target, double gain) : EqualityTask("base_position", 3, gain) {
+  setTarget(target);
+}
+
+void BasePosition::setTarget(const Eigen::Vector3d& target) {
+  checks::finite("BasePosition target", target);
+  target_ = target;
+}
+
+void BasePosition::onBindEquality(const RobotModel& model) {
+  if (!model.controls(BaseAxis::X) && !model.controls(BaseAxis::Y) && !model.controls(BaseAxis::Z)) {
+    throw InvalidArgument("BasePosition needs a controlled linear base axis (x, y or z); the robot's base axes are none of them");
+  }
+}
+
+void BasePosition::update(const RobotModel& model, const KinematicsData& data) {
+  J_.setZero();
+  for (int k = 0; k < 3; ++k) {
+    const int c = model.baseColumn(static_cast<BaseAxis>(static_cast<int>(BaseAxis::X) + k));
+    if (c >= 0) J_.col(c) = data.T_world_body.linear().col(k);
+  }
+  error_ = target_ - data.T_world_body.translation();
+  composeDesiredVelocity();
+}
+
+// --- BaseHeading ---
+BaseHeading::BaseHeading(double target, double gain) : EqualityTask("base_heading", 1, gain) { setTarget(target); }
+
+void BaseHeading::setTarget(double target) {
+  requireFinite("BaseHeading target", target);
+  target_ = target;
+}
+
+void BaseHeading::onBindEquality(const RobotModel& model) {
+  column_ = model.baseColumn(BaseAxis::Yaw);
+  if (column_ < 0) throw InvalidArgument("BaseHeading needs a controlled yaw axis; the robot's base does not control yaw");
+}
+
+void BaseHeading::update(const RobotModel&, const KinematicsData& data) {
+  J_.setZero();
+  J_(0, column_) = 1.0;
+  error_[0] = std::remainder(target_ - data.eta[5], 2.0 * M_PI);
+  composeDesiredVelocity();
+}
+
+}  // namespace tasks
+}  // namespace kinstack
