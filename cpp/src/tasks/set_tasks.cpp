@@ -26,6 +26,10 @@ JointLimit::JointLimit(JointRef joint, double activation, double deactivation, s
       upper_(upper),
       rate_(rate) {
   requireRate(name(), rate);
+  for (const auto& [what, v] : {std::pair<const char*, double>{"activation threshold", activation},
+                                std::pair<const char*, double>{"deactivation threshold", deactivation}}) {
+    if (!std::isfinite(v)) throw NonFiniteError(name() + ": " + what + " must be finite, received " + std::to_string(v));
+  }
   // Checks the thresholds now, against a dummy interval wide enough, so that a
   // bad stack fails where it is written; the limits are checked at bind time.
   IntervalHysteresis(0.0, 4.0 * std::max(std::abs(deactivation), 1.0) + 1.0, activation, deactivation);

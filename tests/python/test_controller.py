@@ -1,0 +1,195 @@
+"""TaskPriority and the tasks: targets, gains, custom Python tasks, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import kinstack
+from kinstack import tasks as T
+
+
+@pytest.fixture
+def auv():
+    return kinstack.load_robot("girona500_arm")
+
+
+Q0 = np.array([0.0, 0.4, 0.3, 0.0])
+
+
+def test_equality_task_errors_and_desired_velocities(auv):
+    eta = np.array([1.0, 2.0, 3.0, 0.05, -0.04, 0.3])
+    T_tip = auv.ee_pose(eta, Q0)
+    goal = T_tip[:3, 3] + [0.1, -0.2, 0.3]
+    pos = T.Position(goal, gain=2.0)
+    pos.feedforward = [0.01, 0.0, 0.0]
+    ori = T.Orientation(np.eye(3), gain=0.5)
+    pose = T.Pose(np.eye(4), gain=1.0)
+    jp = T.JointPosition("arm_joint2", 0.1, gain=3.0)
+    cfg = T.Configuration(np.zeros(4), gain=1.0)
+    bp = T.BasePosition([0.0, 0.0, 0.0], gain=1.0)
+    bh = T.BaseHeading(np.pi, gain=1.0)
+    ctrl = kinstack.TaskPriority(auv, [pos, ori, pose, jp, cfg, bp, bh])
+    ctrl.update(eta, Q0)
+    np.testing.assert_allclose(pos.error, [0.1, -0.2, 0.3], atol=1e-12)
+    np.testing.assert_allclose(pos.desired_velocity, [0.21, -0.4, 0.6], atol=1e-12)
+    J = auv.jacobian(eta, Q0)
+    np.testing.assert_allclose(pos.jacobian, J[:3])
+    np.testing.assert_allclose(ori.jacobian, J[3:])
+    np.testing.assert_allclose(pose.jacobian, J)
+    # Orientation error: rotation vector of R_target R^T (world axes).
+    R = T_tip[:3, :3]
+    Rerr = R.T
+    angle = np.arccos((np.trace(Rerr) - 1) / 2)
+    axis = np.array([Rerr[2, 1] - Rerr[1, 2], Rerr[0, 2] - Rerr[2, 0], Rerr[1, 0] - Rerr[0, 1]]) / (2 * np.sin(angle))
+    np.testing.assert_allclose(ori.error, angle * axis, atol=1e-9)
+    np.testing.assert_allclose(pose.error[3:], ori.error, atol=1e-12)
+    assert jp.joint_index == 1 and jp.error[0] == pytest.approx(0.1 - 0.4)
+    np.testing.assert_allclose(jp.jacobian, np.eye(8)[5:6])  # n_base = 4, joint index 1
+    np.testing.assert_allclose(cfg.jacobian, np.eye(8)[4:])
+    np.testing.assert_allclose(bp.error, -eta[:3])
+    R_body = auv.ee_pose(eta, Q0)  # noqa: F841 (just ensures the state is valid)
+    assert np.count_nonzero(bp.jacobian[:, 0]) == 0  # yaw rate does not move the base origin
+    assert bh.error[0] == pytest.approx(np.pi - 0.3)
+    np.testing.assert_allclose(bh.jacobian, np.eye(8)[0:1])
+
+
+def test_heading_error_wraps():
+    robot = kinstack.load_robot("girona500_arm")
+    bh = T.BaseHeading(3.0)
+    kinstack.TaskPriority(robot, [bh]).update(np.array([0, 0, 0, 0, 0, -3.0]), Q0)
+    assert bh.error[0] == pytest.approx(6.0 - 2 * np.pi)
+
+
+def test_targets_and_gains_can_change_between_updates(auv):
+    pos = T.Position([1.0, 0.0, 1.0])
+    ctrl = kinstack.TaskPriority(auv, [pos])
+    z1 = ctrl.update(np.zeros(6), Q0)
+    pos.target = [2.0, 0.0, 1.0]
+    z2 = ctrl.update(np.zeros(6), Q0)
+    assert not np.allclose(z1, z2)
+    pos.gain = 0.0
+    np.testing.assert_allclose(ctrl.update(np.zeros(6), Q0), 0.0, atol=1e-12)
+    pos.gain = [1.0, 0.0, 0.0]
+    np.testing.assert_allclose(pos.gain, [1.0, 0.0, 0.0])
+
+
+def test_custom_python_task_in_the_same_stack(auv):
+    class Depth(T.Task):
+        """Tip depth (world z), 1 row."""
+
+        def __init__(self, z):
+            super().__init__(dim=1, name="depth")
+            self.z = z
+
+        def compute(self, state):
+            err = self.z - state.T_world_tip[2, 3]
+            return state.J_world_tip[2:3], np.array([err]), 1.0
+
+    depth = Depth(2.0)
+    ctrl = kinstack.TaskPriority(auv, [T.JointLimit(1, 0.05, 0.1), depth, T.Position([1, 1, 1], 0.1)])
+    zeta = ctrl.update(np.zeros(6), Q0)
+    J = auv.jacobian(np.zeros(6), Q0)
+    tip_z = auv.ee_pose(np.zeros(6), Q0)[2, 3]
+    assert J[2] @ zeta == pytest.approx(2.0 - tip_z)
+    assert ctrl.tasks[1] is depth and depth.name == "depth"
+    np.testing.assert_allclose(depth.jacobian, J[2:3])
+
+
+def test_custom_task_errors_are_clear(auv):
+    class Wrong(T.Task):
+        def __init__(self):
+            super().__init__(dim=2, name="wrong")
+
+        def compute(self, state):
+            return np.zeros((3, 8)), np.zeros(2), 1.0
+
+    class Missing(T.Task):
+        def __init__(self):
+            super().__init__(dim=1, name="missing")
+
+    with pytest.raises(kinstack.ShapeError, match=r"custom task 'wrong': J: expected shape \(2, 8\), received \(3, 8\)"):
+        kinstack.TaskPriority(auv, [Wrong()]).update(np.zeros(6), Q0)
+    with pytest.raises(kinstack.InvalidArgumentError, match="does not implement compute"):
+        kinstack.TaskPriority(auv, [Missing()]).update(np.zeros(6), Q0)
+
+
+def test_reset_clears_hysteresis():
+    robot = kinstack.Robot.from_dh(np.array([[0.0, 0.0, 1.0, 0.0]]), limits=np.array([[-1.0, 1.0]]))
+    jl = T.JointLimit(0, 0.1, 0.3)
+    ctrl = kinstack.TaskPriority(robot, [jl, T.JointPosition(0, 0.0)])
+    ctrl.update(np.zeros(6), np.array([0.95]))
+    assert jl.state == -1
+    ctrl.update(np.zeros(6), np.array([0.8]))
+    assert jl.state == -1
+    ctrl.reset()
+    ctrl.update(np.zeros(6), np.array([0.8]))
+    assert jl.state == 0 and list(ctrl.activations) == [0.0, 1.0]
+
+
+@pytest.mark.parametrize(
+    "make, error, match",
+    [
+        (lambda: T.Position([0, 0]), kinstack.ShapeError, r"Position target: expected shape \(3,\), received \(2,\)"),
+        (lambda: T.Position([0, np.nan, 0]), kinstack.NonFiniteError, "Position target"),
+        (lambda: T.Position([0, 0, 0], gain=-1), kinstack.InvalidArgumentError, "gain must be finite and >= 0"),
+        (lambda: T.Position([0, 0, 0], gain=float("nan")), kinstack.InvalidArgumentError, "gain"),
+        (lambda: T.Orientation(np.ones((3, 3))), kinstack.InvalidArgumentError, "not a rotation"),
+        (lambda: T.Pose(np.eye(3)), kinstack.ShapeError, r"expected shape \(4, 4\)"),
+        (lambda: T.Pose(np.full((4, 4), np.nan)), kinstack.NonFiniteError, "Pose target"),
+        (lambda: T.JointLimit(0, 0.2, 0.1), kinstack.InvalidArgumentError, r"deactivation threshold .* must be greater"),
+        (lambda: T.JointLimit(0, 0.2, 0.2), kinstack.InvalidArgumentError, "greater than the activation"),
+        (lambda: T.JointLimit(0, -0.1, 0.2), kinstack.InvalidArgumentError, ">= 0"),
+        (lambda: T.JointLimit(0, 0.1, float("nan")), kinstack.NonFiniteError, "deactivation"),
+        (lambda: T.JointLimit(0, 0.1, 0.2, rate=0), kinstack.InvalidArgumentError, "rate"),
+        (lambda: T.JointLimit(1.5, 0.1, 0.2), kinstack.InvalidArgumentError, "index .* or a URDF joint name"),
+        (lambda: T.Obstacle([0, 0, 0], -0.1, 0.3, 0.4), kinstack.InvalidArgumentError, "radius must be finite and >= 0"),
+        (lambda: T.Obstacle([0, 0, 0], 0.5, 0.3, 0.4), kinstack.InvalidArgumentError, "greater than the radius"),
+        (lambda: T.Obstacle([0, 0, 0], 0.1, 0.4, 0.3), kinstack.InvalidArgumentError, "deactivation distance"),
+        (lambda: T.Obstacle([0, 0, np.inf], 0.1, 0.3, 0.4), kinstack.NonFiniteError, "obstacle center"),
+        (lambda: T.Task(dim=0), kinstack.InvalidArgumentError, "at least one row"),
+    ],
+)
+def test_bad_task_parameters(make, error, match):
+    with pytest.raises(error, match=match):
+        make()
+
+
+@pytest.mark.parametrize(
+    "stack, error, match",
+    [
+        (lambda: [], kinstack.InvalidArgumentError, "stack is empty"),
+        (lambda: [T.JointPosition(7, 0.0)], kinstack.InvalidArgumentError, r"joint index 7 is out of range; the chain has 4 joints"),
+        (lambda: [T.JointPosition("elbow", 0.0)], kinstack.InvalidArgumentError, "unknown joint 'elbow'; the chain's joints are: 'arm_joint1'"),
+        (lambda: [T.JointLimit("arm_joint4", 0.1, 0.2)], kinstack.InvalidArgumentError, "continuous joint.*pass lower and upper"),
+        (lambda: [T.JointLimit(0, 0.1, 2.0)], kinstack.InvalidArgumentError, "do not fit"),
+        (lambda: [T.Configuration(np.zeros(3))], kinstack.ShapeError, r"one entry per arm joint\): expected shape \(4,\)"),
+    ],
+)
+def test_bad_stacks(auv, stack, error, match):
+    with pytest.raises(error, match=match):
+        kinstack.TaskPriority(auv, stack())
+
+
+def test_base_tasks_need_their_axes():
+    arm = kinstack.load_robot("arm7")
+    with pytest.raises(kinstack.InvalidArgumentError, match="controlled yaw"):
+        kinstack.TaskPriority(arm, [T.BaseHeading(0.0)])
+    with pytest.raises(kinstack.InvalidArgumentError, match="controlled linear base axis"):
+        kinstack.TaskPriority(arm, [T.BasePosition([0, 0, 0])])
+
+
+def test_bad_controller_options_and_state(auv):
+    with pytest.raises(kinstack.ShapeError, match="max_velocity"):
+        kinstack.TaskPriority(auv, [T.Position([0, 0, 0])], max_velocity=[1.0, 2.0])
+    with pytest.raises(kinstack.InvalidArgumentError, match="max_velocity"):
+        kinstack.TaskPriority(auv, [T.Position([0, 0, 0])], max_velocity=-1.0)
+    with pytest.raises(kinstack.InvalidArgumentError, match="damping"):
+        kinstack.TaskPriority(auv, [T.Position([0, 0, 0])], damping=-0.1)
+    ctrl = kinstack.TaskPriority(auv, [T.Position([0, 0, 0])])
+    with pytest.raises(kinstack.ShapeError, match=r"q: expected shape \(4,\), received \(3,\)"):
+        ctrl.update(np.zeros(6), np.zeros(3))
+    with pytest.raises(kinstack.NonFiniteError, match="eta: entry 5"):
+        ctrl.update(np.array([0, 0, 0, 0, 0, np.nan]), Q0)
+    with pytest.raises(kinstack.NonFiniteError):
+        ctrl.tasks[0].target = [np.nan, 0, 0]
