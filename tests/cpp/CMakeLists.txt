@@ -15,6 +15,7 @@ endfunction()
 
 kinstack_add_test(test_kinematics kinematics.cpp)
 kinstack_add_test(test_model_errors model_errors.cpp)
+kinstack_add_test(test_solver solver.cpp)
 
 # Counting allocations replaces malloc; the sanitizers replace it too.
 if(NOT KINSTACK_SANITIZE)

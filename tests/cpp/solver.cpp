@@ -1,0 +1,117 @@
+// RecursiveSolver, activation state machines and the controller's firmware path.
+#include <gtest/gtest.h>
+
+#include <Eigen/SVD>
+
+#include "test_helpers.hpp"
+
+using namespace kinstack;
+
+namespace {
+// The lecture's recursion with an explicit SVD pseudo-inverse, for reference.
+Eigen::MatrixXd pinv(const Eigen::MatrixXd& A, double tol) {
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  Eigen::VectorXd s = svd.singularValues();
+  for (Eigen::Index i = 0; i < s.size(); ++i) s[i] = s[i] > tol ? 1.0 / s[i] : 0.0;
+  return svd.matrixV() * s.asDiagonal() * svd.matrixU().transpose();
+}
+}  // namespace
+
+TEST(RecursiveSolver, MatchesTheLectureRecursion) {
+  std::mt19937 gen(2);
+  std::normal_distribution<double> nd;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 3 + trial % 8;
+    std::vector<int> dims;
+    std::vector<Eigen::MatrixXd> J;
+    std::vector<Eigen::VectorXd> x;
+    std::vector<double> a;
+    for (int i = 0; i < 1 + trial % 4; ++i) {
+      const int m = 1 + (trial + i) % 5;
+      dims.push_back(m);
+      J.push_back(Eigen::MatrixXd::NullaryExpr(m, n, [&] { return nd(gen); }));
+      if (i == 2) J.back().row(0) = J.back().row(m - 1);  // rank deficient when m > 1
+      x.push_back(Eigen::VectorXd::NullaryExpr(m, [&] { return nd(gen); }));
+      a.push_back((trial + i) % 5 == 0 ? 0.0 : 1.0);
+    }
+    RecursiveSolver solver(n, dims);
+    std::vector<TaskTerm> terms;
+    for (std::size_t i = 0; i < J.size(); ++i) terms.push_back({&J[i], &x[i], a[i]});
+    Eigen::VectorXd zeta(n);
+    ASSERT_FALSE(isFailure(solver.solve(terms.data(), zeta)));
+
+    Eigen::VectorXd ref = Eigen::VectorXd::Zero(n);
+    Eigen::MatrixXd P = Eigen::MatrixXd::Identity(n, n);
+    for (std::size_t i = 0; i < J.size(); ++i) {
+      if (a[i] == 0.0) continue;
+      const Eigen::MatrixXd Jbar = J[i] * P;
+      const Eigen::MatrixXd Jp = pinv(Jbar, 1e-6);
+      ref += Jp * (a[i] * x[i] - J[i] * ref);
+      P -= Jp * Jbar;
+    }
+    EXPECT_LT((zeta - ref).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT((solver.nullSpaceProjector() - P).cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
+TEST(RecursiveSolver, BadTermsGiveInvalidInputAndZero) {
+  RecursiveSolver solver(3, {2});
+  Eigen::MatrixXd J = Eigen::MatrixXd::Identity(2, 3);
+  Eigen::VectorXd x = Eigen::VectorXd::Ones(2), zeta = Eigen::VectorXd::Ones(3);
+  J(0, 0) = std::nan("");
+  TaskTerm t{&J, &x, 1.0};
+  EXPECT_EQ(solver.solve(&t, zeta), Status::InvalidInput);
+  EXPECT_TRUE(zeta.isZero());
+  Eigen::MatrixXd wrong = Eigen::MatrixXd::Identity(3, 3);
+  TaskTerm w{&wrong, &x, 1.0};
+  EXPECT_EQ(solver.solve(&w, zeta), Status::InvalidInput);
+  EXPECT_THROW(RecursiveSolver(0, {1}), InvalidArgument);
+  EXPECT_THROW(RecursiveSolver(3, {0}), InvalidArgument);
+  EXPECT_THROW(RecursiveSolver(3, {1}, SolverOptions{-1.0, 1e-6}), InvalidArgument);
+}
+
+TEST(Activation, IntervalHysteresisCaseTable) {
+  IntervalHysteresis h(-1.0, 1.0, 0.1, 0.3);
+  const std::vector<std::pair<double, int>> steps{{0.0, 0},  {0.9, -1}, {0.8, -1}, {0.7, 0},  {0.85, 0},
+                                                  {-0.9, 1}, {-0.8, 1}, {-0.7, 0}, {-0.85, 0}};
+  for (const auto& [q, expected] : steps) EXPECT_EQ(h.update(q), expected) << "q = " << q;
+  EXPECT_THROW(IntervalHysteresis(-1, 1, 0.3, 0.3), InvalidArgument);
+  EXPECT_THROW(IntervalHysteresis(-1, 1, 0.3, 1.2), InvalidArgument);
+  EXPECT_THROW(IntervalHysteresis(1, -1, 0.1, 0.2), InvalidArgument);
+}
+
+TEST(Activation, DistanceHysteresisCaseTable) {
+  DistanceHysteresis h(0.5, 0.8);
+  const std::vector<std::pair<double, int>> steps{{1.0, 0}, {0.5, 1}, {0.7, 1}, {0.8, 0}, {0.6, 0}, {0.4, 1}};
+  for (const auto& [d, expected] : steps) EXPECT_EQ(h.update(d), expected) << "d = " << d;
+  EXPECT_THROW(DistanceHysteresis(0.8, 0.5), InvalidArgument);
+}
+
+TEST(TaskPriority, FirmwarePathNeverThrowsAndCommandsZeroOnBadInput) {
+  auto model = std::make_shared<const RobotModel>(
+      RobotModel::fromUrdfFile(test::urdfPath("girona500_arm.urdf"), "ee", "", baseAxesFromPreset("girona500")));
+  TaskPriority ctrl(model, {std::make_shared<tasks::Position>(Eigen::Vector3d(2, 0, 1))});
+  Eigen::VectorXd zeta(8);
+  Vector6d eta = Vector6d::Zero();
+  const Eigen::VectorXd q = Eigen::VectorXd::Zero(4);
+  EXPECT_FALSE(isFailure(ctrl.update(eta, q, zeta)));
+  EXPECT_GT(zeta.norm(), 0);
+  eta[2] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(ctrl.update(eta, q, zeta), Status::InvalidInput);
+  EXPECT_TRUE(zeta.isZero());
+  EXPECT_EQ(ctrl.update(Vector6d::Zero(), Eigen::VectorXd::Zero(3), zeta), Status::InvalidInput);
+  EXPECT_TRUE(zeta.isZero());
+  EXPECT_THROW(ctrl.update(eta, q), NonFiniteError);
+}
+
+TEST(TaskPriority, TopPriorityTaskIsMetExactly) {
+  auto model = std::make_shared<const RobotModel>(
+      RobotModel::fromUrdfFile(test::urdfPath("arm7.urdf"), "tcp", "", baseAxesFromPreset("planar")));
+  auto top = std::make_shared<tasks::Position>(Eigen::Vector3d(0.5, 0.2, 0.6), 1.0);
+  auto lower = std::make_shared<tasks::Configuration>(Eigen::VectorXd::Constant(7, 0.5), 2.0);
+  TaskPriority ctrl(model, {top, lower});
+  Eigen::VectorXd q(7);
+  q << 0, 0.2, 0, -1.5, 0, 1.5, 0;
+  const Eigen::VectorXd& zeta = ctrl.update(Vector6d::Zero(), q);
+  EXPECT_LT((top->jacobian() * zeta - top->desiredVelocity()).norm(), 1e-10);
+}
