@@ -172,9 +172,126 @@ def arm7() -> str:
     return u.text()
 
 
+def serial_arm(u: Urdf, parent: str, joints, prefix: str, tip: str, tip_origin):
+    """Appends a serial arm given as (origin transform, axis, limits) per joint."""
+    prev = parent
+    for i, (T, axis, lim) in enumerate(joints):
+        child = f"{prefix}link{i + 1}"
+        u.link(child, '<cylinder radius="0.02" length="0.08"/>', mass=0.3)
+        u.joint(f"{prefix}joint{i + 1}", "revolute" if lim is not None else "continuous", prev, child, T, axis, lim)
+        prev = child
+    u.link(tip)
+    u.joint(f"{prefix}{tip}_joint", "fixed", prev, tip, tip_origin)
+
+
+def wheels(u: Urdf, parent: str, placements, radius: float, kind="continuous", axis=(0, 1, 0)):
+    """Wheel links on branches of the tree (not on the arm chain)."""
+    for name, xyz in placements:
+        u.link(name, f'<cylinder radius="{num(radius)}" length="0.03"/>', mass=0.2)
+        u.joint(f"{name}_joint", kind, parent, name, transform(rot_x(-PI / 2) if axis == (0, 0, 1) else np.eye(3), xyz), axis)
+
+
+# uFactory Swift Pro-like desktop arm: base yaw, shoulder, elbow, wrist roll [m, rad].
+SWIFT_ARM = [
+    (transform(p=(0, 0, 0.0)), (0, 0, 1), (-PI / 2, PI / 2)),
+    (transform(p=(0, 0, 0.1065)), (0, 1, 0), (-0.9, 1.2)),
+    (transform(p=(0, 0, 0.142)), (0, 1, 0), (-1.2, 1.0)),
+    (transform(p=(0.1588, 0, 0)), (0, 0, 1), (-PI / 2, PI / 2)),
+]
+SWIFT_TIP = transform(p=(0.0, 0, -0.06))
+
+
+def kobuki_swift() -> str:
+    u = Urdf("kobuki_swift", "Differential-drive base (Kobuki-like) with a 4-DOF desktop arm (Swift Pro-like); z up.")
+    u.link("base_footprint", '<cylinder radius="0.175" length="0.1"/>', mass=2.4)
+    wheels(u, "base_footprint", [("wheel_left", (0, 0.115, 0.035)), ("wheel_right", (0, -0.115, 0.035))], 0.035)
+    u.link("arm_mount")
+    u.joint("arm_mount_joint", "fixed", "base_footprint", "arm_mount", transform(p=(0.05, 0, 0.12)))
+    serial_arm(u, "arm_mount", SWIFT_ARM, "arm_", "ee", SWIFT_TIP)
+    return u.text()
+
+
+# KUKA youBot-like 5-DOF arm on a mecanum base [m, rad].
+YOUBOT_ARM = [
+    (transform(p=(0.143, 0, 0.046 + 0.084)), (0, 0, 1), (-2.9, 2.9)),
+    (transform(p=(0.033, 0, 0.147)), (0, 1, 0), (-1.1, 1.5)),
+    (transform(p=(0, 0, 0.155)), (0, 1, 0), (-2.5, 2.5)),
+    (transform(p=(0, 0, 0.135)), (0, 1, 0), (-1.7, 1.7)),
+    (transform(p=(0, 0, 0.0)), (0, 0, 1), (-2.9, 2.9)),
+]
+YOUBOT_TIP = transform(p=(0, 0, 0.2175))
+
+
+def youbot() -> str:
+    u = Urdf("youbot", "Mecanum base with four Swedish wheels and a 5-DOF arm (KUKA youBot-like); z up.")
+    u.link("base_footprint", '<box size="0.58 0.38 0.1"/>', mass=20)
+    wheels(u, "base_footprint", [("wheel_fl", (0.228, 0.158, 0.05)), ("wheel_fr", (0.228, -0.158, 0.05)),
+                                 ("wheel_rl", (-0.228, 0.158, 0.05)), ("wheel_rr", (-0.228, -0.158, 0.05))], 0.05)
+    serial_arm(u, "base_footprint", YOUBOT_ARM, "arm_", "ee", YOUBOT_TIP)
+    return u.text()
+
+
+def car_arm() -> str:
+    """Body frame at the centre of the rear axle (the car-like model's reference point)."""
+    u = Urdf("car_arm", "Car-like base (rear-wheel drive, front steering, wheelbase 0.5 m) with a 4-DOF arm; z up.")
+    u.link("base_footprint", '<box size="0.7 0.4 0.15"/>', mass=15)
+    wheels(u, "base_footprint", [("wheel_rl", (0, 0.2, 0.06)), ("wheel_rr", (0, -0.2, 0.06))], 0.06)
+    for side, y in (("l", 0.2), ("r", -0.2)):
+        u.link(f"steer_f{side}")
+        u.joint(f"steer_f{side}_joint", "revolute", "base_footprint", f"steer_f{side}", transform(p=(0.5, y, 0.06)),
+                (0, 0, 1), (-0.6, 0.6))
+        wheels(u, f"steer_f{side}", [(f"wheel_f{side}", (0, 0, 0))], 0.06)
+    u.link("arm_mount")
+    u.joint("arm_mount_joint", "fixed", "base_footprint", "arm_mount", transform(p=(0.3, 0, 0.2)))
+    serial_arm(u, "arm_mount", SWIFT_ARM, "arm_", "ee", SWIFT_TIP)
+    return u.text()
+
+
+PLANAR3_LINKS = (0.5, 0.4, 0.3)  # [m]
+PLANAR3_LIMITS = [(-PI / 2, PI / 2), (-PI / 2, PI / 2), (-PI / 2, PI / 2)]
+
+
+def planar3() -> str:
+    u = Urdf("planar3", "Planar 3-link arm (joints about z, links along x) for the lecture's joint-limit demo.")
+    u.link("base", '<cylinder radius="0.05" length="0.05"/>')
+    joints, x = [], 0.0
+    for length, lim in zip((0.0,) + PLANAR3_LINKS[:-1], PLANAR3_LIMITS):
+        joints.append((transform(p=(length, 0, 0)), (0, 0, 1), lim))
+    serial_arm(u, "base", joints, "", "ee", transform(p=(PLANAR3_LINKS[-1], 0, 0)))
+    return u.text()
+
+
+# Thruster-redundant AUV: 8 thrusters (vectored horizontal four, vertical four) [m, unit vectors].
+THRUSTERS = [
+    ("thruster_hfl", (0.5, 0.3, 0.0), (0.7071067811865476, -0.7071067811865476, 0.0)),
+    ("thruster_hfr", (0.5, -0.3, 0.0), (0.7071067811865476, 0.7071067811865476, 0.0)),
+    ("thruster_hrl", (-0.5, 0.3, 0.0), (0.7071067811865476, 0.7071067811865476, 0.0)),
+    ("thruster_hrr", (-0.5, -0.3, 0.0), (0.7071067811865476, -0.7071067811865476, 0.0)),
+    ("thruster_vfl", (0.4, 0.25, -0.1), (0.0, 0.0, 1.0)),
+    ("thruster_vfr", (0.4, -0.25, -0.1), (0.0, 0.0, 1.0)),
+    ("thruster_vrl", (-0.4, 0.25, -0.1), (0.0, 0.0, 1.0)),
+    ("thruster_vrr", (-0.4, -0.25, -0.1), (0.0, 0.0, 1.0)),
+]
+
+
+def thruster_auv_arm() -> str:
+    u = Urdf("thruster_auv_arm", "AUV with 8 thrusters (redundant: more thrusters than DOF) and a 4-DOF arm; z down.")
+    u.link("body", '<box size="1.2 0.8 0.4"/>', mass=120)
+    for name, xyz, _ in THRUSTERS:
+        u.link(name, '<cylinder radius="0.05" length="0.1"/>')
+        u.joint(f"{name}_joint", "fixed", "body", name, transform(p=xyz))
+    dh_arm(u, "body", transform(p=(0.55, 0.0, 0.25)), GIRONA500_ARM_DH, GIRONA500_ARM_LIMITS, "arm_", "ee")
+    return u.text()
+
+
 ROBOTS = {
     "girona500_arm.urdf": girona500_arm,
     "arm7.urdf": arm7,
+    "kobuki_swift.urdf": kobuki_swift,
+    "youbot.urdf": youbot,
+    "car_arm.urdf": car_arm,
+    "planar3.urdf": planar3,
+    "thruster_auv_arm.urdf": thruster_auv_arm,
 }
 
 

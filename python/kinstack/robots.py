@@ -12,6 +12,11 @@ _URDF_DIR = Path(__file__).resolve().parent / "urdf"
 ROBOTS = {
     "girona500_arm": ("girona500_arm.urdf", "ee", "girona500"),
     "arm7": ("arm7.urdf", "tcp", "fixed"),
+    "kobuki_swift": ("kobuki_swift.urdf", "ee", "unicycle"),
+    "youbot": ("youbot.urdf", "ee", "planar"),
+    "car_arm": ("car_arm.urdf", "ee", "unicycle"),
+    "planar3": ("planar3.urdf", "ee", "fixed"),
+    "thruster_auv_arm": ("thruster_auv_arm.urdf", "ee", "girona500"),
 }
 
 

@@ -11,7 +11,9 @@
 using namespace kinstack;
 
 namespace {
-const std::vector<std::pair<std::string, std::string>> kRobots{{"girona500_arm.urdf", "ee"}, {"arm7.urdf", "tcp"}};
+const std::vector<std::pair<std::string, std::string>> kRobots{
+    {"girona500_arm.urdf", "ee"}, {"arm7.urdf", "tcp"},     {"kobuki_swift.urdf", "ee"},      {"youbot.urdf", "ee"},
+    {"car_arm.urdf", "ee"},       {"planar3.urdf", "ee"}, {"thruster_auv_arm.urdf", "ee"}};
 const std::vector<std::string> kPresets{"fixed", "unicycle", "planar", "girona500", "floating"};
 }  // namespace
 

@@ -18,6 +18,11 @@ URDF_DIR = ROOT / "urdf"
 URDF_ROBOTS = {
     "girona500_arm": ("girona500_arm.urdf", "ee"),
     "arm7": ("arm7.urdf", "tcp"),
+    "kobuki_swift": ("kobuki_swift.urdf", "ee"),
+    "youbot": ("youbot.urdf", "ee"),
+    "car_arm": ("car_arm.urdf", "ee"),
+    "planar3": ("planar3.urdf", "ee"),
+    "thruster_auv_arm": ("thruster_auv_arm.urdf", "ee"),
 }
 
 BASE_PRESETS = ["fixed", "unicycle", "planar", "girona500", "floating"]

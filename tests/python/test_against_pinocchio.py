@@ -19,18 +19,24 @@ pin = pytest.importorskip("pinocchio")
 AXIS_JOINTS = [("yaw", "RZ"), ("pitch", "RY"), ("roll", "RX"), ("x", "PX"), ("y", "PY"), ("z", "PZ")]
 
 
-def pin_config(model, q_arm: np.ndarray, q_base: np.ndarray | None = None) -> np.ndarray:
-    """Pinocchio configuration: continuous joints take (cos, sin)."""
-    values = list(q_base) if q_base is not None else []
-    values += list(q_arm)
-    out, k = [], 0
-    for joint in model.joints[1:]:
+def pin_config(model, names, q_arm: np.ndarray, q_base: np.ndarray | None = None) -> np.ndarray:
+    """Pinocchio configuration: the chain's joints by name (continuous joints take (cos, sin)),
+    joints off the chain (wheels, steering) at neutral."""
+    config = pin.neutral(model)
+    values = dict(zip(names, q_arm))
+    if q_base is not None:
+        values.update(zip([a for a, _ in AXIS_JOINTS], q_base))
+    for name, value in values.items():
+        joint = model.joints[model.getJointId(name)]
         if joint.nq == 2:
-            out += [np.cos(values[k]), np.sin(values[k])]
+            config[joint.idx_q : joint.idx_q + 2] = [np.cos(value), np.sin(value)]
         else:
-            out.append(values[k])
-        k += 1
-    return np.array(out)
+            config[joint.idx_q] = value
+    return config
+
+
+def velocity_columns(model, names):
+    return [model.joints[model.getJointId(n)].idx_v for n in names]
 
 
 def vehicle_model(arm, eta):
@@ -51,14 +57,14 @@ def test_fixed_base_pose_and_jacobian(name, rng):
     model = pin.buildModelFromUrdf(str(URDF_DIR / path))
     data = model.createData()
     frame = model.getFrameId(tip)
-    assert [model.names[i] for i in range(1, model.njoints)] == robot.joint_names
+    columns = velocity_columns(model, robot.joint_names)
     for _ in range(20):
         _, q = random_state(robot, rng)
-        qp = pin_config(model, q)
+        qp = pin_config(model, robot.joint_names, q)
         pin.framesForwardKinematics(model, data, qp)
         np.testing.assert_allclose(robot.ee_pose(np.zeros(6), q), data.oMf[frame].homogeneous, atol=1e-10)
         J = pin.computeFrameJacobian(model, data, qp, frame, pin.LOCAL_WORLD_ALIGNED)
-        np.testing.assert_allclose(robot.jacobian(np.zeros(6), q), J, atol=1e-10)
+        np.testing.assert_allclose(robot.jacobian(np.zeros(6), q), J[:, columns], atol=1e-10)
 
 
 @pytest.mark.parametrize("name", sorted(URDF_ROBOTS))
@@ -72,10 +78,10 @@ def test_mobile_base_pose_and_jacobian(name, base, rng):
         model = vehicle_model(arm, eta)
         data = model.createData()
         frame = model.getFrameId(tip)
-        qp = pin_config(model, q, q_base=[eta[5], eta[4], eta[3], 0.0, 0.0, 0.0])
+        qp = pin_config(model, robot.joint_names, q, q_base=[eta[5], eta[4], eta[3], 0.0, 0.0, 0.0])
         pin.framesForwardKinematics(model, data, qp)
         np.testing.assert_allclose(robot.ee_pose(eta, q), data.oMf[frame].homogeneous, atol=1e-10)
         J = pin.computeFrameJacobian(model, data, qp, frame, pin.LOCAL_WORLD_ALIGNED)
-        columns = [i for i, (axis, _) in enumerate(AXIS_JOINTS) if axis in robot.base_axes]
-        columns += list(range(6, 6 + robot.n_joints))
+        names = [axis for axis, _ in AXIS_JOINTS if axis in robot.base_axes] + robot.joint_names
+        columns = velocity_columns(model, names)
         np.testing.assert_allclose(robot.jacobian(eta, q), J[:, columns], atol=1e-10)
