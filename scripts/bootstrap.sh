@@ -34,7 +34,7 @@ fi
 pip_quiet() { "$PY" -m pip install -q --disable-pip-version-check "$@" 2>&1 | grep -v "^WARNING: Location" || true; }
 
 # Dependencies: reinstalled only when the requirement lists change.
-REQS="scikit-build-core>=0.10 pybind11>=3.0 numpy>=1.22"
+REQS="scikit-build-core>=0.10 pybind11>=3.0 numpy>=1.22 matplotlib>=3.5"
 [[ $WITH_TEST == 1 ]] && REQS="$REQS pytest>=7 pin>=2.7 pybind11-stubgen>=2.5"
 REQ_STAMP="$ROOT/.venv/.kinstack-reqs"
 if [[ ! -f "$REQ_STAMP" ]] || ! grep -qxF "$REQS" "$REQ_STAMP"; then

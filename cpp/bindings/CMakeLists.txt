@@ -10,3 +10,5 @@ install(TARGETS _core DESTINATION kinstack)
 # The robot descriptions travel with the Python package (kinstack.urdf_path()).
 file(GLOB KINSTACK_URDFS ${PROJECT_SOURCE_DIR}/urdf/*.urdf)
 install(FILES ${KINSTACK_URDFS} DESTINATION kinstack/urdf)
+file(GLOB KINSTACK_SCENARIOS ${PROJECT_SOURCE_DIR}/scenarios/*.toml)
+install(FILES ${KINSTACK_SCENARIOS} DESTINATION kinstack/scenarios)

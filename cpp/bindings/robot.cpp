@@ -167,6 +167,21 @@ Returns:
     ``(6, dof)`` array ``J`` with ``[v; w] = J @ zeta``: ``v`` the linear velocity of the tip's
     origin [m/s] and ``w`` its angular velocity [rad/s], both in world axes.
 )doc")
+      .def(
+          "link_points",
+          [](Robot& r, const Array& eta, const Array& q) {
+            const auto e = vectorView(eta, "eta", 6);
+            const auto qq = vectorView(q, "q", r.model().nJoints());
+            r.eePose(e, qq);
+            const KinematicsData& d = r.data();
+            Eigen::MatrixX3d P(r.model().nJoints() + 2, 3);
+            P.row(0) = d.T_world_body.translation().transpose();
+            for (int i = 0; i < r.model().nJoints(); ++i) P.row(i + 1) = d.joint_origin_world[static_cast<std::size_t>(i)].transpose();
+            P.row(r.model().nJoints() + 1) = d.T_world_tip.translation().transpose();
+            return P;
+          },
+          py::arg("eta"), py::arg("q"),
+          "``(n_joints + 2, 3)`` world positions [m]: body origin, each joint origin, tip (for drawing).")
       .def("__repr__", [](const Robot& r) {
         std::string axes;
         for (auto a : r.model().baseAxes()) axes += std::string(axes.empty() ? "" : ", ") + baseAxisName(a);

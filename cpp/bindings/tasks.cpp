@@ -236,6 +236,10 @@ Args:
       .def_property_readonly("joint_index", &JointLimit::jointIndex)
       .def_property_readonly("lower", [](const JointLimit& t) { return t.isBound() ? t.lower() : std::nan(""); })
       .def_property_readonly("upper", [](const JointLimit& t) { return t.isBound() ? t.upper() : std::nan(""); })
+      .def_property_readonly("activation_threshold", [](const JointLimit& t) { return t.isBound() ? t.hysteresis().activationThreshold() : std::nan(""); },
+                             "alpha [rad or m] (NaN until bound).")
+      .def_property_readonly("deactivation_threshold", [](const JointLimit& t) { return t.isBound() ? t.hysteresis().deactivationThreshold() : std::nan(""); },
+                             "delta [rad or m] (NaN until bound).")
       .def_property_readonly("state", [](const JointLimit& t) { return t.isBound() ? t.hysteresis().state() : 0; },
                              "Hysteresis state: -1, 0 or +1.");
 
@@ -269,6 +273,10 @@ Args:
       .def_property("rate", &Obstacle::rate, &Obstacle::setRate)
       .def_property_readonly("one_row", &Obstacle::oneRow)
       .def_property_readonly("distance", &Obstacle::distance, "|p_tip - center| after the last update [m].")
+      .def_property_readonly("activation_distance", [](const Obstacle& t) { return t.hysteresis().activationThreshold(); },
+                             "Distance from the centre at which the task switches on [m].")
+      .def_property_readonly("deactivation_distance", [](const Obstacle& t) { return t.hysteresis().deactivationThreshold(); },
+                             "Distance from the centre at which the task switches off [m].")
       .def_property_readonly("state", [](const Obstacle& t) { return t.hysteresis().state(); }, "Hysteresis state: 0 or 1.");
 }
 

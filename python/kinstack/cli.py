@@ -1,12 +1,16 @@
 """The ``kinstack`` command line.
 
-``kinstack demo``: load a shipped robot and print its tip pose and Jacobian.
+  kinstack list                      the shipped scenarios
+  kinstack run SCENARIO [--out DIR]  simulate a scenario (a name from `list` or a .toml path),
+                                     print a summary, write summary.json, log.npz and plots
+  kinstack demo                      print the tip pose and Jacobian of a shipped robot
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -31,14 +35,67 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _list(args: argparse.Namespace) -> int:
+    from kinstack import scenario as S
+
+    for name in S.list_scenarios():
+        sc = S.load(name)
+        print(f"{name:20s} {sc.description}")
+    return 0
+
+
+def _fmt(value, unit=""):
+    if value is None:
+        return "n/a"
+    if isinstance(value, float):
+        return f"{value:.4g}{unit}"
+    return f"{value}{unit}"
+
+
+def _run(args: argparse.Namespace) -> int:
+    from kinstack import runner
+    from kinstack import scenario as S
+
+    sc = S.load(args.scenario)
+    out = Path(args.out) if args.out else Path("out") / sc.name
+    steps = (args.duration or sc.duration) * sc.control_rate
+    progress = args.progress if args.progress is not None else (sys.stderr.isatty() and steps > 1000)
+    print(f"running {sc.name}: {sc.description}")
+    _, s = runner.run(sc, out_dir=out, duration=args.duration, progress=progress, plots=not args.no_plots,
+                      animation=not args.no_animation)
+    print(f"  converged:                 {s['converged']} (tolerance {sc.tolerance} m)")
+    print(f"  time to converge:          {_fmt(s['time_to_converge'], ' s')}")
+    print(f"  final position error:      {_fmt(s['final_position_error'], ' m')}")
+    print(f"  min obstacle clearance:    {_fmt(s['min_obstacle_clearance'], ' m')}")
+    print(f"  max joint-limit violation: {_fmt(s['max_joint_limit_violation'])}")
+    print(f"  activation switches:       {s['activation_switches']}")
+    print(f"  base path length:          {_fmt(s['base_path_length'], ' m')}")
+    print(f"wrote {out}/summary.json, log.npz" + ("" if args.no_plots else " and plots (*.png, animation.gif)"))
+    for p in s["problems"]:
+        print(f"  PROBLEM: {p}")
+    return 1 if s["problems"] else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="kinstack", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="kinstack", description="Task-priority control of vehicle-manipulator systems.",
+                                     formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     parser.add_argument("--version", action="version", version=f"kinstack {kinstack.__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="print the tip pose and Jacobian of a shipped robot")
     demo.add_argument("--robot", default="girona500_arm", choices=sorted(ROBOTS))
     demo.add_argument("--base", default=None, help="base preset (default: the robot's own)")
     demo.set_defaults(func=_demo)
+    lst = sub.add_parser("list", help="list the shipped scenarios")
+    lst.set_defaults(func=_list)
+    run = sub.add_parser("run", help="simulate a scenario and write its summary and plots")
+    run.add_argument("scenario", help="a shipped scenario name (see `kinstack list`) or a .toml file")
+    run.add_argument("--out", help="output folder (default: out/NAME)")
+    run.add_argument("--duration", type=float, help="override the simulated time [s]")
+    run.add_argument("--no-plots", action="store_true", help="write summary.json and log.npz only")
+    run.add_argument("--no-animation", action="store_true", help="skip the animated GIF")
+    run.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                     help="progress bar (default: on for long runs on a terminal)")
+    run.set_defaults(func=_run)
     return parser
 
 

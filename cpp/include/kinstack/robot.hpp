@@ -17,6 +17,8 @@ class Robot {
 
   const RobotModel& model() const { return *model_; }
   const RobotModelPtr& modelPtr() const { return model_; }
+  /// The workspace of the last eePose / jacobian call.
+  const KinematicsData& data() const { return data_; }
 
   /// T_world_tip for (eta, q); see computeKinematics for sizes and units.
   const Eigen::Isometry3d& eePose(const Eigen::Ref<const Eigen::VectorXd>& eta,

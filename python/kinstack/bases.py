@@ -1,0 +1,409 @@
+"""Mobile base models (lecture 4, section 2.1): locomotion from the controller's commands to
+actuators, and from actuators to the body velocity the base really gets.
+
+The controller commands the base part of ``zeta`` in ``robot.base_axes`` order: rates of the
+controlled RPY angles [rad/s], then body-frame linear velocities [m/s]. Every model here
+
+* ``command(zeta_base, eta)`` turns that into actuator commands (wheel speeds, thrusts, ...),
+  saturated to the actuator limits;
+* ``twist(u, eta)`` gives the body twist the base achieves with commands ``u``:
+  ``(v_body [m/s], w_body [rad/s])``, both in body axes;
+* ``step(u, dt)`` advances internal state (the car's steering angle);
+* ``constraints(eta)`` (non-holonomic bases) gives the Pfaffian matrix ``A(q)`` with
+  ``A(q) q_dot = 0``.
+
+The simulator integrates the pose from the body twist with the exact rotation update.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from kinstack._core import InvalidArgumentError
+
+ANGLE_AXES = ("roll", "pitch", "yaw")
+LINEAR_AXES = ("x", "y", "z")
+
+
+def rpy_rates_to_body_rates(roll: float, pitch: float, rates: np.ndarray) -> np.ndarray:
+    """Body angular velocity [p, q, r] from RPY rates [roll_dot, pitch_dot, yaw_dot] for
+    R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    sr, cr, sp, cp = math.sin(roll), math.cos(roll), math.sin(pitch), math.cos(pitch)
+    dr, dp, dy = rates
+    return np.array([dr - sp * dy, cr * dp + sr * cp * dy, -sr * dp + cr * cp * dy])
+
+
+def desired_body_twist(axes, zeta_base, eta):
+    """The body twist the controller asks for: uncontrolled rates and velocities are zero."""
+    rates = np.zeros(3)
+    v = np.zeros(3)
+    for axis, value in zip(axes, zeta_base):
+        if axis in ANGLE_AXES:
+            rates[ANGLE_AXES.index(axis)] = value
+        else:
+            v[LINEAR_AXES.index(axis)] = value
+    return v, rpy_rates_to_body_rates(eta[3], eta[4], rates)
+
+
+def _check_positive(name: str, value: float) -> float:
+    value = float(value)
+    if not math.isfinite(value) or value <= 0:
+        raise InvalidArgumentError(f"{name} must be finite and > 0, received {value}")
+    return value
+
+
+def _scale_to_limits(u: np.ndarray, limits: np.ndarray) -> np.ndarray:
+    """Scales u uniformly so that |u_i| <= limits_i (keeps the direction)."""
+    ratio = np.max(np.abs(u) / limits) if len(u) else 0.0
+    return u / ratio if ratio > 1.0 else u
+
+
+class BaseModel:
+    """Interface of a base model; see the module docstring."""
+
+    name = "base"
+    axes: tuple[str, ...] = ()
+    actuator_names: tuple[str, ...] = ()
+
+    def reset(self) -> None:
+        """Clears internal state."""
+
+    def command(self, zeta_base: np.ndarray, eta: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def twist(self, u: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+    def step(self, u: np.ndarray, dt: float) -> None:
+        """Advances internal state by dt [s] under commands u."""
+
+    def constraints(self, eta: np.ndarray):
+        """Pfaffian constraint matrix A(q), or None for holonomic bases."""
+        return None
+
+    def check_axes(self, robot_axes) -> None:
+        if tuple(robot_axes) != tuple(self.axes):
+            raise InvalidArgumentError(
+                f"base model {self.name!r} controls the axes {self.axes}, but the robot's base axes are "
+                f"{tuple(robot_axes)}; build the robot with base={self.axes!r}"
+            )
+
+
+class FixedBase(BaseModel):
+    """No base motion (a fixed-base arm)."""
+
+    name = "fixed"
+
+    def command(self, zeta_base, eta):
+        return np.zeros(0)
+
+    def twist(self, u, eta):
+        return np.zeros(3), np.zeros(3)
+
+
+@dataclass
+class Girona500(BaseModel):
+    """Holonomic AUV, 4 controlled DOF: surge, sway, heave [m/s] and heading rate [rad/s].
+
+    Roll and pitch are not controlled: the vehicle is passively stable in them, so they keep
+    their trim (measured) values, which still enter the kinematics through eta. Actuators are the
+    set-points ``(u, v, w, yaw_rate)`` of the vehicle's own velocity controller, limited to
+    ``max_linear`` [m/s] and ``max_yaw_rate`` [rad/s] (uniform scaling); with non-zero trim the
+    heading rate maps to the body rates ``E(roll, pitch) [0, 0, yaw_rate]``.
+    """
+
+    max_linear: float = 1.0
+    max_yaw_rate: float = 0.6
+    name = "girona500"
+    axes = ("yaw", "x", "y", "z")
+    actuator_names = ("u", "v", "w", "yaw_rate")
+
+    def __post_init__(self):
+        _check_positive("max_linear", self.max_linear)
+        _check_positive("max_yaw_rate", self.max_yaw_rate)
+
+    def command(self, zeta_base, eta):
+        u = np.asarray(zeta_base, dtype=float)[[1, 2, 3, 0]]  # (yaw, x, y, z) -> (u, v, w, yaw_rate)
+        return _scale_to_limits(u, np.array([self.max_linear] * 3 + [self.max_yaw_rate]))
+
+    def twist(self, u, eta):
+        return np.array(u[:3]), rpy_rates_to_body_rates(eta[3], eta[4], np.array([0.0, 0.0, u[3]]))
+
+
+@dataclass
+class Mecanum(BaseModel):
+    """Holonomic mecanum base with four Swedish wheels (order FL, FR, RL, RR), 3 DOF.
+
+    Wheel angular speeds [rad/s] from the body twist ``(v_x, v_y, w_z)``:
+    ``w_i = (v_x -+ v_y -+ (lx + ly) w_z) / r`` (the usual 45-degree roller layout), where ``lx``
+    and ``ly`` are the half wheel base and half track [m] and ``r`` the wheel radius [m].
+    """
+
+    wheel_radius: float = 0.05
+    half_length: float = 0.228
+    half_width: float = 0.158
+    max_wheel_speed: float = 20.0
+    name = "mecanum"
+    axes = ("yaw", "x", "y")
+    actuator_names = ("wheel_fl", "wheel_fr", "wheel_rl", "wheel_rr")
+
+    def __post_init__(self):
+        for n in ("wheel_radius", "half_length", "half_width", "max_wheel_speed"):
+            _check_positive(n, getattr(self, n))
+        k = self.half_length + self.half_width
+        self.inverse = np.array([[1, -1, -k], [1, 1, k], [1, 1, -k], [1, -1, k]]) / self.wheel_radius
+        self.forward = np.linalg.pinv(self.inverse)
+
+    def wheel_speeds(self, vx, vy, wz):
+        return self.inverse @ np.array([vx, vy, wz])
+
+    def command(self, zeta_base, eta):
+        v, w = desired_body_twist(self.axes, zeta_base, eta)
+        return _scale_to_limits(self.wheel_speeds(v[0], v[1], w[2]), np.full(4, self.max_wheel_speed))
+
+    def twist(self, u, eta):
+        vx, vy, wz = self.forward @ np.asarray(u)
+        return np.array([vx, vy, 0.0]), np.array([0.0, 0.0, wz])
+
+
+@dataclass
+class Unicycle(BaseModel):
+    """Non-holonomic unicycle, q = [x, y, theta]: forward speed v [m/s] and turn rate w [rad/s].
+
+    Constraint (no lateral motion): ``[sin(theta), -cos(theta), 0] q_dot = 0``.
+    """
+
+    max_speed: float = 0.5
+    max_turn_rate: float = 1.5
+    name = "unicycle"
+    axes = ("yaw", "x")
+    actuator_names = ("v", "w")
+
+    def __post_init__(self):
+        _check_positive("max_speed", self.max_speed)
+        _check_positive("max_turn_rate", self.max_turn_rate)
+
+    def command(self, zeta_base, eta):
+        v, w = desired_body_twist(self.axes, zeta_base, eta)
+        return _scale_to_limits(np.array([v[0], w[2]]), np.array([self.max_speed, self.max_turn_rate]))
+
+    def twist(self, u, eta):
+        return np.array([u[0], 0.0, 0.0]), np.array([0.0, 0.0, u[1]])
+
+    def constraints(self, eta):
+        th = eta[5]
+        return np.array([[math.sin(th), -math.cos(th), 0.0]])
+
+
+@dataclass
+class DifferentialDrive(Unicycle):
+    """Differential drive: two wheels ``track`` [m] apart, rim speeds v1 (left), v2 (right) [m/s].
+
+    The lecture's relations: ``theta_dot = (v2 - v1) / L``, forward speed ``(v1 + v2) / 2``,
+    turning radius ``R = L/2 (v1 + v2) / (v2 - v1)``; special cases ``v1 = v2`` (straight,
+    R = inf), ``v1 = -v2`` (turn on the spot, R = 0, ``theta_dot = 2 v2 / L``), ``v1 = 0``
+    (pivot about the left wheel, R = L/2, ``theta_dot = v2 / L``).
+    """
+
+    track: float = 0.23
+    max_wheel_speed: float = 0.7
+    name = "differential_drive"
+    actuator_names = ("v_left", "v_right")
+
+    def __post_init__(self):
+        _check_positive("track", self.track)
+        _check_positive("max_wheel_speed", self.max_wheel_speed)
+
+    def wheel_speeds(self, v: float, w: float) -> np.ndarray:
+        return np.array([v - w * self.track / 2, v + w * self.track / 2])
+
+    def body_speeds(self, v1: float, v2: float) -> tuple[float, float]:
+        return (v1 + v2) / 2, (v2 - v1) / self.track
+
+    def turning_radius(self, v1: float, v2: float) -> float:
+        """Signed radius [m] of the path of the axle centre (inf when going straight)."""
+        if v2 == v1:
+            return math.inf
+        return self.track / 2 * (v1 + v2) / (v2 - v1)
+
+    def command(self, zeta_base, eta):
+        v, w = desired_body_twist(self.axes, zeta_base, eta)
+        return _scale_to_limits(self.wheel_speeds(v[0], w[2]), np.full(2, self.max_wheel_speed))
+
+    def twist(self, u, eta):
+        v, w = self.body_speeds(u[0], u[1])
+        return np.array([v, 0.0, 0.0]), np.array([0.0, 0.0, w])
+
+
+@dataclass
+class CarLike(BaseModel):
+    """Car-like, rear-wheel drive, q = [x_R, y_R, theta, alpha] (rear-axle centre, steering).
+
+    ``x_R_dot = v cos(theta)``, ``y_R_dot = v sin(theta)``, ``theta_dot = v tan(alpha) / L``.
+    A car has no independent yaw rate: the controller's yaw-rate command ``psi_dot`` becomes the
+    steering angle that would produce it at the commanded speed, ``alpha = atan(L psi_dot / v)``,
+    limited to ``max_steering`` [rad] and reached at ``max_steering_rate`` [rad/s]. Below
+    ``min_speed`` [m/s] the steering is held (turning on the spot is impossible), so the arm and
+    the forward motion must do the work. Constraints, as in the lecture:
+    ``[sin th, -cos th, 0, 0] q_dot = 0`` and ``[sin(th+a), -cos(th+a), -L cos a, 0] q_dot = 0``.
+    """
+
+    wheelbase: float = 0.5
+    max_speed: float = 0.5
+    max_steering: float = 0.6
+    max_steering_rate: float = 1.0
+    min_speed: float = 0.02
+    name = "car_like"
+    axes = ("yaw", "x")
+    actuator_names = ("v", "steering")
+    steering: float = field(default=0.0, init=False)
+
+    def __post_init__(self):
+        for n in ("wheelbase", "max_speed", "max_steering", "max_steering_rate", "min_speed"):
+            _check_positive(n, getattr(self, n))
+
+    def reset(self):
+        self.steering = 0.0
+
+    def command(self, zeta_base, eta):
+        v, w = desired_body_twist(self.axes, zeta_base, eta)
+        speed = float(np.clip(v[0], -self.max_speed, self.max_speed))
+        if abs(speed) > self.min_speed:
+            alpha = math.atan(self.wheelbase * w[2] / speed)
+        else:
+            alpha = self.steering
+        return np.array([speed, float(np.clip(alpha, -self.max_steering, self.max_steering))])
+
+    def step(self, u, dt):
+        change = np.clip(u[1] - self.steering, -self.max_steering_rate * dt, self.max_steering_rate * dt)
+        self.steering += float(change)
+
+    def twist(self, u, eta):
+        return np.array([u[0], 0.0, 0.0]), np.array([0.0, 0.0, u[0] * math.tan(self.steering) / self.wheelbase])
+
+    def constraints(self, eta):
+        th, a, L = eta[5], self.steering, self.wheelbase
+        return np.array(
+            [[math.sin(th), -math.cos(th), 0.0, 0.0], [math.sin(th + a), -math.cos(th + a), -L * math.cos(a), 0.0]]
+        )
+
+
+class ThrusterVehicle(BaseModel):
+    """Redundant vehicle: more thrusters than controlled DOF.
+
+    Each thruster ``i`` at body position ``p_i`` [m] pushing along the unit vector ``d_i`` gives
+    the column ``[d_i; p_i x d_i]`` of the 6 x n thruster configuration matrix ``B`` (forces [N],
+    torques [N m] per unit command). The controlled DOF select rows of ``B`` (``x, y, z`` forces,
+    ``yaw`` torque). At the velocity level each DOF is a linear damper, ``tau = D nu``
+    (``damping`` [N s/m] or [N m s/rad] per controlled DOF), so the demanded generalised force is
+    ``tau = D nu_des`` and the allocation is the weighted pseudo-inverse
+    ``u = W^-1 B^T (B W^-1 B^T)^+ tau`` over the healthy thrusters (``weights`` W per thruster).
+    Commands beyond ``max_thrust`` are scaled down uniformly, which keeps the direction of
+    ``tau``. ``fail(i)`` removes thruster i: it produces nothing and the allocation is redone over
+    the others.
+    """
+
+    name = "thrusters"
+
+    def __init__(self, thrusters, axes=("yaw", "x", "y", "z"), damping=None, weights=None, max_thrust=50.0):
+        self.axes = tuple(axes)
+        for a in self.axes:
+            if a not in ("yaw", "x", "y", "z"):
+                raise InvalidArgumentError(f"thruster vehicles control x, y, z and yaw; axis {a!r} is not supported")
+        if len(thrusters) <= len(self.axes):
+            raise InvalidArgumentError(
+                f"a redundant vehicle needs more thrusters ({len(thrusters)}) than controlled DOF ({len(self.axes)})"
+            )
+        self.actuator_names = tuple(t[0] for t in thrusters)
+        cols = []
+        for name, pos, direction in thrusters:
+            d = np.asarray(direction, dtype=float)
+            if d.shape != (3,) or not np.isfinite(d).all() or np.linalg.norm(d) < 1e-9:
+                raise InvalidArgumentError(f"thruster {name!r}: direction must be a non-zero 3-vector")
+            d = d / np.linalg.norm(d)
+            p = np.asarray(pos, dtype=float)
+            if p.shape != (3,) or not np.isfinite(p).all():
+                raise InvalidArgumentError(f"thruster {name!r}: position must be a finite 3-vector")
+            cols.append(np.concatenate([d, np.cross(p, d)]))
+        self.B_full = np.array(cols).T  # 6 x n
+        self.rows = [{"x": 0, "y": 1, "z": 2, "yaw": 5}[a] for a in self.axes]
+        self.B = self.B_full[self.rows]
+        self.damping = np.full(len(self.axes), 40.0) if damping is None else np.asarray(damping, dtype=float)
+        if self.damping.shape != (len(self.axes),) or np.any(self.damping <= 0):
+            raise InvalidArgumentError(f"damping: expected {len(self.axes)} positive values, one per controlled DOF")
+        self.weights = np.ones(len(thrusters)) if weights is None else np.asarray(weights, dtype=float)
+        if self.weights.shape != (len(thrusters),) or np.any(self.weights <= 0):
+            raise InvalidArgumentError(f"weights: expected {len(thrusters)} positive values, one per thruster")
+        self.max_thrust = _check_positive("max_thrust", max_thrust)
+        self.healthy = np.ones(len(thrusters), dtype=bool)
+        self._update_allocation()
+        if np.linalg.matrix_rank(self.B) < len(self.axes):
+            raise InvalidArgumentError("the thrusters cannot actuate every controlled DOF (B has too low a rank)")
+
+    def _update_allocation(self):
+        Winv = np.diag(np.where(self.healthy, 1.0 / self.weights, 0.0))
+        self.allocation = Winv @ self.B.T @ np.linalg.pinv(self.B @ Winv @ self.B.T)
+
+    def reset(self):
+        self.healthy[:] = True
+        self._update_allocation()
+
+    def fail(self, index: int) -> None:
+        """Thruster ``index`` stops; the allocation is redone over the remaining ones."""
+        if not 0 <= index < len(self.healthy):
+            raise InvalidArgumentError(f"thruster index {index} out of range (0 to {len(self.healthy) - 1})")
+        self.healthy[index] = False
+        self._update_allocation()
+
+    def allocate(self, tau: np.ndarray) -> np.ndarray:
+        """Thruster commands for the generalised force tau (controlled rows), saturated."""
+        u = self.allocation @ tau
+        return _scale_to_limits(u, np.full(len(u), self.max_thrust))
+
+    def generalized_force(self, u: np.ndarray) -> np.ndarray:
+        return self.B @ (np.asarray(u) * self.healthy)
+
+    def command(self, zeta_base, eta):
+        v, w = desired_body_twist(self.axes, zeta_base, eta)
+        nu = np.array([{"x": v[0], "y": v[1], "z": v[2], "yaw": w[2]}[a] for a in self.axes])
+        return self.allocate(self.damping * nu)
+
+    def twist(self, u, eta):
+        nu = self.generalized_force(u) / self.damping
+        v, w = np.zeros(3), np.zeros(3)
+        for a, value in zip(self.axes, nu):
+            if a == "yaw":
+                w[2] = value
+            else:
+                v["xyz".index(a)] = value
+        return v, w
+
+
+# Thruster layouts of the shipped robots (name, body position [m], unit direction); the same
+# numbers place the thruster links in urdf/generate.py (a test checks they agree).
+_S = 0.7071067811865476
+THRUSTER_LAYOUTS = {
+    "thruster_auv_arm": [
+        ("thruster_hfl", (0.5, 0.3, 0.0), (_S, -_S, 0.0)),
+        ("thruster_hfr", (0.5, -0.3, 0.0), (_S, _S, 0.0)),
+        ("thruster_hrl", (-0.5, 0.3, 0.0), (_S, _S, 0.0)),
+        ("thruster_hrr", (-0.5, -0.3, 0.0), (_S, -_S, 0.0)),
+        ("thruster_vfl", (0.4, 0.25, -0.1), (0.0, 0.0, 1.0)),
+        ("thruster_vfr", (0.4, -0.25, -0.1), (0.0, 0.0, 1.0)),
+        ("thruster_vrl", (-0.4, 0.25, -0.1), (0.0, 0.0, 1.0)),
+        ("thruster_vrr", (-0.4, -0.25, -0.1), (0.0, 0.0, 1.0)),
+    ],
+}
+
+BASE_MODELS = {
+    "fixed": FixedBase,
+    "girona500": Girona500,
+    "mecanum": Mecanum,
+    "unicycle": Unicycle,
+    "differential_drive": DifferentialDrive,
+    "car_like": CarLike,
+    "thrusters": ThrusterVehicle,
+}

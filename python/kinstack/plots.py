@@ -1,0 +1,172 @@
+"""Plots of a run (matplotlib, Agg backend): errors, activations, joints against their limits,
+quasi-velocities, base and tip paths (from above and in 3D), and an animated GIF."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
+
+from kinstack.sim import Log  # noqa: E402
+
+
+def _save(fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_errors(log: Log, path: Path, title: str = "") -> Path:
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for i, name in enumerate(log.task_names):
+        e = log.task_errors[:, i]
+        if np.isfinite(e).any():
+            ax.semilogy(log.t, np.maximum(e, 1e-9), label=name)
+    if np.isfinite(log.goal_error).any():
+        ax.semilogy(log.t, np.maximum(log.goal_error, 1e-9), "k--", lw=1, label="goal position error [m]")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("task error norm")
+    ax.set_title(f"{title}: task errors".strip(": "))
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    return _save(fig, path)
+
+
+def plot_activations(log: Log, path: Path, title: str = "") -> Path:
+    set_tasks = [i for i, n in enumerate(log.task_names) if n.startswith(("joint_limit", "obstacle"))]
+    fig, ax = plt.subplots(figsize=(8, 1.2 + 0.45 * max(len(set_tasks), 1)))
+    for row, i in enumerate(set_tasks):
+        ax.step(log.t, 2.5 * row + log.activations[:, i], where="post", label=log.task_names[i])
+    ax.set_yticks([2.5 * r for r in range(len(set_tasks))], [log.task_names[i] for i in set_tasks], fontsize=7)
+    ax.set_xlabel("time [s]")
+    ax.set_title(f"{title}: set-task activations (each row -1 / 0 / +1)".strip(": "))
+    ax.grid(True, alpha=0.3)
+    return _save(fig, path)
+
+
+def plot_joints(log: Log, path: Path, title: str = "") -> Path:
+    n = log.q.shape[1]
+    fig, axes = plt.subplots(n, 1, figsize=(8, 1.6 * n + 0.5), sharex=True, squeeze=False)
+    for j in range(n):
+        ax = axes[j, 0]
+        ax.plot(log.t, log.q[:, j], label="q")
+        lo, hi = log.joint_limits[j]
+        if np.isfinite(lo):
+            ax.axhline(lo, color="r", lw=1)
+            ax.axhline(hi, color="r", lw=1, label="limits")
+        if j in log.limit_thresholds:
+            lo, hi, a, d = log.limit_thresholds[j]
+            for v in (lo + a, hi - a):
+                ax.axhline(v, color="orange", ls="--", lw=0.8)
+            for v in (lo + d, hi - d):
+                ax.axhline(v, color="green", ls=":", lw=0.8)
+        ax.set_ylabel(f"{log.joint_names[j]}\n[rad]", fontsize=7)
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].set_title(f"{title}: joints, limits (red), activation (orange) and deactivation (green) thresholds".strip(": "), fontsize=9)
+    axes[-1, 0].set_xlabel("time [s]")
+    return _save(fig, path)
+
+
+def plot_velocities(log: Log, path: Path, title: str = "") -> Path:
+    fig, ax = plt.subplots(figsize=(8, 4))
+    labels = [f"base {a}" for a in log.base_axes] + list(log.joint_names)
+    for k in range(log.zeta.shape[1]):
+        ax.plot(log.t, log.zeta[:, k], label=labels[k], ls="-" if k < len(log.base_axes) else "--")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("zeta [rad/s or m/s]")
+    ax.set_title(f"{title}: quasi-velocities".strip(": "))
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, ncol=3)
+    return _save(fig, path)
+
+
+def plot_paths_top(log: Log, path: Path, title: str = "") -> Path:
+    fig, ax = plt.subplots(figsize=(6, 6))
+    ax.plot(log.eta[:, 0], log.eta[:, 1], label="base")
+    ax.plot(log.tip[:, 0], log.tip[:, 1], label="tip")
+    ax.plot(*log.tip[0, :2], "go", label="start")
+    for c, r, a, _ in log.obstacles:
+        ax.add_patch(plt.Circle(c[:2], r, color="r", alpha=0.3))
+        ax.add_patch(plt.Circle(c[:2], a, color="r", fill=False, ls="--"))
+    if log.goals is not None:
+        ax.plot(log.goals[:, 0], log.goals[:, 1], "k*", ms=10, label="goals")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"{title}: paths from above".strip(": "))
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def plot_paths_3d(log: Log, path: Path, title: str = "") -> Path:
+    fig = plt.figure(figsize=(7, 6))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(*log.eta[:, :3].T, label="base")
+    ax.plot(*log.tip.T, label="tip")
+    u, v = np.mgrid[0 : 2 * np.pi : 16j, 0 : np.pi : 8j]
+    for c, r, _, _ in log.obstacles:
+        ax.plot_wireframe(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v), c[2] + r * np.cos(v), color="r", lw=0.5)
+    if log.goals is not None:
+        ax.scatter(*log.goals.T, marker="*", s=80, color="k", label="goals")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.set_title(f"{title}: paths in 3D".strip(": "))
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def animate(log: Log, robot, path: Path, title: str = "", frames: int = 50) -> Path:
+    """Skeleton of the robot (body origin, joints, tip) from above and from the side."""
+    idx = np.linspace(0, len(log.t) - 1, frames).astype(int)
+    pts = np.array([robot.link_points(log.eta[i], log.q[i]) for i in idx])
+    fig, (top, side) = plt.subplots(1, 2, figsize=(9, 4.5))
+    lo = np.minimum(pts.reshape(-1, 3).min(axis=0), log.tip.min(axis=0)) - 0.3
+    hi = np.maximum(pts.reshape(-1, 3).max(axis=0), log.tip.max(axis=0)) + 0.3
+    for ax, (a, b), names in ((top, (0, 1), ("x", "y")), (side, (0, 2), ("x", "z"))):
+        ax.set_xlim(lo[a], hi[a])
+        ax.set_ylim(lo[b], hi[b])
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_xlabel(f"{names[0]} [m]")
+        ax.set_ylabel(f"{names[1]} [m]")
+        ax.grid(True, alpha=0.3)
+        for c, r, _, _ in log.obstacles:
+            ax.add_patch(plt.Circle((c[a], c[b]), r, color="r", alpha=0.3))
+        if log.goals is not None:
+            ax.plot(log.goals[:, a], log.goals[:, b], "k*", ms=9)
+        ax.plot(log.tip[:, a], log.tip[:, b], color="0.7", lw=0.8)
+    lines = [top.plot([], [], "o-", lw=2)[0], side.plot([], [], "o-", lw=2)[0]]
+    label = fig.suptitle("")
+
+    def draw(k):
+        P = pts[k]
+        lines[0].set_data(P[:, 0], P[:, 1])
+        lines[1].set_data(P[:, 0], P[:, 2])
+        label.set_text(f"{title}  t = {log.t[idx[k]]:.1f} s")
+        return lines
+
+    FuncAnimation(fig, draw, frames=frames).save(path, writer=PillowWriter(fps=10))
+    plt.close(fig)
+    return path
+
+
+def plot_all(log: Log, robot, out: Path, title: str = "", animation: bool = True) -> list[Path]:
+    out = Path(out)
+    paths = [
+        plot_errors(log, out / "errors.png", title),
+        plot_activations(log, out / "activations.png", title),
+        plot_joints(log, out / "joints.png", title),
+        plot_velocities(log, out / "velocities.png", title),
+        plot_paths_top(log, out / "paths_top.png", title),
+        plot_paths_3d(log, out / "paths_3d.png", title),
+    ]
+    if animation:
+        paths.append(animate(log, robot, out / "animation.gif", title))
+    return paths

@@ -1,0 +1,90 @@
+"""Runs a scenario: simulation, summary.json, log.npz and the plots."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from kinstack import scenario as S
+from kinstack.sim import Log, simulate
+from kinstack.tasks import JointLimit, Obstacle
+
+
+def summarize(log: Log, sc: S.Scenario) -> dict:
+    """The figures of a run (units in the key descriptions of the README)."""
+    err = log.goal_error
+    tol = sc.tolerance
+    n_goals = max(len(sc.goals), 1)
+    on_last_goal = log.goal_index == n_goals - 1 if len(sc.goals) else np.ones(len(err), dtype=bool)
+    converged = bool(len(err) and np.isfinite(err[-1]) and err[-1] < tol and on_last_goal[-1])
+    time_to_converge = None
+    if converged:
+        bad = np.nonzero(~((err < tol) & on_last_goal))[0]
+        time_to_converge = float(log.t[bad[-1] + 1]) if len(bad) else 0.0
+    lim = log.joint_limits
+    finite = np.isfinite(lim).all(axis=1)
+    violation = 0.0
+    if finite.any():
+        over = np.maximum(log.q[:, finite] - lim[finite, 1], lim[finite, 0] - log.q[:, finite])
+        violation = float(max(0.0, over.max()))
+    switches = {}
+    for i, task in enumerate(sc.tasks):
+        if isinstance(task, (JointLimit, Obstacle)):
+            switches[task.name] = int(np.count_nonzero(np.diff(log.activations[:, i]) != 0))
+    return {
+        "scenario": sc.name,
+        "final_position_error": float(err[-1]) if len(err) and np.isfinite(err[-1]) else None,
+        "min_obstacle_clearance": float(log.clearances.min()) if log.clearances.size else None,
+        "max_joint_limit_violation": violation,
+        "activation_switches": switches,
+        "base_path_length": float(np.sum(np.linalg.norm(np.diff(log.eta[:, :3], axis=0), axis=1))),
+        "tip_path_length": float(np.sum(np.linalg.norm(np.diff(log.tip, axis=0), axis=1))),
+        "duration": float(sc.duration),
+        "converged": converged,
+        "time_to_converge": time_to_converge,
+        "goals_reached": int(log.goal_index[-1] + (1 if converged else 0)) if len(sc.goals) else int(converged),
+        "max_speed": float(np.max(np.abs(log.zeta))) if log.zeta.size else 0.0,
+        "tolerance": tol,
+    }
+
+
+def check_expectations(summary: dict, sc: S.Scenario) -> list[str]:
+    """Failures of the scenario's own goals ([expect] table, plus no set task violated)."""
+    problems = []
+    e = sc.expect
+    if e.get("converged", True) and not summary["converged"]:
+        problems.append(f"did not converge (final error {summary['final_position_error']} m, tolerance {sc.tolerance} m)")
+    if "max_final_error" in e and (summary["final_position_error"] or math.inf) > e["max_final_error"]:
+        problems.append(f"final error {summary['final_position_error']} m > {e['max_final_error']} m")
+    if summary["min_obstacle_clearance"] is not None and summary["min_obstacle_clearance"] < e.get("min_clearance", 0.0):
+        problems.append(f"obstacle clearance {summary['min_obstacle_clearance']:.4f} m < {e.get('min_clearance', 0.0)} m")
+    if summary["max_joint_limit_violation"] > e.get("max_joint_limit_violation", 0.0):
+        problems.append(f"joint limits violated by {summary['max_joint_limit_violation']:.4f}")
+    return problems
+
+
+def run(scenario, out_dir=None, duration: float | None = None, progress: bool = False, plots: bool = True,
+        animation: bool = True) -> tuple[Log, dict]:
+    """Loads (if given a path or name), simulates and, with ``out_dir``, writes summary.json,
+    log.npz and the plots. ``duration`` [s] shortens the run."""
+    sc = scenario if isinstance(scenario, S.Scenario) else S.load(scenario)
+    if duration is not None:
+        sc.duration = float(duration)
+    log = simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, sc.duration, sc.control_rate, sc.plant_rate,
+                   goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance,
+                   events=[(t, f) for t, f, _ in sc.events], progress=progress)
+    summary = summarize(log, sc)
+    summary["problems"] = check_expectations(summary, sc)
+    if out_dir is not None:
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        log.save(out / "log.npz")
+        if plots:
+            from kinstack import plots as P
+
+            summary["plots"] = [p.name for p in P.plot_all(log, sc.robot, out, title=sc.name, animation=animation)]
+        (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return log, summary

@@ -1,0 +1,341 @@
+"""Scenario files: TOML descriptions of a closed-loop run, validated key by key.
+
+A scenario names a robot, a base model, the task stack in priority order, goals, obstacles,
+the duration and the rates. Every error names the file, the key and what was expected.
+See ``scenarios/*.toml`` for complete examples and the README for the reference.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from kinstack import bases as B
+from kinstack import tasks as T
+from kinstack._core import Error, InvalidArgumentError, Robot, TaskPriority
+from kinstack.robots import ROBOTS, urdf_path
+
+SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+
+
+class ScenarioError(InvalidArgumentError):
+    """A scenario file is invalid; the message names the file and the key."""
+
+
+# --- schema helpers -----------------------------------------------------------------------
+class _Ctx:
+    def __init__(self, source: str):
+        self.source = source
+
+    def fail(self, key: str, message: str):
+        raise ScenarioError(f"scenario {self.source}: {key}: {message}")
+
+    def table(self, value, key, allowed: dict[str, bool]):
+        """Checks a table: `allowed` maps key -> required."""
+        if not isinstance(value, dict):
+            self.fail(key, f"expected a table, received {type(value).__name__}")
+        for k in value:
+            if k not in allowed:
+                self.fail(f"{key}.{k}" if key else k, f"unknown key; valid keys here: {', '.join(sorted(allowed))}")
+        for k, required in allowed.items():
+            if required and k not in value:
+                self.fail(f"{key}.{k}" if key else k, "missing required key")
+        return value
+
+    def number(self, value, key, minimum=None, exclusive=False):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            self.fail(key, f"expected a number, received {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            self.fail(key, f"expected a finite number, received {value}")
+        if minimum is not None and (value < minimum or (exclusive and value == minimum)):
+            self.fail(key, f"expected a number {'>' if exclusive else '>='} {minimum}, received {value}")
+        return value
+
+    def vector(self, value, key, size=None):
+        if not isinstance(value, list) or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+            self.fail(key, f"expected an array of numbers, received {value!r}")
+        if size is not None and len(value) != size:
+            self.fail(key, f"expected {size} numbers, received {len(value)}")
+        arr = np.array(value, dtype=float)
+        if not np.isfinite(arr).all():
+            self.fail(key, "expected finite numbers")
+        return arr
+
+    def string(self, value, key, choices=None):
+        if not isinstance(value, str):
+            self.fail(key, f"expected a string, received {value!r}")
+        if choices is not None and value not in choices:
+            self.fail(key, f"unknown value {value!r}; expected one of: {', '.join(sorted(choices))}")
+        return value
+
+    def boolean(self, value, key):
+        if not isinstance(value, bool):
+            self.fail(key, f"expected true or false, received {value!r}")
+        return value
+
+
+TASK_KEYS = {
+    "position": {"type": True, "gain": False, "target": False, "name": False},
+    "orientation": {"type": True, "gain": False, "target_rpy": True, "name": False},
+    "pose": {"type": True, "gain": False, "target": False, "target_rpy": False, "name": False},
+    "joint_position": {"type": True, "gain": False, "joint": True, "target": True, "name": False},
+    "configuration": {"type": True, "gain": False, "target": True, "name": False},
+    "base_position": {"type": True, "gain": False, "target": True, "name": False},
+    "base_heading": {"type": True, "gain": False, "target": True, "name": False},
+    "joint_limit": {"type": True, "joints": False, "activation": True, "deactivation": True, "rate": False},
+    "obstacle": {"type": True, "center": True, "radius": True, "activation": True, "deactivation": True,
+                 "rate": False, "one_row": False, "name": False},
+}
+TOP_KEYS = {"name": False, "description": False, "robot": True, "base": False, "initial": True, "controller": False,
+            "tasks": True, "goals": False, "simulation": True, "events": False, "expect": False}
+
+
+@dataclass
+class Scenario:
+    """A loaded scenario: everything needed to build and run it."""
+
+    name: str
+    description: str
+    source: str
+    robot: Robot
+    base: B.BaseModel
+    controller: TaskPriority
+    tasks: list
+    goal_task: Any
+    goals: list
+    eta0: np.ndarray
+    q0: np.ndarray
+    duration: float
+    control_rate: float
+    plant_rate: float
+    tolerance: float
+    events: list = field(default_factory=list)
+    expect: dict = field(default_factory=dict)
+
+
+def _robot(ctx: _Ctx, spec, base_axes, here: Path) -> Robot:
+    if isinstance(spec, str):
+        ctx.string(spec, "robot", ROBOTS)
+        file, tip, _ = ROBOTS[spec]
+        return Robot.from_urdf(str(urdf_path(spec)), tip, base=base_axes)
+    ctx.table(spec, "robot", {"urdf": True, "tip": True, "root": False})
+    path = Path(ctx.string(spec["urdf"], "robot.urdf"))
+    if not path.is_absolute():
+        path = here / path
+    try:
+        return Robot.from_urdf(str(path), ctx.string(spec["tip"], "robot.tip"),
+                               root=spec.get("root"), base=base_axes)
+    except Error as e:
+        ctx.fail("robot", str(e))
+
+
+def _base(ctx: _Ctx, spec) -> B.BaseModel:
+    if spec is None:
+        return B.FixedBase()
+    ctx.table(spec, "base", {k: False for k in spec} | {"model": True})
+    model = ctx.string(spec["model"], "base.model", B.BASE_MODELS)
+    params = {k: v for k, v in spec.items() if k != "model"}
+    if model == "thrusters":
+        ctx.table(params, "base", {"layout": False, "thrusters": False, "damping": False, "weights": False,
+                                   "max_thrust": False, "axes": False})
+        if "layout" in params:
+            layout = B.THRUSTER_LAYOUTS[ctx.string(params.pop("layout"), "base.layout", B.THRUSTER_LAYOUTS)]
+        elif "thrusters" in params:
+            layout = []
+            for i, t in enumerate(params.pop("thrusters")):
+                k = f"base.thrusters[{i}]"
+                ctx.table(t, k, {"name": True, "position": True, "direction": True})
+                layout.append((ctx.string(t["name"], k + ".name"), ctx.vector(t["position"], k + ".position", 3),
+                               ctx.vector(t["direction"], k + ".direction", 3)))
+        else:
+            ctx.fail("base", "a thruster vehicle needs 'layout' or 'thrusters'")
+        try:
+            return B.ThrusterVehicle(layout, **params)
+        except (TypeError, Error) as e:
+            ctx.fail("base", str(e))
+    cls = B.BASE_MODELS[model]
+    import dataclasses
+
+    valid = {f.name for f in dataclasses.fields(cls) if f.init} if dataclasses.is_dataclass(cls) else set()
+    for k, v in params.items():
+        if k not in valid:
+            ctx.fail(f"base.{k}", f"unknown parameter of base model {model!r}; valid: {', '.join(sorted(valid)) or 'none'}")
+        ctx.number(v, f"base.{k}", 0.0, exclusive=True)
+    try:
+        return cls(**params)
+    except Error as e:
+        ctx.fail("base", str(e))
+
+
+def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray):
+    key = f"tasks[{i}]"
+    if not isinstance(spec, dict):
+        ctx.fail(key, "expected a table")
+    kind = ctx.string(spec.get("type"), f"{key}.type", TASK_KEYS)
+    ctx.table(spec, key, TASK_KEYS[kind])
+    gain = ctx.number(spec.get("gain", 1.0), f"{key}.gain", 0.0)
+    from kinstack.sim import rotation_rpy
+
+    def rot(k):
+        return rotation_rpy(*ctx.vector(spec[k], f"{key}.{k}", 3))
+
+    def joint_ref(value, k):
+        if isinstance(value, bool) or not isinstance(value, (int, str)):
+            ctx.fail(k, f"expected a joint index or name, received {value!r}")
+        return value
+
+    made = []
+    if kind == "position":
+        made.append(T.Position(ctx.vector(spec["target"], f"{key}.target", 3) if "target" in spec else tip0, gain))
+    elif kind == "orientation":
+        made.append(T.Orientation(rot("target_rpy"), gain))
+    elif kind == "pose":
+        M = np.eye(4)
+        M[:3, 3] = ctx.vector(spec["target"], f"{key}.target", 3) if "target" in spec else tip0
+        if "target_rpy" in spec:
+            M[:3, :3] = rot("target_rpy")
+        made.append(T.Pose(M, gain))
+    elif kind == "joint_position":
+        made.append(T.JointPosition(joint_ref(spec["joint"], f"{key}.joint"), ctx.number(spec["target"], f"{key}.target"), gain))
+    elif kind == "configuration":
+        made.append(T.Configuration(ctx.vector(spec["target"], f"{key}.target", robot.n_joints), gain))
+    elif kind == "base_position":
+        made.append(T.BasePosition(ctx.vector(spec["target"], f"{key}.target", 3), gain))
+    elif kind == "base_heading":
+        made.append(T.BaseHeading(ctx.number(spec["target"], f"{key}.target"), gain))
+    elif kind == "joint_limit":
+        joints = spec.get("joints", "all")
+        if joints == "limited" or joints == "all":
+            finite = np.isfinite(robot.joint_limits).all(axis=1)
+            joints = [n for n, ok in zip(robot.joint_names, finite) if ok]
+        elif not isinstance(joints, list):
+            ctx.fail(f"{key}.joints", f"expected \"all\" or a list of joint indices or names, received {joints!r}")
+        a = ctx.number(spec["activation"], f"{key}.activation", 0.0)
+        d = ctx.number(spec["deactivation"], f"{key}.deactivation", 0.0)
+        if not d > a:
+            ctx.fail(f"{key}.deactivation", f"must be greater than activation ({a}) to avoid chatter, received {d}")
+        rate = ctx.number(spec.get("rate", 1.0), f"{key}.rate", 0.0, exclusive=True)
+        for j in joints:
+            made.append(T.JointLimit(joint_ref(j, f"{key}.joints"), a, d, rate=rate))
+    elif kind == "obstacle":
+        r = ctx.number(spec["radius"], f"{key}.radius", 0.0)
+        a = ctx.number(spec["activation"], f"{key}.activation", 0.0)
+        d = ctx.number(spec["deactivation"], f"{key}.deactivation", 0.0)
+        if not r < a < d:
+            ctx.fail(key, f"expected radius < activation < deactivation, received {r}, {a}, {d}")
+        made.append(T.Obstacle(ctx.vector(spec["center"], f"{key}.center", 3), r, a, d,
+                               ctx.number(spec.get("rate", 1.0), f"{key}.rate", 0.0, exclusive=True),
+                               ctx.boolean(spec.get("one_row", False), f"{key}.one_row")))
+    if "name" in spec:
+        made[0].name = ctx.string(spec["name"], f"{key}.name")
+    return made
+
+
+def load(path) -> Scenario:
+    """Loads and checks a scenario file; ``path`` may also be a shipped scenario's name."""
+    path = Path(path)
+    if not path.suffix and not path.exists():
+        shipped = SCENARIO_DIR / f"{path}.toml"
+        if not shipped.exists():
+            raise ScenarioError(f"unknown scenario {str(path)!r}; shipped scenarios: {', '.join(list_scenarios())}")
+        path = shipped
+    ctx = _Ctx(f"'{path}'")
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        from kinstack._core import FileError
+
+        raise FileError(f"scenario file '{path}' does not exist") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError(f"scenario '{path}': invalid TOML: {e}") from None
+    return from_dict(data, ctx, path.parent, path.stem)
+
+
+def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario") -> Scenario:
+    ctx.table(data, "", TOP_KEYS)
+    base = _base(ctx, data.get("base"))
+    robot = _robot(ctx, data["robot"], base.axes, here)
+    init = ctx.table(data["initial"], "initial", {"eta": False, "q": False})
+    eta0 = ctx.vector(init.get("eta", [0.0] * 6), "initial.eta", 6)
+    q0 = ctx.vector(init.get("q", [0.0] * robot.n_joints), "initial.q", robot.n_joints)
+    tip0 = robot.ee_pose(eta0, q0)[:3, 3]
+
+    if not isinstance(data["tasks"], list) or not data["tasks"]:
+        ctx.fail("tasks", "expected a non-empty array of tables ([[tasks]])")
+    stack = []
+    for i, spec in enumerate(data["tasks"]):
+        try:
+            stack += _task(ctx, spec, i, robot, tip0)
+        except ScenarioError:
+            raise
+        except Error as e:
+            ctx.fail(f"tasks[{i}]", str(e))
+    obstacles = [t for t in stack if isinstance(t, T.Obstacle) and t.name == "obstacle"]
+    for k, o in enumerate(obstacles):
+        o.name = f"obstacle[{k}]"
+    goal_task = next((t for t in reversed(stack) if isinstance(t, (T.Position, T.Pose))), None)
+
+    goals = []
+    for i, g in enumerate(data.get("goals", [])):
+        k = f"goals[{i}]"
+        ctx.table(g, k, {"position": False, "offset": False})
+        if ("position" in g) == ("offset" in g):
+            ctx.fail(k, "give exactly one of 'position' (world [m]) or 'offset' (from the initial tip [m])")
+        goals.append(ctx.vector(g["position"], k + ".position", 3) if "position" in g else tip0 + ctx.vector(g["offset"], k + ".offset", 3))
+    if goals and goal_task is None:
+        ctx.fail("goals", "goals need a position or pose task in the stack")
+
+    c = ctx.table(data.get("controller", {}), "controller", {"damping": False, "max_velocity": False, "tolerance": False})
+    mv = c.get("max_velocity")
+    if mv is not None:
+        mv = ctx.vector(mv, "controller.max_velocity", robot.dof) if isinstance(mv, list) else ctx.number(mv, "controller.max_velocity", 0.0, exclusive=True)
+    try:
+        controller = TaskPriority(robot, stack, damping=ctx.number(c.get("damping", 0.0), "controller.damping", 0.0),
+                                  max_velocity=mv, tolerance=ctx.number(c.get("tolerance", 1e-6), "controller.tolerance", 0.0))
+    except ScenarioError:
+        raise
+    except Error as e:
+        ctx.fail("tasks", str(e))
+
+    s = ctx.table(data["simulation"], "simulation", {"duration": True, "control_rate": False, "plant_rate": False, "tolerance": False})
+    control_rate = ctx.number(s.get("control_rate", 100.0), "simulation.control_rate", 0.0, exclusive=True)
+    plant_rate = ctx.number(s.get("plant_rate", 1000.0), "simulation.plant_rate", 0.0, exclusive=True)
+    ratio = plant_rate / control_rate
+    if abs(ratio - round(ratio)) > 1e-9:
+        ctx.fail("simulation.plant_rate", f"must be an integer multiple of control_rate ({control_rate} Hz), received {plant_rate}")
+
+    events = []
+    for i, e in enumerate(data.get("events", [])):
+        k = f"events[{i}]"
+        ctx.table(e, k, {"time": True, "action": True, "thruster": False})
+        time = ctx.number(e["time"], k + ".time", 0.0)
+        action = ctx.string(e["action"], k + ".action", {"fail_thruster"})
+        if not isinstance(base, B.ThrusterVehicle):
+            ctx.fail(k + ".action", "fail_thruster needs base.model = \"thrusters\"")
+        which = e.get("thruster")
+        index = base.actuator_names.index(which) if which in base.actuator_names else which
+        if not isinstance(index, int) or isinstance(index, bool) or not 0 <= index < len(base.actuator_names):
+            ctx.fail(k + ".thruster", f"expected a thruster index or one of: {', '.join(base.actuator_names)}; received {which!r}")
+        events.append((time, lambda robot, ctrl, b, i=index: b.fail(i), f"{action}({index})"))
+
+    expect = ctx.table(data.get("expect", {}), "expect", {"converged": False, "max_final_error": False, "min_clearance": False,
+                                                         "max_joint_limit_violation": False})
+    return Scenario(
+        name=ctx.string(data.get("name", default_name), "name"), description=ctx.string(data.get("description", ""), "description"),
+        source=ctx.source, robot=robot, base=base, controller=controller, tasks=stack, goal_task=goal_task, goals=goals,
+        eta0=eta0, q0=q0, duration=ctx.number(s["duration"], "simulation.duration", 0.0, exclusive=True),
+        control_rate=control_rate, plant_rate=plant_rate,
+        tolerance=ctx.number(s.get("tolerance", 0.01), "simulation.tolerance", 0.0, exclusive=True),
+        events=events, expect=dict(expect),
+    )
+
+
+def list_scenarios() -> list[str]:
+    """Names of the shipped scenarios."""
+    return sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))

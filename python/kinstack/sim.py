@@ -1,0 +1,235 @@
+"""Deterministic fixed-step closed-loop simulation of a vehicle-manipulator system.
+
+The plant runs at ``plant_rate`` [Hz]; the controller at ``control_rate`` [Hz], which must divide
+it. At each control step the controller gets the measured ``(eta, q)``, the base model turns the
+base part of ``zeta`` into actuator commands, and the arm joints get their rates. Between control
+steps the commands are held (zero-order hold) while the plant integrates: the base pose from the
+body twist the base model realises (exact rotation update ``R <- R exp([w] dt)``, not a
+small-angle shortcut), the joints from their rates.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from kinstack._core import InvalidArgumentError
+from kinstack.bases import BaseModel, FixedBase
+from kinstack.tasks import EqualityTask, JointLimit, Obstacle
+
+
+def rotation_rpy(roll, pitch, yaw):
+    cr, sr, cp, sp, cy, sy = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def rpy_from_rotation(R, yaw_hint=0.0):
+    pitch = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
+    roll = math.atan2(R[2, 1], R[2, 2])
+    yaw = math.atan2(R[1, 0], R[0, 0])
+    yaw += 2 * math.pi * round((yaw_hint - yaw) / (2 * math.pi))  # keep yaw continuous
+    return roll, pitch, yaw
+
+
+def exp_so3(w):
+    angle = np.linalg.norm(w)
+    K = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
+    if angle < 1e-12:
+        return np.eye(3) + K
+    return np.eye(3) + math.sin(angle) / angle * K + (1 - math.cos(angle)) / angle**2 * K @ K
+
+
+def integrate_pose(eta, v_body, w_body, dt):
+    """Pose after dt [s] under a constant body twist: R' = R exp([w] dt), p' = p + R_mid v dt."""
+    R = rotation_rpy(*eta[3:])
+    R_mid = R @ exp_so3(np.asarray(w_body) * dt / 2)
+    R_new = R @ exp_so3(np.asarray(w_body) * dt)
+    out = np.empty(6)
+    out[:3] = eta[:3] + R_mid @ np.asarray(v_body) * dt
+    out[3:] = rpy_from_rotation(R_new, yaw_hint=eta[5])
+    return out
+
+
+@dataclass
+class Log:
+    """Time series of one run (one row per control step), numpy arrays."""
+
+    t: np.ndarray
+    eta: np.ndarray
+    q: np.ndarray
+    zeta: np.ndarray
+    actuators: np.ndarray
+    task_errors: np.ndarray  # (steps, n_tasks): norm of each task's error (NaN for set tasks)
+    activations: np.ndarray  # (steps, n_tasks)
+    tip: np.ndarray  # (steps, 3) tip position [m]
+    clearances: np.ndarray  # (steps, n_obstacles): |p_tip - c| - r [m]
+    limit_margins: np.ndarray  # (steps, n_joints): min(q - lower, upper - q), inf if unlimited
+    goal_error: np.ndarray  # (steps,) position error of the goal task [m]
+    goal_index: np.ndarray  # (steps,) index of the goal being tracked
+    task_names: list[str] = field(default_factory=list)
+    actuator_names: list[str] = field(default_factory=list)
+    base_axes: list[str] = field(default_factory=list)
+    joint_names: list[str] = field(default_factory=list)
+    obstacles: list[tuple] = field(default_factory=list)  # (center, radius, activation, deactivation)
+    joint_limits: np.ndarray | None = None
+    limit_thresholds: dict = field(default_factory=dict)  # joint index -> (lower, upper, alpha, delta)
+    goals: np.ndarray | None = None
+
+    def save(self, path) -> Path:
+        """Writes every array and the names to a .npz file."""
+        path = Path(path)
+        arrays = {k: v for k, v in self.__dict__.items() if isinstance(v, np.ndarray)}
+        np.savez(
+            path,
+            **arrays,
+            task_names=np.array(self.task_names),
+            actuator_names=np.array(self.actuator_names),
+            base_axes=np.array(self.base_axes),
+            joint_names=np.array(self.joint_names),
+            obstacles=np.array([np.concatenate([c, [r, a, d]]) for c, r, a, d in self.obstacles]).reshape(-1, 6),
+        )
+        return path
+
+
+def _progress(fraction: float, width: int = 30) -> None:
+    filled = int(round(fraction * width))
+    sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {100 * fraction:5.1f}%")
+    if fraction >= 1.0:
+        sys.stderr.write("\n")
+    sys.stderr.flush()
+
+
+def simulate(
+    robot,
+    controller,
+    base: BaseModel | None,
+    eta0,
+    q0,
+    duration: float,
+    control_rate: float = 100.0,
+    plant_rate: float = 1000.0,
+    goal_task=None,
+    goals=None,
+    goal_tolerance: float = 0.01,
+    events=(),
+    on_control: Callable | None = None,
+    progress: bool = False,
+) -> Log:
+    """Runs the closed loop and returns the :class:`Log`.
+
+    Args:
+        robot, controller: the :class:`kinstack.Robot` and its :class:`kinstack.TaskPriority`.
+        base: the base model (``None`` for a fixed base); its axes must be the robot's.
+        eta0, q0: initial base pose (6,) and joints (n_joints,).
+        duration: simulated time [s].
+        control_rate, plant_rate: [Hz]; plant_rate must be an integer multiple of control_rate.
+        goal_task: the Position or Pose task whose target follows ``goals``.
+        goals: sequence of (3,) positions [m]; the next one is set once the goal task's
+            position error stays below ``goal_tolerance`` [m] for 0.5 s.
+        events: sequence of ``(time [s], callable(robot, controller, base))`` run once.
+        on_control: optional ``callable(t, eta, q, zeta)`` after each control step.
+        progress: print a progress bar on stderr.
+    """
+    base = base or FixedBase()
+    base.check_axes(robot.base_axes)
+    if not (duration > 0 and math.isfinite(duration)):
+        raise InvalidArgumentError(f"duration must be finite and > 0 [s], received {duration}")
+    ratio = plant_rate / control_rate
+    if control_rate <= 0 or plant_rate <= 0 or abs(ratio - round(ratio)) > 1e-9:
+        raise InvalidArgumentError(
+            f"plant_rate ({plant_rate} Hz) must be a positive integer multiple of control_rate ({control_rate} Hz)"
+        )
+    sub = int(round(ratio))
+    dt = 1.0 / plant_rate
+    steps = int(round(duration * control_rate))
+    eta = np.array(eta0, dtype=float)
+    q = np.array(q0, dtype=float)
+    nb = robot.n_base
+    tasks = list(controller.tasks)
+    obstacles = [t for t in tasks if isinstance(t, Obstacle)]
+    lim = robot.joint_limits
+    thresholds = {}
+    for t in tasks:
+        if isinstance(t, JointLimit):
+            thresholds[t.joint_index] = (t.lower, t.upper, t.activation_threshold, t.deactivation_threshold)
+    goals = [np.asarray(g, dtype=float) for g in (goals or [])]
+    goal_index = 0
+    if goal_task is not None and goals:
+        goal_task.target = goals[0]
+    pending = sorted(events, key=lambda e: e[0])
+    base.reset()
+    controller.reset()
+
+    rec = {k: [] for k in ("t", "eta", "q", "zeta", "u", "err", "act", "tip", "clr", "margin", "goal", "gi")}
+    hold = 0.0
+    for k in range(steps):
+        t = k / control_rate
+        while pending and pending[0][0] <= t + 1e-12:
+            pending.pop(0)[1](robot, controller, base)
+        zeta = controller.update(eta, q)
+        u = base.command(zeta[:nb], eta)
+        tip = robot.ee_pose(eta, q)[:3, 3]
+        goal_err = np.linalg.norm(goal_task.error[:3]) if goal_task is not None else math.nan
+        rec["t"].append(t)
+        rec["eta"].append(eta.copy())
+        rec["q"].append(q.copy())
+        rec["zeta"].append(zeta)
+        rec["u"].append(np.asarray(u, dtype=float))
+        rec["err"].append([np.linalg.norm(x.error) if isinstance(x, EqualityTask) else math.nan for x in tasks])
+        rec["act"].append(controller.activations)
+        rec["tip"].append(tip)
+        rec["clr"].append([np.linalg.norm(tip - o.center) - o.radius for o in obstacles])
+        rec["margin"].append(np.minimum(q - lim[:, 0], lim[:, 1] - q))
+        rec["goal"].append(goal_err)
+        rec["gi"].append(goal_index)
+        if on_control is not None:
+            on_control(t, eta, q, zeta)
+        if goal_task is not None and goal_index + 1 < len(goals):
+            hold = hold + 1.0 / control_rate if goal_err < goal_tolerance else 0.0
+            if hold >= 0.5:
+                goal_index += 1
+                goal_task.target = goals[goal_index]
+                hold = 0.0
+        qdot = zeta[nb:]
+        for _ in range(sub):
+            v, w = base.twist(u, eta)
+            base.step(u, dt)
+            eta = integrate_pose(eta, v, w, dt)
+            q = q + qdot * dt
+        if progress and (k % max(1, steps // 100) == 0 or k == steps - 1):
+            _progress((k + 1) / steps)
+
+    n_tasks = len(tasks)
+    return Log(
+        t=np.array(rec["t"]),
+        eta=np.array(rec["eta"]),
+        q=np.array(rec["q"]).reshape(steps, robot.n_joints),
+        zeta=np.array(rec["zeta"]),
+        actuators=np.array(rec["u"]).reshape(steps, -1),
+        task_errors=np.array(rec["err"]).reshape(steps, n_tasks),
+        activations=np.array(rec["act"]).reshape(steps, n_tasks),
+        tip=np.array(rec["tip"]),
+        clearances=np.array(rec["clr"]).reshape(steps, len(obstacles)),
+        limit_margins=np.array(rec["margin"]).reshape(steps, robot.n_joints),
+        goal_error=np.array(rec["goal"]),
+        goal_index=np.array(rec["gi"]),
+        task_names=[x.name for x in tasks],
+        actuator_names=list(base.actuator_names),
+        base_axes=list(robot.base_axes),
+        joint_names=list(robot.joint_names),
+        obstacles=[(np.array(o.center), o.radius, o.activation_distance, o.deactivation_distance) for o in obstacles],
+        joint_limits=np.array(lim),
+        limit_thresholds=thresholds,
+        goals=np.array(goals) if goals else None,
+    )
