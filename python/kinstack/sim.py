@@ -4,7 +4,7 @@ The plant runs at ``plant_rate`` [Hz]; the controller at ``control_rate`` [Hz], 
 it. At each control step the controller gets the measured ``(eta, q)``, the base model turns the
 base part of ``zeta`` into actuator commands, and the arm joints get their rates. Between control
 steps the commands are held (zero-order hold) while the plant integrates: the base pose from the
-body twist the base model realises (exact rotation update ``R <- R exp([w] dt)``, not a
+body twist the base model realises (the exact SE(3) exponential of the twist, not a
 small-angle shortcut), the joints from their rates.
 """
 
@@ -51,13 +51,19 @@ def exp_so3(w):
 
 
 def integrate_pose(eta, v_body, w_body, dt):
-    """Pose after dt [s] under a constant body twist: R' = R exp([w] dt), p' = p + R_mid v dt."""
+    """Pose after dt [s] under a constant body twist, exactly (the SE(3) exponential):
+    R' = R exp([w] dt), p' = p + R V(w dt) v dt with V = I + (1 - cos a)/a^2 K + (a - sin a)/a^3 K^2."""
     R = rotation_rpy(*eta[3:])
-    R_mid = R @ exp_so3(np.asarray(w_body) * dt / 2)
-    R_new = R @ exp_so3(np.asarray(w_body) * dt)
+    phi = np.asarray(w_body, dtype=float) * dt
+    a = np.linalg.norm(phi)
+    K = np.array([[0, -phi[2], phi[1]], [phi[2], 0, -phi[0]], [-phi[1], phi[0], 0]])
+    if a < 1e-9:
+        V = np.eye(3) + 0.5 * K
+    else:
+        V = np.eye(3) + (1 - math.cos(a)) / a**2 * K + (a - math.sin(a)) / a**3 * K @ K
     out = np.empty(6)
-    out[:3] = eta[:3] + R_mid @ np.asarray(v_body) * dt
-    out[3:] = rpy_from_rotation(R_new, yaw_hint=eta[5])
+    out[:3] = eta[:3] + R @ V @ np.asarray(v_body, dtype=float) * dt
+    out[3:] = rpy_from_rotation(R @ exp_so3(phi), yaw_hint=eta[5])
     return out
 
 

@@ -87,6 +87,10 @@ class Robot:
         """
         Index of the joint called ``name`` in q (raises InvalidArgumentError listing the names).
         """
+    def link_points(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        ``(n_joints + 2, 3)`` world positions [m]: body origin, each joint origin, tip (for drawing).
+        """
     @property
     def base_axes(self) -> tuple:
         """

@@ -229,6 +229,16 @@ class JointLimit(Task):
     def __init__(self, joint: typing.Any, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, lower: typing.SupportsFloat | typing.SupportsIndex | None = None, upper: typing.SupportsFloat | typing.SupportsIndex | None = None, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
         ...
     @property
+    def activation_threshold(self) -> float:
+        """
+        alpha [rad or m] (NaN until bound).
+        """
+    @property
+    def deactivation_threshold(self) -> float:
+        """
+        delta [rad or m] (NaN until bound).
+        """
+    @property
     def joint_index(self) -> int:
         ...
     @property
@@ -271,11 +281,21 @@ class Obstacle(Task):
     def __init__(self, center: typing.Any, radius: typing.SupportsFloat | typing.SupportsIndex, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0, one_row: bool = False) -> None:
         ...
     @property
+    def activation_distance(self) -> float:
+        """
+        Distance from the centre at which the task switches on [m].
+        """
+    @property
     def center(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @center.setter
     def center(self, arg1: typing.Any) -> None:
         ...
+    @property
+    def deactivation_distance(self) -> float:
+        """
+        Distance from the centre at which the task switches off [m].
+        """
     @property
     def distance(self) -> float:
         """

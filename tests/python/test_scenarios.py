@@ -1,0 +1,145 @@
+"""Every shipped scenario runs and meets its own goals; outputs are readable; bad files are refused."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import matplotlib.image
+import numpy as np
+import pytest
+from PIL import Image
+
+import kinstack
+from conftest import ROOT
+from kinstack import runner
+from kinstack import scenario as S
+
+SCENARIOS = sorted(p.stem for p in (ROOT / "scenarios").glob("*.toml"))
+REQUIRED = {"joint_limits", "obstacle", "flagship", "kobuki_swift", "youbot", "car_arm", "thruster_failure"}
+
+
+def test_the_required_scenarios_are_shipped():
+    assert REQUIRED <= set(SCENARIOS)
+    assert set(S.list_scenarios()) == set(SCENARIOS)  # the installed copies are the repository's
+    for name in SCENARIOS:
+        assert (S.SCENARIO_DIR / f"{name}.toml").read_text() == (ROOT / "scenarios" / f"{name}.toml").read_text()
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_scenario_meets_its_own_goals(name):
+    sc = S.load(ROOT / "scenarios" / f"{name}.toml")
+    log, summary = runner.run(sc)
+    assert summary["problems"] == [], summary
+    assert summary["converged"], summary
+    assert summary["max_joint_limit_violation"] == 0.0
+    if summary["min_obstacle_clearance"] is not None:
+        assert summary["min_obstacle_clearance"] > 0.0
+    assert np.isfinite(log.zeta).all()
+    # The set tasks of the scenario were exercised where the scenario is about them.
+    if name in ("joint_limits",):
+        assert sum(v for k, v in summary["activation_switches"].items() if k.startswith("joint_limit")) > 0
+    if name in ("obstacle", "flagship", "youbot"):
+        assert sum(v for k, v in summary["activation_switches"].items() if k.startswith("obstacle")) > 0
+
+
+def test_thruster_failure_really_fails_a_thruster():
+    sc = S.load(ROOT / "scenarios" / "thruster_failure.toml")
+    log, summary = runner.run(sc)
+    failed = sc.base.actuator_names.index("thruster_hfl")
+    after = log.t >= 8.0
+    assert np.any(np.abs(log.actuators[~after, failed]) > 1e-6)
+    assert np.all(log.actuators[after, failed] == 0.0)
+    assert summary["converged"] and summary["time_to_converge"] > 8.0
+
+
+def test_outputs_are_written_and_readable(tmp_path):
+    log, summary = runner.run("joint_limits", out_dir=tmp_path, duration=8.0)
+    data = json.loads((tmp_path / "summary.json").read_text())
+    for key in ("final_position_error", "min_obstacle_clearance", "max_joint_limit_violation", "activation_switches",
+                "base_path_length", "duration", "converged", "time_to_converge"):
+        assert key in data
+    assert data["duration"] == 8.0 and data["min_obstacle_clearance"] is None
+    for png in ("errors", "activations", "joints", "velocities", "paths_top", "paths_3d"):
+        image = matplotlib.image.imread(tmp_path / f"{png}.png")
+        assert image.shape[0] > 200 and image.shape[1] > 200 and image.std() > 0.01
+    with Image.open(tmp_path / "animation.gif") as gif:
+        assert gif.n_frames > 10
+    assert np.load(tmp_path / "log.npz")["q"].shape == (800, 3)
+
+
+def test_cli_list_and_run(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "kinstack.cli", "list"], capture_output=True, text=True, check=True).stdout
+    for name in REQUIRED:
+        assert name in out
+    proc = subprocess.run([sys.executable, "-m", "kinstack.cli", "run", "obstacle", "--out", str(tmp_path), "--no-animation"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "converged:                 True" in proc.stdout
+    assert json.loads((tmp_path / "summary.json").read_text())["converged"] is True
+    assert (tmp_path / "paths_top.png").exists() and not (tmp_path / "animation.gif").exists()
+    bad = subprocess.run([sys.executable, "-m", "kinstack.cli", "run", "nowhere"], capture_output=True, text=True)
+    assert bad.returncode == 1 and "unknown scenario 'nowhere'" in bad.stderr and "Traceback" not in bad.stderr
+
+
+BASE = """
+robot = "planar3"
+[initial]
+q = [0.3, 0.3, 0.3]
+[[tasks]]
+type = "position"
+[[goals]]
+position = [0.5, 0.5, 0.0]
+[simulation]
+duration = 1.0
+"""
+
+
+def write(tmp_path, text):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize(
+    "edit, match",
+    [
+        (lambda t: t + "\nspeed = 3\n", r"speed: unknown key; valid keys here:"),
+        (lambda t: t.replace('type = "position"', 'type = "position"\nweight = 2'), r"tasks\[0\].weight: unknown key"),
+        (lambda t: t.replace('robot = "planar3"', 'robot = "r2d2"'), r"robot: unknown value 'r2d2'; expected one of:.*planar3"),
+        (lambda t: t.replace('type = "position"', 'type = "teleport"'), r"tasks\[0\].type: unknown value 'teleport'"),
+        (lambda t: t.replace("duration = 1.0", 'duration = "long"'), r"simulation.duration: expected a number, received 'long'"),
+        (lambda t: t.replace("duration = 1.0", "duration = -1.0"), r"simulation.duration: expected a number > 0"),
+        (lambda t: t.replace("q = [0.3, 0.3, 0.3]", "q = [0.3, 0.3]"), r"initial.q: expected 3 numbers, received 2"),
+        (lambda t: t.replace("position = [0.5, 0.5, 0.0]", "position = [0.5, 0.5, 0.0]\noffset = [0, 0, 0]"), r"goals\[0\]: give exactly one"),
+        (lambda t: t + '\n[[tasks]]\ntype = "joint_limit"\nactivation = 0.2\ndeactivation = 0.1\n',
+         r"tasks\[1\].deactivation: must be greater than activation"),
+        (lambda t: t + '\n[[tasks]]\ntype = "obstacle"\ncenter = [0, 0, 0]\nradius = 0.3\nactivation = 0.2\ndeactivation = 0.4\n',
+         r"tasks\[1\]: expected radius < activation < deactivation"),
+        (lambda t: t + '\n[[tasks]]\ntype = "joint_position"\njoint = "elbow"\ntarget = 0.0\n', r"tasks: .*unknown joint 'elbow'"),
+        (lambda t: t.replace("[simulation]", "[simulation]\ncontrol_rate = 30.0"), r"simulation.plant_rate: must be an integer multiple"),
+        (lambda t: t + '\n[base]\nmodel = "hovercraft"\n', r"base.model: unknown value 'hovercraft'"),
+        (lambda t: t + '\n[base]\nmodel = "mecanum"\ngrip = 2.0\n', r"base.grip: unknown parameter of base model 'mecanum'"),
+        (lambda t: t + "\n[[events]]\ntime = 1.0\naction = \"fail_thruster\"\nthruster = 0\n", r"events\[0\].action: fail_thruster needs"),
+        (lambda t: "tasks = 3\n" + t.split("[[tasks]]")[0] + "[simulation]\nduration = 1.0\n", r"tasks: expected a non-empty array"),
+        (lambda t: "this is = not [toml", r"invalid TOML"),
+    ],
+)
+def test_bad_scenario_files_name_file_key_and_expectation(tmp_path, edit, match):
+    path = write(tmp_path, edit(BASE))
+    with pytest.raises(S.ScenarioError, match=match) as info:
+        S.load(path)
+    assert str(path) in str(info.value)
+    assert isinstance(info.value, kinstack.InvalidArgumentError)
+
+
+def test_missing_scenario_file(tmp_path):
+    with pytest.raises(kinstack.FileError, match="does not exist"):
+        S.load(tmp_path / "none.toml")
+
+
+def test_base_sample_is_valid(tmp_path):
+    sc = S.load(write(tmp_path, BASE))
+    assert sc.robot.n_joints == 3 and sc.duration == 1.0
