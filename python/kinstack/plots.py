@@ -115,6 +115,10 @@ def plot_paths_3d(log: Log, path: Path, title: str = "") -> Path:
         ax.plot_wireframe(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v), c[2] + r * np.cos(v), color="r", lw=0.5)
     if log.goals is not None:
         ax.scatter(*log.goals.T, marker="*", s=80, color="k", label="goals")
+    everything = np.vstack([log.eta[:, :3], log.tip] + [c + r * np.eye(3) for c, r, _, _ in log.obstacles]
+                           + [c - r * np.eye(3) for c, r, _, _ in log.obstacles])
+    lo, hi = everything.min(axis=0), everything.max(axis=0)
+    ax.set_box_aspect(np.maximum(hi - lo, 0.05))  # metres look like metres on every axis
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
