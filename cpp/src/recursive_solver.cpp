@@ -8,10 +8,20 @@
 namespace kinstack {
 
 RecursiveSolver::Level::Level(int m, int n)
-    : Jbar(Eigen::MatrixXd::Zero(m, n)),
-      svd(m, n, Eigen::ComputeThinU | Eigen::ComputeThinV),
+    : small(m <= kSmallTask),
+      Jbar(Eigen::MatrixXd::Zero(m, n)),
+      gram(small ? SmallMatrix::Zero(m, m) : SmallMatrix()),
+      gram_damped(gram),
+      Linv(gram),
+      llt(small ? m : 0),
+      llt_damped(small ? m : 0),
+      eig(small ? m : 0),
+      B(small ? Eigen::MatrixXd::Zero(m, n) : Eigen::MatrixXd()),
+      JtU(small ? Eigen::MatrixXd::Zero(n, m) : Eigen::MatrixXd()),
+      svd(small ? 0 : m, small ? 0 : n, Eigen::ComputeThinU | Eigen::ComputeThinV),
       residual(Eigen::VectorXd::Zero(m)),
-      w(Eigen::VectorXd::Zero(std::min(m, n))) {}
+      w(Eigen::VectorXd::Zero(small ? m : std::min(m, n))),
+      s(Eigen::VectorXd::Zero(small ? m : std::min(m, n))) {}
 
 void RecursiveSolver::checkOptions(const SolverOptions& o) {
   if (!std::isfinite(o.damping) || o.damping < 0) {
@@ -42,12 +52,111 @@ void RecursiveSolver::setOptions(const SolverOptions& options) {
   options_ = options;
 }
 
+void RecursiveSolver::solveLevel(Level& L, const TaskTerm& t, Eigen::Ref<Eigen::VectorXd> zeta) {
+  const Eigen::MatrixXd& J = *t.J;
+  const double lambda2 = options_.damping * options_.damping;
+  // The matrices are small: coefficient-based (lazy) products beat Eigen's blocked GEMM here.
+  if (P_is_identity_) {
+    L.Jbar = J;
+  } else {
+    L.Jbar.noalias() = J.lazyProduct(P_);
+  }
+  // residual = a_i xdot_i - J_i zeta_{i-1}
+  L.residual = t.activation * *t.xdot;
+  L.residual.noalias() -= J * zeta;
+
+  if (L.small) {
+    L.gram.noalias() = L.Jbar.lazyProduct(L.Jbar.transpose());
+    const Eigen::Index m = L.gram.rows();
+    // Fast path: Cholesky, with the full-rank certificate s_min^2 >= 1 / ||L^-1||_F^2.
+    L.llt.compute(L.gram);
+    if (L.llt.info() == Eigen::Success) {
+      L.Linv.setIdentity();
+      L.llt.matrixL().solveInPlace(L.Linv);
+      const double bound = 1.0 / L.Linv.squaredNorm();
+      if (bound > options_.tolerance * options_.tolerance) {
+        L.rank = static_cast<int>(m);
+        L.min_sv = std::sqrt(bound);
+        L.w = L.residual;
+        if (lambda2 > 0.0) {
+          L.gram_damped = L.gram;
+          L.gram_damped.diagonal().array() += lambda2;
+          L.llt_damped.compute(L.gram_damped);
+          L.llt_damped.solveInPlace(L.w);  // (G + lambda^2 I)^-1 residual
+        } else {
+          L.llt.solveInPlace(L.w);  // G^-1 residual
+        }
+        zeta.noalias() += L.Jbar.transpose().lazyProduct(L.w);
+        L.B.noalias() = L.Linv.triangularView<Eigen::Lower>() * L.Jbar;
+        P_.noalias() -= L.B.transpose().lazyProduct(L.B);
+        P_is_identity_ = false;
+        return;
+      }
+    }
+    // Near or at a singularity: Jbar = U S V^T from G = U S^2 U^T; V = Jbar^T U S^-1.
+    L.eig.compute(L.gram);
+    const auto& U = L.eig.eigenvectors();  // eigenvalues ascending
+    L.JtU.noalias() = L.Jbar.transpose().lazyProduct(U);
+    L.w.noalias() = U.transpose() * L.residual;
+    for (Eigen::Index j = m - 1; j >= 0; --j) {  // largest first
+      const double s2 = std::max(L.eig.eigenvalues()[j], 0.0);
+      const double sv = std::sqrt(s2);
+      L.s[j] = sv;
+      const bool kept = sv > options_.tolerance;
+      if (kept) {
+        ++L.rank;
+        L.min_sv = sv;
+      }
+      // zeta += V_j f(s_j) w_j with V_j = JtU_j / s_j: the factor on JtU_j is f(s_j) / s_j.
+      if (lambda2 > 0.0) {
+        L.w[j] *= 1.0 / (s2 + lambda2);
+      } else {
+        L.w[j] = kept ? L.w[j] / s2 : 0.0;
+      }
+    }
+    zeta.noalias() += L.JtU * L.w;
+    // P -= V_r V_r^T with V_r = JtU_r S_r^-1 (the kept columns are the last `rank`).
+    if (L.rank > 0) {
+      const Eigen::Index r = L.rank;
+      for (Eigen::Index j = m - r; j < m; ++j) L.JtU.col(j) /= L.s[j];
+      P_.noalias() -= L.JtU.rightCols(r).lazyProduct(L.JtU.rightCols(r).transpose());
+      P_is_identity_ = false;
+    }
+    return;
+  }
+
+  L.svd.compute(L.Jbar);
+  const auto& s = L.svd.singularValues();
+  const auto& U = L.svd.matrixU();
+  const auto& V = L.svd.matrixV();
+  // zeta_i = zeta_{i-1} + pinv(Jbar_i) residual, as V (f(S) (U^T residual)).
+  L.w.noalias() = U.transpose() * L.residual;
+  for (Eigen::Index j = 0; j < s.size(); ++j) {
+    const bool kept = s[j] > options_.tolerance;
+    if (kept) {
+      ++L.rank;
+      L.min_sv = s[j];
+    }
+    if (lambda2 > 0.0) {
+      L.w[j] *= s[j] / (s[j] * s[j] + lambda2);
+    } else {
+      L.w[j] = kept ? L.w[j] / s[j] : 0.0;
+    }
+  }
+  zeta.noalias() += V * L.w;
+  // P_i = P_{i-1} - V_r V_r^T
+  if (L.rank > 0) {
+    P_.noalias() -= V.leftCols(L.rank) * V.leftCols(L.rank).transpose();
+    P_is_identity_ = false;
+  }
+}
+
 Status RecursiveSolver::solve(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd> zeta) noexcept {
   if (zeta.size() != dof_) return Status::InvalidInput;
   zeta.setZero();
   P_.setIdentity();
+  P_is_identity_ = true;
   bool rank_deficient = false;
-  const double lambda2 = options_.damping * options_.damping;
   for (std::size_t i = 0; i < levels_.size(); ++i) {
     Level& L = levels_[i];
     const TaskTerm& t = terms[i];
@@ -59,34 +168,8 @@ Status RecursiveSolver::solve(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd>
       zeta.setZero();
       return Status::InvalidInput;
     }
-    const Eigen::MatrixXd& J = *t.J;
-    L.Jbar.noalias() = J * P_;
-    L.svd.compute(L.Jbar);
-    const auto& s = L.svd.singularValues();
-    const auto& U = L.svd.matrixU();
-    const auto& V = L.svd.matrixV();
-
-    // residual = a_i xdot_i - J_i zeta_{i-1}
-    L.residual = t.activation * *t.xdot;
-    L.residual.noalias() -= J * zeta;
-    // zeta_i = zeta_{i-1} + pinv(Jbar_i) residual, as V (f(S) (U^T residual)).
-    L.w.noalias() = U.transpose() * L.residual;
-    for (Eigen::Index j = 0; j < s.size(); ++j) {
-      const bool kept = s[j] > options_.tolerance;
-      if (kept) {
-        ++L.rank;
-        L.min_sv = s[j];
-      }
-      if (lambda2 > 0.0) {
-        L.w[j] *= s[j] / (s[j] * s[j] + lambda2);
-      } else {
-        L.w[j] = kept ? L.w[j] / s[j] : 0.0;
-      }
-    }
-    zeta.noalias() += V * L.w;
-    // P_i = P_{i-1} - V_r V_r^T
-    if (L.rank > 0) P_.noalias() -= V.leftCols(L.rank) * V.leftCols(L.rank).transpose();
-    if (L.rank < std::min<Eigen::Index>(L.Jbar.rows(), J.cols())) rank_deficient = true;
+    solveLevel(L, t, zeta);
+    if (L.rank < std::min<Eigen::Index>(L.Jbar.rows(), dof_)) rank_deficient = true;
   }
   if (!zeta.allFinite()) {
     zeta.setZero();

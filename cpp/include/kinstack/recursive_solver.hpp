@@ -8,7 +8,15 @@
 //       P_i    = P_{i-1} - pinv(Jbar_i) Jbar_i
 //     else: zeta_i = zeta_{i-1}, P_i = P_{i-1}     (the task is skipped)
 //
-// pinv is computed from the SVD Jbar_i = U S V^T. Singular values at or below
+// pinv is the Moore-Penrose pseudo-inverse of Jbar_i = U S V^T. For tasks of up to
+// kSmallTask rows it is computed from the small Gram matrix G = Jbar Jbar^T = U S^2 U^T:
+//  - fast path: a Cholesky factorisation G = L L^T certifies full rank when the lower bound
+//    s_min^2 >= 1 / ||L^-1||_F^2 exceeds tolerance^2; then pinv = Jbar^T G^-1 exactly and
+//    P -= (L^-1 Jbar)^T (L^-1 Jbar);
+//  - otherwise (near or at a singularity) the eigen-decomposition of G gives U and S, and
+//    V_r = Jbar^T U_r S_r^-1 for the singular values kept.
+// Both are several times faster than a Jacobi SVD of Jbar; larger tasks use Eigen's
+// JacobiSVD. Singular values at or below
 // `tolerance` count as zero, both for the velocity update and for the
 // null-space projector, which is P_i = P_{i-1} - V_r V_r^T over the kept
 // singular vectors (exactly pinv(Jbar) Jbar). With damping lambda > 0 the
@@ -17,6 +25,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <vector>
 
@@ -59,26 +69,41 @@ class RecursiveSolver {
   void setOptions(const SolverOptions& options);
   /// Rank of Jbar_i in the last solve (0 for skipped tasks).
   int rank(int task) const { return levels_[static_cast<std::size_t>(task)].rank; }
-  /// Smallest kept singular value of Jbar_i in the last solve (0 if none).
+  /// Smallest kept singular value of Jbar_i in the last solve (0 if none); on the Cholesky
+  /// fast path a certified lower bound on it (within a factor sqrt(m)).
   double minSingularValue(int task) const { return levels_[static_cast<std::size_t>(task)].min_sv; }
   /// The projector P_k after the last solve (n x n).
   const Eigen::MatrixXd& nullSpaceProjector() const { return P_; }
 
  private:
+  static constexpr int kSmallTask = 8;
+  using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSmallTask, kSmallTask>;
+  using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kSmallTask, 1>;
+
   struct Level {
     Level(int m, int n);
+    bool small;  // Gram-matrix path (m <= kSmallTask) or JacobiSVD
     Eigen::MatrixXd Jbar;
+    // Gram path
+    SmallMatrix gram, gram_damped, Linv;
+    Eigen::LLT<SmallMatrix> llt, llt_damped;
+    Eigen::SelfAdjointEigenSolver<SmallMatrix> eig;
+    Eigen::MatrixXd B;  // m x n: L^-1 Jbar (fast path)
+    Eigen::MatrixXd JtU;  // n x m: Jbar^T U
+    // SVD path
     Eigen::JacobiSVD<Eigen::MatrixXd> svd;
-    Eigen::VectorXd residual, w;
+    Eigen::VectorXd residual, w, s;
     int rank = 0;
     double min_sv = 0.0;
   };
+  void solveLevel(Level& L, const TaskTerm& t, Eigen::Ref<Eigen::VectorXd> zeta);
   static void checkOptions(const SolverOptions& options);
 
   int dof_;
   SolverOptions options_;
   std::vector<Level> levels_;
   Eigen::MatrixXd P_;
+  bool P_is_identity_ = true;  // skips J P for the first active task
 };
 
 }  // namespace kinstack

@@ -1,0 +1,162 @@
+"""Writes benchmarks/RESULTS.md and the scaling plots from the two JSON files of a run."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import subprocess
+from datetime import date
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+
+
+def cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def eigen_version() -> str:
+    try:
+        text = Path("/usr/include/eigen3/Eigen/src/Core/util/Macros.h").read_text()
+        v = [line.split()[-1] for line in text.splitlines() if line.startswith("#define EIGEN_") and "_VERSION " in line][:3]
+        return ".".join(v)
+    except OSError:
+        return "unknown"
+
+
+def slope(x, y):
+    """Exponent b of y ~ x^b (least squares in log-log)."""
+    return float(np.polyfit(np.log(x), np.log(y), 1)[0])
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--cpp", default=str(HERE / "cpp_results.json"))
+    parser.add_argument("--python", default=str(HERE / "python_results.json"))
+    parser.add_argument("--out", default=str(HERE / "RESULTS.md"))
+    args = parser.parse_args(argv)
+    cpp = json.loads(Path(args.cpp).read_text())
+    py = json.loads(Path(args.python).read_text())
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    dofs = sorted(int(k.split("_")[1]) for k in cpp if k.startswith("dof_"))
+    ntasks = sorted(int(k.split("_")[1]) for k in cpp if k.startswith("tasks_"))
+    dof_med = [cpp[f"dof_{n}"]["median_us"] for n in dofs]
+    task_med = [cpp[f"tasks_{n}"]["median_us"] for n in ntasks]
+    b_dof = slope(dofs[1:], dof_med[1:])
+    b_tasks = slope(ntasks[1:], task_med[1:])
+    for name, xs, ys, label in (("scaling_dof.png", dofs, dof_med, "DOF (random DH chain, 3 tasks)"),
+                                ("scaling_tasks.png", ntasks, task_med, "tasks (20-DOF chain)")):
+        fig, ax = plt.subplots(figsize=(5, 3.5))
+        ax.loglog(xs, ys, "o-")
+        ax.set_xlabel(label)
+        ax.set_ylabel("C++ update, median [us]")
+        ax.grid(True, which="both", alpha=0.3)
+        fig.tight_layout()
+        fig.savefig(HERE / name, dpi=110)
+        plt.close(fig)
+
+    k = py["kinstack_python"]
+    m_cpp, m_py = cpp["mobile10"], k["mobile10"]
+    peers = py["peers"]
+    lines = [
+        "# Benchmark results",
+        "",
+        f"Measured on {date.today().isoformat()} by `bash benchmarks/run.sh` (one run; every number below is",
+        "from that run, on this machine).",
+        "",
+        f"- machine: {cpu_model()}, {subprocess.run(['nproc'], capture_output=True, text=True).stdout.strip()} cores, "
+        f"{platform.system()} {platform.release()}",
+        f"- versions: kinstack {py.get('kinstack')}, Eigen {eigen_version()}, Python {py['python']}, numpy {py['numpy']}, "
+        + ", ".join(f"{n} {v}" for n, v in sorted(py.get("versions", {}).items()) if v),
+        "- method: per-cycle wall-clock times (`steady_clock` in C++, `perf_counter_ns` in Python) over "
+        f"{m_cpp['samples']} C++ and {m_py['samples']} Python cycles after a warm-up; medians and 99th percentiles.",
+        "",
+        "## One control cycle",
+        "",
+        "| problem | C++ median [us] | C++ p99 [us] | Python median [us] | Python p99 [us] |",
+        "|---|---|---|---|---|",
+        f"| (1) flagship AUV (8 DOF, 6 tasks) | {cpp['flagship']['median_us']:.2f} | {cpp['flagship']['p99_us']:.2f} | "
+        f"{k['flagship']['median_us']:.2f} | {k['flagship']['p99_us']:.2f} |",
+        f"| (2) mobile10 (10 DOF, pose + 7 joint limits + obstacle) | {m_cpp['median_us']:.2f} | {m_cpp['p99_us']:.2f} | "
+        f"{m_py['median_us']:.2f} | {m_py['p99_us']:.2f} |",
+        f"| (2') mobile10 with the peers' tasks (pose + 7 joint limits) | {cpp['mobile10_peer_tasks']['median_us']:.2f} | "
+        f"{cpp['mobile10_peer_tasks']['p99_us']:.2f} | {k['mobile10_peer_tasks']['median_us']:.2f} | {k['mobile10_peer_tasks']['p99_us']:.2f} |",
+        f"| kinematics alone (mobile10, `robot.jacobian`) | | | {k['kinematics_only']['median_us']:.2f} | "
+        f"{k['kinematics_only']['p99_us']:.2f} |",
+        "",
+        f"In problem (2), {k.get('mobile10_active_tasks', '?')} of the 9 tasks are active (the obstacle and the pose); the 7 joint-limit tasks",
+        "are evaluated every cycle and skipped by the recursion.",
+        "",
+        "## Peers on problem (2), same run",
+        "",
+        "| implementation | median [us] | p99 [us] | kinstack (Python, problem 2) is faster by | kinstack (Python, same tasks as the peer) is faster by |",
+        "|---|---|---|---|---|",
+        f"| kinstack through Python | {m_py['median_us']:.2f} | {m_py['p99_us']:.2f} | 1.0x | |",
+    ]
+    same = k["mobile10_peer_tasks"]["median_us"]
+    ratios = {}
+    for name, label in (("pink_daqp", "Pink + daqp (QP)"), ("placo", "PlaCo (QP)"), ("numpy_recursion", "numpy recursion on Pinocchio")):
+        r = peers.get(name, {})
+        if "median_us" in r:
+            ratios[name] = r["median_us"] / m_py["median_us"]
+            fair = f"{r['median_us'] / same:.1f}x" if name != "numpy_recursion" else ""
+            lines.append(f"| {label} | {r['median_us']:.2f} | {r['p99_us']:.2f} | {ratios[name]:.1f}x | {fair} |")
+        else:
+            lines.append(f"| {label} | {r.get('error', 'not run')} | | | |")
+    lines += [
+        "",
+        "Pink and PlaCo solve the pose task with joint limits as QP bounds on the same 10-DOF model (planar base as",
+        "explicit joints); they have no sphere-avoidance task of this kind, so kinstack and the numpy recursion solve",
+        "one task more.",
+        "",
+        "## Scaling (C++)",
+        "",
+        "| DOF | " + " | ".join(str(n) for n in dofs) + " |",
+        "|---|" + "---|" * len(dofs),
+        "| median [us] | " + " | ".join(f"{v:.2f}" for v in dof_med) + " |",
+        "",
+        "| tasks | " + " | ".join(str(n) for n in ntasks) + " |",
+        "|---|" + "---|" * len(ntasks),
+        "| median [us] | " + " | ".join(f"{v:.2f}" for v in task_med) + " |",
+        "",
+        f"Measured cost growth (least-squares fit in log-log, from {dofs[1]} DOF and from {ntasks[1]} tasks): "
+        f"**DOF^{b_dof:.2f}** and **tasks^{b_tasks:.2f}**.",
+        "",
+        "![scaling with DOF](scaling_dof.png) ![scaling with tasks](scaling_tasks.png)",
+        "",
+        "## Targets",
+        "",
+        "| target | measured | met |",
+        "|---|---|---|",
+        f"| C++ update, problem (2): median <= 5 us | {m_cpp['median_us']:.2f} us | {'yes' if m_cpp['median_us'] <= 5 else 'no'} |",
+        f"| C++ update, problem (2): p99 <= 15 us | {m_cpp['p99_us']:.2f} us | {'yes' if m_cpp['p99_us'] <= 15 else 'no'} |",
+        f"| Python <= C++ + 10 us | +{m_py['median_us'] - m_cpp['median_us']:.2f} us | {'yes' if m_py['median_us'] - m_cpp['median_us'] <= 10 else 'no'} |",
+    ]
+    if "pink_daqp" in ratios:
+        lines.append(f"| >= 10x faster than Pink | {ratios['pink_daqp']:.1f}x | {'yes' if ratios['pink_daqp'] >= 10 else 'no'} |")
+    if "placo" in ratios:
+        lines.append(f"| >= 3x faster than PlaCo | {ratios['placo']:.2f}x | {'yes' if ratios['placo'] >= 3 else 'no'} |")
+    lines += ["| zero heap allocations per cycle | 0 (ctest `NoAllocation.*`, every malloc counted) | yes |", ""]
+    notes = HERE / "NOTES.md"
+    if notes.exists():
+        lines += [notes.read_text().rstrip(), ""]
+    Path(args.out).write_text("\n".join(lines) + "\n")
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Runs every benchmark in one go and writes benchmarks/RESULTS.md and the scaling plots:
+#   bash benchmarks/run.sh
+# Installs what it needs: Google Benchmark (Debian's libbenchmark-dev), the peers (pip install .[bench]).
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+bash scripts/bootstrap.sh
+if ! dpkg-query -W -f='${Status}' libbenchmark-dev 2>/dev/null | grep -q "install ok installed"; then
+  SUDO=""; [[ $(id -u) -ne 0 ]] && SUDO="sudo"
+  $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libbenchmark-dev >/dev/null
+fi
+.venv/bin/python -m pip install -q --disable-pip-version-check pin-pink placo daqp qpsolvers pin 2>&1 | grep -v "^WARNING: Location" || true
+cmake -S . -B build/bench -DCMAKE_BUILD_TYPE=Release -DKINSTACK_BUILD_BENCHMARKS=ON -DKINSTACK_BUILD_TESTS=OFF \
+  -DKINSTACK_BUILD_EXAMPLES=OFF >/dev/null
+cmake --build build/bench -j "$(nproc)" >/dev/null
+build/bench/benchmarks/bench_cycle --json benchmarks/cpp_results.json
+.venv/bin/python benchmarks/bench_python.py --out benchmarks/python_results.json
+.venv/bin/python benchmarks/report.py
