@@ -35,7 +35,7 @@ pip_quiet() { "$PY" -m pip install -q --disable-pip-version-check "$@" 2>&1 | gr
 
 # Dependencies: reinstalled only when the requirement lists change.
 REQS="scikit-build-core>=0.10 pybind11>=3.0 numpy>=1.22 matplotlib>=3.5"
-[[ $WITH_TEST == 1 ]] && REQS="$REQS pytest>=7 pin>=2.7 pybind11-stubgen>=2.5"
+[[ $WITH_TEST == 1 ]] && REQS="$REQS pytest>=7 pin>=2.7 pybind11-stubgen>=2.5 hypothesis>=6 atheris>=2.3"
 REQ_STAMP="$ROOT/.venv/.kinstack-reqs"
 if [[ ! -f "$REQ_STAMP" ]] || ! grep -qxF "$REQS" "$REQ_STAMP"; then
   echo "[bootstrap] installing Python packages: $REQS"

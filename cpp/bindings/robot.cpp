@@ -57,6 +57,14 @@ Raises:
     InvalidArgumentError: unknown base preset or axis.
 )doc")
       .def_static(
+          "from_urdf_string",
+          [](const std::string& xml, const std::string& tip, const py::object& root, const py::object& base) {
+            const std::string root_name = root.is_none() ? std::string() : root.cast<std::string>();
+            return std::make_shared<Robot>(RobotModel::fromUrdfString(xml, tip, root_name, parseBase(base)));
+          },
+          py::arg("xml"), py::arg("tip"), py::arg("root") = py::none(), py::arg("base") = "fixed",
+          "As :meth:`from_urdf`, from the URDF's XML text.")
+      .def_static(
           "from_dh",
           [](const Array& dh, const py::object& base, const py::object& mount, const py::object& limits) {
             const MatrixMap D = matrixView(dh, "dh", -1, 4);

@@ -49,10 +49,19 @@ def desired_body_twist(axes, zeta_base, eta):
 
 
 def _check_positive(name: str, value: float) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise InvalidArgumentError(f"{name} must be a number, received {value!r}")
     value = float(value)
     if not math.isfinite(value) or value <= 0:
         raise InvalidArgumentError(f"{name} must be finite and > 0, received {value}")
     return value
+
+
+def _as_array(value, name: str) -> np.ndarray:
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidArgumentError(f"{name}: expected numbers, received {value!r}") from None
 
 
 def _scale_to_limits(u: np.ndarray, limits: np.ndarray) -> np.ndarray:
@@ -155,6 +164,11 @@ class Mecanum(BaseModel):
             _check_positive(n, getattr(self, n))
         k = self.half_length + self.half_width
         self.inverse = np.array([[1, -1, -k], [1, 1, k], [1, 1, -k], [1, -1, k]]) / self.wheel_radius
+        if not np.isfinite(self.inverse).all() or np.abs(self.inverse).max() > 1e12:
+            raise InvalidArgumentError(
+                f"mecanum geometry (wheel_radius {self.wheel_radius}, half_length {self.half_length}, "
+                f"half_width {self.half_width}) gives a degenerate wheel matrix"
+            )
         self.forward = np.linalg.pinv(self.inverse)
 
     def wheel_speeds(self, vx, vy, wz):
@@ -309,6 +323,8 @@ class ThrusterVehicle(BaseModel):
     name = "thrusters"
 
     def __init__(self, thrusters, axes=("yaw", "x", "y", "z"), damping=None, weights=None, max_thrust=50.0):
+        if isinstance(axes, str) or not all(isinstance(a, str) for a in axes):
+            raise InvalidArgumentError(f"axes must be a sequence of axis names, received {axes!r}")
         self.axes = tuple(axes)
         for a in self.axes:
             if a not in ("yaw", "x", "y", "z"):
@@ -320,22 +336,22 @@ class ThrusterVehicle(BaseModel):
         self.actuator_names = tuple(t[0] for t in thrusters)
         cols = []
         for name, pos, direction in thrusters:
-            d = np.asarray(direction, dtype=float)
+            d = _as_array(direction, f"thruster {name!r} direction")
             if d.shape != (3,) or not np.isfinite(d).all() or np.linalg.norm(d) < 1e-9:
                 raise InvalidArgumentError(f"thruster {name!r}: direction must be a non-zero 3-vector")
             d = d / np.linalg.norm(d)
-            p = np.asarray(pos, dtype=float)
+            p = _as_array(pos, f"thruster {name!r} position")
             if p.shape != (3,) or not np.isfinite(p).all():
                 raise InvalidArgumentError(f"thruster {name!r}: position must be a finite 3-vector")
             cols.append(np.concatenate([d, np.cross(p, d)]))
         self.B_full = np.array(cols).T  # 6 x n
         self.rows = [{"x": 0, "y": 1, "z": 2, "yaw": 5}[a] for a in self.axes]
         self.B = self.B_full[self.rows]
-        self.damping = np.full(len(self.axes), 40.0) if damping is None else np.asarray(damping, dtype=float)
-        if self.damping.shape != (len(self.axes),) or np.any(self.damping <= 0):
+        self.damping = np.full(len(self.axes), 40.0) if damping is None else _as_array(damping, "damping")
+        if self.damping.shape != (len(self.axes),) or not np.all(self.damping > 0) or not np.isfinite(self.damping).all():
             raise InvalidArgumentError(f"damping: expected {len(self.axes)} positive values, one per controlled DOF")
-        self.weights = np.ones(len(thrusters)) if weights is None else np.asarray(weights, dtype=float)
-        if self.weights.shape != (len(thrusters),) or np.any(self.weights <= 0):
+        self.weights = np.ones(len(thrusters)) if weights is None else _as_array(weights, "weights")
+        if self.weights.shape != (len(thrusters),) or not np.all(self.weights > 0) or not np.isfinite(self.weights).all():
             raise InvalidArgumentError(f"weights: expected {len(thrusters)} positive values, one per thruster")
         self.max_thrust = _check_positive("max_thrust", max_thrust)
         self.healthy = np.ones(len(thrusters), dtype=bool)

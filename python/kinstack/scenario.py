@@ -257,6 +257,17 @@ def load(path) -> Scenario:
     return from_dict(data, ctx, path.parent, path.stem)
 
 
+def loads(text: str, source: str = "<string>", base_dir=".") -> Scenario:
+    """Parses a scenario from TOML text; ``source`` names it in errors, ``base_dir`` resolves
+    relative URDF paths."""
+    ctx = _Ctx(source)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError(f"scenario {source}: invalid TOML: {e}") from None
+    return from_dict(data, ctx, Path(base_dir), "scenario")
+
+
 def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario") -> Scenario:
     ctx.table(data, "", TOP_KEYS)
     base = _base(ctx, data.get("base"))
@@ -307,7 +318,7 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
     control_rate = ctx.number(s.get("control_rate", 100.0), "simulation.control_rate", 0.0, exclusive=True)
     plant_rate = ctx.number(s.get("plant_rate", 1000.0), "simulation.plant_rate", 0.0, exclusive=True)
     ratio = plant_rate / control_rate
-    if abs(ratio - round(ratio)) > 1e-9:
+    if not math.isfinite(ratio) or ratio > 1e6 or abs(ratio - round(ratio)) > 1e-9:
         ctx.fail("simulation.plant_rate", f"must be an integer multiple of control_rate ({control_rate} Hz), received {plant_rate}")
 
     events = []

@@ -151,12 +151,14 @@ def simulate(
     base.check_axes(robot.base_axes)
     if not (duration > 0 and math.isfinite(duration)):
         raise InvalidArgumentError(f"duration must be finite and > 0 [s], received {duration}")
-    ratio = plant_rate / control_rate
-    if control_rate <= 0 or plant_rate <= 0 or abs(ratio - round(ratio)) > 1e-9:
+    ratio = plant_rate / control_rate if control_rate > 0 else math.inf
+    if plant_rate <= 0 or not math.isfinite(ratio) or ratio > 1e6 or abs(ratio - round(ratio)) > 1e-9:
         raise InvalidArgumentError(
             f"plant_rate ({plant_rate} Hz) must be a positive integer multiple of control_rate ({control_rate} Hz)"
         )
     sub = int(round(ratio))
+    if duration * control_rate > 1e9:
+        raise InvalidArgumentError(f"{duration} s at {control_rate} Hz is more than 1e9 control steps")
     dt = 1.0 / plant_rate
     steps = int(round(duration * control_rate))
     eta = np.array(eta0, dtype=float)

@@ -62,6 +62,11 @@ class Robot:
             ModelError: malformed XML, unknown link, unsupported joint on the chain, no degree of freedom.
             InvalidArgumentError: unknown base preset or axis.
         """
+    @staticmethod
+    def from_urdf_string(xml: str, tip: str, root: typing.Any = None, base: typing.Any = 'fixed') -> Robot:
+        """
+        As :meth:`from_urdf`, from the URDF's XML text.
+        """
     def __repr__(self) -> str:
         ...
     def ee_pose(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:

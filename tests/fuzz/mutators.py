@@ -1,0 +1,91 @@
+"""Structure-aware mutations for the fuzzers: they keep inputs mostly well-formed (XML, TOML) so
+that the loaders get past the syntax check and into the interesting paths (unknown links,
+odd joint types, non-finite numbers, missing keys, wrong types), then let libFuzzer's byte-level
+mutator loose now and then."""
+
+from __future__ import annotations
+
+import random
+import re
+from pathlib import Path
+
+import atheris
+
+ROOT = Path(__file__).resolve().parents[2]
+URDF_SEEDS = [p.read_text() for p in sorted((ROOT / "urdf").glob("*.urdf"))]
+TOML_SEEDS = [p.read_text() for p in sorted((ROOT / "scenarios").glob("*.toml"))]
+NUMBERS = ["0", "-0", "1e308", "-1e308", "nan", "inf", "-inf", "1e-320", "3.5", "-2", "7", "1e9", "", "x"]
+JOINT_TYPES = ["revolute", "continuous", "prismatic", "fixed", "floating", "planar", "screw", ""]
+NUMBER_RE = re.compile(r"-?\d+(\.\d+)?(e-?\d+)?")
+
+
+def _replace_random(rng, text, pattern, choices):
+    matches = list(re.finditer(pattern, text))
+    if not matches:
+        return text
+    m = rng.choice(matches)
+    return text[: m.start()] + rng.choice(choices) + text[m.end() :]
+
+
+def mutate_lines(rng, text):
+    lines = text.splitlines()
+    if not lines:
+        return text
+    i = rng.randrange(len(lines))
+    op = rng.randrange(3)
+    if op == 0:
+        del lines[i]
+    elif op == 1:
+        lines.insert(rng.randrange(len(lines)), lines[i])
+    else:
+        j = rng.randrange(len(lines))
+        lines[i], lines[j] = lines[j], lines[i]
+    return "\n".join(lines)
+
+
+def mutate_urdf(data: bytes, max_size: int, seed: int) -> bytes:
+    rng = random.Random(seed)
+    text = data.decode("utf-8", errors="replace")
+    if "<robot" not in text or rng.random() < 0.1:
+        text = rng.choice(URDF_SEEDS)
+    for _ in range(rng.randint(1, 4)):
+        op = rng.randrange(6)
+        if op == 0:
+            text = _replace_random(rng, text, NUMBER_RE, NUMBERS)
+        elif op == 1:
+            text = _replace_random(rng, text, r'type="[a-z]*"', [f'type="{t}"' for t in JOINT_TYPES])
+        elif op == 2:
+            names = re.findall(r'link name="([^"]+)"', text) or ["x"]
+            text = _replace_random(rng, text, r'link="[^"]*"', [f'link="{n}"' for n in names + ["ghost"]])
+        elif op == 3:
+            text = _replace_random(rng, text, r'xyz="[^"]*"', ['xyz="0 0 0"', 'xyz="1"', 'xyz="nan 0 1"', 'xyz=""'])
+        elif op == 4:
+            text = mutate_lines(rng, text)
+        else:
+            text = text[: rng.randrange(len(text) + 1)]
+    out = text.encode()
+    if rng.random() < 0.2:
+        out = atheris.Mutate(out, max(len(out), 16))
+    return out[:max_size]
+
+
+def mutate_toml(data: bytes, max_size: int, seed: int) -> bytes:
+    rng = random.Random(seed)
+    text = data.decode("utf-8", errors="replace")
+    if "[" not in text or rng.random() < 0.1:
+        text = rng.choice(TOML_SEEDS)
+    values = NUMBERS[:-2] + ['"all"', "true", "[]", "[1, 2]", '"x"', "{}", '"planar3"', '"obstacle"', '"joint_limit"']
+    for _ in range(rng.randint(1, 4)):
+        op = rng.randrange(4)
+        if op == 0:
+            text = _replace_random(rng, text, r"(?<== )[^\n#]+", values)
+        elif op == 1:
+            text = _replace_random(rng, text, r"\n[a-z_]+ =", ["\nbogus =", "\ntype =", "\nactivation =", "\njoints ="])
+        elif op == 2:
+            text = mutate_lines(rng, text)
+        else:
+            text = _replace_random(rng, text, r"\[\[?[a-z]+\]\]?", ["[[tasks]]", "[[goals]]", "[base]", "[[events]]", "[initial]"])
+    out = text.encode()
+    if rng.random() < 0.2:
+        out = atheris.Mutate(out, max(len(out), 16))
+    return out[:max_size]
