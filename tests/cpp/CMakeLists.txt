@@ -3,6 +3,9 @@ include(GoogleTest)
 
 # Shared location of the robot descriptions for the tests.
 set(KINSTACK_TEST_DEFS KINSTACK_URDF_DIR="${PROJECT_SOURCE_DIR}/urdf")
+if(KINSTACK_SANITIZE)
+  list(APPEND KINSTACK_TEST_DEFS KINSTACK_UNDER_SANITIZER)
+endif()
 
 function(kinstack_add_test name)
   add_executable(${name} ${ARGN})
@@ -16,6 +19,7 @@ endfunction()
 kinstack_add_test(test_kinematics kinematics.cpp)
 kinstack_add_test(test_model_errors model_errors.cpp)
 kinstack_add_test(test_solver solver.cpp)
+kinstack_add_test(test_long_run long_run.cpp)
 
 # Counting allocations replaces malloc; the sanitizers replace it too.
 if(NOT KINSTACK_SANITIZE)
