@@ -53,6 +53,30 @@ Eigen::VectorXd solveStack(const py::sequence& tasks, double damping, double tol
 }  // namespace
 
 void bindController(py::module_& m) {
+  py::classh<MultiRateScheduler>(m, "MultiRateScheduler", R"doc(
+Multi-rate control (lecture 4, section 3.2): call :meth:`step` at ``arm_rate`` [Hz] with the state
+measured at that rate. Every ``arm_rate / full_rate``-th call (the first included) runs the full
+update (base and arm); the others run :meth:`TaskPriority.update_arm_only`. The returned command
+holds the base part of the last full update and the arm part of the current call.
+)doc")
+      .def(py::init([](const std::shared_ptr<TaskPriority>& c, double full_rate, double arm_rate) {
+             return std::make_shared<MultiRateScheduler>(c, full_rate, arm_rate);
+           }),
+           py::arg("controller"), py::arg("full_rate"), py::arg("arm_rate"), py::keep_alive<1, 2>())
+      .def(
+          "step",
+          [](MultiRateScheduler& s, const Array& eta, const Array& q) {
+            const auto e = vectorView(eta, "eta", 6);
+            const auto qq = vectorView(q, "q", s.controller().model().nJoints());
+            return Eigen::VectorXd(s.step(e, qq));
+          },
+          py::arg("eta"), py::arg("q"))
+      .def_property_readonly("full_updates", &MultiRateScheduler::fullUpdates)
+      .def_property_readonly("arm_updates", &MultiRateScheduler::armUpdates)
+      .def_property_readonly("last_was_full", &MultiRateScheduler::lastWasFull)
+      .def_property_readonly("ticks_per_full_update", &MultiRateScheduler::ticksPerFullUpdate)
+      .def("reset", &MultiRateScheduler::reset);
+
   m.def("solve", &solveStack, py::arg("tasks"), py::arg("damping") = 0.0, py::arg("tolerance") = 1e-6, R"doc(
 The extended recursive task-priority algorithm (lecture 4, section 1.4) on explicit tasks.
 
@@ -81,14 +105,25 @@ Args:
         component of zeta would exceed its bound, zeta is scaled down uniformly, which keeps its
         direction and the priorities.
     tolerance: singular values <= tolerance count as zero.
+    switching: ``"discrete"`` (the lecture's activation functions) or ``"continuous"``: set-task
+        activations ramp smoothly across the band between their activation and deactivation
+        thresholds and are solved as weighted levels damped by ``transition_damping``, so neither
+        the command nor the null-space projector jumps when a task switches.
+    transition_damping: damping (> 0) of those levels.
 
 Each :meth:`update` refreshes every task's Jacobian, desired velocity and activation from the
 current state, then runs the recursion.
 )doc")
       .def(py::init([](const std::shared_ptr<Robot>& robot, const std::vector<std::shared_ptr<tasks::Task>>& tasks,
-                       double damping, const py::object& max_velocity, double tolerance) {
+                       double damping, const py::object& max_velocity, double tolerance, const std::string& switching,
+                       double transition_damping) {
              if (!robot) throw InvalidArgument("robot must be a kinstack.Robot, received None");
+             if (switching != "discrete" && switching != "continuous") {
+               throw InvalidArgument("switching must be \"discrete\" or \"continuous\", received \"" + switching + "\"");
+             }
              ControllerOptions o;
+             o.switching = switching == "continuous" ? Switching::Continuous : Switching::Discrete;
+             o.transition_damping = transition_damping;
              o.damping = damping;
              o.tolerance = tolerance;
              if (!max_velocity.is_none()) {
@@ -101,7 +136,8 @@ current state, then runs the recursion.
              return std::make_shared<TaskPriority>(robot->modelPtr(), tasks, o);
            }),
            py::arg("robot"), py::arg("tasks"), py::arg("damping") = 0.0, py::arg("max_velocity") = py::none(),
-           py::arg("tolerance") = 1e-6, py::keep_alive<1, 2>())
+           py::arg("tolerance") = 1e-6, py::arg("switching") = "discrete", py::arg("transition_damping") = 0.05,
+           py::keep_alive<1, 2>())
       .def(
           "update",
           [](TaskPriority& c, const Array& eta, const Array& q) {
@@ -128,6 +164,58 @@ Returns:
       .def_property_readonly("tasks", &TaskPriority::tasks, "The tasks, in priority order.")
       .def_property_readonly("dof", [](const TaskPriority& c) { return c.model().dof(); })
       .def_property("damping", [](const TaskPriority& c) { return c.options().damping; }, &TaskPriority::setDamping)
+      .def(
+          "update_arm_only",
+          [](TaskPriority& c, const Array& eta, const Array& q) {
+            const auto e = vectorView(eta, "eta", 6);
+            const auto qq = vectorView(q, "q", c.model().nJoints());
+            return Eigen::VectorXd(c.updateArmOnly(e, qq));
+          },
+          py::arg("eta"), py::arg("q"), R"doc(
+Multi-rate fast update (lecture 4, section 3.2): the same tasks, refreshed at the measured state,
+solved over the arm joints only with the base treated as fixed. The base entries of the result are
+exactly zero.
+)doc")
+      .def_property(
+          "switching",
+          [](const TaskPriority& c) { return c.options().switching == Switching::Continuous ? "continuous" : "discrete"; },
+          [](TaskPriority& c, const std::string& mode) {
+            if (mode != "discrete" && mode != "continuous") {
+              throw InvalidArgument("switching must be \"discrete\" or \"continuous\", received \"" + mode + "\"");
+            }
+            c.setSwitching(mode == "continuous" ? Switching::Continuous : Switching::Discrete);
+          },
+          "'discrete' (the lecture's activation functions) or 'continuous' (smooth activations, regularised levels).")
+      .def_property("velocity_scale_setting", &TaskPriority::velocityScaleSetting, &TaskPriority::setVelocityScale,
+                    "Remedy (a): constant factor in (0, 1] on zeta (slows the whole system down).")
+      .def(
+          "set_slowdown",
+          [](TaskPriority& c, int goal_task, double distance, double min_scale) {
+            c.setSlowdown(DistanceSlowdown{goal_task, distance, min_scale});
+          },
+          py::arg("goal_task"), py::arg("distance"), py::arg("min_scale") = 0.2, R"doc(
+Remedy (b): scale zeta by ``min_scale + (1 - min_scale) * min(1, d / distance)``, with ``d`` the
+position error [m] of the task at index ``goal_task`` (a Position or Pose task).
+)doc")
+      .def("clear_slowdown", &TaskPriority::clearSlowdown)
+      .def(
+          "set_reach_weighting",
+          [](TaskPriority& c, int goal_task, double inner, double outer, double base_weight) {
+            c.setReachWeighting(ReachWeighting{goal_task, inner, outer, base_weight});
+          },
+          py::arg("goal_task"), py::arg("inner"), py::arg("outer"), py::arg("base_weight") = 100.0, R"doc(
+Remedy (c): weighted pseudo-inverse (minimum ``||W^1/2 zeta||``) with the base DOF at weight
+``base_weight`` when the goal task's target is within ``inner`` [m] of the arm's first joint, 1 beyond
+``outer`` [m], and a smooth blend between, so the arm does the fine work and the base only moves when
+it must.
+)doc")
+      .def("clear_reach_weighting", &TaskPriority::clearReachWeighting)
+      .def(
+          "set_weights", [](TaskPriority& c, const py::object& w) { c.setWeights(vectorX(w, "weights", c.model().dof())); },
+          py::arg("weights"), "Static weights per DOF (> 0) of the weighted pseudo-inverse.")
+      .def("clear_weights", &TaskPriority::clearWeights)
+      .def_property_readonly("weights", [](const TaskPriority& c) { return c.effectiveWeights(); },
+                             "Weights per DOF used in the last update.")
       .def("reset", &TaskPriority::reset, "Clear the hysteresis state of every task and the last command.");
 }
 

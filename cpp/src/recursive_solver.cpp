@@ -21,7 +21,8 @@ RecursiveSolver::Level::Level(int m, int n)
       svd(small ? 0 : m, small ? 0 : n, Eigen::ComputeThinU | Eigen::ComputeThinV),
       residual(Eigen::VectorXd::Zero(m)),
       w(Eigen::VectorXd::Zero(small ? m : std::min(m, n))),
-      s(Eigen::VectorXd::Zero(small ? m : std::min(m, n))) {}
+      s(Eigen::VectorXd::Zero(small ? m : std::min(m, n))),
+      Js(Eigen::MatrixXd::Zero(m, n)) {}
 
 void RecursiveSolver::checkOptions(const SolverOptions& o) {
   if (!std::isfinite(o.damping) || o.damping < 0) {
@@ -29,6 +30,9 @@ void RecursiveSolver::checkOptions(const SolverOptions& o) {
   }
   if (!std::isfinite(o.tolerance) || o.tolerance < 0) {
     throw InvalidArgument("tolerance must be finite and >= 0, received " + std::to_string(o.tolerance));
+  }
+  if (!std::isfinite(o.transition_damping) || o.transition_damping <= 0) {
+    throw InvalidArgument("transition_damping must be finite and > 0, received " + std::to_string(o.transition_damping));
   }
 }
 
@@ -45,6 +49,23 @@ RecursiveSolver::RecursiveSolver(int dof, const std::vector<int>& task_dims, Sol
     levels_.emplace_back(task_dims[i], dof);
   }
   P_ = Eigen::MatrixXd::Identity(dof, dof);
+  scales_ = Eigen::VectorXd::Ones(dof);
+}
+
+void RecursiveSolver::setColumnScales(const Eigen::Ref<const Eigen::VectorXd>& scales) {
+  if (scales.size() != dof_) {
+    throw ShapeError("column scales: expected shape (" + std::to_string(dof_) + ",), received (" +
+                     std::to_string(scales.size()) + ",)");
+  }
+  if (!scales.allFinite() || (scales.array() < 0).any()) {
+    throw InvalidArgument("column scales must be finite and >= 0");
+  }
+  setColumnScalesUnchecked(scales);
+}
+
+void RecursiveSolver::setColumnScalesUnchecked(const Eigen::Ref<const Eigen::VectorXd>& scales) noexcept {
+  scales_ = scales;
+  scaled_ = true;
 }
 
 void RecursiveSolver::setOptions(const SolverOptions& options) {
@@ -52,8 +73,46 @@ void RecursiveSolver::setOptions(const SolverOptions& options) {
   options_ = options;
 }
 
-void RecursiveSolver::solveLevel(Level& L, const TaskTerm& t, Eigen::Ref<Eigen::VectorXd> zeta) {
-  const Eigen::MatrixXd& J = *t.J;
+void RecursiveSolver::solveRegularized(Level& L, const Eigen::MatrixXd& J, const TaskTerm& t,
+                                       Eigen::Ref<Eigen::VectorXd> zeta) {
+  // Weighted rows w J, damped by lambda_t: continuous in w (see TaskTerm).
+  const double w = t.weight;
+  const double lambda2 = options_.transition_damping * options_.transition_damping;
+  if (P_is_identity_) {
+    L.Jbar = w * J;
+  } else {
+    L.Jbar.noalias() = w * J.lazyProduct(P_);
+  }
+  L.residual = t.activation * *t.xdot;
+  L.residual.noalias() -= J * zeta;
+  L.residual *= w;
+  L.rank = static_cast<int>(L.Jbar.rows());
+  if (L.small) {
+    L.gram.noalias() = L.Jbar.lazyProduct(L.Jbar.transpose());
+    L.gram.diagonal().array() += lambda2;
+    L.llt.compute(L.gram);  // positive definite thanks to the damping
+    L.w = L.residual;
+    L.llt.solveInPlace(L.w);
+    zeta.noalias() += L.Jbar.transpose().lazyProduct(L.w);
+    L.Linv.setIdentity();
+    L.llt.matrixL().solveInPlace(L.Linv);
+    L.B.noalias() = L.Linv.triangularView<Eigen::Lower>() * L.Jbar;
+    P_.noalias() -= L.B.transpose().lazyProduct(L.B);  // Jbar^T (G + l^2 I)^-1 Jbar
+  } else {
+    L.svd.compute(L.Jbar);
+    const auto& s = L.svd.singularValues();
+    L.w.noalias() = L.svd.matrixU().transpose() * L.residual;
+    for (Eigen::Index j = 0; j < s.size(); ++j) L.w[j] *= s[j] / (s[j] * s[j] + lambda2);
+    zeta.noalias() += L.svd.matrixV() * L.w;
+    for (Eigen::Index j = 0; j < s.size(); ++j) {
+      const double f = s[j] * s[j] / (s[j] * s[j] + lambda2);
+      P_.noalias() -= (f * L.svd.matrixV().col(j)) * L.svd.matrixV().col(j).transpose();
+    }
+  }
+  P_is_identity_ = false;
+}
+
+void RecursiveSolver::solveLevel(Level& L, const Eigen::MatrixXd& J, const TaskTerm& t, Eigen::Ref<Eigen::VectorXd> zeta) {
   const double lambda2 = options_.damping * options_.damping;
   // The matrices are small: coefficient-based (lazy) products beat Eigen's blocked GEMM here.
   if (P_is_identity_) {
@@ -162,15 +221,26 @@ Status RecursiveSolver::solve(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd>
     const TaskTerm& t = terms[i];
     L.rank = 0;
     L.min_sv = 0.0;
-    if (t.activation == 0.0) continue;  // the lecture's "task is omitted"
+    if (t.activation == 0.0 || (t.regularized && t.weight == 0.0)) continue;  // the task is omitted
     if (!t.J || !t.xdot || t.J->rows() != L.Jbar.rows() || t.J->cols() != dof_ || t.xdot->size() != L.Jbar.rows() ||
-        !std::isfinite(t.activation) || !t.J->allFinite() || !t.xdot->allFinite()) {
+        !std::isfinite(t.activation) || !std::isfinite(t.weight) || !t.J->allFinite() || !t.xdot->allFinite()) {
       zeta.setZero();
       return Status::InvalidInput;
     }
-    solveLevel(L, t, zeta);
-    if (L.rank < std::min<Eigen::Index>(L.Jbar.rows(), dof_)) rank_deficient = true;
+    // With column scales the recursion runs on J D in xi; J D xi = J zeta keeps the residuals right.
+    const Eigen::MatrixXd* J = t.J;
+    if (scaled_) {
+      L.Js.noalias() = *t.J * scales_.asDiagonal();
+      J = &L.Js;
+    }
+    if (t.regularized) {
+      solveRegularized(L, *J, t, zeta);
+    } else {
+      solveLevel(L, *J, t, zeta);
+      if (L.rank < std::min<Eigen::Index>(L.Jbar.rows(), dof_)) rank_deficient = true;
+    }
   }
+  if (scaled_) zeta.array() *= scales_.array();  // zeta = D xi
   if (!zeta.allFinite()) {
     zeta.setZero();
     return Status::NonFiniteResult;

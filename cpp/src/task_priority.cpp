@@ -1,5 +1,6 @@
 #include "kinstack/task_priority.hpp"
 
+#include <cmath>
 #include <limits>
 
 #include "kinstack/checks.hpp"
@@ -23,11 +24,15 @@ TaskPriority::TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, Cont
       tasks_(std::move(tasks)),
       options_(std::move(options)),
       data_(*model_),
-      solver_(model_->dof(), bindAll(*model_, tasks_), SolverOptions{options_.damping, options_.tolerance}),
+      solver_(model_->dof(), bindAll(*model_, tasks_),
+              SolverOptions{options_.damping, options_.tolerance, options_.transition_damping}),
       terms_(tasks_.size()),
       zeta_(Eigen::VectorXd::Zero(model_->dof())),
       activations_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(tasks_.size()))),
-      max_velocity_(Eigen::VectorXd::Constant(model_->dof(), std::numeric_limits<double>::infinity())) {
+      max_velocity_(Eigen::VectorXd::Constant(model_->dof(), std::numeric_limits<double>::infinity())),
+      weights_static_(Eigen::VectorXd::Ones(model_->dof())),
+      weights_effective_(Eigen::VectorXd::Ones(model_->dof())),
+      column_scales_(Eigen::VectorXd::Ones(model_->dof())) {
   const auto& mv = options_.max_velocity;
   if (mv.size() == 1) {
     max_velocity_.setConstant(mv[0]);
@@ -44,32 +49,87 @@ TaskPriority::TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, Cont
     terms_[i].J = &tasks_[i]->jacobian();
     terms_[i].xdot = &tasks_[i]->desiredVelocity();
   }
+  setSwitching(options_.switching);
 }
 
-void TaskPriority::runCycle() {
+void TaskPriority::setSwitching(Switching switching) {
+  options_.switching = switching;
+  for (auto& t : tasks_) t->setContinuousActivation(switching == Switching::Continuous);
+}
+
+void TaskPriority::refreshTasks() {
+  const bool continuous = options_.switching == Switching::Continuous;
   for (std::size_t i = 0; i < tasks_.size(); ++i) {
-    tasks_[i]->update(*model_, data_);
-    terms_[i].activation = tasks_[i]->activation();
-    activations_[static_cast<Eigen::Index>(i)] = terms_[i].activation;
+    tasks::Task& t = *tasks_[i];
+    t.update(*model_, data_);
+    const double a = t.activation();
+    TaskTerm& term = terms_[i];
+    term.regularized = continuous && t.kind() == tasks::Task::Kind::Set;
+    if (term.regularized) {
+      term.weight = std::abs(a);
+      term.activation = a < 0 ? -1.0 : 1.0;
+    } else {
+      term.weight = 1.0;
+      term.activation = a;
+    }
+    activations_[static_cast<Eigen::Index>(i)] = a;
+  }
+}
+
+double TaskPriority::goalDistance(int task) const {
+  Eigen::Vector3d target;
+  tasks_[static_cast<std::size_t>(task)]->goalPosition(target);
+  return (target - data_.T_world_tip.translation()).norm();
+}
+
+void TaskPriority::runCycle(bool arm_only) {
+  refreshTasks();
+  // Column scales D = W^-1/2 of the weighted pseudo-inverse; zero freezes a DOF.
+  const int nb = model_->nBase();
+  bool weighted = static_weights_;
+  weights_effective_ = weights_static_;
+  if (reach_enabled_ && nb > 0) {
+    Eigen::Vector3d target;
+    tasks_[static_cast<std::size_t>(reach_.goal_task)]->goalPosition(target);
+    const Eigen::Vector3d root = model_->nJoints() > 0 ? data_.joint_origin_world[0] : data_.T_world_body.translation();
+    const double d = (target - root).norm();
+    const double blend = tasks::smoothStep((reach_.outer - d) / (reach_.outer - reach_.inner));
+    weights_effective_.head(nb) *= 1.0 + (reach_.base_weight - 1.0) * blend;
+    weighted = true;
+  }
+  if (weighted || arm_only) {
+    column_scales_ = weights_effective_.cwiseInverse().cwiseSqrt();
+    if (arm_only) column_scales_.head(nb).setZero();
+    solver_.setColumnScalesUnchecked(column_scales_);
+  } else {
+    solver_.clearColumnScales();
   }
   status_ = solver_.solve(terms_.data(), zeta_);
-  scale_ = 1.0;
-  if (!isFailure(status_)) {
-    for (Eigen::Index k = 0; k < zeta_.size(); ++k) {
-      const double a = std::abs(zeta_[k]);
-      if (a > max_velocity_[k]) scale_ = std::min(scale_, max_velocity_[k] / a);
-    }
-    if (scale_ < 1.0) {
-      zeta_ *= scale_;
-      status_ = status_ == Status::RankDeficient ? Status::RankDeficientAndSaturated : Status::Saturated;
-    }
+  if (!isFailure(status_)) applyScaling();
+}
+
+void TaskPriority::applyScaling() {
+  scale_ = velocity_scale_;
+  if (slowdown_enabled_) {
+    const double d = goalDistance(slowdown_.goal_task);
+    scale_ *= slowdown_.min_scale + (1.0 - slowdown_.min_scale) * std::min(1.0, d / slowdown_.distance);
+  }
+  double bound_scale = 1.0;
+  for (Eigen::Index k = 0; k < zeta_.size(); ++k) {
+    const double a = std::abs(zeta_[k]) * scale_;
+    if (a > max_velocity_[k]) bound_scale = std::min(bound_scale, max_velocity_[k] / a);
+  }
+  scale_ *= bound_scale;
+  if (scale_ != 1.0) zeta_ *= scale_;
+  if (bound_scale < 1.0) {
+    status_ = status_ == Status::RankDeficient ? Status::RankDeficientAndSaturated : Status::Saturated;
   }
 }
 
 const Eigen::VectorXd& TaskPriority::update(const Eigen::Ref<const Eigen::VectorXd>& eta,
                                             const Eigen::Ref<const Eigen::VectorXd>& q) {
   computeKinematics(*model_, data_, eta, q);
-  runCycle();
+  runCycle(false);
   if (status_ == Status::InvalidInput) {
     // Only a task can cause this once the state is valid: find which.
     for (const auto& t : tasks_) {
@@ -81,17 +141,51 @@ const Eigen::VectorXd& TaskPriority::update(const Eigen::Ref<const Eigen::Vector
   return zeta_;
 }
 
+const Eigen::VectorXd& TaskPriority::updateArmOnly(const Eigen::Ref<const Eigen::VectorXd>& eta,
+                                                   const Eigen::Ref<const Eigen::VectorXd>& q) {
+  computeKinematics(*model_, data_, eta, q);
+  runCycle(true);
+  return zeta_;
+}
+
+namespace {
+bool validState(const RobotModel& m, const Eigen::Ref<const Eigen::VectorXd>& eta,
+                const Eigen::Ref<const Eigen::VectorXd>& q) {
+  return eta.size() == 6 && q.size() == m.nJoints() && eta.allFinite() && q.allFinite();
+}
+}  // namespace
+
 Status TaskPriority::update(const Eigen::Ref<const Eigen::VectorXd>& eta, const Eigen::Ref<const Eigen::VectorXd>& q,
                             Eigen::Ref<Eigen::VectorXd> zeta_out) noexcept {
   if (zeta_out.size() != model_->dof()) return Status::InvalidInput;
-  if (eta.size() != 6 || q.size() != model_->nJoints() || !eta.allFinite() || !q.allFinite()) {
+  if (!validState(*model_, eta, q)) {
     zeta_out.setZero();
     zeta_.setZero();
     return status_ = Status::InvalidInput;
   }
   try {
     computeKinematicsUnchecked(*model_, data_, eta, q);
-    runCycle();
+    runCycle(false);
+  } catch (...) {
+    zeta_.setZero();
+    status_ = Status::InvalidInput;
+  }
+  zeta_out = zeta_;
+  return status_;
+}
+
+Status TaskPriority::updateArmOnly(const Eigen::Ref<const Eigen::VectorXd>& eta,
+                                   const Eigen::Ref<const Eigen::VectorXd>& q,
+                                   Eigen::Ref<Eigen::VectorXd> zeta_out) noexcept {
+  if (zeta_out.size() != model_->dof()) return Status::InvalidInput;
+  if (!validState(*model_, eta, q)) {
+    zeta_out.setZero();
+    zeta_.setZero();
+    return status_ = Status::InvalidInput;
+  }
+  try {
+    computeKinematicsUnchecked(*model_, data_, eta, q);
+    runCycle(true);
   } catch (...) {
     zeta_.setZero();
     status_ = Status::InvalidInput;
@@ -109,8 +203,64 @@ void TaskPriority::reset() {
 }
 
 void TaskPriority::setDamping(double damping) {
-  solver_.setOptions(SolverOptions{damping, options_.tolerance});
+  solver_.setOptions(SolverOptions{damping, options_.tolerance, options_.transition_damping});
   options_.damping = damping;
+}
+
+void TaskPriority::setVelocityScale(double scale) {
+  if (!std::isfinite(scale) || scale <= 0 || scale > 1) {
+    throw InvalidArgument("velocity scale must be in (0, 1], received " + std::to_string(scale));
+  }
+  velocity_scale_ = scale;
+}
+
+int TaskPriority::checkGoalTask(int index, const char* what) const {
+  if (index < 0 || index >= static_cast<int>(tasks_.size())) {
+    throw InvalidArgument(std::string(what) + ": goal task index " + std::to_string(index) + " is out of range (0 to " +
+                          std::to_string(tasks_.size() - 1) + ")");
+  }
+  Eigen::Vector3d target;
+  if (!tasks_[static_cast<std::size_t>(index)]->goalPosition(target)) {
+    throw InvalidArgument(std::string(what) + ": task " + std::to_string(index) + " ('" +
+                          tasks_[static_cast<std::size_t>(index)]->name() + "') is not a Position or Pose task");
+  }
+  return index;
+}
+
+void TaskPriority::setSlowdown(const DistanceSlowdown& s) {
+  checkGoalTask(s.goal_task, "slowdown");
+  if (!std::isfinite(s.distance) || s.distance <= 0) throw InvalidArgument("slowdown: distance must be > 0 [m]");
+  if (!std::isfinite(s.min_scale) || s.min_scale <= 0 || s.min_scale > 1) {
+    throw InvalidArgument("slowdown: min_scale must be in (0, 1]");
+  }
+  slowdown_ = s;
+  slowdown_enabled_ = true;
+}
+
+void TaskPriority::setReachWeighting(const ReachWeighting& r) {
+  checkGoalTask(r.goal_task, "reach weighting");
+  if (!std::isfinite(r.inner) || !std::isfinite(r.outer) || r.inner < 0 || !(r.outer > r.inner)) {
+    throw InvalidArgument("reach weighting: need 0 <= inner < outer [m], received inner " + std::to_string(r.inner) +
+                          ", outer " + std::to_string(r.outer));
+  }
+  if (!std::isfinite(r.base_weight) || r.base_weight < 1) {
+    throw InvalidArgument("reach weighting: base_weight must be finite and >= 1");
+  }
+  if (model_->nBase() == 0) throw InvalidArgument("reach weighting needs a mobile base; the robot's base is fixed");
+  reach_ = r;
+  reach_enabled_ = true;
+}
+
+void TaskPriority::setWeights(const Eigen::VectorXd& weights) {
+  checks::vectorSize("weights", weights.size(), model_->dof());
+  if (!weights.allFinite() || (weights.array() <= 0).any()) throw InvalidArgument("weights must be finite and > 0");
+  weights_static_ = weights;
+  static_weights_ = true;
+}
+
+void TaskPriority::clearWeights() {
+  weights_static_.setOnes();
+  static_weights_ = false;
 }
 
 }  // namespace kinstack

@@ -23,3 +23,4 @@
 #include "kinstack/tasks/pose.hpp"
 #include "kinstack/tasks/position.hpp"
 #include "kinstack/tasks/task.hpp"
+#include "kinstack/multirate.hpp"

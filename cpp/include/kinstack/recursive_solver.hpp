@@ -36,10 +36,20 @@ namespace kinstack {
 
 /// One level of the stack as the solver sees it: J_i (m_i x n), xdot_i (m_i)
 /// and the activation a_i (0 skips the task; equality tasks use 1).
+///
+/// A regularised level (continuous task switching) is solved instead as the
+/// weighted, damped least-squares problem
+///   min w^2 ||Jbar dzeta - r||^2 + lambda_t^2 ||dzeta||^2,  r = a xdot - J zeta,
+/// with w = weight in [0, 1] and lambda_t = SolverOptions::transition_damping,
+/// and its projector P -= pinv_lambda(w Jbar) (w Jbar). Both go to zero
+/// continuously as w -> 0, so a fading task does not make zeta or the
+/// projector jump; at w = 1 the level is the usual one up to the damping.
 struct TaskTerm {
   const Eigen::MatrixXd* J = nullptr;
   const Eigen::VectorXd* xdot = nullptr;
   double activation = 1.0;
+  double weight = 1.0;
+  bool regularized = false;
 };
 
 struct SolverOptions {
@@ -48,6 +58,8 @@ struct SolverOptions {
   double damping = 0.0;
   /// Singular values <= tolerance are treated as zero (rank decision).
   double tolerance = 1e-6;
+  /// Damping lambda_t > 0 of regularised levels (continuous switching).
+  double transition_damping = 0.05;
 };
 
 class RecursiveSolver {
@@ -72,8 +84,24 @@ class RecursiveSolver {
   /// Smallest kept singular value of Jbar_i in the last solve (0 if none); on the Cholesky
   /// fast path a certified lower bound on it (within a factor sqrt(m)).
   double minSingularValue(int task) const { return levels_[static_cast<std::size_t>(task)].min_sv; }
-  /// The projector P_k after the last solve (n x n).
+  /// The projector P_k after the last solve (n x n), in the scaled coordinates
+  /// xi = D^-1 zeta when column scales are set.
   const Eigen::MatrixXd& nullSpaceProjector() const { return P_; }
+
+  /// Column scales D (size dof, entries >= 0): the recursion runs on J D and
+  /// returns zeta = D xi, which is the task-priority solution that minimises
+  /// ||D^-1 zeta|| at every level, i.e. a weighted pseudo-inverse with weights
+  /// W = D^-2 (a large weight, a small scale, makes a DOF expensive). A zero
+  /// scale freezes that DOF (zeta_k = 0), as in an arm-only update. Copies into
+  /// a preallocated buffer; throws InvalidArgument for a wrong size, negative
+  /// or non-finite entries (use the noexcept setter in the loop).
+  void setColumnScales(const Eigen::Ref<const Eigen::VectorXd>& scales);
+  /// Loop variant: no checks, no allocation.
+  void setColumnScalesUnchecked(const Eigen::Ref<const Eigen::VectorXd>& scales) noexcept;
+  /// Back to D = I.
+  void clearColumnScales() noexcept { scaled_ = false; }
+  bool hasColumnScales() const { return scaled_; }
+  const Eigen::VectorXd& columnScales() const { return scales_; }
 
  private:
   static constexpr int kSmallTask = 8;
@@ -93,10 +121,12 @@ class RecursiveSolver {
     // SVD path
     Eigen::JacobiSVD<Eigen::MatrixXd> svd;
     Eigen::VectorXd residual, w, s;
+    Eigen::MatrixXd Js;  // J D (scaled columns), when scales are set
     int rank = 0;
     double min_sv = 0.0;
   };
-  void solveLevel(Level& L, const TaskTerm& t, Eigen::Ref<Eigen::VectorXd> zeta);
+  void solveLevel(Level& L, const Eigen::MatrixXd& J, const TaskTerm& t, Eigen::Ref<Eigen::VectorXd> xi);
+  void solveRegularized(Level& L, const Eigen::MatrixXd& J, const TaskTerm& t, Eigen::Ref<Eigen::VectorXd> xi);
   static void checkOptions(const SolverOptions& options);
 
   int dof_;
@@ -104,6 +134,8 @@ class RecursiveSolver {
   std::vector<Level> levels_;
   Eigen::MatrixXd P_;
   bool P_is_identity_ = true;  // skips J P for the first active task
+  Eigen::VectorXd scales_;
+  bool scaled_ = false;
 };
 
 }  // namespace kinstack

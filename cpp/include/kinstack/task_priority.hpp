@@ -2,6 +2,15 @@
 // highest priority) and a kinematics workspace for one shared RobotModel;
 // update(eta, q) refreshes every task from the current state, as the lecture
 // requires, runs the RecursiveSolver and returns zeta.
+//
+// Practical extensions (lecture 4, section 3), each switchable at run time:
+//  - velocity scale: slows the whole system down (remedy a);
+//  - DistanceSlowdown: slows it down by the distance to the goal (remedy b);
+//  - ReachWeighting: makes the base DOF expensive, smoothly, as the goal comes
+//    within the arm's reach, so that the arm does the fine work (remedy c);
+//  - updateArmOnly: the multi-rate controller's fast update, with the base
+//    treated as fixed at its latest measured pose (section 3.2);
+//  - continuous task switching (section 1.1's warning about jumps).
 #pragma once
 
 #include <memory>
@@ -15,6 +24,15 @@
 
 namespace kinstack {
 
+enum class Switching {
+  /// The lecture's activation functions: set tasks switch between 0 and +-1.
+  Discrete,
+  /// Activations ramp smoothly across the band between the activation and
+  /// deactivation thresholds, and set tasks are solved as regularised levels
+  /// (see TaskTerm), so neither zeta nor the null-space projector jumps.
+  Continuous,
+};
+
 struct ControllerOptions {
   /// Damping lambda >= 0 of the velocity update (see RecursiveSolver).
   double damping = 0.0;
@@ -25,6 +43,28 @@ struct ControllerOptions {
   /// zeta is scaled down uniformly, which keeps its direction and therefore
   /// the priorities.
   Eigen::VectorXd max_velocity;
+  Switching switching = Switching::Discrete;
+  /// Damping of the regularised set-task levels in Continuous mode (> 0).
+  double transition_damping = 0.05;
+};
+
+/// Remedy (b): zeta is scaled by min_scale + (1 - min_scale) min(1, d / distance)
+/// where d is the position error of the goal task [m].
+struct DistanceSlowdown {
+  int goal_task = -1;      ///< index of a Position or Pose task in the stack
+  double distance = 1.0;   ///< [m], full speed beyond it
+  double min_scale = 0.2;  ///< scale at the goal, in (0, 1]
+};
+
+/// Remedy (c): the base DOF get the weight w_b of a weighted pseudo-inverse
+/// (minimum ||W^1/2 zeta||): w_b = base_weight when the goal is within `inner`
+/// [m] of the arm's first joint, 1 beyond `outer` [m], a smooth (C1) blend
+/// between. The arm joints keep weight 1.
+struct ReachWeighting {
+  int goal_task = -1;
+  double inner = 0.5;
+  double outer = 0.8;
+  double base_weight = 100.0;  ///< >= 1
 };
 
 class TaskPriority {
@@ -37,8 +77,8 @@ class TaskPriority {
   TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, ControllerOptions options = {});
 
   /// One control cycle: kinematics, every task's J / xdot / activation, the
-  /// recursion, the velocity bound. Throws ShapeError / NonFiniteError for a
-  /// bad state; never allocates for the built-in tasks.
+  /// recursion, the remedies, the velocity bound. Throws ShapeError /
+  /// NonFiniteError for a bad state; never allocates for the built-in tasks.
   const Eigen::VectorXd& update(const Eigen::Ref<const Eigen::VectorXd>& eta, const Eigen::Ref<const Eigen::VectorXd>& q);
 
   /// Firmware variant: never throws. On any failure (bad input, an exception
@@ -47,10 +87,19 @@ class TaskPriority {
   Status update(const Eigen::Ref<const Eigen::VectorXd>& eta, const Eigen::Ref<const Eigen::VectorXd>& q,
                 Eigen::Ref<Eigen::VectorXd> zeta_out) noexcept;
 
+  /// Multi-rate fast update (section 3.2): the same tasks, refreshed at the
+  /// measured (eta, q), solved over the arm joints only; the base is treated as
+  /// fixed, so the base entries of zeta are exactly zero. Allocates nothing.
+  const Eigen::VectorXd& updateArmOnly(const Eigen::Ref<const Eigen::VectorXd>& eta,
+                                       const Eigen::Ref<const Eigen::VectorXd>& q);
+  Status updateArmOnly(const Eigen::Ref<const Eigen::VectorXd>& eta, const Eigen::Ref<const Eigen::VectorXd>& q,
+                       Eigen::Ref<Eigen::VectorXd> zeta_out) noexcept;
+
   /// zeta of the last update (zero before the first).
   const Eigen::VectorXd& zeta() const { return zeta_; }
   Status status() const { return status_; }
-  /// Uniform factor (<= 1) applied by max_velocity in the last update.
+  /// Uniform factor (<= 1) applied by max_velocity, the velocity scale and the
+  /// slowdown in the last update.
   double velocityScale() const { return scale_; }
   /// Activation of each task in the last update.
   const Eigen::VectorXd& activations() const { return activations_; }
@@ -64,9 +113,29 @@ class TaskPriority {
   const RecursiveSolver& solver() const { return solver_; }
   const ControllerOptions& options() const { return options_; }
   void setDamping(double damping);
+  void setSwitching(Switching switching);
+
+  /// Remedy (a): a constant factor in (0, 1] on zeta.
+  void setVelocityScale(double scale);
+  double velocityScaleSetting() const { return velocity_scale_; }
+  /// Remedy (b); throws InvalidArgument for a bad goal task or parameters.
+  void setSlowdown(const DistanceSlowdown& slowdown);
+  void clearSlowdown() { slowdown_enabled_ = false; }
+  /// Remedy (c); throws InvalidArgument for a bad goal task or parameters.
+  void setReachWeighting(const ReachWeighting& weighting);
+  void clearReachWeighting() { reach_enabled_ = false; }
+  /// Static weights per DOF (> 0), combined with the reach weighting.
+  void setWeights(const Eigen::VectorXd& weights);
+  void clearWeights();
+  /// The weights W of the last update (1 where none apply).
+  const Eigen::VectorXd& effectiveWeights() const { return weights_effective_; }
 
  private:
-  void runCycle();
+  void runCycle(bool arm_only);
+  void refreshTasks();
+  void applyScaling();
+  double goalDistance(int task) const;
+  int checkGoalTask(int index, const char* what) const;
   static std::vector<int> bindAll(const RobotModel& model, const std::vector<TaskPtr>& tasks);
 
   RobotModelPtr model_;
@@ -80,6 +149,14 @@ class TaskPriority {
   Eigen::VectorXd max_velocity_;  // one per DOF, +inf when unbounded
   double scale_ = 1.0;
   Status status_ = Status::Ok;
+
+  double velocity_scale_ = 1.0;
+  bool slowdown_enabled_ = false;
+  DistanceSlowdown slowdown_;
+  bool reach_enabled_ = false;
+  ReachWeighting reach_;
+  bool static_weights_ = false;
+  Eigen::VectorXd weights_static_, weights_effective_, column_scales_;
 };
 
 }  // namespace kinstack

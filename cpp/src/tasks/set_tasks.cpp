@@ -61,6 +61,13 @@ void JointLimit::update(const RobotModel& model, const KinematicsData& data) {
   J_(0, model.nBase() + index_) = 1.0;
   xdot_[0] = rate_;
   activation_ = hysteresis_->update(q);
+  if (continuous_) {
+    // Ramp across [limit - delta, limit - alpha]: 0 at delta from a limit, +-1 at alpha.
+    const double band = delta_ - alpha_;
+    activation_ = smoothStep((q - (hysteresis_->upper() - delta_)) / band) > 0.0
+                      ? -smoothStep((q - (hysteresis_->upper() - delta_)) / band)
+                      : smoothStep(((hysteresis_->lower() + delta_) - q) / band);
+  }
   error_[0] = std::min(q - hysteresis_->lower(), hysteresis_->upper() - q);
 }
 
@@ -108,6 +115,11 @@ void Obstacle::update(const RobotModel&, const KinematicsData& data) {
     xdot_ = rate_ * n;
   }
   activation_ = hysteresis_.update(distance_);
+  if (continuous_) {
+    // Ramp across [activation, deactivation]: 1 at the activation distance, 0 at deactivation.
+    const double on = hysteresis_.activationThreshold(), off = hysteresis_.deactivationThreshold();
+    activation_ = smoothStep((off - distance_) / (off - on));
+  }
   error_[0] = distance_ - radius_;
 }
 

@@ -17,6 +17,10 @@ class Pose : public EqualityTask {
   void setTarget(const Eigen::Isometry3d& target);
   const Eigen::Isometry3d& target() const { return target_; }
   void update(const RobotModel& model, const KinematicsData& data) override;
+  bool goalPosition(Eigen::Vector3d& target) const override {
+    target = target_.translation();
+    return true;
+  }
 
  private:
   Eigen::Isometry3d target_;

@@ -15,6 +15,10 @@ class Position : public EqualityTask {
   void setTarget(const Eigen::Vector3d& target);
   const Eigen::Vector3d& target() const { return target_; }
   void update(const RobotModel& model, const KinematicsData& data) override;
+  bool goalPosition(Eigen::Vector3d& target) const override {
+    target = target_;
+    return true;
+  }
 
  private:
   Eigen::Vector3d target_;

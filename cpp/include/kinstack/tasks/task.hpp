@@ -44,6 +44,19 @@ class Task {
   /// Clears internal state (hysteresis). Targets and gains are kept.
   virtual void reset() {}
 
+  /// Set tasks: compute a continuous activation (a smooth ramp across the band
+  /// between the activation and deactivation thresholds) instead of the
+  /// lecture's discrete one. Ignored by equality tasks.
+  void setContinuousActivation(bool on) { continuous_ = on; }
+  bool continuousActivation() const { return continuous_; }
+
+  /// Position and Pose tasks: their target position [m] (world); false for
+  /// the others. Used by the goal-distance remedies of the controller.
+  virtual bool goalPosition(Eigen::Vector3d& target) const {
+    (void)target;
+    return false;
+  }
+
   const Eigen::MatrixXd& jacobian() const { return J_; }
   const Eigen::VectorXd& desiredVelocity() const { return xdot_; }
   double activation() const { return activation_; }
@@ -61,6 +74,7 @@ class Task {
   Eigen::VectorXd xdot_;
   Eigen::VectorXd error_;
   double activation_ = 1.0;
+  bool continuous_ = false;
 
  private:
   std::string name_;
@@ -69,6 +83,13 @@ class Task {
   int bound_dof_ = -1;
   const RobotModel* bound_model_ = nullptr;
 };
+
+/// smoothstep: 0 for x <= 0, 1 for x >= 1, 3x^2 - 2x^3 between (C1).
+inline double smoothStep(double x) {
+  if (x <= 0.0) return 0.0;
+  if (x >= 1.0) return 1.0;
+  return x * x * (3.0 - 2.0 * x);
+}
 
 /// Base of the equality tasks: xdot = feedforward + K .* error, with a gain K
 /// >= 0 [1/s] per row (a scalar is broadcast). With a controller period dt,
