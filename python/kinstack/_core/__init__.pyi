@@ -13,7 +13,7 @@ import numpy
 import numpy.typing
 import typing
 from . import tasks
-__all__: list[str] = ['Error', 'FileError', 'InvalidArgumentError', 'KinematicsState', 'ModelError', 'NonFiniteError', 'Robot', 'ShapeError', 'TaskPriority', 'solve', 'tasks']
+__all__: list[str] = ['Error', 'FileError', 'InvalidArgumentError', 'KinematicsState', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Robot', 'ShapeError', 'TaskPriority', 'solve', 'tasks']
 class Robot:
     """
     A vehicle-manipulator system: an immutable chain model plus its own kinematics workspace.
@@ -163,6 +163,31 @@ class KinematicsState:
     @property
     def q(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
+class MultiRateScheduler:
+    """
+    Multi-rate control (lecture 4, section 3.2): call :meth:`step` at ``arm_rate`` [Hz] with the state
+    measured at that rate. Every ``arm_rate / full_rate``-th call (the first included) runs the full
+    update (base and arm); the others run :meth:`TaskPriority.update_arm_only`. The returned command
+    holds the base part of the last full update and the arm part of the current call.
+    """
+    def __init__(self, controller: ..., full_rate: typing.SupportsFloat | typing.SupportsIndex, arm_rate: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def reset(self) -> None:
+        ...
+    def step(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def arm_updates(self) -> int:
+        ...
+    @property
+    def full_updates(self) -> int:
+        ...
+    @property
+    def last_was_full(self) -> bool:
+        ...
+    @property
+    def ticks_per_full_update(self) -> int:
+        ...
 class TaskPriority:
     """
     Task-priority controller of a robot.
@@ -176,15 +201,42 @@ class TaskPriority:
             component of zeta would exceed its bound, zeta is scaled down uniformly, which keeps its
             direction and the priorities.
         tolerance: singular values <= tolerance count as zero.
+        switching: ``"discrete"`` (the lecture's activation functions) or ``"continuous"``: set-task
+            activations ramp smoothly across the band between their activation and deactivation
+            thresholds and are solved as weighted levels damped by ``transition_damping``, so neither
+            the command nor the null-space projector jumps when a task switches.
+        transition_damping: damping (> 0) of those levels.
     
     Each :meth:`update` refreshes every task's Jacobian, desired velocity and activation from the
     current state, then runs the recursion.
     """
-    def __init__(self, robot: Robot, tasks: collections.abc.Sequence[tasks.Task], damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_velocity: typing.Any = None, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06) -> None:
+    def __init__(self, robot: Robot, tasks: collections.abc.Sequence[tasks.Task], damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_velocity: typing.Any = None, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06, switching: str = 'discrete', transition_damping: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> None:
+        ...
+    def clear_reach_weighting(self) -> None:
+        ...
+    def clear_slowdown(self) -> None:
+        ...
+    def clear_weights(self) -> None:
         ...
     def reset(self) -> None:
         """
         Clear the hysteresis state of every task and the last command.
+        """
+    def set_reach_weighting(self, goal_task: typing.SupportsInt | typing.SupportsIndex, inner: typing.SupportsFloat | typing.SupportsIndex, outer: typing.SupportsFloat | typing.SupportsIndex, base_weight: typing.SupportsFloat | typing.SupportsIndex = 100.0) -> None:
+        """
+        Remedy (c): weighted pseudo-inverse (minimum ``||W^1/2 zeta||``) with the base DOF at weight
+        ``base_weight`` when the goal task's target is within ``inner`` [m] of the arm's first joint, 1 beyond
+        ``outer`` [m], and a smooth blend between, so the arm does the fine work and the base only moves when
+        it must.
+        """
+    def set_slowdown(self, goal_task: typing.SupportsInt | typing.SupportsIndex, distance: typing.SupportsFloat | typing.SupportsIndex, min_scale: typing.SupportsFloat | typing.SupportsIndex = 0.2) -> None:
+        """
+        Remedy (b): scale zeta by ``min_scale + (1 - min_scale) * min(1, d / distance)``, with ``d`` the
+        position error [m] of the task at index ``goal_task`` (a Position or Pose task).
+        """
+    def set_weights(self, weights: typing.Any) -> None:
+        """
+        Static weights per DOF (> 0) of the weighted pseudo-inverse.
         """
     def update(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
@@ -195,6 +247,12 @@ class TaskPriority:
         
         Returns:
             zeta (dof,): base rates in ``robot.base_axes`` order, then joint rates.
+        """
+    def update_arm_only(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Multi-rate fast update (lecture 4, section 3.2): the same tasks, refreshed at the measured state,
+        solved over the arm joints only with the base treated as fixed. The base entries of the result are
+        exactly zero.
         """
     @property
     def activations(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
@@ -216,6 +274,14 @@ class TaskPriority:
         Outcome of the last update: 'ok', 'rank_deficient', 'saturated', ...
         """
     @property
+    def switching(self) -> str:
+        """
+        'discrete' (the lecture's activation functions) or 'continuous' (smooth activations, regularised levels).
+        """
+    @switching.setter
+    def switching(self, arg1: str) -> None:
+        ...
+    @property
     def tasks(self) -> list[tasks.Task]:
         """
         The tasks, in priority order.
@@ -224,6 +290,19 @@ class TaskPriority:
     def velocity_scale(self) -> float:
         """
         Uniform scale (<= 1) applied by max_velocity in the last update.
+        """
+    @property
+    def velocity_scale_setting(self) -> float:
+        """
+        Remedy (a): constant factor in (0, 1] on zeta (slows the whole system down).
+        """
+    @velocity_scale_setting.setter
+    def velocity_scale_setting(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def weights(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Weights per DOF used in the last update.
         """
     @property
     def zeta(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
