@@ -53,29 +53,6 @@ Eigen::VectorXd solveStack(const py::sequence& tasks, double damping, double tol
 }  // namespace
 
 void bindController(py::module_& m) {
-  py::classh<MultiRateScheduler>(m, "MultiRateScheduler", R"doc(
-Multi-rate control (lecture 4, section 3.2): call :meth:`step` at ``arm_rate`` [Hz] with the state
-measured at that rate. Every ``arm_rate / full_rate``-th call (the first included) runs the full
-update (base and arm); the others run :meth:`TaskPriority.update_arm_only`. The returned command
-holds the base part of the last full update and the arm part of the current call.
-)doc")
-      .def(py::init([](const std::shared_ptr<TaskPriority>& c, double full_rate, double arm_rate) {
-             return std::make_shared<MultiRateScheduler>(c, full_rate, arm_rate);
-           }),
-           py::arg("controller"), py::arg("full_rate"), py::arg("arm_rate"), py::keep_alive<1, 2>())
-      .def(
-          "step",
-          [](MultiRateScheduler& s, const Array& eta, const Array& q) {
-            const auto e = vectorView(eta, "eta", 6);
-            const auto qq = vectorView(q, "q", s.controller().model().nJoints());
-            return Eigen::VectorXd(s.step(e, qq));
-          },
-          py::arg("eta"), py::arg("q"))
-      .def_property_readonly("full_updates", &MultiRateScheduler::fullUpdates)
-      .def_property_readonly("arm_updates", &MultiRateScheduler::armUpdates)
-      .def_property_readonly("last_was_full", &MultiRateScheduler::lastWasFull)
-      .def_property_readonly("ticks_per_full_update", &MultiRateScheduler::ticksPerFullUpdate)
-      .def("reset", &MultiRateScheduler::reset);
 
   m.def("solve", &solveStack, py::arg("tasks"), py::arg("damping") = 0.0, py::arg("tolerance") = 1e-6, R"doc(
 The extended recursive task-priority algorithm (lecture 4, section 1.4) on explicit tasks.
@@ -217,6 +194,30 @@ it must.
       .def_property_readonly("weights", [](const TaskPriority& c) { return c.effectiveWeights(); },
                              "Weights per DOF used in the last update.")
       .def("reset", &TaskPriority::reset, "Clear the hysteresis state of every task and the last command.");
+
+  py::classh<MultiRateScheduler>(m, "MultiRateScheduler", R"doc(
+Multi-rate control (lecture 4, section 3.2): call :meth:`step` at ``arm_rate`` [Hz] with the state
+measured at that rate. Every ``arm_rate / full_rate``-th call (the first included) runs the full
+update (base and arm); the others run :meth:`TaskPriority.update_arm_only`. The returned command
+holds the base part of the last full update and the arm part of the current call.
+)doc")
+      .def(py::init([](const std::shared_ptr<TaskPriority>& c, double full_rate, double arm_rate) {
+             return std::make_shared<MultiRateScheduler>(c, full_rate, arm_rate);
+           }),
+           py::arg("controller"), py::arg("full_rate"), py::arg("arm_rate"), py::keep_alive<1, 2>())
+      .def(
+          "step",
+          [](MultiRateScheduler& s, const Array& eta, const Array& q) {
+            const auto e = vectorView(eta, "eta", 6);
+            const auto qq = vectorView(q, "q", s.controller().model().nJoints());
+            return Eigen::VectorXd(s.step(e, qq));
+          },
+          py::arg("eta"), py::arg("q"))
+      .def_property_readonly("full_updates", &MultiRateScheduler::fullUpdates)
+      .def_property_readonly("arm_updates", &MultiRateScheduler::armUpdates)
+      .def_property_readonly("last_was_full", &MultiRateScheduler::lastWasFull)
+      .def_property_readonly("ticks_per_full_update", &MultiRateScheduler::ticksPerFullUpdate)
+      .def("reset", &MultiRateScheduler::reset);
 }
 
 }  // namespace bindings

@@ -163,31 +163,6 @@ class KinematicsState:
     @property
     def q(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
-class MultiRateScheduler:
-    """
-    Multi-rate control (lecture 4, section 3.2): call :meth:`step` at ``arm_rate`` [Hz] with the state
-    measured at that rate. Every ``arm_rate / full_rate``-th call (the first included) runs the full
-    update (base and arm); the others run :meth:`TaskPriority.update_arm_only`. The returned command
-    holds the base part of the last full update and the arm part of the current call.
-    """
-    def __init__(self, controller: ..., full_rate: typing.SupportsFloat | typing.SupportsIndex, arm_rate: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    def reset(self) -> None:
-        ...
-    def step(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
-    @property
-    def arm_updates(self) -> int:
-        ...
-    @property
-    def full_updates(self) -> int:
-        ...
-    @property
-    def last_was_full(self) -> bool:
-        ...
-    @property
-    def ticks_per_full_update(self) -> int:
-        ...
 class TaskPriority:
     """
     Task-priority controller of a robot.
@@ -309,6 +284,31 @@ class TaskPriority:
         """
         zeta of the last update.
         """
+class MultiRateScheduler:
+    """
+    Multi-rate control (lecture 4, section 3.2): call :meth:`step` at ``arm_rate`` [Hz] with the state
+    measured at that rate. Every ``arm_rate / full_rate``-th call (the first included) runs the full
+    update (base and arm); the others run :meth:`TaskPriority.update_arm_only`. The returned command
+    holds the base part of the last full update and the arm part of the current call.
+    """
+    def __init__(self, controller: TaskPriority, full_rate: typing.SupportsFloat | typing.SupportsIndex, arm_rate: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def reset(self) -> None:
+        ...
+    def step(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def arm_updates(self) -> int:
+        ...
+    @property
+    def full_updates(self) -> int:
+        ...
+    @property
+    def last_was_full(self) -> bool:
+        ...
+    @property
+    def ticks_per_full_update(self) -> int:
+        ...
 def solve(tasks: collections.abc.Sequence, damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """
     The extended recursive task-priority algorithm (lecture 4, section 1.4) on explicit tasks.
