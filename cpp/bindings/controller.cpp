@@ -83,24 +83,22 @@ Args:
         direction and the priorities.
     tolerance: singular values <= tolerance count as zero.
     switching: ``"discrete"`` (the lecture's activation functions) or ``"continuous"``: set-task
-        activations ramp smoothly across the band between their activation and deactivation
-        thresholds and are solved as weighted levels damped by ``transition_damping``, so neither
-        the command nor the null-space projector jumps when a task switches.
-    transition_damping: damping (> 0) of those levels.
+        activations ramp smoothly (smoothstep) across the band between their activation and
+        deactivation thresholds, and while a task is in transition (0 < |a| < 1) the rest of the
+        stack is solved with it on and with it off and the commands are blended with |a|, so the
+        command does not jump when a task switches.
 
 Each :meth:`update` refreshes every task's Jacobian, desired velocity and activation from the
 current state, then runs the recursion.
 )doc")
       .def(py::init([](const std::shared_ptr<Robot>& robot, const std::vector<std::shared_ptr<tasks::Task>>& tasks,
-                       double damping, const py::object& max_velocity, double tolerance, const std::string& switching,
-                       double transition_damping) {
+                       double damping, const py::object& max_velocity, double tolerance, const std::string& switching) {
              if (!robot) throw InvalidArgument("robot must be a kinstack.Robot, received None");
              if (switching != "discrete" && switching != "continuous") {
                throw InvalidArgument("switching must be \"discrete\" or \"continuous\", received \"" + switching + "\"");
              }
              ControllerOptions o;
              o.switching = switching == "continuous" ? Switching::Continuous : Switching::Discrete;
-             o.transition_damping = transition_damping;
              o.damping = damping;
              o.tolerance = tolerance;
              if (!max_velocity.is_none()) {
@@ -113,7 +111,7 @@ current state, then runs the recursion.
              return std::make_shared<TaskPriority>(robot->modelPtr(), tasks, o);
            }),
            py::arg("robot"), py::arg("tasks"), py::arg("damping") = 0.0, py::arg("max_velocity") = py::none(),
-           py::arg("tolerance") = 1e-6, py::arg("switching") = "discrete", py::arg("transition_damping") = 0.05,
+           py::arg("tolerance") = 1e-6, py::arg("switching") = "discrete",
            py::keep_alive<1, 2>())
       .def(
           "update",

@@ -31,9 +31,7 @@ void RecursiveSolver::checkOptions(const SolverOptions& o) {
   if (!std::isfinite(o.tolerance) || o.tolerance < 0) {
     throw InvalidArgument("tolerance must be finite and >= 0, received " + std::to_string(o.tolerance));
   }
-  if (!std::isfinite(o.transition_damping) || o.transition_damping <= 0) {
-    throw InvalidArgument("transition_damping must be finite and > 0, received " + std::to_string(o.transition_damping));
-  }
+
 }
 
 RecursiveSolver::RecursiveSolver(int dof, const std::vector<int>& task_dims, SolverOptions options)
@@ -50,6 +48,10 @@ RecursiveSolver::RecursiveSolver(int dof, const std::vector<int>& task_dims, Sol
   }
   P_ = Eigen::MatrixXd::Identity(dof, dof);
   scales_ = Eigen::VectorXd::Ones(dof);
+  for (auto& b : branches_) {
+    b.zeta = Eigen::VectorXd::Zero(dof);
+    b.P = Eigen::MatrixXd::Identity(dof, dof);
+  }
 }
 
 void RecursiveSolver::setColumnScales(const Eigen::Ref<const Eigen::VectorXd>& scales) {
@@ -73,56 +75,19 @@ void RecursiveSolver::setOptions(const SolverOptions& options) {
   options_ = options;
 }
 
-void RecursiveSolver::solveRegularized(Level& L, const Eigen::MatrixXd& J, const TaskTerm& t,
-                                       Eigen::Ref<Eigen::VectorXd> zeta) {
-  // Weighted rows w J, damped by lambda_t: continuous in w (see TaskTerm).
-  const double w = t.weight;
-  const double lambda2 = options_.transition_damping * options_.transition_damping;
-  if (P_is_identity_) {
-    L.Jbar = w * J;
-  } else {
-    L.Jbar.noalias() = w * J.lazyProduct(P_);
-  }
-  L.residual = t.activation * *t.xdot;
-  L.residual.noalias() -= J * zeta;
-  L.residual *= w;
-  L.rank = static_cast<int>(L.Jbar.rows());
-  if (L.small) {
-    L.gram.noalias() = L.Jbar.lazyProduct(L.Jbar.transpose());
-    L.gram.diagonal().array() += lambda2;
-    L.llt.compute(L.gram);  // positive definite thanks to the damping
-    L.w = L.residual;
-    L.llt.solveInPlace(L.w);
-    zeta.noalias() += L.Jbar.transpose().lazyProduct(L.w);
-    L.Linv.setIdentity();
-    L.llt.matrixL().solveInPlace(L.Linv);
-    L.B.noalias() = L.Linv.triangularView<Eigen::Lower>() * L.Jbar;
-    P_.noalias() -= L.B.transpose().lazyProduct(L.B);  // Jbar^T (G + l^2 I)^-1 Jbar
-  } else {
-    L.svd.compute(L.Jbar);
-    const auto& s = L.svd.singularValues();
-    L.w.noalias() = L.svd.matrixU().transpose() * L.residual;
-    for (Eigen::Index j = 0; j < s.size(); ++j) L.w[j] *= s[j] / (s[j] * s[j] + lambda2);
-    zeta.noalias() += L.svd.matrixV() * L.w;
-    for (Eigen::Index j = 0; j < s.size(); ++j) {
-      const double f = s[j] * s[j] / (s[j] * s[j] + lambda2);
-      P_.noalias() -= (f * L.svd.matrixV().col(j)) * L.svd.matrixV().col(j).transpose();
-    }
-  }
-  P_is_identity_ = false;
-}
-
-void RecursiveSolver::solveLevel(Level& L, const Eigen::MatrixXd& J, const TaskTerm& t, Eigen::Ref<Eigen::VectorXd> zeta) {
-  const double lambda2 = options_.damping * options_.damping;
+void RecursiveSolver::solveLevel(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot,
+                                 Eigen::Ref<Eigen::VectorXd> zeta, Eigen::MatrixXd& P, bool& P_is_identity, double lambda2) {
   // The matrices are small: coefficient-based (lazy) products beat Eigen's blocked GEMM here.
-  if (P_is_identity_) {
+  if (P_is_identity) {
     L.Jbar = J;
   } else {
-    L.Jbar.noalias() = J.lazyProduct(P_);
+    L.Jbar.noalias() = J.lazyProduct(P);
   }
   // residual = a_i xdot_i - J_i zeta_{i-1}
-  L.residual = t.activation * *t.xdot;
+  L.residual = activation * xdot;
   L.residual.noalias() -= J * zeta;
+  L.rank = 0;
+  L.min_sv = 0.0;
 
   if (L.small) {
     L.gram.noalias() = L.Jbar.lazyProduct(L.Jbar.transpose());
@@ -147,8 +112,8 @@ void RecursiveSolver::solveLevel(Level& L, const Eigen::MatrixXd& J, const TaskT
         }
         zeta.noalias() += L.Jbar.transpose().lazyProduct(L.w);
         L.B.noalias() = L.Linv.triangularView<Eigen::Lower>() * L.Jbar;
-        P_.noalias() -= L.B.transpose().lazyProduct(L.B);
-        P_is_identity_ = false;
+        P.noalias() -= L.B.transpose().lazyProduct(L.B);
+        P_is_identity = false;
         return;
       }
     }
@@ -178,8 +143,8 @@ void RecursiveSolver::solveLevel(Level& L, const Eigen::MatrixXd& J, const TaskT
     if (L.rank > 0) {
       const Eigen::Index r = L.rank;
       for (Eigen::Index j = m - r; j < m; ++j) L.JtU.col(j) /= L.s[j];
-      P_.noalias() -= L.JtU.rightCols(r).lazyProduct(L.JtU.rightCols(r).transpose());
-      P_is_identity_ = false;
+      P.noalias() -= L.JtU.rightCols(r).lazyProduct(L.JtU.rightCols(r).transpose());
+      P_is_identity = false;
     }
     return;
   }
@@ -205,41 +170,67 @@ void RecursiveSolver::solveLevel(Level& L, const Eigen::MatrixXd& J, const TaskT
   zeta.noalias() += V * L.w;
   // P_i = P_{i-1} - V_r V_r^T
   if (L.rank > 0) {
-    P_.noalias() -= V.leftCols(L.rank) * V.leftCols(L.rank).transpose();
-    P_is_identity_ = false;
+    P.noalias() -= V.leftCols(L.rank) * V.leftCols(L.rank).transpose();
+    P_is_identity = false;
   }
+}
+
+bool RecursiveSolver::runLevels(const TaskTerm* terms, std::size_t from, Eigen::Ref<Eigen::VectorXd> zeta,
+                                Eigen::MatrixXd& P, bool P_is_identity, int depth, bool& rank_deficient) {
+  const double lambda2 = options_.damping * options_.damping;
+  for (std::size_t i = from; i < levels_.size(); ++i) {
+    Level& L = levels_[i];
+    const TaskTerm& t = terms[i];
+    double activation = t.activation;
+    if (t.regularized) {
+      if (t.weight <= 0.0) continue;
+      if (t.weight < 1.0 && depth < kMaxBranchDepth) {
+        // A set task in transition: the rest of the stack is solved with the task fully on and
+        // with it off, and the two commands are blended with its weight.
+        Branch& on = branches_[static_cast<std::size_t>(depth)];
+        on.zeta = zeta;
+        on.P = P;
+        bool on_identity = P_is_identity;
+        solveLevel(L, *termJacobian(L, t), activation, *t.xdot, on.zeta, on.P, on_identity, lambda2);
+        if (!runLevels(terms, i + 1, on.zeta, on.P, on_identity, depth + 1, rank_deficient)) return false;
+        if (!runLevels(terms, i + 1, zeta, P, P_is_identity, depth + 1, rank_deficient)) return false;
+        zeta = t.weight * on.zeta + (1.0 - t.weight) * zeta;
+        return true;
+      }
+      if (t.weight < 0.5) continue;  // beyond kMaxBranchDepth simultaneous transitions: nearest of on / off
+    }
+    if (activation == 0.0) continue;  // the lecture's "task is omitted"
+    solveLevel(L, *termJacobian(L, t), activation, *t.xdot, zeta, P, P_is_identity, lambda2);
+    if (L.rank < std::min<Eigen::Index>(L.Jbar.rows(), dof_)) rank_deficient = true;
+  }
+  return true;
+}
+
+const Eigen::MatrixXd* RecursiveSolver::termJacobian(Level& L, const TaskTerm& t) {
+  // With column scales the recursion runs on J D in xi; J D xi = J zeta keeps the residuals right.
+  if (!scaled_) return t.J;
+  L.Js.noalias() = *t.J * scales_.asDiagonal();
+  return &L.Js;
 }
 
 Status RecursiveSolver::solve(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd> zeta) noexcept {
   if (zeta.size() != dof_) return Status::InvalidInput;
   zeta.setZero();
-  P_.setIdentity();
-  P_is_identity_ = true;
-  bool rank_deficient = false;
   for (std::size_t i = 0; i < levels_.size(); ++i) {
-    Level& L = levels_[i];
     const TaskTerm& t = terms[i];
-    L.rank = 0;
-    L.min_sv = 0.0;
-    if (t.activation == 0.0 || (t.regularized && t.weight == 0.0)) continue;  // the task is omitted
-    if (!t.J || !t.xdot || t.J->rows() != L.Jbar.rows() || t.J->cols() != dof_ || t.xdot->size() != L.Jbar.rows() ||
-        !std::isfinite(t.activation) || !std::isfinite(t.weight) || !t.J->allFinite() || !t.xdot->allFinite()) {
-      zeta.setZero();
+    levels_[i].rank = 0;
+    levels_[i].min_sv = 0.0;
+    const bool skipped = t.activation == 0.0 || (t.regularized && t.weight <= 0.0);
+    if (skipped) continue;
+    if (!t.J || !t.xdot || t.J->rows() != levels_[i].Jbar.rows() || t.J->cols() != dof_ ||
+        t.xdot->size() != levels_[i].Jbar.rows() || !std::isfinite(t.activation) || !std::isfinite(t.weight) ||
+        t.weight > 1.0 || !t.J->allFinite() || !t.xdot->allFinite()) {
       return Status::InvalidInput;
     }
-    // With column scales the recursion runs on J D in xi; J D xi = J zeta keeps the residuals right.
-    const Eigen::MatrixXd* J = t.J;
-    if (scaled_) {
-      L.Js.noalias() = *t.J * scales_.asDiagonal();
-      J = &L.Js;
-    }
-    if (t.regularized) {
-      solveRegularized(L, *J, t, zeta);
-    } else {
-      solveLevel(L, *J, t, zeta);
-      if (L.rank < std::min<Eigen::Index>(L.Jbar.rows(), dof_)) rank_deficient = true;
-    }
   }
+  P_.setIdentity();
+  bool rank_deficient = false;
+  runLevels(terms, 0, zeta, P_, true, 0, rank_deficient);
   if (scaled_) zeta.array() *= scales_.array();  // zeta = D xi
   if (!zeta.allFinite()) {
     zeta.setZero();

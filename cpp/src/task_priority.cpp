@@ -25,7 +25,7 @@ TaskPriority::TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, Cont
       options_(std::move(options)),
       data_(*model_),
       solver_(model_->dof(), bindAll(*model_, tasks_),
-              SolverOptions{options_.damping, options_.tolerance, options_.transition_damping}),
+              SolverOptions{options_.damping, options_.tolerance}),
       terms_(tasks_.size()),
       zeta_(Eigen::VectorXd::Zero(model_->dof())),
       activations_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(tasks_.size()))),
@@ -203,7 +203,7 @@ void TaskPriority::reset() {
 }
 
 void TaskPriority::setDamping(double damping) {
-  solver_.setOptions(SolverOptions{damping, options_.tolerance, options_.transition_damping});
+  solver_.setOptions(SolverOptions{damping, options_.tolerance});
   options_.damping = damping;
 }
 

@@ -3,6 +3,8 @@
   kinstack list                      the shipped scenarios
   kinstack run SCENARIO [--out DIR]  simulate a scenario (a name from `list` or a .toml path),
                                      print a summary, write summary.json, log.npz and plots
+  kinstack experiment NAME           base_dynamics, multirate or switching: the practical
+                                     extensions of the lecture, measured (summary.json, plots)
   kinstack demo                      print the tip pose and Jacobian of a shipped robot
 """
 
@@ -76,6 +78,16 @@ def _run(args: argparse.Namespace) -> int:
     return 1 if s["problems"] else 0
 
 
+def _experiment(args: argparse.Namespace) -> int:
+    from kinstack import experiments
+
+    out = Path(args.out) if args.out else Path("out") / f"experiment_{args.name}"
+    results = experiments.experiment(args.name, out)
+    print(experiments.format_table(args.name, results))
+    print(f"wrote {out}/summary.json and plots")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="kinstack", description="Task-priority control of vehicle-manipulator systems.",
                                      formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
@@ -96,6 +108,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                      help="progress bar (default: on for long runs on a terminal)")
     run.set_defaults(func=_run)
+    exp = sub.add_parser("experiment", help="the practical extensions, measured: base_dynamics, multirate, switching")
+    exp.add_argument("name", choices=["base_dynamics", "multirate", "switching"])
+    exp.add_argument("--out", help="output folder (default: out/experiment_NAME)")
+    exp.set_defaults(func=_experiment)
     return parser
 
 

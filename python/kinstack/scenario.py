@@ -302,13 +302,16 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
     if goals and goal_task is None:
         ctx.fail("goals", "goals need a position or pose task in the stack")
 
-    c = ctx.table(data.get("controller", {}), "controller", {"damping": False, "max_velocity": False, "tolerance": False})
+    c = ctx.table(data.get("controller", {}), "controller",
+                  {"damping": False, "max_velocity": False, "tolerance": False, "switching": False})
     mv = c.get("max_velocity")
     if mv is not None:
         mv = ctx.vector(mv, "controller.max_velocity", robot.dof) if isinstance(mv, list) else ctx.number(mv, "controller.max_velocity", 0.0, exclusive=True)
     try:
         controller = TaskPriority(robot, stack, damping=ctx.number(c.get("damping", 0.0), "controller.damping", 0.0),
-                                  max_velocity=mv, tolerance=ctx.number(c.get("tolerance", 1e-6), "controller.tolerance", 0.0))
+                                  max_velocity=mv, tolerance=ctx.number(c.get("tolerance", 1e-6), "controller.tolerance", 0.0),
+                                  switching=ctx.string(c.get("switching", "discrete"), "controller.switching",
+                                                       {"discrete", "continuous"}))
     except ScenarioError:
         raise
     except Error as e:

@@ -131,6 +131,7 @@ def simulate(
     events=(),
     on_control: Callable | None = None,
     progress: bool = False,
+    step: Callable | None = None,
 ) -> Log:
     """Runs the closed loop and returns the :class:`Log`.
 
@@ -146,6 +147,8 @@ def simulate(
         events: sequence of ``(time [s], callable(robot, controller, base))`` run once.
         on_control: optional ``callable(t, eta, q, zeta)`` after each control step.
         progress: print a progress bar on stderr.
+        step: what runs at each control step, ``callable(eta, q) -> zeta`` (default
+            ``controller.update``; e.g. a :class:`kinstack.MultiRateScheduler`'s ``step``).
     """
     base = base or FixedBase()
     base.check_axes(robot.base_axes)
@@ -185,7 +188,7 @@ def simulate(
         t = k / control_rate
         while pending and pending[0][0] <= t + 1e-12:
             pending.pop(0)[1](robot, controller, base)
-        zeta = controller.update(eta, q)
+        zeta = step(eta, q) if step is not None else controller.update(eta, q)
         u = base.command(zeta[:nb], eta)
         tip = robot.ee_pose(eta, q)[:3, 3]
         goal_err = np.linalg.norm(goal_task.error[:3]) if goal_task is not None else math.nan

@@ -75,6 +75,7 @@ TEST(NoAllocation, ComputeKinematicsOnTenDofMobileManipulator) {
 }
 
 TEST(NoAllocation, TaskPriorityUpdateWithEveryTaskKind) {
+  for (int mode = 0; mode < 2; ++mode) {
   auto model = std::make_shared<const RobotModel>(
       RobotModel::fromUrdfFile(test::urdfPath("arm7.urdf"), "tcp", "", baseAxesFromPreset("planar")));
   ASSERT_EQ(model->dof(), 10);
@@ -95,7 +96,13 @@ TEST(NoAllocation, TaskPriorityUpdateWithEveryTaskKind) {
   ControllerOptions options;
   options.damping = 0.01;
   options.max_velocity = Eigen::VectorXd::Constant(1, 0.5);
-  TaskPriority ctrl(model, stack, options);
+  options.switching = mode ? Switching::Continuous : Switching::Discrete;
+  for (auto& t : stack) t->reset();
+  auto ctrl_ptr = std::make_shared<TaskPriority>(model, stack, options);
+  TaskPriority& ctrl = *ctrl_ptr;
+  ctrl.setReachWeighting(ReachWeighting{9, 0.5, 0.9, 50.0});
+  ctrl.setSlowdown(DistanceSlowdown{9, 1.0, 0.3});
+  MultiRateScheduler sched(ctrl_ptr, 10.0, 100.0);
 
   std::mt19937 gen(5);
   std::vector<test::State> states;
@@ -108,6 +115,8 @@ TEST(NoAllocation, TaskPriorityUpdateWithEveryTaskKind) {
       const auto& s = states[static_cast<std::size_t>(k % 200)];
       sink += ctrl.update(s.eta, s.q)[0];
       sink += static_cast<double>(ctrl.update(s.eta, s.q, out));
+      sink += ctrl.updateArmOnly(s.eta, s.q)[3];
+      sink += sched.step(s.eta, s.q)[4];
       seen_active += ctrl.activations().cwiseAbs();
     }
   });
@@ -115,4 +124,5 @@ TEST(NoAllocation, TaskPriorityUpdateWithEveryTaskKind) {
   EXPECT_TRUE(std::isfinite(sink));
   // The loop exercised the set tasks: each joint limit and obstacle switched on at some point.
   for (int i = 0; i < 9; ++i) EXPECT_GT(seen_active[i], 0) << ctrl.tasks()[static_cast<std::size_t>(i)]->name();
+  }
 }

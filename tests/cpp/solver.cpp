@@ -115,3 +115,113 @@ TEST(TaskPriority, TopPriorityTaskIsMetExactly) {
   const Eigen::VectorXd& zeta = ctrl.update(Vector6d::Zero(), q);
   EXPECT_LT((top->jacobian() * zeta - top->desiredVelocity()).norm(), 1e-10);
 }
+
+namespace {
+std::shared_ptr<TaskPriority> auvController(std::vector<TaskPriority::TaskPtr> stack, ControllerOptions o = {}) {
+  auto model = std::make_shared<const RobotModel>(
+      RobotModel::fromUrdfFile(test::urdfPath("girona500_arm.urdf"), "ee", "", baseAxesFromPreset("girona500")));
+  return std::make_shared<TaskPriority>(model, std::move(stack), o);
+}
+Eigen::VectorXd auvQ() {
+  Eigen::VectorXd q(4);
+  q << 0.0, 0.6, 0.8, 0.0;
+  return q;
+}
+}  // namespace
+
+TEST(Remedies, ReachWeightingShiftsMotionFromTheBaseToTheArm) {
+  KinematicsData probe(*auvController({std::make_shared<tasks::Position>(Eigen::Vector3d::Zero())})->modelPtr());
+  auto near = std::make_shared<tasks::Position>(Eigen::Vector3d::Zero(), 1.0);
+  auto ctrl = auvController({near});
+  computeKinematics(ctrl->model(), probe, Vector6d::Zero(), auvQ());
+  near->setTarget(probe.joint_origin_world[0] + Eigen::Vector3d(0.3, 0.1, 0.2));  // within reach of the arm
+  const Eigen::VectorXd plain = ctrl->update(Vector6d::Zero(), auvQ());
+  ctrl->setReachWeighting(ReachWeighting{0, 0.6, 1.0, 100.0});
+  const Eigen::VectorXd weighted = ctrl->update(Vector6d::Zero(), auvQ());
+  EXPECT_NEAR(ctrl->effectiveWeights()[0], 100.0, 1e-9);  // goal within `inner`: full base weight
+  EXPECT_NEAR(ctrl->effectiveWeights()[4], 1.0, 1e-12);
+  EXPECT_LT(weighted.head(4).norm(), 0.5 * plain.head(4).norm());  // the base does much less
+  // ... exactly the weighted pseudo-inverse W^-1 J^T (J W^-1 J^T)^-1 xdot, written out here.
+  Eigen::VectorXd winv = Eigen::VectorXd::Ones(8);
+  winv.head(4).setConstant(1.0 / 100.0);
+  const Eigen::MatrixXd& J = near->jacobian();
+  const Eigen::MatrixXd JWJ = J * winv.asDiagonal() * J.transpose();
+  const Eigen::VectorXd expected = winv.asDiagonal() * J.transpose() * JWJ.ldlt().solve(near->desiredVelocity());
+  EXPECT_LT((weighted - expected).norm(), 1e-9);
+  // The task is still met exactly: weights redistribute, they do not change the task velocity.
+  EXPECT_LT((near->jacobian() * weighted - near->desiredVelocity()).norm(), 1e-9);
+  // Out of reach the weights fall back to 1, smoothly in between.
+  near->setTarget(probe.T_world_tip.translation() + Eigen::Vector3d(3.0, 0.0, 0.0));
+  ctrl->update(Vector6d::Zero(), auvQ());
+  EXPECT_NEAR(ctrl->effectiveWeights()[0], 1.0, 1e-12);
+  near->setTarget(probe.joint_origin_world[0] + Eigen::Vector3d(0.8, 0.0, 0.0));  // halfway: blend
+  ctrl->update(Vector6d::Zero(), auvQ());
+  EXPECT_NEAR(ctrl->effectiveWeights()[0], 1.0 + 99.0 * 0.5, 1e-9);
+}
+
+TEST(Remedies, VelocityScaleAndSlowdownScaleUniformly) {
+  auto goal = std::make_shared<tasks::Position>(Eigen::Vector3d(3.0, 1.0, 2.0), 1.0);
+  auto ctrl = auvController({goal});
+  const Eigen::VectorXd plain = ctrl->update(Vector6d::Zero(), auvQ());
+  ctrl->setVelocityScale(0.25);
+  EXPECT_LT((ctrl->update(Vector6d::Zero(), auvQ()) - 0.25 * plain).norm(), 1e-12);
+  ctrl->setVelocityScale(1.0);
+  const double d = goal->error().norm();
+  ctrl->setSlowdown(DistanceSlowdown{0, 2.0 * d, 0.2});
+  const double expected = 0.2 + 0.8 * 0.5;
+  EXPECT_LT((ctrl->update(Vector6d::Zero(), auvQ()) - expected * plain).norm(), 1e-12);
+  EXPECT_THROW(ctrl->setSlowdown(DistanceSlowdown{5, 1.0, 0.2}), InvalidArgument);
+  EXPECT_THROW(ctrl->setVelocityScale(0.0), InvalidArgument);
+}
+
+TEST(MultiRate, ArmOnlyUpdateLeavesTheBaseAtZeroAndMeetsTheTaskWithTheArm) {
+  auto goal = std::make_shared<tasks::Position>(Eigen::Vector3d(1.2, 0.2, 0.6), 1.0);
+  auto ctrl = auvController({goal});
+  const Eigen::VectorXd& zeta = ctrl->updateArmOnly(Vector6d::Zero(), auvQ());
+  EXPECT_TRUE(zeta.head(4).isZero(0.0));
+  EXPECT_GT(zeta.tail(4).norm(), 0.0);
+  // The arm alone does the best it can: the residual is orthogonal to the arm's columns.
+  const Eigen::Vector3d residual = goal->desiredVelocity() - goal->jacobian() * zeta;
+  EXPECT_LT((goal->jacobian().rightCols(4).transpose() * residual).norm(), 1e-9);
+}
+
+TEST(MultiRate, SchedulerRunsEachUpdateAtItsRate) {
+  auto goal = std::make_shared<tasks::Position>(Eigen::Vector3d(3.0, 1.0, 2.0), 1.0);
+  auto ctrl = auvController({goal});
+  MultiRateScheduler sched(ctrl, 10.0, 200.0);
+  EXPECT_EQ(sched.ticksPerFullUpdate(), 20);
+  Eigen::VectorXd held;
+  for (int k = 0; k < 200; ++k) {  // one second at 200 Hz
+    const Eigen::VectorXd& cmd = sched.step(Vector6d::Zero(), auvQ());
+    EXPECT_EQ(sched.lastWasFull(), k % 20 == 0) << k;
+    if (k % 20 == 0) held = cmd.head(4);
+    EXPECT_TRUE(cmd.head(4).isApprox(held)) << "the base command is held between full updates";
+  }
+  EXPECT_EQ(sched.fullUpdates(), 10);
+  EXPECT_EQ(sched.armUpdates(), 190);
+  EXPECT_THROW(MultiRateScheduler(ctrl, 10.0, 15.0), InvalidArgument);
+}
+
+TEST(ContinuousSwitching, CommandIsContinuousAcrossTheBand) {
+  // A joint driven through its activation band: the discrete command jumps, the continuous one not.
+  Eigen::MatrixXd dh(2, 4), limits(2, 2);
+  dh << 0, 0, 1, 0, 0, 0, 1, 0;
+  limits << -1, 1, -1, 1;
+  auto model = std::make_shared<const RobotModel>(RobotModel::fromDh(dh, {}, Eigen::Isometry3d::Identity(), limits));
+  double worst[2] = {0, 0};
+  for (int mode = 0; mode < 2; ++mode) {
+    auto jl = std::make_shared<tasks::JointLimit>(0, 0.1, 0.3, std::nullopt, std::nullopt, 0.5);
+    auto cfg = std::make_shared<tasks::Configuration>((Eigen::VectorXd(2) << 1.5, 0.0).finished(), 1.0);
+    ControllerOptions o;
+    o.switching = mode ? Switching::Continuous : Switching::Discrete;
+    TaskPriority ctrl(model, {jl, cfg}, o);
+    Eigen::VectorXd prev;
+    for (double q0 = 0.5; q0 < 0.95; q0 += 0.001) {
+      const Eigen::VectorXd z = ctrl.update(Vector6d::Zero(), (Eigen::VectorXd(2) << q0, 0.2).finished());
+      if (prev.size()) worst[mode] = std::max(worst[mode], (z - prev).cwiseAbs().maxCoeff());
+      prev = z;
+    }
+  }
+  EXPECT_GT(worst[0], 0.5);   // discrete: a jump of the order of the command
+  EXPECT_LT(worst[1], 0.05);  // continuous: steps of the order of the state change
+}

@@ -28,6 +28,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+#include <array>
 #include <vector>
 
 #include "kinstack/status.hpp"
@@ -37,13 +38,17 @@ namespace kinstack {
 /// One level of the stack as the solver sees it: J_i (m_i x n), xdot_i (m_i)
 /// and the activation a_i (0 skips the task; equality tasks use 1).
 ///
-/// A regularised level (continuous task switching) is solved instead as the
-/// weighted, damped least-squares problem
-///   min w^2 ||Jbar dzeta - r||^2 + lambda_t^2 ||dzeta||^2,  r = a xdot - J zeta,
-/// with w = weight in [0, 1] and lambda_t = SolverOptions::transition_damping,
-/// and its projector P -= pinv_lambda(w Jbar) (w Jbar). Both go to zero
-/// continuously as w -> 0, so a fading task does not make zeta or the
-/// projector jump; at w = 1 the level is the usual one up to the damping.
+/// A regularised level (continuous task switching) has a weight w in [0, 1]:
+/// w = 0 omits it, w = 1 is the lecture's level, and for 0 < w < 1 (a set task
+/// in transition) the rest of the stack is solved twice, with the task fully
+/// on and with it omitted, and the two commands are blended,
+///   zeta = w zeta_on + (1 - w) zeta_off.
+/// zeta is then continuous in w, and each branch is the exact discrete
+/// algorithm, so nothing is amplified while a task fades (scaling only the
+/// projector, P -= w V V^T, would leave directions with singular values of
+/// order (1 - w) for the lower levels to invert). Up to kMaxBranchDepth
+/// transitions at the same time are blended; beyond that a transitioning task
+/// is taken as on (w >= 0.5) or off.
 struct TaskTerm {
   const Eigen::MatrixXd* J = nullptr;
   const Eigen::VectorXd* xdot = nullptr;
@@ -58,8 +63,6 @@ struct SolverOptions {
   double damping = 0.0;
   /// Singular values <= tolerance are treated as zero (rank decision).
   double tolerance = 1e-6;
-  /// Damping lambda_t > 0 of regularised levels (continuous switching).
-  double transition_damping = 0.05;
 };
 
 class RecursiveSolver {
@@ -125,15 +128,23 @@ class RecursiveSolver {
     int rank = 0;
     double min_sv = 0.0;
   };
-  void solveLevel(Level& L, const Eigen::MatrixXd& J, const TaskTerm& t, Eigen::Ref<Eigen::VectorXd> xi);
-  void solveRegularized(Level& L, const Eigen::MatrixXd& J, const TaskTerm& t, Eigen::Ref<Eigen::VectorXd> xi);
+  static constexpr int kMaxBranchDepth = 4;
+  struct Branch {
+    Eigen::VectorXd zeta;
+    Eigen::MatrixXd P;
+  };
+  void solveLevel(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot,
+                  Eigen::Ref<Eigen::VectorXd> xi, Eigen::MatrixXd& P, bool& P_is_identity, double lambda2);
+  bool runLevels(const TaskTerm* terms, std::size_t from, Eigen::Ref<Eigen::VectorXd> xi, Eigen::MatrixXd& P,
+                 bool P_is_identity, int depth, bool& rank_deficient);
+  const Eigen::MatrixXd* termJacobian(Level& L, const TaskTerm& t);
   static void checkOptions(const SolverOptions& options);
 
   int dof_;
   SolverOptions options_;
   std::vector<Level> levels_;
   Eigen::MatrixXd P_;
-  bool P_is_identity_ = true;  // skips J P for the first active task
+  std::array<Branch, kMaxBranchDepth> branches_;  // per transition depth, preallocated
   Eigen::VectorXd scales_;
   bool scaled_ = false;
 };

@@ -28,8 +28,8 @@ enum class Switching {
   /// The lecture's activation functions: set tasks switch between 0 and +-1.
   Discrete,
   /// Activations ramp smoothly across the band between the activation and
-  /// deactivation thresholds, and set tasks are solved as regularised levels
-  /// (see TaskTerm), so neither zeta nor the null-space projector jumps.
+  /// deactivation thresholds, and a set task in transition is solved as a
+  /// blend of the stack with it on and off (see TaskTerm), so zeta does not jump.
   Continuous,
 };
 
@@ -44,8 +44,6 @@ struct ControllerOptions {
   /// the priorities.
   Eigen::VectorXd max_velocity;
   Switching switching = Switching::Discrete;
-  /// Damping of the regularised set-task levels in Continuous mode (> 0).
-  double transition_damping = 0.05;
 };
 
 /// Remedy (b): zeta is scaled by min_scale + (1 - min_scale) min(1, d / distance)

@@ -177,15 +177,15 @@ class TaskPriority:
             direction and the priorities.
         tolerance: singular values <= tolerance count as zero.
         switching: ``"discrete"`` (the lecture's activation functions) or ``"continuous"``: set-task
-            activations ramp smoothly across the band between their activation and deactivation
-            thresholds and are solved as weighted levels damped by ``transition_damping``, so neither
-            the command nor the null-space projector jumps when a task switches.
-        transition_damping: damping (> 0) of those levels.
+            activations ramp smoothly (smoothstep) across the band between their activation and
+            deactivation thresholds, and while a task is in transition (0 < |a| < 1) the rest of the
+            stack is solved with it on and with it off and the commands are blended with |a|, so the
+            command does not jump when a task switches.
     
     Each :meth:`update` refreshes every task's Jacobian, desired velocity and activation from the
     current state, then runs the recursion.
     """
-    def __init__(self, robot: Robot, tasks: collections.abc.Sequence[tasks.Task], damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_velocity: typing.Any = None, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06, switching: str = 'discrete', transition_damping: typing.SupportsFloat | typing.SupportsIndex = 0.05) -> None:
+    def __init__(self, robot: Robot, tasks: collections.abc.Sequence[tasks.Task], damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_velocity: typing.Any = None, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06, switching: str = 'discrete') -> None:
         ...
     def clear_reach_weighting(self) -> None:
         ...

@@ -1,0 +1,277 @@
+"""The practical extensions of lecture 4, section 3 (and section 1.1's warning), measured.
+
+``kinstack experiment base_dynamics``: a slow, inaccurate base; the plain controller against
+    each remedy (a) slow everything down, (b) slow down by the distance to the goal, (c) weight
+    the base DOF as the goal comes within the arm's reach.
+``kinstack experiment multirate``: the AUV holding its tip on a target under currents and
+    gusts, single rate against multi-rate.
+``kinstack experiment switching``: the jump of the commanded velocities when set tasks switch,
+    discrete against continuous switching, in the joint-limit and obstacle scenarios.
+
+Each writes ``summary.json`` and a plot into its output folder and returns the figures.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+import kinstack
+from kinstack import bases as B
+from kinstack import dynamics as D
+from kinstack import scenario as S
+from kinstack import tasks as T
+from kinstack.runner import summarize
+from kinstack.sim import simulate
+
+ROOT_SCENARIOS = S.SCENARIO_DIR
+
+
+# --- metrics --------------------------------------------------------------------------------
+def step_metrics(log, tolerance=0.02, band=0.02):
+    """Settling time, overshoot and oscillations of the tip's approach to one goal.
+
+    settling_time [s]: from then on the position error stays below ``band`` times the initial
+    error (at least ``tolerance``); overshoot [m]: how far the tip went past the goal along the
+    initial direction of approach; oscillations: sign changes of that signed distance once
+    within 10 % of the initial error; mission_time [s]: error below ``tolerance`` for good.
+    """
+    err_vec = log.goals[-1] - log.tip if log.goals is not None else None
+    e = np.linalg.norm(err_vec, axis=1)
+    direction = err_vec[0] / np.linalg.norm(err_vec[0])
+    along = err_vec @ direction  # > 0 before the goal, < 0 past it
+    threshold = max(band * e[0], tolerance)
+
+    def settle(th):
+        bad = np.nonzero(e >= th)[0]
+        if len(bad) == 0:
+            return 0.0
+        return float(log.t[bad[-1] + 1]) if bad[-1] + 1 < len(e) else None
+
+    close = np.nonzero(e < 0.1 * e[0])[0]
+    tail = along[close[0]:] if len(close) else along[-1:]
+    signs = np.sign(tail[np.abs(tail) > 1e-4])
+    return {
+        "settling_time": settle(threshold),
+        "mission_time": settle(tolerance),
+        "overshoot": float(max(0.0, -along.min())),
+        "oscillations": int(np.count_nonzero(np.diff(signs) != 0)) if len(signs) > 1 else 0,
+        "final_error": float(e[-1]),
+        "base_path_length": float(np.sum(np.linalg.norm(np.diff(log.eta[:, :3], axis=0), axis=1))),
+    }
+
+
+# --- base dynamics (section 3.1) ------------------------------------------------------------
+def base_dynamics_setup(remedy: str, goal_offset=(2.5, 0.8, 0.4)):
+    """The Girona500 AUV with a slow base velocity loop (tau = 2 s linear, 1.5 s yaw), a biased
+    and noisy velocity feedback and a goal ``goal_offset`` [m] from the tip."""
+    robot = kinstack.load_robot("girona500_arm")
+    eta0 = np.array([0.0, 0.0, 2.0, 0.0, 0.0, 0.0])
+    q0 = np.array([0.0, 0.6, 0.8, 0.0])
+    goal = robot.ee_pose(eta0, q0)[:3, 3] + np.asarray(goal_offset)
+    stack = [T.JointLimit(j, 0.05, 0.12, rate=0.5) for j in range(3)]
+    position = T.Position(goal, 1.0)
+    stack.append(position)
+    ctrl = kinstack.TaskPriority(robot, stack, max_velocity=0.6)
+    goal_index = len(stack) - 1
+    if remedy == "slow":
+        ctrl.velocity_scale_setting = 0.3
+    elif remedy == "slowdown":
+        ctrl.set_slowdown(goal_index, distance=4.0, min_scale=0.2)
+    elif remedy == "reach":
+        ctrl.set_reach_weighting(goal_index, inner=0.6, outer=1.0, base_weight=200.0)
+    elif remedy == "slowdown+reach":
+        ctrl.set_slowdown(goal_index, distance=4.0, min_scale=0.2)
+        ctrl.set_reach_weighting(goal_index, inner=0.6, outer=1.0, base_weight=200.0)
+    elif remedy != "plain":
+        raise kinstack.InvalidArgumentError(f"unknown remedy {remedy!r}")
+    base = D.FirstOrderLag(B.Girona500(max_linear=0.6, max_yaw_rate=0.5), time_constants=[2.0, 2.0, 2.0, 1.5, 1.5, 1.5],
+                           noise=0.003, bias=[0.002, -0.002, 0.0, 0, 0, 0.0], seed=1)
+    return robot, ctrl, base, eta0, q0, position, goal
+
+
+REMEDIES = ["plain", "slow", "slowdown", "reach", "slowdown+reach"]
+
+
+def run_base_dynamics(duration=60.0, goal_offsets=None):
+    """Every remedy on two goals: one out of the arm's reach, one within it."""
+    goal_offsets = goal_offsets or {"far": (2.5, 0.8, 0.4), "in_reach": (0.25, 0.2, 0.15)}
+    results = {}
+    logs = {}
+    for goal_name, offset in goal_offsets.items():
+        for remedy in REMEDIES:
+            robot, ctrl, base, eta0, q0, position, goal = base_dynamics_setup(remedy, offset)
+            log = simulate(robot, ctrl, base, eta0, q0, duration, control_rate=20, plant_rate=1000, goal_task=position, goals=[goal])
+            results[f"{goal_name}/{remedy}"] = step_metrics(log)
+            logs[f"{goal_name}/{remedy}"] = log
+    return results, logs
+
+
+# --- multi-rate (section 3.2) ---------------------------------------------------------------
+def multirate_setup():
+    robot = kinstack.load_robot("girona500_arm")
+    eta0 = np.array([0.0, 0.0, 2.0, 0.0, 0.0, 0.0])
+    q0 = np.array([0.0, 0.6, 0.8, 0.0])
+    target = robot.ee_pose(eta0, q0)[:3, 3]
+    # Gain 8 [1/s]: about the largest the 10 Hz single-rate loop tolerates (K dt = 0.8).
+    stack = [T.JointLimit(j, 0.05, 0.12, rate=0.5) for j in range(3)] + [T.Position(target, 8.0)]
+    ctrl = kinstack.TaskPriority(robot, stack, max_velocity=1.0)
+    base = D.FirstOrderLag(B.Girona500(max_linear=0.6, max_yaw_rate=0.5), time_constants=[1.5, 1.5, 1.5, 1.0, 1.0, 1.0],
+                           current=D.Current(steady=(0.05, -0.03, 0.0), gust_amplitude=0.15, gust_periods=(3.0, 5.0, 8.0), seed=3),
+                           seed=2)
+    return robot, ctrl, base, eta0, q0, stack[-1], target
+
+
+def run_multirate(duration=60.0, full_rate=10.0, arm_rate=200.0, settle=5.0):
+    out, logs = {}, {}
+    for mode in ("single_rate", "multi_rate"):
+        robot, ctrl, base, eta0, q0, task, target = multirate_setup()
+        if mode == "single_rate":
+            log = simulate(robot, ctrl, base, eta0, q0, duration, control_rate=full_rate, plant_rate=1000, goal_task=task)
+        else:
+            sched = kinstack.MultiRateScheduler(ctrl, full_rate, arm_rate)
+            log = simulate(robot, ctrl, base, eta0, q0, duration, control_rate=arm_rate, plant_rate=1000, goal_task=task,
+                           step=sched.step)
+        # The tip error is measured at 1 kHz-equivalent resolution: use the logged control steps
+        # after the initial transient.
+        keep = log.t >= settle
+        e = np.linalg.norm(log.tip[keep] - target, axis=1)
+        out[mode] = {"rms_tip_error": float(np.sqrt(np.mean(e**2))), "max_tip_error": float(e.max()),
+                     "base_path_length": float(np.sum(np.linalg.norm(np.diff(log.eta[:, :3], axis=0), axis=1))),
+                     "control_rate_hz": full_rate if mode == "single_rate" else arm_rate}
+        logs[mode] = log
+    out["rms_reduction"] = out["single_rate"]["rms_tip_error"] / out["multi_rate"]["rms_tip_error"]
+    out["max_reduction"] = out["single_rate"]["max_tip_error"] / out["multi_rate"]["max_tip_error"]
+    return out, logs
+
+
+# --- task switching (section 1.1) -----------------------------------------------------------
+def jump_metrics(log):
+    """Largest change of zeta between consecutive cycles (infinity norm), against its typical
+    (median) change over the cycles in which the robot is moving (||zeta|| above 5 % of its
+    maximum)."""
+    dz = np.abs(np.diff(log.zeta, axis=0)).max(axis=1)
+    speed = np.linalg.norm(log.zeta[1:], axis=1)
+    moving = dz[speed > 0.05 * speed.max()] if speed.max() > 0 else dz
+    typical = float(np.median(moving)) if len(moving) else 0.0
+    return {"max_jump": float(dz.max()), "typical_change": typical,
+            "jump_ratio": float(dz.max() / typical) if typical > 0 else math.inf}
+
+
+def run_switching(names=("joint_limits", "obstacle")):
+    out, logs = {}, {}
+    for name in names:
+        for mode in ("discrete", "continuous"):
+            sc = S.load(ROOT_SCENARIOS / f"{name}.toml")
+            sc.controller.switching = mode  # the same stack and gains, only the switching differs
+            log = simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, sc.duration, sc.control_rate, sc.plant_rate,
+                           goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance)
+            summary = summarize(log, sc)
+            out[f"{name}/{mode}"] = jump_metrics(log) | {
+                "converged": summary["converged"], "time_to_converge": summary["time_to_converge"],
+                "final_position_error": summary["final_position_error"],
+                "max_joint_limit_violation": summary["max_joint_limit_violation"],
+                "min_obstacle_clearance": summary["min_obstacle_clearance"],
+            }
+            logs[f"{name}/{mode}"] = log
+    return out, logs
+
+
+# --- plots and the command line -------------------------------------------------------------
+def _plot_errors(logs, path, title, goal_of=None):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 4.2))
+    for name, log in logs.items():
+        if goal_of is not None:
+            e = np.linalg.norm(log.tip - goal_of(name), axis=1)
+        else:
+            e = log.goal_error
+        ax.semilogy(log.t, np.maximum(e, 1e-5), label=name)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("tip position error [m]")
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _plot_zeta(logs, path, title):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(logs), 1, figsize=(8, 2.2 * len(logs)), sharex=True, squeeze=False)
+    for ax, (name, log) in zip(axes[:, 0], logs.items()):
+        ax.plot(log.t, log.zeta, lw=0.9)
+        ax.set_ylabel("zeta", fontsize=8)
+        ax.set_title(name, fontsize=9)
+        ax.grid(True, alpha=0.3)
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def experiment(name: str, out_dir) -> dict:
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    if name == "base_dynamics":
+        results, logs = run_base_dynamics()
+        for goal in ("far", "in_reach"):
+            _plot_errors({k.split("/")[1]: v for k, v in logs.items() if k.startswith(goal)}, out / f"errors_{goal}.png",
+                         f"slow base (tau = 2 s): goal {'out of' if goal == 'far' else 'within'} the arm's reach")
+    elif name == "multirate":
+        results, logs = run_multirate()
+        target = multirate_setup()[-1]
+        _plot_errors(logs, out / "tip_error.png", "AUV holding its tip under currents and gusts", goal_of=lambda _: target)
+    elif name == "switching":
+        results, logs = run_switching()
+        _plot_zeta(logs, out / "zeta.png", "commanded quasi-velocities, discrete and continuous switching")
+    else:
+        raise kinstack.InvalidArgumentError(f"unknown experiment {name!r}; choose base_dynamics, multirate or switching")
+    (out / "summary.json").write_text(json.dumps(results, indent=2) + "\n")
+    return results
+
+
+def _cell(v, digits=3, column=""):
+    if v is None:
+        return "not reached" if "time" in column else "n/a"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.{digits}g}" if abs(v) < 1e4 else f"{v:.3g}"
+    return str(v)
+
+
+def format_table(name: str, results: dict) -> str:
+    """A Markdown table of an experiment's figures (the README's tables come from here)."""
+    if name == "base_dynamics":
+        cols = ["settling_time", "mission_time", "overshoot", "oscillations", "final_error", "base_path_length"]
+        head = "| goal / controller | settling [s] | mission [s] | overshoot [m] | oscillations | final error [m] | base path [m] |"
+    elif name == "multirate":
+        rows = [f"| {m} | {results[m]['control_rate_hz']:g} | {results[m]['rms_tip_error']:.4f} | {results[m]['max_tip_error']:.4f} |"
+                for m in ("single_rate", "multi_rate")]
+        return "\n".join(["| controller | arm update rate [Hz] | tip error RMS [m] | tip error max [m] |", "|---|---|---|---|", *rows,
+                          f"\nRMS reduced {results['rms_reduction']:.2f}x, maximum {results['max_reduction']:.2f}x."])
+    else:
+        cols = ["max_jump", "typical_change", "jump_ratio", "converged", "time_to_converge", "final_position_error",
+                "max_joint_limit_violation", "min_obstacle_clearance"]
+        head = ("| scenario / switching | largest change of zeta | typical change | ratio | converged | time to converge [s] |"
+                " final error [m] | joint-limit violation | min clearance [m] |")
+    lines = [head, "|" + "---|" * (len(cols) + 1)]
+    for key, r in results.items():
+        lines.append(f"| {key} | " + " | ".join(_cell(r[c], column=c) for c in cols) + " |")
+    return "\n".join(lines)

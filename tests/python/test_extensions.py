@@ -1,0 +1,129 @@
+"""Lecture 4, section 3 (base dynamics, multi-rate control) and smooth task switching."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import kinstack
+from kinstack import bases as B
+from kinstack import dynamics as D
+from kinstack import experiments as E
+from kinstack import tasks as T
+from kinstack.sim import simulate
+
+
+def test_first_order_lag_step_response_and_feedback_bias():
+    base = D.FirstOrderLag(B.Girona500(), time_constants=2.0, bias=[0.05, 0, 0, 0, 0, 0])
+    u = base.command(np.array([0.0, 0.4, 0.0, 0.0]), np.zeros(6))  # 0.4 m/s surge
+    v = []
+    for _ in range(20000):  # 20 s at 1 kHz
+        base.twist(u, np.zeros(6))
+        base.step(u, 1e-3)
+        v.append(base.nu[0])
+    # The loop regulates the *measured* velocity: the real one settles at command - bias.
+    assert v[-1] == pytest.approx(0.4 - 0.05, abs=1e-4)
+    assert v[1999] == pytest.approx((0.4 - 0.05) * (1 - np.exp(-1)), rel=1e-3)  # 63 % at t = tau
+
+
+def test_current_moves_a_floating_base_and_is_deterministic():
+    cur = D.Current(steady=(0.1, 0.0, 0.0), gust_amplitude=0.2, seed=4)
+    assert np.allclose(cur.velocity(3.0), D.Current(steady=(0.1, 0.0, 0.0), gust_amplitude=0.2, seed=4).velocity(3.0))
+    samples = np.array([cur.velocity(t) for t in np.linspace(0, 60, 600)])
+    assert samples[:, 0].mean() == pytest.approx(0.1, abs=0.05) and samples.std(axis=0).max() > 0.02
+    base = D.FirstOrderLag(B.Girona500(), current=D.Current(steady=(0.0, 0.2, 0.0)))
+    v, _ = base.twist(base.command(np.zeros(4), np.zeros(6)), np.array([0, 0, 0, 0, 0, np.pi / 2]))
+    np.testing.assert_allclose(v, [0.2, 0.0, 0.0], atol=1e-12)  # world +y is body +x at yaw = 90 deg
+
+
+def test_mass_damping_thrusters_track_the_velocity_command():
+    vehicle = B.ThrusterVehicle(B.THRUSTER_LAYOUTS["thruster_auv_arm"], max_thrust=30.0)
+    base = D.MassDampingThrusters(vehicle, mass=[15.0, 120.0, 120.0, 150.0])
+    base.command(np.array([0.1, 0.3, 0.0, -0.1]), np.zeros(6))  # (yaw, x, y, z)
+    for _ in range(30000):
+        base.step(None, 1e-3)
+    np.testing.assert_allclose(base.nu[[5, 0, 1, 2]], [0.1, 0.3, 0.0, -0.1], atol=2e-3)
+    assert np.max(np.abs(base.u)) <= 30.0 + 1e-9
+
+
+@pytest.fixture(scope="module")
+def base_dynamics():
+    results = {}
+    for goal, offset in (("far", (2.5, 0.8, 0.4)), ("in_reach", (0.25, 0.2, 0.15))):
+        for remedy in (("plain", "slow", "slowdown", "reach") if goal == "far" else ("plain", "reach")):
+            robot, ctrl, base, eta0, q0, task, target = E.base_dynamics_setup(remedy, offset)
+            log = simulate(robot, ctrl, base, eta0, q0, 40.0, 20, 1000, goal_task=task, goals=[target])
+            results[f"{goal}/{remedy}"] = E.step_metrics(log)
+    return results
+
+
+def test_the_slow_base_makes_the_plain_controller_overshoot_and_oscillate(base_dynamics):
+    plain = base_dynamics["far/plain"]
+    assert plain["overshoot"] > 0.2 and plain["oscillations"] >= 3
+
+
+def test_slowing_everything_down_reduces_overshoot(base_dynamics):
+    assert base_dynamics["far/slow"]["overshoot"] < 0.5 * base_dynamics["far/plain"]["overshoot"]
+    assert base_dynamics["far/slow"]["oscillations"] < base_dynamics["far/plain"]["oscillations"]
+
+
+def test_slowing_down_by_distance_reduces_overshoot(base_dynamics):
+    assert base_dynamics["far/slowdown"]["overshoot"] < 0.75 * base_dynamics["far/plain"]["overshoot"]
+    assert base_dynamics["far/slowdown"]["oscillations"] < base_dynamics["far/plain"]["oscillations"]
+
+
+def test_reach_weighting_avoids_needless_base_motion(base_dynamics):
+    plain, reach = base_dynamics["in_reach/plain"], base_dynamics["in_reach/reach"]
+    assert reach["base_path_length"] < 0.8 * plain["base_path_length"]
+    assert reach["settling_time"] < plain["settling_time"]
+    assert reach["overshoot"] < plain["overshoot"]
+
+
+def test_multirate_reduces_the_tip_error_under_disturbances():
+    out, _ = E.run_multirate(duration=30.0)
+    assert out["rms_reduction"] > 1.5
+    assert out["multi_rate"]["max_tip_error"] < out["single_rate"]["max_tip_error"]
+
+
+def test_arm_only_update_and_scheduler_through_python():
+    robot = kinstack.load_robot("girona500_arm")
+    ctrl = kinstack.TaskPriority(robot, [T.Position([2.0, 0.5, 1.0])])
+    q = np.array([0.0, 0.6, 0.8, 0.0])
+    zeta = ctrl.update_arm_only(np.zeros(6), q)
+    assert np.all(zeta[:4] == 0.0) and np.linalg.norm(zeta[4:]) > 0
+    sched = kinstack.MultiRateScheduler(ctrl, full_rate=10, arm_rate=200)
+    full_flags = []
+    for _ in range(100):
+        sched.step(np.zeros(6), q)
+        full_flags.append(sched.last_was_full)
+    assert sched.full_updates == 5 and sched.arm_updates == 95
+    assert [i for i, f in enumerate(full_flags) if f] == [0, 20, 40, 60, 80]
+    with pytest.raises(kinstack.InvalidArgumentError, match="integer multiple"):
+        kinstack.MultiRateScheduler(ctrl, full_rate=10, arm_rate=25)
+
+
+def test_continuous_switching_removes_the_jump_and_keeps_the_set_tasks():
+    out, _ = E.run_switching()
+    for name in ("joint_limits", "obstacle"):
+        discrete, continuous = out[f"{name}/discrete"], out[f"{name}/continuous"]
+        assert continuous["max_jump"] < 0.2 * discrete["max_jump"], name
+        assert continuous["jump_ratio"] < discrete["jump_ratio"] / 5, name
+        for mode in (discrete, continuous):
+            assert mode["max_joint_limit_violation"] == 0.0
+            assert mode["min_obstacle_clearance"] is None or mode["min_obstacle_clearance"] > 0.0
+    assert out["obstacle/continuous"]["converged"]
+
+
+def test_bad_remedy_parameters():
+    robot = kinstack.load_robot("girona500_arm")
+    ctrl = kinstack.TaskPriority(robot, [T.JointLimit(0, 0.05, 0.1), T.Position([1, 0, 0])])
+    with pytest.raises(kinstack.InvalidArgumentError, match="not a Position or Pose task"):
+        ctrl.set_slowdown(0, distance=1.0)
+    with pytest.raises(kinstack.InvalidArgumentError, match="inner < outer"):
+        ctrl.set_reach_weighting(1, inner=1.0, outer=0.5)
+    with pytest.raises(kinstack.InvalidArgumentError, match=r"in \(0, 1\]"):
+        ctrl.velocity_scale_setting = 2.0
+    with pytest.raises(kinstack.InvalidArgumentError, match="switching"):
+        ctrl.switching = "smooth"
+    with pytest.raises(kinstack.InvalidArgumentError, match="mobile base"):
+        kinstack.TaskPriority(kinstack.load_robot("arm7"), [T.Position([0.5, 0, 0.5])]).set_reach_weighting(0, 0.3, 0.6)
