@@ -144,7 +144,7 @@ def main(argv=None):
         "|---|---|---|",
         f"| C++ update, problem (2): median <= 5 us | {m_cpp['median_us']:.2f} us | {'yes' if m_cpp['median_us'] <= 5 else 'no'} |",
         f"| C++ update, problem (2): p99 <= 15 us | {m_cpp['p99_us']:.2f} us | {'yes' if m_cpp['p99_us'] <= 15 else 'no'} |",
-        f"| Python <= C++ + 10 us | +{m_py['median_us'] - m_cpp['median_us']:.2f} us | {'yes' if m_py['median_us'] - m_cpp['median_us'] <= 10 else 'no'} |",
+        f"| Python <= C++ + 10 us | {m_py['median_us'] - m_cpp['median_us']:+.2f} us | {'yes' if m_py['median_us'] - m_cpp['median_us'] <= 10 else 'no'} |",
     ]
     if "pink_daqp" in ratios:
         lines.append(f"| >= 10x faster than Pink | {ratios['pink_daqp']:.1f}x | {'yes' if ratios['pink_daqp'] >= 10 else 'no'} |")
