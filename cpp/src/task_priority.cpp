@@ -155,8 +155,9 @@ bool validState(const RobotModel& m, const Eigen::Ref<const Eigen::VectorXd>& et
 }
 }  // namespace
 
-Status TaskPriority::update(const Eigen::Ref<const Eigen::VectorXd>& eta, const Eigen::Ref<const Eigen::VectorXd>& q,
-                            Eigen::Ref<Eigen::VectorXd> zeta_out) noexcept {
+Status TaskPriority::guardedCycle(const Eigen::Ref<const Eigen::VectorXd>& eta,
+                                  const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Ref<Eigen::VectorXd> zeta_out,
+                                  bool arm_only) noexcept {
   if (zeta_out.size() != model_->dof()) return Status::InvalidInput;
   if (!validState(*model_, eta, q)) {
     zeta_out.setZero();
@@ -165,8 +166,8 @@ Status TaskPriority::update(const Eigen::Ref<const Eigen::VectorXd>& eta, const 
   }
   try {
     computeKinematicsUnchecked(*model_, data_, eta, q);
-    runCycle(false);
-  } catch (...) {
+    runCycle(arm_only);
+  } catch (...) {  // a custom task may throw; the firmware path still commands zero
     zeta_.setZero();
     status_ = Status::InvalidInput;
   }
@@ -174,24 +175,15 @@ Status TaskPriority::update(const Eigen::Ref<const Eigen::VectorXd>& eta, const 
   return status_;
 }
 
+Status TaskPriority::update(const Eigen::Ref<const Eigen::VectorXd>& eta, const Eigen::Ref<const Eigen::VectorXd>& q,
+                            Eigen::Ref<Eigen::VectorXd> zeta_out) noexcept {
+  return guardedCycle(eta, q, zeta_out, false);
+}
+
 Status TaskPriority::updateArmOnly(const Eigen::Ref<const Eigen::VectorXd>& eta,
                                    const Eigen::Ref<const Eigen::VectorXd>& q,
                                    Eigen::Ref<Eigen::VectorXd> zeta_out) noexcept {
-  if (zeta_out.size() != model_->dof()) return Status::InvalidInput;
-  if (!validState(*model_, eta, q)) {
-    zeta_out.setZero();
-    zeta_.setZero();
-    return status_ = Status::InvalidInput;
-  }
-  try {
-    computeKinematicsUnchecked(*model_, data_, eta, q);
-    runCycle(true);
-  } catch (...) {
-    zeta_.setZero();
-    status_ = Status::InvalidInput;
-  }
-  zeta_out = zeta_;
-  return status_;
+  return guardedCycle(eta, q, zeta_out, true);
 }
 
 void TaskPriority::reset() {

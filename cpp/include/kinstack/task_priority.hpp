@@ -130,6 +130,8 @@ class TaskPriority {
 
  private:
   void runCycle(bool arm_only);
+  Status guardedCycle(const Eigen::Ref<const Eigen::VectorXd>& eta, const Eigen::Ref<const Eigen::VectorXd>& q,
+                      Eigen::Ref<Eigen::VectorXd> zeta_out, bool arm_only) noexcept;
   void refreshTasks();
   void applyScaling();
   double goalDistance(int task) const;
