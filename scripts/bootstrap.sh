@@ -37,12 +37,17 @@ pip_quiet() { "$PY" -m pip install -q --disable-pip-version-check "$@" 2>&1 | gr
 REQS="scikit-build-core>=0.10 pybind11>=3.0 numpy>=1.22 matplotlib>=3.5"
 [[ $WITH_TEST == 1 ]] && REQS="$REQS pytest>=7 pin>=2.7 pybind11-stubgen>=2.5 hypothesis>=6 atheris>=2.3"
 REQ_STAMP="$ROOT/.venv/.kinstack-reqs"
-if [[ ! -f "$REQ_STAMP" ]] || ! grep -qxF "$REQS" "$REQ_STAMP"; then
+have_reqs() {  # every requirement of $REQS was installed by an earlier run (one per line in the stamp)
+  [[ -f "$REQ_STAMP" ]] || return 1
+  local r
+  for r in $REQS; do grep -qxF "$r" "$REQ_STAMP" || return 1; done
+}
+if ! have_reqs; then
   echo "[bootstrap] installing Python packages: $REQS"
   # shellcheck disable=SC2086
   pip_quiet $REQS
   "$PY" -c "import numpy, pybind11, scikit_build_core" # fails loudly if the install did
-  echo "$REQS" >> "$REQ_STAMP"
+  printf '%s\n' $REQS >> "$REQ_STAMP"
 fi
 
 # The project: rebuilt only when a source file changed (tracked or new).
