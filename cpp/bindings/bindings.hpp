@@ -32,6 +32,14 @@ VectorMap vectorView(const Array& a, const char* what, Eigen::Index expected);
 /// any size in that dimension).
 MatrixMap matrixView(const Array& a, const char* what, Eigen::Index rows, Eigen::Index cols);
 
+/// Views of a state (eta, q) for `model`, with ShapeError naming the wrong one.
+struct StateView {
+  VectorMap eta, q;
+};
+inline StateView stateView(const RobotModel& model, const Array& eta, const Array& q) {
+  return {vectorView(eta, "eta", 6), vectorView(q, "q", model.nJoints())};
+}
+
 /// Base axes from a preset name or a sequence of axis names.
 std::vector<BaseAxis> parseBase(const py::object& base);
 

@@ -116,9 +116,8 @@ current state, then runs the recursion.
       .def(
           "update",
           [](TaskPriority& c, const Array& eta, const Array& q) {
-            const auto e = vectorView(eta, "eta", 6);
-            const auto qq = vectorView(q, "q", c.model().nJoints());
-            return Eigen::VectorXd(c.update(e, qq));
+            const StateView st = stateView(c.model(), eta, q);
+            return Eigen::VectorXd(c.update(st.eta, st.q));
           },
           py::arg("eta"), py::arg("q"), R"doc(
 One control cycle.
@@ -142,9 +141,8 @@ Returns:
       .def(
           "update_arm_only",
           [](TaskPriority& c, const Array& eta, const Array& q) {
-            const auto e = vectorView(eta, "eta", 6);
-            const auto qq = vectorView(q, "q", c.model().nJoints());
-            return Eigen::VectorXd(c.updateArmOnly(e, qq));
+            const StateView st = stateView(c.model(), eta, q);
+            return Eigen::VectorXd(c.updateArmOnly(st.eta, st.q));
           },
           py::arg("eta"), py::arg("q"), R"doc(
 Multi-rate fast update (lecture 4, section 3.2): the same tasks, refreshed at the measured state,
@@ -206,9 +204,8 @@ holds the base part of the last full update and the arm part of the current call
       .def(
           "step",
           [](MultiRateScheduler& s, const Array& eta, const Array& q) {
-            const auto e = vectorView(eta, "eta", 6);
-            const auto qq = vectorView(q, "q", s.controller().model().nJoints());
-            return Eigen::VectorXd(s.step(e, qq));
+            const StateView st = stateView(s.controller().model(), eta, q);
+            return Eigen::VectorXd(s.step(st.eta, st.q));
           },
           py::arg("eta"), py::arg("q"))
       .def_property_readonly("full_updates", &MultiRateScheduler::fullUpdates)

@@ -147,9 +147,8 @@ Joints are named ``joint1`` ... ``jointn``; the tip is called ``ee``.
       .def(
           "ee_pose",
           [](Robot& r, const Array& eta, const Array& q) {
-            const auto e = vectorView(eta, "eta", 6);
-            const auto qq = vectorView(q, "q", r.model().nJoints());
-            return poseMatrix(r.eePose(e, qq));
+            const StateView st = stateView(r.model(), eta, q);
+            return poseMatrix(r.eePose(st.eta, st.q));
           },
           py::arg("eta"), py::arg("q"), R"doc(
 Pose of the tip link in the world frame.
@@ -164,9 +163,8 @@ Returns:
       .def(
           "jacobian",
           [](Robot& r, const Array& eta, const Array& q) {
-            const auto e = vectorView(eta, "eta", 6);
-            const auto qq = vectorView(q, "q", r.model().nJoints());
-            return Eigen::MatrixXd(r.jacobian(e, qq));
+            const StateView st = stateView(r.model(), eta, q);
+            return Eigen::MatrixXd(r.jacobian(st.eta, st.q));
           },
           py::arg("eta"), py::arg("q"), R"doc(
 Geometric Jacobian of the tip.
@@ -178,9 +176,8 @@ Returns:
       .def(
           "link_points",
           [](Robot& r, const Array& eta, const Array& q) {
-            const auto e = vectorView(eta, "eta", 6);
-            const auto qq = vectorView(q, "q", r.model().nJoints());
-            r.eePose(e, qq);
+            const StateView st = stateView(r.model(), eta, q);
+            r.eePose(st.eta, st.q);
             const KinematicsData& d = r.data();
             Eigen::MatrixX3d P(r.model().nJoints() + 2, 3);
             P.row(0) = d.T_world_body.translation().transpose();
