@@ -62,7 +62,7 @@ def _run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("out") / sc.name
     steps = (args.duration or sc.duration) * sc.control_rate
     progress = args.progress if args.progress is not None else (sys.stderr.isatty() and steps > 1000)
-    print(f"running {sc.name}: {sc.description}")
+    print(f"running {sc.name}" + (f": {sc.description}" if sc.description else ""))
     _, s = runner.run(sc, out_dir=out, duration=args.duration, progress=progress, plots=not args.no_plots,
                       animation=not args.no_animation)
     print(f"  converged:                 {s['converged']} (tolerance {sc.tolerance} m)")
@@ -72,7 +72,8 @@ def _run(args: argparse.Namespace) -> int:
     print(f"  max joint-limit violation: {_fmt(s['max_joint_limit_violation'])}")
     print(f"  activation switches:       {s['activation_switches']}")
     print(f"  base path length:          {_fmt(s['base_path_length'], ' m')}")
-    print(f"wrote {out}/summary.json, log.npz" + ("" if args.no_plots else " and plots (*.png, animation.gif)"))
+    plots = "" if args.no_plots else " and plots (*.png" + ("" if args.no_animation else ", animation.gif") + ")"
+    print(f"wrote {out}/summary.json, log.npz{plots}")
     for p in s["problems"]:
         print(f"  PROBLEM: {p}")
     return 1 if s["problems"] else 0
