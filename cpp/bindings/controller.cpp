@@ -158,7 +158,7 @@ exactly zero.
             }
             c.setSwitching(mode == "continuous" ? Switching::Continuous : Switching::Discrete);
           },
-          "'discrete' (the lecture's activation functions) or 'continuous' (smooth activations, regularised levels).")
+          "'discrete' (the lecture's activation functions) or 'continuous' (smooth activations; a set task in transition blends the stack solved with it on and off).")
       .def_property("velocity_scale_setting", &TaskPriority::velocityScaleSetting, &TaskPriority::setVelocityScale,
                     "Remedy (a): constant factor in (0, 1] on zeta (slows the whole system down).")
       .def(

@@ -251,7 +251,7 @@ class TaskPriority:
     @property
     def switching(self) -> str:
         """
-        'discrete' (the lecture's activation functions) or 'continuous' (smooth activations, regularised levels).
+        'discrete' (the lecture's activation functions) or 'continuous' (smooth activations; a set task in transition blends the stack solved with it on and off).
         """
     @switching.setter
     def switching(self, arg1: str) -> None:
