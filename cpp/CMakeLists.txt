@@ -19,6 +19,11 @@ target_link_libraries(kinstack PUBLIC Eigen3::Eigen)
 target_include_directories(kinstack PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(kinstack PRIVATE ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES})
 target_compile_options(kinstack PRIVATE -Wall -Wextra -Wpedantic)
+# Honours `#pragma omp simd` (vectorised reductions in the solver's small kernels) without
+# OpenMP's run time: no threads, no extra library.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(kinstack PRIVATE -fopenmp-simd)
+endif()
 
 if(NOT KINSTACK_BUILD_PYTHON)
   install(TARGETS kinstack EXPORT kinstackTargets

@@ -8,11 +8,14 @@
 using namespace kinstack;
 
 namespace {
-// The lecture's recursion with an explicit SVD pseudo-inverse, for reference.
-Eigen::MatrixXd pinv(const Eigen::MatrixXd& A, double tol) {
+// The lecture's recursion with an explicit SVD pseudo-inverse, for reference: singular values
+// <= tol dropped, or with damping > 0 the damped least-squares inverse s / (s^2 + damping^2).
+Eigen::MatrixXd pinv(const Eigen::MatrixXd& A, double tol, double damping = 0.0) {
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
   Eigen::VectorXd s = svd.singularValues();
-  for (Eigen::Index i = 0; i < s.size(); ++i) s[i] = s[i] > tol ? 1.0 / s[i] : 0.0;
+  for (Eigen::Index i = 0; i < s.size(); ++i) {
+    s[i] = damping > 0 ? s[i] / (s[i] * s[i] + damping * damping) : (s[i] > tol ? 1.0 / s[i] : 0.0);
+  }
   return svd.matrixV() * s.asDiagonal() * svd.matrixU().transpose();
 }
 }  // namespace
@@ -52,6 +55,120 @@ TEST(RecursiveSolver, MatchesTheLectureRecursion) {
     EXPECT_LT((zeta - ref).cwiseAbs().maxCoeff(), 1e-9);
     EXPECT_LT((solver.nullSpaceProjector() - P).cwiseAbs().maxCoeff(), 1e-9);
   }
+}
+
+namespace {
+// The lecture's recursion with damped least squares in the velocity update and the exact
+// projector, written out with Jacobi SVDs.
+struct Reference {
+  Eigen::VectorXd zeta;
+  Eigen::MatrixXd P;
+};
+Reference lectureRecursion(const std::vector<Eigen::MatrixXd>& J, const std::vector<Eigen::VectorXd>& x, int n,
+                           double damping, double tol) {
+  Reference ref{Eigen::VectorXd::Zero(n), Eigen::MatrixXd::Identity(n, n)};
+  for (std::size_t i = 0; i < J.size(); ++i) {
+    const Eigen::MatrixXd Jbar = J[i] * ref.P;
+    ref.zeta += pinv(Jbar, tol, damping) * (x[i] - J[i] * ref.zeta);
+    ref.P -= pinv(Jbar, tol) * Jbar;
+  }
+  return ref;
+}
+}  // namespace
+
+TEST(RecursiveSolver, AnnihilatedRowsStayOnTheCertifiedCholeskyPath) {
+  // A 3-row task above a 6-row task that repeats it (the lecture's obstacle task above a pose
+  // task): the lower level's first three rows vanish in J P. The pivoted Cholesky leaves them
+  // out with a certified rank, and matches the SVD recursion, with and without damping.
+  std::mt19937 gen(7);
+  std::normal_distribution<double> nd;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int n = 6 + trial % 7;
+    const double damping = trial % 3 == 0 ? 0.05 : 0.0;
+    std::vector<Eigen::MatrixXd> J(2);
+    std::vector<Eigen::VectorXd> x(2);
+    J[0] = Eigen::MatrixXd::NullaryExpr(3, n, [&] { return nd(gen); });
+    J[1].resize(6, n);
+    J[1] << J[0], Eigen::MatrixXd::NullaryExpr(3, n, [&] { return nd(gen); });
+    x[0] = Eigen::VectorXd::NullaryExpr(3, [&] { return nd(gen); });
+    x[1] = Eigen::VectorXd::NullaryExpr(6, [&] { return nd(gen); });
+    RecursiveSolver solver(n, {3, 6}, SolverOptions{damping, 1e-6});
+    std::vector<TaskTerm> terms{{&J[0], &x[0], 1.0}, {&J[1], &x[1], 1.0}};
+    Eigen::VectorXd zeta(n);
+    EXPECT_EQ(solver.solve(terms.data(), zeta), Status::RankDeficient);
+    EXPECT_EQ(solver.method(0), LevelMethod::Cholesky);
+    EXPECT_EQ(solver.method(1), LevelMethod::Cholesky);
+    EXPECT_EQ(solver.rank(1), 3);
+    const Reference ref = lectureRecursion(J, x, n, damping, 1e-6);
+    EXPECT_LT((zeta - ref.zeta).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial;
+    EXPECT_LT((solver.nullSpaceProjector() - ref.P).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial;
+  }
+}
+
+TEST(RecursiveSolver, SingularValueNearTheToleranceFallsBackToTheEigenPath) {
+  // Singular values 1 and 1e-7 (below the 1e-6 tolerance but far above the drop threshold):
+  // the Cholesky certificate cannot decide, the eigen-decomposition drops the small one.
+  const int n = 5;
+  Eigen::MatrixXd U = Eigen::MatrixXd::Identity(2, 2), V = Eigen::MatrixXd::Zero(n, 2);
+  V(0, 0) = 1.0;
+  V(1, 1) = 1.0;
+  Eigen::MatrixXd J = U * Eigen::Vector2d(1.0, 1e-7).asDiagonal() * V.transpose();
+  Eigen::VectorXd x(2);
+  x << 1.0, 1.0;
+  RecursiveSolver solver(n, {2});
+  TaskTerm t{&J, &x, 1.0};
+  Eigen::VectorXd zeta(n);
+  EXPECT_EQ(solver.solve(&t, zeta), Status::RankDeficient);
+  EXPECT_EQ(solver.method(0), LevelMethod::Eigen);
+  EXPECT_EQ(solver.rank(0), 1);
+  Eigen::VectorXd expected = Eigen::VectorXd::Zero(n);
+  expected[0] = 1.0;
+  EXPECT_LT((zeta - expected).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(RecursiveSolver, UsedDirectionsAreAnOrthonormalBasisOfTheSolvedRows) {
+  // Q after the solve (the last level's directions are formed on request): Q^T Q = I,
+  // P = I - Q Q^T, and every task row lies in span(Q).
+  std::mt19937 gen(11);
+  std::normal_distribution<double> nd;
+  const int n = 9;
+  std::vector<Eigen::MatrixXd> J{Eigen::MatrixXd::NullaryExpr(2, n, [&] { return nd(gen); }),
+                                 Eigen::MatrixXd::NullaryExpr(3, n, [&] { return nd(gen); }),
+                                 Eigen::MatrixXd::NullaryExpr(12, n, [&] { return nd(gen); })};
+  std::vector<Eigen::VectorXd> x{Eigen::VectorXd::Ones(2), Eigen::VectorXd::Ones(3), Eigen::VectorXd::Ones(12)};
+  for (int levels = 1; levels <= 3; ++levels) {
+    RecursiveSolver solver(n, {2, 3, 12});
+    std::vector<TaskTerm> terms;
+    for (int i = 0; i < 3; ++i) terms.push_back({&J[i], &x[i], i < levels ? 1.0 : 0.0});
+    Eigen::VectorXd zeta(n);
+    ASSERT_FALSE(isFailure(solver.solve(terms.data(), zeta)));
+    const Eigen::MatrixXd Q = solver.usedDirections();
+    const int expected_rank = std::min(n, levels == 1 ? 2 : levels == 2 ? 5 : n);
+    ASSERT_EQ(Q.cols(), expected_rank);
+    EXPECT_LT((Q.transpose() * Q - Eigen::MatrixXd::Identity(Q.cols(), Q.cols())).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((solver.nullSpaceProjector() - (Eigen::MatrixXd::Identity(n, n) - Q * Q.transpose())).cwiseAbs().maxCoeff(),
+              1e-12);
+    for (int i = 0; i < levels; ++i) EXPECT_LT((J[i] * solver.nullSpaceProjector()).cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
+TEST(RecursiveSolver, ZeroToleranceNeverUsesMoreDirectionsThanUnknowns) {
+  // With tolerance 0 round-off could make a level look full rank after the null space is used
+  // up; the basis must never grow beyond n columns.
+  std::mt19937 gen(3);
+  std::normal_distribution<double> nd;
+  const int n = 4;
+  std::vector<Eigen::MatrixXd> J{Eigen::MatrixXd::NullaryExpr(3, n, [&] { return nd(gen); }),
+                                 Eigen::MatrixXd::NullaryExpr(3, n, [&] { return nd(gen); }),
+                                 Eigen::MatrixXd::NullaryExpr(3, n, [&] { return nd(gen); })};
+  std::vector<Eigen::VectorXd> x(3, Eigen::VectorXd::Ones(3));
+  RecursiveSolver solver(n, {3, 3, 3}, SolverOptions{0.0, 0.0});
+  std::vector<TaskTerm> terms{{&J[0], &x[0], 1.0}, {&J[1], &x[1], 1.0}, {&J[2], &x[2], 1.0}};
+  Eigen::VectorXd zeta(n);
+  EXPECT_FALSE(isFailure(solver.solve(terms.data(), zeta)));
+  EXPECT_TRUE(zeta.allFinite());
+  EXPECT_LE(solver.usedDirections().cols(), n);
+  EXPECT_LE(solver.rank(0) + solver.rank(1) + solver.rank(2), n);
 }
 
 TEST(RecursiveSolver, BadTermsGiveInvalidInputAndZero) {

@@ -10,13 +10,22 @@
 //
 // pinv is the Moore-Penrose pseudo-inverse of Jbar_i = U S V^T. For tasks of up to
 // kSmallTask rows it is computed from the small Gram matrix G = Jbar Jbar^T = U S^2 U^T:
-//  - fast path: a Cholesky factorisation G = L L^T certifies full rank when the lower bound
-//    s_min^2 >= 1 / ||L^-1||_F^2 exceeds tolerance^2; then pinv = Jbar^T G^-1 exactly and
-//    P -= (L^-1 Jbar)^T (L^-1 Jbar);
-//  - otherwise (near or at a singularity) the eigen-decomposition of G gives U and S, and
-//    V_r = Jbar^T U_r S_r^-1 for the singular values kept.
+//  - fast path: a Cholesky factorisation with diagonal pivoting, G = Pi^T C C^T Pi with
+//    C = [L11; L21] (m x r), stopped when the largest remaining pivot falls below a drop
+//    threshold far under `tolerance` (rows of Jbar that the levels above have annihilated).
+//    The rank decision is certified, not guessed: the kept singular values are at least
+//    1 / ||L11^-1||_F > tolerance, the dropped ones at most sqrt(trace of the remaining Schur
+//    complement) < tolerance. Then Jbar = Pi^T C B with B = L11^-1 (Pi Jbar)_1:r, whose rows
+//    are orthonormal, so pinv(Jbar) = B^T (C^T C)^-1 C^T Pi and P -= B^T B, the same numbers
+//    as the truncated SVD. Full rank (r = m) is the common case: pinv = B^T L^-1 Pi.
+//  - otherwise (a singular value near the tolerance, or dependent but non-zero rows) the
+//    eigen-decomposition of G gives U and S, and V_r = Jbar^T U_r S_r^-1 for the singular
+//    values kept.
+// The projector is never formed in the loop: P_{i} = I - Q Q^T, where the columns of Q are the
+// orthonormal directions V_r that the levels above have used (each level appends its own), so
+// Jbar = J - (J Q) Q^T costs 2 m n k rather than m n^2, and a level's projector update is free.
 // Both are several times faster than a Jacobi SVD of Jbar; larger tasks use Eigen's
-// JacobiSVD. Singular values at or below
+// JacobiSVD; method(i) tells which one solved level i. Singular values at or below
 // `tolerance` count as zero, both for the velocity update and for the
 // null-space projector, which is P_i = P_{i-1} - V_r V_r^T over the kept
 // singular vectors (exactly pinv(Jbar) Jbar). With damping lambda > 0 the
@@ -57,6 +66,14 @@ struct TaskTerm {
   bool regularized = false;
 };
 
+/// How the solver factorised a level in the last solve (a diagnostic).
+enum class LevelMethod {
+  Skipped,          ///< inactive (a = 0 or weight 0)
+  Cholesky,         ///< pivoted Cholesky of the Gram matrix, rank certified
+  Eigen,            ///< eigen-decomposition of the Gram matrix (near a singularity)
+  Svd,              ///< Jacobi SVD (tasks of more than 8 rows)
+};
+
 struct SolverOptions {
   /// Damping lambda >= 0 of the velocity update (same units as the singular
   /// values of J). 0: exact Moore-Penrose pseudo-inverse.
@@ -87,9 +104,18 @@ class RecursiveSolver {
   /// Smallest kept singular value of Jbar_i in the last solve (0 if none); on the Cholesky
   /// fast path a certified lower bound on it (within a factor sqrt(m)).
   double minSingularValue(int task) const { return levels_[static_cast<std::size_t>(task)].min_sv; }
-  /// The projector P_k after the last solve (n x n), in the scaled coordinates
-  /// xi = D^-1 zeta when column scales are set.
-  const Eigen::MatrixXd& nullSpaceProjector() const { return P_; }
+  /// Factorisation used for level `task` in the last solve.
+  LevelMethod method(int task) const { return levels_[static_cast<std::size_t>(task)].method; }
+  /// The projector P_k = I - Q Q^T after the last solve (n x n), in the scaled
+  /// coordinates xi = D^-1 zeta when column scales are set. Formed on request
+  /// (it allocates nothing, but costs n^2 k): the loop itself never needs it.
+  const Eigen::MatrixXd& nullSpaceProjector() const;
+  /// Q (n x k): an orthonormal basis of the directions used by the levels of
+  /// the last solve (k = sum of their ranks); P_k = I - Q Q^T.
+  Eigen::Block<const Eigen::MatrixXd, Eigen::Dynamic, Eigen::Dynamic, true> usedDirections() const {
+    completeBasis();
+    return static_cast<const Eigen::MatrixXd&>(Q_).leftCols(k_);
+  }
 
   /// Column scales D (size dof, entries >= 0): the recursion runs on J D and
   /// returns zeta = D xi, which is the task-priority solution that minimises
@@ -114,36 +140,57 @@ class RecursiveSolver {
   struct Level {
     Level(int m, int n);
     bool small;  // Gram-matrix path (m <= kSmallTask) or JacobiSVD
-    Eigen::MatrixXd Jbar;
+    int m;
+    Eigen::MatrixXd Jbar;  // m x n, for the eigen and SVD paths
     // Gram path
-    SmallMatrix gram, gram_damped, Linv;
-    Eigen::LLT<SmallMatrix> llt, llt_damped;
+    Eigen::MatrixXd JbarT;  // n x m: (J P)^T, the rows of Jbar as contiguous columns
+    SmallMatrix gram;  // eigen path
+    // Cholesky path: the leading factor L11, the reciprocals of its diagonal and the row of
+    // Jbar behind each pivot, kept so that the level's directions can be formed later.
+    Eigen::Matrix<double, kSmallTask, kSmallTask> factor;
+    std::array<double, kSmallTask> dinv{};
+    std::array<int, kSmallTask> perm{};
     Eigen::SelfAdjointEigenSolver<SmallMatrix> eig;
-    Eigen::MatrixXd B;  // m x n: L^-1 Jbar (fast path)
-    Eigen::MatrixXd JtU;  // n x m: Jbar^T U
+    Eigen::MatrixXd JtU;  // n x m: Jbar^T U (eigen path)
     // SVD path
     Eigen::JacobiSVD<Eigen::MatrixXd> svd;
     Eigen::VectorXd residual, w, s;
     Eigen::MatrixXd Js;  // J D (scaled columns), when scales are set
     int rank = 0;
     double min_sv = 0.0;
+    LevelMethod method = LevelMethod::Skipped;
   };
   static constexpr int kMaxBranchDepth = 4;
   struct Branch {
     Eigen::VectorXd zeta;
-    Eigen::MatrixXd P;
+    Eigen::MatrixXd Q;
+    int k = 0;
   };
+  // Each level reads the basis Q (n x k, the first k columns of a preallocated n x n buffer)
+  // and appends its own directions, increasing k.
+  bool solveByCholesky(Level& L, Eigen::Ref<Eigen::VectorXd> xi, Eigen::MatrixXd& Q, int& k, double lambda2,
+                       bool need_basis);
+  static void formBasis(const Level& L, double* BT);
+  void completeBasis() const;
+  void solveByEigen(Level& L, Eigen::Ref<Eigen::VectorXd> xi, Eigen::MatrixXd& Q, int& k, double lambda2);
+  void solveBySvd(Level& L, Eigen::Ref<Eigen::VectorXd> xi, Eigen::MatrixXd& Q, int& k, double lambda2);
   void solveLevel(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot,
-                  Eigen::Ref<Eigen::VectorXd> xi, Eigen::MatrixXd& P, bool& P_is_identity, double lambda2);
-  bool runLevels(const TaskTerm* terms, std::size_t from, Eigen::Ref<Eigen::VectorXd> xi, Eigen::MatrixXd& P,
-                 bool P_is_identity, int depth, bool& rank_deficient);
+                  Eigen::Ref<Eigen::VectorXd> xi, Eigen::MatrixXd& Q, int& k, double lambda2, bool need_basis);
+  bool runLevels(const TaskTerm* terms, std::size_t from, Eigen::Ref<Eigen::VectorXd> xi, Eigen::MatrixXd& Q, int& k,
+                 int depth, bool& rank_deficient);
   const Eigen::MatrixXd* termJacobian(Level& L, const TaskTerm& t);
   static void checkOptions(const SolverOptions& options);
 
   int dof_;
   SolverOptions options_;
   std::vector<Level> levels_;
-  Eigen::MatrixXd P_;
+  // n x n buffer; the first k_ columns are used. Mutable because the last active level's
+  // directions are formed only on request (pending_level_), never in the loop.
+  mutable Eigen::MatrixXd Q_;
+  mutable int k_ = 0;
+  mutable int pending_level_ = -1;
+  int last_active_ = -1;
+  mutable Eigen::MatrixXd P_;  // nullSpaceProjector(), formed on request
   std::array<Branch, kMaxBranchDepth> branches_;  // per transition depth, preallocated
   Eigen::VectorXd scales_;
   bool scaled_ = false;
