@@ -39,27 +39,36 @@ void computeKinematicsUnchecked(const RobotModel& model, KinematicsData& data,
   data.T_world_body.linear() = rotationFromRpy(roll, pitch, yaw);
   data.T_world_body.translation() = eta.head<3>();
 
-  Eigen::Isometry3d T = data.T_world_body * model.T_body_root();
-  const auto& joints = model.joints();
-  for (std::size_t i = 0; i < joints.size(); ++i) {
-    const JointModel& j = joints[i];
-    T = T * j.T_prev_joint;
-    data.joint_origin_world[i] = T.translation();
-    data.joint_axis_world[i] = T.linear() * j.axis;
-    if (j.type == JointModel::Type::Revolute) {
-      T.linear() = T.linear() * Eigen::AngleAxisd(q[static_cast<Eigen::Index>(i)], j.axis).toRotationMatrix();
+  // Every joint turns about (or slides along) the z axis of its aligned frame (see
+  // RobotModel::alignedJoints): a revolute joint mixes the first two columns of R.
+  Eigen::Matrix3d R = data.T_world_body.linear() * model.T_body_root().linear();
+  Eigen::Vector3d p = data.T_world_body * model.T_body_root().translation();
+  const auto& aligned = model.alignedJoints();
+  for (std::size_t i = 0; i < aligned.size(); ++i) {
+    const RobotModel::AlignedJoint& f = aligned[i];
+    p.noalias() += R * f.p;
+    R = R * f.R;
+    data.joint_origin_world[i] = p;
+    data.joint_axis_world[i] = R.col(2);
+    const double qi = q[static_cast<Eigen::Index>(i)];
+    if (f.revolute) {
+      const double c = std::cos(qi), s = std::sin(qi);
+      const Eigen::Vector3d x = R.col(0);
+      R.col(0) = c * x + s * R.col(1);
+      R.col(1) = c * R.col(1) - s * x;
     } else {
-      T.translation() += data.joint_axis_world[i] * q[static_cast<Eigen::Index>(i)];
+      p.noalias() += qi * R.col(2);
     }
   }
-  data.T_world_tip = T * model.T_last_tip();
+  data.T_world_tip.translation() = p + R * model.alignedTip().translation();
+  data.T_world_tip.linear() = R * model.alignedTip().linear();
 
   // Columns of the virtual base joints (lecture 4, section 2.2): the rates of
   // yaw, pitch and roll turn the whole system about axes through the body
   // origin; v_x, v_y, v_z translate it along the body axes.
   const Eigen::Vector3d p_tip = data.T_world_tip.translation();
   const Eigen::Vector3d r = p_tip - data.T_world_body.translation();
-  const Eigen::Matrix3d& R = data.T_world_body.linear();
+  const Eigen::Matrix3d& Rb = data.T_world_body.linear();
   auto& J = data.J_world_tip;
   auto rotational = [&](int col, const Eigen::Vector3d& axis) {
     J.col(col).head<3>() = axis.cross(r);
@@ -69,19 +78,19 @@ void computeKinematicsUnchecked(const RobotModel& model, KinematicsData& data,
             cr = model.baseColumn(BaseAxis::Roll);
   if (cy >= 0) rotational(cy, Eigen::Vector3d::UnitZ());
   if (cp >= 0) rotational(cp, Eigen::Vector3d(-std::sin(yaw), std::cos(yaw), 0.0));
-  if (cr >= 0) rotational(cr, R.col(0));
+  if (cr >= 0) rotational(cr, Rb.col(0));
   for (int k = 0; k < 3; ++k) {
     const int c = model.baseColumn(static_cast<BaseAxis>(static_cast<int>(BaseAxis::X) + k));
     if (c >= 0) {
-      J.col(c).head<3>() = R.col(k);
+      J.col(c).head<3>() = Rb.col(k);
       J.col(c).tail<3>().setZero();
     }
   }
   const int nb = model.nBase();
-  for (std::size_t i = 0; i < joints.size(); ++i) {
+  for (std::size_t i = 0; i < aligned.size(); ++i) {
     const int c = nb + static_cast<int>(i);
     const Eigen::Vector3d& a = data.joint_axis_world[i];
-    if (joints[i].type == JointModel::Type::Revolute) {
+    if (aligned[i].revolute) {
       J.col(c).head<3>() = a.cross(p_tip - data.joint_origin_world[i]);
       J.col(c).tail<3>() = a;
     } else {

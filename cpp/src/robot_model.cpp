@@ -15,6 +15,12 @@ void checkIsometry(const char* what, const Eigen::Isometry3d& T) {
     throw InvalidArgument(std::string(what) + ": the rotation part is not a proper rotation matrix");
   }
 }
+// A rotation M with M e_z = a (unit a).
+Eigen::Matrix3d alignZ(const Eigen::Vector3d& a) {
+  if ((a - Eigen::Vector3d::UnitZ()).norm() < 1e-15) return Eigen::Matrix3d::Identity();
+  if ((a + Eigen::Vector3d::UnitZ()).norm() < 1e-15) return Eigen::Matrix3d(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+  return Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), a).toRotationMatrix();
+}
 }  // namespace
 
 RobotModel::RobotModel(std::vector<BaseAxis> base_axes, const Eigen::Isometry3d& T_body_root,
@@ -48,6 +54,16 @@ RobotModel::RobotModel(std::vector<BaseAxis> base_axes, const Eigen::Isometry3d&
                        std::to_string(j.upper) + "]: lower must not exceed upper");
     }
   }
+  Eigen::Matrix3d M_prev = Eigen::Matrix3d::Identity();
+  for (const auto& j : joints_) {
+    const Eigen::Matrix3d M = alignZ(j.axis);
+    aligned_.push_back({M_prev.transpose() * j.T_prev_joint.linear() * M, M_prev.transpose() * j.T_prev_joint.translation(),
+                        j.type == JointModel::Type::Revolute});
+    M_prev = M;
+  }
+  aligned_tip_ = Eigen::Isometry3d::Identity();
+  aligned_tip_.linear() = M_prev.transpose() * T_last_tip_.linear();
+  aligned_tip_.translation() = M_prev.transpose() * T_last_tip_.translation();
   if (dof() == 0) {
     throw ModelError("the chain from '" + root_link_ + "' to '" + tip_link_ +
                      "' has no movable joint and the base is fixed: the model has no degree of freedom");

@@ -89,6 +89,19 @@ class RobotModel {
   const std::string& rootLink() const { return root_link_; }
   const std::string& tipLink() const { return tip_link_; }
 
+  /// The chain re-expressed with every joint axis along its frame's z (a rotation M_i with
+  /// M_i e_z = axis_i folded into the fixed transforms: F'_i = M_(i-1)^T F_i M_i), so that
+  /// the kinematics turns two columns per revolute joint instead of building a rotation
+  /// matrix. Same poses, origins and world axes as joints(); computed once, at construction.
+  struct AlignedJoint {
+    Eigen::Matrix3d R;  ///< rotation of F'_i
+    Eigen::Vector3d p;  ///< translation of F'_i
+    bool revolute;
+  };
+  const std::vector<AlignedJoint>& alignedJoints() const { return aligned_; }
+  /// F'_tip = M_last^T F_tip.
+  const Eigen::Isometry3d& alignedTip() const { return aligned_tip_; }
+
  private:
   std::vector<BaseAxis> base_axes_;
   int base_column_[6];
@@ -97,6 +110,8 @@ class RobotModel {
   Eigen::Isometry3d T_last_tip_;
   std::string root_link_;
   std::string tip_link_;
+  std::vector<AlignedJoint> aligned_;
+  Eigen::Isometry3d aligned_tip_;
 };
 
 using RobotModelPtr = std::shared_ptr<const RobotModel>;
