@@ -86,9 +86,9 @@ void JointPosition::setTarget(double target) {
 
 void JointPosition::onBindEquality(const RobotModel& model) { index_ = joint_.resolve(model); }
 
-void JointPosition::update(const RobotModel& model, const KinematicsData& data) {
-  J_.setZero();
-  J_(0, model.nBase() + index_) = 1.0;
+void JointPosition::initJacobian(const RobotModel& model) { J_(0, model.nBase() + index_) = 1.0; }
+
+void JointPosition::update(const RobotModel&, const KinematicsData& data) {
   error_[0] = target_ - data.q[index_];
   composeDesiredVelocity();
 }
@@ -109,9 +109,9 @@ void Configuration::onBindEquality(const RobotModel& model) {
   checks::vectorSize("Configuration target (one entry per arm joint)", target_.size(), model.nJoints());
 }
 
-void Configuration::update(const RobotModel& model, const KinematicsData& data) {
-  J_.setZero();
-  J_.rightCols(model.nJoints()).setIdentity();
+void Configuration::initJacobian(const RobotModel& model) { J_.rightCols(model.nJoints()).setIdentity(); }
+
+void Configuration::update(const RobotModel&, const KinematicsData& data) {
   error_ = target_ - data.q;
   composeDesiredVelocity();
 }
@@ -155,9 +155,9 @@ void BaseHeading::onBindEquality(const RobotModel& model) {
   if (column_ < 0) throw InvalidArgument("BaseHeading needs a controlled yaw axis; the robot's base does not control yaw");
 }
 
+void BaseHeading::initJacobian(const RobotModel&) { J_(0, column_) = 1.0; }
+
 void BaseHeading::update(const RobotModel&, const KinematicsData& data) {
-  J_.setZero();
-  J_(0, column_) = 1.0;
   error_[0] = std::remainder(target_ - data.eta[5], 2.0 * M_PI);
   composeDesiredVelocity();
 }

@@ -55,10 +55,10 @@ void JointLimit::onBind(const RobotModel& model) {
   }
 }
 
-void JointLimit::update(const RobotModel& model, const KinematicsData& data) {
+void JointLimit::initJacobian(const RobotModel& model) { J_(0, model.nBase() + index_) = 1.0; }
+
+void JointLimit::update(const RobotModel&, const KinematicsData& data) {
   const double q = data.q[index_];
-  J_.setZero();
-  J_(0, model.nBase() + index_) = 1.0;
   xdot_[0] = rate_;
   activation_ = hysteresis_->update(q);
   if (continuous_) {

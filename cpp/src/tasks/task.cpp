@@ -14,6 +14,7 @@ void Task::bind(const RobotModel& model) {
   onBind(model);
   if (dim_ < 1) throw InvalidArgument("task '" + name_ + "' has no rows for this robot");
   J_ = Eigen::MatrixXd::Zero(dim_, model.dof());
+  initJacobian(model);
   xdot_ = Eigen::VectorXd::Zero(dim_);
   if (error_.size() == 0) error_ = Eigen::VectorXd::Zero(dim_);
   bound_dof_ = model.dof();

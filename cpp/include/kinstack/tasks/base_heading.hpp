@@ -17,6 +17,7 @@ class BaseHeading : public EqualityTask {
 
  protected:
   void onBindEquality(const RobotModel& model) override;
+  void initJacobian(const RobotModel& model) override;
 
  private:
   double target_;

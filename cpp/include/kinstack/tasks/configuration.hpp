@@ -17,6 +17,7 @@ class Configuration : public EqualityTask {
 
  protected:
   void onBindEquality(const RobotModel& model) override;
+  void initJacobian(const RobotModel& model) override;
 
  private:
   Eigen::VectorXd target_;

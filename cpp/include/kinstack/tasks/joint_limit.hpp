@@ -37,6 +37,7 @@ class JointLimit : public Task {
 
  protected:
   void onBind(const RobotModel& model) override;
+  void initJacobian(const RobotModel& model) override;
 
  private:
   JointRef joint_;

@@ -19,6 +19,7 @@ class JointPosition : public EqualityTask {
 
  protected:
   void onBindEquality(const RobotModel& model) override;
+  void initJacobian(const RobotModel& model) override;
 
  private:
   JointRef joint_;

@@ -68,6 +68,9 @@ class Task {
   Task(std::string name, int dim, Kind kind) : name_(std::move(name)), kind_(kind), dim_(dim) {}
   /// Task-specific checks and set-up; may change dim (e.g. one row per joint).
   virtual void onBind(const RobotModel& model) { (void)model; }
+  /// Called once J_ (zero, dim x dof) exists: tasks whose Jacobian does not depend on the
+  /// state (joint and base-axis selections) write it here, not in every update().
+  virtual void initJacobian(const RobotModel& model) { (void)model; }
   void setDim(int dim) { dim_ = dim; }
 
   Eigen::MatrixXd J_;
