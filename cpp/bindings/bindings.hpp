@@ -18,6 +18,23 @@ namespace bindings {
 namespace py = pybind11;
 
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+/// A float64 array argument of the loop functions. Borrowed as it is when it already is a
+/// C-contiguous float64 numpy array (what a control loop passes: no copy, no new object, about
+/// 0.1 us less per argument than array_t's conversion), converted like `Array` otherwise.
+struct InArray {
+  // A plain object, not py::array: py::array's default constructor (run for every caster)
+  // allocates an empty numpy array.
+  py::object obj;
+  const py::array& array() const { return reinterpret_cast<const py::array&>(obj); }
+  const double* data() const { return static_cast<const double*>(array().data()); }
+};
+
+/// The optional `out` argument of the loop functions (checked by vectorResult).
+struct OutArray {
+  py::object obj;
+};
+
 using VectorMap = Eigen::Map<const Eigen::VectorXd>;
 using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using MatrixMap = Eigen::Map<const RowMatrixXd>;
@@ -27,6 +44,7 @@ std::string shapeString(const py::array& a);
 /// A 1-D view of `a`; ShapeError unless its shape is (expected,)
 /// (expected < 0: any length).
 VectorMap vectorView(const Array& a, const char* what, Eigen::Index expected);
+VectorMap vectorView(const InArray& a, const char* what, Eigen::Index expected);
 
 /// A 2-D view of `a`; ShapeError unless its shape is (rows, cols) (negative:
 /// any size in that dimension).
@@ -36,9 +54,14 @@ MatrixMap matrixView(const Array& a, const char* what, Eigen::Index rows, Eigen:
 struct StateView {
   VectorMap eta, q;
 };
-inline StateView stateView(const RobotModel& model, const Array& eta, const Array& q) {
+inline StateView stateView(const RobotModel& model, const InArray& eta, const InArray& q) {
   return {vectorView(eta, "eta", 6), vectorView(q, "q", model.nJoints())};
 }
+
+/// A new numpy array holding `v` (cheaper than the Eigen caster's heap copy and capsule), or,
+/// when `out` is given, `v` written into it: `out` must be a writeable C-contiguous float64
+/// array of shape (size,) (ShapeError / InvalidArgument otherwise), and is returned.
+py::array_t<double> vectorResult(const Eigen::VectorXd& v, const OutArray& out);
 
 /// Base axes from a preset name or a sequence of axis names.
 std::vector<BaseAxis> parseBase(const py::object& base);
@@ -55,3 +78,50 @@ Eigen::MatrixXd matrixX(const py::object& obj, const char* what, Eigen::Index ro
 
 }  // namespace bindings
 }  // namespace kinstack
+
+namespace pybind11 {
+namespace detail {
+template <>
+struct type_caster<kinstack::bindings::InArray> {
+  PYBIND11_TYPE_CASTER(kinstack::bindings::InArray, const_name("typing.Annotated[numpy.typing.ArrayLike, numpy.float64]"));
+  // array_t::check_ builds a dtype and compares descriptors on every call (~0.15 us); reading
+  // the type number, byte order and flags straight from the array object is what it decides.
+  static bool plainFloat64(handle src) {
+    const auto& api = npy_api::get();
+    if (!api.PyArray_Check_(src.ptr())) return false;
+    const auto* arr = array_proxy(src.ptr());
+    const auto* descr = array_descriptor_proxy(arr->descr);
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+    constexpr char kForeign = '<';
+#else
+    constexpr char kForeign = '>';
+#endif
+    constexpr int kFlags = npy_api::NPY_ARRAY_C_CONTIGUOUS_ | npy_api::NPY_ARRAY_ALIGNED_;
+    return descr->type_num == npy_api::NPY_DOUBLE_ && descr->byteorder != kForeign && (arr->flags & kFlags) == kFlags;
+  }
+  bool load(handle src, bool convert) {
+    using kinstack::bindings::Array;
+    if (plainFloat64(src)) {
+      value.obj = reinterpret_borrow<object>(src);
+      return true;
+    }
+    if (!convert) return false;
+    Array converted = Array::ensure(src);
+    if (!converted) {
+      PyErr_Clear();
+      return false;
+    }
+    value.obj = std::move(converted);
+    return true;
+  }
+};
+template <>
+struct type_caster<kinstack::bindings::OutArray> {
+  PYBIND11_TYPE_CASTER(kinstack::bindings::OutArray, const_name("numpy.typing.NDArray[numpy.float64] | None"));
+  bool load(handle src, bool) {
+    value.obj = reinterpret_borrow<object>(src);
+    return true;
+  }
+};
+}  // namespace detail
+}  // namespace pybind11

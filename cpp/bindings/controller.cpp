@@ -115,15 +115,17 @@ current state, then runs the recursion.
            py::keep_alive<1, 2>())
       .def(
           "update",
-          [](TaskPriority& c, const Array& eta, const Array& q) {
+          [](TaskPriority& c, const InArray& eta, const InArray& q, const OutArray& out) {
             const StateView st = stateView(c.model(), eta, q);
-            return Eigen::VectorXd(c.update(st.eta, st.q));
+            return vectorResult(c.update(st.eta, st.q), out);
           },
-          py::arg("eta"), py::arg("q"), R"doc(
+          py::arg("eta"), py::arg("q"), py::kw_only(), py::arg("out") = py::none(), R"doc(
 One control cycle.
 
 Args:
     eta: (6,) measured base pose [m, rad]. q: (n_joints,) measured joint positions.
+    out: optional (dof,) float64 array to write zeta into (and return), so that a loop
+        allocates nothing per cycle.
 
 Returns:
     zeta (dof,): base rates in ``robot.base_axes`` order, then joint rates.
@@ -140,11 +142,11 @@ Returns:
       .def_property("damping", [](const TaskPriority& c) { return c.options().damping; }, &TaskPriority::setDamping)
       .def(
           "update_arm_only",
-          [](TaskPriority& c, const Array& eta, const Array& q) {
+          [](TaskPriority& c, const InArray& eta, const InArray& q, const OutArray& out) {
             const StateView st = stateView(c.model(), eta, q);
-            return Eigen::VectorXd(c.updateArmOnly(st.eta, st.q));
+            return vectorResult(c.updateArmOnly(st.eta, st.q), out);
           },
-          py::arg("eta"), py::arg("q"), R"doc(
+          py::arg("eta"), py::arg("q"), py::kw_only(), py::arg("out") = py::none(), R"doc(
 Multi-rate fast update (lecture 4, section 3.2): the same tasks, refreshed at the measured state,
 solved over the arm joints only with the base treated as fixed. The base entries of the result are
 exactly zero.
@@ -203,11 +205,12 @@ holds the base part of the last full update and the arm part of the current call
            py::arg("controller"), py::arg("full_rate"), py::arg("arm_rate"), py::keep_alive<1, 2>())
       .def(
           "step",
-          [](MultiRateScheduler& s, const Array& eta, const Array& q) {
+          [](MultiRateScheduler& s, const InArray& eta, const InArray& q, const OutArray& out) {
             const StateView st = stateView(s.controller().model(), eta, q);
-            return Eigen::VectorXd(s.step(st.eta, st.q));
+            return vectorResult(s.step(st.eta, st.q), out);
           },
-          py::arg("eta"), py::arg("q"))
+          py::arg("eta"), py::arg("q"), py::kw_only(), py::arg("out") = py::none(),
+          "One tick: ``zeta`` (dof,), written into ``out`` when given (see :meth:`TaskPriority.update`).")
       .def_property_readonly("full_updates", &MultiRateScheduler::fullUpdates)
       .def_property_readonly("arm_updates", &MultiRateScheduler::armUpdates)
       .def_property_readonly("last_was_full", &MultiRateScheduler::lastWasFull)

@@ -20,6 +20,36 @@ VectorMap vectorView(const Array& a, const char* what, Eigen::Index expected) {
   return VectorMap(a.data(), a.shape(0));
 }
 
+VectorMap vectorView(const InArray& in, const char* what, Eigen::Index expected) {
+  const py::array& a = in.array();
+  if (a.ndim() != 1 || (expected >= 0 && a.shape(0) != expected)) {
+    const std::string exp = expected >= 0 ? "(" + std::to_string(expected) + ",)" : "(n,)";
+    throw ShapeError(std::string(what) + ": expected shape " + exp + ", received " + shapeString(a));
+  }
+  return VectorMap(in.data(), a.shape(0));
+}
+
+py::array_t<double> vectorResult(const Eigen::VectorXd& v, const OutArray& out_arg) {
+  const py::object& out = out_arg.obj;
+  if (out.is_none()) {
+    py::array_t<double> result(v.size());
+    std::copy(v.data(), v.data() + v.size(), result.mutable_data());
+    return result;
+  }
+  if (!Array::check_(out)) {
+    throw InvalidArgument("out: expected a C-contiguous numpy array of float64, received an object of type " +
+                          std::string(py::str(out.get_type().attr("__name__"))) +
+                          (py::isinstance<py::array>(out) ? " (dtype " + std::string(py::str(out.attr("dtype"))) + ")" : ""));
+  }
+  auto a = py::reinterpret_borrow<py::array_t<double>>(out);
+  if (a.ndim() != 1 || a.shape(0) != v.size()) {
+    throw ShapeError("out: expected shape (" + std::to_string(v.size()) + ",), received " + shapeString(a));
+  }
+  if (!a.writeable()) throw InvalidArgument("out: the array is read-only");
+  std::copy(v.data(), v.data() + v.size(), a.mutable_data());
+  return a;
+}
+
 MatrixMap matrixView(const Array& a, const char* what, Eigen::Index rows, Eigen::Index cols) {
   if (a.ndim() != 2 || (rows >= 0 && a.shape(0) != rows) || (cols >= 0 && a.shape(1) != cols)) {
     const std::string r = rows >= 0 ? std::to_string(rows) : "m";

@@ -146,7 +146,7 @@ Joints are named ``joint1`` ... ``jointn``; the tip is called ``ee``.
           "Index of the joint called ``name`` in q (raises InvalidArgumentError listing the names).")
       .def(
           "ee_pose",
-          [](Robot& r, const Array& eta, const Array& q) {
+          [](Robot& r, const InArray& eta, const InArray& q) {
             const StateView st = stateView(r.model(), eta, q);
             return poseMatrix(r.eePose(st.eta, st.q));
           },
@@ -162,7 +162,7 @@ Returns:
 )doc")
       .def(
           "jacobian",
-          [](Robot& r, const Array& eta, const Array& q) {
+          [](Robot& r, const InArray& eta, const InArray& q) {
             const StateView st = stateView(r.model(), eta, q);
             return Eigen::MatrixXd(r.jacobian(st.eta, st.q));
           },
@@ -175,7 +175,7 @@ Returns:
 )doc")
       .def(
           "link_points",
-          [](Robot& r, const Array& eta, const Array& q) {
+          [](Robot& r, const InArray& eta, const InArray& q) {
             const StateView st = stateView(r.model(), eta, q);
             r.eePose(st.eta, st.q);
             const KinematicsData& d = r.data();

@@ -193,3 +193,50 @@ def test_bad_controller_options_and_state(auv):
         ctrl.update(np.array([0, 0, 0, 0, 0, np.nan]), Q0)
     with pytest.raises(kinstack.NonFiniteError):
         ctrl.tasks[0].target = [np.nan, 0, 0]
+
+
+def test_state_may_be_any_array_like_and_out_receives_zeta(auv):
+    """The loop's fast path (float64, C-contiguous) and every other input give the same zeta;
+    ``out=`` writes into the caller's array and returns it."""
+    ctrl = kinstack.TaskPriority(auv, [T.Position([3.0, 1.0, 2.0]), T.BaseHeading(0.2)])
+    eta = np.array([0.1, 0.2, 1.5, 0.02, -0.01, 0.3])
+    expected = ctrl.update(eta, Q0)
+    strided = np.zeros(12)
+    strided[::2] = eta
+    exact = [
+        (eta.tolist(), Q0.tolist()),  # lists
+        (strided[::2], Q0),  # a non-contiguous view
+        (eta.astype(">f8"), Q0),  # foreign byte order
+    ]
+    for e, q in exact:
+        np.testing.assert_array_equal(ctrl.update(e, q), expected)
+    # Another dtype is converted (float32 rounds the state, hence the tolerance).
+    np.testing.assert_allclose(ctrl.update(eta.astype(np.float32), Q0.astype(np.float32)), expected, atol=1e-5)
+    out = np.full(ctrl.dof, np.nan)
+    result = ctrl.update(eta, Q0, out=out)
+    assert result is out
+    np.testing.assert_array_equal(out, expected)
+    arm_out = np.zeros(ctrl.dof)
+    assert ctrl.update_arm_only(eta, Q0, out=arm_out) is arm_out
+    np.testing.assert_array_equal(arm_out, ctrl.update_arm_only(eta, Q0))
+    # A returned zeta is the caller's own: the next update does not overwrite it.
+    first = ctrl.update(eta, Q0)
+    ctrl.update(eta + 0.5, Q0)
+    np.testing.assert_array_equal(first, expected)
+
+
+def test_bad_out_arrays_are_named(auv):
+    ctrl = kinstack.TaskPriority(auv, [T.Position([3.0, 1.0, 2.0])])
+    eta = np.zeros(6)
+    with pytest.raises(kinstack.ShapeError, match=r"out: expected shape \(8,\), received \(7,\)"):
+        ctrl.update(eta, Q0, out=np.zeros(7))
+    with pytest.raises(kinstack.InvalidArgumentError, match=r"out: .*float64.*dtype float32"):
+        ctrl.update(eta, Q0, out=np.zeros(8, dtype=np.float32))
+    with pytest.raises(kinstack.InvalidArgumentError, match="out: expected a C-contiguous numpy array"):
+        ctrl.update(eta, Q0, out=[0.0] * 8)
+    frozen = np.zeros(8)
+    frozen.flags.writeable = False
+    with pytest.raises(kinstack.InvalidArgumentError, match="read-only"):
+        ctrl.update(eta, Q0, out=frozen)
+    with pytest.raises(TypeError):
+        ctrl.update(eta, Q0, np.zeros(8))  # out is keyword-only
