@@ -11,8 +11,9 @@ RecursiveSolver::Level::Level(int m_, int n)
     : small(m_ <= kSmallTask),
       m(m_),
       Jbar(Eigen::MatrixXd::Zero(m_, n)),
-      JbarT(Eigen::MatrixXd::Zero(n, m_)),
+      JQ(Eigen::MatrixXd::Zero(m_, n)),
       gram(small ? SmallMatrix::Zero(m_, m_) : SmallMatrix()),
+      factor_gram(Eigen::Matrix<double, kSmallTask, kSmallTask>::Zero()),
       factor(Eigen::Matrix<double, kSmallTask, kSmallTask>::Zero()),
       eig(small ? m_ : 0),
       JtU(small ? Eigen::MatrixXd::Zero(n, m_) : Eigen::MatrixXd()),
@@ -75,7 +76,7 @@ void RecursiveSolver::setOptions(const SolverOptions& options) {
 }
 
 namespace {
-constexpr int kLd = 8;  // leading dimension of Level::factor (kSmallTask)
+constexpr int kLd = 8;  // leading dimension of the small fixed buffers (kSmallTask)
 
 // Threshold under which a pivot of the Gram matrix counts as an annihilated row: far below the
 // rank tolerance, and with damping also far below lambda, so that dropping such a direction
@@ -93,133 +94,110 @@ bool allFiniteFast(const Eigen::DenseBase<Derived>& a) {
   return std::isfinite(a.sum()) || a.allFinite();
 }
 
-// out -= c * v and dot(a, b) over n contiguous entries; restrict lets the compiler vectorise
-// without run-time alias checks.
-inline void axpy(Eigen::Index n, double c, const double* __restrict v, double* __restrict out) {
-  for (Eigen::Index t = 0; t < n; ++t) out[t] += c * v[t];
-}
-inline double dot(Eigen::Index n, const double* __restrict a, const double* __restrict b) {
-  double sum = 0.0;
-#pragma omp simd reduction(+ : sum)
-  for (Eigen::Index t = 0; t < n; ++t) sum += a[t] * b[t];
-  return sum;
-}
-// x -= sum_j (x . q_j) q_j over B columns q_j of Q at once (classical Gram-Schmidt within the
-// block: the B dot products are independent and share the loads of x).
-template <int B>
-inline void projectBlock(Eigen::Index n, const double* __restrict Q, double* __restrict x) {
-  double c[B] = {};
-  for (int j = 0; j < B; ++j) {
-    double sum = 0.0;
-#pragma omp simd reduction(+ : sum)
-    for (Eigen::Index t = 0; t < n; ++t) sum += x[t] * Q[j * n + t];
-    c[j] = sum;
-  }
-  for (Eigen::Index t = 0; t < n; ++t) {
-    double v = x[t];
-    for (int j = 0; j < B; ++j) v -= c[j] * Q[j * n + t];
-    x[t] = v;
-  }
-}
+// The small kernels below are plain loops with the task's row count M as a template parameter,
+// so that every loop over rows is unrolled and its values stay in registers; for these sizes
+// (M <= 8 rows, n unknowns) they beat Eigen's general products, whose dispatch and packing cost
+// more than the arithmetic. Matrices are column-major: Jbar (M x n, leading dimension M), the
+// Gram matrix and the factor (leading dimension kLd).
 
-// x -= Q Q^T x for the k orthonormal columns of Q, in blocks of up to four.
-inline void projectOut(Eigen::Index n, int k, const double* Q, double* x) {
-  int j = 0;
-  for (; j + 4 <= k; j += 4) projectBlock<4>(n, Q + j * n, x);
-  switch (k - j) {
-    case 3: projectBlock<3>(n, Q + j * n, x); break;
-    case 2: projectBlock<2>(n, Q + j * n, x); break;
-    case 1: projectBlock<1>(n, Q + j * n, x); break;
-    default: break;
-  }
-}
-}  // namespace
-
-// The small dense kernels below are plain loops over contiguous columns: for these sizes
-// (m <= 8 rows, n unknowns) they beat Eigen's general products, whose dispatch and packing
-// cost more than the arithmetic.
-void RecursiveSolver::formBasis(const Level& L, double* BT) {
-  // B^T = (Pi Jbar)_1:r^T L11^-T, column by column (forward substitution on whole columns).
-  const Eigen::Index n = L.JbarT.rows();
-  const double* JT = L.JbarT.data();
-  const double* A = L.factor.data();  // L11, column-major with leading dimension kLd
-  for (int c = 0; c < L.rank; ++c) {
-    double* __restrict out = BT + c * n;
-    const double* __restrict src = JT + L.perm[static_cast<std::size_t>(c)] * n;
-    const double inv = L.dinv[c];
-    for (Eigen::Index t = 0; t < n; ++t) out[t] = src[t];
-    for (int j = 0; j < c; ++j) axpy(n, -A[j * kLd + c], BT + j * n, out);
-    for (Eigen::Index t = 0; t < n; ++t) out[t] *= inv;
-  }
-}
-
-namespace {
-// What the Cholesky kernel needs and returns; plain pointers so that the kernel can be a
-// template on the number of rows (all loops over rows unrolled at compile time).
-struct GramProblem {
-  Eigen::Index n;            // unknowns
-  const double* JT;          // n x m, column i = row i of Jbar
-  const double* residual;    // m
-  const int* rows;           // the candidate rows (those with a non-negligible norm)
-  const double* diag;        // their squared norms
+// One small level (M <= kSmallTask rows) up to the certificate of the Cholesky path.
+struct SmallLevel {
+  // in
+  Eigen::Index n;          // unknowns
+  int m;                   // rows
+  const double* J;         // M x n task Jacobian
+  const double* Q;         // n x k orthonormal directions used above
+  int k;
+  double activation;
+  const double* xdot;      // M
   double stop, tol2, lambda2;
-  int free_dims;             // n - k: room left in the null space
-  // outputs
-  double* zeta;
-  double* factor;            // r x r leading factor L11 (column-major, leading dimension kSmall)
-  double* dinv;              // 1 / L11(c, c)
-  int* perm;                 // row of Jbar behind each pivot
+  // out
+  double* zeta;            // n, updated when the Cholesky path succeeds
+  double* Jbar;            // M x n: J (I - Q Q^T)
+  double* JQ;              // M x k scratch
+  double* residual;        // M: a xdot - J zeta
+  double* G;               // M x M Gram matrix of Jbar (leading dimension kLd), for the eigen path
+  double* factor;          // r x r Cholesky factor of the kept rows (leading dimension kLd)
+  double* dinv;            // 1 / factor(i, i)
+  int* kept;               // the rows kept, in order (r of them)
   int rank;
   double min_sv;
 };
 
+// Jbar = J - (J Q) Q^T, the residual a xdot - J zeta and G = Jbar Jbar^T (full, symmetric);
+// returns the rows whose squared norm exceeds `stop`. The others, annihilated by the levels
+// above, can never carry a singular value above the drop threshold and are left out.
 template <int M>
-bool choleskyKernel(GramProblem& g) {
-  const Eigen::Index n = g.n;
-  double A[M][M];  // symmetric Gram matrix of the candidate rows, factorised in place
-  int perm[M];
-  for (int i = 0; i < M; ++i) {
-    perm[i] = g.rows[i];
-    A[i][i] = g.diag[i];
-    for (int j = 0; j < i; ++j) A[i][j] = A[j][i] = dot(n, g.JT + g.rows[i] * n, g.JT + g.rows[j] * n);
+int prepareSmallLevel(SmallLevel& s) {
+  const Eigen::Index n = s.n;
+  const double* J = s.J;
+  double res[M];
+  for (int i = 0; i < M; ++i) res[i] = s.activation * s.xdot[i];
+  for (Eigen::Index t = 0; t < n; ++t) {
+    const double z = s.zeta[t];
+    for (int i = 0; i < M; ++i) res[i] -= J[t * M + i] * z;
   }
-  // Cholesky with diagonal pivoting (largest remaining pivot first), stopped at the drop threshold.
-  double dinv[M];
+  for (int i = 0; i < M; ++i) s.residual[i] = res[i];
+  for (int j = 0; j < s.k; ++j) {  // JQ = J Q
+    const double* q = s.Q + j * n;
+    double c[M] = {};
+    for (Eigen::Index t = 0; t < n; ++t) {
+      for (int i = 0; i < M; ++i) c[i] += J[t * M + i] * q[t];
+    }
+    for (int i = 0; i < M; ++i) s.JQ[j * M + i] = c[i];
+  }
+  double g[M][M] = {};  // lower triangle
+  for (Eigen::Index t = 0; t < n; ++t) {
+    double x[M];
+    for (int i = 0; i < M; ++i) x[i] = J[t * M + i];
+    for (int j = 0; j < s.k; ++j) {
+      const double f = s.Q[j * n + t];
+      for (int i = 0; i < M; ++i) x[i] -= s.JQ[j * M + i] * f;
+    }
+    for (int i = 0; i < M; ++i) {
+      s.Jbar[t * M + i] = x[i];
+      for (int j = 0; j <= i; ++j) g[i][j] += x[i] * x[j];
+    }
+  }
   int r = 0;
-  for (int c = 0; c < M; ++c) {
-    int p = c;
-    for (int i = c + 1; i < M; ++i) {
-      if (A[i][i] > A[p][p]) p = i;
-    }
-    if (!(A[p][p] > g.stop)) break;
-    if (p != c) {
-      for (int j = 0; j < M; ++j) std::swap(A[c][j], A[p][j]);
-      for (int i = 0; i < M; ++i) std::swap(A[i][c], A[i][p]);
-      std::swap(perm[c], perm[p]);
-    }
-    const double lcc = std::sqrt(A[c][c]);
-    const double inv = 1.0 / lcc;
-    A[c][c] = lcc;
-    dinv[c] = inv;
-    for (int i = c + 1; i < M; ++i) A[i][c] *= inv;
-    for (int j = c + 1; j < M; ++j) {
-      for (int i = j; i < M; ++i) A[i][j] = A[j][i] = A[i][j] - A[i][c] * A[j][c];
-    }
-    r = c + 1;
+  for (int i = 0; i < M; ++i) {
+    for (int j = 0; j <= i; ++j) s.G[j * kLd + i] = s.G[i * kLd + j] = g[i][j];
+    if (g[i][i] > s.stop) s.kept[r++] = i;
   }
-  // Nothing above the drop threshold, or more directions than the null space can hold
-  // (round-off with a zero tolerance): the eigen path decides.
-  if (r == 0 || r > g.free_dims) return false;
+  return r;
+}
 
-  // Certificate. Kept: s_r^2 >= sigma_min(L11)^2 >= 1 / ||L11^-1||_F^2 must exceed tolerance^2.
-  // Dropped: s_(r+1)^2 <= ||Schur complement|| <= its trace <= drop^2 < tolerance^2 by the stop
-  // rule (rows left out before the factorisation had squared norms below `stop` as well).
-  double Li[M][M];
+// The Cholesky path on the R kept rows: G_kept = L L^T, the certificate, the update of zeta.
+// Returns false (eigen path) when the rank cannot be certified.
+template <int R>
+bool choleskySmallLevel(SmallLevel& s) {
+  const Eigen::Index n = s.n;
+  const int m = s.m;
+  const int* kept = s.kept;
+  double A[R][R];  // lower triangle: G_kept, then L
+  for (int i = 0; i < R; ++i) {
+    for (int j = 0; j <= i; ++j) A[i][j] = s.G[kept[j] * kLd + kept[i]];
+  }
+  // A pivot at or below `stop` means dependent (not annihilated) rows: eigen path.
+  double dinv[R];
+  for (int c = 0; c < R; ++c) {
+    if (!(A[c][c] > s.stop)) return false;
+    const double l = std::sqrt(A[c][c]);
+    dinv[c] = 1.0 / l;
+    A[c][c] = l;
+    for (int i = c + 1; i < R; ++i) A[i][c] *= dinv[c];
+    for (int j = c + 1; j < R; ++j) {
+      for (int i = j; i < R; ++i) A[i][j] -= A[i][c] * A[j][c];
+    }
+  }
+  // Certificate. Kept: s_R^2 >= sigma_min(L)^2 >= 1 / ||L^-1||_F^2 must exceed tolerance^2.
+  // Dropped: s_(R+1)^2 <= sum of the dropped rows' squared norms <= m stop = drop^2 < tolerance^2.
+  double Li[R][R];
   double frob2 = 0.0;
-  for (int j = 0; j < r; ++j) {
+  for (int j = 0; j < R; ++j) {
     Li[j][j] = dinv[j];
     frob2 += dinv[j] * dinv[j];
-    for (int i = j + 1; i < r; ++i) {
+    for (int i = j + 1; i < R; ++i) {
       double sum = 0.0;
       for (int c = j; c < i; ++c) sum += A[i][c] * Li[c][j];
       Li[i][j] = -sum * dinv[i];
@@ -227,111 +205,130 @@ bool choleskyKernel(GramProblem& g) {
     }
   }
   const double bound = 1.0 / frob2;
-  if (!(bound > g.tol2)) return false;
+  if (!(bound > s.tol2) || R > static_cast<int>(n) - s.k) return false;
 
-  // Coefficients y of zeta += B^T y: y = L^-1 Pi res at full rank without damping, otherwise
-  // y = (C^T C + lambda^2 I)^-1 C^T Pi res with C = [L11; L21] (the push-through identity).
-  double rp[M], y[M];
-  for (int i = 0; i < M; ++i) rp[i] = g.residual[perm[i]];
-  if (r == M && g.lambda2 == 0.0) {
-    for (int i = 0; i < M; ++i) {
+  // zeta += pinv(Jbar_kept) res_kept with Jbar_kept = L B (B = L^-1 Jbar_kept has orthonormal
+  // rows): pinv = B^T L^-1, or with damping B^T (L^T L + lambda^2 I)^-1 L^T (push-through).
+  double rp[R], y[R];
+  for (int i = 0; i < R; ++i) rp[i] = s.residual[kept[i]];
+  if (s.lambda2 == 0.0) {
+    for (int i = 0; i < R; ++i) {
       double sum = 0.0;
       for (int c = 0; c <= i; ++c) sum += Li[i][c] * rp[c];
       y[i] = sum;
     }
   } else {
-    double N[M][M];  // C^T C + lambda^2 I, then its Cholesky factor
-    for (int a = 0; a < r; ++a) {
+    double N[R][R];  // L^T L + lambda^2 I (lower), then its Cholesky factor
+    for (int a = 0; a < R; ++a) {
       double rhs = 0.0;
-      for (int i = a; i < M; ++i) rhs += A[i][a] * rp[i];
+      for (int i = a; i < R; ++i) rhs += A[i][a] * rp[i];
       y[a] = rhs;
       for (int b = 0; b <= a; ++b) {
         double sum = 0.0;
-        for (int i = a; i < M; ++i) sum += A[i][a] * A[i][b];  // C is lower trapezoidal
-        N[a][b] = sum + (a == b ? g.lambda2 : 0.0);
+        for (int i = a; i < R; ++i) sum += A[i][a] * A[i][b];
+        N[a][b] = sum + (a == b ? s.lambda2 : 0.0);
       }
     }
-    double ninv[M];
-    for (int c = 0; c < r; ++c) {
+    double ninv[R];
+    for (int c = 0; c < R; ++c) {
       double d = N[c][c];
       for (int j = 0; j < c; ++j) d -= N[c][j] * N[c][j];
       if (!(d > 0.0)) return false;
       N[c][c] = std::sqrt(d);
       ninv[c] = 1.0 / N[c][c];
-      for (int i = c + 1; i < r; ++i) {
+      for (int i = c + 1; i < R; ++i) {
         double sum = N[i][c];
         for (int j = 0; j < c; ++j) sum -= N[i][j] * N[c][j];
         N[i][c] = sum * ninv[c];
       }
     }
-    for (int i = 0; i < r; ++i) {
+    for (int i = 0; i < R; ++i) {
       double sum = y[i];
       for (int c = 0; c < i; ++c) sum -= N[i][c] * y[c];
       y[i] = sum * ninv[i];
     }
-    for (int i = r - 1; i >= 0; --i) {
+    for (int i = R - 1; i >= 0; --i) {
       double sum = y[i];
-      for (int c = i + 1; c < r; ++c) sum -= N[c][i] * y[c];
+      for (int c = i + 1; c < R; ++c) sum -= N[c][i] * y[c];
       y[i] = sum * ninv[i];
     }
   }
-  // zeta += B^T y = (Pi Jbar)_1:r^T (L11^-T y): r columns of Jbar^T, without forming B.
-  for (int c = 0; c < r; ++c) {
+  double w[R];  // L^-T y: zeta += Jbar_kept^T w
+  for (int c = 0; c < R; ++c) {
     double wc = 0.0;
-    for (int i = c; i < r; ++i) wc += Li[i][c] * y[i];
-    axpy(n, wc, g.JT + perm[c] * n, g.zeta);
+    for (int i = c; i < R; ++i) wc += Li[i][c] * y[i];
+    w[c] = wc;
   }
-  // Keep what formBasis needs.
-  for (int c = 0; c < r; ++c) {
-    g.perm[c] = perm[c];
-    g.dinv[c] = dinv[c];
-    for (int i = c; i < r; ++i) g.factor[c * kLd + i] = A[i][c];
+  for (Eigen::Index t = 0; t < n; ++t) {
+    double sum = 0.0;
+    for (int i = 0; i < R; ++i) sum += w[i] * s.Jbar[t * m + kept[i]];
+    s.zeta[t] += sum;
   }
-  g.rank = r;
-  g.min_sv = std::sqrt(bound);
+  for (int c = 0; c < R; ++c) {  // what formBasis needs
+    s.dinv[c] = dinv[c];
+    for (int i = c; i < R; ++i) s.factor[c * kLd + i] = A[i][c];
+  }
+  s.rank = R;
+  s.min_sv = std::sqrt(bound);
   return true;
 }
 }  // namespace
 
-bool RecursiveSolver::solveByCholesky(Level& L, Eigen::Ref<Eigen::VectorXd> zeta, Eigen::MatrixXd& Q, int& k,
-                                      double lambda2, bool need_basis) {
-  const int m = L.m;
-  const Eigen::Index n = L.JbarT.rows();
-  const double* JT = L.JbarT.data();
-  const double drop = dropThreshold(options_.tolerance, lambda2);
-  const double stop = drop * drop / m;  // then the trace of what is dropped is <= drop^2
-  // Rows the levels above have annihilated (squared norm below `stop`) can never become a pivot
-  // (a Schur complement's diagonal only shrinks): leave them out of the factorisation.
-  int rows[kSmallTask];
-  double diag[kSmallTask];
-  int mk = 0;
-  for (int i = 0; i < m; ++i) {
-    const double d = dot(n, JT + i * n, JT + i * n);
-    if (d > stop) {
-      rows[mk] = i;
-      diag[mk++] = d;
+void RecursiveSolver::formBasis(const Level& L, double* BT) {
+  // B^T = Jbar_kept^T L11^-T, column by column (forward substitution over the kept rows).
+  const Eigen::Index n = L.Jbar.cols(), m = L.m;
+  const double* Jbar = L.Jbar.data();
+  const double* A = L.factor.data();  // leading dimension kLd
+  for (int a = 0; a < L.rank; ++a) {
+    double* __restrict out = BT + a * n;
+    const int row = L.perm[static_cast<std::size_t>(a)];
+    const double inv = L.dinv[static_cast<std::size_t>(a)];
+    for (Eigen::Index t = 0; t < n; ++t) {
+      double v = Jbar[t * m + row];
+      for (int b = 0; b < a; ++b) v -= A[b * kLd + a] * BT[b * n + t];
+      out[t] = v * inv;
     }
   }
-  GramProblem g{n, JT, L.residual.data(), rows, diag, stop, options_.tolerance * options_.tolerance, lambda2,
-                static_cast<int>(n) - k, zeta.data(), L.factor.data(), L.dinv.data(), L.perm.data(), 0, 0.0};
-  bool ok = false;
-  switch (mk) {
-    case 1: ok = choleskyKernel<1>(g); break;
-    case 2: ok = choleskyKernel<2>(g); break;
-    case 3: ok = choleskyKernel<3>(g); break;
-    case 4: ok = choleskyKernel<4>(g); break;
-    case 5: ok = choleskyKernel<5>(g); break;
-    case 6: ok = choleskyKernel<6>(g); break;
-    case 7: ok = choleskyKernel<7>(g); break;
-    case 8: ok = choleskyKernel<8>(g); break;
-    default: ok = false;  // nothing above the drop threshold: the eigen path decides
-  }
-  if (!ok) return false;
-  L.rank = g.rank;
-  L.min_sv = g.min_sv;
+}
+
+bool RecursiveSolver::solveSmall(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot,
+                                 Eigen::Ref<Eigen::VectorXd> zeta, Eigen::MatrixXd& Q, int& k, double lambda2,
+                                 bool need_basis) {
+  const double drop = dropThreshold(options_.tolerance, lambda2);
+  SmallLevel s{J.cols(),
+               L.m,
+               J.data(),
+               Q.data(),
+               k,
+               activation,
+               xdot.data(),
+               drop * drop / L.m,  // then the dropped rows' squared norms sum to <= drop^2
+               options_.tolerance * options_.tolerance,
+               lambda2,
+               zeta.data(),
+               L.Jbar.data(),
+               L.JQ.data(),
+               L.residual.data(),
+               L.factor_gram.data(),
+               L.factor.data(),
+               L.dinv.data(),
+               L.perm.data(),
+               0,
+               0.0};
+  static constexpr int (*kPrepare[kSmallTask + 1])(SmallLevel&) = {
+      nullptr,              prepareSmallLevel<1>, prepareSmallLevel<2>, prepareSmallLevel<3>, prepareSmallLevel<4>,
+      prepareSmallLevel<5>, prepareSmallLevel<6>, prepareSmallLevel<7>, prepareSmallLevel<8>};
+  static constexpr bool (*kCholesky[kSmallTask + 1])(SmallLevel&) = {
+      nullptr,               choleskySmallLevel<1>, choleskySmallLevel<2>, choleskySmallLevel<3>,
+      choleskySmallLevel<4>, choleskySmallLevel<5>, choleskySmallLevel<6>, choleskySmallLevel<7>,
+      choleskySmallLevel<8>};
+  const int kept = kPrepare[L.m](s);
+  if (kept == 0 || !kCholesky[kept](s)) return false;  // none kept: the eigen path decides
+  L.rank = s.rank;
+  L.min_sv = s.min_sv;
   L.method = LevelMethod::Cholesky;
   if (need_basis) {
-    formBasis(L, Q.data() + k * n);
+    formBasis(L, Q.data() + k * Q.rows());
     k += L.rank;  // P_i = P_(i-1) - B^T B: the new directions are now part of Q
   }
   return true;
@@ -343,11 +340,11 @@ void RecursiveSolver::solveByEigen(Level& L, Eigen::Ref<Eigen::VectorXd> zeta, E
   L.method = LevelMethod::Eigen;
   L.rank = 0;
   L.min_sv = 0.0;
-  const Eigen::Index m = L.m, n = L.JbarT.rows();
-  L.gram.noalias() = L.JbarT.transpose().lazyProduct(L.JbarT);
+  const Eigen::Index m = L.m, n = L.Jbar.cols();
+  L.gram = L.factor_gram.topLeftCorner(m, m);
   L.eig.compute(L.gram);
   const auto& U = L.eig.eigenvectors();  // eigenvalues ascending
-  L.JtU.noalias() = L.JbarT.lazyProduct(U);
+  L.JtU.noalias() = L.Jbar.transpose().lazyProduct(U);
   L.w.noalias() = U.transpose() * L.residual;
   for (Eigen::Index j = m - 1; j >= 0; --j) {  // largest first
     const double s2 = std::max(L.eig.eigenvalues()[j], 0.0);
@@ -377,8 +374,7 @@ void RecursiveSolver::solveByEigen(Level& L, Eigen::Ref<Eigen::VectorXd> zeta, E
 void RecursiveSolver::solveBySvd(Level& L, Eigen::Ref<Eigen::VectorXd> zeta, Eigen::MatrixXd& Q, int& k,
                                  double lambda2) {
   L.method = LevelMethod::Svd;
-  const Eigen::Index n = L.JbarT.rows();
-  L.Jbar = L.JbarT.transpose();
+  const Eigen::Index n = L.Jbar.cols();
   L.svd.compute(L.Jbar);
   const auto& s = L.svd.singularValues();
   const auto& U = L.svd.matrixU();
@@ -405,32 +401,21 @@ void RecursiveSolver::solveBySvd(Level& L, Eigen::Ref<Eigen::VectorXd> zeta, Eig
 void RecursiveSolver::solveLevel(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot,
                                  Eigen::Ref<Eigen::VectorXd> zeta, Eigen::MatrixXd& Q, int& k, double lambda2,
                                  bool need_basis) {
-  const Eigen::Index m = J.rows(), n = J.cols();
-  const double* Jd = J.data();
-  // residual = a_i xdot_i - J_i zeta_{i-1}
-  double* res = L.residual.data();
-  for (Eigen::Index i = 0; i < m; ++i) res[i] = activation * xdot[i];
-  for (Eigen::Index c = 0; c < n; ++c) {
-    const double zc = zeta[c];
-    if (zc == 0.0) continue;
-    for (Eigen::Index i = 0; i < m; ++i) res[i] -= Jd[c * m + i] * zc;
-  }
   L.rank = 0;
   L.min_sv = 0.0;
-
-  // Jbar^T = (J (I - Q Q^T))^T: each row of J loses its components along the used directions.
-  double* JT = L.JbarT.data();
-  const double* Qd = Q.data();
-  for (Eigen::Index i = 0; i < m; ++i) {
-    double* out = JT + i * n;
-    for (Eigen::Index c = 0; c < n; ++c) out[c] = Jd[c * m + i];
-    projectOut(n, k, Qd, out);
+  if (L.small) {
+    if (!solveSmall(L, J, activation, xdot, zeta, Q, k, lambda2, need_basis)) solveByEigen(L, zeta, Q, k, lambda2);
+    return;
   }
-  if (!L.small) {
-    solveBySvd(L, zeta, Q, k, lambda2);
-  } else if (!solveByCholesky(L, zeta, Q, k, lambda2, need_basis)) {
-    solveByEigen(L, zeta, Q, k, lambda2);
+  // residual = a_i xdot_i - J_i zeta_{i-1};  Jbar = J - (J Q) Q^T  (lazy products: no allocation)
+  L.residual = activation * xdot;
+  L.residual.noalias() -= J.lazyProduct(zeta);
+  L.Jbar = J;
+  if (k > 0) {
+    L.JQ.leftCols(k).noalias() = J.lazyProduct(Q.leftCols(k));
+    L.Jbar.noalias() -= L.JQ.leftCols(k).lazyProduct(Q.leftCols(k).transpose());
   }
+  solveBySvd(L, zeta, Q, k, lambda2);
 }
 
 bool RecursiveSolver::runLevels(const TaskTerm* terms, std::size_t from, Eigen::Ref<Eigen::VectorXd> zeta,

@@ -141,12 +141,13 @@ class RecursiveSolver {
     Level(int m, int n);
     bool small;  // Gram-matrix path (m <= kSmallTask) or JacobiSVD
     int m;
-    Eigen::MatrixXd Jbar;  // m x n, for the eigen and SVD paths
+    Eigen::MatrixXd Jbar;  // m x n: J P_(i-1)
+    Eigen::MatrixXd JQ;    // m x n (first k columns used): J Q
     // Gram path
-    Eigen::MatrixXd JbarT;  // n x m: (J P)^T, the rows of Jbar as contiguous columns
     SmallMatrix gram;  // eigen path
-    // Cholesky path: the leading factor L11, the reciprocals of its diagonal and the row of
-    // Jbar behind each pivot, kept so that the level's directions can be formed later.
+    Eigen::Matrix<double, kSmallTask, kSmallTask> factor_gram;  // G = Jbar Jbar^T (top-left m x m)
+    // Cholesky path: the factor (dropped rows replaced by unit rows), the reciprocals of its
+    // diagonal and the kept rows (perm), so that the level's directions can be formed later.
     Eigen::Matrix<double, kSmallTask, kSmallTask> factor;
     std::array<double, kSmallTask> dinv{};
     std::array<int, kSmallTask> perm{};
@@ -168,8 +169,8 @@ class RecursiveSolver {
   };
   // Each level reads the basis Q (n x k, the first k columns of a preallocated n x n buffer)
   // and appends its own directions, increasing k.
-  bool solveByCholesky(Level& L, Eigen::Ref<Eigen::VectorXd> xi, Eigen::MatrixXd& Q, int& k, double lambda2,
-                       bool need_basis);
+  bool solveSmall(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot,
+                  Eigen::Ref<Eigen::VectorXd> xi, Eigen::MatrixXd& Q, int& k, double lambda2, bool need_basis);
   static void formBasis(const Level& L, double* BT);
   void completeBasis() const;
   void solveByEigen(Level& L, Eigen::Ref<Eigen::VectorXd> xi, Eigen::MatrixXd& Q, int& k, double lambda2);
