@@ -46,8 +46,15 @@ void computeKinematicsUnchecked(const RobotModel& model, KinematicsData& data,
   const auto& aligned = model.alignedJoints();
   for (std::size_t i = 0; i < aligned.size(); ++i) {
     const RobotModel::AlignedJoint& f = aligned[i];
-    p.noalias() += R * f.p;
-    R = R * f.R;
+    for (int k = 0; k < 3; ++k) {  // p += R f.p; offsets along one axis are common
+      if (f.p[k] != 0.0) p += f.p[k] * R.col(k);
+    }
+    if (f.permutation) {
+      const Eigen::Matrix3d R0 = R;
+      for (int j = 0; j < 3; ++j) R.col(j) = f.sign[static_cast<std::size_t>(j)] * R0.col(f.col[static_cast<std::size_t>(j)]);
+    } else {
+      R = R * f.R;
+    }
     data.joint_origin_world[i] = p;
     data.joint_axis_world[i] = R.col(2);
     const double qi = q[static_cast<Eigen::Index>(i)];

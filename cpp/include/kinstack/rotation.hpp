@@ -14,8 +14,9 @@ using Matrix3Xd = Eigen::Matrix<double, 3, Eigen::Dynamic>;
 
 /// R = Rz(yaw) Ry(pitch) Rx(roll) [rad].
 inline Eigen::Matrix3d rotationFromRpy(double roll, double pitch, double yaw) {
-  const double cr = std::cos(roll), sr = std::sin(roll);
-  const double cp = std::cos(pitch), sp = std::sin(pitch);
+  // Planar bases and many vehicles hold roll and pitch at exactly 0: skip their sin / cos.
+  const double cr = roll == 0.0 ? 1.0 : std::cos(roll), sr = roll == 0.0 ? 0.0 : std::sin(roll);
+  const double cp = pitch == 0.0 ? 1.0 : std::cos(pitch), sp = pitch == 0.0 ? 0.0 : std::sin(pitch);
   const double cy = std::cos(yaw), sy = std::sin(yaw);
   Eigen::Matrix3d R;
   R << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
