@@ -119,7 +119,7 @@ current state, then runs the recursion.
             const StateView st = stateView(c.model(), eta, q);
             return vectorResult(c.update(st.eta, st.q), out);
           },
-          py::arg("eta"), py::arg("q"), py::kw_only(), py::arg("out") = py::none(), R"doc(
+          py::arg("eta"), py::arg("q"), py::arg("out") = py::none(), R"doc(
 One control cycle.
 
 Args:
@@ -146,7 +146,7 @@ Returns:
             const StateView st = stateView(c.model(), eta, q);
             return vectorResult(c.updateArmOnly(st.eta, st.q), out);
           },
-          py::arg("eta"), py::arg("q"), py::kw_only(), py::arg("out") = py::none(), R"doc(
+          py::arg("eta"), py::arg("q"), py::arg("out") = py::none(), R"doc(
 Multi-rate fast update (lecture 4, section 3.2): the same tasks, refreshed at the measured state,
 solved over the arm joints only with the base treated as fixed. The base entries of the result are
 exactly zero.
@@ -209,7 +209,7 @@ holds the base part of the last full update and the arm part of the current call
             const StateView st = stateView(s.controller().model(), eta, q);
             return vectorResult(s.step(st.eta, st.q), out);
           },
-          py::arg("eta"), py::arg("q"), py::kw_only(), py::arg("out") = py::none(),
+          py::arg("eta"), py::arg("q"), py::arg("out") = py::none(),
           "One tick: ``zeta`` (dof,), written into ``out`` when given (see :meth:`TaskPriority.update`).")
       .def_property_readonly("full_updates", &MultiRateScheduler::fullUpdates)
       .def_property_readonly("arm_updates", &MultiRateScheduler::armUpdates)

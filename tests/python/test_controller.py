@@ -216,6 +216,9 @@ def test_state_may_be_any_array_like_and_out_receives_zeta(auv):
     result = ctrl.update(eta, Q0, out=out)
     assert result is out
     np.testing.assert_array_equal(out, expected)
+    out[:] = np.nan
+    assert ctrl.update(eta, Q0, out) is out  # positional, as with numpy's out
+    np.testing.assert_array_equal(out, expected)
     arm_out = np.zeros(ctrl.dof)
     assert ctrl.update_arm_only(eta, Q0, out=arm_out) is arm_out
     np.testing.assert_array_equal(arm_out, ctrl.update_arm_only(eta, Q0))
@@ -238,5 +241,3 @@ def test_bad_out_arrays_are_named(auv):
     frozen.flags.writeable = False
     with pytest.raises(kinstack.InvalidArgumentError, match="read-only"):
         ctrl.update(eta, Q0, out=frozen)
-    with pytest.raises(TypeError):
-        ctrl.update(eta, Q0, np.zeros(8))  # out is keyword-only

@@ -213,7 +213,7 @@ class TaskPriority:
         """
         Static weights per DOF (> 0) of the weighted pseudo-inverse.
         """
-    def update(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    def update(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
         """
         One control cycle.
         
@@ -225,7 +225,7 @@ class TaskPriority:
         Returns:
             zeta (dof,): base rates in ``robot.base_axes`` order, then joint rates.
         """
-    def update_arm_only(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    def update_arm_only(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
         """
         Multi-rate fast update (lecture 4, section 3.2): the same tasks, refreshed at the measured state,
         solved over the arm joints only with the base treated as fixed. The base entries of the result are
@@ -297,7 +297,7 @@ class MultiRateScheduler:
         ...
     def reset(self) -> None:
         ...
-    def step(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    def step(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
         """
         One tick: ``zeta`` (dof,), written into ``out`` when given (see :meth:`TaskPriority.update`).
         """
