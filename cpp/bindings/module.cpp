@@ -32,7 +32,14 @@ VectorMap vectorView(const InArray& in, const char* what, Eigen::Index expected)
 py::array_t<double> vectorResult(const Eigen::VectorXd& v, const OutArray& out_arg) {
   const py::object& out = out_arg.obj;
   if (out.is_none()) {
-    py::array_t<double> result(v.size());
+    // Straight through numpy's C API: array_t's constructor builds shape and stride vectors on
+    // the heap first (about 50 ns per call here).
+    const auto& api = py::detail::npy_api::get();
+    Py_intptr_t dims[1] = {static_cast<Py_intptr_t>(v.size())};
+    PyObject* descr = api.PyArray_DescrFromType_(py::detail::npy_api::NPY_DOUBLE_);
+    PyObject* raw = api.PyArray_NewFromDescr_(api.PyArray_Type_, descr, 1, dims, nullptr, nullptr, 0, nullptr);
+    if (raw == nullptr) throw py::error_already_set();
+    auto result = py::reinterpret_steal<py::array_t<double>>(raw);
     std::copy(v.data(), v.data() + v.size(), result.mutable_data());
     return result;
   }

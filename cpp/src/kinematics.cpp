@@ -40,45 +40,58 @@ void computeKinematicsUnchecked(const RobotModel& model, KinematicsData& data,
   data.T_world_body.translation() = eta.head<3>();
 
   // Every joint turns about (or slides along) the z axis of its aligned frame (see
-  // RobotModel::alignedJoints): a revolute joint mixes the first two columns of R.
-  Eigen::Matrix3d R = data.T_world_body.linear() * model.T_body_root().linear();
-  Eigen::Vector3d p = data.T_world_body * model.T_body_root().translation();
+  // RobotModel::alignedJoints): a revolute joint mixes the first two columns of R. R and p are
+  // plain scalars (r[i][j] = R(i, j)) so that they stay in registers across the chain; Eigen's
+  // 3 x 3 temporaries went through the stack and stalled on store forwarding.
+  const Eigen::Matrix3d R0 = data.T_world_body.linear() * model.T_body_root().linear();
+  const Eigen::Vector3d p0 = data.T_world_body * model.T_body_root().translation();
+  double r[3][3], p[3];
+  for (int i = 0; i < 3; ++i) {
+    p[i] = p0[i];
+    for (int j = 0; j < 3; ++j) r[i][j] = R0(i, j);
+  }
   const auto& aligned = model.alignedJoints();
-  for (std::size_t i = 0; i < aligned.size(); ++i) {
-    const RobotModel::AlignedJoint& f = aligned[i];
-    for (int k = 0; k < 3; ++k) {  // p += R f.p; offsets along one axis are common
-      if (f.p[k] != 0.0) p += f.p[k] * R.col(k);
+  for (std::size_t k = 0; k < aligned.size(); ++k) {
+    const RobotModel::AlignedJoint& f = aligned[k];
+    const double* F = f.R.data();  // column-major
+    double n[3][3];
+    for (int i = 0; i < 3; ++i) {
+      p[i] += r[i][0] * f.p[0] + r[i][1] * f.p[1] + r[i][2] * f.p[2];
+      for (int j = 0; j < 3; ++j) n[i][j] = r[i][0] * F[3 * j] + r[i][1] * F[3 * j + 1] + r[i][2] * F[3 * j + 2];
     }
-    if (f.permutation) {
-      const Eigen::Matrix3d R0 = R;
-      for (int j = 0; j < 3; ++j) R.col(j) = f.sign[static_cast<std::size_t>(j)] * R0.col(f.col[static_cast<std::size_t>(j)]);
-    } else {
-      R = R * f.R;
-    }
-    data.joint_origin_world[i] = p;
-    data.joint_axis_world[i] = R.col(2);
-    const double qi = q[static_cast<Eigen::Index>(i)];
+    data.joint_origin_world[k] = Eigen::Vector3d(p[0], p[1], p[2]);
+    data.joint_axis_world[k] = Eigen::Vector3d(n[0][2], n[1][2], n[2][2]);
+    const double qk = q[static_cast<Eigen::Index>(k)];
     if (f.revolute) {
-      const double c = std::cos(qi), s = std::sin(qi);
-      const Eigen::Vector3d x = R.col(0);
-      R.col(0) = c * x + s * R.col(1);
-      R.col(1) = c * R.col(1) - s * x;
+      const double c = std::cos(qk), s = std::sin(qk);
+      for (int i = 0; i < 3; ++i) {
+        r[i][0] = c * n[i][0] + s * n[i][1];
+        r[i][1] = c * n[i][1] - s * n[i][0];
+        r[i][2] = n[i][2];
+      }
     } else {
-      p.noalias() += qi * R.col(2);
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) r[i][j] = n[i][j];
+        p[i] += qk * n[i][2];
+      }
     }
   }
-  data.T_world_tip.translation() = p + R * model.alignedTip().translation();
+  Eigen::Matrix3d R;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) R(i, j) = r[i][j];
+  }
+  data.T_world_tip.translation() = Eigen::Vector3d(p[0], p[1], p[2]) + R * model.alignedTip().translation();
   data.T_world_tip.linear() = R * model.alignedTip().linear();
 
   // Columns of the virtual base joints (lecture 4, section 2.2): the rates of
   // yaw, pitch and roll turn the whole system about axes through the body
   // origin; v_x, v_y, v_z translate it along the body axes.
   const Eigen::Vector3d p_tip = data.T_world_tip.translation();
-  const Eigen::Vector3d r = p_tip - data.T_world_body.translation();
+  const Eigen::Vector3d lever = p_tip - data.T_world_body.translation();
   const Eigen::Matrix3d& Rb = data.T_world_body.linear();
   auto& J = data.J_world_tip;
   auto rotational = [&](int col, const Eigen::Vector3d& axis) {
-    J.col(col).head<3>() = axis.cross(r);
+    J.col(col).head<3>() = axis.cross(lever);
     J.col(col).tail<3>() = axis;
   };
   const int cy = model.baseColumn(BaseAxis::Yaw), cp = model.baseColumn(BaseAxis::Pitch),

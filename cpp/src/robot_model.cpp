@@ -21,12 +21,13 @@ Eigen::Matrix3d alignZ(const Eigen::Vector3d& a) {
   if ((a + Eigen::Vector3d::UnitZ()).norm() < 1e-15) return Eigen::Matrix3d(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
   return Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), a).toRotationMatrix();
 }
-// Marks `f` as a signed permutation when its rotation is one to within 1e-12.
-void detectPermutation(RobotModel::AlignedJoint& f) {
+// A rotation within 1e-12 of a signed permutation becomes exactly that permutation.
+void snapPermutation(Eigen::Matrix3d& R) {
+  Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
   for (int j = 0; j < 3; ++j) {
     int row = -1;
     for (int i = 0; i < 3; ++i) {
-      const double a = std::abs(f.R(i, j));
+      const double a = std::abs(R(i, j));
       if (a > 1.0 - 1e-12) {
         row = i;
       } else if (a > 1e-12) {
@@ -34,10 +35,9 @@ void detectPermutation(RobotModel::AlignedJoint& f) {
       }
     }
     if (row < 0) return;
-    f.col[static_cast<std::size_t>(j)] = row;
-    f.sign[static_cast<std::size_t>(j)] = f.R(row, j) > 0 ? 1.0 : -1.0;
+    P(row, j) = R(row, j) > 0 ? 1.0 : -1.0;
   }
-  f.permutation = true;
+  R = P;
 }
 }  // namespace
 
@@ -77,7 +77,7 @@ RobotModel::RobotModel(std::vector<BaseAxis> base_axes, const Eigen::Isometry3d&
     const Eigen::Matrix3d M = alignZ(j.axis);
     AlignedJoint f{M_prev.transpose() * j.T_prev_joint.linear() * M, M_prev.transpose() * j.T_prev_joint.translation(),
                    j.type == JointModel::Type::Revolute};
-    detectPermutation(f);
+    snapPermutation(f.R);
     aligned_.push_back(f);
     M_prev = M;
   }

@@ -18,7 +18,6 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <array>
 #include <limits>
 #include <memory>
 #include <string>
@@ -94,16 +93,13 @@ class RobotModel {
   /// M_i e_z = axis_i folded into the fixed transforms: F'_i = M_(i-1)^T F_i M_i), so that
   /// the kinematics turns two columns per revolute joint instead of building a rotation
   /// matrix. Same poses, origins and world axes as joints(); computed once, at construction.
-  /// A rotation that is a signed permutation up to round-off (URDF rpy in multiples of 90
-  /// degrees, whose cos(pi/2) = 6e-17 residue is dropped) is applied as one: column j of
-  /// R F' is sign[j] times column col[j] of R.
+  /// Rotations that are signed permutations up to round-off (URDF rpy in multiples of 90
+  /// degrees, whose cos(pi/2) = 6e-17 residue is dropped) are stored exactly, so that their
+  /// products with R are exact column permutations.
   struct AlignedJoint {
     Eigen::Matrix3d R;  ///< rotation of F'_i
     Eigen::Vector3d p;  ///< translation of F'_i
     bool revolute;
-    bool permutation = false;
-    std::array<int, 3> col{{0, 1, 2}};
-    std::array<double, 3> sign{{1.0, 1.0, 1.0}};
   };
   const std::vector<AlignedJoint>& alignedJoints() const { return aligned_; }
   /// F'_tip = M_last^T F_tip.
