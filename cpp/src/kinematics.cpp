@@ -8,6 +8,8 @@ KinematicsData::KinematicsData(const RobotModel& model)
     : J_world_tip(Matrix6Xd::Zero(6, model.dof())),
       joint_origin_world(static_cast<std::size_t>(model.nJoints()), Eigen::Vector3d::Zero()),
       joint_axis_world(static_cast<std::size_t>(model.nJoints()), Eigen::Vector3d::UnitZ()),
+      cos_q(Eigen::VectorXd::Ones(model.nJoints())),
+      sin_q(Eigen::VectorXd::Zero(model.nJoints())),
       q(Eigen::VectorXd::Zero(model.nJoints())),
       dof(model.dof()),
       n_joints(model.nJoints()) {}
@@ -52,6 +54,13 @@ void computeKinematicsUnchecked(const RobotModel& model, KinematicsData& data,
   }
   const auto& aligned = model.alignedJoints();
   for (std::size_t k = 0; k < aligned.size(); ++k) {
+    if (aligned[k].revolute) {
+      const double qk = q[static_cast<Eigen::Index>(k)];
+      data.cos_q[static_cast<Eigen::Index>(k)] = std::cos(qk);
+      data.sin_q[static_cast<Eigen::Index>(k)] = std::sin(qk);
+    }
+  }
+  for (std::size_t k = 0; k < aligned.size(); ++k) {
     const RobotModel::AlignedJoint& f = aligned[k];
     const double* F = f.R.data();  // column-major
     double n[3][3];
@@ -63,7 +72,7 @@ void computeKinematicsUnchecked(const RobotModel& model, KinematicsData& data,
     data.joint_axis_world[k] = Eigen::Vector3d(n[0][2], n[1][2], n[2][2]);
     const double qk = q[static_cast<Eigen::Index>(k)];
     if (f.revolute) {
-      const double c = std::cos(qk), s = std::sin(qk);
+      const double c = data.cos_q[static_cast<Eigen::Index>(k)], s = data.sin_q[static_cast<Eigen::Index>(k)];
       for (int i = 0; i < 3; ++i) {
         r[i][0] = c * n[i][0] + s * n[i][1];
         r[i][1] = c * n[i][1] - s * n[i][0];

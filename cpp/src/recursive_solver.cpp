@@ -167,74 +167,94 @@ int prepareSmallLevel(SmallLevel& s) {
   return r;
 }
 
-// The Cholesky path on the R kept rows: G_kept = L L^T, the certificate, the update of zeta.
-// Returns false (eigen path) when the rank cannot be certified.
+// The Cholesky path on the R kept rows, the certificate and the update of zeta. The
+// factorisation is G_kept = U D U^T (U unit lower, D diagonal), i.e. L = U D^1/2: its chain of
+// dependent operations has one division per column and no square root (sqrt and divide are the
+// slowest instructions, and here they are on the critical path). Returns false (eigen path)
+// when the rank cannot be certified.
 template <int R>
 bool choleskySmallLevel(SmallLevel& s) {
   const Eigen::Index n = s.n;
   const int m = s.m;
   const int* kept = s.kept;
-  double A[R][R];  // lower triangle: G_kept, then L
+  double A[R][R];  // lower triangle: G_kept, then U D (column c scaled by d_c) below the diagonal
   for (int i = 0; i < R; ++i) {
     for (int j = 0; j <= i; ++j) A[i][j] = s.G[kept[j] * kLd + kept[i]];
   }
   // A pivot at or below `stop` means dependent (not annihilated) rows: eigen path.
-  double dinv[R];
+  double d[R], dinv[R], U[R][R];
   for (int c = 0; c < R; ++c) {
-    if (!(A[c][c] > s.stop)) return false;
-    const double l = std::sqrt(A[c][c]);
-    dinv[c] = 1.0 / l;
-    A[c][c] = l;
-    for (int i = c + 1; i < R; ++i) A[i][c] *= dinv[c];
+    d[c] = A[c][c];
+    if (!(d[c] > s.stop)) return false;
+    dinv[c] = 1.0 / d[c];
+    for (int i = c + 1; i < R; ++i) U[i][c] = A[i][c] * dinv[c];
     for (int j = c + 1; j < R; ++j) {
-      for (int i = j; i < R; ++i) A[i][j] -= A[i][c] * A[j][c];
+      for (int i = j; i < R; ++i) A[i][j] -= U[i][c] * A[j][c];
+    }
+  }
+  // Ui = U^-1 (unit lower); L^-1 = D^-1/2 U^-1.
+  double Ui[R][R];
+  for (int j = 0; j < R; ++j) {
+    Ui[j][j] = 1.0;
+    for (int i = j + 1; i < R; ++i) {
+      double sum = 0.0;
+      for (int c = j; c < i; ++c) sum += U[i][c] * Ui[c][j];
+      Ui[i][j] = -sum;
     }
   }
   // Certificate. Kept: s_R^2 >= sigma_min(L)^2 >= 1 / ||L^-1||_F^2 must exceed tolerance^2.
   // Dropped: s_(R+1)^2 <= sum of the dropped rows' squared norms <= m stop = drop^2 < tolerance^2.
-  double Li[R][R];
   double frob2 = 0.0;
-  for (int j = 0; j < R; ++j) {
-    Li[j][j] = dinv[j];
-    frob2 += dinv[j] * dinv[j];
-    for (int i = j + 1; i < R; ++i) {
-      double sum = 0.0;
-      for (int c = j; c < i; ++c) sum += A[i][c] * Li[c][j];
-      Li[i][j] = -sum * dinv[i];
-      frob2 += Li[i][j] * Li[i][j];
-    }
+  for (int i = 0; i < R; ++i) {
+    double row = 0.0;
+    for (int j = 0; j <= i; ++j) row += Ui[i][j] * Ui[i][j];
+    frob2 += row * dinv[i];
   }
   const double bound = 1.0 / frob2;
   if (!(bound > s.tol2) || R > static_cast<int>(n) - s.k) return false;
 
-  // zeta += pinv(Jbar_kept) res_kept with Jbar_kept = L B (B = L^-1 Jbar_kept has orthonormal
-  // rows): pinv = B^T L^-1, or with damping B^T (L^T L + lambda^2 I)^-1 L^T (push-through).
-  double rp[R], y[R];
+  // L itself (off the critical path: R independent square roots), for the damped update and
+  // for the basis B = L^-1 Jbar_kept.
+  double sq[R];
+  for (int c = 0; c < R; ++c) sq[c] = std::sqrt(d[c]);
+  double rp[R], w[R];  // zeta += Jbar_kept^T w
   for (int i = 0; i < R; ++i) rp[i] = s.residual[kept[i]];
   if (s.lambda2 == 0.0) {
+    // w = L^-T L^-1 rp = U^-T D^-1 U^-1 rp.
+    double u[R];
     for (int i = 0; i < R; ++i) {
       double sum = 0.0;
-      for (int c = 0; c <= i; ++c) sum += Li[i][c] * rp[c];
-      y[i] = sum;
+      for (int c = 0; c <= i; ++c) sum += Ui[i][c] * rp[c];
+      u[i] = sum * dinv[i];
+    }
+    for (int c = 0; c < R; ++c) {
+      double sum = 0.0;
+      for (int i = c; i < R; ++i) sum += Ui[i][c] * u[i];
+      w[c] = sum;
     }
   } else {
-    double N[R][R];  // L^T L + lambda^2 I (lower), then its Cholesky factor
+    // pinv = B^T (L^T L + lambda^2 I)^-1 L^T (push-through): y = N^-1 L^T rp, w = L^-T y.
+    double L[R][R], y[R], N[R][R];
+    for (int i = 0; i < R; ++i) {
+      for (int c = 0; c < i; ++c) L[i][c] = U[i][c] * sq[c];
+      L[i][i] = sq[i];
+    }
     for (int a = 0; a < R; ++a) {
       double rhs = 0.0;
-      for (int i = a; i < R; ++i) rhs += A[i][a] * rp[i];
+      for (int i = a; i < R; ++i) rhs += L[i][a] * rp[i];
       y[a] = rhs;
       for (int b = 0; b <= a; ++b) {
         double sum = 0.0;
-        for (int i = a; i < R; ++i) sum += A[i][a] * A[i][b];
+        for (int i = a; i < R; ++i) sum += L[i][a] * L[i][b];
         N[a][b] = sum + (a == b ? s.lambda2 : 0.0);
       }
     }
     double ninv[R];
     for (int c = 0; c < R; ++c) {
-      double d = N[c][c];
-      for (int j = 0; j < c; ++j) d -= N[c][j] * N[c][j];
-      if (!(d > 0.0)) return false;
-      N[c][c] = std::sqrt(d);
+      double dd = N[c][c];
+      for (int j = 0; j < c; ++j) dd -= N[c][j] * N[c][j];
+      if (!(dd > 0.0)) return false;
+      N[c][c] = std::sqrt(dd);
       ninv[c] = 1.0 / N[c][c];
       for (int i = c + 1; i < R; ++i) {
         double sum = N[i][c];
@@ -252,21 +272,23 @@ bool choleskySmallLevel(SmallLevel& s) {
       for (int c = i + 1; c < R; ++c) sum -= N[c][i] * y[c];
       y[i] = sum * ninv[i];
     }
-  }
-  double w[R];  // L^-T y: zeta += Jbar_kept^T w
-  for (int c = 0; c < R; ++c) {
-    double wc = 0.0;
-    for (int i = c; i < R; ++i) wc += Li[i][c] * y[i];
-    w[c] = wc;
+    // w = L^-T y = U^-T D^-1/2 y
+    for (int i = 0; i < R; ++i) y[i] /= sq[i];
+    for (int c = 0; c < R; ++c) {
+      double sum = 0.0;
+      for (int i = c; i < R; ++i) sum += Ui[i][c] * y[i];
+      w[c] = sum;
+    }
   }
   for (Eigen::Index t = 0; t < n; ++t) {
     double sum = 0.0;
     for (int i = 0; i < R; ++i) sum += w[i] * s.Jbar[t * m + kept[i]];
     s.zeta[t] += sum;
   }
-  for (int c = 0; c < R; ++c) {  // what formBasis needs
-    s.dinv[c] = dinv[c];
-    for (int i = c; i < R; ++i) s.factor[c * kLd + i] = A[i][c];
+  for (int c = 0; c < R; ++c) {  // what formBasis needs: L and 1 / L(c, c)
+    s.dinv[c] = 1.0 / sq[c];
+    s.factor[c * kLd + c] = sq[c];
+    for (int i = c + 1; i < R; ++i) s.factor[c * kLd + i] = U[i][c] * sq[c];
   }
   s.rank = R;
   s.min_sv = std::sqrt(bound);

@@ -28,6 +28,9 @@ struct KinematicsData {
   /// Joint origins and unit axes in the world, one per arm joint.
   std::vector<Eigen::Vector3d> joint_origin_world;
   std::vector<Eigen::Vector3d> joint_axis_world;
+  /// cos and sin of each joint position (revolute joints), computed before the chain so that
+  /// the chain itself makes no calls (a call would spill the rotation held in registers).
+  Eigen::VectorXd cos_q, sin_q;
   /// The state last passed to computeKinematics.
   Vector6d eta = Vector6d::Zero();
   Eigen::VectorXd q;
