@@ -1,6 +1,8 @@
 // One control cycle (TaskPriority::update: kinematics, every task's Jacobian and activation,
 // the recursion) with Google Benchmark, plus per-cycle percentiles (median, p99) written as
-// JSON for benchmarks/RESULTS.md.
+// JSON for benchmarks/RESULTS.md. With --benchmark_repetitions=N (run.sh: 3, randomly
+// interleaved) the JSON holds the medians over the repetitions of each one's median and p99,
+// so that a burst of load from elsewhere on a shared machine moves one repetition only.
 //
 //   bench_cycle [--json FILE] [google benchmark flags]
 #include <benchmark/benchmark.h>
@@ -15,14 +17,18 @@
 
 namespace {
 
-std::map<std::string, std::vector<double>> g_samples;  // name -> per-cycle times [us]
+// name -> one vector of per-cycle times [us] per repetition
+std::map<std::string, std::vector<std::vector<double>>> g_samples;
 
 void runCycles(benchmark::State& state, bench::Problem p, const std::string& name) {
   kinstack::TaskPriority ctrl(p.model, p.tasks);
   // Vary the state a little so that nothing is cached between cycles.
   std::vector<Eigen::VectorXd> qs;
   for (int k = 0; k < 64; ++k) qs.push_back(p.q + Eigen::VectorXd::Constant(p.q.size(), 1e-4 * k));
-  auto& samples = g_samples[name];
+  auto& runs = g_samples[name];
+  runs.emplace_back();
+  auto& samples = runs.back();
+  samples.reserve(static_cast<std::size_t>(state.max_iterations));
   std::size_t k = 0;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -55,6 +61,13 @@ double percentile(std::vector<double> v, double p) {
   return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
 }
 
+// Median over the repetitions of the p-th percentile of each.
+double overRuns(const std::vector<std::vector<double>>& runs, double p) {
+  std::vector<double> per_run;
+  for (const auto& r : runs) per_run.push_back(percentile(r, p));
+  return percentile(per_run, 0.5);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -75,9 +88,12 @@ int main(int argc, char** argv) {
     std::ofstream out(json);
     out << "{\n";
     bool first = true;
-    for (const auto& [name, v] : g_samples) {
-      out << (first ? "" : ",\n") << "  \"" << name << "\": {\"median_us\": " << percentile(v, 0.5)
-          << ", \"p99_us\": " << percentile(v, 0.99) << ", \"samples\": " << v.size() << "}";
+    for (const auto& [name, runs] : g_samples) {
+      std::size_t total = 0;
+      for (const auto& r : runs) total += r.size();
+      out << (first ? "" : ",\n") << "  \"" << name << "\": {\"median_us\": " << overRuns(runs, 0.5)
+          << ", \"p99_us\": " << overRuns(runs, 0.99) << ", \"samples\": " << total
+          << ", \"repetitions\": " << runs.size() << "}";
       first = false;
     }
     out << "\n}\n";

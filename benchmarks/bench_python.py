@@ -7,7 +7,11 @@ joints) with the pose task and their joint limits (QP bounds); they have no sphe
 task of this kind, so they solve slightly less. Each "cycle" is what a control loop calls once
 per period: state in, velocity command out.
 
-Writes a JSON file of per-cycle statistics (median and p99 in microseconds).
+Writes a JSON file of per-cycle statistics in microseconds: `median_us` from loops of `BATCH`
+cycles timed as a whole (median over the loops; the clock is read once per loop, so its own
+cost, about 70 ns a reading here, is not in the figure), `p99_us` and `per_call_median_us` from
+cycles timed one by one (clock cost included). The peers' ratios come from a head-to-head run
+that alternates loops of kinstack and of the peer, so that a change in machine load hits both.
 """
 
 from __future__ import annotations
@@ -32,21 +36,45 @@ GOAL[:3, 3] = [1.2, 0.5, 0.4]
 OBSTACLE = (np.array([0.9, 0.2, 0.5]), 0.1, 0.35, 0.45, 0.2)
 
 
-def stats(samples_ns):
-    a = np.sort(np.asarray(samples_ns, dtype=float) / 1000.0)
-    return {"median_us": float(np.median(a)), "p99_us": float(a[int(0.99 * (len(a) - 1))]), "samples": len(a)}
+BATCH = 100
 
 
 def timed(cycle, n):
-    for _ in range(min(200, n)):
+    """Per-cycle statistics of `cycle` [us] (see the module docstring)."""
+    for _ in range(min(500, n)):
         cycle()
-    out = []
     clock = time.perf_counter_ns
-    for _ in range(n):
+    single = np.empty(n)
+    for i in range(n):
         t0 = clock()
         cycle()
-        out.append(clock() - t0)
-    return stats(out)
+        single[i] = clock() - t0
+    loops = []
+    for _ in range(max(n // BATCH, 20)):
+        t0 = clock()
+        for _ in range(BATCH):
+            cycle()
+        loops.append((clock() - t0) / BATCH)
+    single /= 1000.0
+    return {
+        "median_us": float(np.median(loops)) / 1000.0,
+        "p99_us": float(np.percentile(single, 99)),
+        "per_call_median_us": float(np.median(single)),
+        "samples": n,
+    }
+
+
+def head_to_head(ours, theirs, rounds=200):
+    """Medians [us] of alternating loops of BATCH cycles of `ours` and `theirs`."""
+    clock = time.perf_counter_ns
+    a, b = [], []
+    for _ in range(rounds):
+        for cycle, out in ((ours, a), (theirs, b)):
+            t0 = clock()
+            for _ in range(BATCH):
+                cycle()
+            out.append((clock() - t0) / BATCH / 1000.0)
+    return float(np.median(a)), float(np.median(b))
 
 
 def planar_urdf() -> Path:
@@ -68,29 +96,48 @@ def planar_urdf() -> Path:
     return path
 
 
-def bench_kinstack(n):
+def mobile10_cycle(peer_tasks=False):
+    """kinstack's cycle of problem (2), or of the peers' task set (pose + joint limits)."""
     import kinstack
     from kinstack import tasks as T
 
     robot = kinstack.Robot.from_urdf(str(ROOT / "urdf" / "arm7.urdf"), "tcp", base="planar")
     stack = [T.JointLimit(j, 0.1, 0.2) for j in range(7)]
-    c, r, a, d, rate = OBSTACLE
-    stack.append(T.Obstacle(c, r, a, d, rate=rate))
+    if not peer_tasks:
+        c, r, a, d, rate = OBSTACLE
+        stack.append(T.Obstacle(c, r, a, d, rate=rate))
     stack.append(T.Pose(GOAL, 1.0))
     ctrl = kinstack.TaskPriority(robot, stack)
     ctrl.update(ETA, Q)
-    active = int(np.count_nonzero(ctrl.activations))
-    result = {"mobile10": timed(lambda: ctrl.update(ETA, Q), n), "mobile10_active_tasks": active}
-    # The peers' task set: pose + joint limits, no obstacle.
-    same = kinstack.TaskPriority(robot, [T.JointLimit(j, 0.1, 0.2) for j in range(7)] + [T.Pose(GOAL, 1.0)])
-    result["mobile10_peer_tasks"] = timed(lambda: same.update(ETA, Q), n)
+    return ctrl, robot, (lambda: ctrl.update(ETA, Q))
 
+
+ROUNDS = 3
+
+
+def bench_kinstack(n):
+    """kinstack's cycles, each timed in ROUNDS rounds that alternate between the problems; the
+    figures are the medians over the rounds (a burst of load from another tenant of this
+    shared machine then moves one round, not the result)."""
     from kinstack import scenario as S
 
+    ctrl, robot, cycle = mobile10_cycle()
     sc = S.load(ROOT / "scenarios" / "flagship.toml")
     eta, q = sc.eta0, sc.q0
-    result["flagship"] = timed(lambda: sc.controller.update(eta, q), n)
-    result["kinematics_only"] = timed(lambda: robot.jacobian(ETA, Q), n)
+    cycles = {
+        "mobile10": cycle,
+        "mobile10_peer_tasks": mobile10_cycle(peer_tasks=True)[2],
+        "flagship": lambda: sc.controller.update(eta, q),
+        "kinematics_only": lambda: robot.jacobian(ETA, Q),
+    }
+    rounds = {name: [] for name in cycles}
+    for _ in range(ROUNDS):
+        for name, c in cycles.items():
+            rounds[name].append(timed(c, n // ROUNDS))
+    result = {name: {key: float(np.median([r[key] for r in rs])) for key in ("median_us", "p99_us", "per_call_median_us")}
+              | {"samples": sum(r["samples"] for r in rs), "rounds": ROUNDS}
+              for name, rs in rounds.items()}
+    result["mobile10_active_tasks"] = int(np.count_nonzero(ctrl.activations))
     return result
 
 
@@ -103,7 +150,7 @@ def pin_setup():
     return pin, model, data, q
 
 
-def bench_numpy_recursion(n):
+def numpy_recursion_cycle():
     """The lecture's recursion in numpy, kinematics from Pinocchio."""
     pin, model, data, q = pin_setup()
     frame = model.getFrameId("tcp")
@@ -137,10 +184,10 @@ def bench_numpy_recursion(n):
             P = P - pinv @ Jbar
         return zeta
 
-    return timed(cycle, n)
+    return cycle, {}
 
 
-def bench_pink(n):
+def pink_cycle():
     pin, model, data, q = pin_setup()
     import pink
     from pink.tasks import FrameTask
@@ -152,10 +199,10 @@ def bench_pink(n):
         configuration = pink.Configuration(model, data, q)
         return pink.solve_ik(configuration, [task], 0.01, solver="daqp")
 
-    return timed(cycle, n), {"pink": _version("pin-pink"), "daqp": _version("daqp")}
+    return cycle, {"pink": _version("pin-pink"), "daqp": _version("daqp")}
 
 
-def bench_placo(n):
+def placo_cycle():
     import placo
 
     robot = placo.RobotWrapper(str(planar_urdf()), placo.Flags.ignore_collisions)
@@ -172,7 +219,7 @@ def bench_placo(n):
         robot.update_kinematics()
         return solver.solve(True)  # as in a control loop: solve and integrate
 
-    return timed(cycle, n), {"placo": _version("placo")}
+    return cycle, {"placo": _version("placo")}
 
 
 def _version(dist):
@@ -193,17 +240,23 @@ def main(argv=None):
     results["kinstack_python"] = bench_kinstack(args.cycles)
     print("kinstack (python):", results["kinstack_python"], flush=True)
     peers = {}
-    for name, fn in (("numpy_recursion", bench_numpy_recursion), ("pink_daqp", bench_pink), ("placo", bench_placo)):
+    ours = mobile10_cycle()[2]
+    for name, make in (("numpy_recursion", numpy_recursion_cycle), ("pink_daqp", pink_cycle), ("placo", placo_cycle)):
         try:
-            out = fn(max(2000, args.cycles // 4))
-            if isinstance(out, tuple):
-                out, versions = out
-                results.setdefault("versions", {}).update(versions)
-            peers[name] = out
-            print(f"{name}:", out, flush=True)
+            cycle, versions = make()
         except ImportError as e:
             peers[name] = {"error": f"not installed ({e}); pip install .[bench]"}
             print(f"{name}: skipped ({e})", flush=True)
+            continue
+        results.setdefault("versions", {}).update(versions)
+        out = timed(cycle, max(2000, args.cycles // 4))
+        # Fewer rounds for the slow peers: the head-to-head run stays under a few seconds each.
+        runs = [head_to_head(ours, cycle, rounds=200 if out["median_us"] < 20 else 40) for _ in range(ROUNDS)]
+        mine, theirs = (float(np.median([r[i] for r in runs])) for i in (0, 1))
+        out["head_to_head"] = {"kinstack_us": mine, "peer_us": theirs, "ratio": float(np.median([b / a for a, b in runs])),
+                               "rounds": ROUNDS}
+        peers[name] = out
+        print(f"{name}:", out, flush=True)
     results["peers"] = peers
     results.setdefault("versions", {})["pin"] = _version("pin")
     Path(args.out).write_text(json.dumps(results, indent=2) + "\n")

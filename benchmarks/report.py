@@ -82,8 +82,15 @@ def main(argv=None):
         f"{platform.system()} {platform.release()}",
         f"- versions: kinstack {py.get('kinstack')}, Eigen {eigen_version()}, Python {py['python']}, numpy {py['numpy']}, "
         + ", ".join(f"{n} {v}" for n, v in sorted(py.get("versions", {}).items()) if v),
-        "- method: per-cycle wall-clock times (`steady_clock` in C++, `perf_counter_ns` in Python) over "
-        f"{m_cpp['samples']} C++ and {m_py['samples']} Python cycles after a warm-up; medians and 99th percentiles.",
+        f"- method, C++: {m_cpp['samples']} cycles each timed with `steady_clock` after a warm-up, in "
+        f"{m_cpp.get('repetitions', 1)} randomly interleaved repetitions; medians over the repetitions of each one's "
+        "median and 99th percentile (the state moves a little every cycle).",
+        f"- method, Python: {m_py['samples']} cycles per problem in {m_py.get('rounds', 1)} rounds that alternate between the "
+        "problems (medians over the rounds). Medians come from loops of 100 cycles timed as a whole, so the clock's own "
+        "cost (about 70 ns a reading) is not in them; p99 from cycles timed one by one (clock included).",
+        "- method, peers: each peer alone as above, then head to head: loops of 100 cycles of kinstack (problem 2) and "
+        "of the peer alternate, so that a change in the machine's load hits both; the ratio is the median over "
+        "three such runs. The targets use these ratios.",
         "",
         "## One control cycle",
         "",
@@ -103,25 +110,28 @@ def main(argv=None):
         "",
         "## Peers on problem (2), same run",
         "",
-        "| implementation | median [us] | p99 [us] | kinstack (Python, problem 2) is faster by | kinstack (Python, same tasks as the peer) is faster by |",
-        "|---|---|---|---|---|",
-        f"| kinstack through Python | {m_py['median_us']:.2f} | {m_py['p99_us']:.2f} | 1.0x | |",
+        "| implementation | alone: median [us] | alone: p99 [us] | head to head: peer [us] | head to head: kinstack [us] | kinstack is faster by | kinstack with the peer's tasks is faster by |",
+        "|---|---|---|---|---|---|---|",
+        f"| kinstack through Python | {m_py['median_us']:.2f} | {m_py['p99_us']:.2f} | | | | |",
     ]
     same = k["mobile10_peer_tasks"]["median_us"]
     ratios = {}
     for name, label in (("pink_daqp", "Pink + daqp (QP)"), ("placo", "PlaCo (QP)"), ("numpy_recursion", "numpy recursion on Pinocchio")):
         r = peers.get(name, {})
         if "median_us" in r:
-            ratios[name] = r["median_us"] / m_py["median_us"]
+            h = r["head_to_head"]
+            ratios[name] = h["ratio"]
             fair = f"{r['median_us'] / same:.1f}x" if name != "numpy_recursion" else ""
-            lines.append(f"| {label} | {r['median_us']:.2f} | {r['p99_us']:.2f} | {ratios[name]:.1f}x | {fair} |")
+            lines.append(f"| {label} | {r['median_us']:.2f} | {r['p99_us']:.2f} | {h['peer_us']:.2f} | {h['kinstack_us']:.2f} | "
+                         f"**{h['ratio']:.2f}x** | {fair} |")
         else:
-            lines.append(f"| {label} | {r.get('error', 'not run')} | | | |")
+            lines.append(f"| {label} | {r.get('error', 'not run')} | | | | | |")
     lines += [
         "",
         "Pink and PlaCo solve the pose task with joint limits as QP bounds on the same 10-DOF model (planar base as",
         "explicit joints); they have no sphere-avoidance task of this kind, so kinstack and the numpy recursion solve",
-        "one task more.",
+        "one task more. The last column compares the peer alone with kinstack's cycle of the peer's task set",
+        "(pose + joint limits), measured separately.",
         "",
         "## Scaling (C++)",
         "",

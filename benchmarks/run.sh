@@ -14,6 +14,7 @@ fi
 cmake -S . -B build/bench -DCMAKE_BUILD_TYPE=Release -DKINSTACK_BUILD_BENCHMARKS=ON -DKINSTACK_BUILD_TESTS=OFF \
   -DKINSTACK_BUILD_EXAMPLES=OFF >/dev/null
 cmake --build build/bench -j "$(nproc)" >/dev/null
-build/bench/benchmarks/bench_cycle --json benchmarks/cpp_results.json
+build/bench/benchmarks/bench_cycle --json benchmarks/cpp_results.json --benchmark_repetitions=3 \
+  --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true
 .venv/bin/python benchmarks/bench_python.py --out benchmarks/python_results.json
 .venv/bin/python benchmarks/report.py
