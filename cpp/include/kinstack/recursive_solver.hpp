@@ -10,31 +10,29 @@
 //
 // pinv is the Moore-Penrose pseudo-inverse of Jbar_i = U S V^T. For tasks of up to
 // kSmallTask rows it is computed from the small Gram matrix G = Jbar Jbar^T = U S^2 U^T:
-//  - fast path: a Cholesky factorisation with diagonal pivoting, G = Pi^T C C^T Pi with
-//    C = [L11; L21] (m x r), stopped when the largest remaining pivot falls below a drop
-//    threshold far under `tolerance` (rows of Jbar that the levels above have annihilated).
-//    The rank decision is certified, not guessed: the kept singular values are at least
-//    1 / ||L11^-1||_F > tolerance, the dropped ones at most sqrt(trace of the remaining Schur
-//    complement) < tolerance. Then Jbar = Pi^T C B with B = L11^-1 (Pi Jbar)_1:r, whose rows
-//    are orthonormal, so pinv(Jbar) = B^T (C^T C)^-1 C^T Pi and P -= B^T B, the same numbers
-//    as the truncated SVD. Full rank (r = m) is the common case: pinv = B^T L^-1 Pi.
+//  - fast path: rows of Jbar whose squared norm is below (tolerance / 1000)^2 / m (rows the
+//    levels above have annihilated, e.g. a pose task's position rows below a three-row
+//    obstacle task) are left out, and the Gram matrix of the kept rows is factorised,
+//    G_kept = L L^T (as U D U^T, no square root on the critical path). The rank decision is
+//    certified, not guessed: the kept singular values are at least 1 / ||L^-1||_F > tolerance,
+//    the dropped ones at most tolerance / 1000. Then Jbar_kept = L B with B = L^-1 Jbar_kept,
+//    whose rows are orthonormal, so pinv = B^T L^-1 (with damping B^T (L^T L + lambda^2 I)^-1
+//    L^T) and P -= B^T B: the numbers of the truncated SVD.
 //  - otherwise (a singular value near the tolerance, or dependent but non-zero rows) the
 //    eigen-decomposition of G gives U and S, and V_r = Jbar^T U_r S_r^-1 for the singular
 //    values kept.
-// The projector is never formed in the loop: P_{i} = I - Q Q^T, where the columns of Q are the
-// orthonormal directions V_r that the levels above have used (each level appends its own), so
-// Jbar = J - (J Q) Q^T costs 2 m n k rather than m n^2, and a level's projector update is free.
-// Both are several times faster than a Jacobi SVD of Jbar; larger tasks use Eigen's
-// JacobiSVD; method(i) tells which one solved level i. Singular values at or below
-// `tolerance` count as zero, both for the velocity update and for the
-// null-space projector, which is P_i = P_{i-1} - V_r V_r^T over the kept
-// singular vectors (exactly pinv(Jbar) Jbar). With damping lambda > 0 the
-// velocity update uses damped least squares, V diag(s / (s^2 + lambda^2)) U^T,
-// while the projector stays exact, so that priorities are still respected.
+// Larger tasks use Eigen's JacobiSVD; method(i) tells which path solved level i.
+// The projector is never formed in the loop: P_i = I - Q Q^T, where the columns of Q are the
+// orthonormal directions V_r (or B^T) that the levels above have used (each level appends its
+// own; the last active level only when asked), so Jbar = J - (J Q) Q^T costs 2 m n k rather
+// than m n^2. Singular values at or below `tolerance` count as zero, both for the velocity
+// update and for the null-space projector, which is P_i = P_{i-1} - V_r V_r^T over the kept
+// singular vectors (exactly pinv(Jbar) Jbar). With damping lambda > 0 the velocity update uses
+// damped least squares, V diag(s / (s^2 + lambda^2)) U^T, while the projector stays exact, so
+// that priorities are still respected.
 #pragma once
 
 #include <Eigen/Core>
-#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <array>
@@ -69,7 +67,7 @@ struct TaskTerm {
 /// How the solver factorised a level in the last solve (a diagnostic).
 enum class LevelMethod {
   Skipped,          ///< inactive (a = 0 or weight 0)
-  Cholesky,         ///< pivoted Cholesky of the Gram matrix, rank certified
+  Cholesky,         ///< Cholesky of the Gram matrix of the kept rows, rank certified
   Eigen,            ///< eigen-decomposition of the Gram matrix (near a singularity)
   Svd,              ///< Jacobi SVD (tasks of more than 8 rows)
 };

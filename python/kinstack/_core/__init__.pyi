@@ -320,9 +320,9 @@ def solve(tasks: collections.abc.Sequence, damping: typing.SupportsFloat | typin
     Args:
         tasks: sequence of ``(J, xdot, a)`` in priority order (first = highest), ``J`` of shape
             ``(m_i, n)``, ``xdot`` ``(m_i,)``, activation ``a`` (0 omits the task).
-        damping: lambda >= 0. 0: Moore-Penrose pseudo-inverse from the SVD. > 0: damped least
-            squares ``V diag(s / (s^2 + lambda^2)) U^T`` in the velocity update, while the null-space
-            projector stays exact.
+        damping: lambda >= 0. 0: Moore-Penrose pseudo-inverse (the numbers of the truncated SVD).
+            > 0: damped least squares ``V diag(s / (s^2 + lambda^2)) U^T`` in the velocity update,
+            while the null-space projector stays exact.
         tolerance: singular values <= tolerance count as zero (default 1e-6).
     
     Returns:
