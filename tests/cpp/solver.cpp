@@ -342,3 +342,33 @@ TEST(ContinuousSwitching, CommandIsContinuousAcrossTheBand) {
   EXPECT_GT(worst[0], 0.5);   // discrete: a jump of the order of the command
   EXPECT_LT(worst[1], 0.05);  // continuous: steps of the order of the state change
 }
+
+TEST(TaskPriority, ObstacleAbovePoseStaysOnTheFastPathAndMatchesTheSvdRecursion) {
+  // The benchmark's problem (2) over many states: the lecture's three-row obstacle task above a
+  // pose task on a 10-DOF mobile manipulator. The pose level is rank deficient (its position
+  // rows vanish below the obstacle) and must still be solved by the certified Cholesky path,
+  // with the numbers of the SVD recursion applied to the same task Jacobians.
+  auto model = std::make_shared<const RobotModel>(
+      RobotModel::fromUrdfFile(test::urdfPath("arm7.urdf"), "tcp", "", baseAxesFromPreset("planar")));
+  std::mt19937 gen(13);
+  for (int trial = 0; trial < 40; ++trial) {
+    const test::State s = test::randomState(*model, gen);
+    KinematicsData data(*model);
+    computeKinematics(*model, data, s.eta, s.q);
+    const Eigen::Vector3d tip = data.T_world_tip.translation();
+    auto obstacle = std::make_shared<tasks::Obstacle>(tip + Eigen::Vector3d(0.1, -0.2, 0.15), 0.1, 0.5, 0.6, 0.2, false);
+    Eigen::Isometry3d goal = Eigen::Isometry3d::Identity();
+    goal.translation() = tip + Eigen::Vector3d(0.3, 0.2, -0.1);
+    auto pose = std::make_shared<tasks::Pose>(goal, 1.0);
+    TaskPriority ctrl(model, {obstacle, pose});
+    const Eigen::VectorXd zeta = ctrl.update(s.eta, s.q);
+    ASSERT_EQ(ctrl.activations()[0], 1.0);
+    EXPECT_EQ(ctrl.solver().method(0), LevelMethod::Cholesky);
+    EXPECT_EQ(ctrl.solver().method(1), LevelMethod::Cholesky);
+    EXPECT_EQ(ctrl.solver().rank(1), 3);
+    const Reference ref = lectureRecursion({obstacle->jacobian(), pose->jacobian()},
+                                           {obstacle->desiredVelocity(), pose->desiredVelocity()}, model->dof(), 0.0,
+                                           1e-6);
+    EXPECT_LT((zeta - ref.zeta).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial;
+  }
+}
