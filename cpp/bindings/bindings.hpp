@@ -63,6 +63,20 @@ inline StateView stateView(const RobotModel& model, const InArray& eta, const In
 /// array of shape (size,) (ShapeError / InvalidArgument otherwise), and is returned.
 py::array_t<double> vectorResult(const Eigen::VectorXd& v, const OutArray& out);
 
+/// A new C-contiguous (rows, cols) numpy array holding `m`, made the same cheap way.
+template <typename Derived>
+py::array_t<double> matrixResult(const Eigen::MatrixBase<Derived>& m);
+
+/// A new numpy array of the given shape (1 or 2 dimensions), uninitialised.
+py::array_t<double> newArray(Eigen::Index rows, Eigen::Index cols = -1);
+
+template <typename Derived>
+py::array_t<double> matrixResult(const Eigen::MatrixBase<Derived>& m) {
+  py::array_t<double> a = newArray(m.rows(), m.cols());
+  Eigen::Map<RowMatrixXd>(a.mutable_data(), m.rows(), m.cols()) = m;
+  return a;
+}
+
 /// Base axes from a preset name or a sequence of axis names.
 std::vector<BaseAxis> parseBase(const py::object& base);
 

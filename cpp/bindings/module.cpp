@@ -29,17 +29,21 @@ VectorMap vectorView(const InArray& in, const char* what, Eigen::Index expected)
   return VectorMap(in.data(), a.shape(0));
 }
 
+py::array_t<double> newArray(Eigen::Index rows, Eigen::Index cols) {
+  // Straight through numpy's C API: array_t's constructor builds shape and stride vectors on
+  // the heap first (about 50 ns per call here), the Eigen caster a heap copy and a capsule.
+  const auto& api = py::detail::npy_api::get();
+  Py_intptr_t dims[2] = {static_cast<Py_intptr_t>(rows), static_cast<Py_intptr_t>(cols)};
+  PyObject* descr = api.PyArray_DescrFromType_(py::detail::npy_api::NPY_DOUBLE_);
+  PyObject* raw = api.PyArray_NewFromDescr_(api.PyArray_Type_, descr, cols < 0 ? 1 : 2, dims, nullptr, nullptr, 0, nullptr);
+  if (raw == nullptr) throw py::error_already_set();
+  return py::reinterpret_steal<py::array_t<double>>(raw);
+}
+
 py::array_t<double> vectorResult(const Eigen::VectorXd& v, const OutArray& out_arg) {
   const py::object& out = out_arg.obj;
   if (out.is_none()) {
-    // Straight through numpy's C API: array_t's constructor builds shape and stride vectors on
-    // the heap first (about 50 ns per call here).
-    const auto& api = py::detail::npy_api::get();
-    Py_intptr_t dims[1] = {static_cast<Py_intptr_t>(v.size())};
-    PyObject* descr = api.PyArray_DescrFromType_(py::detail::npy_api::NPY_DOUBLE_);
-    PyObject* raw = api.PyArray_NewFromDescr_(api.PyArray_Type_, descr, 1, dims, nullptr, nullptr, 0, nullptr);
-    if (raw == nullptr) throw py::error_already_set();
-    auto result = py::reinterpret_steal<py::array_t<double>>(raw);
+    py::array_t<double> result = newArray(v.size());
     std::copy(v.data(), v.data() + v.size(), result.mutable_data());
     return result;
   }

@@ -14,8 +14,6 @@ py::tuple axesTuple(const RobotModel& model) {
   return t;
 }
 
-Eigen::Matrix4d poseMatrix(const Eigen::Isometry3d& T) { return T.matrix(); }
-
 }  // namespace
 
 void bindRobot(py::module_& m) {
@@ -148,7 +146,7 @@ Joints are named ``joint1`` ... ``jointn``; the tip is called ``ee``.
           "ee_pose",
           [](Robot& r, const InArray& eta, const InArray& q) {
             const StateView st = stateView(r.model(), eta, q);
-            return poseMatrix(r.eePose(st.eta, st.q));
+            return matrixResult(r.eePose(st.eta, st.q).matrix());
           },
           py::arg("eta"), py::arg("q"), R"doc(
 Pose of the tip link in the world frame.
@@ -164,7 +162,7 @@ Returns:
           "jacobian",
           [](Robot& r, const InArray& eta, const InArray& q) {
             const StateView st = stateView(r.model(), eta, q);
-            return Eigen::MatrixXd(r.jacobian(st.eta, st.q));
+            return matrixResult(r.jacobian(st.eta, st.q));
           },
           py::arg("eta"), py::arg("q"), R"doc(
 Geometric Jacobian of the tip.
