@@ -90,7 +90,7 @@ def main(argv=None):
         "cost (about 70 ns a reading) is not in them; p99 from cycles timed one by one (clock included).",
         "- method, peers: each peer alone as above, then head to head: loops of 100 cycles of kinstack (problem 2) and "
         "of the peer alternate, so that a change in the machine's load hits both; the ratio is the median over "
-        "three such runs. The targets use these ratios.",
+        "three such runs. The targets use these ratios. Python runs with one BLAS thread (`OPENBLAS_NUM_THREADS=1`).",
         "",
         "## One control cycle",
         "",

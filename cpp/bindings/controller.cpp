@@ -1,4 +1,6 @@
 // Python binding of the solver (kinstack.solve) and the controller (kinstack.TaskPriority).
+#include <cstring>
+
 #include "bindings.hpp"
 
 namespace kinstack {
@@ -49,6 +51,66 @@ Eigen::VectorXd solveStack(const py::sequence& tasks, double damping, double tol
   if (isFailure(s)) throw Error(std::string("solve failed: ") + statusString(s));
   return zeta;
 }
+
+// TaskPriority.update, the call a Python control loop makes every cycle, as a METH_FASTCALL
+// method: pybind11's generic dispatcher (argument vectors on the heap, overload and keyword
+// resolution) costs about 0.13 us of a 1.2 us cycle. Same arguments, conversions, errors and
+// result as the pybind11 methods (update_arm_only, step).
+PyObject* updateFastcall(PyObject* self, PyObject* const* args, Py_ssize_t nargs, PyObject* kwnames) {
+  try {
+    static const char* const kNames[3] = {"eta", "q", "out"};
+    PyObject* given[3] = {nullptr, nullptr, nullptr};
+    if (nargs > 3) {
+      throw py::type_error("update() takes at most 3 arguments (eta, q, out), " + std::to_string(nargs) + " given");
+    }
+    for (Py_ssize_t i = 0; i < nargs; ++i) given[i] = args[i];
+    const Py_ssize_t nkw = kwnames != nullptr ? PyTuple_GET_SIZE(kwnames) : 0;
+    for (Py_ssize_t j = 0; j < nkw; ++j) {
+      const char* name = PyUnicode_AsUTF8(PyTuple_GET_ITEM(kwnames, j));
+      if (name == nullptr) throw py::error_already_set();
+      int slot = -1;
+      for (int k = 0; k < 3; ++k) {
+        if (std::strcmp(name, kNames[k]) == 0) slot = k;
+      }
+      if (slot < 0) throw py::type_error(std::string("update() got an unexpected keyword argument '") + name + "'");
+      if (given[slot] != nullptr) throw py::type_error(std::string("update() got multiple values for argument '") + name + "'");
+      given[slot] = args[nargs + j];
+    }
+    for (int k = 0; k < 2; ++k) {
+      if (given[k] == nullptr) throw py::type_error(std::string("update() missing required argument '") + kNames[k] + "'");
+    }
+    TaskPriority& c = py::cast<TaskPriority&>(py::handle(self));
+    py::detail::make_caster<InArray> eta, q;
+    for (int k = 0; k < 2; ++k) {
+      if (!(k == 0 ? eta : q).load(given[k], true)) {
+        throw py::type_error(std::string("update(): ") + kNames[k] + " must be an array of numbers, received an object of type " +
+                             Py_TYPE(given[k])->tp_name);
+      }
+    }
+    const StateView st = stateView(c.model(), static_cast<InArray&>(eta), static_cast<InArray&>(q));
+    const OutArray out{given[2] != nullptr ? py::reinterpret_borrow<py::object>(given[2]) : py::none()};
+    return vectorResult(c.update(st.eta, st.q), out).release().ptr();
+  } catch (...) {
+    py::detail::try_translate_exceptions();  // kinstack's errors and pybind11's, as in any binding
+    return nullptr;
+  }
+}
+
+// The first line is the signature in pybind11's form, which stub generators read.
+PyMethodDef kUpdateDef{
+    "update", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&updateFastcall)), METH_FASTCALL | METH_KEYWORDS,
+    R"doc(update(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]
+
+One control cycle.
+
+Args:
+    eta: (6,) measured base pose [m, rad]. q: (n_joints,) measured joint positions.
+    out: optional (dof,) float64 array to write zeta into (and return), so that a loop
+        allocates nothing per cycle.
+
+Returns:
+    zeta (dof,): base rates in ``robot.base_axes`` order, then joint rates.
+)doc"};
 
 }  // namespace
 
@@ -113,23 +175,6 @@ current state, then runs the recursion.
            py::arg("robot"), py::arg("tasks"), py::arg("damping") = 0.0, py::arg("max_velocity") = py::none(),
            py::arg("tolerance") = 1e-6, py::arg("switching") = "discrete",
            py::keep_alive<1, 2>())
-      .def(
-          "update",
-          [](TaskPriority& c, const InArray& eta, const InArray& q, const OutArray& out) {
-            const StateView st = stateView(c.model(), eta, q);
-            return vectorResult(c.update(st.eta, st.q), out);
-          },
-          py::arg("eta"), py::arg("q"), py::arg("out") = py::none(), R"doc(
-One control cycle.
-
-Args:
-    eta: (6,) measured base pose [m, rad]. q: (n_joints,) measured joint positions.
-    out: optional (dof,) float64 array to write zeta into (and return), so that a loop
-        allocates nothing per cycle.
-
-Returns:
-    zeta (dof,): base rates in ``robot.base_axes`` order, then joint rates.
-)doc")
       .def_property_readonly("activations", [](const TaskPriority& c) { return c.activations(); },
                              "Activation of each task after the last update.")
       .def_property_readonly("zeta", [](const TaskPriority& c) { return c.zeta(); }, "zeta of the last update.")
@@ -192,6 +237,12 @@ it must.
       .def_property_readonly("weights", [](const TaskPriority& c) { return c.effectiveWeights(); },
                              "Weights per DOF used in the last update.")
       .def("reset", &TaskPriority::reset, "Clear the hysteresis state of every task and the last command.");
+  {
+    py::object cls = m.attr("TaskPriority");
+    PyObject* descr = PyDescr_NewMethod(reinterpret_cast<PyTypeObject*>(cls.ptr()), &kUpdateDef);
+    if (descr == nullptr) throw py::error_already_set();
+    py::setattr(cls, "update", py::reinterpret_steal<py::object>(descr));
+  }
 
   py::classh<MultiRateScheduler>(m, "MultiRateScheduler", R"doc(
 Multi-rate control (lecture 4, section 3.2): call :meth:`step` at ``arm_rate`` [Hz] with the state

@@ -241,3 +241,27 @@ def test_bad_out_arrays_are_named(auv):
     frozen.flags.writeable = False
     with pytest.raises(kinstack.InvalidArgumentError, match="read-only"):
         ctrl.update(eta, Q0, out=frozen)
+
+
+def test_update_arguments_by_position_and_keyword(auv):
+    """update is the loop's call (a fast-call method, not pybind11's dispatcher): it takes the
+    same arguments in every form and names what is wrong."""
+    ctrl = kinstack.TaskPriority(auv, [T.Position([3.0, 1.0, 2.0])])
+    eta = np.array([0.1, 0.2, 1.5, 0.02, -0.01, 0.3])
+    expected = ctrl.update(eta, Q0)
+    np.testing.assert_array_equal(ctrl.update(eta=eta, q=Q0), expected)
+    np.testing.assert_array_equal(ctrl.update(eta, q=Q0), expected)
+    np.testing.assert_array_equal(ctrl.update(q=Q0, eta=eta, out=None), expected)
+    with pytest.raises(TypeError, match="missing required argument 'q'"):
+        ctrl.update(eta)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'zeta'"):
+        ctrl.update(eta, Q0, zeta=np.zeros(8))
+    with pytest.raises(TypeError, match="multiple values for argument 'eta'"):
+        ctrl.update(eta, Q0, eta=eta)
+    with pytest.raises(TypeError, match="at most 3 arguments"):
+        ctrl.update(eta, Q0, np.zeros(8), np.zeros(8))
+    with pytest.raises(TypeError, match="eta must be an array of numbers, received an object of type str"):
+        ctrl.update("eta", Q0)
+    with pytest.raises(TypeError):
+        kinstack.TaskPriority.update(object(), eta, Q0)  # not a controller
+    assert kinstack.TaskPriority.update.__doc__.startswith("update(self, eta:")
