@@ -107,6 +107,8 @@ class RecursiveSolver {
   /// The projector P_k = I - Q Q^T after the last solve (n x n), in the scaled
   /// coordinates xi = D^-1 zeta when column scales are set. Formed on request
   /// (it allocates nothing, but costs n^2 k): the loop itself never needs it.
+  /// Like usedDirections(), it may complete the last level's directions, so it
+  /// must not run concurrently with another call on the same solver.
   const Eigen::MatrixXd& nullSpaceProjector() const;
   /// Q (n x k): an orthonormal basis of the directions used by the levels of
   /// the last solve (k = sum of their ranks); P_k = I - Q Q^T.
