@@ -12,21 +12,21 @@ std::string shapeString(const py::array& a) {
   return s + ")";
 }
 
-VectorMap vectorView(const Array& a, const char* what, Eigen::Index expected) {
+namespace {
+// The shape check of both vectorView overloads; `a` holds float64 data, C-contiguous.
+VectorMap checkedVector(const py::array& a, const char* what, Eigen::Index expected) {
   if (a.ndim() != 1 || (expected >= 0 && a.shape(0) != expected)) {
     const std::string exp = expected >= 0 ? "(" + std::to_string(expected) + ",)" : "(n,)";
     throw ShapeError(std::string(what) + ": expected shape " + exp + ", received " + shapeString(a));
   }
-  return VectorMap(a.data(), a.shape(0));
+  return VectorMap(static_cast<const double*>(a.data()), a.shape(0));
 }
+}  // namespace
+
+VectorMap vectorView(const Array& a, const char* what, Eigen::Index expected) { return checkedVector(a, what, expected); }
 
 VectorMap vectorView(const InArray& in, const char* what, Eigen::Index expected) {
-  const py::array& a = in.array();
-  if (a.ndim() != 1 || (expected >= 0 && a.shape(0) != expected)) {
-    const std::string exp = expected >= 0 ? "(" + std::to_string(expected) + ",)" : "(n,)";
-    throw ShapeError(std::string(what) + ": expected shape " + exp + ", received " + shapeString(a));
-  }
-  return VectorMap(in.data(), a.shape(0));
+  return checkedVector(in.array(), what, expected);
 }
 
 py::array_t<double> newArray(Eigen::Index rows, Eigen::Index cols) {

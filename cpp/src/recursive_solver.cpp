@@ -12,7 +12,6 @@ RecursiveSolver::Level::Level(int m_, int n)
       m(m_),
       Jbar(Eigen::MatrixXd::Zero(m_, n)),
       JQ(Eigen::MatrixXd::Zero(m_, n)),
-      gram(small ? SmallMatrix::Zero(m_, m_) : SmallMatrix()),
       factor_gram(Eigen::Matrix<double, kSmallTask, kSmallTask>::Zero()),
       factor(Eigen::Matrix<double, kSmallTask, kSmallTask>::Zero()),
       eig(small ? m_ : 0),
@@ -360,11 +359,8 @@ void RecursiveSolver::solveByEigen(Level& L, Eigen::Ref<Eigen::VectorXd> zeta, E
                                    double lambda2) {
   // Near or at a singularity: Jbar = U S V^T from G = U S^2 U^T; V = Jbar^T U S^-1.
   L.method = LevelMethod::Eigen;
-  L.rank = 0;
-  L.min_sv = 0.0;
   const Eigen::Index m = L.m, n = L.Jbar.cols();
-  L.gram = L.factor_gram.topLeftCorner(m, m);
-  L.eig.compute(L.gram);
+  L.eig.compute(L.factor_gram.topLeftCorner(m, m));
   const auto& U = L.eig.eigenvectors();  // eigenvalues ascending
   L.JtU.noalias() = L.Jbar.transpose().lazyProduct(U);
   L.w.noalias() = U.transpose() * L.residual;

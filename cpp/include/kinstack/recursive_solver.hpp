@@ -135,7 +135,6 @@ class RecursiveSolver {
  private:
   static constexpr int kSmallTask = 8;
   using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSmallTask, kSmallTask>;
-  using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kSmallTask, 1>;
 
   struct Level {
     Level(int m, int n);
@@ -144,7 +143,6 @@ class RecursiveSolver {
     Eigen::MatrixXd Jbar;  // m x n: J P_(i-1)
     Eigen::MatrixXd JQ;    // m x n (first k columns used): J Q
     // Gram path
-    SmallMatrix gram;  // eigen path
     Eigen::Matrix<double, kSmallTask, kSmallTask> factor_gram;  // G = Jbar Jbar^T (top-left m x m)
     // Cholesky path: the factor (dropped rows replaced by unit rows), the reciprocals of its
     // diagonal and the kept rows (perm), so that the level's directions can be formed later.
