@@ -126,3 +126,34 @@ TEST(NoAllocation, TaskPriorityUpdateWithEveryTaskKind) {
   for (int i = 0; i < 9; ++i) EXPECT_GT(seen_active[i], 0) << ctrl.tasks()[static_cast<std::size_t>(i)]->name();
   }
 }
+
+TEST(NoAllocation, EverySolverPathAndTheProjectorOnRequest) {
+  // The three factorisations (certified Cholesky, eigen-decomposition near a singularity, Jacobi
+  // SVD above 8 rows), with and without damping, and the projector formed on request.
+  const int n = 12;
+  std::mt19937 gen(4);
+  std::normal_distribution<double> nd;
+  Eigen::MatrixXd J1 = Eigen::MatrixXd::NullaryExpr(3, n, [&] { return nd(gen); });
+  Eigen::MatrixXd J2 = Eigen::MatrixXd::Zero(2, n);  // singular values 1 and 1e-7: eigen path
+  J2(0, 4) = 1.0;
+  J2(1, 5) = 1e-7;
+  Eigen::MatrixXd J3 = Eigen::MatrixXd::NullaryExpr(10, n, [&] { return nd(gen); });  // SVD
+  Eigen::VectorXd x1 = Eigen::VectorXd::Ones(3), x2 = Eigen::VectorXd::Ones(2), x3 = Eigen::VectorXd::Ones(10);
+  std::vector<TaskTerm> terms{{&J1, &x1, 1.0}, {&J2, &x2, 1.0}, {&J3, &x3, 1.0}};
+  for (double damping : {0.0, 0.05}) {
+    RecursiveSolver solver(n, {3, 2, 10}, SolverOptions{damping, 1e-6});
+    Eigen::VectorXd zeta(n);
+    double sink = 0;
+    const long count = test::countAllocations([&] {
+      for (int k = 0; k < 1000; ++k) {
+        solver.solve(terms.data(), zeta);
+        sink += zeta[0] + solver.nullSpaceProjector()(0, 0);
+      }
+    });
+    EXPECT_EQ(count, 0) << "damping " << damping;
+    EXPECT_EQ(solver.method(0), LevelMethod::Cholesky);
+    EXPECT_EQ(solver.method(1), LevelMethod::Eigen);
+    EXPECT_EQ(solver.method(2), LevelMethod::Svd);
+    EXPECT_TRUE(std::isfinite(sink));
+  }
+}
