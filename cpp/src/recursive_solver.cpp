@@ -1,6 +1,8 @@
 #include "kinstack/recursive_solver.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "kinstack/errors.hpp"
@@ -12,14 +14,13 @@ RecursiveSolver::Level::Level(int m_, int n)
       m(m_),
       Jbar(Eigen::MatrixXd::Zero(m_, n)),
       JQ(Eigen::MatrixXd::Zero(m_, n)),
-      factor_gram(Eigen::Matrix<double, kSmallTask, kSmallTask>::Zero()),
       factor(Eigen::Matrix<double, kSmallTask, kSmallTask>::Zero()),
+      gram(Eigen::Matrix<double, kSmallTask, kSmallTask>::Zero()),
       eig(small ? m_ : 0),
       JtU(small ? Eigen::MatrixXd::Zero(n, m_) : Eigen::MatrixXd()),
-      svd(small ? 0 : m_, small ? 0 : n, Eigen::ComputeThinU | Eigen::ComputeThinV),
+      svd(m_, n, Eigen::ComputeThinU | Eigen::ComputeThinV),
       residual(Eigen::VectorXd::Zero(m_)),
-      w(Eigen::VectorXd::Zero(small ? m_ : std::min(m_, n))),
-      s(Eigen::VectorXd::Zero(small ? m_ : std::min(m_, n))),
+      w(Eigen::VectorXd::Zero(m_)),
       Js(Eigen::MatrixXd::Zero(m_, n)) {}
 
 void RecursiveSolver::checkOptions(const SolverOptions& o) {
@@ -47,10 +48,10 @@ RecursiveSolver::RecursiveSolver(int dof, const std::vector<int>& task_dims, Sol
   Q_ = Eigen::MatrixXd::Zero(dof, dof);
   P_ = Eigen::MatrixXd::Identity(dof, dof);
   scales_ = Eigen::VectorXd::Ones(dof);
-  for (auto& b : branches_) {
-    b.zeta = Eigen::VectorXd::Zero(dof);
-    b.Q = Eigen::MatrixXd::Zero(dof, dof);
-  }
+  order_.assign(levels_.size(), 0);
+  on_.assign(levels_.size(), 1);
+  prefix_zeta_ = work_zeta_ = blend_ = Eigen::VectorXd::Zero(dof);
+  prefix_Q_ = work_Q_ = Eigen::MatrixXd::Zero(dof, dof);
 }
 
 void RecursiveSolver::setColumnScales(const Eigen::Ref<const Eigen::VectorXd>& scales) {
@@ -77,14 +78,10 @@ void RecursiveSolver::setOptions(const SolverOptions& options) {
 namespace {
 constexpr int kLd = 8;  // leading dimension of the small fixed buffers (kSmallTask)
 
-// Threshold under which a pivot of the Gram matrix counts as an annihilated row: far below the
-// rank tolerance, and with damping also far below lambda, so that dropping such a direction
-// changes the damped update by a relative 1e-6 at most (its gain would be s / lambda^2).
-double dropThreshold(double tolerance, double lambda2) {
-  double eps = 1e-3 * tolerance;
-  if (lambda2 > 0.0) eps = std::min(eps, 1e-6 * std::sqrt(lambda2));
-  return eps;
-}
+// A row of Jbar whose norm is at most this fraction of its norm in J has been annihilated by the
+// levels above (zero up to the accuracy of the basis Q, whose columns are orthonormal to about
+// eps * kMaxCertifiedCondition2 on the fast path and eps n on the SVD path).
+constexpr double kAnnihilated = 1e-9;
 
 // Finite check of a whole matrix at the cost of a sum: a finite sum means finite entries
 // (a NaN or an infinity would propagate); only an overflowing sum needs the entry-wise check.
@@ -109,13 +106,16 @@ struct SmallLevel {
   int k;
   double activation;
   const double* xdot;      // M
-  double stop, tol2, lambda2;
+  double stop;             // a row is left out when its squared norm is at most stop and ...
+  double annihilated2;     // ... at most annihilated2 times its squared norm in J
+  double tol2, lambda2, max_cond2;
   // out
   double* zeta;            // n, updated when the Cholesky path succeeds
   double* Jbar;            // M x n: J (I - Q Q^T)
   double* JQ;              // M x k scratch
   double* residual;        // M: a xdot - J zeta
-  double* G;               // M x M Gram matrix of Jbar (leading dimension kLd), for the eigen path
+  double* G;               // M x M Gram matrix of Jbar (leading dimension kLd)
+  double norm2[kLd];       // squared row norms of J
   double* factor;          // r x r Cholesky factor of the kept rows (leading dimension kLd)
   double* dinv;            // 1 / factor(i, i)
   int* kept;               // the rows kept, in order (r of them)
@@ -123,9 +123,11 @@ struct SmallLevel {
   double min_sv;
 };
 
-// Jbar = J - (J Q) Q^T, the residual a xdot - J zeta and G = Jbar Jbar^T (full, symmetric);
-// returns the rows whose squared norm exceeds `stop`. The others, annihilated by the levels
-// above, can never carry a singular value above the drop threshold and are left out.
+// Step "project", with the Gram matrix: Jbar = J - (J Q) Q^T, the residual a xdot - J zeta and
+// G = Jbar Jbar^T (full, symmetric); returns the number of rows kept. A row is left out when
+// the levels above have annihilated it (kAnnihilated) and it is below tolerance / 1000, so that
+// it can never carry a singular value near the tolerance and leaving it out changes the result
+// by rounding only.
 template <int M>
 int prepareSmallLevel(SmallLevel& s) {
   const Eigen::Index n = s.n;
@@ -146,9 +148,14 @@ int prepareSmallLevel(SmallLevel& s) {
     for (int i = 0; i < M; ++i) s.JQ[j * M + i] = c[i];
   }
   double g[M][M] = {};  // lower triangle
+  double* norm2 = s.norm2;  // squared row norms of J
+  for (int i = 0; i < M; ++i) norm2[i] = 0.0;
   for (Eigen::Index t = 0; t < n; ++t) {
     double x[M];
-    for (int i = 0; i < M; ++i) x[i] = J[t * M + i];
+    for (int i = 0; i < M; ++i) {
+      x[i] = J[t * M + i];
+      norm2[i] += x[i] * x[i];
+    }
     for (int j = 0; j < s.k; ++j) {
       const double f = s.Q[j * n + t];
       for (int i = 0; i < M; ++i) x[i] -= s.JQ[j * M + i] * f;
@@ -161,84 +168,99 @@ int prepareSmallLevel(SmallLevel& s) {
   int r = 0;
   for (int i = 0; i < M; ++i) {
     for (int j = 0; j <= i; ++j) s.G[j * kLd + i] = s.G[i * kLd + j] = g[i][j];
-    if (g[i][i] > s.stop) s.kept[r++] = i;
+    if (g[i][i] > s.stop || g[i][i] > s.annihilated2 * norm2[i]) s.kept[r++] = i;
   }
   return r;
 }
 
-// The Cholesky path on the R kept rows, the certificate and the update of zeta. The
-// factorisation is G_kept = U D U^T (U unit lower, D diagonal), i.e. L = U D^1/2: its chain of
-// dependent operations has one division per column and no square root (sqrt and divide are the
-// slowest instructions, and here they are on the critical path). Returns false (eigen path)
-// when the rank cannot be certified.
+// Steps "factor", "decide the rank" and "update zeta" of the fast path on the R kept rows:
+// pivoted Cholesky G_kept = Pi L L^T Pi^T (largest remaining pivot first). It stops when every
+// row left is dependent on the r rows selected (its Schur pivot, the squared distance of the row
+// from their span, is below the annihilation thresholds), so that Jbar = M B + E with B =
+// L11^-1 Jbar_selected (orthonormal rows), M = [L11; C] and ||E|| at rounding level. The
+// truncated SVD then keeps r singular values, those of M, and pinv(Jbar) = B^T pinv(M), with
+// pinv(M) = (M^T M + lambda^2 I)^-1 M^T (lambda = 0 and no dependent rows: L11^-1). Returns
+// false (exact path) when the certificate cannot prove that this gives the SVD's numbers.
 template <int R>
 bool choleskySmallLevel(SmallLevel& s) {
   const Eigen::Index n = s.n;
   const int m = s.m;
-  const int* kept = s.kept;
-  double A[R][R];  // lower triangle: G_kept, then U D (column c scaled by d_c) below the diagonal
+  int kept[R];
+  for (int i = 0; i < R; ++i) kept[i] = s.kept[i];
+  double A[R][R];  // G_kept (full), then its Schur complements
+  double trace = 0.0;
   for (int i = 0; i < R; ++i) {
-    for (int j = 0; j <= i; ++j) A[i][j] = s.G[kept[j] * kLd + kept[i]];
+    for (int j = 0; j < R; ++j) A[i][j] = s.G[kept[j] * kLd + kept[i]];
+    trace += A[i][i];
   }
-  // A pivot at or below `stop` means dependent (not annihilated) rows: eigen path.
-  double d[R], dinv[R], U[R][R];
-  for (int c = 0; c < R; ++c) {
-    d[c] = A[c][c];
-    if (!(d[c] > s.stop)) return false;
-    dinv[c] = 1.0 / d[c];
-    for (int i = c + 1; i < R; ++i) U[i][c] = A[i][c] * dinv[c];
-    for (int j = c + 1; j < R; ++j) {
-      for (int i = j; i < R; ++i) A[i][j] -= U[i][c] * A[j][c];
+  int p[R];  // pivot order: p[0..r) selected, p[r..R) dependent
+  for (int i = 0; i < R; ++i) p[i] = i;
+  double L[R][R] = {};  // L[a][c]: row a of the factor in pivot order
+  int r = 0;
+  for (; r < R; ++r) {
+    int best = r;
+    bool dependent = true;
+    for (int i = r; i < R; ++i) {
+      const double d = A[p[i]][p[i]];
+      if (d > A[p[best]][p[best]]) best = i;
+      if (d > s.stop || d > s.annihilated2 * s.norm2[kept[p[i]]]) dependent = false;
+    }
+    if (dependent) break;
+    const double d = A[p[best]][p[best]];
+    if (!(d > s.stop)) return false;  // nearly, but not exactly, dependent rows: ill-conditioned
+    std::swap(p[r], p[best]);
+    for (int c = 0; c < r; ++c) std::swap(L[r][c], L[best][c]);  // L is stored in pivot order
+    const double sq = std::sqrt(d), inv = 1.0 / sq;
+    L[r][r] = sq;
+    for (int i = r + 1; i < R; ++i) L[i][r] = A[p[i]][p[r]] * inv;
+    for (int i = r + 1; i < R; ++i) {
+      for (int j = r + 1; j <= i; ++j) A[p[i]][p[j]] = A[p[j]][p[i]] = A[p[i]][p[j]] - L[i][r] * L[j][r];
     }
   }
-  // Ui = U^-1 (unit lower); L^-1 = D^-1/2 U^-1.
-  double Ui[R][R];
-  for (int j = 0; j < R; ++j) {
-    Ui[j][j] = 1.0;
-    for (int i = j + 1; i < R; ++i) {
+  if (r == 0 || r > static_cast<int>(n) - s.k) return false;
+  // Li = L11^-1 (lower).
+  double Li[R][R] = {};
+  for (int j = 0; j < r; ++j) {
+    Li[j][j] = 1.0 / L[j][j];
+    for (int i = j + 1; i < r; ++i) {
       double sum = 0.0;
-      for (int c = j; c < i; ++c) sum += U[i][c] * Ui[c][j];
-      Ui[i][j] = -sum;
+      for (int c = j; c < i; ++c) sum += L[i][c] * Li[c][j];
+      Li[i][j] = -sum / L[i][i];
     }
   }
-  // Certificate. Kept: s_R^2 >= sigma_min(L)^2 >= 1 / ||L^-1||_F^2 must exceed tolerance^2.
-  // Dropped: s_(R+1)^2 <= sum of the dropped rows' squared norms <= m stop = drop^2 < tolerance^2.
+  // Certificate ("decide the rank"). Kept: sigma_r(Jbar) >= sigma_min(L11) - ||E||, with
+  // sigma_min(L11)^2 >= 1 / ||L11^-1||_F^2 - rounding (the rounding of the Gram matrix and of its
+  // factorisation is at most (n + 4R + 4) eps tr(G_kept)) and ||E|| <= drop = tolerance / 1000:
+  // must exceed the tolerance. Left out: sigma_(r+1) <= ||E|| < tolerance. Accuracy:
+  // tr(G) ||L11^-1||_F^2 >= cond(M)^2 bounds what squaring the condition number costs.
   double frob2 = 0.0;
-  for (int i = 0; i < R; ++i) {
-    double row = 0.0;
-    for (int j = 0; j <= i; ++j) row += Ui[i][j] * Ui[i][j];
-    frob2 += row * dinv[i];
+  for (int i = 0; i < r; ++i) {
+    for (int j = 0; j <= i; ++j) frob2 += Li[i][j] * Li[i][j];
   }
   const double bound = 1.0 / frob2;
-  if (!(bound > s.tol2) || R > static_cast<int>(n) - s.k) return false;
+  const double rounding = (static_cast<double>(n) + 4.0 * R + 4.0) * std::numeric_limits<double>::epsilon() * trace;
+  const double need = std::sqrt(s.tol2) + std::sqrt(s.stop * m);
+  if (!(bound * (1.0 - 1e-12) - rounding > need * need) || !(trace * frob2 <= s.max_cond2)) return false;
 
-  // L itself (off the critical path: R independent square roots), for the damped update and
-  // for the basis B = L^-1 Jbar_kept.
-  double sq[R];
-  for (int c = 0; c < R; ++c) sq[c] = std::sqrt(d[c]);
-  double rp[R], w[R];  // zeta += Jbar_kept^T w
-  for (int i = 0; i < R; ++i) rp[i] = s.residual[kept[i]];
-  if (s.lambda2 == 0.0) {
-    // w = L^-T L^-1 rp = U^-T D^-1 U^-1 rp.
+  double rp[R], w[R];  // zeta += Jbar_selected^T w
+  for (int a = 0; a < R; ++a) rp[a] = s.residual[kept[p[a]]];
+  if (r == R && s.lambda2 == 0.0) {
+    // w = L11^-T L11^-1 rp.
     double u[R];
-    for (int i = 0; i < R; ++i) {
+    for (int i = 0; i < r; ++i) {
       double sum = 0.0;
-      for (int c = 0; c <= i; ++c) sum += Ui[i][c] * rp[c];
-      u[i] = sum * dinv[i];
+      for (int c = 0; c <= i; ++c) sum += Li[i][c] * rp[c];
+      u[i] = sum;
     }
-    for (int c = 0; c < R; ++c) {
+    for (int c = 0; c < r; ++c) {
       double sum = 0.0;
-      for (int i = c; i < R; ++i) sum += Ui[i][c] * u[i];
+      for (int i = c; i < r; ++i) sum += Li[i][c] * u[i];
       w[c] = sum;
     }
   } else {
-    // pinv = B^T (L^T L + lambda^2 I)^-1 L^T (push-through): y = N^-1 L^T rp, w = L^-T y.
-    double L[R][R], y[R], N[R][R];
-    for (int i = 0; i < R; ++i) {
-      for (int c = 0; c < i; ++c) L[i][c] = U[i][c] * sq[c];
-      L[i][i] = sq[i];
-    }
-    for (int a = 0; a < R; ++a) {
+    // y = (M^T M + lambda^2 I)^-1 M^T rp with M = L[0..R)[0..r) (the rows of C below L11), w = L11^-T y.
+    double N[R][R], y[R];
+    for (int a = 0; a < r; ++a) {
       double rhs = 0.0;
       for (int i = a; i < R; ++i) rhs += L[i][a] * rp[i];
       y[a] = rhs;
@@ -248,48 +270,44 @@ bool choleskySmallLevel(SmallLevel& s) {
         N[a][b] = sum + (a == b ? s.lambda2 : 0.0);
       }
     }
-    double ninv[R];
-    for (int c = 0; c < R; ++c) {
+    for (int c = 0; c < r; ++c) {  // Cholesky of N (lower), in place
       double dd = N[c][c];
       for (int j = 0; j < c; ++j) dd -= N[c][j] * N[c][j];
       if (!(dd > 0.0)) return false;
       N[c][c] = std::sqrt(dd);
-      ninv[c] = 1.0 / N[c][c];
-      for (int i = c + 1; i < R; ++i) {
+      for (int i = c + 1; i < r; ++i) {
         double sum = N[i][c];
         for (int j = 0; j < c; ++j) sum -= N[i][j] * N[c][j];
-        N[i][c] = sum * ninv[c];
+        N[i][c] = sum / N[c][c];
       }
     }
-    for (int i = 0; i < R; ++i) {
+    for (int i = 0; i < r; ++i) {
       double sum = y[i];
       for (int c = 0; c < i; ++c) sum -= N[i][c] * y[c];
-      y[i] = sum * ninv[i];
+      y[i] = sum / N[i][i];
     }
-    for (int i = R - 1; i >= 0; --i) {
+    for (int i = r - 1; i >= 0; --i) {
       double sum = y[i];
-      for (int c = i + 1; c < R; ++c) sum -= N[c][i] * y[c];
-      y[i] = sum * ninv[i];
+      for (int c = i + 1; c < r; ++c) sum -= N[c][i] * y[c];
+      y[i] = sum / N[i][i];
     }
-    // w = L^-T y = U^-T D^-1/2 y
-    for (int i = 0; i < R; ++i) y[i] /= sq[i];
-    for (int c = 0; c < R; ++c) {
+    for (int c = 0; c < r; ++c) {
       double sum = 0.0;
-      for (int i = c; i < R; ++i) sum += Ui[i][c] * y[i];
+      for (int i = c; i < r; ++i) sum += Li[i][c] * y[i];
       w[c] = sum;
     }
   }
   for (Eigen::Index t = 0; t < n; ++t) {
     double sum = 0.0;
-    for (int i = 0; i < R; ++i) sum += w[i] * s.Jbar[t * m + kept[i]];
+    for (int a = 0; a < r; ++a) sum += w[a] * s.Jbar[t * m + kept[p[a]]];
     s.zeta[t] += sum;
   }
-  for (int c = 0; c < R; ++c) {  // what formBasis needs: L and 1 / L(c, c)
-    s.dinv[c] = 1.0 / sq[c];
-    s.factor[c * kLd + c] = sq[c];
-    for (int i = c + 1; i < R; ++i) s.factor[c * kLd + i] = U[i][c] * sq[c];
+  for (int c = 0; c < r; ++c) {  // what formBasis needs: L11, 1 / L11(c, c) and the selected rows
+    s.kept[c] = kept[p[c]];
+    s.dinv[c] = Li[c][c];
+    for (int i = c; i < r; ++i) s.factor[c * kLd + i] = L[i][c];
   }
-  s.rank = R;
+  s.rank = r;
   s.min_sv = std::sqrt(bound);
   return true;
 }
@@ -312,30 +330,33 @@ void RecursiveSolver::formBasis(const Level& L, double* BT) {
   }
 }
 
-bool RecursiveSolver::solveSmall(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot,
-                                 Eigen::Ref<Eigen::VectorXd> zeta, Eigen::MatrixXd& Q, int& k, double lambda2,
-                                 bool need_basis) {
-  const double drop = dropThreshold(options_.tolerance, lambda2);
-  SmallLevel s{J.cols(),
-               L.m,
-               J.data(),
-               Q.data(),
-               k,
-               activation,
-               xdot.data(),
-               drop * drop / L.m,  // then the dropped rows' squared norms sum to <= drop^2
-               options_.tolerance * options_.tolerance,
-               lambda2,
-               zeta.data(),
-               L.Jbar.data(),
-               L.JQ.data(),
-               L.residual.data(),
-               L.factor_gram.data(),
-               L.factor.data(),
-               L.dinv.data(),
-               L.perm.data(),
-               0,
-               0.0};
+bool RecursiveSolver::solveCertified(Level& L, const Eigen::MatrixXd& J, double activation,
+                                     const Eigen::VectorXd& xdot, Recursion r, bool need_basis) {
+  const double tol = options_.tolerance;
+  const double drop = 1e-3 * tol;
+  SmallLevel s;
+  s.n = J.cols();
+  s.m = L.m;
+  s.J = J.data();
+  s.Q = r.Q.data();
+  s.k = r.k;
+  s.activation = activation;
+  s.xdot = xdot.data();
+  s.stop = drop * drop / L.m;  // then the dropped rows' squared norms sum to <= drop^2
+  s.annihilated2 = kAnnihilated * kAnnihilated;
+  s.tol2 = tol * tol;
+  s.lambda2 = options_.damping * options_.damping;
+  s.max_cond2 = kMaxCertifiedCondition2;
+  s.zeta = r.zeta.data();
+  s.Jbar = L.Jbar.data();
+  s.JQ = L.JQ.data();
+  s.residual = L.residual.data();
+  s.factor = L.factor.data();
+  s.G = L.gram.data();
+  s.dinv = L.dinv.data();
+  s.kept = L.perm.data();
+  s.rank = 0;
+  s.min_sv = 0.0;
   static constexpr int (*kPrepare[kSmallTask + 1])(SmallLevel&) = {
       nullptr,              prepareSmallLevel<1>, prepareSmallLevel<2>, prepareSmallLevel<3>, prepareSmallLevel<4>,
       prepareSmallLevel<5>, prepareSmallLevel<6>, prepareSmallLevel<7>, prepareSmallLevel<8>};
@@ -344,131 +365,138 @@ bool RecursiveSolver::solveSmall(Level& L, const Eigen::MatrixXd& J, double acti
       choleskySmallLevel<4>, choleskySmallLevel<5>, choleskySmallLevel<6>, choleskySmallLevel<7>,
       choleskySmallLevel<8>};
   const int kept = kPrepare[L.m](s);
-  if (kept == 0 || !kCholesky[kept](s)) return false;  // none kept: the eigen path decides
+  if (kept > 0 && !kCholesky[kept](s)) return false;
+  // Certified: either every row was annihilated by the levels above (rank 0, nothing to do) or
+  // the kept rows have the certified rank and zeta has been updated.
   L.rank = s.rank;
   L.min_sv = s.min_sv;
   L.method = LevelMethod::Cholesky;
-  if (need_basis) {
-    formBasis(L, Q.data() + k * Q.rows());
-    k += L.rank;  // P_i = P_(i-1) - B^T B: the new directions are now part of Q
+  if (need_basis && L.rank > 0) {
+    formBasis(L, r.Q.data() + r.k * r.Q.rows());
+    r.k += L.rank;  // P_i = P_(i-1) - B^T B: the new directions are now part of Q
   }
   return true;
 }
 
-void RecursiveSolver::solveByEigen(Level& L, Eigen::Ref<Eigen::VectorXd> zeta, Eigen::MatrixXd& Q, int& k,
-                                   double lambda2) {
-  // Near or at a singularity: Jbar = U S V^T from G = U S^2 U^T; V = Jbar^T U S^-1.
-  L.method = LevelMethod::Eigen;
-  const Eigen::Index m = L.m, n = L.Jbar.cols();
-  L.eig.compute(L.factor_gram.topLeftCorner(m, m));
-  const auto& U = L.eig.eigenvectors();  // eigenvalues ascending
-  L.JtU.noalias() = L.Jbar.transpose().lazyProduct(U);
-  L.w.noalias() = U.transpose() * L.residual;
-  for (Eigen::Index j = m - 1; j >= 0; --j) {  // largest first
-    const double s2 = std::max(L.eig.eigenvalues()[j], 0.0);
-    const double sv = std::sqrt(s2);
-    L.s[j] = sv;
-    const bool kept = sv > options_.tolerance && L.rank < n - k;
-    if (kept) {
-      ++L.rank;
-      L.min_sv = sv;
-    }
-    // zeta += V_j f(s_j) w_j with V_j = JtU_j / s_j: the factor on JtU_j is f(s_j) / s_j.
-    if (lambda2 > 0.0) {
-      L.w[j] *= 1.0 / (s2 + lambda2);
-    } else {
-      L.w[j] = kept ? L.w[j] / s2 : 0.0;
-    }
-  }
-  zeta.noalias() += L.JtU.lazyProduct(L.w);
-  // Q gains V_r = JtU_r S_r^-1 (the kept columns are the last `rank`).
-  for (int j = 0; j < L.rank; ++j) {
-    const Eigen::Index c = m - 1 - j;
-    Q.col(k + j) = L.JtU.col(c) / L.s[c];
-  }
-  k += L.rank;
-}
-
-void RecursiveSolver::solveBySvd(Level& L, Eigen::Ref<Eigen::VectorXd> zeta, Eigen::MatrixXd& Q, int& k,
-                                 double lambda2) {
-  L.method = LevelMethod::Svd;
-  const Eigen::Index n = L.Jbar.cols();
-  L.svd.compute(L.Jbar);
-  const auto& s = L.svd.singularValues();
-  const auto& U = L.svd.matrixU();
-  const auto& V = L.svd.matrixV();
-  // zeta_i = zeta_{i-1} + pinv(Jbar_i) residual, as V (f(S) (U^T residual)).
-  L.w.noalias() = U.transpose() * L.residual;
-  for (Eigen::Index j = 0; j < s.size(); ++j) {
-    const bool kept = s[j] > options_.tolerance && L.rank < n - k;
-    if (kept) {
-      ++L.rank;
-      L.min_sv = s[j];
-    }
-    if (lambda2 > 0.0) {
-      L.w[j] *= s[j] / (s[j] * s[j] + lambda2);
-    } else {
-      L.w[j] = kept ? L.w[j] / s[j] : 0.0;
-    }
-  }
-  zeta.noalias() += V * L.w;
-  Q.middleCols(k, L.rank) = V.leftCols(L.rank);
-  k += L.rank;
-}
-
-void RecursiveSolver::solveLevel(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot,
-                                 Eigen::Ref<Eigen::VectorXd> zeta, Eigen::MatrixXd& Q, int& k, double lambda2,
-                                 bool need_basis) {
-  L.rank = 0;
-  L.min_sv = 0.0;
-  if (L.small) {
-    if (!solveSmall(L, J, activation, xdot, zeta, Q, k, lambda2, need_basis)) solveByEigen(L, zeta, Q, k, lambda2);
-    return;
-  }
+void RecursiveSolver::project(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot,
+                              Recursion r) {
   // residual = a_i xdot_i - J_i zeta_{i-1};  Jbar = J - (J Q) Q^T  (lazy products: no allocation)
   L.residual = activation * xdot;
-  L.residual.noalias() -= J.lazyProduct(zeta);
+  L.residual.noalias() -= J.lazyProduct(r.zeta);
   L.Jbar = J;
-  if (k > 0) {
-    L.JQ.leftCols(k).noalias() = J.lazyProduct(Q.leftCols(k));
-    L.Jbar.noalias() -= L.JQ.leftCols(k).lazyProduct(Q.leftCols(k).transpose());
+  if (r.k > 0) {
+    L.JQ.leftCols(r.k).noalias() = J.lazyProduct(r.Q.leftCols(r.k));
+    L.Jbar.noalias() -= L.JQ.leftCols(r.k).lazyProduct(r.Q.leftCols(r.k).transpose());
   }
-  solveBySvd(L, zeta, Q, k, lambda2);
 }
 
-bool RecursiveSolver::runLevels(const TaskTerm* terms, std::size_t from, Eigen::Ref<Eigen::VectorXd> zeta,
-                                Eigen::MatrixXd& Q, int& k, int depth, bool& rank_deficient) {
+bool RecursiveSolver::solveByEigen(Level& L, Recursion r) {
+  // Rank deficient (dependent rows): Jbar = U S V^T from G = U S^2 U^T, V_r = Jbar^T U_r S_r^-1,
+  // used only when the rank decision and the kept directions are certified (see the header).
+  const Eigen::Index m = L.m, n = L.Jbar.cols();
+  const double tol2 = options_.tolerance * options_.tolerance;
   const double lambda2 = options_.damping * options_.damping;
-  for (std::size_t i = from; i < levels_.size(); ++i) {
+  const double trace = L.gram.diagonal().head(m).sum();
+  const double rounding = (static_cast<double>(n) + 8.0 * m + 4.0) * std::numeric_limits<double>::epsilon() * trace;
+  L.eig.compute(L.gram.topLeftCorner(m, m));
+  if (L.eig.info() != Eigen::Success) return false;
+  const auto& ev = L.eig.eigenvalues();  // ascending
+  int rank = 0;
+  double next = 0.0;  // largest eigenvalue left out
+  for (Eigen::Index j = m - 1; j >= 0; --j) {
+    if (ev[j] - rounding > tol2) {
+      if (rank != m - 1 - j) return false;  // not sorted as expected: let the SVD decide
+      ++rank;
+    } else if (ev[j] + rounding < tol2) {
+      next = std::max(next, ev[j]);
+    } else {
+      return false;  // within rounding of the tolerance
+    }
+  }
+  if (rank > n - r.k) return false;
+  if (rank > 0 && !(trace <= kMaxCertifiedCondition2 * (ev[m - rank] - std::max(next, 0.0)))) return false;
+  L.method = LevelMethod::Eigen;
+  L.rank = rank;
+  const auto& U = L.eig.eigenvectors();
+  L.JtU.noalias() = L.Jbar.transpose().lazyProduct(U);
+  L.w.head(m).noalias() = U.transpose() * L.residual;
+  for (Eigen::Index j = 0; j < m; ++j) {
+    const double s2 = ev[j];
+    const bool kept = j >= m - rank;
+    // zeta += V_j f(s_j) w_j with V_j = JtU_j / s_j: the factor on JtU_j is f(s_j) / s_j.
+    L.w[j] = kept ? L.w[j] / (s2 + lambda2) : 0.0;
+  }
+  r.zeta.noalias() += L.JtU.lazyProduct(L.w.head(m));
+  L.min_sv = rank > 0 ? std::sqrt(ev[m - rank]) : 0.0;
+  for (int j = 0; j < rank; ++j) {  // Q gains V_r = JtU_r S_r^-1 (the kept columns are the last `rank`)
+    const Eigen::Index c = m - 1 - j;
+    r.Q.col(r.k + j) = L.JtU.col(c) / std::sqrt(ev[c]);
+  }
+  r.k += rank;
+  return true;
+}
+
+void RecursiveSolver::solveBySvd(Level& L, Recursion r) {
+  // The exact path: Jbar = U S V^T by Jacobi SVD of Jbar itself.
+  L.method = LevelMethod::Svd;
+  const Eigen::Index n = L.Jbar.cols();
+  const double lambda2 = options_.damping * options_.damping;
+  L.svd.compute(L.Jbar);
+  const auto& s = L.svd.singularValues();  // descending
+  const auto& U = L.svd.matrixU();
+  const auto& V = L.svd.matrixV();
+  // Decide the rank: singular values > tolerance, never more directions than are left.
+  for (Eigen::Index j = 0; j < s.size(); ++j) {
+    if (!(s[j] > options_.tolerance) || L.rank >= n - r.k) break;
+    ++L.rank;
+    L.min_sv = s[j];
+  }
+  // Update zeta: zeta_i = zeta_{i-1} + V_r f(S_r) U_r^T residual, f(s) = 1/s, or s/(s^2 + lambda^2).
+  const Eigen::Index rank = L.rank;
+  L.w.head(rank).noalias() = U.leftCols(rank).transpose() * L.residual;
+  for (Eigen::Index j = 0; j < rank; ++j) {
+    L.w[j] *= lambda2 > 0.0 ? s[j] / (s[j] * s[j] + lambda2) : 1.0 / s[j];
+  }
+  r.zeta.noalias() += V.leftCols(rank) * L.w.head(rank);
+  // Extend the basis: P_i = P_(i-1) - V_r V_r^T.
+  r.Q.middleCols(r.k, rank) = V.leftCols(rank);
+  r.k += L.rank;
+}
+
+void RecursiveSolver::solveLevel(Level& L, const TaskTerm& t, Recursion r, bool need_basis) {
+  L.rank = 0;
+  L.min_sv = 0.0;
+  const Eigen::MatrixXd& J = *termJacobian(L, t);
+  const double activation = t.regularized ? (t.activation < 0 ? -1.0 : 1.0) : t.activation;
+  if (L.small) {
+    // The fast kernels project as they go; when the certificate fails, Jbar and the residual
+    // are already formed for the exact path.
+    if (solveCertified(L, J, activation, *t.xdot, r, need_basis) || solveByEigen(L, r)) return;
+  } else {
+    project(L, J, activation, *t.xdot, r);
+  }
+  solveBySvd(L, r);
+}
+
+void RecursiveSolver::runLevels(const TaskTerm* terms, std::size_t from, std::size_t end, Recursion r,
+                                bool reported, bool& rank_deficient) {
+  for (std::size_t i = from; i < end; ++i) {
     Level& L = levels_[i];
     const TaskTerm& t = terms[i];
-    double activation = t.activation;
-    if (t.regularized) {
-      if (t.weight <= 0.0) continue;
-      if (t.weight < 1.0 && depth < kMaxBranchDepth) {
-        // A set task in transition: the rest of the stack is solved with the task fully on and
-        // with it off, and the two commands are blended with its weight.
-        Branch& on = branches_[static_cast<std::size_t>(depth)];
-        on.zeta = zeta;
-        on.Q.leftCols(k) = Q.leftCols(k);
-        on.k = k;
-        solveLevel(L, *termJacobian(L, t), activation, *t.xdot, on.zeta, on.Q, on.k, lambda2, true);
-        if (!runLevels(terms, i + 1, on.zeta, on.Q, on.k, depth + 1, rank_deficient)) return false;
-        if (!runLevels(terms, i + 1, zeta, Q, k, depth + 1, rank_deficient)) return false;
-        zeta = t.weight * on.zeta + (1.0 - t.weight) * zeta;
-        return true;
-      }
-      if (t.weight < 0.5) continue;  // beyond kMaxBranchDepth simultaneous transitions: nearest of on / off
+    L.rank = 0;
+    L.min_sv = 0.0;
+    L.method = LevelMethod::Skipped;
+    if (!isActive(t) || (inTransition(t) && !on_[i])) continue;  // the lecture's "task is omitted"
+    // Nothing below the last active level reads its directions: they are formed only if
+    // nullSpaceProjector() or usedDirections() asks for them.
+    const bool defer = static_cast<int>(i) == last_active_;
+    solveLevel(L, t, r, !defer);
+    if (reported) {
+      if (defer && L.method == LevelMethod::Cholesky) pending_level_ = static_cast<int>(i);
+      if (L.rank < std::min<Eigen::Index>(L.m, dof_)) rank_deficient = true;
     }
-    if (activation == 0.0) continue;  // the lecture's "task is omitted"
-    // Nothing below the last active level reads its directions: on the main path they are
-    // formed only if nullSpaceProjector() or usedDirections() asks for them.
-    const bool defer = depth == 0 && static_cast<int>(i) == last_active_;
-    solveLevel(L, *termJacobian(L, t), activation, *t.xdot, zeta, Q, k, lambda2, !defer);
-    if (defer && L.method == LevelMethod::Cholesky) pending_level_ = static_cast<int>(i);
-    if (L.rank < std::min<Eigen::Index>(L.m, dof_)) rank_deficient = true;
+    if (first_nonfinite_ < 0 && !std::isfinite(r.zeta.sum())) first_nonfinite_ = static_cast<int>(i);
   }
-  return true;
 }
 
 const Eigen::MatrixXd* RecursiveSolver::termJacobian(Level& L, const TaskTerm& t) {
@@ -493,31 +521,91 @@ const Eigen::MatrixXd& RecursiveSolver::nullSpaceProjector() const {
   return P_;
 }
 
+void RecursiveSolver::solveBlended(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd> zeta, bool& rank_deficient) {
+  // Continuous switching with t = transitions_ tasks in transition (see TaskTerm): the layer-cake
+  // blend of t + 1 discrete configurations. order_[0..t) lists them by decreasing weight;
+  // configuration j has order_[0..j) on, with coefficient w_(j) - w_(j+1) (w_(0) = 1, w_(t+1) = 0).
+  const int t = transitions_;
+  auto weight = [&](int j) { return j == 0 ? 1.0 : j > t ? 0.0 : terms[order_[static_cast<std::size_t>(j - 1)]].weight; };
+  std::size_t first = levels_.size();
+  for (int j = 0; j < t; ++j) first = std::min(first, static_cast<std::size_t>(order_[static_cast<std::size_t>(j)]));
+  // The levels above the first task in transition are common to every configuration.
+  int prefix_k = 0;
+  prefix_zeta_.setZero();
+  runLevels(terms, 0, first, Recursion{prefix_zeta_, prefix_Q_, prefix_k}, true, rank_deficient);
+  // The configuration with the largest coefficient runs last, in the solver's own buffers, so
+  // that rank(), method(), usedDirections() and the projector describe it.
+  int dominant = 0;
+  for (int j = 1; j <= t; ++j) {
+    if (weight(j) - weight(j + 1) > weight(dominant) - weight(dominant + 1)) dominant = j;
+  }
+  blend_.setZero();
+  configurations_ = 0;
+  for (int step = 0; step <= t; ++step) {
+    const int j = step < dominant ? step : step == t ? dominant : step + 1;
+    const double coefficient = weight(j) - weight(j + 1);
+    if (!(coefficient > 0.0)) continue;
+    for (int r = 0; r < t; ++r) on_[static_cast<std::size_t>(order_[static_cast<std::size_t>(r)])] = r < j;
+    const bool last = step == t;
+    Eigen::MatrixXd& Q = last ? Q_ : work_Q_;
+    int k = prefix_k;
+    Eigen::Ref<Eigen::VectorXd> zr = last ? Eigen::Ref<Eigen::VectorXd>(zeta) : Eigen::Ref<Eigen::VectorXd>(work_zeta_);
+    zr = prefix_zeta_;
+    Q.leftCols(prefix_k) = prefix_Q_.leftCols(prefix_k);
+    bool deficient = false;
+    runLevels(terms, first, levels_.size(), Recursion{zr, Q, k}, last, deficient);
+    if (last) {
+      k_ = k;
+      rank_deficient = rank_deficient || deficient;
+    }
+    blend_ += coefficient * zr;
+    ++configurations_;
+  }
+  for (auto& o : on_) o = 1;
+  zeta = blend_;
+}
+
 Status RecursiveSolver::solve(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd> zeta) noexcept {
   if (zeta.size() != dof_) return Status::InvalidInput;
   zeta.setZero();
   last_active_ = -1;
+  first_nonfinite_ = -1;
+  transitions_ = 0;
+  configurations_ = 1;
   for (std::size_t i = 0; i < levels_.size(); ++i) {
     const TaskTerm& t = terms[i];
     levels_[i].rank = 0;
     levels_[i].min_sv = 0.0;
     levels_[i].method = LevelMethod::Skipped;
-    const bool skipped = t.activation == 0.0 || (t.regularized && t.weight <= 0.0);
-    if (skipped) continue;
-    last_active_ = static_cast<int>(i);
+    if (!isActive(t)) continue;  // never read
     if (!t.J || !t.xdot || t.J->rows() != levels_[i].m || t.J->cols() != dof_ || t.xdot->size() != levels_[i].m ||
-        !std::isfinite(t.activation) || !std::isfinite(t.weight) || t.weight > 1.0 || !allFiniteFast(*t.J) ||
-        !allFiniteFast(*t.xdot)) {
+        !std::isfinite(t.activation) || !std::isfinite(t.weight) || (t.regularized && t.weight > 1.0) ||
+        !allFiniteFast(*t.J) || !allFiniteFast(*t.xdot)) {
       return Status::InvalidInput;
+    }
+    last_active_ = static_cast<int>(i);
+    if (inTransition(t)) {
+      // Insertion by decreasing weight (stable: equal weights keep stack order).
+      int j = transitions_++;
+      while (j > 0 && terms[order_[static_cast<std::size_t>(j - 1)]].weight < t.weight) {
+        order_[static_cast<std::size_t>(j)] = order_[static_cast<std::size_t>(j - 1)];
+        --j;
+      }
+      order_[static_cast<std::size_t>(j)] = static_cast<int>(i);
     }
   }
   k_ = 0;
   pending_level_ = -1;
   bool rank_deficient = false;
-  runLevels(terms, 0, zeta, Q_, k_, 0, rank_deficient);
+  if (transitions_ == 0) {
+    runLevels(terms, 0, levels_.size(), Recursion{zeta, Q_, k_}, true, rank_deficient);
+  } else {
+    solveBlended(terms, zeta, rank_deficient);
+  }
   if (scaled_) zeta.array() *= scales_.array();  // zeta = D xi
   if (!allFiniteFast(zeta)) {
     zeta.setZero();
+    if (first_nonfinite_ < 0) first_nonfinite_ = last_active_;
     return Status::NonFiniteResult;
   }
   return rank_deficient ? Status::RankDeficient : Status::Ok;

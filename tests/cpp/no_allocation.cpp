@@ -128,8 +128,9 @@ TEST(NoAllocation, TaskPriorityUpdateWithEveryTaskKind) {
 }
 
 TEST(NoAllocation, EverySolverPathAndTheProjectorOnRequest) {
-  // The three factorisations (certified Cholesky, eigen-decomposition near a singularity, Jacobi
-  // SVD above 8 rows), with and without damping, and the projector formed on request.
+  // Every path (certified Cholesky, certified eigen-decomposition of a rank-deficient level,
+  // Jacobi SVD above 8 rows), with and without damping, continuous switching with two tasks in
+  // transition, and the projector formed on request.
   const int n = 12;
   std::mt19937 gen(4);
   std::normal_distribution<double> nd;
@@ -140,6 +141,7 @@ TEST(NoAllocation, EverySolverPathAndTheProjectorOnRequest) {
   Eigen::MatrixXd J3 = Eigen::MatrixXd::NullaryExpr(10, n, [&] { return nd(gen); });  // SVD
   Eigen::VectorXd x1 = Eigen::VectorXd::Ones(3), x2 = Eigen::VectorXd::Ones(2), x3 = Eigen::VectorXd::Ones(10);
   std::vector<TaskTerm> terms{{&J1, &x1, 1.0}, {&J2, &x2, 1.0}, {&J3, &x3, 1.0}};
+  std::vector<TaskTerm> blended{{&J1, &x1, 1.0, 0.3, true}, {&J2, &x2, 1.0, 0.7, true}, {&J3, &x3, 1.0}};
   for (double damping : {0.0, 0.05}) {
     RecursiveSolver solver(n, {3, 2, 10}, SolverOptions{damping, 1e-6});
     Eigen::VectorXd zeta(n);
@@ -148,8 +150,12 @@ TEST(NoAllocation, EverySolverPathAndTheProjectorOnRequest) {
       for (int k = 0; k < 1000; ++k) {
         solver.solve(terms.data(), zeta);
         sink += zeta[0] + solver.nullSpaceProjector()(0, 0);
+        solver.solve(blended.data(), zeta);
+        sink += zeta[1];
       }
     });
+    EXPECT_EQ(solver.configurations(), 3);
+    solver.solve(terms.data(), zeta);
     EXPECT_EQ(count, 0) << "damping " << damping;
     EXPECT_EQ(solver.method(0), LevelMethod::Cholesky);
     EXPECT_EQ(solver.method(1), LevelMethod::Eigen);

@@ -105,14 +105,13 @@ TEST(RecursiveSolver, AnnihilatedRowsStayOnTheCertifiedCholeskyPath) {
   }
 }
 
-TEST(RecursiveSolver, SingularValueNearTheToleranceFallsBackToTheEigenPath) {
-  // Singular values 1 and 1e-7 (below the 1e-6 tolerance but far above the drop threshold):
-  // the Cholesky certificate cannot decide, the eigen-decomposition drops the small one.
+TEST(RecursiveSolver, RankDeficientLevelTakesTheCertifiedEigenPath) {
+  // Singular values 1 and 1e-7 (below the 1e-6 tolerance, far from it): the Cholesky certificate
+  // cannot decide, the eigen-decomposition of the Gram matrix can, and drops the small one.
   const int n = 5;
-  Eigen::MatrixXd U = Eigen::MatrixXd::Identity(2, 2), V = Eigen::MatrixXd::Zero(n, 2);
-  V(0, 0) = 1.0;
-  V(1, 1) = 1.0;
-  Eigen::MatrixXd J = U * Eigen::Vector2d(1.0, 1e-7).asDiagonal() * V.transpose();
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(2, n);
+  J(0, 0) = 1.0;
+  J(1, 1) = 1e-7;
   Eigen::VectorXd x(2);
   x << 1.0, 1.0;
   RecursiveSolver solver(n, {2});
@@ -124,6 +123,27 @@ TEST(RecursiveSolver, SingularValueNearTheToleranceFallsBackToTheEigenPath) {
   Eigen::VectorXd expected = Eigen::VectorXd::Zero(n);
   expected[0] = 1.0;
   EXPECT_LT((zeta - expected).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(RecursiveSolver, SingularValueWithinRoundingOfTheToleranceTakesTheSvdPath) {
+  // sigma = tolerance (1 +- 1e-5) with ||J|| = 1e3: the Gram matrix cannot tell the two apart
+  // (its rounding is eps ||J||^2 ~ 1e-10 >> tolerance^2 = 1e-12), the SVD of Jbar can.
+  const int n = 6;
+  for (const double rel : {1.0 - 1e-5, 1.0 + 1e-5}) {
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(3, n);
+    J(0, 0) = 1e3;
+    J(1, 1) = 1.0;
+    J(2, 2) = 1e-6 * rel;
+    Eigen::VectorXd x = Eigen::VectorXd::Ones(3);
+    RecursiveSolver solver(n, {3});
+    TaskTerm t{&J, &x, 1.0};
+    Eigen::VectorXd zeta(n);
+    solver.solve(&t, zeta);
+    EXPECT_EQ(solver.method(0), LevelMethod::Svd);
+    EXPECT_EQ(solver.rank(0), rel > 1.0 ? 3 : 2);
+    EXPECT_NEAR(zeta[2], rel > 1.0 ? 1.0 / J(2, 2) : 0.0, 1e-6 / J(2, 2)) << rel;
+    EXPECT_NEAR(zeta[0], 1e-3, 1e-15);
+  }
 }
 
 TEST(RecursiveSolver, UsedDirectionsAreAnOrthonormalBasisOfTheSolvedRows) {

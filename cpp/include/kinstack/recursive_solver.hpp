@@ -8,28 +8,33 @@
 //       P_i    = P_{i-1} - pinv(Jbar_i) Jbar_i
 //     else: zeta_i = zeta_{i-1}, P_i = P_{i-1}     (the task is skipped)
 //
-// pinv is the Moore-Penrose pseudo-inverse of Jbar_i = U S V^T. For tasks of up to
-// kSmallTask rows it is computed from the small Gram matrix G = Jbar Jbar^T = U S^2 U^T:
-//  - fast path: rows of Jbar whose squared norm is below (tolerance / 1000)^2 / m (rows the
-//    levels above have annihilated, e.g. a pose task's position rows below a three-row
-//    obstacle task) are left out, and the Gram matrix of the kept rows is factorised,
-//    G_kept = L L^T (as U D U^T, no square root on the critical path). The rank decision is
-//    certified, not guessed: the kept singular values are at least 1 / ||L^-1||_F > tolerance,
-//    the dropped ones at most tolerance / 1000. Then Jbar_kept = L B with B = L^-1 Jbar_kept,
-//    whose rows are orthonormal, so pinv = B^T L^-1 (with damping B^T (L^T L + lambda^2 I)^-1
-//    L^T) and P -= B^T B: the numbers of the truncated SVD.
-//  - otherwise (a singular value near the tolerance, or dependent but non-zero rows) the
-//    eigen-decomposition of G gives U and S, and V_r = Jbar^T U_r S_r^-1 for the singular
-//    values kept.
-// Larger tasks use Eigen's JacobiSVD; method(i) tells which path solved level i.
-// The projector is never formed in the loop: P_i = I - Q Q^T, where the columns of Q are the
-// orthonormal directions V_r (or B^T) that the levels above have used (each level appends its
-// own; the last active level only when asked), so Jbar = J - (J Q) Q^T costs 2 m n k rather
-// than m n^2. Singular values at or below `tolerance` count as zero, both for the velocity
-// update and for the null-space projector, which is P_i = P_{i-1} - V_r V_r^T over the kept
-// singular vectors (exactly pinv(Jbar) Jbar). With damping lambda > 0 the velocity update uses
-// damped least squares, V diag(s / (s^2 + lambda^2)) U^T, while the projector stays exact, so
-// that priorities are still respected.
+// pinv is the Moore-Penrose pseudo-inverse of the truncated SVD of Jbar_i = U S V^T: singular
+// values <= `tolerance` count as zero, in the velocity update and in the projector alike. What
+// is guaranteed: the rank decision and zeta are those of a truncated SVD of Jbar_i itself (to
+// rounding, about 1e-9 relative), at any scale and conditioning. Each level runs four named
+// steps (project, factor, decide the rank, update zeta and extend the basis) on one of two paths:
+//  - certified fast path (levels of up to kSmallTask rows): rows that the levels above have
+//    annihilated (zero up to the rounding of the projection, and below tolerance / 1000) are
+//    left out, and the Gram matrix of the kept rows is factorised, G_kept = L L^T (as U D U^T).
+//    It is used only when a rounding-aware certificate proves that it gives the SVD's numbers:
+//    sigma_min^2 >= 1 / ||L^-1||_F^2 - c eps tr(G) > tolerance^2, and the conditioning bound
+//    tr(G) ||L^-1||_F^2 >= cond(Jbar_kept)^2 is at most kMaxCertifiedCondition2, so that
+//    squaring the condition number costs at most about 1e-9 of relative accuracy. Then
+//    pinv = B^T L^-1 with B = L^-1 Jbar_kept (orthonormal rows), and P -= B^T B.
+//    A rank-deficient level (dependent rows, e.g. a pose task with fewer DOF left than rows)
+//    takes the eigen-decomposition G = U S^2 U^T instead, under the same kind of certificate:
+//    every eigenvalue farther than the rounding c eps tr(G) from tolerance^2, and the kept ones
+//    with tr(G) / (s_r^2 - s_(r+1)^2) <= kMaxCertifiedCondition2; then V_r = Jbar^T U_r S_r^-1.
+//  - exact path (any other level): Jacobi SVD of Jbar_i itself (Eigen's JacobiSVD, with its
+//    QR preconditioner; singular values to eps ||J|| absolute accuracy).
+// method(i) tells which path solved level i. The projector is never formed in the loop:
+// P_i = I - Q Q^T, where the columns of Q are the orthonormal directions V_r (or B^T) that the
+// levels above have used, so Jbar = J - (J Q) Q^T costs 2 m n k rather than m n^2.
+// With damping lambda > 0 the velocity update uses damped least squares over the kept singular
+// values, V_r diag(s / (s^2 + lambda^2)) U_r^T, while the projector stays exact: a level can act
+// only in directions that it also removes from the levels below, so strict priority holds
+// (directions that the levels above have used up carry singular values at rounding level,
+// below the tolerance, and are never damped-inverted).
 #pragma once
 
 #include <Eigen/Core>
@@ -45,17 +50,19 @@ namespace kinstack {
 /// One level of the stack as the solver sees it: J_i (m_i x n), xdot_i (m_i)
 /// and the activation a_i (0 skips the task; equality tasks use 1).
 ///
-/// A regularised level (continuous task switching) has a weight w in [0, 1]:
-/// w = 0 omits it, w = 1 is the lecture's level, and for 0 < w < 1 (a set task
-/// in transition) the rest of the stack is solved twice, with the task fully
-/// on and with it omitted, and the two commands are blended,
-///   zeta = w zeta_on + (1 - w) zeta_off.
-/// zeta is then continuous in w, and each branch is the exact discrete
-/// algorithm, so nothing is amplified while a task fades (scaling only the
-/// projector, P -= w V V^T, would leave directions with singular values of
-/// order (1 - w) for the lower levels to invert). Up to kMaxBranchDepth
-/// transitions at the same time are blended; beyond that a transitioning task
-/// is taken as on (w >= 0.5) or off.
+/// A regularised level (continuous task switching) has a weight w in [0, 1]: w = 0 omits it,
+/// w = 1 is the lecture's level, and 0 < w < 1 marks a set task in transition. With t tasks in
+/// transition, of weights w_(1) >= ... >= w_(t) (and w_(0) = 1, w_(t+1) = 0), the command is the
+/// "layer-cake" blend of t + 1 discrete solves,
+///   zeta = sum_j (w_(j) - w_(j+1)) zeta(C_j),
+/// where configuration C_j has the j most active transitioning tasks on and the others off. Each
+/// task is on with total weight w_i; zeta is continuous in every weight (a configuration's
+/// coefficient vanishes exactly when two weights cross or a weight reaches 0 or 1); each branch is
+/// the exact discrete algorithm, so nothing is amplified while a task fades (scaling only the
+/// projector, P -= w V V^T, would leave directions with singular values of order (1 - w) for the
+/// lower levels to invert); and the cost is at most t + 1 solves of the levels from the first task
+/// in transition down (for one task in transition: the blend of the stack with it on and off).
+/// A term is active when a != 0 and, if regularised, w > 0; only active terms are read.
 struct TaskTerm {
   const Eigen::MatrixXd* J = nullptr;
   const Eigen::VectorXd* xdot = nullptr;
@@ -66,12 +73,22 @@ struct TaskTerm {
 
 /// How the solver factorised a level in the last solve (a diagnostic).
 enum class LevelMethod {
-  Skipped,          ///< inactive (a = 0 or weight 0)
-  Cholesky,         ///< Cholesky of the Gram matrix of the kept rows, rank certified
-  Eigen,            ///< eigen-decomposition of the Gram matrix (near a singularity)
-  Svd,              ///< Jacobi SVD (tasks of more than 8 rows)
+  Skipped,   ///< inactive (a = 0 or weight 0, or off in the configuration reported)
+  Cholesky,  ///< certified fast path: Cholesky of the Gram matrix of the kept rows (full rank)
+  Eigen,     ///< certified fast path: eigen-decomposition of the Gram matrix (rank deficient)
+  Svd,       ///< exact path: Jacobi SVD of Jbar (ill-conditioned, near the tolerance, large levels)
 };
 
+/// Short name of a LevelMethod ("skipped", "cholesky", "eigen", "svd"), for logs and reports.
+inline const char* levelMethodName(LevelMethod m) {
+  switch (m) {
+    case LevelMethod::Skipped: return "skipped";
+    case LevelMethod::Cholesky: return "cholesky";
+    case LevelMethod::Eigen: return "eigen";
+    case LevelMethod::Svd: return "svd";
+  }
+  return "unknown";
+}
 struct SolverOptions {
   /// Damping lambda >= 0 of the velocity update (same units as the singular
   /// values of J). 0: exact Moore-Penrose pseudo-inverse.
@@ -97,13 +114,20 @@ class RecursiveSolver {
   const SolverOptions& options() const { return options_; }
   /// Throws InvalidArgument for negative or non-finite values.
   void setOptions(const SolverOptions& options);
-  /// Rank of Jbar_i in the last solve (0 for skipped tasks).
+  /// Rank of Jbar_i in the last solve (0 for skipped tasks). With tasks in transition
+  /// (continuous switching) the per-level figures are those of the configuration with the
+  /// largest blend coefficient.
   int rank(int task) const { return levels_[static_cast<std::size_t>(task)].rank; }
-  /// Smallest kept singular value of Jbar_i in the last solve (0 if none); on the Cholesky
-  /// fast path a certified lower bound on it (within a factor sqrt(m)).
+  /// Smallest kept singular value of Jbar_i in the last solve (0 if none): exact on the SVD
+  /// path, a certified lower bound on the fast path (within a factor sqrt(m)).
   double minSingularValue(int task) const { return levels_[static_cast<std::size_t>(task)].min_sv; }
   /// Factorisation used for level `task` in the last solve.
   LevelMethod method(int task) const { return levels_[static_cast<std::size_t>(task)].method; }
+  /// The first level whose update made zeta non-finite (overflow) in the last solve, -1 if none.
+  int firstNonFiniteLevel() const { return first_nonfinite_; }
+  /// Tasks in transition (0 < w < 1) in the last solve, and the discrete solves it ran.
+  int transitions() const { return transitions_; }
+  int configurations() const { return configurations_; }
   /// The projector P_k = I - Q Q^T after the last solve (n x n), in the scaled
   /// coordinates xi = D^-1 zeta when column scales are set. Formed on request
   /// (it allocates nothing, but costs n^2 k): the loop itself never needs it.
@@ -134,50 +158,57 @@ class RecursiveSolver {
 
  private:
   static constexpr int kSmallTask = 8;
+  /// Largest bound tr(G) ||L^-1||_F^2 on cond(Jbar)^2 that the fast path accepts: the Gram
+  /// matrix then loses at most about eps * 1e6 ~ 2e-10 of relative accuracy.
+  static constexpr double kMaxCertifiedCondition2 = 1e6;
   using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSmallTask, kSmallTask>;
 
   struct Level {
     Level(int m, int n);
-    bool small;  // Gram-matrix path (m <= kSmallTask) or JacobiSVD
+    bool small;  // may take the certified fast path (m <= kSmallTask)
     int m;
     Eigen::MatrixXd Jbar;  // m x n: J P_(i-1)
     Eigen::MatrixXd JQ;    // m x n (first k columns used): J Q
-    // Gram path
-    Eigen::Matrix<double, kSmallTask, kSmallTask> factor_gram;  // G = Jbar Jbar^T (top-left m x m)
-    // Cholesky path: the factor (dropped rows replaced by unit rows), the reciprocals of its
-    // diagonal and the kept rows (perm), so that the level's directions can be formed later.
+    // Fast path: the factor L of the kept rows' Gram matrix, the reciprocals of its diagonal
+    // and the kept rows (perm), so that the level's directions can be formed later.
     Eigen::Matrix<double, kSmallTask, kSmallTask> factor;
-    std::array<double, kSmallTask> dinv{};
-    std::array<int, kSmallTask> perm{};
+    Eigen::Matrix<double, kSmallTask, kSmallTask> gram;  // G = Jbar Jbar^T (top-left m x m)
     Eigen::SelfAdjointEigenSolver<SmallMatrix> eig;
     Eigen::MatrixXd JtU;  // n x m: Jbar^T U (eigen path)
-    // SVD path
+    std::array<double, kSmallTask> dinv{};
+    std::array<int, kSmallTask> perm{};
+    // Exact path
     Eigen::JacobiSVD<Eigen::MatrixXd> svd;
-    Eigen::VectorXd residual, w, s;
+    Eigen::VectorXd residual, w;
     Eigen::MatrixXd Js;  // J D (scaled columns), when scales are set
     int rank = 0;
     double min_sv = 0.0;
     LevelMethod method = LevelMethod::Skipped;
   };
-  static constexpr int kMaxBranchDepth = 4;
-  struct Branch {
-    Eigen::VectorXd zeta;
-    Eigen::MatrixXd Q;
-    int k = 0;
+  // Running state of the recursion: zeta (or xi with column scales) and the basis Q (n x k, the
+  // first k columns of an n x n buffer); each level appends its own directions, increasing k.
+  struct Recursion {
+    Eigen::Ref<Eigen::VectorXd> zeta;
+    Eigen::MatrixXd& Q;
+    int& k;
   };
-  // Each level reads the basis Q (n x k, the first k columns of a preallocated n x n buffer)
-  // and appends its own directions, increasing k.
-  bool solveSmall(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot,
-                  Eigen::Ref<Eigen::VectorXd> xi, Eigen::MatrixXd& Q, int& k, double lambda2, bool need_basis);
+  static bool isActive(const TaskTerm& t) { return t.activation != 0.0 && !(t.regularized && t.weight <= 0.0); }
+  static bool inTransition(const TaskTerm& t) { return isActive(t) && t.regularized && t.weight < 1.0; }
+
+  // The levels from..end of one discrete configuration (tasks in transition on where on_[i]).
+  void runLevels(const TaskTerm* terms, std::size_t from, std::size_t end, Recursion r, bool reported,
+                 bool& rank_deficient);
+  // One level: project, factor (fast path or SVD), decide the rank, update zeta, extend Q.
+  void solveLevel(Level& L, const TaskTerm& t, Recursion r, bool need_basis);
+  bool solveCertified(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot,
+                      Recursion r, bool need_basis);
+  void project(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot, Recursion r);
+  bool solveByEigen(Level& L, Recursion r);
+  void solveBySvd(Level& L, Recursion r);
   static void formBasis(const Level& L, double* BT);
   void completeBasis() const;
-  void solveByEigen(Level& L, Eigen::Ref<Eigen::VectorXd> xi, Eigen::MatrixXd& Q, int& k, double lambda2);
-  void solveBySvd(Level& L, Eigen::Ref<Eigen::VectorXd> xi, Eigen::MatrixXd& Q, int& k, double lambda2);
-  void solveLevel(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot,
-                  Eigen::Ref<Eigen::VectorXd> xi, Eigen::MatrixXd& Q, int& k, double lambda2, bool need_basis);
-  bool runLevels(const TaskTerm* terms, std::size_t from, Eigen::Ref<Eigen::VectorXd> xi, Eigen::MatrixXd& Q, int& k,
-                 int depth, bool& rank_deficient);
   const Eigen::MatrixXd* termJacobian(Level& L, const TaskTerm& t);
+  void solveBlended(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd> zeta, bool& rank_deficient);
   static void checkOptions(const SolverOptions& options);
 
   int dof_;
@@ -189,8 +220,15 @@ class RecursiveSolver {
   mutable int k_ = 0;
   mutable int pending_level_ = -1;
   int last_active_ = -1;
+  int first_nonfinite_ = -1;
+  int transitions_ = 0, configurations_ = 0;
   mutable Eigen::MatrixXd P_;  // nullSpaceProjector(), formed on request
-  std::array<Branch, kMaxBranchDepth> branches_;  // per transition depth, preallocated
+  // Continuous switching: tasks in transition by decreasing weight, which are on in the
+  // configuration being solved, and the shared prefix (levels above the first task in transition).
+  std::vector<int> order_;
+  std::vector<char> on_;
+  Eigen::VectorXd prefix_zeta_, work_zeta_, blend_;
+  Eigen::MatrixXd prefix_Q_, work_Q_;
   Eigen::VectorXd scales_;
   bool scaled_ = false;
 };

@@ -1,0 +1,297 @@
+"""Numerics at any conditioning (issue 12): the solver against a truncated SVD of Jbar written
+out in numpy, strict priority under damping, every task's Jacobian against finite differences
+of its own sigma, and every equality task run closed loop."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import kinstack
+from conftest import load, rotation_log, rpy_matrix
+from sim_helpers import integrate
+
+TOL = 1e-6
+
+
+def truncated_pinv(A, tol=TOL, damping=0.0):
+    """pinv of the truncated SVD of A (singular values > tol kept); damped least squares over
+    the kept ones when damping > 0."""
+    U, s, Vt = np.linalg.svd(A, full_matrices=False)
+    keep = s > tol
+    f = s[keep] / (s[keep] ** 2 + damping**2) if damping > 0 else 1.0 / s[keep]
+    return Vt[keep].T @ np.diag(f) @ U[:, keep].T
+
+
+def lecture(tasks, n, tol=TOL, damping=0.0):
+    """Lecture 4, section 1.4, with the truncated SVD of each J_i P_(i-1)."""
+    zeta, P = np.zeros(n), np.eye(n)
+    for J, xdot, a in tasks:
+        if a == 0:
+            continue
+        Jbar = J @ P
+        zeta = zeta + truncated_pinv(Jbar, tol, damping) @ (a * xdot - J @ zeta)
+        P = P - truncated_pinv(Jbar, tol) @ Jbar
+    return zeta
+
+
+def matrix_with_singular_values(rng, m, n, s):
+    U, _ = np.linalg.qr(rng.normal(size=(m, m)))
+    V, _ = np.linalg.qr(rng.normal(size=(n, n)))
+    return U[:, : len(s)] @ np.diag(s) @ V[:, : len(s)].T
+
+
+def designed_singular_values(rng, r, norm, cond, tol):
+    """r singular values: the largest `norm`, the others log-uniform down to norm / cond, and in
+    30 % of the draws one of them placed just outside tol (1 +- 1e-6), within 1 % of it on either
+    side. The others keep 10 % away from tol: two singular values closer than that straddling the
+    truncation make the split itself ill-posed (any SVD's kept subspace then moves by
+    eps ||J|| / gap), whatever the algorithm."""
+    s = np.exp(rng.uniform(np.log(norm / cond), np.log(norm), r))
+    s[0] = norm
+    near = (s > 0.9 * tol) & (s < 1.1 * tol)
+    s[near] *= np.where(s[near] > tol, 1.25, 0.8)
+    if r > 1 and rng.random() < 0.3:
+        s[int(rng.integers(1, r))] = tol * (1.0 + rng.choice([-1.0, 1.0]) * rng.uniform(2e-6, 1e-2))
+    return np.sort(s)[::-1]
+
+
+def relative_error(z, ref):
+    return np.linalg.norm(z - ref) / max(np.linalg.norm(ref), 1e-300)
+
+
+@pytest.mark.parametrize("damping", [0.0, 1e-3])
+def test_one_level_equals_the_truncated_svd_at_any_scale_and_conditioning(rng, damping):
+    worst = 0.0
+    for trial in range(600):
+        m = int(rng.integers(1, 13))
+        n = int(rng.integers(max(m - 2, 1), 15))
+        r = int(rng.integers(1, min(m, n) + 1))
+        norm = 10.0 ** rng.uniform(-3, 3)
+        cond = 10.0 ** rng.uniform(0, 12)
+        s = designed_singular_values(rng, r, norm, cond, TOL)
+        J = matrix_with_singular_values(rng, m, n, s)
+        xdot = rng.normal(size=m) * norm
+        z = kinstack.solve([(J, xdot, 1.0)], damping=damping)
+        ref = truncated_pinv(J, TOL, damping) @ xdot
+        err = relative_error(z, ref)
+        worst = max(worst, err)
+        assert err < 1e-6, (trial, m, n, s, err)
+    assert worst > 0.0  # the comparison was not vacuous
+
+
+def test_stacks_of_ill_conditioned_levels_equal_the_recursion_with_truncated_svds(rng):
+    for trial in range(300):
+        n = int(rng.integers(4, 13))
+        tasks = []
+        for _ in range(int(rng.integers(2, 5))):
+            m = int(rng.integers(1, 9))
+            r = int(rng.integers(1, min(m, n) + 1))
+            s = designed_singular_values(rng, r, 10.0 ** rng.uniform(-1, 2), 10.0 ** rng.uniform(0, 6), TOL)
+            tasks.append((matrix_with_singular_values(rng, m, n, s), rng.normal(size=m), 1.0))
+        z = kinstack.solve(tasks)
+        ref = lecture(tasks, n)
+        assert relative_error(z, ref) < 1e-6, trial
+
+
+def test_exactly_rank_deficient_scaled_jacobians_give_the_least_squares_residual(rng):
+    # J = scale * A (3x2) B (2x7): rank 2 whatever the scale; the residual must be the SVD's.
+    for scale in (1.0, 30.0, 1000.0):
+        for _ in range(100):
+            J = scale * rng.normal(size=(3, 2)) @ rng.normal(size=(2, 7))
+            xdot = rng.normal(size=3)
+            z = kinstack.solve([(J, xdot, 1.0)])
+            best = np.linalg.norm(J @ truncated_pinv(J) @ xdot - xdot)
+            assert np.linalg.norm(J @ z - xdot) <= best * (1 + 1e-9) + 1e-12
+            assert relative_error(z, truncated_pinv(J) @ xdot) < 1e-6
+
+
+@pytest.mark.parametrize("tolerance", [1e-8, 1e-10, 1e-12])
+def test_a_singular_arm_on_a_tilted_base_is_rank_deficient_at_small_tolerances(rng, tolerance):
+    dh = np.array([[0, 0, 0.5, 0], [0, 0, 0.4, 0], [0, 0, 0.3, 0]], dtype=float)
+    robot = kinstack.Robot.from_dh(dh, base="fixed")
+    J = robot.jacobian(np.array([0, 0, 0, 0.3, 0.2, 0.1]), np.zeros(3))
+    assert np.linalg.svd(J, compute_uv=False)[2] < 1e-15  # singular at q = 0
+    for _ in range(20):
+        xdot = rng.normal(size=6)
+        z = kinstack.solve([(J, xdot, 1.0)], tolerance=tolerance)
+        np.testing.assert_allclose(z, truncated_pinv(J, tolerance) @ xdot, rtol=1e-9, atol=1e-12)
+        assert np.linalg.norm(J @ z - xdot) <= np.linalg.norm(xdot)  # never worse than zero
+
+
+# --- strict priority under damping -------------------------------------------------------
+
+
+def test_tasks_below_a_stack_that_uses_every_dof_change_nothing_damped_or_not(rng):
+    checked = 0
+    for trial in range(300):
+        n = int(rng.integers(3, 11))
+        damping = float(rng.choice([0.0, 1e-4, 1e-3, 0.05]))
+        # Upper levels that use all n DOF, some of them nearly singular (singular values
+        # down to 10 tolerances) or rank deficient.
+        upper, used = [], 0
+        while used < n:
+            m = int(rng.integers(1, n - used + 2))
+            r = min(m, n - used) if rng.random() < 0.7 else max(1, min(m, n - used) - 1)
+            s = designed_singular_values(rng, r, 10.0 ** rng.uniform(-1, 1), 10.0 ** rng.uniform(0, 5), 10 * TOL)
+            upper.append((matrix_with_singular_values(rng, m, n, s), rng.normal(size=m), 1.0))
+            used += r
+        lower = [(rng.normal(size=(k, n)) * 10.0 ** rng.uniform(-2, 2), rng.normal(size=k), 1.0) for k in (1, 3, 6)]
+        base = kinstack.solve(upper, damping=damping)
+        if np.linalg.matrix_rank(np.vstack([J for J, _, _ in upper]), tol=TOL) < n:
+            continue  # the upper levels did not use every DOF after all
+        checked += 1
+        for extra in range(1, 4):
+            z = kinstack.solve(upper + lower[:extra], damping=damping)
+            assert relative_error(z, base) < 1e-9, (trial, damping, extra)
+    assert checked > 150  # most draws did use every DOF
+
+
+def test_issue_reproducer_arm7_near_singular_pose_damped():
+    robot = load("arm7")
+    q = np.array([1.570871, -0.000107, 1.570891, 5.7e-05, -0.000159, 0.000154, 0.000229])
+    eta = np.zeros(6)
+    goal = robot.ee_pose(eta, q).copy()
+    goal[0, 3] += 0.05
+    for damping in (0.0, 1e-3):
+        results = []
+        for extra in (False, True):
+            stack = [kinstack.tasks.Pose(goal, 1.0), kinstack.tasks.JointPosition(0, 0.3, 1.0)]
+            if extra:
+                stack.append(kinstack.tasks.Configuration(np.full(7, 0.4), 1.0))
+            ctrl = kinstack.TaskPriority(robot, stack, damping=damping)
+            results.append(ctrl.update(eta, q).copy())
+            # ... and the command is the lecture's recursion with truncated SVDs.
+            ref = lecture([(t.jacobian, t.desired_velocity, 1.0) for t in stack], robot.dof, damping=damping)
+            assert relative_error(results[-1], ref) < 1e-6
+        assert relative_error(results[1], results[0]) < 1e-9
+
+
+def test_strict_priority_on_singular_robot_poses(rng):
+    # Random stacks on the shipped robots at configurations where the tip Jacobian is singular
+    # (every joint at 0 or pi/2): levels that use every DOF are not disturbed by lower levels.
+    for name in ("arm7", "planar3", "girona500_arm"):
+        robot = load(name, base="planar")
+        for trial in range(30):
+            q = rng.choice([0.0, math.pi / 2], size=robot.n_joints) + rng.normal(scale=1e-4, size=robot.n_joints)
+            eta = np.concatenate([rng.normal(size=3), [0, 0], rng.normal(size=1)])
+            goal = robot.ee_pose(eta, q).copy()
+            goal[:3, 3] += rng.normal(scale=0.05, size=3)
+            damping = float(rng.choice([0.0, 1e-3]))
+            upper = [kinstack.tasks.Pose(goal, 1.0), kinstack.tasks.Configuration(np.zeros(robot.n_joints), 1.0)]
+            for j in range(robot.n_joints):
+                upper.append(kinstack.tasks.JointPosition(j, 0.1, 1.0))
+            base = kinstack.TaskPriority(robot, upper, damping=damping).update(eta, q).copy()
+            lower = [kinstack.tasks.BaseHeading(0.3, 1.0), kinstack.tasks.Position(goal[:3, 3] + 0.2, 1.0)]
+            full = kinstack.TaskPriority(robot, upper + lower, damping=damping).update(eta, q)
+            assert relative_error(full, base) < 1e-9, (name, trial)
+
+
+# --- every task's Jacobian against finite differences of its own sigma ----------------------
+
+
+def motion(robot, eta, zeta):
+    """d(eta)/dt and dq/dt under the quasi-velocities zeta (first order, from the conventions)."""
+    R = rpy_matrix(*eta[3:])
+    d_eta = np.zeros(6)
+    for k, axis in enumerate(robot.base_axes):
+        if axis in ("roll", "pitch", "yaw"):
+            d_eta[3 + ("roll", "pitch", "yaw").index(axis)] += zeta[k]
+        else:
+            d_eta[:3] += R[:, "xyz".index(axis)] * zeta[k]
+    return d_eta, zeta[robot.n_base :]
+
+
+def sigma_rate(robot, sigma, eta, q, zeta, h=1e-6):
+    """Central difference of sigma along the motion zeta; sigma returns a vector, or a rotation
+    matrix whose rate is the angular velocity."""
+    d_eta, d_q = motion(robot, eta, zeta)
+    plus, minus = sigma(eta + h * d_eta, q + h * d_q), sigma(eta - h * d_eta, q - h * d_q)
+    if isinstance(plus, tuple):  # (vector, rotation)
+        return np.concatenate([(plus[0] - minus[0]) / (2 * h), rotation_log(plus[1] @ minus[1].T) / (2 * h)])
+    if plus.shape == (3, 3):
+        return rotation_log(plus @ minus.T) / (2 * h)
+    return (np.atleast_1d(plus) - np.atleast_1d(minus)) / (2 * h)
+
+
+def task_catalogue(robot, eta, q):
+    """(task, sigma(eta, q)) for every built-in task kind."""
+    T = robot.ee_pose(eta, q)
+    tip = lambda e, qq: robot.ee_pose(e, qq)[:3, 3]  # noqa: E731
+    center = T[:3, 3] + np.array([0.2, -0.1, 0.15])
+    items = [
+        (kinstack.tasks.Position(T[:3, 3] + 0.1, 1.0), tip),
+        (kinstack.tasks.Orientation(np.eye(3), 1.0), lambda e, qq: robot.ee_pose(e, qq)[:3, :3]),
+        (kinstack.tasks.Pose(np.eye(4), 1.0), lambda e, qq: (robot.ee_pose(e, qq)[:3, 3], robot.ee_pose(e, qq)[:3, :3])),
+        (kinstack.tasks.Obstacle(center, 0.05, 0.3, 0.4), tip),
+        (kinstack.tasks.Obstacle(center, 0.05, 0.3, 0.4, one_row=True), lambda e, qq: np.linalg.norm(tip(e, qq) - center)),
+    ]
+    if robot.n_joints:
+        j = robot.n_joints - 1
+        items += [
+            (kinstack.tasks.JointPosition(j, 0.0, 1.0), lambda e, qq: qq[j]),
+            (kinstack.tasks.Configuration(np.zeros(robot.n_joints), 1.0), lambda e, qq: qq),
+            (kinstack.tasks.JointLimit(j, 0.05, 0.1, lower=-4.0, upper=4.0), lambda e, qq: qq[j]),
+        ]
+    if any(a in robot.base_axes for a in "xyz"):
+        items.append((kinstack.tasks.BasePosition(np.zeros(3), 1.0), lambda e, qq: e[:3]))
+    if "yaw" in robot.base_axes:
+        items.append((kinstack.tasks.BaseHeading(0.0, 1.0), lambda e, qq: e[5]))
+    return items
+
+
+@pytest.mark.parametrize("name", ["girona500_arm", "arm7", "planar3"])
+@pytest.mark.parametrize("base", ["fixed", "planar", "girona500", "floating"])
+def test_every_task_jacobian_is_the_rate_of_its_sigma(rng, name, base):
+    robot = load(name, base=base)
+    for _ in range(5):
+        eta = np.concatenate([rng.uniform(-1, 1, 3), rng.uniform(-0.4, 0.4, 2), rng.uniform(-3, 3, 1)])
+        q = rng.uniform(-1.0, 1.0, robot.n_joints)
+        for task, sigma in task_catalogue(robot, eta, q):
+            kinstack.TaskPriority(robot, [task]).update(eta, q)
+            for _ in range(3):
+                zeta = rng.normal(size=robot.dof)
+                expected = sigma_rate(robot, sigma, eta, q, zeta)
+                got = task.jacobian @ zeta
+                assert np.allclose(got, expected, atol=1e-6 * (1 + np.abs(expected).max())), (task.name, got, expected)
+
+
+# --- every equality task closed loop --------------------------------------------------------
+
+
+def closed_loop(robot, tasks, eta, q, steps=400, dt=0.02):
+    ctrl = kinstack.TaskPriority(robot, tasks)
+    for _ in range(steps):
+        zeta = ctrl.update(eta, q)
+        eta, q = integrate(robot, eta, q, zeta, dt)
+    ctrl.update(eta, q)
+    return [np.linalg.norm(t.error) for t in tasks]
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda T, n: kinstack.tasks.Position(T[:3, 3] + [0.15, -0.1, 0.1], 2.0),
+        lambda T, n: kinstack.tasks.Orientation(T[:3, :3] @ rpy_matrix(0.3, -0.2, 0.4), 2.0),
+        lambda T, n: kinstack.tasks.Pose(
+            np.block([[T[:3, :3] @ rpy_matrix(0.2, 0.1, -0.3), (T[:3, 3] + [0.1, 0.1, -0.05])[:, None]], [np.zeros((1, 3)), np.ones((1, 1))]]), 2.0
+        ),
+        lambda T, n: kinstack.tasks.JointPosition(1, 0.7, 2.0),
+        lambda T, n: kinstack.tasks.Configuration(np.linspace(-0.5, 0.5, n), 2.0),
+        lambda T, n: kinstack.tasks.BasePosition([0.5, -0.4, 0.3], 2.0),
+        lambda T, n: kinstack.tasks.BaseHeading(1.0, 2.0),
+    ],
+    ids=["position", "orientation", "pose", "joint_position", "configuration", "base_position", "base_heading"],
+)
+def test_every_equality_task_converges_closed_loop(make):
+    robot = load("arm7", base="floating")
+    eta = np.array([0.1, 0.2, 0.3, 0.1, -0.1, 0.2])
+    q = np.array([0.1, 0.5, -0.2, -1.2, 0.3, 0.8, 0.1])
+    task = make(robot.ee_pose(eta, q), robot.n_joints)
+    kinstack.TaskPriority(robot, [task]).update(eta, q)
+    initial = np.linalg.norm(task.error)
+    assert initial > 0.05
+    (final,) = closed_loop(robot, [task], eta, q)
+    assert final < 1e-4 * initial, (task.name, initial, final)
