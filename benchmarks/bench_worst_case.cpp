@@ -35,28 +35,43 @@ double percentile(std::vector<double>& v, double p) {
   return v[static_cast<std::size_t>(k)];
 }
 
-// Times `cycles` updates at states that stay within 1e-6 of q (so every task keeps its state).
-Figures measure(const std::string& name, TaskPriority& ctrl, const Vector6d& eta, const Eigen::VectorXd& q,
-                long cycles) {
+// One case: a controller and the state it is timed at (within 1e-8 of q, so that every task
+// keeps its state).
+struct Case {
+  std::string name;
+  std::shared_ptr<TaskPriority> ctrl;
+  Vector6d eta;
   std::vector<Eigen::VectorXd> qs;
-  for (int k = 0; k < 64; ++k) qs.push_back(q + Eigen::VectorXd::Constant(q.size(), 1e-8 * k));
-  for (int k = 0; k < 1000; ++k) ctrl.update(eta, qs[static_cast<std::size_t>(k & 63)]);  // warm up
-  std::vector<double> t(static_cast<std::size_t>(cycles));
-  Eigen::VectorXd zeta(ctrl.model().dof());
+  std::vector<double> t;
+};
+
+Case makeCase(const std::string& name, std::shared_ptr<TaskPriority> ctrl, const Vector6d& eta,
+              const Eigen::VectorXd& q) {
+  Case c{name, std::move(ctrl), eta, {}, {}};
+  for (int k = 0; k < 64; ++k) c.qs.push_back(q + Eigen::VectorXd::Constant(q.size(), 1e-8 * k));
+  for (int k = 0; k < 1000; ++k) c.ctrl->update(eta, c.qs[static_cast<std::size_t>(k & 63)]);  // warm up
+  return c;
+}
+
+void run(Case& c, long cycles, Eigen::VectorXd& zeta) {
   for (long k = 0; k < cycles; ++k) {
     const auto t0 = std::chrono::steady_clock::now();
-    ctrl.update(eta, qs[static_cast<std::size_t>(k & 63)], zeta);
+    c.ctrl->update(c.eta, c.qs[static_cast<std::size_t>(k & 63)], zeta);
     const auto t1 = std::chrono::steady_clock::now();
-    t[static_cast<std::size_t>(k)] = std::chrono::duration<double, std::micro>(t1 - t0).count();
+    c.t.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
   }
-  Figures f{name, 0, 0, 0, 0, ctrl.solver().transitions(), ctrl.solver().configurations(), ""};
-  for (int i = 0; i < ctrl.solver().numTasks(); ++i) f.methods += "-ces"[static_cast<int>(ctrl.solver().method(i))];
-  f.max = *std::max_element(t.begin(), t.end());
-  f.p999 = percentile(t, 0.999);
-  f.p99 = percentile(t, 0.99);
-  f.median = percentile(t, 0.5);
+}
+
+Figures figures(Case& c) {
+  const RecursiveSolver& solver = c.ctrl->solver();
+  Figures f{c.name, 0, 0, 0, 0, solver.transitions(), solver.configurations(), ""};
+  for (int i = 0; i < solver.numTasks(); ++i) f.methods += "-ces"[static_cast<int>(solver.method(i))];
+  f.max = *std::max_element(c.t.begin(), c.t.end());
+  f.p999 = percentile(c.t, 0.999);
+  f.p99 = percentile(c.t, 0.99);
+  f.median = percentile(c.t, 0.5);
   std::printf("%-34s median %6.2f us  p99 %6.2f  p99.9 %6.2f  max %7.2f  transitions %d  solves %d  paths %s\n",
-              name.c_str(), f.median, f.p99, f.p999, f.max, f.transitions, f.configurations, f.methods.c_str());
+              f.name.c_str(), f.median, f.p99, f.p999, f.max, f.transitions, f.configurations, f.methods.c_str());
   return f;
 }
 
@@ -85,43 +100,58 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--cycles") == 0 && i + 1 < argc) cycles = std::atol(argv[++i]);
     if (std::strcmp(argv[i], "--json") == 0 && i + 1 < argc) json = argv[++i];
   }
-  std::vector<Figures> all;
+  std::vector<Case> cases;
   // Joint-limit band: activation 0.1, deactivation 0.2 from the limit; obstacle band 0.35-0.45 [m].
   const std::vector<double> active(7, 0.05), in_band{0.11, 0.125, 0.14, 0.155, 0.17, 0.18, 0.19};
+  auto controller = [](const Placed& s, Switching mode) {
+    ControllerOptions o;
+    o.switching = mode;
+    return std::make_shared<TaskPriority>(s.p.model, s.p.tasks, o);
+  };
   {
     Placed s = placed(active, 0.3);
-    TaskPriority ctrl(s.p.model, s.p.tasks);
-    all.push_back(measure("discrete_all_set_tasks_active", ctrl, s.p.eta, s.p.q, cycles));
+    cases.push_back(makeCase("discrete_all_set_tasks_active", controller(s, Switching::Discrete), s.p.eta, s.p.q));
   }
   for (int t = 1; t <= 8; ++t) {
     // t tasks in transition: the first t of (7 joint limits, obstacle) in their bands, the others active.
     std::vector<double> depth = active;
     for (int j = 0; j < std::min(t, 7); ++j) depth[static_cast<std::size_t>(j)] = in_band[static_cast<std::size_t>(j)];
     Placed s = placed(depth, t == 8 ? 0.40 : 0.3);
-    ControllerOptions o;
-    o.switching = Switching::Continuous;
-    TaskPriority ctrl(s.p.model, s.p.tasks, o);
-    all.push_back(measure("continuous_" + std::to_string(t) + "_in_transition", ctrl, s.p.eta, s.p.q, cycles));
+    cases.push_back(makeCase("continuous_" + std::to_string(t) + "_in_transition", controller(s, Switching::Continuous),
+                             s.p.eta, s.p.q));
+  }
+  {
+    // The same 8 tasks in transition with the weights in the reverse stack order.
+    std::vector<double> depth(in_band.rbegin(), in_band.rend());
+    Placed s = placed(depth, 0.36);
+    cases.push_back(makeCase("continuous_8_reverse_order", controller(s, Switching::Continuous), s.p.eta, s.p.q));
   }
   {
     bench::Problem p = bench::mobile10();
-    TaskPriority ctrl(p.model, p.tasks);
-    all.push_back(measure("typical_discrete", ctrl, p.eta, p.q, cycles));
-  }
-  {
+    cases.push_back(makeCase("typical_discrete", std::make_shared<TaskPriority>(p.model, p.tasks), p.eta, p.q));
     // Exact path: the pose task alone, well conditioned, then at a singular arm configuration
-    // (elbow stretched, wrist axes aligned).
-    bench::Problem p = bench::mobile10();
+    // (elbow stretched, wrist axes aligned), and the whole stack there.
     std::vector<TaskPriority::TaskPtr> pose{p.tasks.back()};
-    TaskPriority ctrl(p.model, pose);
-    all.push_back(measure("pose_well_conditioned", ctrl, p.eta, p.q, cycles));
     Eigen::VectorXd singular = Eigen::VectorXd::Zero(7);
     singular[0] = 0.3;
-    TaskPriority ctrl2(p.model, pose);
-    all.push_back(measure("pose_singular", ctrl2, p.eta, singular, cycles));
-    TaskPriority ctrl3(p.model, p.tasks);
-    all.push_back(measure("stack_singular", ctrl3, p.eta, singular, cycles));
+    cases.push_back(makeCase("pose_well_conditioned", std::make_shared<TaskPriority>(p.model, pose), p.eta, p.q));
+    cases.push_back(makeCase("pose_singular", std::make_shared<TaskPriority>(p.model, pose), p.eta, singular));
+    bench::Problem p2 = bench::mobile10();
+    cases.push_back(makeCase("stack_singular", std::make_shared<TaskPriority>(p2.model, p2.tasks), p2.eta, singular));
   }
+  // Rounds over every case in turn, so that load from elsewhere on the machine spreads evenly.
+  const int rounds = 20;
+  Eigen::VectorXd zeta(10);
+  for (auto& c : cases) c.t.reserve(static_cast<std::size_t>(cycles));
+  for (int r = 0; r < rounds; ++r) {
+    for (auto& c : cases) run(c, cycles / rounds, zeta);
+  }
+  std::vector<Figures> all;
+  for (auto& c : cases) all.push_back(figures(c));
+  const double base = all[0].median;
+  std::printf("worst continuous / discrete (median): %.2f\n",
+              std::max_element(all.begin() + 1, all.begin() + 10,
+                               [](const Figures& a, const Figures& b) { return a.median < b.median; })->median / base);
   if (!json.empty()) {
     std::ofstream out(json);
     out << "{\n  \"cycles\": " << cycles << ",\n  \"cases\": {\n";

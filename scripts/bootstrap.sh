@@ -31,7 +31,12 @@ if [[ ! -x "$PY" ]]; then
   python3 -m venv "$ROOT/.venv"
 fi
 
-pip_quiet() { "$PY" -m pip install -q --disable-pip-version-check "$@" 2>&1 | grep -v "^WARNING: Location" || true; }
+# pip's own exit status decides (the filter only drops a noisy warning line).
+pip_quiet() {
+  local rc=0
+  "$PY" -m pip install -q --disable-pip-version-check "$@" > >(grep -v "^WARNING: Location" || true) 2>&1 || rc=$?
+  if ((rc)); then echo "[bootstrap] pip install failed (exit $rc): $*" >&2; return "$rc"; fi
+}
 
 # Dependencies: reinstalled only when the requirement lists change.
 REQS="scikit-build-core>=0.10 pybind11>=3.0 numpy>=1.22 matplotlib>=3.5"
@@ -59,8 +64,7 @@ SRC_HASH="$(hash_sources 2>/dev/null || echo unknown)"
 PROJ_STAMP="$ROOT/.venv/.kinstack-build"
 if [[ ! -f "$PROJ_STAMP" ]] || [[ "$(cat "$PROJ_STAMP")" != "$SRC_HASH" ]] || ! "$PY" -c "import kinstack" 2>/dev/null; then
   echo "[bootstrap] building and installing kinstack into .venv"
-  "$PY" -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps "$ROOT" 2>&1 \
-    | grep -v "^WARNING: Location" || true
+  pip_quiet --no-build-isolation --no-deps "$ROOT"
   "$PY" -c "import kinstack"
   echo "$SRC_HASH" > "$PROJ_STAMP"
 fi

@@ -85,6 +85,10 @@ void bindRobot(py::module_& m);
 void bindTasks(py::module_& m);
 void bindController(py::module_& m);
 
+/// An activation returned by Python code: a real number (float, int, numpy scalar or 0-d
+/// array); InvalidArgument naming `what` and the type received otherwise (str, None, arrays).
+double activationValue(const py::handle& obj, const char* what);
+
 /// Eigen copies of a numpy input, with kinstack's shape messages.
 Eigen::Vector3d vector3(const py::object& obj, const char* what);
 Eigen::VectorXd vectorX(const py::object& obj, const char* what, Eigen::Index expected);

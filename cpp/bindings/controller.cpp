@@ -20,6 +20,25 @@ const char* statusName(Status s) {
   return "unknown";
 }
 
+// The conflict report as Python sees it: one small object per level, with the task's name.
+struct LevelReportView {
+  std::string name;
+  LevelReport r;
+  std::string method;
+};
+
+std::string statusDetail(const TaskPriority& c) {
+  std::string s = statusName(c.status());
+  const int i = c.firstRankDeficientLevel();
+  if (i >= 0 && !isFailure(c.status())) {
+    const LevelReport& r = c.report()[static_cast<std::size_t>(i)];
+    s += ": first rank-deficient level is task " + std::to_string(i) + " ('" +
+         c.tasks()[static_cast<std::size_t>(i)]->name() + "'), rank " + std::to_string(r.rank) + " of " +
+         std::to_string(std::min(r.rows, c.model().dof())) + " rows";
+  }
+  return s;
+}
+
 Eigen::VectorXd solveStack(const py::sequence& tasks, double damping, double tolerance) {
   if (py::len(tasks) == 0) throw InvalidArgument("solve: the task list is empty");
   std::vector<Eigen::MatrixXd> Js;
@@ -36,7 +55,7 @@ Eigen::VectorXd solveStack(const py::sequence& tasks, double damping, double tol
     Js.push_back(matrixX(t[0], (what + " J").c_str(), -1, n));
     n = Js.back().cols();
     xs.push_back(vectorX(t[1], (what + " xdot").c_str(), Js.back().rows()));
-    as.push_back(t[2].cast<double>());
+    as.push_back(activationValue(t[2], (what + " activation").c_str()));
     checks::finite((what + " J").c_str(), Js.back());
     checks::finite((what + " xdot").c_str(), xs.back());
     if (!std::isfinite(as.back())) throw NonFiniteError(what + ": activation must be finite");
@@ -122,15 +141,46 @@ The extended recursive task-priority algorithm (lecture 4, section 1.4) on expli
 Args:
     tasks: sequence of ``(J, xdot, a)`` in priority order (first = highest), ``J`` of shape
         ``(m_i, n)``, ``xdot`` ``(m_i,)``, activation ``a`` (0 omits the task).
-    damping: lambda >= 0. 0: Moore-Penrose pseudo-inverse (the numbers of the truncated SVD).
-        > 0: damped least squares ``V diag(s / (s^2 + lambda^2)) U^T`` in the velocity update,
-        while the null-space projector stays exact.
+    damping: lambda >= 0. 0: Moore-Penrose pseudo-inverse of the truncated SVD. > 0: damped
+        least squares ``V_r diag(s / (s^2 + lambda^2)) U_r^T`` over the kept singular values in
+        the velocity update, while the null-space projector stays exact (strict priority).
     tolerance: singular values <= tolerance count as zero (default 1e-6).
+
+The rank decision and the result are those of a truncated SVD of each ``J_i P_(i-1)``, to
+rounding, at any scale and conditioning (fast Gram-matrix paths are used only where a
+rounding-aware certificate proves them exact; otherwise a Jacobi SVD).
 
 Returns:
     ``zeta`` (n,) with ``zeta_i = zeta_(i-1) + pinv(J_i P_(i-1)) (a_i xdot_i - J_i zeta_(i-1))``,
     ``P_i = P_(i-1) - pinv(J_i P_(i-1)) J_i P_(i-1)``.
 )doc");
+
+  py::class_<LevelReportView>(m, "LevelReport", R"doc(
+One level of the conflict report (:meth:`TaskPriority.report`).
+
+Attributes:
+    name: the task's name. active: taken into account (a != 0). activation: a as returned.
+    rows: m. rank: rank of J P (0 when skipped). min_singular_value: smallest kept singular value
+    of J P (a certified lower bound on the fast paths). requested: (m,) a xdot. achieved: (m,)
+    J zeta. residual: |requested - achieved| (0 when inactive). method: solver path,
+    ``"skipped"``, ``"cholesky"``, ``"eigen"`` or ``"svd"``.
+)doc")
+      .def_readonly("name", &LevelReportView::name)
+      .def_property_readonly("active", [](const LevelReportView& v) { return v.r.active; })
+      .def_property_readonly("activation", [](const LevelReportView& v) { return v.r.activation; })
+      .def_property_readonly("rows", [](const LevelReportView& v) { return v.r.rows; })
+      .def_property_readonly("rank", [](const LevelReportView& v) { return v.r.rank; })
+      .def_property_readonly("min_singular_value", [](const LevelReportView& v) { return v.r.min_singular_value; })
+      .def_property_readonly("requested", [](const LevelReportView& v) { return v.r.requested; })
+      .def_property_readonly("achieved", [](const LevelReportView& v) { return v.r.achieved; })
+      .def_property_readonly("residual", [](const LevelReportView& v) { return v.r.residual; })
+      .def_readonly("method", &LevelReportView::method)
+      .def("__repr__", [](const LevelReportView& v) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "active=%s, a=%g, rank=%d/%d, residual=%.3g, path=%s)", v.r.active ? "True" : "False",
+                      v.r.activation, v.r.rank, v.r.rows, v.r.residual, v.method.c_str());
+        return "LevelReport('" + v.name + "', " + buf;
+      });
 
   py::classh<TaskPriority>(m, "TaskPriority", R"doc(
 Task-priority controller of a robot.
@@ -146,9 +196,10 @@ Args:
     tolerance: singular values <= tolerance count as zero.
     switching: ``"discrete"`` (the lecture's activation functions) or ``"continuous"``: set-task
         activations ramp smoothly (smoothstep) across the band between their activation and
-        deactivation thresholds, and while a task is in transition (0 < |a| < 1) the rest of the
-        stack is solved with it on and with it off and the commands are blended with |a|, so the
-        command does not jump when a task switches.
+        deactivation thresholds, and with t tasks in transition (0 < |a| < 1) the command is a
+        blend of t + 1 discrete solves (the j most active on, coefficients given by the sorted
+        activations), so the command does not jump when a task switches and the cost grows
+        linearly with t.
 
 Each :meth:`update` refreshes every task's Jacobian, desired velocity and activation from the
 current state, then runs the recursion.
@@ -180,6 +231,31 @@ current state, then runs the recursion.
       .def_property_readonly("zeta", [](const TaskPriority& c) { return c.zeta(); }, "zeta of the last update.")
       .def_property_readonly("status", [](const TaskPriority& c) { return statusName(c.status()); },
                              "Outcome of the last update: 'ok', 'rank_deficient', 'saturated', ...")
+      .def_property_readonly("status_detail", &statusDetail,
+                             "The status, and for 'rank_deficient' the first rank-deficient level (task, rank, rows).")
+      .def_property_readonly(
+          "first_rank_deficient",
+          [](const TaskPriority& c) -> py::object {
+            if (c.firstRankDeficientLevel() < 0) return py::none();
+            return py::int_(c.firstRankDeficientLevel());
+          },
+          "Index of the first active task that was rank deficient in the last update, or None.")
+      .def(
+          "report",
+          [](const TaskPriority& c) {
+            std::vector<LevelReportView> out;
+            for (std::size_t i = 0; i < c.report().size(); ++i) {
+              out.push_back({c.tasks()[i]->name(), c.report()[i], levelMethodName(c.report()[i].method)});
+            }
+            return out;
+          },
+          R"doc(
+The conflict report of the last update: one :class:`kinstack.LevelReport` per task, in stack
+order, saying what each level asked for (``requested = a xdot``), what it got (``achieved = J
+zeta``, with the recursion's command before the uniform velocity scaling), the residual norm, the
+rank and smallest kept singular value of ``J P`` and the solver path. A level whose residual is
+large while ``rank < rows`` lost to the levels above it.
+)doc")
       .def_property_readonly("velocity_scale", &TaskPriority::velocityScale,
                              "Uniform scale (<= 1) applied by max_velocity in the last update.")
       .def_property_readonly("tasks", &TaskPriority::tasks, "The tasks, in priority order.")

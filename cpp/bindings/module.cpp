@@ -82,6 +82,26 @@ Array asArray(const py::object& obj, const char* what) {
 
 Eigen::Vector3d vector3(const py::object& obj, const char* what) { return vectorView(asArray(obj, what), what, 3); }
 
+double activationValue(const py::handle& obj, const char* what) {
+  // bool is an int in Python; str would convert through float(), which is not meant here.
+  const bool number = PyFloat_Check(obj.ptr()) || PyLong_Check(obj.ptr()) ||
+                      (py::isinstance<py::array>(obj) && py::reinterpret_borrow<py::array>(obj).ndim() == 0 &&
+                       py::reinterpret_borrow<py::array>(obj).dtype().kind() != 'U' &&
+                       py::reinterpret_borrow<py::array>(obj).dtype().kind() != 'O') ||
+                      (PyNumber_Check(obj.ptr()) && !PyUnicode_Check(obj.ptr()) && !PyBytes_Check(obj.ptr()) &&
+                       !py::isinstance<py::array>(obj) && PyObject_HasAttrString(obj.ptr(), "__float__"));
+  if (!number) {
+    throw InvalidArgument(std::string(what) + " must be a real number, received an object of type " +
+                          Py_TYPE(obj.ptr())->tp_name);
+  }
+  const double v = PyFloat_AsDouble(obj.ptr());
+  if (v == -1.0 && PyErr_Occurred()) {
+    PyErr_Clear();
+    throw InvalidArgument(std::string(what) + " must be a real number, received " + std::string(py::str(obj)));
+  }
+  return v;
+}
+
 Eigen::VectorXd vectorX(const py::object& obj, const char* what, Eigen::Index expected) {
   return vectorView(asArray(obj, what), what, expected);
 }

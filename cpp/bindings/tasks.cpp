@@ -33,7 +33,7 @@ class PyTask : public Task, public py::trampoline_self_life_support {
     const std::string prefix = "custom task '" + name() + "': ";
     J_ = matrixX(t[0], (prefix + "J").c_str(), dim(), model.dof());
     xdot_ = vectorX(t[1], (prefix + "xdot").c_str(), dim());
-    activation_ = t[2].cast<double>();
+    activation_ = activationValue(t[2], (prefix + "compute() activation").c_str());
     error_ = t.size() == 4 ? vectorX(t[3], (prefix + "error").c_str(), -1) : xdot_;
   }
 };

@@ -49,9 +49,21 @@ RecursiveSolver::RecursiveSolver(int dof, const std::vector<int>& task_dims, Sol
   P_ = Eigen::MatrixXd::Identity(dof, dof);
   scales_ = Eigen::VectorXd::Ones(dof);
   order_.assign(levels_.size(), 0);
+  reported_.assign(levels_.size(), LevelInfo{});
+  snapshots_.resize(levels_.size());
+  for (auto& sn : snapshots_) {
+    sn.zeta = Eigen::VectorXd::Zero(dof);
+    sn.Q = Eigen::MatrixXd::Zero(dof, dof);
+    sn.coords.general.assign(static_cast<std::size_t>(dof), 0);
+    sn.coords.zeroed.assign(static_cast<std::size_t>(dof), 0);
+  }
   on_.assign(levels_.size(), 1);
-  prefix_zeta_ = work_zeta_ = blend_ = Eigen::VectorXd::Zero(dof);
-  prefix_Q_ = work_Q_ = Eigen::MatrixXd::Zero(dof, dof);
+  work_zeta_ = blend_ = Eigen::VectorXd::Zero(dof);
+  work_Q_ = Eigen::MatrixXd::Zero(dof, dof);
+  for (Coordinates* c : {&coords_, &work_coords_}) {
+    c->general.assign(static_cast<std::size_t>(dof), 0);
+    c->zeroed.assign(static_cast<std::size_t>(dof), 0);
+  }
 }
 
 void RecursiveSolver::setColumnScales(const Eigen::Ref<const Eigen::VectorXd>& scales) {
@@ -104,6 +116,9 @@ struct SmallLevel {
   const double* J;         // M x n task Jacobian
   const double* Q;         // n x k orthonormal directions used above
   int k;
+  const int* general;      // the general columns of Q (n_general of them) ...
+  int n_general;
+  const char* zeroed;      // ... and the coordinate directions: zeroed[c] for +-e_c in Q
   double activation;
   const double* xdot;      // M
   double stop;             // a row is left out when its squared norm is at most stop and ...
@@ -115,6 +130,8 @@ struct SmallLevel {
   double* JQ;              // M x k scratch
   double* residual;        // M: a xdot - J zeta
   double* G;               // M x M Gram matrix of Jbar (leading dimension kLd)
+  double* Q_out;           // the basis buffer (n x n), whose columns k.. are free
+  bool basis_formed;       // the kernel has written this level's directions there
   double norm2[kLd];       // squared row norms of J
   double* factor;          // r x r Cholesky factor of the kept rows (leading dimension kLd)
   double* dinv;            // 1 / factor(i, i)
@@ -139,8 +156,8 @@ int prepareSmallLevel(SmallLevel& s) {
     for (int i = 0; i < M; ++i) res[i] -= J[t * M + i] * z;
   }
   for (int i = 0; i < M; ++i) s.residual[i] = res[i];
-  for (int j = 0; j < s.k; ++j) {  // JQ = J Q
-    const double* q = s.Q + j * n;
+  for (int j = 0; j < s.n_general; ++j) {  // JQ = J Q over the general columns
+    const double* q = s.Q + s.general[j] * n;
     double c[M] = {};
     for (Eigen::Index t = 0; t < n; ++t) {
       for (int i = 0; i < M; ++i) c[i] += J[t * M + i] * q[t];
@@ -156,9 +173,13 @@ int prepareSmallLevel(SmallLevel& s) {
       x[i] = J[t * M + i];
       norm2[i] += x[i] * x[i];
     }
-    for (int j = 0; j < s.k; ++j) {
-      const double f = s.Q[j * n + t];
-      for (int i = 0; i < M; ++i) x[i] -= s.JQ[j * M + i] * f;
+    if (s.zeroed[t]) {  // +-e_t is in Q: the projection removes column t entirely
+      for (int i = 0; i < M; ++i) x[i] = 0.0;
+    } else {
+      for (int j = 0; j < s.n_general; ++j) {
+        const double f = s.Q[s.general[j] * n + t];
+        for (int i = 0; i < M; ++i) x[i] -= s.JQ[j * M + i] * f;
+      }
     }
     for (int i = 0; i < M; ++i) {
       s.Jbar[t * M + i] = x[i];
@@ -175,9 +196,11 @@ int prepareSmallLevel(SmallLevel& s) {
 
 // Steps "factor", "decide the rank" and "update zeta" of the fast path on the R kept rows:
 // pivoted Cholesky G_kept = Pi L L^T Pi^T (largest remaining pivot first). It stops when every
-// row left is dependent on the r rows selected (its Schur pivot, the squared distance of the row
-// from their span, is below the annihilation thresholds), so that Jbar = M B + E with B =
-// L11^-1 Jbar_selected (orthonormal rows), M = [L11; C] and ||E|| at rounding level. The
+// row left may be dependent on the r rows selected (its Schur pivot, the squared distance of the
+// row from their span, is below the annihilation thresholds or the Gram matrix's rounding), so
+// that Jbar = M B + E with B = L11^-1 Jbar_selected (orthonormal rows) and M = [L11; C]. Since
+// the Gram matrix cannot resolve E below sqrt(eps) ||J||, E is then measured on Jbar itself
+// (E_i = Jbar_i - C_i B) and must be zero up to the rounding of the projection (kAnnihilated). The
 // truncated SVD then keeps r singular values, those of M, and pinv(Jbar) = B^T pinv(M), with
 // pinv(M) = (M^T M + lambda^2 I)^-1 M^T (lambda = 0 and no dependent rows: L11^-1). Returns
 // false (exact path) when the certificate cannot prove that this gives the SVD's numbers.
@@ -196,6 +219,8 @@ bool choleskySmallLevel(SmallLevel& s) {
   int p[R];  // pivot order: p[0..r) selected, p[r..R) dependent
   for (int i = 0; i < R; ++i) p[i] = i;
   double L[R][R] = {};  // L[a][c]: row a of the factor in pivot order
+  const double gram_rounding =
+      (static_cast<double>(n) + 4.0 * R + 4.0) * std::numeric_limits<double>::epsilon() * trace;
   int r = 0;
   for (; r < R; ++r) {
     int best = r;
@@ -203,7 +228,8 @@ bool choleskySmallLevel(SmallLevel& s) {
     for (int i = r; i < R; ++i) {
       const double d = A[p[i]][p[i]];
       if (d > A[p[best]][p[best]]) best = i;
-      if (d > s.stop || d > s.annihilated2 * s.norm2[kept[p[i]]]) dependent = false;
+      const bool small = d <= s.stop && d <= s.annihilated2 * s.norm2[kept[p[i]]];
+      if (!small && d > gram_rounding) dependent = false;  // E is checked on Jbar below
     }
     if (dependent) break;
     const double d = A[p[best]][p[best]];
@@ -238,9 +264,32 @@ bool choleskySmallLevel(SmallLevel& s) {
     for (int j = 0; j <= i; ++j) frob2 += Li[i][j] * Li[i][j];
   }
   const double bound = 1.0 / frob2;
-  const double rounding = (static_cast<double>(n) + 4.0 * R + 4.0) * std::numeric_limits<double>::epsilon() * trace;
   const double need = std::sqrt(s.tol2) + std::sqrt(s.stop * m);
-  if (!(bound * (1.0 - 1e-12) - rounding > need * need) || !(trace * frob2 <= s.max_cond2)) return false;
+  if (!(bound * (1.0 - 1e-12) - gram_rounding > need * need) || !(trace * frob2 <= s.max_cond2)) return false;
+
+  if (r < R) {
+    // Dependent rows: B^T (n x r) into the next columns of Q (free: r <= n - k), then E_i.
+    double* BT = s.Q_out + s.k * n;
+    for (int a = 0; a < r; ++a) {
+      const int row = kept[p[a]];
+      for (Eigen::Index t = 0; t < n; ++t) {
+        double v = s.Jbar[t * m + row];
+        for (int b = 0; b < a; ++b) v -= L[a][b] * BT[b * n + t];
+        BT[a * n + t] = v * Li[a][a];
+      }
+    }
+    for (int i = r; i < R; ++i) {
+      const int row = kept[p[i]];
+      double e2 = 0.0;
+      for (Eigen::Index t = 0; t < n; ++t) {
+        double v = s.Jbar[t * m + row];
+        for (int a = 0; a < r; ++a) v -= L[i][a] * BT[a * n + t];
+        e2 += v * v;
+      }
+      if (!(e2 <= s.annihilated2 * s.norm2[row]) || !(e2 <= s.stop)) return false;
+    }
+    s.basis_formed = true;
+  }
 
   double rp[R], w[R];  // zeta += Jbar_selected^T w
   for (int a = 0; a < R; ++a) rp[a] = s.residual[kept[p[a]]];
@@ -313,6 +362,26 @@ bool choleskySmallLevel(SmallLevel& s) {
 }
 }  // namespace
 
+void RecursiveSolver::classify(const Eigen::MatrixXd& Q, int from, int to, Coordinates& coords) {
+  const Eigen::Index n = Q.rows();
+  for (int j = from; j < to; ++j) {
+    const double* q = Q.data() + j * n;
+    Eigen::Index nonzero = -1;
+    int count = 0;
+    for (Eigen::Index t = 0; t < n; ++t) {
+      if (q[t] != 0.0) {
+        ++count;
+        nonzero = t;
+      }
+    }
+    if (count == 1 && std::abs(q[nonzero]) == 1.0) {
+      coords.zeroed[static_cast<std::size_t>(nonzero)] = 1;
+    } else {
+      coords.general[static_cast<std::size_t>(coords.n_general++)] = j;
+    }
+  }
+}
+
 void RecursiveSolver::formBasis(const Level& L, double* BT) {
   // B^T = Jbar_kept^T L11^-T, column by column (forward substitution over the kept rows).
   const Eigen::Index n = L.Jbar.cols(), m = L.m;
@@ -340,6 +409,9 @@ bool RecursiveSolver::solveCertified(Level& L, const Eigen::MatrixXd& J, double 
   s.J = J.data();
   s.Q = r.Q.data();
   s.k = r.k;
+  s.general = r.coords.general.data();
+  s.n_general = r.coords.n_general;
+  s.zeroed = r.coords.zeroed.data();
   s.activation = activation;
   s.xdot = xdot.data();
   s.stop = drop * drop / L.m;  // then the dropped rows' squared norms sum to <= drop^2
@@ -353,6 +425,8 @@ bool RecursiveSolver::solveCertified(Level& L, const Eigen::MatrixXd& J, double 
   s.residual = L.residual.data();
   s.factor = L.factor.data();
   s.G = L.gram.data();
+  s.Q_out = r.Q.data();
+  s.basis_formed = false;
   s.dinv = L.dinv.data();
   s.kept = L.perm.data();
   s.rank = 0;
@@ -372,7 +446,8 @@ bool RecursiveSolver::solveCertified(Level& L, const Eigen::MatrixXd& J, double 
   L.min_sv = s.min_sv;
   L.method = LevelMethod::Cholesky;
   if (need_basis && L.rank > 0) {
-    formBasis(L, r.Q.data() + r.k * r.Q.rows());
+    if (!s.basis_formed) formBasis(L, r.Q.data() + r.k * r.Q.rows());
+    classify(r.Q, r.k, r.k + L.rank, r.coords);
     r.k += L.rank;  // P_i = P_(i-1) - B^T B: the new directions are now part of Q
   }
   return true;
@@ -432,6 +507,7 @@ bool RecursiveSolver::solveByEigen(Level& L, Recursion r) {
     const Eigen::Index c = m - 1 - j;
     r.Q.col(r.k + j) = L.JtU.col(c) / std::sqrt(ev[c]);
   }
+  classify(r.Q, r.k, r.k + rank, r.coords);
   r.k += rank;
   return true;
 }
@@ -460,6 +536,7 @@ void RecursiveSolver::solveBySvd(Level& L, Recursion r) {
   r.zeta.noalias() += V.leftCols(rank) * L.w.head(rank);
   // Extend the basis: P_i = P_(i-1) - V_r V_r^T.
   r.Q.middleCols(r.k, rank) = V.leftCols(rank);
+  classify(r.Q, r.k, r.k + L.rank, r.coords);
   r.k += L.rank;
 }
 
@@ -478,23 +555,27 @@ void RecursiveSolver::solveLevel(Level& L, const TaskTerm& t, Recursion r, bool 
   solveBySvd(L, r);
 }
 
-void RecursiveSolver::runLevels(const TaskTerm* terms, std::size_t from, std::size_t end, Recursion r,
-                                bool reported, bool& rank_deficient) {
-  for (std::size_t i = from; i < end; ++i) {
+void RecursiveSolver::runLevels(const TaskTerm* terms, std::size_t from, Recursion r, bool defer_last,
+                                bool snapshots) {
+  for (std::size_t i = from; i < levels_.size(); ++i) {
     Level& L = levels_[i];
     const TaskTerm& t = terms[i];
     L.rank = 0;
     L.min_sv = 0.0;
     L.method = LevelMethod::Skipped;
+    if (snapshots && inTransition(t)) {  // where a later configuration may start again
+      Snapshot& sn = snapshots_[i];
+      sn.zeta = r.zeta;
+      sn.Q.leftCols(r.k) = r.Q.leftCols(r.k);
+      sn.k = r.k;
+      sn.coords.copyFrom(r.coords);
+    }
     if (!isActive(t) || (inTransition(t) && !on_[i])) continue;  // the lecture's "task is omitted"
     // Nothing below the last active level reads its directions: they are formed only if
     // nullSpaceProjector() or usedDirections() asks for them.
-    const bool defer = static_cast<int>(i) == last_active_;
+    const bool defer = defer_last && static_cast<int>(i) == last_active_;
     solveLevel(L, t, r, !defer);
-    if (reported) {
-      if (defer && L.method == LevelMethod::Cholesky) pending_level_ = static_cast<int>(i);
-      if (L.rank < std::min<Eigen::Index>(L.m, dof_)) rank_deficient = true;
-    }
+    if (defer && L.method == LevelMethod::Cholesky) pending_level_ = static_cast<int>(i);
     if (first_nonfinite_ < 0 && !std::isfinite(r.zeta.sum())) first_nonfinite_ = static_cast<int>(i);
   }
 }
@@ -510,6 +591,7 @@ void RecursiveSolver::completeBasis() const {
   if (pending_level_ < 0) return;
   const Level& L = levels_[static_cast<std::size_t>(pending_level_)];
   formBasis(L, Q_.data() + k_ * Q_.rows());
+  classify(Q_, k_, k_ + L.rank, coords_);
   k_ += L.rank;
   pending_level_ = -1;
 }
@@ -521,45 +603,51 @@ const Eigen::MatrixXd& RecursiveSolver::nullSpaceProjector() const {
   return P_;
 }
 
-void RecursiveSolver::solveBlended(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd> zeta, bool& rank_deficient) {
+void RecursiveSolver::solveBlended(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd> zeta) {
   // Continuous switching with t = transitions_ tasks in transition (see TaskTerm): the layer-cake
   // blend of t + 1 discrete configurations. order_[0..t) lists them by decreasing weight;
   // configuration j has order_[0..j) on, with coefficient w_(j) - w_(j+1) (w_(0) = 1, w_(t+1) = 0).
+  // Configuration j differs from j - 1 only from the level of the task it adds down, so it starts
+  // again there, from the state that the earlier runs saved at that level: the levels solved add
+  // up to (levels below the first transition) + sum over the tasks in transition of the levels
+  // from it down, whatever the order of the weights.
   const int t = transitions_;
   auto weight = [&](int j) { return j == 0 ? 1.0 : j > t ? 0.0 : terms[order_[static_cast<std::size_t>(j - 1)]].weight; };
-  std::size_t first = levels_.size();
-  for (int j = 0; j < t; ++j) first = std::min(first, static_cast<std::size_t>(order_[static_cast<std::size_t>(j)]));
-  // The levels above the first task in transition are common to every configuration.
-  int prefix_k = 0;
-  prefix_zeta_.setZero();
-  runLevels(terms, 0, first, Recursion{prefix_zeta_, prefix_Q_, prefix_k}, true, rank_deficient);
-  // The configuration with the largest coefficient runs last, in the solver's own buffers, so
-  // that rank(), method(), usedDirections() and the projector describe it.
-  int dominant = 0;
+  int dominant = 0;  // the configuration that rank(), method() and the projector describe
   for (int j = 1; j <= t; ++j) {
     if (weight(j) - weight(j + 1) > weight(dominant) - weight(dominant + 1)) dominant = j;
   }
   blend_.setZero();
   configurations_ = 0;
-  for (int step = 0; step <= t; ++step) {
-    const int j = step < dominant ? step : step == t ? dominant : step + 1;
+  int k = 0;
+  std::size_t from = 0;  // where the next configuration starts again (0: from scratch)
+  for (int j = 0; j <= t; ++j) {
+    if (j > 0) from = std::min(from, static_cast<std::size_t>(order_[static_cast<std::size_t>(j - 1)]));
     const double coefficient = weight(j) - weight(j + 1);
     if (!(coefficient > 0.0)) continue;
     for (int r = 0; r < t; ++r) on_[static_cast<std::size_t>(order_[static_cast<std::size_t>(r)])] = r < j;
-    const bool last = step == t;
-    Eigen::MatrixXd& Q = last ? Q_ : work_Q_;
-    int k = prefix_k;
-    Eigen::Ref<Eigen::VectorXd> zr = last ? Eigen::Ref<Eigen::VectorXd>(zeta) : Eigen::Ref<Eigen::VectorXd>(work_zeta_);
-    zr = prefix_zeta_;
-    Q.leftCols(prefix_k) = prefix_Q_.leftCols(prefix_k);
-    bool deficient = false;
-    runLevels(terms, first, levels_.size(), Recursion{zr, Q, k}, last, deficient);
-    if (last) {
-      k_ = k;
-      rank_deficient = rank_deficient || deficient;
+    if (configurations_ == 0) {
+      from = 0;
+      work_zeta_.setZero();
+      work_coords_.clear();
+      k = 0;
+    } else {
+      const Snapshot& sn = snapshots_[from];
+      work_zeta_ = sn.zeta;
+      work_Q_.leftCols(sn.k) = sn.Q.leftCols(sn.k);
+      k = sn.k;
+      work_coords_.copyFrom(sn.coords);
     }
-    blend_ += coefficient * zr;
+    runLevels(terms, from, Recursion{work_zeta_, work_Q_, k, work_coords_}, false, true);
+    blend_ += coefficient * work_zeta_;
     ++configurations_;
+    from = levels_.size();
+    if (j == dominant) {
+      for (std::size_t i = 0; i < levels_.size(); ++i) reported_[i] = {levels_[i].rank, levels_[i].min_sv, levels_[i].method};
+      Q_.leftCols(k) = work_Q_.leftCols(k);
+      k_ = k;
+      coords_.copyFrom(work_coords_);
+    }
   }
   for (auto& o : on_) o = 1;
   zeta = blend_;
@@ -574,9 +662,7 @@ Status RecursiveSolver::solve(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd>
   configurations_ = 1;
   for (std::size_t i = 0; i < levels_.size(); ++i) {
     const TaskTerm& t = terms[i];
-    levels_[i].rank = 0;
-    levels_[i].min_sv = 0.0;
-    levels_[i].method = LevelMethod::Skipped;
+    reported_[i] = LevelInfo{};
     if (!isActive(t)) continue;  // never read
     if (!t.J || !t.xdot || t.J->rows() != levels_[i].m || t.J->cols() != dof_ || t.xdot->size() != levels_[i].m ||
         !std::isfinite(t.activation) || !std::isfinite(t.weight) || (t.regularized && t.weight > 1.0) ||
@@ -595,12 +681,18 @@ Status RecursiveSolver::solve(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd>
     }
   }
   k_ = 0;
+  coords_.clear();
   pending_level_ = -1;
-  bool rank_deficient = false;
   if (transitions_ == 0) {
-    runLevels(terms, 0, levels_.size(), Recursion{zeta, Q_, k_}, true, rank_deficient);
+    runLevels(terms, 0, Recursion{zeta, Q_, k_, coords_}, true, false);
+    for (std::size_t i = 0; i < levels_.size(); ++i) reported_[i] = {levels_[i].rank, levels_[i].min_sv, levels_[i].method};
   } else {
-    solveBlended(terms, zeta, rank_deficient);
+    solveBlended(terms, zeta);
+  }
+  bool rank_deficient = false;
+  for (std::size_t i = 0; i < levels_.size(); ++i) {
+    const LevelInfo& info = reported_[i];
+    if (info.method != LevelMethod::Skipped && info.rank < std::min(levels_[i].m, dof_)) rank_deficient = true;
   }
   if (scaled_) zeta.array() *= scales_.array();  // zeta = D xi
   if (!allFiniteFast(zeta)) {

@@ -1,6 +1,8 @@
 #include "kinstack/task_priority.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "kinstack/checks.hpp"
@@ -27,6 +29,7 @@ TaskPriority::TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, Cont
       solver_(model_->dof(), bindAll(*model_, tasks_),
               SolverOptions{options_.damping, options_.tolerance}),
       terms_(tasks_.size()),
+      report_(tasks_.size()),
       zeta_(Eigen::VectorXd::Zero(model_->dof())),
       activations_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(tasks_.size()))),
       max_velocity_(Eigen::VectorXd::Constant(model_->dof(), std::numeric_limits<double>::infinity())),
@@ -48,6 +51,10 @@ TaskPriority::TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, Cont
   for (std::size_t i = 0; i < tasks_.size(); ++i) {
     terms_[i].J = &tasks_[i]->jacobian();
     terms_[i].xdot = &tasks_[i]->desiredVelocity();
+    dims_.push_back(tasks_[i]->dim());
+    report_[i].rows = dims_.back();
+    report_[i].requested = Eigen::VectorXd::Zero(dims_.back());
+    report_[i].achieved = Eigen::VectorXd::Zero(dims_.back());
   }
   setSwitching(options_.switching);
 }
@@ -57,12 +64,17 @@ void TaskPriority::setSwitching(Switching switching) {
   for (auto& t : tasks_) t->setContinuousActivation(switching == Switching::Continuous);
 }
 
-void TaskPriority::refreshTasks() {
+bool TaskPriority::refreshTasks() {
   const bool continuous = options_.switching == Switching::Continuous;
+  invalid_task_ = -1;
   for (std::size_t i = 0; i < tasks_.size(); ++i) {
     tasks::Task& t = *tasks_[i];
     t.update(*model_, data_);
     const double a = t.activation();
+    // Activations: finite; a set task's within [-1, 1] (the lecture's -1, 0, +1, or the ramp).
+    if (invalid_task_ < 0 && (!std::isfinite(a) || (t.kind() == tasks::Task::Kind::Set && std::abs(a) > 1.0))) {
+      invalid_task_ = static_cast<int>(i);
+    }
     TaskTerm& term = terms_[i];
     term.regularized = continuous && t.kind() == tasks::Task::Kind::Set;
     if (term.regularized) {
@@ -74,6 +86,7 @@ void TaskPriority::refreshTasks() {
     }
     activations_[static_cast<Eigen::Index>(i)] = a;
   }
+  return invalid_task_ < 0;
 }
 
 double TaskPriority::goalDistance(int task) const {
@@ -83,7 +96,11 @@ double TaskPriority::goalDistance(int task) const {
 }
 
 void TaskPriority::runCycle(bool arm_only) {
-  refreshTasks();
+  if (!refreshTasks()) {
+    zeta_.setZero();
+    status_ = Status::InvalidInput;
+    return;
+  }
   // Column scales D = W^-1/2 of the weighted pseudo-inverse; zero freezes a DOF.
   const int nb = model_->nBase();
   bool weighted = static_weights_;
@@ -105,7 +122,78 @@ void TaskPriority::runCycle(bool arm_only) {
     solver_.clearColumnScales();
   }
   status_ = solver_.solve(terms_.data(), zeta_);
-  if (!isFailure(status_)) applyScaling();
+  if (isFailure(status_)) return;
+  fillReport();
+  applyScaling();
+}
+
+void TaskPriority::fillReport() {
+  first_deficient_ = -1;
+  for (std::size_t i = 0; i < tasks_.size(); ++i) {
+    const TaskTerm& t = terms_[i];
+    LevelReport& r = report_[i];
+    const int level = static_cast<int>(i);
+    r.activation = activations_[level];
+    r.active = t.activation != 0.0 && !(t.regularized && t.weight <= 0.0);
+    r.rank = solver_.rank(level);
+    r.min_singular_value = solver_.minSingularValue(level);
+    r.method = solver_.method(level);
+    if (t.J->rows() == r.rows && t.J->cols() == zeta_.size()) {  // an inactive custom task may have any J
+      r.achieved.noalias() = t.J->lazyProduct(zeta_);
+    } else {
+      r.achieved.setZero();
+    }
+    if (r.active) {
+      r.requested = (t.regularized ? t.weight * t.activation : t.activation) * *t.xdot;
+      r.residual = (r.requested - r.achieved).norm();
+      if (first_deficient_ < 0 && r.method != LevelMethod::Skipped && r.rank < std::min(r.rows, model_->dof())) {
+        first_deficient_ = level;
+      }
+    } else {
+      r.requested.setZero();
+      r.residual = 0.0;
+    }
+  }
+}
+
+void TaskPriority::throwFailure() const {
+  // Only the throwing paths come here, after a failed cycle with a valid state: name the task.
+  const Eigen::Index dof = model_->dof();
+  for (std::size_t i = 0; i < tasks_.size(); ++i) {
+    const tasks::Task& t = *tasks_[i];
+    const std::string who = "task " + std::to_string(i) + " ('" + t.name() + "')";
+    if (t.jacobian().rows() != dims_[i] || t.jacobian().cols() != dof) {
+      throw ShapeError(who + ": Jacobian of shape (" + std::to_string(t.jacobian().rows()) + ", " +
+                       std::to_string(t.jacobian().cols()) + "), expected (" + std::to_string(dims_[i]) + ", " +
+                       std::to_string(dof) + "); a task's dimension is fixed when the controller binds it");
+    }
+    if (t.desiredVelocity().size() != dims_[i]) {
+      throw ShapeError(who + ": desired velocity of shape (" + std::to_string(t.desiredVelocity().size()) +
+                       ",), expected (" + std::to_string(dims_[i]) + ",)");
+    }
+    if (!std::isfinite(t.activation())) {
+      throw NonFiniteError(who + " returned a non-finite activation (" + std::to_string(t.activation()) + ")");
+    }
+    if (static_cast<int>(i) == invalid_task_) {
+      char value[32];
+      std::snprintf(value, sizeof value, "%.17g", t.activation());
+      throw InvalidArgument(who + " is a set task and returned activation " + value +
+                            "; a set task's activation lies in [-1, 1]");
+    }
+    if (t.activation() != 0.0 && (!t.jacobian().allFinite() || !t.desiredVelocity().allFinite())) {
+      throw NonFiniteError(who + " produced a non-finite " +
+                           (t.jacobian().allFinite() ? std::string("desired velocity") : std::string("Jacobian")));
+    }
+  }
+  if (status_ == Status::NonFiniteResult) {
+    const int level = std::max(solver_.firstNonFiniteLevel(), 0);
+    const tasks::Task& t = *tasks_[static_cast<std::size_t>(level)];
+    char norms[96];
+    std::snprintf(norms, sizeof norms, "|xdot| = %.3g, |J| = %.3g", t.desiredVelocity().norm(), t.jacobian().norm());
+    throw NonFiniteError("the command overflowed (is not finite) at task " + std::to_string(level) + " ('" + t.name() +
+                         "'), " + norms + "; scale the task or bound its desired velocity");
+  }
+  throw Error(std::string("update failed: ") + statusString(status_));
 }
 
 void TaskPriority::applyScaling() {
@@ -130,14 +218,7 @@ const Eigen::VectorXd& TaskPriority::update(const Eigen::Ref<const Eigen::Vector
                                             const Eigen::Ref<const Eigen::VectorXd>& q) {
   computeKinematics(*model_, data_, eta, q);
   runCycle(false);
-  if (status_ == Status::InvalidInput) {
-    // Only a task can cause this once the state is valid: find which.
-    for (const auto& t : tasks_) {
-      if (!t->jacobian().allFinite() || !t->desiredVelocity().allFinite()) {
-        throw NonFiniteError("task '" + t->name() + "' produced a non-finite Jacobian or desired velocity");
-      }
-    }
-  }
+  if (isFailure(status_)) throwFailure();
   return zeta_;
 }
 
@@ -145,6 +226,7 @@ const Eigen::VectorXd& TaskPriority::updateArmOnly(const Eigen::Ref<const Eigen:
                                                    const Eigen::Ref<const Eigen::VectorXd>& q) {
   computeKinematics(*model_, data_, eta, q);
   runCycle(true);
+  if (isFailure(status_)) throwFailure();
   return zeta_;
 }
 

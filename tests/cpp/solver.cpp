@@ -392,3 +392,129 @@ TEST(TaskPriority, ObstacleAbovePoseStaysOnTheFastPathAndMatchesTheSvdRecursion)
     EXPECT_LT((zeta - ref.zeta).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial;
   }
 }
+
+namespace {
+// A C++ task whose outputs the test sets by hand (what a faulty user task could return).
+class ScriptedTask : public tasks::Task {
+ public:
+  explicit ScriptedTask(Kind kind, int dim = 1) : Task("scripted", dim, kind) {}
+  double a = 1.0, scale = 1.0, xdot_value = 0.1;
+  int resize_to = -1;
+  void update(const RobotModel& model, const KinematicsData& data) override {
+    J_ = scale * data.J_world_tip.topRows(dim());
+    xdot_.setConstant(xdot_value);
+    activation_ = a;
+    if (resize_to > 0) J_.resize(resize_to, model.dof());  // a task that changes its dimension
+  }
+};
+
+std::shared_ptr<const RobotModel> arm7Planar() {
+  return std::make_shared<const RobotModel>(
+      RobotModel::fromUrdfFile(test::urdfPath("arm7.urdf"), "tcp", "", baseAxesFromPreset("planar")));
+}
+
+template <typename E>
+void expectThrowNaming(TaskPriority& ctrl, const Eigen::VectorXd& q, const std::string& needle, bool arm_only = false) {
+  try {
+    if (arm_only) {
+      ctrl.updateArmOnly(Vector6d::Zero(), q);
+    } else {
+      ctrl.update(Vector6d::Zero(), q);
+    }
+    ADD_FAILURE() << "no exception; expected one naming '" << needle << "'";
+  } catch (const E& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+  // The firmware path reports the same failure as a status and a zero command.
+  Eigen::VectorXd out = Eigen::VectorXd::Ones(ctrl.model().dof());
+  EXPECT_TRUE(isFailure(arm_only ? ctrl.updateArmOnly(Vector6d::Zero(), q, out) : ctrl.update(Vector6d::Zero(), q, out)));
+  EXPECT_TRUE(out.isZero(0.0));
+}
+}  // namespace
+
+TEST(TaskPriority, NoSilentZerosOnTheThrowingPaths) {
+  const auto model = arm7Planar();
+  const Eigen::VectorXd q = (Eigen::VectorXd(7) << 0.1, 0.5, -0.2, -1.2, 0.3, 0.8, 0.1).finished();
+  for (const bool arm_only : {false, true}) {
+    auto nan_a = std::make_shared<ScriptedTask>(tasks::Task::Kind::Equality);
+    nan_a->a = std::numeric_limits<double>::quiet_NaN();
+    TaskPriority c1(model, {nan_a});
+    expectThrowNaming<NonFiniteError>(c1, q, "'scripted') returned a non-finite activation", arm_only);
+
+    for (const Switching mode : {Switching::Discrete, Switching::Continuous}) {
+      auto over = std::make_shared<ScriptedTask>(tasks::Task::Kind::Set);
+      over->a = 1.0 + 1e-15;
+      ControllerOptions o;
+      o.switching = mode;
+      TaskPriority c2(model, {over}, o);
+      expectThrowNaming<InvalidArgument>(c2, q, "returned activation 1.0000000000000011", arm_only);
+    }
+
+    auto resized = std::make_shared<ScriptedTask>(tasks::Task::Kind::Equality, 2);
+    TaskPriority c3(model, {resized});
+    c3.update(Vector6d::Zero(), q);
+    resized->resize_to = 3;
+    expectThrowNaming<ShapeError>(c3, q, "Jacobian of shape (3, 10), expected (2, 10)", arm_only);
+
+    auto overflow = std::make_shared<ScriptedTask>(tasks::Task::Kind::Equality, 3);
+    overflow->scale = 1e-5;
+    overflow->xdot_value = 1e305;
+    auto below = std::make_shared<tasks::Configuration>(Eigen::VectorXd::Zero(7), 1.0);
+    TaskPriority c4(model, {overflow, below});
+    expectThrowNaming<NonFiniteError>(c4, q, "overflowed (is not finite) at task 0 ('scripted')", arm_only);
+  }
+}
+
+TEST(TaskPriority, ConflictReportNamesWhatEachLevelAskedForAndGot) {
+  // A position task, then a joint task that conflicts with it, then a configuration task that
+  // has no DOF left: ranks 3, 1 and 0 of rows 3, 1 and 7 on a 7-joint arm; the report's achieved
+  // velocities are J zeta and the residuals say who lost.
+  auto model = std::make_shared<const RobotModel>(
+      RobotModel::fromUrdfFile(test::urdfPath("arm7.urdf"), "tcp", "", {}));
+  const Eigen::VectorXd q = (Eigen::VectorXd(7) << 0.1, 0.5, -0.2, -1.2, 0.3, 0.8, 0.1).finished();
+  KinematicsData data(*model);
+  computeKinematics(*model, data, Vector6d::Zero(), q);
+  auto top = std::make_shared<tasks::Position>(data.T_world_tip.translation() + Eigen::Vector3d(0.1, 0, 0), 1.0);
+  auto off = std::make_shared<tasks::Obstacle>(Eigen::Vector3d(5, 5, 5), 0.1, 0.2, 0.3);  // far away: inactive
+  std::vector<TaskPriority::TaskPtr> stack{top, off};
+  for (int j = 0; j < 4; ++j) stack.push_back(std::make_shared<tasks::JointPosition>(j, 0.5, 1.0));
+  auto last = std::make_shared<tasks::Configuration>(Eigen::VectorXd::Constant(7, -0.3), 1.0);
+  stack.push_back(last);
+  TaskPriority ctrl(model, stack);
+  const Eigen::VectorXd zeta = ctrl.update(Vector6d::Zero(), q);
+  const auto& report = ctrl.report();
+  ASSERT_EQ(report.size(), stack.size());
+  EXPECT_TRUE(report[0].active);
+  EXPECT_EQ(report[0].rank, 3);
+  EXPECT_LT(report[0].residual, 1e-12);
+  EXPECT_FALSE(report[1].active);
+  EXPECT_EQ(report[1].method, LevelMethod::Skipped);
+  EXPECT_EQ(report[1].residual, 0.0);
+  // Ranks of J_i P_(i-1), written out with SVDs; the first deficient level is the first of them
+  // below its row count.
+  Eigen::MatrixXd P = Eigen::MatrixXd::Identity(7, 7);
+  int first_deficient = -1, used = 0;
+  for (std::size_t i = 0; i < stack.size(); ++i) {
+    if (!report[i].active) continue;
+    const Eigen::MatrixXd Jbar = stack[i]->jacobian() * P;
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jbar, Eigen::ComputeThinV);
+    int rank = 0;
+    for (Eigen::Index k = 0; k < svd.singularValues().size(); ++k) rank += svd.singularValues()[k] > 1e-6;
+    EXPECT_EQ(report[i].rank, rank) << i;
+    if (first_deficient < 0 && rank < report[i].rows) first_deficient = static_cast<int>(i);
+    P -= svd.matrixV().leftCols(rank) * svd.matrixV().leftCols(rank).transpose();
+    used += rank;
+  }
+  EXPECT_EQ(used, 7);  // every DOF used: the configuration task at the bottom is deficient
+  EXPECT_EQ(report[6].rank, 7 - 3 - report[2].rank - report[3].rank - report[4].rank - report[5].rank);
+  EXPECT_EQ(ctrl.firstRankDeficientLevel(), first_deficient);
+  EXPECT_EQ(ctrl.status(), Status::RankDeficient);
+  for (std::size_t i = 0; i < stack.size(); ++i) {
+    EXPECT_LT((report[i].achieved - stack[i]->jacobian() * zeta).cwiseAbs().maxCoeff(), 1e-12) << i;
+    if (report[i].active) {
+      EXPECT_LT((report[i].requested - stack[i]->desiredVelocity()).cwiseAbs().maxCoeff(), 1e-15) << i;
+      EXPECT_NEAR(report[i].residual, (report[i].requested - report[i].achieved).norm(), 1e-12) << i;
+    }
+  }
+  EXPECT_GT(report[6].residual, 0.1);  // the configuration task does not get what it asked for
+}

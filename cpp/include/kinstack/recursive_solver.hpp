@@ -40,6 +40,7 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <array>
 #include <vector>
 
@@ -117,12 +118,12 @@ class RecursiveSolver {
   /// Rank of Jbar_i in the last solve (0 for skipped tasks). With tasks in transition
   /// (continuous switching) the per-level figures are those of the configuration with the
   /// largest blend coefficient.
-  int rank(int task) const { return levels_[static_cast<std::size_t>(task)].rank; }
+  int rank(int task) const { return reported_[static_cast<std::size_t>(task)].rank; }
   /// Smallest kept singular value of Jbar_i in the last solve (0 if none): exact on the SVD
   /// path, a certified lower bound on the fast path (within a factor sqrt(m)).
-  double minSingularValue(int task) const { return levels_[static_cast<std::size_t>(task)].min_sv; }
+  double minSingularValue(int task) const { return reported_[static_cast<std::size_t>(task)].min_sv; }
   /// Factorisation used for level `task` in the last solve.
-  LevelMethod method(int task) const { return levels_[static_cast<std::size_t>(task)].method; }
+  LevelMethod method(int task) const { return reported_[static_cast<std::size_t>(task)].method; }
   /// The first level whose update made zeta non-finite (overflow) in the last solve, -1 if none.
   int firstNonFiniteLevel() const { return first_nonfinite_; }
   /// Tasks in transition (0 < w < 1) in the last solve, and the discrete solves it ran.
@@ -187,17 +188,38 @@ class RecursiveSolver {
   };
   // Running state of the recursion: zeta (or xi with column scales) and the basis Q (n x k, the
   // first k columns of an n x n buffer); each level appends its own directions, increasing k.
+  // How the columns of Q enter later projections: coordinate directions +-e_c (what a joint
+  // selection row, such as a joint limit, contributes: projecting it out just zeroes column c of
+  // J) and the general ones, listed; the fast path then projects with the general ones only.
+  struct Coordinates {
+    std::vector<int> general;  // indices of the general columns of Q
+    int n_general = 0;
+    std::vector<char> zeroed;  // zeroed[c]: +-e_c is a column of Q
+    void clear() {
+      n_general = 0;
+      std::fill(zeroed.begin(), zeroed.end(), 0);
+    }
+    void copyFrom(const Coordinates& o) {
+      n_general = o.n_general;
+      std::copy(o.general.begin(), o.general.begin() + o.n_general, general.begin());
+      zeroed = o.zeroed;
+    }
+  };
   struct Recursion {
     Eigen::Ref<Eigen::VectorXd> zeta;
     Eigen::MatrixXd& Q;
     int& k;
+    Coordinates& coords;
   };
+  // Records the columns Q[:, from..to) just appended in `coords`.
+  static void classify(const Eigen::MatrixXd& Q, int from, int to, Coordinates& coords);
   static bool isActive(const TaskTerm& t) { return t.activation != 0.0 && !(t.regularized && t.weight <= 0.0); }
   static bool inTransition(const TaskTerm& t) { return isActive(t) && t.regularized && t.weight < 1.0; }
 
-  // The levels from..end of one discrete configuration (tasks in transition on where on_[i]).
-  void runLevels(const TaskTerm* terms, std::size_t from, std::size_t end, Recursion r, bool reported,
-                 bool& rank_deficient);
+  // The levels from `from` down of one discrete configuration (tasks in transition on where
+  // on_[i]); defer_last: leave the last active level's directions to completeBasis(); snapshots:
+  // save the state at each task in transition, where a later configuration may start again.
+  void runLevels(const TaskTerm* terms, std::size_t from, Recursion r, bool defer_last, bool snapshots);
   // One level: project, factor (fast path or SVD), decide the rank, update zeta, extend Q.
   void solveLevel(Level& L, const TaskTerm& t, Recursion r, bool need_basis);
   bool solveCertified(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot,
@@ -208,7 +230,7 @@ class RecursiveSolver {
   static void formBasis(const Level& L, double* BT);
   void completeBasis() const;
   const Eigen::MatrixXd* termJacobian(Level& L, const TaskTerm& t);
-  void solveBlended(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd> zeta, bool& rank_deficient);
+  void solveBlended(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd> zeta);
   static void checkOptions(const SolverOptions& options);
 
   int dof_;
@@ -218,17 +240,34 @@ class RecursiveSolver {
   // directions are formed only on request (pending_level_), never in the loop.
   mutable Eigen::MatrixXd Q_;
   mutable int k_ = 0;
+  mutable Coordinates coords_;
   mutable int pending_level_ = -1;
   int last_active_ = -1;
   int first_nonfinite_ = -1;
   int transitions_ = 0, configurations_ = 0;
   mutable Eigen::MatrixXd P_;  // nullSpaceProjector(), formed on request
+  // What rank(), minSingularValue() and method() report: the last solve's (with tasks in
+  // transition, the dominant configuration's).
+  struct LevelInfo {
+    int rank = 0;
+    double min_sv = 0.0;
+    LevelMethod method = LevelMethod::Skipped;
+  };
+  std::vector<LevelInfo> reported_;
   // Continuous switching: tasks in transition by decreasing weight, which are on in the
-  // configuration being solved, and the shared prefix (levels above the first task in transition).
+  // configuration being solved, its working state, and the state saved at each level.
   std::vector<int> order_;
   std::vector<char> on_;
-  Eigen::VectorXd prefix_zeta_, work_zeta_, blend_;
-  Eigen::MatrixXd prefix_Q_, work_Q_;
+  Eigen::VectorXd work_zeta_, blend_;
+  Eigen::MatrixXd work_Q_;
+  Coordinates work_coords_;
+  struct Snapshot {
+    Eigen::VectorXd zeta;
+    Eigen::MatrixXd Q;
+    int k = 0;
+    Coordinates coords;
+  };
+  std::vector<Snapshot> snapshots_;
   Eigen::VectorXd scales_;
   bool scaled_ = false;
 };

@@ -65,6 +65,22 @@ struct ReachWeighting {
   double base_weight = 100.0;  ///< >= 1
 };
 
+/// What one level of the stack asked for and got in the last update: the conflict report.
+/// Filled after every update (buffers sized at construction; nothing allocates). The achieved
+/// velocity is J_i zeta with the command of the recursion before the uniform velocity scaling
+/// (max_velocity, velocity scale, slowdown), which scales every level alike (velocityScale()).
+struct LevelReport {
+  bool active = false;              ///< taken into account (a != 0; in continuous mode weight > 0)
+  double activation = 0.0;          ///< a_i as the task returned it
+  int rows = 0;                     ///< m_i
+  int rank = 0;                     ///< rank of J_i P_(i-1) (0 when skipped)
+  double min_singular_value = 0.0;  ///< smallest kept singular value of J_i P_(i-1) (see RecursiveSolver)
+  Eigen::VectorXd requested;        ///< a_i xdot_i (m_i) [task units / s]
+  Eigen::VectorXd achieved;         ///< J_i zeta (m_i)
+  double residual = 0.0;            ///< |requested - achieved| (0 for inactive levels)
+  LevelMethod method = LevelMethod::Skipped;  ///< solver path of the level
+};
+
 class TaskPriority {
  public:
   using TaskPtr = std::shared_ptr<tasks::Task>;
@@ -75,8 +91,12 @@ class TaskPriority {
   TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, ControllerOptions options = {});
 
   /// One control cycle: kinematics, every task's J / xdot / activation, the
-  /// recursion, the remedies, the velocity bound. Throws ShapeError /
-  /// NonFiniteError for a bad state; never allocates for the built-in tasks.
+  /// recursion, the remedies, the velocity bound. Never allocates for the built-in
+  /// tasks. Every failure throws, naming what was wrong: ShapeError / NonFiniteError
+  /// for a bad state; for a task, ShapeError (its J or xdot changed shape),
+  /// NonFiniteError (a non-finite J, xdot or activation), InvalidArgument (a set task's
+  /// activation outside [-1, 1]); NonFiniteError naming the level at which the
+  /// command overflowed. (The noexcept overload reports the same as a Status.)
   const Eigen::VectorXd& update(const Eigen::Ref<const Eigen::VectorXd>& eta, const Eigen::Ref<const Eigen::VectorXd>& q);
 
   /// Firmware variant: never throws. On any failure (bad input, an exception
@@ -87,7 +107,8 @@ class TaskPriority {
 
   /// Multi-rate fast update (section 3.2): the same tasks, refreshed at the
   /// measured (eta, q), solved over the arm joints only; the base is treated as
-  /// fixed, so the base entries of zeta are exactly zero. Allocates nothing.
+  /// fixed, so the base entries of zeta are exactly zero. Allocates nothing; throws
+  /// like update().
   const Eigen::VectorXd& updateArmOnly(const Eigen::Ref<const Eigen::VectorXd>& eta,
                                        const Eigen::Ref<const Eigen::VectorXd>& q);
   Status updateArmOnly(const Eigen::Ref<const Eigen::VectorXd>& eta, const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -101,6 +122,10 @@ class TaskPriority {
   double velocityScale() const { return scale_; }
   /// Activation of each task in the last update.
   const Eigen::VectorXd& activations() const { return activations_; }
+  /// The conflict report of the last update, one entry per task in stack order.
+  const std::vector<LevelReport>& report() const { return report_; }
+  /// The first active level that was rank deficient in the last update, -1 if none.
+  int firstRankDeficientLevel() const { return first_deficient_; }
   /// Clears the hysteresis state of every task and the last command.
   void reset();
 
@@ -130,9 +155,11 @@ class TaskPriority {
 
  private:
   void runCycle(bool arm_only);
+  void fillReport();
+  [[noreturn]] void throwFailure() const;
   Status guardedCycle(const Eigen::Ref<const Eigen::VectorXd>& eta, const Eigen::Ref<const Eigen::VectorXd>& q,
                       Eigen::Ref<Eigen::VectorXd> zeta_out, bool arm_only) noexcept;
-  void refreshTasks();
+  bool refreshTasks();
   void applyScaling();
   double goalDistance(int task) const;
   int checkGoalTask(int index, const char* what) const;
@@ -144,6 +171,10 @@ class TaskPriority {
   KinematicsData data_;
   RecursiveSolver solver_;
   std::vector<TaskTerm> terms_;
+  std::vector<int> dims_;  // rows of each level, fixed at bind time
+  std::vector<LevelReport> report_;
+  int first_deficient_ = -1;
+  int invalid_task_ = -1;  // the task whose activation was invalid in the last update
   Eigen::VectorXd zeta_;
   Eigen::VectorXd activations_;
   Eigen::VectorXd max_velocity_;  // one per DOF, +inf when unbounded
