@@ -38,10 +38,44 @@ def slope(x, y):
     return float(np.polyfit(np.log(x), np.log(y), 1)[0])
 
 
+def worst_case_section(worst: dict) -> list[str]:
+    """The worst-case table (bench_worst_case: rounds over every case, cycles in total per case)."""
+    cases = worst["cases"]
+    base = cases["discrete_all_set_tasks_active"]["median_us"]
+    rows = [
+        "## Worst case: continuous switching and the exact paths (C++)",
+        "",
+        f"`build/bench/benchmarks/bench_worst_case --json benchmarks/worst_case_results.json` (run.sh): {worst['cycles']:,} "
+        "cycles per case, in 20 rounds over all cases. Problem (2) with its seven joint limits and the obstacle in the "
+        "states named; `paths` gives each level's solver path (`-` skipped, `c` certified Cholesky, `e` certified "
+        "eigen-decomposition, `s` SVD) in the configuration reported.",
+        "",
+        "| case | tasks in transition | discrete solves | median [us] | p99 [us] | p99.9 [us] | max [us] | vs discrete, all active | paths |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name, c in cases.items():
+        rows.append(
+            f"| {name} | {c['transitions']} | {c['solves']} | {c['median_us']:.2f} | {c['p99_us']:.2f} | {c['p999_us']:.2f} | "
+            f"{c['max_us']:.1f} | {c['median_us'] / base:.2f}x | `{c['paths']}` |"
+        )
+    cont = [c for n, c in cases.items() if n.startswith("continuous_")]
+    worst_ratio = max(c["median_us"] for c in cont) / base
+    rows += [
+        "",
+        f"Worst continuous-switching cycle (median) against the discrete cycle with the same tasks active: "
+        f"**{worst_ratio:.2f}x** (target: at most 5x); the cost grows linearly with the tasks in transition "
+        "(t + 1 discrete solves, each configuration restarting from the level of the task it adds). "
+        "The maxima are single preempted cycles on a shared machine (the p99.9 shows how rare).",
+        "",
+    ]
+    return rows
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser()
     parser.add_argument("--cpp", default=str(HERE / "cpp_results.json"))
     parser.add_argument("--python", default=str(HERE / "python_results.json"))
+    parser.add_argument("--worst", default=str(HERE / "worst_case_results.json"))
     parser.add_argument("--out", default=str(HERE / "RESULTS.md"))
     args = parser.parse_args(argv)
     cpp = json.loads(Path(args.cpp).read_text())
@@ -161,6 +195,9 @@ def main(argv=None):
     if "placo" in ratios:
         lines.append(f"| >= 3x faster than PlaCo | {ratios['placo']:.2f}x | {'yes' if ratios['placo'] >= 3 else 'no'} |")
     lines += ["| zero heap allocations per cycle | 0 (ctest `NoAllocation.*`, every malloc counted) | yes |", ""]
+    worst_path = Path(args.worst)
+    if worst_path.exists():
+        lines += worst_case_section(json.loads(worst_path.read_text()))
     notes = HERE / "NOTES.md"
     if notes.exists():
         lines += [notes.read_text().rstrip(), ""]

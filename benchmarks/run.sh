@@ -16,6 +16,7 @@ cmake -S . -B build/bench -DCMAKE_BUILD_TYPE=Release -DKINSTACK_BUILD_BENCHMARKS
 cmake --build build/bench -j "$(nproc)" >/dev/null
 build/bench/benchmarks/bench_cycle --json benchmarks/cpp_results.json --benchmark_repetitions=3 \
   --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true
+build/bench/benchmarks/bench_worst_case --cycles 1000000 --json benchmarks/worst_case_results.json
 # One BLAS thread: numpy's OpenBLAS threads otherwise keep spinning between calls on the
 # second of this machine's two cores, competing with whatever is being measured.
 OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_python.py --out benchmarks/python_results.json

@@ -204,8 +204,10 @@ int prepareSmallLevel(SmallLevel& s) {
 // truncated SVD then keeps r singular values, those of M, and pinv(Jbar) = B^T pinv(M), with
 // pinv(M) = (M^T M + lambda^2 I)^-1 M^T (lambda = 0 and no dependent rows: L11^-1). Returns
 // false (exact path) when the certificate cannot prove that this gives the SVD's numbers.
-template <int R>
-bool choleskySmallLevel(SmallLevel& s) {
+// Returns 1 (done), 0 (exact path) or, without pivoting, -1 when a pivot is small and the
+// pivoted factorisation should decide.
+template <int R, bool Pivot>
+int factorSmallLevel(SmallLevel& s) {
   const Eigen::Index n = s.n;
   const int m = s.m;
   int kept[R];
@@ -223,19 +225,23 @@ bool choleskySmallLevel(SmallLevel& s) {
       (static_cast<double>(n) + 4.0 * R + 4.0) * std::numeric_limits<double>::epsilon() * trace;
   int r = 0;
   for (; r < R; ++r) {
-    int best = r;
-    bool dependent = true;
-    for (int i = r; i < R; ++i) {
-      const double d = A[p[i]][p[i]];
-      if (d > A[p[best]][p[best]]) best = i;
-      const bool small = d <= s.stop && d <= s.annihilated2 * s.norm2[kept[p[i]]];
-      if (!small && d > gram_rounding) dependent = false;  // E is checked on Jbar below
+    if constexpr (Pivot) {
+      int best = r;
+      bool dependent = true;
+      for (int i = r; i < R; ++i) {
+        const double d = A[p[i]][p[i]];
+        if (d > A[p[best]][p[best]]) best = i;
+        const bool small = d <= s.stop && d <= s.annihilated2 * s.norm2[kept[p[i]]];
+        if (!small && d > gram_rounding) dependent = false;  // E is checked on Jbar below
+      }
+      if (dependent) break;
+      if (!(A[p[best]][p[best]] > s.stop)) return 0;  // nearly, but not exactly, dependent rows
+      std::swap(p[r], p[best]);
+      for (int c = 0; c < r; ++c) std::swap(L[r][c], L[best][c]);  // L is stored in pivot order
+    } else if (!(A[r][r] > 1e-6 * trace)) {
+      return -1;  // a small pivot: dependent rows, perhaps; the pivoted factorisation decides
     }
-    if (dependent) break;
-    const double d = A[p[best]][p[best]];
-    if (!(d > s.stop)) return false;  // nearly, but not exactly, dependent rows: ill-conditioned
-    std::swap(p[r], p[best]);
-    for (int c = 0; c < r; ++c) std::swap(L[r][c], L[best][c]);  // L is stored in pivot order
+    const double d = A[p[r]][p[r]];
     const double sq = std::sqrt(d), inv = 1.0 / sq;
     L[r][r] = sq;
     for (int i = r + 1; i < R; ++i) L[i][r] = A[p[i]][p[r]] * inv;
@@ -243,7 +249,7 @@ bool choleskySmallLevel(SmallLevel& s) {
       for (int j = r + 1; j <= i; ++j) A[p[i]][p[j]] = A[p[j]][p[i]] = A[p[i]][p[j]] - L[i][r] * L[j][r];
     }
   }
-  if (r == 0 || r > static_cast<int>(n) - s.k) return false;
+  if (r == 0 || r > static_cast<int>(n) - s.k) return 0;
   // Li = L11^-1 (lower).
   double Li[R][R] = {};
   for (int j = 0; j < r; ++j) {
@@ -265,7 +271,7 @@ bool choleskySmallLevel(SmallLevel& s) {
   }
   const double bound = 1.0 / frob2;
   const double need = std::sqrt(s.tol2) + std::sqrt(s.stop * m);
-  if (!(bound * (1.0 - 1e-12) - gram_rounding > need * need) || !(trace * frob2 <= s.max_cond2)) return false;
+  if (!(bound * (1.0 - 1e-12) - gram_rounding > need * need) || !(trace * frob2 <= s.max_cond2)) return 0;
 
   if (r < R) {
     // Dependent rows: B^T (n x r) into the next columns of Q (free: r <= n - k), then E_i.
@@ -286,7 +292,7 @@ bool choleskySmallLevel(SmallLevel& s) {
         for (int a = 0; a < r; ++a) v -= L[i][a] * BT[a * n + t];
         e2 += v * v;
       }
-      if (!(e2 <= s.annihilated2 * s.norm2[row]) || !(e2 <= s.stop)) return false;
+      if (!(e2 <= s.annihilated2 * s.norm2[row]) || !(e2 <= s.stop)) return 0;
     }
     s.basis_formed = true;
   }
@@ -322,7 +328,7 @@ bool choleskySmallLevel(SmallLevel& s) {
     for (int c = 0; c < r; ++c) {  // Cholesky of N (lower), in place
       double dd = N[c][c];
       for (int j = 0; j < c; ++j) dd -= N[c][j] * N[c][j];
-      if (!(dd > 0.0)) return false;
+      if (!(dd > 0.0)) return 0;
       N[c][c] = std::sqrt(dd);
       for (int i = c + 1; i < r; ++i) {
         double sum = N[i][c];
@@ -358,7 +364,12 @@ bool choleskySmallLevel(SmallLevel& s) {
   }
   s.rank = r;
   s.min_sv = std::sqrt(bound);
-  return true;
+  return 1;
+}
+template <int R>
+bool choleskySmallLevel(SmallLevel& s) {
+  const int done = factorSmallLevel<R, false>(s);  // the common case: rows independent, in order
+  return done >= 0 ? done == 1 : factorSmallLevel<R, true>(s) == 1;
 }
 }  // namespace
 

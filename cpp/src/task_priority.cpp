@@ -129,6 +129,8 @@ void TaskPriority::runCycle(bool arm_only) {
 
 void TaskPriority::fillReport() {
   first_deficient_ = -1;
+  const Eigen::Index n = zeta_.size();
+  const double* z = zeta_.data();
   for (std::size_t i = 0; i < tasks_.size(); ++i) {
     const TaskTerm& t = terms_[i];
     LevelReport& r = report_[i];
@@ -138,20 +140,27 @@ void TaskPriority::fillReport() {
     r.rank = solver_.rank(level);
     r.min_singular_value = solver_.minSingularValue(level);
     r.method = solver_.method(level);
-    if (t.J->rows() == r.rows && t.J->cols() == zeta_.size()) {  // an inactive custom task may have any J
-      r.achieved.noalias() = t.J->lazyProduct(zeta_);
-    } else {
-      r.achieved.setZero();
-    }
-    if (r.active) {
-      r.requested = (t.regularized ? t.weight * t.activation : t.activation) * *t.xdot;
-      r.residual = (r.requested - r.achieved).norm();
-      if (first_deficient_ < 0 && r.method != LevelMethod::Skipped && r.rank < std::min(r.rows, model_->dof())) {
-        first_deficient_ = level;
-      }
-    } else {
+    if (!r.active) {  // nothing asked, nothing computed (an inactive custom task may have any J)
       r.requested.setZero();
+      r.achieved.setZero();
       r.residual = 0.0;
+      continue;
+    }
+    // achieved = J zeta, requested = a xdot (plain loops: these are a few rows of n columns)
+    const double a = t.regularized ? t.weight * t.activation : t.activation;
+    const double* J = t.J->data();
+    const double* xdot = t.xdot->data();
+    double residual2 = 0.0;
+    for (int row = 0; row < r.rows; ++row) {
+      double sum = 0.0;
+      for (Eigen::Index c = 0; c < n; ++c) sum += J[c * r.rows + row] * z[c];
+      r.achieved[row] = sum;
+      r.requested[row] = a * xdot[row];
+      residual2 += (r.requested[row] - sum) * (r.requested[row] - sum);
+    }
+    r.residual = std::sqrt(residual2);
+    if (first_deficient_ < 0 && r.method != LevelMethod::Skipped && r.rank < std::min(r.rows, model_->dof())) {
+      first_deficient_ = level;
     }
   }
 }

@@ -1,5 +1,6 @@
-"""Plots of a run (matplotlib, Agg backend): errors, activations, joints against their limits,
-quasi-velocities, base and tip paths (from above and in 3D), and an animated GIF."""
+"""Plots of a run (matplotlib, Agg backend): errors, activations, the conflict report, joints
+against their limits, quasi-velocities, base and tip paths (from above and in 3D), and an
+animated GIF."""
 
 from __future__ import annotations
 
@@ -161,11 +162,34 @@ def animate(log: Log, robot, path: Path, title: str = "", frames: int = 50) -> P
     return path
 
 
+def plot_conflicts(log: Log, path: Path, title: str = "") -> Path:
+    """Residual |a xdot - J zeta| of every active task over time (log scale, floored at 1e-12),
+    shaded where the task lost rank to the levels above it (rank of J P below its rows)."""
+    floor = 1e-12
+    fig, ax = plt.subplots(figsize=(8, 4))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for i, name in enumerate(log.task_names):
+        color = colors[i % len(colors)]
+        res = log.task_residuals[:, i]
+        ax.semilogy(log.t, np.maximum(res, floor), color=color, lw=1.2, label=name)
+        lost = log.task_deficient[:, i]
+        if lost.any():
+            ax.fill_between(log.t, floor, np.maximum(res, floor), where=lost, step="post", color=color, alpha=0.15, lw=0)
+    ax.set_ylim(bottom=floor / 2)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("residual |a xdot - J zeta| [task units / s]")
+    ax.set_title(f"{title}: conflicts (shaded: task rank deficient below its rows; floor 1e-12)".strip(": "), fontsize=9)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    return _save(fig, path)
+
+
 def plot_all(log: Log, robot, out: Path, title: str = "", animation: bool = True) -> list[Path]:
     out = Path(out)
     paths = [
         plot_errors(log, out / "errors.png", title),
         plot_activations(log, out / "activations.png", title),
+        plot_conflicts(log, out / "conflicts.png", title),
         plot_joints(log, out / "joints.png", title),
         plot_velocities(log, out / "velocities.png", title),
         plot_paths_top(log, out / "paths_top.png", title),

@@ -34,6 +34,16 @@ def summarize(log: Log, sc: S.Scenario) -> dict:
     for i, task in enumerate(sc.tasks):
         if isinstance(task, (JointLimit, Obstacle)):
             switches[task.name] = int(np.count_nonzero(np.diff(log.activations[:, i]) != 0))
+    worst_conflict = None
+    if log.task_residuals is not None and log.task_residuals.size and np.max(log.task_residuals) > 0:
+        k, i = np.unravel_index(int(np.argmax(log.task_residuals)), log.task_residuals.shape)
+        worst_conflict = {
+            "task": log.task_names[i],
+            "time": float(log.t[k]),
+            "residual": float(log.task_residuals[k, i]),
+            "rank": int(log.task_ranks[k, i]),
+            "rank_deficient": bool(log.task_deficient[k, i]),
+        }
     return {
         "scenario": sc.name,
         "final_position_error": float(err[-1]) if len(err) and np.isfinite(err[-1]) else None,
@@ -48,6 +58,7 @@ def summarize(log: Log, sc: S.Scenario) -> dict:
         "goals_reached": int(log.goal_index[-1] + (1 if converged else 0)) if len(sc.goals) else int(converged),
         "max_speed": float(np.max(np.abs(log.zeta))) if log.zeta.size else 0.0,
         "tolerance": tol,
+        "worst_conflict": worst_conflict,
     }
 
 

@@ -83,6 +83,11 @@ class Log:
     limit_margins: np.ndarray  # (steps, n_joints): min(q - lower, upper - q), inf if unlimited
     goal_error: np.ndarray  # (steps,) position error of the goal task [m]
     goal_index: np.ndarray  # (steps,) index of the goal being tracked
+    # The conflict report of each control step (TaskPriority.report), (steps, n_tasks):
+    task_ranks: np.ndarray | None = None  # rank of J_i P_(i-1) (0 when skipped)
+    task_residuals: np.ndarray | None = None  # |a xdot - J zeta| (0 when inactive)
+    task_min_singular_values: np.ndarray | None = None  # smallest kept singular value of J_i P_(i-1)
+    task_deficient: np.ndarray | None = None  # active and rank < min(rows, dof): lost to the levels above
     task_names: list[str] = field(default_factory=list)
     actuator_names: list[str] = field(default_factory=list)
     base_axes: list[str] = field(default_factory=list)
@@ -182,7 +187,11 @@ def simulate(
     base.reset()
     controller.reset()
 
-    rec = {k: [] for k in ("t", "eta", "q", "zeta", "u", "err", "act", "tip", "clr", "margin", "goal", "gi")}
+    rec = {
+        k: []
+        for k in ("t", "eta", "q", "zeta", "u", "err", "act", "tip", "clr", "margin", "goal", "gi", "rank", "res", "sv", "def")
+    }
+    dof = robot.dof
     hold = 0.0
     for k in range(steps):
         t = k / control_rate
@@ -204,6 +213,11 @@ def simulate(
         rec["margin"].append(np.minimum(q - lim[:, 0], lim[:, 1] - q))
         rec["goal"].append(goal_err)
         rec["gi"].append(goal_index)
+        report = controller.report()
+        rec["rank"].append([r.rank for r in report])
+        rec["res"].append([r.residual for r in report])
+        rec["sv"].append([r.min_singular_value for r in report])
+        rec["def"].append([r.active and r.method != "skipped" and r.rank < min(r.rows, dof) for r in report])
         if on_control is not None:
             on_control(t, eta, q, zeta)
         if goal_task is not None and goal_index + 1 < len(goals):
@@ -235,6 +249,10 @@ def simulate(
         limit_margins=np.array(rec["margin"]).reshape(steps, robot.n_joints),
         goal_error=np.array(rec["goal"]),
         goal_index=np.array(rec["gi"]),
+        task_ranks=np.array(rec["rank"], dtype=int).reshape(steps, n_tasks),
+        task_residuals=np.array(rec["res"]).reshape(steps, n_tasks),
+        task_min_singular_values=np.array(rec["sv"]).reshape(steps, n_tasks),
+        task_deficient=np.array(rec["def"], dtype=bool).reshape(steps, n_tasks),
         task_names=[x.name for x in tasks],
         actuator_names=list(base.actuator_names),
         base_axes=list(robot.base_axes),

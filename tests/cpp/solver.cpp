@@ -510,7 +510,9 @@ TEST(TaskPriority, ConflictReportNamesWhatEachLevelAskedForAndGot) {
   EXPECT_EQ(ctrl.firstRankDeficientLevel(), first_deficient);
   EXPECT_EQ(ctrl.status(), Status::RankDeficient);
   for (std::size_t i = 0; i < stack.size(); ++i) {
-    EXPECT_LT((report[i].achieved - stack[i]->jacobian() * zeta).cwiseAbs().maxCoeff(), 1e-12) << i;
+    const Eigen::VectorXd achieved = report[i].active ? Eigen::VectorXd(stack[i]->jacobian() * zeta)
+                                                      : Eigen::VectorXd::Zero(report[i].rows);
+    EXPECT_LT((report[i].achieved - achieved).cwiseAbs().maxCoeff(), 1e-12) << i;
     if (report[i].active) {
       EXPECT_LT((report[i].requested - stack[i]->desiredVelocity()).cwiseAbs().maxCoeff(), 1e-15) << i;
       EXPECT_NEAR(report[i].residual, (report[i].requested - report[i].achieved).norm(), 1e-12) << i;

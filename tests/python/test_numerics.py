@@ -295,3 +295,133 @@ def test_every_equality_task_converges_closed_loop(make):
     assert initial > 0.05
     (final,) = closed_loop(robot, [task], eta, q)
     assert final < 1e-4 * initial, (task.name, initial, final)
+
+
+# --- no silent zeros ------------------------------------------------------------------------
+
+
+def scripted_task(kind, activation, dim=1, scale=1.0, xdot=0.1):
+    class Scripted(kinstack.tasks.Task):
+        def __init__(self):
+            super().__init__(dim=dim, name="scripted", kind=kind)
+
+        def compute(self, state):
+            return scale * state.J_world_tip[:dim], np.full(dim, xdot), activation
+
+    return Scripted()
+
+
+Q7 = np.array([0.1, 0.5, -0.2, -1.2, 0.3, 0.8, 0.1])
+
+
+@pytest.mark.parametrize("method", ["update", "update_arm_only"])
+@pytest.mark.parametrize(
+    "make, error, match",
+    [
+        (lambda: [scripted_task("equality", float("nan"))], kinstack.NonFiniteError, r"'scripted'\) returned a non-finite activation"),
+        (lambda: [scripted_task("set", float("inf"))], kinstack.NonFiniteError, "non-finite activation"),
+        (lambda: [scripted_task("set", 1.0 + 1e-15)], kinstack.InvalidArgumentError, r"returned activation 1.0000000000000011; a set task"),
+        (lambda: [scripted_task("set", -1.5)], kinstack.InvalidArgumentError, "returned activation -1.5"),
+        (
+            lambda: [scripted_task("equality", 1.0, dim=3, scale=1e-5, xdot=1e305), kinstack.tasks.Configuration(np.zeros(7))],
+            kinstack.NonFiniteError,
+            r"overflowed \(is not finite\) at task 0 \('scripted'\)",
+        ),
+        (lambda: [scripted_task("equality", "x")], kinstack.InvalidArgumentError, "activation must be a real number, received an object of type str"),
+        (lambda: [scripted_task("equality", None)], kinstack.InvalidArgumentError, "type NoneType"),
+        (lambda: [scripted_task("equality", np.ones(2))], kinstack.InvalidArgumentError, "type numpy.ndarray"),
+    ],
+)
+@pytest.mark.parametrize("switching", ["discrete", "continuous"])
+def test_every_failure_of_a_throwing_update_raises_naming_the_task(make, error, match, method, switching):
+    robot = load("arm7", base="planar")
+    ctrl = kinstack.TaskPriority(robot, make(), switching=switching)
+    with pytest.raises(error, match=match):
+        getattr(ctrl, method)(np.zeros(6), Q7)
+
+
+def test_numpy_scalar_activations_are_accepted():
+    robot = load("arm7")
+    for a in (np.float32(0.5), np.int64(1), np.array(1.0), 1):
+        z = kinstack.TaskPriority(robot, [scripted_task("equality", a)]).update(np.zeros(6), Q7)
+        assert np.all(np.isfinite(z)) and np.linalg.norm(z) > 0
+
+
+# --- the conflict report --------------------------------------------------------------------
+
+
+def test_conflict_report_says_what_each_level_asked_for_and_got(rng):
+    robot = load("arm7")
+    T = robot.ee_pose(np.zeros(6), Q7)
+    stack = [
+        kinstack.tasks.Position(T[:3, 3] + [0.1, 0.0, 0.0], 1.0),
+        kinstack.tasks.Obstacle([5.0, 5.0, 5.0], 0.1, 0.2, 0.3),  # far away: inactive
+        kinstack.tasks.Orientation(np.eye(3), 1.0),
+        kinstack.tasks.Configuration(np.zeros(7), 1.0),
+    ]
+    ctrl = kinstack.TaskPriority(robot, stack)
+    zeta = ctrl.update(np.zeros(6), Q7)
+    report = ctrl.report()
+    assert [r.name for r in report] == [t.name for t in stack]
+    assert [r.active for r in report] == [True, False, True, True]
+    # ranks against the recursion written out with SVDs
+    P = np.eye(7)
+    first_deficient = None
+    for i, (t, r) in enumerate(zip(stack, report)):
+        if not r.active:
+            assert r.method == "skipped" and r.rank == 0 and r.residual == 0.0
+            assert not r.achieved.any() and not r.requested.any()
+            continue
+        np.testing.assert_allclose(r.achieved, t.jacobian @ zeta, atol=1e-12)
+        Jbar = t.jacobian @ P
+        s = np.linalg.svd(Jbar, compute_uv=False)
+        assert r.rank == int(np.sum(s > TOL)) and r.rows == t.dim
+        assert r.min_singular_value <= s[r.rank - 1] * (1 + 1e-9) if r.rank else r.min_singular_value == 0
+        np.testing.assert_allclose(r.requested, t.desired_velocity, atol=1e-15)
+        assert r.residual == pytest.approx(np.linalg.norm(r.requested - r.achieved), abs=1e-12)
+        assert r.method in ("cholesky", "eigen", "svd")
+        if first_deficient is None and r.rank < r.rows:
+            first_deficient = i
+        P = P - truncated_pinv(Jbar) @ Jbar
+    assert report[0].residual < 1e-12  # the top level gets what it asks for
+    assert report[3].residual > 0.1  # the configuration task has one DOF left for 7 rows
+    assert ctrl.first_rank_deficient == first_deficient == 3
+    assert ctrl.status == "rank_deficient"
+    assert "task 3 ('configuration'), rank 1 of 7 rows" in ctrl.status_detail
+    assert "LevelReport('position', active=True" in repr(report[0])
+
+
+# --- the hand-written fast-call update against the pybind11 path ---------------------------
+
+
+def test_fast_call_update_matches_the_pybind11_dispatched_methods(rng):
+    # update() is a METH_FASTCALL method; MultiRateScheduler.step with full_rate == arm_rate runs
+    # the same full update through pybind11's dispatcher: same inputs, same results, same errors.
+    robot = load("girona500_arm", base="girona500")
+    for _ in range(20):
+        eta = np.concatenate([rng.normal(size=3), rng.uniform(-0.3, 0.3, 3)])
+        q = rng.uniform(-1, 1, 4)
+        goal = robot.ee_pose(eta, q)[:3, 3] + rng.normal(scale=0.5, size=3)
+        a = kinstack.TaskPriority(robot, [kinstack.tasks.JointLimit(1, 0.05, 0.1), kinstack.tasks.Position(goal)])
+        b = kinstack.TaskPriority(robot, [kinstack.tasks.JointLimit(1, 0.05, 0.1), kinstack.tasks.Position(goal)])
+        sched = kinstack.MultiRateScheduler(b, 10.0, 10.0)
+        for args in ((eta, q), (list(eta), tuple(q)), (eta.astype(np.float32), q)):
+            np.testing.assert_array_equal(a.update(*args), sched.step(*args))
+            out1, out2 = np.empty(8), np.empty(8)
+            assert a.update(*args, out=out1) is out1 and sched.step(*args, out=out2) is out2
+            np.testing.assert_array_equal(out1, out2)
+    bad_inputs = [
+        ((np.zeros(5), np.zeros(4)), kinstack.ShapeError),
+        ((np.zeros(6), np.zeros(3)), kinstack.ShapeError),
+        ((np.full(6, np.nan), np.zeros(4)), kinstack.NonFiniteError),
+        ((np.zeros(6), "abc"), TypeError),
+        ((np.zeros(6), np.zeros(4), np.zeros(3)), kinstack.ShapeError),
+    ]
+    for args, error in bad_inputs:
+        with pytest.raises(error) as fast:
+            a.update(*args)
+        with pytest.raises(error) as slow:
+            sched.step(*args)
+        assert type(fast.value) is type(slow.value)
+        if error is not TypeError:  # pybind11's own TypeError text names the dispatcher's overloads
+            assert str(fast.value) == str(slow.value)

@@ -55,6 +55,24 @@ def test_thruster_failure_really_fails_a_thruster():
     assert summary["converged"] and summary["time_to_converge"] > 8.0
 
 
+def test_the_conflict_report_is_logged_and_summarised():
+    # The flagship's one-row obstacle takes the radial direction from the position task while it
+    # is active: the position task is rank deficient (2 of 3) then, and only then has a residual.
+    sc = S.load("flagship")
+    log, summary = runner.run(sc, duration=12.0)
+    pos = log.task_names.index("position")
+    obstacle = log.task_names.index("obstacle[0]")
+    on = log.activations[:, obstacle] != 0
+    assert on.any() and (~on).any()
+    assert np.all(log.task_ranks[on, pos] == 2) and np.all(log.task_deficient[on, pos])
+    assert np.all(log.task_ranks[~on, pos] == 3) and not log.task_deficient[~on, pos].any()
+    assert log.task_residuals[~on, pos].max() < 1e-9 < log.task_residuals[on, pos].max()
+    worst = summary["worst_conflict"]
+    k = int(np.argmax(log.task_residuals[:, pos]))
+    assert worst == {"task": "position", "time": float(log.t[k]), "residual": float(log.task_residuals[k, pos]),
+                     "rank": 2, "rank_deficient": True}
+
+
 def test_outputs_are_written_and_readable(tmp_path):
     log, summary = runner.run("joint_limits", out_dir=tmp_path, duration=8.0)
     data = json.loads((tmp_path / "summary.json").read_text())
@@ -62,7 +80,7 @@ def test_outputs_are_written_and_readable(tmp_path):
                 "base_path_length", "duration", "converged", "time_to_converge"):
         assert key in data
     assert data["duration"] == 8.0 and data["min_obstacle_clearance"] is None
-    for png in ("errors", "activations", "joints", "velocities", "paths_top", "paths_3d"):
+    for png in ("errors", "activations", "conflicts", "joints", "velocities", "paths_top", "paths_3d"):
         image = matplotlib.image.imread(tmp_path / f"{png}.png")
         assert image.shape[0] > 200 and image.shape[1] > 200 and image.std() > 0.01
     with Image.open(tmp_path / "animation.gif") as gif:

@@ -76,7 +76,7 @@ struct LevelReport {
   int rank = 0;                     ///< rank of J_i P_(i-1) (0 when skipped)
   double min_singular_value = 0.0;  ///< smallest kept singular value of J_i P_(i-1) (see RecursiveSolver)
   Eigen::VectorXd requested;        ///< a_i xdot_i (m_i) [task units / s]
-  Eigen::VectorXd achieved;         ///< J_i zeta (m_i)
+  Eigen::VectorXd achieved;         ///< J_i zeta (m_i); zero for inactive levels
   double residual = 0.0;            ///< |requested - achieved| (0 for inactive levels)
   LevelMethod method = LevelMethod::Skipped;  ///< solver path of the level
 };

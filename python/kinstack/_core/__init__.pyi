@@ -13,7 +13,7 @@ import numpy
 import numpy.typing
 import typing
 from . import tasks
-__all__: list[str] = ['Error', 'FileError', 'InvalidArgumentError', 'KinematicsState', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Robot', 'ShapeError', 'TaskPriority', 'solve', 'tasks']
+__all__: list[str] = ['Error', 'FileError', 'InvalidArgumentError', 'KinematicsState', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Robot', 'ShapeError', 'TaskPriority', 'solve', 'tasks']
 class Robot:
     """
     A vehicle-manipulator system: an immutable chain model plus its own kinematics workspace.
@@ -163,6 +163,49 @@ class KinematicsState:
     @property
     def q(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
+class LevelReport:
+    """
+    One level of the conflict report (:meth:`TaskPriority.report`).
+    
+    Attributes:
+        name: the task's name. active: taken into account (a != 0). activation: a as returned.
+        rows: m. rank: rank of J P (0 when skipped). min_singular_value: smallest kept singular value
+        of J P (a certified lower bound on the fast paths). requested: (m,) a xdot. achieved: (m,)
+        J zeta. residual: |requested - achieved| (0 when inactive). method: solver path,
+        ``"skipped"``, ``"cholesky"``, ``"eigen"`` or ``"svd"``.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def achieved(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def activation(self) -> float:
+        ...
+    @property
+    def active(self) -> bool:
+        ...
+    @property
+    def method(self) -> str:
+        ...
+    @property
+    def min_singular_value(self) -> float:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def rank(self) -> int:
+        ...
+    @property
+    def requested(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def residual(self) -> float:
+        ...
+    @property
+    def rows(self) -> int:
+        ...
 class TaskPriority:
     """
     Task-priority controller of a robot.
@@ -178,9 +221,10 @@ class TaskPriority:
         tolerance: singular values <= tolerance count as zero.
         switching: ``"discrete"`` (the lecture's activation functions) or ``"continuous"``: set-task
             activations ramp smoothly (smoothstep) across the band between their activation and
-            deactivation thresholds, and while a task is in transition (0 < |a| < 1) the rest of the
-            stack is solved with it on and with it off and the commands are blended with |a|, so the
-            command does not jump when a task switches.
+            deactivation thresholds, and with t tasks in transition (0 < |a| < 1) the command is a
+            blend of t + 1 discrete solves (the j most active on, coefficients given by the sorted
+            activations), so the command does not jump when a task switches and the cost grows
+            linearly with t.
     
     Each :meth:`update` refreshes every task's Jacobian, desired velocity and activation from the
     current state, then runs the recursion.
@@ -193,6 +237,14 @@ class TaskPriority:
         ...
     def clear_weights(self) -> None:
         ...
+    def report(self) -> list[LevelReport]:
+        """
+        The conflict report of the last update: one :class:`kinstack.LevelReport` per task, in stack
+        order, saying what each level asked for (``requested = a xdot``), what it got (``achieved = J
+        zeta``, with the recursion's command before the uniform velocity scaling), the residual norm, the
+        rank and smallest kept singular value of ``J P`` and the solver path. A level whose residual is
+        large while ``rank < rows`` lost to the levels above it.
+        """
     def reset(self) -> None:
         """
         Clear the hysteresis state of every task and the last command.
@@ -246,9 +298,19 @@ class TaskPriority:
     def dof(self) -> int:
         ...
     @property
+    def first_rank_deficient(self) -> typing.Any:
+        """
+        Index of the first active task that was rank deficient in the last update, or None.
+        """
+    @property
     def status(self) -> str:
         """
         Outcome of the last update: 'ok', 'rank_deficient', 'saturated', ...
+        """
+    @property
+    def status_detail(self) -> str:
+        """
+        The status, and for 'rank_deficient' the first rank-deficient level (task, rank, rows).
         """
     @property
     def switching(self) -> str:
@@ -320,10 +382,14 @@ def solve(tasks: collections.abc.Sequence, damping: typing.SupportsFloat | typin
     Args:
         tasks: sequence of ``(J, xdot, a)`` in priority order (first = highest), ``J`` of shape
             ``(m_i, n)``, ``xdot`` ``(m_i,)``, activation ``a`` (0 omits the task).
-        damping: lambda >= 0. 0: Moore-Penrose pseudo-inverse (the numbers of the truncated SVD).
-            > 0: damped least squares ``V diag(s / (s^2 + lambda^2)) U^T`` in the velocity update,
-            while the null-space projector stays exact.
+        damping: lambda >= 0. 0: Moore-Penrose pseudo-inverse of the truncated SVD. > 0: damped
+            least squares ``V_r diag(s / (s^2 + lambda^2)) U_r^T`` over the kept singular values in
+            the velocity update, while the null-space projector stays exact (strict priority).
         tolerance: singular values <= tolerance count as zero (default 1e-6).
+    
+    The rank decision and the result are those of a truncated SVD of each ``J_i P_(i-1)``, to
+    rounding, at any scale and conditioning (fast Gram-matrix paths are used only where a
+    rounding-aware certificate proves them exact; otherwise a Jacobi SVD).
     
     Returns:
         ``zeta`` (n,) with ``zeta_i = zeta_(i-1) + pinv(J_i P_(i-1)) (a_i xdot_i - J_i zeta_(i-1))``,
