@@ -11,6 +11,7 @@ from kinstack._core import (
     FileError,
     InvalidArgumentError,
     KinematicsState,
+    LevelReport,
     ModelError,
     MultiRateScheduler,
     NonFiniteError,
@@ -28,6 +29,7 @@ __all__ = [
     "FileError",
     "InvalidArgumentError",
     "KinematicsState",
+    "LevelReport",
     "ModelError",
     "MultiRateScheduler",
     "NonFiniteError",
@@ -40,3 +42,19 @@ __all__ = [
     "load_robot",
     "urdf_path",
 ]
+
+# The pure-Python submodules, imported on first use (`kinstack.runner.run(...)` works after a plain
+# `import kinstack`, which stays quick: matplotlib is loaded only by the plots).
+_SUBMODULES = ("bases", "cli", "dynamics", "experiments", "plots", "runner", "scenario", "sim")
+
+
+def __getattr__(name):
+    if name in _SUBMODULES:
+        import importlib
+
+        return importlib.import_module(f"kinstack.{name}")
+    raise AttributeError(f"module 'kinstack' has no attribute '{name}'")
+
+
+def __dir__():
+    return sorted(list(globals()) + list(_SUBMODULES))

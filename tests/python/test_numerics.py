@@ -425,3 +425,19 @@ def test_fast_call_update_matches_the_pybind11_dispatched_methods(rng):
         assert type(fast.value) is type(slow.value)
         if error is not TypeError:  # pybind11's own TypeError text names the dispatcher's overloads
             assert str(fast.value) == str(slow.value)
+
+
+def test_the_conflict_report_example_of_the_readme_runs():
+    # README, "The conflict report": the submodules are reachable from a plain `import kinstack`.
+    import subprocess
+    import sys
+
+    code = (
+        "import kinstack\n"
+        "from kinstack import scenario\n"
+        "sc = scenario.load('flagship')\n"
+        "log, summary = kinstack.runner.run(sc, duration=12.0)\n"
+        "print(summary['worst_conflict']['task'], len(sc.controller.report()))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["position", "6"]
