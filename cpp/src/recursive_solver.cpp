@@ -410,8 +410,66 @@ void RecursiveSolver::formBasis(const Level& L, double* BT) {
   }
 }
 
+void RecursiveSolver::solveOneRow(Level& L, const Eigen::MatrixXd& J, double activation,
+                                  const Eigen::VectorXd& xdot, Recursion r, bool need_basis) {
+  // A one-row level (a joint limit, a one-row obstacle): Jbar is a row vector, whose norm is its
+  // only singular value, computed directly (no Gram matrix, so no squared condition number).
+  const Eigen::Index n = J.cols();
+  const double* j = J.data();
+  const double* z = r.zeta.data();
+  const double* Q = r.Q.data();
+  double* jq = L.JQ.data();
+  double* x = L.Jbar.data();
+  double res = activation * xdot[0];
+  for (Eigen::Index t = 0; t < n; ++t) res -= j[t] * z[t];
+  L.residual[0] = res;
+  const int ng = r.coords.n_general;
+  const int* general = r.coords.general.data();
+  for (int g = 0; g < ng; ++g) {  // J Q over the general columns
+    const double* q = Q + general[g] * n;
+    double sum = 0.0;
+    for (Eigen::Index t = 0; t < n; ++t) sum += j[t] * q[t];
+    jq[g] = sum;
+  }
+  double g2 = 0.0;
+  for (Eigen::Index t = 0; t < n; ++t) {
+    double v = 0.0;
+    if (!r.coords.zeroed[static_cast<std::size_t>(t)]) {
+      v = j[t];
+      for (int g = 0; g < ng; ++g) v -= jq[g] * Q[general[g] * n + t];
+    }
+    x[t] = v;
+    g2 += v * v;
+  }
+  L.method = LevelMethod::Cholesky;
+  const double sigma = std::sqrt(g2);
+  // Decide the rank: sigma > tolerance (and a direction left); otherwise the truncated SVD keeps
+  // nothing of this level, annihilated by the levels above or not.
+  if (!(sigma > options_.tolerance) || r.k >= n) return;
+  const double lambda2 = options_.damping * options_.damping;
+  const double w = res / (g2 + lambda2);  // pinv(x) res = x^T res / |x|^2, damped: / (|x|^2 + lambda^2)
+  double* zo = r.zeta.data();
+  for (Eigen::Index t = 0; t < n; ++t) zo[t] += w * x[t];
+  L.rank = 1;
+  L.min_sv = sigma;
+  L.perm[0] = 0;  // what formBasis needs, should the basis be completed later
+  L.factor(0, 0) = sigma;
+  L.dinv[0] = 1.0 / sigma;
+  if (need_basis) {
+    double* out = r.Q.data() + r.k * n;
+    const double inv = 1.0 / sigma;
+    for (Eigen::Index t = 0; t < n; ++t) out[t] = x[t] * inv;
+    classify(r.Q, r.k, r.k + 1, r.coords);
+    r.k += 1;
+  }
+}
+
 bool RecursiveSolver::solveCertified(Level& L, const Eigen::MatrixXd& J, double activation,
                                      const Eigen::VectorXd& xdot, Recursion r, bool need_basis) {
+  if (L.m == 1) {
+    solveOneRow(L, J, activation, xdot, r, need_basis);
+    return true;
+  }
   const double tol = options_.tolerance;
   const double drop = 1e-3 * tol;
   SmallLevel s;
@@ -557,8 +615,8 @@ void RecursiveSolver::solveLevel(Level& L, const TaskTerm& t, Recursion r, bool 
   const Eigen::MatrixXd& J = *termJacobian(L, t);
   const double activation = t.regularized ? (t.activation < 0 ? -1.0 : 1.0) : t.activation;
   if (L.small) {
-    // The fast kernels project as they go; when the certificate fails, Jbar and the residual
-    // are already formed for the exact path.
+    // The fast kernels project as they go; when no certificate holds, Jbar and the residual are
+    // already formed for the exact path.
     if (solveCertified(L, J, activation, *t.xdot, r, need_basis) || solveByEigen(L, r)) return;
   } else {
     project(L, J, activation, *t.xdot, r);

@@ -222,6 +222,8 @@ class RecursiveSolver {
   void runLevels(const TaskTerm* terms, std::size_t from, Recursion r, bool defer_last, bool snapshots);
   // One level: project, factor (fast path or SVD), decide the rank, update zeta, extend Q.
   void solveLevel(Level& L, const TaskTerm& t, Recursion r, bool need_basis);
+  void solveOneRow(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot, Recursion r,
+                   bool need_basis);
   bool solveCertified(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot,
                       Recursion r, bool need_basis);
   void project(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot, Recursion r);
