@@ -148,7 +148,13 @@ struct SmallLevel {
 template <int M>
 int prepareSmallLevel(SmallLevel& s) {
   const Eigen::Index n = s.n;
-  const double* J = s.J;
+  const double* __restrict J = s.J;
+  const double* __restrict Q = s.Q;
+  const int* __restrict general = s.general;
+  const char* __restrict zeroed = s.zeroed;
+  const int ng = s.n_general;
+  double* __restrict JQ = s.JQ;
+  double* __restrict Jbar = s.Jbar;
   double res[M];
   for (int i = 0; i < M; ++i) res[i] = s.activation * s.xdot[i];
   for (Eigen::Index t = 0; t < n; ++t) {
@@ -156,40 +162,45 @@ int prepareSmallLevel(SmallLevel& s) {
     for (int i = 0; i < M; ++i) res[i] -= J[t * M + i] * z;
   }
   for (int i = 0; i < M; ++i) s.residual[i] = res[i];
-  for (int j = 0; j < s.n_general; ++j) {  // JQ = J Q over the general columns
-    const double* q = s.Q + s.general[j] * n;
+  for (int j = 0; j < ng; ++j) {  // JQ = J Q over the general columns
+    const double* q = Q + general[j] * n;
     double c[M] = {};
     for (Eigen::Index t = 0; t < n; ++t) {
       for (int i = 0; i < M; ++i) c[i] += J[t * M + i] * q[t];
     }
-    for (int i = 0; i < M; ++i) s.JQ[j * M + i] = c[i];
+    for (int i = 0; i < M; ++i) JQ[j * M + i] = c[i];
   }
   double g[M][M] = {};  // lower triangle
-  double* norm2 = s.norm2;  // squared row norms of J
-  for (int i = 0; i < M; ++i) norm2[i] = 0.0;
   for (Eigen::Index t = 0; t < n; ++t) {
     double x[M];
-    for (int i = 0; i < M; ++i) {
-      x[i] = J[t * M + i];
-      norm2[i] += x[i] * x[i];
-    }
-    if (s.zeroed[t]) {  // +-e_t is in Q: the projection removes column t entirely
+    if (zeroed[t]) {  // +-e_t is in Q: the projection removes column t entirely
       for (int i = 0; i < M; ++i) x[i] = 0.0;
     } else {
-      for (int j = 0; j < s.n_general; ++j) {
-        const double f = s.Q[s.general[j] * n + t];
-        for (int i = 0; i < M; ++i) x[i] -= s.JQ[j * M + i] * f;
+      for (int i = 0; i < M; ++i) x[i] = J[t * M + i];
+      for (int j = 0; j < ng; ++j) {
+        const double f = Q[general[j] * n + t];
+        for (int i = 0; i < M; ++i) x[i] -= JQ[j * M + i] * f;
       }
     }
     for (int i = 0; i < M; ++i) {
-      s.Jbar[t * M + i] = x[i];
+      Jbar[t * M + i] = x[i];
       for (int j = 0; j <= i; ++j) g[i][j] += x[i] * x[j];
     }
+  }
+  // Squared row norms of J, what "annihilated" is relative to: needed here only for rows below
+  // the absolute threshold (rows above it are kept anyway); the pivoted factorisation, which
+  // needs them all, completes them.
+  for (int i = 0; i < M; ++i) {
+    double a = 0.0;
+    if (!(g[i][i] > s.stop)) {
+      for (Eigen::Index t = 0; t < n; ++t) a += J[t * M + i] * J[t * M + i];
+    }
+    s.norm2[i] = a;
   }
   int r = 0;
   for (int i = 0; i < M; ++i) {
     for (int j = 0; j <= i; ++j) s.G[j * kLd + i] = s.G[i * kLd + j] = g[i][j];
-    if (g[i][i] > s.stop || g[i][i] > s.annihilated2 * norm2[i]) s.kept[r++] = i;
+    if (g[i][i] > s.stop || g[i][i] > s.annihilated2 * s.norm2[i]) s.kept[r++] = i;
   }
   return r;
 }
@@ -217,6 +228,13 @@ int factorSmallLevel(SmallLevel& s) {
   for (int i = 0; i < R; ++i) {
     for (int j = 0; j < R; ++j) A[i][j] = s.G[kept[j] * kLd + kept[i]];
     trace += A[i][i];
+  }
+  if constexpr (Pivot) {  // the dependency tests need every kept row's norm in J
+    for (int i = 0; i < R; ++i) {
+      double a = 0.0;
+      for (Eigen::Index t = 0; t < n; ++t) a += s.J[t * m + kept[i]] * s.J[t * m + kept[i]];
+      s.norm2[kept[i]] = a;
+    }
   }
   int p[R];  // pivot order: p[0..r) selected, p[r..R) dependent
   for (int i = 0; i < R; ++i) p[i] = i;
@@ -373,6 +391,14 @@ bool choleskySmallLevel(SmallLevel& s) {
 }
 }  // namespace
 
+void RecursiveSolver::report(std::size_t levels) {
+  for (std::size_t i = 0; i < levels; ++i) reported_[i] = {levels_[i].rank, levels_[i].min_sv, levels_[i].method};
+}
+
+void RecursiveSolver::appendGeneral(int from, int to, Coordinates& coords) {
+  for (int j = from; j < to; ++j) coords.general[static_cast<std::size_t>(coords.n_general++)] = j;
+}
+
 void RecursiveSolver::classify(const Eigen::MatrixXd& Q, int from, int to, Coordinates& coords) {
   const Eigen::Index n = Q.rows();
   for (int j = from; j < to; ++j) {
@@ -516,7 +542,7 @@ bool RecursiveSolver::solveCertified(Level& L, const Eigen::MatrixXd& J, double 
   L.method = LevelMethod::Cholesky;
   if (need_basis && L.rank > 0) {
     if (!s.basis_formed) formBasis(L, r.Q.data() + r.k * r.Q.rows());
-    classify(r.Q, r.k, r.k + L.rank, r.coords);
+    appendGeneral(r.k, r.k + L.rank, r.coords);
     r.k += L.rank;  // P_i = P_(i-1) - B^T B: the new directions are now part of Q
   }
   return true;
@@ -576,7 +602,7 @@ bool RecursiveSolver::solveByEigen(Level& L, Recursion r) {
     const Eigen::Index c = m - 1 - j;
     r.Q.col(r.k + j) = L.JtU.col(c) / std::sqrt(ev[c]);
   }
-  classify(r.Q, r.k, r.k + rank, r.coords);
+  appendGeneral(r.k, r.k + rank, r.coords);
   r.k += rank;
   return true;
 }
@@ -605,7 +631,7 @@ void RecursiveSolver::solveBySvd(Level& L, Recursion r) {
   r.zeta.noalias() += V.leftCols(rank) * L.w.head(rank);
   // Extend the basis: P_i = P_(i-1) - V_r V_r^T.
   r.Q.middleCols(r.k, rank) = V.leftCols(rank);
-  classify(r.Q, r.k, r.k + L.rank, r.coords);
+  appendGeneral(r.k, r.k + L.rank, r.coords);
   r.k += L.rank;
 }
 
@@ -660,7 +686,11 @@ void RecursiveSolver::completeBasis() const {
   if (pending_level_ < 0) return;
   const Level& L = levels_[static_cast<std::size_t>(pending_level_)];
   formBasis(L, Q_.data() + k_ * Q_.rows());
-  classify(Q_, k_, k_ + L.rank, coords_);
+  if (L.m == 1) {
+    classify(Q_, k_, k_ + L.rank, coords_);
+  } else {
+    appendGeneral(k_, k_ + L.rank, coords_);
+  }
   k_ += L.rank;
   pending_level_ = -1;
 }
@@ -712,7 +742,7 @@ void RecursiveSolver::solveBlended(const TaskTerm* terms, Eigen::Ref<Eigen::Vect
     ++configurations_;
     from = levels_.size();
     if (j == dominant) {
-      for (std::size_t i = 0; i < levels_.size(); ++i) reported_[i] = {levels_[i].rank, levels_[i].min_sv, levels_[i].method};
+      report(levels_.size());
       Q_.leftCols(k) = work_Q_.leftCols(k);
       k_ = k;
       coords_.copyFrom(work_coords_);
@@ -731,11 +761,11 @@ Status RecursiveSolver::solve(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd>
   configurations_ = 1;
   for (std::size_t i = 0; i < levels_.size(); ++i) {
     const TaskTerm& t = terms[i];
-    reported_[i] = LevelInfo{};
     if (!isActive(t)) continue;  // never read
     if (!t.J || !t.xdot || t.J->rows() != levels_[i].m || t.J->cols() != dof_ || t.xdot->size() != levels_[i].m ||
         !std::isfinite(t.activation) || !std::isfinite(t.weight) || (t.regularized && t.weight > 1.0) ||
         !allFiniteFast(*t.J) || !allFiniteFast(*t.xdot)) {
+      std::fill(reported_.begin(), reported_.end(), LevelInfo{});  // nothing was solved
       return Status::InvalidInput;
     }
     last_active_ = static_cast<int>(i);
@@ -754,14 +784,14 @@ Status RecursiveSolver::solve(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd>
   pending_level_ = -1;
   if (transitions_ == 0) {
     runLevels(terms, 0, Recursion{zeta, Q_, k_, coords_}, true, false);
-    for (std::size_t i = 0; i < levels_.size(); ++i) reported_[i] = {levels_[i].rank, levels_[i].min_sv, levels_[i].method};
+    report(levels_.size());
   } else {
     solveBlended(terms, zeta);
   }
   bool rank_deficient = false;
   for (std::size_t i = 0; i < levels_.size(); ++i) {
     const LevelInfo& info = reported_[i];
-    if (info.method != LevelMethod::Skipped && info.rank < std::min(levels_[i].m, dof_)) rank_deficient = true;
+    rank_deficient = rank_deficient || (info.method != LevelMethod::Skipped && info.rank < std::min(levels_[i].m, dof_));
   }
   if (scaled_) zeta.array() *= scales_.array();  // zeta = D xi
   if (!allFiniteFast(zeta)) {

@@ -123,20 +123,23 @@ void TaskPriority::runCycle(bool arm_only) {
   }
   status_ = solver_.solve(terms_.data(), zeta_);
   if (isFailure(status_)) return;
-  fillReport();
   applyScaling();
 }
 
-void TaskPriority::fillReport() {
+void TaskPriority::fillReport() const {
+  // From the last update's state: the tasks' J, xdot and activations, the solver's per-level
+  // figures and the recursion's command zeta / scale (before the uniform velocity scaling).
   first_deficient_ = -1;
   const Eigen::Index n = zeta_.size();
   const double* z = zeta_.data();
+  const double unscale = scale_ > 0.0 ? 1.0 / scale_ : 1.0;
+  const bool failed = isFailure(status_);
   for (std::size_t i = 0; i < tasks_.size(); ++i) {
     const TaskTerm& t = terms_[i];
     LevelReport& r = report_[i];
     const int level = static_cast<int>(i);
     r.activation = activations_[level];
-    r.active = t.activation != 0.0 && !(t.regularized && t.weight <= 0.0);
+    r.active = !failed && t.activation != 0.0 && !(t.regularized && t.weight <= 0.0);
     r.rank = solver_.rank(level);
     r.min_singular_value = solver_.minSingularValue(level);
     r.method = solver_.method(level);
@@ -154,6 +157,7 @@ void TaskPriority::fillReport() {
     for (int row = 0; row < r.rows; ++row) {
       double sum = 0.0;
       for (Eigen::Index c = 0; c < n; ++c) sum += J[c * r.rows + row] * z[c];
+      sum *= unscale;
       r.achieved[row] = sum;
       r.requested[row] = a * xdot[row];
       residual2 += (r.requested[row] - sum) * (r.requested[row] - sum);

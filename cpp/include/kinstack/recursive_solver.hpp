@@ -211,8 +211,13 @@ class RecursiveSolver {
     int& k;
     Coordinates& coords;
   };
-  // Records the columns Q[:, from..to) just appended in `coords`.
+  // Records the columns Q[:, from..to) just appended in `coords`: classify() tells coordinate
+  // directions from general ones (one-row levels, where joint selections come from);
+  // appendGeneral() takes them as general (always correct, only slower to project with).
   static void classify(const Eigen::MatrixXd& Q, int from, int to, Coordinates& coords);
+  static void appendGeneral(int from, int to, Coordinates& coords);
+  // Copies the levels' figures into what rank(), minSingularValue() and method() report.
+  void report(std::size_t levels);
   static bool isActive(const TaskTerm& t) { return t.activation != 0.0 && !(t.regularized && t.weight <= 0.0); }
   static bool inTransition(const TaskTerm& t) { return isActive(t) && t.regularized && t.weight < 1.0; }
 

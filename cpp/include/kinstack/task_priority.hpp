@@ -66,7 +66,8 @@ struct ReachWeighting {
 };
 
 /// What one level of the stack asked for and got in the last update: the conflict report.
-/// Filled after every update (buffers sized at construction; nothing allocates). The achieved
+/// Computed on request from the last update (buffers sized at construction; nothing
+/// allocates; after a failed update every level reads inactive). The achieved
 /// velocity is J_i zeta with the command of the recursion before the uniform velocity scaling
 /// (max_velocity, velocity scale, slowdown), which scales every level alike (velocityScale()).
 struct LevelReport {
@@ -122,10 +123,17 @@ class TaskPriority {
   double velocityScale() const { return scale_; }
   /// Activation of each task in the last update.
   const Eigen::VectorXd& activations() const { return activations_; }
-  /// The conflict report of the last update, one entry per task in stack order.
-  const std::vector<LevelReport>& report() const { return report_; }
+  /// The conflict report of the last update, one entry per task in stack order (formed on
+  /// request, so the loop does not pay for it; not for concurrent calls on one controller).
+  const std::vector<LevelReport>& report() const {
+    fillReport();
+    return report_;
+  }
   /// The first active level that was rank deficient in the last update, -1 if none.
-  int firstRankDeficientLevel() const { return first_deficient_; }
+  int firstRankDeficientLevel() const {
+    fillReport();
+    return first_deficient_;
+  }
   /// Clears the hysteresis state of every task and the last command.
   void reset();
 
@@ -155,7 +163,7 @@ class TaskPriority {
 
  private:
   void runCycle(bool arm_only);
-  void fillReport();
+  void fillReport() const;
   [[noreturn]] void throwFailure() const;
   Status guardedCycle(const Eigen::Ref<const Eigen::VectorXd>& eta, const Eigen::Ref<const Eigen::VectorXd>& q,
                       Eigen::Ref<Eigen::VectorXd> zeta_out, bool arm_only) noexcept;
@@ -172,8 +180,8 @@ class TaskPriority {
   RecursiveSolver solver_;
   std::vector<TaskTerm> terms_;
   std::vector<int> dims_;  // rows of each level, fixed at bind time
-  std::vector<LevelReport> report_;
-  int first_deficient_ = -1;
+  mutable std::vector<LevelReport> report_;  // formed by report(), from the last update
+  mutable int first_deficient_ = -1;
   int invalid_task_ = -1;  // the task whose activation was invalid in the last update
   Eigen::VectorXd zeta_;
   Eigen::VectorXd activations_;
