@@ -33,16 +33,27 @@ Build one with :meth:`from_urdf` or :meth:`from_dh`.
 )doc")
       .def_static(
           "from_urdf",
-          [](const std::string& path, const std::string& tip, const py::object& root, const py::object& base) {
+          [](const py::object& path, const std::string& tip, const py::object& root, const py::object& base) {
+            // str or os.PathLike (kinstack.urdf_path returns a pathlib.Path)
+            py::object fs = py::module_::import("os").attr("fspath")(path);
+            if (!py::isinstance<py::str>(fs)) {
+              throw InvalidArgument("path must be a str or an os.PathLike of str, received " +
+                                    std::string(py::str(py::type::of(path).attr("__name__"))));
+            }
+            if (!root.is_none() && !py::isinstance<py::str>(root)) {
+              throw InvalidArgument("root must be a link name (str) or None, received an object of type " +
+                                    std::string(py::str(py::type::of(root).attr("__name__"))));
+            }
             const std::string root_name = root.is_none() ? std::string() : root.cast<std::string>();
-            return std::make_shared<Robot>(RobotModel::fromUrdfFile(path, tip, root_name, parseBase(base)));
+            return std::make_shared<Robot>(RobotModel::fromUrdfFile(fs.cast<std::string>(), tip, root_name, parseBase(base)));
           },
           py::arg("path"), py::arg("tip"), py::arg("root") = py::none(), py::arg("base") = "fixed",
           R"doc(
 Load the chain from link ``root`` to link ``tip`` of a URDF file.
 
 Args:
-    path: URDF file. Visual and collision geometry is ignored, so meshes need not exist.
+    path: URDF file (str or os.PathLike); a regular file of at most 64 MiB. Visual and collision
+        geometry is ignored, so meshes need not exist.
     tip: the end-effector link; its origin is the point whose velocity the Jacobian gives.
     root: first link of the chain (default: the URDF's root link, taken as the body frame {B}).
     base: a preset (``"fixed"``, ``"unicycle"``, ``"planar"``, ``"girona500"``, ``"floating"``)
@@ -50,13 +61,19 @@ Args:
         ``("yaw", "pitch", "roll", "x", "y", "z")``.
 
 Raises:
-    FileError: the file is missing or unreadable.
-    ModelError: malformed XML, unknown link, unsupported joint on the chain, no degree of freedom.
+    FileError: the file is missing, unreadable, a directory, not a regular file or too large.
+    ModelError: malformed or too deeply nested XML, joints that do not form a tree (a link
+        joined to itself, a link with two parents, a cycle), unknown link, unsupported joint on
+        the chain, no degree of freedom.
     InvalidArgumentError: unknown base preset or axis.
 )doc")
       .def_static(
           "from_urdf_string",
           [](const std::string& xml, const std::string& tip, const py::object& root, const py::object& base) {
+            if (!root.is_none() && !py::isinstance<py::str>(root)) {
+              throw InvalidArgument("root must be a link name (str) or None, received an object of type " +
+                                    std::string(py::str(py::type::of(root).attr("__name__"))));
+            }
             const std::string root_name = root.is_none() ? std::string() : root.cast<std::string>();
             return std::make_shared<Robot>(RobotModel::fromUrdfString(xml, tip, root_name, parseBase(base)));
           },

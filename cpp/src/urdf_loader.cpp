@@ -6,7 +6,12 @@
 // ancestor of `tip`, and the chain is flattened into kinstack's joint list.
 #include <console_bridge/console.h>
 
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cstring>
 #include <fstream>
+#include <map>
 #include <kdl/chain.hpp>
 #include <kdl/tree.hpp>
 #include <mutex>
@@ -81,12 +86,131 @@ KDL::Joint toKdlJoint(const urdf::Joint& j) {
   }
 }
 
-void addChildren(const urdf::LinkConstSharedPtr& link, KDL::Tree& tree) {
-  for (const auto& child : link->child_links) {
-    const urdf::Joint& j = *child->parent_joint;
-    KDL::Segment seg(child->name, toKdlJoint(j), toKdl(j.parent_to_joint_origin_transform));
-    tree.addSegment(seg, link->name);
-    addChildren(child, tree);
+// The URDF's links, depth first from the root, as KDL segments: iteration, not recursion, so
+// that a long chain cannot overflow the stack (checkTree has ruled out cycles).
+void addChildren(const urdf::LinkConstSharedPtr& root, KDL::Tree& tree) {
+  std::vector<urdf::LinkConstSharedPtr> pending{root};
+  while (!pending.empty()) {
+    const urdf::LinkConstSharedPtr link = pending.back();
+    pending.pop_back();
+    for (const auto& child : link->child_links) {
+      const urdf::Joint& j = *child->parent_joint;
+      KDL::Segment seg(child->name, toKdlJoint(j), toKdl(j.parent_to_joint_origin_transform));
+      tree.addSegment(seg, link->name);
+      pending.push_back(child);
+    }
+  }
+}
+
+// Checked before urdfdom builds its link tree: a URDF's joints must form a tree. A joint whose
+// parent is its child, a link with two parents or a cycle gets a ModelError naming them.
+void checkTree(const std::string& xml, const std::string& source) {
+  // A light scan of the joints' <parent link=".."/> and <child link=".."/>, in document order.
+  struct Edge {
+    std::string joint, parent, child;
+  };
+  std::vector<Edge> edges;
+  auto attribute = [&](std::size_t from, std::size_t to, const std::string& name) -> std::string {
+    const std::size_t at = xml.find(name + "=", from);
+    if (at == std::string::npos || at > to) return std::string();
+    const std::size_t q = at + name.size() + 1;
+    if (q >= xml.size() || (xml[q] != '"' && xml[q] != '\'')) return std::string();
+    const std::size_t end = xml.find(xml[q], q + 1);
+    return end == std::string::npos ? std::string() : xml.substr(q + 1, end - q - 1);
+  };
+  for (std::size_t pos = xml.find("<joint"); pos != std::string::npos; pos = xml.find("<joint", pos + 6)) {
+    const char next = pos + 6 < xml.size() ? xml[pos + 6] : '\0';
+    if (next != ' ' && next != '\t' && next != '\n' && next != '\r' && next != '>') continue;
+    const std::size_t end = xml.find("</joint>", pos);
+    if (end == std::string::npos) break;  // urdfdom reports the malformed XML
+    const std::size_t head = xml.find('>', pos);
+    Edge e{attribute(pos, head, "name"), "", ""};
+    const std::size_t p = xml.find("<parent", pos), c = xml.find("<child", pos);
+    if (p < end) e.parent = attribute(p, xml.find('>', p), "link");
+    if (c < end) e.child = attribute(c, xml.find('>', c), "link");
+    if (!e.parent.empty() && !e.child.empty()) edges.push_back(e);
+    pos = end;
+  }
+  std::map<std::string, const Edge*> parent_of;
+  for (const Edge& e : edges) {
+    if (e.parent == e.child) {
+      throw ModelError("URDF " + source + ": joint '" + e.joint + "' connects link '" + e.child +
+                       "' to itself; a URDF's joints must form a tree");
+    }
+    const auto [it, fresh] = parent_of.emplace(e.child, &e);
+    if (!fresh) {
+      throw ModelError("URDF " + source + ": link '" + e.child + "' has two parents, '" + it->second->parent +
+                       "' (joint '" + it->second->joint + "') and '" + e.parent + "' (joint '" + e.joint +
+                       "'); a URDF's joints must form a tree");
+    }
+  }
+  // Every link has at most one parent now; walking up from each must end at a root.
+  std::map<std::string, int> state;  // 1 on the current walk, 2 known to reach a root
+  for (const auto& start : parent_of) {
+    std::vector<std::string> walk;
+    std::string link = start.first;
+    while (true) {
+      int& st = state[link];
+      if (st == 2) break;
+      if (st == 1) {  // back on this walk: a cycle, from `link` round to it again
+        std::string cycle = "'" + link + "'";
+        for (auto w = std::find(walk.begin(), walk.end(), link) + 1; w != walk.end(); ++w) cycle += " -> '" + *w + "'";
+        throw ModelError("URDF " + source + ": the joints form a cycle through the links " + cycle + " -> '" + link +
+                         "'; a URDF's joints must form a tree");
+      }
+      st = 1;
+      walk.push_back(link);
+      const auto up = parent_of.find(link);
+      if (up == parent_of.end()) break;
+      link = up->second->parent;
+    }
+    for (const std::string& w : walk) state[w] = 2;
+  }
+}
+
+// XML nesting deeper than this is refused before parsing (a URDF needs about four levels; the
+// XML parser recurses once per level).
+constexpr int kMaxXmlDepth = 100;
+// A URDF larger than this is refused (the shipped robots are a few kB).
+constexpr std::size_t kMaxUrdfBytes = std::size_t(64) << 20;
+
+void checkXmlDepth(const std::string& xml, const std::string& source) {
+  int depth = 0;
+  for (std::size_t i = 0; i < xml.size(); ++i) {
+    if (xml[i] != '<') continue;
+    auto skipTo = [&](const char* end) {
+      const std::size_t at = xml.find(end, i);
+      i = at == std::string::npos ? xml.size() : at + std::strlen(end) - 1;
+    };
+    if (xml.compare(i, 4, "<!--") == 0) {
+      skipTo("-->");
+    } else if (xml.compare(i, 9, "<![CDATA[") == 0) {
+      skipTo("]]>");
+    } else if (xml.compare(i, 2, "<?") == 0 || xml.compare(i, 2, "<!") == 0) {
+      skipTo(">");
+    } else if (xml.compare(i, 2, "</") == 0) {
+      --depth;
+      skipTo(">");
+    } else {
+      // An opening tag: up to its '>' outside quotes; "/>" closes it at once.
+      char quote = 0;
+      std::size_t j = i + 1;
+      for (; j < xml.size(); ++j) {
+        if (quote) {
+          if (xml[j] == quote) quote = 0;
+        } else if (xml[j] == '"' || xml[j] == '\'') {
+          quote = xml[j];
+        } else if (xml[j] == '>') {
+          break;
+        }
+      }
+      if (j >= xml.size() || xml[j - 1] != '/') ++depth;
+      i = j;
+      if (depth > kMaxXmlDepth) {
+        throw ModelError("URDF " + source + ": XML nested more than " + std::to_string(kMaxXmlDepth) +
+                         " elements deep; a URDF needs only a few levels");
+      }
+    }
   }
 }
 
@@ -116,6 +240,12 @@ void setLimits(const urdf::Joint& uj, JointModel& j) {
 
 RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string& tip, const std::string& root,
                                       const std::vector<BaseAxis>& base_axes, const std::string& source) {
+  if (xml.size() > kMaxUrdfBytes) {
+    throw ModelError("URDF " + source + " has " + std::to_string(xml.size()) + " bytes, more than the " +
+                     std::to_string(kMaxUrdfBytes) + " accepted");
+  }
+  checkXmlDepth(xml, source);
+  checkTree(xml, source);
   const auto urdf_model = parseCapturing(xml, source);
   const std::string root_name = root.empty() ? urdf_model->getRoot()->name : root;
   for (const std::string* name : {&root_name, &tip}) {
@@ -186,6 +316,23 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string&
 
 RobotModel RobotModel::fromUrdfFile(const std::string& path, const std::string& tip, const std::string& root,
                                     const std::vector<BaseAxis>& base_axes) {
+  // Regular files only, of a bounded size: a directory, a FIFO (which would block) or a device
+  // such as /dev/zero (which never ends) gets a FileError naming it.
+  if (path.find('\0') != std::string::npos) {
+    throw FileError("URDF file path contains a NUL character: '" + path.substr(0, path.find('\0')) + "\\0...'");
+  }
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    throw FileError("URDF file '" + path + "' cannot be opened (missing or unreadable)");
+  }
+  if (S_ISDIR(st.st_mode)) throw FileError("URDF file '" + path + "' is a directory, not a file");
+  if (!S_ISREG(st.st_mode)) {
+    throw FileError("URDF file '" + path + "' is not a regular file (a device, FIFO or socket)");
+  }
+  if (static_cast<std::size_t>(st.st_size) > kMaxUrdfBytes) {
+    throw FileError("URDF file '" + path + "' has " + std::to_string(st.st_size) + " bytes, more than the " +
+                    std::to_string(kMaxUrdfBytes) + " accepted");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw FileError("URDF file '" + path + "' cannot be opened (missing or unreadable)");

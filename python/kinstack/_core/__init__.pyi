@@ -45,12 +45,13 @@ class Robot:
         Joints are named ``joint1`` ... ``jointn``; the tip is called ``ee``.
         """
     @staticmethod
-    def from_urdf(path: str, tip: str, root: typing.Any = None, base: typing.Any = 'fixed') -> Robot:
+    def from_urdf(path: typing.Any, tip: str, root: typing.Any = None, base: typing.Any = 'fixed') -> Robot:
         """
         Load the chain from link ``root`` to link ``tip`` of a URDF file.
         
         Args:
-            path: URDF file. Visual and collision geometry is ignored, so meshes need not exist.
+            path: URDF file (str or os.PathLike); a regular file of at most 64 MiB. Visual and collision
+                geometry is ignored, so meshes need not exist.
             tip: the end-effector link; its origin is the point whose velocity the Jacobian gives.
             root: first link of the chain (default: the URDF's root link, taken as the body frame {B}).
             base: a preset (``"fixed"``, ``"unicycle"``, ``"planar"``, ``"girona500"``, ``"floating"``)
@@ -58,8 +59,10 @@ class Robot:
                 ``("yaw", "pitch", "roll", "x", "y", "z")``.
         
         Raises:
-            FileError: the file is missing or unreadable.
-            ModelError: malformed XML, unknown link, unsupported joint on the chain, no degree of freedom.
+            FileError: the file is missing, unreadable, a directory, not a regular file or too large.
+            ModelError: malformed or too deeply nested XML, joints that do not form a tree (a link
+                joined to itself, a link with two parents, a cycle), unknown link, unsupported joint on
+                the chain, no degree of freedom.
             InvalidArgumentError: unknown base preset or axis.
         """
     @staticmethod
