@@ -1,5 +1,7 @@
 // Python binding of the solver (kinstack.solve) and the controller (kinstack.TaskPriority).
+#include <algorithm>
 #include <cstring>
+#include <vector>
 
 #include "bindings.hpp"
 
@@ -7,6 +9,40 @@ namespace kinstack {
 namespace bindings {
 
 namespace {
+
+// One update at a time per controller. A controller's workspace serves one cycle; with a custom
+// Python task, another thread (or compute() itself) can call update while a cycle is under way
+// (the interpreter switches threads inside compute). The bindings hold the GIL whenever they
+// look at this list, so it needs no lock of its own; it never allocates after its first use.
+class UpdateGuard {
+ public:
+  explicit UpdateGuard(const TaskPriority& c) : c_(&c) {
+    auto& busy = list();
+    if (std::find(busy.begin(), busy.end(), c_) != busy.end()) {
+      throw InvalidArgument(
+          "this controller is already running an update (called again from a task's compute(), or from another "
+          "thread); a controller serves one update at a time: use one controller per thread");
+    }
+    busy.push_back(c_);
+  }
+  ~UpdateGuard() {
+    auto& busy = list();
+    busy.erase(std::find(busy.begin(), busy.end(), c_));
+  }
+  UpdateGuard(const UpdateGuard&) = delete;
+  UpdateGuard& operator=(const UpdateGuard&) = delete;
+
+ private:
+  static std::vector<const TaskPriority*>& list() {
+    static std::vector<const TaskPriority*> busy = [] {
+      std::vector<const TaskPriority*> v;
+      v.reserve(64);
+      return v;
+    }();
+    return busy;
+  }
+  const TaskPriority* c_;
+};
 
 const char* statusName(Status s) {
   switch (s) {
@@ -108,6 +144,7 @@ PyObject* updateFastcall(PyObject* self, PyObject* const* args, Py_ssize_t nargs
     }
     const StateView st = stateView(c.model(), static_cast<InArray&>(eta), static_cast<InArray&>(q));
     const OutArray out{given[2] != nullptr ? py::reinterpret_borrow<py::object>(given[2]) : py::none()};
+    const UpdateGuard guard(c);
     return vectorResult(c.update(st.eta, st.q), out).release().ptr();
   } catch (...) {
     py::detail::try_translate_exceptions();  // kinstack's errors and pybind11's, as in any binding
@@ -265,6 +302,7 @@ large while ``rank < rows`` lost to the levels above it.
           "update_arm_only",
           [](TaskPriority& c, const InArray& eta, const InArray& q, const OutArray& out) {
             const StateView st = stateView(c.model(), eta, q);
+            const UpdateGuard guard(c);
             return vectorResult(c.updateArmOnly(st.eta, st.q), out);
           },
           py::arg("eta"), py::arg("q"), py::arg("out") = py::none(), R"doc(
@@ -334,6 +372,7 @@ holds the base part of the last full update and the arm part of the current call
           "step",
           [](MultiRateScheduler& s, const InArray& eta, const InArray& q, const OutArray& out) {
             const StateView st = stateView(s.controller().model(), eta, q);
+            const UpdateGuard guard(s.controller());
             return vectorResult(s.step(st.eta, st.q), out);
           },
           py::arg("eta"), py::arg("q"), py::arg("out") = py::none(),

@@ -25,7 +25,8 @@ class PyTask : public Task, public py::trampoline_self_life_support {
     py::gil_scoped_acquire gil;
     py::function compute = py::get_override(static_cast<const Task*>(this), "compute");
     if (!compute) throw InvalidArgument("custom task '" + name() + "' does not implement compute(state)");
-    py::object result = compute(py::cast(&data, py::return_value_policy::reference));
+    // A copy: the state may outlive the cycle (a task may keep it), the controller's workspace not.
+    py::object result = compute(py::cast(data, py::return_value_policy::copy));
     if (!py::isinstance<py::tuple>(result) || (py::len(result) != 3 && py::len(result) != 4)) {
       throw InvalidArgument("custom task '" + name() + "': compute() must return (J, xdot, a) or (J, xdot, a, error)");
     }
@@ -45,7 +46,8 @@ void bindTasks(py::module_& root) {
   py::module_ m = root.def_submodule("tasks", "Tasks of the priority stack: equality tasks and set tasks.");
 
   py::classh<KinematicsData>(root, "KinematicsState", R"doc(
-Read-only view of the kinematics of the current state, handed to custom tasks.
+The kinematics of the current state, handed to custom tasks (a copy, so it may be kept after
+compute() returns).
 
 Attributes are copies: ``eta`` (6,), ``q`` (n_joints,), ``T_world_body`` and ``T_world_tip``
 (4, 4), ``J_world_tip`` (6, dof) with rows [v; w] in world axes.

@@ -265,3 +265,94 @@ def test_update_arguments_by_position_and_keyword(auv):
     with pytest.raises(TypeError):
         kinstack.TaskPriority.update(object(), eta, Q0)  # not a controller
     assert kinstack.TaskPriority.update.__doc__.startswith("update(self, eta:")
+
+
+def test_the_state_handed_to_compute_may_be_kept(auv):
+    # The state is a copy: reading it after the controller is gone is safe (it used to point into
+    # the controller's freed workspace).
+    import gc
+
+    class Keep(T.Task):
+        def __init__(self):
+            super().__init__(dim=1, name="keep")
+
+        def compute(self, state):
+            self.last = state
+            return state.J_world_tip[2:3], np.zeros(1), 1.0
+
+    task = Keep()
+    ctrl = kinstack.TaskPriority(auv, [task])
+    ctrl.update(np.zeros(6), Q0)
+    expected = task.last.J_world_tip.copy()
+    del ctrl
+    gc.collect()
+    junk = [np.ones(1000) for _ in range(100)]  # reuse the freed memory
+    np.testing.assert_array_equal(task.last.J_world_tip, expected)
+    assert len(junk) == 100
+
+
+def test_an_update_from_inside_compute_is_refused_clearly(auv):
+    class Nested(T.Task):
+        def __init__(self):
+            super().__init__(dim=1, name="nested")
+            self.ctrl = None
+
+        def compute(self, state):
+            self.ctrl.update(np.zeros(6), Q0)
+            return state.J_world_tip[2:3], np.zeros(1), 1.0
+
+    task = Nested()
+    ctrl = kinstack.TaskPriority(auv, [task])
+    task.ctrl = ctrl
+    with pytest.raises(kinstack.InvalidArgumentError, match="already running an update"):
+        ctrl.update(np.zeros(6), Q0)
+    task.ctrl = None  # no reference cycle left behind
+
+
+def test_threads_one_controller_each_and_a_shared_controller(auv):
+    # One controller per thread: every result right. One controller shared by threads: every
+    # call either gives the right result or refuses with a clear error; never a wrong command.
+    import threading
+    import time
+
+    class Slow(T.Task):
+        def __init__(self, z):
+            super().__init__(dim=1, name="slow")
+            self.z = z
+
+        def compute(self, state):
+            time.sleep(0.0005)  # the interpreter switches threads here
+            return state.J_world_tip[2:3], np.array([self.z - state.T_world_tip[2, 3]]), 1.0
+
+    def expected(z, q):
+        return kinstack.TaskPriority(auv, [Slow(z)]).update(np.zeros(6), q).copy()
+
+    qs = [Q0 + 0.01 * k for k in range(8)]
+    refs = {(z, k): expected(z, qs[k]) for z in (0.5, 1.5) for k in range(8)}
+    wrong, refused, right = [], [], []
+
+    def worker(ctrl, z):
+        for r in range(40):
+            k = r % 8
+            try:
+                zeta = ctrl.update(np.zeros(6), qs[k]).copy()
+            except kinstack.InvalidArgumentError as e:
+                refused.append(str(e))
+                continue
+            (right if np.array_equal(zeta, refs[(z, k)]) else wrong).append(k)
+
+    own = [threading.Thread(target=worker, args=(kinstack.TaskPriority(auv, [Slow(z)]), z)) for z in (0.5, 1.5, 0.5, 1.5)]
+    for t in own:
+        t.start()
+    for t in own:
+        t.join()
+    assert not wrong and not refused and len(right) == 160
+    shared = kinstack.TaskPriority(auv, [Slow(0.5)])
+    threads = [threading.Thread(target=worker, args=(shared, 0.5)) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not wrong
+    assert refused, "the threads never overlapped: the test did not exercise the shared case"
+    assert all("use one controller per thread" in m for m in refused)

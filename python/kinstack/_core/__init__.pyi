@@ -146,7 +146,8 @@ class Robot:
         """
 class KinematicsState:
     """
-    Read-only view of the kinematics of the current state, handed to custom tasks.
+    The kinematics of the current state, handed to custom tasks (a copy, so it may be kept after
+    compute() returns).
     
     Attributes are copies: ``eta`` (6,), ``q`` (n_joints,), ``T_world_body`` and ``T_world_tip``
     (4, 4), ``J_world_tip`` (6, dof) with rows [v; w] in world axes.
