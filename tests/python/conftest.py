@@ -28,6 +28,25 @@ URDF_ROBOTS = {
 BASE_PRESETS = ["fixed", "unicycle", "planar", "girona500", "floating"]
 
 
+def require(module: str, why: str):
+    """Imports an oracle or tool a test depends on. Missing, the test skips on a developer's
+    machine but fails where KINSTACK_REQUIRE_TEST_DEPS=1 (.ci/run sets it): an oracle test must
+    never pass by not running."""
+    import importlib
+    import os
+    import warnings
+
+    try:
+        with warnings.catch_warnings():  # as pytest.importorskip: a dependency's own import warnings
+            warnings.simplefilter("ignore")
+            return importlib.import_module(module)
+    except ImportError:
+        message = f"{module} is not installed ({why}; scripts/bootstrap.sh --test installs it)"
+        if os.environ.get("KINSTACK_REQUIRE_TEST_DEPS") == "1":
+            pytest.fail(message, pytrace=False)
+        pytest.skip(message)
+
+
 def load_generator():
     """urdf/generate.py as a module (its DH tables and URDF writer)."""
     spec = importlib.util.spec_from_file_location("kinstack_urdf_generate", URDF_DIR / "generate.py")

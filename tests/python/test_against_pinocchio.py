@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import BASE_PRESETS, URDF_DIR, URDF_ROBOTS, load, random_state
+from conftest import BASE_PRESETS, URDF_DIR, URDF_ROBOTS, load, random_state, require
 
-pin = pytest.importorskip("pinocchio")
+pin = require("pinocchio", "the kinematics oracle")
 
 AXIS_JOINTS = [("yaw", "RZ"), ("pitch", "RY"), ("roll", "RX"), ("x", "PX"), ("y", "PY"), ("z", "PZ")]
 

@@ -8,9 +8,9 @@ import sys
 
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, require
 
-pytest.importorskip("atheris")
+require("atheris", "the fuzzer")
 
 
 @pytest.mark.parametrize("target, seeds", [("fuzz_urdf.py", "urdf/*.urdf"), ("fuzz_scenario.py", "scenarios/*.toml")])

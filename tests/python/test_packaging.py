@@ -11,13 +11,14 @@ import numpy as np
 import pytest
 
 import kinstack
-from conftest import ROOT, URDF_DIR, load_generator
+from conftest import ROOT, URDF_DIR, load_generator, require
 
 
 def test_committed_stubs_match_the_module(tmp_path):
     stubgen = shutil.which("pybind11-stubgen", path=str(Path(sys.executable).parent))
     if stubgen is None:
-        pytest.skip("pybind11-stubgen is not installed (a test dependency: scripts/bootstrap.sh --test)")
+        require("pybind11_stubgen", "the stub generator")  # fails in CI, skips elsewhere
+        pytest.skip("pybind11-stubgen is importable but its command is not beside this interpreter")
     subprocess.run([stubgen, "kinstack._core", "--numpy-array-use-type-var", "-o", str(tmp_path)], check=True, capture_output=True)
     generated_dir = tmp_path / "kinstack" / "_core"
     committed_dir = ROOT / "python" / "kinstack" / "_core"
@@ -59,3 +60,13 @@ def test_cli_reports_errors_cleanly():
     proc = subprocess.run([sys.executable, "-m", "kinstack.cli", "demo", "--base", "hovercraft"], capture_output=True, text=True)
     assert proc.returncode == 1
     assert "unknown base preset" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_missing_oracles_fail_in_ci_and_skip_elsewhere(monkeypatch):
+    monkeypatch.setenv("KINSTACK_REQUIRE_TEST_DEPS", "1")
+    with pytest.raises(pytest.fail.Exception, match="no_such_oracle_module is not installed"):
+        require("no_such_oracle_module", "a test")
+    monkeypatch.delenv("KINSTACK_REQUIRE_TEST_DEPS")
+    with pytest.raises(pytest.skip.Exception):
+        require("no_such_oracle_module", "a test")
+    assert require("numpy", "a test") is np
