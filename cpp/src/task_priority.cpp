@@ -115,7 +115,9 @@ void TaskPriority::runCycle(bool arm_only) {
     weighted = true;
   }
   if (weighted || arm_only) {
-    column_scales_ = weights_effective_.cwiseInverse().cwiseSqrt();
+    // D = (W / min W)^-1/2: a uniform factor on the weights changes nothing (the tolerance then
+    // applies to J D with the cheapest DOF unscaled), and no weight can underflow or overflow.
+    column_scales_ = (weights_effective_ / weights_effective_.minCoeff()).cwiseInverse().cwiseSqrt();
     if (arm_only) column_scales_.head(nb).setZero();
     solver_.setColumnScalesUnchecked(column_scales_);
   } else {
@@ -341,6 +343,10 @@ void TaskPriority::setReachWeighting(const ReachWeighting& r) {
 void TaskPriority::setWeights(const Eigen::VectorXd& weights) {
   checks::vectorSize("weights", weights.size(), model_->dof());
   if (!weights.allFinite() || (weights.array() <= 0).any()) throw InvalidArgument("weights must be finite and > 0");
+  if (weights.maxCoeff() / weights.minCoeff() > 1e12 || !std::isfinite(weights.maxCoeff() / weights.minCoeff())) {
+    throw InvalidArgument("weights: the largest is more than 1e12 times the smallest; the weighted pseudo-inverse "
+                          "would lose every digit of the cheap DOF");
+  }
   weights_static_ = weights;
   static_weights_ = true;
 }

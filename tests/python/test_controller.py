@@ -356,3 +356,19 @@ def test_threads_one_controller_each_and_a_shared_controller(auv):
     assert not wrong
     assert refused, "the threads never overlapped: the test did not exercise the shared case"
     assert all("use one controller per thread" in m for m in refused)
+
+
+def test_only_the_ratios_of_the_weights_matter(auv):
+    goal = kinstack.tasks.Position([2.0, 0.5, 1.0], 1.0)
+    ctrl = kinstack.TaskPriority(auv, [goal])
+    plain = ctrl.update(np.zeros(6), Q0).copy()
+    for scale in (1e14, 5e-324, 1e-300, 3.0):
+        ctrl.set_weights(np.full(8, scale))
+        np.testing.assert_allclose(ctrl.update(np.zeros(6), Q0), plain, rtol=1e-12, atol=1e-15)
+    w = np.array([10.0, 10, 10, 10, 1, 1, 1, 1])
+    ctrl.set_weights(w)
+    ref = ctrl.update(np.zeros(6), Q0).copy()
+    ctrl.set_weights(1e-200 * w)
+    np.testing.assert_allclose(ctrl.update(np.zeros(6), Q0), ref, rtol=1e-12)
+    with pytest.raises(kinstack.InvalidArgumentError, match="more than 1e12 times the smallest"):
+        ctrl.set_weights(np.array([1e13, 1, 1, 1, 1, 1, 1, 1]))

@@ -155,7 +155,8 @@ class TaskPriority {
   /// Remedy (c); throws InvalidArgument for a bad goal task or parameters.
   void setReachWeighting(const ReachWeighting& weighting);
   void clearReachWeighting() { reach_enabled_ = false; }
-  /// Static weights per DOF (> 0), combined with the reach weighting.
+  /// Static weights per DOF (> 0, at most 1e12 apart), combined with the reach weighting; only
+  /// their ratios matter (they are normalised by the smallest).
   void setWeights(const Eigen::VectorXd& weights);
   void clearWeights();
   /// The weights W of the last update (1 where none apply).
