@@ -252,8 +252,13 @@ current state, then runs the recursion.
              o.damping = damping;
              o.tolerance = tolerance;
              if (!max_velocity.is_none()) {
-               if (py::isinstance<py::float_>(max_velocity) || py::isinstance<py::int_>(max_velocity)) {
-                 o.max_velocity = Eigen::VectorXd::Constant(1, max_velocity.cast<double>());
+               const bool scalar = PyFloat_Check(max_velocity.ptr()) || PyLong_Check(max_velocity.ptr()) ||
+                                   (py::isinstance<py::array>(max_velocity) &&
+                                    py::reinterpret_borrow<py::array>(max_velocity).ndim() == 0) ||
+                                   (!py::isinstance<py::sequence>(max_velocity) && !py::isinstance<py::array>(max_velocity) &&
+                                    PyNumber_Check(max_velocity.ptr()));  // numpy scalars
+               if (scalar) {
+                 o.max_velocity = Eigen::VectorXd::Constant(1, activationValue(max_velocity, "max_velocity"));
                } else {
                  o.max_velocity = vectorX(max_velocity, "max_velocity", robot->model().dof());
                }

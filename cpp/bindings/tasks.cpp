@@ -157,7 +157,16 @@ Args:
 
   auto jointRef = [](const py::object& joint) -> JointRef {
     if (py::isinstance<py::str>(joint)) return JointRef(joint.cast<std::string>());
-    if (py::isinstance<py::int_>(joint)) return JointRef(joint.cast<int>());
+    if (!PyBool_Check(joint.ptr()) && PyIndex_Check(joint.ptr())) {  // int, numpy integers
+      const py::int_ index(py::reinterpret_steal<py::object>(PyNumber_Index(joint.ptr())));
+      const long long value = PyLong_AsLongLong(index.ptr());
+      if (PyErr_Occurred()) PyErr_Clear();
+      if (value < 0 || value > 1000000) {
+        throw InvalidArgument("joint index must be between 0 and the number of joints - 1, received " +
+                              std::string(py::str(joint)));
+      }
+      return JointRef(static_cast<int>(value));
+    }
     throw InvalidArgument("joint must be an index (int) or a URDF joint name (str), received " + std::string(py::repr(joint)));
   };
   py::classh<JointPosition, EqualityTask>(m, "JointPosition", R"doc(

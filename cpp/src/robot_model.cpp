@@ -8,8 +8,15 @@
 namespace kinstack {
 
 namespace {
+// Offsets beyond this cannot belong to a robot, and would overflow poses and Jacobians.
+constexpr double kMaxOffset = 1e6;  // [m]
+
 void checkIsometry(const char* what, const Eigen::Isometry3d& T) {
   checks::finite(what, T.matrix());
+  if (T.translation().cwiseAbs().maxCoeff() > kMaxOffset) {
+    throw ModelError(std::string(what) + ": an offset of " + std::to_string(T.translation().cwiseAbs().maxCoeff()) +
+                     " m is beyond the 1e6 m a robot model may have");
+  }
   const Eigen::Matrix3d R = T.linear();
   if (!(R.transpose() * R).isIdentity(1e-9) || R.determinant() < 0) {
     throw InvalidArgument(std::string(what) + ": the rotation part is not a proper rotation matrix");

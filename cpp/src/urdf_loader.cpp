@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -247,6 +248,22 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string&
   checkXmlDepth(xml, source);
   checkTree(xml, source);
   const auto urdf_model = parseCapturing(xml, source);
+  for (const auto& [name, j] : urdf_model->joints_) {  // before KDL normalises a zero axis into NaN
+    const urdf::Vector3& p = j->parent_to_joint_origin_transform.position;
+    for (const double v : {p.x, p.y, p.z}) {
+      if (!std::isfinite(v) || std::abs(v) > 1e6) {
+        throw ModelError("URDF " + source + ": joint '" + name + "' has an origin offset of " + std::to_string(v) +
+                         " m; offsets must be finite and at most 1e6 m");
+      }
+    }
+    if (j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS || j->type == urdf::Joint::PRISMATIC) {
+      const double n = std::sqrt(j->axis.x * j->axis.x + j->axis.y * j->axis.y + j->axis.z * j->axis.z);
+      if (!std::isfinite(n) || n < 1e-12) {
+        throw ModelError("URDF " + source + ": joint '" + name + "' has a zero or non-finite axis (" +
+                         std::to_string(j->axis.x) + ", " + std::to_string(j->axis.y) + ", " + std::to_string(j->axis.z) + ")");
+      }
+    }
+  }
   const std::string root_name = root.empty() ? urdf_model->getRoot()->name : root;
   for (const std::string* name : {&root_name, &tip}) {
     if (!urdf_model->getLink(*name)) {

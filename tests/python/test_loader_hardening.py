@@ -10,6 +10,7 @@ import sys
 import textwrap
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import kinstack
@@ -132,3 +133,47 @@ def test_path_like_and_root_arguments():
         kinstack.Robot.from_urdf(path, "tcp", root=5)
     with pytest.raises(kinstack.InvalidArgumentError, match="path must be a str or an os.PathLike"):
         kinstack.Robot.from_urdf(b"bytes.urdf", "tcp")
+
+
+def one_joint_urdf(origin="0 0 0.1", axis="0 0 1", kind="revolute"):
+    return ('<robot name="r"><link name="a"/><link name="b"/>'
+            f'<joint name="j" type="{kind}"><parent link="a"/><child link="b"/><origin xyz="{origin}"/>'
+            f'<axis xyz="{axis}"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>')
+
+
+@pytest.mark.parametrize("axis", ["0 0 0", "1e-320 0 0", "1e-13 0 0"])
+def test_a_zero_or_denormal_joint_axis_names_the_joint(axis):
+    with pytest.raises(kinstack.ModelError, match=r"joint 'j' has a zero or non-finite axis"):
+        kinstack.Robot.from_urdf_string(one_joint_urdf(axis=axis), "b")
+
+
+@pytest.mark.parametrize("origin", ["1e308 0 0", "0 -1e7 0"])
+def test_offsets_that_would_overflow_are_refused_at_load_time(origin):
+    with pytest.raises(kinstack.ModelError, match=r"joint 'j' has an origin offset of .* at most 1e6 m"):
+        kinstack.Robot.from_urdf_string(one_joint_urdf(origin=origin), "b")
+    with pytest.raises(kinstack.ModelError, match="beyond the 1e6 m a robot model may have"):
+        kinstack.Robot.from_dh(np.array([[0.0, 0.0, 1e308, 0.0]]))
+
+
+def test_obstacle_distance_does_not_overflow():
+    robot = kinstack.Robot.from_urdf_string(one_joint_urdf(), "b")
+    far = kinstack.tasks.Obstacle([1.4e200, 0.0, 0.0], 0.1, 0.2, 0.3)
+    ctrl = kinstack.TaskPriority(robot, [far, kinstack.tasks.JointPosition(0, 0.5)])
+    zeta = ctrl.update(np.zeros(6), np.zeros(1))
+    assert np.isfinite(zeta).all()
+    assert far.distance == pytest.approx(1.4e200, rel=1e-12)
+
+
+def test_task_and_controller_arguments_get_clear_errors():
+    import numpy as np
+
+    robot = kinstack.load_robot("arm7")
+    assert kinstack.tasks.JointLimit(np.int64(1), 0.05, 0.1).name.startswith("joint_limit")
+    with pytest.raises(kinstack.InvalidArgumentError, match="joint index must be between 0"):
+        kinstack.tasks.JointLimit(2**40, 0.05, 0.1)
+    with pytest.raises(kinstack.NonFiniteError, match="lower limit must be finite"):
+        kinstack.tasks.JointLimit(1, 0.05, 0.1, lower=float("nan"), upper=1.0)
+    ctrl = kinstack.TaskPriority(robot, [kinstack.tasks.Configuration(np.zeros(7))], max_velocity=np.float32(0.5))
+    assert np.abs(ctrl.update(np.zeros(6), np.ones(7))).max() <= 0.5 + 1e-12
+    with pytest.raises(kinstack.InvalidArgumentError, match="max_velocity: expected an array of numbers, received an object of type str"):
+        kinstack.TaskPriority(robot, [kinstack.tasks.Configuration(np.zeros(7))], max_velocity="fast")

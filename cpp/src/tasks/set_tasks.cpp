@@ -26,6 +26,13 @@ JointLimit::JointLimit(JointRef joint, double activation, double deactivation, s
       upper_(upper),
       rate_(rate) {
   requireRate(name(), rate);
+  for (const auto& [what, v] : {std::pair<const char*, std::optional<double>>{"lower limit", lower},
+                                std::pair<const char*, std::optional<double>>{"upper limit", upper}}) {
+    if (v && !std::isfinite(*v)) {
+      throw NonFiniteError(name() + ": " + what + " must be finite [rad or m] (or omitted to use the robot's), received " +
+                           std::to_string(*v));
+    }
+  }
   for (const auto& [what, v] : {std::pair<const char*, double>{"activation threshold", activation},
                                 std::pair<const char*, double>{"deactivation threshold", deactivation}}) {
     if (!std::isfinite(v)) throw NonFiniteError(name() + ": " + what + " must be finite, received " + std::to_string(v));
@@ -103,7 +110,8 @@ void Obstacle::setRate(double rate) {
 
 void Obstacle::update(const RobotModel&, const KinematicsData& data) {
   const Eigen::Vector3d r = data.T_world_tip.translation() - center_;
-  distance_ = r.norm();
+  // Overflow-safe where it matters (|r| beyond 1e150 m squares to inf), plain norm otherwise.
+  distance_ = r.cwiseAbs().maxCoeff() > 1e150 ? r.stableNorm() : r.norm();
   // At the very centre the direction is undefined; any unit vector will do
   // (world z), rather than a NaN.
   const Eigen::Vector3d n = distance_ > 1e-12 ? Eigen::Vector3d(r / distance_) : Eigen::Vector3d::UnitZ();
