@@ -24,12 +24,13 @@ def summarize(log: Log, sc: S.Scenario) -> dict:
     if converged:
         bad = np.nonzero(~((err < tol) & on_last_goal))[0]
         time_to_converge = float(log.t[bad[-1] + 1]) if len(bad) else 0.0
+    # Safety figures from the plant sub-steps (the log's margins and clearances are the least
+    # over each control step's sub-steps), not only from the control steps.
     lim = log.joint_limits
     finite = np.isfinite(lim).all(axis=1)
     violation = 0.0
-    if finite.any():
-        over = np.maximum(log.q[:, finite] - lim[finite, 1], lim[finite, 0] - log.q[:, finite])
-        violation = float(max(0.0, over.max()))
+    if finite.any() and log.limit_margins.size:
+        violation = float(max(0.0, -log.limit_margins[:, finite].min()))
     switches = {}
     for i, task in enumerate(sc.tasks):
         if isinstance(task, (JointLimit, Obstacle)):

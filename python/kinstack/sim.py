@@ -79,8 +79,8 @@ class Log:
     task_errors: np.ndarray  # (steps, n_tasks): norm of each task's error (NaN for set tasks)
     activations: np.ndarray  # (steps, n_tasks)
     tip: np.ndarray  # (steps, 3) tip position [m]
-    clearances: np.ndarray  # (steps, n_obstacles): |p_tip - c| - r [m]
-    limit_margins: np.ndarray  # (steps, n_joints): min(q - lower, upper - q), inf if unlimited
+    clearances: np.ndarray  # (steps, n_obstacles): |p_tip - c| - r [m], the least over the step's plant sub-steps
+    limit_margins: np.ndarray  # (steps, n_joints): min(q - lower, upper - q) over the sub-steps, inf if unlimited
     goal_error: np.ndarray  # (steps,) position error of the goal task [m]
     goal_index: np.ndarray  # (steps,) index of the goal being tracked
     # The conflict report of each control step (TaskPriority.report), (steps, n_tasks):
@@ -209,8 +209,10 @@ def simulate(
         rec["err"].append([np.linalg.norm(x.error) if isinstance(x, EqualityTask) else math.nan for x in tasks])
         rec["act"].append(controller.activations)
         rec["tip"].append(tip)
-        rec["clr"].append([np.linalg.norm(tip - o.center) - o.radius for o in obstacles])
-        rec["margin"].append(np.minimum(q - lim[:, 0], lim[:, 1] - q))
+        # Safety figures: the worst over this control step and the plant sub-steps that follow.
+        centers = [(np.asarray(o.center), o.radius) for o in obstacles]
+        clr = np.array([np.linalg.norm(tip - c) - r for c, r in centers])
+        margin = np.minimum(q - lim[:, 0], lim[:, 1] - q)
         rec["goal"].append(goal_err)
         rec["gi"].append(goal_index)
         report = controller.report()
@@ -232,6 +234,12 @@ def simulate(
             base.step(u, dt)
             eta = integrate_pose(eta, v, w, dt)
             q = q + qdot * dt
+            margin = np.minimum(margin, np.minimum(q - lim[:, 0], lim[:, 1] - q))
+            if centers:
+                p = robot.ee_pose(eta, q)[:3, 3]
+                clr = np.minimum(clr, [np.linalg.norm(p - c) - r for c, r in centers])
+        rec["clr"].append(clr)
+        rec["margin"].append(margin)
         if progress and (k % max(1, steps // 100) == 0 or k == steps - 1):
             _progress((k + 1) / steps)
 

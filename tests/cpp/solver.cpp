@@ -520,3 +520,24 @@ TEST(TaskPriority, ConflictReportNamesWhatEachLevelAskedForAndGot) {
   }
   EXPECT_GT(report[6].residual, 0.1);  // the configuration task does not get what it asked for
 }
+
+TEST(RecursiveSolver, InactiveOrMalformedTermsAreNeverDereferenced) {
+  // An inactive term (a = 0, or weight 0) is never read, whatever its pointers; an active one in
+  // transition with a null or wrong-size J is a checked InvalidInput, not a crash.
+  RecursiveSolver solver(3, {2, 2});
+  Eigen::MatrixXd J = Eigen::MatrixXd::Identity(2, 3), wrong = Eigen::MatrixXd::Identity(3, 3);
+  Eigen::VectorXd x = Eigen::VectorXd::Ones(2), zeta(3);
+  std::vector<TaskTerm> inactive{{nullptr, nullptr, 0.0, 0.5, true}, {&J, &x, 1.0}};
+  EXPECT_FALSE(isFailure(solver.solve(inactive.data(), zeta)));
+  std::vector<TaskTerm> off{{nullptr, nullptr, 1.0, 0.0, true}, {&J, &x, 1.0}};
+  EXPECT_FALSE(isFailure(solver.solve(off.data(), zeta)));
+  for (const Eigen::MatrixXd* bad : {static_cast<const Eigen::MatrixXd*>(nullptr), static_cast<const Eigen::MatrixXd*>(&wrong)}) {
+    std::vector<TaskTerm> transition{{bad, &x, 1.0, 0.5, true}, {&J, &x, 1.0}};
+    zeta.setOnes();
+    EXPECT_EQ(solver.solve(transition.data(), zeta), Status::InvalidInput);
+    EXPECT_TRUE(zeta.isZero(0.0));
+    EXPECT_EQ(solver.rank(0), 0);
+  }
+  std::vector<TaskTerm> over{{&J, &x, 1.0, 1.0 + 1e-15, true}, {&J, &x, 1.0}};
+  EXPECT_EQ(solver.solve(over.data(), zeta), Status::InvalidInput);
+}

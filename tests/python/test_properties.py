@@ -48,9 +48,12 @@ def problems(draw):
     return name, robot, eta0, q0, goal, center, radius, activation, clear
 
 
+EXERCISED = {"examples": 0, "obstacle active": 0, "joint limits active": 0}
+
+
 @settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
 @given(problems())
-def test_closed_loop_respects_limits_and_obstacles(problem):
+def closed_loop_property(problem):
     name, robot, eta, q, goal, center, radius, activation, clear = problem
     stack = [T.JointLimit(j, 0.05, 0.1, rate=0.5) for j in range(robot.n_joints) if np.isfinite(robot.joint_limits[j]).all()]
     with_obstacle = clear > activation + 0.05  # feasible: neither the start nor the goal is in the band
@@ -73,3 +76,17 @@ def test_closed_loop_respects_limits_and_obstacles(problem):
     # Reported with --hypothesis-show-statistics: how often the set tasks were exercised.
     event(f"obstacle {'active' if with_obstacle and seen[0] else 'inactive' if with_obstacle else 'absent'}")
     event(f"joint limits {'active' if seen[int(with_obstacle):-1].any() else 'inactive'}")
+    EXERCISED["examples"] += 1
+    EXERCISED["obstacle active"] += int(bool(with_obstacle and seen[0]))
+    EXERCISED["joint limits active"] += int(bool(seen[int(with_obstacle):-1].any()))
+
+
+def test_closed_loop_respects_limits_and_obstacles():
+    # The property holds vacuously if no set task ever switches on: count the examples in which
+    # the obstacle and the joint limits were active, and require both to be common.
+    for key in EXERCISED:
+        EXERCISED[key] = 0
+    closed_loop_property()
+    assert EXERCISED["examples"] >= 100, EXERCISED
+    assert EXERCISED["obstacle active"] >= 10, EXERCISED
+    assert EXERCISED["joint limits active"] >= 10, EXERCISED

@@ -161,3 +161,55 @@ def test_missing_scenario_file(tmp_path):
 def test_base_sample_is_valid(tmp_path):
     sc = S.load(write(tmp_path, BASE))
     assert sc.robot.n_joints == 3 and sc.duration == 1.0
+
+
+def test_summarize_on_a_synthetic_log():
+    # summarize() written out on a log made by hand: the figures are the ones the arrays say.
+    from kinstack.sim import Log
+
+    sc = S.load("obstacle")
+    steps, n_tasks = 5, len(sc.tasks)
+    lim = np.array([[-1.0, 1.0], [-1.0, 1.0], [-np.inf, np.inf]])
+    log = Log(
+        t=np.arange(steps) * 0.1,
+        eta=np.zeros((steps, 6)) + np.arange(steps)[:, None] * np.array([1.0, 0, 0, 0, 0, 0]),
+        q=np.zeros((steps, 3)),
+        zeta=np.array([[0.1, -0.7, 0.2]] * steps),
+        actuators=np.zeros((steps, 0)),
+        task_errors=np.zeros((steps, n_tasks)),
+        activations=np.array([[0] * n_tasks, [1] * n_tasks, [1] * n_tasks, [0] * n_tasks, [0] * n_tasks]),
+        tip=np.array([[0, 0, 0], [0, 1, 0], [0, 1, 1], [0, 1, 1], [0, 1, 1]], dtype=float),
+        clearances=np.array([[0.5], [0.2], [-0.01], [0.3], [0.4]]),  # a sub-step inside the sphere at step 2
+        limit_margins=np.array([[0.5, 0.5, np.inf], [0.1, 0.4, np.inf], [0.2, -0.03, np.inf], [0.3, 0.3, np.inf], [0.3, 0.3, np.inf]]),
+        goal_error=np.array([1.0, 0.5, 0.1, 0.5 * sc.tolerance, 0.1 * sc.tolerance]),
+        goal_index=np.zeros(steps, dtype=int),
+        task_ranks=np.zeros((steps, n_tasks), dtype=int),
+        task_residuals=np.zeros((steps, n_tasks)),
+        task_min_singular_values=np.zeros((steps, n_tasks)),
+        task_deficient=np.zeros((steps, n_tasks), dtype=bool),
+        task_names=[t.name for t in sc.tasks],
+        joint_limits=lim,
+    )
+    summary = runner.summarize(log, sc)
+    assert summary["min_obstacle_clearance"] == -0.01
+    assert summary["max_joint_limit_violation"] == pytest.approx(0.03)
+    assert summary["final_position_error"] == 0.1 * sc.tolerance
+    assert summary["base_path_length"] == pytest.approx(4.0)
+    assert summary["tip_path_length"] == pytest.approx(2.0)
+    assert summary["max_speed"] == pytest.approx(0.7)
+    assert summary["converged"] and summary["time_to_converge"] == pytest.approx(0.3)
+    assert all(v == 2 for k, v in summary["activation_switches"].items())
+    assert summary["worst_conflict"] is None
+
+
+def test_safety_figures_come_from_the_plant_sub_steps():
+    # Between two control steps the plant moves on: the logged clearance of a control step is the
+    # least over its sub-steps, so it is never larger than the control-step value alone.
+    sc = S.load("obstacle")
+    log, summary = runner.run(sc, duration=6.0)
+    tips = log.tip
+    (center, radius, _, _), = log.obstacles
+    at_control_steps = np.linalg.norm(tips - center, axis=1) - radius
+    assert np.all(log.clearances[:, 0] <= at_control_steps + 1e-12)
+    assert np.any(log.clearances[:, 0] < at_control_steps - 1e-6)  # the sub-steps did go closer
+    assert summary["min_obstacle_clearance"] == pytest.approx(log.clearances.min())
