@@ -21,6 +21,12 @@ from kinstack._core import Error, InvalidArgumentError, Robot, TaskPriority
 from kinstack.robots import ROBOTS, urdf_path
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+# Limits no one reaches by intent, checked when a scenario is loaded (and by kinstack.sim): a
+# run of at most 1e7 control steps (a day at 100 Hz) and 1e8 plant steps, plant rate at most
+# 1000 times the control rate.
+MAX_CONTROL_STEPS = 1e7
+MAX_PLANT_STEPS = 1e8
+MAX_RATE_RATIO = 1000
 
 
 class ScenarioError(InvalidArgumentError):
@@ -148,16 +154,29 @@ def _base(ctx: _Ctx, spec) -> B.BaseModel:
             layout = B.THRUSTER_LAYOUTS[ctx.string(params.pop("layout"), "base.layout", B.THRUSTER_LAYOUTS)]
         elif "thrusters" in params:
             layout = []
-            for i, t in enumerate(params.pop("thrusters")):
+            thrusters = params.pop("thrusters")
+            if not isinstance(thrusters, list) or not thrusters:
+                ctx.fail("base.thrusters", f"expected an array of tables ([[base.thrusters]]), received {thrusters!r}")
+            for i, t in enumerate(thrusters):
                 k = f"base.thrusters[{i}]"
                 ctx.table(t, k, {"name": True, "position": True, "direction": True})
                 layout.append((ctx.string(t["name"], k + ".name"), ctx.vector(t["position"], k + ".position", 3),
                                ctx.vector(t["direction"], k + ".direction", 3)))
         else:
             ctx.fail("base", "a thruster vehicle needs 'layout' or 'thrusters'")
+        if "axes" in params:
+            axes = params["axes"]
+            if not isinstance(axes, list) or not axes or not all(isinstance(a, str) for a in axes):
+                ctx.fail("base.axes", f"expected a non-empty array of axis names (yaw, x, y, z, ...), received {axes!r}")
+            params["axes"] = tuple(axes)
+        for k in ("damping", "weights"):
+            if k in params:
+                params[k] = ctx.vector(params[k], f"base.{k}")
+        if "max_thrust" in params:
+            params["max_thrust"] = ctx.number(params["max_thrust"], "base.max_thrust", 0.0, exclusive=True)
         try:
             return B.ThrusterVehicle(layout, **params)
-        except (TypeError, Error) as e:
+        except (TypeError, ValueError, Error) as e:
             ctx.fail("base", str(e))
     cls = B.BASE_MODELS[model]
     import dataclasses
@@ -246,26 +265,59 @@ def load(path) -> Scenario:
             raise ScenarioError(f"unknown scenario {str(path)!r}; shipped scenarios: {', '.join(list_scenarios())}")
         path = shipped
     ctx = _Ctx(f"'{path}'")
-    try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        from kinstack._core import FileError
+    from kinstack._core import FileError
 
+    if path.is_dir():
+        raise FileError(f"scenario '{path}' is a directory, not a scenario file")
+    if path.exists() and not path.is_file():
+        raise FileError(f"scenario '{path}' is not a regular file")
+    if path.exists() and path.stat().st_size > MAX_SCENARIO_BYTES:
+        raise FileError(f"scenario '{path}' has {path.stat().st_size} bytes, more than the {MAX_SCENARIO_BYTES} accepted")
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except FileNotFoundError:
         raise FileError(f"scenario file '{path}' does not exist") from None
+    except UnicodeDecodeError as e:
+        raise ScenarioError(f"scenario '{path}': not UTF-8 text (byte {e.start}: {e.reason})") from None
+    return from_dict(_parse_toml(text, ctx), ctx, path.parent, path.stem)
+
+
+# A scenario is a few kB; TOML nested deeper than this (arrays in arrays ...) is refused before
+# the parser, which recurses once per level.
+MAX_SCENARIO_BYTES = 1 << 20
+MAX_TOML_DEPTH = 32
+
+
+def _parse_toml(text: str, ctx: _Ctx) -> dict:
+    depth, deepest, quote = 0, 0, None
+    for ch in text:  # brackets outside strings; comments cannot hold unbalanced structure that matters here
+        if quote:
+            if ch == quote:
+                quote = None
+        elif ch in "\"'":
+            quote = ch
+        elif ch in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif ch in "]}":
+            depth -= 1
+        elif ch == "\n":
+            quote = None
+    if deepest > MAX_TOML_DEPTH:
+        raise ScenarioError(f"scenario {ctx.source}: TOML nested more than {MAX_TOML_DEPTH} levels deep; a scenario needs a few")
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
-        raise ScenarioError(f"scenario '{path}': invalid TOML: {e}") from None
-    return from_dict(data, ctx, path.parent, path.stem)
+        raise ScenarioError(f"scenario {ctx.source}: invalid TOML: {e}") from None
+    except RecursionError:
+        raise ScenarioError(f"scenario {ctx.source}: TOML nested too deeply") from None
 
 
 def loads(text: str, source: str = "<string>", base_dir=".") -> Scenario:
     """Parses a scenario from TOML text; ``source`` names it in errors, ``base_dir`` resolves
     relative URDF paths."""
     ctx = _Ctx(source)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise ScenarioError(f"scenario {source}: invalid TOML: {e}") from None
-    return from_dict(data, ctx, Path(base_dir), "scenario")
+    return from_dict(_parse_toml(text, ctx), ctx, Path(base_dir), "scenario")
 
 
 def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario") -> Scenario:
@@ -321,7 +373,7 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
     control_rate = ctx.number(s.get("control_rate", 100.0), "simulation.control_rate", 0.0, exclusive=True)
     plant_rate = ctx.number(s.get("plant_rate", 1000.0), "simulation.plant_rate", 0.0, exclusive=True)
     ratio = plant_rate / control_rate
-    if not math.isfinite(ratio) or ratio > 1e6 or abs(ratio - round(ratio)) > 1e-9:
+    if not math.isfinite(ratio) or ratio > MAX_RATE_RATIO or abs(ratio - round(ratio)) > 1e-9:
         ctx.fail("simulation.plant_rate", f"must be an integer multiple of control_rate ({control_rate} Hz), received {plant_rate}")
 
     events = []
@@ -340,10 +392,25 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
 
     expect = ctx.table(data.get("expect", {}), "expect", {"converged": False, "max_final_error": False, "min_clearance": False,
                                                          "max_joint_limit_violation": False})
+    # Checked now, not after the whole run.
+    if "converged" in expect:
+        ctx.boolean(expect["converged"], "expect.converged")
+    for k in ("max_final_error", "max_joint_limit_violation"):
+        if k in expect:
+            ctx.number(expect[k], f"expect.{k}", 0.0)
+    if "min_clearance" in expect:
+        ctx.number(expect["min_clearance"], "expect.min_clearance")
+    duration = ctx.number(s["duration"], "simulation.duration", 0.0, exclusive=True)
+    if duration * control_rate < 1:
+        ctx.fail("simulation.duration", f"{duration} s at {control_rate} Hz is less than one control step")
+    if duration * control_rate > MAX_CONTROL_STEPS:
+        ctx.fail("simulation.duration", f"{duration} s at {control_rate} Hz is more than {MAX_CONTROL_STEPS:.0e} control steps")
+    if duration * plant_rate > MAX_PLANT_STEPS:
+        ctx.fail("simulation.duration", f"{duration} s at a plant rate of {plant_rate} Hz is more than {MAX_PLANT_STEPS:.0e} plant steps")
     return Scenario(
         name=ctx.string(data.get("name", default_name), "name"), description=ctx.string(data.get("description", ""), "description"),
         source=ctx.source, robot=robot, base=base, controller=controller, tasks=stack, goal_task=goal_task, goals=goals,
-        eta0=eta0, q0=q0, duration=ctx.number(s["duration"], "simulation.duration", 0.0, exclusive=True),
+        eta0=eta0, q0=q0, duration=duration,
         control_rate=control_rate, plant_rate=plant_rate,
         tolerance=ctx.number(s.get("tolerance", 0.01), "simulation.tolerance", 0.0, exclusive=True),
         events=events, expect=dict(expect),

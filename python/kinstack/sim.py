@@ -145,7 +145,8 @@ def simulate(
         base: the base model (``None`` for a fixed base); its axes must be the robot's.
         eta0, q0: initial base pose (6,) and joints (n_joints,).
         duration: simulated time [s].
-        control_rate, plant_rate: [Hz]; plant_rate must be an integer multiple of control_rate.
+        control_rate, plant_rate: [Hz]; plant_rate must be an integer multiple of control_rate, at
+            most 1000 times it; at most 1e7 control steps and 1e8 plant steps in all.
         goal_task: the Position or Pose task whose target follows ``goals``.
         goals: sequence of (3,) positions [m]; the next one is set once the goal task's
             position error stays below ``goal_tolerance`` [m] for 0.5 s.
@@ -160,13 +161,17 @@ def simulate(
     if not (duration > 0 and math.isfinite(duration)):
         raise InvalidArgumentError(f"duration must be finite and > 0 [s], received {duration}")
     ratio = plant_rate / control_rate if control_rate > 0 else math.inf
-    if plant_rate <= 0 or not math.isfinite(ratio) or ratio > 1e6 or abs(ratio - round(ratio)) > 1e-9:
+    if plant_rate <= 0 or not math.isfinite(ratio) or ratio > 1000 or abs(ratio - round(ratio)) > 1e-9:
         raise InvalidArgumentError(
             f"plant_rate ({plant_rate} Hz) must be a positive integer multiple of control_rate ({control_rate} Hz)"
         )
     sub = int(round(ratio))
-    if duration * control_rate > 1e9:
-        raise InvalidArgumentError(f"{duration} s at {control_rate} Hz is more than 1e9 control steps")
+    if duration * control_rate > 1e7 or duration * plant_rate > 1e8:
+        raise InvalidArgumentError(
+            f"{duration} s at {control_rate} Hz (plant {plant_rate} Hz) is more than 1e7 control steps or 1e8 plant steps"
+        )
+    if duration * control_rate < 1:
+        raise InvalidArgumentError(f"{duration} s at {control_rate} Hz is less than one control step")
     dt = 1.0 / plant_rate
     steps = int(round(duration * control_rate))
     eta = np.array(eta0, dtype=float)

@@ -213,3 +213,41 @@ def test_safety_figures_come_from_the_plant_sub_steps():
     assert np.all(log.clearances[:, 0] <= at_control_steps + 1e-12)
     assert np.any(log.clearances[:, 0] < at_control_steps - 1e-6)  # the sub-steps did go closer
     assert summary["min_obstacle_clearance"] == pytest.approx(log.clearances.min())
+
+
+FLAGSHIP_TEXT = (ROOT / "scenarios" / "flagship.toml").read_text()
+THRUSTER_TEXT = (ROOT / "scenarios" / "thruster_failure.toml").read_text()
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        (THRUSTER_TEXT.replace('layout = "thruster_auv_arm"', "thrusters = 5"), r"base.thrusters: expected an array of tables"),
+        (THRUSTER_TEXT.replace('layout = "thruster_auv_arm"', 'layout = "thruster_auv_arm"\naxes = 5'), r"base.axes: expected a non-empty array"),
+        (THRUSTER_TEXT.replace('layout = "thruster_auv_arm"', 'layout = "thruster_auv_arm"\naxes = []'), r"base.axes: expected a non-empty array"),
+        (THRUSTER_TEXT.replace("max_thrust = 30.0", 'max_thrust = "x"'), r"base.max_thrust: expected a number"),
+        (FLAGSHIP_TEXT + '\n[expect]\nmax_final_error = "x"\n', r"expect.max_final_error: expected a number, received 'x'"),
+        (FLAGSHIP_TEXT + "\n[expect]\nconverged = 1\n", r"expect.converged: expected true or false"),
+        (FLAGSHIP_TEXT.replace("duration = 40.0", "duration = 0.001"), r"simulation.duration: 0.001 s at 50.0 Hz is less than one control step"),
+        (FLAGSHIP_TEXT.replace("duration = 40.0", "duration = 1e7"), r"more than 1e\+07 control steps"),
+        (FLAGSHIP_TEXT.replace("plant_rate = 500.0", "plant_rate = 5e6"), r"simulation.plant_rate: must be an integer multiple"),
+        ("x = " + "[" * 5000 + "]" * 5000 + "\n", r"TOML nested more than 32 levels deep"),
+    ],
+)
+def test_bad_scenario_values_are_named_before_anything_runs(text, match):
+    with pytest.raises(S.ScenarioError, match=match):
+        S.loads(text, "'bad.toml'", ROOT / "scenarios")
+
+
+def test_bad_scenario_files_get_clear_errors(tmp_path):
+    with pytest.raises(kinstack.FileError, match="is a directory, not a scenario file"):
+        S.load(tmp_path)
+    bad = tmp_path / "latin1.toml"
+    bad.write_bytes(b'name = "\xff\xfe"\n')
+    with pytest.raises(S.ScenarioError, match=r"not UTF-8 text \(byte 8"):
+        S.load(bad)
+    out = subprocess.run([sys.executable, "-m", "kinstack.cli", "run", "flagship", "--duration", "1e-9", "--out", str(tmp_path / "o")],
+                         capture_output=True, text=True)
+    assert out.returncode != 0 and "less than one control step" in out.stderr and "Traceback" not in out.stderr
+    out = subprocess.run([sys.executable, "-m", "kinstack.cli", "run", str(tmp_path)], capture_output=True, text=True)
+    assert out.returncode != 0 and "is a directory" in out.stderr and "Traceback" not in out.stderr
