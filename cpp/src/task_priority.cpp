@@ -10,23 +10,40 @@
 
 namespace kinstack {
 
-std::vector<int> TaskPriority::bindAll(const RobotModel& model, const std::vector<TaskPtr>& tasks) {
+std::vector<int> TaskPriority::bindAll(const RobotModel& model, const std::vector<TaskPtr>& tasks, const void* owner) {
   if (tasks.empty()) throw InvalidArgument("the task stack is empty; give at least one task");
-  std::vector<int> dims;
   for (std::size_t i = 0; i < tasks.size(); ++i) {
     if (!tasks[i]) throw InvalidArgument("task " + std::to_string(i) + " of the stack is null");
-    tasks[i]->bind(model);
-    dims.push_back(tasks[i]->dim());
+    for (std::size_t j = 0; j < i; ++j) {
+      if (tasks[j] == tasks[i]) {
+        throw InvalidArgument("task '" + tasks[i]->name() + "' appears twice in the stack (levels " + std::to_string(j) +
+                              " and " + std::to_string(i) + "); each level needs its own task object");
+      }
+    }
+  }
+  std::vector<int> dims;
+  std::size_t bound = 0;
+  try {
+    for (; bound < tasks.size(); ++bound) {
+      tasks[bound]->bind(model, owner);
+      dims.push_back(tasks[bound]->dim());
+    }
+  } catch (...) {
+    for (std::size_t i = 0; i < bound; ++i) tasks[i]->release(owner);  // free those bound here again
+    throw;
   }
   return dims;
 }
 
+
+
 TaskPriority::TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, ControllerOptions options)
     : model_(model ? std::move(model) : throw InvalidArgument("the robot model is null")),
       tasks_(std::move(tasks)),
+      binding_(*model_, tasks_, this),
       options_(std::move(options)),
       data_(*model_),
-      solver_(model_->dof(), bindAll(*model_, tasks_),
+      solver_(model_->dof(), binding_.dims,
               SolverOptions{options_.damping, options_.tolerance}),
       terms_(tasks_.size()),
       report_(tasks_.size()),

@@ -541,3 +541,27 @@ TEST(RecursiveSolver, InactiveOrMalformedTermsAreNeverDereferenced) {
   std::vector<TaskTerm> over{{&J, &x, 1.0, 1.0 + 1e-15, true}, {&J, &x, 1.0}};
   EXPECT_EQ(solver.solve(over.data(), zeta), Status::InvalidInput);
 }
+
+TEST(TaskPriority, ATaskServesOneControllerAtATime) {
+  const auto arm = arm7Planar();
+  Eigen::MatrixXd dh(1, 4);
+  dh << 0, 0, 0.5, 0;
+  auto floating = std::make_shared<const RobotModel>(
+      RobotModel::fromDh(dh, baseAxesFromPreset("floating"), Eigen::Isometry3d::Identity(), Eigen::MatrixXd()));
+  auto shared = std::make_shared<tasks::JointLimit>(0, 0.05, 0.1, -1.0, 1.0);
+  {
+    TaskPriority first(floating, {shared});
+    EXPECT_THROW(TaskPriority(arm, {shared}), InvalidArgument);
+    Eigen::VectorXd q(1);
+    q << 0.98;
+    EXPECT_LT(first.update(Vector6d::Zero(), q)[6], 0.0);  // intact after the refused construction
+  }
+  TaskPriority second(arm, {shared});  // released by the first controller's destructor
+  EXPECT_LT(second.update(Vector6d::Zero(), Eigen::VectorXd::Constant(7, 0.98))[3], 0.0);
+  auto fresh = std::make_shared<tasks::Position>(Eigen::Vector3d(0.3, 0.0, 0.5));
+  EXPECT_THROW(TaskPriority(arm, {fresh, fresh}), InvalidArgument);
+  ControllerOptions bad;
+  bad.max_velocity = Eigen::VectorXd::Constant(1, -1.0);
+  EXPECT_THROW(TaskPriority(arm, {fresh}, bad), InvalidArgument);
+  EXPECT_NO_THROW(TaskPriority(arm, {fresh}));  // the failed constructions left it free
+}

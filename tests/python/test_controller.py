@@ -372,3 +372,31 @@ def test_only_the_ratios_of_the_weights_matter(auv):
     np.testing.assert_allclose(ctrl.update(np.zeros(6), Q0), ref, rtol=1e-12)
     with pytest.raises(kinstack.InvalidArgumentError, match="more than 1e12 times the smallest"):
         ctrl.set_weights(np.array([1e13, 1, 1, 1, 1, 1, 1, 1]))
+
+
+def test_a_task_serves_one_controller_at_a_time():
+    # A task holds its controller's state (hysteresis, resolved joint, J). Used by a second live
+    # controller it is refused (it used to read q out of bounds or write the wrong column); freed
+    # when its controller goes; a construction that fails leaves the tasks free.
+    import gc
+
+    floating = kinstack.Robot.from_dh(np.array([[0.0, 0.0, 0.5, 0.0]]), base="floating")  # 6 + 1 DOF
+    arm = kinstack.load_robot("arm7")  # 7 joints
+    shared = kinstack.tasks.JointLimit(0, 0.05, 0.1, lower=-1.0, upper=1.0)
+    first = kinstack.TaskPriority(floating, [shared])
+    with pytest.raises(kinstack.InvalidArgumentError, match=r"task 'joint_limit\[#0\]' is already used by another controller"):
+        kinstack.TaskPriority(arm, [shared])
+    assert first.update(np.zeros(6), np.array([0.98]))[6] < 0  # the first controller is intact: pushes off the limit
+    del first
+    gc.collect()
+    second = kinstack.TaskPriority(arm, [shared])  # free again
+    assert second.update(np.zeros(6), np.full(7, 0.98))[0] < 0
+    del second
+    gc.collect()
+    fresh = kinstack.tasks.Position([0.3, 0.0, 0.5])
+    with pytest.raises(kinstack.InvalidArgumentError, match="appears twice in the stack"):
+        kinstack.TaskPriority(arm, [fresh, fresh])
+    with pytest.raises(kinstack.InvalidArgumentError, match="max_velocity"):
+        kinstack.TaskPriority(arm, [fresh], max_velocity=-1.0)
+    ok = kinstack.TaskPriority(arm, [fresh])  # the failed constructions changed nothing
+    assert np.isfinite(ok.update(np.zeros(6), np.zeros(7))).all()

@@ -88,8 +88,13 @@ class TaskPriority {
 
   /// Binds every task to the model (sizing all buffers). Throws
   /// InvalidArgument for an empty stack, a null task, a task that does not fit
-  /// the model, or invalid options.
+  /// the model, a task used twice or already used by another controller, or
+  /// invalid options; a construction that throws leaves every task as it was.
   TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, ControllerOptions options = {});
+  /// Releases the tasks (which may then serve another controller).
+  ~TaskPriority() = default;
+  TaskPriority(const TaskPriority&) = delete;
+  TaskPriority& operator=(const TaskPriority&) = delete;
 
   /// One control cycle: kinematics, every task's J / xdot / activation, the
   /// recursion, the remedies, the velocity bound. Never allocates for the built-in
@@ -172,10 +177,28 @@ class TaskPriority {
   void applyScaling();
   double goalDistance(int task) const;
   int checkGoalTask(int index, const char* what) const;
-  static std::vector<int> bindAll(const RobotModel& model, const std::vector<TaskPtr>& tasks);
+  static std::vector<int> bindAll(const RobotModel& model, const std::vector<TaskPtr>& tasks, const void* owner);
+
+  // Binds the tasks for this controller and releases them when the controller goes (also when
+  // a later member or the constructor's body throws).
+  struct TaskBinding {
+    TaskBinding(const RobotModel& model, const std::vector<TaskPtr>& tasks, const void* owner)
+        : tasks(&tasks), owner(owner), dims(bindAll(model, tasks, owner)) {}
+    ~TaskBinding() {
+      for (const auto& t : *tasks) {
+        if (t) t->release(owner);
+      }
+    }
+    TaskBinding(const TaskBinding&) = delete;
+    TaskBinding& operator=(const TaskBinding&) = delete;
+    const std::vector<TaskPtr>* tasks;
+    const void* owner;
+    std::vector<int> dims;
+  };
 
   RobotModelPtr model_;
   std::vector<TaskPtr> tasks_;
+  TaskBinding binding_;
   ControllerOptions options_;
   KinematicsData data_;
   RecursiveSolver solver_;

@@ -6,8 +6,12 @@
 namespace kinstack {
 namespace tasks {
 
-void Task::bind(const RobotModel& model) {
-  if (bound_model_ != nullptr && bound_model_ != &model && bound_dof_ != model.dof()) {
+void Task::bind(const RobotModel& model, const void* owner) {
+  if (owner_ != nullptr && owner_ != owner) {
+    throw InvalidArgument("task '" + name_ + "' is already used by another controller; a task holds that controller's "
+                          "state (hysteresis, resolved joints, Jacobian): create one task object per controller");
+  }
+  if (owner == nullptr && bound_model_ != nullptr && bound_model_ != &model && bound_dof_ != model.dof()) {
     throw InvalidArgument("task '" + name_ + "' is already used with a robot of " + std::to_string(bound_dof_) +
                           " DOF; create a separate task for a robot of " + std::to_string(model.dof()) + " DOF");
   }
@@ -19,6 +23,7 @@ void Task::bind(const RobotModel& model) {
   if (error_.size() == 0) error_ = Eigen::VectorXd::Zero(dim_);
   bound_dof_ = model.dof();
   bound_model_ = &model;
+  owner_ = owner;
 }
 
 EqualityTask::EqualityTask(std::string name, int dim, double gain) : Task(std::move(name), dim, Kind::Equality) {

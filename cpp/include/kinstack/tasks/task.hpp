@@ -32,10 +32,16 @@ class Task {
   /// Number of rows (m_i); 0 until bound when it depends on the robot.
   int dim() const { return dim_; }
 
-  /// Prepares the task for `model`: resolves joint names, checks that the task
-  /// fits and sizes every buffer (the only place a task allocates). Throws
-  /// InvalidArgument naming the problem.
-  void bind(const RobotModel& model);
+  /// Prepares the task for `model` on behalf of `owner` (the controller that binds it):
+  /// resolves joint names, checks that the task fits and sizes every buffer (the only place a
+  /// task allocates). Throws InvalidArgument naming the problem. A task serves one controller
+  /// at a time, since its hysteresis, resolved joints and J are that controller's state:
+  /// binding it for another owner while it is bound throws, before anything changes.
+  void bind(const RobotModel& model, const void* owner = nullptr);
+  /// Frees the task for another controller (a controller releases its tasks when destroyed).
+  void release(const void* owner) noexcept {
+    if (owner_ == owner) owner_ = nullptr;
+  }
   bool isBound() const { return bound_dof_ >= 0; }
 
   /// Refreshes J, xdot, the activation and the error from `data`, which holds
@@ -85,6 +91,7 @@ class Task {
   int dim_;
   int bound_dof_ = -1;
   const RobotModel* bound_model_ = nullptr;
+  const void* owner_ = nullptr;
 };
 
 /// smoothstep: 0 for x <= 0, 1 for x >= 1, 3x^2 - 2x^3 between (C1).
