@@ -34,11 +34,27 @@ def one_input(data: bytes) -> None:
         robot = kinstack.Robot.from_urdf_string(xml, tip, root=root, base=base)
     except kinstack.Error:
         return
-    q = np.zeros(robot.n_joints)
-    T = robot.ee_pose(np.zeros(6), q)
-    J = robot.jacobian(np.zeros(6), q)
+    lim = np.clip(robot.joint_limits, -3.0, 3.0)
+    q = 0.5 * (lim[:, 0] + lim[:, 1]) + 0.25 * (lim[:, 1] - lim[:, 0]) * np.sin(np.arange(robot.n_joints) + h)
+    eta = np.array([0.1, -0.2, 0.3, 0.05, -0.05, 0.2])
+    T = robot.ee_pose(eta, q)
+    J = robot.jacobian(eta, q)
     if not (np.isfinite(T).all() and np.isfinite(J).all()):
         raise RuntimeError("non-finite kinematics from a model that loaded")
+    # ... and the controller on it: joint limits on every limited joint, a goal next to the tip.
+    stack = [
+        kinstack.tasks.JointLimit(j, 0.01, 0.02)
+        for j in range(robot.n_joints)
+        if np.isfinite(robot.joint_limits[j]).all() and robot.joint_limits[j, 1] - robot.joint_limits[j, 0] > 0.05
+    ]
+    stack.append(kinstack.tasks.Position(T[:3, 3] + [0.1, -0.05, 0.02], 1.0))
+    for switching in ("discrete", "continuous"):
+        try:
+            zeta = kinstack.TaskPriority(robot, stack, damping=0.01 * (h % 2), switching=switching).update(eta, q)
+        except kinstack.Error:
+            continue
+        if not np.isfinite(zeta).all():
+            raise RuntimeError("non-finite command from a model that loaded")
 
 
 if __name__ == "__main__":

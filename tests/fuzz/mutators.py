@@ -12,7 +12,9 @@ from pathlib import Path
 import atheris
 
 ROOT = Path(__file__).resolve().parents[2]
-URDF_SEEDS = [p.read_text() for p in sorted((ROOT / "urdf").glob("*.urdf"))]
+URDF_SEEDS = [p.read_text() for p in sorted((ROOT / "urdf").glob("*.urdf"))] + [
+    p.read_text() for p in sorted((ROOT / "tests" / "fuzz" / "seeds").glob("*.urdf"))
+]
 TOML_SEEDS = [p.read_text() for p in sorted((ROOT / "scenarios").glob("*.toml"))]
 NUMBERS = ["0", "-0", "1e308", "-1e308", "nan", "inf", "-inf", "1e-320", "3.5", "-2", "7", "1e9", "", "x"]
 JOINT_TYPES = ["revolute", "continuous", "prismatic", "fixed", "floating", "planar", "screw", ""]
@@ -61,12 +63,38 @@ def mutate_urdf(data: bytes, max_size: int, seed: int) -> bytes:
             text = _replace_random(rng, text, r'xyz="[^"]*"', ['xyz="0 0 0"', 'xyz="1"', 'xyz="nan 0 1"', 'xyz=""'])
         elif op == 4:
             text = mutate_lines(rng, text)
+        elif op == 5:
+            text = mutate_structure(rng, text)
         else:
             text = text[: rng.randrange(len(text) + 1)]
     out = text.encode()
     if rng.random() < 0.2:
         out = atheris.Mutate(out, max(len(out), 16))
     return out[:max_size]
+
+
+def mutate_structure(rng, text):
+    """Breaks the tree on purpose: a joint back to an ancestor (cycle, second parent), a link
+    joined to itself, a long chain of fixed links, deep nesting of unknown elements."""
+    links = re.findall(r'link name="([^"]+)"', text) or ["a"]
+    op = rng.randrange(4)
+    extra = ""
+    if op == 0:
+        a, b = rng.choice(links), rng.choice(links)
+        extra = f'<joint name="loop{rng.randrange(99)}" type="revolute"><parent link="{a}"/><child link="{b}"/></joint>'
+    elif op == 1:
+        a = rng.choice(links)
+        extra = f'<joint name="self" type="fixed"><parent link="{a}"/><child link="{a}"/></joint>'
+    elif op == 2:
+        n = rng.choice([10, 300, 3000])
+        start = rng.choice(links)
+        extra = "".join(f'<link name="c{i}"/>' for i in range(n))
+        extra += f'<joint name="c0j" type="fixed"><parent link="{start}"/><child link="c0"/></joint>'
+        extra += "".join(f'<joint name="c{i}j" type="fixed"><parent link="c{i - 1}"/><child link="c{i}"/></joint>' for i in range(1, n))
+    else:
+        depth = rng.choice([5, 99, 101, 1000])
+        extra = "<x>" * depth + "</x>" * depth
+    return text.replace("</robot>", extra + "</robot>", 1)
 
 
 def mutate_toml(data: bytes, max_size: int, seed: int) -> bytes:

@@ -13,12 +13,16 @@ from conftest import ROOT, require
 require("atheris", "the fuzzer")
 
 
-@pytest.mark.parametrize("target, seeds", [("fuzz_urdf.py", "urdf/*.urdf"), ("fuzz_scenario.py", "scenarios/*.toml")])
+@pytest.mark.parametrize(
+    "target, seeds",
+    [("fuzz_urdf.py", ["urdf/*.urdf", "tests/fuzz/seeds/*.urdf"]), ("fuzz_scenario.py", ["scenarios/*.toml"])],
+)
 def test_fuzzer_finds_no_crash_in_a_bounded_run(tmp_path, target, seeds):
     corpus = tmp_path / "corpus"
     corpus.mkdir()
-    for seed in ROOT.glob(seeds):
-        shutil.copy(seed, corpus)
+    for pattern in seeds:
+        for seed in ROOT.glob(pattern):
+            shutil.copy(seed, corpus)
     proc = subprocess.run(
         [sys.executable, str(ROOT / "tests" / "fuzz" / target), "-runs=4000", "-timeout=10", "-seed=1", str(corpus)],
         capture_output=True, text=True, timeout=600, cwd=tmp_path,
