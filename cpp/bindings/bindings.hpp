@@ -123,7 +123,7 @@ struct type_caster<kinstack::bindings::InArray> {
       value.obj = reinterpret_borrow<object>(src);
       return true;
     }
-    if (!convert) return false;
+    if (!convert || src.is_none()) return false;  // None is no array of numbers (numpy would make it NaN)
     Array converted = Array::ensure(src);
     if (!converted) {
       PyErr_Clear();

@@ -4,6 +4,7 @@ namespace kinstack {
 namespace bindings {
 
 std::string shapeString(const py::array& a) {
+  if (a.ndim() == 0) return "a single number (shape ())";
   std::string s = "(";
   for (py::ssize_t i = 0; i < a.ndim(); ++i) {
     s += std::to_string(a.shape(i));

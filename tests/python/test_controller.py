@@ -400,3 +400,11 @@ def test_a_task_serves_one_controller_at_a_time():
         kinstack.TaskPriority(arm, [fresh], max_velocity=-1.0)
     ok = kinstack.TaskPriority(arm, [fresh])  # the failed constructions changed nothing
     assert np.isfinite(ok.update(np.zeros(6), np.zeros(7))).all()
+
+
+def test_none_and_scalar_states_are_named(auv):
+    ctrl = kinstack.TaskPriority(auv, [kinstack.tasks.Position([1.0, 0.0, 0.5])])
+    with pytest.raises(TypeError, match="eta must be an array of numbers, received an object of type NoneType"):
+        ctrl.update(None, Q0)
+    with pytest.raises(kinstack.ShapeError, match=r"eta: expected shape \(6,\), received a single number"):
+        ctrl.update(np.float64(1.0), Q0)
