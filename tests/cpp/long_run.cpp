@@ -45,6 +45,7 @@ TEST(LongRun, MillionCyclesOfTheFlagshipWithMovingGoals) {
   const long cycles = 1000000;
   double min_clearance = 1e9, worst_limit = -1e9;
   long non_finite = 0, failures = 0, goals = 0;
+  Eigen::VectorXd active_cycles = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(stack.size()));
   long rss_after_warmup = 0;
   for (long k = 0; k < cycles; ++k) {
     if (k % 2000 == 0) {  // a new goal every 20 s, outside the sphere's activation distance
@@ -57,6 +58,7 @@ TEST(LongRun, MillionCyclesOfTheFlagshipWithMovingGoals) {
     }
     if (isFailure(ctrl.update(eta, q, zeta))) ++failures;
     if (!zeta.allFinite()) ++non_finite;
+    active_cycles += ctrl.activations().cwiseAbs().cwiseSign();
     eta[5] += zeta[0] * dt;
     eta.head<3>() += rotationFromRpy(eta[3], eta[4], eta[5]) * zeta.segment<3>(1) * dt;
     q += zeta.tail(4) * dt;
@@ -68,6 +70,11 @@ TEST(LongRun, MillionCyclesOfTheFlagshipWithMovingGoals) {
   }
   const long rss_end = residentKiB();
   EXPECT_EQ(non_finite, 0);
+  // The safety properties below hold because the set tasks acted, not vacuously: the obstacle
+  // and every joint limit were active during part of the run.
+  for (std::size_t i = 0; i + 2 < stack.size(); ++i) {
+    EXPECT_GT(active_cycles[static_cast<Eigen::Index>(i)], 100) << stack[i]->name() << " was (almost) never active";
+  }
   EXPECT_EQ(failures, 0);
   EXPECT_GT(min_clearance, 0.0) << "the tip entered the sphere";
   EXPECT_LE(worst_limit, 1e-3) << "a joint left its limits";
