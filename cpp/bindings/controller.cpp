@@ -63,6 +63,28 @@ struct LevelReportView {
   std::string method;
 };
 
+// A task of the controller's stack given as the task object or its index.
+int taskIndex(const TaskPriority& c, const py::object& task, const char* what) {
+  if (!PyBool_Check(task.ptr()) && PyIndex_Check(task.ptr())) {
+    const long long i = PyLong_AsLongLong(py::int_(py::reinterpret_steal<py::object>(PyNumber_Index(task.ptr()))).ptr());
+    if (PyErr_Occurred()) PyErr_Clear();
+    if (i < 0 || i >= static_cast<long long>(c.tasks().size())) {
+      throw InvalidArgument(std::string(what) + ": goal task index " + std::string(py::str(task)) + " is out of range (0 to " +
+                            std::to_string(c.tasks().size() - 1) + ")");
+    }
+    return static_cast<int>(i);
+  }
+  if (py::isinstance<tasks::Task>(task)) {
+    const tasks::Task* t = task.cast<const tasks::Task*>();
+    for (std::size_t i = 0; i < c.tasks().size(); ++i) {
+      if (c.tasks()[i].get() == t) return static_cast<int>(i);
+    }
+    throw InvalidArgument(std::string(what) + ": task '" + t->name() + "' is not in this controller's stack");
+  }
+  throw InvalidArgument(std::string(what) + ": goal_task must be a task of the stack or its index, received an object of type " +
+                        std::string(py::str(py::type::of(task).attr("__name__"))));
+}
+
 std::string statusDetail(const TaskPriority& c) {
   std::string s = statusName(c.status());
   const int i = c.firstRankDeficientLevel();
@@ -329,18 +351,18 @@ exactly zero.
                     "Remedy (a): constant factor in (0, 1] on zeta (slows the whole system down).")
       .def(
           "set_slowdown",
-          [](TaskPriority& c, int goal_task, double distance, double min_scale) {
-            c.setSlowdown(DistanceSlowdown{goal_task, distance, min_scale});
+          [](TaskPriority& c, const py::object& goal_task, double distance, double min_scale) {
+            c.setSlowdown(DistanceSlowdown{taskIndex(c, goal_task, "set_slowdown"), distance, min_scale});
           },
           py::arg("goal_task"), py::arg("distance"), py::arg("min_scale") = 0.2, R"doc(
 Remedy (b): scale zeta by ``min_scale + (1 - min_scale) * min(1, d / distance)``, with ``d`` the
-position error [m] of the task at index ``goal_task`` (a Position or Pose task).
+position error [m] of ``goal_task``: a Position or Pose task of the stack, or its index.
 )doc")
       .def("clear_slowdown", &TaskPriority::clearSlowdown)
       .def(
           "set_reach_weighting",
-          [](TaskPriority& c, int goal_task, double inner, double outer, double base_weight) {
-            c.setReachWeighting(ReachWeighting{goal_task, inner, outer, base_weight});
+          [](TaskPriority& c, const py::object& goal_task, double inner, double outer, double base_weight) {
+            c.setReachWeighting(ReachWeighting{taskIndex(c, goal_task, "set_reach_weighting"), inner, outer, base_weight});
           },
           py::arg("goal_task"), py::arg("inner"), py::arg("outer"), py::arg("base_weight") = 100.0, R"doc(
 Remedy (c): weighted pseudo-inverse (minimum ``||W^1/2 zeta||``) with the base DOF at weight

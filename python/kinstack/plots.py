@@ -32,7 +32,7 @@ def plot_errors(log: Log, path: Path, title: str = "") -> Path:
     if np.isfinite(log.goal_error).any():
         ax.semilogy(log.t, np.maximum(log.goal_error, 1e-9), "k--", lw=1, label="goal position error [m]")
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("task error norm")
+    ax.set_ylabel("task error norm (floored at 1e-9)")
     ax.set_title(f"{title}: task errors".strip(": "))
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
@@ -40,7 +40,9 @@ def plot_errors(log: Log, path: Path, title: str = "") -> Path:
 
 
 def plot_activations(log: Log, path: Path, title: str = "") -> Path:
-    set_tasks = [i for i, n in enumerate(log.task_names) if n.startswith(("joint_limit", "obstacle"))]
+    # Set tasks by what they do, not by their names (custom or renamed set tasks included): the
+    # ones whose activation is not constantly 1.
+    set_tasks = [i for i in range(len(log.task_names)) if np.any(log.activations[:, i] != 1.0)]
     fig, ax = plt.subplots(figsize=(8, 1.2 + 0.45 * max(len(set_tasks), 1)))
     for row, i in enumerate(set_tasks):
         ax.step(log.t, 2.5 * row + log.activations[:, i], where="post", label=log.task_names[i])
@@ -186,6 +188,7 @@ def plot_conflicts(log: Log, path: Path, title: str = "") -> Path:
 
 def plot_all(log: Log, robot, out: Path, title: str = "", animation: bool = True) -> list[Path]:
     out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
     paths = [
         plot_errors(log, out / "errors.png", title),
         plot_activations(log, out / "activations.png", title),

@@ -127,3 +127,18 @@ def test_bad_remedy_parameters():
         ctrl.switching = "smooth"
     with pytest.raises(kinstack.InvalidArgumentError, match="mobile base"):
         kinstack.TaskPriority(kinstack.load_robot("arm7"), [T.Position([0.5, 0, 0.5])]).set_reach_weighting(0, 0.3, 0.6)
+
+
+def test_remedies_take_the_goal_task_object_or_its_index():
+    robot = kinstack.load_robot("girona500_arm")
+    goal = kinstack.tasks.Position([3.0, 1.0, 2.0], 1.0)
+    ctrl = kinstack.TaskPriority(robot, [kinstack.tasks.JointLimit(0, 0.05, 0.1), goal])
+    ctrl.set_slowdown(goal, distance=2.0)
+    ctrl.set_reach_weighting(goal, inner=0.6, outer=1.0)
+    ctrl.set_slowdown(1, distance=2.0)
+    with pytest.raises(kinstack.InvalidArgumentError, match="is not in this controller's stack"):
+        ctrl.set_slowdown(kinstack.tasks.Position([0.0, 0.0, 0.0]), distance=2.0)
+    with pytest.raises(kinstack.InvalidArgumentError, match="goal task index 5 is out of range"):
+        ctrl.set_reach_weighting(5, inner=0.6, outer=1.0)
+    with pytest.raises(kinstack.InvalidArgumentError, match="is not a Position or Pose task"):
+        ctrl.set_slowdown(0, distance=2.0)

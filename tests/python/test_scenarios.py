@@ -251,3 +251,19 @@ def test_bad_scenario_files_get_clear_errors(tmp_path):
     assert out.returncode != 0 and "less than one control step" in out.stderr and "Traceback" not in out.stderr
     out = subprocess.run([sys.executable, "-m", "kinstack.cli", "run", str(tmp_path)], capture_output=True, text=True)
     assert out.returncode != 0 and "is a directory" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_plots_make_their_folder_and_show_renamed_set_tasks(tmp_path):
+    from kinstack import plots as P
+
+    sc = S.load("obstacle")
+    for t in sc.tasks:
+        if t.name.startswith("obstacle"):
+            t.name = "rock"
+    log, _ = runner.run(sc, duration=6.0)
+    paths = P.plot_all(log, sc.robot, tmp_path / "not" / "yet", animation=False)  # folder made on the way
+    assert all(p.exists() for p in paths)
+    import matplotlib.pyplot as plt
+
+    assert "rock" in log.task_names and np.any(log.activations[:, log.task_names.index("rock")] != 0)
+    plt.close("all")

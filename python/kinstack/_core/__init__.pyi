@@ -253,17 +253,17 @@ class TaskPriority:
         """
         Clear the hysteresis state of every task and the last command.
         """
-    def set_reach_weighting(self, goal_task: typing.SupportsInt | typing.SupportsIndex, inner: typing.SupportsFloat | typing.SupportsIndex, outer: typing.SupportsFloat | typing.SupportsIndex, base_weight: typing.SupportsFloat | typing.SupportsIndex = 100.0) -> None:
+    def set_reach_weighting(self, goal_task: typing.Any, inner: typing.SupportsFloat | typing.SupportsIndex, outer: typing.SupportsFloat | typing.SupportsIndex, base_weight: typing.SupportsFloat | typing.SupportsIndex = 100.0) -> None:
         """
         Remedy (c): weighted pseudo-inverse (minimum ``||W^1/2 zeta||``) with the base DOF at weight
         ``base_weight`` when the goal task's target is within ``inner`` [m] of the arm's first joint, 1 beyond
         ``outer`` [m], and a smooth blend between, so the arm does the fine work and the base only moves when
         it must.
         """
-    def set_slowdown(self, goal_task: typing.SupportsInt | typing.SupportsIndex, distance: typing.SupportsFloat | typing.SupportsIndex, min_scale: typing.SupportsFloat | typing.SupportsIndex = 0.2) -> None:
+    def set_slowdown(self, goal_task: typing.Any, distance: typing.SupportsFloat | typing.SupportsIndex, min_scale: typing.SupportsFloat | typing.SupportsIndex = 0.2) -> None:
         """
         Remedy (b): scale zeta by ``min_scale + (1 - min_scale) * min(1, d / distance)``, with ``d`` the
-        position error [m] of the task at index ``goal_task`` (a Position or Pose task).
+        position error [m] of ``goal_task``: a Position or Pose task of the stack, or its index.
         """
     def set_weights(self, weights: typing.Any) -> None:
         """
