@@ -49,6 +49,7 @@ RecursiveSolver::RecursiveSolver(int dof, const std::vector<int>& task_dims, Sol
   P_ = Eigen::MatrixXd::Identity(dof, dof);
   scales_ = Eigen::VectorXd::Ones(dof);
   order_.assign(levels_.size(), 0);
+  snap_.assign(levels_.size(), 0);
   reported_.assign(levels_.size(), LevelInfo{});
   snapshots_.resize(levels_.size());
   for (auto& sn : snapshots_) {
@@ -386,6 +387,8 @@ int factorSmallLevel(SmallLevel& s) {
 }
 template <int R>
 bool choleskySmallLevel(SmallLevel& s) {
+  // More rows than directions left: they must be dependent, straight to the pivoted factorisation.
+  if (R > static_cast<int>(s.n) - s.k) return factorSmallLevel<R, true>(s) == 1;
   const int done = factorSmallLevel<R, false>(s);  // the common case: rows independent, in order
   return done >= 0 ? done == 1 : factorSmallLevel<R, true>(s) == 1;
 }
@@ -638,6 +641,12 @@ void RecursiveSolver::solveBySvd(Level& L, Recursion r) {
 void RecursiveSolver::solveLevel(Level& L, const TaskTerm& t, Recursion r, bool need_basis) {
   L.rank = 0;
   L.min_sv = 0.0;
+  if (r.k >= dof_) {
+    // The levels above used every direction: Jbar = J (I - Q Q^T) is zero up to rounding, and every
+    // path caps the rank at n - k = 0 anyway. Nothing to factorise.
+    L.method = LevelMethod::Cholesky;
+    return;
+  }
   const Eigen::MatrixXd& J = *termJacobian(L, t);
   const double activation = t.regularized ? (t.activation < 0 ? -1.0 : 1.0) : t.activation;
   if (L.small) {
@@ -650,15 +659,15 @@ void RecursiveSolver::solveLevel(Level& L, const TaskTerm& t, Recursion r, bool 
   solveBySvd(L, r);
 }
 
-void RecursiveSolver::runLevels(const TaskTerm* terms, std::size_t from, Recursion r, bool defer_last,
-                                bool snapshots) {
+void RecursiveSolver::runLevels(const TaskTerm* terms, std::size_t from, Recursion r, bool snapshots) {
+  deferred_ = -1;
   for (std::size_t i = from; i < levels_.size(); ++i) {
     Level& L = levels_[i];
     const TaskTerm& t = terms[i];
     L.rank = 0;
     L.min_sv = 0.0;
     L.method = LevelMethod::Skipped;
-    if (snapshots && inTransition(t)) {  // where a later configuration may start again
+    if (snapshots && snap_[i]) {  // where a later configuration will start again
       Snapshot& sn = snapshots_[i];
       sn.zeta = r.zeta;
       sn.Q.leftCols(r.k) = r.Q.leftCols(r.k);
@@ -668,9 +677,9 @@ void RecursiveSolver::runLevels(const TaskTerm* terms, std::size_t from, Recursi
     if (!isActive(t) || (inTransition(t) && !on_[i])) continue;  // the lecture's "task is omitted"
     // Nothing below the last active level reads its directions: they are formed only if
     // nullSpaceProjector() or usedDirections() asks for them.
-    const bool defer = defer_last && static_cast<int>(i) == last_active_;
+    const bool defer = static_cast<int>(i) == last_active_;
     solveLevel(L, t, r, !defer);
-    if (defer && L.method == LevelMethod::Cholesky) pending_level_ = static_cast<int>(i);
+    if (defer && L.method == LevelMethod::Cholesky && L.rank > 0) deferred_ = static_cast<int>(i);
     if (first_nonfinite_ < 0 && !std::isfinite(r.zeta.sum())) first_nonfinite_ = static_cast<int>(i);
   }
 }
@@ -724,7 +733,11 @@ void RecursiveSolver::solveBlended(const TaskTerm* terms, Eigen::Ref<Eigen::Vect
     if (j > 0) from = std::min(from, static_cast<std::size_t>(order_[static_cast<std::size_t>(j - 1)]));
     const double coefficient = weight(j) - weight(j + 1);
     if (!(coefficient > 0.0)) continue;
-    for (int r = 0; r < t; ++r) on_[static_cast<std::size_t>(order_[static_cast<std::size_t>(r)])] = r < j;
+    for (int r = 0; r < t; ++r) {
+      const std::size_t level = static_cast<std::size_t>(order_[static_cast<std::size_t>(r)]);
+      on_[level] = r < j;
+      snap_[level] = r >= j;  // the levels where the configurations after this one start again
+    }
     if (configurations_ == 0) {
       from = 0;
       work_zeta_.setZero();
@@ -737,12 +750,22 @@ void RecursiveSolver::solveBlended(const TaskTerm* terms, Eigen::Ref<Eigen::Vect
       k = sn.k;
       work_coords_.copyFrom(sn.coords);
     }
-    runLevels(terms, from, Recursion{work_zeta_, work_Q_, k, work_coords_}, false, true);
+    runLevels(terms, from, Recursion{work_zeta_, work_Q_, k, work_coords_}, true);
     blend_ += coefficient * work_zeta_;
     ++configurations_;
     from = levels_.size();
     if (j == dominant) {
       report(levels_.size());
+      if (deferred_ >= 0) {  // complete its basis now: later configurations reuse the level's buffers
+        const Level& L = levels_[static_cast<std::size_t>(deferred_)];
+        formBasis(L, work_Q_.data() + k * work_Q_.rows());
+        if (L.m == 1) {
+          classify(work_Q_, k, k + L.rank, work_coords_);
+        } else {
+          appendGeneral(k, k + L.rank, work_coords_);
+        }
+        k += L.rank;
+      }
       Q_.leftCols(k) = work_Q_.leftCols(k);
       k_ = k;
       coords_.copyFrom(work_coords_);
@@ -783,7 +806,8 @@ Status RecursiveSolver::solve(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd>
   coords_.clear();
   pending_level_ = -1;
   if (transitions_ == 0) {
-    runLevels(terms, 0, Recursion{zeta, Q_, k_, coords_}, true, false);
+    runLevels(terms, 0, Recursion{zeta, Q_, k_, coords_}, false);
+    pending_level_ = deferred_;
     report(levels_.size());
   } else {
     solveBlended(terms, zeta);

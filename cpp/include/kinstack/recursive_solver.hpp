@@ -222,9 +222,10 @@ class RecursiveSolver {
   static bool inTransition(const TaskTerm& t) { return isActive(t) && t.regularized && t.weight < 1.0; }
 
   // The levels from `from` down of one discrete configuration (tasks in transition on where
-  // on_[i]); defer_last: leave the last active level's directions to completeBasis(); snapshots:
-  // save the state at each task in transition, where a later configuration may start again.
-  void runLevels(const TaskTerm* terms, std::size_t from, Recursion r, bool defer_last, bool snapshots);
+  // on_[i]). The last active level's directions are left out (deferred_ names the level when
+  // the fast path solved it); snapshots: save the state where snap_[i], at the levels where a
+  // later configuration starts again.
+  void runLevels(const TaskTerm* terms, std::size_t from, Recursion r, bool snapshots);
   // One level: project, factor (fast path or SVD), decide the rank, update zeta, extend Q.
   void solveLevel(Level& L, const TaskTerm& t, Recursion r, bool need_basis);
   void solveOneRow(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot, Recursion r,
@@ -264,7 +265,8 @@ class RecursiveSolver {
   // Continuous switching: tasks in transition by decreasing weight, which are on in the
   // configuration being solved, its working state, and the state saved at each level.
   std::vector<int> order_;
-  std::vector<char> on_;
+  std::vector<char> on_, snap_;
+  int deferred_ = -1;
   Eigen::VectorXd work_zeta_, blend_;
   Eigen::MatrixXd work_Q_;
   Coordinates work_coords_;
