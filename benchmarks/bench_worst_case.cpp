@@ -131,11 +131,16 @@ int main(int argc, char** argv) {
     cases.push_back(makeCase("typical_discrete", std::make_shared<TaskPriority>(p.model, p.tasks), p.eta, p.q));
     // Exact path: the pose task alone, well conditioned, then at a singular arm configuration
     // (elbow stretched, wrist axes aligned), and the whole stack there.
-    std::vector<TaskPriority::TaskPtr> pose{p.tasks.back()};
+    // (A task serves one controller: each controller gets its own problem's tasks.)
     Eigen::VectorXd singular = Eigen::VectorXd::Zero(7);
     singular[0] = 0.3;
-    cases.push_back(makeCase("pose_well_conditioned", std::make_shared<TaskPriority>(p.model, pose), p.eta, p.q));
-    cases.push_back(makeCase("pose_singular", std::make_shared<TaskPriority>(p.model, pose), p.eta, singular));
+    bench::Problem p1 = bench::mobile10(), p3 = bench::mobile10();
+    cases.push_back(makeCase("pose_well_conditioned",
+                             std::make_shared<TaskPriority>(p1.model, std::vector<TaskPriority::TaskPtr>{p1.tasks.back()}),
+                             p.eta, p.q));
+    cases.push_back(makeCase("pose_singular",
+                             std::make_shared<TaskPriority>(p3.model, std::vector<TaskPriority::TaskPtr>{p3.tasks.back()}),
+                             p.eta, singular));
     bench::Problem p2 = bench::mobile10();
     cases.push_back(makeCase("stack_singular", std::make_shared<TaskPriority>(p2.model, p2.tasks), p2.eta, singular));
   }
