@@ -176,6 +176,26 @@ Returns:
     ``(4, 4)`` homogeneous transform ``T_world_tip``.
 )doc")
       .def(
+          "integrate",
+          [](const Robot& r, const InArray& eta, const InArray& q, const InArray& zeta, double dt) {
+            const StateView st = stateView(r.model(), eta, q);
+            const VectorMap z = vectorView(zeta, "zeta", r.model().dof());
+            Eigen::VectorXd eta_out(6), q_out(r.model().nJoints());
+            integrate(r.model(), st.eta, st.q, z, dt, eta_out, q_out);
+            return py::make_tuple(vectorResult(eta_out, OutArray{py::none()}), vectorResult(q_out, OutArray{py::none()}));
+          },
+          py::arg("eta"), py::arg("q"), py::arg("zeta"), py::arg("dt"), R"doc(
+The state after ``dt`` [s] of the constant command ``zeta`` (what the simulator does; Pink's
+``Configuration.integrate_inplace``).
+
+The base quasi-velocities (rates of the controlled RPY angles [rad/s], body-frame linear
+velocities [m/s]; uncontrolled ones zero) become a body twist at the current roll and pitch,
+integrated exactly with the SE(3) exponential; yaw stays continuous; ``q' = q + qdot dt``.
+
+Returns:
+    ``(eta, q)``: new ``(6,)`` and ``(n_joints,)`` arrays.
+)doc")
+      .def(
           "jacobian",
           [](Robot& r, const InArray& eta, const InArray& q) {
             const StateView st = stateView(r.model(), eta, q);

@@ -166,3 +166,28 @@ def test_attributes():
     dh = kinstack.Robot.from_dh(np.array([[0.1, 0, 0.2, 0]]))
     assert dh.joint_names == ["joint1"] and dh.tip_link == "ee"
     np.testing.assert_array_equal(dh.joint_limits, [[-np.inf, np.inf]])
+
+
+@pytest.mark.parametrize("base", ["fixed", "unicycle", "planar", "girona500", "floating"])
+def test_integrate_is_the_simulators_exact_integration(rng, base):
+    from kinstack.bases import desired_body_twist
+    from kinstack.sim import integrate_pose
+
+    robot = load("girona500_arm", base=base)
+    for _ in range(20):
+        eta, q = random_state(robot, rng)
+        zeta = rng.normal(size=robot.dof)
+        dt = float(rng.uniform(0.001, 0.5))
+        eta1, q1 = robot.integrate(eta, q, zeta, dt)
+        v, w = desired_body_twist(robot.base_axes, zeta[: robot.n_base], eta)
+        np.testing.assert_allclose(eta1, integrate_pose(eta, v, w, dt), atol=1e-12)
+        np.testing.assert_allclose(q1, q + zeta[robot.n_base :] * dt, atol=1e-15)
+        # first order: the tip moves by J zeta dt
+        h = 1e-6
+        eta_h, q_h = robot.integrate(eta, q, zeta, h)
+        T0, Th = robot.ee_pose(eta, q), robot.ee_pose(eta_h, q_h)
+        np.testing.assert_allclose((Th[:3, 3] - T0[:3, 3]) / h, (robot.jacobian(eta, q) @ zeta)[:3], atol=1e-5)
+    with pytest.raises(kinstack.ShapeError, match=r"zeta: expected shape \(%d,\)" % robot.dof):
+        robot.integrate(eta, q, np.zeros(robot.dof + 1), 0.1)
+    with pytest.raises(kinstack.InvalidArgumentError, match="dt must be finite and >= 0"):
+        robot.integrate(eta, q, np.zeros(robot.dof), -1.0)

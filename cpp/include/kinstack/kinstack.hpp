@@ -5,6 +5,7 @@
 #include "kinstack/checks.hpp"
 #include "kinstack/errors.hpp"
 #include "kinstack/kinematics.hpp"
+#include "kinstack/integration.hpp"
 #include "kinstack/kinematics_data.hpp"
 #include "kinstack/robot.hpp"
 #include "kinstack/robot_model.hpp"

@@ -83,6 +83,18 @@ class Robot:
         Returns:
             ``(4, 4)`` homogeneous transform ``T_world_tip``.
         """
+    def integrate(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], zeta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], dt: typing.SupportsFloat | typing.SupportsIndex) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+        """
+        The state after ``dt`` [s] of the constant command ``zeta`` (what the simulator does; Pink's
+        ``Configuration.integrate_inplace``).
+        
+        The base quasi-velocities (rates of the controlled RPY angles [rad/s], body-frame linear
+        velocities [m/s]; uncontrolled ones zero) become a body twist at the current roll and pitch,
+        integrated exactly with the SE(3) exponential; yaw stays continuous; ``q' = q + qdot dt``.
+        
+        Returns:
+            ``(eta, q)``: new ``(6,)`` and ``(n_joints,)`` arrays.
+        """
     def jacobian(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
         """
         Geometric Jacobian of the tip.
