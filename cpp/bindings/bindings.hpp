@@ -85,6 +85,10 @@ void bindRobot(py::module_& m);
 void bindTasks(py::module_& m);
 void bindController(py::module_& m);
 
+/// `obj` as an integer index (int or numpy integer, not bool): true and `value` set, or false
+/// when it is no integer. An integer beyond long long reads as LLONG_MAX / LLONG_MIN.
+bool indexValue(const py::handle& obj, long long& value);
+
 /// An activation returned by Python code: a real number (float, int, numpy scalar or 0-d
 /// array); InvalidArgument naming `what` and the type received otherwise (str, None, arrays).
 double activationValue(const py::handle& obj, const char* what);

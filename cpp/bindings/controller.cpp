@@ -65,9 +65,8 @@ struct LevelReportView {
 
 // A task of the controller's stack given as the task object or its index.
 int taskIndex(const TaskPriority& c, const py::object& task, const char* what) {
-  if (!PyBool_Check(task.ptr()) && PyIndex_Check(task.ptr())) {
-    const long long i = PyLong_AsLongLong(py::int_(py::reinterpret_steal<py::object>(PyNumber_Index(task.ptr()))).ptr());
-    if (PyErr_Occurred()) PyErr_Clear();
+  long long i = 0;
+  if (indexValue(task, i)) {
     if (i < 0 || i >= static_cast<long long>(c.tasks().size())) {
       throw InvalidArgument(std::string(what) + ": goal task index " + std::string(py::str(task)) + " is out of range (0 to " +
                             std::to_string(c.tasks().size() - 1) + ")");

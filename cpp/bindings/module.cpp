@@ -1,5 +1,7 @@
 #include "bindings.hpp"
 
+#include <climits>
+
 namespace kinstack {
 namespace bindings {
 
@@ -82,6 +84,16 @@ Array asArray(const py::object& obj, const char* what) {
 }
 
 Eigen::Vector3d vector3(const py::object& obj, const char* what) { return vectorView(asArray(obj, what), what, 3); }
+
+bool indexValue(const py::handle& obj, long long& value) {
+  if (PyBool_Check(obj.ptr()) || !PyIndex_Check(obj.ptr())) return false;
+  const py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(obj.ptr()));
+  if (!index) throw py::error_already_set();
+  value = PyLong_AsLongLong(index.ptr());
+  if (PyErr_Occurred()) PyErr_Clear();  // overflow: value is -1; report it out of range
+  if (value == -1 && !py::int_(index).equal(py::int_(-1))) value = LLONG_MAX;
+  return true;
+}
 
 double activationValue(const py::handle& obj, const char* what) {
   // bool is an int in Python; str would convert through float(), which is not meant here.

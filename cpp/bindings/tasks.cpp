@@ -157,10 +157,8 @@ Args:
 
   auto jointRef = [](const py::object& joint) -> JointRef {
     if (py::isinstance<py::str>(joint)) return JointRef(joint.cast<std::string>());
-    if (!PyBool_Check(joint.ptr()) && PyIndex_Check(joint.ptr())) {  // int, numpy integers
-      const py::int_ index(py::reinterpret_steal<py::object>(PyNumber_Index(joint.ptr())));
-      const long long value = PyLong_AsLongLong(index.ptr());
-      if (PyErr_Occurred()) PyErr_Clear();
+    long long value = 0;
+    if (indexValue(joint, value)) {  // int, numpy integers
       if (value < 0 || value > 1000000) {
         throw InvalidArgument("joint index must be between 0 and the number of joints - 1, received " +
                               std::string(py::str(joint)));

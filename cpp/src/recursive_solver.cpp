@@ -691,16 +691,19 @@ const Eigen::MatrixXd* RecursiveSolver::termJacobian(Level& L, const TaskTerm& t
   return &L.Js;
 }
 
+void RecursiveSolver::appendDeferredBasis(const Level& L, Eigen::MatrixXd& Q, int& k, Coordinates& coords) {
+  formBasis(L, Q.data() + k * Q.rows());
+  if (L.m == 1) {
+    classify(Q, k, k + L.rank, coords);
+  } else {
+    appendGeneral(k, k + L.rank, coords);
+  }
+  k += L.rank;
+}
+
 void RecursiveSolver::completeBasis() const {
   if (pending_level_ < 0) return;
-  const Level& L = levels_[static_cast<std::size_t>(pending_level_)];
-  formBasis(L, Q_.data() + k_ * Q_.rows());
-  if (L.m == 1) {
-    classify(Q_, k_, k_ + L.rank, coords_);
-  } else {
-    appendGeneral(k_, k_ + L.rank, coords_);
-  }
-  k_ += L.rank;
+  appendDeferredBasis(levels_[static_cast<std::size_t>(pending_level_)], Q_, k_, coords_);
   pending_level_ = -1;
 }
 
@@ -756,16 +759,8 @@ void RecursiveSolver::solveBlended(const TaskTerm* terms, Eigen::Ref<Eigen::Vect
     from = levels_.size();
     if (j == dominant) {
       report(levels_.size());
-      if (deferred_ >= 0) {  // complete its basis now: later configurations reuse the level's buffers
-        const Level& L = levels_[static_cast<std::size_t>(deferred_)];
-        formBasis(L, work_Q_.data() + k * work_Q_.rows());
-        if (L.m == 1) {
-          classify(work_Q_, k, k + L.rank, work_coords_);
-        } else {
-          appendGeneral(k, k + L.rank, work_coords_);
-        }
-        k += L.rank;
-      }
+      // Complete its basis now: later configurations reuse the level's buffers.
+      if (deferred_ >= 0) appendDeferredBasis(levels_[static_cast<std::size_t>(deferred_)], work_Q_, k, work_coords_);
       Q_.leftCols(k) = work_Q_.leftCols(k);
       k_ = k;
       coords_.copyFrom(work_coords_);

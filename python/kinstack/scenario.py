@@ -289,20 +289,26 @@ MAX_TOML_DEPTH = 32
 
 
 def _parse_toml(text: str, ctx: _Ctx) -> dict:
-    depth, deepest, quote = 0, 0, None
-    for ch in text:  # brackets outside strings; comments cannot hold unbalanced structure that matters here
-        if quote:
+    # Brackets outside strings and comments. A string or a comment ends at the latest with its
+    # line, so an apostrophe in a comment ("the arm's tip") cannot hide what follows.
+    depth, deepest, quote, comment = 0, 0, None, False
+    for ch in text:
+        if ch == "\n":
+            quote, comment = None, False
+        elif comment:
+            continue
+        elif quote:
             if ch == quote:
                 quote = None
         elif ch in "\"'":
             quote = ch
+        elif ch == "#":
+            comment = True
         elif ch in "[{":
             depth += 1
             deepest = max(deepest, depth)
         elif ch in "]}":
             depth -= 1
-        elif ch == "\n":
-            quote = None
     if deepest > MAX_TOML_DEPTH:
         raise ScenarioError(f"scenario {ctx.source}: TOML nested more than {MAX_TOML_DEPTH} levels deep; a scenario needs a few")
     try:

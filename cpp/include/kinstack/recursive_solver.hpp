@@ -236,6 +236,8 @@ class RecursiveSolver {
   bool solveByEigen(Level& L, Recursion r);
   void solveBySvd(Level& L, Recursion r);
   static void formBasis(const Level& L, double* BT);
+  // Forms a deferred level's directions into Q[:, k..] and records them (k grows by its rank).
+  static void appendDeferredBasis(const Level& L, Eigen::MatrixXd& Q, int& k, Coordinates& coords);
   void completeBasis() const;
   const Eigen::MatrixXd* termJacobian(Level& L, const TaskTerm& t);
   void solveBlended(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd> zeta);
