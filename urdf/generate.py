@@ -284,8 +284,51 @@ def thruster_auv_arm() -> str:
     return u.text()
 
 
+# BlueROV2 Heavy-like hovering vehicle (6 controlled DOF, 8 T200-like thrusters) with a Reach
+# Alpha 5-like 4-joint arm under its bow. Body frame: x forward, y starboard, z down (NED).
+# Public specifications: hull 0.457 x 0.575 x 0.254 m, 11.5 kg in air (BlueROV2 Heavy);
+# T200 thrust about 51 N forward / 40 N reverse at 16 V; Reach Alpha 5: 0.4 m reach, 1.2 kg in
+# air, 350 deg base rotation, 200 deg shoulder and elbow, continuous wrist rotation. Positions
+# and link lengths are approximations of those figures, not manufacturer drawings.
+BLUEROV2_HULL = (0.457, 0.575, 0.254)  # [m] length, width, height
+BLUEROV2_THRUSTERS = [  # (name, body position [m], unit direction)
+    ("thruster_hfl", (0.156, -0.111, 0.0), (0.7071067811865476, 0.7071067811865476, 0.0)),
+    ("thruster_hfr", (0.156, 0.111, 0.0), (0.7071067811865476, -0.7071067811865476, 0.0)),
+    ("thruster_hrl", (-0.156, -0.111, 0.0), (0.7071067811865476, -0.7071067811865476, 0.0)),
+    ("thruster_hrr", (-0.156, 0.111, 0.0), (0.7071067811865476, 0.7071067811865476, 0.0)),
+    ("thruster_vfl", (0.12, -0.218, -0.06), (0.0, 0.0, 1.0)),
+    ("thruster_vfr", (0.12, 0.218, -0.06), (0.0, 0.0, 1.0)),
+    ("thruster_vrl", (-0.12, -0.218, -0.06), (0.0, 0.0, 1.0)),
+    ("thruster_vrr", (-0.12, 0.218, -0.06), (0.0, 0.0, 1.0)),
+]
+ALPHA5_ARM = [  # (origin transform, axis, limits [rad]); joints E (roll), D, C (pitch), B (roll)
+    (transform(p=(0.20, 0.0, 0.13)), (1, 0, 0), (-3.05, 3.05)),
+    (transform(p=(0.046, 0.0, 0.0)), (0, 1, 0), (-1.75, 1.75)),
+    (transform(p=(0.1453, 0.0, 0.0)), (0, 1, 0), (-1.75, 1.75)),
+    (transform(p=(0.1628, 0.0, 0.0)), (1, 0, 0), None),
+]
+ALPHA5_TIP = transform(p=(0.09, 0.0, 0.0))  # the centre of the jaws
+# Front camera behind the dome, looking forward and 40 degrees down (optical axis: its z).
+BLUEROV2_CAMERA = transform(rot_y(PI / 2 - 0.7), (0.21, 0.0, -0.02))
+
+
+def bluerov2_alpha() -> str:
+    u = Urdf("bluerov2_alpha", "BlueROV2 Heavy-like ROV (6 DOF, 8 thrusters; body x forward, z down) with a "
+             "Reach Alpha 5-like 4-joint arm under its bow.")
+    L, W, H = BLUEROV2_HULL
+    u.link("bluerov2", f'<box size="{num(L)} {num(W)} {num(H)}"/>', mass=11.5)
+    for name, xyz, _ in BLUEROV2_THRUSTERS:
+        u.link(name, '<cylinder radius="0.05" length="0.1"/>')
+        u.joint(f"{name}_joint", "fixed", "bluerov2", name, transform(p=xyz))
+    u.link("camera")
+    u.joint("camera_joint", "fixed", "bluerov2", "camera", BLUEROV2_CAMERA)
+    serial_arm(u, "bluerov2", ALPHA5_ARM, "alpha_", "jaws", ALPHA5_TIP)
+    return u.text()
+
+
 ROBOTS = {
     "girona500_arm.urdf": girona500_arm,
+    "bluerov2_alpha.urdf": bluerov2_alpha,
     "arm7.urdf": arm7,
     "kobuki_swift.urdf": kobuki_swift,
     "youbot.urdf": youbot,

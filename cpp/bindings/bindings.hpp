@@ -83,6 +83,8 @@ std::vector<BaseAxis> parseBase(const py::object& base);
 void registerErrors(py::module_& m);
 void bindRobot(py::module_& m);
 void bindTasks(py::module_& m);
+void bindShapes(py::module_& m);
+void bindWholeBodyTasks(py::module_& tasks);
 void bindController(py::module_& m);
 
 /// `obj` as an integer index (int or numpy integer, not bool): true and `value` set, or false
@@ -92,6 +94,10 @@ bool indexValue(const py::handle& obj, long long& value);
 /// An activation returned by Python code: a real number (float, int, numpy scalar or 0-d
 /// array); InvalidArgument naming `what` and the type received otherwise (str, None, arrays).
 double activationValue(const py::handle& obj, const char* what);
+
+/// A link frame given as a name (str) or an index (int) in Robot.frame_names; None gives
+/// `none_value` (the tip, for the tasks). InvalidArgument naming `what` otherwise.
+tasks::FrameRef frameRef(const py::object& frame, const char* what, const tasks::FrameRef& none_value = tasks::FrameRef::tip());
 
 /// Eigen copies of a numpy input, with kinstack's shape messages.
 Eigen::Vector3d vector3(const py::object& obj, const char* what);

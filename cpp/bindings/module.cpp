@@ -85,6 +85,21 @@ Array asArray(const py::object& obj, const char* what) {
 
 Eigen::Vector3d vector3(const py::object& obj, const char* what) { return vectorView(asArray(obj, what), what, 3); }
 
+tasks::FrameRef frameRef(const py::object& frame, const char* what, const tasks::FrameRef& none_value) {
+  if (frame.is_none()) return none_value;
+  if (py::isinstance<py::str>(frame)) return tasks::FrameRef(frame.cast<std::string>());
+  long long value = 0;
+  if (indexValue(frame, value)) {
+    if (value < 0 || value > 1000000) {
+      throw InvalidArgument(std::string(what) + ": frame index must be between 0 and the number of frames - 1, received " +
+                            std::string(py::str(frame)));
+    }
+    return tasks::FrameRef(static_cast<int>(value));
+  }
+  throw InvalidArgument(std::string(what) + ": a frame is a link name (str) or an index in frame_names (int), received " +
+                        std::string(py::repr(frame)));
+}
+
 bool indexValue(const py::handle& obj, long long& value) {
   if (PyBool_Check(obj.ptr()) || !PyIndex_Check(obj.ptr())) return false;
   const py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(obj.ptr()));
@@ -191,6 +206,7 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = KINSTACK_VERSION;
   kinstack::bindings::registerErrors(m);
   kinstack::bindings::bindRobot(m);
+  kinstack::bindings::bindShapes(m);
   kinstack::bindings::bindTasks(m);
   kinstack::bindings::bindController(m);
 }

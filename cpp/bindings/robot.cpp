@@ -155,6 +155,65 @@ Joints are named ``joint1`` ... ``jointn``; the tip is called ``ee``.
           "root_link", [](const Robot& r) { return r.model().rootLink(); }, "First link of the chain.")
       .def_property_readonly(
           "tip_link", [](const Robot& r) { return r.model().tipLink(); }, "End-effector link.")
+      .def_property_readonly(
+          "frame_names", [](const Robot& r) { return r.model().frameNames(); },
+          "Every link frame on the chain, in chain order: the root link (the vehicle body) first, the tip last.")
+      .def(
+          "frame_index",
+          [](const Robot& r, const py::object& frame) { return frameRef(frame, "frame_index").resolve(r.model()); },
+          py::arg("frame"), "Index of a frame (name or index) in ``frame_names`` (raises InvalidArgumentError listing them).")
+      .def(
+          "frame_part",
+          [](const Robot& r, const py::object& frame) {
+            return r.model().frames()[static_cast<std::size_t>(frameRef(frame, "frame_part").resolve(r.model()))].parent_joint;
+          },
+          py::arg("frame"),
+          "The rigid part that carries a frame: the index of the last arm joint before it, -1 for the vehicle body.")
+      .def(
+          "frame_pose",
+          [](Robot& r, const InArray& eta, const InArray& q, const py::object& frame) {
+            const int k = frameRef(frame, "frame_pose").resolve(r.model());
+            const StateView st = stateView(r.model(), eta, q);
+            r.eePose(st.eta, st.q);
+            return matrixResult(framePose(r.model(), r.data(), k).matrix());
+          },
+          py::arg("eta"), py::arg("q"), py::arg("frame"), R"doc(
+Pose of a link frame in the world.
+
+Args:
+    eta: ``(6,)`` base pose ``[x, y, z, roll, pitch, yaw]`` [m, rad].
+    q: ``(n_joints,)`` joint positions [rad or m].
+    frame: a link name or an index in :attr:`frame_names`.
+
+Returns:
+    ``(4, 4)`` homogeneous transform ``T_world_frame``.
+)doc")
+      .def(
+          "frame_jacobian",
+          [](Robot& r, const InArray& eta, const InArray& q, const py::object& frame, const py::object& point) {
+            const int k = frameRef(frame, "frame_jacobian").resolve(r.model());
+            const Eigen::Vector3d local = point.is_none() ? Eigen::Vector3d::Zero() : vector3(point, "point");
+            checks::finite("point", local);
+            const StateView st = stateView(r.model(), eta, q);
+            r.eePose(st.eta, st.q);
+            Eigen::MatrixXd J(6, r.model().dof());
+            frameJacobian(r.model(), r.data(), k, framePose(r.model(), r.data(), k) * local, J);
+            return matrixResult(J);
+          },
+          py::arg("eta"), py::arg("q"), py::arg("frame"), py::arg("point") = py::none(), R"doc(
+Geometric Jacobian of a point rigidly attached to a link frame.
+
+Args:
+    eta, q: the state, as for :meth:`frame_pose`.
+    frame: a link name or an index in :attr:`frame_names`.
+    point: ``(3,)`` the point in the frame's coordinates [m]; default its origin.
+
+Returns:
+    ``(6, dof)`` array ``J`` with ``[v; w] = J @ zeta``: the point's linear velocity [m/s] and
+    the frame's angular velocity [rad/s], both in world axes (Pinocchio's
+    ``LOCAL_WORLD_ALIGNED``). Joints after the frame have zero columns; the root link (vehicle
+    body) has base columns only.
+)doc")
       .def(
           "joint_index",
           [](const Robot& r, const std::string& name) { return r.model().jointIndex(name); }, py::arg("name"),

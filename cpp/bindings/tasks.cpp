@@ -109,11 +109,19 @@ Tip position in the world, 3 rows.
 ``xdot = feedforward + gain * (target - p_tip)``.
 
 Args:
-    target: (3,) desired tip position [m], world frame.
+    target: (3,) desired position [m], world frame.
     gain: K [1/s], >= 0.
+    frame: the link whose point is controlled (a name or an index in ``Robot.frame_names``);
+        default the tip.
+    point: (3,) the controlled point in that frame's coordinates [m]; default its origin.
 )doc")
-      .def(py::init([](const py::object& target, double gain) { return std::make_shared<Position>(vector3(target, "Position target"), gain); }),
-           py::arg("target"), py::arg("gain") = 1.0)
+      .def(py::init([](const py::object& target, double gain, const py::object& frame, const py::object& point) {
+             return std::make_shared<Position>(vector3(target, "Position target"), gain, frameRef(frame, "Position"),
+                                               point.is_none() ? Eigen::Vector3d::Zero() : vector3(point, "Position point"));
+           }),
+           py::arg("target"), py::arg("gain") = 1.0, py::arg("frame") = py::none(), py::arg("point") = py::none())
+      .def_property_readonly("frame", [](const Position& t) { return t.framePoint().frame().label(); })
+      .def_property_readonly("point", [](const Position& t) { return Eigen::Vector3d(t.framePoint().point()); })
       .def_property("target", [](const Position& t) { return Eigen::Vector3d(t.target()); },
                     [](Position& t, const py::object& v) { t.setTarget(vector3(v, "Position target")); }, "(3,) [m], world frame.");
 
@@ -122,13 +130,16 @@ Tip orientation, 3 rows: ``J`` = angular rows of ``J_world_tip``; the error is t
 of ``R_target @ R_tip.T`` [rad] in world axes.
 
 Args:
-    target: (3, 3) desired rotation ``R_world_tip``.
+    target: (3, 3) desired rotation ``R_world_frame``.
     gain: K [1/s], >= 0.
+    frame: the link whose orientation is controlled; default the tip.
 )doc")
-      .def(py::init([](const py::object& target, double gain) {
-             return std::make_shared<Orientation>(Eigen::Matrix3d(matrixX(target, "Orientation target", 3, 3)), gain);
+      .def(py::init([](const py::object& target, double gain, const py::object& frame) {
+             return std::make_shared<Orientation>(Eigen::Matrix3d(matrixX(target, "Orientation target", 3, 3)), gain,
+                                                  frameRef(frame, "Orientation"));
            }),
-           py::arg("target"), py::arg("gain") = 1.0)
+           py::arg("target"), py::arg("gain") = 1.0, py::arg("frame") = py::none())
+      .def_property_readonly("frame", [](const Orientation& t) { return t.framePoint().frame().label(); })
       .def_property("target", [](const Orientation& t) { return Eigen::Matrix3d(t.target()); },
                     [](Orientation& t, const py::object& v) { t.setTarget(Eigen::Matrix3d(matrixX(v, "Orientation target", 3, 3))); });
 
@@ -147,11 +158,17 @@ Tip pose, 6 rows ``[position; orientation]``: ``J = J_world_tip``; error =
 ``[target_p - p_tip [m]; rotation vector of R_target R_tip^T [rad]]`` in world axes.
 
 Args:
-    target: (4, 4) desired ``T_world_tip``.
+    target: (4, 4) desired ``T_world_frame`` (its translation: the point's position).
     gain: K [1/s], >= 0 (a (6,) array sets one gain per row via ``task.gain``).
+    frame, point: the controlled link and point, as for :class:`Position`; default the tip's origin.
 )doc")
-      .def(py::init([toIsometry](const py::object& target, double gain) { return std::make_shared<Pose>(toIsometry(target), gain); }),
-           py::arg("target"), py::arg("gain") = 1.0)
+      .def(py::init([toIsometry](const py::object& target, double gain, const py::object& frame, const py::object& point) {
+             return std::make_shared<Pose>(toIsometry(target), gain, frameRef(frame, "Pose"),
+                                           point.is_none() ? Eigen::Vector3d::Zero() : vector3(point, "Pose point"));
+           }),
+           py::arg("target"), py::arg("gain") = 1.0, py::arg("frame") = py::none(), py::arg("point") = py::none())
+      .def_property_readonly("frame", [](const Pose& t) { return t.framePoint().frame().label(); })
+      .def_property_readonly("point", [](const Pose& t) { return Eigen::Vector3d(t.framePoint().point()); })
       .def_property("target", [](const Pose& t) { return Eigen::Matrix4d(t.target().matrix()); },
                     [toIsometry](Pose& t, const py::object& v) { t.setTarget(toIsometry(v)); });
 
@@ -287,6 +304,8 @@ Args:
       .def_property_readonly("deactivation_distance", [](const Obstacle& t) { return t.hysteresis().deactivationThreshold(); },
                              "Distance from the centre at which the task switches off [m].")
       .def_property_readonly("state", [](const Obstacle& t) { return t.hysteresis().state(); }, "Hysteresis state: 0 or 1.");
+
+  bindWholeBodyTasks(m);
 }
 
 }  // namespace bindings

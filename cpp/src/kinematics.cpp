@@ -8,6 +8,9 @@ KinematicsData::KinematicsData(const RobotModel& model)
     : J_world_tip(Matrix6Xd::Zero(6, model.dof())),
       joint_origin_world(static_cast<std::size_t>(model.nJoints()), Eigen::Vector3d::Zero()),
       joint_axis_world(static_cast<std::size_t>(model.nJoints()), Eigen::Vector3d::UnitZ()),
+      T_world_joint(static_cast<std::size_t>(model.nJoints()), Eigen::Isometry3d::Identity()),
+      T_world_frame(static_cast<std::size_t>(model.nFrames()), Eigen::Isometry3d::Identity()),
+      frame_needed(static_cast<std::size_t>(model.nFrames()), 0),
       cos_q(Eigen::VectorXd::Ones(model.nJoints())),
       sin_q(Eigen::VectorXd::Zero(model.nJoints())),
       q(Eigen::VectorXd::Zero(model.nJoints())),
@@ -84,6 +87,11 @@ void computeKinematicsUnchecked(const RobotModel& model, KinematicsData& data,
         p[i] += qk * n[i][2];
       }
     }
+    Eigen::Isometry3d& Tk = data.T_world_joint[k];
+    for (int i = 0; i < 3; ++i) {
+      Tk.translation()[i] = p[i];
+      for (int j = 0; j < 3; ++j) Tk.linear()(i, j) = r[i][j];
+    }
   }
   Eigen::Matrix3d R;
   for (int i = 0; i < 3; ++i) {
@@ -91,6 +99,19 @@ void computeKinematicsUnchecked(const RobotModel& model, KinematicsData& data,
   }
   data.T_world_tip.translation() = Eigen::Vector3d(p[0], p[1], p[2]) + R * model.alignedTip().translation();
   data.T_world_tip.linear() = R * model.alignedTip().linear();
+
+  const std::size_t tip_frame = static_cast<std::size_t>(model.tipFrame());
+  data.T_world_frame[tip_frame] = data.T_world_tip;
+  for (std::size_t k = 0; k < tip_frame; ++k) {
+    if (!data.frame_needed[k]) continue;
+    const int parent = model.frames()[k].parent_joint;
+    const Eigen::Isometry3d& A = model.alignedFrame(static_cast<int>(k));
+    Eigen::Isometry3d& T = data.T_world_frame[k];
+    const Eigen::Isometry3d& P = parent >= 0 ? data.T_world_joint[static_cast<std::size_t>(parent)] : data.T_world_body;
+    T.linear().noalias() = P.linear() * A.linear();
+    T.translation().noalias() = P.linear() * A.translation();
+    T.translation() += P.translation();
+  }
 
   // Columns of the virtual base joints (lecture 4, section 2.2): the rates of
   // yaw, pitch and roll turn the whole system about axes through the body

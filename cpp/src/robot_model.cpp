@@ -50,13 +50,14 @@ void snapPermutation(Eigen::Matrix3d& R) {
 
 RobotModel::RobotModel(std::vector<BaseAxis> base_axes, const Eigen::Isometry3d& T_body_root,
                        std::vector<JointModel> joints, const Eigen::Isometry3d& T_last_tip, std::string root_link,
-                       std::string tip_link)
+                       std::string tip_link, std::vector<FrameModel> frames)
     : base_axes_(std::move(base_axes)),
       T_body_root_(T_body_root),
       joints_(std::move(joints)),
       T_last_tip_(T_last_tip),
       root_link_(std::move(root_link)),
-      tip_link_(std::move(tip_link)) {
+      tip_link_(std::move(tip_link)),
+      frames_(std::move(frames)) {
   for (int& c : base_column_) c = -1;
   for (std::size_t i = 0; i < base_axes_.size(); ++i) {
     const int a = static_cast<int>(base_axes_[i]);
@@ -79,6 +80,29 @@ RobotModel::RobotModel(std::vector<BaseAxis> base_axes, const Eigen::Isometry3d&
                        std::to_string(j.upper) + "]: lower must not exceed upper");
     }
   }
+  const int last = static_cast<int>(joints_.size()) - 1;
+  if (frames_.empty()) {
+    frames_.push_back({root_link_, -1, T_body_root_});
+    if (tip_link_ != root_link_) {
+      frames_.push_back({tip_link_, last, last >= 0 ? T_last_tip_ : T_body_root_ * T_last_tip_});
+    }
+  }
+  if (frames_.empty() || frames_.front().name != root_link_ || frames_.back().name != tip_link_) {
+    throw ModelError("the frame list must start with the root link '" + root_link_ + "' and end with the tip '" +
+                     tip_link_ + "'");
+  }
+  for (std::size_t k = 0; k < frames_.size(); ++k) {
+    const FrameModel& f = frames_[k];
+    if (f.parent_joint < -1 || f.parent_joint > last) {
+      throw ModelError("frame '" + f.name + "' is carried by joint " + std::to_string(f.parent_joint) +
+                       ", but the chain has " + std::to_string(joints_.size()) + " joints");
+    }
+    checkIsometry(("pose of frame '" + f.name + "'").c_str(), f.T_parent_frame);
+    for (std::size_t i = 0; i < k; ++i) {
+      if (frames_[i].name == f.name) throw ModelError("two frames are called '" + f.name + "'");
+    }
+  }
+  std::vector<Eigen::Matrix3d> M_joint;
   Eigen::Matrix3d M_prev = Eigen::Matrix3d::Identity();
   for (const auto& j : joints_) {
     const Eigen::Matrix3d M = alignZ(j.axis);
@@ -87,6 +111,17 @@ RobotModel::RobotModel(std::vector<BaseAxis> base_axes, const Eigen::Isometry3d&
     snapPermutation(f.R);
     aligned_.push_back(f);
     M_prev = M;
+    M_joint.push_back(M);
+  }
+  for (const FrameModel& f : frames_) {
+    // F' = M_i^T F: the frame's pose in joint i's aligned frame (whose z is the joint axis).
+    Eigen::Isometry3d A = f.T_parent_frame;
+    if (f.parent_joint >= 0) {
+      const Eigen::Matrix3d& M = M_joint[static_cast<std::size_t>(f.parent_joint)];
+      A.linear() = M.transpose() * f.T_parent_frame.linear();
+      A.translation() = M.transpose() * f.T_parent_frame.translation();
+    }
+    aligned_frames_.push_back(A);
   }
   aligned_tip_ = Eigen::Isometry3d::Identity();
   aligned_tip_.linear() = M_prev.transpose() * T_last_tip_.linear();
@@ -104,6 +139,28 @@ int RobotModel::jointIndex(const std::string& name) const {
   std::string names;
   for (const auto& j : joints_) names += (names.empty() ? "'" : ", '") + j.name + "'";
   throw InvalidArgument("unknown joint '" + name + "'; the chain's joints are: " + names);
+}
+
+std::vector<std::string> RobotModel::frameNames() const {
+  std::vector<std::string> names;
+  for (const auto& f : frames_) names.push_back(f.name);
+  return names;
+}
+
+int RobotModel::frameIndex(const std::string& name) const {
+  for (std::size_t i = 0; i < frames_.size(); ++i) {
+    if (frames_[i].name == name) return static_cast<int>(i);
+  }
+  std::string names;
+  for (const auto& f : frames_) names += (names.empty() ? "'" : ", '") + f.name + "'";
+  throw InvalidArgument("unknown frame '" + name + "'; the chain's link frames are: " + names);
+}
+
+void RobotModel::checkFrameIndex(int index) const {
+  if (index < 0 || index >= nFrames()) {
+    throw InvalidArgument("frame index " + std::to_string(index) + " is out of range; the chain has " +
+                          std::to_string(nFrames()) + " link frames (0 to " + std::to_string(nFrames() - 1) + ")");
+  }
 }
 
 void RobotModel::checkJointIndex(int index) const {
@@ -132,8 +189,12 @@ RobotModel RobotModel::fromDh(const Eigen::MatrixXd& dh, const std::vector<BaseA
   // frame reached by Tz(d) Rz(theta) from the previous link frame; Tx(a)
   // Rx(alpha) follows the motion and is carried into the next joint's origin.
   std::vector<JointModel> joints;
+  // Frames: "base" (the vehicle body), "link0" (the DH frame 0 at the mount), "link1" ...
+  // "link(n-1)" after each joint but the last, and "ee" (DH frame n).
+  std::vector<FrameModel> frames{{"base", -1, Eigen::Isometry3d::Identity()}, {"link0", -1, mount}};
   Eigen::Isometry3d carry = Eigen::Isometry3d::Identity();
   for (Eigen::Index i = 0; i < dh.rows(); ++i) {
+    if (i > 0) frames.push_back({"link" + std::to_string(i), static_cast<int>(i) - 1, carry});
     const double d = dh(i, 0), theta = dh(i, 1), a = dh(i, 2), alpha = dh(i, 3);
     JointModel j;
     j.name = "joint" + std::to_string(i + 1);
@@ -147,7 +208,9 @@ RobotModel RobotModel::fromDh(const Eigen::MatrixXd& dh, const std::vector<BaseA
     joints.push_back(j);
     carry = Eigen::Translation3d(a, 0, 0) * Eigen::AngleAxisd(alpha, Eigen::Vector3d::UnitX());
   }
-  return RobotModel(base_axes, mount, std::move(joints), carry, "base", "ee");
+  frames.push_back({"ee", static_cast<int>(dh.rows()) - 1, carry});
+  if (dh.rows() == 0) frames.back() = {"ee", -1, mount};
+  return RobotModel(base_axes, mount, std::move(joints), carry, "base", "ee", std::move(frames));
 }
 
 }  // namespace kinstack

@@ -66,6 +66,7 @@ TaskPriority::TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, Cont
     throw InvalidArgument("max_velocity: every bound must be > 0 (inf for none)");
   }
   for (std::size_t i = 0; i < tasks_.size(); ++i) {
+    for (const int f : tasks_[i]->usedFrames()) data_.requireFrame(f);
     terms_[i].J = &tasks_[i]->jacobian();
     terms_[i].xdot = &tasks_[i]->desiredVelocity();
     dims_.push_back(tasks_[i]->dim());
@@ -107,9 +108,8 @@ bool TaskPriority::refreshTasks() {
 }
 
 double TaskPriority::goalDistance(int task) const {
-  Eigen::Vector3d target;
-  tasks_[static_cast<std::size_t>(task)]->goalPosition(target);
-  return (target - data_.T_world_tip.translation()).norm();
+  // The position error of the goal task's own point (the tip, or the frame point it controls).
+  return tasks_[static_cast<std::size_t>(task)]->error().head<3>().norm();
 }
 
 void TaskPriority::runCycle(bool arm_only) {

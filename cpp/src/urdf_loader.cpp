@@ -279,6 +279,11 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string&
   }
 
   std::vector<JointModel> joints;
+  // Every link the chain reaches is a frame, carried by the last movable joint before it.
+  std::vector<FrameModel> frames{{root_name, -1, Eigen::Isometry3d::Identity()}};
+  auto addFrame = [&](const std::string& link, const Eigen::Isometry3d& T) {
+    frames.push_back({link, static_cast<int>(joints.size()) - 1, T});
+  };
   Eigen::Isometry3d carry = Eigen::Isometry3d::Identity();
   for (unsigned i = 0; i < chain.getNrOfSegments(); ++i) {
     const KDL::Segment& seg = chain.getSegment(i);
@@ -310,10 +315,12 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string&
         carry = Eigen::Isometry3d::Identity();
       }
       carry = carry * F.inverse();
+      addFrame(seg.getName(), carry);
       continue;
     }
     if (kj.getType() == KDL::Joint::Fixed) {
       carry = carry * toEigen(seg.pose(0.0));
+      addFrame(seg.getName(), carry);
       continue;
     }
     // KDL: segment pose(q) = joint.pose(q) * f, joint.pose(q) = Trans(o) M(axis, q)
@@ -327,8 +334,38 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string&
     if (uj) setLimits(*uj, j);
     joints.push_back(j);
     carry = toEigen(J0.Inverse() * seg.getFrameToTip());
+    addFrame(seg.getName(), carry);
   }
-  return RobotModel(base_axes, Eigen::Isometry3d::Identity(), std::move(joints), carry, root_name, tip);
+  if (frames.back().name != tip) addFrame(tip, carry);
+  // Links hung from a chain link by fixed joints only (a camera, a sensor or thruster mount) are
+  // rigid with it: frames too, listed after their chain link (before the tip, which stays last).
+  std::set<std::string> on_chain;
+  for (const auto& f : frames) on_chain.insert(f.name);
+  std::vector<FrameModel> all;
+  std::vector<FrameModel> tip_branches;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const bool is_tip = k + 1 == frames.size();
+    if (!is_tip) all.push_back(frames[k]);
+    std::vector<std::pair<urdf::LinkConstSharedPtr, Eigen::Isometry3d>> stack{{urdf_model->getLink(frames[k].name), frames[k].T_parent_frame}};
+    std::vector<FrameModel> found;
+    while (!stack.empty()) {
+      const auto [link, T] = stack.back();
+      stack.pop_back();
+      for (const auto& child : link->child_links) {
+        const auto& j = child->parent_joint;
+        if (!j || j->type != urdf::Joint::FIXED || on_chain.count(child->name)) continue;
+        const Eigen::Isometry3d Tc = T * toEigen(toKdl(j->parent_to_joint_origin_transform));
+        found.push_back({child->name, frames[k].parent_joint, Tc});
+        stack.push_back({child, Tc});
+      }
+    }
+    std::sort(found.begin(), found.end(), [](const FrameModel& a, const FrameModel& b) { return a.name < b.name; });
+    for (auto& f : found) (is_tip ? tip_branches : all).push_back(std::move(f));
+  }
+  for (auto& f : tip_branches) all.push_back(std::move(f));
+  all.push_back(frames.back());
+  return RobotModel(base_axes, Eigen::Isometry3d::Identity(), std::move(joints), carry, root_name, tip,
+                    std::move(all));
 }
 
 RobotModel RobotModel::fromUrdfFile(const std::string& path, const std::string& tip, const std::string& root,

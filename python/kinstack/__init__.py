@@ -7,6 +7,7 @@ twists ``[v; w]`` (linear, then angular) in world axes; quasi-velocities
 """
 
 from kinstack._core import (
+    Capsule,
     Error,
     FileError,
     InvalidArgumentError,
@@ -15,8 +16,11 @@ from kinstack._core import (
     ModelError,
     MultiRateScheduler,
     NonFiniteError,
+    Plane,
     Robot,
+    Shape,
     ShapeError,
+    Sphere,
     TaskPriority,
     __version__,
     solve,
@@ -25,6 +29,7 @@ from kinstack import tasks
 from kinstack.robots import load_robot, urdf_path
 
 __all__ = [
+    "Capsule",
     "Error",
     "FileError",
     "InvalidArgumentError",
@@ -33,8 +38,11 @@ __all__ = [
     "ModelError",
     "MultiRateScheduler",
     "NonFiniteError",
+    "Plane",
     "Robot",
+    "Shape",
     "ShapeError",
+    "Sphere",
     "TaskPriority",
     "__version__",
     "solve",

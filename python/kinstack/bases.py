@@ -327,8 +327,8 @@ class ThrusterVehicle(BaseModel):
             raise InvalidArgumentError(f"axes must be a sequence of axis names, received {axes!r}")
         self.axes = tuple(axes)
         for a in self.axes:
-            if a not in ("yaw", "x", "y", "z"):
-                raise InvalidArgumentError(f"thruster vehicles control x, y, z and yaw; axis {a!r} is not supported")
+            if a not in ("yaw", "pitch", "roll", "x", "y", "z"):
+                raise InvalidArgumentError(f"thruster vehicles control yaw, pitch, roll, x, y, z; axis {a!r} is not one of them")
         if len(thrusters) <= len(self.axes):
             raise InvalidArgumentError(
                 f"a redundant vehicle needs more thrusters ({len(thrusters)}) than controlled DOF ({len(self.axes)})"
@@ -345,7 +345,7 @@ class ThrusterVehicle(BaseModel):
                 raise InvalidArgumentError(f"thruster {name!r}: position must be a finite 3-vector")
             cols.append(np.concatenate([d, np.cross(p, d)]))
         self.B_full = np.array(cols).T  # 6 x n
-        self.rows = [{"x": 0, "y": 1, "z": 2, "yaw": 5}[a] for a in self.axes]
+        self.rows = [{"x": 0, "y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}[a] for a in self.axes]
         self.B = self.B_full[self.rows]
         self.damping = np.full(len(self.axes), 40.0) if damping is None else _as_array(damping, "damping")
         if self.damping.shape != (len(self.axes),) or not np.all(self.damping > 0) or not np.isfinite(self.damping).all():
@@ -384,15 +384,17 @@ class ThrusterVehicle(BaseModel):
 
     def command(self, zeta_base, eta):
         v, w = desired_body_twist(self.axes, zeta_base, eta)
-        nu = np.array([{"x": v[0], "y": v[1], "z": v[2], "yaw": w[2]}[a] for a in self.axes])
+        # Body velocities: the roll, pitch and yaw rows of B are torques about the body axes, so
+        # their velocities are the body rates (p, q, r).
+        nu = np.array([{"x": v[0], "y": v[1], "z": v[2], "roll": w[0], "pitch": w[1], "yaw": w[2]}[a] for a in self.axes])
         return self.allocate(self.damping * nu)
 
     def twist(self, u, eta):
         nu = self.generalized_force(u) / self.damping
         v, w = np.zeros(3), np.zeros(3)
         for a, value in zip(self.axes, nu):
-            if a == "yaw":
-                w[2] = value
+            if a in ("roll", "pitch", "yaw"):
+                w[("roll", "pitch", "yaw").index(a)] = value
             else:
                 v["xyz".index(a)] = value
         return v, w
@@ -402,6 +404,16 @@ class ThrusterVehicle(BaseModel):
 # numbers place the thruster links in urdf/generate.py (a test checks they agree).
 _S = 0.7071067811865476
 THRUSTER_LAYOUTS = {
+    "bluerov2_alpha": [
+        ("thruster_hfl", (0.156, -0.111, 0.0), (_S, _S, 0.0)),
+        ("thruster_hfr", (0.156, 0.111, 0.0), (_S, -_S, 0.0)),
+        ("thruster_hrl", (-0.156, -0.111, 0.0), (_S, -_S, 0.0)),
+        ("thruster_hrr", (-0.156, 0.111, 0.0), (_S, _S, 0.0)),
+        ("thruster_vfl", (0.12, -0.218, -0.06), (0.0, 0.0, 1.0)),
+        ("thruster_vfr", (0.12, 0.218, -0.06), (0.0, 0.0, 1.0)),
+        ("thruster_vrl", (-0.12, -0.218, -0.06), (0.0, 0.0, 1.0)),
+        ("thruster_vrr", (-0.12, 0.218, -0.06), (0.0, 0.0, 1.0)),
+    ],
     "thruster_auv_arm": [
         ("thruster_hfl", (0.5, 0.3, 0.0), (_S, -_S, 0.0)),
         ("thruster_hfr", (0.5, -0.3, 0.0), (_S, _S, 0.0)),

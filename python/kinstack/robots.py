@@ -11,6 +11,7 @@ _URDF_DIR = Path(__file__).resolve().parent / "urdf"
 #: name -> (URDF file, tip link, base preset) of each shipped robot.
 ROBOTS = {
     "girona500_arm": ("girona500_arm.urdf", "ee", "girona500"),
+    "bluerov2_alpha": ("bluerov2_alpha.urdf", "jaws", "floating"),
     "arm7": ("arm7.urdf", "tcp", "fixed"),
     "kobuki_swift": ("kobuki_swift.urdf", "ee", "unicycle"),
     "youbot": ("youbot.urdf", "ee", "planar"),

@@ -23,6 +23,7 @@ URDF_ROBOTS = {
     "car_arm": ("car_arm.urdf", "ee"),
     "planar3": ("planar3.urdf", "ee"),
     "thruster_auv_arm": ("thruster_auv_arm.urdf", "ee"),
+    "bluerov2_alpha": ("bluerov2_alpha.urdf", "jaws"),
 }
 
 BASE_PRESETS = ["fixed", "unicycle", "planar", "girona500", "floating"]

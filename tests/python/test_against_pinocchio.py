@@ -85,3 +85,40 @@ def test_mobile_base_pose_and_jacobian(name, base, rng):
         names = [axis for axis, _ in AXIS_JOINTS if axis in robot.base_axes] + robot.joint_names
         columns = velocity_columns(model, names)
         np.testing.assert_allclose(robot.jacobian(eta, q), J[:, columns], atol=1e-10)
+
+
+def _pin_frame_at(model, frame_name, point):
+    """A Pinocchio operational frame at `point` (coordinates of link `frame_name`)."""
+    fid = model.getFrameId(frame_name, pin.FrameType.BODY)
+    f = model.frames[fid]
+    placement = f.placement * pin.SE3(np.eye(3), np.asarray(point, dtype=float))
+    return model.addFrame(pin.Frame(frame_name + "_point", f.parentJoint, fid, placement, pin.FrameType.OP_FRAME))
+
+
+@pytest.mark.parametrize("name", sorted(URDF_ROBOTS))
+@pytest.mark.parametrize("base", ["fixed", "planar", "girona500", "floating"])
+def test_every_frame_pose_and_point_jacobian(name, base, rng):
+    """Every link frame (frame_names): placement and LOCAL_WORLD_ALIGNED Jacobian at a point."""
+    path, tip = URDF_ROBOTS[name]
+    robot = load(name, base)
+    arm = pin.buildModelFromUrdf(str(URDF_DIR / path))
+    assert robot.frame_names[0] == robot.root_link and robot.frame_names[-1] == tip
+    names = [axis for axis, _ in AXIS_JOINTS if axis in robot.base_axes] + robot.joint_names
+    for _ in range(3):
+        eta, q = random_state(robot, rng)
+        model = vehicle_model(arm, eta) if base != "fixed" else pin.buildModelFromUrdf(str(URDF_DIR / path))
+        points = {f: rng.uniform(-0.3, 0.3, 3) for f in robot.frame_names}
+        ids = {f: _pin_frame_at(model, f, points[f]) for f in robot.frame_names}
+        data = model.createData()
+        qp = pin_config(model, robot.joint_names, q, q_base=[eta[5], eta[4], eta[3], 0, 0, 0] if base != "fixed" else None)
+        pin.framesForwardKinematics(model, data, qp)
+        pin.computeJointJacobians(model, data, qp)
+        eta_k = eta if base != "fixed" else np.zeros(6)
+        columns = velocity_columns(model, names if base != "fixed" else robot.joint_names)
+        for k, f in enumerate(robot.frame_names):
+            np.testing.assert_allclose(robot.frame_pose(eta_k, q, f), data.oMf[model.getFrameId(f, pin.FrameType.BODY)].homogeneous,
+                                       atol=1e-10)
+            J = pin.getFrameJacobian(model, data, ids[f], pin.LOCAL_WORLD_ALIGNED)
+            np.testing.assert_allclose(robot.frame_jacobian(eta_k, q, f, point=points[f]), J[:, columns], atol=1e-10,
+                                       err_msg=f"{name} {base} frame {f}")
+            np.testing.assert_allclose(robot.frame_jacobian(eta_k, q, k), robot.frame_jacobian(eta_k, q, f), atol=0)

@@ -153,7 +153,7 @@ def test_thruster_layout_matches_the_urdf():
         (lambda: B.Unicycle(max_speed=0), "max_speed must be finite and > 0"),
         (lambda: B.Mecanum(wheel_radius=-1), "wheel_radius"),
         (lambda: B.ThrusterVehicle(layout()[:4]), "more thrusters"),
-        (lambda: B.ThrusterVehicle(layout(), axes=("roll", "x", "y", "z")), "roll"),
+        (lambda: B.ThrusterVehicle(layout(), axes=("heave", "x", "y", "z")), "axis .heave. is not one of them"),
         (lambda: B.ThrusterVehicle(layout(), damping=[1.0, 2.0]), "damping"),
         (lambda: B.ThrusterVehicle([(n, p, (0, 0, 1)) for n, p, _ in layout()]), "rank"),
     ],

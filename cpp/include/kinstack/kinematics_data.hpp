@@ -28,6 +28,17 @@ struct KinematicsData {
   /// Joint origins and unit axes in the world, one per arm joint.
   std::vector<Eigen::Vector3d> joint_origin_world;
   std::vector<Eigen::Vector3d> joint_axis_world;
+  /// Pose of each joint's moved frame in the world (after M_i(q_i)), re-expressed with the
+  /// joint axis along its z (the aligned frame of RobotModel::alignedJoints); frames carried by
+  /// the joint hang from it.
+  std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> T_world_joint;
+  /// Poses of the link frames (RobotModel::frames) in the world, computed in the same pass as
+  /// the tip for the frames marked in frame_needed (a controller marks those its tasks use;
+  /// requireFrame marks one) and always for the tip; the others are left as they were.
+  std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> T_world_frame;
+  std::vector<char> frame_needed;
+  void requireFrame(int frame) { frame_needed.at(static_cast<std::size_t>(frame)) = 1; }
+  void requireAllFrames() { frame_needed.assign(frame_needed.size(), 1); }
   /// cos and sin of each joint position (revolute joints), computed before the chain so that
   /// the chain itself makes no calls (a call would spill the rotation held in registers).
   Eigen::VectorXd cos_q, sin_q;

@@ -27,6 +27,16 @@
 
 namespace kinstack {
 
+/// One link frame on the chain, for tasks on any body (FrameRef names it).
+struct FrameModel {
+  std::string name;
+  /// The arm joint whose motion carries the frame (0-based), or -1 for a frame fixed to the
+  /// vehicle body (the root link).
+  int parent_joint = -1;
+  /// Pose of the frame in the moved frame of that joint (after M_i(q_i)), or in the body frame.
+  Eigen::Isometry3d T_parent_frame = Eigen::Isometry3d::Identity();
+};
+
 /// One movable joint of the arm.
 struct JointModel {
   enum class Type { Revolute, Prismatic };
@@ -46,8 +56,13 @@ class RobotModel {
  public:
   /// Assembles a model; every argument is checked (unit axes, lower <= upper,
   /// at least one degree of freedom). Prefer the named constructors below.
+  ///
+  /// `frames` lists the link frames in chain order, the root link first and the tip last; when
+  /// empty, the root (T_body_root on the body) and the tip (T_last_tip on the last joint) are
+  /// the only ones.
   RobotModel(std::vector<BaseAxis> base_axes, const Eigen::Isometry3d& T_body_root, std::vector<JointModel> joints,
-             const Eigen::Isometry3d& T_last_tip, std::string root_link, std::string tip_link);
+             const Eigen::Isometry3d& T_last_tip, std::string root_link, std::string tip_link,
+             std::vector<FrameModel> frames = {});
 
   /// Loads the chain from link `root` (empty: the URDF's root link) to link
   /// `tip` of a URDF file. Visual and collision geometry is ignored, so meshes
@@ -87,6 +102,20 @@ class RobotModel {
   const Eigen::Isometry3d& T_body_root() const { return T_body_root_; }
   const Eigen::Isometry3d& T_last_tip() const { return T_last_tip_; }
   const std::string& rootLink() const { return root_link_; }
+
+  /// Every link frame on the chain from the root (the vehicle body) to the tip, in chain order:
+  /// index 0 is the root link, nFrames() - 1 the tip.
+  const std::vector<FrameModel>& frames() const { return frames_; }
+  int nFrames() const { return static_cast<int>(frames_.size()); }
+  int tipFrame() const { return nFrames() - 1; }
+  std::vector<std::string> frameNames() const;
+  /// Index of the frame called `name`; throws InvalidArgument listing the frames when there is none.
+  int frameIndex(const std::string& name) const;
+  /// Throws InvalidArgument unless 0 <= index < nFrames().
+  void checkFrameIndex(int index) const;
+  /// Pose of frame k in its parent joint's aligned frame (see alignedJoints), or in the body
+  /// frame for parent_joint = -1: T_world_frame = T_world_aligned(parent) * alignedFrame(k).
+  const Eigen::Isometry3d& alignedFrame(int k) const { return aligned_frames_[static_cast<std::size_t>(k)]; }
   const std::string& tipLink() const { return tip_link_; }
 
   /// The chain re-expressed with every joint axis along its frame's z (a rotation M_i with
@@ -115,6 +144,8 @@ class RobotModel {
   std::string tip_link_;
   std::vector<AlignedJoint> aligned_;
   Eigen::Isometry3d aligned_tip_;
+  std::vector<FrameModel> frames_;
+  std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> aligned_frames_;
 };
 
 using RobotModelPtr = std::shared_ptr<const RobotModel>;

@@ -27,38 +27,83 @@ void checkRotation(const char* what, const Eigen::Matrix3d& R) {
   }
 }
 
+// --- FramePoint ---
+FramePoint::FramePoint(FrameRef frame, const Eigen::Vector3d& point) : frame_(std::move(frame)), point_(point) {
+  checks::finite("frame point", point);
+}
+
+void FramePoint::bind(const RobotModel& model, int index) {
+  index_ = index;
+  tip_origin_ = index == model.tipFrame() && point_.isZero(0.0);
+  J_ = Matrix6Xd::Zero(6, model.dof());
+}
+
+const Eigen::Isometry3d& FramePoint::pose(const KinematicsData& data) const {
+  return data.T_world_frame[static_cast<std::size_t>(index_)];
+}
+
+Eigen::Vector3d FramePoint::position(const KinematicsData& data) const {
+  if (tip_origin_) return data.T_world_tip.translation();
+  return pose(data) * point_;
+}
+
+const Matrix6Xd& FramePoint::jacobian(const RobotModel& model, const KinematicsData& data) {
+  if (tip_origin_) return data.J_world_tip;
+  frameJacobian(model, data, index_, position(data), J_);
+  return J_;
+}
+
+namespace {
+std::string frameName(const char* task, const FrameRef& frame) {
+  return frame.isTip() ? std::string(task) : std::string(task) + "[" + frame.label() + "]";
+}
+}  // namespace
+
 // --- Position ---
-Position::Position(const Eigen::Vector3d& target, double gain) : EqualityTask("position", 3, gain) { setTarget(target); }
+Position::Position(const Eigen::Vector3d& target, double gain, FrameRef frame, const Eigen::Vector3d& point)
+    : EqualityTask(frameName("position", frame), 3, gain), at_(frame, point) {
+  setTarget(target);
+}
+
+void Position::onBindEquality(const RobotModel& model) { at_.bind(model, useFrame(model, at_.frame())); }
 
 void Position::setTarget(const Eigen::Vector3d& target) {
   checks::finite("Position target", target);
   target_ = target;
 }
 
-void Position::update(const RobotModel&, const KinematicsData& data) {
-  J_ = data.J_world_tip.topRows<3>();
-  error_ = target_ - data.T_world_tip.translation();
+void Position::update(const RobotModel& model, const KinematicsData& data) {
+  J_ = at_.jacobian(model, data).topRows<3>();
+  error_ = target_ - at_.position(data);
   composeDesiredVelocity();
 }
 
 // --- Orientation ---
-Orientation::Orientation(const Eigen::Matrix3d& target, double gain) : EqualityTask("orientation", 3, gain) {
+Orientation::Orientation(const Eigen::Matrix3d& target, double gain, FrameRef frame)
+    : EqualityTask(frameName("orientation", frame), 3, gain), at_(frame, Eigen::Vector3d::Zero()) {
   setTarget(target);
 }
+
+void Orientation::onBindEquality(const RobotModel& model) { at_.bind(model, useFrame(model, at_.frame())); }
 
 void Orientation::setTarget(const Eigen::Matrix3d& target) {
   checkRotation("Orientation target", target);
   target_ = target;
 }
 
-void Orientation::update(const RobotModel&, const KinematicsData& data) {
-  J_ = data.J_world_tip.bottomRows<3>();
-  error_ = orientationError(target_, data.T_world_tip.linear());
+void Orientation::update(const RobotModel& model, const KinematicsData& data) {
+  J_ = at_.jacobian(model, data).bottomRows<3>();
+  error_ = orientationError(target_, at_.pose(data).linear());
   composeDesiredVelocity();
 }
 
 // --- Pose ---
-Pose::Pose(const Eigen::Isometry3d& target, double gain) : EqualityTask("pose", 6, gain) { setTarget(target); }
+Pose::Pose(const Eigen::Isometry3d& target, double gain, FrameRef frame, const Eigen::Vector3d& point)
+    : EqualityTask(frameName("pose", frame), 6, gain), at_(frame, point) {
+  setTarget(target);
+}
+
+void Pose::onBindEquality(const RobotModel& model) { at_.bind(model, useFrame(model, at_.frame())); }
 
 void Pose::setTarget(const Eigen::Isometry3d& target) {
   checks::finite("Pose target", target.matrix());
@@ -66,10 +111,10 @@ void Pose::setTarget(const Eigen::Isometry3d& target) {
   target_ = target;
 }
 
-void Pose::update(const RobotModel&, const KinematicsData& data) {
-  J_ = data.J_world_tip;
-  error_.head<3>() = target_.translation() - data.T_world_tip.translation();
-  error_.tail<3>() = orientationError(target_.linear(), data.T_world_tip.linear());
+void Pose::update(const RobotModel& model, const KinematicsData& data) {
+  J_ = at_.jacobian(model, data);
+  error_.head<3>() = target_.translation() - at_.position(data);
+  error_.tail<3>() = orientationError(target_.linear(), at_.pose(data).linear());
   composeDesiredVelocity();
 }
 

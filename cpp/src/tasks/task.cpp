@@ -15,6 +15,7 @@ void Task::bind(const RobotModel& model, const void* owner) {
     throw InvalidArgument("task '" + name_ + "' is already used with a robot of " + std::to_string(bound_dof_) +
                           " DOF; create a separate task for a robot of " + std::to_string(model.dof()) + " DOF");
   }
+  used_frames_.clear();
   onBind(model);
   if (dim_ < 1) throw InvalidArgument("task '" + name_ + "' has no rows for this robot");
   J_ = Eigen::MatrixXd::Zero(dim_, model.dof());
@@ -24,6 +25,17 @@ void Task::bind(const RobotModel& model, const void* owner) {
   bound_dof_ = model.dof();
   bound_model_ = &model;
   owner_ = owner;
+}
+
+int Task::useFrame(const RobotModel& model, const FrameRef& frame) {
+  int index = 0;
+  try {
+    index = frame.resolve(model);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument("task '" + name_ + "': " + e.what());
+  }
+  used_frames_.push_back(index);
+  return index;
 }
 
 EqualityTask::EqualityTask(std::string name, int dim, double gain) : Task(std::move(name), dim, Kind::Equality) {

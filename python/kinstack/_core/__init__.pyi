@@ -13,7 +13,7 @@ import numpy
 import numpy.typing
 import typing
 from . import tasks
-__all__: list[str] = ['Error', 'FileError', 'InvalidArgumentError', 'KinematicsState', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Robot', 'ShapeError', 'TaskPriority', 'solve', 'tasks']
+__all__: list[str] = ['Capsule', 'Error', 'FileError', 'InvalidArgumentError', 'KinematicsState', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'solve', 'tasks']
 class Robot:
     """
     A vehicle-manipulator system: an immutable chain model plus its own kinematics workspace.
@@ -83,6 +83,41 @@ class Robot:
         Returns:
             ``(4, 4)`` homogeneous transform ``T_world_tip``.
         """
+    def frame_index(self, frame: typing.Any) -> int:
+        """
+        Index of a frame (name or index) in ``frame_names`` (raises InvalidArgumentError listing them).
+        """
+    def frame_jacobian(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], frame: typing.Any, point: typing.Any = None) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Geometric Jacobian of a point rigidly attached to a link frame.
+        
+        Args:
+            eta, q: the state, as for :meth:`frame_pose`.
+            frame: a link name or an index in :attr:`frame_names`.
+            point: ``(3,)`` the point in the frame's coordinates [m]; default its origin.
+        
+        Returns:
+            ``(6, dof)`` array ``J`` with ``[v; w] = J @ zeta``: the point's linear velocity [m/s] and
+            the frame's angular velocity [rad/s], both in world axes (Pinocchio's
+            ``LOCAL_WORLD_ALIGNED``). Joints after the frame have zero columns; the root link (vehicle
+            body) has base columns only.
+        """
+    def frame_part(self, frame: typing.Any) -> int:
+        """
+        The rigid part that carries a frame: the index of the last arm joint before it, -1 for the vehicle body.
+        """
+    def frame_pose(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], frame: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Pose of a link frame in the world.
+        
+        Args:
+            eta: ``(6,)`` base pose ``[x, y, z, roll, pitch, yaw]`` [m, rad].
+            q: ``(n_joints,)`` joint positions [rad or m].
+            frame: a link name or an index in :attr:`frame_names`.
+        
+        Returns:
+            ``(4, 4)`` homogeneous transform ``T_world_frame``.
+        """
     def integrate(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], zeta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], dt: typing.SupportsFloat | typing.SupportsIndex) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
         """
         The state after ``dt`` [s] of the constant command ``zeta`` (what the simulator does; Pink's
@@ -122,6 +157,11 @@ class Robot:
         Length of zeta: n_base + n_joints.
         """
     @property
+    def frame_names(self) -> list[str]:
+        """
+        Every link frame on the chain, in chain order: the root link (the vehicle body) first, the tip last.
+        """
+    @property
     def joint_limits(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
         """
         ``(n_joints, 2)`` array of [lower, upper] limits [rad] or [m]; -inf, inf for continuous joints.
@@ -155,6 +195,123 @@ class Robot:
     def tip_link(self) -> str:
         """
         End-effector link.
+        """
+class Shape:
+    """
+    Base of the collision shapes used by :class:`kinstack.tasks.Clearance`: a core (point, segment
+    or plane) swollen by a radius. A shape with ``frame=None`` is fixed in the world (world
+    coordinates) and may be moved every cycle; with a frame (a link name or an index in
+    ``Robot.frame_names``) it is a robot body, its points in that link's coordinates.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def frame(self) -> typing.Any:
+        """
+        The carrying link (its name or index, as given), or None for a world shape.
+        """
+    @property
+    def name(self) -> str:
+        """
+        Name used in task names, logs and plots.
+        """
+    @name.setter
+    def name(self, arg1: str) -> None:
+        ...
+    @property
+    def radius(self) -> float:
+        """
+        Radius [m] (0 for a plane).
+        """
+    @property
+    def type(self) -> str:
+        ...
+class Sphere(Shape):
+    """
+    Sphere of ``radius`` [m] around ``point``.
+    
+    Args:
+        radius: [m], >= 0.
+        frame: None (fixed in the world; ``point`` in world coordinates) or the carrying link.
+        point: ``(3,)`` centre [m], in the frame's coordinates (world for ``frame=None``).
+        name: for task names and plots (default ``"<frame>:sphere"`` or ``"sphere"``).
+    """
+    def __init__(self, radius: typing.SupportsFloat | typing.SupportsIndex, frame: typing.Any = None, point: typing.Any = None, name: typing.Any = None) -> None:
+        ...
+    def set_center(self, center: typing.Any) -> None:
+        """
+        Moves the sphere (e.g. from a sonar detection).
+        """
+    @property
+    def center(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        (3,) centre [m] (frame coordinates, or world).
+        """
+    @center.setter
+    def center(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def radius(self) -> float:
+        """
+        Radius [m], >= 0.
+        """
+    @radius.setter
+    def radius(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Capsule(Shape):
+    """
+    Capsule: the points within ``radius`` [m] of the segment ``a``-``b`` (a link, a hull, a pipe).
+    
+    Args:
+        radius: [m], >= 0.
+        a, b: ``(3,)`` segment ends [m], in the frame's coordinates (world for ``frame=None``).
+        frame: None (fixed in the world) or the carrying link.
+        name: for task names and plots.
+    """
+    def __init__(self, radius: typing.SupportsFloat | typing.SupportsIndex, a: typing.Any, b: typing.Any, frame: typing.Any = None, name: typing.Any = None) -> None:
+        ...
+    def set_segment(self, a: typing.Any, b: typing.Any) -> None:
+        """
+        Moves the segment.
+        """
+    @property
+    def a(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def b(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def radius(self) -> float:
+        """
+        Radius [m], >= 0.
+        """
+    @radius.setter
+    def radius(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Plane(Shape):
+    """
+    A plane in the world (a seabed, a wall): the free side is ``normal . x >= offset``.
+    
+    Args:
+        normal: ``(3,)`` non-zero (normalised here), pointing into the free side.
+        offset: [m].
+        name: for task names and plots.
+    """
+    def __init__(self, normal: typing.Any, offset: typing.SupportsFloat | typing.SupportsIndex, name: typing.Any = None) -> None:
+        ...
+    def set_plane(self, normal: typing.Any, offset: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        Moves the plane (e.g. from a sonar or an altimeter).
+        """
+    @property
+    def normal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        Unit normal (world).
+        """
+    @property
+    def offset(self) -> float:
+        """
+        [m]
         """
 class KinematicsState:
     """

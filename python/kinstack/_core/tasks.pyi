@@ -2,10 +2,11 @@
 Tasks of the priority stack: equality tasks and set tasks.
 """
 from __future__ import annotations
+import kinstack._core
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BaseHeading', 'BasePosition', 'Configuration', 'EqualityTask', 'JointLimit', 'JointPosition', 'Obstacle', 'Orientation', 'Pose', 'Position', 'Task']
+__all__: list[str] = ['Altitude', 'AxisAlignment', 'BaseHeading', 'BasePosition', 'Clearance', 'Configuration', 'EqualityTask', 'FieldOfView', 'HorizontalAttitude', 'JointLimit', 'JointPosition', 'Manipulability', 'Obstacle', 'Orientation', 'Pose', 'Position', 'Reach', 'ScalarSetTask', 'Task', 'ToolAxisTilt']
 class Task:
     """
     Base of every task. Subclass it in Python to prototype a task::
@@ -93,10 +94,19 @@ class Position(EqualityTask):
     ``xdot = feedforward + gain * (target - p_tip)``.
     
     Args:
-        target: (3,) desired tip position [m], world frame.
+        target: (3,) desired position [m], world frame.
         gain: K [1/s], >= 0.
+        frame: the link whose point is controlled (a name or an index in ``Robot.frame_names``);
+            default the tip.
+        point: (3,) the controlled point in that frame's coordinates [m]; default its origin.
     """
-    def __init__(self, target: typing.Any, gain: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
+    def __init__(self, target: typing.Any, gain: typing.SupportsFloat | typing.SupportsIndex = 1.0, frame: typing.Any = None, point: typing.Any = None) -> None:
+        ...
+    @property
+    def frame(self) -> str:
+        ...
+    @property
+    def point(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @property
     def target(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
@@ -112,10 +122,14 @@ class Orientation(EqualityTask):
     of ``R_target @ R_tip.T`` [rad] in world axes.
     
     Args:
-        target: (3, 3) desired rotation ``R_world_tip``.
+        target: (3, 3) desired rotation ``R_world_frame``.
         gain: K [1/s], >= 0.
+        frame: the link whose orientation is controlled; default the tip.
     """
-    def __init__(self, target: typing.Any, gain: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
+    def __init__(self, target: typing.Any, gain: typing.SupportsFloat | typing.SupportsIndex = 1.0, frame: typing.Any = None) -> None:
+        ...
+    @property
+    def frame(self) -> str:
         ...
     @property
     def target(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
@@ -129,10 +143,17 @@ class Pose(EqualityTask):
     ``[target_p - p_tip [m]; rotation vector of R_target R_tip^T [rad]]`` in world axes.
     
     Args:
-        target: (4, 4) desired ``T_world_tip``.
+        target: (4, 4) desired ``T_world_frame`` (its translation: the point's position).
         gain: K [1/s], >= 0 (a (6,) array sets one gain per row via ``task.gain``).
+        frame, point: the controlled link and point, as for :class:`Position`; default the tip's origin.
     """
-    def __init__(self, target: typing.Any, gain: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
+    def __init__(self, target: typing.Any, gain: typing.SupportsFloat | typing.SupportsIndex = 1.0, frame: typing.Any = None, point: typing.Any = None) -> None:
+        ...
+    @property
+    def frame(self) -> str:
+        ...
+    @property
+    def point(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @property
     def target(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
@@ -318,3 +339,241 @@ class Obstacle(Task):
         """
         Hysteresis state: 0 or 1.
         """
+class ScalarSetTask(Task):
+    """
+    Base of the one-row set tasks that keep a scalar ``sigma`` on one side of a limit.
+    
+    ``J`` is ``dsigma/dt`` per unit of zeta. A lower bound (``sigma >= limit``) is held with
+    ``xdot = +rate``, an upper bound (``sigma <= limit``) with ``xdot = -rate``. Hysteresis: a lower
+    bound switches on at ``sigma <= activation`` and off at ``sigma >= deactivation``
+    (``limit < activation < deactivation``); an upper bound on at ``sigma >= activation`` and off at
+    ``sigma <= deactivation`` (``deactivation < activation < limit``). ``error`` is the margin to the
+    limit (>= 0 inside the safe set).
+    """
+    @property
+    def activation_threshold(self) -> float:
+        ...
+    @property
+    def bound(self) -> str:
+        ...
+    @property
+    def deactivation_threshold(self) -> float:
+        ...
+    @property
+    def limit(self) -> float:
+        ...
+    @property
+    def rate(self) -> float:
+        """
+        Speed of sigma away from the limit, > 0.
+        """
+    @rate.setter
+    def rate(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def state(self) -> int:
+        """
+        Hysteresis state: 0 or 1.
+        """
+    @property
+    def value(self) -> float:
+        """
+        sigma after the last update.
+        """
+class Clearance(ScalarSetTask):
+    """
+    Keeps a robot body clear of an obstacle: ``sigma = d``, the signed surface-to-surface distance
+    [m] (exact closest points of the two cores minus the radii; < 0 in contact), kept >= 0.
+    
+    One row: ``J = n^T (J_pA - J_pB)`` with ``pA``, ``pB`` the witness points of the closest pair and
+    ``n`` the unit direction from the obstacle to the body (``J_pB = 0`` for a world obstacle),
+    ``xdot = rate`` [m/s]. On at ``d <= activation``, off at ``d >= deactivation``
+    (``0 < activation < deactivation``) [m].
+    
+    Args:
+        body: a :class:`kinstack.Sphere` or :class:`kinstack.Capsule` carried by a robot link.
+        obstacle: a world Sphere, Capsule or Plane, or another robot body (self-collision).
+        activation, deactivation: [m].
+        rate: separation speed while active [m/s], > 0.
+    """
+    def __init__(self, body: kinstack._core.Shape, obstacle: kinstack._core.Shape, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
+        ...
+    @property
+    def body(self) -> kinstack._core.Shape:
+        ...
+    @property
+    def distance(self) -> float:
+        """
+        Signed surface distance of the last update [m].
+        """
+    @property
+    def normal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        Unit direction from the obstacle to the body (world) of the last update.
+        """
+    @property
+    def obstacle(self) -> kinstack._core.Shape:
+        ...
+    @property
+    def witness_points(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]]:
+        """
+        Closest points (on the body, on the obstacle), world [m], of the last update.
+        """
+class Altitude(ScalarSetTask):
+    """
+    Keeps a body above the seabed: ``sigma = h = n . p - offset`` [m], the height of the point ``p``
+    (default: the vehicle body origin) above the seabed plane ``(n, offset)``, kept >= ``minimum``.
+    
+    One row: ``J = n^T J_p``, ``xdot = rate`` [m/s]. On at ``h <= activation``, off at
+    ``h >= deactivation`` (``minimum < activation < deactivation``) [m]. The seabed is a shared
+    :class:`kinstack.Plane` (default ``z = 0``, normal ``+z``); :meth:`set_measured_altitude` moves
+    it at the next update so that the point is the measured height above it.
+    
+    Args:
+        minimum, activation, deactivation: [m].
+        rate: [m/s], > 0.
+        body: the link carrying the point (default the root link: the vehicle body).
+        point: (3,) in that link's coordinates [m] (default its origin).
+        seabed: a :class:`kinstack.Plane`, shared with other tasks if wanted.
+    """
+    def __init__(self, minimum: typing.SupportsFloat | typing.SupportsIndex, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0, body: typing.Any = None, point: typing.Any = None, seabed: kinstack._core.Plane = None) -> None:
+        ...
+    def set_measured_altitude(self, altitude: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        An altimeter reading [m], applied to the seabed plane at the next update.
+        """
+    @property
+    def seabed(self) -> kinstack._core.Plane:
+        ...
+class ToolAxisTilt(ScalarSetTask):
+    """
+    Keeps an axis of a link within ``max_angle`` of a world direction: ``sigma = theta`` [rad], the
+    angle between ``c = R_world_frame @ axis`` and ``direction``.
+    
+    One row: with ``u = (c x d) / |c x d|``, ``J = -u^T J_w(frame)``, ``xdot = -rate`` [rad/s]. On at
+    ``theta >= activation``, off at ``theta <= deactivation`` (``deactivation < activation <
+    max_angle``) [rad]. Rotation about the axis stays free.
+    
+    Args:
+        max_angle, activation, deactivation: [rad], in [0, pi].
+        rate: [rad/s], > 0.
+        frame: the link (default the tip).
+        axis: (3,) in the frame's coordinates (default z).
+        direction: (3,) world direction (default down, -z).
+    """
+    def __init__(self, max_angle: typing.SupportsFloat | typing.SupportsIndex, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0, frame: typing.Any = None, axis: typing.Any = None, direction: typing.Any = None) -> None:
+        ...
+    @property
+    def axis(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def direction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @direction.setter
+    def direction(self, arg1: typing.Any) -> None:
+        ...
+class HorizontalAttitude(ToolAxisTilt):
+    """
+    Keeps the vehicle level: ``sigma`` = the angle between the body z axis and the world vertical
+    [rad], kept <= ``max_tilt`` (a :class:`ToolAxisTilt` on the root link, axis z, direction +z).
+    Only for bases whose roll and pitch are controlled (an error naming the base axes otherwise).
+    
+    Args:
+        max_tilt, activation, deactivation: [rad] (``deactivation < activation < max_tilt``).
+        rate: [rad/s], > 0.
+    """
+    def __init__(self, max_tilt: typing.SupportsFloat | typing.SupportsIndex, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
+        ...
+class Manipulability(ScalarSetTask):
+    """
+    Keeps the arm away from singular poses: ``sigma = mu = sqrt(det(J_a J_a^T))``, with ``J_a`` the arm
+    columns of the tip Jacobian (its position rows, ``rows="position"``: mu in m^3; or all six,
+    ``rows="full"``), kept >= ``minimum``.
+    
+    One row: the analytic gradient ``dmu/dq`` (from the SVD of ``J_a`` and the analytic derivative of
+    the geometric Jacobian; zero base columns, since the base does not change mu), ``xdot = rate``.
+    On at ``mu <= activation``, off at ``mu >= deactivation`` (``minimum < activation <
+    deactivation``).
+    """
+    def __init__(self, minimum: typing.SupportsFloat | typing.SupportsIndex, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0, rows: str = 'position') -> None:
+        ...
+    @property
+    def rows(self) -> str:
+        ...
+class FieldOfView(ScalarSetTask):
+    """
+    Keeps a world point in a camera's view cone: ``sigma = phi`` [rad], the angle between the optical
+    axis ``c = R_world_frame @ axis`` and the line of sight ``r = target - p`` (``p`` the frame's
+    origin), kept <= ``max_angle``.
+    
+    One row: with ``u = (c x r^) / sin(phi)``, ``w = r^ x u``, ``J = -u^T J_w + w^T J_v / |r|``,
+    ``xdot = -rate`` [rad/s]. On at ``phi >= activation``, off at ``phi <= deactivation``
+    (``deactivation < activation < max_angle``) [rad].
+    
+    Args:
+        frame: the camera's link (name or index).
+        axis: (3,) optical axis in the frame's coordinates.
+        target: (3,) world point [m]; ``task.target = ...`` moves it.
+        max_angle, activation, deactivation: [rad], in [0, pi].
+        rate: [rad/s], > 0.
+    """
+    def __init__(self, frame: typing.Any, axis: typing.Any, target: typing.Any, max_angle: typing.SupportsFloat | typing.SupportsIndex, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
+        ...
+    @property
+    def axis(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def target(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @target.setter
+    def target(self, arg1: typing.Any) -> None:
+        ...
+class Reach(ScalarSetTask):
+    """
+    Keeps the vehicle within the arm's reach of a work point: ``sigma = rho`` [m], the horizontal
+    distance from the body origin to ``target``, kept <= ``max_distance``.
+    
+    One row: with ``h`` the unit horizontal direction from the body to the target,
+    ``J = -h^T J_v(body origin)``, ``xdot = -rate`` [m/s]. On at ``rho >= activation``, off at
+    ``rho <= deactivation`` (``deactivation < activation < max_distance``) [m]. Needs a controlled x
+    or y base axis.
+    """
+    def __init__(self, target: typing.Any, max_distance: typing.SupportsFloat | typing.SupportsIndex, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
+        ...
+    @property
+    def target(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @target.setter
+    def target(self, arg1: typing.Any) -> None:
+        ...
+class AxisAlignment(EqualityTask):
+    """
+    Equality task, 2 rows: an axis of a link points along a world direction, the rotation about it
+    left free (a gripper pointing down).
+    
+    With ``c = R_world_frame @ axis`` and ``(u1, u2)`` an orthonormal basis normal to ``c``:
+    ``J = [u1^T; u2^T] J_w(frame)``, error = ``[u1; u2] . theta (c x d)/|c x d|`` [rad] (the
+    rotation vector taking ``c`` to ``d``), ``xdot = feedforward + gain * error``.
+    
+    Args:
+        axis: (3,) in the frame's coordinates.
+        direction: (3,) world direction.
+        gain: K [1/s], >= 0.
+        frame: the link (default the tip).
+    """
+    def __init__(self, axis: typing.Any, direction: typing.Any, gain: typing.SupportsFloat | typing.SupportsIndex = 1.0, frame: typing.Any = None) -> None:
+        ...
+    @property
+    def angle(self) -> float:
+        """
+        Angle between the axis and the direction [rad], last update.
+        """
+    @property
+    def axis(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def direction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @direction.setter
+    def direction(self, arg1: typing.Any) -> None:
+        ...

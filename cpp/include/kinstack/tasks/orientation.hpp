@@ -1,6 +1,7 @@
 // Orientation of the tip in the world (3 rows).
 #pragma once
 
+#include "kinstack/tasks/frame_point.hpp"
 #include "kinstack/tasks/task.hpp"
 
 namespace kinstack {
@@ -11,14 +12,18 @@ namespace tasks {
 /// xdot = feedforward [rad/s] + K error.
 class Orientation : public EqualityTask {
  public:
-  explicit Orientation(const Eigen::Matrix3d& target, double gain = 1.0);
+  /// `frame`: the link frame whose orientation is controlled (default the tip).
+  explicit Orientation(const Eigen::Matrix3d& target, double gain = 1.0, FrameRef frame = FrameRef::tip());
+  const FramePoint& framePoint() const { return at_; }
   /// New target rotation R_world_tip; throws unless it is a proper rotation.
   void setTarget(const Eigen::Matrix3d& target);
   const Eigen::Matrix3d& target() const { return target_; }
   void update(const RobotModel& model, const KinematicsData& data) override;
 
  private:
+  void onBindEquality(const RobotModel& model) override;
   Eigen::Matrix3d target_;
+  FramePoint at_;
 };
 
 /// Throws InvalidArgument (NonFiniteError) unless R is a finite rotation matrix.

@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 
+#include "kinstack/tasks/frame_point.hpp"
 #include "kinstack/tasks/task.hpp"
 
 namespace kinstack {
@@ -12,7 +13,10 @@ namespace tasks {
 /// R_target R_tip^T [rad]], world axes; xdot = feedforward + K error.
 class Pose : public EqualityTask {
  public:
-  explicit Pose(const Eigen::Isometry3d& target, double gain = 1.0);
+  /// `frame`, `point`: as for Position; the orientation is the frame's.
+  explicit Pose(const Eigen::Isometry3d& target, double gain = 1.0, FrameRef frame = FrameRef::tip(),
+                const Eigen::Vector3d& point = Eigen::Vector3d::Zero());
+  const FramePoint& framePoint() const { return at_; }
   /// New target T_world_tip; throws unless it is a finite rigid transform.
   void setTarget(const Eigen::Isometry3d& target);
   const Eigen::Isometry3d& target() const { return target_; }
@@ -23,7 +27,9 @@ class Pose : public EqualityTask {
   }
 
  private:
+  void onBindEquality(const RobotModel& model) override;
   Eigen::Isometry3d target_;
+  FramePoint at_;
 };
 
 }  // namespace tasks

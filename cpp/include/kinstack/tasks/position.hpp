@@ -1,16 +1,20 @@
 // Position of the tip in the world (3 rows).
 #pragma once
 
+#include "kinstack/tasks/frame_point.hpp"
 #include "kinstack/tasks/task.hpp"
 
 namespace kinstack {
 namespace tasks {
 
-/// sigma = p_tip [m], world axes; J = the linear rows of J_world_tip;
-/// error = target - p_tip [m]; xdot = feedforward [m/s] + K error.
+/// sigma = p [m], world axes: the position of `point` (in `frame`'s coordinates, default its
+/// origin) of `frame` (default the tip); J = the linear rows of its twist Jacobian (J_world_tip
+/// for the tip); error = target - p [m]; xdot = feedforward [m/s] + K error.
 class Position : public EqualityTask {
  public:
-  explicit Position(const Eigen::Vector3d& target, double gain = 1.0);
+  explicit Position(const Eigen::Vector3d& target, double gain = 1.0, FrameRef frame = FrameRef::tip(),
+                    const Eigen::Vector3d& point = Eigen::Vector3d::Zero());
+  const FramePoint& framePoint() const { return at_; }
   /// New target [m] (world frame); throws NonFiniteError for NaN/inf.
   void setTarget(const Eigen::Vector3d& target);
   const Eigen::Vector3d& target() const { return target_; }
@@ -21,7 +25,9 @@ class Position : public EqualityTask {
   }
 
  private:
+  void onBindEquality(const RobotModel& model) override;
   Eigen::Vector3d target_;
+  FramePoint at_;
 };
 
 }  // namespace tasks

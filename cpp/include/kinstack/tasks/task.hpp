@@ -10,9 +10,11 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "kinstack/kinematics_data.hpp"
 #include "kinstack/robot_model.hpp"
+#include "kinstack/tasks/frame_ref.hpp"
 
 namespace kinstack {
 namespace tasks {
@@ -63,6 +65,11 @@ class Task {
     return false;
   }
 
+  /// The link frames (indices in model.frames()) whose poses update() reads from
+  /// data.T_world_frame, declared when bound; the controller marks them in its workspace so
+  /// that the kinematics computes them in the same pass as the tip.
+  const std::vector<int>& usedFrames() const { return used_frames_; }
+
   const Eigen::MatrixXd& jacobian() const { return J_; }
   const Eigen::VectorXd& desiredVelocity() const { return xdot_; }
   double activation() const { return activation_; }
@@ -78,6 +85,8 @@ class Task {
   /// state (joint and base-axis selections) write it here, not in every update().
   virtual void initJacobian(const RobotModel& model) { (void)model; }
   void setDim(int dim) { dim_ = dim; }
+  /// Resolves `frame` for `model` and declares it used (call from onBind); returns its index.
+  int useFrame(const RobotModel& model, const FrameRef& frame);
 
   Eigen::MatrixXd J_;
   Eigen::VectorXd xdot_;
@@ -92,6 +101,7 @@ class Task {
   int bound_dof_ = -1;
   const RobotModel* bound_model_ = nullptr;
   const void* owner_ = nullptr;
+  std::vector<int> used_frames_;
 };
 
 /// smoothstep: 0 for x <= 0, 1 for x >= 1, 3x^2 - 2x^3 between (C1).

@@ -1,0 +1,78 @@
+#include "kinstack/shape.hpp"
+
+#include <cmath>
+
+#include "kinstack/checks.hpp"
+#include "kinstack/errors.hpp"
+
+namespace kinstack {
+
+namespace {
+constexpr double kMaxCoordinate = 1e6;  // [m], as for robot offsets: beyond it the squares overflow precision
+
+void checkPoint(const std::string& what, const Eigen::Vector3d& p) {
+  checks::finite(what.c_str(), p);
+  if (p.cwiseAbs().maxCoeff() > kMaxCoordinate) {
+    throw InvalidArgument(what + ": coordinates beyond 1e6 m are refused, received " +
+                          std::to_string(p.cwiseAbs().maxCoeff()));
+  }
+}
+}  // namespace
+
+Shape::Shape(Type type, std::string name, std::optional<tasks::FrameRef> frame, double radius)
+    : type_(type), name_(std::move(name)), frame_(std::move(frame)) {
+  setRadiusChecked(radius);
+}
+
+void Shape::setRadiusChecked(double radius) {
+  if (!std::isfinite(radius) || radius < 0 || radius > kMaxCoordinate) {
+    throw InvalidArgument("shape '" + name_ + "': radius must be finite and in [0, 1e6] m, received " +
+                          std::to_string(radius));
+  }
+  radius_ = radius;
+}
+
+Sphere::Sphere(double radius, std::optional<tasks::FrameRef> frame, const Eigen::Vector3d& center, std::string name)
+    : Shape(Type::Sphere, name.empty() ? (frame ? frame->label() + ":sphere" : "sphere") : std::move(name), std::move(frame),
+            radius) {
+  setCenter(center);
+}
+
+void Sphere::setCenter(const Eigen::Vector3d& center) {
+  checkPoint("sphere '" + name_ + "' center", center);
+  a_ = b_ = center;
+}
+
+Capsule::Capsule(double radius, const Eigen::Vector3d& a, const Eigen::Vector3d& b, std::optional<tasks::FrameRef> frame,
+                 std::string name)
+    : Shape(Type::Capsule, name.empty() ? (frame ? frame->label() + ":capsule" : "capsule") : std::move(name),
+            std::move(frame), radius) {
+  setSegment(a, b);
+}
+
+void Capsule::setSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  checkPoint("capsule '" + name_ + "' end a", a);
+  checkPoint("capsule '" + name_ + "' end b", b);
+  a_ = a;
+  b_ = b;
+}
+
+Plane::Plane(const Eigen::Vector3d& normal, double offset, std::string name)
+    : Shape(Type::Plane, name.empty() ? "plane" : std::move(name), std::nullopt, 0.0) {
+  setPlane(normal, offset);
+}
+
+void Plane::setPlane(const Eigen::Vector3d& normal, double offset) {
+  checks::finite(("plane '" + name_ + "' normal").c_str(), normal);
+  const double n = normal.norm();
+  if (!(n > 1e-9)) {
+    throw InvalidArgument("plane '" + name_ + "': the normal must be a non-zero vector, received norm " + std::to_string(n));
+  }
+  if (!std::isfinite(offset) || std::abs(offset) > kMaxCoordinate) {
+    throw InvalidArgument("plane '" + name_ + "': offset must be finite and at most 1e6 m, received " + std::to_string(offset));
+  }
+  normal_ = normal / n;
+  offset_ = offset;
+}
+
+}  // namespace kinstack
