@@ -291,6 +291,23 @@ current state, then runs the recursion.
            py::keep_alive<1, 2>())
       .def_property_readonly("activations", [](const TaskPriority& c) { return c.activations(); },
                              "Activation of each task after the last update.")
+      .def(
+          "margins",
+          [](const TaskPriority& c, const InArray& eta, const InArray& q) {
+            const StateView st = stateView(c.model(), eta, q);
+            Eigen::VectorXd out(static_cast<Eigen::Index>(c.tasks().size()));
+            c.margins(st.eta, st.q, out);
+            return vectorResult(out, OutArray{py::none()});
+          },
+          py::arg("eta"), py::arg("q"), R"doc(
+The margin of every task at the state ``(eta, q)``: for a set task the signed distance to the
+border of its safe set (>= 0 inside: the joint's distance to its limit, a clearance, altitude
+above its minimum, ...), NaN for an equality task. Evaluated without touching the tasks or the
+last command, so a simulator can check safety between control steps.
+
+Returns:
+    ``(n_tasks,)`` array.
+)doc")
       .def_property_readonly("zeta", [](const TaskPriority& c) { return c.zeta(); }, "zeta of the last update.")
       .def_property_readonly("status", [](const TaskPriority& c) { return statusName(c.status()); },
                              "Outcome of the last update: 'ok', 'rank_deficient', 'saturated', ...")

@@ -10,12 +10,13 @@ namespace kinstack {
 namespace {
 constexpr double kMaxCoordinate = 1e6;  // [m], as for robot offsets: beyond it the squares overflow precision
 
-void checkPoint(const std::string& what, const Eigen::Vector3d& p) {
-  checks::finite(what.c_str(), p);
-  if (p.cwiseAbs().maxCoeff() > kMaxCoordinate) {
-    throw InvalidArgument(what + ": coordinates beyond 1e6 m are refused, received " +
-                          std::to_string(p.cwiseAbs().maxCoeff()));
-  }
+// The setters run in control loops: the message is built only when a check fails.
+void checkPoint(const char* kind, const std::string& name, const char* what, const Eigen::Vector3d& p) {
+  if (p.allFinite() && p.cwiseAbs().maxCoeff() <= kMaxCoordinate) return;
+  const std::string label = std::string(kind) + " '" + name + "' " + what;
+  checks::finite(label.c_str(), p);
+  throw InvalidArgument(label + ": coordinates beyond 1e6 m are refused, received " +
+                        std::to_string(p.cwiseAbs().maxCoeff()));
 }
 }  // namespace
 
@@ -39,7 +40,7 @@ Sphere::Sphere(double radius, std::optional<tasks::FrameRef> frame, const Eigen:
 }
 
 void Sphere::setCenter(const Eigen::Vector3d& center) {
-  checkPoint("sphere '" + name_ + "' center", center);
+  checkPoint("sphere", name_, "center", center);
   a_ = b_ = center;
 }
 
@@ -51,8 +52,8 @@ Capsule::Capsule(double radius, const Eigen::Vector3d& a, const Eigen::Vector3d&
 }
 
 void Capsule::setSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  checkPoint("capsule '" + name_ + "' end a", a);
-  checkPoint("capsule '" + name_ + "' end b", b);
+  checkPoint("capsule", name_, "end a", a);
+  checkPoint("capsule", name_, "end b", b);
   a_ = a;
   b_ = b;
 }
@@ -63,7 +64,7 @@ Plane::Plane(const Eigen::Vector3d& normal, double offset, std::string name)
 }
 
 void Plane::setPlane(const Eigen::Vector3d& normal, double offset) {
-  checks::finite(("plane '" + name_ + "' normal").c_str(), normal);
+  if (!normal.allFinite()) checks::finite(("plane '" + name_ + "' normal").c_str(), normal);
   const double n = normal.norm();
   if (!(n > 1e-9)) {
     throw InvalidArgument("plane '" + name_ + "': the normal must be a non-zero vector, received norm " + std::to_string(n));

@@ -43,6 +43,7 @@ TaskPriority::TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, Cont
       binding_(*model_, tasks_, this),
       options_(std::move(options)),
       data_(*model_),
+      monitor_data_(*model_),
       solver_(model_->dof(), binding_.dims,
               SolverOptions{options_.damping, options_.tolerance}),
       terms_(tasks_.size()),
@@ -66,7 +67,10 @@ TaskPriority::TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, Cont
     throw InvalidArgument("max_velocity: every bound must be > 0 (inf for none)");
   }
   for (std::size_t i = 0; i < tasks_.size(); ++i) {
-    for (const int f : tasks_[i]->usedFrames()) data_.requireFrame(f);
+    for (const int f : tasks_[i]->usedFrames()) {
+      data_.requireFrame(f);
+      monitor_data_.requireFrame(f);
+    }
     terms_[i].J = &tasks_[i]->jacobian();
     terms_[i].xdot = &tasks_[i]->desiredVelocity();
     dims_.push_back(tasks_[i]->dim());
@@ -298,6 +302,15 @@ Status TaskPriority::updateArmOnly(const Eigen::Ref<const Eigen::VectorXd>& eta,
                                    const Eigen::Ref<const Eigen::VectorXd>& q,
                                    Eigen::Ref<Eigen::VectorXd> zeta_out) noexcept {
   return guardedCycle(eta, q, zeta_out, true);
+}
+
+void TaskPriority::margins(const Eigen::Ref<const Eigen::VectorXd>& eta, const Eigen::Ref<const Eigen::VectorXd>& q,
+                           Eigen::Ref<Eigen::VectorXd> out) const {
+  checks::vectorSize("margins out", out.size(), static_cast<Eigen::Index>(tasks_.size()));
+  computeKinematics(*model_, monitor_data_, eta, q);
+  for (std::size_t i = 0; i < tasks_.size(); ++i) {
+    out[static_cast<Eigen::Index>(i)] = tasks_[i]->margin(*model_, monitor_data_);
+  }
 }
 
 void TaskPriority::reset() {

@@ -186,6 +186,44 @@ def plot_conflicts(log: Log, path: Path, title: str = "") -> Path:
     return _save(fig, path)
 
 
+def plot_set_tasks(log: Log, path: Path, title: str = "") -> Path:
+    """sigma of each one-row set task (clearance, altitude, tilt, manipulability, view angle,
+    reach) against its limit and thresholds: the worst value over each control step's plant
+    sub-steps, shaded where the task was active."""
+    names = list(log.set_task_thresholds)
+    index = {n: i for i, n in enumerate(log.task_names)}
+    cols = 2 if len(names) > 3 else 1
+    rows = max(1, -(-len(names) // cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(8 if cols == 2 else 7, 1.9 * rows + 0.6), sharex=True, squeeze=False)
+    for k, name in enumerate(names):
+        ax = axes[k // cols, k % cols]
+        bound, limit, on, off = log.set_task_thresholds[name]
+        i = index[name]
+        m = log.task_margins[:, i]
+        sigma = limit + m if bound == "lower" else limit - m
+        ax.plot(log.t, sigma, lw=1.2, color="C0")
+        band = abs(off - limit)
+        if np.nanmax(np.abs(sigma - limit)) > 6 * band:  # a long approach would flatten the band
+            ax.set_ylim(*sorted((limit - 0.3 * (off - limit), limit + 3 * (off - limit))))
+        ax.axhline(limit, color="C3", lw=1.2, label="limit")
+        ax.axhline(on, color="C1", lw=0.9, ls="--", label="on")
+        ax.axhline(off, color="C2", lw=0.9, ls=":", label="off")
+        active = log.activations[:, i] != 0
+        if active.any():
+            ax.fill_between(log.t, 0, 1, where=active, step="post", color="C1", alpha=0.12, lw=0, transform=ax.get_xaxis_transform())
+        ax.set_title(name, fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(True, alpha=0.3)
+        if k == 0:
+            ax.legend(fontsize=6, loc="best")
+    for k in range(len(names), rows * cols):
+        axes[k // cols, k % cols].axis("off")
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.suptitle(f"{title}: set tasks, worst over plant sub-steps (shaded: active)".strip(": "), fontsize=9)
+    return _save(fig, path)
+
+
 def plot_all(log: Log, robot, out: Path, title: str = "", animation: bool = True) -> list[Path]:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -193,6 +231,7 @@ def plot_all(log: Log, robot, out: Path, title: str = "", animation: bool = True
         plot_errors(log, out / "errors.png", title),
         plot_activations(log, out / "activations.png", title),
         plot_conflicts(log, out / "conflicts.png", title),
+        *([plot_set_tasks(log, out / "set_tasks.png", title)] if log.set_task_thresholds else []),
         plot_joints(log, out / "joints.png", title),
         plot_velocities(log, out / "velocities.png", title),
         plot_paths_top(log, out / "paths_top.png", title),

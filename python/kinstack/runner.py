@@ -10,7 +10,28 @@ import numpy as np
 
 from kinstack import scenario as S
 from kinstack.sim import Log, simulate
-from kinstack.tasks import JointLimit, Obstacle
+from kinstack.tasks import (
+    Altitude,
+    Clearance,
+    FieldOfView,
+    HorizontalAttitude,
+    JointLimit,
+    Manipulability,
+    Obstacle,
+)
+
+
+def _extreme(log: Log, sc: S.Scenario, kind) -> float | None:
+    """The worst value of sigma over the run (plant sub-steps) for the tasks of a kind: the least
+    for a lower bound, the largest for an upper bound (sigma = limit +- margin)."""
+    worst = None
+    for i, task in enumerate(sc.tasks):
+        if type(task) is kind and log.task_margins is not None:
+            m = float(np.nanmin(log.task_margins[:, i]))
+            value = task.limit + m if task.bound == "lower" else task.limit - m
+            if worst is None or (value < worst if task.bound == "lower" else value > worst):
+                worst = value
+    return worst
 
 
 def summarize(log: Log, sc: S.Scenario) -> dict:
@@ -31,10 +52,15 @@ def summarize(log: Log, sc: S.Scenario) -> dict:
     violation = 0.0
     if finite.any() and log.limit_margins.size:
         violation = float(max(0.0, -log.limit_margins[:, finite].min()))
-    switches = {}
+    switches, set_tasks = {}, {}
     for i, task in enumerate(sc.tasks):
-        if isinstance(task, (JointLimit, Obstacle)):
+        if task.kind == "set":
             switches[task.name] = int(np.count_nonzero(np.diff(log.activations[:, i]) != 0))
+            margins = log.task_margins[:, i] if log.task_margins is not None else np.array([math.nan])
+            set_tasks[task.name] = {
+                "min_margin": float(np.nanmin(margins)) if np.isfinite(margins).any() else None,
+                "active_steps": int(np.count_nonzero(log.activations[:, i] != 0)),
+            }
     worst_conflict = None
     if log.task_residuals is not None and log.task_residuals.size and np.max(log.task_residuals) > 0:
         k, i = np.unravel_index(int(np.argmax(log.task_residuals)), log.task_residuals.shape)
@@ -50,6 +76,16 @@ def summarize(log: Log, sc: S.Scenario) -> dict:
         "final_position_error": float(err[-1]) if len(err) and np.isfinite(err[-1]) else None,
         "min_obstacle_clearance": float(log.clearances.min()) if log.clearances.size else None,
         "max_joint_limit_violation": violation,
+        # Whole-body and UVMS figures, from the plant sub-steps: surface distance per body pair
+        # [m], least vehicle altitude [m], largest tilt [rad], least manipulability, largest
+        # camera view angle [rad] (None when the stack has no such task).
+        "min_clearance": {t.name: float(np.nanmin(log.task_margins[:, i]))
+                          for i, t in enumerate(sc.tasks) if isinstance(t, Clearance)},
+        "min_altitude": _extreme(log, sc, Altitude),
+        "max_tilt": _extreme(log, sc, HorizontalAttitude),
+        "min_manipulability": _extreme(log, sc, Manipulability),
+        "max_view_angle": _extreme(log, sc, FieldOfView),
+        "set_tasks": set_tasks,
         "activation_switches": switches,
         "base_path_length": float(np.sum(np.linalg.norm(np.diff(log.eta[:, :3], axis=0), axis=1))),
         "tip_path_length": float(np.sum(np.linalg.norm(np.diff(log.tip, axis=0), axis=1))),
@@ -75,6 +111,11 @@ def check_expectations(summary: dict, sc: S.Scenario) -> list[str]:
         problems.append(f"obstacle clearance {summary['min_obstacle_clearance']:.4f} m < {e.get('min_clearance', 0.0)} m")
     if summary["max_joint_limit_violation"] > e.get("max_joint_limit_violation", 0.0):
         problems.append(f"joint limits violated by {summary['max_joint_limit_violation']:.4f}")
+    for name, figures in summary.get("set_tasks", {}).items():
+        if name.startswith(("joint_limit", "obstacle")) or figures["min_margin"] is None:
+            continue  # the two checks above
+        if figures["min_margin"] < e.get("min_margin", 0.0):
+            problems.append(f"set task {name} left its safe set (margin {figures['min_margin']:.4f})")
     return problems
 
 

@@ -86,10 +86,20 @@ class _Ctx:
         return value
 
 
+_SET = {"activation": True, "deactivation": True, "rate": False, "name": False}
 TASK_KEYS = {
-    "position": {"type": True, "gain": False, "target": False, "name": False},
-    "orientation": {"type": True, "gain": False, "target_rpy": True, "name": False},
-    "pose": {"type": True, "gain": False, "target": False, "target_rpy": False, "name": False},
+    "position": {"type": True, "gain": False, "target": False, "name": False, "frame": False, "point": False},
+    "orientation": {"type": True, "gain": False, "target_rpy": True, "name": False, "frame": False},
+    "pose": {"type": True, "gain": False, "target": False, "target_rpy": False, "name": False, "frame": False,
+             "point": False},
+    "axis_alignment": {"type": True, "gain": False, "axis": True, "direction": True, "frame": False, "name": False},
+    "clearance": {"type": True, "bodies": True, "obstacles": True, **_SET},
+    "altitude": {"type": True, "minimum": True, "seabed": False, "body": False, "point": False, **_SET},
+    "horizontal_attitude": {"type": True, "max_tilt": True, **_SET},
+    "tool_axis_tilt": {"type": True, "max_angle": True, "frame": False, "axis": False, "direction": False, **_SET},
+    "manipulability": {"type": True, "minimum": True, "rows": False, **_SET},
+    "field_of_view": {"type": True, "frame": True, "axis": True, "target": False, "max_angle": True, **_SET},
+    "reach": {"type": True, "target": False, "max_distance": True, **_SET},
     "joint_position": {"type": True, "gain": False, "joint": True, "target": True, "name": False},
     "configuration": {"type": True, "gain": False, "target": True, "name": False},
     "base_position": {"type": True, "gain": False, "target": True, "name": False},
@@ -99,7 +109,58 @@ TASK_KEYS = {
                  "rate": False, "one_row": False, "name": False},
 }
 TOP_KEYS = {"name": False, "description": False, "robot": True, "base": False, "initial": True, "controller": False,
-            "tasks": True, "goals": False, "simulation": True, "events": False, "expect": False}
+            "tasks": True, "goals": False, "simulation": True, "events": False, "expect": False, "bodies": False,
+            "obstacles": False}
+SHAPE_KEYS = {
+    "sphere": {"name": True, "shape": True, "radius": True, "center": False, "link": False},
+    "capsule": {"name": True, "shape": True, "radius": True, "a": True, "b": True, "link": False},
+    "plane": {"name": True, "shape": True, "normal": True, "offset": True},
+}
+
+
+def _shapes(ctx: "_Ctx", specs, key: str, robot: Robot, on_robot: bool) -> dict:
+    """[[bodies]] (carried by a link: `link` required) or [[obstacles]] (world shapes)."""
+    import kinstack
+
+    if not isinstance(specs, list):
+        ctx.fail(key, f"expected an array of tables ([[{key}]]), received {specs!r}")
+    made = {}
+    for i, spec in enumerate(specs):
+        k = f"{key}[{i}]"
+        if not isinstance(spec, dict):
+            ctx.fail(k, "expected a table")
+        shape = ctx.string(spec.get("shape"), f"{k}.shape", {"sphere", "capsule"} if on_robot else SHAPE_KEYS)
+        allowed = dict(SHAPE_KEYS[shape])
+        if "link" in allowed:
+            allowed["link"] = on_robot
+            if not on_robot:
+                allowed.pop("link")
+        ctx.table(spec, k, allowed)
+        name = ctx.string(spec["name"], f"{k}.name")
+        if name in made:
+            ctx.fail(f"{k}.name", f"a second shape called {name!r}")
+        link = None
+        if on_robot:
+            link = spec["link"]
+            if isinstance(link, bool) or not isinstance(link, (str, int)):
+                ctx.fail(f"{k}.link", f"expected a link name or a frame index, received {link!r}")
+            try:
+                robot.frame_index(link)
+            except Error as e:
+                ctx.fail(f"{k}.link", str(e))
+        try:
+            if shape == "sphere":
+                made[name] = kinstack.Sphere(ctx.number(spec["radius"], f"{k}.radius", 0.0), frame=link,
+                                             point=ctx.vector(spec.get("center", [0, 0, 0]), f"{k}.center", 3), name=name)
+            elif shape == "capsule":
+                made[name] = kinstack.Capsule(ctx.number(spec["radius"], f"{k}.radius", 0.0), ctx.vector(spec["a"], f"{k}.a", 3),
+                                              ctx.vector(spec["b"], f"{k}.b", 3), frame=link, name=name)
+            else:
+                made[name] = kinstack.Plane(ctx.vector(spec["normal"], f"{k}.normal", 3), ctx.number(spec["offset"], f"{k}.offset"),
+                                            name=name)
+        except Error as e:
+            ctx.fail(k, str(e))
+    return made
 
 
 @dataclass
@@ -192,7 +253,7 @@ def _base(ctx: _Ctx, spec) -> B.BaseModel:
         ctx.fail("base", str(e))
 
 
-def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray):
+def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray, bodies=None, obstacles=None):
     key = f"tasks[{i}]"
     if not isinstance(spec, dict):
         ctx.fail(key, "expected a table")
@@ -209,17 +270,89 @@ def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray):
             ctx.fail(k, f"expected a joint index or name, received {value!r}")
         return value
 
+    bodies, obstacles = bodies or {}, obstacles or {}
+
+    def frame_ref(k, default=None):
+        value = spec.get(k, default)
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, str))):
+            ctx.fail(f"{key}.{k}", f"expected a link name or a frame index, received {value!r}")
+        return value
+
+    def vec(k, default=None):
+        return ctx.vector(spec[k], f"{key}.{k}", 3) if k in spec else default
+
+    def num(k, minimum=None, exclusive=False, default=None):
+        return ctx.number(spec[k], f"{key}.{k}", minimum, exclusive) if k in spec else default
+
+    def set_args():
+        return (num("activation"), num("deactivation"))
+
+    rate = num("rate", 0.0, True, 1.0)
+
+    def named(names, k, pool, what):
+        if names == "all":
+            return list(pool.values())
+        if isinstance(names, str):
+            names = [names]
+        if not isinstance(names, list) or not names:
+            ctx.fail(f"{key}.{k}", f"expected \"all\" or a list of {what} names, received {names!r}")
+        out = []
+        for n in names:
+            if n not in pool:
+                ctx.fail(f"{key}.{k}", f"unknown {what} {n!r}; defined: {', '.join(pool) or 'none'}")
+            out.append(pool[n])
+        return out
+
     made = []
     if kind == "position":
-        made.append(T.Position(ctx.vector(spec["target"], f"{key}.target", 3) if "target" in spec else tip0, gain))
+        frame = frame_ref("frame")
+        point = vec("point")
+        if "target" in spec:
+            target = vec("target")
+        elif frame is None and point is None:
+            target = tip0
+        else:
+            ctx.fail(f"{key}.target", "a position task on a frame other than the tip needs a target")
+        made.append(T.Position(target, gain, frame=frame, point=point))
     elif kind == "orientation":
-        made.append(T.Orientation(rot("target_rpy"), gain))
+        made.append(T.Orientation(rot("target_rpy"), gain, frame=frame_ref("frame")))
     elif kind == "pose":
         M = np.eye(4)
-        M[:3, 3] = ctx.vector(spec["target"], f"{key}.target", 3) if "target" in spec else tip0
+        if "target" not in spec and ("frame" in spec or "point" in spec):
+            ctx.fail(f"{key}.target", "a pose task on a frame other than the tip needs a target")
+        M[:3, 3] = vec("target", tip0)
         if "target_rpy" in spec:
             M[:3, :3] = rot("target_rpy")
-        made.append(T.Pose(M, gain))
+        made.append(T.Pose(M, gain, frame=frame_ref("frame"), point=vec("point")))
+    elif kind == "axis_alignment":
+        made.append(T.AxisAlignment(vec("axis"), vec("direction"), gain, frame=frame_ref("frame")))
+    elif kind == "clearance":
+        body_list = named(spec["bodies"], "bodies", bodies, "body")
+        obstacle_list = named(spec["obstacles"], "obstacles", {**obstacles, **bodies}, "obstacle or body")
+        made += T.clearances(robot, body_list, obstacle_list, *set_args(), rate=rate)
+        if not made:
+            ctx.fail(key, "no pair to keep apart (each body was paired only with itself or its own rigid part)")
+    elif kind == "altitude":
+        seabed = None
+        if "seabed" in spec:
+            seabed = named(spec["seabed"], "seabed", obstacles, "obstacle")[0]
+            if seabed.type != "plane":
+                ctx.fail(f"{key}.seabed", f"{spec['seabed']!r} is a {seabed.type}; the seabed must be a plane")
+        made.append(T.Altitude(num("minimum"), *set_args(), rate=rate, body=frame_ref("body"), point=vec("point"),
+                               seabed=seabed))
+    elif kind == "horizontal_attitude":
+        made.append(T.HorizontalAttitude(num("max_tilt"), *set_args(), rate=rate))
+    elif kind == "tool_axis_tilt":
+        made.append(T.ToolAxisTilt(num("max_angle"), *set_args(), rate=rate, frame=frame_ref("frame"), axis=vec("axis"),
+                                   direction=vec("direction")))
+    elif kind == "manipulability":
+        rows = ctx.string(spec.get("rows", "position"), f"{key}.rows", {"position", "full"})
+        made.append(T.Manipulability(num("minimum", 0.0), *set_args(), rate=rate, rows=rows))
+    elif kind == "field_of_view":
+        made.append(T.FieldOfView(frame_ref("frame"), vec("axis"), vec("target", tip0), num("max_angle"), *set_args(),
+                                  rate=rate))
+    elif kind == "reach":
+        made.append(T.Reach(vec("target", tip0), num("max_distance"), *set_args(), rate=rate))
     elif kind == "joint_position":
         made.append(T.JointPosition(joint_ref(spec["joint"], f"{key}.joint"), ctx.number(spec["target"], f"{key}.target"), gain))
     elif kind == "configuration":
@@ -252,6 +385,8 @@ def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray):
                                ctx.number(spec.get("rate", 1.0), f"{key}.rate", 0.0, exclusive=True),
                                ctx.boolean(spec.get("one_row", False), f"{key}.one_row")))
     if "name" in spec:
+        if len(made) != 1:
+            ctx.fail(f"{key}.name", "a name needs a task that makes a single task (give one body and one obstacle)")
         made[0].name = ctx.string(spec["name"], f"{key}.name")
     return made
 
@@ -337,10 +472,14 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
 
     if not isinstance(data["tasks"], list) or not data["tasks"]:
         ctx.fail("tasks", "expected a non-empty array of tables ([[tasks]])")
+    bodies = _shapes(ctx, data.get("bodies", []), "bodies", robot, True)
+    obstacles = _shapes(ctx, data.get("obstacles", []), "obstacles", robot, False)
+    for name in set(bodies) & set(obstacles):
+        ctx.fail("obstacles", f"{name!r} names both a body and an obstacle")
     stack = []
     for i, spec in enumerate(data["tasks"]):
         try:
-            stack += _task(ctx, spec, i, robot, tip0)
+            stack += _task(ctx, spec, i, robot, tip0, bodies, obstacles)
         except ScenarioError:
             raise
         except Error as e:
@@ -397,15 +536,16 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
         events.append((time, lambda robot, ctrl, b, i=index: b.fail(i), f"{action}({index})"))
 
     expect = ctx.table(data.get("expect", {}), "expect", {"converged": False, "max_final_error": False, "min_clearance": False,
-                                                         "max_joint_limit_violation": False})
+                                                         "max_joint_limit_violation": False, "min_margin": False})
     # Checked now, not after the whole run.
     if "converged" in expect:
         ctx.boolean(expect["converged"], "expect.converged")
     for k in ("max_final_error", "max_joint_limit_violation"):
         if k in expect:
             ctx.number(expect[k], f"expect.{k}", 0.0)
-    if "min_clearance" in expect:
-        ctx.number(expect["min_clearance"], "expect.min_clearance")
+    for k in ("min_clearance", "min_margin"):
+        if k in expect:
+            ctx.number(expect[k], f"expect.{k}")
     duration = ctx.number(s["duration"], "simulation.duration", 0.0, exclusive=True)
     if duration * control_rate < 1:
         ctx.fail("simulation.duration", f"{duration} s at {control_rate} Hz is less than one control step")

@@ -20,7 +20,7 @@ import numpy as np
 
 from kinstack._core import InvalidArgumentError
 from kinstack.bases import BaseModel, FixedBase
-from kinstack.tasks import EqualityTask, JointLimit, Obstacle
+from kinstack.tasks import EqualityTask, JointLimit, Obstacle, ScalarSetTask
 
 
 def rotation_rpy(roll, pitch, yaw):
@@ -88,6 +88,13 @@ class Log:
     task_residuals: np.ndarray | None = None  # |a xdot - J zeta| (0 when inactive)
     task_min_singular_values: np.ndarray | None = None  # smallest kept singular value of J_i P_(i-1)
     task_deficient: np.ndarray | None = None  # active and rank < min(rows, dof): lost to the levels above
+    # Every set task's margin (TaskPriority.margins: signed distance to the border of its safe
+    # set, >= 0 inside), the least over the step's plant sub-steps; NaN for equality tasks.
+    task_margins: np.ndarray | None = None  # (steps, n_tasks)
+    # sigma of each one-row set task (ScalarSetTask.value) at the control steps; NaN otherwise.
+    task_values: np.ndarray | None = None  # (steps, n_tasks)
+    # For each ScalarSetTask: name -> (bound "lower"/"upper", limit, activation, deactivation).
+    set_task_thresholds: dict = field(default_factory=dict)
     task_names: list[str] = field(default_factory=list)
     actuator_names: list[str] = field(default_factory=list)
     base_axes: list[str] = field(default_factory=list)
@@ -101,6 +108,7 @@ class Log:
         """Writes every array and the names to a .npz file."""
         path = Path(path)
         arrays = {k: v for k, v in self.__dict__.items() if isinstance(v, np.ndarray)}
+        thresholds = self.set_task_thresholds
         np.savez(
             path,
             **arrays,
@@ -109,6 +117,8 @@ class Log:
             base_axes=np.array(self.base_axes),
             joint_names=np.array(self.joint_names),
             obstacles=np.array([np.concatenate([c, [r, a, d]]) for c, r, a, d in self.obstacles]).reshape(-1, 6),
+            set_task_names=np.array(list(thresholds)),
+            set_task_thresholds=np.array([[1.0 if b == "lower" else -1.0, lim, a, d] for b, lim, a, d in thresholds.values()]).reshape(-1, 4),
         )
         return path
 
@@ -184,6 +194,10 @@ def simulate(
     for t in tasks:
         if isinstance(t, JointLimit):
             thresholds[t.joint_index] = (t.lower, t.upper, t.activation_threshold, t.deactivation_threshold)
+    scalar = [i for i, t in enumerate(tasks) if isinstance(t, ScalarSetTask)]
+    set_thresholds = {tasks[i].name: (tasks[i].bound, tasks[i].limit, tasks[i].activation_threshold,
+                                      tasks[i].deactivation_threshold) for i in scalar}
+    any_set = any(t.kind == "set" for t in tasks)
     goals = [np.asarray(g, dtype=float) for g in (goals or [])]
     goal_index = 0
     if goal_task is not None and goals:
@@ -194,7 +208,8 @@ def simulate(
 
     rec = {
         k: []
-        for k in ("t", "eta", "q", "zeta", "u", "err", "act", "tip", "clr", "margin", "goal", "gi", "rank", "res", "sv", "def")
+        for k in ("t", "eta", "q", "zeta", "u", "err", "act", "tip", "clr", "margin", "goal", "gi", "rank", "res", "sv", "def",
+                  "tm", "tv")
     }
     dof = robot.dof
     hold = 0.0
@@ -218,6 +233,11 @@ def simulate(
         centers = [(np.asarray(o.center), o.radius) for o in obstacles]
         clr = np.array([np.linalg.norm(tip - c) - r for c, r in centers])
         margin = np.minimum(q - lim[:, 0], lim[:, 1] - q)
+        task_margin = controller.margins(eta, q) if any_set else None
+        values = np.full(len(tasks), math.nan)
+        for i in scalar:
+            values[i] = tasks[i].value
+        rec["tv"].append(values)
         rec["goal"].append(goal_err)
         rec["gi"].append(goal_index)
         report = controller.report()
@@ -240,11 +260,14 @@ def simulate(
             eta = integrate_pose(eta, v, w, dt)
             q = q + qdot * dt
             margin = np.minimum(margin, np.minimum(q - lim[:, 0], lim[:, 1] - q))
+            if any_set:
+                task_margin = np.fmin(task_margin, controller.margins(eta, q))
             if centers:
                 p = robot.ee_pose(eta, q)[:3, 3]
                 clr = np.minimum(clr, [np.linalg.norm(p - c) - r for c, r in centers])
         rec["clr"].append(clr)
         rec["margin"].append(margin)
+        rec["tm"].append(task_margin if any_set else np.full(len(tasks), math.nan))
         if progress and (k % max(1, steps // 100) == 0 or k == steps - 1):
             _progress((k + 1) / steps)
 
@@ -266,6 +289,9 @@ def simulate(
         task_residuals=np.array(rec["res"]).reshape(steps, n_tasks),
         task_min_singular_values=np.array(rec["sv"]).reshape(steps, n_tasks),
         task_deficient=np.array(rec["def"], dtype=bool).reshape(steps, n_tasks),
+        task_margins=np.array(rec["tm"]).reshape(steps, n_tasks),
+        task_values=np.array(rec["tv"]).reshape(steps, n_tasks),
+        set_task_thresholds=set_thresholds,
         task_names=[x.name for x in tasks],
         actuator_names=list(base.actuator_names),
         base_axes=list(robot.base_axes),

@@ -127,6 +127,71 @@ TEST(NoAllocation, TaskPriorityUpdateWithEveryTaskKind) {
   }
 }
 
+TEST(NoAllocation, WholeBodyAndUvmsTasks) {
+  // The intervention stack on the 6-DOF ROV with its 4-joint arm: every whole-body task kind,
+  // frame tasks on non-tip links, world and robot shapes (self-collision), a moving obstacle and
+  // an altimeter reading every cycle.
+  for (int mode = 0; mode < 2; ++mode) {
+    auto model = std::make_shared<const RobotModel>(RobotModel::fromUrdfFile(
+        test::urdfPath("bluerov2_alpha.urdf"), "jaws", "", baseAxesFromPreset("floating")));
+    ASSERT_EQ(model->dof(), 10);
+    using namespace kinstack::tasks;
+    auto hull = std::make_shared<Capsule>(0.13, Eigen::Vector3d(-0.1, 0.16, 0), Eigen::Vector3d(0.1, 0.16, 0),
+                                          FrameRef("bluerov2"), "hull");
+    auto forearm = std::make_shared<Capsule>(0.02, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.16, 0, 0),
+                                             FrameRef("alpha_link3"), "forearm");
+    auto jaws = std::make_shared<Sphere>(0.03, FrameRef("jaws"), Eigen::Vector3d::Zero(), "jaws");
+    auto rock = std::make_shared<Sphere>(0.3, std::nullopt, Eigen::Vector3d(0.5, 0.0, 0.5), "rock");
+    auto pipe = std::make_shared<Capsule>(0.1, Eigen::Vector3d(-1, 1, 0), Eigen::Vector3d(1, -1, 0.3), std::nullopt, "pipe");
+    auto wall = std::make_shared<Plane>(Eigen::Vector3d(1, 0, 0), -1.5, "wall");
+    auto seabed = std::make_shared<Plane>(Eigen::Vector3d(0, 0, -1), -1.0, "seabed");
+    const Eigen::Vector3d target(0.5, 0.3, 1.0);
+    auto altitude = std::make_shared<Altitude>(0.2, 1.0, 1.5, 0.3, FrameRef::root(), Eigen::Vector3d::Zero(), seabed);
+    auto fov = std::make_shared<FieldOfView>(FrameRef("camera"), Eigen::Vector3d::UnitZ(), target, 1.2, 1.0, 0.8);
+    std::vector<TaskPriority::TaskPtr> stack{
+        std::make_shared<JointLimit>(1, 0.3, 0.5),
+        altitude,
+        std::make_shared<HorizontalAttitude>(0.5, 0.4, 0.3),
+        std::make_shared<Clearance>(hull, rock, 0.8, 1.0),
+        std::make_shared<Clearance>(forearm, pipe, 0.8, 1.0),
+        std::make_shared<Clearance>(jaws, wall, 1.5, 2.0),
+        std::make_shared<Clearance>(jaws, hull, 0.2, 0.3),
+        fov,
+        std::make_shared<Manipulability>(1e-4, 1.5e-3, 2e-3),
+        std::make_shared<Reach>(target, 2.5, 2.0, 1.8),
+        std::make_shared<ToolAxisTilt>(0.8, 0.7, 0.6),
+        std::make_shared<AxisAlignment>(Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ(), 1.0),
+        std::make_shared<Position>(target, 1.0, FrameRef("alpha_link3"), Eigen::Vector3d(0.05, 0, 0)),
+        std::make_shared<Pose>(Eigen::Isometry3d::Identity(), 0.5, FrameRef("bluerov2")),
+        std::make_shared<Orientation>(Eigen::Matrix3d::Identity(), 0.5, FrameRef("camera")),
+    };
+    ControllerOptions options;
+    options.max_velocity = Eigen::VectorXd::Constant(1, 0.5);
+    options.switching = mode ? Switching::Continuous : Switching::Discrete;
+    TaskPriority ctrl(model, stack, options);
+    std::mt19937 gen(11);
+    std::vector<test::State> states;
+    for (int i = 0; i < 200; ++i) states.push_back(test::randomState(*model, gen));
+    double sink = 0;
+    Eigen::VectorXd seen_active = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(stack.size()));
+    const long n = test::countAllocations([&] {
+      for (int k = 0; k < 4000; ++k) {
+        const auto& s = states[static_cast<std::size_t>(k % 200)];
+        rock->setCenter(Eigen::Vector3d(0.5, 0.001 * (k % 50), 0.5));
+        if (k % 3 == 0) altitude->setMeasuredAltitude(0.8 + 0.001 * (k % 100));
+        fov->setTarget(target + Eigen::Vector3d(0.001 * (k % 20), 0, 0));
+        sink += ctrl.update(s.eta, s.q)[0];
+        seen_active += ctrl.activations().cwiseAbs();
+      }
+    });
+    EXPECT_EQ(n, 0);
+    EXPECT_TRUE(std::isfinite(sink));
+    for (std::size_t i = 0; i < 11; ++i) {
+      EXPECT_GT(seen_active[static_cast<Eigen::Index>(i)], 0) << ctrl.tasks()[i]->name();
+    }
+  }
+}
+
 TEST(NoAllocation, EverySolverPathAndTheProjectorOnRequest) {
   // Every path (certified Cholesky, certified eigen-decomposition of a rank-deficient level,
   // Jacobi SVD above 8 rows), with and without damping, continuous switching with two tasks in

@@ -267,3 +267,52 @@ def test_plots_make_their_folder_and_show_renamed_set_tasks(tmp_path):
 
     assert "rock" in log.task_names and np.any(log.activations[:, log.task_names.index("rock")] != 0)
     plt.close("all")
+
+
+def test_uvms_intervention_holds_every_set_task_and_each_was_active():
+    """The intervention scenario: every set task (joint limits, altitude, attitude, hull and
+    link clearances, field of view, manipulability) stays in its safe set at every plant
+    sub-step, and each one was active at some point (none holds vacuously)."""
+    sc = S.load("uvms_intervention")
+    log, summary = runner.run(sc)
+    assert summary["problems"] == [] and summary["converged"], summary
+    set_tasks = [i for i, t in enumerate(sc.tasks) if t.kind == "set"]
+    kinds = {type(sc.tasks[i]).__name__ for i in set_tasks}
+    assert {"JointLimit", "Altitude", "HorizontalAttitude", "Clearance", "FieldOfView", "Manipulability"} <= kinds
+    for i in set_tasks:
+        name = sc.tasks[i].name
+        assert np.nanmin(log.task_margins[:, i]) >= 0.0, name
+        assert np.any(log.activations[:, i] != 0), f"{name} was never active"
+    # Clearances of the hull, both sides, and of two arm links.
+    assert {"clearance[hull_starboard|wall]", "clearance[hull_port|wall_port]", "clearance[forearm|rock]",
+            "clearance[jaws|rock]"} <= set(summary["min_clearance"])
+    # The summary's figures, against the log and against geometry written out here.
+    altitude = 6.0 - log.eta[:, 2]  # NED: the seabed plane is z = 6 m
+    assert summary["min_altitude"] <= altitude.min() + 1e-12 and summary["min_altitude"] >= 0.45
+    assert summary["min_altitude"] == pytest.approx(altitude.min(), abs=0.01)
+    tilt = np.array([np.arccos(np.clip(kinstack.sim.rotation_rpy(*e[3:])[2, 2], -1, 1)) for e in log.eta])
+    assert tilt.max() <= summary["max_tilt"] + 1e-12 <= 0.2 + 1e-12
+    robot = sc.robot
+    starboard = [max((robot.frame_pose(e, q, "bluerov2") @ np.array([x, 0.16, 0, 1]))[1] for x in (-0.1, 0.1)) + 0.13
+                 for e, q in zip(log.eta, log.q)]
+    assert summary["min_clearance"]["clearance[hull_starboard|wall]"] <= 0.47 - max(starboard) + 1e-9
+    assert 0 < summary["min_manipulability"] and summary["max_view_angle"] <= 0.45
+    for key in ("min_clearance", "min_altitude", "max_tilt", "min_manipulability", "max_view_angle"):
+        assert summary[key] is not None
+
+
+def test_scenario_whole_body_keys_are_checked(tmp_path):
+    text = (ROOT / "scenarios" / "uvms_intervention.toml").read_text()
+    for edit, match in [
+        (text.replace('link = "alpha_link3"', 'link = "elbow"'), r"bodies\[3\].link: unknown frame 'elbow'"),
+        (text.replace('obstacles = ["rock"]', 'obstacles = ["boulder"]'), r"obstacles: unknown obstacle or body 'boulder'"),
+        (text.replace('seabed = "seabed"', 'seabed = "rock"'), r"seabed: 'rock' is a sphere; the seabed must be a plane"),
+        (text.replace('shape = "plane"\nnormal = [0.0, 0.0, -1.0]', 'shape = "cone"\nnormal = [0.0, 0.0, -1.0]'),
+         r"obstacles\[0\].shape: unknown value 'cone'"),
+        (text.replace('max_tilt = 0.2 ', 'max_tilt = 0.1 '), r"horizontal_attitude: expected deactivation < activation < limit"),
+        (text.replace('radius = 0.15\n', 'radius = -0.15\n'), r"obstacles\[1\].radius: expected a number >= 0"),
+    ]:
+        path = tmp_path / "s.toml"
+        path.write_text(edit)
+        with pytest.raises(S.ScenarioError, match=match):
+            S.load(path)

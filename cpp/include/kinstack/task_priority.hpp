@@ -128,6 +128,13 @@ class TaskPriority {
   double velocityScale() const { return scale_; }
   /// Activation of each task in the last update.
   const Eigen::VectorXd& activations() const { return activations_; }
+  /// The margin of every task (Task::margin: the signed distance to the border of each set
+  /// task's safe set, NaN for equality tasks) at the state (eta, q), written into `out` (one
+  /// entry per task). Evaluated in a workspace of its own: the tasks, the last command and the
+  /// controller's kinematics are untouched, so a simulator can check safety between control
+  /// steps. Throws ShapeError / NonFiniteError for a bad state or `out`. Never allocates.
+  void margins(const Eigen::Ref<const Eigen::VectorXd>& eta, const Eigen::Ref<const Eigen::VectorXd>& q,
+               Eigen::Ref<Eigen::VectorXd> out) const;
   /// The conflict report of the last update, one entry per task in stack order (formed on
   /// request, so the loop does not pay for it; not for concurrent calls on one controller).
   const std::vector<LevelReport>& report() const {
@@ -201,6 +208,7 @@ class TaskPriority {
   TaskBinding binding_;
   ControllerOptions options_;
   KinematicsData data_;
+  mutable KinematicsData monitor_data_;  // margins(): the kinematics of the state it is asked about
   RecursiveSolver solver_;
   std::vector<TaskTerm> terms_;
   std::vector<int> dims_;  // rows of each level, fixed at bind time

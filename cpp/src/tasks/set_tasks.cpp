@@ -78,6 +78,11 @@ void JointLimit::update(const RobotModel&, const KinematicsData& data) {
   error_[0] = std::min(q - hysteresis_->lower(), hysteresis_->upper() - q);
 }
 
+double JointLimit::margin(const RobotModel&, const KinematicsData& data) const {
+  const double q = data.q[index_];
+  return std::min(q - hysteresis_->lower(), hysteresis_->upper() - q);
+}
+
 // --- Obstacle ---
 Obstacle::Obstacle(const Eigen::Vector3d& center, double radius, double activation, double deactivation, double rate,
                    bool one_row)
@@ -106,6 +111,11 @@ void Obstacle::setCenter(const Eigen::Vector3d& center) {
 void Obstacle::setRate(double rate) {
   requireRate(name(), rate);
   rate_ = rate;
+}
+
+double Obstacle::margin(const RobotModel&, const KinematicsData& data) const {
+  const Eigen::Vector3d r = data.T_world_tip.translation() - center_;
+  return (r.cwiseAbs().maxCoeff() > 1e150 ? r.stableNorm() : r.norm()) - radius_;
 }
 
 void Obstacle::update(const RobotModel&, const KinematicsData& data) {

@@ -31,9 +31,12 @@ Eigen::Vector3d unitVector(const std::string& what, const Eigen::Vector3d& v) {
   return v / n;
 }
 
-void requireFinite3(const std::string& what, const Eigen::Vector3d& v) {
-  checks::finite(what.c_str(), v);
-  if (v.cwiseAbs().maxCoeff() > 1e6) throw InvalidArgument(what + ": coordinates beyond 1e6 m are refused");
+// Targets are set in control loops: the message is built only when the check fails.
+void requireFinite3(const std::string& task, const char* what, const Eigen::Vector3d& v) {
+  if (v.allFinite() && v.cwiseAbs().maxCoeff() <= 1e6) return;
+  const std::string label = task + ": " + what;
+  checks::finite(label.c_str(), v);
+  throw InvalidArgument(label + ": coordinates beyond 1e6 m are refused");
 }
 
 // The angle between unit vectors c and d, and a unit u normal to both with dtheta = -u . dphi
@@ -138,14 +141,22 @@ WorldCore Clearance::core(const Shape& shape, int frame, const KinematicsData& d
   return c;
 }
 
-void Clearance::update(const RobotModel& model, const KinematicsData& data) {
+ClosestPair Clearance::pairAt(const KinematicsData& data) const {
   const WorldCore A = core(*body_, body_frame_, data), B = core(*obstacle_, obstacle_frame_, data);
+  Eigen::Vector3d fallback = pair_.normal;
   if (!have_normal_) {
     // Before any well-defined direction: from B's middle to A's, else world z.
-    const Eigen::Vector3d r = 0.5 * (A.a + A.b) - (B.kind == WorldCore::Kind::Plane ? Eigen::Vector3d::Zero() : Eigen::Vector3d(0.5 * (B.a + B.b)));
-    pair_.normal = B.kind == WorldCore::Kind::Plane ? B.normal : (r.norm() > 1e-12 ? Eigen::Vector3d(r.normalized()) : Eigen::Vector3d::UnitZ());
+    const Eigen::Vector3d r = 0.5 * (A.a + A.b) - 0.5 * (B.a + B.b);
+    fallback = B.kind == WorldCore::Kind::Plane ? B.normal
+                                                : (r.norm() > 1e-12 ? Eigen::Vector3d(r.normalized()) : Eigen::Vector3d::UnitZ());
   }
-  pair_ = closestPair(A, B, pair_.normal);
+  return closestPair(A, B, fallback);
+}
+
+double Clearance::measure(const RobotModel&, const KinematicsData& data) const { return pairAt(data).distance; }
+
+void Clearance::update(const RobotModel& model, const KinematicsData& data) {
+  pair_ = pairAt(data);
   have_normal_ = true;
   J_.setZero();
   addPointVelocityRow(model, data, body_frame_, pair_.point_a, pair_.normal, 1.0, J_.row(0));
@@ -166,7 +177,7 @@ Altitude::Altitude(double minimum, double activation, double deactivation, doubl
       seabed_(seabed ? std::move(seabed) : std::make_shared<Plane>(Eigen::Vector3d::UnitZ(), 0.0, "seabed")) {}
 
 void Altitude::setMeasuredAltitude(double altitude) {
-  if (!std::isfinite(altitude) || std::abs(altitude) > 1e6) {
+  if (!(std::isfinite(altitude) && std::abs(altitude) <= 1e6)) {
     throw InvalidArgument(name() + ": measured altitude must be finite (at most 1e6 m), received " + num(altitude));
   }
   measured_altitude_ = altitude;
@@ -174,6 +185,10 @@ void Altitude::setMeasuredAltitude(double altitude) {
 }
 
 void Altitude::onBind(const RobotModel& model) { at_.bind(model, useFrame(model, at_.frame())); }
+
+double Altitude::measure(const RobotModel&, const KinematicsData& data) const {
+  return seabed_->normal().dot(at_.position(data)) - seabed_->offset();
+}
 
 void Altitude::update(const RobotModel& model, const KinematicsData& data) {
   const Eigen::Vector3d p = at_.position(data);
@@ -206,9 +221,17 @@ ToolAxisTilt::ToolAxisTilt(std::string name, double max_angle, double activation
   }
 }
 
-void ToolAxisTilt::setDirection(const Eigen::Vector3d& direction) { direction_ = unitVector(name() + ": direction", direction); }
+void ToolAxisTilt::setDirection(const Eigen::Vector3d& direction) {
+  if (!(direction.allFinite() && direction.norm() > 1e-9)) unitVector(name() + ": direction", direction);  // throws
+  direction_ = direction.normalized();
+}
 
 void ToolAxisTilt::onBind(const RobotModel& model) { at_.bind(model, useFrame(model, at_.frame())); }
+
+double ToolAxisTilt::measure(const RobotModel&, const KinematicsData& data) const {
+  Eigen::Vector3d u;
+  return angleAndAxis(at_.pose(data).linear() * axis_, direction_, u);
+}
 
 void ToolAxisTilt::update(const RobotModel& model, const KinematicsData& data) {
   const Eigen::Vector3d c = at_.pose(data).linear() * axis_;
@@ -248,8 +271,17 @@ void Manipulability::onBind(const RobotModel& model) {
                           std::to_string(model.nJoints()));
   }
   Ja_ = Eigen::MatrixXd::Zero(m_, model.nJoints());
+  Ja_measure_ = Ja_;
   M_ = Eigen::MatrixXd::Zero(m_, model.nJoints());
   svd_ = Eigen::JacobiSVD<Eigen::MatrixXd>(m_, model.nJoints(), Eigen::ComputeThinU | Eigen::ComputeThinV);
+}
+
+double Manipulability::measure(const RobotModel& model, const KinematicsData& data) const {
+  Ja_measure_ = data.J_world_tip.block(0, model.nBase(), m_, model.nJoints());
+  svd_.compute(Ja_measure_);
+  double mu = 1.0;
+  for (int k = 0; k < m_; ++k) mu *= svd_.singularValues()[k];
+  return mu;
 }
 
 void Manipulability::update(const RobotModel& model, const KinematicsData& data) {
@@ -310,11 +342,19 @@ FieldOfView::FieldOfView(FrameRef frame, const Eigen::Vector3d& axis, const Eige
 }
 
 void FieldOfView::setTarget(const Eigen::Vector3d& target) {
-  requireFinite3(name() + ": target", target);
+  requireFinite3(name(), "target", target);
   target_ = target;
 }
 
 void FieldOfView::onBind(const RobotModel& model) { at_.bind(model, useFrame(model, at_.frame())); }
+
+double FieldOfView::measure(const RobotModel&, const KinematicsData& data) const {
+  const Eigen::Isometry3d& T = at_.pose(data);
+  const Eigen::Vector3d r = target_ - T.translation();
+  if (!(r.norm() > 1e-9)) return 0.0;
+  Eigen::Vector3d u;
+  return angleAndAxis(T.linear() * axis_, r.normalized(), u);
+}
 
 void FieldOfView::update(const RobotModel& model, const KinematicsData& data) {
   const Eigen::Isometry3d& T = at_.pose(data);
@@ -343,7 +383,7 @@ Reach::Reach(const Eigen::Vector3d& target, double max_distance, double activati
 }
 
 void Reach::setTarget(const Eigen::Vector3d& target) {
-  requireFinite3(name() + ": target", target);
+  requireFinite3(name(), "target", target);
   target_ = target;
 }
 
@@ -351,6 +391,11 @@ void Reach::onBind(const RobotModel& model) {
   if (!model.controls(BaseAxis::X) && !model.controls(BaseAxis::Y)) {
     throw InvalidArgument(name() + " needs a base that moves horizontally (a controlled x or y axis)");
   }
+}
+
+double Reach::measure(const RobotModel&, const KinematicsData& data) const {
+  const Eigen::Vector3d& p = data.T_world_body.translation();
+  return std::hypot(target_[0] - p[0], target_[1] - p[1]);
 }
 
 void Reach::update(const RobotModel& model, const KinematicsData& data) {
@@ -370,7 +415,8 @@ AxisAlignment::AxisAlignment(const Eigen::Vector3d& axis, const Eigen::Vector3d&
       direction_(unitVector("axis_alignment: direction", direction)) {}
 
 void AxisAlignment::setDirection(const Eigen::Vector3d& direction) {
-  direction_ = unitVector(name() + ": direction", direction);
+  if (!(direction.allFinite() && direction.norm() > 1e-9)) unitVector(name() + ": direction", direction);  // throws
+  direction_ = direction.normalized();
 }
 
 void AxisAlignment::onBindEquality(const RobotModel& model) { at_.bind(model, useFrame(model, at_.frame())); }

@@ -410,6 +410,16 @@ class TaskPriority:
         ...
     def clear_weights(self) -> None:
         ...
+    def margins(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The margin of every task at the state ``(eta, q)``: for a set task the signed distance to the
+        border of its safe set (>= 0 inside: the joint's distance to its limit, a clearance, altitude
+        above its minimum, ...), NaN for an equality task. Evaluated without touching the tasks or the
+        last command, so a simulator can check safety between control steps.
+        
+        Returns:
+            ``(n_tasks,)`` array.
+        """
     def report(self) -> list[LevelReport]:
         """
         The conflict report of the last update: one :class:`kinstack.LevelReport` per task, in stack

@@ -26,6 +26,7 @@ class Altitude : public ScalarSetTask {
   /// The measured altitude [m] (finite), applied to the seabed at the next update.
   void setMeasuredAltitude(double altitude);
   void update(const RobotModel& model, const KinematicsData& data) override;
+  double measure(const RobotModel& model, const KinematicsData& data) const override;
 
  private:
   void onBind(const RobotModel& model) override;

@@ -26,11 +26,13 @@ class Clearance : public ScalarSetTask {
   const ClosestPair& closest() const { return pair_; }
   double distance() const { return pair_.distance; }
   void update(const RobotModel& model, const KinematicsData& data) override;
+  double measure(const RobotModel& model, const KinematicsData& data) const override;
   void reset() override;
 
  private:
   void onBind(const RobotModel& model) override;
   WorldCore core(const Shape& shape, int frame, const KinematicsData& data) const;
+  ClosestPair pairAt(const KinematicsData& data) const;
   ShapePtr body_, obstacle_;
   int body_frame_ = -1, obstacle_frame_ = -1;
   ClosestPair pair_;

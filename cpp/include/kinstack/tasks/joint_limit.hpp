@@ -31,6 +31,8 @@ class JointLimit : public Task {
   double lower() const { return hysteresis_->lower(); }
   double upper() const { return hysteresis_->upper(); }
   void update(const RobotModel& model, const KinematicsData& data) override;
+  /// min(q - lower, upper - q) [rad or m].
+  double margin(const RobotModel& model, const KinematicsData& data) const override;
   void reset() override {
     if (hysteresis_) hysteresis_->reset();
   }

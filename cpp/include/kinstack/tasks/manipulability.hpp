@@ -22,13 +22,15 @@ class Manipulability : public ScalarSetTask {
   Manipulability(double minimum, double activation, double deactivation, double rate = 1.0, Rows rows = Rows::Position);
   Rows rows() const { return rows_; }
   void update(const RobotModel& model, const KinematicsData& data) override;
+  double measure(const RobotModel& model, const KinematicsData& data) const override;
 
  private:
   void onBind(const RobotModel& model) override;
   Rows rows_;
   int m_ = 3;
   Eigen::MatrixXd Ja_, M_;
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd_;
+  mutable Eigen::MatrixXd Ja_measure_;
+  mutable Eigen::JacobiSVD<Eigen::MatrixXd> svd_;
 };
 
 }  // namespace tasks

@@ -34,6 +34,8 @@ class Obstacle : public Task {
   /// |p_tip - center| after the last update [m].
   double distance() const { return distance_; }
   void update(const RobotModel& model, const KinematicsData& data) override;
+  /// |p_tip - center| - radius [m].
+  double margin(const RobotModel& model, const KinematicsData& data) const override;
   void reset() override { hysteresis_.reset(); }
 
  private:

@@ -17,6 +17,7 @@ class Reach : public ScalarSetTask {
   const Eigen::Vector3d& target() const { return target_; }
   void setTarget(const Eigen::Vector3d& target);
   void update(const RobotModel& model, const KinematicsData& data) override;
+  double measure(const RobotModel& model, const KinematicsData& data) const override;
 
  private:
   void onBind(const RobotModel& model) override;

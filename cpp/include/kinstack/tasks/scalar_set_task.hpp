@@ -37,6 +37,12 @@ class ScalarSetTask : public Task {
   /// Hysteresis state: 0 or 1.
   int state() const { return state_; }
   void reset() override { state_ = 0; }
+  /// sigma at the state of `data`, without changing the task.
+  virtual double measure(const RobotModel& model, const KinematicsData& data) const = 0;
+  double margin(const RobotModel& model, const KinematicsData& data) const override {
+    const double sigma = measure(model, data);
+    return bound_ == Bound::Lower ? sigma - limit_ : limit_ - sigma;
+  }
 
  protected:
   /// Checks the thresholds' order for `bound` (InvalidArgument naming the task and `unit`).

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,15 @@ class Task {
   /// Refreshes J, xdot, the activation and the error from `data`, which holds
   /// the kinematics of the current state. Never allocates.
   virtual void update(const RobotModel& model, const KinematicsData& data) = 0;
+  /// Set tasks: the signed margin to the border of the safe set at the state of `data` (>= 0
+  /// inside; the error() update() would give), computed without changing the task (no
+  /// hysteresis step, no J): what a monitor evaluates between control steps. NaN for tasks
+  /// without a safe set. Never allocates.
+  virtual double margin(const RobotModel& model, const KinematicsData& data) const {
+    (void)model;
+    (void)data;
+    return std::numeric_limits<double>::quiet_NaN();
+  }
   /// Clears internal state (hysteresis). Targets and gains are kept.
   virtual void reset() {}
 

@@ -21,6 +21,7 @@ class ToolAxisTilt : public ScalarSetTask {
   const Eigen::Vector3d& direction() const { return direction_; }
   void setDirection(const Eigen::Vector3d& direction);
   void update(const RobotModel& model, const KinematicsData& data) override;
+  double measure(const RobotModel& model, const KinematicsData& data) const override;
 
  protected:
   ToolAxisTilt(std::string name, double max_angle, double activation, double deactivation, double rate, FrameRef frame,
