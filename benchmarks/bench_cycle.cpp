@@ -42,6 +42,7 @@ void runCycles(benchmark::State& state, bench::Problem p, const std::string& nam
 
 void BM_Flagship(benchmark::State& s) { runCycles(s, bench::flagship(), "flagship"); }
 void BM_Mobile10(benchmark::State& s) { runCycles(s, bench::mobile10(), "mobile10"); }
+void BM_Uvms(benchmark::State& s) { runCycles(s, bench::uvms(), "uvms"); }
 void BM_Mobile10PeerTasks(benchmark::State& s) { runCycles(s, bench::mobile10PeerTasks(), "mobile10_peer_tasks"); }
 void BM_ScaleDof(benchmark::State& s) {
   runCycles(s, bench::randomChain(static_cast<int>(s.range(0)), 3), "dof_" + std::to_string(s.range(0)));
@@ -52,6 +53,7 @@ void BM_ScaleTasks(benchmark::State& s) {
 
 BENCHMARK(BM_Flagship)->Iterations(50000);
 BENCHMARK(BM_Mobile10)->Iterations(50000);
+BENCHMARK(BM_Uvms)->Iterations(50000);
 BENCHMARK(BM_Mobile10PeerTasks)->Iterations(50000);
 BENCHMARK(BM_ScaleDof)->Arg(6)->Arg(10)->Arg(15)->Arg(20)->Arg(30)->Arg(40)->Arg(60)->Iterations(5000);
 BENCHMARK(BM_ScaleTasks)->Arg(1)->Arg(2)->Arg(4)->Arg(6)->Arg(8)->Arg(10)->Arg(12)->Iterations(5000);

@@ -124,10 +124,12 @@ def bench_kinstack(n):
     ctrl, robot, cycle = mobile10_cycle()
     sc = S.load(ROOT / "scenarios" / "flagship.toml")
     eta, q = sc.eta0, sc.q0
+    uvms = S.load(ROOT / "scenarios" / "uvms_intervention.toml")
     cycles = {
         "mobile10": cycle,
         "mobile10_peer_tasks": mobile10_cycle(peer_tasks=True)[2],
         "flagship": lambda: sc.controller.update(eta, q),
+        "uvms": lambda: uvms.controller.update(uvms.eta0, uvms.q0),
         "kinematics_only": lambda: robot.jacobian(ETA, Q),
     }
     rounds = {name: [] for name in cycles}
@@ -138,6 +140,7 @@ def bench_kinstack(n):
               | {"samples": sum(r["samples"] for r in rs), "rounds": ROUNDS}
               for name, rs in rounds.items()}
     result["mobile10_active_tasks"] = int(np.count_nonzero(ctrl.activations))
+    result["uvms_active_tasks"] = int(np.count_nonzero(uvms.controller.activations))
     return result
 
 

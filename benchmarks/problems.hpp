@@ -30,10 +30,51 @@ inline Problem flagship() {
   p.eta << 0.0, 0.0, 2.0, 0.05, -0.03, 0.0;
   p.q.resize(4);
   p.q << 0.0, 1.0, 1.7, 0.0;
+  auto hull = std::make_shared<Capsule>(0.35, Eigen::Vector3d(-0.4, 0, 0), Eigen::Vector3d(0.4, 0, 0),
+                                        tasks::FrameRef("girona500"), "hull");
+  auto rock = std::make_shared<Sphere>(0.4, std::nullopt, Eigen::Vector3d(3.0, 0.62, 2.43), "rock");
+  p.tasks.push_back(std::make_shared<tasks::Clearance>(hull, rock, 0.1, 0.2, 0.3));
   p.tasks.push_back(std::make_shared<tasks::Obstacle>(Eigen::Vector3d(3.0, 0.62, 2.43), 0.4, 0.55, 0.7, 0.3, true));
   for (int j = 0; j < 3; ++j) p.tasks.push_back(std::make_shared<tasks::JointLimit>(j, 0.05, 0.12, std::nullopt, std::nullopt, 0.5));
   p.tasks.push_back(std::make_shared<tasks::BaseHeading>(0.0, 0.3));
   p.tasks.push_back(std::make_shared<tasks::Position>(Eigen::Vector3d(5.26, 1.2, 2.8), 0.6));
+  return p;
+}
+
+// (3) uvms: scenarios/uvms_intervention.toml's stack (13 tasks: 3 joint limits, altitude,
+// attitude, 4 clearances, field of view, manipulability, position, heading) on the 6-DOF ROV with
+// its 4-joint arm (10 DOF), at the scenario's initial state, where 6 of the 13 are active.
+inline Problem uvms() {
+  using tasks::FrameRef;
+  Problem p;
+  p.model = std::make_shared<const RobotModel>(
+      RobotModel::fromUrdfFile(urdf("bluerov2_alpha.urdf"), "jaws", "", baseAxesFromPreset("floating")));
+  p.eta << 0.0, 0.0, 3.0, 0.0, 0.0, 0.0;
+  p.q.resize(4);
+  p.q << 0.0, 1.66, -1.66, 0.0;
+  auto capsule = [](double r, Eigen::Vector3d a, Eigen::Vector3d b, const char* link, const char* name) {
+    return std::make_shared<Capsule>(r, a, b, FrameRef(link), name);
+  };
+  auto hull_port = capsule(0.13, {-0.1, -0.16, 0}, {0.1, -0.16, 0}, "bluerov2", "hull_port");
+  auto hull_starboard = capsule(0.13, {-0.1, 0.16, 0}, {0.1, 0.16, 0}, "bluerov2", "hull_starboard");
+  auto forearm = capsule(0.025, {0, 0, 0}, {0.1628, 0, 0}, "alpha_link3", "forearm");
+  auto jaws = std::make_shared<Sphere>(0.03, FrameRef("jaws"), Eigen::Vector3d::Zero(), "jaws");
+  auto seabed = std::make_shared<Plane>(Eigen::Vector3d(0, 0, -1), -6.0, "seabed");
+  auto rock = std::make_shared<Sphere>(0.15, std::nullopt, Eigen::Vector3d(1.961, 0.345, 5.474), "rock");
+  auto wall = std::make_shared<Plane>(Eigen::Vector3d(0, -1, 0), -0.47, "wall");
+  auto wall_port = std::make_shared<Plane>(Eigen::Vector3d(0, 1, 0), -0.31, "wall_port");
+  const Eigen::Vector3d target(2.15, 0.15, 5.8);
+  for (int j = 0; j < 3; ++j) p.tasks.push_back(std::make_shared<tasks::JointLimit>(j, 0.25, 0.35, std::nullopt, std::nullopt, 0.3));
+  p.tasks.push_back(std::make_shared<tasks::Altitude>(0.45, 0.55, 0.7, 0.1, FrameRef::root(), Eigen::Vector3d::Zero(), seabed));
+  p.tasks.push_back(std::make_shared<tasks::HorizontalAttitude>(0.2, 0.12, 0.08, 0.1));
+  p.tasks.push_back(std::make_shared<tasks::Clearance>(hull_starboard, wall, 0.06, 0.1, 0.1));
+  p.tasks.push_back(std::make_shared<tasks::Clearance>(hull_port, wall_port, 0.06, 0.1, 0.1));
+  p.tasks.push_back(std::make_shared<tasks::Clearance>(forearm, rock, 0.06, 0.1, 0.1));
+  p.tasks.push_back(std::make_shared<tasks::Clearance>(jaws, rock, 0.06, 0.1, 0.1));
+  p.tasks.push_back(std::make_shared<tasks::FieldOfView>(FrameRef("camera"), Eigen::Vector3d::UnitZ(), target, 0.45, 0.25, 0.2, 0.1));
+  p.tasks.push_back(std::make_shared<tasks::Manipulability>(0.0008, 0.0012, 0.0016, 0.005));
+  p.tasks.push_back(std::make_shared<tasks::Position>(target, 0.5));
+  p.tasks.push_back(std::make_shared<tasks::BaseHeading>(0.0, 0.5));
   return p;
 }
 

@@ -130,17 +130,22 @@ def main(argv=None):
         "",
         "| problem | C++ median [us] | C++ p99 [us] | Python median [us] | Python p99 [us] |",
         "|---|---|---|---|---|",
-        f"| (1) flagship AUV (8 DOF, 6 tasks) | {cpp['flagship']['median_us']:.2f} | {cpp['flagship']['p99_us']:.2f} | "
+        f"| (1) flagship AUV (8 DOF, 7 tasks: hull clearance, tip obstacle, 3 joint limits, heading, position) | {cpp['flagship']['median_us']:.2f} | {cpp['flagship']['p99_us']:.2f} | "
         f"{k['flagship']['median_us']:.2f} | {k['flagship']['p99_us']:.2f} |",
         f"| (2) mobile10 (10 DOF, pose + 7 joint limits + obstacle) | {m_cpp['median_us']:.2f} | {m_cpp['p99_us']:.2f} | "
         f"{m_py['median_us']:.2f} | {m_py['p99_us']:.2f} |",
         f"| (2') mobile10 with the peers' tasks (pose + 7 joint limits) | {cpp['mobile10_peer_tasks']['median_us']:.2f} | "
         f"{cpp['mobile10_peer_tasks']['p99_us']:.2f} | {k['mobile10_peer_tasks']['median_us']:.2f} | {k['mobile10_peer_tasks']['p99_us']:.2f} |",
+        f"| (3) uvms intervention (10 DOF, 13 tasks: 3 joint limits, altitude, attitude, 4 clearances, camera view, "
+        f"manipulability, position, heading) | {cpp['uvms']['median_us']:.2f} | {cpp['uvms']['p99_us']:.2f} | "
+        f"{k['uvms']['median_us']:.2f} | {k['uvms']['p99_us']:.2f} |",
         f"| kinematics alone (mobile10, `robot.jacobian`) | | | {k['kinematics_only']['median_us']:.2f} | "
         f"{k['kinematics_only']['p99_us']:.2f} |",
         "",
         f"In problem (2), {k.get('mobile10_active_tasks', '?')} of the 9 tasks are active (the obstacle and the pose); the 7 joint-limit tasks",
-        "are evaluated every cycle and skipped by the recursion.",
+        "are evaluated every cycle and skipped by the recursion. In problem (3), "
+        f"{k.get('uvms_active_tasks', '?')} of the 13 are active (two joint limits, the port hull's clearance, the camera view, "
+        "the position and the heading), as at the start of `scenarios/uvms_intervention.toml`.",
         "",
         "## Peers on problem (2), same run",
         "",

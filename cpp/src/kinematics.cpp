@@ -87,10 +87,12 @@ void computeKinematicsUnchecked(const RobotModel& model, KinematicsData& data,
         p[i] += qk * n[i][2];
       }
     }
-    Eigen::Isometry3d& Tk = data.T_world_joint[k];
-    for (int i = 0; i < 3; ++i) {
-      Tk.translation()[i] = p[i];
-      for (int j = 0; j < 3; ++j) Tk.linear()(i, j) = r[i][j];
+    if (data.frames_enabled) {
+      Eigen::Isometry3d& Tk = data.T_world_joint[k];
+      for (int i = 0; i < 3; ++i) {
+        Tk.translation()[i] = p[i];
+        for (int j = 0; j < 3; ++j) Tk.linear()(i, j) = r[i][j];
+      }
     }
   }
   Eigen::Matrix3d R;
@@ -101,8 +103,7 @@ void computeKinematicsUnchecked(const RobotModel& model, KinematicsData& data,
   data.T_world_tip.linear() = R * model.alignedTip().linear();
 
   const std::size_t tip_frame = static_cast<std::size_t>(model.tipFrame());
-  data.T_world_frame[tip_frame] = data.T_world_tip;
-  for (std::size_t k = 0; k < tip_frame; ++k) {
+  for (std::size_t k = 0; data.frames_enabled && k < tip_frame; ++k) {
     if (!data.frame_needed[k]) continue;
     const int parent = model.frames()[k].parent_joint;
     const Eigen::Isometry3d& A = model.alignedFrame(static_cast<int>(k));
@@ -112,6 +113,8 @@ void computeKinematicsUnchecked(const RobotModel& model, KinematicsData& data,
     T.translation().noalias() = P.linear() * A.translation();
     T.translation() += P.translation();
   }
+
+  if (data.frames_enabled && data.frame_needed[tip_frame]) data.T_world_frame[tip_frame] = data.T_world_tip;
 
   // Columns of the virtual base joints (lecture 4, section 2.2): the rates of
   // yaw, pitch and roll turn the whole system about axes through the body

@@ -68,6 +68,7 @@ TaskPriority::TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, Cont
   }
   for (std::size_t i = 0; i < tasks_.size(); ++i) {
     for (const int f : tasks_[i]->usedFrames()) {
+      if (f == model_->tipFrame()) continue;  // the tip is always there, as T_world_tip
       data_.requireFrame(f);
       monitor_data_.requireFrame(f);
     }

@@ -71,6 +71,11 @@ def _run(args: argparse.Namespace) -> int:
     print(f"  min obstacle clearance:    {_fmt(s['min_obstacle_clearance'], ' m')}")
     print(f"  max joint-limit violation: {_fmt(s['max_joint_limit_violation'])}")
     print(f"  activation switches:       {s['activation_switches']}")
+    for pair, d in s.get("min_clearance", {}).items():
+        print(f"  min clearance {pair.removeprefix('clearance[').removesuffix(']')}: {_fmt(d, ' m')}")
+    for key, unit in (("min_altitude", " m"), ("max_tilt", " rad"), ("min_manipulability", ""), ("max_view_angle", " rad")):
+        if s.get(key) is not None:
+            print(f"  {key.replace('_', ' ') + ':':<27s}{_fmt(s[key], unit)}")
     print(f"  base path length:          {_fmt(s['base_path_length'], ' m')}")
     plots = "" if args.no_plots else " and plots (*.png" + ("" if args.no_animation else ", animation.gif") + ")"
     print(f"wrote {out}/summary.json, log.npz{plots}")

@@ -97,9 +97,30 @@ def plot_paths_top(log: Log, path: Path, title: str = "") -> Path:
     for c, r, a, _ in log.obstacles:
         ax.add_patch(plt.Circle(c[:2], r, color="r", alpha=0.3))
         ax.add_patch(plt.Circle(c[:2], a, color="r", fill=False, ls="--"))
+    pts = np.vstack([log.eta[:, :2], log.tip[:, :2]])
+    lo, hi = pts.min(axis=0) - 0.5, pts.max(axis=0) + 0.5
+    for s in log.world_shapes:
+        if s["type"] == "plane":
+            n, off = s["normal"], s["offset"]
+            if abs(n[2]) > 0.99:
+                continue  # horizontal (a seabed): nothing to draw from above
+            # the line n_x x + n_y y = off across the paths' box
+            d = np.array([-n[1], n[0]]) / np.hypot(n[0], n[1])
+            p0 = np.array(n[:2]) * off / (n[0] ** 2 + n[1] ** 2)
+            span = np.linalg.norm(hi - lo)
+            c = 0.5 * (lo + hi)
+            p0 = p0 + d * (d @ (c - p0))
+            ax.plot(*np.array([p0 - span * d, p0 + span * d]).T, color="0.35", lw=3, alpha=0.6)
+            ax.annotate(s["name"], p0, fontsize=7, color="0.3")
+        elif s["type"] == "sphere":
+            ax.add_patch(plt.Circle(s["a"][:2], s["radius"], color="saddlebrown", alpha=0.35))
+        else:
+            ax.plot(*np.array([s["a"][:2], s["b"][:2]]).T, color="saddlebrown", lw=4, alpha=0.5, solid_capstyle="round")
     if log.goals is not None:
         ax.plot(log.goals[:, 0], log.goals[:, 1], "k*", ms=10, label="goals")
-    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_title(f"{title}: paths from above".strip(": "))
@@ -116,6 +137,13 @@ def plot_paths_3d(log: Log, path: Path, title: str = "") -> Path:
     u, v = np.mgrid[0 : 2 * np.pi : 16j, 0 : np.pi : 8j]
     for c, r, _, _ in log.obstacles:
         ax.plot_wireframe(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v), c[2] + r * np.cos(v), color="r", lw=0.5)
+    for s in log.world_shapes:
+        if s["type"] == "sphere":
+            c, r = s["a"], s["radius"]
+            ax.plot_wireframe(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v), c[2] + r * np.cos(v),
+                              color="saddlebrown", lw=0.5)
+        elif s["type"] == "capsule":
+            ax.plot(*np.array([s["a"], s["b"]]).T, color="saddlebrown", lw=4, alpha=0.6)
     if log.goals is not None:
         ax.scatter(*log.goals.T, marker="*", s=80, color="k", label="goals")
     everything = np.vstack([log.eta[:, :3], log.tip] + [c + r * np.eye(3) for c, r, _, _ in log.obstacles]

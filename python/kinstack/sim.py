@@ -95,6 +95,9 @@ class Log:
     task_values: np.ndarray | None = None  # (steps, n_tasks)
     # For each ScalarSetTask: name -> (bound "lower"/"upper", limit, activation, deactivation).
     set_task_thresholds: dict = field(default_factory=dict)
+    # The world shapes the clearance and altitude tasks avoid, at the end of the run: dicts with
+    # name, type ("sphere", "capsule", "plane"), radius, a, b (centre / segment) or normal, offset.
+    world_shapes: list = field(default_factory=list)
     task_names: list[str] = field(default_factory=list)
     actuator_names: list[str] = field(default_factory=list)
     base_axes: list[str] = field(default_factory=list)
@@ -121,6 +124,27 @@ class Log:
             set_task_thresholds=np.array([[1.0 if b == "lower" else -1.0, lim, a, d] for b, lim, a, d in thresholds.values()]).reshape(-1, 4),
         )
         return path
+
+
+def _world_shapes(tasks) -> list:
+    from kinstack.tasks import Altitude, Clearance
+
+    seen, out = set(), []
+    for t in tasks:
+        shapes = [t.obstacle] if isinstance(t, Clearance) else [t.seabed] if isinstance(t, Altitude) else []
+        for s in shapes:
+            if s.frame is not None or id(s) in seen:
+                continue
+            seen.add(id(s))
+            d = {"name": s.name, "type": s.type, "radius": s.radius}
+            if s.type == "plane":
+                d |= {"normal": np.array(s.normal), "offset": s.offset}
+            elif s.type == "sphere":
+                d |= {"a": np.array(s.center), "b": np.array(s.center)}
+            else:
+                d |= {"a": np.array(s.a), "b": np.array(s.b)}
+            out.append(d)
+    return out
 
 
 def _progress(fraction: float, width: int = 30) -> None:
@@ -292,6 +316,7 @@ def simulate(
         task_margins=np.array(rec["tm"]).reshape(steps, n_tasks),
         task_values=np.array(rec["tv"]).reshape(steps, n_tasks),
         set_task_thresholds=set_thresholds,
+        world_shapes=_world_shapes(tasks),
         task_names=[x.name for x in tasks],
         actuator_names=list(base.actuator_names),
         base_axes=list(robot.base_axes),

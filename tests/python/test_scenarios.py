@@ -316,3 +316,22 @@ def test_scenario_whole_body_keys_are_checked(tmp_path):
         path.write_text(edit)
         with pytest.raises(S.ScenarioError, match=match):
             S.load(path)
+
+
+@pytest.mark.parametrize("name, body, pair", [("flagship", "hull", "clearance[hull|rock]"),
+                                              ("youbot", "elbow", "clearance[elbow|pipe]")])
+def test_whole_body_clearance_is_what_keeps_the_body_out(name, body, pair):
+    """The flagship's hull and the youBot's elbow: with the clearance task the body stays clear
+    and the task was active; without it (same stack otherwise) the body goes into the obstacle,
+    while the tip (protected before, or never threatened) would not tell."""
+    text = (ROOT / "scenarios" / f"{name}.toml").read_text()
+    log, summary = runner.run(S.loads(text, base_dir=ROOT / "scenarios"))
+    assert summary["min_clearance"][pair] > 0.0 and summary["set_tasks"][pair]["active_steps"] > 0
+    blocks = text.split("[[tasks]]")
+    without = S.loads("[[tasks]]".join(b for b in blocks if 'type = "clearance"' not in b), base_dir=ROOT / "scenarios")
+    log, _ = runner.run(without)
+    sc = S.loads(text, base_dir=ROOT / "scenarios")
+    probe = next(t for t in sc.tasks if t.name == pair)
+    watch = kinstack.TaskPriority(without.robot, [kinstack.tasks.Clearance(probe.body, probe.obstacle, 0.05, 0.1)])
+    worst = min(watch.margins(e, q)[0] for e, q in zip(log.eta, log.q))
+    assert worst < -0.02, f"{body} clearance without the task: {worst}"

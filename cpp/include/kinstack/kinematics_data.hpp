@@ -32,13 +32,23 @@ struct KinematicsData {
   /// joint axis along its z (the aligned frame of RobotModel::alignedJoints); frames carried by
   /// the joint hang from it.
   std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> T_world_joint;
-  /// Poses of the link frames (RobotModel::frames) in the world, computed in the same pass as
+  /// Poses of the link frames (RobotModel::frames) in the world (the tip's: T_world_tip, copied
+  /// here only when marked), computed in the same pass as
   /// the tip for the frames marked in frame_needed (a controller marks those its tasks use;
-  /// requireFrame marks one) and always for the tip; the others are left as they were.
+  /// requireFrame marks one); the others are left as they were.
   std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> T_world_frame;
   std::vector<char> frame_needed;
-  void requireFrame(int frame) { frame_needed.at(static_cast<std::size_t>(frame)) = 1; }
-  void requireAllFrames() { frame_needed.assign(frame_needed.size(), 1); }
+  /// Whether computeKinematics fills T_world_joint and the needed frames: off until a frame is
+  /// required, so that a controller of tip tasks only pays nothing for them.
+  bool frames_enabled = false;
+  void requireFrame(int frame) {
+    frame_needed.at(static_cast<std::size_t>(frame)) = 1;
+    frames_enabled = true;
+  }
+  void requireAllFrames() {
+    frame_needed.assign(frame_needed.size(), 1);
+    frames_enabled = true;
+  }
   /// cos and sin of each joint position (revolute joints), computed before the chain so that
   /// the chain itself makes no calls (a call would spill the rotation held in registers).
   Eigen::VectorXd cos_q, sin_q;

@@ -12,7 +12,7 @@ namespace kinstack {
 
 class Robot {
  public:
-  explicit Robot(RobotModelPtr model) : model_(std::move(model)), data_(*model_) {}
+  explicit Robot(RobotModelPtr model) : model_(std::move(model)), data_(*model_) { data_.requireAllFrames(); }
   explicit Robot(RobotModel model) : Robot(std::make_shared<const RobotModel>(std::move(model))) {}
 
   const RobotModel& model() const { return *model_; }

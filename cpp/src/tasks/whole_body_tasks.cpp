@@ -109,6 +109,7 @@ Clearance::Clearance(ShapePtr body, ShapePtr obstacle, double activation, double
 }
 
 void Clearance::onBind(const RobotModel& model) {
+  tip_frame_ = model.tipFrame();
   body_frame_ = useFrame(model, *body_->frame());
   obstacle_frame_ = obstacle_->onRobot() ? useFrame(model, *obstacle_->frame()) : -1;
   if (obstacle_frame_ >= 0 &&
@@ -131,7 +132,7 @@ WorldCore Clearance::core(const Shape& shape, int frame, const KinematicsData& d
   }
   c.kind = shape.type() == Shape::Type::Sphere ? WorldCore::Kind::Point : WorldCore::Kind::Segment;
   if (frame >= 0) {
-    const Eigen::Isometry3d& T = data.T_world_frame[static_cast<std::size_t>(frame)];
+    const Eigen::Isometry3d& T = frame == tip_frame_ ? data.T_world_tip : data.T_world_frame[static_cast<std::size_t>(frame)];
     c.a = T * shape.a();
     c.b = T * shape.b();
   } else {
