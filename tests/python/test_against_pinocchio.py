@@ -96,7 +96,7 @@ def _pin_frame_at(model, frame_name, point):
 
 
 @pytest.mark.parametrize("name", sorted(URDF_ROBOTS))
-@pytest.mark.parametrize("base", ["fixed", "planar", "girona500", "floating"])
+@pytest.mark.parametrize("base", BASE_PRESETS)
 def test_every_frame_pose_and_point_jacobian(name, base, rng):
     """Every link frame (frame_names): placement and LOCAL_WORLD_ALIGNED Jacobian at a point."""
     path, tip = URDF_ROBOTS[name]

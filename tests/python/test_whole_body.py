@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import kinstack
-from conftest import load, random_state
+from conftest import URDF_ROBOTS, load, random_state
 from kinstack import tasks as T
 
 H = 1e-6
@@ -51,8 +51,10 @@ def bent_state(robot, rng):
 
 
 # --- Jacobians against finite differences --------------------------------------------------
-def test_frame_jacobians_against_finite_differences(rov, rng):
-    for _ in range(5):
+@pytest.mark.parametrize("name", sorted(URDF_ROBOTS))
+def test_frame_jacobians_against_finite_differences(name, rng):
+    rov = load(name, "floating")
+    for _ in range(3):
         eta, q = random_state(rov, rng)
         zeta = rng.normal(size=rov.dof)
         ep, qp = rov.integrate(eta, q, zeta, H)
@@ -341,3 +343,95 @@ def test_clearances_builds_the_pairs(rov):
     kinstack.TaskPriority(rov, made)
     with pytest.raises(kinstack.InvalidArgumentError, match="must be kinstack shapes"):
         T.clearances(rov, [hull], [1.0], 0.1, 0.2)
+
+
+def test_continuous_mode_ramps_across_the_band():
+    """With switching="continuous" a one-row set task's activation is the smooth ramp: 1 at the
+    activation threshold, 0 at the deactivation threshold, in between inside the band."""
+    rov = kinstack.load_robot("bluerov2_alpha")
+    seabed = kinstack.Plane((0, 0, -1), -10.0)
+    alt = T.Altitude(1.0, 1.2, 1.6, seabed=seabed)
+    ctrl = kinstack.TaskPriority(rov, [alt], switching="continuous")
+    seen = []
+    for h in (2.0, 1.6, 1.5, 1.4, 1.3, 1.2, 1.1):
+        ctrl.update(np.array([0, 0, 10.0 - h, 0, 0, 0]), np.zeros(4))
+        seen.append(alt.activation)
+    assert seen[0] == 0 and seen[1] == pytest.approx(0, abs=1e-12) and seen[-1] == 1 and seen[-2] == pytest.approx(1)
+    assert all(0 < a < 1 for a in seen[2:5]) and seen[2] < seen[3] < seen[4]
+    tilt = T.ToolAxisTilt(0.5, 0.4, 0.3, axis=(0, 0, 1), direction=(0, 0, 1), frame="bluerov2")
+    ctrl = kinstack.TaskPriority(rov, [tilt], switching="continuous")
+    ctrl.update(np.array([0, 0, 5.0, 0.35, 0, 0]), np.zeros(4))
+    assert tilt.value == pytest.approx(0.35) and tilt.activation == pytest.approx(0.5)
+
+
+def test_every_whole_body_scenario_key_loads():
+    """Each whole-body task type of the scenario files builds the task it names."""
+    from kinstack import scenario as S
+
+    text = """
+robot = "bluerov2_alpha"
+[base]
+model = "thrusters"
+layout = "bluerov2_alpha"
+axes = ["yaw", "pitch", "roll", "x", "y", "z"]
+[initial]
+eta = [0.0, 0.0, 3.0, 0.0, 0.0, 0.0]
+q = [0.0, 0.8, -0.9, 0.0]
+[[bodies]]
+name = "jaws"
+link = "jaws"
+shape = "sphere"
+radius = 0.03
+[[obstacles]]
+name = "rock"
+shape = "capsule"
+radius = 0.1
+a = [2.0, -1.0, 4.0]
+b = [2.0, 1.0, 4.0]
+[[tasks]]
+type = "clearance"
+bodies = "all"
+obstacles = "all"
+activation = 0.05
+deactivation = 0.1
+[[tasks]]
+type = "tool_axis_tilt"
+frame = "jaws"
+axis = [1.0, 0.0, 0.0]
+direction = [0.0, 0.0, 1.0]
+max_angle = 1.5
+activation = 1.4
+deactivation = 1.3
+[[tasks]]
+type = "reach"
+target = [1.0, 0.0, 4.0]
+max_distance = 2.0
+activation = 1.8
+deactivation = 1.6
+[[tasks]]
+type = "axis_alignment"
+axis = [1.0, 0.0, 0.0]
+direction = [0.0, 0.0, 1.0]
+gain = 0.5
+[[tasks]]
+type = "orientation"
+frame = "bluerov2"
+target_rpy = [0.0, 0.0, 0.0]
+[[tasks]]
+type = "position"
+frame = "alpha_link3"
+point = [0.05, 0.0, 0.0]
+target = [0.5, 0.0, 3.3]
+[simulation]
+duration = 0.5
+"""
+    sc = S.loads(text)
+    kinds = [type(t).__name__ for t in sc.tasks]
+    assert kinds == ["Clearance", "ToolAxisTilt", "Reach", "AxisAlignment", "Orientation", "Position"]
+    assert sc.tasks[-1].frame == "alpha_link3" and sc.tasks[4].name == "orientation[bluerov2]"
+    from kinstack import runner
+
+    log, summary = runner.run(sc)
+    assert np.isfinite(log.zeta).all() and summary["min_clearance"]["clearance[jaws|rock]"] > 0
+    with pytest.raises(S.ScenarioError, match=r"tasks\[5\].target: a position task on a frame other than the tip needs a target"):
+        S.loads(text.replace("target = [0.5, 0.0, 3.3]\n", ""))

@@ -24,6 +24,7 @@
 #include "kinstack/tasks/field_of_view.hpp"
 #include "kinstack/tasks/frame_point.hpp"
 #include "kinstack/tasks/frame_ref.hpp"
+#include "kinstack/tasks/horizontal_attitude.hpp"
 #include "kinstack/tasks/manipulability.hpp"
 #include "kinstack/tasks/reach.hpp"
 #include "kinstack/tasks/scalar_set_task.hpp"

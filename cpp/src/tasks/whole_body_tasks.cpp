@@ -10,6 +10,7 @@
 #include "kinstack/tasks/axis_alignment.hpp"
 #include "kinstack/tasks/clearance.hpp"
 #include "kinstack/tasks/field_of_view.hpp"
+#include "kinstack/tasks/horizontal_attitude.hpp"
 #include "kinstack/tasks/manipulability.hpp"
 #include "kinstack/tasks/reach.hpp"
 #include "kinstack/tasks/tool_axis_tilt.hpp"

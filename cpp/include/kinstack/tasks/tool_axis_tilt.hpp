@@ -31,17 +31,5 @@ class ToolAxisTilt : public ScalarSetTask {
   Eigen::Vector3d axis_, direction_;
 };
 
-/// The vehicle's tilt: the angle between the body z axis and the world vertical (+z) [rad], kept
-/// at most `max_tilt` (a ToolAxisTilt on the root link). Only for bases whose roll and pitch
-/// are controlled (the angle does not depend on yaw or on linear motion); InvalidArgument
-/// naming the base axes otherwise.
-class HorizontalAttitude : public ToolAxisTilt {
- public:
-  HorizontalAttitude(double max_tilt, double activation, double deactivation, double rate = 1.0);
-
- private:
-  void onBind(const RobotModel& model) override;
-};
-
 }  // namespace tasks
 }  // namespace kinstack
