@@ -12,3 +12,31 @@ cmake --build build/asan -j "$JOBS" >/dev/null
 export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 (cd build/asan && ctest --output-on-failure -j "$JOBS")
+
+# The fuzz targets on their seeds (urdf/, scenarios/, tests/fuzz/seeds/) and 2,000 structure-aware
+# mutants each, against the Python extension built with the same sanitizers and loaded into an
+# uninstrumented Python with the sanitizer runtimes preloaded. tests/fuzz/replay.py drives them
+# without libFuzzer, whose coverage hooks GCC's ASan runtime takes over (the coverage-guided runs
+# are in the test suite). CPython keeps objects to the end on purpose, so leak detection is off
+# here (it stays on for ctest above).
+echo "[sanitize] fuzz targets on their seeds and mutants, extension built with -fsanitize=address,undefined"
+PY="$ROOT/.venv/bin/python"
+cmake -S . -B build/asan-python -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKINSTACK_SANITIZE=ON -DKINSTACK_BUILD_PYTHON=ON \
+  -DPython_EXECUTABLE="$PY" -Dpybind11_DIR="$("$PY" -m pybind11 --cmakedir)" >/dev/null
+cmake --build build/asan-python -j "$JOBS" --target _core >/dev/null 2>&1
+STAGE="$ROOT/build/asan-python/stage"
+rm -rf "$STAGE" && mkdir -p "$STAGE/kinstack/urdf" "$STAGE/kinstack/scenarios"
+cp -r python/kinstack/. "$STAGE/kinstack/"
+cp urdf/*.urdf "$STAGE/kinstack/urdf/" && cp scenarios/*.toml "$STAGE/kinstack/scenarios/"
+cp build/asan-python/cpp/bindings/_core*.so "$STAGE/kinstack/"
+RUNTIMES="$(g++ -print-file-name=libasan.so):$(g++ -print-file-name=libubsan.so)"
+asan_python() {
+  LD_PRELOAD="$RUNTIMES" PYTHONPATH="$STAGE" ASAN_OPTIONS="detect_leaks=0:halt_on_error=1:strict_string_checks=1" "$PY" "$@"
+}
+asan_python -c "import kinstack._core as c, sys; assert c.__file__.startswith(sys.argv[1]), c.__file__" "$STAGE"
+for target in urdf scenario; do
+  CORPUS="$(mktemp -d)"
+  if [[ $target == urdf ]]; then cp urdf/*.urdf tests/fuzz/seeds/*.urdf "$CORPUS/"; else cp scenarios/*.toml tests/fuzz/seeds/*.toml "$CORPUS/"; fi
+  asan_python tests/fuzz/replay.py "tests/fuzz/fuzz_$target.py" "$CORPUS" --runs 2000 --seed 1 2>&1 | grep -v "^INFO: Instrumenting"
+  rm -rf "$CORPUS"
+done

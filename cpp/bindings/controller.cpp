@@ -191,6 +191,29 @@ Returns:
 
 }  // namespace
 
+// A custom task written in Python is kept alive by the controller's C++ shared_ptr (pybind11's
+// trampoline life support holds one reference to the Python object for all the C++ copies).
+// When that task refers back to its controller (self.ctrl = ...), the cycle runs through C++,
+// where Python's garbage collector cannot see it: the controller takes part in GC and reports
+// the references its tasks' life support holds, so such cycles are collected.
+static void controllerTakesPartInGc(PyHeapTypeObject* heap_type) {
+  auto* type = &heap_type->ht_type;
+  type->tp_flags |= Py_TPFLAGS_HAVE_GC;
+  type->tp_traverse = [](PyObject* self, visitproc visit, void* arg) -> int {
+    Py_VISIT(Py_TYPE(self));
+    if (!py::detail::is_holder_constructed(self)) return 0;
+    const auto& ctrl = py::cast<const TaskPriority&>(py::handle(self));
+    for (const auto& task : ctrl.tasks()) {
+      if (const auto* life = std::get_deleter<py::detail::smart_holder_type_caster_support::shared_ptr_trampoline_self_life_support>(task)) {
+        Py_VISIT(life->self);
+      }
+    }
+    return 0;
+  };
+  // Nothing to clear here: the cycle breaks where the task's own attributes are cleared.
+  type->tp_clear = [](PyObject*) -> int { return 0; };
+}
+
 void bindController(py::module_& m) {
 
   m.def("solve", &solveStack, py::arg("tasks"), py::arg("damping") = 0.0, py::arg("tolerance") = 1e-6, R"doc(
@@ -240,7 +263,7 @@ Attributes:
         return "LevelReport('" + v.name + "', " + buf;
       });
 
-  py::classh<TaskPriority>(m, "TaskPriority", R"doc(
+  py::classh<TaskPriority>(m, "TaskPriority", py::custom_type_setup(&controllerTakesPartInGc), R"doc(
 Task-priority controller of a robot.
 
 Args:

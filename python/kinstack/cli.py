@@ -63,7 +63,7 @@ def _run(args: argparse.Namespace) -> int:
     steps = (args.duration or sc.duration) * sc.control_rate
     progress = args.progress if args.progress is not None else (sys.stderr.isatty() and steps > 1000)
     print(f"running {sc.name}" + (f": {sc.description}" if sc.description else ""))
-    _, s = runner.run(sc, out_dir=out, duration=args.duration, progress=progress, plots=not args.no_plots,
+    _, s = runner.run(sc, out_dir=out, duration=args.duration, progress=progress, plots=not args.no_plots, stream=args.stream,
                       animation=not args.no_animation)
     print(f"  converged:                 {s['converged']} (tolerance {sc.tolerance} m)")
     print(f"  time to converge:          {_fmt(s['time_to_converge'], ' s')}")
@@ -78,7 +78,7 @@ def _run(args: argparse.Namespace) -> int:
             print(f"  {key.replace('_', ' ') + ':':<27s}{_fmt(s[key], unit)}")
     print(f"  base path length:          {_fmt(s['base_path_length'], ' m')}")
     plots = "" if args.no_plots else " and plots (*.png" + ("" if args.no_animation else ", animation.gif") + ")"
-    print(f"wrote {out}/summary.json, log.npz{plots}")
+    print(f"wrote {out}/summary.json, {'log/*.npy' if args.stream else 'log.npz'}{plots}")
     for p in s["problems"]:
         print(f"  PROBLEM: {p}")
     return 1 if s["problems"] else 0
@@ -111,6 +111,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--duration", type=float, help="override the simulated time [s]")
     run.add_argument("--no-plots", action="store_true", help="write summary.json and log.npz only")
     run.add_argument("--no-animation", action="store_true", help="skip the animated GIF")
+    run.add_argument("--stream", action="store_true",
+                     help="write the time series to OUT/log/*.npy as the run goes (bounded memory for long runs)")
     run.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                      help="progress bar (default: on for long runs on a terminal)")
     run.set_defaults(func=_run)

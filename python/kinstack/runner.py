@@ -120,21 +120,29 @@ def check_expectations(summary: dict, sc: S.Scenario) -> list[str]:
 
 
 def run(scenario, out_dir=None, duration: float | None = None, progress: bool = False, plots: bool = True,
-        animation: bool = True) -> tuple[Log, dict]:
+        animation: bool = True, stream: bool = False) -> tuple[Log, dict]:
     """Loads (if given a path or name), simulates and, with ``out_dir``, writes summary.json,
-    log.npz and the plots. ``duration`` [s] shortens the run."""
+    log.npz and the plots. ``duration`` [s] shortens the run. ``stream`` (with ``out_dir``)
+    writes the time series to ``out_dir/log/*.npy`` while the run goes instead of keeping them
+    in memory and writing log.npz (for long runs; read them with ``kinstack.sim.open_stream``)."""
     sc = scenario if isinstance(scenario, S.Scenario) else S.load(scenario)
     if duration is not None:
         sc.duration = float(duration)
+    if stream and out_dir is None:
+        from kinstack._core import InvalidArgumentError
+
+        raise InvalidArgumentError("run(stream=True) needs out_dir: the time series are written there")
     log = simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, sc.duration, sc.control_rate, sc.plant_rate,
                    goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance,
-                   events=[(t, f) for t, f, _ in sc.events], progress=progress)
+                   events=[(t, f) for t, f, _ in sc.events], progress=progress,
+                   stream=Path(out_dir) / "log" if stream else None)
     summary = summarize(log, sc)
     summary["problems"] = check_expectations(summary, sc)
     if out_dir is not None:
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        log.save(out / "log.npz")
+        if not stream:
+            log.save(out / "log.npz")
         if plots:
             from kinstack import plots as P
 

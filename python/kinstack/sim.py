@@ -147,6 +147,49 @@ def _world_shapes(tasks) -> list:
     return out
 
 
+class _Recorder:
+    """One row per control step of each time series, in arrays sized once for the whole run:
+    in memory, or, with `folder`, as .npy files mapped from disk (np.lib.format.open_memmap),
+    so that a long run's memory stays bounded (the operating system writes the pages out)."""
+
+    def __init__(self, steps: int, folder: Path | None):
+        self.steps, self.folder, self.arrays = steps, folder, {}
+        if folder is not None:
+            folder.mkdir(parents=True, exist_ok=True)
+
+    def _make(self, name, tail, dtype):
+        shape = (self.steps, *tail)
+        if self.folder is None:
+            return np.zeros(shape, dtype=dtype)
+        return np.lib.format.open_memmap(self.folder / f"{name}.npy", mode="w+", dtype=dtype, shape=shape)
+
+    def put(self, name: str, k: int, value, dtype=float):
+        a = self.arrays.get(name)
+        if a is None:
+            a = self.arrays[name] = self._make(name, np.shape(value), dtype)
+        a[k] = value
+
+    def get(self, name: str, tail=(), dtype=float) -> np.ndarray:
+        if name not in self.arrays:  # a series with no columns (no obstacles, a fixed base)
+            self.arrays[name] = self._make(name, tail, dtype)
+        a = self.arrays[name]
+        if isinstance(a, np.memmap):
+            a.flush()
+        return a
+
+
+def open_stream(folder) -> dict:
+    """The time series a run streamed to `folder` (``simulate(..., stream=folder)``), as
+    read-only arrays mapped from disk, with ``meta.json``'s names under ``"meta"``."""
+    import json
+
+    folder = Path(folder)
+    out = {p.stem: np.load(p, mmap_mode="r") for p in sorted(folder.glob("*.npy"))}
+    meta = folder / "meta.json"
+    out["meta"] = json.loads(meta.read_text()) if meta.exists() else {}
+    return out
+
+
 def _progress(fraction: float, width: int = 30) -> None:
     filled = int(round(fraction * width))
     sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {100 * fraction:5.1f}%")
@@ -171,6 +214,7 @@ def simulate(
     on_control: Callable | None = None,
     progress: bool = False,
     step: Callable | None = None,
+    stream=None,
 ) -> Log:
     """Runs the closed loop and returns the :class:`Log`.
 
@@ -189,6 +233,10 @@ def simulate(
         progress: print a progress bar on stderr.
         step: what runs at each control step, ``callable(eta, q) -> zeta`` (default
             ``controller.update``; e.g. a :class:`kinstack.MultiRateScheduler`'s ``step``).
+        stream: a folder: every time series is written there as it runs (one ``.npy`` per
+            series, mapped from disk, plus ``meta.json``), so that a long run's memory stays
+            bounded; the returned log's arrays are those files (read them later with
+            :func:`open_stream`). Default: in memory.
     """
     base = base or FixedBase()
     base.check_axes(robot.base_axes)
@@ -230,11 +278,7 @@ def simulate(
     base.reset()
     controller.reset()
 
-    rec = {
-        k: []
-        for k in ("t", "eta", "q", "zeta", "u", "err", "act", "tip", "clr", "margin", "goal", "gi", "rank", "res", "sv", "def",
-                  "tm", "tv")
-    }
+    rec = _Recorder(steps, Path(stream) if stream is not None else None)
     dof = robot.dof
     hold = 0.0
     for k in range(steps):
@@ -245,14 +289,14 @@ def simulate(
         u = base.command(zeta[:nb], eta)
         tip = robot.ee_pose(eta, q)[:3, 3]
         goal_err = np.linalg.norm(goal_task.error[:3]) if goal_task is not None else math.nan
-        rec["t"].append(t)
-        rec["eta"].append(eta.copy())
-        rec["q"].append(q.copy())
-        rec["zeta"].append(zeta)
-        rec["u"].append(np.asarray(u, dtype=float))
-        rec["err"].append([np.linalg.norm(x.error) if isinstance(x, EqualityTask) else math.nan for x in tasks])
-        rec["act"].append(controller.activations)
-        rec["tip"].append(tip)
+        rec.put("t", k, t)
+        rec.put("eta", k, eta)
+        rec.put("q", k, q)
+        rec.put("zeta", k, zeta)
+        rec.put("actuators", k, np.asarray(u, dtype=float))
+        rec.put("task_errors", k, [np.linalg.norm(x.error) if isinstance(x, EqualityTask) else math.nan for x in tasks])
+        rec.put("activations", k, controller.activations)
+        rec.put("tip", k, tip)
         # Safety figures: the worst over this control step and the plant sub-steps that follow.
         centers = [(np.asarray(o.center), o.radius) for o in obstacles]
         clr = np.array([np.linalg.norm(tip - c) - r for c, r in centers])
@@ -261,14 +305,14 @@ def simulate(
         values = np.full(len(tasks), math.nan)
         for i in scalar:
             values[i] = tasks[i].value
-        rec["tv"].append(values)
-        rec["goal"].append(goal_err)
-        rec["gi"].append(goal_index)
+        rec.put("task_values", k, values)
+        rec.put("goal_error", k, goal_err)
+        rec.put("goal_index", k, goal_index, int)
         report = controller.report()
-        rec["rank"].append([r.rank for r in report])
-        rec["res"].append([r.residual for r in report])
-        rec["sv"].append([r.min_singular_value for r in report])
-        rec["def"].append([r.active and r.method != "skipped" and r.rank < min(r.rows, dof) for r in report])
+        rec.put("task_ranks", k, [r.rank for r in report], int)
+        rec.put("task_residuals", k, [r.residual for r in report])
+        rec.put("task_min_singular_values", k, [r.min_singular_value for r in report])
+        rec.put("task_deficient", k, [r.active and r.method != "skipped" and r.rank < min(r.rows, dof) for r in report], bool)
         if on_control is not None:
             on_control(t, eta, q, zeta)
         if goal_task is not None and goal_index + 1 < len(goals):
@@ -289,32 +333,32 @@ def simulate(
             if centers:
                 p = robot.ee_pose(eta, q)[:3, 3]
                 clr = np.minimum(clr, [np.linalg.norm(p - c) - r for c, r in centers])
-        rec["clr"].append(clr)
-        rec["margin"].append(margin)
-        rec["tm"].append(task_margin if any_set else np.full(len(tasks), math.nan))
+        rec.put("clearances", k, clr)
+        rec.put("limit_margins", k, margin)
+        rec.put("task_margins", k, task_margin if any_set else np.full(len(tasks), math.nan))
         if progress and (k % max(1, steps // 100) == 0 or k == steps - 1):
             _progress((k + 1) / steps)
 
     n_tasks = len(tasks)
-    return Log(
-        t=np.array(rec["t"]),
-        eta=np.array(rec["eta"]),
-        q=np.array(rec["q"]).reshape(steps, robot.n_joints),
-        zeta=np.array(rec["zeta"]),
-        actuators=np.array(rec["u"]).reshape(steps, -1),
-        task_errors=np.array(rec["err"]).reshape(steps, n_tasks),
-        activations=np.array(rec["act"]).reshape(steps, n_tasks),
-        tip=np.array(rec["tip"]),
-        clearances=np.array(rec["clr"]).reshape(steps, len(obstacles)),
-        limit_margins=np.array(rec["margin"]).reshape(steps, robot.n_joints),
-        goal_error=np.array(rec["goal"]),
-        goal_index=np.array(rec["gi"]),
-        task_ranks=np.array(rec["rank"], dtype=int).reshape(steps, n_tasks),
-        task_residuals=np.array(rec["res"]).reshape(steps, n_tasks),
-        task_min_singular_values=np.array(rec["sv"]).reshape(steps, n_tasks),
-        task_deficient=np.array(rec["def"], dtype=bool).reshape(steps, n_tasks),
-        task_margins=np.array(rec["tm"]).reshape(steps, n_tasks),
-        task_values=np.array(rec["tv"]).reshape(steps, n_tasks),
+    log = Log(
+        t=rec.get("t"),
+        eta=rec.get("eta", (6,)),
+        q=rec.get("q", (robot.n_joints,)),
+        zeta=rec.get("zeta", (dof,)),
+        actuators=rec.get("actuators", (0,)),
+        task_errors=rec.get("task_errors", (n_tasks,)),
+        activations=rec.get("activations", (n_tasks,)),
+        tip=rec.get("tip", (3,)),
+        clearances=rec.get("clearances", (len(obstacles),)),
+        limit_margins=rec.get("limit_margins", (robot.n_joints,)),
+        goal_error=rec.get("goal_error"),
+        goal_index=rec.get("goal_index", (), int),
+        task_ranks=rec.get("task_ranks", (n_tasks,), int),
+        task_residuals=rec.get("task_residuals", (n_tasks,)),
+        task_min_singular_values=rec.get("task_min_singular_values", (n_tasks,)),
+        task_deficient=rec.get("task_deficient", (n_tasks,), bool),
+        task_margins=rec.get("task_margins", (n_tasks,)),
+        task_values=rec.get("task_values", (n_tasks,)),
         set_task_thresholds=set_thresholds,
         world_shapes=_world_shapes(tasks),
         task_names=[x.name for x in tasks],
@@ -326,3 +370,9 @@ def simulate(
         limit_thresholds=thresholds,
         goals=np.array(goals) if goals else None,
     )
+    if stream is not None:
+        import json
+
+        meta = {k: v for k, v in log.__dict__.items() if k in ("task_names", "actuator_names", "base_axes", "joint_names")}
+        (Path(stream) / "meta.json").write_text(json.dumps(meta, indent=1) + "\n")
+    return log

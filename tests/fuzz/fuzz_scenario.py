@@ -22,7 +22,13 @@ with atheris.instrument_imports():
 def one_input(data: bytes) -> None:
     text = data.decode("utf-8", errors="replace")
     try:
-        scenario.loads(text, source="<fuzz>")
+        sc = scenario.loads(text, source="<fuzz>")
+    except kinstack.Error:
+        return
+    # What loads also runs: one cycle of its controller and the margins of its set tasks.
+    try:
+        sc.controller.update(sc.eta0, sc.q0)
+        sc.controller.margins(sc.eta0, sc.q0)
     except kinstack.Error:
         pass
 

@@ -408,3 +408,45 @@ def test_none_and_scalar_states_are_named(auv):
         ctrl.update(None, Q0)
     with pytest.raises(kinstack.ShapeError, match=r"eta: expected shape \(6,\), received a single number"):
         ctrl.update(np.float64(1.0), Q0)
+
+
+class _BackReference(kinstack.tasks.Task):
+    """A custom task that refers to its own controller (the cycle runs through C++)."""
+
+    def __init__(self, dof):
+        super().__init__(dim=1, name="back")
+        self.dof = dof
+
+    def compute(self, state):
+        J = np.zeros((1, self.dof))
+        J[0, -1] = 1.0
+        return J, np.array([0.1]), 1.0
+
+
+def test_a_custom_task_that_refers_to_its_controller_is_collected():
+    import gc
+    import weakref
+
+    robot = kinstack.load_robot("girona500_arm")
+    refs = []
+    for _ in range(300):
+        task = _BackReference(robot.dof)
+        ctrl = kinstack.TaskPriority(robot, [task, kinstack.tasks.Position([1.0, 0.0, 0.0])])
+        task.ctrl = ctrl
+        ctrl.update(np.zeros(6), np.zeros(4))
+        refs.append(weakref.ref(task))
+        del task, ctrl
+    gc.collect()
+    assert sum(r() is not None for r in refs) == 0
+    # A controller still in use keeps its task, cycle or not: the collector frees nothing in use.
+    kept = []
+    for _ in range(50):
+        task = _BackReference(robot.dof)
+        ctrl = kinstack.TaskPriority(robot, [task])
+        task.ctrl = ctrl
+        kept.append(ctrl)
+        del task, ctrl
+    gc.collect()
+    for ctrl in kept:
+        assert ctrl.update(np.zeros(6), np.zeros(4))[-1] == pytest.approx(0.1)
+        assert ctrl.tasks[0].ctrl is ctrl

@@ -86,3 +86,33 @@ def test_log_saves_to_npz(tmp_path):
     np.testing.assert_array_equal(data["eta"], log.eta)
     assert list(data["task_names"]) == log.task_names
     assert data["limit_margins"].shape == (100, 4)
+
+
+def test_a_streamed_log_equals_the_in_memory_one_and_stays_on_disk(tmp_path):
+    """simulate(stream=folder): the same numbers, as .npy files mapped from disk (the memory of a
+    long run stays bounded); the CLI's --stream writes them under OUT/log."""
+    import subprocess
+    import sys
+
+    from kinstack import scenario as S
+    from kinstack.sim import open_stream, simulate
+
+    def run(stream=None):
+        sc = S.load("uvms_intervention")
+        return simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, 2.0, sc.control_rate, sc.plant_rate,
+                        goal_task=sc.goal_task, goals=sc.goals, stream=stream)
+
+    memory, disk = run(), run(tmp_path / "log")
+    assert isinstance(disk.eta, np.memmap) and not isinstance(memory.eta, np.memmap)
+    for name, value in memory.__dict__.items():
+        if isinstance(value, np.ndarray):
+            np.testing.assert_array_equal(getattr(disk, name), value, err_msg=name)
+    stored = open_stream(tmp_path / "log")
+    np.testing.assert_array_equal(stored["task_margins"], memory.task_margins)
+    assert stored["meta"]["task_names"] == memory.task_names
+    out = tmp_path / "cli"
+    proc = subprocess.run([sys.executable, "-m", "kinstack.cli", "run", "obstacle", "--out", str(out), "--stream",
+                           "--no-plots", "--duration", "1.0"], capture_output=True, text=True)
+    assert "wrote" in proc.stdout and "log/*.npy" in proc.stdout, proc.stderr  # (1 s is too short to converge)
+    assert (out / "log" / "eta.npy").exists() and not (out / "log.npz").exists()
+    assert open_stream(out / "log")["eta"].shape == (int(round(1.0 * S.load("obstacle").control_rate)), 6)
