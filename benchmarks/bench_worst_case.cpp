@@ -95,10 +95,11 @@ Placed placed(const std::vector<double>& depth, double obstacle_distance) {
 
 int main(int argc, char** argv) {
   long cycles = 1000000;
-  std::string json;
+  std::string json, only;  // --case NAME: time that case alone (for profiling)
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--cycles") == 0 && i + 1 < argc) cycles = std::atol(argv[++i]);
     if (std::strcmp(argv[i], "--json") == 0 && i + 1 < argc) json = argv[++i];
+    if (std::strcmp(argv[i], "--case") == 0 && i + 1 < argc) only = argv[++i];
   }
   std::vector<Case> cases;
   // Joint-limit band: activation 0.1, deactivation 0.2 from the limit; obstacle band 0.35-0.45 [m].
@@ -147,6 +148,9 @@ int main(int argc, char** argv) {
   // Rounds over every case in turn, so that load from elsewhere on the machine spreads evenly.
   const int rounds = 20;
   Eigen::VectorXd zeta(10);
+  if (!only.empty()) {
+    cases.erase(std::remove_if(cases.begin(), cases.end(), [&](const Case& c) { return c.name != only; }), cases.end());
+  }
   for (auto& c : cases) c.t.reserve(static_cast<std::size_t>(cycles));
   for (int r = 0; r < rounds; ++r) {
     for (auto& c : cases) run(c, cycles / rounds, zeta);
