@@ -253,7 +253,7 @@ def _base(ctx: _Ctx, spec) -> B.BaseModel:
         ctx.fail("base", str(e))
 
 
-def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray, bodies=None, obstacles=None):
+def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray, bodies=None, obstacles=None, state0=None):
     key = f"tasks[{i}]"
     if not isinstance(spec, dict):
         ctx.fail(key, "expected a table")
@@ -317,7 +317,10 @@ def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray, bodies=None, 
     elif kind == "orientation":
         made.append(T.Orientation(rot("target_rpy"), gain, frame=frame_ref("frame")))
     elif kind == "pose":
+        # Default orientation: the controlled frame's at the initial state (the tip's by default).
         M = np.eye(4)
+        if state0 is not None:
+            M = np.array(robot.frame_pose(*state0, frame_ref("frame")) if "frame" in spec else robot.ee_pose(*state0))
         if "target" not in spec and ("frame" in spec or "point" in spec):
             ctx.fail(f"{key}.target", "a pose task on a frame other than the tip needs a target")
         M[:3, 3] = vec("target", tip0)
@@ -479,7 +482,7 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
     stack = []
     for i, spec in enumerate(data["tasks"]):
         try:
-            stack += _task(ctx, spec, i, robot, tip0, bodies, obstacles)
+            stack += _task(ctx, spec, i, robot, tip0, bodies, obstacles, (eta0, q0))
         except ScenarioError:
             raise
         except Error as e:
@@ -492,12 +495,22 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
     goals = []
     for i, g in enumerate(data.get("goals", [])):
         k = f"goals[{i}]"
-        ctx.table(g, k, {"position": False, "offset": False})
+        ctx.table(g, k, {"position": False, "offset": False, "rpy": False})
         if ("position" in g) == ("offset" in g):
             ctx.fail(k, "give exactly one of 'position' (world [m]) or 'offset' (from the initial tip [m])")
-        goals.append(ctx.vector(g["position"], k + ".position", 3) if "position" in g else tip0 + ctx.vector(g["offset"], k + ".offset", 3))
+        p = ctx.vector(g["position"], k + ".position", 3) if "position" in g else tip0 + ctx.vector(g["offset"], k + ".offset", 3)
+        if "rpy" in g:  # a pose goal: for a pose task, the orientation as well
+            from kinstack.sim import rotation_rpy
+
+            M = np.eye(4)
+            M[:3, :3] = rotation_rpy(*ctx.vector(g["rpy"], k + ".rpy", 3))
+            M[:3, 3] = p
+            p = M
+        goals.append(p)
     if goals and goal_task is None:
         ctx.fail("goals", "goals need a position or pose task in the stack")
+    if any(np.shape(g) == (4, 4) for g in goals) and not isinstance(goal_task, T.Pose):
+        ctx.fail("goals", "a goal with rpy needs a pose task to follow it (the last position/pose task is a position task)")
 
     c = ctx.table(data.get("controller", {}), "controller",
                   {"damping": False, "max_velocity": False, "tolerance": False, "switching": False})

@@ -126,6 +126,27 @@ class Log:
         return path
 
 
+def _goal(g) -> np.ndarray:
+    g = np.asarray(g, dtype=float)
+    if g.shape not in ((3,), (4, 4)) or not np.isfinite(g).all():
+        raise InvalidArgumentError(f"goals: each goal is a finite (3,) position [m] or (4, 4) pose, received shape {g.shape}")
+    return g
+
+
+def _set_goal(task, goal: np.ndarray) -> None:
+    """A goal for a Position task (its position) or a Pose task: a (3,) goal moves the target's
+    position and keeps its orientation, a (4, 4) goal sets both."""
+    from kinstack.tasks import Pose
+
+    if isinstance(task, Pose):
+        target = goal if goal.shape == (4, 4) else np.array(task.target)
+        if goal.shape == (3,):
+            target[:3, 3] = goal
+        task.target = target
+    else:
+        task.target = goal[:3, 3] if goal.shape == (4, 4) else goal
+
+
 def _world_shapes(tasks) -> list:
     from kinstack.tasks import Altitude, Clearance
 
@@ -226,7 +247,8 @@ def simulate(
         control_rate, plant_rate: [Hz]; plant_rate must be an integer multiple of control_rate, at
             most 1000 times it; at most 1e7 control steps and 1e8 plant steps in all.
         goal_task: the Position or Pose task whose target follows ``goals``.
-        goals: sequence of (3,) positions [m]; the next one is set once the goal task's
+        goals: sequence of (3,) positions [m] or (4, 4) poses (a Pose task takes the orientation
+            too; a (3,) goal keeps its orientation); the next one is set once the goal task's
             position error stays below ``goal_tolerance`` [m] for 0.5 s.
         events: sequence of ``(time [s], callable(robot, controller, base))`` run once.
         on_control: optional ``callable(t, eta, q, zeta)`` after each control step.
@@ -270,10 +292,10 @@ def simulate(
     set_thresholds = {tasks[i].name: (tasks[i].bound, tasks[i].limit, tasks[i].activation_threshold,
                                       tasks[i].deactivation_threshold) for i in scalar}
     any_set = any(t.kind == "set" for t in tasks)
-    goals = [np.asarray(g, dtype=float) for g in (goals or [])]
+    goals = [_goal(g) for g in (goals or [])]
     goal_index = 0
     if goal_task is not None and goals:
-        goal_task.target = goals[0]
+        _set_goal(goal_task, goals[0])
     pending = sorted(events, key=lambda e: e[0])
     base.reset()
     controller.reset()
@@ -319,7 +341,7 @@ def simulate(
             hold = hold + 1.0 / control_rate if goal_err < goal_tolerance else 0.0
             if hold >= 0.5:
                 goal_index += 1
-                goal_task.target = goals[goal_index]
+                _set_goal(goal_task, goals[goal_index])
                 hold = 0.0
         qdot = zeta[nb:]
         for _ in range(sub):
@@ -368,7 +390,7 @@ def simulate(
         obstacles=[(np.array(o.center), o.radius, o.activation_distance, o.deactivation_distance) for o in obstacles],
         joint_limits=np.array(lim),
         limit_thresholds=thresholds,
-        goals=np.array(goals) if goals else None,
+        goals=np.array([g[:3, 3] if g.shape == (4, 4) else g for g in goals]) if goals else None,
     )
     if stream is not None:
         import json

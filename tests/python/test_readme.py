@@ -6,6 +6,9 @@ import os
 import re
 import subprocess
 import sys
+from pathlib import Path
+
+import numpy as np
 
 import pytest
 
@@ -23,3 +26,43 @@ def test_readme_python_block_runs(index):
 
 def test_the_readme_has_python_examples():
     assert len(BLOCKS) >= 3
+
+
+TOML_BLOCKS = re.findall(r"```toml\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
+# The whole-body block is a fragment: it runs inside this minimal scenario of the ROV.
+ROV = """robot = "bluerov2_alpha"
+[initial]
+eta = [0.0, 0.0, 3.0, 0.0, 0.0, 0.0]
+q = [0.0, 0.8, -0.9, 0.0]
+"""
+
+
+@pytest.mark.parametrize("index", range(len(TOML_BLOCKS)))
+def test_readme_toml_block_loads_and_runs(index):
+    from kinstack import runner
+    from kinstack import scenario as S
+
+    text = TOML_BLOCKS[index]
+    if "robot =" not in text:
+        text = ROV + text + '[[tasks]]\ntype = "position"\n[simulation]\nduration = 0.5\n'
+    sc = S.loads(text, source=f"README toml block {index}", base_dir=ROOT)
+    log, summary = runner.run(sc, duration=0.5)
+    assert np.isfinite(log.zeta).all() and summary["max_joint_limit_violation"] == 0.0
+
+
+def test_readme_cli_lines_run(tmp_path):
+    block = re.search(r"```\n(kinstack list.*?)```", (ROOT / "README.md").read_text(), re.S).group(1)
+    lines = [line.split("#")[0].strip() for line in block.strip().splitlines()]
+    assert lines[0] == "kinstack list" and lines[-1] == "kinstack demo"
+    exe = Path(sys.executable).parent / "kinstack"
+    for line in lines:
+        args = line.split()[1:]
+        if args[0] == "run":  # shortened, into a temporary folder
+            args = ["run", args[1], "--out", str(tmp_path / "out"), "--duration", "1.0", "--no-animation"]
+        proc = subprocess.run([str(exe), *args], capture_output=True, text=True, cwd=tmp_path, timeout=300)
+        assert "Traceback" not in proc.stderr, (line, proc.stderr)
+        if args[0] == "run":  # 1 s is too short to converge: exit 1, with the summary written
+            assert "converged:" in proc.stdout and (tmp_path / "out" / "summary.json").exists(), proc.stdout
+        else:
+            assert proc.returncode == 0 and proc.stdout.strip(), (line, proc.stderr)
+            assert args[0] != "list" or "uvms_intervention" in proc.stdout

@@ -335,3 +335,36 @@ def test_whole_body_clearance_is_what_keeps_the_body_out(name, body, pair):
     watch = kinstack.TaskPriority(without.robot, [kinstack.tasks.Clearance(probe.body, probe.obstacle, 0.05, 0.1)])
     worst = min(watch.margins(e, q)[0] for e, q in zip(log.eta, log.q))
     assert worst < -0.02, f"{body} clearance without the task: {worst}"
+
+
+def test_a_pose_task_follows_the_goals_position_and_rpy():
+    """The last pose task follows the goals: a goal's position moves the target (the orientation
+    kept), a goal with rpy sets the orientation too."""
+    text = """
+robot = "arm7"
+[initial]
+q = [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8]
+[controller]
+max_velocity = 1.0
+[[tasks]]
+type = "pose"
+gain = 2.0
+[[goals]]
+offset = [0.05, 0.05, -0.05]
+[[goals]]
+offset = [0.0, -0.05, 0.0]
+rpy = [3.14159, 0.0, 0.3]
+[simulation]
+duration = 10.0
+tolerance = 0.001
+"""
+    sc = S.loads(text)
+    R0 = sc.robot.ee_pose(sc.eta0, sc.q0)[:3, :3]
+    log, summary = runner.run(sc)
+    assert summary["converged"] and summary["goals_reached"] == 2, summary
+    T = sc.robot.ee_pose(log.eta[-1], log.q[-1])
+    np.testing.assert_allclose(T[:3, 3], log.goals[1], atol=2e-3)
+    np.testing.assert_allclose(T[:3, :3], kinstack.sim.rotation_rpy(3.14159, 0.0, 0.3), atol=2e-3)
+    assert not np.allclose(R0, T[:3, :3], atol=1e-2)
+    with pytest.raises(S.ScenarioError, match="a goal with rpy needs a pose task"):
+        S.loads(text.replace('type = "pose"', 'type = "position"'))
