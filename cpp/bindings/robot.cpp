@@ -16,6 +16,23 @@ py::tuple axesTuple(const RobotModel& model) {
 
 }  // namespace
 
+namespace {
+// A 4x4 homogeneous transform argument (mount=), checked; identity for None.
+Eigen::Isometry3d mountArgument(const py::object& mount) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  if (mount.is_none()) return T;
+  const Array mount_array = Array::ensure(mount);
+  if (!mount_array) throw InvalidArgument("mount: expected a 4x4 array of numbers");
+  const MatrixMap M = matrixView(mount_array, "mount", 4, 4);
+  checks::finite("mount", M);
+  if (!M.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 1e-12)) {
+    throw InvalidArgument("mount: the last row of a homogeneous transform must be [0, 0, 0, 1]");
+  }
+  T.matrix() = M;
+  return T;
+}
+}  // namespace
+
 void bindRobot(py::module_& m) {
   py::class_<Robot, std::shared_ptr<Robot>>(m, "Robot", R"doc(
 A vehicle-manipulator system: an immutable chain model plus its own kinematics workspace.
@@ -33,7 +50,8 @@ Build one with :meth:`from_urdf` or :meth:`from_dh`.
 )doc")
       .def_static(
           "from_urdf",
-          [](const py::object& path, const std::string& tip, const py::object& root, const py::object& base) {
+          [](const py::object& path, const std::string& tip, const py::object& root, const py::object& base,
+             const py::object& mount) {
             // str or os.PathLike (kinstack.urdf_path returns a pathlib.Path)
             py::object fs = py::module_::import("os").attr("fspath")(path);
             if (!py::isinstance<py::str>(fs)) {
@@ -45,9 +63,11 @@ Build one with :meth:`from_urdf` or :meth:`from_dh`.
                                     std::string(py::str(py::type::of(root).attr("__name__"))));
             }
             const std::string root_name = root.is_none() ? std::string() : root.cast<std::string>();
-            return std::make_shared<Robot>(RobotModel::fromUrdfFile(fs.cast<std::string>(), tip, root_name, parseBase(base)));
+            return std::make_shared<Robot>(
+                RobotModel::fromUrdfFile(fs.cast<std::string>(), tip, root_name, parseBase(base), mountArgument(mount)));
           },
           py::arg("path"), py::arg("tip"), py::arg("root") = py::none(), py::arg("base") = "fixed",
+          py::arg("mount") = py::none(),
           R"doc(
 Load the chain from link ``root`` to link ``tip`` of a URDF file.
 
@@ -59,6 +79,9 @@ Args:
     base: a preset (``"fixed"``, ``"unicycle"``, ``"planar"``, ``"girona500"``, ``"floating"``)
         or a sequence of controlled base axes in canonical order, a subset of
         ``("yaw", "pitch", "roll", "x", "y", "z")``.
+    mount: ``4x4`` transform ``B_T_root``: the pose of the URDF's root link in the body frame,
+        to put an arm URDF on a vehicle without editing it (default: the root link is the body
+        frame). With a mount, ``frame_names[0]`` is ``"body"``, the vehicle body itself.
 
 Raises:
     FileError: the file is missing, unreadable, a directory, not a regular file or too large.
@@ -69,31 +92,24 @@ Raises:
 )doc")
       .def_static(
           "from_urdf_string",
-          [](const std::string& xml, const std::string& tip, const py::object& root, const py::object& base) {
+          [](const std::string& xml, const std::string& tip, const py::object& root, const py::object& base,
+             const py::object& mount) {
             if (!root.is_none() && !py::isinstance<py::str>(root)) {
               throw InvalidArgument("root must be a link name (str) or None, received an object of type " +
                                     std::string(py::str(py::type::of(root).attr("__name__"))));
             }
             const std::string root_name = root.is_none() ? std::string() : root.cast<std::string>();
-            return std::make_shared<Robot>(RobotModel::fromUrdfString(xml, tip, root_name, parseBase(base)));
+            return std::make_shared<Robot>(
+                RobotModel::fromUrdfString(xml, tip, root_name, parseBase(base), "<string>", mountArgument(mount)));
           },
           py::arg("xml"), py::arg("tip"), py::arg("root") = py::none(), py::arg("base") = "fixed",
+          py::arg("mount") = py::none(),
           "As :meth:`from_urdf`, from the URDF's XML text.")
       .def_static(
           "from_dh",
           [](const Array& dh, const py::object& base, const py::object& mount, const py::object& limits) {
             const MatrixMap D = matrixView(dh, "dh", -1, 4);
-            Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-            if (!mount.is_none()) {
-              const Array mount_array = Array::ensure(mount);
-              if (!mount_array) throw InvalidArgument("mount: expected a 4x4 array of numbers");
-              const MatrixMap M = matrixView(mount_array, "mount", 4, 4);
-              checks::finite("mount", M);
-              if (!M.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 1e-12)) {
-                throw InvalidArgument("mount: the last row of a homogeneous transform must be [0, 0, 0, 1]");
-              }
-              T.matrix() = M;
-            }
+            const Eigen::Isometry3d T = mountArgument(mount);
             Eigen::MatrixXd L;
             if (!limits.is_none()) {
               const Array limits_array = Array::ensure(limits);

@@ -1,5 +1,6 @@
 #include "kinstack/robot_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "kinstack/checks.hpp"
@@ -87,9 +88,12 @@ RobotModel::RobotModel(std::vector<BaseAxis> base_axes, const Eigen::Isometry3d&
       frames_.push_back({tip_link_, last, last >= 0 ? T_last_tip_ : T_body_root_ * T_last_tip_});
     }
   }
-  if (frames_.empty() || frames_.front().name != root_link_ || frames_.back().name != tip_link_) {
-    throw ModelError("the frame list must start with the root link '" + root_link_ + "' and end with the tip '" +
-                     tip_link_ + "'");
+  const bool root_listed = std::any_of(frames_.begin(), frames_.end(), [&](const FrameModel& f) {
+    return f.name == root_link_ && f.parent_joint == -1;
+  });
+  if (frames_.empty() || !root_listed || frames_.front().parent_joint != -1 || frames_.back().name != tip_link_) {
+    throw ModelError("the frame list must start with the body frame, hold the root link '" + root_link_ +
+                     "' on the body and end with the tip '" + tip_link_ + "'");
   }
   for (std::size_t k = 0; k < frames_.size(); ++k) {
     const FrameModel& f = frames_[k];

@@ -240,7 +240,8 @@ void setLimits(const urdf::Joint& uj, JointModel& j) {
 }  // namespace
 
 RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string& tip, const std::string& root,
-                                      const std::vector<BaseAxis>& base_axes, const std::string& source) {
+                                      const std::vector<BaseAxis>& base_axes, const std::string& source,
+                                      const Eigen::Isometry3d& mount) {
   if (xml.size() > kMaxUrdfBytes) {
     throw ModelError("URDF " + source + " has " + std::to_string(xml.size()) + " bytes, more than the " +
                      std::to_string(kMaxUrdfBytes) + " accepted");
@@ -364,12 +365,22 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string&
   }
   for (auto& f : tip_branches) all.push_back(std::move(f));
   all.push_back(frames.back());
-  return RobotModel(base_axes, Eigen::Isometry3d::Identity(), std::move(joints), carry, root_name, tip,
-                    std::move(all));
+  if (!mount.isApprox(Eigen::Isometry3d::Identity(), 0.0)) {
+    // The root link sits at `mount` in the body: the body-fixed frames move with it, and the body
+    // frame itself becomes frame 0.
+    for (auto& f : all) {
+      if (f.parent_joint == -1) f.T_parent_frame = mount * f.T_parent_frame;
+    }
+    const std::string body = urdf_model->getLink("body") ? "vehicle_body" : "body";
+    all.insert(all.begin(), FrameModel{body, -1, Eigen::Isometry3d::Identity()});
+    if (joints.empty()) carry = mount * carry;  // base-only chain: the tip hangs from the body
+  }
+  const Eigen::Isometry3d T_body_root = joints.empty() ? Eigen::Isometry3d::Identity() : mount;  // before the move
+  return RobotModel(base_axes, T_body_root, std::move(joints), carry, root_name, tip, std::move(all));
 }
 
 RobotModel RobotModel::fromUrdfFile(const std::string& path, const std::string& tip, const std::string& root,
-                                    const std::vector<BaseAxis>& base_axes) {
+                                    const std::vector<BaseAxis>& base_axes, const Eigen::Isometry3d& mount) {
   // Regular files only, of a bounded size: a directory, a FIFO (which would block) or a device
   // such as /dev/zero (which never ends) gets a FileError naming it.
   if (path.find('\0') != std::string::npos) {
@@ -394,7 +405,7 @@ RobotModel RobotModel::fromUrdfFile(const std::string& path, const std::string& 
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw FileError("URDF file '" + path + "' could not be read");
-  return fromUrdfString(text.str(), tip, root, base_axes, "'" + path + "'");
+  return fromUrdfString(text.str(), tip, root, base_axes, "'" + path + "'", mount);
 }
 
 }  // namespace kinstack

@@ -191,3 +191,34 @@ def test_integrate_is_the_simulators_exact_integration(rng, base):
         robot.integrate(eta, q, np.zeros(robot.dof + 1), 0.1)
     with pytest.raises(kinstack.InvalidArgumentError, match="dt must be finite and >= 0"):
         robot.integrate(eta, q, np.zeros(robot.dof), -1.0)
+
+
+def test_an_arm_urdf_mounted_on_a_vehicle(rng):
+    """Robot.from_urdf(..., mount=T): the arm's root link at T in the body frame; the body is
+    frame 0 ("body"), every frame and the Jacobian follow (finite differences)."""
+    from conftest import URDF_DIR, random_state
+
+    mount = np.eye(4)
+    mount[:3, :3] = kinstack.sim.rotation_rpy(0.2, -0.1, 0.5)
+    mount[:3, 3] = [0.3, -0.1, 0.2]
+    arm = kinstack.Robot.from_urdf(URDF_DIR / "arm7.urdf", "tcp")
+    rov = kinstack.Robot.from_urdf(URDF_DIR / "arm7.urdf", "tcp", base="floating", mount=mount)
+    assert rov.frame_names[0] == "body" and rov.frame_names[1:] == arm.frame_names
+    for _ in range(5):
+        eta, q = random_state(rov, rng)
+        T_body = np.eye(4)
+        T_body[:3, :3] = kinstack.sim.rotation_rpy(*eta[3:])
+        T_body[:3, 3] = eta[:3]
+        np.testing.assert_allclose(rov.ee_pose(eta, q), T_body @ mount @ arm.ee_pose(np.zeros(6), q), atol=1e-12)
+        np.testing.assert_allclose(rov.frame_pose(eta, q, "body"), T_body, atol=1e-12)
+        np.testing.assert_allclose(rov.frame_pose(eta, q, "base"), T_body @ mount, atol=1e-12)
+        zeta = rng.normal(size=rov.dof)
+        (ep, qp), (em, qm) = rov.integrate(eta, q, zeta, 1e-6), rov.integrate(eta, q, -zeta, 1e-6)
+        v = (rov.ee_pose(ep, qp)[:3, 3] - rov.ee_pose(em, qm)[:3, 3]) / 2e-6
+        np.testing.assert_allclose(rov.jacobian(eta, q)[:3] @ zeta, v, rtol=1e-5, atol=1e-6)
+    with pytest.raises(kinstack.InvalidArgumentError, match="mount: the last row"):
+        kinstack.Robot.from_urdf(URDF_DIR / "arm7.urdf", "tcp", mount=np.ones((4, 4)))
+    with pytest.raises(kinstack.ShapeError, match=r"mount: expected shape \(4, 4\)"):
+        kinstack.Robot.from_urdf(URDF_DIR / "arm7.urdf", "tcp", mount=np.eye(3))
+    body = kinstack.Robot.from_urdf(URDF_DIR / "thruster_auv_arm.urdf", "ee", base="floating", mount=mount)
+    assert body.frame_names[0] == "vehicle_body" and "body" in body.frame_names

@@ -69,12 +69,17 @@ class RobotModel {
   /// need not exist. Throws FileError (missing or unreadable file) or
   /// ModelError (malformed XML, unknown link, unsupported joint on the chain,
   /// no degree of freedom).
+  /// `mount` places the URDF's root link in the body frame (B_T_root, as fromDh's mount): an arm
+  /// URDF on a vehicle without editing it. With a mount other than the identity the body frame
+  /// is a frame of its own, "body" (or "vehicle_body" when the URDF has a link called body).
   static RobotModel fromUrdfFile(const std::string& path, const std::string& tip, const std::string& root,
-                                 const std::vector<BaseAxis>& base_axes);
+                                 const std::vector<BaseAxis>& base_axes,
+                                 const Eigen::Isometry3d& mount = Eigen::Isometry3d::Identity());
 
   /// As fromUrdfFile, from the XML text; `source` names it in error messages.
   static RobotModel fromUrdfString(const std::string& xml, const std::string& tip, const std::string& root,
-                                   const std::vector<BaseAxis>& base_axes, const std::string& source = "<string>");
+                                   const std::vector<BaseAxis>& base_axes, const std::string& source = "<string>",
+                                   const Eigen::Isometry3d& mount = Eigen::Isometry3d::Identity());
 
   /// All-revolute arm from standard Denavit-Hartenberg rows (d [m],
   /// theta_offset [rad], a [m], alpha [rad]) with the link transform
@@ -104,7 +109,8 @@ class RobotModel {
   const std::string& rootLink() const { return root_link_; }
 
   /// Every link frame on the chain from the root (the vehicle body) to the tip, in chain order:
-  /// index 0 is the root link, nFrames() - 1 the tip.
+  /// index 0 is the body frame (the root link, unless a mount puts the root elsewhere),
+  /// nFrames() - 1 the tip.
   const std::vector<FrameModel>& frames() const { return frames_; }
   int nFrames() const { return static_cast<int>(frames_.size()); }
   int tipFrame() const { return nFrames() - 1; }

@@ -45,7 +45,7 @@ class Robot:
         Joints are named ``joint1`` ... ``jointn``; the tip is called ``ee``.
         """
     @staticmethod
-    def from_urdf(path: typing.Any, tip: str, root: typing.Any = None, base: typing.Any = 'fixed') -> Robot:
+    def from_urdf(path: typing.Any, tip: str, root: typing.Any = None, base: typing.Any = 'fixed', mount: typing.Any = None) -> Robot:
         """
         Load the chain from link ``root`` to link ``tip`` of a URDF file.
         
@@ -57,6 +57,9 @@ class Robot:
             base: a preset (``"fixed"``, ``"unicycle"``, ``"planar"``, ``"girona500"``, ``"floating"``)
                 or a sequence of controlled base axes in canonical order, a subset of
                 ``("yaw", "pitch", "roll", "x", "y", "z")``.
+            mount: ``4x4`` transform ``B_T_root``: the pose of the URDF's root link in the body frame,
+                to put an arm URDF on a vehicle without editing it (default: the root link is the body
+                frame). With a mount, ``frame_names[0]`` is ``"body"``, the vehicle body itself.
         
         Raises:
             FileError: the file is missing, unreadable, a directory, not a regular file or too large.
@@ -66,7 +69,7 @@ class Robot:
             InvalidArgumentError: unknown base preset or axis.
         """
     @staticmethod
-    def from_urdf_string(xml: str, tip: str, root: typing.Any = None, base: typing.Any = 'fixed') -> Robot:
+    def from_urdf_string(xml: str, tip: str, root: typing.Any = None, base: typing.Any = 'fixed', mount: typing.Any = None) -> Robot:
         """
         As :meth:`from_urdf`, from the URDF's XML text.
         """
