@@ -93,6 +93,10 @@ class BaseModel:
         """Pfaffian constraint matrix A(q), or None for holonomic bases."""
         return None
 
+    def actuator_limits(self) -> np.ndarray:
+        """The bound on each actuator command (units of the command; inf where none)."""
+        return np.full(len(self.actuator_names), np.inf)
+
     def check_axes(self, robot_axes) -> None:
         if tuple(robot_axes) != tuple(self.axes):
             raise InvalidArgumentError(
@@ -141,6 +145,9 @@ class Girona500(BaseModel):
     def twist(self, u, eta):
         return np.array(u[:3]), rpy_rates_to_body_rates(eta[3], eta[4], np.array([0.0, 0.0, u[3]]))
 
+    def actuator_limits(self):
+        return np.array([self.max_linear] * 3 + [self.max_yaw_rate])
+
 
 @dataclass
 class Mecanum(BaseModel):
@@ -178,6 +185,9 @@ class Mecanum(BaseModel):
         v, w = desired_body_twist(self.axes, zeta_base, eta)
         return _scale_to_limits(self.wheel_speeds(v[0], v[1], w[2]), np.full(4, self.max_wheel_speed))
 
+    def actuator_limits(self):
+        return np.full(4, self.max_wheel_speed)
+
     def twist(self, u, eta):
         vx, vy, wz = self.forward @ np.asarray(u)
         return np.array([vx, vy, 0.0]), np.array([0.0, 0.0, wz])
@@ -206,6 +216,9 @@ class Unicycle(BaseModel):
 
     def twist(self, u, eta):
         return np.array([u[0], 0.0, 0.0]), np.array([0.0, 0.0, u[1]])
+
+    def actuator_limits(self):
+        return np.array([self.max_speed, self.max_turn_rate])
 
     def constraints(self, eta):
         th = eta[5]
@@ -247,6 +260,9 @@ class DifferentialDrive(Unicycle):
         v, w = desired_body_twist(self.axes, zeta_base, eta)
         return _scale_to_limits(self.wheel_speeds(v[0], w[2]), np.full(2, self.max_wheel_speed))
 
+    def actuator_limits(self):
+        return np.full(2, self.max_wheel_speed)
+
     def twist(self, u, eta):
         v, w = self.body_speeds(u[0], u[1])
         return np.array([v, 0.0, 0.0]), np.array([0.0, 0.0, w])
@@ -281,6 +297,9 @@ class CarLike(BaseModel):
 
     def reset(self):
         self.steering = 0.0
+
+    def actuator_limits(self):
+        return np.array([self.max_speed, self.max_steering])
 
     def command(self, zeta_base, eta):
         v, w = desired_body_twist(self.axes, zeta_base, eta)
@@ -378,6 +397,9 @@ class ThrusterVehicle(BaseModel):
         """Thruster commands for the generalised force tau (controlled rows), saturated."""
         u = self.allocation @ tau
         return _scale_to_limits(u, np.full(len(u), self.max_thrust))
+
+    def actuator_limits(self):
+        return np.full(len(self.actuator_names), self.max_thrust)
 
     def generalized_force(self, u: np.ndarray) -> np.ndarray:
         return self.B @ (np.asarray(u) * self.healthy)

@@ -252,6 +252,36 @@ def plot_set_tasks(log: Log, path: Path, title: str = "") -> Path:
     return _save(fig, path)
 
 
+def plot_actuators(log: Log, path: Path, title: str = "") -> Path:
+    """Each actuator's command (thrusts [N], wheel speeds, set-points) against its limit, with the
+    run's events (a thruster failure) marked."""
+    n = log.actuators.shape[1]
+    cols = 2 if n > 4 else 1
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(8, 1.3 * rows + 0.8), sharex=True, squeeze=False)
+    limits = log.actuator_limits if log.actuator_limits is not None else np.full(n, np.inf)
+    for i in range(n):
+        ax = axes[i % rows, i // rows]
+        ax.plot(log.t, log.actuators[:, i], lw=1.1)
+        if np.isfinite(limits[i]):
+            for sign in (-1, 1):
+                ax.axhline(sign * limits[i], color="C3", lw=0.9, ls="--")
+        for t, label in log.events:
+            ax.axvline(t, color="k", lw=0.9, ls=":")
+            if i == 0:
+                ax.annotate(label, (t, 1.0), xycoords=("data", "axes fraction"), fontsize=7, va="top", ha="left")
+        name = log.actuator_names[i] if i < len(log.actuator_names) else f"u{i}"
+        ax.set_ylabel(name, fontsize=7)
+        ax.tick_params(labelsize=7)
+        ax.grid(True, alpha=0.3)
+    for k in range(n, rows * cols):
+        axes[k % rows, k // rows].axis("off")
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.suptitle(f"{title}: actuator commands (dashed: limits; dotted: events)".strip(": "), fontsize=9)
+    return _save(fig, path)
+
+
 def plot_all(log: Log, robot, out: Path, title: str = "", animation: bool = True) -> list[Path]:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -262,6 +292,7 @@ def plot_all(log: Log, robot, out: Path, title: str = "", animation: bool = True
         *([plot_set_tasks(log, out / "set_tasks.png", title)] if log.set_task_thresholds else []),
         plot_joints(log, out / "joints.png", title),
         plot_velocities(log, out / "velocities.png", title),
+        *([plot_actuators(log, out / "actuators.png", title)] if log.actuators.shape[1] else []),
         plot_paths_top(log, out / "paths_top.png", title),
         plot_paths_3d(log, out / "paths_3d.png", title),
     ]

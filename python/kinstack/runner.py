@@ -134,7 +134,7 @@ def run(scenario, out_dir=None, duration: float | None = None, progress: bool = 
         raise InvalidArgumentError("run(stream=True) needs out_dir: the time series are written there")
     log = simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, sc.duration, sc.control_rate, sc.plant_rate,
                    goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance,
-                   events=[(t, f) for t, f, _ in sc.events], progress=progress,
+                   events=list(sc.events), progress=progress,
                    stream=Path(out_dir) / "log" if stream else None)
     summary = summarize(log, sc)
     summary["problems"] = check_expectations(summary, sc)

@@ -546,7 +546,7 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
         index = base.actuator_names.index(which) if which in base.actuator_names else which
         if not isinstance(index, int) or isinstance(index, bool) or not 0 <= index < len(base.actuator_names):
             ctx.fail(k + ".thruster", f"expected a thruster index or one of: {', '.join(base.actuator_names)}; received {which!r}")
-        events.append((time, lambda robot, ctrl, b, i=index: b.fail(i), f"{action}({index})"))
+        events.append((time, lambda robot, ctrl, b, i=index: b.fail(i), f"{action}({base.actuator_names[index]})"))
 
     expect = ctx.table(data.get("expect", {}), "expect", {"converged": False, "max_final_error": False, "min_clearance": False,
                                                          "max_joint_limit_violation": False, "min_margin": False})

@@ -98,6 +98,10 @@ class Log:
     # The world shapes the clearance and altitude tasks avoid, at the end of the run: dicts with
     # name, type ("sphere", "capsule", "plane"), radius, a, b (centre / segment) or normal, offset.
     world_shapes: list = field(default_factory=list)
+    # The bound on each actuator command (BaseModel.actuator_limits), and the events that ran:
+    # (time [s], label).
+    actuator_limits: np.ndarray | None = None
+    events: list = field(default_factory=list)
     task_names: list[str] = field(default_factory=list)
     actuator_names: list[str] = field(default_factory=list)
     base_axes: list[str] = field(default_factory=list)
@@ -250,7 +254,8 @@ def simulate(
         goals: sequence of (3,) positions [m] or (4, 4) poses (a Pose task takes the orientation
             too; a (3,) goal keeps its orientation); the next one is set once the goal task's
             position error stays below ``goal_tolerance`` [m] for 0.5 s.
-        events: sequence of ``(time [s], callable(robot, controller, base))`` run once.
+        events: sequence of ``(time [s], callable(robot, controller, base))`` or ``(time, callable,
+            label)``, run once; the log records ``(time, label)``.
         on_control: optional ``callable(t, eta, q, zeta)`` after each control step.
         progress: print a progress bar on stderr.
         step: what runs at each control step, ``callable(eta, q) -> zeta`` (default
@@ -297,6 +302,7 @@ def simulate(
     if goal_task is not None and goals:
         _set_goal(goal_task, goals[0])
     pending = sorted(events, key=lambda e: e[0])
+    ran = []
     base.reset()
     controller.reset()
 
@@ -306,7 +312,9 @@ def simulate(
     for k in range(steps):
         t = k / control_rate
         while pending and pending[0][0] <= t + 1e-12:
-            pending.pop(0)[1](robot, controller, base)
+            event = pending.pop(0)
+            event[1](robot, controller, base)
+            ran.append((t, event[2] if len(event) > 2 else getattr(event[1], "__name__", "event")))
         zeta = step(eta, q) if step is not None else controller.update(eta, q)
         u = base.command(zeta[:nb], eta)
         tip = robot.ee_pose(eta, q)[:3, 3]
@@ -383,6 +391,8 @@ def simulate(
         task_values=rec.get("task_values", (n_tasks,)),
         set_task_thresholds=set_thresholds,
         world_shapes=_world_shapes(tasks),
+        actuator_limits=np.asarray(base.actuator_limits(), dtype=float),
+        events=ran,
         task_names=[x.name for x in tasks],
         actuator_names=list(base.actuator_names),
         base_axes=list(robot.base_axes),

@@ -53,6 +53,24 @@ def test_thruster_failure_really_fails_a_thruster():
     assert np.any(np.abs(log.actuators[~after, failed]) > 1e-6)
     assert np.all(log.actuators[after, failed] == 0.0)
     assert summary["converged"] and summary["time_to_converge"] > 8.0
+    # The log keeps the event and the thrust limits; the plot shows them.
+    assert log.events == [(8.0, "fail_thruster(thruster_hfl)")]
+    assert np.all(log.actuator_limits == sc.base.max_thrust)
+    assert np.all(np.abs(log.actuators) <= log.actuator_limits + 1e-9)
+
+
+def test_actuator_plot_shows_the_thrusts_and_the_failure(tmp_path):
+    from kinstack import plots as P
+
+    sc = S.load("thruster_failure")
+    log, _ = runner.run(sc, duration=10.0)
+    path = P.plot_actuators(log, tmp_path / "actuators.png", "thruster_failure")
+    with Image.open(path) as image:
+        assert image.size[0] > 500
+    paths = [p.name for p in P.plot_all(log, sc.robot, tmp_path / "all", animation=False)]
+    assert "actuators.png" in paths
+    fixed = runner.run(S.load("joint_limits"), duration=1.0)[0]  # no actuators: no plot
+    assert "actuators.png" not in [p.name for p in P.plot_all(fixed, S.load("joint_limits").robot, tmp_path / "f", animation=False)]
 
 
 def test_the_conflict_report_is_logged_and_summarised():
