@@ -158,33 +158,84 @@ def plot_paths_3d(log: Log, path: Path, title: str = "") -> Path:
     return _save(fig, path)
 
 
+def _body_patches(ax, robot, eta, q, bodies, a, b):
+    """The robot's collision bodies (capsules, spheres) projected on axes (a, b), as patches."""
+    patches = []
+    for frame, _, pa, pb, r in bodies:
+        T = robot.frame_pose(eta, q, frame)
+        A, B = T[:3, :3] @ pa + T[:3, 3], T[:3, :3] @ pb + T[:3, 3]
+        u, v = np.array([A[a], A[b]]), np.array([B[a], B[b]])
+        d = v - u
+        n = np.array([-d[1], d[0]]) / max(np.linalg.norm(d), 1e-12) * r
+        patches.append(plt.Polygon([u + n, v + n, v - n, u - n], closed=True, color="C0", alpha=0.35, lw=0))
+        patches += [plt.Circle(u, r, color="C0", alpha=0.35, lw=0), plt.Circle(v, r, color="C0", alpha=0.35, lw=0)]
+    for p in patches:
+        ax.add_patch(p)
+    return patches
+
+
 def animate(log: Log, robot, path: Path, title: str = "", frames: int = 50) -> Path:
-    """Skeleton of the robot (body origin, joints, tip) from above and from the side."""
+    """The robot from above and from the side: its skeleton (body origin, joints, tip), its
+    collision bodies at their size (the hull, the links) or, without any, the body frame's axes,
+    the obstacles, and depth drawn downwards for NED worlds."""
     idx = np.linspace(0, len(log.t) - 1, frames).astype(int)
     pts = np.array([robot.link_points(log.eta[i], log.q[i]) for i in idx])
-    fig, (top, side) = plt.subplots(1, 2, figsize=(9, 4.5))
-    lo = np.minimum(pts.reshape(-1, 3).min(axis=0), log.tip.min(axis=0)) - 0.3
-    hi = np.maximum(pts.reshape(-1, 3).max(axis=0), log.tip.max(axis=0)) + 0.3
+    fig, (top, side) = plt.subplots(1, 2, figsize=(11, 5))
+    pad = 0.3 + max((r for *_, r in log.robot_bodies), default=0.0)
+    lo = np.minimum(pts.reshape(-1, 3).min(axis=0), log.tip.min(axis=0)) - pad
+    hi = np.maximum(pts.reshape(-1, 3).max(axis=0), log.tip.max(axis=0)) + pad
+    axis_len = 0.25 * max(float(np.max(hi - lo)) / 4, 0.2)
     for ax, (a, b), names in ((top, (0, 1), ("x", "y")), (side, (0, 2), ("x", "z"))):
         ax.set_xlim(lo[a], hi[a])
         ax.set_ylim(lo[b], hi[b])
         ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel(f"{names[0]} [m]")
-        ax.set_ylabel(f"{names[1]} [m]")
+        ax.set_ylabel(f"{names[1]} [m]" + (" (down)" if b == 2 and log.z_down else ""))
         ax.grid(True, alpha=0.3)
         for c, r, _, _ in log.obstacles:
             ax.add_patch(plt.Circle((c[a], c[b]), r, color="r", alpha=0.3))
+        for s in log.world_shapes:
+            if s["type"] == "sphere":
+                ax.add_patch(plt.Circle((s["a"][a], s["a"][b]), s["radius"], color="saddlebrown", alpha=0.35))
+            elif s["type"] == "capsule":
+                ax.plot([s["a"][a], s["b"][a]], [s["a"][b], s["b"][b]], color="saddlebrown", lw=4, alpha=0.5)
+            else:  # a plane seen edge-on when its normal lies in the view
+                nrm = s["normal"]
+                if abs(nrm[3 - a - b]) < 0.99:
+                    d = np.array([-nrm[b], nrm[a]])
+                    p0 = np.array([nrm[a], nrm[b]]) * s["offset"] / max(nrm[a] ** 2 + nrm[b] ** 2, 1e-12)
+                    span = float(np.linalg.norm(hi - lo))
+                    ax.plot(*np.array([p0 - span * d, p0 + span * d]).T, color="0.35", lw=3, alpha=0.6)
         if log.goals is not None:
             ax.plot(log.goals[:, a], log.goals[:, b], "k*", ms=9)
         ax.plot(log.tip[:, a], log.tip[:, b], color="0.7", lw=0.8)
-    lines = [top.plot([], [], "o-", lw=2)[0], side.plot([], [], "o-", lw=2)[0]]
+    if log.z_down:
+        side.invert_yaxis()
+    lines = [top.plot([], [], "o-", lw=2, color="C1")[0], side.plot([], [], "o-", lw=2, color="C1")[0]]
+    frame_axes = [ax.plot([], [], color=c, lw=2)[0] for ax in (top, side) for c in ("C3", "C2")]
     label = fig.suptitle("")
+    drawn = []
 
     def draw(k):
+        i = idx[k]
         P = pts[k]
         lines[0].set_data(P[:, 0], P[:, 1])
         lines[1].set_data(P[:, 0], P[:, 2])
-        label.set_text(f"{title}  t = {log.t[idx[k]]:.1f} s")
+        for p in drawn:
+            p.remove()
+        drawn.clear()
+        if log.robot_bodies:
+            for ax, (a, b) in ((top, (0, 1)), (side, (0, 2))):
+                drawn.extend(_body_patches(ax, robot, log.eta[i], log.q[i], log.robot_bodies, a, b))
+        else:  # the body frame's x (red) and y (green) axes
+            from kinstack.sim import rotation_rpy
+
+            R, o = rotation_rpy(*log.eta[i, 3:]), log.eta[i, :3]
+            for n, (ax, (a, b)) in enumerate(((top, (0, 1)), (side, (0, 2)))):
+                for m, col in enumerate((0, 1)):
+                    e = o + axis_len * R[:, col]
+                    frame_axes[2 * n + m].set_data([o[a], e[a]], [o[b], e[b]])
+        label.set_text(f"{title}  t = {log.t[i]:.1f} s")
         return lines
 
     FuncAnimation(fig, draw, frames=frames).save(path, writer=PillowWriter(fps=10))

@@ -21,6 +21,10 @@ ROBOTS = {
 }
 
 
+#: The shipped robots whose world frame is NED (z down): the underwater vehicles.
+Z_DOWN_ROBOTS = {"girona500_arm", "thruster_auv_arm", "bluerov2_alpha"}
+
+
 def urdf_path(name: str) -> Path:
     """Path of a shipped URDF, by robot name (``"girona500_arm"``) or file name."""
     file = ROBOTS[name][0] if name in ROBOTS else name

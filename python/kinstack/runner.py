@@ -136,6 +136,7 @@ def run(scenario, out_dir=None, duration: float | None = None, progress: bool = 
                    goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance,
                    events=list(sc.events), progress=progress,
                    stream=Path(out_dir) / "log" if stream else None)
+    log.z_down = sc.z_down
     summary = summarize(log, sc)
     summary["problems"] = check_expectations(summary, sc)
     if out_dir is not None:

@@ -18,7 +18,7 @@ import numpy as np
 from kinstack import bases as B
 from kinstack import tasks as T
 from kinstack._core import Error, InvalidArgumentError, Robot, TaskPriority
-from kinstack.robots import ROBOTS, urdf_path
+from kinstack.robots import ROBOTS, Z_DOWN_ROBOTS, urdf_path
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 # Limits no one reaches by intent, checked when a scenario is loaded (and by kinstack.sim): a
@@ -110,7 +110,7 @@ TASK_KEYS = {
 }
 TOP_KEYS = {"name": False, "description": False, "robot": True, "base": False, "initial": True, "controller": False,
             "tasks": True, "goals": False, "simulation": True, "events": False, "expect": False, "bodies": False,
-            "obstacles": False}
+            "obstacles": False, "world": False}
 SHAPE_KEYS = {
     "sphere": {"name": True, "shape": True, "radius": True, "center": False, "link": False},
     "capsule": {"name": True, "shape": True, "radius": True, "a": True, "b": True, "link": False},
@@ -184,6 +184,7 @@ class Scenario:
     tolerance: float
     events: list = field(default_factory=list)
     expect: dict = field(default_factory=dict)
+    z_down: bool = False  # the world's z points down (NED): the shipped underwater robots, or world = "ned"
 
 
 def _robot(ctx: _Ctx, spec, base_axes, here: Path) -> Robot:
@@ -573,6 +574,8 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
         control_rate=control_rate, plant_rate=plant_rate,
         tolerance=ctx.number(s.get("tolerance", 0.01), "simulation.tolerance", 0.0, exclusive=True),
         events=events, expect=dict(expect),
+        z_down=(ctx.string(data["world"], "world", {"ned", "enu"}) == "ned") if "world" in data
+        else (isinstance(data["robot"], str) and data["robot"] in Z_DOWN_ROBOTS),
     )
 
 

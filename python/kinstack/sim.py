@@ -101,6 +101,10 @@ class Log:
     # The bound on each actuator command (BaseModel.actuator_limits), and the events that ran:
     # (time [s], label).
     actuator_limits: np.ndarray | None = None
+    # Robot bodies of the clearance tasks: (frame, type, a, b, radius), frame coordinates.
+    robot_bodies: list = field(default_factory=list)
+    # True when the world's z points down (NED, the underwater robots): plots draw depth downwards.
+    z_down: bool = False
     events: list = field(default_factory=list)
     task_names: list[str] = field(default_factory=list)
     actuator_names: list[str] = field(default_factory=list)
@@ -151,6 +155,25 @@ def _set_goal(task, goal: np.ndarray) -> None:
         task.target = goal[:3, 3] if goal.shape == (4, 4) else goal
 
 
+def _robot_bodies(tasks) -> list:
+    from kinstack.tasks import Clearance
+
+    seen, out = set(), []
+    for t in tasks:
+        if not isinstance(t, Clearance):
+            continue
+        for s in (t.body, t.obstacle):
+            if s.frame is None:
+                continue
+            a, b = (s.center, s.center) if s.type == "sphere" else (s.a, s.b)
+            key = (s.name, s.frame, s.type, tuple(a), tuple(b), s.radius)  # wrappers are not unique
+            if key in seen:
+                continue
+            seen.add(key)
+            out.append((s.frame, s.type, np.array(a), np.array(b), s.radius))
+    return out
+
+
 def _world_shapes(tasks) -> list:
     from kinstack.tasks import Altitude, Clearance
 
@@ -158,9 +181,8 @@ def _world_shapes(tasks) -> list:
     for t in tasks:
         shapes = [t.obstacle] if isinstance(t, Clearance) else [t.seabed] if isinstance(t, Altitude) else []
         for s in shapes:
-            if s.frame is not None or id(s) in seen:
+            if s.frame is not None:
                 continue
-            seen.add(id(s))
             d = {"name": s.name, "type": s.type, "radius": s.radius}
             if s.type == "plane":
                 d |= {"normal": np.array(s.normal), "offset": s.offset}
@@ -168,6 +190,10 @@ def _world_shapes(tasks) -> list:
                 d |= {"a": np.array(s.center), "b": np.array(s.center)}
             else:
                 d |= {"a": np.array(s.a), "b": np.array(s.b)}
+            key = repr(sorted((k, np.asarray(v).tolist()) for k, v in d.items()))  # wrappers are not unique
+            if key in seen:
+                continue
+            seen.add(key)
             out.append(d)
     return out
 
@@ -391,6 +417,7 @@ def simulate(
         task_values=rec.get("task_values", (n_tasks,)),
         set_task_thresholds=set_thresholds,
         world_shapes=_world_shapes(tasks),
+        robot_bodies=_robot_bodies(tasks),
         actuator_limits=np.asarray(base.actuator_limits(), dtype=float),
         events=ran,
         task_names=[x.name for x in tasks],

@@ -386,3 +386,26 @@ tolerance = 0.001
     assert not np.allclose(R0, T[:3, :3], atol=1e-2)
     with pytest.raises(S.ScenarioError, match="a goal with rpy needs a pose task"):
         S.loads(text.replace('type = "pose"', 'type = "position"'))
+
+
+def test_the_animation_draws_the_bodies_and_depth_downwards(tmp_path):
+    """The GIF draws the collision bodies at their size and NED depth downwards; the log knows
+    the robot bodies, the world shapes and whether z points down."""
+    from kinstack import plots as P
+
+    sc = S.load("uvms_intervention")
+    log, _ = runner.run(sc, duration=2.0)
+    assert log.z_down and not runner.run(S.load("youbot"), duration=0.1)[0].z_down
+    assert [b[0] for b in log.robot_bodies] == ["bluerov2", "bluerov2", "alpha_link3", "jaws"]
+    assert {s["name"] for s in log.world_shapes} == {"seabed", "wall", "wall_port", "rock"}
+    path = P.animate(log, sc.robot, tmp_path / "a.gif", "uvms", frames=5)
+    with Image.open(path) as gif:
+        assert gif.n_frames == 5 and gif.size[0] >= 1000
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots()
+    patches = P._body_patches(ax, sc.robot, log.eta[0], log.q[0], log.robot_bodies, 0, 1)
+    assert len(patches) == 3 * len(log.robot_bodies)
+    plt.close(fig)
+    assert S.loads('robot = "planar3"\nworld = "ned"\n[initial]\nq = [0.1, 0.1, 0.1]\n[[tasks]]\ntype = "position"\n'
+                   '[simulation]\nduration = 0.1\n').z_down
