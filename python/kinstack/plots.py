@@ -91,7 +91,8 @@ def plot_velocities(log: Log, path: Path, title: str = "") -> Path:
 
 def plot_paths_top(log: Log, path: Path, title: str = "") -> Path:
     fig, ax = plt.subplots(figsize=(6, 6))
-    ax.plot(log.eta[:, 0], log.eta[:, 1], label="base")
+    if np.ptp(log.eta[:, :3], axis=0).max() > 0:  # a fixed arm has no base path to show
+        ax.plot(log.eta[:, 0], log.eta[:, 1], label="base")
     ax.plot(log.tip[:, 0], log.tip[:, 1], label="tip")
     ax.plot(*log.tip[0, :2], "go", label="start")
     for c, r, a, _ in log.obstacles:
@@ -132,7 +133,8 @@ def plot_paths_top(log: Log, path: Path, title: str = "") -> Path:
 def plot_paths_3d(log: Log, path: Path, title: str = "") -> Path:
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
-    ax.plot(*log.eta[:, :3].T, label="base")
+    if np.ptp(log.eta[:, :3], axis=0).max() > 0:
+        ax.plot(*log.eta[:, :3].T, label="base")
     ax.plot(*log.tip.T, label="tip")
     u, v = np.mgrid[0 : 2 * np.pi : 16j, 0 : np.pi : 8j]
     for c, r, _, _ in log.obstacles:
@@ -152,7 +154,9 @@ def plot_paths_3d(log: Log, path: Path, title: str = "") -> Path:
     ax.set_box_aspect(np.maximum(hi - lo, 0.05))  # metres look like metres on every axis
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_zlabel("z [m]")
+    ax.set_zlabel("z [m]" + (" (down)" if log.z_down else ""))
+    if log.z_down:
+        ax.invert_zaxis()
     ax.set_title(f"{title}: paths in 3D".strip(": "))
     ax.legend(fontsize=8)
     return _save(fig, path)
@@ -166,9 +170,12 @@ def _body_patches(ax, robot, eta, q, bodies, a, b):
         A, B = T[:3, :3] @ pa + T[:3, 3], T[:3, :3] @ pb + T[:3, 3]
         u, v = np.array([A[a], A[b]]), np.array([B[a], B[b]])
         d = v - u
-        n = np.array([-d[1], d[0]]) / max(np.linalg.norm(d), 1e-12) * r
-        patches.append(plt.Polygon([u + n, v + n, v - n, u - n], closed=True, color="C0", alpha=0.35, lw=0))
-        patches += [plt.Circle(u, r, color="C0", alpha=0.35, lw=0), plt.Circle(v, r, color="C0", alpha=0.35, lw=0)]
+        heading = np.arctan2(d[1], d[0]) if np.linalg.norm(d) > 1e-12 else 0.0
+        # the capsule's outline: a half circle around each end (a sphere when the ends meet)
+        arc = np.linspace(-np.pi / 2, np.pi / 2, 12)
+        ends = [v + r * np.c_[np.cos(heading + arc), np.sin(heading + arc)],
+                u + r * np.c_[np.cos(heading + np.pi + arc), np.sin(heading + np.pi + arc)]]
+        patches.append(plt.Polygon(np.vstack(ends), closed=True, color="C0", alpha=0.35, lw=0))
     for p in patches:
         ax.add_patch(p)
     return patches
@@ -180,10 +187,12 @@ def animate(log: Log, robot, path: Path, title: str = "", frames: int = 50) -> P
     the obstacles, and depth drawn downwards for NED worlds."""
     idx = np.linspace(0, len(log.t) - 1, frames).astype(int)
     pts = np.array([robot.link_points(log.eta[i], log.q[i]) for i in idx])
-    fig, (top, side) = plt.subplots(1, 2, figsize=(11, 5))
     pad = 0.3 + max((r for *_, r in log.robot_bodies), default=0.0)
     lo = np.minimum(pts.reshape(-1, 3).min(axis=0), log.tip.min(axis=0)) - pad
     hi = np.maximum(pts.reshape(-1, 3).max(axis=0), log.tip.max(axis=0)) + pad
+    span = hi - lo
+    aspect = max(span[1], span[2]) / max(span[0], 1e-9)  # height / width of the taller panel
+    fig, (top, side) = plt.subplots(1, 2, figsize=(11, float(np.clip(5.5 * aspect + 1.2, 3.0, 6.5))))
     axis_len = 0.25 * max(float(np.max(hi - lo)) / 4, 0.2)
     for ax, (a, b), names in ((top, (0, 1), ("x", "y")), (side, (0, 2), ("x", "z"))):
         ax.set_xlim(lo[a], hi[a])

@@ -405,7 +405,7 @@ def test_the_animation_draws_the_bodies_and_depth_downwards(tmp_path):
 
     fig, ax = plt.subplots()
     patches = P._body_patches(ax, sc.robot, log.eta[0], log.q[0], log.robot_bodies, 0, 1)
-    assert len(patches) == 3 * len(log.robot_bodies)
+    assert len(patches) == len(log.robot_bodies)
     plt.close(fig)
     assert S.loads('robot = "planar3"\nworld = "ned"\n[initial]\nq = [0.1, 0.1, 0.1]\n[[tasks]]\ntype = "position"\n'
                    '[simulation]\nduration = 0.1\n').z_down
