@@ -31,12 +31,17 @@ if(NOT KINSTACK_BUILD_PYTHON)
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(DIRECTORY include/kinstack DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  # The shipped robot descriptions, for the examples and for users: kinstack_URDF_DIR.
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/urdf/ DESTINATION ${CMAKE_INSTALL_DATADIR}/kinstack/urdf
+          FILES_MATCHING PATTERN "*.urdf")
   set(KINSTACK_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/kinstack)
   install(EXPORT kinstackTargets NAMESPACE kinstack:: DESTINATION ${KINSTACK_CMAKE_DIR})
   get_target_property(_kinstack_type kinstack TYPE)
+  set(KINSTACK_INSTALL_URDF_DIR ${CMAKE_INSTALL_DATADIR}/kinstack/urdf)
   configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/kinstackConfig.cmake.in
     ${CMAKE_CURRENT_BINARY_DIR}/kinstackConfig.cmake
-    INSTALL_DESTINATION ${KINSTACK_CMAKE_DIR})
+    INSTALL_DESTINATION ${KINSTACK_CMAKE_DIR}
+    PATH_VARS KINSTACK_INSTALL_URDF_DIR)
   write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/kinstackConfigVersion.cmake
     COMPATIBILITY SameMinorVersion)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/kinstackConfig.cmake

@@ -1,19 +1,22 @@
 // Loads a vehicle-manipulator system from a URDF and prints the tip pose and
 // Jacobian for a given state, using only the installed C++ library.
 //
-//   kinematics_demo URDF TIP [BASE]    (BASE: a preset, default girona500)
+//   kinematics_demo [URDF TIP [BASE]]   (default: the shipped girona500_arm.urdf, tip ee;
+//                                        BASE: a preset, default girona500)
 #include <iomanip>
 #include <iostream>
 #include <kinstack/kinstack.hpp>
 
 int main(int argc, char** argv) {
-  if (argc < 3) {
-    std::cerr << "usage: " << argv[0] << " URDF TIP [BASE]\n";
+  if (argc == 2) {
+    std::cerr << "usage: " << argv[0] << " [URDF TIP [BASE]]\n";
     return 2;
   }
   try {
+    const std::string urdf = argc > 2 ? argv[1] : KINSTACK_URDF_DIR "/girona500_arm.urdf";
+    const std::string tip = argc > 2 ? argv[2] : "ee";
     const std::string base = argc > 3 ? argv[3] : "girona500";
-    kinstack::Robot robot(kinstack::RobotModel::fromUrdfFile(argv[1], argv[2], "", kinstack::baseAxesFromPreset(base)));
+    kinstack::Robot robot(kinstack::RobotModel::fromUrdfFile(urdf, tip, "", kinstack::baseAxesFromPreset(base)));
     kinstack::Vector6d eta;
     eta << 1.0, 2.0, 5.0, 0.05, -0.03, 0.7;  // [m] and [rad]
     const Eigen::VectorXd q = Eigen::VectorXd::Constant(robot.model().nJoints(), 0.3);  // [rad]

@@ -11,13 +11,11 @@
 using namespace kinstack;
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: %s girona500_arm.urdf\n", argv[0]);
-    return 2;
-  }
+  // The shipped URDF by default (installed with the package), or the one given.
+  const std::string urdf = argc > 1 ? argv[1] : KINSTACK_URDF_DIR "/girona500_arm.urdf";
   try {
     auto model = std::make_shared<const RobotModel>(
-        RobotModel::fromUrdfFile(argv[1], "ee", "", baseAxesFromPreset("girona500")));
+        RobotModel::fromUrdfFile(urdf, "ee", "", baseAxesFromPreset("girona500")));
     Vector6d eta = Vector6d::Zero();
     Eigen::VectorXd q(4);
     q << 0.0, 0.6, 0.8, 0.0;
