@@ -326,8 +326,25 @@ def bluerov2_alpha() -> str:
     return u.text()
 
 
+# A quadcopter (0.5 m across, z up) with a small 3-joint arm under its centre [m, rad].
+MULTIROTOR_ARM = [
+    (transform(p=(0.0, 0.0, -0.08)), (0, 0, 1), (-PI, PI)),
+    (transform(p=(0.0, 0.0, -0.04)), (0, 1, 0), (-0.3, 2.2)),
+    (transform(p=(0.18, 0.0, 0.0)), (0, 1, 0), (-2.0, 2.0)),
+]
+MULTIROTOR_TIP = transform(p=(0.14, 0.0, 0.0))
+
+
+def multirotor_arm() -> str:
+    u = Urdf("multirotor_arm", "Quadcopter (0.5 m across, 1.6 kg; z up) with a 3-joint arm under its centre.")
+    u.link("multirotor", '<box size="0.5 0.5 0.12"/>', mass=1.6)
+    serial_arm(u, "multirotor", MULTIROTOR_ARM, "arm_", "ee", MULTIROTOR_TIP)
+    return u.text()
+
+
 ROBOTS = {
     "girona500_arm.urdf": girona500_arm,
+    "multirotor_arm.urdf": multirotor_arm,
     "bluerov2_alpha.urdf": bluerov2_alpha,
     "arm7.urdf": arm7,
     "kobuki_swift.urdf": kobuki_swift,

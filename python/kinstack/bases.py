@@ -150,6 +150,83 @@ class Girona500(BaseModel):
 
 
 @dataclass
+class Multirotor(BaseModel):
+    """Velocity-controlled multirotor (a quadcopter with a small arm; world z up), 4 controlled
+    DOF: the velocity in the heading frame (x forward and y left, level; z up) [m/s] and the yaw
+    rate [rad/s], the set-points of the vehicle's own velocity loop (``max_speed`` horizontal,
+    ``max_vertical_speed``, ``max_yaw_rate``; uniform scaling).
+
+    Roll and pitch are not commanded: the vehicle tilts to accelerate. The velocity follows its
+    set-point as a first-order lag (``velocity_time_constant`` [s]); the horizontal acceleration
+    ``a`` (heading frame) asks for ``pitch = atan(a_x / g)``, ``roll = -atan(a_y / g)`` (at most
+    ``max_tilt`` [rad]), which the attitude follows with ``attitude_time_constant`` [s]. The tilt
+    reaches the kinematics through ``eta``, as the lecture's uncontrolled angles do.
+    """
+
+    max_speed: float = 1.5
+    max_vertical_speed: float = 1.0
+    max_yaw_rate: float = 1.0
+    max_tilt: float = 0.35
+    velocity_time_constant: float = 0.4
+    attitude_time_constant: float = 0.1
+    gravity: float = 9.81
+    name = "multirotor"
+    axes = ("yaw", "x", "y", "z")
+    actuator_names = ("v_forward", "v_left", "v_up", "yaw_rate")
+
+    def __post_init__(self):
+        for n in ("max_speed", "max_vertical_speed", "max_yaw_rate", "max_tilt", "velocity_time_constant",
+                  "attitude_time_constant", "gravity"):
+            _check_positive(n, getattr(self, n))
+        if self.max_tilt >= math.pi / 2:
+            raise InvalidArgumentError(f"max_tilt must be below pi/2 rad, received {self.max_tilt}")
+        self.reset()
+
+    def reset(self):
+        self.velocity = np.zeros(3)  # world frame [m/s]
+        self._eta = np.zeros(6)
+
+    @staticmethod
+    def _heading(yaw):
+        c, s = math.cos(yaw), math.sin(yaw)
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+    def command(self, zeta_base, eta):
+        from kinstack.sim import rotation_rpy
+
+        v_body, _ = desired_body_twist(self.axes, zeta_base, eta)
+        v_heading = self._heading(eta[5]).T @ rotation_rpy(*eta[3:]) @ v_body
+        u = np.array([v_heading[0], v_heading[1], v_heading[2], zeta_base[0]])
+        # Scale the horizontal speed, the vertical speed and the yaw rate to their limits at once.
+        horizontal = math.hypot(u[0], u[1])
+        scale = min(1.0, self.max_speed / horizontal if horizontal > 0 else 1.0,
+                    self.max_vertical_speed / abs(u[2]) if u[2] else 1.0, self.max_yaw_rate / abs(u[3]) if u[3] else 1.0)
+        return u * scale
+
+    def _targets(self, u, eta):
+        v_set = self._heading(eta[5]) @ u[:3]
+        accel = self._heading(eta[5]).T @ ((v_set - self.velocity) / self.velocity_time_constant)
+        pitch = float(np.clip(math.atan2(accel[0], self.gravity), -self.max_tilt, self.max_tilt))
+        roll = float(np.clip(-math.atan2(accel[1], self.gravity), -self.max_tilt, self.max_tilt))
+        return v_set, roll, pitch
+
+    def twist(self, u, eta):
+        from kinstack.sim import rotation_rpy
+
+        self._eta = np.array(eta, dtype=float)
+        _, roll, pitch = self._targets(u, eta)
+        rates = np.array([(roll - eta[3]) / self.attitude_time_constant, (pitch - eta[4]) / self.attitude_time_constant, u[3]])
+        return rotation_rpy(*eta[3:]).T @ self.velocity, rpy_rates_to_body_rates(eta[3], eta[4], rates)
+
+    def step(self, u, dt):
+        v_set, _, _ = self._targets(u, self._eta)
+        self.velocity = self.velocity + (v_set - self.velocity) * min(1.0, dt / self.velocity_time_constant)
+
+    def actuator_limits(self):
+        return np.array([self.max_speed, self.max_speed, self.max_vertical_speed, self.max_yaw_rate])
+
+
+@dataclass
 class Mecanum(BaseModel):
     """Holonomic mecanum base with four Swedish wheels (order FL, FR, RL, RR), 3 DOF.
 
@@ -451,6 +528,7 @@ THRUSTER_LAYOUTS = {
 BASE_MODELS = {
     "fixed": FixedBase,
     "girona500": Girona500,
+    "multirotor": Multirotor,
     "mecanum": Mecanum,
     "unicycle": Unicycle,
     "differential_drive": DifferentialDrive,

@@ -12,6 +12,7 @@ _URDF_DIR = Path(__file__).resolve().parent / "urdf"
 ROBOTS = {
     "girona500_arm": ("girona500_arm.urdf", "ee", "girona500"),
     "bluerov2_alpha": ("bluerov2_alpha.urdf", "jaws", "floating"),
+    "multirotor_arm": ("multirotor_arm.urdf", "ee", "girona500"),
     "arm7": ("arm7.urdf", "tcp", "fixed"),
     "kobuki_swift": ("kobuki_swift.urdf", "ee", "unicycle"),
     "youbot": ("youbot.urdf", "ee", "planar"),

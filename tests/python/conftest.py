@@ -24,6 +24,7 @@ URDF_ROBOTS = {
     "planar3": ("planar3.urdf", "ee"),
     "thruster_auv_arm": ("thruster_auv_arm.urdf", "ee"),
     "bluerov2_alpha": ("bluerov2_alpha.urdf", "jaws"),
+    "multirotor_arm": ("multirotor_arm.urdf", "ee"),
 }
 
 BASE_PRESETS = ["fixed", "unicycle", "planar", "girona500", "floating"]

@@ -167,3 +167,40 @@ def test_base_axes_must_match_the_robot():
     robot = kinstack.load_robot("girona500_arm", base="planar")
     with pytest.raises(kinstack.InvalidArgumentError, match="build the robot with base="):
         B.Girona500().check_axes(robot.base_axes)
+
+
+def test_multirotor_tilts_to_accelerate_and_tracks_its_set_point():
+    """The multirotor base: the velocity follows the set-point with its lag; to accelerate it
+    pitches forward (positive pitch for +x, z up) and rolls the other way for +y, within
+    max_tilt, and comes back level once the velocity is reached."""
+    from kinstack.sim import integrate_pose
+
+    drone = B.Multirotor(max_speed=1.0, max_tilt=0.3)
+    eta = np.array([0.0, 0.0, 2.0, 0.0, 0.0, 0.0])
+    u = np.array([1.0, 0.5, 0.0, 0.0])
+    dt, pitches, rolls = 0.002, [], []
+    for _ in range(3000):
+        v, w = drone.twist(u, eta)
+        drone.step(u, dt)
+        eta = integrate_pose(eta, v, w, dt)
+        pitches.append(eta[4])
+        rolls.append(eta[3])
+    assert max(pitches) > 0.05 and min(rolls) < -0.02  # forward: nose down; +y (left): roll negative
+    assert max(np.abs(pitches)) <= 0.3 + 1e-9 and max(np.abs(rolls)) <= 0.3 + 1e-9
+    np.testing.assert_allclose(drone.velocity, [1.0, 0.5, 0.0], atol=1e-3)
+    assert abs(eta[3]) < 1e-3 and abs(eta[4]) < 1e-3  # level again at constant velocity
+    # Commands: the set-points, scaled to the limits
+    u = drone.command(np.array([0.0, 3.0, 0.0, 0.0]), np.zeros(6))
+    np.testing.assert_allclose(u, [1.0, 0.0, 0.0, 0.0], atol=1e-12)
+    with pytest.raises(kinstack.InvalidArgumentError, match="max_tilt"):
+        B.Multirotor(max_tilt=2.0)
+
+
+def test_drone_scenario_flies_tilted_and_converges():
+    from kinstack import runner
+    from kinstack import scenario as S
+
+    log, summary = runner.run(S.load("drone_arm"))
+    assert summary["converged"] and summary["problems"] == []
+    tilt = np.abs(log.eta[:, 3:5]).max()
+    assert 0.05 < tilt <= 0.3 + 1e-9  # the tilt entered the kinematics, within max_tilt

@@ -44,7 +44,7 @@ def test_load_robot_and_unknown_name():
     robot = kinstack.load_robot("girona500_arm")
     assert robot.base_axes == ("yaw", "x", "y", "z")
     assert kinstack.load_robot("girona500_arm", base="fixed").dof == 4
-    with pytest.raises(kinstack.InvalidArgumentError, match="shipped robots: arm7, bluerov2_alpha, car_arm, girona500_arm"):
+    with pytest.raises(kinstack.InvalidArgumentError, match="shipped robots: arm7, bluerov2_alpha, car_arm, girona500_arm, kobuki_swift, multirotor_arm"):
         kinstack.load_robot("nautilus")
 
 

@@ -15,7 +15,8 @@ from sim_helpers import integrate
 
 JOINT_TOL = 1e-3  # [rad]: at most one step of overshoot past the activation band is allowed
 BASES = {"girona500_arm": "girona500", "thruster_auv_arm": "girona500", "kobuki_swift": "unicycle",
-         "car_arm": "unicycle", "youbot": "planar", "arm7": "fixed", "planar3": "fixed", "bluerov2_alpha": "floating"}
+         "car_arm": "unicycle", "youbot": "planar", "arm7": "fixed", "planar3": "fixed", "bluerov2_alpha": "floating",
+         "multirotor_arm": "girona500"}
 DT, STEPS, MAX_VEL = 0.01, 300, 0.5
 
 
