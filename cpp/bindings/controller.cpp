@@ -366,15 +366,21 @@ large while ``rank < rows`` lost to the levels above it.
       .def_property("damping", [](const TaskPriority& c) { return c.options().damping; }, &TaskPriority::setDamping)
       .def(
           "update_arm_only",
-          [](TaskPriority& c, const InArray& eta, const InArray& q, const OutArray& out) {
+          [](TaskPriority& c, const InArray& eta, const InArray& q, const OutArray& out, const py::object& base_velocity) {
             const StateView st = stateView(c.model(), eta, q);
             const UpdateGuard guard(c);
-            return vectorResult(c.updateArmOnly(st.eta, st.q), out);
+            if (base_velocity.is_none()) return vectorResult(c.updateArmOnly(st.eta, st.q), out);
+            const Eigen::VectorXd vb = vectorX(base_velocity, "base_velocity", c.model().nBase());
+            return vectorResult(c.updateArmWithKnownBase(st.eta, st.q, vb), out);
           },
-          py::arg("eta"), py::arg("q"), py::arg("out") = py::none(), R"doc(
+          py::arg("eta"), py::arg("q"), py::arg("out") = py::none(), py::arg("base_velocity") = py::none(), R"doc(
 Multi-rate fast update (lecture 4, section 3.2): the same tasks, refreshed at the measured state,
-solved over the arm joints only with the base treated as fixed. The base entries of the result are
-exactly zero.
+solved over the arm joints only. The base entries of the result are exactly zero.
+
+Args:
+    base_velocity: None (the lecture's: the base treated as fixed), or the base's ``(n_base,)``
+        quasi-velocities (the held command, or the measured ones) as a known motion: the two-pass
+        scheme, whose arm part together with ``base_velocity`` meets the tasks as a full update.
 )doc")
       .def_property(
           "switching",
@@ -429,11 +435,23 @@ Multi-rate control (lecture 4, section 3.2): call :meth:`step` at ``arm_rate`` [
 measured at that rate. Every ``arm_rate / full_rate``-th call (the first included) runs the full
 update (base and arm); the others run :meth:`TaskPriority.update_arm_only`. The returned command
 holds the base part of the last full update and the arm part of the current call.
+
+``arm_tick="locked_base"`` (default, the lecture's) solves the arm for a fixed base and adds the
+held base command on top; ``"known_base_motion"`` solves the arm with the held base command as a
+known motion (two-pass), so that the whole command meets the tasks.
 )doc")
-      .def(py::init([](const std::shared_ptr<TaskPriority>& c, double full_rate, double arm_rate) {
-             return std::make_shared<MultiRateScheduler>(c, full_rate, arm_rate);
+      .def(py::init([](const std::shared_ptr<TaskPriority>& c, double full_rate, double arm_rate, const std::string& arm_tick) {
+             if (arm_tick != "locked_base" && arm_tick != "known_base_motion") {
+               throw InvalidArgument("arm_tick must be \"locked_base\" or \"known_base_motion\", received \"" + arm_tick + "\"");
+             }
+             return std::make_shared<MultiRateScheduler>(
+                 c, full_rate, arm_rate, arm_tick == "locked_base" ? ArmTick::LockedBase : ArmTick::KnownBaseMotion);
            }),
-           py::arg("controller"), py::arg("full_rate"), py::arg("arm_rate"), py::keep_alive<1, 2>())
+           py::arg("controller"), py::arg("full_rate"), py::arg("arm_rate"), py::arg("arm_tick") = "locked_base",
+           py::keep_alive<1, 2>())
+      .def_property_readonly("arm_tick", [](const MultiRateScheduler& s) {
+        return s.armTick() == ArmTick::LockedBase ? "locked_base" : "known_base_motion";
+      }, "\"locked_base\" (the lecture's) or \"known_base_motion\" (two-pass).")
       .def(
           "step",
           [](MultiRateScheduler& s, const InArray& eta, const InArray& q, const OutArray& out) {

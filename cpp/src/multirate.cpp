@@ -6,8 +6,10 @@
 
 namespace kinstack {
 
-MultiRateScheduler::MultiRateScheduler(std::shared_ptr<TaskPriority> controller, double full_rate, double arm_rate)
-    : controller_(controller ? std::move(controller) : throw InvalidArgument("multi-rate scheduler: controller is null")) {
+MultiRateScheduler::MultiRateScheduler(std::shared_ptr<TaskPriority> controller, double full_rate, double arm_rate,
+                                       ArmTick arm_tick)
+    : controller_(controller ? std::move(controller) : throw InvalidArgument("multi-rate scheduler: controller is null")),
+      arm_tick_(arm_tick) {
   if (!(full_rate > 0) || !(arm_rate > 0) || !std::isfinite(full_rate) || !std::isfinite(arm_rate)) {
     throw InvalidArgument("multi-rate scheduler: rates must be finite and > 0 [Hz]");
   }
@@ -39,7 +41,13 @@ void MultiRateScheduler::compose(const Eigen::VectorXd& zeta, bool full) {
 const Eigen::VectorXd& MultiRateScheduler::step(const Eigen::Ref<const Eigen::VectorXd>& eta,
                                                 const Eigen::Ref<const Eigen::VectorXd>& q) {
   const bool full = tick_ % ratio_ == 0;
-  compose(full ? controller_->update(eta, q) : controller_->updateArmOnly(eta, q), full);
+  if (full) {
+    compose(controller_->update(eta, q), true);
+  } else if (arm_tick_ == ArmTick::KnownBaseMotion) {
+    compose(controller_->updateArmWithKnownBase(eta, q, held_base_), false);
+  } else {
+    compose(controller_->updateArmOnly(eta, q), false);
+  }
   return command_;
 }
 
@@ -47,7 +55,17 @@ Status MultiRateScheduler::step(const Eigen::Ref<const Eigen::VectorXd>& eta, co
                                 Eigen::Ref<Eigen::VectorXd> zeta_out) noexcept {
   if (zeta_out.size() != command_.size()) return Status::InvalidInput;
   const bool full = tick_ % ratio_ == 0;
-  const Status s = full ? controller_->update(eta, q, zeta_out) : controller_->updateArmOnly(eta, q, zeta_out);
+  Status s;
+  if (full || arm_tick_ == ArmTick::LockedBase) {
+    s = full ? controller_->update(eta, q, zeta_out) : controller_->updateArmOnly(eta, q, zeta_out);
+  } else {
+    try {  // the firmware path never throws
+      controller_->updateArmWithKnownBase(eta, q, held_base_);
+      s = controller_->status();
+    } catch (...) {
+      s = Status::InvalidInput;
+    }
+  }
   if (isFailure(s)) {
     command_.setZero();
     held_base_.setZero();

@@ -73,12 +73,14 @@ TaskPriority::TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, Cont
       monitor_data_.requireFrame(f);
     }
     terms_[i].J = &tasks_[i]->jacobian();
+    shifted_.push_back(Eigen::VectorXd::Zero(tasks_[i]->dim()));
     terms_[i].xdot = &tasks_[i]->desiredVelocity();
     dims_.push_back(tasks_[i]->dim());
     report_[i].rows = dims_.back();
     report_[i].requested = Eigen::VectorXd::Zero(dims_.back());
     report_[i].achieved = Eigen::VectorXd::Zero(dims_.back());
   }
+  base_motion_ = Eigen::VectorXd::Zero(model_->nBase());
   setSwitching(options_.switching);
 }
 
@@ -117,11 +119,23 @@ double TaskPriority::goalDistance(int task) const {
   return tasks_[static_cast<std::size_t>(task)]->error().head<3>().norm();
 }
 
-void TaskPriority::runCycle(bool arm_only) {
+void TaskPriority::runCycle(bool arm_only, const Eigen::VectorXd* base_motion) {
   if (!refreshTasks()) {
     zeta_.setZero();
     status_ = Status::InvalidInput;
     return;
+  }
+  // Two-pass arm-only update: the recursion from zeta_0 = [base motion; 0]. Its residual at every
+  // level, a_i xdot_i - J_i (zeta_0 + ...), is the task's with xdot_i shifted by J_i zeta_0 / a_i.
+  const int nb_shift = model_->nBase();
+  for (std::size_t i = 0; i < tasks_.size(); ++i) {
+    TaskTerm& term = terms_[i];
+    term.xdot = &tasks_[i]->desiredVelocity();
+    if (base_motion == nullptr || nb_shift == 0 || term.activation == 0.0) continue;
+    Eigen::VectorXd& shifted = shifted_[i];
+    shifted = tasks_[i]->desiredVelocity();
+    shifted.noalias() -= (1.0 / term.activation) * (tasks_[i]->jacobian().leftCols(nb_shift) * *base_motion);
+    term.xdot = &shifted;
   }
   // Column scales D = W^-1/2 of the weighted pseudo-inverse; zero freezes a DOF.
   const int nb = model_->nBase();
@@ -263,6 +277,18 @@ const Eigen::VectorXd& TaskPriority::updateArmOnly(const Eigen::Ref<const Eigen:
                                                    const Eigen::Ref<const Eigen::VectorXd>& q) {
   computeKinematics(*model_, data_, eta, q);
   runCycle(true);
+  if (isFailure(status_)) throwFailure();
+  return zeta_;
+}
+
+const Eigen::VectorXd& TaskPriority::updateArmWithKnownBase(const Eigen::Ref<const Eigen::VectorXd>& eta,
+                                                            const Eigen::Ref<const Eigen::VectorXd>& q,
+                                                            const Eigen::Ref<const Eigen::VectorXd>& base_velocity) {
+  checks::vectorSize("base_velocity", base_velocity.size(), model_->nBase());
+  checks::finite("base_velocity", base_velocity);
+  computeKinematics(*model_, data_, eta, q);
+  base_motion_ = base_velocity;  // sized once: nBase() entries
+  runCycle(true, &base_motion_);
   if (isFailure(status_)) throwFailure();
   return zeta_;
 }

@@ -48,6 +48,18 @@ def desired_body_twist(axes, zeta_base, eta):
     return v, rpy_rates_to_body_rates(eta[3], eta[4], rates)
 
 
+def quasi_velocities(axes, v_body, w_body, eta) -> np.ndarray:
+    """The base quasi-velocities (``axes`` order) of a measured body twist: the inverse of
+    :func:`desired_body_twist` on the controlled axes (RPY rates from the body rates, body-frame
+    linear velocities); e.g. the measured base velocity for a two-pass arm update."""
+    roll, pitch = eta[3], eta[4]
+    sr, cr, cp, tp = math.sin(roll), math.cos(roll), math.cos(pitch), math.tan(pitch)
+    p, q, r = w_body
+    rates = {"roll": p + (sr * q + cr * r) * tp, "pitch": cr * q - sr * r, "yaw": (sr * q + cr * r) / cp}
+    linear = dict(zip(LINEAR_AXES, v_body))
+    return np.array([rates[a] if a in rates else linear[a] for a in axes])
+
+
 def _check_positive(name: str, value: float) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
         raise InvalidArgumentError(f"{name} must be a number, received {value!r}")

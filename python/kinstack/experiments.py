@@ -125,16 +125,44 @@ def multirate_setup():
     return robot, ctrl, base, eta0, q0, stack[-1], target
 
 
+# single rate; the lecture's multi-rate (arm for a fixed base, held base command added); two-pass
+# (the arm with the held base command as a known motion).
+MULTIRATE_MODES = ("single_rate", "multi_rate", "multi_rate_two_pass", "multi_rate_two_pass_measured")
+
+
+def _two_pass_measured(robot, ctrl, base, ratio):
+    """Two-pass multi-rate with the base velocity measured at every arm tick (the base model's
+    realized twist, as a DVL and a gyro would give it) instead of the held command."""
+    nb, state = robot.n_base, {"tick": 0, "held": np.zeros(robot.n_base)}
+
+    def step(eta, q):
+        if state["tick"] % ratio == 0:
+            zeta = ctrl.update(eta, q).copy()
+            state["held"] = zeta[:nb].copy()
+        else:
+            measured = B.quasi_velocities(robot.base_axes, *base.twist(None, eta), eta)
+            zeta = ctrl.update_arm_only(eta, q, base_velocity=measured).copy()
+            zeta[:nb] = state["held"]
+        state["tick"] += 1
+        return zeta
+
+    return step
+
+
 def run_multirate(duration=60.0, full_rate=10.0, arm_rate=200.0, settle=5.0):
     out, logs = {}, {}
-    for mode in ("single_rate", "multi_rate"):
+    for mode in MULTIRATE_MODES:
         robot, ctrl, base, eta0, q0, task, target = multirate_setup()
         if mode == "single_rate":
             log = simulate(robot, ctrl, base, eta0, q0, duration, control_rate=full_rate, plant_rate=1000, goal_task=task)
         else:
-            sched = kinstack.MultiRateScheduler(ctrl, full_rate, arm_rate)
+            if mode == "multi_rate_two_pass_measured":
+                step = _two_pass_measured(robot, ctrl, base, int(round(arm_rate / full_rate)))
+            else:
+                arm_tick = "known_base_motion" if mode == "multi_rate_two_pass" else "locked_base"
+                step = kinstack.MultiRateScheduler(ctrl, full_rate, arm_rate, arm_tick=arm_tick).step
             log = simulate(robot, ctrl, base, eta0, q0, duration, control_rate=arm_rate, plant_rate=1000, goal_task=task,
-                           step=sched.step)
+                           step=step)
         # The tip error is measured at 1 kHz-equivalent resolution: use the logged control steps
         # after the initial transient.
         keep = log.t >= settle
@@ -145,6 +173,9 @@ def run_multirate(duration=60.0, full_rate=10.0, arm_rate=200.0, settle=5.0):
         logs[mode] = log
     out["rms_reduction"] = out["single_rate"]["rms_tip_error"] / out["multi_rate"]["rms_tip_error"]
     out["max_reduction"] = out["single_rate"]["max_tip_error"] / out["multi_rate"]["max_tip_error"]
+    out["two_pass_rms_reduction"] = out["single_rate"]["rms_tip_error"] / out["multi_rate_two_pass"]["rms_tip_error"]
+    out["two_pass_measured_rms_reduction"] = (out["single_rate"]["rms_tip_error"]
+                                              / out["multi_rate_two_pass_measured"]["rms_tip_error"])
     return out, logs
 
 
@@ -263,9 +294,12 @@ def format_table(name: str, results: dict) -> str:
         head = "| goal / controller | settling [s] | mission [s] | overshoot [m] | oscillations | final error [m] | base path [m] |"
     elif name == "multirate":
         rows = [f"| {m} | {results[m]['control_rate_hz']:g} | {results[m]['rms_tip_error']:.4f} | {results[m]['max_tip_error']:.4f} |"
-                for m in ("single_rate", "multi_rate")]
+                for m in MULTIRATE_MODES]
         return "\n".join(["| controller | arm update rate [Hz] | tip error RMS [m] | tip error max [m] |", "|---|---|---|---|", *rows,
-                          f"\nRMS reduced {results['rms_reduction']:.2f}x, maximum {results['max_reduction']:.2f}x."])
+                          f"\nRMS reduced {results['rms_reduction']:.2f}x (lecture's multi-rate), "
+                          f"{results['two_pass_rms_reduction']:.2f}x (two-pass, held command), "
+                          f"{results['two_pass_measured_rms_reduction']:.2f}x (two-pass, measured base velocity); "
+                          f"maximum {results['max_reduction']:.2f}x (lecture's)."])
     else:
         cols = ["max_jump", "typical_change", "jump_ratio", "converged", "time_to_converge", "final_position_error",
                 "max_joint_limit_violation", "min_obstacle_clearance"]

@@ -103,6 +103,7 @@ TEST(NoAllocation, TaskPriorityUpdateWithEveryTaskKind) {
   ctrl.setReachWeighting(ReachWeighting{9, 0.5, 0.9, 50.0});
   ctrl.setSlowdown(DistanceSlowdown{9, 1.0, 0.3});
   MultiRateScheduler sched(ctrl_ptr, 10.0, 100.0);
+  MultiRateScheduler two_pass(ctrl_ptr, 10.0, 100.0, ArmTick::KnownBaseMotion);
 
   std::mt19937 gen(5);
   std::vector<test::State> states;
@@ -117,6 +118,7 @@ TEST(NoAllocation, TaskPriorityUpdateWithEveryTaskKind) {
       sink += static_cast<double>(ctrl.update(s.eta, s.q, out));
       sink += ctrl.updateArmOnly(s.eta, s.q)[3];
       sink += sched.step(s.eta, s.q)[4];
+      sink += two_pass.step(s.eta, s.q)[4];
       seen_active += ctrl.activations().cwiseAbs();
     }
   });

@@ -204,3 +204,12 @@ def test_drone_scenario_flies_tilted_and_converges():
     assert summary["converged"] and summary["problems"] == []
     tilt = np.abs(log.eta[:, 3:5]).max()
     assert 0.05 < tilt <= 0.3 + 1e-9  # the tilt entered the kinematics, within max_tilt
+
+
+def test_quasi_velocities_invert_the_desired_body_twist(rng):
+    for axes in [("yaw", "x", "y", "z"), ("yaw", "pitch", "roll", "x", "y", "z"), ("yaw", "x")]:
+        for _ in range(5):
+            eta = np.concatenate([rng.uniform(-1, 1, 3), rng.uniform(-0.6, 0.6, 2), rng.uniform(-3, 3, 1)])
+            zeta = rng.normal(size=len(axes))
+            v, w = B.desired_body_twist(axes, zeta, eta)
+            np.testing.assert_allclose(B.quasi_velocities(axes, v, w, eta), zeta, atol=1e-12)

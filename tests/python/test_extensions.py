@@ -142,3 +142,41 @@ def test_remedies_take_the_goal_task_object_or_its_index():
         ctrl.set_reach_weighting(5, inner=0.6, outer=1.0)
     with pytest.raises(kinstack.InvalidArgumentError, match="is not a Position or Pose task"):
         ctrl.set_slowdown(0, distance=2.0)
+
+
+def test_two_pass_arm_update_meets_the_tasks_with_the_base_moving():
+    """On an arm-only tick the lecture's scheme adds the held base command on top of an arm
+    solution for a fixed base, so J zeta is not xdot; the two-pass scheme (base_velocity as a
+    known motion) makes the whole command meet the task, as the full update would."""
+    robot = kinstack.load_robot("girona500_arm")
+    eta, q = np.array([0.0, 0.0, 2.0, 0.05, -0.03, 0.2]), np.array([0.1, 0.6, 0.9, 0.0])
+    target = robot.ee_pose(eta, q)[:3, 3] + np.array([1.0, 0.4, 0.3])
+    task = T.Position(target, gain=0.5)
+    ctrl = kinstack.TaskPriority(robot, [task])
+    nb = robot.n_base
+    held = ctrl.update(eta, q)[:nb].copy()
+    eta2, q2 = robot.integrate(eta, q, np.concatenate([held, np.zeros(robot.n_joints)]), 0.05)
+    J = robot.jacobian(eta2, q2)[:3]
+    lecture = ctrl.update_arm_only(eta2, q2)
+    xdot = task.desired_velocity.copy()
+    assert np.all(lecture[:nb] == 0)
+    miss = np.linalg.norm(J @ np.concatenate([held, lecture[nb:]]) - xdot)
+    two_pass = ctrl.update_arm_only(eta2, q2, base_velocity=held)
+    assert np.all(two_pass[:nb] == 0)
+    np.testing.assert_allclose(J @ np.concatenate([held, two_pass[nb:]]), xdot, atol=1e-9)
+    assert miss > 0.1 * np.linalg.norm(xdot)
+    # The scheduler's mode does the same at every arm tick.
+    task2 = T.Position(target, gain=0.5)
+    sched = kinstack.MultiRateScheduler(kinstack.TaskPriority(robot, [task2]), 10.0, 100.0, arm_tick="known_base_motion")
+    assert sched.arm_tick == "known_base_motion"
+    e, qq = eta, q
+    for k in range(30):
+        zeta = sched.step(e, qq)
+        if not sched.last_was_full:
+            Jk = robot.jacobian(e, qq)[:3]
+            np.testing.assert_allclose(Jk @ zeta, task2.desired_velocity, atol=1e-9)
+        e, qq = robot.integrate(e, qq, zeta, 0.01)
+    with pytest.raises(kinstack.InvalidArgumentError, match='arm_tick must be "locked_base" or "known_base_motion"'):
+        kinstack.MultiRateScheduler(ctrl, 10.0, 100.0, arm_tick="two_pass")
+    with pytest.raises(kinstack.ShapeError, match=r"base_velocity: expected shape \(4,\)"):
+        ctrl.update_arm_only(eta2, q2, base_velocity=np.zeros(3))

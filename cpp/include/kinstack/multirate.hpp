@@ -11,11 +11,23 @@
 
 namespace kinstack {
 
+/// What an arm-only tick solves.
+enum class ArmTick {
+  /// The lecture's: the arm for a fixed base; the held base command is added on top.
+  LockedBase,
+  /// Two-pass (the underwater multi-rate literature): the arm with the held base command as a
+  /// known motion (TaskPriority::updateArmWithKnownBase), so that the command as a
+  /// whole meets the tasks.
+  KnownBaseMotion,
+};
+
 class MultiRateScheduler {
  public:
   /// full_rate and arm_rate [Hz], arm_rate an integer multiple of full_rate
   /// (e.g. 10 and 200). Throws InvalidArgument otherwise.
-  MultiRateScheduler(std::shared_ptr<TaskPriority> controller, double full_rate, double arm_rate);
+  MultiRateScheduler(std::shared_ptr<TaskPriority> controller, double full_rate, double arm_rate,
+                     ArmTick arm_tick = ArmTick::LockedBase);
+  ArmTick armTick() const { return arm_tick_; }
 
   /// One tick, to be called at arm_rate with the state measured at that rate.
   /// Every (arm_rate / full_rate)-th tick, starting with the first, runs the full
@@ -40,6 +52,7 @@ class MultiRateScheduler {
 
   std::shared_ptr<TaskPriority> controller_;
   int ratio_;
+  ArmTick arm_tick_;
   long tick_ = 0, full_updates_ = 0, arm_updates_ = 0;
   bool last_full_ = false;
   Eigen::VectorXd command_, held_base_;

@@ -120,6 +120,18 @@ class TaskPriority {
   Status updateArmOnly(const Eigen::Ref<const Eigen::VectorXd>& eta, const Eigen::Ref<const Eigen::VectorXd>& q,
                        Eigen::Ref<Eigen::VectorXd> zeta_out) noexcept;
 
+  /// The two-pass variant of the underwater multi-rate literature: the arm is solved with the
+  /// base's velocity `base_velocity` (nBase() quasi-velocities: the held command, or the measured
+  /// one) taken as a known motion, i.e. the recursion starts from zeta_0 = [base_velocity; 0]
+  /// instead of zero, over the arm joints only. Every level then asks the arm for what the base
+  /// motion does not already give (a_i xdot_i - J_i zeta_0), so [base_velocity; arm part] meets
+  /// the tasks as a full update would, where the lecture's variant adds the held base command on
+  /// top of an arm solution for a fixed base. The base entries of the result are zero (the base
+  /// part is the caller's); allocates nothing; throws like update().
+  const Eigen::VectorXd& updateArmWithKnownBase(const Eigen::Ref<const Eigen::VectorXd>& eta,
+                                                const Eigen::Ref<const Eigen::VectorXd>& q,
+                                                const Eigen::Ref<const Eigen::VectorXd>& base_velocity);
+
   /// zeta of the last update (zero before the first).
   const Eigen::VectorXd& zeta() const { return zeta_; }
   Status status() const { return status_; }
@@ -175,7 +187,7 @@ class TaskPriority {
   const Eigen::VectorXd& effectiveWeights() const { return weights_effective_; }
 
  private:
-  void runCycle(bool arm_only);
+  void runCycle(bool arm_only, const Eigen::VectorXd* base_motion = nullptr);
   void fillReport() const;
   [[noreturn]] void throwFailure() const;
   Status guardedCycle(const Eigen::Ref<const Eigen::VectorXd>& eta, const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -211,6 +223,8 @@ class TaskPriority {
   mutable KinematicsData monitor_data_;  // margins(): the kinematics of the state it is asked about
   RecursiveSolver solver_;
   std::vector<TaskTerm> terms_;
+  std::vector<Eigen::VectorXd> shifted_;  // two-pass arm-only updates: a_i xdot_i - J_i zeta_0, over a_i
+  Eigen::VectorXd base_motion_;
   std::vector<int> dims_;  // rows of each level, fixed at bind time
   mutable std::vector<LevelReport> report_;  // formed by report(), from the last update
   mutable int first_deficient_ = -1;

@@ -463,11 +463,15 @@ class TaskPriority:
         Returns:
             zeta (dof,): base rates in ``robot.base_axes`` order, then joint rates.
         """
-    def update_arm_only(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    def update_arm_only(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], out: numpy.typing.NDArray[numpy.float64] | None = None, base_velocity: typing.Any = None) -> numpy.typing.NDArray[numpy.float64]:
         """
         Multi-rate fast update (lecture 4, section 3.2): the same tasks, refreshed at the measured state,
-        solved over the arm joints only with the base treated as fixed. The base entries of the result are
-        exactly zero.
+        solved over the arm joints only. The base entries of the result are exactly zero.
+        
+        Args:
+            base_velocity: None (the lecture's: the base treated as fixed), or the base's ``(n_base,)``
+                quasi-velocities (the held command, or the measured ones) as a known motion: the two-pass
+                scheme, whose arm part together with ``base_velocity`` meets the tasks as a full update.
         """
     @property
     def activations(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
@@ -540,14 +544,23 @@ class MultiRateScheduler:
     measured at that rate. Every ``arm_rate / full_rate``-th call (the first included) runs the full
     update (base and arm); the others run :meth:`TaskPriority.update_arm_only`. The returned command
     holds the base part of the last full update and the arm part of the current call.
+    
+    ``arm_tick="locked_base"`` (default, the lecture's) solves the arm for a fixed base and adds the
+    held base command on top; ``"known_base_motion"`` solves the arm with the held base command as a
+    known motion (two-pass), so that the whole command meets the tasks.
     """
-    def __init__(self, controller: TaskPriority, full_rate: typing.SupportsFloat | typing.SupportsIndex, arm_rate: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def __init__(self, controller: TaskPriority, full_rate: typing.SupportsFloat | typing.SupportsIndex, arm_rate: typing.SupportsFloat | typing.SupportsIndex, arm_tick: str = 'locked_base') -> None:
         ...
     def reset(self) -> None:
         ...
     def step(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
         """
         One tick: ``zeta`` (dof,), written into ``out`` when given (see :meth:`TaskPriority.update`).
+        """
+    @property
+    def arm_tick(self) -> str:
+        """
+        "locked_base" (the lecture's) or "known_base_motion" (two-pass).
         """
     @property
     def arm_updates(self) -> int:
