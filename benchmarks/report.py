@@ -85,6 +85,7 @@ def main(argv=None):
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker  # noqa: F401 (tick formatters below)
 
     dofs = sorted(int(k.split("_")[1]) for k in cpp if k.startswith("dof_"))
     ntasks = sorted(int(k.split("_")[1]) for k in cpp if k.startswith("tasks_"))
@@ -96,6 +97,12 @@ def main(argv=None):
                                 ("scaling_tasks.png", ntasks, task_med, "tasks (20-DOF chain)")):
         fig, ax = plt.subplots(figsize=(5, 3.5))
         ax.loglog(xs, ys, "o-")
+        # One plain label per measured point: log axes' default minor labels overlap here.
+        ax.set_xticks(xs, [f"{x:g}" for x in xs], minor=False)
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.yaxis.set_major_locator(matplotlib.ticker.LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+        ax.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
         ax.set_xlabel(label)
         ax.set_ylabel("C++ update, median [us]")
         ax.grid(True, which="both", alpha=0.3)

@@ -244,10 +244,13 @@ def _plot_zeta(logs, path, title):
 
     fig, axes = plt.subplots(len(logs), 1, figsize=(8, 2.2 * len(logs)), sharex=True, squeeze=False)
     for ax, (name, log) in zip(axes[:, 0], logs.items()):
-        ax.plot(log.t, log.zeta, lw=0.9)
-        ax.set_ylabel("zeta", fontsize=8)
+        labels = [f"base {a}" for a in log.base_axes] + list(log.joint_names)
+        for k in range(log.zeta.shape[1]):
+            ax.plot(log.t, log.zeta[:, k], lw=0.9, label=labels[k] if k < len(labels) else f"zeta[{k}]")
+        ax.set_ylabel("zeta [rad/s or m/s]", fontsize=8)
         ax.set_title(name, fontsize=9)
         ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=6, ncol=min(len(labels), 6), loc="upper right")
     axes[-1, 0].set_xlabel("time [s]")
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()

@@ -152,8 +152,12 @@ def plot_paths_3d(log: Log, path: Path, title: str = "") -> Path:
                            + [c - r * np.eye(3) for c, r, _, _ in log.obstacles])
     lo, hi = everything.min(axis=0), everything.max(axis=0)
     ax.set_box_aspect(np.maximum(hi - lo, 0.05))  # metres look like metres on every axis
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
+    ax.set_xlabel("x [m]", labelpad=8)
+    ax.set_ylabel("y [m]", labelpad=8)
+    ax.tick_params(labelsize=7)  # the 3D ticks would overlap at the default size
+    extent = np.maximum(hi - lo, 0.05)
+    for axis, e in zip((ax.xaxis, ax.yaxis, ax.zaxis), extent):  # fewer ticks on a short axis
+        axis.set_major_locator(matplotlib.ticker.MaxNLocator(int(np.clip(round(5 * e / extent.max()), 1, 5)) + 1))
     ax.set_zlabel("z [m]" + (" (down)" if log.z_down else ""))
     if log.z_down:
         ax.invert_zaxis()
