@@ -111,6 +111,19 @@ TASK_KEYS = {
 TOP_KEYS = {"name": False, "description": False, "robot": True, "base": False, "initial": True, "controller": False,
             "tasks": True, "goals": False, "simulation": True, "events": False, "expect": False, "bodies": False,
             "obstacles": False, "world": False}
+# The other tables, key -> required (the loader checks against these; docs/scenario_reference.md
+# is generated from them).
+ROBOT_KEYS = {"urdf": True, "tip": True, "root": False}
+THRUSTER_BASE_KEYS = {"model": True, "layout": False, "thrusters": False, "damping": False, "weights": False,
+                      "max_thrust": False, "axes": False}
+THRUSTER_KEYS = {"name": True, "position": True, "direction": True}
+INITIAL_KEYS = {"eta": False, "q": False}
+GOAL_KEYS = {"position": False, "offset": False, "rpy": False}
+CONTROLLER_KEYS = {"damping": False, "max_velocity": False, "tolerance": False, "switching": False}
+SIMULATION_KEYS = {"duration": True, "control_rate": False, "plant_rate": False, "tolerance": False}
+EVENT_KEYS = {"time": True, "action": True, "thruster": False}
+EXPECT_KEYS = {"converged": False, "max_final_error": False, "min_clearance": False, "max_joint_limit_violation": False,
+               "min_margin": False}
 SHAPE_KEYS = {
     "sphere": {"name": True, "shape": True, "radius": True, "center": False, "link": False},
     "capsule": {"name": True, "shape": True, "radius": True, "a": True, "b": True, "link": False},
@@ -192,7 +205,7 @@ def _robot(ctx: _Ctx, spec, base_axes, here: Path) -> Robot:
         ctx.string(spec, "robot", ROBOTS)
         file, tip, _ = ROBOTS[spec]
         return Robot.from_urdf(str(urdf_path(spec)), tip, base=base_axes)
-    ctx.table(spec, "robot", {"urdf": True, "tip": True, "root": False})
+    ctx.table(spec, "robot", ROBOT_KEYS)
     path = Path(ctx.string(spec["urdf"], "robot.urdf"))
     if not path.is_absolute():
         path = here / path
@@ -210,8 +223,7 @@ def _base(ctx: _Ctx, spec) -> B.BaseModel:
     model = ctx.string(spec["model"], "base.model", B.BASE_MODELS)
     params = {k: v for k, v in spec.items() if k != "model"}
     if model == "thrusters":
-        ctx.table(params, "base", {"layout": False, "thrusters": False, "damping": False, "weights": False,
-                                   "max_thrust": False, "axes": False})
+        ctx.table(params, "base", {k: v for k, v in THRUSTER_BASE_KEYS.items() if k != "model"})
         if "layout" in params:
             layout = B.THRUSTER_LAYOUTS[ctx.string(params.pop("layout"), "base.layout", B.THRUSTER_LAYOUTS)]
         elif "thrusters" in params:
@@ -221,7 +233,7 @@ def _base(ctx: _Ctx, spec) -> B.BaseModel:
                 ctx.fail("base.thrusters", f"expected an array of tables ([[base.thrusters]]), received {thrusters!r}")
             for i, t in enumerate(thrusters):
                 k = f"base.thrusters[{i}]"
-                ctx.table(t, k, {"name": True, "position": True, "direction": True})
+                ctx.table(t, k, THRUSTER_KEYS)
                 layout.append((ctx.string(t["name"], k + ".name"), ctx.vector(t["position"], k + ".position", 3),
                                ctx.vector(t["direction"], k + ".direction", 3)))
         else:
@@ -469,7 +481,7 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
     ctx.table(data, "", TOP_KEYS)
     base = _base(ctx, data.get("base"))
     robot = _robot(ctx, data["robot"], base.axes, here)
-    init = ctx.table(data["initial"], "initial", {"eta": False, "q": False})
+    init = ctx.table(data["initial"], "initial", INITIAL_KEYS)
     eta0 = ctx.vector(init.get("eta", [0.0] * 6), "initial.eta", 6)
     q0 = ctx.vector(init.get("q", [0.0] * robot.n_joints), "initial.q", robot.n_joints)
     tip0 = robot.ee_pose(eta0, q0)[:3, 3]
@@ -496,7 +508,7 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
     goals = []
     for i, g in enumerate(data.get("goals", [])):
         k = f"goals[{i}]"
-        ctx.table(g, k, {"position": False, "offset": False, "rpy": False})
+        ctx.table(g, k, GOAL_KEYS)
         if ("position" in g) == ("offset" in g):
             ctx.fail(k, "give exactly one of 'position' (world [m]) or 'offset' (from the initial tip [m])")
         p = ctx.vector(g["position"], k + ".position", 3) if "position" in g else tip0 + ctx.vector(g["offset"], k + ".offset", 3)
@@ -513,8 +525,7 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
     if any(np.shape(g) == (4, 4) for g in goals) and not isinstance(goal_task, T.Pose):
         ctx.fail("goals", "a goal with rpy needs a pose task to follow it (the last position/pose task is a position task)")
 
-    c = ctx.table(data.get("controller", {}), "controller",
-                  {"damping": False, "max_velocity": False, "tolerance": False, "switching": False})
+    c = ctx.table(data.get("controller", {}), "controller", CONTROLLER_KEYS)
     mv = c.get("max_velocity")
     if mv is not None:
         mv = ctx.vector(mv, "controller.max_velocity", robot.dof) if isinstance(mv, list) else ctx.number(mv, "controller.max_velocity", 0.0, exclusive=True)
@@ -528,7 +539,7 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
     except Error as e:
         ctx.fail("tasks", str(e))
 
-    s = ctx.table(data["simulation"], "simulation", {"duration": True, "control_rate": False, "plant_rate": False, "tolerance": False})
+    s = ctx.table(data["simulation"], "simulation", SIMULATION_KEYS)
     control_rate = ctx.number(s.get("control_rate", 100.0), "simulation.control_rate", 0.0, exclusive=True)
     plant_rate = ctx.number(s.get("plant_rate", 1000.0), "simulation.plant_rate", 0.0, exclusive=True)
     ratio = plant_rate / control_rate
@@ -538,7 +549,7 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
     events = []
     for i, e in enumerate(data.get("events", [])):
         k = f"events[{i}]"
-        ctx.table(e, k, {"time": True, "action": True, "thruster": False})
+        ctx.table(e, k, EVENT_KEYS)
         time = ctx.number(e["time"], k + ".time", 0.0)
         action = ctx.string(e["action"], k + ".action", {"fail_thruster"})
         if not isinstance(base, B.ThrusterVehicle):
@@ -549,8 +560,7 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
             ctx.fail(k + ".thruster", f"expected a thruster index or one of: {', '.join(base.actuator_names)}; received {which!r}")
         events.append((time, lambda robot, ctrl, b, i=index: b.fail(i), f"{action}({base.actuator_names[index]})"))
 
-    expect = ctx.table(data.get("expect", {}), "expect", {"converged": False, "max_final_error": False, "min_clearance": False,
-                                                         "max_joint_limit_violation": False, "min_margin": False})
+    expect = ctx.table(data.get("expect", {}), "expect", EXPECT_KEYS)
     # Checked now, not after the whole run.
     if "converged" in expect:
         ctx.boolean(expect["converged"], "expect.converged")

@@ -409,3 +409,22 @@ def test_the_animation_draws_the_bodies_and_depth_downwards(tmp_path):
     plt.close(fig)
     assert S.loads('robot = "planar3"\nworld = "ned"\n[initial]\nq = [0.1, 0.1, 0.1]\n[[tasks]]\ntype = "position"\n'
                    '[simulation]\nduration = 0.1\n').z_down
+
+
+def test_the_scenario_reference_is_generated_from_the_schema():
+    """docs/scenario_reference.md is what `python -m kinstack.scenario_reference` prints, and that
+    fails on a schema key without a description: the reference cannot drift from the loader."""
+    from kinstack import scenario_reference as R
+
+    assert (ROOT / "docs" / "scenario_reference.md").read_text() == R.markdown(), \
+        "docs/scenario_reference.md is stale: run python -m kinstack.scenario_reference > docs/scenario_reference.md"
+    for kind, keys in S.TASK_KEYS.items():
+        assert all(f"`{k}`" in R.markdown().split(f'### `type = "{kind}"`')[1].split("###")[0] for k in keys)
+    saved = dict(S.EXPECT_KEYS)
+    try:
+        S.EXPECT_KEYS["surprise"] = False
+        with pytest.raises(KeyError, match="'surprise'.*no description"):
+            R.markdown()
+    finally:
+        S.EXPECT_KEYS.clear()
+        S.EXPECT_KEYS.update(saved)

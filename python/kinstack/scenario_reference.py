@@ -1,0 +1,112 @@
+"""The scenario file reference, generated from the schema the loader checks (kinstack.scenario)
+and the base models' parameters, so that the two cannot drift apart:
+
+    python -m kinstack.scenario_reference > docs/scenario_reference.md
+
+(tests/python/test_scenarios.py checks that the committed file is what this prints, and that
+every key of the schema has a description here.)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+
+from kinstack import bases as B
+from kinstack import scenario as S
+
+# One line per key: meaning and units. A key the schema has and this lacks is an error.
+DOCS = {
+    "": {
+        "name": "run name (default: the file's stem)", "description": "one line shown by `kinstack run`",
+        "robot": "a shipped robot's name, or a table `{ urdf, tip, root }`", "base": "the base model table (omit: fixed)",
+        "initial": "the initial state", "controller": "controller options", "tasks": "the stack, highest priority first",
+        "goals": "goals the last position/pose task follows in turn", "simulation": "duration and rates",
+        "events": "timed events (thruster vehicles)", "expect": "the run's own success criteria",
+        "bodies": "collision bodies carried by links", "obstacles": "world obstacles",
+        "world": '`"ned"` (z down) or `"enu"`; default: NED for the shipped underwater robots',
+    },
+    "robot": {"urdf": "URDF path (relative to the file)", "tip": "tip link", "root": "first link (default: the URDF root)"},
+    "thrusters": {"model": '`"thrusters"`', "layout": "a shipped layout name", "thrusters": "`[[base.thrusters]]` list",
+                  "damping": "per controlled DOF [N s/m or N m s/rad]", "weights": "allocation weight per thruster",
+                  "max_thrust": "[N], uniform scaling", "axes": "controlled axes (default yaw, x, y, z)"},
+    "thruster": {"name": "thruster name", "position": "(3,) body frame [m]", "direction": "(3,) thrust direction"},
+    "initial": {"eta": "(6,) [x, y, z, roll, pitch, yaw] [m, rad] (default zeros)", "q": "(n_joints,) [rad or m] (default zeros)"},
+    "goals": {"position": "(3,) world [m]", "offset": "(3,) from the initial tip [m]",
+              "rpy": "(3,) orientation for a pose task [rad]"},
+    "controller": {"damping": "damped least squares lambda (default 0)",
+                   "max_velocity": "one bound or one per DOF [m/s, rad/s]; uniform scaling",
+                   "tolerance": "singular values at or below it count as zero (default 1e-6)",
+                   "switching": '`"discrete"` (the lecture\'s) or `"continuous"`'},
+    "simulation": {"duration": "[s]", "control_rate": "[Hz] (default 100)",
+                   "plant_rate": "[Hz], an integer multiple of control_rate (default 1000)",
+                   "tolerance": "goal convergence threshold [m] (default 0.01)"},
+    "events": {"time": "[s]", "action": '`"fail_thruster"`', "thruster": "thruster name or index"},
+    "expect": {"converged": "the run must converge (default true)", "max_final_error": "[m]",
+               "min_clearance": "least tip obstacle clearance [m] (default 0)",
+               "max_joint_limit_violation": "[rad or m] (default 0)", "min_margin": "least set-task margin (default 0)"},
+    "shape": {"name": "referred to by tasks", "shape": "sphere | capsule | plane", "radius": "[m]",
+              "center": "(3,) sphere centre [m] (link or world coordinates)", "a": "(3,) capsule end [m]",
+              "b": "(3,) capsule end [m]", "link": "the carrying link (bodies only)", "normal": "(3,) plane normal (world)",
+              "offset": "[m], free side normal . x >= offset"},
+    "task": {
+        "type": "the task type", "gain": "[1/s], default 1", "target": "target (position [m], or per the task)",
+        "target_rpy": "(3,) [rad]", "name": "name in logs and plots", "frame": "a link name or frame index",
+        "point": "(3,) point in the frame [m]", "joint": "joint index or name",
+        "joints": '`"all"` or `"limited"` (both: every joint with finite limits; continuous joints have none) or a list', "activation": "threshold where it switches on",
+        "deactivation": "threshold where it switches off (further inside the safe set)",
+        "rate": "speed away from the border while active (default 1)", "center": "(3,) sphere centre [m]",
+        "radius": "[m]", "one_row": "one-row obstacle form (default false)", "axis": "(3,) axis in the frame",
+        "direction": "(3,) world direction", "bodies": 'body names or `"all"`', "obstacles": 'obstacle/body names or `"all"`',
+        "minimum": "lower limit (altitude [m], manipulability)", "seabed": "a plane obstacle's name",
+        "body": "the link carrying the point (default the vehicle body)", "max_tilt": "[rad]", "max_angle": "[rad]",
+        "rows": '`"position"` or `"full"`', "max_distance": "[m]",
+    },
+}
+
+
+def _table(title: str, keys: dict, docs: dict) -> list[str]:
+    lines = [f"| {title} | required | meaning |", "|---|---|---|"]
+    for k, required in keys.items():
+        if k not in docs:
+            raise KeyError(f"scenario reference: key {k!r} of {title!r} has no description")
+        lines.append(f"| `{k}` | {'yes' if required else ''} | {docs[k]} |")
+    return lines + [""]
+
+
+def markdown() -> str:
+    out = ["# Scenario file reference", "",
+           "Generated by `python -m kinstack.scenario_reference` from the schema that `kinstack.scenario` checks;",
+           "every key below is checked when a file loads (unknown keys are errors naming file and key).", ""]
+    out += ["## Top level", ""] + _table("key", S.TOP_KEYS, DOCS[""])
+    out += ["## `robot = { ... }`", ""] + _table("key", S.ROBOT_KEYS, DOCS["robot"])
+    out += ["## `[initial]`", ""] + _table("key", S.INITIAL_KEYS, DOCS["initial"])
+    out += ["## `[controller]`", ""] + _table("key", S.CONTROLLER_KEYS, DOCS["controller"])
+    out += ["## `[simulation]`", ""] + _table("key", S.SIMULATION_KEYS, DOCS["simulation"])
+    out += ["## `[[goals]]`", ""] + _table("key", S.GOAL_KEYS, DOCS["goals"])
+    out += ["## `[[events]]`", ""] + _table("key", S.EVENT_KEYS, DOCS["events"])
+    out += ["## `[expect]`", ""] + _table("key", S.EXPECT_KEYS, DOCS["expect"])
+    out += ["## `[base]`", "", "`model` is one of the base models below; the other keys are its parameters.", ""]
+    for name, cls in B.BASE_MODELS.items():
+        doc = (cls.__doc__ or "").strip().splitlines()[0] if cls.__doc__ else ""
+        out += [f"### `model = \"{name}\"`", "", doc, ""]
+        if cls is B.ThrusterVehicle:
+            out += _table("key", S.THRUSTER_BASE_KEYS, DOCS["thrusters"])
+            out += ["`[[base.thrusters]]`:", ""] + _table("key", S.THRUSTER_KEYS, DOCS["thruster"])
+            continue
+        fields = [f for f in dataclasses.fields(cls) if f.init] if dataclasses.is_dataclass(cls) else []
+        if fields:
+            out += ["| parameter | default |", "|---|---|"] + [f"| `{f.name}` | {f.default} |" for f in fields] + [""]
+        else:
+            out += ["No parameters.", ""]
+    out += ["## `[[bodies]]` and `[[obstacles]]`", ""]
+    for shape, keys in S.SHAPE_KEYS.items():
+        out += [f"### `shape = \"{shape}\"`", ""] + _table("key", keys, DOCS["shape"])
+    out += ["## `[[tasks]]`", "", "One table per task (a `joint_limit` or `clearance` table may make several).", ""]
+    for kind, keys in S.TASK_KEYS.items():
+        out += [f"### `type = \"{kind}\"`", ""] + _table("key", keys, DOCS["task"])
+    return "\n".join(out).rstrip() + "\n"
+
+
+if __name__ == "__main__":
+    sys.stdout.write(markdown())
