@@ -180,3 +180,28 @@ def test_two_pass_arm_update_meets_the_tasks_with_the_base_moving():
         kinstack.MultiRateScheduler(ctrl, 10.0, 100.0, arm_tick="two_pass")
     with pytest.raises(kinstack.ShapeError, match=r"base_velocity: expected shape \(4,\)"):
         ctrl.update_arm_only(eta2, q2, base_velocity=np.zeros(3))
+
+
+def test_chatter_against_a_limit_and_continuous_switching_holds():
+    """A lower task pushing a joint against its limit: hysteresis does not stop the discrete mode
+    from cycling between the thresholds; continuous switching settles inside the band."""
+    robot = kinstack.Robot.from_urdf(str(kinstack.urdf_path("planar3")), "ee")
+    upper = robot.joint_limits[1, 1]
+    result = {}
+    for mode in ("discrete", "continuous"):
+        ctrl = kinstack.TaskPriority(robot, [T.JointLimit(1, 0.05, 0.12, rate=0.5), T.JointPosition(1, 2.0, gain=1.0)],
+                                     switching=mode)
+        eta, q = np.zeros(6), np.array([0.0, 1.0, 0.0])
+        acts, qs = [], []
+        for _ in range(1000):  # 10 s at 100 Hz
+            zeta = ctrl.update(eta, q)
+            acts.append(ctrl.activations[0])
+            qs.append(q[1])
+            eta, q = robot.integrate(eta, q, zeta, 0.01)
+        acts, qs = np.array(acts[500:]), np.array(qs[500:])  # the last 5 s
+        result[mode] = (int(np.count_nonzero(np.diff(acts) != 0)), qs.min(), qs.max())
+        assert qs.max() <= upper - 0.04  # the limit held in both modes
+    switches, lo, hi = result["discrete"]
+    assert switches >= 20 and hi - lo > 0.05  # cycling between the thresholds
+    switches, lo, hi = result["continuous"]
+    assert switches == 0 and hi - lo < 1e-6 and upper - 0.12 < lo < upper - 0.05  # at rest inside the band

@@ -38,6 +38,8 @@ def test_scenario_meets_its_own_goals(name):
     if summary["min_obstacle_clearance"] is not None:
         assert summary["min_obstacle_clearance"] > 0.0
     assert np.isfinite(log.zeta).all()
+    # No chatter: no set task switches more than 0.5 times per second on average.
+    assert max(summary["activation_switches"].values(), default=0) <= 0.5 * summary["duration"], summary["activation_switches"]
     # The set tasks of the scenario were exercised where the scenario is about them.
     if name in ("joint_limits",):
         assert sum(v for k, v in summary["activation_switches"].items() if k.startswith("joint_limit")) > 0
