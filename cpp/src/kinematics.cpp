@@ -11,6 +11,7 @@ KinematicsData::KinematicsData(const RobotModel& model)
       T_world_joint(static_cast<std::size_t>(model.nJoints()), Eigen::Isometry3d::Identity()),
       T_world_frame(static_cast<std::size_t>(model.nFrames()), Eigen::Isometry3d::Identity()),
       frame_needed(static_cast<std::size_t>(model.nFrames()), 0),
+      tip_frame(model.tipFrame()),
       cos_q(Eigen::VectorXd::Ones(model.nJoints())),
       sin_q(Eigen::VectorXd::Zero(model.nJoints())),
       q(Eigen::VectorXd::Zero(model.nJoints())),

@@ -8,15 +8,11 @@
 namespace kinstack {
 
 namespace {
-constexpr double kMaxCoordinate = 1e6;  // [m], as for robot offsets: beyond it the squares overflow precision
+using checks::kMaxCoordinate;  // [m], as for robot offsets
 
 // The setters run in control loops: the message is built only when a check fails.
 void checkPoint(const char* kind, const std::string& name, const char* what, const Eigen::Vector3d& p) {
-  if (p.allFinite() && p.cwiseAbs().maxCoeff() <= kMaxCoordinate) return;
-  const std::string label = std::string(kind) + " '" + name + "' " + what;
-  checks::finite(label.c_str(), p);
-  throw InvalidArgument(label + ": coordinates beyond 1e6 m are refused, received " +
-                        std::to_string(p.cwiseAbs().maxCoeff()));
+  checks::finiteCoordinates(p, [&] { return std::string(kind) + " '" + name + "' " + what; });
 }
 }  // namespace
 

@@ -114,6 +114,23 @@ bool TaskPriority::refreshTasks() {
   return invalid_task_ < 0;
 }
 
+void TaskPriority::shiftDesiredVelocities(const Eigen::VectorXd* base_motion) {
+  // Two-pass arm-only update: the recursion from zeta_0 = [base motion; 0]. Its residual at every
+  // level, a_i xdot_i - J_i (zeta_0 + ...), is the task's with xdot_i shifted by J_i zeta_0 / a_i.
+  // Without a base motion the terms point at the tasks' own xdot again (after a two-pass call).
+  const int nb = model_->nBase();
+  for (std::size_t i = 0; i < tasks_.size(); ++i) {
+    TaskTerm& term = terms_[i];
+    term.xdot = &tasks_[i]->desiredVelocity();
+    if (base_motion == nullptr || nb == 0 || term.activation == 0.0) continue;
+    Eigen::VectorXd& shifted = shifted_[i];
+    shifted = tasks_[i]->desiredVelocity();
+    shifted.noalias() -= (1.0 / term.activation) * (tasks_[i]->jacobian().leftCols(nb) * *base_motion);
+    term.xdot = &shifted;
+  }
+  xdot_shifted_ = base_motion != nullptr;
+}
+
 double TaskPriority::goalDistance(int task) const {
   // The position error of the goal task's own point (the tip, or the frame point it controls).
   return tasks_[static_cast<std::size_t>(task)]->error().head<3>().norm();
@@ -125,18 +142,7 @@ void TaskPriority::runCycle(bool arm_only, const Eigen::VectorXd* base_motion) {
     status_ = Status::InvalidInput;
     return;
   }
-  // Two-pass arm-only update: the recursion from zeta_0 = [base motion; 0]. Its residual at every
-  // level, a_i xdot_i - J_i (zeta_0 + ...), is the task's with xdot_i shifted by J_i zeta_0 / a_i.
-  const int nb_shift = model_->nBase();
-  for (std::size_t i = 0; i < tasks_.size(); ++i) {
-    TaskTerm& term = terms_[i];
-    term.xdot = &tasks_[i]->desiredVelocity();
-    if (base_motion == nullptr || nb_shift == 0 || term.activation == 0.0) continue;
-    Eigen::VectorXd& shifted = shifted_[i];
-    shifted = tasks_[i]->desiredVelocity();
-    shifted.noalias() -= (1.0 / term.activation) * (tasks_[i]->jacobian().leftCols(nb_shift) * *base_motion);
-    term.xdot = &shifted;
-  }
+  if (base_motion != nullptr || xdot_shifted_) shiftDesiredVelocities(base_motion);
   // Column scales D = W^-1/2 of the weighted pseudo-inverse; zero freezes a DOF.
   const int nb = model_->nBase();
   bool weighted = static_weights_;

@@ -89,6 +89,31 @@ def plot_velocities(log: Log, path: Path, title: str = "") -> Path:
     return _save(fig, path)
 
 
+def _draw_world_shapes(ax, shapes, a, b, lo, hi, names=False):
+    """The world shapes of the clearance and altitude tasks on the view of axes (a, b): spheres
+    as discs, capsules as thick segments, planes seen edge-on (normal in the view) as lines
+    across the view's box (lo, hi: its corners)."""
+    for s in shapes:
+        if s["type"] == "sphere":
+            ax.add_patch(plt.Circle((s["a"][a], s["a"][b]), s["radius"], color="saddlebrown", alpha=0.35))
+        elif s["type"] == "capsule":
+            ax.plot([s["a"][a], s["b"][a]], [s["a"][b], s["b"][b]], color="saddlebrown", lw=4, alpha=0.5,
+                    solid_capstyle="round")
+        else:
+            n, off = np.array([s["normal"][a], s["normal"][b]]), s["offset"]
+            if np.linalg.norm(n) < 0.15:
+                continue  # the plane lies across this view (a seabed from above): nothing to draw
+            # the line n . x = off, through the point nearest the box's centre
+            d = np.array([-n[1], n[0]]) / np.linalg.norm(n)
+            p0 = n * off / (n @ n)
+            c = 0.5 * (np.asarray(lo) + np.asarray(hi))
+            p0 = p0 + d * (d @ (c - p0))
+            span = float(np.linalg.norm(np.asarray(hi) - np.asarray(lo)))
+            ax.plot(*np.array([p0 - span * d, p0 + span * d]).T, color="0.35", lw=3, alpha=0.6)
+            if names:
+                ax.annotate(s["name"], p0, fontsize=7, color="0.3")
+
+
 def plot_paths_top(log: Log, path: Path, title: str = "") -> Path:
     fig, ax = plt.subplots(figsize=(6, 6))
     if np.ptp(log.eta[:, :3], axis=0).max() > 0:  # a fixed arm has no base path to show
@@ -100,23 +125,7 @@ def plot_paths_top(log: Log, path: Path, title: str = "") -> Path:
         ax.add_patch(plt.Circle(c[:2], a, color="r", fill=False, ls="--"))
     pts = np.vstack([log.eta[:, :2], log.tip[:, :2]])
     lo, hi = pts.min(axis=0) - 0.5, pts.max(axis=0) + 0.5
-    for s in log.world_shapes:
-        if s["type"] == "plane":
-            n, off = s["normal"], s["offset"]
-            if abs(n[2]) > 0.99:
-                continue  # horizontal (a seabed): nothing to draw from above
-            # the line n_x x + n_y y = off across the paths' box
-            d = np.array([-n[1], n[0]]) / np.hypot(n[0], n[1])
-            p0 = np.array(n[:2]) * off / (n[0] ** 2 + n[1] ** 2)
-            span = np.linalg.norm(hi - lo)
-            c = 0.5 * (lo + hi)
-            p0 = p0 + d * (d @ (c - p0))
-            ax.plot(*np.array([p0 - span * d, p0 + span * d]).T, color="0.35", lw=3, alpha=0.6)
-            ax.annotate(s["name"], p0, fontsize=7, color="0.3")
-        elif s["type"] == "sphere":
-            ax.add_patch(plt.Circle(s["a"][:2], s["radius"], color="saddlebrown", alpha=0.35))
-        else:
-            ax.plot(*np.array([s["a"][:2], s["b"][:2]]).T, color="saddlebrown", lw=4, alpha=0.5, solid_capstyle="round")
+    _draw_world_shapes(ax, log.world_shapes, 0, 1, lo, hi, names=True)
     if log.goals is not None:
         ax.plot(log.goals[:, 0], log.goals[:, 1], "k*", ms=10, label="goals")
     ax.set_xlim(lo[0], hi[0])
@@ -207,18 +216,7 @@ def animate(log: Log, robot, path: Path, title: str = "", frames: int = 50) -> P
         ax.grid(True, alpha=0.3)
         for c, r, _, _ in log.obstacles:
             ax.add_patch(plt.Circle((c[a], c[b]), r, color="r", alpha=0.3))
-        for s in log.world_shapes:
-            if s["type"] == "sphere":
-                ax.add_patch(plt.Circle((s["a"][a], s["a"][b]), s["radius"], color="saddlebrown", alpha=0.35))
-            elif s["type"] == "capsule":
-                ax.plot([s["a"][a], s["b"][a]], [s["a"][b], s["b"][b]], color="saddlebrown", lw=4, alpha=0.5)
-            else:  # a plane seen edge-on when its normal lies in the view
-                nrm = s["normal"]
-                if abs(nrm[3 - a - b]) < 0.99:
-                    d = np.array([-nrm[b], nrm[a]])
-                    p0 = np.array([nrm[a], nrm[b]]) * s["offset"] / max(nrm[a] ** 2 + nrm[b] ** 2, 1e-12)
-                    span = float(np.linalg.norm(hi - lo))
-                    ax.plot(*np.array([p0 - span * d, p0 + span * d]).T, color="0.35", lw=3, alpha=0.6)
+        _draw_world_shapes(ax, log.world_shapes, a, b, lo[[a, b]], hi[[a, b]])
         if log.goals is not None:
             ax.plot(log.goals[:, a], log.goals[:, b], "k*", ms=9)
         ax.plot(log.tip[:, a], log.tip[:, b], color="0.7", lw=0.8)

@@ -33,5 +33,20 @@ void finite(const char* what, const Eigen::DenseBase<Derived>& x) {
   }
 }
 
+/// The bound on coordinates of world points and shapes [m]: beyond it, squares lose precision.
+constexpr double kMaxCoordinate = 1e6;
+
+/// Throws NonFiniteError / InvalidArgument unless every entry is finite and at most
+/// kMaxCoordinate in magnitude. `label()` names the value and is called only when a check fails,
+/// so that the setters control loops call (shape centres, task targets) build no string.
+template <typename Derived, typename Label>
+void finiteCoordinates(const Eigen::MatrixBase<Derived>& x, Label&& label) {
+  if (x.allFinite() && x.cwiseAbs().maxCoeff() <= kMaxCoordinate) return;
+  const std::string what = label();
+  finite(what.c_str(), x);
+  throw InvalidArgument(what + ": coordinates beyond 1e6 m are refused, received " +
+                        std::to_string(x.cwiseAbs().maxCoeff()));
+}
+
 }  // namespace checks
 }  // namespace kinstack

@@ -38,6 +38,12 @@ struct KinematicsData {
   /// requireFrame marks one); the others are left as they were.
   std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> T_world_frame;
   std::vector<char> frame_needed;
+  /// T_world_frame of frame k as the kinematics left it: the tip's is T_world_tip (always
+  /// computed), the others' T_world_frame[k] (computed when marked needed).
+  const Eigen::Isometry3d& worldPose(int frame) const {
+    return frame == tip_frame ? T_world_tip : T_world_frame[static_cast<std::size_t>(frame)];
+  }
+  int tip_frame = -1;
   /// Whether computeKinematics fills T_world_joint and the needed frames: off until a frame is
   /// required, so that a controller of tip tasks only pays nothing for them.
   bool frames_enabled = false;

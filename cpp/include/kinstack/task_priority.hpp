@@ -188,6 +188,7 @@ class TaskPriority {
 
  private:
   void runCycle(bool arm_only, const Eigen::VectorXd* base_motion = nullptr);
+  void shiftDesiredVelocities(const Eigen::VectorXd* base_motion);
   void fillReport() const;
   [[noreturn]] void throwFailure() const;
   Status guardedCycle(const Eigen::Ref<const Eigen::VectorXd>& eta, const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -225,6 +226,7 @@ class TaskPriority {
   std::vector<TaskTerm> terms_;
   std::vector<Eigen::VectorXd> shifted_;  // two-pass arm-only updates: a_i xdot_i - J_i zeta_0, over a_i
   Eigen::VectorXd base_motion_;
+  bool xdot_shifted_ = false;  // the terms point at shifted_ (the last cycle was two-pass)
   std::vector<int> dims_;  // rows of each level, fixed at bind time
   mutable std::vector<LevelReport> report_;  // formed by report(), from the last update
   mutable int first_deficient_ = -1;

@@ -34,13 +34,12 @@ FramePoint::FramePoint(FrameRef frame, const Eigen::Vector3d& point) : frame_(st
 
 void FramePoint::bind(const RobotModel& model, int index) {
   index_ = index;
-  tip_ = index == model.tipFrame();
-  tip_origin_ = tip_ && point_.isZero(0.0);
+  tip_origin_ = index == model.tipFrame() && point_.isZero(0.0);
   J_ = Matrix6Xd::Zero(6, model.dof());
 }
 
 const Eigen::Isometry3d& FramePoint::pose(const KinematicsData& data) const {
-  return tip_ ? data.T_world_tip : data.T_world_frame[static_cast<std::size_t>(index_)];
+  return data.worldPose(index_);
 }
 
 Eigen::Vector3d FramePoint::position(const KinematicsData& data) const {

@@ -34,14 +34,19 @@ Eigen::Vector3d unitVector(const std::string& what, const Eigen::Vector3d& v) {
 
 // Targets are set in control loops: the message is built only when the check fails.
 void requireFinite3(const std::string& task, const char* what, const Eigen::Vector3d& v) {
-  if (v.allFinite() && v.cwiseAbs().maxCoeff() <= 1e6) return;
-  const std::string label = task + ": " + what;
-  checks::finite(label.c_str(), v);
-  throw InvalidArgument(label + ": coordinates beyond 1e6 m are refused");
+  checks::finiteCoordinates(v, [&] { return task + ": " + what; });
 }
 
 // The angle between unit vectors c and d, and a unit u normal to both with dtheta = -u . dphi
 // for a rotation dphi of c (any unit normal to c when c and d are (anti)parallel).
+// The angle tasks' thresholds lie in [0, pi] rad (the order is ScalarSetTask's check).
+void requireAngles(const std::string& task, double deactivation, double limit) {
+  if (!(deactivation >= 0.0) || !(limit <= M_PI)) {
+    throw InvalidArgument(task + ": angles lie in [0, pi] rad; received deactivation " + num(deactivation) + ", limit " +
+                          num(limit));
+  }
+}
+
 double angleAndAxis(const Eigen::Vector3d& c, const Eigen::Vector3d& d, Eigen::Vector3d& u) {
   const Eigen::Vector3d x = c.cross(d);
   const double s = x.norm();
@@ -110,7 +115,6 @@ Clearance::Clearance(ShapePtr body, ShapePtr obstacle, double activation, double
 }
 
 void Clearance::onBind(const RobotModel& model) {
-  tip_frame_ = model.tipFrame();
   body_frame_ = useFrame(model, *body_->frame());
   obstacle_frame_ = obstacle_->onRobot() ? useFrame(model, *obstacle_->frame()) : -1;
   if (obstacle_frame_ >= 0 &&
@@ -133,7 +137,7 @@ WorldCore Clearance::core(const Shape& shape, int frame, const KinematicsData& d
   }
   c.kind = shape.type() == Shape::Type::Sphere ? WorldCore::Kind::Point : WorldCore::Kind::Segment;
   if (frame >= 0) {
-    const Eigen::Isometry3d& T = frame == tip_frame_ ? data.T_world_tip : data.T_world_frame[static_cast<std::size_t>(frame)];
+    const Eigen::Isometry3d& T = data.worldPose(frame);
     c.a = T * shape.a();
     c.b = T * shape.b();
   } else {
@@ -217,10 +221,7 @@ ToolAxisTilt::ToolAxisTilt(std::string name, double max_angle, double activation
       at_(std::move(frame), Eigen::Vector3d::Zero()),
       axis_(unitVector(this->name() + ": axis", axis)),
       direction_(unitVector(this->name() + ": direction", direction)) {
-  if (!(deactivation >= 0.0) || !(max_angle <= M_PI)) {
-    throw InvalidArgument(this->name() + ": angles lie in [0, pi] rad; received deactivation " + num(deactivation) +
-                          ", limit " + num(max_angle));
-  }
+  requireAngles(this->name(), deactivation, max_angle);
 }
 
 void ToolAxisTilt::setDirection(const Eigen::Vector3d& direction) {
@@ -336,10 +337,7 @@ FieldOfView::FieldOfView(FrameRef frame, const Eigen::Vector3d& axis, const Eige
     : ScalarSetTask("field_of_view", Bound::Upper, max_angle, activation, deactivation, rate, "rad"),
       at_(std::move(frame), Eigen::Vector3d::Zero()),
       axis_(unitVector("field_of_view: axis", axis)) {
-  if (!(deactivation >= 0.0) || !(max_angle <= M_PI)) {
-    throw InvalidArgument(name() + ": angles lie in [0, pi] rad; received deactivation " + num(deactivation) + ", limit " +
-                          num(max_angle));
-  }
+  requireAngles(name(), deactivation, max_angle);
   setTarget(target);
 }
 

@@ -34,7 +34,7 @@ class Clearance : public ScalarSetTask {
   WorldCore core(const Shape& shape, int frame, const KinematicsData& data) const;
   ClosestPair pairAt(const KinematicsData& data) const;
   ShapePtr body_, obstacle_;
-  int body_frame_ = -1, obstacle_frame_ = -1, tip_frame_ = -1;
+  int body_frame_ = -1, obstacle_frame_ = -1;
   ClosestPair pair_;
   bool have_normal_ = false;
 };

@@ -33,7 +33,7 @@ class FramePoint {
   FrameRef frame_;
   Eigen::Vector3d point_;
   int index_ = -1;
-  bool tip_ = true, tip_origin_ = true;
+  bool tip_origin_ = true;
   Matrix6Xd J_;
 };
 
