@@ -50,6 +50,8 @@ RecursiveSolver::RecursiveSolver(int dof, const std::vector<int>& task_dims, Sol
   scales_ = Eigen::VectorXd::Ones(dof);
   order_.assign(levels_.size(), 0);
   snap_.assign(levels_.size(), 0);
+  run_config_.assign(levels_.size() + 1, 0);
+  run_from_.assign(levels_.size() + 1, 0);
   reported_.assign(levels_.size(), LevelInfo{});
   snapshots_.resize(levels_.size());
   for (auto& sn : snapshots_) {
@@ -61,6 +63,10 @@ RecursiveSolver::RecursiveSolver(int dof, const std::vector<int>& task_dims, Sol
   on_.assign(levels_.size(), 1);
   work_zeta_ = blend_ = Eigen::VectorXd::Zero(dof);
   work_Q_ = Eigen::MatrixXd::Zero(dof, dof);
+  qr_ = complement_ = Eigen::MatrixXd::Zero(dof, dof);
+  tau_ = Eigen::VectorXd::Zero(dof);
+  free_.assign(static_cast<std::size_t>(dof), 0);
+  JN_.resize(kSmallTask, std::min(dof, kSmallTask));
   for (Coordinates* c : {&coords_, &work_coords_}) {
     c->general.assign(static_cast<std::size_t>(dof), 0);
     c->zeroed.assign(static_cast<std::size_t>(dof), 0);
@@ -610,6 +616,163 @@ bool RecursiveSolver::solveByEigen(Level& L, Recursion r) {
   return true;
 }
 
+void RecursiveSolver::solveInComplement(Level& L, const Eigen::MatrixXd& J, Recursion r) {
+  // Fewer directions left (d = n - k) than rows: Jbar = J P = J N N^T with N an orthonormal basis
+  // of the directions left, so the SVD of the m x d matrix J N gives Jbar's singular values and,
+  // through V = N V_(J N), its right singular vectors; Jbar's row count no longer matters.
+  // N lives on the free coordinates F (those no joint selection above has zeroed; the general
+  // columns G of Q vanish on the zeroed ones, as the fast path also uses): N_F spans the
+  // complement of G_F in R^|F|, the last d columns of H = H_0 ... H_(g-1) in G_F = H R.
+  L.method = LevelMethod::Svd;
+  const Eigen::Index n = L.Jbar.cols(), m = L.m, d = n - r.k;
+  int f = 0;
+  for (Eigen::Index c = 0; c < n; ++c) {
+    if (!r.coords.zeroed[static_cast<std::size_t>(c)]) free_[static_cast<std::size_t>(f++)] = static_cast<int>(c);
+  }
+  const int g = r.coords.n_general;
+  if (f - g != d) {  // the basis is not split as expected: take Jbar's own SVD
+    solveBySvd(L, r);
+    return;
+  }
+  // G_F (f x g, column-major, leading dimension n) and its Householder QR, reflectors in place:
+  // H_j = I - tau_j v_j v_j^T on rows j..f, v_j = (1, A[j+1..f, j]).
+  double* A = qr_.data();
+  const double* Q = r.Q.data();
+  for (int a = 0; a < g; ++a) {
+    const double* q = Q + r.coords.general[static_cast<std::size_t>(a)] * n;
+    for (int i = 0; i < f; ++i) A[a * n + i] = q[free_[static_cast<std::size_t>(i)]];
+  }
+  double* tau = tau_.data();
+  for (int j = 0; j < g; ++j) {
+    double* x = A + j * n;
+    double tail = 0.0;
+    for (int i = j + 1; i < f; ++i) tail += x[i] * x[i];
+    const double alpha = x[j];
+    const double norm = std::sqrt(alpha * alpha + tail);
+    if (norm == 0.0) {
+      tau[j] = 0.0;
+      continue;
+    }
+    const double beta = alpha >= 0.0 ? -norm : norm;  // x -> beta e_j, v = x - beta e_j scaled to v_j = 1
+    const double v0 = alpha - beta;
+    for (int i = j + 1; i < f; ++i) x[i] /= v0;
+    tau[j] = (beta - alpha) / beta;
+    x[j] = beta;
+    for (int c = j + 1; c < g; ++c) {  // apply H_j to the later columns
+      double* y = A + c * n;
+      double w = y[j];
+      for (int i = j + 1; i < f; ++i) w += x[i] * y[i];
+      w *= tau[j];
+      y[j] -= w;
+      for (int i = j + 1; i < f; ++i) y[i] -= w * x[i];
+    }
+  }
+  // N_F = H_0 ... H_(g-1) [e_g .. e_(f-1)], applied from the last reflector back.
+  double* N = complement_.data();  // f x d, leading dimension n
+  for (Eigen::Index c = 0; c < d; ++c) {
+    double* y = N + c * n;
+    for (int i = 0; i < f; ++i) y[i] = 0.0;
+    y[g + c] = 1.0;
+    for (int j = g - 1; j >= 0; --j) {
+      const double* v = A + j * n;
+      double w = y[j];
+      for (int i = j + 1; i < f; ++i) w += v[i] * y[i];
+      w *= tau[j];
+      y[j] -= w;
+      for (int i = j + 1; i < f; ++i) y[i] -= w * v[i];
+    }
+  }
+  // J N = J_F N_F (m x d), and its SVD.
+  JN_.resize(m, d);
+  const double* Jd = J.data();
+  for (Eigen::Index c = 0; c < d; ++c) {
+    const double* y = N + c * n;
+    for (Eigen::Index i = 0; i < m; ++i) {
+      double v = 0.0;
+      for (int t = 0; t < f; ++t) v += Jd[free_[static_cast<std::size_t>(t)] * m + i] * y[t];
+      JN_(i, c) = v;
+    }
+  }
+  // One-sided Jacobi SVD of J N: rotate pairs of its columns (and of V = I) until every pair is
+  // orthogonal to rounding; then the column norms are the singular values, V the right singular
+  // vectors, and the normalised columns U. Accurate to eps ||J N|| like any Jacobi SVD, and
+  // bounded: at most kJacobiSweeps sweeps of d (d - 1) / 2 rotations.
+  JV_.resize(d, d);
+  JV_.setIdentity();
+  const double eps = static_cast<double>(m) * std::numeric_limits<double>::epsilon();
+  for (int sweep = 0; sweep < kJacobiSweeps; ++sweep) {
+    bool rotated = false;
+    for (Eigen::Index p = 0; p + 1 < d; ++p) {
+      for (Eigen::Index q = p + 1; q < d; ++q) {
+        const double alpha = JN_.col(p).squaredNorm(), beta = JN_.col(q).squaredNorm();
+        const double gamma = JN_.col(p).dot(JN_.col(q));
+        if (!(std::abs(gamma) > eps * std::sqrt(alpha * beta))) continue;
+        rotated = true;
+        const double zeta = (beta - alpha) / (2.0 * gamma);
+        const double t = std::abs(zeta) > 1e150 ? 0.5 / zeta
+                                                : std::copysign(1.0, zeta) / (std::abs(zeta) + std::sqrt(1.0 + zeta * zeta));
+        const double c = 1.0 / std::sqrt(1.0 + t * t), sn = c * t;
+        for (Eigen::Index i = 0; i < m; ++i) {
+          const double bp = JN_(i, p), bq = JN_(i, q);
+          JN_(i, p) = c * bp - sn * bq;
+          JN_(i, q) = sn * bp + c * bq;
+        }
+        for (Eigen::Index i = 0; i < d; ++i) {
+          const double vp = JV_(i, p), vq = JV_(i, q);
+          JV_(i, p) = c * vp - sn * vq;
+          JV_(i, q) = sn * vp + c * vq;
+        }
+      }
+    }
+    if (!rotated) break;
+  }
+  // Singular values in decreasing order (d <= 7: a selection sort of the column indices).
+  std::array<int, kSmallTask> order{};
+  std::array<double, kSmallTask> sv{};
+  for (Eigen::Index c = 0; c < d; ++c) {
+    order[static_cast<std::size_t>(c)] = static_cast<int>(c);
+    sv[static_cast<std::size_t>(c)] = JN_.col(c).norm();
+  }
+  for (Eigen::Index a = 0; a < d; ++a) {
+    Eigen::Index best = a;
+    for (Eigen::Index b = a + 1; b < d; ++b) {
+      if (sv[static_cast<std::size_t>(order[static_cast<std::size_t>(b)])] >
+          sv[static_cast<std::size_t>(order[static_cast<std::size_t>(best)])])
+        best = b;
+    }
+    std::swap(order[static_cast<std::size_t>(a)], order[static_cast<std::size_t>(best)]);
+  }
+  for (Eigen::Index j = 0; j < d; ++j) {
+    const double sj = sv[static_cast<std::size_t>(order[static_cast<std::size_t>(j)])];
+    if (!(sj > options_.tolerance)) break;
+    ++L.rank;
+    L.min_sv = sj;
+  }
+  const Eigen::Index rank = L.rank;
+  const double lambda2 = options_.damping * options_.damping;
+  for (Eigen::Index j = 0; j < rank; ++j) {
+    // U_j^T residual / s_j = (J N)_j^T residual / s_j^2 (column j of the rotated J N is s_j U_j).
+    const int col = order[static_cast<std::size_t>(j)];
+    const double sj = sv[static_cast<std::size_t>(col)];
+    const double ur = JN_.col(col).dot(L.residual) / sj;
+    L.w[j] = ur * (lambda2 > 0.0 ? sj / (sj * sj + lambda2) : 1.0 / sj);
+  }
+  // Q gains the directions N V_r (zero on the zeroed coordinates), and zeta += N V_r w.
+  double* z = r.zeta.data();
+  for (Eigen::Index j = 0; j < rank; ++j) {
+    double* out = r.Q.data() + (r.k + j) * n;
+    for (Eigen::Index t = 0; t < n; ++t) out[t] = 0.0;
+    for (int t = 0; t < f; ++t) {
+      double v = 0.0;
+      for (Eigen::Index c = 0; c < d; ++c) v += N[c * n + t] * JV_(c, order[static_cast<std::size_t>(j)]);
+      out[free_[static_cast<std::size_t>(t)]] = v;
+      z[free_[static_cast<std::size_t>(t)]] += v * L.w[j];
+    }
+  }
+  appendGeneral(r.k, r.k + static_cast<int>(rank), r.coords);
+  r.k += static_cast<int>(rank);
+}
+
 void RecursiveSolver::solveBySvd(Level& L, Recursion r) {
   // The exact path: Jbar = U S V^T by Jacobi SVD of Jbar itself.
   L.method = LevelMethod::Svd;
@@ -652,7 +815,12 @@ void RecursiveSolver::solveLevel(Level& L, const TaskTerm& t, Recursion r, bool 
   if (L.small) {
     // The fast kernels project as they go; when no certificate holds, Jbar and the residual are
     // already formed for the exact path.
-    if (solveCertified(L, J, activation, *t.xdot, r, need_basis) || solveByEigen(L, r)) return;
+    if (solveCertified(L, J, activation, *t.xdot, r, need_basis)) return;
+    if (L.m > dof_ - r.k) {  // more rows than directions left: exact and small, in the complement
+      solveInComplement(L, J, r);
+      return;
+    }
+    if (solveByEigen(L, r)) return;
   } else {
     project(L, J, activation, *t.xdot, r);
   }
@@ -731,18 +899,33 @@ void RecursiveSolver::solveBlended(const TaskTerm* terms, Eigen::Ref<Eigen::Vect
   blend_.setZero();
   configurations_ = 0;
   int k = 0;
-  std::size_t from = 0;  // where the next configuration starts again (0: from scratch)
+  // The configurations to run (coefficient > 0) and the level each starts again from: the
+  // highest level of the tasks it adds to the configuration run before it.
+  int runs = 0;
+  std::size_t from = 0;
   for (int j = 0; j <= t; ++j) {
     if (j > 0) from = std::min(from, static_cast<std::size_t>(order_[static_cast<std::size_t>(j - 1)]));
+    if (!(weight(j) - weight(j + 1) > 0.0)) continue;
+    run_config_[static_cast<std::size_t>(runs)] = j;
+    run_from_[static_cast<std::size_t>(runs)] = runs == 0 ? 0 : from;
+    ++runs;
+    from = levels_.size();
+  }
+  for (int a = 0; a < runs; ++a) {
+    const int j = run_config_[static_cast<std::size_t>(a)];
     const double coefficient = weight(j) - weight(j + 1);
-    if (!(coefficient > 0.0)) continue;
-    for (int r = 0; r < t; ++r) {
-      const std::size_t level = static_cast<std::size_t>(order_[static_cast<std::size_t>(r)]);
-      on_[level] = r < j;
-      snap_[level] = r >= j;  // the levels where the configurations after this one start again
+    from = run_from_[static_cast<std::size_t>(a)];
+    for (int r = 0; r < t; ++r) on_[static_cast<std::size_t>(order_[static_cast<std::size_t>(r)])] = r < j;
+    // Save the state only where a later run starts again and no run in between passes first
+    // (a run passes every level from its start down): one snapshot per later run at most.
+    std::fill(snap_.begin(), snap_.end(), 0);
+    std::size_t passed = levels_.size();  // the highest start of the runs between
+    for (int b = a + 1; b < runs; ++b) {
+      const std::size_t level = run_from_[static_cast<std::size_t>(b)];
+      if (level >= from && level < passed) snap_[level] = 1;
+      passed = std::min(passed, level);
     }
     if (configurations_ == 0) {
-      from = 0;
       work_zeta_.setZero();
       work_coords_.clear();
       k = 0;

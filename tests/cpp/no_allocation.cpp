@@ -230,3 +230,48 @@ TEST(NoAllocation, EverySolverPathAndTheProjectorOnRequest) {
     EXPECT_TRUE(std::isfinite(sink));
   }
 }
+
+TEST(NoAllocation, LevelSolvedInTheComplementOfTheDirectionsUsed) {
+  // Five joint selections and a general row leave 4 of 10 directions for a 6-row level whose
+  // singular values reach 1e-4 (past the fast path's certificate): the SVD of J N.
+  const int n = 10;
+  std::vector<Eigen::MatrixXd> J;
+  for (int c = 0; c < 5; ++c) {
+    J.push_back(Eigen::MatrixXd::Zero(1, n));
+    J.back()(0, 2 * c) = 1.0;
+  }
+  std::mt19937 gen(5);
+  std::normal_distribution<double> nd;
+  J.push_back(Eigen::MatrixXd::NullaryExpr(1, n, [&] { return nd(gen); }));
+  // On the five free coordinates (the odd ones), with singular values 1, 1, 1, 1e-4, 1e-4: J N
+  // (4 directions) then has one singular value of 1e-4 whatever N is (interlacing).
+  Eigen::MatrixXd free = Eigen::MatrixXd::NullaryExpr(6, 5, [&] { return nd(gen); });
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(free, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  Eigen::VectorXd s(5);
+  s << 1.0, 1.0, 1.0, 1e-4, 1e-4;
+  free = svd.matrixU() * s.asDiagonal() * svd.matrixV().transpose();
+  Eigen::MatrixXd last = Eigen::MatrixXd::Zero(6, n);
+  for (int c = 0; c < 5; ++c) last.col(2 * c + 1) = free.col(c);
+  J.push_back(last);
+  std::vector<Eigen::VectorXd> x;
+  std::vector<int> dims;
+  std::vector<TaskTerm> terms;
+  for (const auto& j : J) {
+    dims.push_back(static_cast<int>(j.rows()));
+    x.push_back(Eigen::VectorXd::Ones(j.rows()));
+  }
+  for (std::size_t i = 0; i < J.size(); ++i) terms.push_back({&J[i], &x[i], 1.0});
+  RecursiveSolver solver(n, dims);
+  Eigen::VectorXd zeta(n);
+  double sink = 0;
+  const long count = test::countAllocations([&] {
+    for (int k = 0; k < 1000; ++k) {
+      solver.solve(terms.data(), zeta);
+      sink += zeta[0];
+    }
+  });
+  EXPECT_EQ(count, 0);
+  EXPECT_EQ(solver.method(6), LevelMethod::Svd);
+  EXPECT_EQ(solver.rank(6), 4);
+  EXPECT_TRUE(std::isfinite(sink));
+}

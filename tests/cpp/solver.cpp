@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/SVD>
+#include <algorithm>
+#include <numeric>
 
 #include "test_helpers.hpp"
 
@@ -144,6 +146,75 @@ TEST(RecursiveSolver, SingularValueWithinRoundingOfTheToleranceTakesTheSvdPath) 
     EXPECT_NEAR(zeta[2], rel > 1.0 ? 1.0 / J(2, 2) : 0.0, 1e-6 / J(2, 2)) << rel;
     EXPECT_NEAR(zeta[0], 1e-3, 1e-15);
   }
+}
+
+TEST(RecursiveSolver, LevelWithMoreRowsThanDirectionsLeftIsSolvedExactlyInTheComplement) {
+  // Joint selections (coordinate directions) and a general row above a 6-row level with fewer
+  // directions left than rows, ill-conditioned (singular values down to 1e-4, condition^2 past
+  // the fast path's certificate): the SVD of J N on the directions left, equal to the lecture's
+  // recursion with an SVD of Jbar itself, damped or not.
+  std::mt19937 gen(11);
+  std::normal_distribution<double> nd;
+  std::uniform_real_distribution<double> ud(-4.0, 0.0);
+  int complement = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = 7 + trial % 6;
+    const int selections = n - 1 - (2 + trial % 4);  // leaves 2 to 5 directions for 6 rows
+    std::vector<int> coordinate(static_cast<std::size_t>(n));
+    std::iota(coordinate.begin(), coordinate.end(), 0);
+    std::shuffle(coordinate.begin(), coordinate.end(), gen);
+    std::vector<Eigen::MatrixXd> J;
+    std::vector<Eigen::VectorXd> x;
+    std::vector<int> dims;
+    for (int c = 0; c < selections; ++c) {
+      J.push_back(Eigen::MatrixXd::Zero(1, n));
+      J.back()(0, coordinate[static_cast<std::size_t>(c)]) = 1.0;
+    }
+    J.push_back(Eigen::MatrixXd::NullaryExpr(1, n, [&] { return nd(gen); }));
+    const int m = 6;
+    const int left = n - static_cast<int>(J.size());
+    // J_last = U diag(s) V^T with s spread over [1e-4, 1] on a random subspace.
+    Eigen::MatrixXd U = Eigen::MatrixXd::NullaryExpr(m, m, [&] { return nd(gen); }).householderQr().householderQ();
+    Eigen::MatrixXd V = Eigen::MatrixXd::NullaryExpr(n, n, [&] { return nd(gen); }).householderQr().householderQ();
+    Eigen::VectorXd s(m);
+    for (int i = 0; i < m; ++i) s[i] = std::pow(10.0, ud(gen));
+    s[0] = 1.0;
+    s[1] = 1e-4;
+    J.push_back(U * s.asDiagonal() * V.leftCols(m).transpose());
+    for (const auto& j : J) {
+      dims.push_back(static_cast<int>(j.rows()));
+      x.push_back(Eigen::VectorXd::NullaryExpr(j.rows(), [&] { return nd(gen); }));
+    }
+    for (double damping : {0.0, 1e-3}) {
+      RecursiveSolver solver(n, dims, SolverOptions{damping, 1e-6});
+      std::vector<TaskTerm> terms;
+      for (std::size_t i = 0; i < J.size(); ++i) terms.push_back({&J[i], &x[i], 1.0});
+      Eigen::VectorXd zeta(n);
+      ASSERT_FALSE(isFailure(solver.solve(terms.data(), zeta)));
+      Eigen::VectorXd ref = Eigen::VectorXd::Zero(n);
+      Eigen::MatrixXd P = Eigen::MatrixXd::Identity(n, n);
+      for (std::size_t i = 0; i < J.size(); ++i) {
+        const Eigen::MatrixXd Jbar = J[i] * P;
+        Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jbar, Eigen::ComputeThinU | Eigen::ComputeThinV);
+        const auto& sv = svd.singularValues();
+        Eigen::MatrixXd Jp = Eigen::MatrixXd::Zero(n, Jbar.rows()), Pinv = Jp;
+        for (Eigen::Index j = 0; j < sv.size(); ++j) {
+          if (!(sv[j] > 1e-6)) continue;
+          const double f = damping > 0 ? sv[j] / (sv[j] * sv[j] + damping * damping) : 1.0 / sv[j];
+          Jp += f * svd.matrixV().col(j) * svd.matrixU().col(j).transpose();
+          Pinv += svd.matrixV().col(j) * svd.matrixU().col(j).transpose() / sv[j];
+        }
+        ref += Jp * (x[i] - J[i] * ref);
+        P -= Pinv * Jbar;
+      }
+      const std::size_t last = J.size() - 1;
+      if (solver.method(static_cast<int>(last)) == LevelMethod::Svd) ++complement;
+      EXPECT_EQ(solver.rank(static_cast<int>(last)), left) << "trial " << trial;
+      EXPECT_LT((zeta - ref).norm(), 1e-8 * std::max(1.0, ref.norm())) << "trial " << trial << " damping " << damping;
+      EXPECT_LT((solver.nullSpaceProjector() - P).cwiseAbs().maxCoeff(), 1e-8) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(complement, 150);  // many draws are past the certificate: the complement route ran
 }
 
 TEST(RecursiveSolver, UsedDirectionsAreAnOrthonormalBasisOfTheSolvedRows) {

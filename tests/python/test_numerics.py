@@ -96,6 +96,33 @@ def test_stacks_of_ill_conditioned_levels_equal_the_recursion_with_truncated_svd
         assert relative_error(z, ref) < 1e-6, trial
 
 
+def test_levels_with_more_rows_than_directions_left_equal_the_truncated_svd_recursion(rng):
+    # Joint selections and general rows above use most directions; the last level has more rows
+    # than are left (the solver then works in the complement of the directions used), at any
+    # scale and conditioning.
+    for trial in range(400):
+        n = int(rng.integers(5, 13))
+        left = int(rng.integers(1, min(n - 1, 7)))
+        used = n - left
+        selections = int(rng.integers(0, used + 1))
+        tasks = []
+        for c in rng.permutation(n)[:selections]:
+            row = np.zeros((1, n))
+            row[0, c] = 1.0
+            tasks.append((row, rng.normal(size=1), 1.0))
+        if used > selections:
+            tasks.append((rng.normal(size=(used - selections, n)), rng.normal(size=used - selections), 1.0))
+        m = int(rng.integers(left + 1, 9))
+        r = int(rng.integers(1, min(m, n) + 1))
+        norm = 10.0 ** rng.uniform(-3, 3)
+        s = designed_singular_values(rng, r, norm, 10.0 ** rng.uniform(0, 12), TOL)
+        tasks.append((matrix_with_singular_values(rng, m, n, s), rng.normal(size=m) * norm, 1.0))
+        for damping in (0.0, 1e-3):
+            z = kinstack.solve(tasks, damping=damping)
+            ref = lecture(tasks, n, damping=damping)
+            assert relative_error(z, ref) < 1e-6, (trial, damping)
+
+
 def test_exactly_rank_deficient_scaled_jacobians_give_the_least_squares_residual(rng):
     # J = scale * A (3x2) B (2x7): rank 2 whatever the scale; the residual must be the SVD's.
     for scale in (1.0, 30.0, 1000.0):

@@ -25,6 +25,12 @@
 //    takes the eigen-decomposition G = U S^2 U^T instead, under the same kind of certificate:
 //    every eigenvalue farther than the rounding c eps tr(G) from tolerance^2, and the kept ones
 //    with tr(G) / (s_r^2 - s_(r+1)^2) <= kMaxCertifiedCondition2; then V_r = Jbar^T U_r S_r^-1.
+//    When the level has more rows than the d = n - k directions left (a pose task below joint
+//    limits that took most DOF), neither factorisation of the Gram matrix is tried: the SVD runs
+//    on the small m x d matrix J N instead, where N (n x d, from a Householder QR of Q) is an
+//    orthonormal basis of the directions left, so Jbar = J N N^T has the singular values of J N
+//    and V = N V_(J N) (one-sided Jacobi SVD of J N). This is an exact route too (no squared
+//    condition number).
 //  - exact path (any other level): Jacobi SVD of Jbar_i itself (Eigen's JacobiSVD, with its
 //    QR preconditioner; singular values to eps ||J|| absolute accuracy).
 // method(i) tells which path solved level i. The projector is never formed in the loop:
@@ -77,7 +83,8 @@ enum class LevelMethod {
   Skipped,   ///< inactive (a = 0 or weight 0, or off in the configuration reported)
   Cholesky,  ///< certified fast path: Cholesky of the Gram matrix of the kept rows (full rank)
   Eigen,     ///< certified fast path: eigen-decomposition of the Gram matrix (rank deficient)
-  Svd,       ///< exact path: Jacobi SVD of Jbar (ill-conditioned, near the tolerance, large levels)
+  Svd,       ///< exact path: Jacobi SVD of Jbar (ill-conditioned, near the tolerance, large levels),
+             ///< or of J N when fewer directions are left than the level has rows
 };
 
 /// Short name of a LevelMethod ("skipped", "cholesky", "eigen", "svd"), for logs and reports.
@@ -234,6 +241,8 @@ class RecursiveSolver {
                       Recursion r, bool need_basis);
   void project(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot, Recursion r);
   bool solveByEigen(Level& L, Recursion r);
+  // The exact path for a small level with more rows than directions left: SVD of J N.
+  void solveInComplement(Level& L, const Eigen::MatrixXd& J, Recursion r);
   void solveBySvd(Level& L, Recursion r);
   static void formBasis(const Level& L, double* BT);
   // Forms a deferred level's directions into Q[:, k..] and records them (k grows by its rank).
@@ -256,6 +265,14 @@ class RecursiveSolver {
   int first_nonfinite_ = -1;
   int transitions_ = 0, configurations_ = 0;
   mutable Eigen::MatrixXd P_;  // nullSpaceProjector(), formed on request
+  // solveInComplement(): the free coordinates, the Householder QR of Q's general columns on
+  // them (reflectors below the diagonal, their coefficients tau), the basis N of the directions
+  // left, J N and its right singular vectors (fixed maximum size: no heap).
+  std::vector<int> free_;
+  Eigen::MatrixXd qr_, complement_;
+  Eigen::VectorXd tau_;
+  SmallMatrix JN_, JV_;
+  static constexpr int kJacobiSweeps = 30;
   // What rank(), minSingularValue() and method() report: the last solve's (with tasks in
   // transition, the dominant configuration's).
   struct LevelInfo {
@@ -268,6 +285,8 @@ class RecursiveSolver {
   // configuration being solved, its working state, and the state saved at each level.
   std::vector<int> order_;
   std::vector<char> on_, snap_;
+  std::vector<int> run_config_;          // the configurations solved, in order
+  std::vector<std::size_t> run_from_;   // the level each of them starts again from
   int deferred_ = -1;
   Eigen::VectorXd work_zeta_, blend_;
   Eigen::MatrixXd work_Q_;
