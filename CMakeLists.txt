@@ -19,6 +19,9 @@ option(KINSTACK_BUILD_TESTS "Build the C++ tests (GoogleTest)" ${PROJECT_IS_TOP_
 option(KINSTACK_BUILD_EXAMPLES "Build the C++ examples in-tree" ${PROJECT_IS_TOP_LEVEL})
 option(KINSTACK_BUILD_BENCHMARKS "Build the C++ benchmarks (Google Benchmark)" OFF)
 option(KINSTACK_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+# OFF: kinstack::core alone (Eigen only; no urdfdom or KDL needed at all), for firmware and
+# cross builds. The tests, the examples that load URDFs and the Python module need it ON.
+option(KINSTACK_WITH_URDF "Build kinstack::urdf, the URDF loader (urdfdom, KDL)" ON)
 
 # The installed C++ library is shared by default; the Python module links it
 # statically so that the wheel carries no second shared object.
@@ -43,8 +46,12 @@ if(KINSTACK_SANITIZE)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED CONFIG)
-find_package(orocos_kdl REQUIRED CONFIG)
-find_package(urdfdom REQUIRED CONFIG)
+if(KINSTACK_WITH_URDF)
+  find_package(orocos_kdl REQUIRED CONFIG)
+  find_package(urdfdom REQUIRED CONFIG)
+elseif(KINSTACK_BUILD_PYTHON)
+  message(FATAL_ERROR "the Python module needs the URDF loader: KINSTACK_WITH_URDF must be ON")
+endif()
 
 add_subdirectory(cpp)
 
@@ -52,15 +59,18 @@ if(KINSTACK_BUILD_PYTHON)
   add_subdirectory(cpp/bindings)
 endif()
 
-if(KINSTACK_BUILD_TESTS AND NOT KINSTACK_BUILD_PYTHON)
+if(KINSTACK_BUILD_TESTS AND KINSTACK_WITH_URDF AND NOT KINSTACK_BUILD_PYTHON)
   enable_testing()
   add_subdirectory(tests/cpp)
 endif()
 
-if(KINSTACK_BUILD_EXAMPLES AND NOT KINSTACK_BUILD_PYTHON)
+if(KINSTACK_BUILD_EXAMPLES AND KINSTACK_WITH_URDF AND NOT KINSTACK_BUILD_PYTHON)
   add_subdirectory(examples/cpp)
 endif()
+if(KINSTACK_BUILD_EXAMPLES AND NOT KINSTACK_BUILD_PYTHON)
+  add_subdirectory(examples/firmware)
+endif()
 
-if(KINSTACK_BUILD_BENCHMARKS AND NOT KINSTACK_BUILD_PYTHON)
+if(KINSTACK_BUILD_BENCHMARKS AND KINSTACK_WITH_URDF AND NOT KINSTACK_BUILD_PYTHON)
   add_subdirectory(benchmarks)
 endif()

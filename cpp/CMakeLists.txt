@@ -1,32 +1,56 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-file(GLOB_RECURSE KINSTACK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(kinstack ${KINSTACK_SOURCES})
-add_library(kinstack::kinstack ALIAS kinstack)
-set_target_properties(kinstack PROPERTIES
-  POSITION_INDEPENDENT_CODE ON
-  VERSION ${PROJECT_VERSION}
-  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
-  EXPORT_NAME kinstack)
-target_compile_features(kinstack PUBLIC cxx_std_17)
-target_include_directories(kinstack PUBLIC
+# Two libraries: kinstack::core (Eigen only: model, kinematics, tasks, solver, controller,
+# multi-rate scheduler, status codes; what firmware links) and kinstack::urdf (the URDF loader,
+# RobotModel::fromUrdfFile/fromUrdfString, on urdfdom and KDL). kinstack::kinstack is both.
+file(GLOB_RECURSE KINSTACK_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+list(REMOVE_ITEM KINSTACK_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/urdf_loader.cpp)
+
+function(kinstack_library target export_name)
+  add_library(kinstack::${export_name} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES
+    POSITION_INDEPENDENT_CODE ON
+    VERSION ${PROJECT_VERSION}
+    SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+    EXPORT_NAME ${export_name})
+  target_compile_features(${target} PUBLIC cxx_std_17)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  # Honours `#pragma omp simd` (vectorised reductions in the solver's small kernels) without
+  # OpenMP's run time: no threads, no extra library.
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    target_compile_options(${target} PRIVATE -fopenmp-simd)
+  endif()
+endfunction()
+
+add_library(kinstack_core ${KINSTACK_CORE_SOURCES})
+kinstack_library(kinstack_core core)
+target_include_directories(kinstack_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-# Eigen is part of the public headers; KDL and urdfdom are used only inside the
-# library, so a consumer of the shared library needs neither of them.
-target_link_libraries(kinstack PUBLIC Eigen3::Eigen)
-target_include_directories(kinstack PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
-target_link_libraries(kinstack PRIVATE ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES})
-target_compile_options(kinstack PRIVATE -Wall -Wextra -Wpedantic)
-# Honours `#pragma omp simd` (vectorised reductions in the solver's small kernels) without
-# OpenMP's run time: no threads, no extra library.
-if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  target_compile_options(kinstack PRIVATE -fopenmp-simd)
+# Eigen is part of the public headers.
+target_link_libraries(kinstack_core PUBLIC Eigen3::Eigen)
+set(KINSTACK_INSTALL_TARGETS kinstack_core)
+
+add_library(kinstack INTERFACE)
+add_library(kinstack::kinstack ALIAS kinstack)
+set_target_properties(kinstack PROPERTIES EXPORT_NAME kinstack)
+target_link_libraries(kinstack INTERFACE kinstack_core)
+if(KINSTACK_WITH_URDF)
+  add_library(kinstack_urdf ${CMAKE_CURRENT_SOURCE_DIR}/src/urdf_loader.cpp)
+  kinstack_library(kinstack_urdf urdf)
+  # KDL and urdfdom are used only inside the loader, so a consumer of the shared library needs
+  # neither of them.
+  target_link_libraries(kinstack_urdf PUBLIC kinstack_core)
+  target_include_directories(kinstack_urdf PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
+  target_link_libraries(kinstack_urdf PRIVATE ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES})
+  target_link_libraries(kinstack INTERFACE kinstack_urdf)
+  list(APPEND KINSTACK_INSTALL_TARGETS kinstack_urdf)
 endif()
+list(APPEND KINSTACK_INSTALL_TARGETS kinstack)
 
 if(NOT KINSTACK_BUILD_PYTHON)
-  install(TARGETS kinstack EXPORT kinstackTargets
+  install(TARGETS ${KINSTACK_INSTALL_TARGETS} EXPORT kinstackTargets
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
@@ -36,7 +60,8 @@ if(NOT KINSTACK_BUILD_PYTHON)
           FILES_MATCHING PATTERN "*.urdf")
   set(KINSTACK_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/kinstack)
   install(EXPORT kinstackTargets NAMESPACE kinstack:: DESTINATION ${KINSTACK_CMAKE_DIR})
-  get_target_property(_kinstack_type kinstack TYPE)
+  get_target_property(_kinstack_type kinstack_core TYPE)
+  set(_kinstack_with_urdf ${KINSTACK_WITH_URDF})
   set(KINSTACK_INSTALL_URDF_DIR ${CMAKE_INSTALL_DATADIR}/kinstack/urdf)
   configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/kinstackConfig.cmake.in
     ${CMAKE_CURRENT_BINARY_DIR}/kinstackConfig.cmake

@@ -13,6 +13,8 @@ WITH_TEST=0
 
 APT_PACKAGES=(g++ make cmake git python3 python3-dev python3-venv python3-pip
               libeigen3-dev liborocos-kdl-dev liburdfdom-dev libgtest-dev)
+# Test-only: the cross build of kinstack::core for 64-bit ARM and the emulator that runs it.
+[[ $WITH_TEST == 1 ]] && APT_PACKAGES+=(g++-aarch64-linux-gnu qemu-user)
 missing=()
 for p in "${APT_PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

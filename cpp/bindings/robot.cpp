@@ -2,6 +2,7 @@
 #include <limits>
 
 #include "bindings.hpp"
+#include "kinstack/model_export.hpp"
 
 namespace kinstack {
 namespace bindings {
@@ -303,6 +304,29 @@ Returns:
         return "<kinstack.Robot " + r.model().rootLink() + " -> " + r.model().tipLink() + ", base axes (" + axes +
                "), " + std::to_string(r.model().nJoints()) + " joints, dof " + std::to_string(r.model().dof()) + ">";
       });
+
+  m.def(
+      "export_model_header",
+      [](const Robot& robot, const std::string& name, const std::string& provenance) {
+        return exportModelHeader(robot.model(), name, provenance);
+      },
+      py::arg("robot"), py::arg("name"), py::arg("provenance") = "", R"doc(
+C++ source of a header that builds ``robot``'s model from constants, for firmware without a URDF.
+
+The header defines ``inline kinstack::RobotModel kinstack_models::NAME()`` and needs only
+``kinstack::core`` (Eigen): the base axes, the arm mount, every joint (name, type, fixed
+transform, axis, limits), the tip transform and every link frame, written with 17 significant
+digits, so the model it builds is bit-identical to this one (same poses and Jacobians).
+``kinstack export-model`` writes it to a file.
+
+Args:
+    robot: the model to export (its kinematics workspace is not part of it).
+    name: the C++ function name, an identifier that is not a keyword.
+    provenance: lines for the header's opening comment (the URDF, the command).
+
+Raises:
+    InvalidArgumentError: ``name`` is not a C++ identifier.
+)doc");
 }
 
 }  // namespace bindings

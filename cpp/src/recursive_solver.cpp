@@ -180,14 +180,14 @@ int prepareSmallLevel(SmallLevel& s) {
   double g[M][M] = {};  // lower triangle
   for (Eigen::Index t = 0; t < n; ++t) {
     double x[M];
-    if (zeroed[t]) {  // +-e_t is in Q: the projection removes column t entirely
-      for (int i = 0; i < M; ++i) x[i] = 0.0;
-    } else {
-      for (int i = 0; i < M; ++i) x[i] = J[t * M + i];
-      for (int j = 0; j < ng; ++j) {
-        const double f = Q[general[j] * n + t];
-        for (int i = 0; i < M; ++i) x[i] -= JQ[j * M + i] * f;
-      }
+    if (zeroed[t]) {  // +-e_t is in Q: the projection removes column t entirely (nothing to add to G)
+      for (int i = 0; i < M; ++i) Jbar[t * M + i] = 0.0;
+      continue;
+    }
+    for (int i = 0; i < M; ++i) x[i] = J[t * M + i];
+    for (int j = 0; j < ng; ++j) {
+      const double f = Q[general[j] * n + t];
+      for (int i = 0; i < M; ++i) x[i] -= JQ[j * M + i] * f;
     }
     for (int i = 0; i < M; ++i) {
       Jbar[t * M + i] = x[i];

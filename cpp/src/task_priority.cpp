@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <limits>
 
 #include "kinstack/checks.hpp"
@@ -36,6 +37,29 @@ std::vector<int> TaskPriority::bindAll(const RobotModel& model, const std::vecto
 }
 
 
+
+std::unique_ptr<TaskPriority> TaskPriority::create(RobotModelPtr model, std::vector<TaskPtr> tasks,
+                                                   const ControllerOptions& options, Status& status,
+                                                   std::string* message) noexcept {
+  status = Status::InvalidInput;
+  const auto fail = [&](const char* what) noexcept {
+    if (message == nullptr) return;
+    try {
+      *message = what;
+    } catch (...) {  // no memory for the message either: leave it as it was
+    }
+  };
+  try {
+    std::unique_ptr<TaskPriority> ctrl(new TaskPriority(std::move(model), std::move(tasks), options));
+    status = Status::Ok;
+    return ctrl;
+  } catch (const std::exception& e) {
+    fail(e.what());
+  } catch (...) {
+    fail("unknown exception while building the controller");
+  }
+  return nullptr;
+}
 
 TaskPriority::TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, ControllerOptions options)
     : model_(model ? std::move(model) : throw InvalidArgument("the robot model is null")),

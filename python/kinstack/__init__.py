@@ -23,6 +23,7 @@ from kinstack._core import (
     Sphere,
     TaskPriority,
     __version__,
+    export_model_header,
     solve,
 )
 from kinstack import tasks
@@ -45,6 +46,7 @@ __all__ = [
     "Sphere",
     "TaskPriority",
     "__version__",
+    "export_model_header",
     "solve",
     "tasks",
     "load_robot",

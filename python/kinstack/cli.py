@@ -6,6 +6,9 @@
   kinstack experiment NAME           base_dynamics, multirate or switching: the practical
                                      extensions of the lecture, measured (summary.json, plots)
   kinstack demo                      print the tip pose and Jacobian of a shipped robot
+  kinstack export-model URDF --tip LINK --base PRESET --name NAME --out FILE.hpp
+                                     a C++ header that builds the model from constants
+                                     (firmware: no URDF, KDL or XML parser at run time)
 """
 
 from __future__ import annotations
@@ -94,6 +97,28 @@ def _experiment(args: argparse.Namespace) -> int:
     return 0
 
 
+def _export_model(args: argparse.Namespace) -> int:
+    import shlex
+
+    path = Path(args.urdf)
+    if not path.exists() and args.urdf in ROBOTS:  # a shipped robot's name
+        path = kinstack.urdf_path(args.urdf)
+    robot = kinstack.Robot.from_urdf(path, args.tip, root=args.root, base=args.base)
+    name = args.name or path.stem.replace("-", "_")
+    out = Path(args.out) if args.out else Path(f"{name}_model.hpp")
+    shipped = not Path(args.urdf).exists() and args.urdf in ROBOTS
+    command = ["kinstack", "export-model", args.urdf if shipped else path.name, "--tip", args.tip, "--base", args.base, "--name", name]
+    if args.root:
+        command[4:4] = ["--root", args.root]
+    provenance = f"From {path.name} (root {robot.frame_names[0]!r}, tip {args.tip!r}, base {args.base!r}):\n  {shlex.join(command)}"
+    text = kinstack.export_model_header(robot, name, provenance)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    print(f"wrote {out}: kinstack_models::{name}() ({robot.n_joints} joints, {robot.n_base} base axes, "
+          f"{len(robot.frame_names)} frames)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="kinstack", description="Task-priority control of vehicle-manipulator systems.",
                                      formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
@@ -120,6 +145,14 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("name", choices=["base_dynamics", "multirate", "switching"])
     exp.add_argument("--out", help="output folder (default: out/experiment_NAME)")
     exp.set_defaults(func=_experiment)
+    exm = sub.add_parser("export-model", help="write a C++ header that builds a robot model from constants (firmware)")
+    exm.add_argument("urdf", help="a URDF file, or the name of a shipped robot")
+    exm.add_argument("--tip", required=True, help="the end-effector link")
+    exm.add_argument("--root", help="first link of the chain (default: the URDF's root link)")
+    exm.add_argument("--base", default="fixed", help="base preset: fixed, unicycle, planar, girona500, floating")
+    exm.add_argument("--name", help="the C++ function name (default: the URDF's file name)")
+    exm.add_argument("--out", help="the header to write (default: NAME_model.hpp)")
+    exm.set_defaults(func=_export_model)
     return parser
 
 

@@ -38,3 +38,17 @@ if(NOT KINSTACK_SANITIZE)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/installed_example.cmake)
   set_tests_properties(installed_package_example PROPERTIES TIMEOUT 600)
 endif()
+
+# Model export: a build step exports every robot of urdf/ as C++ headers, which the test compiles
+# in and compares against the URDF-loaded models.
+add_executable(export_models_tool export_models_tool.cpp)
+target_link_libraries(export_models_tool PRIVATE kinstack::kinstack)
+set(KINSTACK_EXPORTED_DIR ${CMAKE_CURRENT_BINARY_DIR}/exported_models)
+file(GLOB KINSTACK_TEST_URDFS ${PROJECT_SOURCE_DIR}/urdf/*.urdf)
+add_custom_command(OUTPUT ${KINSTACK_EXPORTED_DIR}/exported_models.hpp
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${KINSTACK_EXPORTED_DIR}
+  COMMAND export_models_tool ${PROJECT_SOURCE_DIR}/urdf ${KINSTACK_EXPORTED_DIR}
+  DEPENDS export_models_tool ${KINSTACK_TEST_URDFS} ${CMAKE_CURRENT_SOURCE_DIR}/export_cases.hpp
+  COMMENT "Exporting the robots of urdf/ as C++ models")
+kinstack_add_test(test_model_export model_export.cpp ${KINSTACK_EXPORTED_DIR}/exported_models.hpp)
+target_include_directories(test_model_export PRIVATE ${KINSTACK_EXPORTED_DIR} ${CMAKE_CURRENT_SOURCE_DIR})

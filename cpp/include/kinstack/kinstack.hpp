@@ -10,6 +10,7 @@
 #include "kinstack/shape.hpp"
 #include "kinstack/integration.hpp"
 #include "kinstack/kinematics_data.hpp"
+#include "kinstack/model_export.hpp"
 #include "kinstack/robot.hpp"
 #include "kinstack/robot_model.hpp"
 #include "kinstack/rotation.hpp"

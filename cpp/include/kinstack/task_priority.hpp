@@ -14,6 +14,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "kinstack/kinematics.hpp"
@@ -91,6 +92,14 @@ class TaskPriority {
   /// the model, a task used twice or already used by another controller, or
   /// invalid options; a construction that throws leaves every task as it was.
   TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, ControllerOptions options = {});
+  /// Firmware factory: the constructor's checks without exceptions, for call sites built without
+  /// exception handling. Returns the controller with `status` = Status::Ok, or a null pointer
+  /// with `status` = Status::InvalidInput (any reason the constructor would throw for, or memory
+  /// exhausted) and, when `message` is given, the reason the constructor would have given.
+  /// Everything the controller needs is allocated here, once; update() allocates nothing.
+  static std::unique_ptr<TaskPriority> create(RobotModelPtr model, std::vector<TaskPtr> tasks,
+                                              const ControllerOptions& options, Status& status,
+                                              std::string* message = nullptr) noexcept;
   /// Releases the tasks (which may then serve another controller).
   ~TaskPriority() = default;
   TaskPriority(const TaskPriority&) = delete;

@@ -13,7 +13,7 @@ import numpy
 import numpy.typing
 import typing
 from . import tasks
-__all__: list[str] = ['Capsule', 'Error', 'FileError', 'InvalidArgumentError', 'KinematicsState', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'solve', 'tasks']
+__all__: list[str] = ['Capsule', 'Error', 'FileError', 'InvalidArgumentError', 'KinematicsState', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'export_model_header', 'solve', 'tasks']
 class Robot:
     """
     A vehicle-manipulator system: an immutable chain model plus its own kinematics workspace.
@@ -574,6 +574,24 @@ class MultiRateScheduler:
     @property
     def ticks_per_full_update(self) -> int:
         ...
+def export_model_header(robot: Robot, name: str, provenance: str = '') -> str:
+    """
+    C++ source of a header that builds ``robot``'s model from constants, for firmware without a URDF.
+    
+    The header defines ``inline kinstack::RobotModel kinstack_models::NAME()`` and needs only
+    ``kinstack::core`` (Eigen): the base axes, the arm mount, every joint (name, type, fixed
+    transform, axis, limits), the tip transform and every link frame, written with 17 significant
+    digits, so the model it builds is bit-identical to this one (same poses and Jacobians).
+    ``kinstack export-model`` writes it to a file.
+    
+    Args:
+        robot: the model to export (its kinematics workspace is not part of it).
+        name: the C++ function name, an identifier that is not a keyword.
+        provenance: lines for the header's opening comment (the URDF, the command).
+    
+    Raises:
+        InvalidArgumentError: ``name`` is not a C++ identifier.
+    """
 def solve(tasks: collections.abc.Sequence, damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """
     The extended recursive task-priority algorithm (lecture 4, section 1.4) on explicit tasks.
