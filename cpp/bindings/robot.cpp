@@ -135,7 +135,7 @@ Joints are named ``joint1`` ... ``jointn``; the tip is called ``ee``.
 )doc")
       .def_property_readonly(
           "dof", [](const Robot& r) { return r.model().dof(); },
-          "Length of zeta: n_base + n_joints.")
+          "Length of zeta, n_base + n_joints.")
       .def_property_readonly(
           "n_base", [](const Robot& r) { return r.model().nBase(); }, "Number of controlled base axes.")
       .def_property_readonly(

@@ -272,7 +272,7 @@ Args:
   py::classh<Obstacle, Task>(m, "Obstacle", R"doc(
 Sphere obstacle avoidance set task (lecture 4, section 1.3) for the tip.
 
-With ``d = |p_tip - center|`` and ``n = (p_tip - center) / d``, the task switches on when
+With ``d = norm(p_tip - center)`` and ``n = (p_tip - center) / d``, the task switches on when
 ``d <= activation`` and off when ``d >= deactivation`` (``radius < activation < deactivation``).
 
 * three-row form (default, the lecture's): ``J = J_v`` (linear rows of ``J_world_tip``),
@@ -298,7 +298,7 @@ Args:
       .def_property_readonly("radius", &Obstacle::radius)
       .def_property("rate", &Obstacle::rate, &Obstacle::setRate)
       .def_property_readonly("one_row", &Obstacle::oneRow)
-      .def_property_readonly("distance", &Obstacle::distance, "|p_tip - center| after the last update [m].")
+      .def_property_readonly("distance", &Obstacle::distance, "``norm(p_tip - center)`` after the last update [m].")
       .def_property_readonly("activation_distance", [](const Obstacle& t) { return t.hysteresis().activationThreshold(); },
                              "Distance from the centre at which the task switches on [m].")
       .def_property_readonly("deactivation_distance", [](const Obstacle& t) { return t.hysteresis().deactivationThreshold(); },

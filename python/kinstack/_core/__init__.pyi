@@ -157,7 +157,7 @@ class Robot:
     @property
     def dof(self) -> int:
         """
-        Length of zeta: n_base + n_joints.
+        Length of zeta, n_base + n_joints.
         """
     @property
     def frame_names(self) -> list[str]:
@@ -343,12 +343,12 @@ class LevelReport:
     """
     One level of the conflict report (:meth:`TaskPriority.report`).
     
-    Attributes:
-        name: the task's name. active: taken into account (a != 0). activation: a as returned.
-        rows: m. rank: rank of J P (0 when skipped). min_singular_value: smallest kept singular value
-        of J P (a certified lower bound on the fast paths). requested: (m,) a xdot. achieved: (m,)
-        J zeta. residual: |requested - achieved| (0 when inactive). method: solver path,
-        ``"skipped"``, ``"cholesky"``, ``"eigen"`` or ``"svd"``.
+    Its fields: ``name`` (the task's name), ``active`` (taken into account: ``a != 0``),
+    ``activation`` (``a`` as returned), ``rows`` (``m``), ``rank`` (rank of ``J P``, 0 when skipped),
+    ``min_singular_value`` (smallest kept singular value of ``J P``; a certified lower bound on the
+    fast paths), ``requested`` (``(m,)``: ``a xdot``), ``achieved`` (``(m,)``: ``J zeta``),
+    ``residual`` (``norm(requested - achieved)``, 0 when inactive) and ``method`` (the solver path:
+    ``"skipped"``, ``"cholesky"``, ``"eigen"`` or ``"svd"``).
     """
     def __repr__(self) -> str:
         ...
@@ -397,7 +397,7 @@ class TaskPriority:
         tolerance: singular values <= tolerance count as zero.
         switching: ``"discrete"`` (the lecture's activation functions) or ``"continuous"``: set-task
             activations ramp smoothly (smoothstep) across the band between their activation and
-            deactivation thresholds, and with t tasks in transition (0 < |a| < 1) the command is a
+            deactivation thresholds, and with t tasks in transition (``0 < abs(a) < 1``) the command is a
             blend of t + 1 discrete solves (the j most active on, coefficients given by the sorted
             activations), so the command does not jump when a task switches and the cost grows
             linearly with t.

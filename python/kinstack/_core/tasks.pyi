@@ -283,7 +283,7 @@ class Obstacle(Task):
     """
     Sphere obstacle avoidance set task (lecture 4, section 1.3) for the tip.
     
-    With ``d = |p_tip - center|`` and ``n = (p_tip - center) / d``, the task switches on when
+    With ``d = norm(p_tip - center)`` and ``n = (p_tip - center) / d``, the task switches on when
     ``d <= activation`` and off when ``d >= deactivation`` (``radius < activation < deactivation``).
     
     * three-row form (default, the lecture's): ``J = J_v`` (linear rows of ``J_world_tip``),
@@ -320,7 +320,7 @@ class Obstacle(Task):
     @property
     def distance(self) -> float:
         """
-        |p_tip - center| after the last update [m].
+        ``norm(p_tip - center)`` after the last update [m].
         """
     @property
     def one_row(self) -> bool:

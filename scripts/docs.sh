@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The documentation site: getting started, conventions, the controller and every task, the
+# Python API (docstrings), scenarios and their reference, the C++ API (header comments) and the
+# experiments, built with Sphinx into build/docs (open build/docs/index.html). Warnings are
+# errors, so a broken docstring or include fails the build (CI runs this).
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+bash "$ROOT/scripts/bootstrap.sh"
+cd "$ROOT"
+PY="$ROOT/.venv/bin/python"
+if ! "$PY" -c "import sphinx, myst_parser" 2>/dev/null; then
+  echo "[docs] installing sphinx and myst-parser"
+  "$PY" -m pip install -q --disable-pip-version-check "sphinx>=7" "myst-parser>=2"
+fi
+"$PY" -m sphinx -E -W --keep-going -q -b html docs/site build/docs
+echo "[docs] wrote build/docs/index.html"
