@@ -251,14 +251,27 @@ Args:
     deactivation: delta [rad or m] > alpha, distance at which it switches off (no chatter).
     lower, upper: limits [rad or m]; default: the robot's (required for continuous joints).
     rate: desired joint speed away from the limit [rad/s or m/s], > 0 (the lecture's 1).
+    hold: hold the boundary instead of pushing back: armed by the same hysteresis, the task
+        stops the joint (``xdot = 0``) only when the command without it would move the joint
+        further towards the limit, and lets it go as soon as the tasks below move it away. A
+        lower task pushing against the limit then finds the joint at rest at the activation
+        threshold, where the push-back makes the discrete mode cycle between the thresholds
+        (README, "Smooth task switching"). Beyond the limit it pushes back at ``rate``. Costs
+        one more solve per holding task whose boundary the command would cross. Not blended by
+        continuous switching (it is on or off).
 )doc")
       .def(py::init([jointRef](const py::object& joint, double activation, double deactivation, std::optional<double> lower,
-                               std::optional<double> upper, double rate) {
-             return std::make_shared<JointLimit>(jointRef(joint), activation, deactivation, lower, upper, rate);
+                               std::optional<double> upper, double rate, bool hold) {
+             auto task = std::make_shared<JointLimit>(jointRef(joint), activation, deactivation, lower, upper, rate);
+             task->setHold(hold);
+             return task;
            }),
            py::arg("joint"), py::arg("activation"), py::arg("deactivation"), py::arg("lower") = py::none(),
-           py::arg("upper") = py::none(), py::arg("rate") = 1.0)
+           py::arg("upper") = py::none(), py::arg("rate") = 1.0, py::arg("hold") = false)
       .def_property("rate", &JointLimit::rate, &JointLimit::setRate)
+      .def_property("hold", &JointLimit::hold, &JointLimit::setHold, "Holds the boundary instead of pushing back (see above).")
+      .def_property_readonly("hold_direction", &Task::holdDirection,
+                             "+1 (-1) while armed to keep q from decreasing (increasing), 0 otherwise.")
       .def_property_readonly("joint_index", &JointLimit::jointIndex)
       .def_property_readonly("lower", [](const JointLimit& t) { return t.isBound() ? t.lower() : std::nan(""); })
       .def_property_readonly("upper", [](const JointLimit& t) { return t.isBound() ? t.upper() : std::nan(""); })

@@ -116,6 +116,7 @@ void TaskPriority::setSwitching(Switching switching) {
 bool TaskPriority::refreshTasks() {
   const bool continuous = options_.switching == Switching::Continuous;
   invalid_task_ = -1;
+  holding_ = 0;
   for (std::size_t i = 0; i < tasks_.size(); ++i) {
     tasks::Task& t = *tasks_[i];
     t.update(*model_, data_);
@@ -125,7 +126,8 @@ bool TaskPriority::refreshTasks() {
       invalid_task_ = static_cast<int>(i);
     }
     TaskTerm& term = terms_[i];
-    term.regularized = continuous && t.kind() == tasks::Task::Kind::Set;
+    term.regularized = continuous && t.kind() == tasks::Task::Kind::Set && t.holdDirection() == 0.0;
+    holding_ += t.holdDirection() != 0.0;
     if (term.regularized) {
       term.weight = std::abs(a);
       term.activation = a < 0 ? -1.0 : 1.0;
@@ -191,7 +193,33 @@ void TaskPriority::runCycle(bool arm_only, const Eigen::VectorXd* base_motion) {
   }
   status_ = solver_.solve(terms_.data(), zeta_);
   if (isFailure(status_)) return;
+  if (holding_ > 0) holdBoundaries();
+  if (isFailure(status_)) return;
   applyScaling();
+}
+
+void TaskPriority::holdBoundaries() {
+  // Tasks armed to hold a boundary (Task::holdDirection): switched on, with xdot = 0, only where
+  // the command without them would cross it, then solved again; a task switched on can make
+  // another one's command cross, so this repeats, at most once per holding task (never off again
+  // within a cycle, so the loop ends).
+  for (int pass = 0; pass < holding_; ++pass) {
+    bool added = false;
+    for (std::size_t i = 0; i < tasks_.size(); ++i) {
+      const tasks::Task& t = *tasks_[i];
+      const double hold = t.holdDirection();
+      if (hold == 0.0 || terms_[i].activation != 0.0) continue;
+      const double rate = t.jacobian().row(0).dot(zeta_);  // d sigma / dt under the command
+      if (hold * rate < 0.0) {
+        terms_[i].activation = hold;  // a xdot = 0: J zeta = 0 at this priority
+        activations_[static_cast<Eigen::Index>(i)] = hold;
+        added = true;
+      }
+    }
+    if (!added) return;
+    status_ = solver_.solve(terms_.data(), zeta_);
+    if (isFailure(status_)) return;
+  }
 }
 
 void TaskPriority::fillReport() const {

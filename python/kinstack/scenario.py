@@ -104,7 +104,8 @@ TASK_KEYS = {
     "configuration": {"type": True, "gain": False, "target": True, "name": False},
     "base_position": {"type": True, "gain": False, "target": True, "name": False},
     "base_heading": {"type": True, "gain": False, "target": True, "name": False},
-    "joint_limit": {"type": True, "joints": False, "activation": True, "deactivation": True, "rate": False},
+    "joint_limit": {"type": True, "joints": False, "activation": True, "deactivation": True, "rate": False,
+                    "hold": False},
     "obstacle": {"type": True, "center": True, "radius": True, "activation": True, "deactivation": True,
                  "rate": False, "one_row": False, "name": False},
 }
@@ -389,8 +390,9 @@ def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray, bodies=None, 
         if not d > a:
             ctx.fail(f"{key}.deactivation", f"must be greater than activation ({a}) to avoid chatter, received {d}")
         rate = ctx.number(spec.get("rate", 1.0), f"{key}.rate", 0.0, exclusive=True)
+        hold = ctx.boolean(spec.get("hold", False), f"{key}.hold")
         for j in joints:
-            made.append(T.JointLimit(joint_ref(j, f"{key}.joints"), a, d, rate=rate))
+            made.append(T.JointLimit(joint_ref(j, f"{key}.joints"), a, d, rate=rate, hold=hold))
     elif kind == "obstacle":
         r = ctx.number(spec["radius"], f"{key}.radius", 0.0)
         a = ctx.number(spec["activation"], f"{key}.activation", 0.0)

@@ -61,6 +61,7 @@ DOCS = {
         "minimum": "lower limit (altitude [m], manipulability)", "seabed": "a plane obstacle's name",
         "body": "the link carrying the point (default the vehicle body)", "max_tilt": "[rad]", "max_angle": "[rad]",
         "rows": '`"position"` or `"full"`', "max_distance": "[m]",
+        "hold": "hold the boundary (stop the joint only where the command would cross it) instead of pushing back (default false)",
     },
 }
 

@@ -275,3 +275,24 @@ TEST(NoAllocation, LevelSolvedInTheComplementOfTheDirectionsUsed) {
   EXPECT_EQ(solver.rank(6), 4);
   EXPECT_TRUE(std::isfinite(sink));
 }
+
+TEST(NoAllocation, JointLimitHoldingItsBoundary) {
+  // A lower task pushes joint 1 against its upper limit: the holding limit is armed and switched
+  // on every cycle (one more solve), without allocating.
+  auto model = std::make_shared<const RobotModel>(RobotModel::fromUrdfFile(test::urdfPath("planar3.urdf"), "ee", "", {}));
+  auto limit = std::make_shared<tasks::JointLimit>(1, 0.05, 0.12, std::nullopt, std::nullopt, 0.5);
+  limit->setHold(true);
+  std::vector<TaskPriority::TaskPtr> stack{limit, std::make_shared<tasks::JointPosition>(1, 2.0, 1.0)};
+  TaskPriority ctrl(model, stack);
+  Vector6d eta = Vector6d::Zero();
+  Eigen::VectorXd q(3), zeta(3);
+  q << 0.0, model->joint(1).upper - 0.04, 0.0;
+  ASSERT_FALSE(isFailure(ctrl.update(eta, q, zeta)));
+  const long count = test::countAllocations([&] {
+    for (int k = 0; k < 1000; ++k) ctrl.update(eta, q, zeta);
+  });
+  EXPECT_EQ(count, 0);
+  EXPECT_EQ(limit->holdDirection(), -1.0);
+  EXPECT_EQ(ctrl.activations()[0], -1.0);
+  EXPECT_EQ(zeta[1], 0.0);  // held: J zeta = 0 at the limit's priority
+}

@@ -184,13 +184,15 @@ def test_two_pass_arm_update_meets_the_tasks_with_the_base_moving():
 
 def test_chatter_against_a_limit_and_continuous_switching_holds():
     """A lower task pushing a joint against its limit: hysteresis does not stop the discrete mode
-    from cycling between the thresholds; continuous switching settles inside the band."""
+    from cycling between the thresholds; continuous switching settles inside the band, and a
+    joint limit that holds its boundary stops the joint at the activation threshold."""
     robot = kinstack.Robot.from_urdf(str(kinstack.urdf_path("planar3")), "ee")
     upper = robot.joint_limits[1, 1]
     result = {}
-    for mode in ("discrete", "continuous"):
-        ctrl = kinstack.TaskPriority(robot, [T.JointLimit(1, 0.05, 0.12, rate=0.5), T.JointPosition(1, 2.0, gain=1.0)],
-                                     switching=mode)
+    for mode in ("discrete", "continuous", "hold"):
+        limit = T.JointLimit(1, 0.05, 0.12, rate=0.5, hold=mode == "hold")
+        ctrl = kinstack.TaskPriority(robot, [limit, T.JointPosition(1, 2.0, gain=1.0)],
+                                     switching="continuous" if mode == "continuous" else "discrete")
         eta, q = np.zeros(6), np.array([0.0, 1.0, 0.0])
         acts, qs = [], []
         for _ in range(1000):  # 10 s at 100 Hz
@@ -205,3 +207,34 @@ def test_chatter_against_a_limit_and_continuous_switching_holds():
     assert switches >= 20 and hi - lo > 0.05  # cycling between the thresholds
     switches, lo, hi = result["continuous"]
     assert switches == 0 and hi - lo < 1e-6 and upper - 0.12 < lo < upper - 0.05  # at rest inside the band
+    switches, lo, hi = result["hold"]
+    assert switches == 0 and hi - lo < 1e-12 and upper - 0.06 < lo <= upper - 0.05 + 0.02  # stopped at alpha
+    assert ctrl.activations[0] == -1.0 and limit.hold_direction == -1.0  # on: the command would cross
+
+
+def test_a_holding_joint_limit_lets_go_as_soon_as_the_tasks_below_move_away():
+    """Holding is decided every cycle from the command without the task (its tangent cone): the
+    joint is never frozen. Pushed against the limit it stops; when the lower task turns round the
+    joint leaves at once, inside the deactivation band, and the other joints keep serving the
+    tasks below meanwhile."""
+    robot = kinstack.Robot.from_urdf(str(kinstack.urdf_path("planar3")), "ee")
+    upper = robot.joint_limits[1, 1]
+    limit = T.JointLimit(1, 0.05, 0.12, rate=0.5, hold=True)
+    goal = T.JointPosition(1, 2.0, gain=1.0)
+    other = T.JointPosition(0, 0.4, gain=3.0)
+    ctrl = kinstack.TaskPriority(robot, [limit, goal, other])
+    eta, q = np.zeros(6), np.array([0.0, 1.0, 0.0])
+    for _ in range(400):
+        q = robot.integrate(eta, q, ctrl.update(eta, q), 0.01)[1]
+    held = q[1]
+    assert upper - 0.06 < held <= upper - 0.03 and abs(q[0] - 0.4) < 1e-3  # stopped; joint 0 served
+    goal.target = 0.0  # the lower task now pulls the joint away from the limit
+    zeta = ctrl.update(eta, q)
+    assert limit.hold_direction == -1.0 and ctrl.activations[0] == 0.0  # armed, but not needed: off
+    assert zeta[1] < -0.1  # moving away at once, though still inside the deactivation band
+    for _ in range(600):
+        q = robot.integrate(eta, q, ctrl.update(eta, q), 0.01)[1]
+    assert abs(q[1]) < 0.05 and limit.hold_direction == 0.0  # left the band, disarmed
+    # Beyond the limit itself it pushes back as the lecture's task does.
+    zeta = ctrl.update(eta, np.array([0.0, upper + 0.01, 0.0]))
+    assert ctrl.activations[0] == -1.0 and np.isclose(zeta[1], -0.5)

@@ -248,6 +248,7 @@ THRUSTER_TEXT = (ROOT / "scenarios" / "thruster_failure.toml").read_text()
         (THRUSTER_TEXT.replace("max_thrust = 30.0", 'max_thrust = "x"'), r"base.max_thrust: expected a number"),
         (FLAGSHIP_TEXT + '\n[expect]\nmax_final_error = "x"\n', r"expect.max_final_error: expected a number, received 'x'"),
         (FLAGSHIP_TEXT + "\n[expect]\nconverged = 1\n", r"expect.converged: expected true or false"),
+        (FLAGSHIP_TEXT.replace("rate = 0.5                  # [rad/s]", "hold = 1"), r"tasks\[\d\].hold: expected true or false"),
         (FLAGSHIP_TEXT.replace("duration = 40.0", "duration = 0.001"), r"simulation.duration: 0.001 s at 50.0 Hz is less than one control step"),
         (FLAGSHIP_TEXT.replace("duration = 40.0", "duration = 1e7"), r"more than 1e\+07 control steps"),
         (FLAGSHIP_TEXT.replace("plant_rate = 500.0", "plant_rate = 5e6"), r"simulation.plant_rate: must be an integer multiple"),
@@ -257,6 +258,14 @@ THRUSTER_TEXT = (ROOT / "scenarios" / "thruster_failure.toml").read_text()
 def test_bad_scenario_values_are_named_before_anything_runs(text, match):
     with pytest.raises(S.ScenarioError, match=match):
         S.loads(text, "'bad.toml'", ROOT / "scenarios")
+
+
+def test_joint_limits_that_hold_their_boundary_from_a_scenario():
+    sc = S.loads(FLAGSHIP_TEXT.replace("rate = 0.5                  # [rad/s]", "rate = 0.5\nhold = true"),
+                 "'hold.toml'", ROOT / "scenarios")
+    limits = [t for t in sc.tasks if isinstance(t, kinstack.tasks.JointLimit)]
+    assert limits and all(t.hold for t in limits)
+    assert not any(t.hold for t in S.load("flagship").tasks if isinstance(t, kinstack.tasks.JointLimit))
 
 
 def test_bad_scenario_files_get_clear_errors(tmp_path):

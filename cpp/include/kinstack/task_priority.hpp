@@ -206,6 +206,8 @@ class TaskPriority {
   void applyScaling();
   double goalDistance(int task) const;
   int checkGoalTask(int index, const char* what) const;
+  // Switches on the holding tasks whose boundary the command would cross, and solves again.
+  void holdBoundaries();
   static std::vector<int> bindAll(const RobotModel& model, const std::vector<TaskPtr>& tasks, const void* owner);
 
   // Binds the tasks for this controller and releases them when the controller goes (also when
@@ -240,6 +242,7 @@ class TaskPriority {
   mutable std::vector<LevelReport> report_;  // formed by report(), from the last update
   mutable int first_deficient_ = -1;
   int invalid_task_ = -1;  // the task whose activation was invalid in the last update
+  int holding_ = 0;        // tasks armed to hold their boundary in the last update (holdBoundaries)
   Eigen::VectorXd zeta_;
   Eigen::VectorXd activations_;
   Eigen::VectorXd max_velocity_;  // one per DOF, +inf when unbounded

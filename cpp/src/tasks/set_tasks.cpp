@@ -68,7 +68,13 @@ void JointLimit::update(const RobotModel&, const KinematicsData& data) {
   const double q = data.q[index_];
   xdot_[0] = rate_;
   activation_ = hysteresis_->update(q);
-  if (continuous_) {
+  hold_direction_ = 0.0;
+  if (hold_ && activation_ != 0.0 && q >= hysteresis_->lower() && q <= hysteresis_->upper()) {
+    // Armed inside the limits: hold (the controller decides whether the joint must stop).
+    hold_direction_ = activation_;
+    activation_ = 0.0;
+    xdot_[0] = 0.0;
+  } else if (continuous_ && !hold_) {
     // Ramp across [limit - delta, limit - alpha]: 0 at delta from a limit, +-1 at alpha.
     const double band = delta_ - alpha_;
     activation_ = smoothStep((q - (hysteresis_->upper() - delta_)) / band) > 0.0

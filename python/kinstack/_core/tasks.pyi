@@ -246,8 +246,16 @@ class JointLimit(Task):
         deactivation: delta [rad or m] > alpha, distance at which it switches off (no chatter).
         lower, upper: limits [rad or m]; default: the robot's (required for continuous joints).
         rate: desired joint speed away from the limit [rad/s or m/s], > 0 (the lecture's 1).
+        hold: hold the boundary instead of pushing back: armed by the same hysteresis, the task
+            stops the joint (``xdot = 0``) only when the command without it would move the joint
+            further towards the limit, and lets it go as soon as the tasks below move it away. A
+            lower task pushing against the limit then finds the joint at rest at the activation
+            threshold, where the push-back makes the discrete mode cycle between the thresholds
+            (README, "Smooth task switching"). Beyond the limit it pushes back at ``rate``. Costs
+            one more solve per holding task whose boundary the command would cross. Not blended by
+            continuous switching (it is on or off).
     """
-    def __init__(self, joint: typing.Any, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, lower: typing.SupportsFloat | typing.SupportsIndex | None = None, upper: typing.SupportsFloat | typing.SupportsIndex | None = None, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
+    def __init__(self, joint: typing.Any, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, lower: typing.SupportsFloat | typing.SupportsIndex | None = None, upper: typing.SupportsFloat | typing.SupportsIndex | None = None, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0, hold: bool = False) -> None:
         ...
     @property
     def activation_threshold(self) -> float:
@@ -258,6 +266,19 @@ class JointLimit(Task):
     def deactivation_threshold(self) -> float:
         """
         delta [rad or m] (NaN until bound).
+        """
+    @property
+    def hold(self) -> bool:
+        """
+        Holds the boundary instead of pushing back (see above).
+        """
+    @hold.setter
+    def hold(self, arg1: bool) -> None:
+        ...
+    @property
+    def hold_direction(self) -> float:
+        """
+        +1 (-1) while armed to keep q from decreasing (increasing), 0 otherwise.
         """
     @property
     def joint_index(self) -> int:

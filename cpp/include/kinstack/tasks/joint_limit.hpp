@@ -19,6 +19,14 @@ namespace tasks {
 /// activation (alpha) and deactivation (delta > alpha) are distances from the
 /// limit [rad or m]. Limits default to the robot's (a continuous joint needs
 /// explicit ones).
+///
+/// With setHold(true) the task holds the boundary instead of pushing back: armed by the same
+/// hysteresis, it stops the joint (xdot = 0) only when the command without it would move the
+/// joint further towards the limit, and releases it as soon as the tasks below move it away
+/// (see Task::holdDirection). A lower task that pushes against the limit then finds the joint
+/// at rest at the activation threshold, where the lecture's push-back makes the discrete mode
+/// cycle between the thresholds. Beyond the limit itself it pushes back at `rate` as usual.
+/// Continuous switching does not apply to a holding task (it is on or off).
 class JointLimit : public Task {
  public:
   JointLimit(JointRef joint, double activation, double deactivation, std::optional<double> lower = std::nullopt,
@@ -26,6 +34,8 @@ class JointLimit : public Task {
   int jointIndex() const { return index_; }
   double rate() const { return rate_; }
   void setRate(double rate);
+  bool hold() const { return hold_; }
+  void setHold(bool hold) { hold_ = hold; }
   /// The activation state machine (valid once bound).
   const IntervalHysteresis& hysteresis() const { return *hysteresis_; }
   double lower() const { return hysteresis_->lower(); }
@@ -46,6 +56,7 @@ class JointLimit : public Task {
   double alpha_, delta_;
   std::optional<double> lower_, upper_;
   double rate_;
+  bool hold_ = false;
   int index_ = -1;
   std::optional<IntervalHysteresis> hysteresis_;
 };

@@ -83,6 +83,13 @@ class Task {
   const Eigen::MatrixXd& jacobian() const { return J_; }
   const Eigen::VectorXd& desiredVelocity() const { return xdot_; }
   double activation() const { return activation_; }
+  /// Set tasks that hold their boundary (JointLimit with setHold(true)): +1 when, armed in its
+  /// band, the task forbids sigma to decrease, -1 to increase, 0 otherwise. Such a task returns
+  /// activation 0 and xdot = 0 while armed; the controller switches it on (a = holdDirection(),
+  /// so that J zeta = 0) only when the command without it would cross the boundary (its tangent
+  /// cone), and otherwise leaves it off: the joint stops at the band instead of being pushed back
+  /// and forth between the thresholds, and leaves it as soon as the tasks below move it away.
+  double holdDirection() const { return hold_direction_; }
   /// Task error sigma_tilde = sigma_d - sigma for equality tasks; for set tasks
   /// the signed distance to the border of the safe set (>= 0 inside).
   const Eigen::VectorXd& error() const { return error_; }
@@ -103,6 +110,7 @@ class Task {
   Eigen::VectorXd error_;
   double activation_ = 1.0;
   bool continuous_ = false;
+  double hold_direction_ = 0.0;
 
  private:
   std::string name_;
