@@ -71,11 +71,29 @@ def worst_case_section(worst: dict) -> list[str]:
     return rows
 
 
+def sweep_section(sweep: dict) -> list[str]:
+    lines = [
+        "## Sweeps: runs per minute",
+        "",
+        f"`OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_sweep.py` (run.sh): {sweep['runs']} runs of "
+        f"`examples/sweeps/flagship.toml`, {sweep['simulated_seconds_per_run']:.0f} s simulated each, with the "
+        "engine starting its workers (or its local Ray cluster) inside the timed span.",
+        "",
+        "| engine | workers | runs per minute | median wall time of a run [s] |",
+        "|---|---|---|---|",
+    ]
+    for key, c in sweep["cases"].items():
+        engine, workers = key.rsplit("_", 1)
+        lines.append(f"| {engine} | {workers} | {c['runs_per_minute']:.1f} | {c['median_run_s']:.2f} |")
+    return lines + [""]
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser()
     parser.add_argument("--cpp", default=str(HERE / "cpp_results.json"))
     parser.add_argument("--python", default=str(HERE / "python_results.json"))
     parser.add_argument("--worst", default=str(HERE / "worst_case_results.json"))
+    parser.add_argument("--sweep", default=str(HERE / "sweep_results.json"))
     parser.add_argument("--out", default=str(HERE / "RESULTS.md"))
     args = parser.parse_args(argv)
     cpp = json.loads(Path(args.cpp).read_text())
@@ -210,6 +228,8 @@ def main(argv=None):
     worst_path = Path(args.worst)
     if worst_path.exists():
         lines += worst_case_section(json.loads(worst_path.read_text()))
+    if Path(args.sweep).exists():
+        lines += sweep_section(json.loads(Path(args.sweep).read_text()))
     notes = HERE / "NOTES.md"
     if notes.exists():
         lines += [notes.read_text().rstrip(), ""]

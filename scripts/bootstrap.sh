@@ -42,7 +42,7 @@ pip_quiet() {
 
 # Dependencies: reinstalled only when the requirement lists change.
 REQS="scikit-build-core>=0.10 pybind11>=3.0 numpy>=1.22 matplotlib>=3.5"
-[[ $WITH_TEST == 1 ]] && REQS="$REQS pytest>=7 pin>=2.7 pybind11-stubgen>=2.5 hypothesis>=6 atheris>=2.3"
+[[ $WITH_TEST == 1 ]] && REQS="$REQS pytest>=7 pin>=2.7 pybind11-stubgen>=2.5 hypothesis>=6 atheris>=2.3 ray>=2.9"
 REQ_STAMP="$ROOT/.venv/.kinstack-reqs"
 have_reqs() {  # every requirement of $REQS was installed by an earlier run (one per line in the stamp)
   [[ -f "$REQ_STAMP" ]] || return 1

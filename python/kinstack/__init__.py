@@ -55,7 +55,7 @@ __all__ = [
 
 # The pure-Python submodules, imported on first use (`kinstack.runner.run(...)` works after a plain
 # `import kinstack`, which stays quick: matplotlib is loaded only by the plots).
-_SUBMODULES = ("bases", "cli", "dynamics", "experiments", "plots", "runner", "scenario", "sim")
+_SUBMODULES = ("bases", "cli", "dynamics", "experiments", "plots", "runner", "scenario", "sim", "sweep")
 
 
 def __getattr__(name):

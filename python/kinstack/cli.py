@@ -6,6 +6,8 @@
   kinstack experiment NAME           base_dynamics, multirate or switching: the practical
                                      extensions of the lecture, measured (summary.json, plots)
   kinstack demo                      print the tip pose and Jacobian of a shipped robot
+  kinstack sweep SWEEP.toml --out DIR  thousands of randomised runs of a scenario (local cores or
+                                     Ray): runs.csv, summary.json, plots, failures/*.toml
   kinstack export-model URDF --tip LINK --base PRESET --name NAME --out FILE.hpp
                                      a C++ header that builds the model from constants
                                      (firmware: no URDF, KDL or XML parser at run time)
@@ -97,6 +99,24 @@ def _experiment(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from kinstack import sweep as W
+
+    spec = W.load(args.sweep)
+    out = Path(args.out) if args.out else Path("out") / f"sweep_{Path(args.sweep).stem}"
+    runs = args.runs or spec.runs
+    print(f"sweep {args.sweep}: {runs} runs of {spec.scenario_path.stem} (seed {spec.seed}), engine {args.engine}")
+    s = W.run(spec, out, runs=runs, workers=args.workers, engine=args.engine, address=args.address, resume=args.resume,
+              progress=args.progress)
+    print(f"  success rate: {s['success_rate']:.3f} ({s['failed']} of {s['runs']} runs failed)")
+    for k in ("final_position_error", "min_obstacle_clearance"):
+        if k in s["figures"]:
+            f = s["figures"][k]
+            print(f"  {k}: median {f['median']:.4g}, p5 {f['p5']:.4g}, p95 {f['p95']:.4g}, worst {f['max' if 'error' in k else 'min']:.4g}")
+    print(f"wrote {out}/runs.csv, summary.json, histograms.png, success.png" + (f", failures/ ({s['failed']} scenario files)" if s["failed"] else ""))
+    return 0
+
+
 def _export_model(args: argparse.Namespace) -> int:
     import shlex
 
@@ -145,6 +165,17 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("name", choices=["base_dynamics", "multirate", "switching"])
     exp.add_argument("--out", help="output folder (default: out/experiment_NAME)")
     exp.set_defaults(func=_experiment)
+    swp = sub.add_parser("sweep", help="randomised runs of a scenario, on this machine's cores or on Ray")
+    swp.add_argument("sweep", help="a sweep file (TOML: scenario, runs, seed, [[vary]] keys and distributions)")
+    swp.add_argument("--out", help="output folder (default: out/sweep_NAME)")
+    swp.add_argument("--runs", type=int, help="override the number of runs")
+    swp.add_argument("--workers", type=int, help="processes (local) or CPUs of a local Ray (default: every core)")
+    swp.add_argument("--engine", default="local", choices=["local", "ray"])
+    swp.add_argument("--address", help="an existing Ray cluster (engine ray); default: start one for the run")
+    swp.add_argument("--resume", action="store_true", help="keep the runs already in OUT/runs.jsonl")
+    swp.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                     help="progress bar (default: on a terminal)")
+    swp.set_defaults(func=_sweep)
     exm = sub.add_parser("export-model", help="write a C++ header that builds a robot model from constants (firmware)")
     exm.add_argument("urdf", help="a URDF file, or the name of a shipped robot")
     exm.add_argument("--tip", required=True, help="the end-effector link")

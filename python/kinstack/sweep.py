@@ -1,0 +1,565 @@
+"""Campaigns: thousands of randomised runs of one scenario, on this machine's cores or on Ray.
+
+A sweep file names a scenario and the scenario keys to draw, with their distributions::
+
+    scenario = "flagship"        # a shipped scenario or a .toml path (relative to the sweep file)
+    runs = 2000
+    seed = 7
+    duration = 20.0              # optional: shortens every run [s]
+    success = "converged"        # optional: "converged" (default: converged and every [expect]
+                                 # holds), "expectations" (only the [expect] table) or "no_error"
+    [[vary]]
+    key = "goals[0].offset"
+    uniform = [[3.5, -1.0, 0.2], [5.0, 1.5, 1.2]]      # low, high (per component)
+    [[vary]]
+    key = "obstacles[0].center"
+    normal = { mean = [3.0, 0.6, 2.4], std = [0.3, 0.3, 0.2] }
+    [[vary]]
+    key = "tasks[1].radius"
+    choice = [0.3, 0.4, 0.5]
+    [[vary]]
+    key = "controller.max_velocity"
+    range = [0.3, 0.7, 0.1]                           # start, stop (exclusive), step: a choice
+
+Run ``i`` draws from ``(seed, i)`` only, so its parameters and results do not depend on the
+engine, the number of workers or the order in which runs finish. Every key is checked before any
+run starts (it must exist in the scenario, the distribution must have its shape, and the scenario
+must load with a draw), with an error naming the key. A run that raises is recorded as failed with
+its error and does not stop the sweep. ``DIR/runs.jsonl`` grows by one line per finished run, so
+an interrupted sweep resumes (``resume=True``) without redoing finished runs.
+
+Output in ``DIR``: ``runs.csv`` (one row per run: its drawn parameters, one column per component,
+and every scalar figure of ``summary.json``), ``summary.json`` (success rate, quantiles of each
+figure, the worst runs), ``histograms.png``, ``success.png`` (success against each parameter) and
+``failures/run_NNNN.toml``, a complete scenario file for every failed run: ``kinstack run
+failures/run_0042.toml`` reproduces it exactly.
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import json
+import math
+import os
+import re
+import sys
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from kinstack import scenario as S
+from kinstack._core import InvalidArgumentError
+
+SWEEP_KEYS = {"scenario": True, "runs": False, "seed": False, "duration": False, "success": False, "vary": True}
+DISTRIBUTIONS = ("uniform", "normal", "choice", "range")
+SUCCESS = ("converged", "expectations", "no_error")
+
+
+class SweepError(InvalidArgumentError):
+    """A sweep file that cannot run: names the file and the key."""
+
+
+@dataclass
+class Vary:
+    key: str
+    kind: str
+    spec: object
+    path: list = field(default_factory=list)  # the key parsed: table names and list indices
+
+    def draw(self, rng: np.random.Generator):
+        if self.kind == "uniform":
+            lo, hi = self.spec
+            return _like(lo, rng.uniform(np.asarray(lo, float), np.asarray(hi, float)))
+        if self.kind == "normal":
+            return _like(self.spec["mean"], rng.normal(np.asarray(self.spec["mean"], float), np.asarray(self.spec["std"], float)))
+        values = self.spec if self.kind == "choice" else _range_values(self.spec)
+        return copy.deepcopy(values[int(rng.integers(len(values)))])
+
+
+@dataclass
+class Sweep:
+    """A parsed, checked sweep (see the module's docstring)."""
+
+    scenario_path: Path
+    scenario: dict  # the scenario's TOML, as parsed
+    runs: int
+    seed: int
+    vary: list
+    duration: float | None = None
+    success: str = "converged"
+    source: str = "<sweep>"
+
+    def draws(self, i: int) -> dict:
+        """The parameters of run ``i``, from ``(seed, i)`` only."""
+        rng = np.random.default_rng([self.seed, i])
+        return {v.key: v.draw(rng) for v in self.vary}
+
+    def scenario_for(self, i: int) -> dict:
+        """The complete scenario of run ``i`` (a TOML table)."""
+        data = copy.deepcopy(self.scenario)
+        for v in self.vary:
+            _set(data, v.path, self.draws(i)[v.key])
+        if self.duration is not None:
+            data.setdefault("simulation", {})["duration"] = self.duration
+        robot = data.get("robot")
+        if isinstance(robot, dict) and isinstance(robot.get("urdf"), str) and not Path(robot["urdf"]).is_absolute():
+            # so that the scenario runs from anywhere (a failure file in DIR/failures)
+            robot["urdf"] = str((self.scenario_path.parent / robot["urdf"]).resolve())
+        data["name"] = f"{data.get('name', self.scenario_path.stem)}_run_{i:04d}"
+        return data
+
+    def scenario_text(self, i: int, comment: str = "") -> str:
+        head = f"# Run {i} of the sweep {self.source} (seed {self.seed}), drawn:\n"
+        for k, v in self.draws(i).items():
+            head += f"#   {k} = {_toml_value(v)}\n"
+        if comment:
+            head += "".join(f"# {line}\n" for line in comment.splitlines())
+        return head + to_toml(self.scenario_for(i))
+
+
+def _like(template, values: np.ndarray):
+    return [float(x) for x in values] if isinstance(template, list) else float(values)
+
+
+def _range_values(spec):
+    start, stop, step = (float(x) for x in spec)
+    n = int(math.floor((stop - start) / step + 1e-9))
+    count = max(n, 0) + (1 if start + n * step < stop - 1e-12 else 0)
+    return [round(start + k * step, 12) for k in range(count)]
+
+
+_KEY_PART = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)")
+
+
+def _parse_key(key: str) -> list:
+    path = []
+    for part in key.split("."):
+        m = _KEY_PART.fullmatch(part)
+        if not m:
+            raise ValueError(part)
+        path.append(m.group(1))
+        path += [int(i) for i in re.findall(r"\[(\d+)\]", m.group(2))]
+    return path
+
+
+def _get(data, path):
+    for p in path:
+        data = data[p]
+    return data
+
+
+def _set(data, path, value):
+    _get(data, path[:-1])[path[-1]] = value
+
+
+def load(path) -> Sweep:
+    """Reads and checks a sweep file (see the module's docstring)."""
+    path = Path(path)
+    try:
+        spec = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        from kinstack._core import FileError
+
+        raise FileError(f"sweep file '{path}' does not exist") from None
+    except tomllib.TOMLDecodeError as e:
+        raise SweepError(f"sweep '{path}': invalid TOML: {e}") from None
+    return from_dict(spec, base_dir=path.parent, source=f"'{path}'")
+
+
+def from_dict(spec: dict, base_dir=".", source: str = "<sweep>") -> Sweep:
+    """Checks a sweep given as a table (the sweep file's TOML, parsed)."""
+
+    def fail(key, message):
+        raise SweepError(f"sweep {source}: {key}: {message}")
+
+    for k in spec:
+        if k not in SWEEP_KEYS:
+            fail(k, f"unknown key; valid keys: {', '.join(sorted(SWEEP_KEYS))}")
+    for k, required in SWEEP_KEYS.items():
+        if required and k not in spec:
+            fail(k, "missing required key")
+    name = spec["scenario"]
+    if not isinstance(name, str):
+        fail("scenario", f"expected a shipped scenario's name or a .toml path, received {name!r}")
+    scenario_path = Path(base_dir) / name if name.endswith(".toml") else S.SCENARIO_DIR / f"{name}.toml"
+    if not scenario_path.is_file():
+        fail("scenario", f"no scenario {name!r} (shipped: {', '.join(S.list_scenarios())})")
+    scenario = tomllib.loads(scenario_path.read_text())
+    runs, seed = spec.get("runs", 100), spec.get("seed", 0)
+    for k, v in (("runs", runs), ("seed", seed)):
+        if isinstance(v, bool) or not isinstance(v, int) or v < (1 if k == "runs" else 0):
+            fail(k, f"expected an integer >= {1 if k == 'runs' else 0}, received {v!r}")
+    duration = spec.get("duration")
+    if duration is not None and (isinstance(duration, bool) or not isinstance(duration, (int, float)) or not duration > 0):
+        fail("duration", f"expected a number of seconds > 0, received {duration!r}")
+    success = spec.get("success", "converged")
+    if success not in SUCCESS:
+        fail("success", f"expected one of {', '.join(SUCCESS)}, received {success!r}")
+    if not isinstance(spec["vary"], list) or not spec["vary"]:
+        fail("vary", "expected a non-empty array of tables ([[vary]])")
+    vary = []
+    for n, v in enumerate(spec["vary"]):
+        where = f"vary[{n}]"
+        if not isinstance(v, dict) or "key" not in v:
+            fail(where, "expected a table with 'key' and one distribution")
+        kinds = [k for k in v if k in DISTRIBUTIONS]
+        extra = [k for k in v if k not in DISTRIBUTIONS and k != "key"]
+        if len(kinds) != 1 or extra:
+            fail(where, f"expected 'key' and exactly one of {', '.join(DISTRIBUTIONS)}, received {', '.join(v)}")
+        key, kind = v["key"], kinds[0]
+        try:
+            path = _parse_key(key)
+            current = _get(scenario, path)
+        except (ValueError, KeyError, IndexError, TypeError):
+            fail(f"{where}.key", f"{key!r} is not a key of the scenario {scenario_path.name} "
+                                 "(write it as in the file: table.key, array[index].key)")
+        _check_distribution(fail, f"{where}.{kind}", kind, v[kind], current, key)
+        vary.append(Vary(key, kind, v[kind], path))
+    sweep = Sweep(scenario_path, scenario, runs, seed, vary, None if duration is None else float(duration), success, source)
+    # The scenario must load with a draw: the loader's checks name the key that is wrong.
+    try:
+        S.from_dict(sweep.scenario_for(0), S._Ctx(f"{scenario_path.name} with the draws of run 0 of the sweep"),
+                    scenario_path.parent)
+    except S.ScenarioError as e:
+        raise SweepError(f"sweep {source}: {e}") from None
+    return sweep
+
+
+def _check_distribution(fail, where, kind, spec, current, key):
+    def numeric(x):
+        return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+    shape = len(current) if isinstance(current, list) else None
+    if shape is None and not numeric(current) and kind in ("uniform", "normal"):
+        fail(where, f"{key} is {current!r}, not a number or an array of numbers: use choice")
+
+    def same_shape(x, what):
+        if shape is None and not numeric(x):
+            fail(where, f"{what}: expected a number (as {key}), received {x!r}")
+        if shape is not None and not (isinstance(x, list) and len(x) == shape and all(numeric(c) for c in x)):
+            fail(where, f"{what}: expected {shape} numbers (as {key}), received {x!r}")
+
+    if kind == "uniform":
+        if not (isinstance(spec, list) and len(spec) == 2):
+            fail(where, f"expected [low, high], received {spec!r}")
+        same_shape(spec[0], "low")
+        same_shape(spec[1], "high")
+        if np.any(np.asarray(spec[1], float) < np.asarray(spec[0], float)):
+            fail(where, f"high must not be below low, received {spec!r}")
+    elif kind == "normal":
+        if not (isinstance(spec, dict) and set(spec) == {"mean", "std"}):
+            fail(where, f"expected {{ mean = ..., std = ... }}, received {spec!r}")
+        same_shape(spec["mean"], "mean")
+        same_shape(spec["std"], "std")
+        if np.any(np.asarray(spec["std"], float) < 0):
+            fail(where, "std must be >= 0")
+    elif kind == "choice":
+        if not (isinstance(spec, list) and spec):
+            fail(where, f"expected a non-empty array of values, received {spec!r}")
+    else:
+        if not (isinstance(spec, list) and len(spec) == 3 and all(numeric(x) for x in spec) and spec[2] > 0 and spec[1] > spec[0]):
+            fail(where, f"expected [start, stop, step] with stop > start and step > 0, received {spec!r}")
+        if shape is not None:
+            fail(where, f"{key} is an array: range draws a number")
+
+
+# --- TOML output (the failure files) ---------------------------------------------------------
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            return "nan" if v != v else ("inf" if v > 0 else "-inf")
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{_toml_key(k)} = {_toml_value(x)}" for k, x in v.items()) + " }"
+    raise TypeError(f"cannot write {type(v).__name__} as TOML")
+
+
+def _toml_key(k: str) -> str:
+    return k if re.fullmatch(r"[A-Za-z0-9_-]+", k) else json.dumps(k)
+
+
+def to_toml(data: dict, prefix: str = "") -> str:
+    """A table as TOML text (scalars and arrays first, then sub-tables, then arrays of tables);
+    floats are written with repr, so they read back exactly."""
+    lines, tables, arrays = [], [], []
+    for k, v in data.items():
+        if isinstance(v, dict):
+            tables.append((k, v))
+        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+            arrays.append((k, v))
+        else:
+            lines.append(f"{_toml_key(k)} = {_toml_value(v)}")
+    out = "\n".join(lines) + ("\n" if lines else "")
+    for k, v in tables:
+        name = f"{prefix}{_toml_key(k)}"
+        out += f"\n[{name}]\n" + to_toml(v, name + ".")
+    for k, items in arrays:
+        name = f"{prefix}{_toml_key(k)}"
+        for item in items:
+            out += f"\n[[{name}]]\n" + to_toml(item, name + ".")
+    return out
+
+
+# --- running ------------------------------------------------------------------------------------
+
+
+def _flatten_params(draws: dict) -> dict:
+    row = {}
+    for k, v in draws.items():
+        if isinstance(v, list) and all(isinstance(x, (int, float)) for x in v):
+            for c, x in enumerate(v):
+                row[f"{k}[{c}]"] = x
+        else:
+            row[k] = v if isinstance(v, (int, float, str, bool)) else json.dumps(v)
+    return row
+
+
+def _figures(summary: dict) -> dict:
+    out = {}
+    for k, v in summary.items():
+        if isinstance(v, bool) or v is None or isinstance(v, (int, float)):
+            out[k] = v
+        elif isinstance(v, dict) and k == "min_clearance":
+            for pair, d in v.items():
+                out[f"min_clearance[{pair}]"] = d
+    return out
+
+
+def run_one(sweep: Sweep, i: int) -> dict:
+    """Runs ``i`` of ``sweep`` (no files): its drawn parameters, its figures, ``ok`` and ``error``."""
+    from kinstack import runner
+
+    row = {"run": i}
+    row.update(_flatten_params(sweep.draws(i)))
+    t0 = time.perf_counter()
+    try:
+        sc = S.from_dict(sweep.scenario_for(i), S._Ctx(f"run {i} of the sweep {sweep.source}"), sweep.scenario_path.parent)
+        _, summary = runner.run(sc, plots=False)
+        figures = _figures(summary)
+        problems = summary.get("problems", [])
+        if sweep.success == "no_error":
+            ok, why = True, ""
+        elif sweep.success == "expectations":
+            ok, why = not problems, "; ".join(problems)
+        else:
+            ok = bool(summary["converged"]) and not problems
+            why = "; ".join(problems) or ("" if summary["converged"] else "did not converge")
+        row.update(figures)
+        row["ok"], row["error"] = ok, why
+    except Exception as e:  # a run that raises is a failed run, never a lost one
+        row["ok"], row["error"] = False, f"{type(e).__name__}: {e}"
+    row["wall_time"] = time.perf_counter() - t0
+    return row
+
+
+class _Progress:
+    def __init__(self, total, done, enabled):
+        self.total, self.start_done, self.done, self.failed = total, done, done, 0
+        self.t0, self.enabled, self.last = time.monotonic(), enabled, 0.0
+
+    def update(self, row):
+        self.done += 1
+        self.failed += not row["ok"]
+        now = time.monotonic()
+        if self.enabled and (now - self.last > 0.5 or self.done == self.total):
+            self.last = now
+            rate = (self.done - self.start_done) / max(now - self.t0, 1e-9)
+            left = (self.total - self.done) / rate if rate > 0 else float("inf")
+            bar = "#" * int(30 * self.done / self.total)
+            sys.stderr.write(f"\r[{bar:<30s}] runs {self.done}/{self.total}, failures {self.failed}, "
+                             f"{rate:.2f} runs/s, {_duration(left)} left ")
+            if self.done == self.total:
+                sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def _duration(s):
+    if not math.isfinite(s):
+        return "?"
+    s = int(round(s))
+    return f"{s // 3600}h {s // 60 % 60:02d}m" if s >= 3600 else f"{s // 60}m {s % 60:02d}s"
+
+
+def _worker_run(args):
+    sweep, i = args
+    return run_one(sweep, i)
+
+
+def run(sweep, out_dir, runs: int | None = None, workers: int | None = None, engine: str = "local",
+        address: str | None = None, resume: bool = False, progress: bool | None = None) -> dict:
+    """Runs a sweep (a ``Sweep``, or a sweep file's path) into ``out_dir``; returns its summary.
+
+    ``engine`` is ``"local"`` (a process pool of ``workers`` processes, default: every core) or
+    ``"ray"`` (``pip install kinstack[ray]``; the cluster at ``address``, or a local one started for
+    the run with ``workers`` CPUs). ``resume`` skips the runs already in ``out_dir/runs.jsonl``."""
+    sweep = sweep if isinstance(sweep, Sweep) else load(sweep)
+    if engine not in ("local", "ray"):
+        raise SweepError(f"engine must be \"local\" or \"ray\", received {engine!r}")
+    total = runs if runs is not None else sweep.runs
+    if isinstance(total, bool) or not isinstance(total, int) or total < 1:
+        raise SweepError(f"runs must be an integer >= 1, received {total!r}")
+    workers = workers or os.cpu_count() or 1
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    journal = out / "runs.jsonl"
+    done = {}
+    if resume and journal.exists():
+        for line in journal.read_text().splitlines():
+            if line.strip():
+                row = json.loads(line)
+                done[row["run"]] = row
+    elif journal.exists():
+        journal.unlink()
+    todo = [i for i in range(total) if i not in done]
+    bar = _Progress(total, len(done), sys.stderr.isatty() if progress is None else progress)
+    with journal.open("a") as log:
+        def record(row):
+            done[row["run"]] = row
+            log.write(json.dumps(row) + "\n")
+            log.flush()
+            bar.update(row)
+
+        if engine == "local" and workers == 1:
+            for i in todo:
+                record(run_one(sweep, i))
+        elif engine == "local":
+            import multiprocessing
+            from concurrent.futures import ProcessPoolExecutor, as_completed
+
+            with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+                futures = [pool.submit(_worker_run, (sweep, i)) for i in todo]
+                for f in as_completed(futures):
+                    record(f.result())
+        else:
+            _run_on_ray(sweep, todo, workers, address, record)
+    return _write_results(sweep, out, [done[i] for i in range(total)])
+
+
+def _run_on_ray(sweep, todo, workers, address, record):
+    try:
+        import ray
+    except ImportError:
+        raise SweepError("engine \"ray\" needs Ray: pip install 'kinstack[ray]'") from None
+    started = not ray.is_initialized()
+    if started:
+        if address:
+            ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
+        else:
+            ray.init(num_cpus=workers, include_dashboard=False, ignore_reinit_error=True, log_to_driver=False)
+    try:
+        remote = ray.remote(num_cpus=1)(run_one)
+        ref = ray.put(sweep)
+        pending = [remote.remote(ref, i) for i in todo]
+        while pending:
+            ready, pending = ray.wait(pending, num_returns=1)
+            for r in ready:
+                record(ray.get(r))
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def _write_results(sweep: Sweep, out: Path, rows: list) -> dict:
+    columns = []
+    for row in rows:
+        columns += [k for k in row if k not in columns]
+    with (out / "runs.csv").open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=columns)
+        w.writeheader()
+        for row in rows:
+            w.writerow({k: ("" if row.get(k) is None else row.get(k)) for k in columns})
+    failures = out / "failures"
+    failures.mkdir(exist_ok=True)
+    for old in failures.glob("run_*.toml"):
+        old.unlink()
+    failed = [r for r in rows if not r["ok"]]
+    for r in failed:
+        (failures / f"run_{r['run']:04d}.toml").write_text(
+            sweep.scenario_text(r["run"], f"failed: {r['error']}\nreproduce: kinstack run failures/run_{r['run']:04d}.toml"))
+    params = [k for k in columns if any(k == p or k.startswith(p + "[") for p in (v.key for v in sweep.vary))]
+    figures = {}
+    for k in columns:
+        if k in params or k in ("run", "ok", "error", "wall_time"):
+            continue
+        values = np.array([r[k] for r in rows if isinstance(r.get(k), (int, float)) and not isinstance(r.get(k), bool)], float)
+        values = values[np.isfinite(values)]
+        if values.size:
+            q = np.quantile(values, [0.0, 0.05, 0.5, 0.95, 1.0])
+            figures[k] = dict(zip(("min", "p5", "median", "p95", "max"), map(float, q)), runs=int(values.size))
+    worst = {}
+    for k, lowest in (("min_obstacle_clearance", True), ("final_position_error", False), ("max_joint_limit_violation", False)):
+        have = [r for r in rows if isinstance(r.get(k), (int, float))]
+        have.sort(key=lambda r: r[k], reverse=not lowest)
+        worst[k] = [{"run": r["run"], k: r[k]} for r in have[:5]]
+    summary = {
+        "scenario": sweep.scenario_path.stem,
+        "runs": len(rows),
+        "seed": sweep.seed,
+        "success": sweep.success,
+        "failed": len(failed),
+        "success_rate": 1.0 - len(failed) / len(rows),
+        "errors": [{"run": r["run"], "error": r["error"]} for r in failed[:50]],
+        "figures": figures,
+        "worst": worst,
+        "parameters": params,
+        "wall_time_per_run": float(np.median([r["wall_time"] for r in rows])),
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    _plots(out, rows, params, figures)
+    return summary
+
+
+def _plots(out: Path, rows, params, figures):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(figures)[:12]
+    if names:
+        cols = 3
+        fig, axes = plt.subplots((len(names) + cols - 1) // cols, cols, figsize=(12, 3 * ((len(names) + cols - 1) // cols)),
+                                 squeeze=False)
+        for ax, k in zip(axes.flat, names):
+            values = np.array([r[k] for r in rows if isinstance(r.get(k), (int, float)) and not isinstance(r.get(k), bool)], float)
+            values = values[np.isfinite(values)]
+            spread = np.ptp(values) if values.size else 0.0
+            # A figure that is the same in every run gets one bar, not 30 empty ones.
+            ax.hist(values, bins=30 if spread > 1e-9 * max(1.0, float(np.abs(values).max())) else 1, color="tab:blue")
+            ax.set_title(k, fontsize=9)
+            ax.set_ylabel("runs")
+        for ax in list(axes.flat)[len(names):]:
+            ax.axis("off")
+        fig.tight_layout()
+        fig.savefig(out / "histograms.png", dpi=90)
+        plt.close(fig)
+    if params:
+        cols = 3
+        fig, axes = plt.subplots((len(params) + cols - 1) // cols, cols, figsize=(12, 3 * ((len(params) + cols - 1) // cols)),
+                                 squeeze=False)
+        ok = np.array([r["ok"] for r in rows])
+        for ax, k in zip(axes.flat, params):
+            x = np.array([r.get(k, np.nan) if isinstance(r.get(k), (int, float)) else np.nan for r in rows], float)
+            ax.scatter(x[ok], np.ones(ok.sum()), s=6, color="tab:green", label="success")
+            ax.scatter(x[~ok], np.zeros((~ok).sum()), s=6, color="tab:red", label="failure")
+            ax.set_yticks([0, 1], ["failed", "ok"])
+            ax.set_xlabel(k, fontsize=9)
+        for ax in list(axes.flat)[len(params):]:
+            ax.axis("off")
+        fig.tight_layout()
+        fig.savefig(out / "success.png", dpi=90)
+        plt.close(fig)

@@ -1,0 +1,147 @@
+"""Sweeps (issue 15): draws from (seed, i) only, every key checked before a run, failures kept
+as complete scenario files that reproduce the run, resume, and identical tables whatever the
+engine (local process pool with 1 or 2 workers, a local Ray cluster of 2 CPUs)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import require
+from kinstack import runner
+from kinstack import scenario as S
+from kinstack import sweep as W
+
+SPEC = {
+    "scenario": "obstacle",
+    "runs": 6,
+    "seed": 3,
+    "duration": 3.0,
+    "vary": [
+        {"key": "goals[0].position", "uniform": [[0.1, 0.9, 0.0], [0.5, 1.2, 0.0]]},
+        {"key": "initial.q", "normal": {"mean": [0.2, 0.4, 0.4], "std": [0.1, 0.1, 0.1]}},
+        {"key": "tasks[1].activation", "choice": [0.04, 0.05, 0.06]},
+        {"key": "controller.max_velocity", "range": [0.5, 1.5, 0.25]},
+    ],
+}
+
+
+def table(out: Path) -> list[dict]:
+    with (out / "runs.csv").open() as f:
+        return [{k: v for k, v in row.items() if k != "wall_time"} for row in csv.DictReader(f)]
+
+
+def test_run_i_draws_from_seed_and_i_only():
+    a, b = W.from_dict(SPEC), W.from_dict(dict(SPEC, runs=500))
+    assert a.draws(4) == b.draws(4) and a.draws(4) != a.draws(5)
+    assert W.from_dict(dict(SPEC, seed=4)).draws(4) != a.draws(4)
+    many = [a.draws(i) for i in range(200)]
+    assert {d["tasks[1].activation"] for d in many} == {0.04, 0.05, 0.06}
+    assert {d["controller.max_velocity"] for d in many} == {0.5, 0.75, 1.0, 1.25}
+    goals = np.array([d["goals[0].position"] for d in many])
+    assert np.all(goals >= [0.1, 0.9, 0.0]) and np.all(goals <= [0.5, 1.2, 0.0])
+    q = np.array([d["initial.q"] for d in many])
+    assert np.allclose(q.mean(axis=0), [0.2, 0.4, 0.4], atol=0.03) and np.allclose(q.std(axis=0), 0.1, atol=0.02)
+
+
+@pytest.mark.parametrize("change, match", [
+    ({"vary": [{"key": "goals[3].position", "uniform": [[0, 0, 0], [1, 1, 1]]}]}, r"vary\[0\].key: 'goals\[3\].position' is not a key"),
+    ({"vary": [{"key": "goals[0].position", "uniform": [[0, 0], [1, 1]]}]}, r"vary\[0\].uniform: low: expected 3 numbers"),
+    ({"vary": [{"key": "goals[0].position", "uniform": [[1, 1, 1], [0, 0, 0]]}]}, r"high must not be below low"),
+    ({"vary": [{"key": "initial.q", "normal": {"mean": [0, 0, 0]}}]}, r"vary\[0\].normal: expected \{ mean"),
+    ({"vary": [{"key": "robot", "uniform": [0, 1]}]}, r"robot is 'planar3', not a number"),
+    ({"vary": [{"key": "tasks[0].radius", "choice": [0.5]}]}, r"tasks\[0\]: expected radius < activation < deactivation"),
+    ({"vary": [{"key": "tasks[1].activation", "choice": [0.05], "uniform": [0, 1]}]}, r"exactly one of"),
+    ({"vary": [{"key": "tasks[1].activation", "choice": [0.5]}]}, r"tasks\[1\].deactivation: must be greater than activation"),
+    ({"scenario": "nowhere"}, r"scenario: no scenario 'nowhere'"),
+    ({"runs": 0}, r"runs: expected an integer >= 1"),
+    ({"speed": 3}, r"speed: unknown key"),
+])
+def test_every_key_is_checked_before_any_run(change, match):
+    with pytest.raises(W.SweepError, match=match):
+        W.from_dict(dict(SPEC, **change))
+
+
+def test_the_sweep_writes_its_table_summary_plots_and_reproducible_failures(tmp_path):
+    # A short duration: some goals are not reached in time, and those runs fail.
+    spec = W.from_dict(dict(SPEC, runs=8, duration=6.0))
+    summary = W.run(spec, tmp_path, workers=1)
+    rows = table(tmp_path)
+    assert [int(r["run"]) for r in rows] == list(range(8))
+    assert {"goals[0].position[0]", "initial.q[2]", "tasks[1].activation", "final_position_error", "converged"} <= set(rows[0])
+    failed = [r for r in rows if r["ok"] == "False"]
+    assert 0 < len(failed) < 8 and summary["failed"] == len(failed)
+    assert summary["success_rate"] == pytest.approx(1 - len(failed) / 8)
+    assert summary["figures"]["final_position_error"]["runs"] == 8
+    assert (tmp_path / "histograms.png").stat().st_size > 1000 and (tmp_path / "success.png").stat().st_size > 1000
+    saved = json.loads((tmp_path / "summary.json").read_text())
+    assert saved["worst"]["final_position_error"][0]["final_position_error"] == max(
+        float(r["final_position_error"]) for r in rows)
+    # Each failure is a complete scenario that reproduces the run exactly, from anywhere.
+    files = sorted((tmp_path / "failures").glob("run_*.toml"))
+    assert [f.stem for f in files] == [f"run_{int(r['run']):04d}" for r in failed]
+    _, again = runner.run(S.load(files[0]), plots=False)
+    assert again["final_position_error"] == float(failed[0]["final_position_error"])
+    assert "did not converge" in files[0].read_text()
+
+
+def test_a_run_that_raises_is_recorded_and_does_not_stop_the_sweep(tmp_path):
+    # Run 0 draws a valid activation (so the sweep loads); some later runs draw one above the
+    # deactivation threshold, which the scenario loader refuses in that run.
+    spec = dict(SPEC, runs=12, vary=[{"key": "tasks[1].activation", "choice": [0.05, 0.3]}])
+
+    def loads(seed):
+        try:
+            return W.from_dict(dict(spec, seed=seed))
+        except W.SweepError:  # run 0 drew the bad value: the sweep is refused before it starts
+            return None
+
+    seed = next(s for s in range(100) if loads(s) is not None)
+    assert any(loads(s) is None for s in range(100))
+    summary = W.run(W.from_dict(dict(spec, seed=seed)), tmp_path, workers=1)
+    rows = table(tmp_path)
+    raised = [r for r in rows if r["tasks[1].activation"] == "0.3"]
+    assert raised and len(rows) == 12
+    assert all(r["ok"] == "False" and "tasks[1].deactivation: must be greater than activation" in r["error"] for r in raised)
+    assert summary["failed"] >= len(raised)
+
+
+def test_an_interrupted_sweep_resumes_without_redoing_finished_runs(tmp_path):
+    spec = W.from_dict(SPEC)
+    W.run(spec, tmp_path, runs=3, workers=1)
+    first = table(tmp_path)
+    journal = (tmp_path / "runs.jsonl").read_text().splitlines()
+    W.run(spec, tmp_path, runs=6, workers=1, resume=True)
+    lines = (tmp_path / "runs.jsonl").read_text().splitlines()
+    assert lines[:3] == journal and len(lines) == 6  # three new runs, the old ones kept as they were
+    assert table(tmp_path)[:3] == first
+    fresh = tmp_path / "fresh"
+    W.run(spec, fresh, runs=6, workers=1)
+    assert table(fresh) == table(tmp_path)
+
+
+def test_tables_are_identical_whatever_the_engine_or_the_workers(tmp_path):
+    require("ray", "the Ray engine of kinstack sweep")
+    spec = W.from_dict(SPEC)
+    W.run(spec, tmp_path / "one", workers=1)
+    W.run(spec, tmp_path / "two", workers=2)
+    W.run(spec, tmp_path / "ray", workers=2, engine="ray")
+    assert table(tmp_path / "one") == table(tmp_path / "two") == table(tmp_path / "ray")
+    assert len(table(tmp_path / "one")) == 6
+
+
+def test_the_cli_runs_a_sweep_file(tmp_path):
+    (tmp_path / "s.toml").write_text(W.to_toml(dict(SPEC, runs=2)))
+    proc = subprocess.run([str(Path(sys.executable).parent / "kinstack"), "sweep", str(tmp_path / "s.toml"),
+                           "--out", str(tmp_path / "out"), "--workers", "1"], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "success rate" in proc.stdout and (tmp_path / "out" / "runs.csv").exists()
+    bad = subprocess.run([str(Path(sys.executable).parent / "kinstack"), "sweep", str(tmp_path / "nope.toml")],
+                         capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 1 and "does not exist" in bad.stderr and "Traceback" not in bad.stderr
