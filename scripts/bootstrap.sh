@@ -14,7 +14,8 @@ WITH_TEST=0
 APT_PACKAGES=(g++ make cmake git python3 python3-dev python3-venv python3-pip
               libeigen3-dev liborocos-kdl-dev liburdfdom-dev libgtest-dev)
 # Test-only: the cross build of kinstack::core for 64-bit ARM and the emulator that runs it.
-[[ $WITH_TEST == 1 ]] && APT_PACKAGES+=(g++-aarch64-linux-gnu qemu-user)
+# The browser test of the viewer: headless Chromium and its WebDriver.
+[[ $WITH_TEST == 1 ]] && APT_PACKAGES+=(g++-aarch64-linux-gnu qemu-user chromium chromium-driver)
 missing=()
 for p in "${APT_PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -42,7 +43,7 @@ pip_quiet() {
 
 # Dependencies: reinstalled only when the requirement lists change.
 REQS="scikit-build-core>=0.10 pybind11>=3.0 numpy>=1.22 matplotlib>=3.5"
-[[ $WITH_TEST == 1 ]] && REQS="$REQS pytest>=7 pin>=2.7 pybind11-stubgen>=2.5 hypothesis>=6 atheris>=2.3 ray>=2.9"
+[[ $WITH_TEST == 1 ]] && REQS="$REQS pytest>=7 pin>=2.7 pybind11-stubgen>=2.5 hypothesis>=6 atheris>=2.3 ray>=2.9 viser>=1.0 mcap>=1.1 selenium>=4.10 example-robot-data>=4 pycollada>=0.7"
 REQ_STAMP="$ROOT/.venv/.kinstack-reqs"
 have_reqs() {  # every requirement of $REQS was installed by an earlier run (one per line in the stamp)
   [[ -f "$REQ_STAMP" ]] || return 1

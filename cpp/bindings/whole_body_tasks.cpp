@@ -171,6 +171,7 @@ Args:
            py::arg("frame"), py::arg("axis"), py::arg("target"), py::arg("max_angle"), py::arg("activation"),
            py::arg("deactivation"), py::arg("rate") = 1.0)
       .def_property_readonly("axis", [](const FieldOfView& t) { return Eigen::Vector3d(t.axis()); })
+      .def_property_readonly("frame_index", &FieldOfView::frameIndex, "The camera's frame index once bound, -1 before.")
       .def_property("target", [](const FieldOfView& t) { return Eigen::Vector3d(t.target()); },
                     [](FieldOfView& t, const py::object& v) { t.setTarget(vector3(v, "FieldOfView target")); });
 

@@ -8,6 +8,8 @@
   kinstack demo                      print the tip pose and Jacobian of a shipped robot
   kinstack sweep SWEEP.toml --out DIR  thousands of randomised runs of a scenario (local cores or
                                      Ray): runs.csv, summary.json, plots, failures/*.toml
+  kinstack view RUN_DIR [--port P]     a 3D replay in the browser, with the task stack beside it
+  kinstack export RUN_DIR --format mcap|csv  a run for Foxglove (MCAP) or as tidy CSV
   kinstack export-model URDF --tip LINK --base PRESET --name NAME --out FILE.hpp
                                      a C++ header that builds the model from constants
                                      (firmware: no URDF, KDL or XML parser at run time)
@@ -68,8 +70,14 @@ def _run(args: argparse.Namespace) -> int:
     steps = (args.duration or sc.duration) * sc.control_rate
     progress = args.progress if args.progress is not None else (sys.stderr.isatty() and steps > 1000)
     print(f"running {sc.name}" + (f": {sc.description}" if sc.description else ""))
+    live = None
+    if args.view:  # the viewer first, so that the run shows while it simulates (at real time)
+        from kinstack import viewer
+
+        live = viewer.live(sc, port=args.port)
+        print(f"kinstack viewer: {live.url}")
     _, s = runner.run(sc, out_dir=out, duration=args.duration, progress=progress, plots=not args.no_plots, stream=args.stream,
-                      animation=not args.no_animation)
+                      animation=not args.no_animation, on_control=live.on_control if live else None)
     print(f"  converged:                 {s['converged']} (tolerance {sc.tolerance} m)")
     print(f"  time to converge:          {_fmt(s['time_to_converge'], ' s')}")
     print(f"  final position error:      {_fmt(s['final_position_error'], ' m')}")
@@ -86,6 +94,11 @@ def _run(args: argparse.Namespace) -> int:
     print(f"wrote {out}/summary.json, {'log/*.npy' if args.stream else 'log.npz'}{plots}")
     for p in s["problems"]:
         print(f"  PROBLEM: {p}")
+    if live is not None and not args.stream:
+        from kinstack.export import load_run
+
+        live.replay(load_run(out)[0])  # then the timeline over the whole run
+        live.serve_forever()
     return 1 if s["problems"] else 0
 
 
@@ -114,6 +127,21 @@ def _sweep(args: argparse.Namespace) -> int:
             f = s["figures"][k]
             print(f"  {k}: median {f['median']:.4g}, p5 {f['p5']:.4g}, p95 {f['p95']:.4g}, worst {f['max' if 'error' in k else 'min']:.4g}")
     print(f"wrote {out}/runs.csv, summary.json, histograms.png, success.png" + (f", failures/ ({s['failed']} scenario files)" if s["failed"] else ""))
+    return 0
+
+
+def _view(args: argparse.Namespace) -> int:
+    from kinstack import viewer
+
+    viewer.view(args.run, port=args.port, host=args.host)
+    return 0
+
+
+def _export(args: argparse.Namespace) -> int:
+    from kinstack import export as E
+
+    out = E.to_mcap(args.run, args.out) if args.format == "mcap" else E.to_csv(args.run, args.out)
+    print(f"wrote {out}")
     return 0
 
 
@@ -158,6 +186,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-animation", action="store_true", help="skip the animated GIF")
     run.add_argument("--stream", action="store_true",
                      help="write the time series to OUT/log/*.npy as the run goes (bounded memory for long runs)")
+    run.add_argument("--view", action="store_true", help="then serve the run in the 3D viewer (kinstack view)")
+    run.add_argument("--port", type=int, default=8080, help="the viewer's port (with --view)")
     run.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                      help="progress bar (default: on for long runs on a terminal)")
     run.set_defaults(func=_run)
@@ -176,6 +206,16 @@ def build_parser() -> argparse.ArgumentParser:
     swp.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                      help="progress bar (default: on a terminal)")
     swp.set_defaults(func=_sweep)
+    vw = sub.add_parser("view", help="replay a run in a 3D viewer in the browser (pip install kinstack[viewer])")
+    vw.add_argument("run", help="a run folder (kinstack run --out DIR) or its log.npz")
+    vw.add_argument("--port", type=int, default=8080)
+    vw.add_argument("--host", default="127.0.0.1")
+    vw.set_defaults(func=_view)
+    exp_run = sub.add_parser("export", help="write a run as MCAP (Foxglove) or tidy CSV")
+    exp_run.add_argument("run", help="a run folder (kinstack run --out DIR) or its log.npz")
+    exp_run.add_argument("--format", default="mcap", choices=["mcap", "csv"])
+    exp_run.add_argument("--out", help="the file to write (default: RUN_DIR/log.mcap or log.csv)")
+    exp_run.set_defaults(func=_export)
     exm = sub.add_parser("export-model", help="write a C++ header that builds a robot model from constants (firmware)")
     exm.add_argument("urdf", help="a URDF file, or the name of a shipped robot")
     exm.add_argument("--tip", required=True, help="the end-effector link")

@@ -119,12 +119,44 @@ def check_expectations(summary: dict, sc: S.Scenario) -> list[str]:
     return problems
 
 
+def _jsonable(x):
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, dict):
+        return {k: _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.generic):
+        return x.item()
+    return x
+
+
+def scene(log: Log, sc: S.Scenario) -> dict:
+    """What a run's folder holds besides log.npz (scene.json): the robot (URDF, tip, root, base
+    axes), the world's orientation, the shapes the tasks avoid, the robot's collision bodies, the
+    goals and the cameras of the field-of-view tasks."""
+    from kinstack.tasks import FieldOfView
+
+    cameras = [{"task": t.name, "frame": sc.robot.frame_names[t.frame_index], "axis": t.axis, "target": t.target,
+                "max_angle": float(t.limit)} for t in sc.tasks if isinstance(t, FieldOfView) and t.frame_index >= 0]
+    return _jsonable({
+        "scenario": sc.name,
+        "robot": sc.robot_spec,
+        "z_down": bool(sc.z_down),
+        "world_shapes": log.world_shapes,
+        "robot_bodies": [{"frame": b[0], "type": b[1], "a": b[2], "b": b[3], "radius": b[4]} for b in log.robot_bodies],
+        "goals": log.goals if log.goals is not None else [],
+        "cameras": cameras,
+    })
+
+
 def run(scenario, out_dir=None, duration: float | None = None, progress: bool = False, plots: bool = True,
-        animation: bool = True, stream: bool = False) -> tuple[Log, dict]:
+        animation: bool = True, stream: bool = False, on_control=None) -> tuple[Log, dict]:
     """Loads (if given a path or name), simulates and, with ``out_dir``, writes summary.json,
     log.npz and the plots. ``duration`` [s] shortens the run. ``stream`` (with ``out_dir``)
     writes the time series to ``out_dir/log/*.npy`` while the run goes instead of keeping them
-    in memory and writing log.npz (for long runs; read them with ``kinstack.sim.open_stream``)."""
+    in memory and writing log.npz (for long runs; read them with ``kinstack.sim.open_stream``).
+    ``on_control(t, eta, q, zeta)`` is called at every control step (the live viewer uses it)."""
     sc = scenario if isinstance(scenario, S.Scenario) else S.load(scenario)
     if duration is not None:
         sc.duration = float(duration)
@@ -134,7 +166,7 @@ def run(scenario, out_dir=None, duration: float | None = None, progress: bool = 
         raise InvalidArgumentError("run(stream=True) needs out_dir: the time series are written there")
     log = simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, sc.duration, sc.control_rate, sc.plant_rate,
                    goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance,
-                   events=list(sc.events), progress=progress,
+                   events=list(sc.events), progress=progress, on_control=on_control,
                    stream=Path(out_dir) / "log" if stream else None)
     log.z_down = sc.z_down
     summary = summarize(log, sc)
@@ -149,4 +181,6 @@ def run(scenario, out_dir=None, duration: float | None = None, progress: bool = 
 
             summary["plots"] = [p.name for p in P.plot_all(log, sc.robot, out, title=sc.name, animation=animation)]
         (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+        # What the viewer and the exports need besides the time series: the robot, the world.
+        (out / "scene.json").write_text(json.dumps(scene(log, sc), indent=1) + "\n")
     return log, summary

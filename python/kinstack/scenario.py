@@ -199,6 +199,9 @@ class Scenario:
     events: list = field(default_factory=list)
     expect: dict = field(default_factory=dict)
     z_down: bool = False  # the world's z points down (NED): the shipped underwater robots, or world = "ned"
+    # Where the robot comes from, for tools that rebuild it (the viewer, the exports): the URDF
+    # file (absolute), its tip and root links and the base axes.
+    robot_spec: dict = field(default_factory=dict)
 
 
 def _robot(ctx: _Ctx, spec, base_axes, here: Path) -> Robot:
@@ -588,7 +591,19 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
         events=events, expect=dict(expect),
         z_down=(ctx.string(data["world"], "world", {"ned", "enu"}) == "ned") if "world" in data
         else (isinstance(data["robot"], str) and data["robot"] in Z_DOWN_ROBOTS),
+        robot_spec=_robot_spec(data["robot"], here, robot),
     )
+
+
+def _robot_spec(spec, here: Path, robot: Robot) -> dict:
+    if isinstance(spec, str):
+        file, tip, _ = ROBOTS[spec]
+        out = {"name": spec, "urdf": str(urdf_path(spec)), "tip": tip, "root": None}
+    else:
+        path = Path(spec["urdf"])
+        out = {"name": path.stem, "urdf": str((path if path.is_absolute() else here / path).resolve()), "tip": spec["tip"],
+               "root": spec.get("root")}
+    return out | {"base": list(robot.base_axes)}
 
 
 def list_scenarios() -> list[str]:

@@ -544,6 +544,11 @@ class FieldOfView(ScalarSetTask):
     def axis(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @property
+    def frame_index(self) -> int:
+        """
+        The camera's frame index once bound, -1 before.
+        """
+    @property
     def target(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @target.setter

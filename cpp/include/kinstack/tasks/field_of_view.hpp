@@ -19,6 +19,8 @@ class FieldOfView : public ScalarSetTask {
               double activation, double deactivation, double rate = 1.0);
   const Eigen::Vector3d& axis() const { return axis_; }
   const Eigen::Vector3d& target() const { return target_; }
+  /// The camera's frame (index in model.frames()) once bound, -1 before.
+  int frameIndex() const { return at_.index(); }
   void setTarget(const Eigen::Vector3d& target);
   void update(const RobotModel& model, const KinematicsData& data) override;
   double measure(const RobotModel& model, const KinematicsData& data) const override;

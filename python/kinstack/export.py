@@ -1,0 +1,232 @@
+"""A run in the field's formats: MCAP for Foxglove, and tidy CSV.
+
+``kinstack export RUN_DIR --format mcap [--out FILE]`` (default ``RUN_DIR/log.mcap``) writes, one
+message per control step and JSON-encoded with JSON schemas (Foxglove reads ``foxglove.*``
+schemas natively):
+
+============== ========================== =================================================
+topic          schema                     content
+============== ========================== =================================================
+/tf            foxglove.FrameTransforms   ``world`` -> every link frame of the robot
+                                          (the body first, the tip last; from eta and q)
+/joint_states  kinstack.JointState        ``name``, ``position`` [rad or m], ``velocity``
+/zeta          kinstack.Quasivelocities   ``name`` (base axes then joints), ``value``
+/tasks         kinstack.TaskStates        per task: ``name``, ``activation``, ``error``
+                                          (norm; equality tasks), ``margin`` (set tasks)
+/scene         foxglove.SceneUpdate       the obstacles and goals (spheres, capsules as
+                                          cylinders with end spheres, planes as thin cubes),
+                                          once, at the first step
+============== ========================== =================================================
+
+Times are the run's (``t`` [s] from 0) as nanoseconds. ``kinstack export RUN_DIR --format csv``
+writes ``RUN_DIR/log.csv`` in long form: ``t, series, name, value`` (one row per value).
+
+The optional ``mcap`` package writes the MCAP (``pip install kinstack[viewer]``).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from kinstack._core import FileError, InvalidArgumentError
+
+
+def load_run(path):
+    """The arrays of a run's ``log.npz`` and its ``scene.json`` (a run folder, or the .npz)."""
+    path = Path(path)
+    npz = path / "log.npz" if path.is_dir() else path
+    if not npz.is_file():
+        raise FileError(f"no log at '{npz}': run `kinstack run SCENARIO --out DIR` first")
+    with np.load(npz) as data:
+        arrays = {k: data[k] for k in data.files}
+    scene_file = npz.parent / "scene.json"
+    scene = json.loads(scene_file.read_text()) if scene_file.exists() else {}
+    return arrays, scene
+
+
+def robot_of(scene: dict):
+    """The run's robot, rebuilt from scene.json (None when the file does not say)."""
+    import kinstack
+
+    spec = scene.get("robot") or {}
+    if not spec.get("urdf") or not Path(spec["urdf"]).is_file():
+        return None
+    return kinstack.Robot.from_urdf(spec["urdf"], spec["tip"], root=spec.get("root"), base=tuple(spec["base"]) or "fixed")
+
+
+def link_poses(robot, eta, q) -> list[np.ndarray]:
+    """T_world_frame of every frame of ``robot`` at (eta, q)."""
+    return [robot.frame_pose(eta, q, k) for k in range(len(robot.frame_names))]
+
+
+def _quaternion(R: np.ndarray) -> dict:
+    w = math.sqrt(max(0.0, 1.0 + R[0, 0] + R[1, 1] + R[2, 2])) / 2.0
+    x = math.copysign(math.sqrt(max(0.0, 1.0 + R[0, 0] - R[1, 1] - R[2, 2])) / 2.0, R[2, 1] - R[1, 2])
+    y = math.copysign(math.sqrt(max(0.0, 1.0 - R[0, 0] + R[1, 1] - R[2, 2])) / 2.0, R[0, 2] - R[2, 0])
+    z = math.copysign(math.sqrt(max(0.0, 1.0 - R[0, 0] - R[1, 1] + R[2, 2])) / 2.0, R[1, 0] - R[0, 1])
+    return {"x": x, "y": y, "z": z, "w": w}
+
+
+def _stamp(t: float) -> dict:
+    ns = int(round(t * 1e9))
+    return {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
+
+
+def _vec(p) -> dict:
+    return {"x": float(p[0]), "y": float(p[1]), "z": float(p[2])}
+
+
+def _num(x) -> float | None:
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+_TIME = {"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}}}
+_XYZ = {"type": "object", "properties": {k: {"type": "number"} for k in "xyz"}}
+SCHEMAS = {
+    "foxglove.FrameTransforms": {"type": "object", "properties": {"transforms": {"type": "array", "items": {
+        "type": "object", "properties": {"timestamp": _TIME, "parent_frame_id": {"type": "string"},
+                                         "child_frame_id": {"type": "string"}, "translation": _XYZ,
+                                         "rotation": {"type": "object", "properties": {k: {"type": "number"} for k in "xyzw"}}}}}}},
+    "kinstack.JointState": {"type": "object", "properties": {
+        "timestamp": _TIME, "name": {"type": "array", "items": {"type": "string"}},
+        "position": {"type": "array", "items": {"type": "number"}}, "velocity": {"type": "array", "items": {"type": "number"}}}},
+    "kinstack.Quasivelocities": {"type": "object", "properties": {
+        "timestamp": _TIME, "name": {"type": "array", "items": {"type": "string"}},
+        "value": {"type": "array", "items": {"type": "number"}}}},
+    "kinstack.TaskStates": {"type": "object", "properties": {"timestamp": _TIME, "tasks": {"type": "array", "items": {
+        "type": "object", "properties": {"name": {"type": "string"}, "activation": {"type": "number"},
+                                         "error": {"type": ["number", "null"]}, "margin": {"type": ["number", "null"]}}}}}},
+    "foxglove.SceneUpdate": {"type": "object", "properties": {"deletions": {"type": "array"}, "entities": {"type": "array"}}},
+}
+TOPICS = {"/tf": "foxglove.FrameTransforms", "/joint_states": "kinstack.JointState", "/zeta": "kinstack.Quasivelocities",
+          "/tasks": "kinstack.TaskStates", "/scene": "foxglove.SceneUpdate"}
+
+
+def _scene_entities(arrays, scene, t0) -> list[dict]:
+    color = {"r": 0.85, "g": 0.35, "b": 0.2, "a": 0.6}
+    entities = []
+    ident = {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
+    for i, o in enumerate(arrays.get("obstacles", np.zeros((0, 6)))):
+        d = 2 * float(o[3])
+        entities.append({"timestamp": _stamp(t0), "frame_id": "world", "id": f"obstacle[{i}]", "lifetime": _stamp(0),
+                         "frame_locked": False, "metadata": [],
+                         "spheres": [{"pose": {"position": _vec(o[:3]), "orientation": ident}, "size": _vec([d, d, d]), "color": color}]})
+    for s in scene.get("world_shapes", []):
+        e = {"timestamp": _stamp(t0), "frame_id": "world", "id": s["name"], "lifetime": _stamp(0), "frame_locked": False,
+             "metadata": [{"key": "type", "value": s["type"]}]}
+        if s["type"] == "sphere":
+            d = 2 * s["radius"]
+            e["spheres"] = [{"pose": {"position": _vec(s["a"]), "orientation": ident}, "size": _vec([d, d, d]), "color": color}]
+        elif s["type"] == "capsule":
+            a, b = np.array(s["a"]), np.array(s["b"])
+            d = 2 * s["radius"]
+            R = _align_z(b - a)
+            e["cylinders"] = [{"pose": {"position": _vec((a + b) / 2), "orientation": _quaternion(R)},
+                               "size": _vec([d, d, float(np.linalg.norm(b - a))]), "bottom_scale": 1.0, "top_scale": 1.0, "color": color}]
+            e["spheres"] = [{"pose": {"position": _vec(p), "orientation": ident}, "size": _vec([d, d, d]), "color": color} for p in (a, b)]
+        else:  # a plane: a thin square slab, 20 m across, on the free side's border
+            n = np.array(s["normal"], float)
+            e["cubes"] = [{"pose": {"position": _vec(n * s["offset"]), "orientation": _quaternion(_align_z(n))},
+                           "size": _vec([20.0, 20.0, 0.01]), "color": {"r": 0.6, "g": 0.55, "b": 0.4, "a": 0.4}}]
+        entities.append(e)
+    for i, g in enumerate(scene.get("goals", [])):
+        entities.append({"timestamp": _stamp(t0), "frame_id": "world", "id": f"goal[{i}]", "lifetime": _stamp(0),
+                         "frame_locked": False, "metadata": [],
+                         "spheres": [{"pose": {"position": _vec(g), "orientation": ident}, "size": _vec([0.06] * 3),
+                                      "color": {"r": 0.1, "g": 0.7, "b": 0.2, "a": 1.0}}]})
+    return entities
+
+
+def _align_z(direction) -> np.ndarray:
+    """A rotation whose z axis is along ``direction``."""
+    z = np.asarray(direction, float)
+    z = z / (np.linalg.norm(z) or 1.0)
+    x = np.cross([0.0, 1.0, 0.0] if abs(z[1]) < 0.9 else [1.0, 0.0, 0.0], z)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+def to_mcap(run, out=None) -> Path:
+    """Writes the run (a folder or its log.npz) as MCAP; returns the file (default RUN/log.mcap)."""
+    try:
+        from mcap.writer import Writer
+    except ImportError:
+        raise InvalidArgumentError("MCAP export needs the mcap package: pip install 'kinstack[viewer]'") from None
+    arrays, scene = load_run(run)
+    run = Path(run)
+    out = Path(out) if out else (run if run.is_dir() else run.parent) / "log.mcap"
+    robot = robot_of(scene)
+    t, eta, q, zeta = arrays["t"], arrays["eta"], arrays["q"], arrays["zeta"]
+    names = [str(n) for n in arrays["joint_names"]]
+    zeta_names = [str(a) for a in arrays["base_axes"]] + names
+    tasks = [str(n) for n in arrays["task_names"]]
+    qdot = zeta[:, len(zeta_names) - len(names):] if len(names) else np.zeros((len(t), 0))
+    with out.open("wb") as f:
+        w = Writer(f)
+        w.start(profile="", library="kinstack")
+        channel = {}
+        for topic, schema in TOPICS.items():
+            sid = w.register_schema(name=schema, encoding="jsonschema", data=json.dumps(SCHEMAS[schema]).encode())
+            channel[topic] = w.register_channel(topic=topic, message_encoding="json", schema_id=sid)
+
+        def put(topic, k, msg):
+            ns = int(round(float(t[k]) * 1e9))
+            w.add_message(channel[topic], log_time=ns, publish_time=ns, data=json.dumps(msg).encode(), sequence=k)
+
+        for k in range(len(t)):
+            stamp = _stamp(t[k])
+            if robot is not None:
+                poses = link_poses(robot, eta[k], q[k])
+                frames = robot.frame_names
+            else:  # the body's pose from eta; no robot to place the links
+                from kinstack.sim import rotation_rpy
+
+                T = np.eye(4)
+                T[:3, :3], T[:3, 3] = rotation_rpy(*eta[k, 3:]), eta[k, :3]
+                poses, frames = [T], ["body"]
+            put("/tf", k, {"transforms": [{"timestamp": stamp, "parent_frame_id": "world", "child_frame_id": name,
+                                           "translation": _vec(T[:3, 3]), "rotation": _quaternion(T[:3, :3])}
+                                          for name, T in zip(frames, poses)]})
+            put("/joint_states", k, {"timestamp": stamp, "name": names, "position": [float(x) for x in q[k]],
+                                     "velocity": [float(x) for x in qdot[k]]})
+            put("/zeta", k, {"timestamp": stamp, "name": zeta_names, "value": [float(x) for x in zeta[k]]})
+            margins = arrays.get("task_margins")
+            put("/tasks", k, {"timestamp": stamp, "tasks": [
+                {"name": n, "activation": float(arrays["activations"][k, i]), "error": _num(arrays["task_errors"][k, i]),
+                 "margin": _num(margins[k, i]) if margins is not None else None} for i, n in enumerate(tasks)]})
+            if k == 0:
+                put("/scene", k, {"deletions": [], "entities": _scene_entities(arrays, scene, float(t[0]))})
+        w.finish()
+    return out
+
+
+def to_csv(run, out=None) -> Path:
+    """Writes the run's time series in long form (``t, series, name, value``); returns the file."""
+    arrays, _ = load_run(run)
+    run = Path(run)
+    out = Path(out) if out else (run if run.is_dir() else run.parent) / "log.csv"
+    joints = [str(n) for n in arrays["joint_names"]]
+    tasks = [str(n) for n in arrays["task_names"]]
+    series = {
+        "eta": ["x", "y", "z", "roll", "pitch", "yaw"], "q": joints, "zeta": [str(a) for a in arrays["base_axes"]] + joints,
+        "tip": ["x", "y", "z"], "activations": tasks, "task_errors": tasks, "task_margins": tasks, "task_residuals": tasks,
+        "goal_error": ["goal"], "limit_margins": joints,
+    }
+    with out.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t", "series", "name", "value"])
+        t = arrays["t"]
+        for key, labels in series.items():
+            if key not in arrays:
+                continue
+            data = arrays[key].reshape(len(t), -1)
+            for k in range(len(t)):
+                for j, label in enumerate(labels[: data.shape[1]]):
+                    w.writerow([repr(float(t[k])), key, label, repr(float(data[k, j]))])
+    return out
