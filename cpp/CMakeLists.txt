@@ -16,6 +16,15 @@ function(kinstack_library target export_name)
     EXPORT_NAME ${export_name})
   target_compile_features(${target} PUBLIC cxx_std_17)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  # Eigen's templates instantiated here stay here: a library loaded before kinstack (KDL exports
+  # its own JacobiSVD<MatrixXd>, possibly built with other alignment settings; a ROS node links
+  # KDL first) must not interpose them, or a buffer allocated by its copy is freed by ours.
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    target_compile_options(${target} PRIVATE -fvisibility-inlines-hidden)
+    if(BUILD_SHARED_LIBS AND NOT APPLE)
+      target_link_options(${target} PRIVATE -Wl,-Bsymbolic-functions)
+    endif()
+  endif()
   # Honours `#pragma omp simd` (vectorised reductions in the solver's small kernels) without
   # OpenMP's run time: no threads, no extra library.
   if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

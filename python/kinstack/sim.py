@@ -241,9 +241,19 @@ def open_stream(folder) -> dict:
     return out
 
 
-def _progress(fraction: float, width: int = 30) -> None:
+def _progress(fraction: float, simulated: float = math.nan, started: float | None = None, width: int = 30) -> None:
+    """One line on stderr: the bar, the simulated time [s], the wall time and the time left."""
+    import time
+
     filled = int(round(fraction * width))
-    sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {100 * fraction:5.1f}%")
+    line = f"\r[{'#' * filled}{'.' * (width - filled)}] {100 * fraction:5.1f}%"
+    if math.isfinite(simulated):
+        line += f"  simulated {simulated:.1f} s"
+    if started is not None:
+        wall = time.monotonic() - started
+        left = wall * (1.0 - fraction) / fraction if fraction > 0 else math.nan
+        line += f"  wall {wall:.1f} s" + (f", {left:.1f} s left " if math.isfinite(left) else "")
+    sys.stderr.write(line)
     if fraction >= 1.0:
         sys.stderr.write("\n")
     sys.stderr.flush()
@@ -333,6 +343,9 @@ def simulate(
     controller.reset()
 
     rec = _Recorder(steps, Path(stream) if stream is not None else None)
+    import time
+
+    started = time.monotonic()
     dof = robot.dof
     hold = 0.0
     for k in range(steps):
@@ -393,7 +406,7 @@ def simulate(
         rec.put("limit_margins", k, margin)
         rec.put("task_margins", k, task_margin if any_set else np.full(len(tasks), math.nan))
         if progress and (k % max(1, steps // 100) == 0 or k == steps - 1):
-            _progress((k + 1) / steps)
+            _progress((k + 1) / steps, (k + 1) / control_rate, started)
 
     n_tasks = len(tasks)
     log = Log(

@@ -257,7 +257,12 @@ class Viewer:
         t, eta, q = arrays["t"], arrays["eta"], arrays["q"]
         self.arrays = arrays
         self.add_paths(arrays["tip"], eta[:, :3])
-        self.home = 0.5 * (eta[0, :3] + arrays["tip"][0])
+        # The camera frames the whole run: the base and tip paths' bounding box.
+        pts = np.vstack([eta[:, :3], arrays["tip"]])
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        self.home = 0.5 * (lo + hi)
+        scale = max(float(np.linalg.norm(self.camera_offset)), 1.1 * float(np.linalg.norm(hi - lo)))
+        self.camera_offset = scale * np.array([-1.0, -1.0, 0.8]) / np.linalg.norm([-1.0, -1.0, 0.8])
         tasks = [str(n) for n in arrays["task_names"]]
         self.playing = gui.add_checkbox("Play", initial_value=False)
         self.speed = gui.add_slider("Speed", min=0.1, max=4.0, step=0.1, initial_value=1.0)
