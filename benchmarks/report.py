@@ -85,7 +85,10 @@ def sweep_section(sweep: dict) -> list[str]:
     for key, c in sweep["cases"].items():
         engine, workers = key.rsplit("_", 1)
         lines.append(f"| {engine} | {workers} | {c['runs_per_minute']:.1f} | {c['median_run_s']:.2f} |")
-    return lines + [""]
+    return lines + ["", "A run takes about 0.3 s, so the start of the worker processes (each imports kinstack) and of "
+                    "the local Ray cluster weighs heavily on a round this short; over a long sweep the rate approaches "
+                    "workers x 60 / the median run time. The simulator itself is the bottleneck (issue 15: the plant "
+                    "steps are Python).", ""]
 
 
 def main(argv=None):

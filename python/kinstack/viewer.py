@@ -226,7 +226,7 @@ class Viewer:
                 s.add_icosphere(f"{node}/{e}", radius=shp["radius"], color=color, opacity=opacity, position=(0.0, 0.0, p))
         else:  # plane: a large thin slab on its border
             n = np.asarray(shp["normal"], float)
-            s.add_box(node, color=(150, 140, 110), opacity=0.35, dimensions=(20.0, 20.0, 0.01),
+            s.add_box(node, color=(150, 140, 110), opacity=0.2, dimensions=(10.0, 10.0, 0.01),
                       wxyz=_wxyz(_align_z(n)), position=tuple(n * shp["offset"]))
 
     def _screen(self, p):

@@ -152,3 +152,48 @@ def test_csv_export_is_tidy(flagship_run, tmp_path):
 def test_export_errors_name_the_run(tmp_path):
     with pytest.raises(kinstack.FileError, match="no log at"):
         E.to_csv(tmp_path)
+
+
+@pytest.mark.parametrize("name", __import__("kinstack.scenario", fromlist=["list_scenarios"]).list_scenarios())
+def test_every_shipped_scenario_has_its_scene_in_the_viewer(name, tmp_path):
+    require("viser", "the viewer")
+    from kinstack import scenario as S
+    from kinstack import viewer
+
+    sc = S.load(name)
+    runner.run(sc, out_dir=tmp_path, duration=0.5, plots=False)
+    scene = json.loads((tmp_path / "scene.json").read_text())
+    v = viewer.view(tmp_path, port=free_port(), block=False)
+    try:
+        assert v.nodes["links"] == [f"/world/links/{n}" for n in sc.robot.frame_names]
+        assert len(v.nodes["obstacles"]) == len(scene["world_shapes"])
+        assert len(v.nodes["goals"]) == len(sc.goals)
+        assert len(v.nodes["bodies"]) == len(scene["robot_bodies"])
+        assert len(v.nodes["cameras"]) == len(scene["cameras"])
+        assert v.z_down == sc.z_down
+        v.set_time(0.4)
+    finally:
+        v.server.stop()
+
+
+def test_a_live_run_shows_while_it_simulates(tmp_path):
+    require("viser", "the viewer")
+    from kinstack import scenario as S
+    from kinstack import viewer
+
+    sc = S.load("obstacle")
+    v = viewer.live(sc, port=free_port())
+    try:
+        seen = []
+        original = v.set_state
+        v.set_state = lambda eta, q: (seen.append(np.array(q)), original(eta, q))
+        import time
+
+        t0 = time.monotonic()
+        runner.run(sc, out_dir=tmp_path, duration=0.6, plots=False, on_control=v.on_control)
+        assert time.monotonic() - t0 >= 0.5  # paced to real time
+        assert len(seen) >= 10 and not np.allclose(seen[0], seen[-1])  # about 30 frames per second, moving
+        v.replay(E.load_run(tmp_path)[0])
+        v.set_time(0.3)
+    finally:
+        v.server.stop()
