@@ -13,6 +13,7 @@ state) and error at the current time, and a plot of both over the whole run.
 
 from __future__ import annotations
 
+import html
 import math
 import threading
 import time
@@ -268,7 +269,7 @@ class Viewer:
         self.speed = gui.add_slider("Speed", min=0.1, max=4.0, step=0.1, initial_value=1.0)
         self.time = gui.add_slider("Time [s]", min=float(t[0]), max=float(t[-1]), step=float(t[1] - t[0]) if len(t) > 1 else 0.01,
                                    initial_value=float(t[0]))
-        self.panel = gui.add_markdown("")
+        self.panel = gui.add_html("")
         try:
             from viser import uplot
 
@@ -287,13 +288,19 @@ class Viewer:
 
         def show(k):
             self.set_state(eta[k], q[k])
-            rows = ["| task | a | error |", "|---|---|---|"]
+            rows = []
             for i, n in enumerate(tasks):
                 a = float(arrays["activations"][k, i])
                 e = float(arrays["task_errors"][k, i])
-                state = ("**ON**" if a != 0 else "off") if math.isnan(e) else ""  # set tasks: their state
-                rows.append(f"| {n} | {a:+.2f} {state} | {'' if math.isnan(e) else f'{e:.4f}'} |")
-            self.panel.content = f"**t = {t[k]:.2f} s**\n\n" + "\n".join(rows)
+                if math.isnan(e):  # a set task: coloured by its state
+                    color, state, err = ("#c0392b", "ON", "") if a != 0 else ("#27ae60", "off", "")
+                else:
+                    color, state, err = ("#555", "", f"{e:.4f}")
+                rows.append(f'<tr><td>{html.escape(n)}</td><td style="color:{color};font-weight:600">{a:+.2f} {state}</td>'
+                            f"<td>{err}</td></tr>")
+            self.panel.content = (f"<div style='font-size:0.8em'><b>t = {t[k]:.2f} s</b><table style='width:100%'>"
+                                  "<tr><th align=left>task</th><th align=left>a</th><th align=left>error</th></tr>"
+                                  + "".join(rows) + "</table></div>")
 
         @self.time.on_update
         def _(_):
