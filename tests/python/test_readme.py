@@ -66,3 +66,30 @@ def test_readme_cli_lines_run(tmp_path):
         else:
             assert proc.returncode == 0 and proc.stdout.strip(), (line, proc.stderr)
             assert args[0] != "list" or "uvms_intervention" in proc.stdout
+
+
+def _cli_block(first: str) -> list[str]:
+    block = re.search(r"```\n(" + re.escape(first) + r".*?)```", (ROOT / "README.md").read_text(), re.S).group(1)
+    return [line.split("#")[0].strip() for line in block.strip().splitlines()]
+
+
+def test_readme_sweep_and_export_lines_run(tmp_path):
+    exe = str(Path(sys.executable).parent / "kinstack")
+    sweep = _cli_block("kinstack sweep")[0].split()
+    assert sweep[:3] == ["kinstack", "sweep", "examples/sweeps/flagship.toml"]
+    out = tmp_path / "sweep"
+    args = [exe, *sweep[1:3], "--out", str(out), "--runs", "2", "--workers", "1"]  # shortened
+    proc = subprocess.run(args, capture_output=True, text=True, cwd=ROOT, timeout=600)
+    assert proc.returncode == 0 and "success rate" in proc.stdout, proc.stderr
+    lines = _cli_block("kinstack run flagship --out out/flagship --view")
+    run_dir = tmp_path / "flagship"
+    subprocess.run([exe, "run", "flagship", "--out", str(run_dir), "--duration", "1.0", "--no-plots"],
+                   capture_output=True, text=True, cwd=ROOT, timeout=300)
+    for line in lines:
+        words = line.split()
+        if words[1] != "export":  # the viewer lines serve until stopped (tests/python/test_viewer.py)
+            continue
+        words = [str(run_dir) if w == "out/flagship" else w for w in words]
+        proc = subprocess.run([exe, *words[1:]], capture_output=True, text=True, cwd=ROOT, timeout=300)
+        assert proc.returncode == 0, (line, proc.stderr)
+    assert (run_dir / "log.mcap").stat().st_size > 0 and (run_dir / "log.csv").stat().st_size > 0
