@@ -91,12 +91,32 @@ def sweep_section(sweep: dict) -> list[str]:
                     "steps are Python).", ""]
 
 
+def simulator_section(sim: dict) -> list[str]:
+    lines = [
+        "## Simulator: simulated seconds per wall second",
+        "",
+        "`OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_simulator.py` (run.sh): one "
+        "`kinstack.runner.run(scenario, plots=False)` per shipped scenario, and the controller's `update` at the "
+        "scenario's initial state (mean of 5,000 calls) in the same process.",
+        "",
+        "| scenario | simulated [s] | x real time | wall per control cycle [us] | plant steps per cycle | update [us] | ratio |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, r in sim.items():
+        lines.append(f"| {name} | {r['simulated_s']:.0f} | {r['realtime_factor']:.1f} | {r['wall_per_cycle_us']:.0f} | "
+                     f"{r['plant_steps_per_cycle']:.0f} | {r['update_us']:.2f} | {r['ratio']:.0f}x |")
+    worst = max(r["ratio"] for r in sim.values())
+    return lines + ["", f"Target (issue 15): at most 20x the controller's update per control cycle; measured up to "
+                        f"**{worst:.0f}x** (not met: the plant steps, the base models and the logging are Python).", ""]
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser()
     parser.add_argument("--cpp", default=str(HERE / "cpp_results.json"))
     parser.add_argument("--python", default=str(HERE / "python_results.json"))
     parser.add_argument("--worst", default=str(HERE / "worst_case_results.json"))
     parser.add_argument("--sweep", default=str(HERE / "sweep_results.json"))
+    parser.add_argument("--simulator", default=str(HERE / "simulator_results.json"))
     parser.add_argument("--out", default=str(HERE / "RESULTS.md"))
     args = parser.parse_args(argv)
     cpp = json.loads(Path(args.cpp).read_text())
@@ -231,6 +251,8 @@ def main(argv=None):
     worst_path = Path(args.worst)
     if worst_path.exists():
         lines += worst_case_section(json.loads(worst_path.read_text()))
+    if Path(args.simulator).exists():
+        lines += simulator_section(json.loads(Path(args.simulator).read_text()))
     if Path(args.sweep).exists():
         lines += sweep_section(json.loads(Path(args.sweep).read_text()))
     notes = HERE / "NOTES.md"

@@ -20,5 +20,6 @@ build/bench/benchmarks/bench_worst_case --cycles 1000000 --json benchmarks/worst
 # One BLAS thread: numpy's OpenBLAS threads otherwise keep spinning between calls on the
 # second of this machine's two cores, competing with whatever is being measured.
 OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_python.py --out benchmarks/python_results.json
+OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_simulator.py
 OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_sweep.py
 .venv/bin/python benchmarks/report.py
