@@ -20,6 +20,9 @@ A sweep file names a scenario and the scenario keys to draw, with their distribu
     [[vary]]
     key = "controller.max_velocity"
     range = [0.3, 0.7, 0.1]                           # start, stop (exclusive), step: a choice
+    [[vary]]
+    key = ["obstacles[0].radius", "tasks[1].radius"]   # one draw for several keys
+    choice = [0.3, 0.4]
 
 Run ``i`` draws from ``(seed, i)`` only, so its parameters and results do not depend on the
 engine, the number of workers or the order in which runs finish. Every key is checked before any
@@ -65,10 +68,11 @@ class SweepError(InvalidArgumentError):
 
 @dataclass
 class Vary:
-    key: str
+    key: str  # the first key (the name of the draw in runs.csv)
     kind: str
     spec: object
     path: list = field(default_factory=list)  # the key parsed: table names and list indices
+    also: list = field(default_factory=list)  # the parsed paths of further keys that take the same draw
 
     def draw(self, rng: np.random.Generator):
         if self.kind == "uniform":
@@ -101,8 +105,10 @@ class Sweep:
     def scenario_for(self, i: int) -> dict:
         """The complete scenario of run ``i`` (a TOML table)."""
         data = copy.deepcopy(self.scenario)
+        draws = self.draws(i)
         for v in self.vary:
-            _set(data, v.path, self.draws(i)[v.key])
+            for path in [v.path, *v.also]:
+                _set(data, path, copy.deepcopy(draws[v.key]))
         if self.duration is not None:
             data.setdefault("simulation", {})["duration"] = self.duration
         robot = data.get("robot")
@@ -210,15 +216,21 @@ def from_dict(spec: dict, base_dir=".", source: str = "<sweep>") -> Sweep:
         extra = [k for k in v if k not in DISTRIBUTIONS and k != "key"]
         if len(kinds) != 1 or extra:
             fail(where, f"expected 'key' and exactly one of {', '.join(DISTRIBUTIONS)}, received {', '.join(v)}")
-        key, kind = v["key"], kinds[0]
-        try:
-            path = _parse_key(key)
-            current = _get(scenario, path)
-        except (ValueError, KeyError, IndexError, TypeError):
-            fail(f"{where}.key", f"{key!r} is not a key of the scenario {scenario_path.name} "
-                                 "(write it as in the file: table.key, array[index].key)")
-        _check_distribution(fail, f"{where}.{kind}", kind, v[kind], current, key)
-        vary.append(Vary(key, kind, v[kind], path))
+        keys, kind = v["key"], kinds[0]
+        keys = keys if isinstance(keys, list) else [keys]  # several keys: one draw for all (a shape used twice)
+        if not keys or not all(isinstance(k, str) for k in keys):
+            fail(f"{where}.key", f"expected a scenario key or a list of them, received {v['key']!r}")
+        paths = []
+        for key in keys:
+            try:
+                path = _parse_key(key)
+                current = _get(scenario, path)
+            except (ValueError, KeyError, IndexError, TypeError):
+                fail(f"{where}.key", f"{key!r} is not a key of the scenario {scenario_path.name} "
+                                     "(write it as in the file: table.key, array[index].key)")
+            _check_distribution(fail, f"{where}.{kind}", kind, v[kind], current, key)
+            paths.append(path)
+        vary.append(Vary(keys[0], kind, v[kind], paths[0], paths[1:]))
     sweep = Sweep(scenario_path, scenario, runs, seed, vary, None if duration is None else float(duration), success, source)
     # The scenario must load with a draw: the loader's checks name the key that is wrong.
     try:

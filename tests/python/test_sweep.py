@@ -145,3 +145,24 @@ def test_the_cli_runs_a_sweep_file(tmp_path):
     bad = subprocess.run([str(Path(sys.executable).parent / "kinstack"), "sweep", str(tmp_path / "nope.toml")],
                          capture_output=True, text=True, timeout=60)
     assert bad.returncode == 1 and "does not exist" in bad.stderr and "Traceback" not in bad.stderr
+
+
+@pytest.mark.parametrize("name", ["flagship_robustness", "thruster_failure_robustness"])
+def test_the_shipped_sweeps_load_and_their_runs_are_complete_scenarios(name):
+    path = Path(__file__).resolve().parents[2] / "scenarios" / "sweeps" / f"{name}.toml"
+    spec = W.load(path)
+    assert spec.runs == 200
+    data = spec.scenario_for(3)
+    S.from_dict(data, S._Ctx(name), spec.scenario_path.parent)  # every run's scenario loads
+    if name == "flagship_robustness":  # one draw for both copies of the rock
+        assert data["obstacles"][0]["center"] == data["tasks"][1]["center"] == spec.draws(3)["obstacles[0].center"]
+        assert data["obstacles"][0]["radius"] == data["tasks"][1]["radius"]
+
+
+def test_a_list_of_keys_takes_one_draw_and_every_key_is_checked():
+    spec = W.from_dict(dict(SPEC, vary=[{"key": ["tasks[0].rate", "tasks[1].rate"], "uniform": [0.1, 0.4]}]))
+    for i in range(5):
+        data, drawn = spec.scenario_for(i), spec.draws(i)["tasks[0].rate"]
+        assert data["tasks"][0]["rate"] == data["tasks"][1]["rate"] == drawn and 0.1 <= drawn <= 0.4
+    with pytest.raises(W.SweepError, match=r"'tasks\[9\].radius' is not a key"):
+        W.from_dict(dict(SPEC, vary=[{"key": ["tasks[0].radius", "tasks[9].radius"], "choice": [0.1]}]))
