@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from kinstack._core import FileError, InvalidArgumentError
+from kinstack.sim import rotation_rpy
 
 
 def load_run(path):
@@ -64,11 +65,26 @@ def link_poses(robot, eta, q) -> list[np.ndarray]:
     return [robot.frame_pose(eta, q, k) for k in range(len(robot.frame_names))]
 
 
-def _quaternion(R: np.ndarray) -> dict:
+def quaternion_wxyz(R: np.ndarray) -> tuple:
+    """(w, x, y, z) of a rotation matrix (the viewer's and Foxglove's orientations)."""
     w = math.sqrt(max(0.0, 1.0 + R[0, 0] + R[1, 1] + R[2, 2])) / 2.0
     x = math.copysign(math.sqrt(max(0.0, 1.0 + R[0, 0] - R[1, 1] - R[2, 2])) / 2.0, R[2, 1] - R[1, 2])
     y = math.copysign(math.sqrt(max(0.0, 1.0 - R[0, 0] + R[1, 1] - R[2, 2])) / 2.0, R[0, 2] - R[2, 0])
     z = math.copysign(math.sqrt(max(0.0, 1.0 - R[0, 0] - R[1, 1] + R[2, 2])) / 2.0, R[1, 0] - R[0, 1])
+    return (w, x, y, z)
+
+
+def align_z(direction) -> np.ndarray:
+    """A rotation whose z axis is along ``direction`` (cylinders, planes, camera cones)."""
+    z = np.asarray(direction, float)
+    z = z / (np.linalg.norm(z) or 1.0)
+    x = np.cross([0.0, 1.0, 0.0] if abs(z[1]) < 0.9 else [1.0, 0.0, 0.0], z)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+def _quaternion(R: np.ndarray) -> dict:
+    w, x, y, z = quaternion_wxyz(R)
     return {"x": x, "y": y, "z": z, "w": w}
 
 
@@ -126,13 +142,13 @@ def _scene_entities(arrays, scene, t0) -> list[dict]:
         elif s["type"] == "capsule":
             a, b = np.array(s["a"]), np.array(s["b"])
             d = 2 * s["radius"]
-            R = _align_z(b - a)
+            R = align_z(b - a)
             e["cylinders"] = [{"pose": {"position": _vec((a + b) / 2), "orientation": _quaternion(R)},
                                "size": _vec([d, d, float(np.linalg.norm(b - a))]), "bottom_scale": 1.0, "top_scale": 1.0, "color": color}]
             e["spheres"] = [{"pose": {"position": _vec(p), "orientation": ident}, "size": _vec([d, d, d]), "color": color} for p in (a, b)]
         else:  # a plane: a thin square slab, 20 m across, on the free side's border
             n = np.array(s["normal"], float)
-            e["cubes"] = [{"pose": {"position": _vec(n * s["offset"]), "orientation": _quaternion(_align_z(n))},
+            e["cubes"] = [{"pose": {"position": _vec(n * s["offset"]), "orientation": _quaternion(align_z(n))},
                            "size": _vec([20.0, 20.0, 0.01]), "color": {"r": 0.6, "g": 0.55, "b": 0.4, "a": 0.4}}]
         entities.append(e)
     for i, g in enumerate(scene.get("goals", [])):
@@ -141,15 +157,6 @@ def _scene_entities(arrays, scene, t0) -> list[dict]:
                          "spheres": [{"pose": {"position": _vec(g), "orientation": ident}, "size": _vec([0.06] * 3),
                                       "color": {"r": 0.1, "g": 0.7, "b": 0.2, "a": 1.0}}]})
     return entities
-
-
-def _align_z(direction) -> np.ndarray:
-    """A rotation whose z axis is along ``direction``."""
-    z = np.asarray(direction, float)
-    z = z / (np.linalg.norm(z) or 1.0)
-    x = np.cross([0.0, 1.0, 0.0] if abs(z[1]) < 0.9 else [1.0, 0.0, 0.0], z)
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(z, x), z])
 
 
 def to_mcap(run, out=None) -> Path:
@@ -185,8 +192,6 @@ def to_mcap(run, out=None) -> Path:
                 poses = link_poses(robot, eta[k], q[k])
                 frames = robot.frame_names
             else:  # the body's pose from eta; no robot to place the links
-                from kinstack.sim import rotation_rpy
-
                 T = np.eye(4)
                 T[:3, :3], T[:3, 3] = rotation_rpy(*eta[k, 3:]), eta[k, :3]
                 poses, frames = [T], ["body"]

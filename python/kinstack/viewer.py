@@ -22,35 +22,15 @@ from pathlib import Path
 
 import numpy as np
 
+from kinstack.export import align_z as _align_z
 from kinstack.export import load_run, robot_of
+from kinstack.export import quaternion_wxyz as _wxyz
+from kinstack.sim import rotation_rpy
 
 ROBOT_COLOR = (235, 120, 30)  # links without a URDF material
 BODY_COLOR = (90, 140, 200)  # collision bodies
 OBSTACLE_COLOR = (200, 60, 50)
 GOAL_COLOR = (40, 170, 60)
-
-
-def _wxyz(R: np.ndarray) -> tuple:
-    w = math.sqrt(max(0.0, 1.0 + R[0, 0] + R[1, 1] + R[2, 2])) / 2.0
-    x = math.copysign(math.sqrt(max(0.0, 1.0 + R[0, 0] - R[1, 1] - R[2, 2])) / 2.0, R[2, 1] - R[1, 2])
-    y = math.copysign(math.sqrt(max(0.0, 1.0 - R[0, 0] + R[1, 1] - R[2, 2])) / 2.0, R[0, 2] - R[2, 0])
-    z = math.copysign(math.sqrt(max(0.0, 1.0 - R[0, 0] - R[1, 1] + R[2, 2])) / 2.0, R[1, 0] - R[0, 1])
-    return (w, x, y, z)
-
-
-def _rpy(r, p, y) -> np.ndarray:
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
-
-
-def _align_z(d) -> np.ndarray:
-    z = np.asarray(d, float)
-    z = z / (np.linalg.norm(z) or 1.0)
-    x = np.cross([0.0, 1.0, 0.0] if abs(z[1]) < 0.9 else [1.0, 0.0, 0.0], z)
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(z, x), z])
 
 
 def _resolve_mesh(filename: str, urdf: Path, search: list[Path]) -> Path | None:
@@ -88,7 +68,7 @@ def urdf_visuals(urdf: Path, search: list[Path] = ()) -> dict:
             o = v.find("origin")
             if o is not None:
                 T[:3, 3] = [float(x) for x in o.get("xyz", "0 0 0").split()]
-                T[:3, :3] = _rpy(*[float(x) for x in o.get("rpy", "0 0 0").split()])
+                T[:3, :3] = rotation_rpy(*[float(x) for x in o.get("rpy", "0 0 0").split()])
             rgb = None
             m = v.find("material")
             if m is not None:
