@@ -87,27 +87,33 @@ def sweep_section(sweep: dict) -> list[str]:
         lines.append(f"| {engine} | {workers} | {c['runs_per_minute']:.1f} | {c['median_run_s']:.2f} |")
     return lines + ["", "A run takes about 0.3 s, so the start of the worker processes (each imports kinstack) and of "
                     "the local Ray cluster weighs heavily on a round this short; over a long sweep the rate approaches "
-                    "workers x 60 / the median run time. The simulator itself is the bottleneck (issue 15: the plant "
-                    "steps are Python).", ""]
+                    "workers x 60 / the median run time.", ""]
 
 
 def simulator_section(sim: dict) -> list[str]:
     lines = [
         "## Simulator: simulated seconds per wall second",
         "",
-        "`OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_simulator.py` (run.sh): one "
-        "`kinstack.runner.run(scenario, plots=False)` per shipped scenario, and the controller's `update` at the "
-        "scenario's initial state (mean of 5,000 calls) in the same process.",
+        "`OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_simulator.py` (run.sh): "
+        "`kinstack.runner.run(scenario, plots=False)` per shipped scenario with the C++ loop (`simulator=\"native\"`, "
+        "the default; median of three runs) and with the Python reference loop (`simulator=\"python\"`, one run), and "
+        "the controller's `update` at the scenario's initial state (mean of 5,000 calls) in the same process. The "
+        "wall time covers the whole run: the loop, the summary and the checks of the scenario's expectations.",
         "",
-        "| scenario | simulated [s] | x real time | wall per control cycle [us] | plant steps per cycle | update [us] | ratio |",
-        "|---|---|---|---|---|---|---|",
+        "| scenario | simulated [s] | x real time | wall per control cycle [us] | plant steps per cycle | update [us] | "
+        "ratio | Python loop: x real time |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for name, r in sim.items():
-        lines.append(f"| {name} | {r['simulated_s']:.0f} | {r['realtime_factor']:.1f} | {r['wall_per_cycle_us']:.0f} | "
-                     f"{r['plant_steps_per_cycle']:.0f} | {r['update_us']:.2f} | {r['ratio']:.0f}x |")
+        python = f"{r['python_realtime_factor']:.1f}" if "python_realtime_factor" in r else "-"
+        lines.append(f"| {name} | {r['simulated_s']:.0f} | {r['realtime_factor']:.0f} | {r['wall_per_cycle_us']:.1f} | "
+                     f"{r['plant_steps_per_cycle']:.0f} | {r['update_us']:.2f} | {r['ratio']:.1f}x | {python} |")
     worst = max(r["ratio"] for r in sim.values())
-    return lines + ["", f"Target (issue 15): at most 20x the controller's update per control cycle; measured up to "
-                        f"**{worst:.0f}x** (not met: the plant steps, the base models and the logging are Python).", ""]
+    verdict = "met" if worst <= 20 else "not met"
+    return lines + ["", f"Target (issue 15): at most 20x the controller's update per control cycle; measured at most "
+                        f"**{worst:.1f}x** ({verdict}). The two loops give the same runs (tests/python/"
+                        "test_native_simulator.py: every series of every shipped scenario within 1e-9; in practice "
+                        "within 1e-15).", ""]
 
 
 def main(argv=None):

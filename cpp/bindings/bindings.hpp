@@ -86,6 +86,41 @@ void bindTasks(py::module_& m);
 void bindShapes(py::module_& m);
 void bindWholeBodyTasks(py::module_& tasks);
 void bindController(py::module_& m);
+void bindSimulator(py::module_& m);
+
+// One update at a time per controller. A controller's workspace serves one cycle; with a custom
+// Python task, another thread (or compute() itself) can call update while a cycle is under way
+// (the interpreter switches threads inside compute). The bindings hold the GIL whenever they
+// look at this list, so it needs no lock of its own; it never allocates after its first use.
+class UpdateGuard {
+ public:
+  explicit UpdateGuard(const TaskPriority& c) : c_(&c) {
+    auto& busy = list();
+    if (std::find(busy.begin(), busy.end(), c_) != busy.end()) {
+      throw InvalidArgument(
+          "this controller is already running an update (called again from a task's compute(), or from another "
+          "thread); a controller serves one update at a time: use one controller per thread");
+    }
+    busy.push_back(c_);
+  }
+  ~UpdateGuard() {
+    auto& busy = list();
+    busy.erase(std::find(busy.begin(), busy.end(), c_));
+  }
+  UpdateGuard(const UpdateGuard&) = delete;
+  UpdateGuard& operator=(const UpdateGuard&) = delete;
+
+ private:
+  static std::vector<const TaskPriority*>& list() {
+    static std::vector<const TaskPriority*> busy = [] {
+      std::vector<const TaskPriority*> v;
+      v.reserve(64);
+      return v;
+    }();
+    return busy;
+  }
+  const TaskPriority* c_;
+};
 
 /// `obj` as an integer index (int or numpy integer, not bool): true and `value` set, or false
 /// when it is no integer. An integer beyond long long reads as LLONG_MAX / LLONG_MIN.

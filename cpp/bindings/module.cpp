@@ -209,4 +209,5 @@ PYBIND11_MODULE(_core, m) {
   kinstack::bindings::bindShapes(m);
   kinstack::bindings::bindTasks(m);
   kinstack::bindings::bindController(m);
+  kinstack::bindings::bindSimulator(m);
 }

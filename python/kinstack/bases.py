@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kinstack._core import InvalidArgumentError
+from kinstack.fixed_order import matmul, matvec, norm, pinv
 
 ANGLE_AXES = ("roll", "pitch", "yaw")
 LINEAR_AXES = ("x", "y", "z")
@@ -207,7 +208,7 @@ class Multirotor(BaseModel):
         from kinstack.sim import rotation_rpy
 
         v_body, _ = desired_body_twist(self.axes, zeta_base, eta)
-        v_heading = self._heading(eta[5]).T @ rotation_rpy(*eta[3:]) @ v_body
+        v_heading = matvec(matmul(self._heading(eta[5]).T, rotation_rpy(*eta[3:])), v_body)
         u = np.array([v_heading[0], v_heading[1], v_heading[2], zeta_base[0]])
         # Scale the horizontal speed, the vertical speed and the yaw rate to their limits at once.
         horizontal = math.hypot(u[0], u[1])
@@ -216,8 +217,8 @@ class Multirotor(BaseModel):
         return u * scale
 
     def _targets(self, u, eta):
-        v_set = self._heading(eta[5]) @ u[:3]
-        accel = self._heading(eta[5]).T @ ((v_set - self.velocity) / self.velocity_time_constant)
+        v_set = matvec(self._heading(eta[5]), u[:3])
+        accel = matvec(self._heading(eta[5]).T, (v_set - self.velocity) / self.velocity_time_constant)
         pitch = float(np.clip(math.atan2(accel[0], self.gravity), -self.max_tilt, self.max_tilt))
         roll = float(np.clip(-math.atan2(accel[1], self.gravity), -self.max_tilt, self.max_tilt))
         return v_set, roll, pitch
@@ -228,7 +229,7 @@ class Multirotor(BaseModel):
         self._eta = np.array(eta, dtype=float)
         _, roll, pitch = self._targets(u, eta)
         rates = np.array([(roll - eta[3]) / self.attitude_time_constant, (pitch - eta[4]) / self.attitude_time_constant, u[3]])
-        return rotation_rpy(*eta[3:]).T @ self.velocity, rpy_rates_to_body_rates(eta[3], eta[4], rates)
+        return matvec(rotation_rpy(*eta[3:]).T, self.velocity), rpy_rates_to_body_rates(eta[3], eta[4], rates)
 
     def step(self, u, dt):
         v_set, _, _ = self._targets(u, self._eta)
@@ -265,10 +266,10 @@ class Mecanum(BaseModel):
                 f"mecanum geometry (wheel_radius {self.wheel_radius}, half_length {self.half_length}, "
                 f"half_width {self.half_width}) gives a degenerate wheel matrix"
             )
-        self.forward = np.linalg.pinv(self.inverse)
+        self.forward = pinv(self.inverse)
 
     def wheel_speeds(self, vx, vy, wz):
-        return self.inverse @ np.array([vx, vy, wz])
+        return matvec(self.inverse, np.array([vx, vy, wz]))
 
     def command(self, zeta_base, eta):
         v, w = desired_body_twist(self.axes, zeta_base, eta)
@@ -278,7 +279,7 @@ class Mecanum(BaseModel):
         return np.full(4, self.max_wheel_speed)
 
     def twist(self, u, eta):
-        vx, vy, wz = self.forward @ np.asarray(u)
+        vx, vy, wz = matvec(self.forward, u)
         return np.array([vx, vy, 0.0]), np.array([0.0, 0.0, wz])
 
 
@@ -445,9 +446,9 @@ class ThrusterVehicle(BaseModel):
         cols = []
         for name, pos, direction in thrusters:
             d = _as_array(direction, f"thruster {name!r} direction")
-            if d.shape != (3,) or not np.isfinite(d).all() or np.linalg.norm(d) < 1e-9:
+            if d.shape != (3,) or not np.isfinite(d).all() or norm(d) < 1e-9:
                 raise InvalidArgumentError(f"thruster {name!r}: direction must be a non-zero 3-vector")
-            d = d / np.linalg.norm(d)
+            d = d / norm(d)
             p = _as_array(pos, f"thruster {name!r} position")
             if p.shape != (3,) or not np.isfinite(p).all():
                 raise InvalidArgumentError(f"thruster {name!r}: position must be a finite 3-vector")
@@ -469,7 +470,7 @@ class ThrusterVehicle(BaseModel):
 
     def _update_allocation(self):
         Winv = np.diag(np.where(self.healthy, 1.0 / self.weights, 0.0))
-        self.allocation = Winv @ self.B.T @ np.linalg.pinv(self.B @ Winv @ self.B.T)
+        self.allocation = matmul(matmul(Winv, self.B.T), pinv(matmul(matmul(self.B, Winv), self.B.T)))
 
     def reset(self):
         self.healthy[:] = True
@@ -484,14 +485,14 @@ class ThrusterVehicle(BaseModel):
 
     def allocate(self, tau: np.ndarray) -> np.ndarray:
         """Thruster commands for the generalised force tau (controlled rows), saturated."""
-        u = self.allocation @ tau
+        u = matvec(self.allocation, tau)
         return _scale_to_limits(u, np.full(len(u), self.max_thrust))
 
     def actuator_limits(self):
         return np.full(len(self.actuator_names), self.max_thrust)
 
     def generalized_force(self, u: np.ndarray) -> np.ndarray:
-        return self.B @ (np.asarray(u) * self.healthy)
+        return matvec(self.B, np.asarray(u) * self.healthy)
 
     def command(self, zeta_base, eta):
         v, w = desired_body_twist(self.axes, zeta_base, eta)

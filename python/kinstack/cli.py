@@ -77,7 +77,8 @@ def _run(args: argparse.Namespace) -> int:
         live = viewer.live(sc, port=args.port)
         print(f"kinstack viewer: {live.url}")
     _, s = runner.run(sc, out_dir=out, duration=args.duration, progress=progress, plots=not args.no_plots, stream=args.stream,
-                      animation=not args.no_animation, on_control=live.on_control if live else None)
+                      animation=not args.no_animation, on_control=live.on_control if live else None,
+                      simulator=args.simulator)
     print(f"  converged:                 {s['converged']} (tolerance {sc.tolerance} m)")
     print(f"  time to converge:          {_fmt(s['time_to_converge'], ' s')}")
     print(f"  final position error:      {_fmt(s['final_position_error'], ' m')}")
@@ -186,6 +187,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-animation", action="store_true", help="skip the animated GIF")
     run.add_argument("--stream", action="store_true",
                      help="write the time series to OUT/log/*.npy as the run goes (bounded memory for long runs)")
+    run.add_argument("--simulator", default="auto", choices=["auto", "native", "python"],
+                     help="the closed loop in C++ (native; auto where the base model allows) or the Python reference")
     run.add_argument("--view", action="store_true", help="then serve the run in the 3D viewer (kinstack view)")
     run.add_argument("--port", type=int, default=8080, help="the viewer's port (with --view)")
     run.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,

@@ -23,6 +23,7 @@ import numpy as np
 
 from kinstack._core import InvalidArgumentError
 from kinstack.bases import BaseModel, ThrusterVehicle
+from kinstack.fixed_order import matvec
 from kinstack.sim import rotation_rpy
 
 
@@ -50,11 +51,64 @@ class Current:
         self.phases = np.random.default_rng(self.seed).uniform(0, 2 * np.pi, (3, len(self.gust_periods)))
 
     def velocity(self, t: float) -> np.ndarray:
+        """The water velocity at time t [s], world axes [m/s] (summed in a fixed order with the
+        C library's sine, so that every machine and the C++ simulator agree to the last bit)."""
         out = self.steady.copy()
         if self.gust_amplitude > 0:
-            w = 2 * np.pi / np.asarray(self.gust_periods)
-            out += self.gust_amplitude / len(self.gust_periods) * np.sin(w * t + self.phases).sum(axis=1)
+            n = len(self.gust_periods)
+            for axis in range(3):
+                total = 0.0
+                for k, period in enumerate(self.gust_periods):
+                    total += math.sin(2 * math.pi / period * t + self.phases[axis, k])
+                out[axis] += self.gust_amplitude / n * total
         return out
+
+
+class InCurrent(BaseModel):
+    """A kinematic base model in a water current (or, for the multirotor, a wind): the vehicle
+    achieves the body twist of its model relative to the water, and the water carries it,
+    ``v_body = v_model + R^T c(t)`` (``c`` the :class:`Current`'s velocity, world axes [m/s];
+    ``w_body`` unchanged). The controller sees the drift only through the measured pose, as a
+    disturbance its feedback rejects. Everything else (commands, limits, ``fail`` of a thruster
+    vehicle) is the wrapped model's.
+    """
+
+    def __init__(self, base: BaseModel, current: Current):
+        if not isinstance(base, BaseModel) or isinstance(base, InCurrent):
+            raise InvalidArgumentError(f"InCurrent wraps a kinematic base model, received {type(base).__name__}")
+        if not isinstance(current, Current):
+            raise InvalidArgumentError(f"current must be a kinstack.dynamics.Current, received {type(current).__name__}")
+        self.base, self.current = base, current
+        self.name = f"{base.name}+current"
+        self.axes = base.axes
+        self.actuator_names = base.actuator_names
+        self.t = 0.0
+
+    def __getattr__(self, name):  # the wrapped model's own API (ThrusterVehicle.fail, healthy, ...)
+        if name in ("base", "current"):
+            raise AttributeError(name)
+        return getattr(self.base, name)
+
+    def reset(self):
+        self.base.reset()
+        self.t = 0.0
+
+    def command(self, zeta_base, eta):
+        return self.base.command(zeta_base, eta)
+
+    def twist(self, u, eta):
+        v, w = self.base.twist(u, eta)
+        return v + matvec(rotation_rpy(*eta[3:]).T, self.current.velocity(self.t)), w
+
+    def step(self, u, dt):
+        self.base.step(u, dt)
+        self.t += dt
+
+    def constraints(self, eta):
+        return self.base.constraints(eta)
+
+    def actuator_limits(self):
+        return self.base.actuator_limits()
 
 
 class _Wrapped(BaseModel):
@@ -87,7 +141,7 @@ class _Wrapped(BaseModel):
     def _water_body(self, eta):
         if self.current is None:
             return np.zeros(3)
-        return rotation_rpy(*eta[3:]).T @ self.current.velocity(self.t)
+        return matvec(rotation_rpy(*eta[3:]).T, self.current.velocity(self.t))
 
     def twist(self, u, eta):
         self.eta = np.asarray(eta, dtype=float)  # the simulator calls twist, then step

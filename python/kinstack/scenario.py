@@ -111,7 +111,7 @@ TASK_KEYS = {
 }
 TOP_KEYS = {"name": False, "description": False, "robot": True, "base": False, "initial": True, "controller": False,
             "tasks": True, "goals": False, "simulation": True, "events": False, "expect": False, "bodies": False,
-            "obstacles": False, "world": False}
+            "obstacles": False, "world": False, "current": False}
 # The other tables, key -> required (the loader checks against these; docs/scenario_reference.md
 # is generated from them).
 ROBOT_KEYS = {"urdf": True, "tip": True, "root": False}
@@ -123,6 +123,7 @@ GOAL_KEYS = {"position": False, "offset": False, "rpy": False}
 CONTROLLER_KEYS = {"damping": False, "max_velocity": False, "tolerance": False, "switching": False}
 SIMULATION_KEYS = {"duration": True, "control_rate": False, "plant_rate": False, "tolerance": False}
 EVENT_KEYS = {"time": True, "action": True, "thruster": False}
+CURRENT_KEYS = {"steady": False, "gust_amplitude": False, "gust_periods": False, "seed": False}
 EXPECT_KEYS = {"converged": False, "max_final_error": False, "min_clearance": False, "max_joint_limit_violation": False,
                "min_margin": False}
 SHAPE_KEYS = {
@@ -565,6 +566,9 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
             ctx.fail(k + ".thruster", f"expected a thruster index or one of: {', '.join(base.actuator_names)}; received {which!r}")
         events.append((time, lambda robot, ctrl, b, i=index: b.fail(i), f"{action}({base.actuator_names[index]})"))
 
+    if "current" in data:
+        base = _current(ctx, data["current"], base)
+
     expect = ctx.table(data.get("expect", {}), "expect", EXPECT_KEYS)
     # Checked now, not after the whole run.
     if "converged" in expect:
@@ -593,6 +597,25 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
         else (isinstance(data["robot"], str) and data["robot"] in Z_DOWN_ROBOTS),
         robot_spec=_robot_spec(data["robot"], here, robot),
     )
+
+
+def _current(ctx: _Ctx, spec, base: B.BaseModel) -> B.BaseModel:
+    """The base model in the water current of the ``[current]`` table (kinstack.dynamics.InCurrent)."""
+    from kinstack import dynamics as D
+
+    if not isinstance(base, (B.Girona500, B.ThrusterVehicle, B.Multirotor)):
+        ctx.fail("current", f"a current carries floating bases (girona500, thrusters, multirotor), not base model {base.name!r}")
+    c = ctx.table(spec, "current", CURRENT_KEYS)
+    periods = ctx.vector(c.get("gust_periods", [4.0, 7.0, 11.0]), "current.gust_periods")
+    if len(periods) == 0 or (periods <= 0).any():
+        ctx.fail("current.gust_periods", f"expected one or more periods > 0 [s], received {periods.tolist()}")
+    seed = c.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        ctx.fail("current.seed", f"expected an integer >= 0, received {seed!r}")
+    current = D.Current(steady=tuple(ctx.vector(c.get("steady", [0.0, 0.0, 0.0]), "current.steady", 3)),
+                        gust_amplitude=ctx.number(c.get("gust_amplitude", 0.0), "current.gust_amplitude", 0.0),
+                        gust_periods=tuple(periods.tolist()), seed=seed)
+    return D.InCurrent(base, current)
 
 
 def _robot_spec(spec, here: Path, robot: Robot) -> dict:

@@ -25,7 +25,11 @@ DOCS = {
         "events": "timed events (thruster vehicles)", "expect": "the run's own success criteria",
         "bodies": "collision bodies carried by links", "obstacles": "world obstacles",
         "world": '`"ned"` (z down) or `"enu"`; default: NED for the shipped underwater robots',
+        "current": "a water current carrying the vehicle (floating bases)",
     },
+    "current": {"steady": "[m/s], world axes (default [0, 0, 0])", "gust_amplitude": "[m/s] (default 0)",
+                "gust_periods": "[s] of the gusts' sinusoids (default [4, 7, 11])",
+                "seed": "integer >= 0: the gusts' phases (default 0)"},
     "robot": {"urdf": "URDF path (relative to the file)", "tip": "tip link", "root": "first link (default: the URDF root)"},
     "thrusters": {"model": '`"thrusters"`', "layout": "a shipped layout name", "thrusters": "`[[base.thrusters]]` list",
                   "damping": "per controlled DOF [N s/m or N m s/rad]", "weights": "allocation weight per thruster",
@@ -86,6 +90,10 @@ def markdown() -> str:
     out += ["## `[simulation]`", ""] + _table("key", S.SIMULATION_KEYS, DOCS["simulation"])
     out += ["## `[[goals]]`", ""] + _table("key", S.GOAL_KEYS, DOCS["goals"])
     out += ["## `[[events]]`", ""] + _table("key", S.EVENT_KEYS, DOCS["events"])
+    out += ["## `[current]`", "", "The vehicle achieves its model's body twist relative to the water, which carries it: "
+            "`v_body = v_model + R^T c(t)`, `c(t) = steady + gust_amplitude / n sum_k sin(2 pi t / T_k + phase)` per world "
+            "axis (kinstack.dynamics.InCurrent). Girona500, thruster vehicles and the multirotor (as a wind).", ""]
+    out += _table("key", S.CURRENT_KEYS, DOCS["current"])
     out += ["## `[expect]`", ""] + _table("key", S.EXPECT_KEYS, DOCS["expect"])
     out += ["## `[base]`", "", "`model` is one of the base models below; the other keys are its parameters.", ""]
     for name, cls in B.BASE_MODELS.items():

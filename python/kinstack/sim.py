@@ -20,6 +20,7 @@ import numpy as np
 
 from kinstack._core import InvalidArgumentError
 from kinstack.bases import BaseModel, FixedBase
+from kinstack.fixed_order import matmul, matvec, norm
 from kinstack.tasks import EqualityTask, JointLimit, Obstacle, ScalarSetTask
 
 
@@ -43,27 +44,29 @@ def rpy_from_rotation(R, yaw_hint=0.0):
 
 
 def exp_so3(w):
-    angle = np.linalg.norm(w)
+    angle = norm(w)
     K = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
     if angle < 1e-12:
         return np.eye(3) + K
-    return np.eye(3) + math.sin(angle) / angle * K + (1 - math.cos(angle)) / angle**2 * K @ K
+    return np.eye(3) + math.sin(angle) / angle * K + matmul((1 - math.cos(angle)) / angle**2 * K, K)
 
 
 def integrate_pose(eta, v_body, w_body, dt):
     """Pose after dt [s] under a constant body twist, exactly (the SE(3) exponential):
-    R' = R exp([w] dt), p' = p + R V(w dt) v dt with V = I + (1 - cos a)/a^2 K + (a - sin a)/a^3 K^2."""
+    R' = R exp([w] dt), p' = p + R V(w dt) v dt with V = I + (1 - cos a)/a^2 K + (a - sin a)/a^3 K^2.
+    The products are summed in a fixed order (:mod:`kinstack.fixed_order`), so that every
+    machine, and the C++ simulator, gives the same numbers."""
     R = rotation_rpy(*eta[3:])
     phi = np.asarray(w_body, dtype=float) * dt
-    a = np.linalg.norm(phi)
+    a = norm(phi)
     K = np.array([[0, -phi[2], phi[1]], [phi[2], 0, -phi[0]], [-phi[1], phi[0], 0]])
     if a < 1e-9:
         V = np.eye(3) + 0.5 * K
     else:
-        V = np.eye(3) + (1 - math.cos(a)) / a**2 * K + (a - math.sin(a)) / a**3 * K @ K
+        V = np.eye(3) + (1 - math.cos(a)) / a**2 * K + matmul((a - math.sin(a)) / a**3 * K, K)
     out = np.empty(6)
-    out[:3] = eta[:3] + R @ V @ np.asarray(v_body, dtype=float) * dt
-    out[3:] = rpy_from_rotation(R @ exp_so3(phi), yaw_hint=eta[5])
+    out[:3] = eta[:3] + matvec(matmul(R, V), np.asarray(v_body, dtype=float)) * dt
+    out[3:] = rpy_from_rotation(matmul(R, exp_so3(phi)), yaw_hint=eta[5])
     return out
 
 
@@ -259,6 +262,151 @@ def _progress(fraction: float, simulated: float = math.nan, started: float | Non
     sys.stderr.flush()
 
 
+def _native_plant(base):
+    """The C++ twin of a base model of :mod:`kinstack.bases` (``kinstack._core.sim``), built from
+    the object's parameters and state, or None for any other model (a subclass may override any
+    method, so only the exact classes qualify)."""
+    from kinstack import bases as B
+    from kinstack._core import sim as S
+
+    from kinstack.dynamics import InCurrent
+
+    kind = type(base)
+    if kind is InCurrent:
+        inner = _native_plant(base.base)
+        if inner is None:
+            return None
+        c = base.current
+        plant = S.in_current(inner, c.steady, c.gust_amplitude, list(c.gust_periods), c.phases)
+        plant.set_state(np.r_[base.t, inner.state])
+        return plant
+    if any(name in vars(base) for name in ("command", "twist", "step", "reset", "allocate", "generalized_force")):
+        return None  # a method replaced on the instance: run what it says, in Python
+    if kind is B.FixedBase:
+        return S.fixed_base()
+    if kind is B.Girona500:
+        return S.girona500(base.max_linear, base.max_yaw_rate)
+    if kind is B.Multirotor:
+        plant = S.multirotor(base.max_speed, base.max_vertical_speed, base.max_yaw_rate, base.max_tilt,
+                             base.velocity_time_constant, base.attitude_time_constant, base.gravity)
+        plant.set_state(np.concatenate([base.velocity, base._eta]))
+        return plant
+    if kind is B.Mecanum:
+        return S.mecanum(base.inverse, base.forward, base.max_wheel_speed)
+    if kind is B.Unicycle:
+        return S.unicycle(base.max_speed, base.max_turn_rate)
+    if kind is B.DifferentialDrive:
+        return S.differential_drive(base.track, base.max_wheel_speed)
+    if kind is B.CarLike:
+        plant = S.car_like(base.wheelbase, base.max_speed, base.max_steering, base.max_steering_rate, base.min_speed)
+        plant.set_state([base.steering])
+        return plant
+    if kind is B.ThrusterVehicle:
+        return S.thrusters(list(base.axes), base.B, base.allocation, base.damping, base.healthy.astype(float), base.max_thrust)
+    return None
+
+
+def _store_plant_state(base, state) -> None:
+    """Gives a C++ plant's state (``plant.state``) back to its Python base model (before an
+    event, at the end of the run)."""
+    from kinstack import bases as B
+    from kinstack.dynamics import InCurrent
+
+    if type(base) is InCurrent:
+        base.t = float(state[0])
+        _store_plant_state(base.base, state[1:])
+    elif type(base) is B.Multirotor:
+        base.velocity, base._eta = np.array(state[:3]), np.array(state[3:])
+    elif type(base) is B.CarLike:
+        base.steering = float(state[0])
+
+
+def _why_not_native(base, step, goal_task, goals) -> str:
+    """Why the native loop cannot run this simulation ("" when it can)."""
+    from kinstack.tasks import Pose, Position
+
+    if step is not None:
+        return "a custom step callable runs in Python"
+    if _native_plant(base) is None:
+        return f"the base model {type(base).__name__} is written in Python (only the classes of kinstack.bases run natively)"
+    if goals and not isinstance(goal_task, (Position, Pose)):
+        return "goals need a Position or Pose goal task"
+    return ""
+
+
+_SERIES = {  # name -> (columns: an int, or the attribute that gives them; dtype)
+    "t": ((), float), "eta": ((6,), float), "q": ("n_joints", float), "zeta": ("dof", float),
+    "task_errors": ("n_tasks", float), "activations": ("n_tasks", float), "tip": ((3,), float),
+    "clearances": ("n_obstacles", float), "limit_margins": ("n_joints", float), "goal_error": ((), float),
+    "goal_index": ((), int), "task_ranks": ("n_tasks", int), "task_residuals": ("n_tasks", float),
+    "task_min_singular_values": ("n_tasks", float), "task_deficient": ("n_tasks", bool),
+    "task_margins": ("n_tasks", float), "task_values": ("n_tasks", float), "actuators": ("n_actuators", float),
+}
+
+
+def _run_native(robot, controller, base, eta, q, steps, control_rate, sub, goal_task, goals, goal_tolerance,
+                pending, ran, rec, on_control, progress, started) -> None:
+    """The loop of :func:`simulate` in C++ (``kinstack._core.sim.ClosedLoop``), in stretches that
+    end where an event is due (events run here, on the Python objects), at a progress tick, or
+    after every step when ``on_control`` is given."""
+    from kinstack._core import sim as S
+    from kinstack.tasks import Obstacle, Pose
+
+    plant = _native_plant(base)
+    sizes = {"n_joints": robot.n_joints, "dof": robot.dof, "n_tasks": len(controller.tasks),
+             "n_obstacles": sum(isinstance(t, Obstacle) for t in controller.tasks), "n_actuators": plant.n_actuators}
+    for name, (cols, dtype) in _SERIES.items():
+        rec.arrays[name] = rec._make(name, (sizes[cols],) if isinstance(cols, str) else cols, dtype)
+    goal_matrices = np.zeros((len(goals), 16))
+    position_only = []
+    for i, g in enumerate(goals):
+        if g.shape == (4, 4):
+            if isinstance(goal_task, Pose) and not np.allclose(g[3], [0, 0, 0, 1], rtol=0, atol=1e-12):
+                raise InvalidArgumentError(f"goals[{i}]: the last row of a homogeneous transform must be [0, 0, 0, 1]")
+            goal_matrices[i] = g.reshape(16)
+        else:
+            goal_matrices[i] = np.eye(4).reshape(16)
+            goal_matrices[i, [3, 7, 11]] = g
+        position_only.append(g.shape == (3,))
+    loop = S.ClosedLoop(controller, eta, q, steps, control_rate, sub, rec.arrays, goal_task, goal_matrices,
+                        position_only, goal_tolerance)
+    tick = max(1, steps // 100)
+    k = 0
+    while k < steps:
+        t = k / control_rate
+        if pending and pending[0][0] <= t + 1e-12:
+            _store_plant_state(base, plant.state)
+            while pending and pending[0][0] <= t + 1e-12:
+                event = pending.pop(0)
+                event[1](robot, controller, base)
+                ran.append((t, event[2] if len(event) > 2 else getattr(event[1], "__name__", "event")))
+            plant = _native_plant(base)
+            if plant is None:
+                raise InvalidArgumentError(f"an event replaced the base model by {type(base).__name__}, which runs in Python only")
+        end = steps if on_control is None else k + 1
+        if progress:
+            end = min(end, (k // tick + 1) * tick)
+        if pending:
+            end = min(end, _first_step_at(pending[0][0], k + 1, control_rate))
+        loop.run(plant, k, end, rec.arrays)
+        if on_control is not None:
+            a = rec.arrays
+            on_control(t, np.array(a["eta"][k]), np.array(a["q"][k]), np.array(a["zeta"][k]))
+        k = end
+        if progress and (k % tick == 0 or k == steps):
+            _progress(k / steps, k / control_rate, started)
+    _store_plant_state(base, plant.state)
+
+
+def _first_step_at(time: float, k: int, control_rate: float) -> int:
+    """The first control step from k on at which an event due at ``time`` [s] runs (the Python
+    loop's test, t + 1e-12 >= time with t = k / control_rate)."""
+    k = max(k, int(math.floor((time - 1e-12) * control_rate)) - 1)
+    while not (time <= k / control_rate + 1e-12):
+        k += 1
+    return k
+
+
 def simulate(
     robot,
     controller,
@@ -276,6 +424,7 @@ def simulate(
     progress: bool = False,
     step: Callable | None = None,
     stream=None,
+    simulator: str = "auto",
 ) -> Log:
     """Runs the closed loop and returns the :class:`Log`.
 
@@ -300,6 +449,11 @@ def simulate(
             series, mapped from disk, plus ``meta.json``), so that a long run's memory stays
             bounded; the returned log's arrays are those files (read them later with
             :func:`open_stream`). Default: in memory.
+        simulator: ``"native"``: the loop, the base model and the logging in C++
+            (``kinstack._core.sim``; for the base models of :mod:`kinstack.bases`, not for their
+            subclasses, and without ``step``); ``"python"``: the reference loop of this module,
+            which runs any base model written in Python (the two agree to rounding, checked on
+            every shipped scenario by the tests); ``"auto"`` (default): native where it can.
     """
     base = base or FixedBase()
     base.check_axes(robot.base_axes)
@@ -348,7 +502,15 @@ def simulate(
     started = time.monotonic()
     dof = robot.dof
     hold = 0.0
-    for k in range(steps):
+    if simulator not in ("auto", "native", "python"):
+        raise InvalidArgumentError(f"simulator must be 'auto', 'native' or 'python', received {simulator!r}")
+    why_not = _why_not_native(base, step, goal_task, goals) if simulator != "python" else "simulator='python'"
+    if simulator == "native" and why_not:
+        raise InvalidArgumentError(f"simulator='native' is not possible here: {why_not}")
+    if not why_not:
+        _run_native(robot, controller, base, eta, q, steps, control_rate, sub, goal_task, goals, goal_tolerance,
+                    pending, ran, rec, on_control, progress, started)
+    for k in range(steps if why_not else 0):
         t = k / control_rate
         while pending and pending[0][0] <= t + 1e-12:
             event = pending.pop(0)
@@ -357,18 +519,18 @@ def simulate(
         zeta = step(eta, q) if step is not None else controller.update(eta, q)
         u = base.command(zeta[:nb], eta)
         tip = robot.ee_pose(eta, q)[:3, 3]
-        goal_err = np.linalg.norm(goal_task.error[:3]) if goal_task is not None else math.nan
+        goal_err = norm(goal_task.error[:3]) if goal_task is not None else math.nan
         rec.put("t", k, t)
         rec.put("eta", k, eta)
         rec.put("q", k, q)
         rec.put("zeta", k, zeta)
         rec.put("actuators", k, np.asarray(u, dtype=float))
-        rec.put("task_errors", k, [np.linalg.norm(x.error) if isinstance(x, EqualityTask) else math.nan for x in tasks])
+        rec.put("task_errors", k, [norm(x.error) if isinstance(x, EqualityTask) else math.nan for x in tasks])
         rec.put("activations", k, controller.activations)
         rec.put("tip", k, tip)
         # Safety figures: the worst over this control step and the plant sub-steps that follow.
         centers = [(np.asarray(o.center), o.radius) for o in obstacles]
-        clr = np.array([np.linalg.norm(tip - c) - r for c, r in centers])
+        clr = np.array([norm(tip - c) - r for c, r in centers])
         margin = np.minimum(q - lim[:, 0], lim[:, 1] - q)
         task_margin = controller.margins(eta, q) if any_set else None
         values = np.full(len(tasks), math.nan)
@@ -401,7 +563,7 @@ def simulate(
                 task_margin = np.fmin(task_margin, controller.margins(eta, q))
             if centers:
                 p = robot.ee_pose(eta, q)[:3, 3]
-                clr = np.minimum(clr, [np.linalg.norm(p - c) - r for c, r in centers])
+                clr = np.minimum(clr, [norm(p - c) - r for c, r in centers])
         rec.put("clearances", k, clr)
         rec.put("limit_margins", k, margin)
         rec.put("task_margins", k, task_margin if any_set else np.full(len(tasks), math.nan))

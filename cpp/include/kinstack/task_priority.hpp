@@ -156,6 +156,9 @@ class TaskPriority {
   /// steps. Throws ShapeError / NonFiniteError for a bad state or `out`. Never allocates.
   void margins(const Eigen::Ref<const Eigen::VectorXd>& eta, const Eigen::Ref<const Eigen::VectorXd>& q,
                Eigen::Ref<Eigen::VectorXd> out) const;
+  /// The kinematics of the state last passed to margins() (a simulator that checks margins
+  /// between control steps reads the tip's pose there instead of computing it again).
+  const KinematicsData& marginsData() const { return monitor_data_; }
   /// The conflict report of the last update, one entry per task in stack order (formed on
   /// request, so the loop does not pay for it; not for concurrent calls on one controller).
   const std::vector<LevelReport>& report() const {

@@ -13,7 +13,8 @@ import numpy
 import numpy.typing
 import typing
 from . import tasks
-__all__: list[str] = ['Capsule', 'Error', 'FileError', 'InvalidArgumentError', 'KinematicsState', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'export_model_header', 'solve', 'tasks']
+from . import sim
+__all__: list[str] = ['Capsule', 'Error', 'FileError', 'InvalidArgumentError', 'KinematicsState', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'export_model_header', 'sim', 'solve', 'tasks']
 class Robot:
     """
     A vehicle-manipulator system: an immutable chain model plus its own kinematics workspace.
