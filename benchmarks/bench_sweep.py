@@ -2,7 +2,7 @@
 (a local process pool, a local Ray cluster), and the wall time of one run. Writes
 benchmarks/sweep_results.json, which report.py puts into RESULTS.md:
 
-    OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_sweep.py [--runs 12]
+    OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_sweep.py [--runs 400]
 """
 
 from __future__ import annotations
@@ -20,11 +20,10 @@ HERE = Path(__file__).resolve().parent
 
 def main(argv=None):
     parser = argparse.ArgumentParser()
-    parser.add_argument("--runs", type=int, default=12)
+    parser.add_argument("--runs", type=int, default=400)
     parser.add_argument("--out", default=str(HERE / "sweep_results.json"))
     args = parser.parse_args(argv)
     spec = W.load(HERE.parent / "examples" / "sweeps" / "flagship.toml")
-    spec.duration = 10.0  # [s] simulated per run, so that a round takes about a minute
     results = {"scenario": "flagship", "simulated_seconds_per_run": spec.duration, "runs": args.runs, "cases": {}}
     for engine in ("local", "ray"):
         for workers in (1, 2):
@@ -36,7 +35,7 @@ def main(argv=None):
                     "median_run_s": summary["wall_time_per_run"], "failed": summary["failed"]}
             results["cases"][f"{engine}_{workers}"] = case
             print(f"{engine:5s} {workers} worker(s): {case['runs_per_minute']:6.1f} runs/min "
-                  f"(median run {case['median_run_s']:.2f} s wall for {spec.duration:.0f} s simulated)")
+                  f"(median run {1e3 * case['median_run_s']:.1f} ms wall for {spec.duration:.0f} s simulated)")
     Path(args.out).write_text(json.dumps(results, indent=2) + "\n")
 
 

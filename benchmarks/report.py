@@ -76,18 +76,19 @@ def sweep_section(sweep: dict) -> list[str]:
         "## Sweeps: runs per minute",
         "",
         f"`OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_sweep.py` (run.sh): {sweep['runs']} runs of "
-        f"`examples/sweeps/flagship.toml`, {sweep['simulated_seconds_per_run']:.0f} s simulated each, with the "
-        "engine starting its workers (or its local Ray cluster) inside the timed span.",
+        f"`examples/sweeps/flagship.toml`, {sweep['simulated_seconds_per_run']:.0f} s simulated each (the C++ loop), "
+        "with the engine starting its workers (or its local Ray cluster) inside the timed span.",
         "",
-        "| engine | workers | runs per minute | median wall time of a run [s] |",
+        "| engine | workers | runs per minute | median wall time of a run [ms] |",
         "|---|---|---|---|",
     ]
     for key, c in sweep["cases"].items():
         engine, workers = key.rsplit("_", 1)
-        lines.append(f"| {engine} | {workers} | {c['runs_per_minute']:.1f} | {c['median_run_s']:.2f} |")
-    return lines + ["", "A run takes about 0.3 s, so the start of the worker processes (each imports kinstack) and of "
-                    "the local Ray cluster weighs heavily on a round this short; over a long sweep the rate approaches "
-                    "workers x 60 / the median run time.", ""]
+        lines.append(f"| {engine} | {workers} | {c['runs_per_minute']:.0f} | {1e3 * c['median_run_s']:.1f} |")
+    return lines + ["", "A run (load the scenario, simulate, summarise, check) takes a few milliseconds, so the start "
+                    "of the workers (each imports kinstack) and of the local Ray cluster, and Ray's per-task overhead, "
+                    "weigh on these figures; over a long sweep the local rate approaches workers x 60 / the median "
+                    "run time.", ""]
 
 
 def simulator_section(sim: dict) -> list[str]:

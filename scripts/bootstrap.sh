@@ -43,7 +43,7 @@ pip_quiet() {
 
 # Dependencies: reinstalled only when the requirement lists change.
 REQS="scikit-build-core>=0.10 pybind11>=3.0 numpy>=1.22 matplotlib>=3.5"
-[[ $WITH_TEST == 1 ]] && REQS="$REQS pytest>=7 pin>=2.7 pybind11-stubgen>=2.5 hypothesis>=6 atheris>=2.3 ray>=2.9 viser>=1.0 mcap>=1.1 selenium>=4.10 example-robot-data>=4 pycollada>=0.7"
+[[ $WITH_TEST == 1 ]] && REQS="$REQS pytest>=7 pin>=2.7 pybind11-stubgen>=2.5 hypothesis>=6 atheris>=2.3 ray[tune]>=2.9 pyarrow>=12 viser>=1.0 mcap>=1.1 selenium>=4.10 example-robot-data>=4 pycollada>=0.7"
 REQ_STAMP="$ROOT/.venv/.kinstack-reqs"
 have_reqs() {  # every requirement of $REQS was installed by an earlier run (one per line in the stamp)
   [[ -f "$REQ_STAMP" ]] || return 1

@@ -50,6 +50,12 @@ int taskIndex(const TaskPriority& c, const py::object& task, const char* what) {
                         std::string(py::str(py::type::of(task).attr("__name__"))));
 }
 
+Saturation saturationValue(const std::string& mode) {
+  if (mode == "uniform") return Saturation::Uniform;
+  if (mode == "priority") return Saturation::Priority;
+  throw InvalidArgument("saturation must be \"uniform\" or \"priority\", received \"" + mode + "\"");
+}
+
 std::string statusDetail(const TaskPriority& c) {
   std::string s = statusName(c.status());
   const int i = c.firstRankDeficientLevel();
@@ -247,17 +253,25 @@ Args:
         blend of t + 1 discrete solves (the j most active on, coefficients given by the sorted
         activations), so the command does not jump when a task switches and the cost grows
         linearly with t.
+    saturation: what ``max_velocity`` does to a command beyond a bound: ``"uniform"`` (default,
+        the whole zeta scaled down; keeps its direction, so a low level that asks for too much
+        slows the set tasks' push too) or ``"priority"`` (the levels above the first one whose
+        command would exceed a bound keep their solution exactly, that level's increment is
+        scaled to fit, the levels below it are dropped for the cycle; see
+        :attr:`saturated_level`).
 
 Each :meth:`update` refreshes every task's Jacobian, desired velocity and activation from the
 current state, then runs the recursion.
 )doc")
       .def(py::init([](const std::shared_ptr<Robot>& robot, const std::vector<std::shared_ptr<tasks::Task>>& tasks,
-                       double damping, const py::object& max_velocity, double tolerance, const std::string& switching) {
+                       double damping, const py::object& max_velocity, double tolerance, const std::string& switching,
+                       const std::string& saturation) {
              if (!robot) throw InvalidArgument("robot must be a kinstack.Robot, received None");
              if (switching != "discrete" && switching != "continuous") {
                throw InvalidArgument("switching must be \"discrete\" or \"continuous\", received \"" + switching + "\"");
              }
              ControllerOptions o;
+             o.saturation = saturationValue(saturation);
              o.switching = switching == "continuous" ? Switching::Continuous : Switching::Discrete;
              o.damping = damping;
              o.tolerance = tolerance;
@@ -276,8 +290,23 @@ current state, then runs the recursion.
              return std::make_shared<TaskPriority>(robot->modelPtr(), tasks, o);
            }),
            py::arg("robot"), py::arg("tasks"), py::arg("damping") = 0.0, py::arg("max_velocity") = py::none(),
-           py::arg("tolerance") = 1e-6, py::arg("switching") = "discrete",
+           py::arg("tolerance") = 1e-6, py::arg("switching") = "discrete", py::arg("saturation") = "uniform",
            py::keep_alive<1, 2>())
+      .def_property(
+          "saturation",
+          [](const TaskPriority& c) { return c.options().saturation == Saturation::Priority ? "priority" : "uniform"; },
+          [](TaskPriority& c, const std::string& mode) { c.setSaturation(saturationValue(mode)); },
+          "'uniform' (the whole zeta scaled down) or 'priority' (the levels above the first that exceeds a bound keep their solution).")
+      .def_property_readonly(
+          "saturated_level",
+          [](const TaskPriority& c) -> py::object {
+            if (c.saturatedLevel() < 0) return py::none();
+            return py::int_(c.saturatedLevel());
+          },
+          "saturation='priority': the index of the level whose increment was scaled in the last update (the levels "
+          "below it were dropped), or None.")
+      .def_property_readonly("saturated_level_fraction", &TaskPriority::saturatedLevelFraction,
+                             "saturation='priority': the fraction in [0, 1] of the saturated level's increment kept.")
       .def_property_readonly("activations", [](const TaskPriority& c) { return c.activations(); },
                              "Activation of each task after the last update.")
       .def(

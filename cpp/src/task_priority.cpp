@@ -77,7 +77,10 @@ TaskPriority::TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, Cont
       max_velocity_(Eigen::VectorXd::Constant(model_->dof(), std::numeric_limits<double>::infinity())),
       weights_static_(Eigen::VectorXd::Ones(model_->dof())),
       weights_effective_(Eigen::VectorXd::Ones(model_->dof())),
-      column_scales_(Eigen::VectorXd::Ones(model_->dof())) {
+      column_scales_(Eigen::VectorXd::Ones(model_->dof())),
+      sat_fit_(Eigen::VectorXd::Zero(model_->dof())),
+      sat_over_(Eigen::VectorXd::Zero(model_->dof())),
+      sat_activation_(tasks_.size(), 0.0) {
   const auto& mv = options_.max_velocity;
   if (mv.size() == 1) {
     max_velocity_.setConstant(mv[0]);
@@ -311,6 +314,14 @@ void TaskPriority::applyScaling() {
     const double d = goalDistance(slowdown_.goal_task);
     scale_ *= slowdown_.min_scale + (1.0 - slowdown_.min_scale) * std::min(1.0, d / slowdown_.distance);
   }
+  saturated_level_ = -1;
+  saturated_fraction_ = 1.0;
+  if (options_.saturation == Saturation::Priority && !withinBounds(zeta_, scale_)) {
+    if (!saturateByPriority(scale_)) return;
+    if (scale_ != 1.0) zeta_ *= scale_;
+    status_ = status_ == Status::RankDeficient ? Status::RankDeficientAndSaturated : Status::Saturated;
+    return;
+  }
   double bound_scale = 1.0;
   for (Eigen::Index k = 0; k < zeta_.size(); ++k) {
     const double a = std::abs(zeta_[k]) * scale_;
@@ -321,6 +332,68 @@ void TaskPriority::applyScaling() {
   if (bound_scale < 1.0) {
     status_ = status_ == Status::RankDeficient ? Status::RankDeficientAndSaturated : Status::Saturated;
   }
+}
+
+bool TaskPriority::withinBounds(const Eigen::VectorXd& zeta, double scale) const {
+  for (Eigen::Index k = 0; k < zeta.size(); ++k) {
+    if (std::abs(zeta[k]) * scale > max_velocity_[k]) return false;
+  }
+  return true;
+}
+
+bool TaskPriority::saturateByPriority(double scale) {
+  // The recursion's command with levels 1..i is zeta_i = zeta_(i-1) + (an increment in the null
+  // space of levels 1..i-1). Drop the lowest active level until the command fits (zeta_0 = 0
+  // always does), then put back the largest fraction s of the dropped level's increment that
+  // keeps every |zeta_k| within its bound: levels above keep their solution exactly.
+  const Status full_status = status_;
+  for (std::size_t i = 0; i < terms_.size(); ++i) sat_activation_[i] = terms_[i].activation;
+  sat_over_ = zeta_;
+  int cut = -1;
+  for (int i = static_cast<int>(terms_.size()) - 1; i >= 0; --i) {
+    if (terms_[static_cast<std::size_t>(i)].activation == 0.0) continue;
+    terms_[static_cast<std::size_t>(i)].activation = 0.0;
+    cut = i;
+    bool any_left = false;
+    for (int j = 0; j < i; ++j) any_left = any_left || terms_[static_cast<std::size_t>(j)].activation != 0.0;
+    if (any_left) {
+      status_ = solver_.solve(terms_.data(), sat_fit_);
+      if (isFailure(status_)) break;
+    } else {
+      sat_fit_.setZero();
+    }
+    if (withinBounds(sat_fit_, scale)) break;
+    sat_over_ = sat_fit_;
+  }
+  if (!isFailure(status_)) {
+    // The largest s in [0, 1] with |fit + s d| * scale <= bound for every DOF (s = 0 fits).
+    double s = 1.0;
+    for (Eigen::Index k = 0; k < sat_fit_.size(); ++k) {
+      const double d = sat_over_[k] - sat_fit_[k];
+      const double bound = max_velocity_[k] / scale;
+      if (d > 0.0) s = std::min(s, (bound - sat_fit_[k]) / d);
+      if (d < 0.0) s = std::min(s, (-bound - sat_fit_[k]) / d);
+    }
+    s = std::max(0.0, s);
+    zeta_ = sat_fit_ + s * (sat_over_ - sat_fit_);
+    saturated_level_ = cut;
+    saturated_fraction_ = s;
+  }
+  // The report describes the stack down to the cut level (solved once more with it, so that
+  // its rank and singular values are the ones its increment came from); the levels below it
+  // show as skipped, which they were.
+  for (std::size_t i = 0; i < terms_.size(); ++i) {
+    if (static_cast<int>(i) > cut) terms_[i].activation = 0.0;
+    else terms_[i].activation = sat_activation_[i];
+  }
+  if (!isFailure(status_) && cut >= 0) {
+    const Status again = solver_.solve(terms_.data(), sat_over_);
+    if (isFailure(again)) status_ = again;
+  }
+  for (std::size_t i = 0; i < terms_.size(); ++i) terms_[i].activation = sat_activation_[i];
+  if (isFailure(status_)) return false;
+  status_ = full_status;
+  return true;
 }
 
 const Eigen::VectorXd& TaskPriority::update(const Eigen::Ref<const Eigen::VectorXd>& eta,

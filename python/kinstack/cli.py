@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -116,7 +117,17 @@ def _experiment(args: argparse.Namespace) -> int:
 def _sweep(args: argparse.Namespace) -> int:
     from kinstack import sweep as W
 
-    spec = W.load(args.sweep)
+    overrides = {}
+    for item in args.set or []:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            raise W.SweepError(f"--set {item!r}: expected KEY=VALUE, e.g. controller.saturation=priority")
+        try:
+            value = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = text  # a bare word: a string
+        overrides[key.strip()] = value
+    spec = W.load(args.sweep, overrides)
     out = Path(args.out) if args.out else Path("out") / f"sweep_{Path(args.sweep).stem}"
     runs = args.runs or spec.runs
     print(f"sweep {args.sweep}: {runs} runs of {spec.scenario_path.stem} (seed {spec.seed}), engine {args.engine}")
@@ -127,7 +138,12 @@ def _sweep(args: argparse.Namespace) -> int:
         if k in s["figures"]:
             f = s["figures"][k]
             print(f"  {k}: median {f['median']:.4g}, p5 {f['p5']:.4g}, p95 {f['p95']:.4g}, worst {f['max' if 'error' in k else 'min']:.4g}")
-    print(f"wrote {out}/runs.csv, summary.json, histograms.png, success.png" + (f", failures/ ({s['failed']} scenario files)" if s["failed"] else ""))
+    best = s.get("tuning", {}).get("best")
+    if best:
+        print(f"  best {s['tuning']['objective']} ({s['tuning']['direction']}): {best['value']:.4g} in run {best['run']}"
+              f"{'' if best['ok'] else ' (a failed run: none succeeded)'}: " + ", ".join(f"{k} = {v}" for k, v in best["parameters"].items()))
+    print(f"wrote {out}/{', '.join(s['tables'])}, summary.json, histograms.png, success.png" + (", objective.png, best.toml" if best else "")
+          + (f", failures/ ({s['failed']} scenario files)" if s["failed"] else ""))
     return 0
 
 
@@ -206,6 +222,8 @@ def build_parser() -> argparse.ArgumentParser:
     swp.add_argument("--engine", default="local", choices=["local", "ray"])
     swp.add_argument("--address", help="an existing Ray cluster (engine ray); default: start one for the run")
     swp.add_argument("--resume", action="store_true", help="keep the runs already in OUT/runs.jsonl")
+    swp.add_argument("--set", action="append", metavar="KEY=VALUE",
+                     help="a scenario key given one value in every run (TOML value; repeatable), e.g. controller.saturation=priority")
     swp.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                      help="progress bar (default: on a terminal)")
     swp.set_defaults(func=_sweep)

@@ -120,7 +120,7 @@ THRUSTER_BASE_KEYS = {"model": True, "layout": False, "thrusters": False, "dampi
 THRUSTER_KEYS = {"name": True, "position": True, "direction": True}
 INITIAL_KEYS = {"eta": False, "q": False}
 GOAL_KEYS = {"position": False, "offset": False, "rpy": False}
-CONTROLLER_KEYS = {"damping": False, "max_velocity": False, "tolerance": False, "switching": False}
+CONTROLLER_KEYS = {"damping": False, "max_velocity": False, "tolerance": False, "switching": False, "saturation": False}
 SIMULATION_KEYS = {"duration": True, "control_rate": False, "plant_rate": False, "tolerance": False}
 EVENT_KEYS = {"time": True, "action": True, "thruster": False}
 CURRENT_KEYS = {"steady": False, "gust_amplitude": False, "gust_periods": False, "seed": False}
@@ -539,7 +539,9 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
         controller = TaskPriority(robot, stack, damping=ctx.number(c.get("damping", 0.0), "controller.damping", 0.0),
                                   max_velocity=mv, tolerance=ctx.number(c.get("tolerance", 1e-6), "controller.tolerance", 0.0),
                                   switching=ctx.string(c.get("switching", "discrete"), "controller.switching",
-                                                       {"discrete", "continuous"}))
+                                                       {"discrete", "continuous"}),
+                                  saturation=ctx.string(c.get("saturation", "uniform"), "controller.saturation",
+                                                        {"uniform", "priority"}))
     except ScenarioError:
         raise
     except Error as e:

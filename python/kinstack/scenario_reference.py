@@ -39,9 +39,11 @@ DOCS = {
     "goals": {"position": "(3,) world [m]", "offset": "(3,) from the initial tip [m]",
               "rpy": "(3,) orientation for a pose task [rad]"},
     "controller": {"damping": "damped least squares lambda (default 0)",
-                   "max_velocity": "one bound or one per DOF [m/s, rad/s]; uniform scaling",
+                   "max_velocity": "one bound or one per DOF [m/s, rad/s]; see saturation",
                    "tolerance": "singular values at or below it count as zero (default 1e-6)",
-                   "switching": '`"discrete"` (the lecture\'s) or `"continuous"`'},
+                   "switching": '`"discrete"` (the lecture\'s) or `"continuous"`',
+                   "saturation": '`"uniform"` (default: the whole zeta scaled down) or `"priority"` (the levels above '
+                                 'the first that exceeds a bound keep their solution; that level is scaled, those below dropped)'},
     "simulation": {"duration": "[s]", "control_rate": "[Hz] (default 100)",
                    "plant_rate": "[Hz], an integer multiple of control_rate (default 1000)",
                    "tolerance": "goal convergence threshold [m] (default 0.01)"},

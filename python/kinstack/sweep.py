@@ -8,6 +8,8 @@ A sweep file names a scenario and the scenario keys to draw, with their distribu
     duration = 20.0              # optional: shortens every run [s]
     success = "converged"        # optional: "converged" (default: converged and every [expect]
                                  # holds), "expectations" (only the [expect] table) or "no_error"
+    [set]                        # optional: scenario keys given one value for every run
+    "simulation.tolerance" = 0.05
     [[vary]]
     key = "goals[0].offset"
     uniform = [[3.5, -1.0, 0.2], [5.0, 1.5, 1.2]]      # low, high (per component)
@@ -24,6 +26,14 @@ A sweep file names a scenario and the scenario keys to draw, with their distribu
     key = ["obstacles[0].radius", "tasks[1].radius"]   # one draw for several keys
     choice = [0.3, 0.4]
 
+Tuning: with ``objective = "min_obstacle_clearance"`` (a figure of the runs: one of ``FIGURES`` or
+``min_clearance[TASK]``) and ``direction = "maximize"`` or ``"minimize"`` (default: maximize a
+``min_*`` figure or ``goals_reached``, minimize the others), the sweep is a random search over the
+``[[vary]]`` keys (gains, thresholds, ...): ``summary.json`` gains ``tuning`` (the best runs,
+successful ones first, with their parameters), ``best.toml`` is the best run's complete scenario
+and ``objective.png`` the objective against each parameter. On the ``ray`` engine the runs are the
+trials of a Ray Tune experiment (``ray.tune.Tuner``, its logs in ``DIR/tune``), with the same draws.
+
 Run ``i`` draws from ``(seed, i)`` only, so its parameters and results do not depend on the
 engine, the number of workers or the order in which runs finish. Every key is checked before any
 run starts (it must exist in the scenario, the distribution must have its shape, and the scenario
@@ -32,7 +42,8 @@ its error and does not stop the sweep. ``DIR/runs.jsonl`` grows by one line per 
 an interrupted sweep resumes (``resume=True``) without redoing finished runs.
 
 Output in ``DIR``: ``runs.csv`` (one row per run: its drawn parameters, one column per component,
-and every scalar figure of ``summary.json``), ``summary.json`` (success rate, quantiles of each
+and every scalar figure of ``summary.json``) and, with pyarrow installed (``kinstack[parquet]``, part
+of ``kinstack[ray]``), the same table with its types in ``runs.parquet``; ``summary.json`` (success rate, quantiles of each
 figure, the worst runs), ``histograms.png``, ``success.png`` (success against each parameter) and
 ``failures/run_NNNN.toml``, a complete scenario file for every failed run: ``kinstack run
 failures/run_0042.toml`` reproduces it exactly.
@@ -57,7 +68,13 @@ import numpy as np
 from kinstack import scenario as S
 from kinstack._core import InvalidArgumentError
 
-SWEEP_KEYS = {"scenario": True, "runs": False, "seed": False, "duration": False, "success": False, "vary": True}
+SWEEP_KEYS = {"scenario": True, "runs": False, "seed": False, "duration": False, "success": False, "vary": True,
+              "set": False, "objective": False, "direction": False}
+# The scalar figures of a run (runner.summarize) an objective can name, besides min_clearance[TASK].
+FIGURES = ("final_position_error", "min_obstacle_clearance", "max_joint_limit_violation", "min_altitude", "max_tilt",
+           "min_manipulability", "max_view_angle", "base_path_length", "tip_path_length", "time_to_converge",
+           "goals_reached", "max_speed")
+DIRECTIONS = ("maximize", "minimize")
 DISTRIBUTIONS = ("uniform", "normal", "choice", "range")
 SUCCESS = ("converged", "expectations", "no_error")
 
@@ -96,6 +113,9 @@ class Sweep:
     duration: float | None = None
     success: str = "converged"
     source: str = "<sweep>"
+    fixed: list = field(default_factory=list)  # [set]: (key, parsed path, value), the same in every run
+    objective: str | None = None  # tuning: the figure to optimise over the runs
+    direction: str = "maximize"
 
     def draws(self, i: int) -> dict:
         """The parameters of run ``i``, from ``(seed, i)`` only."""
@@ -105,6 +125,8 @@ class Sweep:
     def scenario_for(self, i: int) -> dict:
         """The complete scenario of run ``i`` (a TOML table)."""
         data = copy.deepcopy(self.scenario)
+        for _, path, value in self.fixed:
+            _set(data, path, copy.deepcopy(value))
         draws = self.draws(i)
         for v in self.vary:
             for path in [v.path, *v.also]:
@@ -122,6 +144,8 @@ class Sweep:
         head = f"# Run {i} of the sweep {self.source} (seed {self.seed}), drawn:\n"
         for k, v in self.draws(i).items():
             head += f"#   {k} = {_toml_value(v)}\n"
+        for k, _, v in self.fixed:
+            head += f"#   set {k} = {_toml_value(v)}\n"
         if comment:
             head += "".join(f"# {line}\n" for line in comment.splitlines())
         return head + to_toml(self.scenario_for(i))
@@ -162,8 +186,9 @@ def _set(data, path, value):
     _get(data, path[:-1])[path[-1]] = value
 
 
-def load(path) -> Sweep:
-    """Reads and checks a sweep file (see the module's docstring)."""
+def load(path, overrides: dict | None = None) -> Sweep:
+    """Reads and checks a sweep file (see the module's docstring); ``overrides`` (scenario key ->
+    value) are added to its ``[set]`` table (``kinstack sweep --set KEY=VALUE``)."""
     path = Path(path)
     try:
         spec = tomllib.loads(path.read_text())
@@ -173,6 +198,10 @@ def load(path) -> Sweep:
         raise FileError(f"sweep file '{path}' does not exist") from None
     except tomllib.TOMLDecodeError as e:
         raise SweepError(f"sweep '{path}': invalid TOML: {e}") from None
+    if overrides:
+        if not isinstance(spec.get("set", {}), dict):
+            raise SweepError(f"sweep '{path}': set: expected a table")
+        spec["set"] = {**spec.get("set", {}), **overrides}
     return from_dict(spec, base_dir=path.parent, source=f"'{path}'")
 
 
@@ -231,7 +260,35 @@ def from_dict(spec: dict, base_dir=".", source: str = "<sweep>") -> Sweep:
             _check_distribution(fail, f"{where}.{kind}", kind, v[kind], current, key)
             paths.append(path)
         vary.append(Vary(keys[0], kind, v[kind], paths[0], paths[1:]))
-    sweep = Sweep(scenario_path, scenario, runs, seed, vary, None if duration is None else float(duration), success, source)
+    fixed = []
+    for key, value in spec.get("set", {}).items() if isinstance(spec.get("set", {}), dict) else fail("set", "expected a table"):
+        try:
+            path = _parse_key(key)
+            parent = _get(scenario, path[:-1])
+            if isinstance(path[-1], str) and isinstance(parent, dict) and path[-1] not in parent:
+                fixed.append((key, path, value))  # a key the file leaves at its default (the loader checks it)
+                continue
+            current = _get(scenario, path)
+        except (ValueError, KeyError, IndexError, TypeError):
+            fail(f"set.{key}", f"{key!r} is not a key of the scenario {scenario_path.name} "
+                               "(write it as in the file: table.key, array[index].key, quoted)")
+        if isinstance(current, list) != isinstance(value, list) or (isinstance(value, list) and len(value) != len(current)):
+            fail(f"set.{key}", f"{key} is {current!r} in the scenario; received {value!r}, which is not of its shape")
+        fixed.append((key, path, value))
+    objective, direction = spec.get("objective"), spec.get("direction")
+    if objective is None and direction is not None:
+        fail("direction", "needs an objective")
+    if objective is not None:
+        clearance = [t["name"] if "name" in t else None for t in scenario.get("tasks", []) if t.get("type") == "clearance"]
+        valid = FIGURES + tuple(f"min_clearance[{n}]" for n in clearance if n)
+        if not isinstance(objective, str) or not (objective in FIGURES or re.fullmatch(r"min_clearance\[.+\]", objective)):
+            fail("objective", f"expected a figure of the runs, one of: {', '.join(valid)}; received {objective!r}")
+        if direction is None:  # the least clearance or margin is to be raised, errors and lengths lowered
+            direction = "maximize" if objective.startswith("min_") or objective == "goals_reached" else "minimize"
+        if direction not in DIRECTIONS:
+            fail("direction", f"expected \"maximize\" or \"minimize\", received {direction!r}")
+    sweep = Sweep(scenario_path, scenario, runs, seed, vary, None if duration is None else float(duration), success, source,
+                  fixed, objective, direction or "maximize")
     # The scenario must load with a draw: the loader's checks name the key that is wrong.
     try:
         S.from_dict(sweep.scenario_for(0), S._Ctx(f"{scenario_path.name} with the draws of run 0 of the sweep"),
@@ -456,6 +513,8 @@ def run(sweep, out_dir, runs: int | None = None, workers: int | None = None, eng
                 futures = [pool.submit(_worker_run, (sweep, i)) for i in todo]
                 for f in as_completed(futures):
                     record(f.result())
+        elif sweep.objective is not None:
+            _run_on_ray_tune(sweep, todo, workers, address, record, out)
         else:
             _run_on_ray(sweep, todo, workers, address, record)
     return _write_results(sweep, out, [done[i] for i in range(total)])
@@ -466,12 +525,7 @@ def _run_on_ray(sweep, todo, workers, address, record):
         import ray
     except ImportError:
         raise SweepError("engine \"ray\" needs Ray: pip install 'kinstack[ray]'") from None
-    started = not ray.is_initialized()
-    if started:
-        if address:
-            ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
-        else:
-            ray.init(num_cpus=workers, include_dashboard=False, ignore_reinit_error=True, log_to_driver=False)
+    started = _ray_init(ray, workers, address)
     try:
         remote = ray.remote(num_cpus=1)(run_one)
         ref = ray.put(sweep)
@@ -485,6 +539,102 @@ def _run_on_ray(sweep, todo, workers, address, record):
             ray.shutdown()
 
 
+def _ray_init(ray, workers, address):
+    if ray.is_initialized():
+        return False
+    if address:
+        ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
+    else:
+        ray.init(num_cpus=workers, include_dashboard=False, ignore_reinit_error=True, log_to_driver=False)
+    return True
+
+
+def _run_on_ray_tune(sweep, todo, workers, address, record, out: Path):
+    """A tuning sweep on Ray: the runs are the trials of a Ray Tune experiment (``Tuner``; its
+    results and logs in ``out/tune``), each trial one run ``i`` of the sweep with the parameters
+    drawn from ``(seed, i)``, so the table is the one a local random search gives."""
+    try:
+        import ray
+        from ray import tune
+    except ImportError:
+        raise SweepError("engine \"ray\" with an objective needs Ray Tune: pip install 'kinstack[ray]'") from None
+    started = _ray_init(ray, workers, address)
+    try:
+        ref = ray.put(sweep)
+        worst = -math.inf if sweep.direction == "maximize" else math.inf
+
+        def trial(config):
+            row = run_one(ray.get(ref), config["run"])
+            value = row.get(sweep.objective)
+            score = float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else worst
+            return {"objective": score, "row": json.dumps(row)}
+
+        tuner = tune.Tuner(
+            tune.with_resources(trial, {"cpu": 1}),
+            param_space={"run": tune.grid_search(list(todo))},
+            tune_config=tune.TuneConfig(metric="objective", mode="max" if sweep.direction == "maximize" else "min",
+                                        max_concurrent_trials=workers),
+            run_config=tune.RunConfig(name="tune", storage_path=str(out.resolve()), verbose=0),
+        )
+        results = tuner.fit()
+        for result in results:
+            if result.error is not None:
+                raise SweepError(f"a Ray Tune trial failed: {result.error}")
+            record(json.loads(result.metrics["row"]))
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def _objective_value(row, objective):
+    v = row.get(objective)
+    return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) else None
+
+
+def _tuning(sweep: Sweep, out: Path, rows: list) -> dict:
+    """The best runs by the objective (successful runs first: a setting that breaks the run does
+    not win), ``best.toml`` (the best run's complete scenario) and ``objective.png``."""
+    sign = 1.0 if sweep.direction == "maximize" else -1.0
+    scored = [r for r in rows if _objective_value(r, sweep.objective) is not None]
+    scored.sort(key=lambda r: (bool(r["ok"]), sign * _objective_value(r, sweep.objective)), reverse=True)
+    top = [{"run": r["run"], "value": _objective_value(r, sweep.objective), "ok": bool(r["ok"]),
+            "parameters": sweep.draws(r["run"])} for r in scored[:10]]
+    tuning = {"objective": sweep.objective, "direction": sweep.direction, "search": "random",
+              "best": top[0] if top else None, "top": top, "runs_with_a_value": len(scored)}
+    if top:
+        best = top[0]
+        note = (f"best run by {sweep.objective} ({sweep.direction}): {best['value']!r}"
+                + ("" if best["ok"] else " (no run succeeded: the best of the failed ones)") + "\nreproduce: kinstack run best.toml")
+        (out / "best.toml").write_text(sweep.scenario_text(best["run"], note))
+    return tuning
+
+
+def _write_parquet(path: Path, rows: list, columns: list) -> bool:
+    """runs.parquet, the same table as runs.csv with its types (numbers, booleans, strings; null
+    where a run has no value), when pyarrow is installed (``pip install kinstack[parquet]``)."""
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        if path.exists():
+            path.unlink()  # not an older sweep's table beside this one's CSV
+        return False
+    arrays = {}
+    for k in columns:
+        values = [r.get(k) for r in rows]
+        kinds = {type(v) for v in values if v is not None}
+        if kinds <= {bool}:
+            arrays[k] = pa.array(values, type=pa.bool_())
+        elif kinds <= {int}:
+            arrays[k] = pa.array(values, type=pa.int64())
+        elif kinds <= {int, float}:
+            arrays[k] = pa.array([None if v is None else float(v) for v in values], type=pa.float64())
+        else:
+            arrays[k] = pa.array([None if v is None else str(v) for v in values], type=pa.string())
+    pq.write_table(pa.table(arrays), path)
+    return True
+
+
 def _write_results(sweep: Sweep, out: Path, rows: list) -> dict:
     columns = []
     for row in rows:
@@ -494,6 +644,9 @@ def _write_results(sweep: Sweep, out: Path, rows: list) -> dict:
         w.writeheader()
         for row in rows:
             w.writerow({k: ("" if row.get(k) is None else row.get(k)) for k in columns})
+    tables = ["runs.csv"]
+    if _write_parquet(out / "runs.parquet", rows, columns):
+        tables.append("runs.parquet")
     failures = out / "failures"
     failures.mkdir(exist_ok=True)
     for old in failures.glob("run_*.toml"):
@@ -529,13 +682,16 @@ def _write_results(sweep: Sweep, out: Path, rows: list) -> dict:
         "worst": worst,
         "parameters": params,
         "wall_time_per_run": float(np.median([r["wall_time"] for r in rows])),
+        "tables": tables,
     }
+    if sweep.objective is not None:
+        summary["tuning"] = _tuning(sweep, out, rows)
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    _plots(out, rows, params, figures)
+    _plots(out, rows, params, figures, sweep.objective, summary.get("tuning"))
     return summary
 
 
-def _plots(out: Path, rows, params, figures):
+def _plots(out: Path, rows, params, figures, objective=None, tuning=None):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -574,4 +730,26 @@ def _plots(out: Path, rows, params, figures):
             ax.axis("off")
         fig.tight_layout()
         fig.savefig(out / "success.png", dpi=90)
+        plt.close(fig)
+    if params and objective is not None:
+        cols = 3
+        fig, axes = plt.subplots((len(params) + cols - 1) // cols, cols, figsize=(12, 3 * ((len(params) + cols - 1) // cols)),
+                                 squeeze=False)
+        ok = np.array([r["ok"] for r in rows])
+        y = np.array([_objective_value(r, objective) if _objective_value(r, objective) is not None else np.nan for r in rows])
+        best = tuning["best"]["run"] if tuning and tuning["best"] else None
+        for ax, k in zip(axes.flat, params):
+            x = np.array([r.get(k, np.nan) if isinstance(r.get(k), (int, float)) else np.nan for r in rows], float)
+            ax.scatter(x[ok], y[ok], s=6, color="tab:green", label="success")
+            ax.scatter(x[~ok], y[~ok], s=6, color="tab:red", label="failure")
+            if best is not None:
+                i = [r["run"] for r in rows].index(best)
+                ax.scatter([x[i]], [y[i]], s=60, marker="*", color="black", label="best")
+            ax.set_xlabel(k, fontsize=9)
+            ax.set_ylabel(objective, fontsize=8)
+        axes.flat[0].legend(fontsize=7)
+        for ax in list(axes.flat)[len(params):]:
+            ax.axis("off")
+        fig.tight_layout()
+        fig.savefig(out / "objective.png", dpi=90)
         plt.close(fig)

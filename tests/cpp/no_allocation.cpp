@@ -75,7 +75,7 @@ TEST(NoAllocation, ComputeKinematicsOnTenDofMobileManipulator) {
 }
 
 TEST(NoAllocation, TaskPriorityUpdateWithEveryTaskKind) {
-  for (int mode = 0; mode < 2; ++mode) {
+  for (int mode = 0; mode < 4; ++mode) {  // discrete / continuous switching, uniform / priority saturation
   auto model = std::make_shared<const RobotModel>(
       RobotModel::fromUrdfFile(test::urdfPath("arm7.urdf"), "tcp", "", baseAxesFromPreset("planar")));
   ASSERT_EQ(model->dof(), 10);
@@ -96,7 +96,8 @@ TEST(NoAllocation, TaskPriorityUpdateWithEveryTaskKind) {
   ControllerOptions options;
   options.damping = 0.01;
   options.max_velocity = Eigen::VectorXd::Constant(1, 0.5);
-  options.switching = mode ? Switching::Continuous : Switching::Discrete;
+  options.switching = (mode & 1) ? Switching::Continuous : Switching::Discrete;
+  options.saturation = (mode & 2) ? Saturation::Priority : Saturation::Uniform;
   for (auto& t : stack) t->reset();
   auto ctrl_ptr = std::make_shared<TaskPriority>(model, stack, options);
   TaskPriority& ctrl = *ctrl_ptr;
@@ -111,6 +112,7 @@ TEST(NoAllocation, TaskPriorityUpdateWithEveryTaskKind) {
   Eigen::VectorXd out(10);
   double sink = 0;
   Eigen::VectorXd seen_active = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(stack.size()));
+  long cut = 0;
   const long n = test::countAllocations([&] {
     for (int k = 0; k < 5000; ++k) {
       const auto& s = states[static_cast<std::size_t>(k % 200)];
@@ -120,10 +122,12 @@ TEST(NoAllocation, TaskPriorityUpdateWithEveryTaskKind) {
       sink += sched.step(s.eta, s.q)[4];
       sink += two_pass.step(s.eta, s.q)[4];
       seen_active += ctrl.activations().cwiseAbs();
+      cut += ctrl.saturatedLevel() >= 0;
     }
   });
   EXPECT_EQ(n, 0);
   EXPECT_TRUE(std::isfinite(sink));
+  if (mode & 2) EXPECT_GT(cut, 0) << "the priority saturation ran";
   // The loop exercised the set tasks: each joint limit and obstacle switched on at some point.
   for (int i = 0; i < 9; ++i) EXPECT_GT(seen_active[i], 0) << ctrl.tasks()[static_cast<std::size_t>(i)]->name();
   }

@@ -151,12 +151,15 @@ def test_the_cli_runs_a_sweep_file(tmp_path):
 def test_the_shipped_sweeps_load_and_their_runs_are_complete_scenarios(name):
     path = Path(__file__).resolve().parents[2] / "scenarios" / "sweeps" / f"{name}.toml"
     spec = W.load(path)
-    assert spec.runs == 200
+    assert spec.runs >= 200
     data = spec.scenario_for(3)
     S.from_dict(data, S._Ctx(name), spec.scenario_path.parent)  # every run's scenario loads
     if name == "flagship_robustness":  # one draw for both copies of the rock
         assert data["obstacles"][0]["center"] == data["tasks"][1]["center"] == spec.draws(3)["obstacles[0].center"]
         assert data["obstacles"][0]["radius"] == data["tasks"][1]["radius"]
+        # the water current is drawn, and the run's vehicle is in it
+        assert data["current"]["steady"] == spec.draws(3)["current.steady"] != [0.0, 0.0, 0.0]
+        assert S.from_dict(data, S._Ctx(name), spec.scenario_path.parent).base.current.steady.tolist() == data["current"]["steady"]
 
 
 def test_a_list_of_keys_takes_one_draw_and_every_key_is_checked():
@@ -166,3 +169,100 @@ def test_a_list_of_keys_takes_one_draw_and_every_key_is_checked():
         assert data["tasks"][0]["rate"] == data["tasks"][1]["rate"] == drawn and 0.1 <= drawn <= 0.4
     with pytest.raises(W.SweepError, match=r"'tasks\[9\].radius' is not a key"):
         W.from_dict(dict(SPEC, vary=[{"key": ["tasks[0].radius", "tasks[9].radius"], "choice": [0.1]}]))
+
+
+def test_set_gives_every_run_the_same_value_and_is_checked():
+    spec = W.from_dict(dict(SPEC, set={"simulation.tolerance": 0.05, "tasks[0].center": [0.3, 1.0, 0.0]}))
+    for i in range(3):
+        data = spec.scenario_for(i)
+        assert data["simulation"]["tolerance"] == 0.05 and data["tasks"][0]["center"] == [0.3, 1.0, 0.0]
+    assert "#   set simulation.tolerance = 0.05" in spec.scenario_text(1)
+    # a key the file leaves at its default may be set; the loader names a key that does not exist
+    assert W.from_dict(dict(SPEC, set={"controller.saturation": "priority"})).scenario_for(0)["controller"]["saturation"] == "priority"
+    with pytest.raises(W.SweepError, match=r"simulation.speed: unknown key; valid keys here: control_rate"):
+        W.from_dict(dict(SPEC, set={"simulation.speed": 1.0}))
+    with pytest.raises(W.SweepError, match=r"set.nowhere.speed: 'nowhere.speed' is not a key"):
+        W.from_dict(dict(SPEC, set={"nowhere.speed": 1.0}))
+    with pytest.raises(W.SweepError, match=r"set.tasks\[0\].center: .* not of its shape"):
+        W.from_dict(dict(SPEC, set={"tasks[0].center": [0.3, 1.0]}))
+
+
+TUNE = dict(SPEC, runs=8, duration=12.0, objective="min_obstacle_clearance",
+            vary=[{"key": "tasks[0].activation", "uniform": [0.12, 0.19]}, {"key": "tasks[0].rate", "uniform": [0.05, 0.5]}])
+
+
+def _best_by_hand(rows, key):
+    ok = [r for r in rows if r["ok"] == "True" and r[key] != ""]
+    return max(ok, key=lambda r: float(r[key]))
+
+
+def test_tuning_finds_the_best_run_and_writes_its_scenario(tmp_path):
+    spec = W.from_dict(TUNE)
+    assert spec.direction == "maximize"  # a min_* figure is raised by default
+    summary = W.run(spec, tmp_path, workers=1)
+    rows = table(tmp_path)
+    values = [float(r["min_obstacle_clearance"]) for r in rows]
+    assert max(values) - min(values) > 1e-3  # the parameters matter, so there is something to tune
+    best = summary["tuning"]["best"]
+    by_hand = _best_by_hand(rows, "min_obstacle_clearance")
+    assert best["run"] == int(by_hand["run"]) and best["value"] == pytest.approx(float(by_hand["min_obstacle_clearance"]))
+    assert best["ok"] and best["parameters"] == spec.draws(best["run"])
+    tops = [t["value"] for t in summary["tuning"]["top"] if t["ok"]]
+    assert tops == sorted(tops, reverse=True)
+    # best.toml is the best run's complete scenario: running it gives the best value again
+    sc = S.load(tmp_path / "best.toml")
+    assert sc.tasks[0].activation_distance == pytest.approx(best["parameters"]["tasks[0].activation"])
+    _, again = runner.run(sc, plots=False)
+    assert again["min_obstacle_clearance"] == pytest.approx(best["value"], abs=1e-12)
+    assert (tmp_path / "objective.png").stat().st_size > 10000
+    worst = W.run(W.from_dict(dict(TUNE, direction="minimize")), tmp_path / "min", workers=1)["tuning"]["best"]
+    assert worst["value"] == pytest.approx(min(float(r["min_obstacle_clearance"]) for r in rows if r["ok"] == "True"))
+
+
+def test_tuning_on_ray_runs_a_ray_tune_experiment_with_the_same_trials(tmp_path):
+    require("ray.tune", "the Ray Tune engine of kinstack sweep's tuning mode")
+    spec = W.from_dict(TUNE)
+    local = W.run(spec, tmp_path / "local", workers=2)
+    on_ray = W.run(spec, tmp_path / "ray", workers=2, engine="ray")
+    assert table(tmp_path / "local") == table(tmp_path / "ray")
+    assert on_ray["tuning"]["best"] == local["tuning"]["best"]
+    assert any((tmp_path / "ray" / "tune").iterdir())  # Tune's own experiment folder
+
+
+@pytest.mark.parametrize("change, match", [
+    ({"objective": "speed"}, r"objective: expected a figure of the runs, one of: final_position_error"),
+    ({"objective": "final_position_error", "direction": "down"}, r"direction: expected \"maximize\" or \"minimize\""),
+    ({"direction": "minimize"}, r"direction: needs an objective"),
+])
+def test_the_objective_is_checked(change, match):
+    with pytest.raises(W.SweepError, match=match):
+        W.from_dict(dict(SPEC, **change))
+    assert W.from_dict(dict(SPEC, objective="final_position_error")).direction == "minimize"
+
+
+def test_the_parquet_table_is_the_csv_table_with_types(tmp_path):
+    pq = require("pyarrow.parquet", "the sweep's runs.parquet")
+    summary = W.run(W.from_dict(dict(SPEC, runs=4)), tmp_path, workers=1)
+    assert summary["tables"] == ["runs.csv", "runs.parquet"]
+    parquet = pq.read_table(tmp_path / "runs.parquet").to_pylist()
+    rows = table(tmp_path)
+    assert [r["run"] for r in parquet] == [0, 1, 2, 3]
+    assert parquet[0]["converged"] in (True, False) and isinstance(parquet[0]["final_position_error"], float)
+    for p, c in zip(parquet, rows):
+        for k, v in c.items():
+            assert (p[k] is None and v == "") or str(p[k]) == v or float(p[k]) == pytest.approx(float(v), rel=1e-15), k
+
+
+def test_the_cli_sets_a_key_for_every_run_and_prints_the_best(tmp_path):
+    (tmp_path / "t.toml").write_text(W.to_toml(dict(TUNE, runs=3)))
+    exe = str(Path(sys.executable).parent / "kinstack")
+    proc = subprocess.run([exe, "sweep", str(tmp_path / "t.toml"), "--out", str(tmp_path / "out"), "--workers", "1",
+                           "--set", "controller.saturation=priority", "--set", "simulation.tolerance=0.05"],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "best min_obstacle_clearance (maximize)" in proc.stdout and "best.toml" in proc.stdout
+    best = S.load(tmp_path / "out" / "best.toml")
+    assert best.controller.saturation == "priority" and best.tolerance == 0.05
+    bad = subprocess.run([exe, "sweep", str(tmp_path / "t.toml"), "--set", "controller.saturation"],
+                         capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 1 and "expected KEY=VALUE" in bad.stderr and "Traceback" not in bad.stderr

@@ -34,6 +34,19 @@ enum class Switching {
   Continuous,
 };
 
+/// What max_velocity does to a command that would exceed a bound.
+enum class Saturation {
+  /// The whole zeta scaled down uniformly: keeps its direction, so every task gets the same
+  /// fraction of its desired velocity; a low level that asks for too much (near a singularity)
+  /// slows every level with it, the set tasks' push included.
+  Uniform,
+  /// Priority-preserving: the levels above the first one whose command would exceed a bound
+  /// keep their solution exactly; that level's increment (which lies in their null space) is
+  /// scaled to fit, and the levels below it are dropped for the cycle. Costs, in a saturated
+  /// cycle only, one solve per dropped level and one to restore the report.
+  Priority,
+};
+
 struct ControllerOptions {
   /// Damping lambda >= 0 of the velocity update (see RecursiveSolver).
   double damping = 0.0;
@@ -45,6 +58,8 @@ struct ControllerOptions {
   /// the priorities.
   Eigen::VectorXd max_velocity;
   Switching switching = Switching::Discrete;
+  /// How max_velocity saturates (see Saturation).
+  Saturation saturation = Saturation::Uniform;
 };
 
 /// Remedy (b): zeta is scaled by min_scale + (1 - min_scale) min(1, d / distance)
@@ -181,6 +196,11 @@ class TaskPriority {
   const ControllerOptions& options() const { return options_; }
   void setDamping(double damping);
   void setSwitching(Switching switching);
+  void setSaturation(Saturation saturation) { options_.saturation = saturation; }
+  /// Saturation::Priority: the level whose increment was scaled in the last update (-1 when
+  /// none was), and the fraction of it kept, in [0, 1].
+  int saturatedLevel() const { return saturated_level_; }
+  double saturatedLevelFraction() const { return saturated_fraction_; }
 
   /// Remedy (a): a constant factor in (0, 1] on zeta.
   void setVelocityScale(double scale);
@@ -207,6 +227,10 @@ class TaskPriority {
                       Eigen::Ref<Eigen::VectorXd> zeta_out, bool arm_only) noexcept;
   bool refreshTasks();
   void applyScaling();
+  // Saturation::Priority: zeta (before the uniform factor `scale`) cut at the first level whose
+  // command exceeds a bound; returns false if a solve failed (status_ says why).
+  bool saturateByPriority(double scale);
+  bool withinBounds(const Eigen::VectorXd& zeta, double scale) const;
   double goalDistance(int task) const;
   int checkGoalTask(int index, const char* what) const;
   // Switches on the holding tasks whose boundary the command would cross, and solves again.
@@ -250,6 +274,8 @@ class TaskPriority {
   Eigen::VectorXd activations_;
   Eigen::VectorXd max_velocity_;  // one per DOF, +inf when unbounded
   double scale_ = 1.0;
+  int saturated_level_ = -1;
+  double saturated_fraction_ = 1.0;
   Status status_ = Status::Ok;
 
   double velocity_scale_ = 1.0;
@@ -259,6 +285,8 @@ class TaskPriority {
   ReachWeighting reach_;
   bool static_weights_ = false;
   Eigen::VectorXd weights_static_, weights_effective_, column_scales_;
+  Eigen::VectorXd sat_fit_, sat_over_;  // Saturation::Priority: the commands with and without the cut level
+  std::vector<double> sat_activation_;  // the activations the cut stack overrides, restored after
 };
 
 }  // namespace kinstack

@@ -402,11 +402,17 @@ class TaskPriority:
             blend of t + 1 discrete solves (the j most active on, coefficients given by the sorted
             activations), so the command does not jump when a task switches and the cost grows
             linearly with t.
+        saturation: what ``max_velocity`` does to a command beyond a bound: ``"uniform"`` (default,
+            the whole zeta scaled down; keeps its direction, so a low level that asks for too much
+            slows the set tasks' push too) or ``"priority"`` (the levels above the first one whose
+            command would exceed a bound keep their solution exactly, that level's increment is
+            scaled to fit, the levels below it are dropped for the cycle; see
+            :attr:`saturated_level`).
     
     Each :meth:`update` refreshes every task's Jacobian, desired velocity and activation from the
     current state, then runs the recursion.
     """
-    def __init__(self, robot: Robot, tasks: collections.abc.Sequence[tasks.Task], damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_velocity: typing.Any = None, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06, switching: str = 'discrete') -> None:
+    def __init__(self, robot: Robot, tasks: collections.abc.Sequence[tasks.Task], damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_velocity: typing.Any = None, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06, switching: str = 'discrete', saturation: str = 'uniform') -> None:
         ...
     def clear_reach_weighting(self) -> None:
         ...
@@ -493,6 +499,24 @@ class TaskPriority:
         """
         Index of the first active task that was rank deficient in the last update, or None.
         """
+    @property
+    def saturated_level(self) -> typing.Any:
+        """
+        saturation='priority': the index of the level whose increment was scaled in the last update (the levels below it were dropped), or None.
+        """
+    @property
+    def saturated_level_fraction(self) -> float:
+        """
+        saturation='priority': the fraction in [0, 1] of the saturated level's increment kept.
+        """
+    @property
+    def saturation(self) -> str:
+        """
+        'uniform' (the whole zeta scaled down) or 'priority' (the levels above the first that exceeds a bound keep their solution).
+        """
+    @saturation.setter
+    def saturation(self, arg1: str) -> None:
+        ...
     @property
     def status(self) -> str:
         """
