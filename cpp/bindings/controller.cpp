@@ -456,6 +456,9 @@ known motion (two-pass), so that the whole command meets the tasks.
           },
           py::arg("eta"), py::arg("q"), py::arg("out") = py::none(),
           "One tick: ``zeta`` (dof,), written into ``out`` when given (see :meth:`TaskPriority.update`).")
+      .def_property_readonly(
+          "controller", [](MultiRateScheduler& s) -> TaskPriority& { return s.controller(); },
+          py::return_value_policy::reference_internal, "The controller it runs.")
       .def_property_readonly("full_updates", &MultiRateScheduler::fullUpdates)
       .def_property_readonly("arm_updates", &MultiRateScheduler::armUpdates)
       .def_property_readonly("last_was_full", &MultiRateScheduler::lastWasFull)

@@ -105,8 +105,10 @@ class ClosedLoop {
  public:
   ClosedLoop(std::shared_ptr<TaskPriority> controller, const Array& eta0, const Array& q0, py::ssize_t steps,
              double control_rate, int substeps, const py::dict& arrays, std::shared_ptr<tasks::Task> goal_task,
-             const Array& goals, std::vector<bool> goal_position_only, double goal_tolerance)
+             const Array& goals, std::vector<bool> goal_position_only, double goal_tolerance,
+             std::shared_ptr<MultiRateScheduler> scheduler)
       : c_(std::move(controller)),
+        scheduler_(std::move(scheduler)),
         goal_task_(std::move(goal_task)),
         steps_(steps),
         control_rate_(control_rate),
@@ -114,6 +116,9 @@ class ClosedLoop {
         goal_tolerance_(goal_tolerance),
         goal_position_only_(std::move(goal_position_only)) {
     if (!c_) throw InvalidArgument("ClosedLoop: controller is None");
+    if (scheduler_ && &scheduler_->controller() != c_.get()) {
+      throw InvalidArgument("ClosedLoop: the scheduler runs another controller");
+    }
     const RobotModel& model = c_->model();
     nb_ = model.nBase();
     nj_ = model.nJoints();
@@ -190,7 +195,7 @@ class ClosedLoop {
       const double t = static_cast<double>(k) / control_rate_;
       {
         const UpdateGuard guard(*c_);
-        zeta_ = c_->update(eta_, q_);
+        zeta_ = scheduler_ ? scheduler_->step(eta_, q_) : c_->update(eta_, q_);
       }
       plant.command(zeta_.data(), eta_, u_);
       const Eigen::Vector3d tip = c_->data().T_world_tip.translation();
@@ -290,6 +295,7 @@ class ClosedLoop {
 
  private:
   std::shared_ptr<TaskPriority> c_;
+  std::shared_ptr<MultiRateScheduler> scheduler_;  // multi-rate: its step instead of the controller's update
   std::shared_ptr<tasks::Task> goal_task_;
   std::shared_ptr<tasks::Position> position_goal_;
   std::shared_ptr<tasks::Pose> pose_goal_;
@@ -350,7 +356,15 @@ for the models that carry state (the car's steering angle; the multirotor's velo
           py::arg("u"), py::arg("dt"))
       .def_property_readonly("state", &BasePlant::state)
       .def("set_state", [](BasePlant& p, const py::object& s) { p.setState(vectorX(s, "state", p.state().size())); })
-      .def_property_readonly("n_actuators", &BasePlant::nActuators);
+      .def_property_readonly("n_actuators", &BasePlant::nActuators)
+      .def(
+          "set_noise",
+          [](BasePlant& p, const py::object& rows) {
+            auto* d = dynamic_cast<DynamicsPlant*>(&p);
+            if (d == nullptr) throw InvalidArgument("set_noise: only the dynamics plants draw noise");
+            d->setNoise(matrixX(rows, "noise rows", -1, -1));
+          },
+          py::arg("rows"), "The velocity feedback noise of the coming plant steps, one row per step (drawn in Python).");
 
   m.def("fixed_base", [] { return std::shared_ptr<BasePlant>(std::make_shared<FixedPlant>()); });
   m.def(
@@ -414,16 +428,49 @@ for the models that carry state (the car's steering angle; the multirotor's velo
       },
       py::arg("axes"), py::arg("B"), py::arg("allocation"), py::arg("damping"), py::arg("healthy"), py::arg("max_thrust"));
 
+  auto waterCurrent = [](const py::object& current) {
+    // A kinstack.dynamics.Current (its steady part, gusts and phases), or None.
+    WaterCurrent c;
+    if (current.is_none()) return c;
+    c.steady = vector3(current.attr("steady"), "current.steady");
+    c.amplitude = current.attr("gust_amplitude").cast<double>();
+    c.periods = vectorX(current.attr("gust_periods"), "current.gust_periods", -1);
+    c.phases = matrixX(current.attr("phases"), "current.phases", 3, c.periods.size());
+    return c;
+  };
   m.def(
       "in_current",
-      [](const std::shared_ptr<BasePlant>& inner, const py::object& steady, double amplitude, const py::object& periods,
-         const py::object& phases) {
+      [waterCurrent](const std::shared_ptr<BasePlant>& inner, const py::object& current) {
         if (!inner) throw InvalidArgument("in_current: the wrapped plant is None");
-        const Eigen::VectorXd T = vectorX(periods, "periods", -1);
-        return std::shared_ptr<BasePlant>(std::make_shared<InCurrentPlant>(
-            inner, vector3(steady, "steady"), amplitude, T, matrixX(phases, "phases", 3, T.size())));
+        return std::shared_ptr<BasePlant>(std::make_shared<InCurrentPlant>(inner, waterCurrent(current)));
       },
-      py::arg("inner"), py::arg("steady"), py::arg("gust_amplitude"), py::arg("gust_periods"), py::arg("phases"));
+      py::arg("inner"), py::arg("current"));
+  m.def(
+      "first_order_lag",
+      [waterCurrent](const std::shared_ptr<BasePlant>& inner, const py::object& tau, double noise, const py::object& bias,
+                     const py::object& current) {
+        if (!inner) throw InvalidArgument("first_order_lag: the wrapped plant is None");
+        return std::shared_ptr<BasePlant>(std::make_shared<FirstOrderLagPlant>(
+            inner, vectorX(tau, "time_constants", 6), noise, vectorX(bias, "bias", 6), !current.is_none(), waterCurrent(current)));
+      },
+      py::arg("inner"), py::arg("time_constants"), py::arg("noise"), py::arg("bias"), py::arg("current"));
+  m.def(
+      "mass_damping",
+      [waterCurrent](const std::shared_ptr<BasePlant>& vehicle, const std::vector<int>& index, const py::object& mass,
+                     const py::object& damping, double kp, double ki, double noise, const py::object& bias,
+                     const py::object& current) {
+        auto thrusters = std::dynamic_pointer_cast<ThrusterPlant>(vehicle);
+        if (!thrusters) throw InvalidArgument("mass_damping: the vehicle must be a thrusters plant");
+        const auto n = static_cast<Eigen::Index>(index.size());
+        for (const int i : index) {
+          if (i < 0 || i > 5) throw InvalidArgument("mass_damping: index entries are body DOF 0..5");
+        }
+        return std::shared_ptr<BasePlant>(std::make_shared<MassDampingPlant>(
+            thrusters, index, vectorX(mass, "mass", n), vectorX(damping, "damping", n), kp, ki, noise,
+            vectorX(bias, "bias", 6), !current.is_none(), waterCurrent(current)));
+      },
+      py::arg("vehicle"), py::arg("index"), py::arg("mass"), py::arg("damping"), py::arg("kp"), py::arg("ki"),
+      py::arg("noise"), py::arg("bias"), py::arg("current"));
   m.def(
       "pinv",
       [](const py::object& A, double rcond) {
@@ -450,10 +497,10 @@ runs control steps ``k0 .. k1 - 1`` (the Python loop's steps, events excepted: t
 Python between calls) and writes one row per step into the numpy arrays of ``arrays``.
 )doc")
       .def(py::init<std::shared_ptr<TaskPriority>, const Array&, const Array&, py::ssize_t, double, int, const py::dict&,
-                    std::shared_ptr<tasks::Task>, const Array&, std::vector<bool>, double>(),
+                    std::shared_ptr<tasks::Task>, const Array&, std::vector<bool>, double, std::shared_ptr<MultiRateScheduler>>(),
            py::arg("controller"), py::arg("eta0"), py::arg("q0"), py::arg("steps"), py::arg("control_rate"),
            py::arg("substeps"), py::arg("arrays"), py::arg("goal_task"), py::arg("goals"), py::arg("goal_position_only"),
-           py::arg("goal_tolerance"), py::keep_alive<1, 2>())
+           py::arg("goal_tolerance"), py::arg("scheduler") = nullptr, py::keep_alive<1, 2>())
       .def("run", &ClosedLoop::run, py::arg("plant"), py::arg("k0"), py::arg("k1"), py::arg("arrays"))
       .def_property_readonly("eta", &ClosedLoop::eta)
       .def_property_readonly("q", &ClosedLoop::q)

@@ -173,7 +173,7 @@ class FirstOrderLag(_Wrapped):
         target = np.concatenate([v_cmd, w_cmd])
         measured = self.nu + self.bias + (self.rng.normal(0, self.noise, 6) if self.noise else 0.0)
         # Exact discretisation of the lag for a held set-point.
-        alpha = 1.0 - np.exp(-dt / self.tau)
+        alpha = 1.0 - np.array([math.exp(-dt / tau) for tau in self.tau])  # the C library's exp: every machine alike
         self.nu = self.nu + alpha * (target - measured)
         self.base.step(u, dt)
         self.t += dt

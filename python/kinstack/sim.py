@@ -269,16 +269,30 @@ def _native_plant(base):
     from kinstack import bases as B
     from kinstack._core import sim as S
 
-    from kinstack.dynamics import InCurrent
+    from kinstack import dynamics as D
 
     kind = type(base)
-    if kind is InCurrent:
+    if kind is D.InCurrent:
+        inner = _native_plant(base.base)
+        if inner is None or isinstance(base.base, D._Wrapped):  # (a noisy model inside: its draws are not reached)
+            return None
+        plant = S.in_current(inner, base.current)
+        plant.set_state(np.r_[base.t, inner.state])
+        return plant
+    if kind is D.FirstOrderLag:
         inner = _native_plant(base.base)
         if inner is None:
             return None
-        c = base.current
-        plant = S.in_current(inner, c.steady, c.gust_amplitude, list(c.gust_periods), c.phases)
-        plant.set_state(np.r_[base.t, inner.state])
+        plant = S.first_order_lag(inner, base.tau, base.noise, base.bias, base.current)
+        plant.set_state(np.r_[base.nu, base.t, base.eta, inner.state])
+        return plant
+    if kind is D.MassDampingThrusters:
+        vehicle = _native_plant(base.base)
+        if vehicle is None or type(base.base) is not B.ThrusterVehicle:
+            return None
+        plant = S.mass_damping(vehicle, list(base.index), base.mass, base.d, base.kp, base.ki, base.noise, base.bias,
+                               base.current)
+        plant.set_state(np.r_[base.nu, base.t, base.eta, base.integral, base.nu_cmd, base.u])
         return plant
     if any(name in vars(base) for name in ("command", "twist", "step", "reset", "allocate", "generalized_force")):
         return None  # a method replaced on the instance: run what it says, in Python
@@ -310,23 +324,52 @@ def _store_plant_state(base, state) -> None:
     """Gives a C++ plant's state (``plant.state``) back to its Python base model (before an
     event, at the end of the run)."""
     from kinstack import bases as B
-    from kinstack.dynamics import InCurrent
+    from kinstack import dynamics as D
 
-    if type(base) is InCurrent:
+    if type(base) is D.InCurrent:
         base.t = float(state[0])
         _store_plant_state(base.base, state[1:])
+    elif type(base) is D.FirstOrderLag:
+        base.nu, base.t, base.eta = np.array(state[:6]), float(state[6]), np.array(state[7:13])
+        _store_plant_state(base.base, state[13:])
+    elif type(base) is D.MassDampingThrusters:
+        n = len(base.index)
+        base.nu, base.t, base.eta = np.array(state[:6]), float(state[6]), np.array(state[7:13])
+        base.integral, base.nu_cmd = np.array(state[13:13 + n]), np.array(state[13 + n:13 + 2 * n])
+        base.u = np.array(state[13 + 2 * n:])
     elif type(base) is B.Multirotor:
         base.velocity, base._eta = np.array(state[:3]), np.array(state[3:])
     elif type(base) is B.CarLike:
         base.steering = float(state[0])
 
 
-def _why_not_native(base, step, goal_task, goals) -> str:
+def _scheduler_of(step):
+    """The MultiRateScheduler whose ``step`` method ``step`` is, or None."""
+    from kinstack._core import MultiRateScheduler
+
+    owner = getattr(step, "__self__", None)
+    if isinstance(owner, MultiRateScheduler) and getattr(step, "__name__", "") == "step":
+        return owner
+    return None
+
+
+def _noise_width(base) -> int:
+    """Velocity noise values a dynamics model draws per plant step (0: none)."""
+    from kinstack import dynamics as D
+
+    if type(base) in (D.FirstOrderLag, D.MassDampingThrusters) and base.noise:
+        return 6 if type(base) is D.FirstOrderLag else len(base.index)
+    return 0
+
+
+def _why_not_native(base, step, goal_task, goals, controller=None) -> str:
     """Why the native loop cannot run this simulation ("" when it can)."""
     from kinstack.tasks import Pose, Position
 
-    if step is not None:
-        return "a custom step callable runs in Python"
+    if step is not None and _scheduler_of(step) is None:
+        return "a custom step callable runs in Python (a MultiRateScheduler's step runs natively)"
+    if step is not None and _scheduler_of(step).controller is not controller:
+        return "the MultiRateScheduler runs another controller than the one simulated"
     if _native_plant(base) is None:
         return f"the base model {type(base).__name__} is written in Python (only the classes of kinstack.bases run natively)"
     if goals and not isinstance(goal_task, (Position, Pose)):
@@ -345,7 +388,7 @@ _SERIES = {  # name -> (columns: an int, or the attribute that gives them; dtype
 
 
 def _run_native(robot, controller, base, eta, q, steps, control_rate, sub, goal_task, goals, goal_tolerance,
-                pending, ran, rec, on_control, progress, started) -> None:
+                pending, ran, rec, on_control, progress, started, scheduler=None) -> None:
     """The loop of :func:`simulate` in C++ (``kinstack._core.sim.ClosedLoop``), in stretches that
     end where an event is due (events run here, on the Python objects), at a progress tick, or
     after every step when ``on_control`` is given."""
@@ -369,7 +412,8 @@ def _run_native(robot, controller, base, eta, q, steps, control_rate, sub, goal_
             goal_matrices[i, [3, 7, 11]] = g
         position_only.append(g.shape == (3,))
     loop = S.ClosedLoop(controller, eta, q, steps, control_rate, sub, rec.arrays, goal_task, goal_matrices,
-                        position_only, goal_tolerance)
+                        position_only, goal_tolerance, scheduler)
+    width = _noise_width(base)
     tick = max(1, steps // 100)
     k = 0
     while k < steps:
@@ -388,6 +432,8 @@ def _run_native(robot, controller, base, eta, q, steps, control_rate, sub, goal_
             end = min(end, (k // tick + 1) * tick)
         if pending:
             end = min(end, _first_step_at(pending[0][0], k + 1, control_rate))
+        if width:  # the noise of these plant steps, from the model's own generator (the reference's draws)
+            plant.set_noise(base.rng.normal(0, base.noise, ((end - k) * sub, width)))
         loop.run(plant, k, end, rec.arrays)
         if on_control is not None:
             a = rec.arrays
@@ -450,8 +496,9 @@ def simulate(
             bounded; the returned log's arrays are those files (read them later with
             :func:`open_stream`). Default: in memory.
         simulator: ``"native"``: the loop, the base model and the logging in C++
-            (``kinstack._core.sim``; for the base models of :mod:`kinstack.bases`, not for their
-            subclasses, and without ``step``); ``"python"``: the reference loop of this module,
+            (``kinstack._core.sim``; for the base models of :mod:`kinstack.bases` and
+            :mod:`kinstack.dynamics`, not for their subclasses, and for ``step`` a
+            :class:`kinstack.MultiRateScheduler`'s); ``"python"``: the reference loop of this module,
             which runs any base model written in Python (the two agree to rounding, checked on
             every shipped scenario by the tests); ``"auto"`` (default): native where it can.
     """
@@ -504,12 +551,12 @@ def simulate(
     hold = 0.0
     if simulator not in ("auto", "native", "python"):
         raise InvalidArgumentError(f"simulator must be 'auto', 'native' or 'python', received {simulator!r}")
-    why_not = _why_not_native(base, step, goal_task, goals) if simulator != "python" else "simulator='python'"
+    why_not = _why_not_native(base, step, goal_task, goals, controller) if simulator != "python" else "simulator='python'"
     if simulator == "native" and why_not:
         raise InvalidArgumentError(f"simulator='native' is not possible here: {why_not}")
     if not why_not:
         _run_native(robot, controller, base, eta, q, steps, control_rate, sub, goal_task, goals, goal_tolerance,
-                    pending, ran, rec, on_control, progress, started)
+                    pending, ran, rec, on_control, progress, started, _scheduler_of(step) if step is not None else None)
     for k in range(steps if why_not else 0):
         t = k / control_rate
         while pending and pending[0][0] <= t + 1e-12:

@@ -44,7 +44,7 @@ an interrupted sweep resumes (``resume=True``) without redoing finished runs.
 Output in ``DIR``: ``runs.csv`` (one row per run: its drawn parameters, one column per component,
 and every scalar figure of ``summary.json``) and, with pyarrow installed (``kinstack[parquet]``, part
 of ``kinstack[ray]``), the same table with its types in ``runs.parquet``; ``summary.json`` (success rate, quantiles of each
-figure, the worst runs), ``histograms.png``, ``success.png`` (success against each parameter) and
+figure, the worst runs), ``histograms.png``, ``success.png`` (the success rate against each parameter) and
 ``failures/run_NNNN.toml``, a complete scenario file for every failed run: ``kinstack run
 failures/run_0042.toml`` reproduces it exactly.
 """
@@ -721,10 +721,30 @@ def _plots(out: Path, rows, params, figures, objective=None, tuning=None):
                                  squeeze=False)
         ok = np.array([r["ok"] for r in rows])
         for ax, k in zip(axes.flat, params):
+            # The success rate per bin of the parameter (per value for a few distinct values), with
+            # the number of runs in each, and every failed run as a tick at the bottom.
             x = np.array([r.get(k, np.nan) if isinstance(r.get(k), (int, float)) else np.nan for r in rows], float)
-            ax.scatter(x[ok], np.ones(ok.sum()), s=6, color="tab:green", label="success")
-            ax.scatter(x[~ok], np.zeros((~ok).sum()), s=6, color="tab:red", label="failure")
-            ax.set_yticks([0, 1], ["failed", "ok"])
+            finite = np.isfinite(x)
+            values = np.unique(x[finite])
+            if values.size == 0:
+                ax.text(0.5, 0.5, "not a number", ha="center", transform=ax.transAxes)
+            elif values.size <= 12:
+                rate = [ok[finite][x[finite] == v].mean() for v in values]
+                width = 0.6 * (np.min(np.diff(values)) if values.size > 1 else 1.0)
+                ax.bar(values, rate, width=width, color="tab:green", alpha=0.6)
+                for v, r_ in zip(values, rate):
+                    ax.text(v, min(r_, 0.92) + 0.03, str(int(np.sum(x[finite] == v))), ha="center", fontsize=6)
+            else:
+                edges = np.linspace(values[0], values[-1], 13)
+                which = np.clip(np.digitize(x[finite], edges) - 1, 0, 11)
+                counts = np.bincount(which, minlength=12)
+                rate = np.bincount(which, weights=ok[finite].astype(float), minlength=12) / np.maximum(counts, 1)
+                centres = 0.5 * (edges[:-1] + edges[1:])
+                ax.plot(centres[counts > 0], rate[counts > 0], "o-", color="tab:green", ms=3)
+            bad = finite & ~ok
+            ax.plot(x[bad], np.full(bad.sum(), -0.04), "|", color="tab:red", ms=6)
+            ax.set_ylim(-0.08, 1.05)
+            ax.set_ylabel("success rate", fontsize=8)
             ax.set_xlabel(k, fontsize=9)
         for ax in list(axes.flat)[len(params):]:
             ax.axis("off")

@@ -279,3 +279,61 @@ def test_a_current_needs_a_floating_base(tmp_path):
     (tmp_path / "bad.toml").write_text(_flagship_in_current((0.0, 0.0, 0.0), 0.0).replace("seed = 4", "seed = -1"))
     with pytest.raises(S.ScenarioError, match="current.seed: expected an integer >= 0"):
         S.load(tmp_path / "bad.toml")
+
+
+def _auv_case():
+    robot = kinstack.load_robot("girona500_arm")
+    q0 = np.array([0.0, 0.4, 0.3, 0.0])
+    goal = robot.ee_pose(np.zeros(6), q0)[:3, 3] + [1.5, 0.5, 0.3]
+    return robot, q0, goal
+
+
+def _dynamics_models():
+    from kinstack import dynamics as D
+
+    current = D.Current(steady=(0.05, -0.03, 0.0), gust_amplitude=0.1, gust_periods=(3.0, 5.0), seed=2)
+    lag = D.FirstOrderLag(B.Girona500(), time_constants=[1.5, 1.5, 1.5, 1.0, 1.0, 1.0], noise=0.02,
+                          bias=[0.01, 0.0, 0.0, 0.0, 0.0, 0.005], current=current, seed=4)
+    vehicle = B.ThrusterVehicle(B.THRUSTER_LAYOUTS["thruster_auv_arm"])
+    mass = D.MassDampingThrusters(vehicle, mass=[30.0, 80.0, 90.0, 100.0], noise=0.01, current=current, seed=5)
+    return {"first_order_lag": lag, "mass_damping": mass}
+
+
+@pytest.mark.parametrize("which", ["first_order_lag", "mass_damping"])
+def test_dynamics_models_in_the_native_loop_are_the_reference(which):
+    robot, q0, goal = _auv_case()
+    logs, states = {}, {}
+    for simulator in ("python", "native"):
+        base = _dynamics_models()[which]
+        task = T.Position(goal, gain=1.0)
+        ctrl = kinstack.TaskPriority(robot, [T.JointLimit(1, 0.1, 0.2), task], damping=0.01, max_velocity=0.5)
+        events = [(4.0, lambda r, c, b: b.base.fail(1), "fail")] if which == "mass_damping" else []
+        logs[simulator] = sim.simulate(robot, ctrl, base, np.zeros(6), q0, 12.0, control_rate=50, plant_rate=500,
+                                       goal_task=task, events=events, simulator=simulator)
+        states[simulator] = (base.nu.copy(), base.t, base.rng.bit_generator.state["state"]["state"])
+    for key, value in _series(logs["python"]).items():
+        assert _max_difference(value, _series(logs["native"])[key]) <= 1e-9, key
+    np.testing.assert_allclose(states["native"][0], states["python"][0], atol=1e-12)  # the model's state came back
+    assert states["native"][1] == pytest.approx(12.0) and states["native"][2] == states["python"][2]  # and its generator
+    assert np.ptp(logs["native"].eta[:, 0]) > 0.3  # the vehicle moved
+
+
+def test_a_multi_rate_scheduler_runs_in_the_native_loop():
+    robot, q0, goal = _auv_case()
+    logs = {}
+    for simulator in ("python", "native"):
+        from kinstack import dynamics as D
+
+        base = D.FirstOrderLag(B.Girona500(), time_constants=1.5, current=D.Current(steady=(0.05, 0.0, 0.0)))
+        task = T.Position(goal, gain=2.0)
+        ctrl = kinstack.TaskPriority(robot, [task], damping=0.01)
+        sched = kinstack.MultiRateScheduler(ctrl, 10.0, 100.0, arm_tick="known_base_motion")
+        assert sim._why_not_native(base, sched.step, task, [], ctrl) == ""
+        logs[simulator] = sim.simulate(robot, ctrl, base, np.zeros(6), q0, 8.0, control_rate=100, plant_rate=1000,
+                                       goal_task=task, step=sched.step, simulator=simulator)
+        assert sched.full_updates == 80 and sched.arm_updates == 720
+    for key, value in _series(logs["python"]).items():
+        assert _max_difference(value, _series(logs["native"])[key]) <= 1e-9, key
+    other = kinstack.TaskPriority(robot, [T.Position(goal)])
+    assert "another controller" in sim._why_not_native(B.Girona500(), kinstack.MultiRateScheduler(other, 10, 100).step,
+                                                       None, [], kinstack.TaskPriority(robot, [T.Position(goal)]))

@@ -591,6 +591,11 @@ class MultiRateScheduler:
     def arm_updates(self) -> int:
         ...
     @property
+    def controller(self) -> TaskPriority:
+        """
+        The controller it runs.
+        """
+    @property
     def full_updates(self) -> int:
         ...
     @property

@@ -8,7 +8,7 @@ import kinstack._core.tasks
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BasePlant', 'ClosedLoop', 'car_like', 'differential_drive', 'fixed_base', 'girona500', 'in_current', 'mecanum', 'multirotor', 'pinv', 'thrusters', 'unicycle']
+__all__: list[str] = ['BasePlant', 'ClosedLoop', 'car_like', 'differential_drive', 'first_order_lag', 'fixed_base', 'girona500', 'in_current', 'mass_damping', 'mecanum', 'multirotor', 'pinv', 'thrusters', 'unicycle']
 class BasePlant:
     """
     A base model of :mod:`kinstack.bases` in C++ (built by ``kinstack.sim`` from the Python object's
@@ -17,6 +17,10 @@ class BasePlant:
     """
     def command(self, zeta_base: typing.Any, eta: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
+    def set_noise(self, rows: typing.Any) -> None:
+        """
+        The velocity feedback noise of the coming plant steps, one row per step (drawn in Python).
+        """
     def set_state(self, arg0: typing.Any) -> None:
         ...
     def step(self, u: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -35,7 +39,7 @@ class ClosedLoop:
     runs control steps ``k0 .. k1 - 1`` (the Python loop's steps, events excepted: they run in
     Python between calls) and writes one row per step into the numpy arrays of ``arrays``.
     """
-    def __init__(self, controller: kinstack._core.TaskPriority, eta0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], steps: typing.SupportsInt | typing.SupportsIndex, control_rate: typing.SupportsFloat | typing.SupportsIndex, substeps: typing.SupportsInt | typing.SupportsIndex, arrays: dict, goal_task: kinstack._core.tasks.Task, goals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], goal_position_only: collections.abc.Sequence[bool], goal_tolerance: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def __init__(self, controller: kinstack._core.TaskPriority, eta0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], steps: typing.SupportsInt | typing.SupportsIndex, control_rate: typing.SupportsFloat | typing.SupportsIndex, substeps: typing.SupportsInt | typing.SupportsIndex, arrays: dict, goal_task: kinstack._core.tasks.Task, goals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], goal_position_only: collections.abc.Sequence[bool], goal_tolerance: typing.SupportsFloat | typing.SupportsIndex, scheduler: kinstack._core.MultiRateScheduler = None) -> None:
         ...
     def run(self, plant: BasePlant, k0: typing.SupportsInt | typing.SupportsIndex, k1: typing.SupportsInt | typing.SupportsIndex, arrays: dict) -> None:
         ...
@@ -55,11 +59,15 @@ def car_like(wheelbase: typing.SupportsFloat | typing.SupportsIndex, max_speed: 
     ...
 def differential_drive(track: typing.SupportsFloat | typing.SupportsIndex, max_wheel_speed: typing.SupportsFloat | typing.SupportsIndex) -> BasePlant:
     ...
+def first_order_lag(inner: BasePlant, time_constants: typing.Any, noise: typing.SupportsFloat | typing.SupportsIndex, bias: typing.Any, current: typing.Any) -> BasePlant:
+    ...
 def fixed_base() -> BasePlant:
     ...
 def girona500(max_linear: typing.SupportsFloat | typing.SupportsIndex, max_yaw_rate: typing.SupportsFloat | typing.SupportsIndex) -> BasePlant:
     ...
-def in_current(inner: BasePlant, steady: typing.Any, gust_amplitude: typing.SupportsFloat | typing.SupportsIndex, gust_periods: typing.Any, phases: typing.Any) -> BasePlant:
+def in_current(inner: BasePlant, current: typing.Any) -> BasePlant:
+    ...
+def mass_damping(vehicle: BasePlant, index: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], mass: typing.Any, damping: typing.Any, kp: typing.SupportsFloat | typing.SupportsIndex, ki: typing.SupportsFloat | typing.SupportsIndex, noise: typing.SupportsFloat | typing.SupportsIndex, bias: typing.Any, current: typing.Any) -> BasePlant:
     ...
 def mecanum(inverse: typing.Any, forward: typing.Any, max_wheel_speed: typing.SupportsFloat | typing.SupportsIndex) -> BasePlant:
     ...
