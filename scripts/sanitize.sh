@@ -40,3 +40,9 @@ for target in urdf scenario; do
   asan_python tests/fuzz/replay.py "tests/fuzz/fuzz_$target.py" "$CORPUS" --runs 2000 --seed 1 2>&1 | grep -v "^INFO: Instrumenting"
   rm -rf "$CORPUS"
 done
+
+echo "[sanitize] the native simulator's and the saturation's tests against the sanitized extension"
+# The C++ closed loop writes into numpy arrays that Python allocates: any write past a series'
+# end, or a plant reading past its buffers, stops here.
+asan_python -m pytest -q -p no:cacheprovider tests/python/test_native_simulator.py tests/python/test_saturation.py \
+  -k "not blas_kernel"
