@@ -111,7 +111,7 @@ TASK_KEYS = {
 }
 TOP_KEYS = {"name": False, "description": False, "robot": True, "base": False, "initial": True, "controller": False,
             "tasks": True, "goals": False, "simulation": True, "events": False, "expect": False, "bodies": False,
-            "obstacles": False, "world": False, "current": False}
+            "obstacles": False, "world": False, "current": False, "dynamics": False}
 # The other tables, key -> required (the loader checks against these; docs/scenario_reference.md
 # is generated from them).
 ROBOT_KEYS = {"urdf": True, "tip": True, "root": False}
@@ -124,6 +124,11 @@ CONTROLLER_KEYS = {"damping": False, "max_velocity": False, "tolerance": False, 
 SIMULATION_KEYS = {"duration": True, "control_rate": False, "plant_rate": False, "tolerance": False}
 EVENT_KEYS = {"time": True, "action": True, "thruster": False}
 CURRENT_KEYS = {"steady": False, "gust_amplitude": False, "gust_periods": False, "seed": False}
+DYNAMICS_KEYS = {
+    "first_order_lag": {"model": True, "time_constants": False, "noise": False, "bias": False, "seed": False},
+    "mass_damping": {"model": True, "mass": True, "damping": False, "kp": False, "ki": False, "noise": False, "bias": False,
+                     "seed": False},
+}
 EXPECT_KEYS = {"converged": False, "max_final_error": False, "min_clearance": False, "max_joint_limit_violation": False,
                "min_margin": False}
 SHAPE_KEYS = {
@@ -566,9 +571,11 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
         index = base.actuator_names.index(which) if which in base.actuator_names else which
         if not isinstance(index, int) or isinstance(index, bool) or not 0 <= index < len(base.actuator_names):
             ctx.fail(k + ".thruster", f"expected a thruster index or one of: {', '.join(base.actuator_names)}; received {which!r}")
-        events.append((time, lambda robot, ctrl, b, i=index: b.fail(i), f"{action}({base.actuator_names[index]})"))
+        events.append((time, lambda robot, ctrl, b, i=index: _kinematic(b).fail(i), f"{action}({base.actuator_names[index]})"))
 
-    if "current" in data:
+    if "dynamics" in data:
+        base = _dynamics(ctx, data["dynamics"], base, data.get("current"))
+    elif "current" in data:
         base = _current(ctx, data["current"], base)
 
     expect = ctx.table(data.get("expect", {}), "expect", EXPECT_KEYS)
@@ -599,6 +606,57 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
         else (isinstance(data["robot"], str) and data["robot"] in Z_DOWN_ROBOTS),
         robot_spec=_robot_spec(data["robot"], here, robot),
     )
+
+
+def _kinematic(base):
+    """The kinematic base model inside the wrappers of kinstack.dynamics (what events act on)."""
+    while hasattr(base, "base") and isinstance(getattr(base, "base"), B.BaseModel):
+        base = base.base
+    return base
+
+
+def _dynamics(ctx: _Ctx, spec, base: B.BaseModel, current_spec) -> B.BaseModel:
+    """The base model inside the dynamics of the ``[dynamics]`` table (kinstack.dynamics), in the
+    ``[current]`` when there is one."""
+    from kinstack import dynamics as D
+
+    if not isinstance(spec, dict) or "model" not in spec:
+        ctx.fail("dynamics", f"expected a table with model = \"first_order_lag\" or \"mass_damping\", received {spec!r}")
+    model = ctx.string(spec["model"], "dynamics.model", DYNAMICS_KEYS)
+    d = ctx.table(spec, "dynamics", DYNAMICS_KEYS[model])
+    current = _current(ctx, current_spec, base).current if current_spec is not None else None
+    seed = d.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        ctx.fail("dynamics.seed", f"expected an integer >= 0, received {seed!r}")
+    noise = ctx.number(d.get("noise", 0.0), "dynamics.noise", 0.0)
+    bias = ctx.vector(d["bias"], "dynamics.bias", 6) if "bias" in d else None
+
+    def per_dof(key, size, default=None):
+        value = d.get(key, default)
+        if isinstance(value, list):
+            arr = ctx.vector(value, f"dynamics.{key}", size)
+        else:
+            arr = np.full(size, ctx.number(value, f"dynamics.{key}", 0.0, exclusive=True))
+        if (arr <= 0).any():
+            ctx.fail(f"dynamics.{key}", f"expected values > 0, received {arr.tolist()}")
+        return arr
+
+    try:
+        if model == "first_order_lag":
+            return D.FirstOrderLag(base, per_dof("time_constants", 6, 1.0), noise=noise, bias=bias, current=current, seed=seed)
+        if not isinstance(base, B.ThrusterVehicle):
+            ctx.fail("dynamics.model", f"mass_damping needs base.model = \"thrusters\", not {base.name!r}")
+        n = len(base.axes)
+        return D.MassDampingThrusters(base, per_dof("mass", n), damping=per_dof("damping", n) if "damping" in d else None,
+                                      kp=ctx.number(d.get("kp", 2.0), "dynamics.kp", 0.0),
+                                      ki=ctx.number(d.get("ki", 0.5), "dynamics.ki", 0.0),
+                                      noise=noise, bias=bias, current=current, seed=seed)
+    except (KeyError, ValueError) as e:
+        ctx.fail("dynamics", str(e))
+    except InvalidArgumentError as e:
+        if isinstance(e, ScenarioError):
+            raise
+        ctx.fail("dynamics", str(e))
 
 
 def _current(ctx: _Ctx, spec, base: B.BaseModel) -> B.BaseModel:

@@ -26,7 +26,15 @@ DOCS = {
         "bodies": "collision bodies carried by links", "obstacles": "world obstacles",
         "world": '`"ned"` (z down) or `"enu"`; default: NED for the shipped underwater robots',
         "current": "a water current carrying the vehicle (floating bases)",
+        "dynamics": "the base's own dynamics around its kinematic model (kinstack.dynamics)",
     },
+    "dynamics": {"model": '`"first_order_lag"` (any base) or `"mass_damping"` (thruster vehicles)',
+                 "time_constants": "first_order_lag: [s], one or six (body v, w; default 1)",
+                 "mass": "mass_damping: [kg, kg m^2], one or one per controlled DOF",
+                 "damping": "mass_damping: per controlled DOF (default: the vehicle's)",
+                 "kp": "mass_damping: PI gain (default 2)", "ki": "mass_damping: PI gain (default 0.5)",
+                 "noise": "std of the velocity feedback noise [m/s, rad/s] (default 0)",
+                 "bias": "velocity feedback bias, body [v; w] (six values)", "seed": "integer >= 0: the noise"},
     "current": {"steady": "[m/s], world axes (default [0, 0, 0])", "gust_amplitude": "[m/s] (default 0)",
                 "gust_periods": "[s] of the gusts' sinusoids (default [4, 7, 11])",
                 "seed": "integer >= 0: the gusts' phases (default 0)"},
@@ -96,6 +104,12 @@ def markdown() -> str:
             "`v_body = v_model + R^T c(t)`, `c(t) = steady + gust_amplitude / n sum_k sin(2 pi t / T_k + phase)` per world "
             "axis (kinstack.dynamics.InCurrent). Girona500, thruster vehicles and the multirotor (as a wind).", ""]
     out += _table("key", S.CURRENT_KEYS, DOCS["current"])
+    out += ["## `[dynamics]`", "", "The base's own dynamics around its kinematic model (kinstack.dynamics): "
+            "`first_order_lag`, a velocity loop with lag, bias and noise; `mass_damping`, the rigid-body dynamics of a "
+            "thruster vehicle per DOF with a PI velocity controller through the allocation. With `[current]` the "
+            "current acts on the dynamics.", ""]
+    keys = {k: v for m in S.DYNAMICS_KEYS.values() for k, v in m.items()}
+    out += _table("key", {k: (k == "model") for k in keys}, DOCS["dynamics"])
     out += ["## `[expect]`", ""] + _table("key", S.EXPECT_KEYS, DOCS["expect"])
     out += ["## `[base]`", "", "`model` is one of the base models below; the other keys are its parameters.", ""]
     for name, cls in B.BASE_MODELS.items():

@@ -337,3 +337,50 @@ def test_a_multi_rate_scheduler_runs_in_the_native_loop():
     other = kinstack.TaskPriority(robot, [T.Position(goal)])
     assert "another controller" in sim._why_not_native(B.Girona500(), kinstack.MultiRateScheduler(other, 10, 100).step,
                                                        None, [], kinstack.TaskPriority(robot, [T.Position(goal)]))
+
+
+def _with_dynamics(tmp_path, name, dynamics, current=None):
+    text = (S.SCENARIO_DIR / f"{name}.toml").read_text()
+    if current is None:  # the shipped [current] table (zero) stays
+        text += "\n[dynamics]\n" + dynamics + "\n"
+    else:
+        text = text.replace("steady = [0.0, 0.0, 0.0]       # [m/s]", f"steady = {current}") + "\n[dynamics]\n" + dynamics + "\n"
+    path = tmp_path / f"{name}_dynamics.toml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("name, dynamics", [
+    ("flagship", 'model = "first_order_lag"\ntime_constants = [1.5, 1.5, 1.5, 1.0, 1.0, 1.0]\nnoise = 0.01\nseed = 3'),
+    ("thruster_failure", 'model = "mass_damping"\nmass = [40.0, 90.0, 100.0, 110.0]\nnoise = 0.005\nbias = [0.01, 0, 0, 0, 0, 0]'),
+])
+def test_scenario_dynamics_run_natively_as_the_reference(tmp_path, name, dynamics):
+    from kinstack import dynamics as D
+
+    path = _with_dynamics(tmp_path, name, dynamics, current="[0.03, -0.02, 0.0]")
+    logs = {}
+    for simulator in ("python", "native"):
+        sc = S.load(path)
+        assert isinstance(sc.base, (D.FirstOrderLag, D.MassDampingThrusters)) and sc.base.current is not None
+        logs[simulator] = sim.simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, 20.0, sc.control_rate, sc.plant_rate,
+                                       goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance,
+                                       events=list(sc.events), simulator=simulator)
+    for key, value in _series(logs["python"]).items():
+        assert _max_difference(value, _series(logs["native"])[key]) <= 1e-9, key
+    if name == "thruster_failure":  # the event reached the thrusters inside the dynamics
+        assert len(logs["native"].events) == 1 and not sc.base.base.healthy.all()
+        k = int(round(logs["native"].events[0][0] * 50))
+        assert np.abs(logs["native"].actuators[k + 2:, 0]).max() == 0.0
+    _, kinematic = _run(name, "native")
+    assert np.abs(logs["native"].eta[:1000] - kinematic.eta[:1000]).max() > 0.01  # the dynamics changed the run
+
+
+def test_scenario_dynamics_are_checked(tmp_path):
+    with pytest.raises(S.ScenarioError, match=r"dynamics.model: unknown value 'slow'"):
+        S.load(_with_dynamics(tmp_path, "flagship", 'model = "slow"'))
+    with pytest.raises(S.ScenarioError, match=r"dynamics.model: mass_damping needs base.model = \"thrusters\""):
+        S.load(_with_dynamics(tmp_path, "flagship", 'model = "mass_damping"\nmass = 50.0'))
+    with pytest.raises(S.ScenarioError, match=r"dynamics.time_constants: expected 6 numbers"):
+        S.load(_with_dynamics(tmp_path, "flagship", 'model = "first_order_lag"\ntime_constants = [1.0, 2.0]'))
+    with pytest.raises(S.ScenarioError, match=r"dynamics.mass: missing required key"):
+        S.load(_with_dynamics(tmp_path, "thruster_failure", 'model = "mass_damping"'))
