@@ -549,6 +549,27 @@ def _ray_init(ray, workers, address):
     return True
 
 
+def _tune_journal(tune, record):
+    """A Ray Tune callback that records each run as its trial reports (the progress bar, runs.jsonl
+    and so --resume work as on the other engines). A module-level class, so that Tune saving its
+    experiment state pickles it by reference; the record function (it holds the open journal)
+    stays out of the pickled state."""
+    global _TuneJournal
+    if "_TuneJournal" not in globals():
+        class _TuneJournal(tune.Callback):
+            def __init__(self, record):
+                self.record = record
+
+            def on_trial_result(self, iteration, trials, trial, result, **info):
+                self.record(json.loads(result["row"]))
+
+            def __getstate__(self):
+                return {}
+
+        _TuneJournal.__qualname__ = "_TuneJournal"
+    return _TuneJournal(record)
+
+
 def _run_on_ray_tune(sweep, todo, workers, address, record, out: Path):
     """A tuning sweep on Ray: the runs are the trials of a Ray Tune experiment (``Tuner``; its
     results and logs in ``out/tune``), each trial one run ``i`` of the sweep with the parameters
@@ -574,13 +595,12 @@ def _run_on_ray_tune(sweep, todo, workers, address, record, out: Path):
             param_space={"run": tune.grid_search(list(todo))},
             tune_config=tune.TuneConfig(metric="objective", mode="max" if sweep.direction == "maximize" else "min",
                                         max_concurrent_trials=workers),
-            run_config=tune.RunConfig(name="tune", storage_path=str(out.resolve()), verbose=0),
+            run_config=tune.RunConfig(name="tune", storage_path=str(out.resolve()), verbose=0,
+                                      callbacks=[_tune_journal(tune, record)]),
         )
-        results = tuner.fit()
-        for result in results:
+        for result in tuner.fit():
             if result.error is not None:
                 raise SweepError(f"a Ray Tune trial failed: {result.error}")
-            record(json.loads(result.metrics["row"]))
     finally:
         if started:
             ray.shutdown()
