@@ -21,6 +21,15 @@ kinstack_add_test(test_model_errors model_errors.cpp)
 kinstack_add_test(test_solver solver.cpp)
 kinstack_add_test(test_long_run long_run.cpp)
 
+# The C interface from a C99 program (kinstack_c.h must be valid C; nothing may unwind into C).
+enable_language(C)
+add_executable(test_c_api_program c_api_program.c)
+set_target_properties(test_c_api_program PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
+                                                    LINKER_LANGUAGE CXX)
+target_compile_options(test_c_api_program PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(test_c_api_program PRIVATE kinstack::core m)
+add_test(NAME CApi.ProgramInC COMMAND test_c_api_program)
+
 # Counting allocations replaces malloc; the sanitizers replace it too.
 if(NOT KINSTACK_SANITIZE)
   kinstack_add_test(test_no_allocation no_allocation.cpp)

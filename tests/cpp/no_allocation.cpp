@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cstdlib>
 
+#include "kinstack/kinstack_c.h"
 #include "test_helpers.hpp"
 
 extern "C" void* __libc_malloc(std::size_t);
@@ -299,4 +300,58 @@ TEST(NoAllocation, JointLimitHoldingItsBoundary) {
   EXPECT_EQ(limit->holdDirection(), -1.0);
   EXPECT_EQ(ctrl.activations()[0], -1.0);
   EXPECT_EQ(zeta[1], 0.0);  // held: J zeta = 0 at the limit's priority
+}
+
+TEST(NoAllocation, CInterfaceUpdateIsTheControllersAndAllocatesNothing) {
+  const double dh[3 * 4] = {0, 0, 0.4, 0, 0, 0, 0.4, 0, 0, 0, 0.4, 0};
+  const double limits[3 * 2] = {-3.0, 3.0, -0.6, 0.6, -2.5, 2.5};
+  const double goal[3] = {0.2, 0.75, 0.0};
+  char err[256];
+  kinstack_model* model = kinstack_model_from_dh(3, dh, "planar", nullptr, limits, err, sizeof err);
+  ASSERT_NE(model, nullptr) << err;
+  kinstack_task* tasks[2] = {kinstack_task_joint_limit(1, 0.1, 0.2, 0.5), kinstack_task_position(goal, 2.0)};
+  kinstack_controller* c_ctrl = kinstack_controller_create(model, tasks, 2, 0.01, 0.3, err, sizeof err);
+  ASSERT_NE(c_ctrl, nullptr) << err;
+  // The same controller through the C++ API.
+  Eigen::MatrixXd D(3, 4), L(3, 2);
+  D << 0, 0, 0.4, 0, 0, 0, 0.4, 0, 0, 0, 0.4, 0;
+  L << -3.0, 3.0, -0.6, 0.6, -2.5, 2.5;
+  auto cpp_model = std::make_shared<const RobotModel>(
+      RobotModel::fromDh(D, baseAxesFromPreset("planar"), Eigen::Isometry3d::Identity(), L));
+  ControllerOptions options;
+  options.damping = 0.01;
+  options.max_velocity = Eigen::VectorXd::Constant(1, 0.3);
+  options.saturation = Saturation::Priority;
+  TaskPriority ctrl(cpp_model,
+                    {std::make_shared<tasks::JointLimit>(1, 0.1, 0.2, std::nullopt, std::nullopt, 0.5),
+                     std::make_shared<tasks::Position>(Eigen::Vector3d(goal[0], goal[1], goal[2]), 2.0)},
+                    options);
+  std::mt19937 gen(3);
+  std::vector<test::State> states;
+  for (int i = 0; i < 100; ++i) states.push_back(test::randomState(*cpp_model, gen));
+  std::vector<double> zeta(static_cast<std::size_t>(kinstack_model_dof(model)));
+  double worst = 0.0;
+  int saturated = 0;
+  for (const auto& s : states) {
+    const kinstack_status st = kinstack_controller_update(c_ctrl, s.eta.data(), s.q.data(), zeta.data());
+    ASSERT_GE(st, 0);
+    saturated += st == KINSTACK_SATURATED || st == KINSTACK_RANK_DEFICIENT_AND_SATURATED;
+    const Eigen::VectorXd& z = ctrl.update(s.eta, s.q);
+    for (Eigen::Index k = 0; k < z.size(); ++k) worst = std::max(worst, std::abs(z[k] - zeta[static_cast<std::size_t>(k)]));
+  }
+  EXPECT_EQ(worst, 0.0);  // the same code, the same bits
+  EXPECT_GT(saturated, 0);  // the bound (priority saturation) was exercised
+  double sink = 0;
+  const long n = test::countAllocations([&] {
+    for (int k = 0; k < 2000; ++k) {
+      const auto& s = states[static_cast<std::size_t>(k % 100)];
+      sink += kinstack_controller_update(c_ctrl, s.eta.data(), s.q.data(), zeta.data()) + zeta[0];
+    }
+  });
+  EXPECT_EQ(n, 0);
+  EXPECT_TRUE(std::isfinite(sink));
+  kinstack_controller_destroy(c_ctrl);
+  kinstack_task_destroy(tasks[0]);
+  kinstack_task_destroy(tasks[1]);
+  kinstack_model_destroy(model);
 }

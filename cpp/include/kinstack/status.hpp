@@ -10,7 +10,8 @@ enum class Status : int {
   /// Some active task was rank deficient (singular) after projection: it was
   /// met only in the least-squares sense.
   RankDeficient = 1,
-  /// zeta exceeded max_velocity and was scaled down uniformly.
+  /// zeta exceeded max_velocity and was saturated (scaled down uniformly, or by priority:
+  /// see Saturation).
   Saturated = 2,
   /// Both of the above.
   RankDeficientAndSaturated = 3,
