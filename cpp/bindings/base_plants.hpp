@@ -346,8 +346,7 @@ class ThrusterPlant final : public BasePlant {
     matvecInto(B_, masked_, tau);
   }
   void twist(const Eigen::VectorXd& u, const Vector6d&, Eigen::Vector3d& v, Eigen::Vector3d& w) override {
-    masked_ = u.cwiseProduct(healthy_);
-    matvecInto(B_, masked_, nu_);
+    generalizedForce(u, nu_);
     nu_.array() /= damping_.array();
     v.setZero();
     w.setZero();

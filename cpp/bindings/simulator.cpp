@@ -85,7 +85,7 @@ T* seriesData(const py::dict& arrays, const char* name, py::ssize_t steps, py::s
     throw ShapeError(std::string("ClosedLoop: the series '") + name + "' has shape " + shapeString(a) +
                      ", expected (" + std::to_string(steps) + (cols < 0 ? "" : ", " + std::to_string(cols)) + ")");
   }
-  if (!a.writeable() || !(a.flags() & py::array::c_style) || !py::isinstance<py::array_t<T, py::array::c_style>>(obj)) {
+  if (!a.writeable() || !(a.flags() & py::array::c_style)) {
     throw InvalidArgument(std::string("ClosedLoop: the series '") + name + "' must be writeable and C-contiguous");
   }
   return static_cast<T*>(a.mutable_data());
