@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <unordered_set>
 
 #include "kinstack/checks.hpp"
 #include "kinstack/errors.hpp"
@@ -14,6 +16,9 @@ constexpr double kMaxOffset = 1e6;  // [m]
 
 void checkIsometry(const char* what, const Eigen::Isometry3d& T) {
   checks::finite(what, T.matrix());
+  if (T.matrix().row(3) != Eigen::RowVector4d(0.0, 0.0, 0.0, 1.0)) {
+    throw InvalidArgument(std::string(what) + ": the last row of a homogeneous transform must be [0, 0, 0, 1]");
+  }
   if (T.translation().cwiseAbs().maxCoeff() > kMaxOffset) {
     throw ModelError(std::string(what) + ": an offset of " + std::to_string(T.translation().cwiseAbs().maxCoeff()) +
                      " m is beyond the 1e6 m a robot model may have");
@@ -95,6 +100,7 @@ RobotModel::RobotModel(std::vector<BaseAxis> base_axes, const Eigen::Isometry3d&
     throw ModelError("the frame list must start with the body frame, hold the root link '" + root_link_ +
                      "' on the body and end with the tip '" + tip_link_ + "'");
   }
+  std::unordered_set<std::string> frame_names;  // a hash set: a 300,000-link chain loads in linear time
   for (std::size_t k = 0; k < frames_.size(); ++k) {
     const FrameModel& f = frames_[k];
     if (f.parent_joint < -1 || f.parent_joint > last) {
@@ -102,9 +108,7 @@ RobotModel::RobotModel(std::vector<BaseAxis> base_axes, const Eigen::Isometry3d&
                        ", but the chain has " + std::to_string(joints_.size()) + " joints");
     }
     checkIsometry(("pose of frame '" + f.name + "'").c_str(), f.T_parent_frame);
-    for (std::size_t i = 0; i < k; ++i) {
-      if (frames_[i].name == f.name) throw ModelError("two frames are called '" + f.name + "'");
-    }
+    if (!frame_names.insert(f.name).second) throw ModelError("two frames are called '" + f.name + "'");
   }
   std::vector<Eigen::Matrix3d> M_joint;
   Eigen::Matrix3d M_prev = Eigen::Matrix3d::Identity();

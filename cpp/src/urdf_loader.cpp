@@ -103,34 +103,17 @@ void addChildren(const urdf::LinkConstSharedPtr& root, KDL::Tree& tree) {
   }
 }
 
-// Checked before urdfdom builds its link tree: a URDF's joints must form a tree. A joint whose
-// parent is its child, a link with two parents or a cycle gets a ModelError naming them.
-void checkTree(const std::string& xml, const std::string& source) {
-  // A light scan of the joints' <parent link=".."/> and <child link=".."/>, in document order.
+// A URDF's joints must form a tree: a joint whose parent is its child, a link with two parents
+// or a cycle gets a ModelError naming them. Checked on urdfdom's parsed joints, not on the text,
+// so that spacing, entities (`&#108;1`) or comments cannot hide an edge; urdfdom itself accepts a
+// cycle that leaves a root, and the chain builder would then walk it forever.
+void checkTree(const urdf::ModelInterface& model, const std::string& source) {
   struct Edge {
     std::string joint, parent, child;
   };
   std::vector<Edge> edges;
-  auto attribute = [&](std::size_t from, std::size_t to, const std::string& name) -> std::string {
-    const std::size_t at = xml.find(name + "=", from);
-    if (at == std::string::npos || at > to) return std::string();
-    const std::size_t q = at + name.size() + 1;
-    if (q >= xml.size() || (xml[q] != '"' && xml[q] != '\'')) return std::string();
-    const std::size_t end = xml.find(xml[q], q + 1);
-    return end == std::string::npos ? std::string() : xml.substr(q + 1, end - q - 1);
-  };
-  for (std::size_t pos = xml.find("<joint"); pos != std::string::npos; pos = xml.find("<joint", pos + 6)) {
-    const char next = pos + 6 < xml.size() ? xml[pos + 6] : '\0';
-    if (next != ' ' && next != '\t' && next != '\n' && next != '\r' && next != '>') continue;
-    const std::size_t end = xml.find("</joint>", pos);
-    if (end == std::string::npos) break;  // urdfdom reports the malformed XML
-    const std::size_t head = xml.find('>', pos);
-    Edge e{attribute(pos, head, "name"), "", ""};
-    const std::size_t p = xml.find("<parent", pos), c = xml.find("<child", pos);
-    if (p < end) e.parent = attribute(p, xml.find('>', p), "link");
-    if (c < end) e.child = attribute(c, xml.find('>', c), "link");
-    if (!e.parent.empty() && !e.child.empty()) edges.push_back(e);
-    pos = end;
+  for (const auto& kv : model.joints_) {
+    if (kv.second) edges.push_back({kv.first, kv.second->parent_link_name, kv.second->child_link_name});
   }
   std::map<std::string, const Edge*> parent_of;
   for (const Edge& e : edges) {
@@ -174,6 +157,36 @@ void checkTree(const std::string& xml, const std::string& source) {
 constexpr int kMaxXmlDepth = 100;
 // A URDF larger than this is refused (the shipped robots are a few kB).
 constexpr std::size_t kMaxUrdfBytes = std::size_t(64) << 20;
+// More links than this are refused before parsing: urdfdom links a chain's links by shared_ptr
+// and frees them recursively, one stack frame per link, so a chain of 200,000 links overflows an
+// 8 MB stack (SIGSEGV) when a parse fails. Real robots have a few hundred links.
+constexpr std::size_t kMaxUrdfLinks = 30000;
+
+// Every `<link` in the text: at least the number of link elements (a link element's tag can be
+// spelled no other way; comments and longer names only add to the count).
+void checkLinkCount(const std::string& xml, const std::string& source) {
+  std::size_t count = 0;
+  for (std::size_t at = xml.find("<link"); at != std::string::npos; at = xml.find("<link", at + 5)) {
+    if (++count > kMaxUrdfLinks) {
+      throw ModelError("URDF " + source + " has more than " + std::to_string(kMaxUrdfLinks) +
+                       " links; real robots have a few hundred");
+    }
+  }
+}
+
+// Frees urdfdom's model without recursion: a link holds its children by shared_ptr, so freeing a
+// long chain from its root would recurse once per link.
+struct FlatRelease {
+  urdf::ModelInterfaceSharedPtr model;
+  ~FlatRelease() {
+    if (!model) return;
+    for (auto& kv : model->links_) {
+      if (!kv.second) continue;
+      kv.second->child_links.clear();
+      kv.second->child_joints.clear();
+    }
+  }
+};
 
 void checkXmlDepth(const std::string& xml, const std::string& source) {
   int depth = 0;
@@ -190,7 +203,10 @@ void checkXmlDepth(const std::string& xml, const std::string& source) {
     } else if (xml.compare(i, 2, "<?") == 0 || xml.compare(i, 2, "<!") == 0) {
       skipTo(">");
     } else if (xml.compare(i, 2, "</") == 0) {
-      --depth;
+      // Never below zero: stray closing tags must not pay for deeper nesting later (the parser
+      // pops at most one level per closing tag, and none at the top), so the count stays at or
+      // above the parser's true depth for any byte sequence.
+      if (depth > 0) --depth;
       skipTo(">");
     } else {
       // An opening tag: up to its '>' outside quotes; "/>" closes it at once.
@@ -247,8 +263,10 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string&
                      std::to_string(kMaxUrdfBytes) + " accepted");
   }
   checkXmlDepth(xml, source);
-  checkTree(xml, source);
+  checkLinkCount(xml, source);
   const auto urdf_model = parseCapturing(xml, source);
+  const FlatRelease release{urdf_model};
+  checkTree(*urdf_model, source);
   for (const auto& [name, j] : urdf_model->joints_) {  // before KDL normalises a zero axis into NaN
     const urdf::Vector3& p = j->parent_to_joint_origin_transform.position;
     for (const double v : {p.x, p.y, p.z}) {

@@ -35,7 +35,7 @@ def in_child(code: str, timeout: float = 60.0) -> str:
     return proc.stdout
 
 
-def load_error(xml: str, tip: str = "c") -> str:
+def load_error(xml: str, tip: str = "c", timeout: float = 60.0) -> str:
     out = in_child(
         f"""
         import kinstack
@@ -44,7 +44,8 @@ def load_error(xml: str, tip: str = "c") -> str:
             print("LOADED")
         except kinstack.ModelError as e:
             print("ModelError:", e)
-        """
+        """,
+        timeout=timeout,
     )
     return out.strip()
 
@@ -65,6 +66,76 @@ def test_a_cycle_without_second_parents_is_named():
     xml = urdf("rzxy", [("j1", "revolute", "r", "z"), ("j2", "revolute", "x", "y"), ("j3", "revolute", "y", "x")])
     out = load_error(xml, tip="z")
     assert "the joints form a cycle through the links" in out and "'x'" in out and "'y'" in out
+
+
+@pytest.mark.parametrize("xml, tip, expect", [
+    # A self-loop hidden from a text scan by spaces around '=' ...
+    ('<robot name="r"><link name="l0"/><link name="l1"/>'
+     '<joint name="j0" type="revolute"><parent link="l0"/><child link="l1"/><axis xyz="0 0 1"/>'
+     '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+     '<joint name="loop" type="revolute"><parent link = "l1"/><child link="l1"/><axis xyz="0 0 1"/>'
+     '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>', "l1", "joint 'loop' connects link 'l1' to itself"),
+    # ... or by a character entity (&#108; is 'l'),
+    ('<robot name="r"><link name="l0"/><link name="l1"/>'
+     '<joint name="j0" type="revolute"><parent link="l0"/><child link="l1"/><axis xyz="0 0 1"/>'
+     '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+     '<joint name="loop" type="revolute"><parent link="&#108;1"/><child link="l1"/><axis xyz="0 0 1"/>'
+     '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>', "l1", "joint 'loop' connects link 'l1' to itself"),
+    # and a 3-link cycle beside a tree, its edges spaced and written with entities.
+    ('<robot name="r"><link name="r0"/><link name="t"/><link name="a"/><link name="b"/><link name="c"/>'
+     '<joint name="j0" type="revolute"><parent link="r0"/><child link="t"/><axis xyz="0 0 1"/>'
+     '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+     '<joint name="ab" type="fixed"><parent link = "a"/><child link="b"/></joint>'
+     '<joint name="bc" type="fixed"><parent\tlink="&#98;"/><child link="c"/></joint>'
+     '<joint name="ca" type="fixed"><parent link="c"/><child link = "&#97;"/></joint></robot>', "t",
+     "the joints form a cycle through the links"),
+])
+def test_loops_hidden_from_a_text_scan_are_found_on_the_parsed_model(xml, tip, expect):
+    # These used to hang with memory growing without bound: checked now on urdfdom's joints.
+    out = load_error(xml, tip, timeout=30)
+    assert out.startswith("ModelError:") and expect in out, out
+
+
+@pytest.mark.parametrize("prefix", ["</q>" * 40000, "</q>" * 40000 + "<!-- -->", "</robot>" * 1000 + "<x/>" * 10])
+def test_stray_closing_tags_cannot_pay_for_deep_nesting(prefix):
+    # Stray closing tags used to push the counted depth negative, so that 40,000 levels of real
+    # nesting passed the check and crashed the XML parser (SIGSEGV).
+    xml = prefix + '<robot name="r"><link name="a"/>' + "<a>" * 40000 + "</a>" * 40000 + "</robot>"
+    out = load_error(xml, tip="a")
+    assert "XML nested more than 100 elements deep" in out or "could not be parsed" in out, out
+
+
+CHAIN = """
+import kinstack, sys
+n = int(sys.argv[1])
+xml = ['<robot name="r">'] + [f'<link name="l{i}"/>' for i in range(n + 1)]
+xml += [f'<joint name="f{i}" type="fixed"><parent link="l{i}"/><child link="l{i + 1}"/></joint>' for i in range(n - 1)]
+xml += [f'<joint name="q" type="revolute"><parent link="l{n - 1}"/><child link="l{n}"/><axis xyz="0 0 1"/>'
+        '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>']
+xml += ['<link name="stray"/>'] if sys.argv[2] == "two_roots" else []
+try:
+    r = kinstack.Robot.from_urdf_string("".join(xml) + "</robot>", f"l{n}")
+    print(r.n_joints, len(r.frame_names))
+except kinstack.ModelError as e:
+    print("ModelError:", e)
+"""
+
+
+def chain(n: int, variant: str = "") -> str:
+    proc = subprocess.run([sys.executable, "-c", CHAIN, str(n), variant or "-"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, f"child died with {proc.returncode}: {proc.stderr[-2000:]}"
+    return proc.stdout.strip()
+
+
+def test_a_long_chain_loads_in_linear_time_and_too_many_links_are_refused():
+    # The frame-name check compared every pair (40,000 links took 8.6 s; 300,000 did not finish in
+    # 900 s): a hash set now. Bounded by the child's timeout, not timed.
+    assert chain(29_000) == "1 29001"
+    # urdfdom frees a chain recursively, one stack frame per link: 200,000 links overflowed the
+    # stack (SIGSEGV) when a parse failed (two roots here) and when the model was released.
+    for n, variant in ((300_000, ""), (200_000, "two_roots")):
+        assert "has more than 30000 links; real robots have a few hundred" in chain(n, variant)
+    assert "ModelError:" in chain(20_000, "two_roots")  # below the bound, a failed parse frees its chain safely
 
 
 @pytest.mark.parametrize("n", [7000, 20000])
