@@ -138,6 +138,9 @@ tasks::FrameRef frameRef(const py::object& frame, const char* what, const tasks:
 Eigen::Vector3d vector3(const py::object& obj, const char* what);
 Eigen::VectorXd vectorX(const py::object& obj, const char* what, Eigen::Index expected);
 Eigen::MatrixXd matrixX(const py::object& obj, const char* what, Eigen::Index rows, Eigen::Index cols);
+/// Throws InvalidArgument when `src` holds complex numbers (a complex scalar, array or list),
+/// which numpy's conversion to float64 would truncate to their real part.
+void rejectComplex(py::handle src, const char* what);
 
 }  // namespace bindings
 }  // namespace kinstack
@@ -169,6 +172,7 @@ struct type_caster<kinstack::bindings::InArray> {
       return true;
     }
     if (!convert || src.is_none()) return false;  // None is no array of numbers (numpy would make it NaN)
+    kinstack::bindings::rejectComplex(src, "array argument");
     Array converted = Array::ensure(src);
     if (!converted) {
       PyErr_Clear();

@@ -186,6 +186,28 @@ static void controllerTakesPartInGc(PyHeapTypeObject* heap_type) {
   type->tp_clear = [](PyObject*) -> int { return 0; };
 }
 
+// A scheduler keeps its controller's Python object alive (keep_alive: a strong reference in
+// pybind11's patient list). It reports that reference to the garbage collector, so that a cycle
+// through it (a custom task that refers to the scheduler) is collected: task -> scheduler ->
+// controller -> the task's life support -> task.
+static void schedulerTakesPartInGc(PyHeapTypeObject* heap_type) {
+  auto* type = &heap_type->ht_type;
+  type->tp_flags |= Py_TPFLAGS_HAVE_GC;
+  type->tp_traverse = [](PyObject* self, visitproc visit, void* arg) -> int {
+    Py_VISIT(Py_TYPE(self));
+    int status = 0;
+    py::detail::with_internals([&](py::detail::internals& internals) {
+      const auto found = internals.patients.find(self);
+      if (found == internals.patients.end()) return;
+      for (PyObject* patient : found->second) {
+        if (patient != nullptr && (status = visit(patient, arg)) != 0) return;
+      }
+    });
+    return status;
+  };
+  type->tp_clear = [](PyObject*) -> int { return 0; };  // as the controller's
+}
+
 void bindController(py::module_& m) {
 
   m.def("solve", &solveStack, py::arg("tasks"), py::arg("damping") = 0.0, py::arg("tolerance") = 1e-6, R"doc(
@@ -341,6 +363,9 @@ Returns:
       .def(
           "report",
           [](const TaskPriority& c) {
+            if (!c.hasUpdated()) {
+              throw InvalidArgument("report(): no update has run yet (or since reset()); call update(eta, q) first");
+            }
             std::vector<LevelReportView> out;
             for (std::size_t i = 0; i < c.report().size(); ++i) {
               out.push_back({c.tasks()[i]->name(), c.report()[i], levelMethodName(c.report()[i].method)});
@@ -352,7 +377,8 @@ The conflict report of the last update: one :class:`kinstack.LevelReport` per ta
 order, saying what each level asked for (``requested = a xdot``), what it got (``achieved = J
 zeta``, with the recursion's command before the uniform velocity scaling), the residual norm, the
 rank and smallest kept singular value of ``J P`` and the solver path. A level whose residual is
-large while ``rank < rows`` lost to the levels above it.
+large while ``rank < rows`` lost to the levels above it. Raises InvalidArgumentError before the
+first update (there is no cycle to report).
 )doc")
       .def_property_readonly("velocity_scale", &TaskPriority::velocityScale,
                              "Uniform scale (<= 1) applied by max_velocity in the last update.")
@@ -425,7 +451,7 @@ it must.
     py::setattr(cls, "update", py::reinterpret_steal<py::object>(descr));
   }
 
-  py::classh<MultiRateScheduler>(m, "MultiRateScheduler", R"doc(
+  py::classh<MultiRateScheduler>(m, "MultiRateScheduler", py::custom_type_setup(&schedulerTakesPartInGc), R"doc(
 Multi-rate control (lecture 4, section 3.2): call :meth:`step` at ``arm_rate`` [Hz] with the state
 measured at that rate. Every ``arm_rate / full_rate``-th call (the first included) runs the full
 update (base and arm); the others run :meth:`TaskPriority.update_arm_only`. The returned command

@@ -73,7 +73,28 @@ MatrixMap matrixView(const Array& a, const char* what, Eigen::Index rows, Eigen:
   return MatrixMap(a.data(), a.shape(0), a.shape(1));
 }
 
+void rejectComplex(py::handle src, const char* what) {
+  // numpy would cast a complex value to float64 by dropping its imaginary part (a warning at most).
+  bool complex = PyComplex_Check(src.ptr());
+  const auto& api = py::detail::npy_api::get();
+  if (!complex && api.PyArray_Check_(src.ptr())) {
+    complex = py::detail::array_descriptor_proxy(py::detail::array_proxy(src.ptr())->descr)->kind == 'c';
+  } else if (!complex && (PyList_Check(src.ptr()) || PyTuple_Check(src.ptr()))) {
+    const py::object inferred = py::reinterpret_steal<py::object>(api.PyArray_FromAny_(src.ptr(), nullptr, 0, 0, 0, nullptr));
+    if (!inferred) {
+      PyErr_Clear();
+      return;  // not an array of numbers: the conversion says so
+    }
+    complex = py::detail::array_descriptor_proxy(py::detail::array_proxy(inferred.ptr())->descr)->kind == 'c';
+  }
+  if (complex) {
+    throw InvalidArgument(std::string(what) + ": expected real numbers, received complex values (pass .real explicitly "
+                          "if the imaginary part is meant to be dropped)");
+  }
+}
+
 Array asArray(const py::object& obj, const char* what) {
+  rejectComplex(obj, what);
   Array a = Array::ensure(obj);
   if (!a) {
     PyErr_Clear();
@@ -201,6 +222,56 @@ void registerErrors(py::module_& m) {
 }  // namespace bindings
 }  // namespace kinstack
 
+namespace {
+namespace py = pybind11;
+
+// `Cls.__new__(Cls)` without `__init__` would make an instance whose C++ object does not exist,
+// and any method called on it would read or write memory it does not own. So `__new__` of every
+// class bound here refuses to run for the bound class itself (TypeError); construction (`Cls(...)`
+// goes through the type's tp_new slot, not through the `__new__` attribute) and Python
+// subclasses (custom tasks, built by pybind11's own tp_new) are unchanged.
+PyObject* refuseBareNew(PyObject*, PyObject* args, PyObject* kwargs) {
+  if (PyTuple_GET_SIZE(args) < 1 || !PyType_Check(PyTuple_GET_ITEM(args, 0))) {
+    PyErr_SetString(PyExc_TypeError, "__new__(cls, ...): cls must be a class");
+    return nullptr;
+  }
+  auto* cls = reinterpret_cast<PyTypeObject*>(PyTuple_GET_ITEM(args, 0));
+  const py::detail::type_info* info = py::detail::get_type_info(cls);
+  if (info == nullptr || info->type == cls) {
+    PyErr_Format(PyExc_TypeError,
+                 "%s.__new__() alone makes an object without its C++ state; create it with %s(...) instead "
+                 "(copying and pickling are not supported either)",
+                 cls->tp_name, cls->tp_name);
+    return nullptr;
+  }
+  const py::object rest = py::reinterpret_steal<py::object>(PyTuple_GetSlice(args, 1, PyTuple_GET_SIZE(args)));
+  return py::detail::pybind11_object_new(cls, rest.ptr(), kwargs);
+}
+
+PyMethodDef refuse_bare_new_def = {"__new__", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&refuseBareNew)),
+                                   METH_VARARGS | METH_KEYWORDS,
+                                   "Refused: create the object by calling its class (see the class's docstring)."};
+
+// Installs refuseBareNew as `__new__` of every class bound in `m` and its submodules. Written into
+// the type's dict directly (not setattr, which would also reroute the tp_new slot through it).
+void guardBareNew(const py::module_& m, const py::object& function) {
+  for (const auto& item : py::reinterpret_borrow<py::dict>(m.attr("__dict__"))) {
+    const py::handle value = item.second;
+    if (py::isinstance<py::module_>(value)) {
+      guardBareNew(py::reinterpret_borrow<py::module_>(value), function);
+      continue;
+    }
+    if (!PyType_Check(value.ptr()) || py::hasattr(value, "__members__")) continue;  // not a class, or an enum
+    auto* type = reinterpret_cast<PyTypeObject*>(value.ptr());
+    const py::detail::type_info* info = py::detail::get_type_info(type);
+    if (info == nullptr || info->type != type) continue;
+    if (PyDict_SetItemString(type->tp_dict, "__new__", function.ptr()) != 0) throw py::error_already_set();
+    PyType_Modified(type);
+  }
+}
+
+}  // namespace
+
 PYBIND11_MODULE(_core, m) {
   m.doc() = "kinstack native core: robot models, kinematics and the task-priority solver.";
   m.attr("__version__") = KINSTACK_VERSION;
@@ -210,4 +281,5 @@ PYBIND11_MODULE(_core, m) {
   kinstack::bindings::bindTasks(m);
   kinstack::bindings::bindController(m);
   kinstack::bindings::bindSimulator(m);
+  guardBareNew(m, py::reinterpret_steal<py::object>(PyCFunction_NewEx(&refuse_bare_new_def, nullptr, nullptr)));
 }

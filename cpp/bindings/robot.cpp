@@ -1,4 +1,5 @@
 // Python binding of kinstack::Robot (model + kinematics workspace).
+#include <cstdio>
 #include <limits>
 
 #include "bindings.hpp"
@@ -22,6 +23,7 @@ namespace {
 Eigen::Isometry3d mountArgument(const py::object& mount) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   if (mount.is_none()) return T;
+  rejectComplex(mount, "mount");
   const Array mount_array = Array::ensure(mount);
   if (!mount_array) throw InvalidArgument("mount: expected a 4x4 array of numbers");
   const MatrixMap M = matrixView(mount_array, "mount", 4, 4);
@@ -113,6 +115,7 @@ Raises:
             const Eigen::Isometry3d T = mountArgument(mount);
             Eigen::MatrixXd L;
             if (!limits.is_none()) {
+              rejectComplex(limits, "limits");
               const Array limits_array = Array::ensure(limits);
               if (!limits_array) throw InvalidArgument("limits: expected an (n, 2) array of numbers");
               L = matrixView(limits_array, "limits", D.rows(), 2);
@@ -256,8 +259,15 @@ Returns:
           [](const Robot& r, const InArray& eta, const InArray& q, const InArray& zeta, double dt) {
             const StateView st = stateView(r.model(), eta, q);
             const VectorMap z = vectorView(zeta, "zeta", r.model().dof());
+            char dt_text[32];
+            std::snprintf(dt_text, sizeof dt_text, "%.6g", dt);
+            if (!std::isfinite(dt)) throw InvalidArgument(std::string("integrate: dt must be finite, received ") + dt_text);
             Eigen::VectorXd eta_out(6), q_out(r.model().nJoints());
             integrate(r.model(), st.eta, st.q, z, dt, eta_out, q_out);
+            if (!eta_out.allFinite() || !q_out.allFinite()) {
+              throw NonFiniteError(std::string("integrate: the state after dt = ") + dt_text +
+                                   " s is not finite (the displacement zeta * dt overflows); use a smaller dt");
+            }
             return py::make_tuple(vectorResult(eta_out, OutArray{py::none()}), vectorResult(q_out, OutArray{py::none()}));
           },
           py::arg("eta"), py::arg("q"), py::arg("zeta"), py::arg("dt"), R"doc(

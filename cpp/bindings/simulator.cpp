@@ -70,9 +70,12 @@ void integratePose(Vector6d& eta, const Eigen::Vector3d& v, const Eigen::Vector3
   eta.tail<3>() = rpyNear(matmul(R, E), eta[5]);
 }
 
-/// A writeable C-contiguous numpy array of the expected dtype and shape (steps, cols...).
+/// A writeable C-contiguous numpy array of the expected dtype and shape (steps, cols...). The
+/// array itself goes into `held`, so that its memory outlives the loop even when the dict's entry
+/// is replaced or deleted afterwards (the dict alone would not keep it).
 template <typename T>
-T* seriesData(const py::dict& arrays, const char* name, py::ssize_t steps, py::ssize_t cols) {
+T* seriesData(const py::dict& arrays, const char* name, py::ssize_t steps, py::ssize_t cols,
+              std::vector<py::array>& held) {
   if (!arrays.contains(name)) throw InvalidArgument(std::string("ClosedLoop: the series '") + name + "' is missing");
   py::object obj = arrays[name];
   if (!py::isinstance<py::array_t<T>>(obj)) {
@@ -88,6 +91,7 @@ T* seriesData(const py::dict& arrays, const char* name, py::ssize_t steps, py::s
   if (!a.writeable() || !(a.flags() & py::array::c_style)) {
     throw InvalidArgument(std::string("ClosedLoop: the series '") + name + "' must be writeable and C-contiguous");
   }
+  held.push_back(a);
   return static_cast<T*>(a.mutable_data());
 }
 
@@ -154,24 +158,23 @@ class ClosedLoop {
       }
     }
     const py::ssize_t nt = nt_, nj = nj_;
-    t_ = seriesData<double>(arrays, "t", steps, -1);
-    eta_s_ = seriesData<double>(arrays, "eta", steps, 6);
-    q_s_ = seriesData<double>(arrays, "q", steps, nj);
-    zeta_s_ = seriesData<double>(arrays, "zeta", steps, dof_);
-    errors_s_ = seriesData<double>(arrays, "task_errors", steps, nt);
-    act_s_ = seriesData<double>(arrays, "activations", steps, nt);
-    tip_s_ = seriesData<double>(arrays, "tip", steps, 3);
-    clear_s_ = seriesData<double>(arrays, "clearances", steps, static_cast<py::ssize_t>(obstacles_.size()));
-    limit_s_ = seriesData<double>(arrays, "limit_margins", steps, nj);
-    goal_err_s_ = seriesData<double>(arrays, "goal_error", steps, -1);
-    goal_idx_s_ = seriesData<std::int64_t>(arrays, "goal_index", steps, -1);
-    ranks_s_ = seriesData<std::int64_t>(arrays, "task_ranks", steps, nt);
-    resid_s_ = seriesData<double>(arrays, "task_residuals", steps, nt);
-    minsv_s_ = seriesData<double>(arrays, "task_min_singular_values", steps, nt);
-    defic_s_ = seriesData<bool>(arrays, "task_deficient", steps, nt);
-    margins_s_ = seriesData<double>(arrays, "task_margins", steps, nt);
-    values_s_ = seriesData<double>(arrays, "task_values", steps, nt);
-    arrays_ = arrays;  // keeps the arrays alive as long as the loop
+    t_ = seriesData<double>(arrays, "t", steps, -1, held_);
+    eta_s_ = seriesData<double>(arrays, "eta", steps, 6, held_);
+    q_s_ = seriesData<double>(arrays, "q", steps, nj, held_);
+    zeta_s_ = seriesData<double>(arrays, "zeta", steps, dof_, held_);
+    errors_s_ = seriesData<double>(arrays, "task_errors", steps, nt, held_);
+    act_s_ = seriesData<double>(arrays, "activations", steps, nt, held_);
+    tip_s_ = seriesData<double>(arrays, "tip", steps, 3, held_);
+    clear_s_ = seriesData<double>(arrays, "clearances", steps, static_cast<py::ssize_t>(obstacles_.size()), held_);
+    limit_s_ = seriesData<double>(arrays, "limit_margins", steps, nj, held_);
+    goal_err_s_ = seriesData<double>(arrays, "goal_error", steps, -1, held_);
+    goal_idx_s_ = seriesData<std::int64_t>(arrays, "goal_index", steps, -1, held_);
+    ranks_s_ = seriesData<std::int64_t>(arrays, "task_ranks", steps, nt, held_);
+    resid_s_ = seriesData<double>(arrays, "task_residuals", steps, nt, held_);
+    minsv_s_ = seriesData<double>(arrays, "task_min_singular_values", steps, nt, held_);
+    defic_s_ = seriesData<bool>(arrays, "task_deficient", steps, nt, held_);
+    margins_s_ = seriesData<double>(arrays, "task_margins", steps, nt, held_);
+    values_s_ = seriesData<double>(arrays, "task_values", steps, nt, held_);
     zeta_.resize(dof_);
     qdot_.resize(nj_);
     margin_.resize(nj_);
@@ -188,7 +191,8 @@ class ClosedLoop {
       throw InvalidArgument("ClosedLoop.run: the base model has " + std::to_string(plant.nBase()) + " axes, the robot " +
                             std::to_string(nb_));
     }
-    double* act_s = seriesData<double>(arrays, "actuators", steps_, plant.nActuators());
+    std::vector<py::array> held;  // this call's actuator series, alive for the call
+    double* act_s = seriesData<double>(arrays, "actuators", steps_, plant.nActuators(), held);
     u_.resize(plant.nActuators());
     const double dt = 1.0 / (control_rate_ * substeps_);
     for (py::ssize_t k = k0; k < k1; ++k) {
@@ -315,7 +319,7 @@ class ClosedLoop {
   Eigen::Vector3d v_, w_;
   long long goal_index_ = 0;
   double hold_ = 0.0;
-  py::dict arrays_;
+  std::vector<py::array> held_;  // the series written into, alive as long as the loop
   double *t_, *eta_s_, *q_s_, *zeta_s_, *errors_s_, *act_s_, *tip_s_, *clear_s_, *limit_s_, *goal_err_s_, *resid_s_,
       *minsv_s_, *margins_s_, *values_s_;
   std::int64_t *goal_idx_s_, *ranks_s_;

@@ -145,6 +145,9 @@ kinstack_controller* kinstack_controller_create(const kinstack_model* model, kin
       }
       stack.push_back(tasks[i]->task);
     }
+    if (std::isnan(max_velocity)) {
+      throw kinstack::InvalidArgument("kinstack_controller_create: max_velocity is NaN; give a bound > 0 (or <= 0 for none)");
+    }
     kinstack::ControllerOptions options;
     options.damping = damping;
     if (max_velocity > 0) {

@@ -18,6 +18,10 @@ void checkPoint(const char* kind, const std::string& name, const char* what, con
 
 Shape::Shape(Type type, std::string name, std::optional<tasks::FrameRef> frame, double radius)
     : type_(type), name_(std::move(name)), frame_(std::move(frame)) {
+  if (name_.empty()) {  // "<frame>:<kind>" for a body, "<kind>" for a world shape
+    const char* kind = type == Type::Sphere ? "sphere" : type == Type::Capsule ? "capsule" : "plane";
+    name_ = frame_ ? frame_->label() + ":" + kind : std::string(kind);
+  }
   setRadiusChecked(radius);
 }
 
@@ -30,8 +34,7 @@ void Shape::setRadiusChecked(double radius) {
 }
 
 Sphere::Sphere(double radius, std::optional<tasks::FrameRef> frame, const Eigen::Vector3d& center, std::string name)
-    : Shape(Type::Sphere, name.empty() ? (frame ? frame->label() + ":sphere" : "sphere") : std::move(name), std::move(frame),
-            radius) {
+    : Shape(Type::Sphere, std::move(name), std::move(frame), radius) {
   setCenter(center);
 }
 
@@ -42,8 +45,7 @@ void Sphere::setCenter(const Eigen::Vector3d& center) {
 
 Capsule::Capsule(double radius, const Eigen::Vector3d& a, const Eigen::Vector3d& b, std::optional<tasks::FrameRef> frame,
                  std::string name)
-    : Shape(Type::Capsule, name.empty() ? (frame ? frame->label() + ":capsule" : "capsule") : std::move(name),
-            std::move(frame), radius) {
+    : Shape(Type::Capsule, std::move(name), std::move(frame), radius) {
   setSegment(a, b);
 }
 
@@ -55,7 +57,7 @@ void Capsule::setSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 }
 
 Plane::Plane(const Eigen::Vector3d& normal, double offset, std::string name)
-    : Shape(Type::Plane, name.empty() ? "plane" : std::move(name), std::nullopt, 0.0) {
+    : Shape(Type::Plane, std::move(name), std::nullopt, 0.0) {
   setPlane(normal, offset);
 }
 

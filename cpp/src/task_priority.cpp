@@ -166,6 +166,7 @@ double TaskPriority::goalDistance(int task) const {
 }
 
 void TaskPriority::runCycle(bool arm_only, const Eigen::VectorXd* base_motion) {
+  has_updated_ = true;
   if (!refreshTasks()) {
     zeta_.setZero();
     status_ = Status::InvalidInput;
@@ -477,6 +478,7 @@ void TaskPriority::reset() {
   activations_.setZero();
   scale_ = 1.0;
   status_ = Status::Ok;
+  has_updated_ = false;
 }
 
 void TaskPriority::setDamping(double damping) {

@@ -70,6 +70,15 @@ int main(void) {
   failures += check(kinstack_controller_create(m2, used, 1, 0.0, 0.0, err, sizeof err) == NULL && strlen(err) > 0,
                     "a task already serving a controller is refused, with the reason");
   printf("c_api_program: second controller refused: %s\n", err);
+  kinstack_task* fresh[1] = {kinstack_task_position(goal2, 1.0)};
+  failures += check(kinstack_controller_create(m2, fresh, 1, 0.0, NAN, err, sizeof err) == NULL &&
+                        strstr(err, "max_velocity is NaN") != NULL,
+                    "a NaN max_velocity is refused (it used to give an unbounded controller)");
+  kinstack_task_destroy(fresh[0]);
+  const double skewed_mount[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 5};
+  failures += check(kinstack_model_from_dh(3, dh, "fixed", skewed_mount, NULL, err, sizeof err) == NULL &&
+                        strstr(err, "[0, 0, 0, 1]") != NULL,
+                    "a mount whose last row is not [0, 0, 0, 1] is refused");
   kinstack_model_destroy(m2);
   kinstack_task_destroy(tasks[1]);
   kinstack_controller_destroy(ctrl);

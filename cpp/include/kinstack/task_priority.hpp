@@ -159,6 +159,9 @@ class TaskPriority {
   /// zeta of the last update (zero before the first).
   const Eigen::VectorXd& zeta() const { return zeta_; }
   Status status() const { return status_; }
+  /// Whether an update ran since construction or the last reset() (before one, report() and
+  /// activations() describe no cycle).
+  bool hasUpdated() const { return has_updated_; }
   /// Uniform factor (<= 1) applied by max_velocity, the velocity scale and the
   /// slowdown in the last update.
   double velocityScale() const { return scale_; }
@@ -277,6 +280,7 @@ class TaskPriority {
   int saturated_level_ = -1;
   double saturated_fraction_ = 1.0;
   Status status_ = Status::Ok;
+  bool has_updated_ = false;
 
   double velocity_scale_ = 1.0;
   bool slowdown_enabled_ = false;
