@@ -176,24 +176,52 @@ def test_tasks_below_a_stack_that_uses_every_dof_change_nothing_damped_or_not(rn
     assert checked > 150  # most draws did use every DOF
 
 
-def test_issue_reproducer_arm7_near_singular_pose_damped():
+def level_conditioning(tasks, n, tol=TOL) -> float:
+    """The largest condition number (largest over smallest kept singular value) of the levels'
+    J_i P_(i-1) along the lecture's recursion."""
+    P, worst = np.eye(n), 1.0
+    for J, _, a in tasks:
+        if a == 0:
+            continue
+        Jbar = J @ P
+        s = np.linalg.svd(Jbar, compute_uv=False)
+        kept = s[s > tol]
+        if kept.size:
+            worst = max(worst, kept[0] / kept[-1])
+        P = P - truncated_pinv(Jbar, tol) @ Jbar
+    return worst
+
+
+def test_arm7_near_a_singular_pose_meets_the_lecture_within_its_conditioning():
+    # A pose 1e-4 rad from a singularity: the pose level's J P has condition 1.6e5 and the
+    # undamped command is 7.7e7 rad/s. Two correct implementations of the recursion then differ
+    # by rounding amplified by the conditioning: the forward error of a least-squares solution
+    # grows as eps * kappa^2 (Golub & Van Loan, Matrix Computations, 5.3.8), so the command is
+    # compared to the numpy recursion within 10 eps kappa^2 (5.4e-5 here, measured 1.7e-6 with
+    # OpenBLAS's Haswell, Zen, Sandybridge and Prescott kernels) instead of a fixed 1e-6 that one
+    # CPU's BLAS met and another's did not. What does not depend on rounding is asserted exactly:
+    # the ranks, and strict priority (a third level finds no DOF left and changes nothing).
     robot = load("arm7")
     q = np.array([1.570871, -0.000107, 1.570891, 5.7e-05, -0.000159, 0.000154, 0.000229])
     eta = np.zeros(6)
     goal = robot.ee_pose(eta, q).copy()
     goal[0, 3] += 0.05
+    eps = np.finfo(float).eps
     for damping in (0.0, 1e-3):
-        results = []
-        for extra in (False, True):
-            stack = [kinstack.tasks.Pose(goal, 1.0), kinstack.tasks.JointPosition(0, 0.3, 1.0)]
-            if extra:
-                stack.append(kinstack.tasks.Configuration(np.full(7, 0.4), 1.0))
-            ctrl = kinstack.TaskPriority(robot, stack, damping=damping)
-            results.append(ctrl.update(eta, q).copy())
-            # ... and the command is the lecture's recursion with truncated SVDs.
-            ref = lecture([(t.jacobian, t.desired_velocity, 1.0) for t in stack], robot.dof, damping=damping)
-            assert relative_error(results[-1], ref) < 1e-6
-        assert relative_error(results[1], results[0]) < 1e-9
+        two = [kinstack.tasks.Pose(goal, 1.0), kinstack.tasks.JointPosition(0, 0.3, 1.0)]
+        ctrl = kinstack.TaskPriority(robot, two, damping=damping)
+        zeta = ctrl.update(eta, q).copy()
+        levels = [(t.jacobian, t.desired_velocity, 1.0) for t in two]
+        kappa = level_conditioning(levels, robot.dof)
+        bound = 10 * eps * kappa**2
+        assert 1e5 < kappa and bound < 1e-4  # the pose is ill-conditioned, and the bound still says something
+        assert relative_error(zeta, lecture(levels, robot.dof, damping=damping)) < bound
+        assert [r.rank for r in ctrl.report()] == [6, 1]
+        three = [kinstack.tasks.Pose(goal, 1.0), kinstack.tasks.JointPosition(0, 0.3, 1.0),
+                 kinstack.tasks.Configuration(np.full(7, 0.4), 1.0)]
+        ctrl3 = kinstack.TaskPriority(robot, three, damping=damping)
+        assert relative_error(ctrl3.update(eta, q), zeta) < 1e-9
+        assert [r.rank for r in ctrl3.report()] == [6, 1, 0]
 
 
 def test_strict_priority_on_singular_robot_poses(rng):
