@@ -34,9 +34,13 @@ asan_python() {
   LD_PRELOAD="$RUNTIMES" PYTHONPATH="$STAGE" ASAN_OPTIONS="detect_leaks=0:halt_on_error=1:strict_string_checks=1" "$PY" "$@"
 }
 asan_python -c "import kinstack._core as c, sys; assert c.__file__.startswith(sys.argv[1]), c.__file__" "$STAGE"
-for target in urdf scenario; do
+for target in urdf scenario sweep; do
   CORPUS="$(mktemp -d)"
-  if [[ $target == urdf ]]; then cp urdf/*.urdf tests/fuzz/seeds/*.urdf "$CORPUS/"; else cp scenarios/*.toml tests/fuzz/seeds/*.toml "$CORPUS/"; fi
+  case $target in
+    urdf) cp urdf/*.urdf tests/fuzz/seeds/*.urdf "$CORPUS/" ;;
+    scenario) cp scenarios/*.toml tests/fuzz/seeds/*.toml "$CORPUS/" ;;
+    sweep) cp scenarios/sweeps/*.toml tests/fuzz/seeds/sweep_*.toml "$CORPUS/" ;;
+  esac
   asan_python tests/fuzz/replay.py "tests/fuzz/fuzz_$target.py" "$CORPUS" --runs 2000 --seed 1 2>&1 | grep -v "^INFO: Instrumenting"
   rm -rf "$CORPUS"
 done

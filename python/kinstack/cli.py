@@ -67,7 +67,7 @@ def _run(args: argparse.Namespace) -> int:
     from kinstack import scenario as S
 
     sc = S.load(args.scenario)
-    out = Path(args.out) if args.out else Path("out") / sc.name
+    out = Path(args.out) if args.out else Path("out") / sc.name  # sc.name is a plain file name (scenario loader)
     steps = (args.duration or sc.duration) * sc.control_rate
     progress = args.progress if args.progress is not None else (sys.stderr.isatty() and steps > 1000)
     print(f"running {sc.name}" + (f": {sc.description}" if sc.description else ""))
@@ -129,7 +129,7 @@ def _sweep(args: argparse.Namespace) -> int:
         overrides[key.strip()] = value
     spec = W.load(args.sweep, overrides)
     out = Path(args.out) if args.out else Path("out") / f"sweep_{Path(args.sweep).stem}"
-    runs = args.runs or spec.runs
+    runs = args.runs if args.runs is not None else spec.runs
     print(f"sweep {args.sweep}: {runs} runs of {spec.scenario_path.stem} (seed {spec.seed}), engine {args.engine}")
     s = W.run(spec, out, runs=runs, workers=args.workers, engine=args.engine, address=args.address, resume=args.resume,
               progress=args.progress)
@@ -150,7 +150,7 @@ def _sweep(args: argparse.Namespace) -> int:
 def _view(args: argparse.Namespace) -> int:
     from kinstack import viewer
 
-    viewer.view(args.run, port=args.port, host=args.host)
+    viewer.view(args.run, port=args.port, host=args.host, allow_origins=args.allow_origin or [])
     return 0
 
 
@@ -230,7 +230,9 @@ def build_parser() -> argparse.ArgumentParser:
     vw = sub.add_parser("view", help="replay a run in a 3D viewer in the browser (pip install kinstack[viewer])")
     vw.add_argument("run", help="a run folder (kinstack run --out DIR) or its log.npz")
     vw.add_argument("--port", type=int, default=8080)
-    vw.add_argument("--host", default="127.0.0.1")
+    vw.add_argument("--host", default="127.0.0.1", help="the address to listen on (default: this machine only)")
+    vw.add_argument("--allow-origin", action="append", metavar="URL",
+                    help="a page origin besides the viewer's own that may open its websocket (e.g. a proxy's)")
     vw.set_defaults(func=_view)
     exp_run = sub.add_parser("export", help="write a run as MCAP (Foxglove) or tidy CSV")
     exp_run.add_argument("run", help="a run folder (kinstack run --out DIR) or its log.npz")
@@ -254,7 +256,10 @@ def main(argv: list[str] | None = None) -> int:
         return args.func(args)
     except kinstack.Error as error:
         print(f"kinstack: error: {error}", file=sys.stderr)
-        return 1
+        return 130 if type(error).__name__ == "SweepInterrupted" else 1
+    except KeyboardInterrupt:
+        print("kinstack: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

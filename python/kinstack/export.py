@@ -37,17 +37,134 @@ from kinstack._core import FileError, InvalidArgumentError
 from kinstack.sim import rotation_rpy
 
 
+# The series every run log holds, with their trailing shapes ("n" joints, "b" base axes, "k"
+# tasks): load_run checks them, so that a truncated, foreign or hand-edited log is a FileError
+# naming what is wrong instead of a traceback in the viewer or an export.
+_LOG_SERIES = {"t": (), "eta": (6,), "q": ("n",), "zeta": ("z",), "activations": ("k",), "task_errors": ("k",)}
+_LOG_NAMES = ("joint_names", "base_axes", "task_names")
+_SHAPE_KEYS = {"sphere": ("a", "radius"), "capsule": ("a", "b", "radius"), "plane": ("normal", "offset")}
+
+
+def _bad_log(npz: Path, why: str) -> FileError:
+    return FileError(f"'{npz}' is not a readable kinstack run log: {why} (write one with `kinstack run SCENARIO --out DIR`)")
+
+
+def _check_log(arrays: dict, npz: Path) -> None:
+    for k in (*_LOG_SERIES, *_LOG_NAMES):
+        if k not in arrays:
+            raise _bad_log(npz, f"it has no '{k}' series")
+    for k in _LOG_NAMES:
+        if arrays[k].ndim != 1 or arrays[k].dtype.kind not in "US" and arrays[k].size:
+            raise _bad_log(npz, f"'{k}' is not a list of names")
+    t = arrays["t"]
+    if t.ndim != 1 or t.size == 0 or t.dtype.kind != "f":
+        raise _bad_log(npz, f"'t' must hold at least one time [s], received shape {t.shape}")
+    if not np.isfinite(t).all() or (t.size > 1 and not (np.diff(t) > 0).all()):
+        raise _bad_log(npz, "'t' must be finite and strictly increasing")
+    sizes = {"n": len(arrays["joint_names"]), "z": len(arrays["base_axes"]) + len(arrays["joint_names"]),
+             "k": len(arrays["task_names"])}
+    for k, tail in _LOG_SERIES.items():
+        want = (len(t), *(sizes.get(d, d) for d in tail))
+        a = arrays[k]
+        if a.shape != want or a.dtype.kind not in "fiu":
+            raise _bad_log(npz, f"'{k}' has shape {a.shape} ({a.dtype}), expected {want} numbers")
+    for k in ("task_margins", "tip", "obstacles"):
+        if k in arrays and arrays[k].dtype.kind not in "fiu":
+            raise _bad_log(npz, f"'{k}' holds {arrays[k].dtype}, not numbers")
+    if "task_margins" in arrays and arrays["task_margins"].shape != arrays["activations"].shape:
+        raise _bad_log(npz, f"'task_margins' has shape {arrays['task_margins'].shape}, expected {arrays['activations'].shape}")
+    if "obstacles" in arrays and (arrays["obstacles"].ndim != 2 or arrays["obstacles"].shape[1] != 6):
+        raise _bad_log(npz, f"'obstacles' has shape {arrays['obstacles'].shape}, expected (N, 6)")
+
+
+def _vector(x, n=3) -> bool:
+    return isinstance(x, list) and len(x) == n and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                       and math.isfinite(v) for v in x)
+
+
+def _check_scene(scene, path: Path) -> dict:
+    def bad(why):
+        raise FileError(f"'{path}' is not a valid run scene: {why}")
+
+    if not isinstance(scene, dict):
+        bad(f"expected a JSON object, received {type(scene).__name__}")
+    robot = scene.get("robot")
+    if robot is not None and not (isinstance(robot, dict) and all(isinstance(robot.get(k), str) for k in ("urdf", "tip"))
+                                  and isinstance(robot.get("base", []), list)
+                                  and all(isinstance(a, str) for a in robot.get("base", []))
+                                  and isinstance(robot.get("root") or "", str)):
+        bad("'robot' must be an object with 'urdf' and 'tip' strings, an optional 'root' and a 'base' list of axis names")
+    goals = scene.get("goals", [])
+    if not isinstance(goals, list) or not all(_vector(g) for g in goals):
+        bad("'goals' must be a list of [x, y, z] points of finite numbers")
+    shapes = scene.get("world_shapes", [])
+    if not isinstance(shapes, list):
+        bad("'world_shapes' must be a list")
+    for i, sh in enumerate(shapes):
+        kind = sh.get("type") if isinstance(sh, dict) else None
+        if kind not in _SHAPE_KEYS or not isinstance(sh.get("name", ""), str):
+            bad(f"world_shapes[{i}]: expected an object of type sphere, capsule or plane with a name")
+        for k in _SHAPE_KEYS[kind]:
+            ok = _vector(sh.get(k)) if k in ("a", "b", "normal") else (
+                isinstance(sh.get(k), (int, float)) and not isinstance(sh.get(k), bool) and math.isfinite(sh.get(k)))
+            if not ok:
+                bad(f"world_shapes[{i}] ({kind}): '{k}' is missing or not finite numbers")
+    for key in ("robot_bodies", "cameras"):
+        if not isinstance(scene.get(key, []), list) or not all(isinstance(b, dict) for b in scene.get(key, [])):
+            bad(f"'{key}' must be a list of objects")
+    for i, b in enumerate(scene.get("robot_bodies", [])):
+        if not (isinstance(b.get("frame"), str) and b.get("type") in ("sphere", "capsule") and _vector(b.get("a"))
+                and (b.get("type") == "sphere" or _vector(b.get("b"))) and isinstance(b.get("radius"), (int, float))):
+            bad(f"robot_bodies[{i}]: expected a frame name, a type (sphere or capsule), points a (and b) and a radius")
+    return scene
+
+
 def load_run(path):
-    """The arrays of a run's ``log.npz`` and its ``scene.json`` (a run folder, or the .npz)."""
+    """The arrays of a run's ``log.npz`` and its ``scene.json`` (a run folder, or the .npz),
+    checked: a missing, truncated or foreign file, a series of the wrong shape, times that do not
+    increase or a scene with bad shapes or goals are a :class:`~kinstack.FileError` naming them."""
+    import zipfile
+
     path = Path(path)
     npz = path / "log.npz" if path.is_dir() else path
     if not npz.is_file():
         raise FileError(f"no log at '{npz}': run `kinstack run SCENARIO --out DIR` first")
-    with np.load(npz) as data:
-        arrays = {k: data[k] for k in data.files}
+    try:
+        data = np.load(npz, allow_pickle=False)
+        if not isinstance(data, np.lib.npyio.NpzFile):  # a plain .npy: one array
+            raise _bad_log(npz, "it is a single array, not a .npz archive")
+        with data:
+            arrays = {k: data[k] for k in data.files}
+    except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as e:
+        raise _bad_log(npz, f"{type(e).__name__}: {e}") from None
+    _check_log(arrays, npz)
     scene_file = npz.parent / "scene.json"
-    scene = json.loads(scene_file.read_text()) if scene_file.exists() else {}
+    scene = {}
+    if scene_file.exists():
+        from kinstack.files import read_text
+
+        try:
+            scene = json.loads(read_text(scene_file, "run scene", 64 << 20))
+        except json.JSONDecodeError as e:
+            raise FileError(f"'{scene_file}' is not valid JSON: {e}") from None
+        _check_scene(scene, scene_file)
     return arrays, scene
+
+
+def _output_file(run, out, default: str) -> Path:
+    """Where an export goes: ``out``, or ``default`` in the run's folder; never onto one of the
+    run's own files (its log, scene or summary), never into a folder that cannot hold it."""
+    run = Path(run)
+    folder = run if run.is_dir() else run.parent
+    target = Path(out) if out else folder / default
+    if target.is_dir():
+        raise FileError(f"export: '{target}' is a folder; name the file to write")
+    inputs = [run if not run.is_dir() else folder / "log.npz", folder / "scene.json", folder / "summary.json"]
+    if any(target.resolve() == p.resolve() for p in inputs):
+        raise FileError(f"export: '{target}' is one of the run's own files; choose another --out")
+    if not target.parent.is_dir():
+        raise FileError(f"export: the folder of '{target}' does not exist")
+    return target
 
 
 def robot_of(scene: dict):
@@ -111,12 +228,13 @@ SCHEMAS = {
                                          "rotation": {"type": "object", "properties": {k: {"type": "number"} for k in "xyzw"}}}}}}},
     "kinstack.JointState": {"type": "object", "properties": {
         "timestamp": _TIME, "name": {"type": "array", "items": {"type": "string"}},
-        "position": {"type": "array", "items": {"type": "number"}}, "velocity": {"type": "array", "items": {"type": "number"}}}},
+        "position": {"type": "array", "items": {"type": ["number", "null"]}},
+        "velocity": {"type": "array", "items": {"type": ["number", "null"]}}}},
     "kinstack.Quasivelocities": {"type": "object", "properties": {
         "timestamp": _TIME, "name": {"type": "array", "items": {"type": "string"}},
-        "value": {"type": "array", "items": {"type": "number"}}}},
+        "value": {"type": "array", "items": {"type": ["number", "null"]}}}},
     "kinstack.TaskStates": {"type": "object", "properties": {"timestamp": _TIME, "tasks": {"type": "array", "items": {
-        "type": "object", "properties": {"name": {"type": "string"}, "activation": {"type": "number"},
+        "type": "object", "properties": {"name": {"type": "string"}, "activation": {"type": ["number", "null"]},
                                          "error": {"type": ["number", "null"]}, "margin": {"type": ["number", "null"]}}}}}},
     "foxglove.SceneUpdate": {"type": "object", "properties": {"deletions": {"type": "array"}, "entities": {"type": "array"}}},
 }
@@ -166,15 +284,16 @@ def to_mcap(run, out=None) -> Path:
     except ImportError:
         raise InvalidArgumentError("MCAP export needs the mcap package: pip install 'kinstack[viewer]'") from None
     arrays, scene = load_run(run)
-    run = Path(run)
-    out = Path(out) if out else (run if run.is_dir() else run.parent) / "log.mcap"
+    out = _output_file(run, out, "log.mcap")
     robot = robot_of(scene)
     t, eta, q, zeta = arrays["t"], arrays["eta"], arrays["q"], arrays["zeta"]
     names = [str(n) for n in arrays["joint_names"]]
     zeta_names = [str(a) for a in arrays["base_axes"]] + names
     tasks = [str(n) for n in arrays["task_names"]]
     qdot = zeta[:, len(zeta_names) - len(names):] if len(names) else np.zeros((len(t), 0))
-    with out.open("wb") as f:
+    from kinstack.files import atomic_write
+
+    with atomic_write(out, "wb") as f:
         w = Writer(f)
         w.start(profile="", library="kinstack")
         channel = {}
@@ -188,7 +307,9 @@ def to_mcap(run, out=None) -> Path:
 
         for k in range(len(t)):
             stamp = _stamp(t[k])
-            if robot is not None:
+            if not (np.isfinite(eta[k]).all() and np.isfinite(q[k]).all()):
+                poses, frames = [], []  # a run that diverged: no pose to give, the values below are null
+            elif robot is not None:
                 poses = link_poses(robot, eta[k], q[k])
                 frames = robot.frame_names
             else:  # the body's pose from eta; no robot to place the links
@@ -198,12 +319,12 @@ def to_mcap(run, out=None) -> Path:
             put("/tf", k, {"transforms": [{"timestamp": stamp, "parent_frame_id": "world", "child_frame_id": name,
                                            "translation": _vec(T[:3, 3]), "rotation": _quaternion(T[:3, :3])}
                                           for name, T in zip(frames, poses)]})
-            put("/joint_states", k, {"timestamp": stamp, "name": names, "position": [float(x) for x in q[k]],
-                                     "velocity": [float(x) for x in qdot[k]]})
-            put("/zeta", k, {"timestamp": stamp, "name": zeta_names, "value": [float(x) for x in zeta[k]]})
+            put("/joint_states", k, {"timestamp": stamp, "name": names, "position": [_num(x) for x in q[k]],
+                                     "velocity": [_num(x) for x in qdot[k]]})
+            put("/zeta", k, {"timestamp": stamp, "name": zeta_names, "value": [_num(x) for x in zeta[k]]})
             margins = arrays.get("task_margins")
             put("/tasks", k, {"timestamp": stamp, "tasks": [
-                {"name": n, "activation": float(arrays["activations"][k, i]), "error": _num(arrays["task_errors"][k, i]),
+                {"name": n, "activation": _num(arrays["activations"][k, i]), "error": _num(arrays["task_errors"][k, i]),
                  "margin": _num(margins[k, i]) if margins is not None else None} for i, n in enumerate(tasks)]})
             if k == 0:
                 put("/scene", k, {"deletions": [], "entities": _scene_entities(arrays, scene, float(t[0]))})
@@ -214,8 +335,7 @@ def to_mcap(run, out=None) -> Path:
 def to_csv(run, out=None) -> Path:
     """Writes the run's time series in long form (``t, series, name, value``); returns the file."""
     arrays, _ = load_run(run)
-    run = Path(run)
-    out = Path(out) if out else (run if run.is_dir() else run.parent) / "log.csv"
+    out = _output_file(run, out, "log.csv")
     joints = [str(n) for n in arrays["joint_names"]]
     tasks = [str(n) for n in arrays["task_names"]]
     series = {
@@ -223,7 +343,9 @@ def to_csv(run, out=None) -> Path:
         "tip": ["x", "y", "z"], "activations": tasks, "task_errors": tasks, "task_margins": tasks, "task_residuals": tasks,
         "goal_error": ["goal"], "limit_margins": joints,
     }
-    with out.open("w", newline="") as f:
+    from kinstack.files import atomic_write
+
+    with atomic_write(out) as f:
         w = csv.writer(f)
         w.writerow(["t", "series", "name", "value"])
         t = arrays["t"]

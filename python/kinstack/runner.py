@@ -166,6 +166,10 @@ def run(scenario, out_dir=None, duration: float | None = None, progress: bool = 
         from kinstack._core import InvalidArgumentError
 
         raise InvalidArgumentError("run(stream=True) needs out_dir: the time series are written there")
+    if out_dir is not None:
+        from kinstack.files import output_folder
+
+        output_folder(out_dir)  # before the run: a folder that cannot be written fails now, not after it
     log = simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, sc.duration, sc.control_rate, sc.plant_rate,
                    goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance,
                    events=list(sc.events), progress=progress, on_control=on_control,
@@ -174,15 +178,16 @@ def run(scenario, out_dir=None, duration: float | None = None, progress: bool = 
     summary = summarize(log, sc)
     summary["problems"] = check_expectations(summary, sc)
     if out_dir is not None:
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
+        from kinstack.files import output_folder, write_text
+
+        out = output_folder(out_dir)
         if not stream:
             log.save(out / "log.npz")
         if plots:
             from kinstack import plots as P
 
             summary["plots"] = [p.name for p in P.plot_all(log, sc.robot, out, title=sc.name, animation=animation)]
-        (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+        write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
         # What the viewer and the exports need besides the time series: the robot, the world.
-        (out / "scene.json").write_text(json.dumps(scene(log, sc), indent=1) + "\n")
+        write_text(out / "scene.json", json.dumps(scene(log, sc), indent=1) + "\n")
     return log, summary

@@ -8,6 +8,7 @@ See ``scenarios/*.toml`` for complete examples and the README for the reference.
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -56,7 +57,7 @@ class _Ctx:
     def number(self, value, key, minimum=None, exclusive=False):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             self.fail(key, f"expected a number, received {value!r}")
-        value = float(value)
+        value = self._float(value, key)
         if not math.isfinite(value):
             self.fail(key, f"expected a finite number, received {value}")
         if minimum is not None and (value < minimum or (exclusive and value == minimum)):
@@ -68,10 +69,16 @@ class _Ctx:
             self.fail(key, f"expected an array of numbers, received {value!r}")
         if size is not None and len(value) != size:
             self.fail(key, f"expected {size} numbers, received {len(value)}")
-        arr = np.array(value, dtype=float)
+        arr = np.array([self._float(v, key) for v in value], dtype=float)
         if not np.isfinite(arr).all():
             self.fail(key, "expected finite numbers")
         return arr
+
+    def _float(self, value, key) -> float:
+        try:
+            return float(value)
+        except OverflowError:  # a TOML integer beyond any double
+            self.fail(key, f"an integer of {value.bit_length()} bits is too large for a number (at most about 1.8e308)")
 
     def string(self, value, key, choices=None):
         if not isinstance(value, str):
@@ -477,6 +484,8 @@ def _parse_toml(text: str, ctx: _Ctx) -> dict:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise ScenarioError(f"scenario {ctx.source}: invalid TOML: {e}") from None
+    except ValueError as e:  # an integer of more than 4300 digits (Python's int limit)
+        raise ScenarioError(f"scenario {ctx.source}: invalid TOML: {e}") from None
     except RecursionError:
         raise ScenarioError(f"scenario {ctx.source}: TOML nested too deeply") from None
 
@@ -486,6 +495,20 @@ def loads(text: str, source: str = "<string>", base_dir=".") -> Scenario:
     relative URDF paths."""
     ctx = _Ctx(source)
     return from_dict(_parse_toml(text, ctx), ctx, Path(base_dir), "scenario")
+
+
+def _output_name(ctx: _Ctx, data: dict, default_name: str) -> str:
+    """The scenario's name, which names its output folder (``out/NAME``): a plain file name, so
+    that no scenario file can move a write outside the folder the user chose. Without a ``name``
+    key, the file's stem with any other character as ``_``."""
+    from kinstack.files import plain_name
+
+    if "name" not in data:
+        return re.sub(r"[^A-Za-z0-9_.-]", "_", default_name).lstrip(".")[:100] or "scenario"
+    try:
+        return plain_name(ctx.string(data["name"], "name"), "name")
+    except InvalidArgumentError as e:
+        ctx.fail("name", str(e).removeprefix("name: "))
 
 
 def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario") -> Scenario:
@@ -596,7 +619,7 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
     if duration * plant_rate > MAX_PLANT_STEPS:
         ctx.fail("simulation.duration", f"{duration} s at a plant rate of {plant_rate} Hz is more than {MAX_PLANT_STEPS:.0e} plant steps")
     return Scenario(
-        name=ctx.string(data.get("name", default_name), "name"), description=ctx.string(data.get("description", ""), "description"),
+        name=_output_name(ctx, data, default_name), description=ctx.string(data.get("description", ""), "description"),
         source=ctx.source, robot=robot, base=base, controller=controller, tasks=stack, goal_task=goal_task, goals=goals,
         eta0=eta0, q0=q0, duration=duration,
         control_rate=control_rate, plant_rate=plant_rate,

@@ -119,12 +119,20 @@ class Log:
     goals: np.ndarray | None = None
 
     def save(self, path) -> Path:
-        """Writes every array and the names to a .npz file."""
+        """Writes every array and the names to a .npz file (under a temporary name, renamed when
+        complete: a full disk leaves no partial log)."""
+        from kinstack.files import atomic_write
+
         path = Path(path)
         arrays = {k: v for k, v in self.__dict__.items() if isinstance(v, np.ndarray)}
         thresholds = self.set_task_thresholds
+        with atomic_write(path, "wb") as f:
+            self._savez(f, arrays, thresholds)
+        return path
+
+    def _savez(self, f, arrays, thresholds):
         np.savez(
-            path,
+            f,
             **arrays,
             task_names=np.array(self.task_names),
             actuator_names=np.array(self.actuator_names),
@@ -134,7 +142,6 @@ class Log:
             set_task_names=np.array(list(thresholds)),
             set_task_thresholds=np.array([[1.0 if b == "lower" else -1.0, lim, a, d] for b, lim, a, d in thresholds.values()]).reshape(-1, 4),
         )
-        return path
 
 
 def _goal(g) -> np.ndarray:
@@ -215,7 +222,17 @@ class _Recorder:
         shape = (self.steps, *tail)
         if self.folder is None:
             return np.zeros(shape, dtype=dtype)
-        return np.lib.format.open_memmap(self.folder / f"{name}.npy", mode="w+", dtype=dtype, shape=shape)
+        from kinstack.files import preallocate
+
+        path = self.folder / f"{name}.npy"
+        try:
+            a = np.lib.format.open_memmap(path, mode="w+", dtype=dtype, shape=shape)
+        except OSError as e:
+            from kinstack.files import _write_error
+
+            raise _write_error(path, e) from None
+        preallocate(path)  # a full disk is an error now, not a SIGBUS when a page is written
+        return a
 
     def put(self, name: str, k: int, value, dtype=float):
         a = self.arrays.get(name)
@@ -655,5 +672,7 @@ def simulate(
         import json
 
         meta = {k: v for k, v in log.__dict__.items() if k in ("task_names", "actuator_names", "base_axes", "joint_names")}
-        (Path(stream) / "meta.json").write_text(json.dumps(meta, indent=1) + "\n")
+        from kinstack.files import write_text
+
+        write_text(Path(stream) / "meta.json", json.dumps(meta, indent=1) + "\n")
     return log

@@ -59,7 +59,6 @@ import os
 import re
 import sys
 import time
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -77,6 +76,10 @@ FIGURES = ("final_position_error", "min_obstacle_clearance", "max_joint_limit_vi
 DIRECTIONS = ("maximize", "minimize")
 DISTRIBUTIONS = ("uniform", "normal", "choice", "range")
 SUCCESS = ("converged", "expectations", "no_error")
+MAX_RUNS = 1_000_000  # runs of one sweep (the journal and the table hold every run)
+MAX_RANGE_VALUES = 10**12  # values of one range = [start, stop, step] (drawn by index, never listed)
+MAX_SWEEP_BYTES = 1 << 20  # a sweep file, like a scenario, is a few kB
+JOURNAL_FORMAT = 1  # the first line of runs.jsonl: {"kinstack_sweep": JOURNAL_FORMAT, "digest": ...}
 
 
 class SweepError(InvalidArgumentError):
@@ -97,8 +100,10 @@ class Vary:
             return _like(lo, rng.uniform(np.asarray(lo, float), np.asarray(hi, float)))
         if self.kind == "normal":
             return _like(self.spec["mean"], rng.normal(np.asarray(self.spec["mean"], float), np.asarray(self.spec["std"], float)))
-        values = self.spec if self.kind == "choice" else _range_values(self.spec)
-        return copy.deepcopy(values[int(rng.integers(len(values)))])
+        if self.kind == "choice":
+            return copy.deepcopy(self.spec[int(rng.integers(len(self.spec)))])
+        start, _, step = (float(x) for x in self.spec)
+        return round(start + int(rng.integers(_range_count(self.spec))) * step, 12)  # no list: any count
 
 
 @dataclass
@@ -155,11 +160,11 @@ def _like(template, values: np.ndarray):
     return [float(x) for x in values] if isinstance(template, list) else float(values)
 
 
-def _range_values(spec):
+def _range_count(spec) -> int:
+    """How many values ``range = [start, stop, step]`` holds (stop exclusive), computed, not listed."""
     start, stop, step = (float(x) for x in spec)
     n = int(math.floor((stop - start) / step + 1e-9))
-    count = max(n, 0) + (1 if start + n * step < stop - 1e-12 else 0)
-    return [round(start + k * step, 12) for k in range(count)]
+    return max(n, 0) + (1 if start + n * step < stop - 1e-12 else 0)
 
 
 _KEY_PART = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)")
@@ -186,18 +191,23 @@ def _set(data, path, value):
     _get(data, path[:-1])[path[-1]] = value
 
 
+def _read_toml(path: Path, what: str) -> dict:
+    """A TOML file through the scenario loader's guards: a regular file of at most
+    ``MAX_SWEEP_BYTES``, UTF-8, nested at most ``scenario.MAX_TOML_DEPTH`` levels."""
+    from kinstack.files import read_text
+
+    text = read_text(path, what, MAX_SWEEP_BYTES)
+    try:
+        return S._parse_toml(text, S._Ctx(f"'{path}'"))
+    except S.ScenarioError as e:
+        raise SweepError(str(e).replace("scenario ", f"{what} ", 1)) from None
+
+
 def load(path, overrides: dict | None = None) -> Sweep:
     """Reads and checks a sweep file (see the module's docstring); ``overrides`` (scenario key ->
     value) are added to its ``[set]`` table (``kinstack sweep --set KEY=VALUE``)."""
     path = Path(path)
-    try:
-        spec = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        from kinstack._core import FileError
-
-        raise FileError(f"sweep file '{path}' does not exist") from None
-    except tomllib.TOMLDecodeError as e:
-        raise SweepError(f"sweep '{path}': invalid TOML: {e}") from None
+    spec = _read_toml(path, "sweep")
     if overrides:
         if not isinstance(spec.get("set", {}), dict):
             raise SweepError(f"sweep '{path}': set: expected a table")
@@ -223,12 +233,21 @@ def from_dict(spec: dict, base_dir=".", source: str = "<sweep>") -> Sweep:
     scenario_path = Path(base_dir) / name if name.endswith(".toml") else S.SCENARIO_DIR / f"{name}.toml"
     if not scenario_path.is_file():
         fail("scenario", f"no scenario {name!r} (shipped: {', '.join(S.list_scenarios())})")
-    scenario = tomllib.loads(scenario_path.read_text())
+    scenario = _read_toml(scenario_path, "scenario")
     runs, seed = spec.get("runs", 100), spec.get("seed", 0)
     for k, v in (("runs", runs), ("seed", seed)):
         if isinstance(v, bool) or not isinstance(v, int) or v < (1 if k == "runs" else 0):
             fail(k, f"expected an integer >= {1 if k == 'runs' else 0}, received {v!r}")
+    if runs > MAX_RUNS:
+        fail("runs", f"{runs} runs is more than the {MAX_RUNS} a sweep accepts (split it, or sweep fewer values)")
+    if seed >= 2**63:
+        fail("seed", f"expected an integer below 2**63, received {seed}")
     duration = spec.get("duration")
+    fixed_keys = spec.get("set") if isinstance(spec.get("set"), dict) else {}
+    varied_keys = [k for v in spec["vary"] if isinstance(v, dict) for k in (v.get("key") if isinstance(v.get("key"), list) else [v.get("key")])] \
+        if isinstance(spec["vary"], list) else []
+    if duration is not None and ("simulation.duration" in fixed_keys or "simulation.duration" in varied_keys):
+        fail("duration", "the sweep's duration would override the simulation.duration that [set] or [[vary]] gives; keep one")
     if duration is not None and (isinstance(duration, bool) or not isinstance(duration, (int, float)) or not duration > 0):
         fail("duration", f"expected a number of seconds > 0, received {duration!r}")
     success = spec.get("success", "converged")
@@ -332,6 +351,9 @@ def _check_distribution(fail, where, kind, spec, current, key):
     else:
         if not (isinstance(spec, list) and len(spec) == 3 and all(numeric(x) for x in spec) and spec[2] > 0 and spec[1] > spec[0]):
             fail(where, f"expected [start, stop, step] with stop > start and step > 0, received {spec!r}")
+        if not 1 <= _range_count(spec) <= MAX_RANGE_VALUES:
+            fail(where, f"[start, stop, step] = {spec!r} holds {_range_count(spec):.3g} values; at most "
+                        f"{MAX_RANGE_VALUES:.0e} (use uniform for a continuum)")
         if shape is not None:
             fail(where, f"{key} is an array: range draws a number")
 
@@ -349,7 +371,7 @@ def _toml_value(v) -> str:
             return "nan" if v != v else ("inf" if v > 0 else "-inf")
         return repr(v)
     if isinstance(v, str):
-        return json.dumps(v)
+        return _toml_string(v)
     if isinstance(v, list):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     if isinstance(v, dict):
@@ -357,8 +379,28 @@ def _toml_value(v) -> str:
     raise TypeError(f"cannot write {type(v).__name__} as TOML")
 
 
+_TOML_ESCAPES = {'"': '\\"', "\\": "\\\\", "\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f", "\r": "\\r"}
+
+
+def _toml_string(text: str) -> str:
+    """A TOML basic string: UTF-8 text as it is (not JSON's ``\\ud83d`` surrogate pairs, which TOML
+    refuses), quotes, backslashes and control characters escaped; a lone surrogate (which no
+    UTF-8 file can hold) as U+FFFD."""
+    out = []
+    for ch in text:
+        if ch in _TOML_ESCAPES:
+            out.append(_TOML_ESCAPES[ch])
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            out.append(f"\\u{ord(ch):04X}")
+        elif 0xD800 <= ord(ch) <= 0xDFFF:
+            out.append("\uFFFD")
+        else:
+            out.append(ch)
+    return '"' + "".join(out) + '"'
+
+
 def _toml_key(k: str) -> str:
-    return k if re.fullmatch(r"[A-Za-z0-9_-]+", k) else json.dumps(k)
+    return k if re.fullmatch(r"[A-Za-z0-9_-]+", k) else _toml_string(k)
 
 
 def to_toml(data: dict, prefix: str = "") -> str:
@@ -468,56 +510,176 @@ def _worker_run(args):
     return run_one(sweep, i)
 
 
+class SweepInterrupted(SweepError):
+    """A sweep stopped by Ctrl-C (SIGINT): every finished run is in the journal; ``--resume`` runs the rest."""
+
+
+def digest(sweep: Sweep) -> str:
+    """What a journal belongs to: a hash of the scenario and of every key of the sweep that
+    decides a run (not ``runs``: a resumed sweep may run more of the same draws)."""
+    import hashlib
+
+    what = {"scenario": sweep.scenario, "seed": sweep.seed, "duration": sweep.duration, "success": sweep.success,
+            "vary": [[v.key, v.kind, v.spec, v.path, v.also] for v in sweep.vary],
+            "set": [[k, p, v] for k, p, v in sweep.fixed], "objective": sweep.objective, "direction": sweep.direction}
+    return hashlib.sha256(json.dumps(what, sort_keys=True, default=str).encode()).hexdigest()
+
+
+class _Journal:
+    """``DIR/runs.jsonl``: a header naming the sweep's digest, then one line per finished run,
+    flushed as it lands. ``DIR/.sweep.lock`` is held while the sweep runs, so that two sweeps
+    cannot write into one folder."""
+
+    def __init__(self, out: Path, sweep: Sweep, resume: bool):
+        import fcntl
+
+        self.path, self.digest, self.skipped = out / "runs.jsonl", digest(sweep), []
+        self.lock = open(out / ".sweep.lock", "a+")
+        try:
+            fcntl.flock(self.lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            self.lock.close()
+            raise SweepError(f"the folder '{out}' is in use by another sweep (its .sweep.lock is held); "
+                             "wait for it, or give another --out") from None
+        try:
+            self.done = self._read() if resume and self.path.exists() else {}
+            # Rewritten whole (atomically): the header, then the runs kept; a truncated line is dropped.
+            from kinstack.files import write_text
+
+            header = {"kinstack_sweep": JOURNAL_FORMAT, "digest": self.digest, "source": sweep.source}
+            write_text(self.path, "".join(json.dumps(r) + "\n" for r in [header, *self.done.values()]))
+            self.file = self.path.open("a")
+        except BaseException:
+            self.lock.close()
+            raise
+
+    def _read(self) -> dict:
+        lines = self.path.read_text(errors="replace").splitlines()
+        try:
+            header = json.loads(lines[0]) if lines else None
+        except json.JSONDecodeError:
+            header = None
+        if not isinstance(header, dict) or header.get("kinstack_sweep") != JOURNAL_FORMAT:
+            raise SweepError(f"cannot resume: '{self.path}' has no sweep header (written by an older kinstack, "
+                             "or not a journal); run without --resume to start again")
+        if header.get("digest") != self.digest:
+            raise SweepError(f"cannot resume: '{self.path}' is the journal of another sweep ({header.get('source')}, "
+                             "or this sweep file or its scenario changed since); give another --out, or run without "
+                             "--resume to start again")
+        done = {}
+        for n, line in enumerate(lines[1:], start=2):
+            try:
+                row = json.loads(line)
+                done[int(row["run"])] = row
+            except (json.JSONDecodeError, KeyError, TypeError, ValueError):
+                if line.strip():
+                    self.skipped.append(n)
+        if self.skipped:
+            print(f"kinstack: warning: {self.path}: {len(self.skipped)} unreadable line(s) skipped (line "
+                  f"{', '.join(map(str, self.skipped[:5]))}); those runs are run again", file=sys.stderr)
+        return done
+
+    def record(self, row: dict) -> None:
+        self.done[row["run"]] = row
+        self.file.write(json.dumps(row) + "\n")
+        self.file.flush()
+
+    def close(self) -> None:
+        self.file.close()
+        self.lock.close()
+
+
 def run(sweep, out_dir, runs: int | None = None, workers: int | None = None, engine: str = "local",
         address: str | None = None, resume: bool = False, progress: bool | None = None) -> dict:
     """Runs a sweep (a ``Sweep``, or a sweep file's path) into ``out_dir``; returns its summary.
 
     ``engine`` is ``"local"`` (a process pool of ``workers`` processes, default: every core) or
     ``"ray"`` (``pip install kinstack[ray]``; the cluster at ``address``, or a local one started for
-    the run with ``workers`` CPUs). ``resume`` skips the runs already in ``out_dir/runs.jsonl``."""
+    the run with ``workers`` CPUs, listening on 127.0.0.1 only). ``resume`` skips the runs already
+    in ``out_dir/runs.jsonl``, which must be this sweep's (same digest). Ctrl-C stops the sweep
+    within seconds (runs in progress are abandoned) and raises :class:`SweepInterrupted`; every
+    finished run is in the journal."""
+    from kinstack.files import output_folder
+
     sweep = sweep if isinstance(sweep, Sweep) else load(sweep)
     if engine not in ("local", "ray"):
         raise SweepError(f"engine must be \"local\" or \"ray\", received {engine!r}")
     total = runs if runs is not None else sweep.runs
-    if isinstance(total, bool) or not isinstance(total, int) or total < 1:
-        raise SweepError(f"runs must be an integer >= 1, received {total!r}")
+    if isinstance(total, bool) or not isinstance(total, int) or not 1 <= total <= MAX_RUNS:
+        raise SweepError(f"runs must be an integer from 1 to {MAX_RUNS}, received {total!r}")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise SweepError(f"workers must be an integer >= 1, received {workers!r}")
     workers = workers or os.cpu_count() or 1
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    journal = out / "runs.jsonl"
-    done = {}
-    if resume and journal.exists():
-        for line in journal.read_text().splitlines():
-            if line.strip():
-                row = json.loads(line)
-                done[row["run"]] = row
-    elif journal.exists():
-        journal.unlink()
-    todo = [i for i in range(total) if i not in done]
-    bar = _Progress(total, len(done), sys.stderr.isatty() if progress is None else progress)
-    with journal.open("a") as log:
+    out = output_folder(out_dir, "sweep output folder")
+    journal = _Journal(out, sweep, resume)
+    try:
+        done = journal.done
+        todo = [i for i in range(total) if i not in done]
+        bar = _Progress(total, len(done), sys.stderr.isatty() if progress is None else progress)
+
         def record(row):
-            done[row["run"]] = row
-            log.write(json.dumps(row) + "\n")
-            log.flush()
+            journal.record(row)
             bar.update(row)
 
-        if engine == "local" and workers == 1:
-            for i in todo:
-                record(run_one(sweep, i))
-        elif engine == "local":
-            import multiprocessing
-            from concurrent.futures import ProcessPoolExecutor, as_completed
+        try:
+            if engine == "local" and workers == 1:
+                for i in todo:
+                    record(run_one(sweep, i))
+            elif engine == "local":
+                _run_on_pool(sweep, todo, workers, record)
+            elif sweep.objective is not None:
+                _run_on_ray_tune(sweep, todo, workers, address, record, out)
+            else:
+                _run_on_ray(sweep, todo, workers, address, record)
+        except KeyboardInterrupt:
+            missing = total - len(done)
+            raise SweepInterrupted(f"interrupted: {len(done)} of {total} runs finished and are in {journal.path}; "
+                                   f"`kinstack sweep ... --out {out} --resume` runs the other {missing}") from None
+        missing = [i for i in range(total) if i not in done]
+        if missing:  # Ray Tune stops an experiment on SIGINT and returns
+            raise SweepInterrupted(f"interrupted: {total - len(missing)} of {total} runs finished and are in "
+                                   f"{journal.path}; `kinstack sweep ... --out {out} --resume` runs the other {len(missing)}")
+        rows = [done[i] for i in range(total)]
+    finally:
+        journal.close()
+    summary = _write_results(sweep, out, rows)
+    if journal.skipped:
+        summary["journal_lines_skipped"] = journal.skipped
+    return summary
 
-            with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-                futures = [pool.submit(_worker_run, (sweep, i)) for i in todo]
-                for f in as_completed(futures):
-                    record(f.result())
-        elif sweep.objective is not None:
-            _run_on_ray_tune(sweep, todo, workers, address, record, out)
-        else:
-            _run_on_ray(sweep, todo, workers, address, record)
-    return _write_results(sweep, out, [done[i] for i in range(total)])
+
+def _ignore_sigint():
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # a pool worker: Ctrl-C is the parent's to handle
+
+
+def _run_on_pool(sweep, todo, workers, record):
+    """The local engine: ``workers`` processes, at most two runs queued per worker (so that Ctrl-C
+    has little to cancel and memory stays bounded for any number of runs)."""
+    import multiprocessing
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"), initializer=_ignore_sigint)
+    try:
+        queue, pending = iter(todo), set()
+        while True:
+            for i in queue:
+                pending.add(pool.submit(_worker_run, (sweep, i)))
+                if len(pending) >= 2 * workers:
+                    break
+            if not pending:
+                break
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for f in finished:
+                record(f.result())
+    except BaseException:
+        # Ctrl-C (or an error): drop what is queued and stop the runs in progress now.
+        for p in list(getattr(pool, "_processes", {}).values()):
+            p.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
 
 
 def _run_on_ray(sweep, todo, workers, address, record):
@@ -540,12 +702,37 @@ def _run_on_ray(sweep, todo, workers, address, record):
 
 
 def _ray_init(ray, workers, address):
+    """Joins the cluster at ``address``, or starts a local one whose every server (GCS, raylet,
+    workers, agents) listens on 127.0.0.1 only: Ray has no authentication of its own, so a cluster
+    open on every interface would let anyone who reaches the machine run code. Ray binds its
+    servers to the node's IP; the node IP is the loopback one when Ray takes this machine as a
+    single-node cluster (``RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0``, read by ``ray._private.services``),
+    and ``_node_ip_address`` names it. The started node is checked, and refused if not loopback.
+    Returns whether this call started Ray (and so must shut it down)."""
     if ray.is_initialized():
         return False
     if address:
         ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
-    else:
-        ray.init(num_cpus=workers, include_dashboard=False, ignore_reinit_error=True, log_to_driver=False)
+        return True
+    from ray._private import ray_constants
+
+    saved = os.environ.get("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"), ray_constants.ENABLE_RAY_CLUSTER
+    os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"  # the raylet's and workers' Python too
+    ray_constants.ENABLE_RAY_CLUSTER = False
+    try:
+        ray.init(num_cpus=workers, include_dashboard=False, ignore_reinit_error=True, log_to_driver=False,
+                 _node_ip_address="127.0.0.1")
+    finally:
+        if saved[0] is None:
+            os.environ.pop("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", None)
+        else:
+            os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = saved[0]
+        ray_constants.ENABLE_RAY_CLUSTER = saved[1]
+    ips = {n.get("NodeManagerAddress") for n in ray.nodes()}
+    if not ips or not all(str(ip).startswith("127.") for ip in ips):
+        ray.shutdown()
+        raise SweepError(f"the local Ray cluster did not start on 127.0.0.1 (its node: {', '.join(map(str, ips))}); "
+                         "refusing to run a sweep on a cluster reachable from the network")
     return True
 
 
@@ -622,10 +809,12 @@ def _tuning(sweep: Sweep, out: Path, rows: list) -> dict:
     tuning = {"objective": sweep.objective, "direction": sweep.direction, "search": "random",
               "best": top[0] if top else None, "top": top, "runs_with_a_value": len(scored)}
     if top:
+        from kinstack.files import write_text
+
         best = top[0]
         note = (f"best run by {sweep.objective} ({sweep.direction}): {best['value']!r}"
                 + ("" if best["ok"] else " (no run succeeded: the best of the failed ones)") + "\nreproduce: kinstack run best.toml")
-        (out / "best.toml").write_text(sweep.scenario_text(best["run"], note))
+        write_text(out / "best.toml", sweep.scenario_text(best["run"], note))
     return tuning
 
 
@@ -657,6 +846,8 @@ def _write_parquet(path: Path, rows: list, columns: list) -> bool:
 
 def _write_results(sweep: Sweep, out: Path, rows: list) -> dict:
     columns = []
+    from kinstack.files import write_text
+
     for row in rows:
         columns += [k for k in row if k not in columns]
     with (out / "runs.csv").open("w", newline="") as f:
@@ -673,7 +864,7 @@ def _write_results(sweep: Sweep, out: Path, rows: list) -> dict:
         old.unlink()
     failed = [r for r in rows if not r["ok"]]
     for r in failed:
-        (failures / f"run_{r['run']:04d}.toml").write_text(
+        write_text(failures / f"run_{r['run']:04d}.toml",
             sweep.scenario_text(r["run"], f"failed: {r['error']}\nreproduce: kinstack run failures/run_{r['run']:04d}.toml"))
     params = [k for k in columns if any(k == p or k.startswith(p + "[") for p in (v.key for v in sweep.vary))]
     figures = {}
@@ -706,7 +897,7 @@ def _write_results(sweep: Sweep, out: Path, rows: list) -> dict:
     }
     if sweep.objective is not None:
         summary["tuning"] = _tuning(sweep, out, rows)
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     _plots(out, rows, params, figures, sweep.objective, summary.get("tuning"))
     return summary
 

@@ -9,10 +9,17 @@ seabed), the goals, the tip and base paths, camera cones for field-of-view tasks
 frame, z up or NED (z down, the underwater robots) as the robot uses. A timeline (play, pause,
 speed, a slider over time) drives it; beside it, every task's activation (set tasks coloured by
 state) and error at the current time, and a plot of both over the whole run.
+
+The server listens on 127.0.0.1 unless told otherwise, and its websocket (which carries the
+whole scene) accepts only pages of its own origin (``http://127.0.0.1:PORT``,
+``http://localhost:PORT`` or the host it serves on) and clients that send no ``Origin`` (not
+browsers): a page of another site open in the same browser cannot read the scene. ``--allow-origin
+URL`` (``allow_origins``) adds an origin on purpose, for example a reverse proxy's.
 """
 
 from __future__ import annotations
 
+import contextlib
 import html
 import math
 import threading
@@ -98,11 +105,13 @@ class Viewer:
     ``nodes`` lists the scene's node names by kind ("links", "bodies", "obstacles", "goals",
     "paths", "cameras"), for tests and tools."""
 
-    def __init__(self, robot, scene: dict, port: int = 8080, host: str = "127.0.0.1", mesh_search: list | None = None):
-        import viser
+    def __init__(self, robot, scene: dict, port: int = 8080, host: str = "127.0.0.1", mesh_search: list | None = None,
+                 allow_origins: list[str] = ()):
+        viser = _import_viser()
 
         self.robot, self.scene = robot, scene
-        self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        with _same_origin_only(_SameOrigin(self, host, allow_origins)):
+            self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.port = self.server.get_port()
         self.url = f"http://{host}:{self.port}"
         self.nodes: dict[str, list[str]] = {k: [] for k in ("links", "bodies", "obstacles", "goals", "paths", "cameras")}
@@ -216,7 +225,10 @@ class Viewer:
         return np.array([p[0], -p[1], -p[2]]) if self.z_down else p
 
     def set_state(self, eta, q):
-        """Places every link at (eta, q)."""
+        """Places every link at (eta, q); a state that is not finite (a run that diverged) leaves
+        the robot where it was."""
+        if not (np.isfinite(eta).all() and np.isfinite(q).all()):
+            return
         with self.server.atomic():
             for k, frame in enumerate(self._frames):
                 T = self.robot.frame_pose(eta, q, k)
@@ -237,9 +249,11 @@ class Viewer:
         gui = self.server.gui
         t, eta, q = arrays["t"], arrays["eta"], arrays["q"]
         self.arrays = arrays
-        self.add_paths(arrays["tip"], eta[:, :3])
-        # The camera frames the whole run: the base and tip paths' bounding box.
-        pts = np.vstack([eta[:, :3], arrays["tip"]])
+        tip = arrays["tip"] if arrays.get("tip") is not None and arrays["tip"].shape == (len(t), 3) else eta[:, :3]
+        finite = np.isfinite(eta[:, :3]).all(axis=1) & np.isfinite(tip).all(axis=1)
+        self.add_paths(tip[finite], eta[finite, :3])
+        # The camera frames the whole run: the base and tip paths' bounding box (its finite part).
+        pts = np.vstack([eta[finite, :3], tip[finite]]) if finite.any() else np.zeros((1, 3))
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         self.home = 0.5 * (lo + hi)
         scale = max(float(np.linalg.norm(self.camera_offset)), 1.1 * float(np.linalg.norm(hi - lo)))
@@ -322,20 +336,75 @@ class Viewer:
         self.time.value = float(value)
 
 
+def _import_viser():
+    try:
+        import viser
+    except ImportError:
+        from kinstack._core import InvalidArgumentError
+
+        raise InvalidArgumentError("the viewer needs viser: pip install 'kinstack[viewer]'") from None
+    return viser
+
+
+class _SameOrigin:
+    """An entry of the websocket server's ``origins`` list that equals the origins of the
+    viewer's own page (known only once the server has its port) and those allowed on purpose."""
+
+    def __init__(self, viewer, host: str, allowed):
+        self.viewer, self.host, self.allowed = viewer, host, {a.rstrip("/") for a in allowed}
+
+    def __eq__(self, origin):
+        if not isinstance(origin, str):
+            return False
+        port = getattr(self.viewer, "port", None)
+        hosts = {"127.0.0.1", "localhost", "[::1]", self.host if ":" not in self.host else f"[{self.host}]"}
+        return origin in self.allowed or origin in {f"{scheme}://{h}:{port}" for h in hosts for scheme in ("http", "https")}
+
+    __hash__ = None
+
+
+_SERVE_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def _same_origin_only(same_origin: _SameOrigin):
+    """While viser starts its server, its ``websockets.asyncio.server.serve`` call gets
+    ``origins=[same_origin, None]``: websockets then answers a handshake from any other
+    ``Origin`` with HTTP 403 (None admits clients that send no Origin, which browsers always
+    send). viser has no option for it, so the call is wrapped for the time of the start only."""
+    import websockets.asyncio.server as ws_server
+
+    with _SERVE_LOCK:
+        serve = ws_server.serve
+
+        def guarded(handler, *args, **kwargs):
+            if getattr(handler, "__module__", "").startswith("viser"):
+                kwargs.setdefault("origins", [same_origin, None])
+            return serve(handler, *args, **kwargs)
+
+        ws_server.serve = guarded
+        try:
+            yield
+        finally:
+            ws_server.serve = serve
+
+
 def _stroke(i: int) -> str:
     colors = ["#e6781e", "#3c5ac8", "#28aa3c", "#c83c32", "#8c50b4", "#b4963c", "#3cb4b4", "#646464"]
     return colors[i % len(colors)]
 
 
-def view(run, port: int = 8080, host: str = "127.0.0.1", mesh_search=None, block: bool = True) -> Viewer:
+def view(run, port: int = 8080, host: str = "127.0.0.1", mesh_search=None, block: bool = True,
+         allow_origins: list[str] = ()) -> Viewer:
     """Serves the replay of a run (a folder from ``kinstack run --out`` or its log.npz)."""
+    _import_viser()
     arrays, scene = load_run(run)
     robot = robot_of(scene)
     if robot is None:
         from kinstack._core import FileError
 
         raise FileError(f"'{run}': no scene.json naming an existing URDF beside the log (rerun it with kinstack run --out)")
-    v = Viewer(robot, scene, port=port, host=host, mesh_search=mesh_search)
+    v = Viewer(robot, scene, port=port, host=host, mesh_search=mesh_search, allow_origins=allow_origins)
     v.replay(arrays)
     if block:
         v.serve_forever()

@@ -34,6 +34,11 @@ def one_input(data: bytes) -> None:
         robot = kinstack.Robot.from_urdf_string(xml, tip, root=root, base=base)
     except kinstack.Error:
         return
+    # Its generated header: string literals and comments safe in every C and C++ mode.
+    header = kinstack.export_model_header(robot, "fuzzed_model", xml[:200])
+    for line in header.split("\n"):
+        if "\r" in line or "??" in line or (line.startswith("//") and ("\\" in line or not line.isascii())):
+            raise RuntimeError(f"unsafe line in a generated header: {line!r}")
     lim = np.clip(robot.joint_limits, -3.0, 3.0)
     q = 0.5 * (lim[:, 0] + lim[:, 1]) + 0.25 * (lim[:, 1] - lim[:, 0]) * np.sin(np.arange(robot.n_joints) + h)
     eta = np.array([0.1, -0.2, 0.3, 0.05, -0.05, 0.2])

@@ -73,11 +73,18 @@ def mutate_urdf(data: bytes, max_size: int, seed: int) -> bytes:
     return out[:max_size]
 
 
+def _entity(name: str) -> str:
+    """``name`` with one character as an XML character reference (``l1`` -> ``&#108;1``)."""
+    return f"&#{ord(name[0])};{name[1:]}" if name else name
+
+
 def mutate_structure(rng, text):
     """Breaks the tree on purpose: a joint back to an ancestor (cycle, second parent), a link
-    joined to itself, a long chain of fixed links, deep nesting of unknown elements."""
+    joined to itself, a long chain of fixed links, deep nesting of unknown elements, and the
+    same edges written so that a text scan misses them (spaces around '=', character
+    references), stray closing tags before the robot, more links than the loader accepts."""
     links = re.findall(r'link name="([^"]+)"', text) or ["a"]
-    op = rng.randrange(4)
+    op = rng.randrange(8)
     extra = ""
     if op == 0:
         a, b = rng.choice(links), rng.choice(links)
@@ -91,9 +98,20 @@ def mutate_structure(rng, text):
         extra = "".join(f'<link name="c{i}"/>' for i in range(n))
         extra += f'<joint name="c0j" type="fixed"><parent link="{start}"/><child link="c0"/></joint>'
         extra += "".join(f'<joint name="c{i}j" type="fixed"><parent link="c{i - 1}"/><child link="c{i}"/></joint>' for i in range(1, n))
-    else:
+    elif op == 3:
         depth = rng.choice([5, 99, 101, 1000])
         extra = "<x>" * depth + "</x>" * depth
+    elif op == 4:  # a loop behind spaces and tabs
+        a, b = rng.choice(links), rng.choice(links)
+        extra = f'<joint name="spaced" type="fixed"><parent link = "{a}"/><child\tlink ="{b}"/></joint>'
+    elif op == 5:  # a loop behind character references
+        a, b = rng.choice(links), rng.choice(links)
+        extra = f'<joint name="entity" type="fixed"><parent link="{_entity(a)}"/><child link="{_entity(b)}"/></joint>'
+    elif op == 6:  # stray closing tags first, deep nesting inside
+        depth = rng.choice([50, 200, 2000])
+        return "</q>" * rng.choice([10, 2000]) + text.replace("</robot>", "<x>" * depth + "</x>" * depth + "</robot>", 1)
+    else:  # past the link bound (30,000)
+        extra = "".join(f'<link name="m{i}"/>' for i in range(rng.choice([29990, 30001])))
     return text.replace("</robot>", extra + "</robot>", 1)
 
 
@@ -113,6 +131,41 @@ def mutate_toml(data: bytes, max_size: int, seed: int) -> bytes:
             text = mutate_lines(rng, text)
         else:
             text = _replace_random(rng, text, r"\[\[?[a-z]+\]\]?", ["[[tasks]]", "[[goals]]", "[base]", "[[events]]", "[initial]"])
+    out = text.encode()
+    if rng.random() < 0.2:
+        out = atheris.Mutate(out, max(len(out), 16))
+    return out[:max_size]
+
+
+SWEEP_SEEDS = [p.read_text() for p in sorted((ROOT / "scenarios" / "sweeps").glob("*.toml"))] + [
+    p.read_text() for p in sorted((ROOT / "tests" / "fuzz" / "seeds").glob("sweep_*.toml"))
+]
+
+
+def mutate_sweep(data: bytes, max_size: int, seed: int) -> bytes:
+    """Sweep files: distributions of every kind and shape, ranges with tiny steps, huge run
+    counts and seeds, keys that name nothing, a [set] that fights the duration."""
+    rng = random.Random(seed)
+    text = data.decode("utf-8", errors="replace")
+    if "[[vary]]" not in text or rng.random() < 0.1:
+        text = rng.choice(SWEEP_SEEDS)
+    values = ["1e9", "0", "-1", "1000000000000", "9223372036854775808", "1" + "0" * 400, "nan", "inf", '"x"', "[]",
+              "[0.05, 0.1, 1e-12]", "[0.0, 1.0, 1e-300]", "[1, 0, 0.1]", "[[0, 0], [1, 1]]", "{ mean = 0, std = -1 }"]
+    for _ in range(rng.randint(1, 4)):
+        op = rng.randrange(5)
+        if op == 0:
+            text = _replace_random(rng, text, r"(?<== )[^\n#]+", values)
+        elif op == 1:
+            text = _replace_random(rng, text, r"\n(runs|seed|duration|range|uniform|choice|key) =",
+                                   ["\nruns =", "\nseed =", "\nduration =", "\nrange =", "\nchoice =", "\nbogus ="])
+        elif op == 2:
+            text = text + rng.choice(['\n[set]\n"simulation.duration" = 3.0\n', '\n[[vary]]\nkey = "nowhere[9].x"\nchoice = [1]\n',
+                                      '\n[[vary]]\nkey = ["goals[0].offset", "goals[0].offset"]\nchoice = [[1, 2, 3]]\n'])
+        elif op == 3:
+            text = mutate_lines(rng, text)
+        else:
+            text = _replace_random(rng, text, r'scenario = "[^"]*"', ['scenario = "obstacle"', 'scenario = "/dev/zero.toml"',
+                                                                      'scenario = "../../x.toml"', 'scenario = "nowhere"'])
     out = text.encode()
     if rng.random() < 0.2:
         out = atheris.Mutate(out, max(len(out), 16))

@@ -15,7 +15,9 @@ require("atheris", "the fuzzer")
 
 @pytest.mark.parametrize(
     "target, seeds",
-    [("fuzz_urdf.py", ["urdf/*.urdf", "tests/fuzz/seeds/*.urdf"]), ("fuzz_scenario.py", ["scenarios/*.toml", "tests/fuzz/seeds/*.toml"])],
+    [("fuzz_urdf.py", ["urdf/*.urdf", "tests/fuzz/seeds/*.urdf"]),
+     ("fuzz_scenario.py", ["scenarios/*.toml", "tests/fuzz/seeds/*.toml"]),
+     ("fuzz_sweep.py", ["scenarios/sweeps/*.toml", "tests/fuzz/seeds/sweep_*.toml"])],
 )
 def test_fuzzer_finds_no_crash_in_a_bounded_run(tmp_path, target, seeds):
     corpus = tmp_path / "corpus"

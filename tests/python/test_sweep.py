@@ -119,7 +119,8 @@ def test_an_interrupted_sweep_resumes_without_redoing_finished_runs(tmp_path):
     journal = (tmp_path / "runs.jsonl").read_text().splitlines()
     W.run(spec, tmp_path, runs=6, workers=1, resume=True)
     lines = (tmp_path / "runs.jsonl").read_text().splitlines()
-    assert lines[:3] == journal and len(lines) == 6  # three new runs, the old ones kept as they were
+    # The header (the sweep's digest), three new runs, the old ones kept as they were.
+    assert lines[:4] == journal and len(lines) == 7 and '"digest"' in lines[0]
     assert table(tmp_path)[:3] == first
     fresh = tmp_path / "fresh"
     W.run(spec, fresh, runs=6, workers=1)

@@ -1,0 +1,1 @@
+<robot name="r"><link name="l0"/><link name="l1"/><joint name="j0" type="revolute"><parent link="l0"/><child link="l1"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint><joint name="loop" type="revolute"><parent link = "l1"/><child link="l1"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>
