@@ -7,15 +7,13 @@ to crash run in a child process, so that a regression fails the test, not the te
 from __future__ import annotations
 
 import gc
-import subprocess
-import sys
-import textwrap
 import weakref
 
 import numpy as np
 import pytest
 
 import kinstack
+from child import in_child
 from kinstack import _core
 from kinstack.robots import urdf_path
 
@@ -34,11 +32,6 @@ def bound_classes():
     walk(_core)
     return seen
 
-
-def in_child(code: str, timeout: float = 120.0) -> str:
-    proc = subprocess.run([sys.executable, "-"], input=textwrap.dedent(code), capture_output=True, text=True, timeout=timeout)
-    assert proc.returncode == 0, f"child died with {proc.returncode}: {proc.stderr[-2000:]}"
-    return proc.stdout
 
 
 def test_every_bound_class_is_found():

@@ -7,11 +7,12 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-import textwrap
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+from child import in_child
 
 import kinstack
 
@@ -25,14 +26,6 @@ def urdf(links, joints):
     body += "".join(JOINT.format(n=n, t=t, p=p, c=c) for n, t, p, c in joints)
     return f'<robot name="r">{body}</robot>'
 
-
-def in_child(code: str, timeout: float = 60.0) -> str:
-    """Runs `code` in a fresh interpreter; returns its output (stdout + stderr) and asserts it
-    ended normally (no signal)."""
-    proc = subprocess.run([sys.executable, "-"], input=textwrap.dedent(code), capture_output=True, text=True,
-                          timeout=timeout)
-    assert proc.returncode == 0, f"child died with {proc.returncode}: {proc.stderr[-2000:]}"
-    return proc.stdout
 
 
 def load_error(xml: str, tip: str = "c", timeout: float = 60.0) -> str:

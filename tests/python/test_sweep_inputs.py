@@ -11,12 +11,13 @@ import os
 import signal
 import subprocess
 import sys
-import textwrap
 import time
 import tomllib
 from pathlib import Path
 
 import pytest
+
+from child import in_child
 
 from kinstack import sweep as W
 
@@ -38,11 +39,6 @@ def write_sweep(path: Path, spec: dict) -> Path:
     path.write_text(W.to_toml(spec))
     return path
 
-
-def in_child(code: str, timeout: float = 60.0) -> str:
-    proc = subprocess.run([sys.executable, "-"], input=textwrap.dedent(code), capture_output=True, text=True, timeout=timeout)
-    assert proc.returncode == 0, f"child died with {proc.returncode}: {proc.stderr[-2000:]}"
-    return proc.stdout
 
 
 def test_a_fine_range_is_drawn_by_index_without_building_its_list():
