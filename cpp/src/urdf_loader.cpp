@@ -283,7 +283,19 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string&
       }
     }
   }
-  const std::string root_name = root.empty() ? urdf_model->getRoot()->name : root;
+  // A root link called "world" joined to the robot by one fixed joint (the UR5 and xArm of
+  // example-robot-data) is the world's frame, not a link of the robot: the chain starts at its
+  // child, placed by that joint as a fixed mount, so that no link frame takes the world's name.
+  Eigen::Isometry3d mount_root = mount;
+  std::string default_root = urdf_model->getRoot()->name;
+  if (root.empty() && default_root == "world" && tip != "world") {
+    const urdf::LinkConstSharedPtr world = urdf_model->getRoot();
+    if (world->child_joints.size() == 1 && world->child_joints[0]->type == urdf::Joint::FIXED) {
+      default_root = world->child_joints[0]->child_link_name;
+      mount_root = mount * toEigen(toKdl(world->child_joints[0]->parent_to_joint_origin_transform));
+    }
+  }
+  const std::string root_name = root.empty() ? default_root : root;
   for (const std::string* name : {&root_name, &tip}) {
     if (!urdf_model->getLink(*name)) {
       throw ModelError("URDF " + source + " has no link '" + *name + "'; its links are: " + linkList(*urdf_model));
@@ -383,17 +395,17 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string&
   }
   for (auto& f : tip_branches) all.push_back(std::move(f));
   all.push_back(frames.back());
-  if (!mount.isApprox(Eigen::Isometry3d::Identity(), 0.0)) {
+  if (!mount_root.isApprox(Eigen::Isometry3d::Identity(), 0.0)) {
     // The root link sits at `mount` in the body: the body-fixed frames move with it, and the body
     // frame itself becomes frame 0.
     for (auto& f : all) {
-      if (f.parent_joint == -1) f.T_parent_frame = mount * f.T_parent_frame;
+      if (f.parent_joint == -1) f.T_parent_frame = mount_root * f.T_parent_frame;
     }
     const std::string body = urdf_model->getLink("body") ? "vehicle_body" : "body";
     all.insert(all.begin(), FrameModel{body, -1, Eigen::Isometry3d::Identity()});
-    if (joints.empty()) carry = mount * carry;  // base-only chain: the tip hangs from the body
+    if (joints.empty()) carry = mount_root * carry;  // base-only chain: the tip hangs from the body
   }
-  const Eigen::Isometry3d T_body_root = joints.empty() ? Eigen::Isometry3d::Identity() : mount;  // before the move
+  const Eigen::Isometry3d T_body_root = joints.empty() ? Eigen::Isometry3d::Identity() : mount_root;  // before the move
   return RobotModel(base_axes, T_body_root, std::move(joints), carry, root_name, tip, std::move(all));
 }
 

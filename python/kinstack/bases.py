@@ -131,6 +131,37 @@ class FixedBase(BaseModel):
 
 
 @dataclass
+class Floating(BaseModel):
+    """An ideal free-floating base, 6 controlled DOF: the body gets the twist the controller
+    commands (an arm on a free-flying or well-controlled floating vehicle, before its dynamics
+    matter). Actuators are the body twist ``(vx, vy, vz)`` [m/s] and ``(wx, wy, wz)`` [rad/s],
+    body axes, limited to ``max_linear`` and ``max_angular`` (uniform scaling; unlimited by
+    default)."""
+
+    max_linear: float = math.inf
+    max_angular: float = math.inf
+    name = "floating"
+    axes = ("yaw", "pitch", "roll", "x", "y", "z")
+    actuator_names = ("vx", "vy", "vz", "wx", "wy", "wz")
+
+    def __post_init__(self):
+        for k in ("max_linear", "max_angular"):
+            v = getattr(self, k)
+            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0):
+                raise InvalidArgumentError(f"{k} must be > 0 (inf for none), received {v!r}")
+
+    def command(self, zeta_base, eta):
+        v, w = desired_body_twist(self.axes, np.asarray(zeta_base, dtype=float), eta)
+        return _scale_to_limits(np.concatenate([v, w]), self.actuator_limits())
+
+    def twist(self, u, eta):
+        return np.array(u[:3], dtype=float), np.array(u[3:], dtype=float)
+
+    def actuator_limits(self):
+        return np.array([self.max_linear] * 3 + [self.max_angular] * 3, dtype=float)
+
+
+@dataclass
 class Girona500(BaseModel):
     """Holonomic AUV, 4 controlled DOF: surge, sway, heave [m/s] and heading rate [rad/s].
 
@@ -540,9 +571,11 @@ THRUSTER_LAYOUTS = {
 
 BASE_MODELS = {
     "fixed": FixedBase,
+    "floating": Floating,
     "girona500": Girona500,
     "multirotor": Multirotor,
     "mecanum": Mecanum,
+    "planar": Mecanum,  # the robot's base preset of the same name: yaw, x, y
     "unicycle": Unicycle,
     "differential_drive": DifferentialDrive,
     "car_like": CarLike,

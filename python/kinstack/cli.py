@@ -66,7 +66,7 @@ def _run(args: argparse.Namespace) -> int:
     from kinstack import runner
     from kinstack import scenario as S
 
-    sc = S.load(args.scenario)
+    sc = S.load(args.scenario, _overrides(args.set))
     out = Path(args.out) if args.out else Path("out") / sc.name  # sc.name is a plain file name (scenario loader)
     steps = (args.duration or sc.duration) * sc.control_rate
     progress = args.progress if args.progress is not None else (sys.stderr.isatty() and steps > 1000)
@@ -114,20 +114,25 @@ def _experiment(args: argparse.Namespace) -> int:
     return 0
 
 
+def _overrides(items) -> dict:
+    """``--set KEY=VALUE`` arguments as scenario key -> value (VALUE in TOML; a bare word is a string)."""
+    overrides = {}
+    for item in items or []:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            raise kinstack.InvalidArgumentError(f"--set {item!r}: expected KEY=VALUE, e.g. controller.saturation=priority")
+        try:
+            value = tomllib.loads(f"v = {text}")["v"]
+        except (tomllib.TOMLDecodeError, ValueError):
+            value = text  # a bare word: a string
+        overrides[key.strip()] = value
+    return overrides
+
+
 def _sweep(args: argparse.Namespace) -> int:
     from kinstack import sweep as W
 
-    overrides = {}
-    for item in args.set or []:
-        key, sep, text = item.partition("=")
-        if not sep or not key.strip():
-            raise W.SweepError(f"--set {item!r}: expected KEY=VALUE, e.g. controller.saturation=priority")
-        try:
-            value = tomllib.loads(f"v = {text}")["v"]
-        except tomllib.TOMLDecodeError:
-            value = text  # a bare word: a string
-        overrides[key.strip()] = value
-    spec = W.load(args.sweep, overrides)
+    spec = W.load(args.sweep, _overrides(args.set))
     out = Path(args.out) if args.out else Path("out") / f"sweep_{Path(args.sweep).stem}"
     runs = args.runs if args.runs is not None else spec.runs
     print(f"sweep {args.sweep}: {runs} runs of {spec.scenario_path.stem} (seed {spec.seed}), engine {args.engine}")
@@ -168,14 +173,25 @@ def _export_model(args: argparse.Namespace) -> int:
     path = Path(args.urdf)
     if not path.exists() and args.urdf in ROBOTS:  # a shipped robot's name
         path = kinstack.urdf_path(args.urdf)
-    robot = kinstack.Robot.from_urdf(path, args.tip, root=args.root, base=args.base)
+    if args.base is None:
+        print("export-model: base 'fixed' (the default: the arm alone, no vehicle axes; give --base for a vehicle)")
+    base = args.base or "fixed"
+    mount = None
+    if args.mount is not None:
+        from kinstack.sim import rotation_rpy
+
+        mount = np.eye(4)
+        mount[:3, 3], mount[:3, :3] = args.mount[:3], rotation_rpy(*args.mount[3:])
+    robot = kinstack.Robot.from_urdf(path, args.tip, root=args.root, base=base, mount=mount)
     name = args.name or path.stem.replace("-", "_")
     out = Path(args.out) if args.out else Path(f"{name}_model.hpp")
     shipped = not Path(args.urdf).exists() and args.urdf in ROBOTS
-    command = ["kinstack", "export-model", args.urdf if shipped else path.name, "--tip", args.tip, "--base", args.base, "--name", name]
+    command = ["kinstack", "export-model", args.urdf if shipped else path.name, "--tip", args.tip, "--base", base, "--name", name]
     if args.root:
         command[4:4] = ["--root", args.root]
-    provenance = f"From {path.name} (root {robot.frame_names[0]!r}, tip {args.tip!r}, base {args.base!r}):\n  {shlex.join(command)}"
+    if args.mount is not None:
+        command += ["--mount", *(repr(float(v)) for v in args.mount)]
+    provenance = f"From {path.name} (root {robot.frame_names[0]!r}, tip {args.tip!r}, base {base!r}):\n  {shlex.join(command)}"
     text = kinstack.export_model_header(robot, name, provenance)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text)
@@ -199,6 +215,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", help="a shipped scenario name (see `kinstack list`) or a .toml file")
     run.add_argument("--out", help="output folder (default: out/NAME)")
     run.add_argument("--duration", type=float, help="override the simulated time [s]")
+    run.add_argument("--set", action="append", metavar="KEY=VALUE",
+                     help="give a scenario key a value (TOML), e.g. --set controller.saturation=priority; repeatable")
     run.add_argument("--no-plots", action="store_true", help="write summary.json and log.npz only")
     run.add_argument("--no-animation", action="store_true", help="skip the animated GIF")
     run.add_argument("--stream", action="store_true",
@@ -243,7 +261,10 @@ def build_parser() -> argparse.ArgumentParser:
     exm.add_argument("urdf", help="a URDF file, or the name of a shipped robot")
     exm.add_argument("--tip", required=True, help="the end-effector link")
     exm.add_argument("--root", help="first link of the chain (default: the URDF's root link)")
-    exm.add_argument("--base", default="fixed", help="base preset: fixed, unicycle, planar, girona500, floating")
+    exm.add_argument("--base", default=None,
+                     help="base preset: fixed (default: the arm alone), unicycle, planar, girona500, floating")
+    exm.add_argument("--mount", nargs=6, type=float, metavar=("X", "Y", "Z", "ROLL", "PITCH", "YAW"),
+                     help="the URDF's root link in the body frame [m, rad] (an arm on a vehicle)")
     exm.add_argument("--name", help="the C++ function name (default: the URDF's file name)")
     exm.add_argument("--out", help="the header to write (default: NAME_model.hpp)")
     exm.set_defaults(func=_export_model)

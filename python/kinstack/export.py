@@ -92,8 +92,11 @@ def _check_scene(scene, path: Path) -> dict:
     if robot is not None and not (isinstance(robot, dict) and all(isinstance(robot.get(k), str) for k in ("urdf", "tip"))
                                   and isinstance(robot.get("base", []), list)
                                   and all(isinstance(a, str) for a in robot.get("base", []))
-                                  and isinstance(robot.get("root") or "", str)):
-        bad("'robot' must be an object with 'urdf' and 'tip' strings, an optional 'root' and a 'base' list of axis names")
+                                  and isinstance(robot.get("root") or "", str)
+                                  and (robot.get("mount") is None or (isinstance(robot["mount"], list) and len(robot["mount"]) == 4
+                                                                      and all(_vector(r, 4) for r in robot["mount"])))):
+        bad("'robot' must be an object with 'urdf' and 'tip' strings, an optional 'root' and 'mount' (4x4) and a 'base' "
+            "list of axis names")
     goals = scene.get("goals", [])
     if not isinstance(goals, list) or not all(_vector(g) for g in goals):
         bad("'goals' must be a list of [x, y, z] points of finite numbers")
@@ -174,7 +177,9 @@ def robot_of(scene: dict):
     spec = scene.get("robot") or {}
     if not spec.get("urdf") or not Path(spec["urdf"]).is_file():
         return None
-    return kinstack.Robot.from_urdf(spec["urdf"], spec["tip"], root=spec.get("root"), base=tuple(spec["base"]) or "fixed")
+    mount = np.array(spec["mount"], float) if spec.get("mount") is not None else None
+    return kinstack.Robot.from_urdf(spec["urdf"], spec["tip"], root=spec.get("root"), base=tuple(spec["base"]) or "fixed",
+                                    mount=mount)
 
 
 def link_poses(robot, eta, q) -> list[np.ndarray]:
@@ -242,17 +247,26 @@ TOPICS = {"/tf": "foxglove.FrameTransforms", "/joint_states": "kinstack.JointSta
           "/tasks": "kinstack.TaskStates", "/scene": "foxglove.SceneUpdate"}
 
 
-def _scene_entities(arrays, scene, t0) -> list[dict]:
+def world_frame_id(frame_names) -> str:
+    """The world frame's id in the exports: ``world``, or ``world_0``, ``world_1``... when a link
+    has that name (a frame must never be its own parent)."""
+    taken, name, k = set(frame_names), "world", 0
+    while name in taken:
+        name, k = f"world_{k}", k + 1
+    return name
+
+
+def _scene_entities(arrays, scene, t0, world="world") -> list[dict]:
     color = {"r": 0.85, "g": 0.35, "b": 0.2, "a": 0.6}
     entities = []
     ident = {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
     for i, o in enumerate(arrays.get("obstacles", np.zeros((0, 6)))):
         d = 2 * float(o[3])
-        entities.append({"timestamp": _stamp(t0), "frame_id": "world", "id": f"obstacle[{i}]", "lifetime": _stamp(0),
+        entities.append({"timestamp": _stamp(t0), "frame_id": world, "id": f"obstacle[{i}]", "lifetime": _stamp(0),
                          "frame_locked": False, "metadata": [],
                          "spheres": [{"pose": {"position": _vec(o[:3]), "orientation": ident}, "size": _vec([d, d, d]), "color": color}]})
     for s in scene.get("world_shapes", []):
-        e = {"timestamp": _stamp(t0), "frame_id": "world", "id": s["name"], "lifetime": _stamp(0), "frame_locked": False,
+        e = {"timestamp": _stamp(t0), "frame_id": world, "id": s["name"], "lifetime": _stamp(0), "frame_locked": False,
              "metadata": [{"key": "type", "value": s["type"]}]}
         if s["type"] == "sphere":
             d = 2 * s["radius"]
@@ -270,7 +284,7 @@ def _scene_entities(arrays, scene, t0) -> list[dict]:
                            "size": _vec([20.0, 20.0, 0.01]), "color": {"r": 0.6, "g": 0.55, "b": 0.4, "a": 0.4}}]
         entities.append(e)
     for i, g in enumerate(scene.get("goals", [])):
-        entities.append({"timestamp": _stamp(t0), "frame_id": "world", "id": f"goal[{i}]", "lifetime": _stamp(0),
+        entities.append({"timestamp": _stamp(t0), "frame_id": world, "id": f"goal[{i}]", "lifetime": _stamp(0),
                          "frame_locked": False, "metadata": [],
                          "spheres": [{"pose": {"position": _vec(g), "orientation": ident}, "size": _vec([0.06] * 3),
                                       "color": {"r": 0.1, "g": 0.7, "b": 0.2, "a": 1.0}}]})
@@ -291,6 +305,7 @@ def to_mcap(run, out=None) -> Path:
     zeta_names = [str(a) for a in arrays["base_axes"]] + names
     tasks = [str(n) for n in arrays["task_names"]]
     qdot = zeta[:, len(zeta_names) - len(names):] if len(names) else np.zeros((len(t), 0))
+    world = world_frame_id(robot.frame_names if robot is not None else ["body"])
     from kinstack.files import atomic_write
 
     with atomic_write(out, "wb") as f:
@@ -316,7 +331,7 @@ def to_mcap(run, out=None) -> Path:
                 T = np.eye(4)
                 T[:3, :3], T[:3, 3] = rotation_rpy(*eta[k, 3:]), eta[k, :3]
                 poses, frames = [T], ["body"]
-            put("/tf", k, {"transforms": [{"timestamp": stamp, "parent_frame_id": "world", "child_frame_id": name,
+            put("/tf", k, {"transforms": [{"timestamp": stamp, "parent_frame_id": world, "child_frame_id": name,
                                            "translation": _vec(T[:3, 3]), "rotation": _quaternion(T[:3, :3])}
                                           for name, T in zip(frames, poses)]})
             put("/joint_states", k, {"timestamp": stamp, "name": names, "position": [_num(x) for x in q[k]],
@@ -327,7 +342,7 @@ def to_mcap(run, out=None) -> Path:
                 {"name": n, "activation": _num(arrays["activations"][k, i]), "error": _num(arrays["task_errors"][k, i]),
                  "margin": _num(margins[k, i]) if margins is not None else None} for i, n in enumerate(tasks)]})
             if k == 0:
-                put("/scene", k, {"deletions": [], "entities": _scene_entities(arrays, scene, float(t[0]))})
+                put("/scene", k, {"deletions": [], "entities": _scene_entities(arrays, scene, float(t[0]), world)})
         w.finish()
     return out
 

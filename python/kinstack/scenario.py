@@ -112,7 +112,7 @@ TASK_KEYS = {
     "base_position": {"type": True, "gain": False, "target": True, "name": False},
     "base_heading": {"type": True, "gain": False, "target": True, "name": False},
     "joint_limit": {"type": True, "joints": False, "activation": True, "deactivation": True, "rate": False,
-                    "hold": False},
+                    "hold": False, "lower": False, "upper": False},
     "obstacle": {"type": True, "center": True, "radius": True, "activation": True, "deactivation": True,
                  "rate": False, "one_row": False, "name": False},
 }
@@ -121,7 +121,8 @@ TOP_KEYS = {"name": False, "description": False, "robot": True, "base": False, "
             "obstacles": False, "world": False, "current": False, "dynamics": False}
 # The other tables, key -> required (the loader checks against these; docs/scenario_reference.md
 # is generated from them).
-ROBOT_KEYS = {"urdf": True, "tip": True, "root": False}
+ROBOT_KEYS = {"urdf": True, "tip": True, "root": False, "mount": False}
+MOUNT_KEYS = {"xyz": False, "rpy": False}
 THRUSTER_BASE_KEYS = {"model": True, "layout": False, "thrusters": False, "damping": False, "weights": False,
                       "max_thrust": False, "axes": False}
 THRUSTER_KEYS = {"name": True, "position": True, "direction": True}
@@ -217,10 +218,22 @@ class Scenario:
     robot_spec: dict = field(default_factory=dict)
 
 
-def _robot(ctx: _Ctx, spec, base_axes, here: Path) -> Robot:
+# The [base] models that move a shipped robot's preset base axes.
+_MODELS_FOR_PRESET = {"floating": "floating", "girona500": "girona500, thrusters or multirotor",
+                      "unicycle": "unicycle, differential_drive or car_like", "planar": "mecanum (or planar)"}
+
+
+def _robot(ctx: _Ctx, spec, base_axes, here: Path, held: bool = False) -> Robot:
     if isinstance(spec, str):
         ctx.string(spec, "robot", ROBOTS)
-        file, tip, _ = ROBOTS[spec]
+        file, tip, preset = ROBOTS[spec]
+        if not base_axes and preset != "fixed" and not held:
+            # Without [base] the plant would hold the vehicle still while nothing says so: a goal
+            # out of the arm's reach then drives the joints far past their limits.
+            ctx.fail("base", f"robot {spec!r} is a vehicle (base preset {preset!r}), but the scenario has no [base] "
+                             f"table, so its base would not move; add [base] with model = "
+                             f"{_MODELS_FOR_PRESET[preset]} (\"floating\": the body twist as commanded), or name "
+                             f"model = \"fixed\" to hold it still on purpose")
         return Robot.from_urdf(str(urdf_path(spec)), tip, base=base_axes)
     ctx.table(spec, "robot", ROBOT_KEYS)
     path = Path(ctx.string(spec["urdf"], "robot.urdf"))
@@ -228,9 +241,27 @@ def _robot(ctx: _Ctx, spec, base_axes, here: Path) -> Robot:
         path = here / path
     try:
         return Robot.from_urdf(str(path), ctx.string(spec["tip"], "robot.tip"),
-                               root=spec.get("root"), base=base_axes)
+                               root=spec.get("root"), base=base_axes, mount=_mount(ctx, spec.get("mount")))
     except Error as e:
         ctx.fail("robot", str(e))
+
+
+def _mount(ctx: _Ctx, spec) -> np.ndarray | None:
+    """``robot.mount``: where the URDF's root link sits in the body frame, as ``{ xyz = [m],
+    rpy = [rad] }`` (URDF's convention: R = Rz(yaw) Ry(pitch) Rx(roll)) or a 4x4 transform."""
+    if spec is None:
+        return None
+    if isinstance(spec, list):
+        if len(spec) != 4 or not all(isinstance(row, list) for row in spec):
+            ctx.fail("robot.mount", f"expected {{ xyz = [...], rpy = [...] }} or a 4x4 array, received {spec!r}")
+        return np.array([ctx.vector(row, f"robot.mount[{i}]", 4) for i, row in enumerate(spec)])
+    ctx.table(spec, "robot.mount", MOUNT_KEYS)
+    from kinstack.sim import rotation_rpy
+
+    T = np.eye(4)
+    T[:3, 3] = ctx.vector(spec.get("xyz", [0.0, 0.0, 0.0]), "robot.mount.xyz", 3)
+    T[:3, :3] = rotation_rpy(*ctx.vector(spec.get("rpy", [0.0, 0.0, 0.0]), "robot.mount.rpy", 3))
+    return T
 
 
 def _base(ctx: _Ctx, spec) -> B.BaseModel:
@@ -407,8 +438,23 @@ def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray, bodies=None, 
             ctx.fail(f"{key}.deactivation", f"must be greater than activation ({a}) to avoid chatter, received {d}")
         rate = ctx.number(spec.get("rate", 1.0), f"{key}.rate", 0.0, exclusive=True)
         hold = ctx.boolean(spec.get("hold", False), f"{key}.hold")
-        for j in joints:
-            made.append(T.JointLimit(joint_ref(j, f"{key}.joints"), a, d, rate=rate, hold=hold))
+        # lower / upper: limits of the task's own instead of the URDF's (one value for every joint
+        # of the table, or one per joint).
+        bounds = {}
+        for k in ("lower", "upper"):
+            if k in spec:
+                v = spec[k]
+                values = ctx.vector(v, f"{key}.{k}", len(joints)) if isinstance(v, list) else np.full(len(joints), ctx.number(v, f"{key}.{k}"))
+                bounds[k] = values
+        if len(bounds) == 2 and not (bounds["lower"] < bounds["upper"]).all():
+            ctx.fail(f"{key}.upper", f"must be above lower for every joint, received lower {bounds['lower'].tolist()}, "
+                                     f"upper {bounds['upper'].tolist()}")
+        for n, j in enumerate(joints):
+            limits = {k: float(v[n]) for k, v in bounds.items()}
+            try:
+                made.append(T.JointLimit(joint_ref(j, f"{key}.joints"), a, d, rate=rate, hold=hold, **limits))
+            except Error as e:
+                ctx.fail(key, str(e))
     elif kind == "obstacle":
         r = ctx.number(spec["radius"], f"{key}.radius", 0.0)
         a = ctx.number(spec["activation"], f"{key}.activation", 0.0)
@@ -425,8 +471,53 @@ def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray, bodies=None, 
     return made
 
 
-def load(path) -> Scenario:
-    """Loads and checks a scenario file; ``path`` may also be a shipped scenario's name."""
+_KEY_PART = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)")
+
+
+def parse_key(key: str) -> list:
+    """A scenario key as written in the file (``controller.max_velocity``, ``tasks[2].activation``)
+    as a path of table names and list indices; ValueError when it is not of that form."""
+    path = []
+    for part in key.split("."):
+        m = _KEY_PART.fullmatch(part)
+        if not m:
+            raise ValueError(part)
+        path.append(m.group(1))
+        path += [int(i) for i in re.findall(r"\[(\d+)\]", m.group(2))]
+    return path
+
+
+def get_key(data, path):
+    for p in path:
+        data = data[p]
+    return data
+
+
+def set_key(data, path, value):
+    get_key(data, path[:-1])[path[-1]] = value
+
+
+def apply_overrides(data: dict, overrides: dict, source: str) -> dict:
+    """``data`` (a scenario's TOML table) with each ``key -> value`` of ``overrides`` set
+    (``kinstack run --set KEY=VALUE``); a key must name a table that exists in the file."""
+    for key, value in overrides.items():
+        try:
+            path = parse_key(key)
+            parent = get_key(data, path[:-1])
+            if isinstance(path[-1], int) and not (isinstance(parent, list) and path[-1] < len(parent)):
+                raise IndexError(key)
+            if not isinstance(path[-1], int) and not isinstance(parent, dict):
+                raise TypeError(key)
+        except (ValueError, KeyError, IndexError, TypeError):
+            raise ScenarioError(f"scenario {source}: --set {key}: not a key of the scenario (write it as in the file: "
+                                "table.key, array[index].key)") from None
+        set_key(data, path, value)
+    return data
+
+
+def load(path, overrides: dict | None = None) -> Scenario:
+    """Loads and checks a scenario file; ``path`` may also be a shipped scenario's name.
+    ``overrides`` (scenario key -> value) replace values of the file before it is checked."""
     path = Path(path)
     if not path.suffix and not path.exists():
         shipped = SCENARIO_DIR / f"{path}.toml"
@@ -448,7 +539,7 @@ def load(path) -> Scenario:
         raise FileError(f"scenario file '{path}' does not exist") from None
     except UnicodeDecodeError as e:
         raise ScenarioError(f"scenario '{path}': not UTF-8 text (byte {e.start}: {e.reason})") from None
-    return from_dict(_parse_toml(text, ctx), ctx, path.parent, path.stem)
+    return from_dict(apply_overrides(_parse_toml(text, ctx), overrides or {}, ctx.source), ctx, path.parent, path.stem)
 
 
 # A scenario is a few kB; TOML nested deeper than this (arrays in arrays ...) is refused before
@@ -514,7 +605,8 @@ def _output_name(ctx: _Ctx, data: dict, default_name: str) -> str:
 def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario") -> Scenario:
     ctx.table(data, "", TOP_KEYS)
     base = _base(ctx, data.get("base"))
-    robot = _robot(ctx, data["robot"], base.axes, here)
+    held = isinstance(data.get("base"), dict) and data["base"].get("model") == "fixed"  # a vehicle held still on purpose
+    robot = _robot(ctx, data["robot"], base.axes, here, held=held)
     init = ctx.table(data["initial"], "initial", INITIAL_KEYS)
     eta0 = ctx.vector(init.get("eta", [0.0] * 6), "initial.eta", 6)
     q0 = ctx.vector(init.get("q", [0.0] * robot.n_joints), "initial.q", robot.n_joints)
@@ -709,6 +801,8 @@ def _robot_spec(spec, here: Path, robot: Robot) -> dict:
         path = Path(spec["urdf"])
         out = {"name": path.stem, "urdf": str((path if path.is_absolute() else here / path).resolve()), "tip": spec["tip"],
                "root": spec.get("root")}
+        if spec.get("mount") is not None:
+            out["mount"] = _mount(_Ctx("<spec>"), spec["mount"]).tolist()
     return out | {"base": list(robot.base_axes)}
 
 

@@ -19,7 +19,8 @@ from kinstack import scenario as S
 DOCS = {
     "": {
         "name": "run name (default: the file's stem)", "description": "one line shown by `kinstack run`",
-        "robot": "a shipped robot's name, or a table `{ urdf, tip, root }`", "base": "the base model table (omit: fixed)",
+        "robot": "a shipped robot's name, or a table `{ urdf, tip, root, mount }`",
+        "base": "the base model table (omit: fixed; a shipped vehicle robot needs one, or `model = \"fixed\"` to hold it)",
         "initial": "the initial state", "controller": "controller options", "tasks": "the stack, highest priority first",
         "goals": "goals the last position/pose task follows in turn", "simulation": "duration and rates",
         "events": "timed events (thruster vehicles)", "expect": "the run's own success criteria",
@@ -38,7 +39,8 @@ DOCS = {
     "current": {"steady": "[m/s], world axes (default [0, 0, 0])", "gust_amplitude": "[m/s] (default 0)",
                 "gust_periods": "[s] of the gusts' sinusoids (default [4, 7, 11])",
                 "seed": "integer >= 0: the gusts' phases (default 0)"},
-    "robot": {"urdf": "URDF path (relative to the file)", "tip": "tip link", "root": "first link (default: the URDF root)"},
+    "robot": {"urdf": "URDF path (relative to the file)", "tip": "tip link", "root": "first link (default: the URDF root)",
+              "mount": "the root link in the body frame: `{ xyz = [m], rpy = [rad] }` or a 4x4 transform (default: the identity)"},
     "thrusters": {"model": '`"thrusters"`', "layout": "a shipped layout name", "thrusters": "`[[base.thrusters]]` list",
                   "damping": "per controlled DOF [N s/m or N m s/rad]", "weights": "allocation weight per thruster",
                   "max_thrust": "[N], uniform scaling", "axes": "controlled axes (default yaw, x, y, z)"},
@@ -76,6 +78,8 @@ DOCS = {
         "body": "the link carrying the point (default the vehicle body)", "max_tilt": "[rad]", "max_angle": "[rad]",
         "rows": '`"position"` or `"full"`', "max_distance": "[m]",
         "hold": "hold the boundary (stop the joint only where the command would cross it) instead of pushing back (default false)",
+        "lower": "joint_limit: the task's own lower limit [rad or m], one value or one per joint (default: the URDF's)",
+        "upper": "joint_limit: the task's own upper limit [rad or m], one value or one per joint (default: the URDF's)",
     },
 }
 
@@ -113,7 +117,8 @@ def markdown() -> str:
     out += ["## `[expect]`", ""] + _table("key", S.EXPECT_KEYS, DOCS["expect"])
     out += ["## `[base]`", "", "`model` is one of the base models below; the other keys are its parameters.", ""]
     for name, cls in B.BASE_MODELS.items():
-        doc = (cls.__doc__ or "").strip().splitlines()[0] if cls.__doc__ else ""
+        # The docstring's first paragraph, whole (its first line alone can end mid-sentence).
+        doc = " ".join((cls.__doc__ or "").strip().split("\n\n")[0].split())
         out += [f"### `model = \"{name}\"`", "", doc, ""]
         if cls is B.ThrusterVehicle:
             out += _table("key", S.THRUSTER_BASE_KEYS, DOCS["thrusters"])

@@ -167,28 +167,8 @@ def _range_count(spec) -> int:
     return max(n, 0) + (1 if start + n * step < stop - 1e-12 else 0)
 
 
-_KEY_PART = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)")
-
-
-def _parse_key(key: str) -> list:
-    path = []
-    for part in key.split("."):
-        m = _KEY_PART.fullmatch(part)
-        if not m:
-            raise ValueError(part)
-        path.append(m.group(1))
-        path += [int(i) for i in re.findall(r"\[(\d+)\]", m.group(2))]
-    return path
-
-
-def _get(data, path):
-    for p in path:
-        data = data[p]
-    return data
-
-
-def _set(data, path, value):
-    _get(data, path[:-1])[path[-1]] = value
+# Scenario keys as written in the file (table.key, array[index].key): the scenario module's.
+_parse_key, _get, _set = S.parse_key, S.get_key, S.set_key
 
 
 def _read_toml(path: Path, what: str) -> dict:

@@ -49,6 +49,19 @@ def require(module: str, why: str):
         pytest.skip(message)
 
 
+def example_robot_urdf(relative: str) -> Path:
+    """A URDF of example-robot-data (a test dependency, installed with cmeel under site-packages),
+    e.g. ``"ur_description/urdf/ur5_robot.urdf"``; missing, the test skips, or fails in CI."""
+    import os
+
+    cmeel = require("cmeel", "example-robot-data's install prefix")
+    path = Path(cmeel.__file__).resolve().parent.parent / "cmeel.prefix" / "share" / "example-robot-data" / "robots" / relative
+    if not path.exists():
+        message = f"example-robot-data is not installed ({path} missing; scripts/bootstrap.sh --test installs it)"
+        pytest.fail(message) if os.environ.get("KINSTACK_REQUIRE_TEST_DEPS") == "1" else pytest.skip(message)
+    return path
+
+
 def load_generator():
     """urdf/generate.py as a module (its DH tables and URDF writer)."""
     spec = importlib.util.spec_from_file_location("kinstack_urdf_generate", URDF_DIR / "generate.py")

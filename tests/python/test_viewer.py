@@ -12,7 +12,7 @@ import pytest
 
 import browser
 import kinstack
-from conftest import require
+from conftest import example_robot_urdf, require
 from kinstack import export as E
 from kinstack import runner
 
@@ -67,14 +67,8 @@ def test_a_robot_with_meshes_from_a_pip_package_is_drawn_with_them():
 
     import kinstack.viewer as viewer
 
-    erd = require("cmeel", "example-robot-data's install prefix")
-    share = Path(erd.__file__).resolve().parent.parent / "cmeel.prefix" / "share"
-    urdf = share / "example-robot-data" / "robots" / "ur_description" / "urdf" / "ur5_robot.urdf"
-    if not urdf.exists():
-        import os
-
-        message = f"example-robot-data is not installed ({urdf} missing; scripts/bootstrap.sh --test installs it)"
-        pytest.fail(message) if os.environ.get("KINSTACK_REQUIRE_TEST_DEPS") == "1" else pytest.skip(message)
+    urdf = example_robot_urdf("ur_description/urdf/ur5_robot.urdf")
+    share = urdf.parents[4]
     robot = kinstack.Robot.from_urdf(urdf, "tool0", root="base_link", base="planar")
     scene = {"robot": {"urdf": str(urdf), "tip": "tool0", "root": "base_link", "base": list(robot.base_axes)}}
     visuals = viewer.urdf_visuals(urdf, [share])
