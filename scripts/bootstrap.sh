@@ -34,11 +34,18 @@ if [[ ! -x "$PY" ]]; then
   python3 -m venv "$ROOT/.venv"
 fi
 
-# pip's own exit status decides (the filter only drops a noisy warning line).
-pip_quiet() {
-  local rc=0
-  "$PY" -m pip install -q --disable-pip-version-check "$@" > >(grep -v "^WARNING: Location" || true) 2>&1 || rc=$?
-  if ((rc)); then echo "[bootstrap] pip install failed (exit $rc): $*" >&2; return "$rc"; fi
+# pip's own exit status decides; its output is filtered down to progress lines: the packages it
+# collects and installs and, while kinstack builds, CMake's "[ 42%] Building ..." lines (a
+# first build compiles for several minutes on two cores). On failure the whole log is shown.
+pip_progress() {
+  local rc=0 log
+  log="$(mktemp)"
+  "$PY" -m pip install -v --disable-pip-version-check "$@" 2>&1 | tee "$log" \
+    | grep --line-buffered -E "^(Collecting|Installing collected|Successfully installed)|^ *\[ *[0-9]+%\] (Building|Linking)" \
+    | sed -u -E 's/^ */  /' || true
+  rc=${PIPESTATUS[0]}
+  if ((rc)); then tail -n 60 "$log" >&2; echo "[bootstrap] pip install failed (exit $rc): $*" >&2; rm -f "$log"; return "$rc"; fi
+  rm -f "$log"
 }
 
 # Dependencies: reinstalled only when the requirement lists change.
@@ -53,7 +60,7 @@ have_reqs() {  # every requirement of $REQS was installed by an earlier run (one
 if ! have_reqs; then
   echo "[bootstrap] installing Python packages: $REQS"
   # shellcheck disable=SC2086
-  pip_quiet $REQS
+  pip_progress $REQS
   "$PY" -c "import numpy, pybind11, scikit_build_core" # fails loudly if the install did
   printf '%s\n' $REQS >> "$REQ_STAMP"
 fi
@@ -66,8 +73,8 @@ hash_sources() {
 SRC_HASH="$(hash_sources 2>/dev/null || echo unknown)"
 PROJ_STAMP="$ROOT/.venv/.kinstack-build"
 if [[ ! -f "$PROJ_STAMP" ]] || [[ "$(cat "$PROJ_STAMP")" != "$SRC_HASH" ]] || ! "$PY" -c "import kinstack" 2>/dev/null; then
-  echo "[bootstrap] building and installing kinstack into .venv"
-  pip_quiet --no-build-isolation --no-deps "$ROOT"
+  echo "[bootstrap] building and installing kinstack into .venv (C++ core and bindings: about 4 minutes on 2 cores the first time, less after)"
+  pip_progress --no-build-isolation --no-deps "$ROOT"
   "$PY" -c "import kinstack"
   echo "$SRC_HASH" > "$PROJ_STAMP"
 fi
