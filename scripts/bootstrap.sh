@@ -40,10 +40,12 @@ fi
 pip_progress() {
   local rc=0 log
   log="$(mktemp)"
+  set +e  # pip's status, not the filter's (grep finds no line to show when everything is installed)
   "$PY" -m pip install -v --disable-pip-version-check "$@" 2>&1 | tee "$log" \
     | grep --line-buffered -E "^(Collecting|Installing collected|Successfully installed)|^ *\[ *[0-9]+%\] (Building|Linking)" \
-    | sed -u -E 's/^ */  /' || true
+    | sed -u -E 's/^ */  /'
   rc=${PIPESTATUS[0]}
+  set -e
   if ((rc)); then tail -n 60 "$log" >&2; echo "[bootstrap] pip install failed (exit $rc): $*" >&2; rm -f "$log"; return "$rc"; fi
   rm -f "$log"
 }
