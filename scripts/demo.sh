@@ -5,4 +5,4 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$ROOT/scripts/bootstrap.sh"
 cd "$ROOT"
-exec "$ROOT/.venv/bin/kinstack" run flagship --out "$ROOT/out/flagship" "$@"
+exec "$ROOT/.venv/bin/kinstack" run flagship --out "$ROOT/out/flagship" --animation "$@"

@@ -78,7 +78,7 @@ def _run(args: argparse.Namespace) -> int:
         live = viewer.live(sc, port=args.port)
         print(f"kinstack viewer: {live.url}")
     _, s = runner.run(sc, out_dir=out, duration=args.duration, progress=progress, plots=not args.no_plots, stream=args.stream,
-                      animation=not args.no_animation, on_control=live.on_control if live else None,
+                      animation=args.animation, on_control=live.on_control if live else None,
                       simulator=args.simulator)
     print(f"  converged:                 {s['converged']} (tolerance {sc.tolerance} m)")
     print(f"  time to converge:          {_fmt(s['time_to_converge'], ' s')}")
@@ -92,7 +92,7 @@ def _run(args: argparse.Namespace) -> int:
         if s.get(key) is not None:
             print(f"  {key.replace('_', ' ') + ':':<27s}{_fmt(s[key], unit)}")
     print(f"  base path length:          {_fmt(s['base_path_length'], ' m')}")
-    plots = "" if args.no_plots else " and plots (*.png" + ("" if args.no_animation else ", animation.gif") + ")"
+    plots = "" if args.no_plots else " and plots (*.png" + (", animation.gif" if args.animation else "") + ")"
     print(f"wrote {out}/summary.json, {'log/*.npy' if args.stream else 'log.npz'}{plots}")
     for p in s["problems"]:
         print(f"  PROBLEM: {p}")
@@ -218,7 +218,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--set", action="append", metavar="KEY=VALUE",
                      help="give a scenario key a value (TOML), e.g. --set controller.saturation=priority; repeatable")
     run.add_argument("--no-plots", action="store_true", help="write summary.json and log.npz only")
-    run.add_argument("--no-animation", action="store_true", help="skip the animated GIF")
+    run.add_argument("--animation", action=argparse.BooleanOptionalAction, default=False,
+                     help="also write animation.gif (off by default: it takes about 10 s, the run itself well under one)")
     run.add_argument("--stream", action="store_true",
                      help="write the time series to OUT/log/*.npy as the run goes (bounded memory for long runs)")
     run.add_argument("--simulator", default="auto", choices=["auto", "native", "python"],

@@ -58,7 +58,7 @@ def test_readme_cli_lines_run(tmp_path):
     for line in lines:
         args = line.split()[1:]
         if args[0] == "run":  # shortened, into a temporary folder
-            args = ["run", args[1], "--out", str(tmp_path / "out"), "--duration", "1.0", "--no-animation"]
+            args = ["run", args[1], "--out", str(tmp_path / "out"), "--duration", "1.0"]
         proc = subprocess.run([str(exe), *args], capture_output=True, text=True, cwd=tmp_path, timeout=300)
         assert "Traceback" not in proc.stderr, (line, proc.stderr)
         if args[0] == "run":  # 1 s is too short to converge: exit 1, with the summary written

@@ -112,7 +112,7 @@ def test_cli_list_and_run(tmp_path):
     out = subprocess.run([sys.executable, "-m", "kinstack.cli", "list"], capture_output=True, text=True, check=True).stdout
     for name in REQUIRED:
         assert name in out
-    proc = subprocess.run([sys.executable, "-m", "kinstack.cli", "run", "obstacle", "--out", str(tmp_path), "--no-animation"],
+    proc = subprocess.run([sys.executable, "-m", "kinstack.cli", "run", "obstacle", "--out", str(tmp_path)],
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert "converged:                 True" in proc.stdout

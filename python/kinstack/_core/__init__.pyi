@@ -31,6 +31,11 @@ class Robot:
     Build one with :meth:`from_urdf` or :meth:`from_dh`.
     """
     @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    @staticmethod
     def from_dh(dh: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], base: typing.Any = 'fixed', mount: typing.Any = None, limits: typing.Any = None) -> Robot:
         """
         An all-revolute arm from standard Denavit-Hartenberg parameters.
@@ -207,6 +212,11 @@ class Shape:
     coordinates) and may be moved every cycle; with a frame (a link name or an index in
     ``Robot.frame_names``) it is a robot body, its points in that link's coordinates.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __repr__(self) -> str:
         ...
     @property
@@ -240,6 +250,11 @@ class Sphere(Shape):
         point: ``(3,)`` centre [m], in the frame's coordinates (world for ``frame=None``).
         name: for task names and plots (default ``"<frame>:sphere"`` or ``"sphere"``).
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, radius: typing.SupportsFloat | typing.SupportsIndex, frame: typing.Any = None, point: typing.Any = None, name: typing.Any = None) -> None:
         ...
     def set_center(self, center: typing.Any) -> None:
@@ -272,6 +287,11 @@ class Capsule(Shape):
         frame: None (fixed in the world) or the carrying link.
         name: for task names and plots.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, radius: typing.SupportsFloat | typing.SupportsIndex, a: typing.Any, b: typing.Any, frame: typing.Any = None, name: typing.Any = None) -> None:
         ...
     def set_segment(self, a: typing.Any, b: typing.Any) -> None:
@@ -301,6 +321,11 @@ class Plane(Shape):
         offset: [m].
         name: for task names and plots.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, normal: typing.Any, offset: typing.SupportsFloat | typing.SupportsIndex, name: typing.Any = None) -> None:
         ...
     def set_plane(self, normal: typing.Any, offset: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -325,6 +350,11 @@ class KinematicsState:
     Attributes are copies: ``eta`` (6,), ``q`` (n_joints,), ``T_world_body`` and ``T_world_tip``
     (4, 4), ``J_world_tip`` (6, dof) with rows [v; w] in world axes.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     @property
     def J_world_tip(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         ...
@@ -351,6 +381,11 @@ class LevelReport:
     ``residual`` (``norm(requested - achieved)``, 0 when inactive) and ``method`` (the solver path:
     ``"skipped"``, ``"cholesky"``, ``"eigen"`` or ``"svd"``).
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __repr__(self) -> str:
         ...
     @property
@@ -412,6 +447,11 @@ class TaskPriority:
     Each :meth:`update` refreshes every task's Jacobian, desired velocity and activation from the
     current state, then runs the recursion.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, robot: Robot, tasks: collections.abc.Sequence[tasks.Task], damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_velocity: typing.Any = None, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06, switching: str = 'discrete', saturation: str = 'uniform') -> None:
         ...
     def clear_reach_weighting(self) -> None:
@@ -436,7 +476,8 @@ class TaskPriority:
         order, saying what each level asked for (``requested = a xdot``), what it got (``achieved = J
         zeta``, with the recursion's command before the uniform velocity scaling), the residual norm, the
         rank and smallest kept singular value of ``J P`` and the solver path. A level whose residual is
-        large while ``rank < rows`` lost to the levels above it.
+        large while ``rank < rows`` lost to the levels above it. Raises InvalidArgumentError before the
+        first update (there is no cycle to report).
         """
     def reset(self) -> None:
         """
@@ -574,6 +615,11 @@ class MultiRateScheduler:
     held base command on top; ``"known_base_motion"`` solves the arm with the held base command as a
     known motion (two-pass), so that the whole command meets the tasks.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, controller: TaskPriority, full_rate: typing.SupportsFloat | typing.SupportsIndex, arm_rate: typing.SupportsFloat | typing.SupportsIndex, arm_tick: str = 'locked_base') -> None:
         ...
     def reset(self) -> None:

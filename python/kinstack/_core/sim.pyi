@@ -15,6 +15,11 @@ class BasePlant:
     parameters and state): the same ``command``, ``twist`` and ``step``, and ``state`` / ``set_state``
     for the models that carry state (the car's steering angle; the multirotor's velocity).
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def command(self, zeta_base: typing.Any, eta: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
     def set_noise(self, rows: typing.Any) -> None:
@@ -39,6 +44,11 @@ class ClosedLoop:
     runs control steps ``k0 .. k1 - 1`` (the Python loop's steps, events excepted: they run in
     Python between calls) and writes one row per step into the numpy arrays of ``arrays``.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, controller: kinstack._core.TaskPriority, eta0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], steps: typing.SupportsInt | typing.SupportsIndex, control_rate: typing.SupportsFloat | typing.SupportsIndex, substeps: typing.SupportsInt | typing.SupportsIndex, arrays: dict, goal_task: kinstack._core.tasks.Task, goals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], goal_position_only: collections.abc.Sequence[bool], goal_tolerance: typing.SupportsFloat | typing.SupportsIndex, scheduler: kinstack._core.MultiRateScheduler = None) -> None:
         ...
     def run(self, plant: BasePlant, k0: typing.SupportsInt | typing.SupportsIndex, k1: typing.SupportsInt | typing.SupportsIndex, arrays: dict) -> None:

@@ -24,6 +24,11 @@ class Task:
     ``(J, xdot, a, error)`` with ``J`` of shape ``(dim, dof)``, ``xdot`` ``(dim,)`` and the
     activation ``a`` (0 skips the task).
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, dim: typing.SupportsInt | typing.SupportsIndex, name: str = 'custom', kind: str = 'equality') -> None:
         ...
     def reset(self) -> None:
@@ -70,6 +75,11 @@ class EqualityTask(Task):
     """
     Base of the equality tasks: xdot = feedforward + K * error.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     @property
     def feedforward(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
@@ -100,6 +110,11 @@ class Position(EqualityTask):
             default the tip.
         point: (3,) the controlled point in that frame's coordinates [m]; default its origin.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, target: typing.Any, gain: typing.SupportsFloat | typing.SupportsIndex = 1.0, frame: typing.Any = None, point: typing.Any = None) -> None:
         ...
     @property
@@ -126,6 +141,11 @@ class Orientation(EqualityTask):
         gain: K [1/s], >= 0.
         frame: the link whose orientation is controlled; default the tip.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, target: typing.Any, gain: typing.SupportsFloat | typing.SupportsIndex = 1.0, frame: typing.Any = None) -> None:
         ...
     @property
@@ -147,6 +167,11 @@ class Pose(EqualityTask):
         gain: K [1/s], >= 0 (a (6,) array sets one gain per row via ``task.gain``).
         frame, point: the controlled link and point, as for :class:`Position`; default the tip's origin.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, target: typing.Any, gain: typing.SupportsFloat | typing.SupportsIndex = 1.0, frame: typing.Any = None, point: typing.Any = None) -> None:
         ...
     @property
@@ -170,6 +195,11 @@ class JointPosition(EqualityTask):
         target: desired position [rad or m].
         gain: K [1/s], >= 0.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, joint: typing.Any, target: typing.SupportsFloat | typing.SupportsIndex, gain: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
         ...
     @property
@@ -191,6 +221,11 @@ class Configuration(EqualityTask):
         target: (n_joints,) desired joint positions [rad or m].
         gain: K [1/s], >= 0.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, target: typing.Any, gain: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
         ...
     @property
@@ -208,6 +243,11 @@ class BasePosition(EqualityTask):
         target: (3,) desired base position [m], world frame.
         gain: K [1/s], >= 0.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, target: typing.Any, gain: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
         ...
     @property
@@ -224,6 +264,11 @@ class BaseHeading(EqualityTask):
         target: desired yaw [rad].
         gain: K [1/s], >= 0.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, target: typing.SupportsFloat | typing.SupportsIndex, gain: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
         ...
     @property
@@ -255,6 +300,11 @@ class JointLimit(Task):
             one more solve per holding task whose boundary the command would cross. Not blended by
             continuous switching (it is on or off).
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, joint: typing.Any, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, lower: typing.SupportsFloat | typing.SupportsIndex | None = None, upper: typing.SupportsFloat | typing.SupportsIndex | None = None, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0, hold: bool = False) -> None:
         ...
     @property
@@ -320,6 +370,11 @@ class Obstacle(Task):
         rate: speed away from the centre while active [m/s], > 0.
         one_row: use the one-row (gradient) form.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, center: typing.Any, radius: typing.SupportsFloat | typing.SupportsIndex, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0, one_row: bool = False) -> None:
         ...
     @property
@@ -371,6 +426,11 @@ class ScalarSetTask(Task):
     ``sigma <= deactivation`` (``deactivation < activation < limit``). ``error`` is the margin to the
     limit (>= 0 inside the safe set).
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     @property
     def activation_threshold(self) -> float:
         ...
@@ -417,6 +477,11 @@ class Clearance(ScalarSetTask):
         activation, deactivation: [m].
         rate: separation speed while active [m/s], > 0.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, body: kinstack._core.Shape, obstacle: kinstack._core.Shape, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
         ...
     @property
@@ -457,6 +522,11 @@ class Altitude(ScalarSetTask):
         point: (3,) in that link's coordinates [m] (default its origin).
         seabed: a :class:`kinstack.Plane`, shared with other tasks if wanted.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, minimum: typing.SupportsFloat | typing.SupportsIndex, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0, body: typing.Any = None, point: typing.Any = None, seabed: kinstack._core.Plane = None) -> None:
         ...
     def set_measured_altitude(self, altitude: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -482,6 +552,11 @@ class ToolAxisTilt(ScalarSetTask):
         axis: (3,) in the frame's coordinates (default z).
         direction: (3,) world direction (default down, -z).
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, max_angle: typing.SupportsFloat | typing.SupportsIndex, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0, frame: typing.Any = None, axis: typing.Any = None, direction: typing.Any = None) -> None:
         ...
     @property
@@ -503,6 +578,11 @@ class HorizontalAttitude(ToolAxisTilt):
         max_tilt, activation, deactivation: [rad] (``deactivation < activation < max_tilt``).
         rate: [rad/s], > 0.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, max_tilt: typing.SupportsFloat | typing.SupportsIndex, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
         ...
 class Manipulability(ScalarSetTask):
@@ -516,6 +596,11 @@ class Manipulability(ScalarSetTask):
     On at ``mu <= activation``, off at ``mu >= deactivation`` (``minimum < activation <
     deactivation``).
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, minimum: typing.SupportsFloat | typing.SupportsIndex, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0, rows: str = 'position') -> None:
         ...
     @property
@@ -538,6 +623,11 @@ class FieldOfView(ScalarSetTask):
         max_angle, activation, deactivation: [rad], in [0, pi].
         rate: [rad/s], > 0.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, frame: typing.Any, axis: typing.Any, target: typing.Any, max_angle: typing.SupportsFloat | typing.SupportsIndex, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
         ...
     @property
@@ -564,6 +654,11 @@ class Reach(ScalarSetTask):
     ``rho <= deactivation`` (``deactivation < activation < max_distance``) [m]. Needs a controlled x
     or y base axis.
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, target: typing.Any, max_distance: typing.SupportsFloat | typing.SupportsIndex, activation: typing.SupportsFloat | typing.SupportsIndex, deactivation: typing.SupportsFloat | typing.SupportsIndex, rate: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
         ...
     @property
@@ -587,6 +682,11 @@ class AxisAlignment(EqualityTask):
         gain: K [1/s], >= 0.
         frame: the link (default the tip).
     """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
     def __init__(self, axis: typing.Any, direction: typing.Any, gain: typing.SupportsFloat | typing.SupportsIndex = 1.0, frame: typing.Any = None) -> None:
         ...
     @property
