@@ -31,6 +31,8 @@ def test_the_readme_has_python_examples():
 TOML_BLOCKS = re.findall(r"```toml\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
 # The whole-body block is a fragment: it runs inside this minimal scenario of the ROV.
 ROV = """robot = "bluerov2_alpha"
+[base]
+model = "floating"
 [initial]
 eta = [0.0, 0.0, 3.0, 0.0, 0.0, 0.0]
 q = [0.0, 0.8, -0.9, 0.0]
