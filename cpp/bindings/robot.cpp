@@ -37,7 +37,7 @@ Eigen::Isometry3d mountArgument(const py::object& mount) {
 }  // namespace
 
 void bindRobot(py::module_& m) {
-  py::class_<Robot, std::shared_ptr<Robot>>(m, "Robot", R"doc(
+  py::class_<Robot, std::shared_ptr<Robot>>(m, "Robot", py::dynamic_attr(), R"doc(
 A vehicle-manipulator system: an immutable chain model plus its own kinematics workspace.
 
 Frames and conventions (see README, "Conventions"):
@@ -66,8 +66,11 @@ Build one with :meth:`from_urdf` or :meth:`from_dh`.
                                     std::string(py::str(py::type::of(root).attr("__name__"))));
             }
             const std::string root_name = root.is_none() ? std::string() : root.cast<std::string>();
-            return std::make_shared<Robot>(
-                RobotModel::fromUrdfFile(fs.cast<std::string>(), tip, root_name, parseBase(base), mountArgument(mount)));
+            py::object robot = py::cast(std::make_shared<Robot>(
+                RobotModel::fromUrdfFile(fs.cast<std::string>(), tip, root_name, parseBase(base), mountArgument(mount))));
+            // Where the model came from, for what it does not hold: collision geometry, velocity limits.
+            robot.attr("urdf_path") = py::module_::import("os").attr("path").attr("abspath")(fs);
+            return robot;
           },
           py::arg("path"), py::arg("tip"), py::arg("root") = py::none(), py::arg("base") = "fixed",
           py::arg("mount") = py::none(),
@@ -102,8 +105,10 @@ Raises:
                                     std::string(py::str(py::type::of(root).attr("__name__"))));
             }
             const std::string root_name = root.is_none() ? std::string() : root.cast<std::string>();
-            return std::make_shared<Robot>(
-                RobotModel::fromUrdfString(xml, tip, root_name, parseBase(base), "<string>", mountArgument(mount)));
+            py::object robot = py::cast(std::make_shared<Robot>(
+                RobotModel::fromUrdfString(xml, tip, root_name, parseBase(base), "<string>", mountArgument(mount))));
+            robot.attr("urdf_xml") = xml;
+            return robot;
           },
           py::arg("xml"), py::arg("tip"), py::arg("root") = py::none(), py::arg("base") = "fixed",
           py::arg("mount") = py::none(),

@@ -55,7 +55,27 @@ __all__ = [
 
 # The pure-Python submodules, imported on first use (`kinstack.runner.run(...)` works after a plain
 # `import kinstack`, which stays quick: matplotlib is loaded only by the plots).
-_SUBMODULES = ("bases", "cli", "dynamics", "experiments", "plots", "runner", "scenario", "sim", "sweep")
+_SUBMODULES = ("bases", "cli", "collision", "dynamics", "experiments", "plots", "runner", "scenario", "sim", "sweep")
+
+
+def _collision_bodies(self, urdf=None, package_dirs=()):
+    """The robot's collision bodies from its URDF's ``<collision>`` elements (spheres and
+    capsules carried by its links): see :func:`kinstack.collision.collision_bodies`."""
+    from kinstack.collision import collision_bodies
+
+    return collision_bodies(self, urdf, package_dirs)
+
+
+def _velocity_limits(self, urdf=None):
+    """``max_velocity`` per DOF from the URDF's ``<limit velocity>`` (inf for base axes): see
+    :func:`kinstack.collision.velocity_limits`."""
+    from kinstack.collision import velocity_limits
+
+    return velocity_limits(self, urdf)
+
+
+Robot.collision_bodies = _collision_bodies
+Robot.velocity_limits = _velocity_limits
 
 
 def __getattr__(name):

@@ -118,6 +118,7 @@ TASK_KEYS = {
 }
 TOP_KEYS = {"name": False, "description": False, "robot": True, "base": False, "initial": True, "controller": False,
             "tasks": True, "goals": False, "simulation": True, "events": False, "expect": False, "bodies": False,
+            "collision": False,
             "obstacles": False, "world": False, "current": False, "dynamics": False}
 # The other tables, key -> required (the loader checks against these; docs/scenario_reference.md
 # is generated from them).
@@ -144,6 +145,42 @@ SHAPE_KEYS = {
     "capsule": {"name": True, "shape": True, "radius": True, "a": True, "b": True, "link": False},
     "plane": {"name": True, "shape": True, "normal": True, "offset": True},
 }
+
+
+COLLISION_KEYS = {"srdf": False, "exclude": False, "package_dirs": False}
+
+
+def _relative(here: Path, path) -> Path:
+    p = Path(path)
+    return p if p.is_absolute() else here / p
+
+
+def _collision_bodies(ctx: "_Ctx", robot: Robot, collision: dict, here: Path) -> dict:
+    """``bodies = "collision"``: the robot's bodies from its URDF (kinstack.collision), by name."""
+    import warnings
+
+    from kinstack.collision import MeshBoundWarning, collision_bodies
+
+    dirs = collision.get("package_dirs", [])
+    if not isinstance(dirs, list) or not all(isinstance(d, str) for d in dirs):
+        ctx.fail("collision.package_dirs", f"expected an array of folder paths, received {dirs!r}")
+    exclude = collision.get("exclude", [])
+    if not isinstance(exclude, list) or not all(isinstance(p, list) and len(p) == 2 and all(isinstance(x, str) for x in p)
+                                                for p in exclude):
+        ctx.fail("collision.exclude", f"expected an array of [link, link] pairs, received {exclude!r}")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", MeshBoundWarning)
+        try:
+            made = collision_bodies(robot, package_dirs=[_relative(here, d) for d in dirs])
+        except Error as e:
+            ctx.fail("bodies", str(e))
+    for w in caught:  # said once, as the loader's note (the mesh stand-ins are conservative)
+        import sys
+
+        print(f"kinstack: note: {w.message}", file=sys.stderr)
+    if not made:
+        ctx.fail("bodies", "the URDF has no <collision> element on the links of the chain")
+    return {b.name: b for b in made}
 
 
 def _shapes(ctx: "_Ctx", specs, key: str, robot: Robot, on_robot: bool) -> dict:
@@ -314,7 +351,8 @@ def _base(ctx: _Ctx, spec) -> B.BaseModel:
         ctx.fail("base", str(e))
 
 
-def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray, bodies=None, obstacles=None, state0=None):
+def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray, bodies=None, obstacles=None, state0=None,
+          collision=None, here: Path = Path(".")):
     key = f"tasks[{i}]"
     if not isinstance(spec, dict):
         ctx.fail(key, "expected a table")
@@ -392,8 +430,16 @@ def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray, bodies=None, 
         made.append(T.AxisAlignment(vec("axis"), vec("direction"), gain, frame=frame_ref("frame")))
     elif kind == "clearance":
         body_list = named(spec["bodies"], "bodies", bodies, "body")
-        obstacle_list = named(spec["obstacles"], "obstacles", {**obstacles, **bodies}, "obstacle or body")
-        made += T.clearances(robot, body_list, obstacle_list, *set_args(), rate=rate)
+        if spec["obstacles"] == "self":  # every pair of the bodies that can collide (kinstack.collision)
+            from kinstack.collision import self_collision_pairs
+
+            srdf = collision.get("srdf") if collision else None
+            pairs = self_collision_pairs(robot, body_list, srdf=None if srdf is None else _relative(here, srdf),
+                                         exclude=(collision or {}).get("exclude", ()))
+            made += [T.Clearance(a, b, *set_args(), rate) for a, b in pairs]
+        else:
+            obstacle_list = named(spec["obstacles"], "obstacles", {**obstacles, **bodies}, "obstacle or body")
+            made += T.clearances(robot, body_list, obstacle_list, *set_args(), rate=rate)
         if not made:
             ctx.fail(key, "no pair to keep apart (each body was paired only with itself or its own rigid part)")
     elif kind == "altitude":
@@ -614,14 +660,16 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
 
     if not isinstance(data["tasks"], list) or not data["tasks"]:
         ctx.fail("tasks", "expected a non-empty array of tables ([[tasks]])")
-    bodies = _shapes(ctx, data.get("bodies", []), "bodies", robot, True)
+    collision = ctx.table(data.get("collision", {}), "collision", COLLISION_KEYS)
+    bodies = _collision_bodies(ctx, robot, collision, here) if data.get("bodies") == "collision" \
+        else _shapes(ctx, data.get("bodies", []), "bodies", robot, True)
     obstacles = _shapes(ctx, data.get("obstacles", []), "obstacles", robot, False)
     for name in set(bodies) & set(obstacles):
         ctx.fail("obstacles", f"{name!r} names both a body and an obstacle")
     stack = []
     for i, spec in enumerate(data["tasks"]):
         try:
-            stack += _task(ctx, spec, i, robot, tip0, bodies, obstacles, (eta0, q0))
+            stack += _task(ctx, spec, i, robot, tip0, bodies, obstacles, (eta0, q0), collision, here)
         except ScenarioError:
             raise
         except Error as e:
@@ -653,7 +701,14 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
 
     c = ctx.table(data.get("controller", {}), "controller", CONTROLLER_KEYS)
     mv = c.get("max_velocity")
-    if mv is not None:
+    if mv == "urdf":  # each joint's <limit velocity>, none on the base axes (kinstack.collision.velocity_limits)
+        from kinstack.collision import velocity_limits
+
+        try:
+            mv = velocity_limits(robot)
+        except Error as e:
+            ctx.fail("controller.max_velocity", str(e))
+    elif mv is not None:
         mv = ctx.vector(mv, "controller.max_velocity", robot.dof) if isinstance(mv, list) else ctx.number(mv, "controller.max_velocity", 0.0, exclusive=True)
     try:
         controller = TaskPriority(robot, stack, damping=ctx.number(c.get("damping", 0.0), "controller.damping", 0.0),

@@ -24,7 +24,11 @@ DOCS = {
         "initial": "the initial state", "controller": "controller options", "tasks": "the stack, highest priority first",
         "goals": "goals the last position/pose task follows in turn", "simulation": "duration and rates",
         "events": "timed events (thruster vehicles)", "expect": "the run's own success criteria",
-        "bodies": "collision bodies carried by links", "obstacles": "world obstacles",
+        "bodies": 'collision bodies carried by links (`[[bodies]]`), or `"collision"`: one per `<collision>` element of '
+                  "the URDF's links (spheres; cylinders and capsules as capsules; boxes and meshes bounded by capsules)",
+        "collision": "with `bodies = \"collision\"`: `srdf` (its disable_collisions pairs are left out of `obstacles = "
+                     "\"self\"`), `exclude` ([[link, link], ...]), `package_dirs` (where package:// meshes live)",
+        "obstacles": "world obstacles",
         "world": '`"ned"` (z down) or `"enu"`; default: NED for the shipped underwater robots',
         "current": "a water current carrying the vehicle (floating bases)",
         "dynamics": "the base's own dynamics around its kinematic model (kinstack.dynamics)",
@@ -49,7 +53,8 @@ DOCS = {
     "goals": {"position": "(3,) world [m]", "offset": "(3,) from the initial tip [m]",
               "rpy": "(3,) orientation for a pose task [rad]"},
     "controller": {"damping": "damped least squares lambda (default 0)",
-                   "max_velocity": "one bound or one per DOF [m/s, rad/s]; see saturation",
+                   "max_velocity": 'one bound or one per DOF [m/s, rad/s], or `"urdf"` (each joint\'s `<limit velocity>`, '
+                                   'none on the base axes); see saturation',
                    "tolerance": "singular values at or below it count as zero (default 1e-6)",
                    "switching": '`"discrete"` (the lecture\'s) or `"continuous"`',
                    "saturation": '`"uniform"` (default: the whole zeta scaled down) or `"priority"` (the levels above '
@@ -73,7 +78,9 @@ DOCS = {
         "deactivation": "threshold where it switches off (further inside the safe set)",
         "rate": "speed away from the border while active (default 1)", "center": "(3,) sphere centre [m]",
         "radius": "[m]", "one_row": "one-row obstacle form (default false)", "axis": "(3,) axis in the frame",
-        "direction": "(3,) world direction", "bodies": 'body names or `"all"`', "obstacles": 'obstacle/body names or `"all"`',
+        "direction": "(3,) world direction", "bodies": 'body names or `"all"`',
+        "obstacles": 'obstacle/body names, `"all"`, or `"self"` (every pair of the bodies that can collide: not on one '
+                     'rigid part, not on links joined by a joint, not disabled by the SRDF or `collision.exclude`)',
         "minimum": "lower limit (altitude [m], manipulability)", "seabed": "a plane obstacle's name",
         "body": "the link carrying the point (default the vehicle body)", "max_tilt": "[rad]", "max_angle": "[rad]",
         "rows": '`"position"` or `"full"`', "max_distance": "[m]",

@@ -51,7 +51,7 @@ class Robot:
         Joints are named ``joint1`` ... ``jointn``; the tip is called ``ee``.
         """
     @staticmethod
-    def from_urdf(path: typing.Any, tip: str, root: typing.Any = None, base: typing.Any = 'fixed', mount: typing.Any = None) -> Robot:
+    def from_urdf(path: typing.Any, tip: str, root: typing.Any = None, base: typing.Any = 'fixed', mount: typing.Any = None) -> typing.Any:
         """
         Load the chain from link ``root`` to link ``tip`` of a URDF file.
         
@@ -75,12 +75,17 @@ class Robot:
             InvalidArgumentError: unknown base preset or axis.
         """
     @staticmethod
-    def from_urdf_string(xml: str, tip: str, root: typing.Any = None, base: typing.Any = 'fixed', mount: typing.Any = None) -> Robot:
+    def from_urdf_string(xml: str, tip: str, root: typing.Any = None, base: typing.Any = 'fixed', mount: typing.Any = None) -> typing.Any:
         """
         As :meth:`from_urdf`, from the URDF's XML text.
         """
     def __repr__(self) -> str:
         ...
+    def collision_bodies(self, urdf = None, package_dirs = tuple()):
+        """
+        The robot's collision bodies from its URDF's ``<collision>`` elements (spheres and
+            capsules carried by its links): see :func:`kinstack.collision.collision_bodies`.
+        """
     def ee_pose(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
         """
         Pose of the tip link in the world frame.
@@ -154,6 +159,11 @@ class Robot:
     def link_points(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
         """
         ``(n_joints + 2, 3)`` world positions [m]: body origin, each joint origin, tip (for drawing).
+        """
+    def velocity_limits(self, urdf = None):
+        """
+        ``max_velocity`` per DOF from the URDF's ``<limit velocity>`` (inf for base axes): see
+            :func:`kinstack.collision.velocity_limits`.
         """
     @property
     def base_axes(self) -> tuple:

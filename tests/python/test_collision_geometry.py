@@ -1,0 +1,193 @@
+"""Collision geometry and velocity limits from the robot's URDF (kinstack.collision), on
+example-robot-data's UR5, Panda and TIAGo: every body contains its primitive (mesh vertices and
+box corners inside their capsules), the self-collision pairs leave out adjacent and
+SRDF-disabled links, and the clearances kinstack computes between the bodies equal brute-force
+distances between the same primitives, sampled densely, at random configurations."""
+
+from __future__ import annotations
+
+import math
+import warnings
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+import kinstack
+from conftest import example_robot_urdf
+from kinstack import collision as C
+from kinstack import scenario as S
+from kinstack.runner import run as run_scenario
+
+ROBOTS = {"ur5": ("ur_description/urdf/ur5_robot.urdf", "tool0"),
+          "panda": ("panda_description/urdf/panda.urdf", "panda_link8"),
+          "tiago": ("tiago_description/robots/tiago.urdf", "arm_tool_link")}
+
+
+def load(name):
+    relative, tip = ROBOTS[name]
+    return kinstack.Robot.from_urdf(example_robot_urdf(relative), tip)
+
+
+def bodies_of(robot):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        bodies = robot.collision_bodies()
+    return bodies, [w for w in caught if issubclass(w.category, C.MeshBoundWarning)]
+
+
+def segment_distance(p, a, b):
+    """Distance of points p (n, 3) from the segment a-b."""
+    ab = b - a
+    t = np.clip(((p - a) @ ab) / max(ab @ ab, 1e-300), 0.0, 1.0)
+    return np.linalg.norm(p - (a + np.outer(t, ab)), axis=1)
+
+
+@pytest.mark.parametrize("name", sorted(ROBOTS))
+def test_every_body_contains_its_primitive(name):
+    robot = load(name)
+    bodies, notes = bodies_of(robot)
+    root = ET.parse(robot.urdf_path).getroot()
+    elements = {}
+    for link in root.findall("link"):
+        items = [c for c in link.findall("collision") if c.find("geometry") is not None and len(c.find("geometry"))]
+        for k, c in enumerate(items):
+            elements[link.get("name") if len(items) == 1 else f"{link.get('name')}:{k}"] = c
+    assert len(bodies) >= 7 and {b.name for b in bodies} <= set(elements)
+    assert all(b.frame in robot.frame_names for b in bodies)
+    meshes = 0
+    for b in bodies:
+        element = elements[b.name]
+        geometry = element.find("geometry")[0]
+        T = C._origin(element, b.name)
+        if geometry.tag == "mesh":
+            meshes += 1
+            path = C._resolve(geometry.get("filename"), robot.urdf_path and __import__("pathlib").Path(robot.urdf_path), ())
+            points = C._transform(T, C._mesh_vertices(path) * C._numbers(geometry.get("scale", "1 1 1"), 3, "scale"))
+        elif geometry.tag == "box":
+            points = C._transform(T, C._box_corners(C._numbers(geometry.get("size"), 3, "size")))
+        else:
+            continue
+        assert b.type == "capsule"
+        d = segment_distance(points, np.asarray(b.a), np.asarray(b.b))
+        assert d.max() <= b.radius, (b.name, d.max(), b.radius)
+        assert d.max() > 0.5 * b.radius  # and not needlessly fat: some vertex is near its surface
+    assert meshes > 0 and len(notes) == meshes  # each mesh said in a warning
+
+
+@pytest.mark.parametrize("name", sorted(ROBOTS))
+def test_self_collision_pairs_leave_out_adjacent_and_disabled_links(name):
+    robot = load(name)
+    bodies, _ = bodies_of(robot)
+    root = ET.parse(robot.urdf_path).getroot()
+    adjacent = {frozenset((j.find("parent").get("link"), j.find("child").get("link"))) for j in root.findall("joint")}
+    pairs = C.self_collision_pairs(robot, bodies)
+    links = [frozenset((a.frame, b.frame)) for a, b in pairs]
+    assert pairs and not any(p in adjacent for p in links)
+    assert all(robot.frame_part(a.frame) != robot.frame_part(b.frame) for a, b in pairs)
+    assert len({frozenset((a.name, b.name)) for a, b in pairs}) == len(pairs)  # each pair once
+    srdf = example_robot_urdf(ROBOTS[name][0]).parents[1] / "srdf"
+    files = sorted(srdf.glob("*.srdf")) if srdf.is_dir() else []
+    if files:
+        disabled = C._disabled_in_srdf(files[0])
+        fewer = C.self_collision_pairs(robot, bodies, srdf=files[0])
+        assert len(fewer) < len(pairs) and not any(frozenset((a.frame, b.frame)) in disabled for a, b in fewer)
+    one = next(iter(links))
+    assert frozenset(one) not in {frozenset((a.frame, b.frame)) for a, b in C.self_collision_pairs(robot, bodies, exclude=[sorted(one)])}
+
+
+def brute_distance(robot, eta, q, a, b, n=400):
+    """Least distance between the surfaces of two bodies (spheres or capsules), from dense samples
+    of their core segments in world coordinates, less their radii."""
+    def core(s):
+        T = robot.frame_pose(eta, q, robot.frame_index(s.frame))
+        ends = (np.asarray(s.center), np.asarray(s.center)) if s.type == "sphere" else (np.asarray(s.a), np.asarray(s.b))
+        t = np.linspace(0.0, 1.0, n)[:, None]
+        return (ends[0] + t * (ends[1] - ends[0])) @ T[:3, :3].T + T[:3, 3]
+
+    pa, pb = core(a), core(b)
+    d = np.sqrt(((pa[:, None, :] - pb[None, :, :]) ** 2).sum(axis=2)).min()
+    return d - a.radius - b.radius
+
+
+@pytest.mark.parametrize("name", sorted(ROBOTS))
+def test_clearances_equal_brute_force_distances_between_the_primitives(name, rng):
+    robot = load(name)
+    bodies, _ = bodies_of(robot)
+    pairs = C.self_collision_pairs(robot, bodies)
+    chosen = [pairs[i] for i in rng.choice(len(pairs), size=min(12, len(pairs)), replace=False)]
+    tasks = [kinstack.tasks.Clearance(a, b, 0.02, 0.05) for a, b in chosen]
+    ctrl = kinstack.TaskPriority(robot, tasks)
+    lim = np.clip(robot.joint_limits, -math.pi, math.pi)
+    worst = 0.0
+    for _ in range(5):
+        q = rng.uniform(lim[:, 0], lim[:, 1])
+        eta = np.zeros(6)
+        margins = ctrl.margins(eta, q)
+        for (a, b), m in zip(chosen, margins):
+            ref = brute_distance(robot, eta, q, a, b)
+            # The samples sit within half a spacing of the true closest points: the brute force
+            # overestimates by at most that, and never underestimates.
+            spacing = max(np.linalg.norm(np.asarray(s.b) - np.asarray(s.a)) if s.type == "capsule" else 0.0 for s in (a, b)) / 399
+            assert m <= ref + 1e-9 and ref - m <= spacing, (a.name, b.name, m, ref)
+            worst = max(worst, abs(ref - m))
+    assert worst < 5e-3
+
+
+@pytest.mark.parametrize("name", sorted(ROBOTS))
+def test_velocity_limits_are_the_urdfs(name):
+    robot = load(name)
+    root = ET.parse(robot.urdf_path).getroot()
+    urdf = {j.get("name"): float(j.find("limit").get("velocity")) for j in root.findall("joint")
+            if j.find("limit") is not None and j.find("limit").get("velocity")}
+    assert robot.velocity_limits().tolist() == [urdf.get(n, math.inf) or math.inf for n in robot.joint_names]
+    floating = kinstack.Robot.from_urdf(robot.urdf_path, ROBOTS[name][1], base="planar")
+    assert floating.velocity_limits()[:3].tolist() == [math.inf] * 3
+
+
+def test_a_scenario_names_the_urdfs_bodies_self_collision_and_velocity_limits(tmp_path, capsys):
+    urdf = example_robot_urdf(ROBOTS["panda"][0])
+    srdf = urdf.parents[1] / "srdf" / "panda.srdf"
+    text = f'''robot = {{ urdf = "{urdf}", tip = "panda_link8" }}
+bodies = "collision"
+[collision]
+srdf = "{srdf}"
+[initial]
+q = [0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8]
+[controller]
+max_velocity = "urdf"
+saturation = "priority"
+[[obstacles]]
+name = "shelf"
+shape = "sphere"
+center = [0.45, 0.0, 0.35]
+radius = 0.08
+[[tasks]]
+type = "clearance"
+bodies = "all"
+obstacles = "self"
+activation = 0.01
+deactivation = 0.03
+[[tasks]]
+type = "clearance"
+bodies = "all"
+obstacles = ["shelf"]
+activation = 0.04
+deactivation = 0.08
+[[tasks]]
+type = "position"
+[[goals]]
+offset = [0.15, 0.1, -0.1]
+[simulation]
+duration = 1.0
+'''
+    sc = S.loads(text, source="<panda>")
+    notes = capsys.readouterr().err
+    assert "is bounded by a capsule" in notes  # the meshes said, once each
+    clearances = [t for t in sc.tasks if isinstance(t, kinstack.tasks.Clearance)]
+    assert len(clearances) > 20
+    log, summary = run_scenario(sc, plots=False)
+    assert np.isfinite(log.zeta).all()
+    assert (np.abs(log.zeta) <= sc.robot.velocity_limits() * (1 + 1e-9)).all()  # each joint within its URDF limit
+    assert (np.abs(log.zeta).max(axis=0) > 0.5 * sc.robot.velocity_limits()).any()  # and some limit was reached
+    assert all(v["min_margin"] is None or v["min_margin"] > -1e-3 for v in summary["set_tasks"].values())
