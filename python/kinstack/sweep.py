@@ -25,6 +25,10 @@ A sweep file names a scenario and the scenario keys to draw, with their distribu
     [[vary]]
     key = ["obstacles[0].radius", "tasks[1].radius"]   # one draw for several keys
     choice = [0.3, 0.4]
+    [[vary]]
+    key = "obstacles[1].b"                            # an offset from another key's value in the run:
+    offset_of = "obstacles[1].a"                      # b = a + draw (a capsule keeps its length)
+    uniform = [[1.0, 0.0, 0.0], [1.5, 0.0, 0.0]]
 
 Tuning: with ``objective = "min_obstacle_clearance"`` (a figure of the runs: one of ``FIGURES`` or
 ``min_clearance[TASK]``) and ``direction = "maximize"`` or ``"minimize"`` (default: maximize a
@@ -33,6 +37,12 @@ Tuning: with ``objective = "min_obstacle_clearance"`` (a figure of the runs: one
 successful ones first, with their parameters), ``best.toml`` is the best run's complete scenario
 and ``objective.png`` the objective against each parameter. On the ``ray`` engine the runs are the
 trials of a Ray Tune experiment (``ray.tune.Tuner``, its logs in ``DIR/tune``), with the same draws.
+
+Each draw's support is checked before any run: the scenario must load at every edge of each
+[[vary]] (low and high, every choice, a range's ends, a normal's mean +- 3 std). Draws of several
+keys can still break a constraint between them together: such runs are invalid draws, counted
+in ``summary.json`` (``invalid_draws``) apart from the runs the controller failed
+(``control_failures``).
 
 Run ``i`` draws from ``(seed, i)`` only, so its parameters and results do not depend on the
 engine, the number of workers or the order in which runs finish. Every key is checked before any
@@ -93,6 +103,7 @@ class Vary:
     spec: object
     path: list = field(default_factory=list)  # the key parsed: table names and list indices
     also: list = field(default_factory=list)  # the parsed paths of further keys that take the same draw
+    offset_of: list | None = None  # a parsed key: the draw is added to that key's value in the run
 
     def draw(self, rng: np.random.Generator):
         if self.kind == "uniform":
@@ -133,9 +144,13 @@ class Sweep:
         for _, path, value in self.fixed:
             _set(data, path, copy.deepcopy(value))
         draws = self.draws(i)
-        for v in self.vary:
+        for v in self.vary:  # in file order, so that an offset adds to its key's value in this run
+            value = draws[v.key]
+            if v.offset_of is not None:
+                base = _get(data, v.offset_of)
+                value = [float(b) + float(d) for b, d in zip(base, value)] if isinstance(base, list) else float(base) + float(value)
             for path in [v.path, *v.also]:
-                _set(data, path, copy.deepcopy(draws[v.key]))
+                _set(data, path, copy.deepcopy(value))
         if self.duration is not None:
             data.setdefault("simulation", {})["duration"] = self.duration
         robot = data.get("robot")
@@ -241,7 +256,7 @@ def from_dict(spec: dict, base_dir=".", source: str = "<sweep>") -> Sweep:
         if not isinstance(v, dict) or "key" not in v:
             fail(where, "expected a table with 'key' and one distribution")
         kinds = [k for k in v if k in DISTRIBUTIONS]
-        extra = [k for k in v if k not in DISTRIBUTIONS and k != "key"]
+        extra = [k for k in v if k not in DISTRIBUTIONS and k not in ("key", "offset_of")]
         if len(kinds) != 1 or extra:
             fail(where, f"expected 'key' and exactly one of {', '.join(DISTRIBUTIONS)}, received {', '.join(v)}")
         keys, kind = v["key"], kinds[0]
@@ -258,7 +273,18 @@ def from_dict(spec: dict, base_dir=".", source: str = "<sweep>") -> Sweep:
                                      "(write it as in the file: table.key, array[index].key)")
             _check_distribution(fail, f"{where}.{kind}", kind, v[kind], current, key)
             paths.append(path)
-        vary.append(Vary(keys[0], kind, v[kind], paths[0], paths[1:]))
+        offset = None
+        if "offset_of" in v:  # the draw is an offset from another key's value (a capsule's end from its other end)
+            try:
+                offset = _parse_key(v["offset_of"]) if isinstance(v["offset_of"], str) else None
+                base = _get(scenario, offset) if offset is not None else None
+            except (ValueError, KeyError, IndexError, TypeError):
+                base = None
+            if offset is None or base is None:
+                fail(f"{where}.offset_of", f"{v['offset_of']!r} is not a key of the scenario {scenario_path.name}")
+            if isinstance(base, list) != isinstance(current, list) or (isinstance(base, list) and len(base) != len(current)):
+                fail(f"{where}.offset_of", f"{v['offset_of']} is {base!r}, not of the shape of {keys[0]} ({current!r})")
+        vary.append(Vary(keys[0], kind, v[kind], paths[0], paths[1:], offset))
     fixed = []
     for key, value in spec.get("set", {}).items() if isinstance(spec.get("set", {}), dict) else fail("set", "expected a table"):
         try:
@@ -288,13 +314,51 @@ def from_dict(spec: dict, base_dir=".", source: str = "<sweep>") -> Sweep:
             fail("direction", f"expected \"maximize\" or \"minimize\", received {direction!r}")
     sweep = Sweep(scenario_path, scenario, runs, seed, vary, None if duration is None else float(duration), success, source,
                   fixed, objective, direction or "maximize")
-    # The scenario must load with a draw: the loader's checks name the key that is wrong.
-    try:
-        S.from_dict(sweep.scenario_for(0), S._Ctx(f"{scenario_path.name} with the draws of run 0 of the sweep"),
-                    scenario_path.parent)
-    except S.ScenarioError as e:
-        raise SweepError(f"sweep {source}: {e}") from None
+    _check_support(sweep, fail)
     return sweep
+
+
+def _support(v: Vary) -> list:
+    """The values at the edges of a draw's support: low and high of a uniform, every choice, the
+    first and last value of a range (a normal has none: it is checked at mean +- 3 std)."""
+    if v.kind == "uniform":
+        return [copy.deepcopy(v.spec[0]), copy.deepcopy(v.spec[1])]
+    if v.kind == "choice":
+        return copy.deepcopy(v.spec)
+    if v.kind == "range":
+        start, _, step = (float(x) for x in v.spec)
+        return [start, round(start + (_range_count(v.spec) - 1) * step, 12)]
+    mean, std = np.asarray(v.spec["mean"], float), np.asarray(v.spec["std"], float)
+    return [_like(v.spec["mean"], mean - 3 * std), _like(v.spec["mean"], mean + 3 * std)]
+
+
+def _check_support(sweep: Sweep, fail) -> None:
+    """Every draw's support against the scenario loader, before any run: each [[vary]] at each
+    edge of its support (the others at the file's values) must give a scenario that loads, so
+    that a range beyond a constraint (an activation above its deactivation) is an error naming
+    the key and the value, not runs failed as if the controller had. Draws of several keys
+    together can still meet a constraint between them: those runs are counted as invalid draws,
+    apart from control failures."""
+    for n, v in enumerate(sweep.vary):
+        for value in _support(v)[:MAX_SUPPORT_CHECKS]:
+            data = copy.deepcopy(sweep.scenario)
+            for _, path, fixed in sweep.fixed:
+                _set(data, path, copy.deepcopy(fixed))
+            if v.offset_of is not None:
+                base = _get(data, v.offset_of)
+                value = [float(b) + float(d) for b, d in zip(base, value)] if isinstance(base, list) else float(base) + float(value)
+            for path in [v.path, *v.also]:
+                _set(data, path, copy.deepcopy(value))
+            if sweep.duration is not None:
+                data.setdefault("simulation", {})["duration"] = sweep.duration
+            try:
+                S.from_dict(data, S._Ctx(f"{sweep.scenario_path.name} with {v.key} = {_toml_value(value)}"), sweep.scenario_path.parent)
+            except S.ScenarioError as e:
+                edge = "a value of its normal's mean +- 3 std" if v.kind == "normal" else "the edge of its support"
+                fail(f"vary[{n}].{v.kind}", f"at {v.key} = {_toml_value(value)} ({edge}) the scenario does not load: {e}")
+
+
+MAX_SUPPORT_CHECKS = 50  # choices checked, at most
 
 
 def _check_distribution(fail, where, kind, spec, current, key):
@@ -439,6 +503,11 @@ def run_one(sweep: Sweep, i: int) -> dict:
     t0 = time.perf_counter()
     try:
         sc = S.from_dict(sweep.scenario_for(i), S._Ctx(f"run {i} of the sweep {sweep.source}"), sweep.scenario_path.parent)
+    except S.ScenarioError as e:  # the draws together break a constraint: not a control failure
+        row["ok"], row["invalid"], row["error"] = False, True, f"invalid draw: {e}"
+        row["wall_time"] = time.perf_counter() - t0
+        return row
+    try:
         _, summary = runner.run(sc, plots=False)
         figures = _figures(summary)
         problems = summary.get("problems", [])
@@ -866,8 +935,13 @@ def _write_results(sweep: Sweep, out: Path, rows: list) -> dict:
         "runs": len(rows),
         "seed": sweep.seed,
         "success": sweep.success,
-        "failed": len(failed),
+        "failed": len(failed),  # every run that did not succeed: control failures and invalid draws
+        # Runs whose draws together broke a scenario constraint (the loader refused them: they never
+        # ran), apart from the runs the controller failed.
+        "invalid_draws": sum(bool(r.get("invalid")) for r in rows),
+        "control_failures": sum(not r["ok"] and not r.get("invalid") for r in rows),
         "success_rate": 1.0 - len(failed) / len(rows),
+        "success_rate_of_valid_draws": (sum(bool(r["ok"]) for r in rows) / max(1, sum(not r.get("invalid") for r in rows))),
         "errors": [{"run": r["run"], "error": r["error"]} for r in failed[:50]],
         "figures": figures,
         "worst": worst,

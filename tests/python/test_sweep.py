@@ -92,24 +92,16 @@ def test_the_sweep_writes_its_table_summary_plots_and_reproducible_failures(tmp_
 
 
 def test_a_run_that_raises_is_recorded_and_does_not_stop_the_sweep(tmp_path):
-    # Run 0 draws a valid activation (so the sweep loads); some later runs draw one above the
-    # deactivation threshold, which the scenario loader refuses in that run.
-    spec = dict(SPEC, runs=12, vary=[{"key": "tasks[1].activation", "choice": [0.05, 0.3]}])
-
-    def loads(seed):
-        try:
-            return W.from_dict(dict(spec, seed=seed))
-        except W.SweepError:  # run 0 drew the bad value: the sweep is refused before it starts
-            return None
-
-    seed = next(s for s in range(100) if loads(s) is not None)
-    assert any(loads(s) is None for s in range(100))
-    summary = W.run(W.from_dict(dict(spec, seed=seed)), tmp_path, workers=1)
+    # Each key loads at every value of its own (the support check), but some runs draw an
+    # activation above the deactivation drawn with it, which the scenario loader refuses in that run.
+    spec = dict(SPEC, runs=12, vary=[{"key": "tasks[1].activation", "choice": [0.05, 0.14]},
+                                     {"key": "tasks[1].deactivation", "choice": [0.1, 0.2]}])
+    summary = W.run(W.from_dict(spec), tmp_path, workers=1)
     rows = table(tmp_path)
-    raised = [r for r in rows if r["tasks[1].activation"] == "0.3"]
+    raised = [r for r in rows if r["tasks[1].activation"] == "0.14" and r["tasks[1].deactivation"] == "0.1"]
     assert raised and len(rows) == 12
     assert all(r["ok"] == "False" and "tasks[1].deactivation: must be greater than activation" in r["error"] for r in raised)
-    assert summary["failed"] >= len(raised)
+    assert summary["failed"] >= len(raised) and summary["invalid_draws"] == len(raised)
 
 
 def test_an_interrupted_sweep_resumes_without_redoing_finished_runs(tmp_path):

@@ -15,6 +15,7 @@ import time
 import tomllib
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from child import in_child
@@ -201,3 +202,52 @@ def test_failure_files_are_valid_toml_whatever_their_text(tmp_path):
     for f in (tmp_path / "failures").glob("run_*.toml"):
         data = tomllib.loads(f.read_text(encoding="utf-8"))
         assert data["description"] == "Prüfung 🤖 \"x\""
+
+
+def test_a_draws_support_is_checked_against_the_scenario_before_any_run():
+    # An activation drawn up to 0.5 passes its joint limit's deactivation (0.15): 27 of 40 runs
+    # used to fail as if the controller had. The edge of the support is refused now, by name.
+    spec = dict(SPEC, vary=[{"key": "tasks[1].activation", "uniform": [0.04, 0.5]}])
+    with pytest.raises(W.SweepError, match=r"vary\[0\].uniform: at tasks\[1\].activation = 0.5 \(the edge of its support\) "
+                                           r"the scenario does not load: .*deactivation: must be greater than activation"):
+        W.from_dict(spec)
+    with pytest.raises(W.SweepError, match=r"vary\[0\].choice: at tasks\[1\].activation = 0.3"):
+        W.from_dict(dict(SPEC, vary=[{"key": "tasks[1].activation", "choice": [0.04, 0.3]}]))
+    with pytest.raises(W.SweepError, match=r"mean \+- 3 std"):
+        W.from_dict(dict(SPEC, vary=[{"key": "tasks[1].activation", "normal": {"mean": 0.06, "std": 0.05}}]))
+
+
+def test_invalid_draws_are_counted_apart_from_control_failures(tmp_path):
+    # Each key alone is valid at every edge; drawn together, activation can exceed deactivation.
+    spec = dict(SPEC, runs=30, duration=1.0, vary=[
+        {"key": "tasks[1].activation", "uniform": [0.05, 0.14]},
+        {"key": "tasks[1].deactivation", "uniform": [0.06, 0.2]},
+    ])
+    summary = W.run(W.from_dict(spec), tmp_path, workers=1)
+    rows = [json.loads(x) for x in (tmp_path / "runs.jsonl").read_text().splitlines()[1:]]
+    invalid = [r for r in rows if r.get("invalid")]
+    assert 0 < len(invalid) < 30 and all(r["error"].startswith("invalid draw:") for r in invalid)
+    assert all(r["tasks[1].activation"] >= r["tasks[1].deactivation"] for r in invalid)
+    assert summary["invalid_draws"] == len(invalid)
+    assert summary["control_failures"] == sum(not r["ok"] and not r.get("invalid") for r in rows)
+    assert summary["failed"] == summary["invalid_draws"] + summary["control_failures"]
+    valid = [r for r in rows if not r.get("invalid")]
+    assert summary["success_rate_of_valid_draws"] == pytest.approx(sum(r["ok"] for r in valid) / len(valid))
+
+
+def test_an_offset_draw_adds_to_another_keys_value_in_the_run():
+    # `key = [a, b]` gives both the same value (a capsule's two ends drawn together made a pipe a
+    # sphere); `offset_of` draws b relative to a instead.
+    spec = dict(SPEC, vary=[
+        {"key": "goals[0].position", "uniform": [[0.1, 0.9, 0.0], [0.4, 1.2, 0.0]]},
+        {"key": "initial.q", "offset_of": "initial.q", "uniform": [[-0.05, -0.05, -0.05], [0.05, 0.05, 0.05]]},
+    ])
+    s = W.from_dict(spec)
+    file_q = np.array(s.scenario["initial"]["q"])
+    for i in range(5):
+        drawn = np.array(s.draws(i)["initial.q"])
+        assert np.allclose(s.scenario_for(i)["initial"]["q"], file_q + drawn) and np.abs(drawn).max() <= 0.05
+    with pytest.raises(W.SweepError, match=r"vary\[0\].offset_of: 'nowhere.x' is not a key"):
+        W.from_dict(dict(SPEC, vary=[{"key": "initial.q", "offset_of": "nowhere.x", "uniform": [[0, 0, 0], [1, 1, 1]]}]))
+    with pytest.raises(W.SweepError, match=r"vary\[0\].offset_of: .* not of the shape"):
+        W.from_dict(dict(SPEC, vary=[{"key": "initial.q", "offset_of": "tasks[1].activation", "uniform": [[0, 0, 0], [1, 1, 1]]}]))
