@@ -105,6 +105,17 @@ class Vary:
     also: list = field(default_factory=list)  # the parsed paths of further keys that take the same draw
     offset_of: list | None = None  # a parsed key: the draw is added to that key's value in the run
 
+    def apply(self, data: dict, drawn):
+        """Writes a draw into a scenario table (its keys; an offset added to ``offset_of``'s value
+        there); returns the value written."""
+        value = drawn
+        if self.offset_of is not None:
+            base = _get(data, self.offset_of)
+            value = [float(b) + float(d) for b, d in zip(base, drawn)] if isinstance(base, list) else float(base) + float(drawn)
+        for path in [self.path, *self.also]:
+            _set(data, path, copy.deepcopy(value))
+        return value
+
     def draw(self, rng: np.random.Generator):
         if self.kind == "uniform":
             lo, hi = self.spec
@@ -145,12 +156,7 @@ class Sweep:
             _set(data, path, copy.deepcopy(value))
         draws = self.draws(i)
         for v in self.vary:  # in file order, so that an offset adds to its key's value in this run
-            value = draws[v.key]
-            if v.offset_of is not None:
-                base = _get(data, v.offset_of)
-                value = [float(b) + float(d) for b, d in zip(base, value)] if isinstance(base, list) else float(base) + float(value)
-            for path in [v.path, *v.also]:
-                _set(data, path, copy.deepcopy(value))
+            v.apply(data, draws[v.key])
         if self.duration is not None:
             data.setdefault("simulation", {})["duration"] = self.duration
         robot = data.get("robot")
@@ -344,11 +350,7 @@ def _check_support(sweep: Sweep, fail) -> None:
             data = copy.deepcopy(sweep.scenario)
             for _, path, fixed in sweep.fixed:
                 _set(data, path, copy.deepcopy(fixed))
-            if v.offset_of is not None:
-                base = _get(data, v.offset_of)
-                value = [float(b) + float(d) for b, d in zip(base, value)] if isinstance(base, list) else float(base) + float(value)
-            for path in [v.path, *v.also]:
-                _set(data, path, copy.deepcopy(value))
+            value = v.apply(data, value)
             if sweep.duration is not None:
                 data.setdefault("simulation", {})["duration"] = sweep.duration
             try:
