@@ -22,6 +22,10 @@ const char* statusName(Status s) {
   return "unknown";
 }
 
+const char* saturationName(LevelSaturation s) {
+  return s == LevelSaturation::Scaled ? "scaled" : s == LevelSaturation::Dropped ? "dropped" : "none";
+}
+
 // The conflict report as Python sees it: one small object per level, with the task's name.
 struct LevelReportView {
   std::string name;
@@ -237,8 +241,11 @@ Its fields: ``name`` (the task's name), ``active`` (taken into account: ``a != 0
 ``activation`` (``a`` as returned), ``rows`` (``m``), ``rank`` (rank of ``J P``, 0 when skipped),
 ``min_singular_value`` (smallest kept singular value of ``J P``; a certified lower bound on the
 fast paths), ``requested`` (``(m,)``: ``a xdot``), ``achieved`` (``(m,)``: ``J zeta``),
-``residual`` (``norm(requested - achieved)``, 0 when inactive) and ``method`` (the solver path:
-``"skipped"``, ``"cholesky"``, ``"eigen"`` or ``"svd"``).
+``residual`` (``norm(requested - achieved)``, 0 when inactive), ``method`` (the solver path:
+``"skipped"``, ``"cholesky"``, ``"eigen"`` or ``"svd"``) and ``saturation`` (with
+``saturation="priority"``: ``"scaled"`` for the level whose increment was scaled to fit the
+velocity bounds, ``"dropped"`` for the active levels below it, left out for the cycle, whose rank 0
+is the cut and not a conflict; ``"none"`` otherwise).
 )doc")
       .def_readonly("name", &LevelReportView::name)
       .def_property_readonly("active", [](const LevelReportView& v) { return v.r.active; })
@@ -250,10 +257,13 @@ fast paths), ``requested`` (``(m,)``: ``a xdot``), ``achieved`` (``(m,)``: ``J z
       .def_property_readonly("achieved", [](const LevelReportView& v) { return v.r.achieved; })
       .def_property_readonly("residual", [](const LevelReportView& v) { return v.r.residual; })
       .def_readonly("method", &LevelReportView::method)
+      .def_property_readonly("saturation", [](const LevelReportView& v) { return saturationName(v.r.saturation); })
       .def("__repr__", [](const LevelReportView& v) {
-        char buf[160];
-        std::snprintf(buf, sizeof buf, "active=%s, a=%g, rank=%d/%d, residual=%.3g, path=%s)", v.r.active ? "True" : "False",
-                      v.r.activation, v.r.rank, v.r.rows, v.r.residual, v.method.c_str());
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "active=%s, a=%g, rank=%d/%d, residual=%.3g, path=%s%s%s)", v.r.active ? "True" : "False",
+                      v.r.activation, v.r.rank, v.r.rows, v.r.residual, v.method.c_str(),
+                      v.r.saturation == LevelSaturation::None ? "" : ", saturation=",
+                      v.r.saturation == LevelSaturation::None ? "" : saturationName(v.r.saturation));
         return "LevelReport('" + v.name + "', " + buf;
       });
 

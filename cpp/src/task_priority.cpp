@@ -243,6 +243,9 @@ void TaskPriority::fillReport() const {
     r.rank = solver_.rank(level);
     r.min_singular_value = solver_.minSingularValue(level);
     r.method = solver_.method(level);
+    r.saturation = saturated_level_ < 0 || level < saturated_level_ || !r.active ? LevelSaturation::None
+                   : level == saturated_level_                                 ? LevelSaturation::Scaled
+                                                                              : LevelSaturation::Dropped;
     if (!r.active) {  // nothing asked, nothing computed (an inactive custom task may have any J)
       r.requested.setZero();
       r.achieved.setZero();
@@ -263,7 +266,8 @@ void TaskPriority::fillReport() const {
       residual2 += (r.requested[row] - sum) * (r.requested[row] - sum);
     }
     r.residual = std::sqrt(residual2);
-    if (first_deficient_ < 0 && r.method != LevelMethod::Skipped && r.rank < std::min(r.rows, model_->dof())) {
+    if (first_deficient_ < 0 && r.saturation != LevelSaturation::Dropped && r.method != LevelMethod::Skipped &&
+        r.rank < std::min(r.rows, model_->dof())) {
       first_deficient_ = level;
     }
   }

@@ -51,7 +51,7 @@ def test_priority_saturation_is_the_rule_applied_to_the_lecture_recursion(switch
     bound = 0.4
     ctrl = kinstack.TaskPriority(robot, stack, max_velocity=bound, saturation="priority", switching=switching)
     rng = np.random.default_rng(8)
-    cut_levels, checked = set(), 0
+    cut_levels, checked, dropped = set(), 0, 0
     lim = robot.joint_limits
     for _ in range(300):
         q = rng.uniform(np.maximum(lim[:, 0], -2.5), np.minimum(lim[:, 1], 2.5))
@@ -67,9 +67,16 @@ def test_priority_saturation_is_the_rule_applied_to_the_lecture_recursion(switch
         np.testing.assert_allclose(zeta, expected, atol=1e-8)
         assert ctrl.saturated_level == level and ctrl.saturated_level_fraction == pytest.approx(fraction, abs=1e-8)
         assert ctrl.status in ("saturated", "rank_deficient_and_saturated")
+        # The report names the cut: the scaled level, and the active levels below it as dropped
+        # (their rank 0 is the cut, not a conflict); the levels above are untouched.
+        report = ctrl.report()
+        assert report[level].saturation == "scaled" and "saturation=scaled" in repr(report[level])
+        assert all(r.saturation == ("dropped" if r.active else "none") for r in report[level + 1:])
+        assert all(r.saturation == "none" for r in report[:level])
+        dropped += sum(r.saturation == "dropped" for r in report)
         cut_levels.add(level)
         checked += 1
-    assert checked > 30 and len(cut_levels) >= 2  # several levels were the cut one
+    assert checked > 30 and len(cut_levels) >= 2 and dropped > 0  # several levels were the cut one, some dropped
 
 
 def test_uniform_saturation_scales_every_level_alike():
@@ -81,6 +88,7 @@ def test_uniform_saturation_scales_every_level_alike():
     eta = np.array([0.1, 0.0, 0.0, 0.0, 0.0, 0.2])
     z, z_free = uniform.update(eta, q), free.update(eta, q)
     assert uniform.saturation == "uniform" and uniform.saturated_level is None and uniform.velocity_scale < 1
+    assert all(r.saturation == "none" for r in uniform.report())
     np.testing.assert_allclose(z, z_free * uniform.velocity_scale, atol=1e-12)
 
 

@@ -86,6 +86,8 @@ struct ReachWeighting {
 /// allocates; after a failed update every level reads inactive). The achieved
 /// velocity is J_i zeta with the command of the recursion before the uniform velocity scaling
 /// (max_velocity, velocity scale, slowdown), which scales every level alike (velocityScale()).
+enum class LevelSaturation { None, Scaled, Dropped };
+
 struct LevelReport {
   bool active = false;              ///< taken into account (a != 0; in continuous mode weight > 0)
   double activation = 0.0;          ///< a_i as the task returned it
@@ -96,6 +98,10 @@ struct LevelReport {
   Eigen::VectorXd achieved;         ///< J_i zeta (m_i); zero for inactive levels
   double residual = 0.0;            ///< |requested - achieved| (0 for inactive levels)
   LevelMethod method = LevelMethod::Skipped;  ///< solver path of the level
+  /// Saturation::Priority in this update: Scaled for the level whose increment was scaled to fit
+  /// the velocity bounds, Dropped for the active levels below it (left out for the cycle: their
+  /// rank 0 is the cut, not a conflict); None otherwise.
+  LevelSaturation saturation = LevelSaturation::None;
 };
 
 class TaskPriority {

@@ -388,8 +388,11 @@ class LevelReport:
     ``activation`` (``a`` as returned), ``rows`` (``m``), ``rank`` (rank of ``J P``, 0 when skipped),
     ``min_singular_value`` (smallest kept singular value of ``J P``; a certified lower bound on the
     fast paths), ``requested`` (``(m,)``: ``a xdot``), ``achieved`` (``(m,)``: ``J zeta``),
-    ``residual`` (``norm(requested - achieved)``, 0 when inactive) and ``method`` (the solver path:
-    ``"skipped"``, ``"cholesky"``, ``"eigen"`` or ``"svd"``).
+    ``residual`` (``norm(requested - achieved)``, 0 when inactive), ``method`` (the solver path:
+    ``"skipped"``, ``"cholesky"``, ``"eigen"`` or ``"svd"``) and ``saturation`` (with
+    ``saturation="priority"``: ``"scaled"`` for the level whose increment was scaled to fit the
+    velocity bounds, ``"dropped"`` for the active levels below it, left out for the cycle, whose rank 0
+    is the cut and not a conflict; ``"none"`` otherwise).
     """
     @staticmethod
     def __new__(*args, **kwargs):
@@ -427,6 +430,9 @@ class LevelReport:
         ...
     @property
     def rows(self) -> int:
+        ...
+    @property
+    def saturation(self) -> str:
         ...
 class TaskPriority:
     """
