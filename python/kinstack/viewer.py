@@ -263,6 +263,9 @@ class Viewer:
         self.speed = gui.add_slider("Speed", min=0.1, max=4.0, step=0.1, initial_value=1.0)
         self.time = gui.add_slider("Time [s]", min=float(t[0]), max=float(t[-1]), step=float(t[1] - t[0]) if len(t) > 1 else 0.01,
                                    initial_value=float(t[0]))
+        if getattr(self, "panel", None) is not None:  # the live run's panel gives way to the replay's
+            self.panel.remove()
+        self._live_tasks = None
         self.panel = gui.add_html("")
         try:
             from viser import uplot
@@ -322,6 +325,11 @@ class Viewer:
         if t - self._shown >= 1.0 / 30.0:  # about 30 frames per second
             self.set_state(eta, q)
             self._shown = t
+            if getattr(self, "_live_tasks", None) is not None and hasattr(self, "panel"):
+                self.panel.content = (f"<div style='font-size:0.8em'><b>live run</b>: t = {t:.2f} s, "
+                                      f"|zeta| max {float(np.max(np.abs(zeta))) if len(zeta) else 0.0:.3f}<br>"
+                                      f"tasks: {html.escape(', '.join(self._live_tasks))}<br>"
+                                      "(activations, errors and the timeline when the run ends)</div>")
 
     def serve_forever(self):
         print(f"kinstack viewer: {self.url}  (Ctrl-C to stop)")
@@ -422,4 +430,9 @@ def live(sc, port: int = 8080, host: str = "127.0.0.1") -> Viewer:
                        "goals": [np.asarray(g)[:3, 3] if np.asarray(g).shape == (4, 4) else g for g in sc.goals], "cameras": []})
     v = Viewer(sc.robot, scene, port=port, host=host)
     v.set_state(sc.eta0, sc.q0)
+    # Look at the robot where it starts (not at the world's origin), and say what the panel shows
+    # while the run goes: the replay's timeline and task table follow when it ends.
+    v.home = np.asarray(sc.robot.ee_pose(sc.eta0, sc.q0)[:3, 3] + sc.eta0[:3], float) / 2
+    v.panel = v.server.gui.add_html("<div style='font-size:0.8em'><b>live run</b>: starting...</div>")
+    v._live_tasks = [t.name for t in sc.tasks]
     return v

@@ -187,7 +187,12 @@ def test_a_live_run_shows_while_it_simulates(tmp_path):
         runner.run(sc, out_dir=tmp_path, duration=0.6, plots=False, on_control=v.on_control)
         assert time.monotonic() - t0 >= 0.5  # paced to real time
         assert len(seen) >= 10 and not np.allclose(seen[0], seen[-1])  # about 30 frames per second, moving
+        # The panel said what runs (it used to stay empty until the end), and the camera looks at the robot.
+        assert "live run</b>: t = 0.5" in v.panel.content and "obstacle[0]" in v.panel.content
+        assert np.linalg.norm(v.home) > 0.1
+        live_panel = v.panel
         v.replay(E.load_run(tmp_path)[0])
+        assert v.panel is not live_panel and "live run" not in v.panel.content
         v.set_time(0.3)
     finally:
         v.server.stop()
