@@ -91,14 +91,14 @@ def plot_velocities(log: Log, path: Path, title: str = "") -> Path:
 
 def _draw_world_shapes(ax, shapes, a, b, lo, hi, names=False):
     """The world shapes of the clearance and altitude tasks on the view of axes (a, b): spheres
-    as discs, capsules as thick segments, planes seen edge-on (normal in the view) as lines
+    as discs, capsules as their outlines (to scale), planes seen edge-on (normal in the view) as lines
     across the view's box (lo, hi: its corners)."""
     for s in shapes:
         if s["type"] == "sphere":
             ax.add_patch(plt.Circle((s["a"][a], s["a"][b]), s["radius"], color="saddlebrown", alpha=0.35))
-        elif s["type"] == "capsule":
-            ax.plot([s["a"][a], s["b"][a]], [s["a"][b], s["b"][b]], color="saddlebrown", lw=4, alpha=0.5,
-                    solid_capstyle="round")
+        elif s["type"] == "capsule":  # to scale: seen along its axis (a pipe from its end) it is a disc
+            ax.add_patch(plt.Polygon(_capsule_outline((s["a"][a], s["a"][b]), (s["b"][a], s["b"][b]), s["radius"]),
+                                     closed=True, color="saddlebrown", alpha=0.35, lw=0))
         else:
             n, off = np.array([s["normal"][a], s["normal"][b]]), s["offset"]
             if np.linalg.norm(n) < 0.15:
@@ -139,7 +139,44 @@ def plot_paths_top(log: Log, path: Path, title: str = "") -> Path:
     return _save(fig, path)
 
 
-def plot_paths_3d(log: Log, path: Path, title: str = "") -> Path:
+def _capsule_wire(ax, a, b, r, color, lw=0.5):
+    """A capsule in a 3D axes, to scale: rings along its segment and a sphere at each end."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    d = b - a
+    n = d / np.linalg.norm(d) if np.linalg.norm(d) > 1e-12 else np.array([0.0, 0.0, 1.0])  # a sphere: any axis
+    e1 = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(n, e1)
+    phi = np.linspace(0, 2 * np.pi, 17)
+    for t in np.linspace(0.0, 1.0, 5):
+        ring = a + t * d + r * (np.outer(np.cos(phi), e1) + np.outer(np.sin(phi), e2))
+        ax.plot(*ring.T, color=color, lw=lw)
+    for k in (0, 4, 8, 12):
+        off = r * (np.cos(phi[k]) * e1 + np.sin(phi[k]) * e2)
+        ax.plot(*np.array([a + off, b + off]).T, color=color, lw=lw)
+    u, v = np.mgrid[0 : 2 * np.pi : 10j, 0 : np.pi : 6j]
+    for c in (a, b):
+        ax.plot_wireframe(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v), c[2] + r * np.cos(v),
+                          color=color, lw=lw * 0.6)
+
+
+def _closest_approach(log: Log):
+    """(step, task name, margin) of the least clearance over the run, or None without clearance tasks."""
+    if log.task_margins is None:
+        return None
+    columns = [i for i, n in enumerate(log.task_names) if n.startswith("clearance[")]
+    if not columns:
+        return None
+    m = log.task_margins[:, columns]
+    if not np.isfinite(m).any():
+        return None
+    k, j = np.unravel_index(int(np.nanargmin(m)), m.shape)
+    return int(k), log.task_names[columns[j]], float(m[k, j])
+
+
+def plot_paths_3d(log: Log, path: Path, title: str = "", robot=None) -> Path:
+    """The base and tip paths, the obstacles and world shapes to scale, and, with ``robot`` and
+    clearance tasks, the protected bodies where they came closest to what they avoid."""
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
     if np.ptp(log.eta[:, :3], axis=0).max() > 0:
@@ -154,11 +191,21 @@ def plot_paths_3d(log: Log, path: Path, title: str = "") -> Path:
             ax.plot_wireframe(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v), c[2] + r * np.cos(v),
                               color="saddlebrown", lw=0.5)
         elif s["type"] == "capsule":
-            ax.plot(*np.array([s["a"], s["b"]]).T, color="saddlebrown", lw=4, alpha=0.6)
+            _capsule_wire(ax, s["a"], s["b"], s["radius"], "saddlebrown")
+    closest = _closest_approach(log) if robot is not None and log.robot_bodies else None
+    body_points = []
+    if closest is not None:
+        k, name, margin = closest
+        for frame, _, pa, pb, r in log.robot_bodies:
+            T = robot.frame_pose(log.eta[k], log.q[k], frame)
+            A, B = T[:3, :3] @ pa + T[:3, 3], T[:3, :3] @ pb + T[:3, 3]
+            _capsule_wire(ax, A, B, r, "C2", lw=0.6)
+            body_points += [A - r, A + r, B - r, B + r]
+        ax.plot([], [], color="C2", label=f"bodies at the closest approach: {name} {margin:.3f} m, t = {log.t[k]:.1f} s")
     if log.goals is not None:
         ax.scatter(*log.goals.T, marker="*", s=80, color="k", label="goals")
     everything = np.vstack([log.eta[:, :3], log.tip] + [c + r * np.eye(3) for c, r, _, _ in log.obstacles]
-                           + [c - r * np.eye(3) for c, r, _, _ in log.obstacles])
+                           + [c - r * np.eye(3) for c, r, _, _ in log.obstacles] + [np.array(p)[None] for p in body_points])
     lo, hi = everything.min(axis=0), everything.max(axis=0)
     ax.set_box_aspect(np.maximum(hi - lo, 0.05))  # metres look like metres on every axis
     ax.set_xlabel("x [m]", labelpad=8)
@@ -175,20 +222,24 @@ def plot_paths_3d(log: Log, path: Path, title: str = "") -> Path:
     return _save(fig, path)
 
 
+def _capsule_outline(u, v, r) -> np.ndarray:
+    """The outline of a capsule whose segment projects to u-v in a view, radius r [m]: a half
+    circle around each end (a disc when the ends meet)."""
+    u, v = np.asarray(u, float), np.asarray(v, float)
+    d = v - u
+    heading = np.arctan2(d[1], d[0]) if np.linalg.norm(d) > 1e-12 else 0.0
+    arc = np.linspace(-np.pi / 2, np.pi / 2, 13)  # odd: the point along the axis is on it
+    return np.vstack([v + r * np.c_[np.cos(heading + arc), np.sin(heading + arc)],
+                      u + r * np.c_[np.cos(heading + np.pi + arc), np.sin(heading + np.pi + arc)]])
+
+
 def _body_patches(ax, robot, eta, q, bodies, a, b):
     """The robot's collision bodies (capsules, spheres) projected on axes (a, b), as patches."""
     patches = []
     for frame, _, pa, pb, r in bodies:
         T = robot.frame_pose(eta, q, frame)
         A, B = T[:3, :3] @ pa + T[:3, 3], T[:3, :3] @ pb + T[:3, 3]
-        u, v = np.array([A[a], A[b]]), np.array([B[a], B[b]])
-        d = v - u
-        heading = np.arctan2(d[1], d[0]) if np.linalg.norm(d) > 1e-12 else 0.0
-        # the capsule's outline: a half circle around each end (a sphere when the ends meet)
-        arc = np.linspace(-np.pi / 2, np.pi / 2, 12)
-        ends = [v + r * np.c_[np.cos(heading + arc), np.sin(heading + arc)],
-                u + r * np.c_[np.cos(heading + np.pi + arc), np.sin(heading + np.pi + arc)]]
-        patches.append(plt.Polygon(np.vstack(ends), closed=True, color="C0", alpha=0.35, lw=0))
+        patches.append(plt.Polygon(_capsule_outline((A[a], A[b]), (B[a], B[b]), r), closed=True, color="C0", alpha=0.35, lw=0))
     for p in patches:
         ax.add_patch(p)
     return patches
@@ -356,7 +407,7 @@ def plot_all(log: Log, robot, out: Path, title: str = "", animation: bool = True
         plot_velocities(log, out / "velocities.png", title),
         *([plot_actuators(log, out / "actuators.png", title)] if log.actuators.shape[1] else []),
         plot_paths_top(log, out / "paths_top.png", title),
-        plot_paths_3d(log, out / "paths_3d.png", title),
+        plot_paths_3d(log, out / "paths_3d.png", title, robot=robot),
     ]
     if animation:
         paths.append(animate(log, robot, out / "animation.gif", title))
