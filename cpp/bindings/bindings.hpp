@@ -149,7 +149,7 @@ namespace pybind11 {
 namespace detail {
 template <>
 struct type_caster<kinstack::bindings::InArray> {
-  PYBIND11_TYPE_CASTER(kinstack::bindings::InArray, const_name("typing.Annotated[numpy.typing.ArrayLike, numpy.float64]"));
+  PYBIND11_TYPE_CASTER(kinstack::bindings::InArray, const_name("numpy.typing.ArrayLike"));
   // array_t::check_ builds a dtype and compares descriptors on every call (~0.15 us); reading
   // the type number, byte order and flags straight from the array object is what it decides.
   static bool plainFloat64(handle src) {

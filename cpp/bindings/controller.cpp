@@ -152,7 +152,7 @@ PyObject* updateFastcall(PyObject* self, PyObject* const* args, Py_ssize_t nargs
 // The first line is the signature in pybind11's form, which stub generators read.
 PyMethodDef kUpdateDef{
     "update", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&updateFastcall)), METH_FASTCALL | METH_KEYWORDS,
-    R"doc(update(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]
+    R"doc(update(self, eta: numpy.typing.ArrayLike, q: numpy.typing.ArrayLike, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]
 
 One control cycle.
 

@@ -86,7 +86,7 @@ class Robot:
         The robot's collision bodies from its URDF's ``<collision>`` elements (spheres and
             capsules carried by its links): see :func:`kinstack.collision.collision_bodies`.
         """
-    def ee_pose(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+    def ee_pose(self, eta: numpy.typing.ArrayLike, q: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
         """
         Pose of the tip link in the world frame.
         
@@ -101,7 +101,7 @@ class Robot:
         """
         Index of a frame (name or index) in ``frame_names`` (raises InvalidArgumentError listing them).
         """
-    def frame_jacobian(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], frame: typing.Any, point: typing.Any = None) -> numpy.typing.NDArray[numpy.float64]:
+    def frame_jacobian(self, eta: numpy.typing.ArrayLike, q: numpy.typing.ArrayLike, frame: typing.Any, point: typing.Any = None) -> numpy.typing.NDArray[numpy.float64]:
         """
         Geometric Jacobian of a point rigidly attached to a link frame.
         
@@ -120,7 +120,7 @@ class Robot:
         """
         The rigid part that carries a frame: the index of the last arm joint before it, -1 for the vehicle body.
         """
-    def frame_pose(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], frame: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+    def frame_pose(self, eta: numpy.typing.ArrayLike, q: numpy.typing.ArrayLike, frame: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
         """
         Pose of a link frame in the world.
         
@@ -132,7 +132,7 @@ class Robot:
         Returns:
             ``(4, 4)`` homogeneous transform ``T_world_frame``.
         """
-    def integrate(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], zeta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], dt: typing.SupportsFloat | typing.SupportsIndex) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    def integrate(self, eta: numpy.typing.ArrayLike, q: numpy.typing.ArrayLike, zeta: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
         """
         The state after ``dt`` [s] of the constant command ``zeta`` (what the simulator does; Pink's
         ``Configuration.integrate_inplace``).
@@ -144,7 +144,7 @@ class Robot:
         Returns:
             ``(eta, q)``: new ``(6,)`` and ``(n_joints,)`` arrays.
         """
-    def jacobian(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+    def jacobian(self, eta: numpy.typing.ArrayLike, q: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
         """
         Geometric Jacobian of the tip.
         
@@ -156,7 +156,7 @@ class Robot:
         """
         Index of the joint called ``name`` in q (raises InvalidArgumentError listing the names).
         """
-    def link_points(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+    def link_points(self, eta: numpy.typing.ArrayLike, q: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
         """
         ``(n_joints + 2, 3)`` world positions [m]: body origin, each joint origin, tip (for drawing).
         """
@@ -476,7 +476,7 @@ class TaskPriority:
         ...
     def clear_weights(self) -> None:
         ...
-    def margins(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+    def margins(self, eta: numpy.typing.ArrayLike, q: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
         """
         The margin of every task at the state ``(eta, q)``: for a set task the signed distance to the
         border of its safe set (>= 0 inside: the joint's distance to its limit, a clearance, altitude
@@ -515,7 +515,7 @@ class TaskPriority:
         """
         Static weights per DOF (> 0) of the weighted pseudo-inverse.
         """
-    def update(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    def update(self, eta: numpy.typing.ArrayLike, q: numpy.typing.ArrayLike, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
         """
         One control cycle.
         
@@ -527,7 +527,7 @@ class TaskPriority:
         Returns:
             zeta (dof,): base rates in ``robot.base_axes`` order, then joint rates.
         """
-    def update_arm_only(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], out: numpy.typing.NDArray[numpy.float64] | None = None, base_velocity: typing.Any = None) -> numpy.typing.NDArray[numpy.float64]:
+    def update_arm_only(self, eta: numpy.typing.ArrayLike, q: numpy.typing.ArrayLike, out: numpy.typing.NDArray[numpy.float64] | None = None, base_velocity: typing.Any = None) -> numpy.typing.NDArray[numpy.float64]:
         """
         Multi-rate fast update (lecture 4, section 3.2): the same tasks, refreshed at the measured state,
         solved over the arm joints only. The base entries of the result are exactly zero.
@@ -640,7 +640,7 @@ class MultiRateScheduler:
         ...
     def reset(self) -> None:
         ...
-    def step(self, eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    def step(self, eta: numpy.typing.ArrayLike, q: numpy.typing.ArrayLike, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
         """
         One tick: ``zeta`` (dof,), written into ``out`` when given (see :meth:`TaskPriority.update`).
         """
