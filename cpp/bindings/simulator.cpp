@@ -173,6 +173,7 @@ class ClosedLoop {
     resid_s_ = seriesData<double>(arrays, "task_residuals", steps, nt, held_);
     minsv_s_ = seriesData<double>(arrays, "task_min_singular_values", steps, nt, held_);
     defic_s_ = seriesData<bool>(arrays, "task_deficient", steps, nt, held_);
+    dropped_s_ = seriesData<bool>(arrays, "task_dropped", steps, nt, held_);
     margins_s_ = seriesData<double>(arrays, "task_margins", steps, nt, held_);
     values_s_ = seriesData<double>(arrays, "task_values", steps, nt, held_);
     zeta_.resize(dof_);
@@ -233,7 +234,10 @@ class ClosedLoop {
         ranks_s_[k * nt_ + i] = r.rank;
         resid_s_[k * nt_ + i] = r.residual;
         minsv_s_[k * nt_ + i] = r.min_singular_value;
-        defic_s_[k * nt_ + i] = r.active && r.method != LevelMethod::Skipped && r.rank < std::min(r.rows, dof_);
+        // A level that saturation="priority" dropped is the cut, not a level lost to a conflict.
+        const bool dropped = r.saturation == LevelSaturation::Dropped;
+        dropped_s_[k * nt_ + i] = dropped;
+        defic_s_[k * nt_ + i] = r.active && !dropped && r.method != LevelMethod::Skipped && r.rank < std::min(r.rows, dof_);
       }
       if (goal_task_ && goal_index_ + 1 < goals_.rows()) {
         hold_ = goal_err < goal_tolerance_ ? hold_ + 1.0 / control_rate_ : 0.0;
@@ -324,6 +328,7 @@ class ClosedLoop {
       *minsv_s_, *margins_s_, *values_s_;
   std::int64_t *goal_idx_s_, *ranks_s_;
   bool* defic_s_;
+  bool* dropped_s_;
 };
 
 void bindSimulator(py::module_& root) {

@@ -318,10 +318,15 @@ def plot_conflicts(log: Log, path: Path, title: str = "") -> Path:
         lost = log.task_deficient[:, i]
         if lost.any():
             ax.fill_between(log.t, floor, np.maximum(res, floor), where=lost, step="post", color=color, alpha=0.15, lw=0)
+        dropped = log.task_dropped[:, i] if getattr(log, "task_dropped", None) is not None else None
+        if dropped is not None and dropped.any():  # left out by saturation="priority": hatched, not shaded
+            ax.fill_between(log.t, floor, np.maximum(res, floor), where=dropped, step="post", facecolor="none",
+                            edgecolor=color, hatch="///", lw=0, alpha=0.5)
     ax.set_ylim(bottom=floor / 2)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("residual |a xdot - J zeta| [task units / s]")
-    ax.set_title(f"{title}: conflicts (shaded: task rank deficient below its rows; floor 1e-12)".strip(": "), fontsize=9)
+    ax.set_title(f"{title}: conflicts (shaded: rank deficient below its rows; hatched: dropped by priority saturation; "
+                 "floor 1e-12)".strip(": "), fontsize=8)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     return _save(fig, path)

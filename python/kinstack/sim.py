@@ -91,6 +91,7 @@ class Log:
     task_residuals: np.ndarray | None = None  # |a xdot - J zeta| (0 when inactive)
     task_min_singular_values: np.ndarray | None = None  # smallest kept singular value of J_i P_(i-1)
     task_deficient: np.ndarray | None = None  # active and rank < min(rows, dof): lost to the levels above
+    task_dropped: np.ndarray | None = None  # dropped for the step by saturation="priority" (below the cut level)
     # Every set task's margin (TaskPriority.margins: signed distance to the border of its safe
     # set, >= 0 inside), the least over the step's plant sub-steps; NaN for equality tasks.
     task_margins: np.ndarray | None = None  # (steps, n_tasks)
@@ -399,7 +400,7 @@ _SERIES = {  # name -> (columns: an int, or the attribute that gives them; dtype
     "task_errors": ("n_tasks", float), "activations": ("n_tasks", float), "tip": ((3,), float),
     "clearances": ("n_obstacles", float), "limit_margins": ("n_joints", float), "goal_error": ((), float),
     "goal_index": ((), int), "task_ranks": ("n_tasks", int), "task_residuals": ("n_tasks", float),
-    "task_min_singular_values": ("n_tasks", float), "task_deficient": ("n_tasks", bool),
+    "task_min_singular_values": ("n_tasks", float), "task_deficient": ("n_tasks", bool), "task_dropped": ("n_tasks", bool),
     "task_margins": ("n_tasks", float), "task_values": ("n_tasks", float), "actuators": ("n_actuators", float),
 }
 
@@ -607,7 +608,10 @@ def simulate(
         rec.put("task_ranks", k, [r.rank for r in report], int)
         rec.put("task_residuals", k, [r.residual for r in report])
         rec.put("task_min_singular_values", k, [r.min_singular_value for r in report])
-        rec.put("task_deficient", k, [r.active and r.method != "skipped" and r.rank < min(r.rows, dof) for r in report], bool)
+        # A level that saturation="priority" dropped is the cut, not a level lost to a conflict.
+        rec.put("task_dropped", k, [r.saturation == "dropped" for r in report], bool)
+        rec.put("task_deficient", k, [r.active and r.saturation != "dropped" and r.method != "skipped" and r.rank < min(r.rows, dof)
+                                      for r in report], bool)
         if on_control is not None:
             on_control(t, eta, q, zeta)
         if goal_task is not None and goal_index + 1 < len(goals):
@@ -652,6 +656,7 @@ def simulate(
         task_residuals=rec.get("task_residuals", (n_tasks,)),
         task_min_singular_values=rec.get("task_min_singular_values", (n_tasks,)),
         task_deficient=rec.get("task_deficient", (n_tasks,), bool),
+        task_dropped=rec.get("task_dropped", (n_tasks,), bool),
         task_margins=rec.get("task_margins", (n_tasks,)),
         task_values=rec.get("task_values", (n_tasks,)),
         set_task_thresholds=set_thresholds,
