@@ -64,3 +64,50 @@ step(${WORK_DIR}/firmware/firmware_loop)
 if(NOT LAST_OUTPUT MATCHES "final position error")
   message(FATAL_ERROR "firmware_loop printed no final error")
 endif()
+
+# Every C++ block of the README is a whole program: extracted, built against the installed
+# package as an outside project, and run from a folder of its own (not the repository), so
+# that a snippet that does not compile, or finds its files only from the repository root, fails.
+file(READ ${SOURCE_DIR}/README.md readme)
+# CMake lists split at ';' and group at brackets: both are stood in for while the blocks are lists.
+string(REPLACE ";" "@SEMICOLON@" readme "${readme}")
+string(REPLACE "[" "@LBRACKET@" readme "${readme}")
+string(REPLACE "]" "@RBRACKET@" readme "${readme}")
+string(REGEX MATCHALL "```cpp\n[^`]*```" blocks "${readme}")
+list(LENGTH blocks n_blocks)
+if(n_blocks LESS 3)
+  message(FATAL_ERROR "found ${n_blocks} C++ blocks in README.md, expected at least 3")
+endif()
+set(readme_dir ${WORK_DIR}/readme_blocks)
+file(MAKE_DIRECTORY ${readme_dir})
+set(lists "cmake_minimum_required(VERSION 3.16)\nproject(readme_blocks LANGUAGES CXX)\nfind_package(kinstack CONFIG REQUIRED)\n")
+set(index 0)
+foreach(block IN LISTS blocks)
+  string(REGEX REPLACE "^```cpp\n" "" code "${block}")
+  string(REGEX REPLACE "```$" "" code "${code}")
+  string(REPLACE "@SEMICOLON@" ";" code "${code}")
+  string(REPLACE "@LBRACKET@" "[" code "${code}")
+  string(REPLACE "@RBRACKET@" "]" code "${code}")
+  file(WRITE ${readme_dir}/block_${index}.cpp "${code}")
+  string(APPEND lists "add_executable(block_${index} block_${index}.cpp)\n"
+         "target_link_libraries(block_${index} PRIVATE kinstack::kinstack)\n"
+         "target_include_directories(block_${index} PRIVATE ${SOURCE_DIR}/examples/firmware)\n"
+         "target_compile_definitions(block_${index} PRIVATE KINSTACK_URDF_DIR=\"\${kinstack_URDF_DIR}\")\n")
+  math(EXPR index "${index} + 1")
+endforeach()
+file(WRITE ${readme_dir}/CMakeLists.txt "${lists}")
+step(${CMAKE_COMMAND} -S ${readme_dir} -B ${readme_dir}/build -G ${GENERATOR} -DCMAKE_PREFIX_PATH=${PREFIX}
+     -DCMAKE_BUILD_TYPE=Release)
+step(${CMAKE_COMMAND} --build ${readme_dir}/build)
+math(EXPR last "${n_blocks} - 1")
+foreach(i RANGE ${last})
+  execute_process(COMMAND ${readme_dir}/build/block_${i} WORKING_DIRECTORY ${WORK_DIR} RESULT_VARIABLE rc
+                  OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  message("$ README C++ block ${i}\n${out}${err}")
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "README C++ block ${i} exited with ${rc}")
+  endif()
+  if(i EQUAL 1 AND NOT out MATCHES "final position error 0\\.0")
+    message(FATAL_ERROR "README C++ block 1 did not bring the tip within 10 cm of its goal: ${out}")
+  endif()
+endforeach()
