@@ -35,14 +35,15 @@ if [[ ! -x "$PY" ]]; then
 fi
 
 # pip's own exit status decides; its output is filtered down to progress lines: the packages it
-# collects and installs and, while kinstack builds, CMake's "[ 42%] Building ..." lines (a
-# first build compiles for several minutes on two cores). On failure the whole log is shown.
+# collects and installs and, while kinstack builds, scikit-build-core's stages and the build's
+# "[12/40] Building CXX object ..." lines (a first build compiles for several minutes on two
+# cores). On failure the end of the log is shown.
 pip_progress() {
   local rc=0 log
   log="$(mktemp)"
   set +e  # pip's status, not the filter's (grep finds no line to show when everything is installed)
   "$PY" -m pip install -v --disable-pip-version-check "$@" 2>&1 | tee "$log" \
-    | grep --line-buffered -E "^(Collecting|Installing collected|Successfully installed)|^ *\[ *[0-9]+%\] (Building|Linking)" \
+    | grep --line-buffered -E "^(Collecting|Installing collected|Successfully installed)|^ *\*\*\* |\[ *[0-9]+(%|/[0-9]+)\] (Building|Linking)" \
     | sed -u -E 's/^ */  /'
   rc=${PIPESTATUS[0]}
   set -e
