@@ -15,6 +15,8 @@ import atheris
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from mutators import mutate_sweep  # noqa: E402
 
+custom_mutator = mutate_sweep  # the structure-aware mutator, for atheris and tests/fuzz/replay.py
+
 with atheris.instrument_imports():
     import kinstack
     from kinstack import scenario
@@ -37,5 +39,5 @@ def one_input(data: bytes) -> None:
 
 
 if __name__ == "__main__":
-    atheris.Setup(sys.argv, one_input, custom_mutator=mutate_sweep)
+    atheris.Setup(sys.argv, one_input, custom_mutator=custom_mutator)
     atheris.Fuzz()

@@ -16,6 +16,8 @@ import atheris
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from mutators import mutate_urdf  # noqa: E402
 
+custom_mutator = mutate_urdf  # the structure-aware mutator, for atheris and tests/fuzz/replay.py
+
 with atheris.instrument_imports():
     import numpy as np
 
@@ -63,5 +65,5 @@ def one_input(data: bytes) -> None:
 
 
 if __name__ == "__main__":
-    atheris.Setup(sys.argv, one_input, custom_mutator=mutate_urdf)
+    atheris.Setup(sys.argv, one_input, custom_mutator=custom_mutator)
     atheris.Fuzz()

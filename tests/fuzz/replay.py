@@ -43,7 +43,7 @@ def _byte_mutate(rng: random.Random):
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("target", help="tests/fuzz/fuzz_urdf.py or tests/fuzz/fuzz_scenario.py")
+    p.add_argument("target", help="a fuzz target: tests/fuzz/fuzz_{urdf,scenario,sweep}.py")
     p.add_argument("corpus", help="folder of seed inputs")
     p.add_argument("--runs", type=int, default=2000)
     p.add_argument("--seed", type=int, default=1)
@@ -55,7 +55,7 @@ def main(argv=None) -> int:
     spec = importlib.util.spec_from_file_location("fuzz_target", args.target)
     target = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(target)  # not __main__: defines one_input, does not start atheris
-    mutate = getattr(target, "mutate_urdf", None) or getattr(target, "mutate_toml")
+    mutate = target.custom_mutator
     seeds = [f.read_bytes() for f in sorted(Path(args.corpus).iterdir()) if f.is_file()]
     if not seeds:
         print(f"replay: no seed in {args.corpus}", file=sys.stderr)
