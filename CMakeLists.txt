@@ -59,7 +59,9 @@ if(KINSTACK_BUILD_PYTHON)
   add_subdirectory(cpp/bindings)
 endif()
 
-if(KINSTACK_BUILD_TESTS AND KINSTACK_WITH_URDF AND NOT KINSTACK_BUILD_PYTHON)
+# The tests build beside the Python module too (scripts/sanitize.sh builds both in one folder,
+# so that the sanitized core compiles once); scikit-build-core switches them off.
+if(KINSTACK_BUILD_TESTS AND KINSTACK_WITH_URDF)
   enable_testing()
   add_subdirectory(tests/cpp)
 endif()

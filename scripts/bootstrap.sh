@@ -51,9 +51,16 @@ pip_progress() {
   rm -f "$log"
 }
 
-# Dependencies: reinstalled only when the requirement lists change.
-REQS="scikit-build-core>=0.10 pybind11>=3.0 numpy>=1.22 matplotlib>=3.5"
-[[ $WITH_TEST == 1 ]] && REQS="$REQS pytest>=7 pin>=2.7 pybind11-stubgen>=2.5 hypothesis>=6 atheris>=2.3 ray[tune]>=2.9 pyarrow>=12 viser>=1.0 mcap>=1.1 selenium>=4.10 example-robot-data>=4 pycollada>=0.7"
+# Dependencies, as pyproject.toml lists them (the build system's, the project's and, with
+# --test, the "test" extra's): reinstalled only when those lists change.
+# shellcheck disable=SC2016
+REQS="$(python3 -c '
+import sys, tomllib
+p = tomllib.load(open("pyproject.toml", "rb"))
+reqs = p["build-system"]["requires"] + p["project"]["dependencies"]
+if sys.argv[1] == "1":
+    reqs += p["project"]["optional-dependencies"]["test"]
+print(" ".join(reqs))' "$WITH_TEST")"
 REQ_STAMP="$ROOT/.venv/.kinstack-reqs"
 have_reqs() {  # every requirement of $REQS was installed by an earlier run (one per line in the stamp)
   [[ -f "$REQ_STAMP" ]] || return 1

@@ -11,7 +11,9 @@ PY="$ROOT/.venv/bin/python"
 if ! "$PY" -c "import sphinx, myst_parser" 2>/dev/null; then
   echo "[docs] installing sphinx and myst-parser"
   # (pip's "WARNING: Location ... is ignored" lines about this machine's index setup are dropped, as bootstrap.sh does)
-  "$PY" -m pip install -q --disable-pip-version-check "sphinx>=7" "myst-parser>=2" 2>&1 | { grep -v "^WARNING: Location" || true; }
+  DOCS_REQS="$("$PY" -c 'import tomllib; print(" ".join(tomllib.load(open("pyproject.toml", "rb"))["project"]["optional-dependencies"]["docs"]))')"
+  # shellcheck disable=SC2086
+  "$PY" -m pip install -q --disable-pip-version-check $DOCS_REQS 2>&1 | { grep -v "^WARNING: Location" || true; }
   "$PY" -c "import sphinx, myst_parser"  # fails loudly if the install did
 fi
 "$PY" -m sphinx -E -W --keep-going -q -b html docs/site build/docs

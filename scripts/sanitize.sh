@@ -7,10 +7,20 @@ cd "$ROOT"
 bash scripts/bootstrap.sh
 JOBS="$(nproc 2>/dev/null || echo 2)"
 echo "[sanitize] configure, build and run ctest with -fsanitize=address,undefined"
-cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKINSTACK_SANITIZE=ON -DKINSTACK_BUILD_EXAMPLES=OFF >/dev/null
-cmake --build build/asan -j "$JOBS" >/dev/null
-export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
-export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+# One build folder for the C++ tests and the Python extension: the sanitized core compiles once.
+# -O1 -g1, as the AddressSanitizer documentation advises: UBSan's checks make GCC's -O2 several
+# times slower to compile (recursive_solver.cpp: 283 s at -O2 -g, 95 s at -O1 -g1, on 2 cores),
+# and line tables are all a report's stack trace needs.
+PY="$ROOT/.venv/bin/python"
+cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+  -DKINSTACK_SANITIZE=ON -DKINSTACK_BUILD_EXAMPLES=OFF -DKINSTACK_BUILD_TESTS=ON -DKINSTACK_BUILD_PYTHON=ON \
+  -DPython_EXECUTABLE="$PY" -Dpybind11_DIR="$("$PY" -m pybind11 --cmakedir)" >/dev/null
+echo "[sanitize] building (about 8 minutes on 2 cores the first time; the log: build/asan/build.log)"
+if ! cmake --build build/asan -j "$JOBS" > build/asan/build.log 2>&1; then
+  tail -n 60 build/asan/build.log >&2
+  echo "[sanitize] the sanitized build failed (build/asan/build.log)" >&2
+  exit 1
+fi
 (cd build/asan && ctest --output-on-failure -j "$JOBS")
 
 # The fuzz targets on their seeds (urdf/, scenarios/, tests/fuzz/seeds/) and 2,000 structure-aware
@@ -20,15 +30,11 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 # are in the test suite). CPython keeps objects to the end on purpose, so leak detection is off
 # here (it stays on for ctest above).
 echo "[sanitize] fuzz targets on their seeds and mutants, extension built with -fsanitize=address,undefined"
-PY="$ROOT/.venv/bin/python"
-cmake -S . -B build/asan-python -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKINSTACK_SANITIZE=ON -DKINSTACK_BUILD_PYTHON=ON \
-  -DPython_EXECUTABLE="$PY" -Dpybind11_DIR="$("$PY" -m pybind11 --cmakedir)" >/dev/null
-cmake --build build/asan-python -j "$JOBS" --target _core >/dev/null 2>&1
-STAGE="$ROOT/build/asan-python/stage"
+STAGE="$ROOT/build/asan/stage"
 rm -rf "$STAGE" && mkdir -p "$STAGE/kinstack/urdf" "$STAGE/kinstack/scenarios"
 cp -r python/kinstack/. "$STAGE/kinstack/"
 cp urdf/*.urdf "$STAGE/kinstack/urdf/" && cp scenarios/*.toml "$STAGE/kinstack/scenarios/"
-cp build/asan-python/cpp/bindings/_core*.so "$STAGE/kinstack/"
+cp build/asan/cpp/bindings/_core*.so "$STAGE/kinstack/"
 RUNTIMES="$(g++ -print-file-name=libasan.so):$(g++ -print-file-name=libubsan.so)"
 asan_python() {
   LD_PRELOAD="$RUNTIMES" PYTHONPATH="$STAGE" ASAN_OPTIONS="detect_leaks=0:halt_on_error=1:strict_string_checks=1" "$PY" "$@"

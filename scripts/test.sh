@@ -1,8 +1,17 @@
 #!/usr/bin/env bash
 # Quick start, command 2: install what is missing, then run every test:
-# the C++ suite (ctest, in build/cpp) and the Python suite (pytest).
+# the C++ suite (ctest, in build/cpp) and the Python suite (pytest, on every core).
+#   scripts/test.sh [pytest arguments]   everything (what CI runs)
+#   scripts/test.sh --quick [...]        while working: leaves out the slow integration tests
+#                                        (builds, the ARM cross build, Ray, the browser, fuzzing:
+#                                        the markers of pyproject.toml, ctest's label "slow")
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+QUICK=0
+[[ "${1:-}" == "--quick" ]] && { QUICK=1; shift; }
+SLOW_CTEST=()
+SLOW_PYTEST=()
+((QUICK)) && SLOW_CTEST=(-LE slow) && SLOW_PYTEST=(-m "not slow")
 START=$SECONDS
 elapsed() { local s=$((SECONDS - START)); printf '%dm %02ds' $((s / 60)) $((s % 60)); }
 bash "$ROOT/scripts/bootstrap.sh" --test
@@ -18,11 +27,12 @@ if ! cmake --build build/cpp -j "$JOBS" > build/cpp/build.log 2>&1; then
   echo "[test] the C++ build failed (build/cpp/build.log)" >&2
   exit 1
 fi
-(cd build/cpp && ctest --output-on-failure -j "$JOBS")
+(cd build/cpp && ctest --output-on-failure -j "$JOBS" "${SLOW_CTEST[@]}")
 echo "[test] C++ done ($(elapsed))"
 
 echo "[test] Python: pytest"
 status=0
-"$ROOT/.venv/bin/python" -m pytest "$@" || status=$?
+# pytest-xdist, one worker per core; tests that must not overlap share a group (conftest.py).
+"$ROOT/.venv/bin/python" -m pytest -n "$JOBS" --dist loadgroup "${SLOW_PYTEST[@]}" "$@" || status=$?
 echo "[test] Python done ($(elapsed) in all)"
 exit $status

@@ -45,7 +45,8 @@ if(NOT KINSTACK_SANITIZE)
       -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/installed_example
       -DGENERATOR=${CMAKE_GENERATOR}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/installed_example.cmake)
-  set_tests_properties(installed_package_example PROPERTIES TIMEOUT 600)
+  # Label slow: it builds a project of its own (scripts/test.sh --quick leaves it out).
+  set_tests_properties(installed_package_example PROPERTIES TIMEOUT 600 LABELS slow)
 endif()
 
 # Model export: a build step exports every robot of urdf/ as C++ headers, which the test compiles

@@ -127,6 +127,20 @@ def finite_difference_jacobian(robot: kinstack.Robot, eta, q, h: float = 1e-6) -
     return J
 
 
+SLOW_MARKERS = ("build", "ray", "browser", "fuzz")
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if any(item.get_closest_marker(m) for m in SLOW_MARKERS):
+            item.add_marker(pytest.mark.slow)
+        # Under pytest-xdist (scripts/test.sh), tests that start a Ray cluster or list this
+        # machine's listening sockets run on one worker, one after the other: two clusters at
+        # once share 2 cores, and a socket listing would see the other worker's servers.
+        if item.get_closest_marker("ray") or item.module.__name__.endswith("test_network_scope"):
+            item.add_marker(pytest.mark.xdist_group("network"))
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261212)

@@ -1,4 +1,4 @@
-"""The firmware path (issue 17): a model exported as C++ (no URDF at run time), kinstack::core
+"""The firmware path: a model exported as C++ (no URDF at run time), kinstack::core
 built and installed without urdfdom or KDL, a consumer that links kinstack::core alone, and the
 same firmware loop cross-compiled for 64-bit ARM and run under qemu, giving the native build's
 commands to 1e-12.
@@ -99,6 +99,7 @@ def test_export_model_cli_names_a_missing_link(tmp_path, capsys):
     assert not (tmp_path / "x.hpp").exists()
 
 
+@pytest.mark.build
 def test_core_without_urdf_builds_natively_and_for_arm_and_the_firmware_loop_gives_the_same_commands():
     require_tools("aarch64-linux-gnu-g++", "qemu-aarch64")
     native_prefix, _ = build_core("native")

@@ -122,6 +122,7 @@ def test_comments_and_strings_of_the_header_hold_only_safe_characters(exported):
         assert re.fullmatch(r"(?:[A-Za-z0-9_ ]|\\[0-7]{3})*", literal), literal
 
 
+@pytest.mark.build
 @pytest.mark.parametrize("std", ["c++11", "c++14", "c++17", "c++20"])
 def test_the_hostile_header_compiles_runs_no_injected_code_and_rebuilds_every_name(exported, std, tmp_path):
     work, header, robot = exported
@@ -139,6 +140,7 @@ def test_the_hostile_header_compiles_runs_no_injected_code_and_rebuilds_every_na
     assert names == robot.joint_names + robot.frame_names + [robot.frame_names[0], robot.frame_names[-1]]
 
 
+@pytest.mark.build
 @pytest.mark.parametrize("std", ["c++17", "c++20"])
 def test_the_hostile_header_compiles_against_kinstack_itself(exported, std):
     _, header, _ = exported

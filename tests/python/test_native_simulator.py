@@ -58,22 +58,23 @@ def test_native_loop_gives_the_reference_run(name):
         assert _max_difference(value, _series(fast)[key]) <= 1e-9, key
     assert ref.events == fast.events
     assert ref.actuator_names == fast.actuator_names and ref.task_names == fast.task_names
-    # Not a run that does nothing: the robot moved; where set tasks switched, they did in both.
+    # Not a run that does nothing: the robot moved.
     assert np.ptp(fast.q, axis=0).max() > 0.05
-    SWITCHED[name] = int((fast.activations[:, [i for i, t in enumerate(sc.tasks) if t.kind == "set"]] != 0).any(axis=0).sum())
 
 
-SWITCHED: dict = {}
+def _set_tasks_switched(name: str) -> int:
+    sc, log = _run(name, "native")
+    set_columns = [i for i, t in enumerate(sc.tasks) if t.kind == "set"]
+    return int((log.activations[:, set_columns] != 0).any(axis=0).sum())
 
 
 def test_the_compared_runs_switch_set_tasks():
-    # The comparison above covers the switching: in the runs of the flagship, the joint-limit,
-    # obstacle, youbot and UVMS scenarios set tasks switch on and off (11 of them in the UVMS run).
-    for name in SCENARIOS:
-        if name not in SWITCHED:
-            test_native_loop_gives_the_reference_run(name)
-    assert sum(n > 0 for n in SWITCHED.values()) >= 5
-    assert SWITCHED["uvms_intervention"] >= 10
+    # The comparison above covers the switching (the native runs equal the reference runs): in
+    # the runs of the flagship, the joint-limit, obstacle, youbot and UVMS scenarios set tasks
+    # switch on and off (11 of them in the UVMS run). Native runs only: they take a second each.
+    switched = {name: _set_tasks_switched(name) for name in SCENARIOS}
+    assert sum(n > 0 for n in switched.values()) >= 5, switched
+    assert switched["uvms_intervention"] >= 10, switched
 
 
 def test_thruster_failure_event_reaches_the_native_plant():
@@ -260,7 +261,7 @@ def test_a_current_carries_a_vehicle_that_holds_still():
 
     robot = kinstack.load_robot("girona500_arm")
     q0 = np.zeros(robot.n_joints)
-    ctrl = kinstack.TaskPriority(robot, [T.Configuration(q0, gain=0.0)])
+    ctrl = kinstack.TaskPriority(robot, [T.Posture(q0, gain=0.0)])
     c = np.array([0.1, -0.05, 0.02])
     eta0 = np.array([1.0, 2.0, 3.0, 0.0, 0.0, 0.7])
     for simulator in ("python", "native"):

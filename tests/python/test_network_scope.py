@@ -53,6 +53,7 @@ def test_the_listing_sees_a_socket_on_every_interface():
         s.close()
 
 
+@pytest.mark.ray
 def test_a_ray_cluster_started_by_a_sweep_listens_on_loopback_only(tmp_path):
     ray = require("ray", "the Ray engine")
     if ray.is_initialized():

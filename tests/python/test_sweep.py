@@ -1,4 +1,4 @@
-"""Sweeps (issue 15): draws from (seed, i) only, every key checked before a run, failures kept
+"""Sweeps: draws from (seed, i) only, every key checked before a run, failures kept
 as complete scenario files that reproduce the run, resume, and identical tables whatever the
 engine (local process pool with 1 or 2 workers, a local Ray cluster of 2 CPUs)."""
 
@@ -119,6 +119,7 @@ def test_an_interrupted_sweep_resumes_without_redoing_finished_runs(tmp_path):
     assert table(fresh) == table(tmp_path)
 
 
+@pytest.mark.ray
 def test_tables_are_identical_whatever_the_engine_or_the_workers(tmp_path):
     require("ray", "the Ray engine of kinstack sweep")
     spec = W.from_dict(SPEC)
@@ -140,7 +141,14 @@ def test_the_cli_runs_a_sweep_file(tmp_path):
     assert bad.returncode == 1 and "does not exist" in bad.stderr and "Traceback" not in bad.stderr
 
 
-@pytest.mark.parametrize("name", ["flagship_robustness", "thruster_failure_robustness"])
+SHIPPED_SWEEPS = sorted(p.stem for p in (Path(__file__).resolve().parents[2] / "scenarios" / "sweeps").glob("*.toml"))
+
+
+def test_every_sweep_file_is_in_one_folder():
+    assert set(SHIPPED_SWEEPS) >= {"flagship", "flagship_tuning", "flagship_robustness", "thruster_failure_robustness"}
+
+
+@pytest.mark.parametrize("name", SHIPPED_SWEEPS)
 def test_the_shipped_sweeps_load_and_their_runs_are_complete_scenarios(name):
     path = Path(__file__).resolve().parents[2] / "scenarios" / "sweeps" / f"{name}.toml"
     spec = W.load(path)
@@ -212,6 +220,7 @@ def test_tuning_finds_the_best_run_and_writes_its_scenario(tmp_path):
     assert worst["value"] == pytest.approx(min(float(r["min_obstacle_clearance"]) for r in rows if r["ok"] == "True"))
 
 
+@pytest.mark.ray
 def test_tuning_on_ray_runs_a_ray_tune_experiment_with_the_same_trials(tmp_path):
     require("ray.tune", "the Ray Tune engine of kinstack sweep's tuning mode")
     spec = W.from_dict(TUNE)

@@ -1,4 +1,4 @@
-"""The viewer in a real browser and the exports (issue 16): headless Chromium draws the robot,
+"""The viewer in a real browser and the exports: headless Chromium draws the robot,
 the slider moves it on screen, the scene holds a node per link, obstacle and goal, a robot with
 meshes from a pip package is drawn with them; MCAP read back against log.npz; tidy CSV."""
 
@@ -30,6 +30,7 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+@pytest.mark.browser
 def test_the_viewer_draws_the_robot_and_the_slider_moves_it(flagship_run):
     require("viser", "the viewer")
     browser.require()
@@ -59,6 +60,7 @@ def test_the_viewer_draws_the_robot_and_the_slider_moves_it(flagship_run):
         v.server.stop()
 
 
+@pytest.mark.browser
 def test_a_robot_with_meshes_from_a_pip_package_is_drawn_with_them():
     require("viser", "the viewer")
     browser.require()
