@@ -178,7 +178,7 @@ def _export_model(args: argparse.Namespace) -> int:
     base = args.base or "fixed"
     mount = None
     if args.mount is not None:
-        from kinstack.sim import rotation_rpy
+        from kinstack.geometry import rotation_rpy
 
         mount = np.eye(4)
         mount[:3, 3], mount[:3, :3] = args.mount[:3], rotation_rpy(*args.mount[3:])

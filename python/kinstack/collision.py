@@ -63,7 +63,7 @@ def _numbers(text, n: int, where: str) -> np.ndarray:
 
 
 def _origin(element, where: str) -> np.ndarray:
-    from kinstack.sim import rotation_rpy
+    from kinstack.geometry import rotation_rpy
 
     T = np.eye(4)
     o = element.find("origin")

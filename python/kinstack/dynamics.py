@@ -24,7 +24,7 @@ import numpy as np
 from kinstack._core import InvalidArgumentError
 from kinstack.bases import BaseModel, ThrusterVehicle
 from kinstack.fixed_order import matvec
-from kinstack.sim import rotation_rpy
+from kinstack.geometry import rotation_rpy
 
 
 @dataclass

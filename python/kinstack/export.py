@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from kinstack._core import FileError, InvalidArgumentError
-from kinstack.sim import rotation_rpy
+from kinstack.geometry import rotation_rpy
 
 
 # The series every run log holds, with their trailing shapes ("n" joints, "b" base axes, "k"

@@ -290,7 +290,7 @@ def animate(log: Log, robot, path: Path, title: str = "", frames: int = 50) -> P
             for ax, (a, b) in ((top, (0, 1)), (side, (0, 2))):
                 drawn.extend(_body_patches(ax, robot, log.eta[i], log.q[i], log.robot_bodies, a, b))
         else:  # the body frame's x (red) and y (green) axes
-            from kinstack.sim import rotation_rpy
+            from kinstack.geometry import rotation_rpy
 
             R, o = rotation_rpy(*log.eta[i, 3:]), log.eta[i, :3]
             for n, (ax, (a, b)) in enumerate(((top, (0, 1)), (side, (0, 2)))):

@@ -21,53 +21,8 @@ import numpy as np
 from kinstack._core import InvalidArgumentError
 from kinstack.bases import BaseModel, FixedBase
 from kinstack.fixed_order import matmul, matvec, norm
+from kinstack.geometry import exp_so3, integrate_pose, rotation_rpy, rpy_from_rotation  # noqa: F401 (kinstack.sim's names since 0.1)
 from kinstack.tasks import EqualityTask, JointLimit, Obstacle, ScalarSetTask
-
-
-def rotation_rpy(roll, pitch, yaw):
-    cr, sr, cp, sp, cy, sy = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
-
-
-def rpy_from_rotation(R, yaw_hint=0.0):
-    pitch = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
-    roll = math.atan2(R[2, 1], R[2, 2])
-    yaw = math.atan2(R[1, 0], R[0, 0])
-    yaw += 2 * math.pi * round((yaw_hint - yaw) / (2 * math.pi))  # keep yaw continuous
-    return roll, pitch, yaw
-
-
-def exp_so3(w):
-    angle = norm(w)
-    K = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
-    if angle < 1e-12:
-        return np.eye(3) + K
-    return np.eye(3) + math.sin(angle) / angle * K + matmul((1 - math.cos(angle)) / angle**2 * K, K)
-
-
-def integrate_pose(eta, v_body, w_body, dt):
-    """Pose after dt [s] under a constant body twist, exactly (the SE(3) exponential):
-    R' = R exp([w] dt), p' = p + R V(w dt) v dt with V = I + (1 - cos a)/a^2 K + (a - sin a)/a^3 K^2.
-    The products are summed in a fixed order (:mod:`kinstack.fixed_order`), so that every
-    machine, and the C++ simulator, gives the same numbers."""
-    R = rotation_rpy(*eta[3:])
-    phi = np.asarray(w_body, dtype=float) * dt
-    a = norm(phi)
-    K = np.array([[0, -phi[2], phi[1]], [phi[2], 0, -phi[0]], [-phi[1], phi[0], 0]])
-    if a < 1e-9:
-        V = np.eye(3) + 0.5 * K
-    else:
-        V = np.eye(3) + (1 - math.cos(a)) / a**2 * K + matmul((a - math.sin(a)) / a**3 * K, K)
-    out = np.empty(6)
-    out[:3] = eta[:3] + matvec(matmul(R, V), np.asarray(v_body, dtype=float)) * dt
-    out[3:] = rpy_from_rotation(matmul(R, exp_so3(phi)), yaw_hint=eta[5])
-    return out
 
 
 @dataclass

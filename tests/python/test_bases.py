@@ -11,7 +11,7 @@ import pytest
 import kinstack
 from conftest import URDF_DIR
 from kinstack import bases as B
-from kinstack.sim import integrate_pose
+from kinstack.geometry import integrate_pose
 
 
 def drive(base, commands, eta0=None, dt=1e-3, steps=4000):
@@ -173,7 +173,7 @@ def test_multirotor_tilts_to_accelerate_and_tracks_its_set_point():
     """The multirotor base: the velocity follows the set-point with its lag; to accelerate it
     pitches forward (positive pitch for +x, z up) and rolls the other way for +y, within
     max_tilt, and comes back level once the velocity is reached."""
-    from kinstack.sim import integrate_pose
+    from kinstack.geometry import integrate_pose
 
     drone = B.Multirotor(max_speed=1.0, max_tilt=0.3)
     eta = np.array([0.0, 0.0, 2.0, 0.0, 0.0, 0.0])

@@ -70,3 +70,50 @@ def test_missing_oracles_fail_in_ci_and_skip_elsewhere(monkeypatch):
     with pytest.raises(pytest.skip.Exception):
         require("no_such_oracle_module", "a test")
     assert require("numpy", "a test") is np
+
+
+def _import_graph() -> dict[str, set[str]]:
+    """kinstack's modules and the kinstack modules each imports, anywhere in its body (imports
+    inside functions count: a cycle through one still ties the modules together)."""
+    import ast
+
+    package = ROOT / "python" / "kinstack"
+    names = {f.stem for f in package.glob("*.py") if f.stem != "__init__"}
+    graph = {}
+    for f in package.glob("*.py"):
+        deps = set()
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("kinstack"):
+                parts = node.module.split(".")
+                if len(parts) > 1 and parts[1] in names:
+                    deps.add(parts[1])
+                elif node.module == "kinstack":
+                    deps |= {a.name for a in node.names if a.name in names}
+            elif isinstance(node, ast.Import):
+                deps |= {a.name.split(".")[1] for a in node.names
+                         if a.name.startswith("kinstack.") and a.name.split(".")[1] in names}
+        graph[f.stem] = deps - {f.stem}
+    return graph
+
+
+def test_the_python_import_graph_has_no_cycle():
+    graph = _import_graph()
+    assert graph["sim"] >= {"bases", "geometry"} and "sim" in graph["runner"]  # the graph is read
+    done, path = set(), []
+
+    def visit(module):
+        if module in path:
+            raise AssertionError("import cycle: " + " -> ".join(path[path.index(module):] + [module]))
+        if module in done:
+            return
+        path.append(module)
+        for dep in sorted(graph.get(module, ())):
+            visit(dep)
+        path.pop()
+        done.add(module)
+
+    for module in sorted(graph):
+        visit(module)
+    # the bottom layer imports nothing of kinstack but itself
+    for bottom in ("geometry", "fixed_order", "thruster_layouts"):
+        assert graph[bottom] <= {"fixed_order"}, (bottom, graph[bottom])

@@ -171,7 +171,7 @@ def test_attributes():
 @pytest.mark.parametrize("base", ["fixed", "unicycle", "planar", "girona500", "floating"])
 def test_integrate_is_the_simulators_exact_integration(rng, base):
     from kinstack.bases import desired_body_twist
-    from kinstack.sim import integrate_pose
+    from kinstack.geometry import integrate_pose
 
     robot = load("girona500_arm", base=base)
     for _ in range(20):
@@ -199,7 +199,7 @@ def test_an_arm_urdf_mounted_on_a_vehicle(rng):
     from conftest import URDF_DIR, random_state
 
     mount = np.eye(4)
-    mount[:3, :3] = kinstack.sim.rotation_rpy(0.2, -0.1, 0.5)
+    mount[:3, :3] = kinstack.geometry.rotation_rpy(0.2, -0.1, 0.5)
     mount[:3, 3] = [0.3, -0.1, 0.2]
     arm = kinstack.Robot.from_urdf(URDF_DIR / "arm7.urdf", "tcp")
     rov = kinstack.Robot.from_urdf(URDF_DIR / "arm7.urdf", "tcp", base="floating", mount=mount)
@@ -207,7 +207,7 @@ def test_an_arm_urdf_mounted_on_a_vehicle(rng):
     for _ in range(5):
         eta, q = random_state(rov, rng)
         T_body = np.eye(4)
-        T_body[:3, :3] = kinstack.sim.rotation_rpy(*eta[3:])
+        T_body[:3, :3] = kinstack.geometry.rotation_rpy(*eta[3:])
         T_body[:3, 3] = eta[:3]
         np.testing.assert_allclose(rov.ee_pose(eta, q), T_body @ mount @ arm.ee_pose(np.zeros(6), q), atol=1e-12)
         np.testing.assert_allclose(rov.frame_pose(eta, q, "body"), T_body, atol=1e-12)

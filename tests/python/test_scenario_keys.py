@@ -15,7 +15,7 @@ from kinstack import bases as B
 from kinstack import scenario as S
 from kinstack.robots import urdf_path
 from kinstack.runner import run as run_scenario
-from kinstack.sim import rotation_rpy
+from kinstack.geometry import rotation_rpy
 
 
 def cli(*args, timeout=120, cwd=None) -> subprocess.CompletedProcess:

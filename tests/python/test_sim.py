@@ -10,7 +10,8 @@ import pytest
 import kinstack
 from kinstack import bases as B
 from kinstack import tasks as T
-from kinstack.sim import integrate_pose, rotation_rpy, rpy_from_rotation, simulate
+from kinstack.geometry import integrate_pose, rotation_rpy, rpy_from_rotation
+from kinstack.sim import simulate
 
 
 def test_constant_twist_drives_a_circle_exactly():
@@ -27,7 +28,7 @@ def test_rotation_update_is_exact_with_roll_and_pitch():
     eta = np.array([0, 0, 0, 0.3, -0.4, 1.0])
     w = np.array([0.2, -0.1, 0.4])
     out = integrate_pose(eta, np.zeros(3), w, 2.0)
-    from kinstack.sim import exp_so3
+    from kinstack.geometry import exp_so3
 
     np.testing.assert_allclose(rotation_rpy(*out[3:]), rotation_rpy(*eta[3:]) @ exp_so3(w * 2.0), atol=1e-12)
     R = rotation_rpy(0.1, 0.2, 0.3)

@@ -273,10 +273,10 @@ def test_position_task_on_any_frame_and_point_converges(rov):
     np.testing.assert_allclose(Tn[:3, :3] @ point + Tn[:3, 3], target, atol=1e-4)
     # Pose and Orientation on the vehicle body itself
     goal = np.eye(4)
-    goal[:3, :3] = kinstack.sim.rotation_rpy(0.1, -0.1, 0.5)
+    goal[:3, :3] = kinstack.geometry.rotation_rpy(0.1, -0.1, 0.5)
     goal[:3, 3] = [1.0, 0.5, 2.0]
     pose = T.Pose(goal, gain=2.0, frame="bluerov2")
-    ctrl = kinstack.TaskPriority(rov, [pose, T.Configuration(q, 1.0)])
+    ctrl = kinstack.TaskPriority(rov, [pose, T.Posture(q, 1.0)])
     for _ in range(500):
         eta, q = rov.integrate(eta, q, ctrl.update(eta, q), 0.01)
     np.testing.assert_allclose(rov.frame_pose(eta, q, 0), goal, atol=1e-4)
