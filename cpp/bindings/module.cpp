@@ -52,7 +52,7 @@ py::array_t<double> vectorResult(const Eigen::VectorXd& v, const OutArray& out_a
   }
   if (!Array::check_(out)) {
     throw InvalidArgument("out: expected a C-contiguous numpy array of float64, received an object of type " +
-                          std::string(py::str(out.get_type().attr("__name__"))) +
+                          std::string(py::str(py::type::handle_of(out).attr("__name__"))) +
                           (py::isinstance<py::array>(out) ? " (dtype " + std::string(py::str(out.attr("dtype"))) + ")" : ""));
   }
   auto a = py::reinterpret_borrow<py::array_t<double>>(out);
@@ -99,7 +99,7 @@ Array asArray(const py::object& obj, const char* what) {
   if (!a) {
     PyErr_Clear();
     throw InvalidArgument(std::string(what) + ": expected an array of numbers, received an object of type " +
-                          std::string(py::str(obj.get_type().attr("__name__"))));
+                          std::string(py::str(py::type::handle_of(obj).attr("__name__"))));
   }
   return a;
 }
@@ -163,7 +163,7 @@ std::vector<BaseAxis> parseBase(const py::object& base) {
   if (py::isinstance<py::str>(base)) return baseAxesFromPreset(base.cast<std::string>());
   if (!py::isinstance<py::sequence>(base)) {
     throw InvalidArgument("base must be a preset name or a sequence of axis names, received an object of type " +
-                          std::string(py::str(base.get_type().attr("__name__"))));
+                          std::string(py::str(py::type::handle_of(base).attr("__name__"))));
   }
   std::vector<std::string> names;
   for (const auto& item : base.cast<py::sequence>()) {

@@ -45,7 +45,7 @@ class PyTask : public Task, public py::trampoline_self_life_support {
 void bindTasks(py::module_& root) {
   py::module_ m = root.def_submodule("tasks", "Tasks of the priority stack: equality tasks and set tasks.");
 
-  py::classh<KinematicsData>(root, "KinematicsState", R"doc(
+  py::classh<KinematicsData>(root, "KinematicsData", R"doc(
 The kinematics of the current state, handed to custom tasks (a copy, so it may be kept after
 compute() returns).
 
@@ -70,7 +70,7 @@ Base of every task. Subclass it in Python to prototype a task::
             err = self.z - state.T_world_tip[2, 3]
             return J, np.array([self.gain * err]), 1.0
 
-``compute(state)`` gets a :class:`kinstack.KinematicsState` and returns ``(J, xdot, a)`` or
+``compute(state)`` gets a :class:`kinstack.KinematicsData` and returns ``(J, xdot, a)`` or
 ``(J, xdot, a, error)`` with ``J`` of shape ``(dim, dof)``, ``xdot`` ``(dim,)`` and the
 activation ``a`` (0 skips the task).
 )doc")
@@ -199,19 +199,21 @@ Args:
       .def_property("target", &JointPosition::target, &JointPosition::setTarget)
       .def_property_readonly("joint_index", &JointPosition::jointIndex, "Index in q (-1 until bound).");
 
-  py::classh<Configuration, EqualityTask>(m, "Configuration", R"doc(
-All arm joints, n_joints rows: ``sigma = q``, ``J = [0 | I]``.
+  py::classh<Posture, EqualityTask>(m, "Posture", R"doc(
+The arm's posture: all arm joints, n_joints rows: ``sigma = q``, ``J = [0 | I]``, error
+``target - q``. (Named ``Configuration`` up to kinstack 0.1; that name still works, with a
+DeprecationWarning, for one release.)
 
 Args:
     target: (n_joints,) desired joint positions [rad or m].
     gain: K [1/s], >= 0.
 )doc")
       .def(py::init([](const py::object& target, double gain) {
-             return std::make_shared<Configuration>(vectorX(target, "Configuration target", -1), gain);
+             return std::make_shared<Posture>(vectorX(target, "Posture target", -1), gain);
            }),
            py::arg("target"), py::arg("gain") = 1.0)
-      .def_property("target", [](const Configuration& t) { return t.target(); },
-                    [](Configuration& t, const py::object& v) { t.setTarget(vectorX(v, "Configuration target", t.dim())); });
+      .def_property("target", [](const Posture& t) { return t.target(); },
+                    [](Posture& t, const py::object& v) { t.setTarget(vectorX(v, "Posture target", t.dim())); });
 
   py::classh<BasePosition, EqualityTask>(m, "BasePosition", R"doc(
 Base position in the world, 3 rows: ``sigma = eta[:3]`` [m]; only the controlled linear axes

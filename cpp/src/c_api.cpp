@@ -14,7 +14,7 @@
 #include "kinstack/base_axes.hpp"
 #include "kinstack/errors.hpp"
 #include "kinstack/task_priority.hpp"
-#include "kinstack/tasks/configuration.hpp"
+#include "kinstack/tasks/posture.hpp"
 #include "kinstack/tasks/joint_limit.hpp"
 #include "kinstack/tasks/obstacle.hpp"
 #include "kinstack/tasks/position.hpp"
@@ -112,11 +112,15 @@ kinstack_task* kinstack_task_obstacle(const double center[3], double radius, dou
   });
 }
 
-kinstack_task* kinstack_task_configuration(const double* target, int n, double gain) {
+kinstack_task* kinstack_task_posture(const double* target, int n, double gain) {
   return guarded(nullptr, 0, [&]() -> kinstack_task* {
     if (target == nullptr || n < 1) return nullptr;
-    return new kinstack_task{std::make_shared<kinstack::tasks::Configuration>(Eigen::Map<const Eigen::VectorXd>(target, n), gain)};
+    return new kinstack_task{std::make_shared<kinstack::tasks::Posture>(Eigen::Map<const Eigen::VectorXd>(target, n), gain)};
   });
+}
+
+kinstack_task* kinstack_task_configuration(const double* target, int n, double gain) {
+  return kinstack_task_posture(target, n, gain);
 }
 
 kinstack_status kinstack_task_set_position_target(kinstack_task* task, const double target[3]) {

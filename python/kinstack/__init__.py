@@ -11,7 +11,7 @@ from kinstack._core import (
     Error,
     FileError,
     InvalidArgumentError,
-    KinematicsState,
+    KinematicsData,
     LevelReport,
     ModelError,
     MultiRateScheduler,
@@ -34,7 +34,7 @@ __all__ = [
     "Error",
     "FileError",
     "InvalidArgumentError",
-    "KinematicsState",
+    "KinematicsData",
     "LevelReport",
     "ModelError",
     "MultiRateScheduler",
@@ -55,7 +55,8 @@ __all__ = [
 
 # The pure-Python submodules, imported on first use (`kinstack.runner.run(...)` works after a plain
 # `import kinstack`, which stays quick: matplotlib is loaded only by the plots).
-_SUBMODULES = ("bases", "cli", "collision", "dynamics", "experiments", "plots", "runner", "scenario", "sim", "sweep")
+_SUBMODULES = ("bases", "cli", "collision", "dynamics", "experiments", "export", "files", "geometry", "plots", "runner",
+               "scenario", "sim", "sweep")
 
 
 def _collision_bodies(self, urdf=None, package_dirs=()):
@@ -79,6 +80,12 @@ Robot.velocity_limits = _velocity_limits
 
 
 def __getattr__(name):
+    if name == "KinematicsState":  # the Python name of KinematicsData up to kinstack 0.1
+        import warnings
+
+        warnings.warn("kinstack.KinematicsState is now kinstack.KinematicsData (the C++ name)", DeprecationWarning,
+                      stacklevel=2)
+        return KinematicsData
     if name in _SUBMODULES:
         import importlib
 

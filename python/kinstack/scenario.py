@@ -94,6 +94,8 @@ class _Ctx:
 
 
 _SET = {"activation": True, "deactivation": True, "rate": False, "name": False}
+# Task kinds under their names of kinstack 0.1, accepted with a DeprecationWarning for one release.
+RENAMED_TASK_KINDS = {"configuration": "posture"}
 TASK_KEYS = {
     "position": {"type": True, "gain": False, "target": False, "name": False, "frame": False, "point": False},
     "orientation": {"type": True, "gain": False, "target_rpy": True, "name": False, "frame": False},
@@ -108,7 +110,7 @@ TASK_KEYS = {
     "field_of_view": {"type": True, "frame": True, "axis": True, "target": False, "max_angle": True, **_SET},
     "reach": {"type": True, "target": False, "max_distance": True, **_SET},
     "joint_position": {"type": True, "gain": False, "joint": True, "target": True, "name": False},
-    "configuration": {"type": True, "gain": False, "target": True, "name": False},
+    "posture": {"type": True, "gain": False, "target": True, "name": False},
     "base_position": {"type": True, "gain": False, "target": True, "name": False},
     "base_heading": {"type": True, "gain": False, "target": True, "name": False},
     "joint_limit": {"type": True, "joints": False, "activation": True, "deactivation": True, "rate": False,
@@ -293,7 +295,7 @@ def _mount(ctx: _Ctx, spec) -> np.ndarray | None:
             ctx.fail("robot.mount", f"expected {{ xyz = [...], rpy = [...] }} or a 4x4 array, received {spec!r}")
         return np.array([ctx.vector(row, f"robot.mount[{i}]", 4) for i, row in enumerate(spec)])
     ctx.table(spec, "robot.mount", MOUNT_KEYS)
-    from kinstack.sim import rotation_rpy
+    from kinstack.geometry import rotation_rpy
 
     T = np.eye(4)
     T[:3, 3] = ctx.vector(spec.get("xyz", [0.0, 0.0, 0.0]), "robot.mount.xyz", 3)
@@ -356,10 +358,16 @@ def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray, bodies=None, 
     key = f"tasks[{i}]"
     if not isinstance(spec, dict):
         ctx.fail(key, "expected a table")
-    kind = ctx.string(spec.get("type"), f"{key}.type", TASK_KEYS)
+    kind = spec.get("type")
+    if isinstance(kind, str) and kind in RENAMED_TASK_KINDS:
+        import warnings
+
+        warnings.warn(f"{key}.type: {kind!r} is now {RENAMED_TASK_KINDS[kind]!r}", DeprecationWarning, stacklevel=2)
+        kind = RENAMED_TASK_KINDS[kind]
+    kind = ctx.string(kind, f"{key}.type", TASK_KEYS)
     ctx.table(spec, key, TASK_KEYS[kind])
     gain = ctx.number(spec.get("gain", 1.0), f"{key}.gain", 0.0)
-    from kinstack.sim import rotation_rpy
+    from kinstack.geometry import rotation_rpy
 
     def rot(k):
         return rotation_rpy(*ctx.vector(spec[k], f"{key}.{k}", 3))
@@ -465,8 +473,8 @@ def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray, bodies=None, 
         made.append(T.Reach(vec("target", tip0), num("max_distance"), *set_args(), rate=rate))
     elif kind == "joint_position":
         made.append(T.JointPosition(joint_ref(spec["joint"], f"{key}.joint"), ctx.number(spec["target"], f"{key}.target"), gain))
-    elif kind == "configuration":
-        made.append(T.Configuration(ctx.vector(spec["target"], f"{key}.target", robot.n_joints), gain))
+    elif kind == "posture":
+        made.append(T.Posture(ctx.vector(spec["target"], f"{key}.target", robot.n_joints), gain))
     elif kind == "base_position":
         made.append(T.BasePosition(ctx.vector(spec["target"], f"{key}.target", 3), gain))
     elif kind == "base_heading":
@@ -687,7 +695,7 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
             ctx.fail(k, "give exactly one of 'position' (world [m]) or 'offset' (from the initial tip [m])")
         p = ctx.vector(g["position"], k + ".position", 3) if "position" in g else tip0 + ctx.vector(g["offset"], k + ".offset", 3)
         if "rpy" in g:  # a pose goal: for a pose task, the orientation as well
-            from kinstack.sim import rotation_rpy
+            from kinstack.geometry import rotation_rpy
 
             M = np.eye(4)
             M[:3, :3] = rotation_rpy(*ctx.vector(g["rpy"], k + ".rpy", 3))

@@ -141,7 +141,11 @@ def markdown() -> str:
         out += [f"### `shape = \"{shape}\"`", ""] + _table("key", keys, DOCS["shape"])
     out += ["## `[[tasks]]`", "", "One table per task (a `joint_limit` or `clearance` table may make several).", ""]
     for kind, keys in S.TASK_KEYS.items():
-        out += [f"### `type = \"{kind}\"`", ""] + _table("key", keys, DOCS["task"])
+        out += [f"### `type = \"{kind}\"`", ""]
+        out += [f"Formerly `type = \"{old}\"` (still read, with a DeprecationWarning, for one release)."
+                for old, new in S.RENAMED_TASK_KINDS.items() if new == kind]
+        out += [""] if out[-1] != "" else []
+        out += _table("key", keys, DOCS["task"])
     return "\n".join(out).rstrip() + "\n"
 
 

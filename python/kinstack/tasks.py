@@ -1,7 +1,7 @@
 """Tasks of the priority stack (C++ classes; see each class for sigma, J, frames and units).
 
 Equality tasks: :class:`Position`, :class:`Orientation`, :class:`Pose` (on the tip or any link
-frame, ``frame=``), :class:`AxisAlignment`, :class:`JointPosition`, :class:`Configuration`,
+frame, ``frame=``), :class:`AxisAlignment`, :class:`JointPosition`, :class:`Posture`,
 :class:`BasePosition`, :class:`BaseHeading`.
 Set tasks: :class:`JointLimit`, :class:`Obstacle` (the lecture's), and the one-row set tasks on
 any body (:class:`ScalarSetTask`): :class:`Clearance`, :class:`Altitude`,
@@ -21,7 +21,6 @@ from kinstack._core.tasks import (
     BaseHeading,
     BasePosition,
     Clearance,
-    Configuration,
     EqualityTask,
     FieldOfView,
     HorizontalAttitude,
@@ -32,6 +31,7 @@ from kinstack._core.tasks import (
     Orientation,
     Pose,
     Position,
+    Posture,
     Reach,
     ScalarSetTask,
     Task,
@@ -89,7 +89,6 @@ __all__ = [
     "BaseHeading",
     "BasePosition",
     "Clearance",
-    "Configuration",
     "EqualityTask",
     "FieldOfView",
     "HorizontalAttitude",
@@ -100,9 +99,21 @@ __all__ = [
     "Orientation",
     "Pose",
     "Position",
+    "Posture",
     "Reach",
     "ScalarSetTask",
     "Task",
     "ToolAxisTilt",
     "clearances",
 ]
+
+
+def __getattr__(name):
+    # Configuration was the name of Posture up to kinstack 0.1 (a configuration is the robot's
+    # whole state (eta, q); the task holds the arm's joints): kept for one release.
+    if name == "Configuration":
+        import warnings
+
+        warnings.warn("kinstack.tasks.Configuration is now kinstack.tasks.Posture", DeprecationWarning, stacklevel=2)
+        return Posture
+    raise AttributeError(f"module 'kinstack.tasks' has no attribute '{name}'")

@@ -91,7 +91,7 @@ TEST(NoAllocation, TaskPriorityUpdateWithEveryTaskKind) {
   stack.push_back(std::make_shared<Position>(Eigen::Vector3d(0.5, 0.1, 0.5), 0.5));
   stack.push_back(std::make_shared<Orientation>(Eigen::Matrix3d::Identity(), 0.5));
   stack.push_back(std::make_shared<JointPosition>(std::string("joint4"), -1.5, 1.0));
-  stack.push_back(std::make_shared<Configuration>(Eigen::VectorXd::Zero(7), 0.2));
+  stack.push_back(std::make_shared<Posture>(Eigen::VectorXd::Zero(7), 0.2));
   stack.push_back(std::make_shared<BasePosition>(Eigen::Vector3d(1.0, 0.0, 0.0), 0.5));
   stack.push_back(std::make_shared<BaseHeading>(0.3, 0.5));
   ControllerOptions options;

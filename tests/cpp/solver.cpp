@@ -316,7 +316,7 @@ TEST(TaskPriority, TopPriorityTaskIsMetExactly) {
   auto model = std::make_shared<const RobotModel>(
       RobotModel::fromUrdfFile(test::urdfPath("arm7.urdf"), "tcp", "", baseAxesFromPreset("planar")));
   auto top = std::make_shared<tasks::Position>(Eigen::Vector3d(0.5, 0.2, 0.6), 1.0);
-  auto lower = std::make_shared<tasks::Configuration>(Eigen::VectorXd::Constant(7, 0.5), 2.0);
+  auto lower = std::make_shared<tasks::Posture>(Eigen::VectorXd::Constant(7, 0.5), 2.0);
   TaskPriority ctrl(model, {top, lower});
   Eigen::VectorXd q(7);
   q << 0, 0.2, 0, -1.5, 0, 1.5, 0;
@@ -419,7 +419,7 @@ TEST(ContinuousSwitching, CommandIsContinuousAcrossTheBand) {
   double worst[2] = {0, 0};
   for (int mode = 0; mode < 2; ++mode) {
     auto jl = std::make_shared<tasks::JointLimit>(0, 0.1, 0.3, std::nullopt, std::nullopt, 0.5);
-    auto cfg = std::make_shared<tasks::Configuration>((Eigen::VectorXd(2) << 1.5, 0.0).finished(), 1.0);
+    auto cfg = std::make_shared<tasks::Posture>((Eigen::VectorXd(2) << 1.5, 0.0).finished(), 1.0);
     ControllerOptions o;
     o.switching = mode ? Switching::Continuous : Switching::Discrete;
     TaskPriority ctrl(model, {jl, cfg}, o);
@@ -530,7 +530,7 @@ TEST(TaskPriority, NoSilentZerosOnTheThrowingPaths) {
     auto overflow = std::make_shared<ScriptedTask>(tasks::Task::Kind::Equality, 3);
     overflow->scale = 1e-5;
     overflow->xdot_value = 1e305;
-    auto below = std::make_shared<tasks::Configuration>(Eigen::VectorXd::Zero(7), 1.0);
+    auto below = std::make_shared<tasks::Posture>(Eigen::VectorXd::Zero(7), 1.0);
     TaskPriority c4(model, {overflow, below});
     expectThrowNaming<NonFiniteError>(c4, q, "overflowed (is not finite) at task 0 ('scripted')", arm_only);
   }
@@ -549,7 +549,7 @@ TEST(TaskPriority, ConflictReportNamesWhatEachLevelAskedForAndGot) {
   auto off = std::make_shared<tasks::Obstacle>(Eigen::Vector3d(5, 5, 5), 0.1, 0.2, 0.3);  // far away: inactive
   std::vector<TaskPriority::TaskPtr> stack{top, off};
   for (int j = 0; j < 4; ++j) stack.push_back(std::make_shared<tasks::JointPosition>(j, 0.5, 1.0));
-  auto last = std::make_shared<tasks::Configuration>(Eigen::VectorXd::Constant(7, -0.3), 1.0);
+  auto last = std::make_shared<tasks::Posture>(Eigen::VectorXd::Constant(7, -0.3), 1.0);
   stack.push_back(last);
   TaskPriority ctrl(model, stack);
   const Eigen::VectorXd zeta = ctrl.update(Vector6d::Zero(), q);

@@ -36,7 +36,7 @@ def bound_classes():
 
 def test_every_bound_class_is_found():
     names = {c.__name__ for c in bound_classes()}
-    assert {"Robot", "TaskPriority", "MultiRateScheduler", "KinematicsState", "Sphere", "Position", "Task", "ClosedLoop"} <= names
+    assert {"Robot", "TaskPriority", "MultiRateScheduler", "KinematicsData", "Sphere", "Position", "Task", "ClosedLoop"} <= names
 
 
 @pytest.mark.parametrize("cls", bound_classes(), ids=lambda c: c.__qualname__)

@@ -26,7 +26,7 @@ def test_equality_task_errors_and_desired_velocities(auv):
     ori = T.Orientation(np.eye(3), gain=0.5)
     pose = T.Pose(np.eye(4), gain=1.0)
     jp = T.JointPosition("arm_joint2", 0.1, gain=3.0)
-    cfg = T.Configuration(np.zeros(4), gain=1.0)
+    cfg = T.Posture(np.zeros(4), gain=1.0)
     bp = T.BasePosition([0.0, 0.0, 0.0], gain=1.0)
     bh = T.BaseHeading(np.pi, gain=1.0)
     ctrl = kinstack.TaskPriority(auv, [pos, ori, pose, jp, cfg, bp, bh])
@@ -163,7 +163,7 @@ def test_bad_task_parameters(make, error, match):
         (lambda: [T.JointPosition("elbow", 0.0)], kinstack.InvalidArgumentError, "unknown joint 'elbow'; the chain's joints are: 'arm_joint1'"),
         (lambda: [T.JointLimit("arm_joint4", 0.1, 0.2)], kinstack.InvalidArgumentError, "continuous joint.*pass lower and upper"),
         (lambda: [T.JointLimit(0, 0.1, 2.0)], kinstack.InvalidArgumentError, "do not fit"),
-        (lambda: [T.Configuration(np.zeros(3))], kinstack.ShapeError, r"one entry per arm joint\): expected shape \(4,\)"),
+        (lambda: [T.Posture(np.zeros(3))], kinstack.ShapeError, r"one entry per arm joint\): expected shape \(4,\)"),
     ],
 )
 def test_bad_stacks(auv, stack, error, match):

@@ -1,4 +1,4 @@
-"""The URDF loader on hostile input (issue 13): every case gets a clear error, never a crash or a
+"""The URDF loader on hostile input: every case gets a clear error, never a crash or a
 hang. Cases that used to crash run in a child process, so that a regression shows as a failed
 test rather than a dead test run."""
 
@@ -237,7 +237,7 @@ def test_task_and_controller_arguments_get_clear_errors():
         kinstack.tasks.JointLimit(2**40, 0.05, 0.1)
     with pytest.raises(kinstack.NonFiniteError, match="lower limit must be finite"):
         kinstack.tasks.JointLimit(1, 0.05, 0.1, lower=float("nan"), upper=1.0)
-    ctrl = kinstack.TaskPriority(robot, [kinstack.tasks.Configuration(np.zeros(7))], max_velocity=np.float32(0.5))
+    ctrl = kinstack.TaskPriority(robot, [kinstack.tasks.Posture(np.zeros(7))], max_velocity=np.float32(0.5))
     assert np.abs(ctrl.update(np.zeros(6), np.ones(7))).max() <= 0.5 + 1e-12
     with pytest.raises(kinstack.InvalidArgumentError, match="max_velocity: expected an array of numbers, received an object of type str"):
-        kinstack.TaskPriority(robot, [kinstack.tasks.Configuration(np.zeros(7))], max_velocity="fast")
+        kinstack.TaskPriority(robot, [kinstack.tasks.Posture(np.zeros(7))], max_velocity="fast")

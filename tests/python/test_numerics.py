@@ -1,4 +1,4 @@
-"""Numerics at any conditioning (issue 12): the solver against a truncated SVD of Jbar written
+"""Numerics at any conditioning: the solver against a truncated SVD of Jbar written
 out in numpy, strict priority under damping, every task's Jacobian against finite differences
 of its own sigma, and every equality task run closed loop."""
 
@@ -13,28 +13,7 @@ import kinstack
 from conftest import load, rotation_log, rpy_matrix
 from sim_helpers import integrate
 
-TOL = 1e-6
-
-
-def truncated_pinv(A, tol=TOL, damping=0.0):
-    """pinv of the truncated SVD of A (singular values > tol kept); damped least squares over
-    the kept ones when damping > 0."""
-    U, s, Vt = np.linalg.svd(A, full_matrices=False)
-    keep = s > tol
-    f = s[keep] / (s[keep] ** 2 + damping**2) if damping > 0 else 1.0 / s[keep]
-    return Vt[keep].T @ np.diag(f) @ U[:, keep].T
-
-
-def lecture(tasks, n, tol=TOL, damping=0.0):
-    """Lecture 4, section 1.4, with the truncated SVD of each J_i P_(i-1)."""
-    zeta, P = np.zeros(n), np.eye(n)
-    for J, xdot, a in tasks:
-        if a == 0:
-            continue
-        Jbar = J @ P
-        zeta = zeta + truncated_pinv(Jbar, tol, damping) @ (a * xdot - J @ zeta)
-        P = P - truncated_pinv(Jbar, tol) @ Jbar
-    return zeta
+from lecture import TOL, lecture_recursion, truncated_pinv
 
 
 def matrix_with_singular_values(rng, m, n, s):
@@ -92,7 +71,7 @@ def test_stacks_of_ill_conditioned_levels_equal_the_recursion_with_truncated_svd
             s = designed_singular_values(rng, r, 10.0 ** rng.uniform(-1, 2), 10.0 ** rng.uniform(0, 6), TOL)
             tasks.append((matrix_with_singular_values(rng, m, n, s), rng.normal(size=m), 1.0))
         z = kinstack.solve(tasks)
-        ref = lecture(tasks, n)
+        ref = lecture_recursion(tasks, n)
         assert relative_error(z, ref) < 1e-6, trial
 
 
@@ -119,7 +98,7 @@ def test_levels_with_more_rows_than_directions_left_equal_the_truncated_svd_recu
         tasks.append((matrix_with_singular_values(rng, m, n, s), rng.normal(size=m) * norm, 1.0))
         for damping in (0.0, 1e-3):
             z = kinstack.solve(tasks, damping=damping)
-            ref = lecture(tasks, n, damping=damping)
+            ref = lecture_recursion(tasks, n, damping=damping)
             assert relative_error(z, ref) < 1e-6, (trial, damping)
 
 
@@ -215,10 +194,10 @@ def test_arm7_near_a_singular_pose_meets_the_lecture_within_its_conditioning():
         kappa = level_conditioning(levels, robot.dof)
         bound = 10 * eps * kappa**2
         assert 1e5 < kappa and bound < 1e-4  # the pose is ill-conditioned, and the bound still says something
-        assert relative_error(zeta, lecture(levels, robot.dof, damping=damping)) < bound
+        assert relative_error(zeta, lecture_recursion(levels, robot.dof, damping=damping)) < bound
         assert [r.rank for r in ctrl.report()] == [6, 1]
         three = [kinstack.tasks.Pose(goal, 1.0), kinstack.tasks.JointPosition(0, 0.3, 1.0),
-                 kinstack.tasks.Configuration(np.full(7, 0.4), 1.0)]
+                 kinstack.tasks.Posture(np.full(7, 0.4), 1.0)]
         ctrl3 = kinstack.TaskPriority(robot, three, damping=damping)
         assert relative_error(ctrl3.update(eta, q), zeta) < 1e-9
         assert [r.rank for r in ctrl3.report()] == [6, 1, 0]
@@ -235,7 +214,7 @@ def test_strict_priority_on_singular_robot_poses(rng):
             goal = robot.ee_pose(eta, q).copy()
             goal[:3, 3] += rng.normal(scale=0.05, size=3)
             damping = float(rng.choice([0.0, 1e-3]))
-            upper = [kinstack.tasks.Pose(goal, 1.0), kinstack.tasks.Configuration(np.zeros(robot.n_joints), 1.0)]
+            upper = [kinstack.tasks.Pose(goal, 1.0), kinstack.tasks.Posture(np.zeros(robot.n_joints), 1.0)]
             for j in range(robot.n_joints):
                 upper.append(kinstack.tasks.JointPosition(j, 0.1, 1.0))
             base = kinstack.TaskPriority(robot, upper, damping=damping).update(eta, q).copy()
@@ -287,7 +266,7 @@ def task_catalogue(robot, eta, q):
         j = robot.n_joints - 1
         items += [
             (kinstack.tasks.JointPosition(j, 0.0, 1.0), lambda e, qq: qq[j]),
-            (kinstack.tasks.Configuration(np.zeros(robot.n_joints), 1.0), lambda e, qq: qq),
+            (kinstack.tasks.Posture(np.zeros(robot.n_joints), 1.0), lambda e, qq: qq),
             (kinstack.tasks.JointLimit(j, 0.05, 0.1, lower=-4.0, upper=4.0), lambda e, qq: qq[j]),
         ]
     if any(a in robot.base_axes for a in "xyz"):
@@ -334,11 +313,11 @@ def closed_loop(robot, tasks, eta, q, steps=400, dt=0.02):
             np.block([[T[:3, :3] @ rpy_matrix(0.2, 0.1, -0.3), (T[:3, 3] + [0.1, 0.1, -0.05])[:, None]], [np.zeros((1, 3)), np.ones((1, 1))]]), 2.0
         ),
         lambda T, n: kinstack.tasks.JointPosition(1, 0.7, 2.0),
-        lambda T, n: kinstack.tasks.Configuration(np.linspace(-0.5, 0.5, n), 2.0),
+        lambda T, n: kinstack.tasks.Posture(np.linspace(-0.5, 0.5, n), 2.0),
         lambda T, n: kinstack.tasks.BasePosition([0.5, -0.4, 0.3], 2.0),
         lambda T, n: kinstack.tasks.BaseHeading(1.0, 2.0),
     ],
-    ids=["position", "orientation", "pose", "joint_position", "configuration", "base_position", "base_heading"],
+    ids=["position", "orientation", "pose", "joint_position", "posture", "base_position", "base_heading"],
 )
 def test_every_equality_task_converges_closed_loop(make):
     robot = load("arm7", base="floating")
@@ -378,7 +357,7 @@ Q7 = np.array([0.1, 0.5, -0.2, -1.2, 0.3, 0.8, 0.1])
         (lambda: [scripted_task("set", 1.0 + 1e-15)], kinstack.InvalidArgumentError, r"returned activation 1.0000000000000011; a set task"),
         (lambda: [scripted_task("set", -1.5)], kinstack.InvalidArgumentError, "returned activation -1.5"),
         (
-            lambda: [scripted_task("equality", 1.0, dim=3, scale=1e-5, xdot=1e305), kinstack.tasks.Configuration(np.zeros(7))],
+            lambda: [scripted_task("equality", 1.0, dim=3, scale=1e-5, xdot=1e305), kinstack.tasks.Posture(np.zeros(7))],
             kinstack.NonFiniteError,
             r"overflowed \(is not finite\) at task 0 \('scripted'\)",
         ),
@@ -412,7 +391,7 @@ def test_conflict_report_says_what_each_level_asked_for_and_got(rng):
         kinstack.tasks.Position(T[:3, 3] + [0.1, 0.0, 0.0], 1.0),
         kinstack.tasks.Obstacle([5.0, 5.0, 5.0], 0.1, 0.2, 0.3),  # far away: inactive
         kinstack.tasks.Orientation(np.eye(3), 1.0),
-        kinstack.tasks.Configuration(np.zeros(7), 1.0),
+        kinstack.tasks.Posture(np.zeros(7), 1.0),
     ]
     ctrl = kinstack.TaskPriority(robot, stack)
     zeta = ctrl.update(np.zeros(6), Q7)

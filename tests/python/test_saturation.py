@@ -14,7 +14,7 @@ import pytest
 import kinstack
 from kinstack import scenario as S
 from kinstack import tasks as T
-from test_solver import lecture_recursion
+from lecture import lecture_recursion
 
 
 def _prefix_commands(levels, n):
@@ -41,7 +41,7 @@ def _stack(robot):
     q_mid = np.zeros(robot.n_joints)
     return [T.Obstacle([0.45, 0.1, 0.55], 0.1, 0.3, 0.4, rate=0.3)] + \
            [T.JointLimit(j, 0.2, 0.3) for j in range(robot.n_joints)] + \
-           [T.Pose(robot.ee_pose(np.zeros(6), q_mid) @ np.diag([1, 1, 1, 1.0]), gain=4.0), T.Configuration(q_mid, gain=2.0)]
+           [T.Pose(robot.ee_pose(np.zeros(6), q_mid) @ np.diag([1, 1, 1, 1.0]), gain=4.0), T.Posture(q_mid, gain=2.0)]
 
 
 @pytest.mark.parametrize("switching", ["discrete", "continuous"])
@@ -93,11 +93,11 @@ def test_uniform_saturation_scales_every_level_alike():
 
 
 def test_the_campaign_case_priority_saturation_keeps_the_set_tasks_push(tmp_path):
-    """Run 1504 of the flagship robustness campaign (docs/sweeps): the goal level near a
+    """Run 1504 of the flagship robustness campaign (results/sweeps): the goal level near a
     singularity asks for hundreds of times the velocity bound; uniform scaling then slows the
     obstacle task's push to a few mm/s and the current carries the tip into the rock. With
     priority saturation the set tasks keep their full rate and the tip stays out."""
-    failure = Path(__file__).resolve().parents[2] / "docs" / "sweeps" / "flagship_robustness" / "failures" / "run_1504.toml"
+    failure = Path(__file__).resolve().parents[2] / "results" / "sweeps" / "flagship_robustness" / "failures" / "run_1504.toml"
     text = failure.read_text()
     results = {}
     for mode in ("uniform", "priority"):
@@ -137,4 +137,4 @@ def test_the_log_records_the_levels_priority_saturation_dropped(simulator):
 def test_saturation_argument_is_checked():
     robot = kinstack.load_robot("planar3")
     with pytest.raises(kinstack.InvalidArgumentError, match='saturation must be "uniform" or "priority"'):
-        kinstack.TaskPriority(robot, [T.Configuration(np.zeros(3))], saturation="clip")
+        kinstack.TaskPriority(robot, [T.Posture(np.zeros(3))], saturation="clip")

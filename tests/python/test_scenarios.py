@@ -148,6 +148,7 @@ def write(tmp_path, text):
         (lambda t: t.replace('type = "position"', 'type = "position"\nweight = 2'), r"tasks\[0\].weight: unknown key"),
         (lambda t: t.replace('robot = "planar3"', 'robot = "r2d2"'), r"robot: unknown value 'r2d2'; expected one of:.*planar3"),
         (lambda t: t.replace('type = "position"', 'type = "teleport"'), r"tasks\[0\].type: unknown value 'teleport'"),
+        (lambda t: t.replace('type = "position"', 'type = ["position"]'), r"tasks\[0\].type: expected a string"),
         (lambda t: t.replace("duration = 1.0", 'duration = "long"'), r"simulation.duration: expected a number, received 'long'"),
         (lambda t: t.replace("duration = 1.0", "duration = -1.0"), r"simulation.duration: expected a number > 0"),
         (lambda t: t.replace("q = [0.3, 0.3, 0.3]", "q = [0.3, 0.3]"), r"initial.q: expected 3 numbers, received 2"),
@@ -319,7 +320,7 @@ def test_uvms_intervention_holds_every_set_task_and_each_was_active():
     altitude = 6.0 - log.eta[:, 2]  # NED: the seabed plane is z = 6 m
     assert summary["min_altitude"] <= altitude.min() + 1e-12 and summary["min_altitude"] >= 0.45
     assert summary["min_altitude"] == pytest.approx(altitude.min(), abs=0.01)
-    tilt = np.array([np.arccos(np.clip(kinstack.sim.rotation_rpy(*e[3:])[2, 2], -1, 1)) for e in log.eta])
+    tilt = np.array([np.arccos(np.clip(kinstack.geometry.rotation_rpy(*e[3:])[2, 2], -1, 1)) for e in log.eta])
     assert tilt.max() <= summary["max_tilt"] + 1e-12 <= 0.2 + 1e-12
     robot = sc.robot
     starboard = [max((robot.frame_pose(e, q, "bluerov2") @ np.array([x, 0.16, 0, 1]))[1] for x in (-0.1, 0.1)) + 0.13
@@ -393,7 +394,7 @@ tolerance = 0.001
     assert summary["converged"] and summary["goals_reached"] == 2, summary
     T = sc.robot.ee_pose(log.eta[-1], log.q[-1])
     np.testing.assert_allclose(T[:3, 3], log.goals[1], atol=2e-3)
-    np.testing.assert_allclose(T[:3, :3], kinstack.sim.rotation_rpy(3.14159, 0.0, 0.3), atol=2e-3)
+    np.testing.assert_allclose(T[:3, :3], kinstack.geometry.rotation_rpy(3.14159, 0.0, 0.3), atol=2e-3)
     assert not np.allclose(R0, T[:3, :3], atol=1e-2)
     with pytest.raises(S.ScenarioError, match="a goal with rpy needs a pose task"):
         S.loads(text.replace('type = "pose"', 'type = "position"'))

@@ -64,7 +64,7 @@ def test_commands_stay_finite_and_bounded_at_singularities(name):
         goal[:3, 3] += [0.3, -0.2, 0.25]  # a goal that asks for motion in the singular directions too
         for damping in (0.0, lam):
             for make in (lambda: [T.Pose(goal, 1.0)], lambda: [T.Position(goal[:3, 3], 1.0)],
-                         lambda: [T.Position(goal[:3, 3], 1.0), T.Configuration(np.zeros(robot.n_joints), 0.5)]):
+                         lambda: [T.Position(goal[:3, 3], 1.0), T.Posture(np.zeros(robot.n_joints), 0.5)]):
                 stack = make()
                 ctrl = kinstack.TaskPriority(robot, stack, damping=damping)
                 zeta = ctrl.update(np.zeros(6), q)

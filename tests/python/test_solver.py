@@ -7,32 +7,7 @@ import pytest
 
 import kinstack
 
-TOL = 1e-6
-
-
-def pinv_exact(A, tol=TOL):
-    """Moore-Penrose pseudo-inverse with singular values <= tol dropped."""
-    U, s, Vt = np.linalg.svd(A, full_matrices=False)
-    inv = np.array([1.0 / x if x > tol else 0.0 for x in s])
-    return Vt.T @ np.diag(inv) @ U.T
-
-
-def pinv_damped(A, lam):
-    U, s, Vt = np.linalg.svd(A, full_matrices=False)
-    return Vt.T @ np.diag(s / (s**2 + lam**2)) @ U.T
-
-
-def lecture_recursion(tasks, n, damping=0.0):
-    """Lecture 4, section 1.4, line by line."""
-    zeta = np.zeros(n)
-    P = np.eye(n)
-    for J, xdot, a in tasks:
-        if a != 0:
-            Jbar = J @ P
-            inv = pinv_damped(Jbar, damping) if damping > 0 else pinv_exact(Jbar)
-            zeta = zeta + inv @ (a * xdot - J @ zeta)
-            P = P - pinv_exact(Jbar) @ Jbar
-    return zeta
+from lecture import lecture_recursion
 
 
 def random_stack(rng, n):
@@ -54,7 +29,7 @@ def test_solve_matches_the_lecture_equations(rng, damping):
     for _ in range(300):
         n = int(rng.integers(2, 12))
         tasks = random_stack(rng, n)
-        expected = lecture_recursion(tasks, n, damping)
+        expected = lecture_recursion(tasks, n, damping=damping)
         np.testing.assert_allclose(kinstack.solve(tasks, damping=damping), expected, atol=1e-9, rtol=1e-7)
 
 

@@ -31,7 +31,7 @@
 #include "kinstack/tasks/scalar_set_task.hpp"
 #include "kinstack/tasks/tool_axis_tilt.hpp"
 #include "kinstack/tasks/base_position.hpp"
-#include "kinstack/tasks/configuration.hpp"
+#include "kinstack/tasks/posture.hpp"
 #include "kinstack/tasks/joint_limit.hpp"
 #include "kinstack/tasks/joint_position.hpp"
 #include "kinstack/tasks/obstacle.hpp"

@@ -67,7 +67,12 @@ kinstack_task* kinstack_task_joint_limit(int joint, double activation, double de
 /// centre [m], rate [m/s].
 kinstack_task* kinstack_task_obstacle(const double center[3], double radius, double activation, double deactivation,
                                       double rate);
-/// Every joint towards `target` (n values) with gain [1/s].
+/// The arm's posture: every arm joint towards `target` (n values) with gain [1/s].
+kinstack_task* kinstack_task_posture(const double* target, int n, double gain);
+/// The name of kinstack_task_posture up to kinstack 0.1; removed in the next release.
+#if defined(__GNUC__) || defined(__clang__)
+__attribute__((deprecated("kinstack_task_configuration is now kinstack_task_posture")))
+#endif
 kinstack_task* kinstack_task_configuration(const double* target, int n, double gain);
 /// A new target for a position task (between updates); KINSTACK_INVALID_INPUT for another task
 /// kind or a non-finite target.

@@ -1,11 +1,11 @@
 // The equality tasks: Position, Orientation, Pose, JointPosition,
-// Configuration, BasePosition, BaseHeading.
+// Posture, BasePosition, BaseHeading.
 #include "kinstack/checks.hpp"
 #include "kinstack/errors.hpp"
 #include "kinstack/rotation.hpp"
 #include "kinstack/tasks/base_heading.hpp"
 #include "kinstack/tasks/base_position.hpp"
-#include "kinstack/tasks/configuration.hpp"
+#include "kinstack/tasks/posture.hpp"
 #include "kinstack/tasks/joint_position.hpp"
 #include "kinstack/tasks/orientation.hpp"
 #include "kinstack/tasks/pose.hpp"
@@ -138,25 +138,25 @@ void JointPosition::update(const RobotModel&, const KinematicsData& data) {
   composeDesiredVelocity();
 }
 
-// --- Configuration ---
-Configuration::Configuration(const Eigen::VectorXd& target, double gain)
+// --- Posture ---
+Posture::Posture(const Eigen::VectorXd& target, double gain)
     : EqualityTask("configuration", static_cast<int>(target.size()), gain) {
   setTarget(target);
 }
 
-void Configuration::setTarget(const Eigen::VectorXd& target) {
-  if (isBound() || dim() > 0) checks::vectorSize("Configuration target", target.size(), dim());
-  checks::finite("Configuration target", target);
+void Posture::setTarget(const Eigen::VectorXd& target) {
+  if (isBound() || dim() > 0) checks::vectorSize("Posture target", target.size(), dim());
+  checks::finite("Posture target", target);
   target_ = target;
 }
 
-void Configuration::onBindEquality(const RobotModel& model) {
-  checks::vectorSize("Configuration target (one entry per arm joint)", target_.size(), model.nJoints());
+void Posture::onBindEquality(const RobotModel& model) {
+  checks::vectorSize("Posture target (one entry per arm joint)", target_.size(), model.nJoints());
 }
 
-void Configuration::initJacobian(const RobotModel& model) { J_.rightCols(model.nJoints()).setIdentity(); }
+void Posture::initJacobian(const RobotModel& model) { J_.rightCols(model.nJoints()).setIdentity(); }
 
-void Configuration::update(const RobotModel&, const KinematicsData& data) {
+void Posture::update(const RobotModel&, const KinematicsData& data) {
   error_ = target_ - data.q;
   composeDesiredVelocity();
 }

@@ -14,7 +14,7 @@ import numpy.typing
 import typing
 from . import tasks
 from . import sim
-__all__: list[str] = ['Capsule', 'Error', 'FileError', 'InvalidArgumentError', 'KinematicsState', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'export_model_header', 'sim', 'solve', 'tasks']
+__all__: list[str] = ['Capsule', 'Error', 'FileError', 'InvalidArgumentError', 'KinematicsData', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'export_model_header', 'sim', 'solve', 'tasks']
 class Robot:
     """
     A vehicle-manipulator system: an immutable chain model plus its own kinematics workspace.
@@ -352,7 +352,7 @@ class Plane(Shape):
         """
         [m]
         """
-class KinematicsState:
+class KinematicsData:
     """
     The kinematics of the current state, handed to custom tasks (a copy, so it may be kept after
     compute() returns).

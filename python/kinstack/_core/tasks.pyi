@@ -6,7 +6,7 @@ import kinstack._core
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Altitude', 'AxisAlignment', 'BaseHeading', 'BasePosition', 'Clearance', 'Configuration', 'EqualityTask', 'FieldOfView', 'HorizontalAttitude', 'JointLimit', 'JointPosition', 'Manipulability', 'Obstacle', 'Orientation', 'Pose', 'Position', 'Reach', 'ScalarSetTask', 'Task', 'ToolAxisTilt']
+__all__: list[str] = ['Altitude', 'AxisAlignment', 'BaseHeading', 'BasePosition', 'Clearance', 'EqualityTask', 'FieldOfView', 'HorizontalAttitude', 'JointLimit', 'JointPosition', 'Manipulability', 'Obstacle', 'Orientation', 'Pose', 'Position', 'Posture', 'Reach', 'ScalarSetTask', 'Task', 'ToolAxisTilt']
 class Task:
     """
     Base of every task. Subclass it in Python to prototype a task::
@@ -20,7 +20,7 @@ class Task:
                 err = self.z - state.T_world_tip[2, 3]
                 return J, np.array([self.gain * err]), 1.0
     
-    ``compute(state)`` gets a :class:`kinstack.KinematicsState` and returns ``(J, xdot, a)`` or
+    ``compute(state)`` gets a :class:`kinstack.KinematicsData` and returns ``(J, xdot, a)`` or
     ``(J, xdot, a, error)`` with ``J`` of shape ``(dim, dof)``, ``xdot`` ``(dim,)`` and the
     activation ``a`` (0 skips the task).
     """
@@ -213,9 +213,11 @@ class JointPosition(EqualityTask):
     @target.setter
     def target(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
-class Configuration(EqualityTask):
+class Posture(EqualityTask):
     """
-    All arm joints, n_joints rows: ``sigma = q``, ``J = [0 | I]``.
+    The arm's posture: all arm joints, n_joints rows: ``sigma = q``, ``J = [0 | I]``, error
+    ``target - q``. (Named ``Configuration`` up to kinstack 0.1; that name still works, with a
+    DeprecationWarning, for one release.)
     
     Args:
         target: (n_joints,) desired joint positions [rad or m].
