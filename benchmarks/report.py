@@ -76,7 +76,7 @@ def sweep_section(sweep: dict) -> list[str]:
         "## Sweeps: runs per minute",
         "",
         f"`OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_sweep.py` (run.sh): {sweep['runs']} runs of "
-        f"`examples/sweeps/flagship.toml`, {sweep['simulated_seconds_per_run']:.0f} s simulated each (the C++ loop), "
+        f"`scenarios/sweeps/flagship.toml`, {sweep['simulated_seconds_per_run']:.0f} s simulated each (the C++ loop), "
         "with the engine starting its workers (or its local Ray cluster) inside the timed span.",
         "",
         "| engine | workers | runs per minute | median wall time of a run [ms] |",

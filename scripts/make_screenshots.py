@@ -1,7 +1,7 @@
-"""Writes docs/viewer/SCENARIO.png for every shipped scenario: the run, its replay served by
+"""Writes results/viewer/SCENARIO.png for every shipped scenario: the run, its replay served by
 kinstack.viewer, and a screenshot of headless Chromium at 60 % of the run.
 
-    .venv/bin/python docs/viewer/make_screenshots.py [NAME ...]
+    .venv/bin/python scripts/make_screenshots.py [NAME ...]
 """
 
 from __future__ import annotations
@@ -11,8 +11,9 @@ import tempfile
 import time
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parents[1] / "tests" / "python"))
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "results" / "viewer"
+sys.path.insert(0, str(ROOT / "tests" / "python"))
 
 import browser  # noqa: E402
 from PIL import Image  # noqa: E402
@@ -31,8 +32,8 @@ def main(names):
                 browser.wait_for(driver, lambda img: img.std() > 10)
                 v.set_time(0.6 * summary["duration"])
                 time.sleep(4.0)
-                Image.fromarray(browser.screenshot(driver)).save(HERE / f"{name}.png", optimize=True)
-                print(f"wrote {HERE / name}.png")
+                Image.fromarray(browser.screenshot(driver)).save(OUT / f"{name}.png", optimize=True)
+                print(f"wrote {OUT / name}.png")
             finally:
                 driver.quit()
                 v.server.stop()

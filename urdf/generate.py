@@ -8,10 +8,18 @@ on purpose: kinstack ignores visual and collision geometry.
 
 from __future__ import annotations
 
+import importlib.util
 import math
 from pathlib import Path
 
 import numpy as np
+
+# The thruster layouts are written once, in the package (loaded by path: nothing to build first).
+_spec = importlib.util.spec_from_file_location(
+    "thruster_layouts", Path(__file__).resolve().parents[1] / "python" / "kinstack" / "thruster_layouts.py")
+_layouts = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_layouts)
+THRUSTER_LAYOUTS = _layouts.THRUSTER_LAYOUTS
 
 HERE = Path(__file__).resolve().parent
 PI = math.pi
@@ -262,16 +270,7 @@ def planar3() -> str:
 
 
 # Thruster-redundant AUV: 8 thrusters (vectored horizontal four, vertical four) [m, unit vectors].
-THRUSTERS = [
-    ("thruster_hfl", (0.5, 0.3, 0.0), (0.7071067811865476, -0.7071067811865476, 0.0)),
-    ("thruster_hfr", (0.5, -0.3, 0.0), (0.7071067811865476, 0.7071067811865476, 0.0)),
-    ("thruster_hrl", (-0.5, 0.3, 0.0), (0.7071067811865476, 0.7071067811865476, 0.0)),
-    ("thruster_hrr", (-0.5, -0.3, 0.0), (0.7071067811865476, -0.7071067811865476, 0.0)),
-    ("thruster_vfl", (0.4, 0.25, -0.1), (0.0, 0.0, 1.0)),
-    ("thruster_vfr", (0.4, -0.25, -0.1), (0.0, 0.0, 1.0)),
-    ("thruster_vrl", (-0.4, 0.25, -0.1), (0.0, 0.0, 1.0)),
-    ("thruster_vrr", (-0.4, -0.25, -0.1), (0.0, 0.0, 1.0)),
-]
+THRUSTERS = THRUSTER_LAYOUTS["thruster_auv_arm"]
 
 
 def thruster_auv_arm() -> str:
@@ -291,16 +290,7 @@ def thruster_auv_arm() -> str:
 # air, 350 deg base rotation, 200 deg shoulder and elbow, continuous wrist rotation. Positions
 # and link lengths are approximations of those figures, not manufacturer drawings.
 BLUEROV2_HULL = (0.457, 0.575, 0.254)  # [m] length, width, height
-BLUEROV2_THRUSTERS = [  # (name, body position [m], unit direction)
-    ("thruster_hfl", (0.156, -0.111, 0.0), (0.7071067811865476, 0.7071067811865476, 0.0)),
-    ("thruster_hfr", (0.156, 0.111, 0.0), (0.7071067811865476, -0.7071067811865476, 0.0)),
-    ("thruster_hrl", (-0.156, -0.111, 0.0), (0.7071067811865476, -0.7071067811865476, 0.0)),
-    ("thruster_hrr", (-0.156, 0.111, 0.0), (0.7071067811865476, 0.7071067811865476, 0.0)),
-    ("thruster_vfl", (0.12, -0.218, -0.06), (0.0, 0.0, 1.0)),
-    ("thruster_vfr", (0.12, 0.218, -0.06), (0.0, 0.0, 1.0)),
-    ("thruster_vrl", (-0.12, -0.218, -0.06), (0.0, 0.0, 1.0)),
-    ("thruster_vrr", (-0.12, 0.218, -0.06), (0.0, 0.0, 1.0)),
-]
+BLUEROV2_THRUSTERS = THRUSTER_LAYOUTS["bluerov2_alpha"]  # (name, body position [m], unit direction)
 ALPHA5_ARM = [  # (origin transform, axis, limits [rad]); joints E (roll), D, C (pitch), B (roll)
     (transform(p=(0.20, 0.0, 0.13)), (1, 0, 0), (-3.05, 3.05)),
     (transform(p=(0.046, 0.0, 0.0)), (0, 1, 0), (-1.75, 1.75)),

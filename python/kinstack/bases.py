@@ -236,7 +236,7 @@ class Multirotor(BaseModel):
         return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
     def command(self, zeta_base, eta):
-        from kinstack.sim import rotation_rpy
+        from kinstack.geometry import rotation_rpy
 
         v_body, _ = desired_body_twist(self.axes, zeta_base, eta)
         v_heading = matvec(matmul(self._heading(eta[5]).T, rotation_rpy(*eta[3:])), v_body)
@@ -255,7 +255,7 @@ class Multirotor(BaseModel):
         return v_set, roll, pitch
 
     def twist(self, u, eta):
-        from kinstack.sim import rotation_rpy
+        from kinstack.geometry import rotation_rpy
 
         self._eta = np.array(eta, dtype=float)
         _, roll, pitch = self._targets(u, eta)
@@ -291,7 +291,8 @@ class Mecanum(BaseModel):
         for n in ("wheel_radius", "half_length", "half_width", "max_wheel_speed"):
             _check_positive(n, getattr(self, n))
         k = self.half_length + self.half_width
-        self.inverse = np.array([[1, -1, -k], [1, 1, k], [1, 1, -k], [1, -1, k]]) / self.wheel_radius
+        with np.errstate(over="ignore"):  # a tiny radius overflows; refused just below
+            self.inverse = np.array([[1, -1, -k], [1, 1, k], [1, 1, -k], [1, -1, k]]) / self.wheel_radius
         if not np.isfinite(self.inverse).all() or np.abs(self.inverse).max() > 1e12:
             raise InvalidArgumentError(
                 f"mecanum geometry (wheel_radius {self.wheel_radius}, half_length {self.half_length}, "
@@ -543,31 +544,7 @@ class ThrusterVehicle(BaseModel):
         return v, w
 
 
-# Thruster layouts of the shipped robots (name, body position [m], unit direction); the same
-# numbers place the thruster links in urdf/generate.py (a test checks they agree).
-_S = 0.7071067811865476
-THRUSTER_LAYOUTS = {
-    "bluerov2_alpha": [
-        ("thruster_hfl", (0.156, -0.111, 0.0), (_S, _S, 0.0)),
-        ("thruster_hfr", (0.156, 0.111, 0.0), (_S, -_S, 0.0)),
-        ("thruster_hrl", (-0.156, -0.111, 0.0), (_S, -_S, 0.0)),
-        ("thruster_hrr", (-0.156, 0.111, 0.0), (_S, _S, 0.0)),
-        ("thruster_vfl", (0.12, -0.218, -0.06), (0.0, 0.0, 1.0)),
-        ("thruster_vfr", (0.12, 0.218, -0.06), (0.0, 0.0, 1.0)),
-        ("thruster_vrl", (-0.12, -0.218, -0.06), (0.0, 0.0, 1.0)),
-        ("thruster_vrr", (-0.12, 0.218, -0.06), (0.0, 0.0, 1.0)),
-    ],
-    "thruster_auv_arm": [
-        ("thruster_hfl", (0.5, 0.3, 0.0), (_S, -_S, 0.0)),
-        ("thruster_hfr", (0.5, -0.3, 0.0), (_S, _S, 0.0)),
-        ("thruster_hrl", (-0.5, 0.3, 0.0), (_S, _S, 0.0)),
-        ("thruster_hrr", (-0.5, -0.3, 0.0), (_S, -_S, 0.0)),
-        ("thruster_vfl", (0.4, 0.25, -0.1), (0.0, 0.0, 1.0)),
-        ("thruster_vfr", (0.4, -0.25, -0.1), (0.0, 0.0, 1.0)),
-        ("thruster_vrl", (-0.4, 0.25, -0.1), (0.0, 0.0, 1.0)),
-        ("thruster_vrr", (-0.4, -0.25, -0.1), (0.0, 0.0, 1.0)),
-    ],
-}
+from kinstack.thruster_layouts import THRUSTER_LAYOUTS  # noqa: E402 (kinstack.bases' name since 0.1)
 
 BASE_MODELS = {
     "fixed": FixedBase,
