@@ -65,10 +65,17 @@ if(NOT LAST_OUTPUT MATCHES "final position error")
   message(FATAL_ERROR "firmware_loop printed no final error")
 endif()
 
-# Every C++ block of the README is a whole program: extracted, built against the installed
-# package as an outside project, and run from a folder of its own (not the repository), so
-# that a snippet that does not compile, or finds its files only from the repository root, fails.
+# Every C++ block of the README and of the documentation site's pages is a whole program:
+# extracted, built against the installed package as an outside project, and run from a folder of
+# its own (not the repository), so that a snippet that does not compile, or finds its files only
+# from the repository root, fails. A block that prints a final position error must reach its goal.
 file(READ ${SOURCE_DIR}/README.md readme)
+file(GLOB pages ${SOURCE_DIR}/docs/site/*.md)
+list(SORT pages)
+foreach(page IN LISTS pages)
+  file(READ ${page} text)
+  string(APPEND readme "\n${text}")
+endforeach()
 # CMake lists split at ';' and group at brackets: both are stood in for while the blocks are lists.
 string(REPLACE ";" "@SEMICOLON@" readme "${readme}")
 string(REPLACE "[" "@LBRACKET@" readme "${readme}")
@@ -76,7 +83,7 @@ string(REPLACE "]" "@RBRACKET@" readme "${readme}")
 string(REGEX MATCHALL "```cpp\n[^`]*```" blocks "${readme}")
 list(LENGTH blocks n_blocks)
 if(n_blocks LESS 3)
-  message(FATAL_ERROR "found ${n_blocks} C++ blocks in README.md, expected at least 3")
+  message(FATAL_ERROR "found ${n_blocks} C++ blocks in README.md and docs/site/*.md, expected at least 3")
 endif()
 set(readme_dir ${WORK_DIR}/readme_blocks)
 file(MAKE_DIRECTORY ${readme_dir})
@@ -100,14 +107,22 @@ step(${CMAKE_COMMAND} -S ${readme_dir} -B ${readme_dir}/build -G ${GENERATOR} -D
      -DCMAKE_BUILD_TYPE=Release)
 step(${CMAKE_COMMAND} --build ${readme_dir}/build)
 math(EXPR last "${n_blocks} - 1")
+set(reached 0)
 foreach(i RANGE ${last})
   execute_process(COMMAND ${readme_dir}/build/block_${i} WORKING_DIRECTORY ${WORK_DIR} RESULT_VARIABLE rc
                   OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  message("$ README C++ block ${i}\n${out}${err}")
+  message("$ C++ block ${i} (README first, then docs/site/*.md by name)\n${out}${err}")
   if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "README C++ block ${i} exited with ${rc}")
+    message(FATAL_ERROR "C++ block ${i} exited with ${rc}")
   endif()
-  if(i EQUAL 1 AND NOT out MATCHES "final position error 0\\.0")
-    message(FATAL_ERROR "README C++ block 1 did not bring the tip within 10 cm of its goal: ${out}")
+  if(out MATCHES "final position error:? ([-+0-9.eE]+)")
+    set(error_m "${CMAKE_MATCH_1}")
+    if(NOT error_m LESS 0.1)  # a numeric comparison (CMake reads 1.5e-07 as a number too)
+      message(FATAL_ERROR "C++ block ${i} did not bring the tip within 10 cm of its goal: ${out}")
+    endif()
+    math(EXPR reached "${reached} + 1")
   endif()
 endforeach()
+if(reached LESS 2)
+  message(FATAL_ERROR "${reached} C++ blocks printed a final position error; the README's and the flagship's should")
+endif()

@@ -1,4 +1,6 @@
-"""The README's Python examples run as written (from the repository root)."""
+"""The code blocks of the README and of the documentation site's pages (docs/site/*.md) run as
+written, from the repository root: every Python block, every TOML scenario block, the command
+lines of the command-line sections. (The C++ blocks: ctest installed_package_example.)"""
 
 from __future__ import annotations
 
@@ -14,21 +16,38 @@ import pytest
 
 from conftest import ROOT
 
-BLOCKS = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs" / "site").glob("*.md"))]
+TEXT = {page.relative_to(ROOT).as_posix(): page.read_text() for page in PAGES}
 
 
-@pytest.mark.parametrize("index", range(len(BLOCKS)))
-def test_readme_python_block_runs(index):
-    proc = subprocess.run([sys.executable, "-"], input=BLOCKS[index], capture_output=True, text=True, cwd=ROOT,
+def _blocks(language: str) -> list[tuple[str, str]]:
+    """(``page:index``, code) of every block of that language, in page order."""
+    return [(f"{page}:{i}", code) for page, text in TEXT.items()
+            for i, code in enumerate(re.findall(r"```" + language + r"\n(.*?)```", text, re.S))]
+
+
+BLOCKS = _blocks("python")
+
+
+@pytest.mark.parametrize("where, code", BLOCKS, ids=[w for w, _ in BLOCKS])
+def test_python_block_runs(where, code):
+    proc = subprocess.run([sys.executable, "-"], input=code, capture_output=True, text=True, cwd=ROOT,
                           timeout=300, env=os.environ | {"MPLBACKEND": "Agg"})
-    assert proc.returncode == 0, f"README Python block {index} failed:\n{BLOCKS[index]}\n{proc.stderr[-3000:]}"
+    assert proc.returncode == 0, f"Python block {where} failed:\n{code}\n{proc.stderr[-3000:]}"
 
 
-def test_the_readme_has_python_examples():
-    assert len(BLOCKS) >= 3
+def test_the_readme_and_the_pages_have_python_examples():
+    assert any(w.startswith("README.md:") for w, _ in BLOCKS)
+    assert len(BLOCKS) >= 4
 
 
-TOML_BLOCKS = re.findall(r"```toml\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
+def test_the_readme_example_reaches_its_goal():
+    code = next(c for w, c in BLOCKS if w.startswith("README.md:"))
+    out = subprocess.run([sys.executable, "-"], input=code, capture_output=True, text=True, cwd=ROOT, timeout=300).stdout
+    assert float(re.search(r"tip error ([0-9.]+) m", out).group(1)) < 0.01, out
+
+
+TOML_BLOCKS = _blocks("toml")
 # The whole-body block is a fragment: it runs inside this minimal scenario of the ROV.
 ROV = """robot = "bluerov2_alpha"
 [base]
@@ -39,21 +58,23 @@ q = [0.0, 0.8, -0.9, 0.0]
 """
 
 
-@pytest.mark.parametrize("index", range(len(TOML_BLOCKS)))
-def test_readme_toml_block_loads_and_runs(index):
+@pytest.mark.parametrize("where, text", TOML_BLOCKS, ids=[w for w, _ in TOML_BLOCKS])
+def test_toml_block_loads_and_runs(where, text):
     from kinstack import runner
     from kinstack import scenario as S
 
-    text = TOML_BLOCKS[index]
     if "robot =" not in text:
         text = ROV + text + '[[tasks]]\ntype = "position"\n[simulation]\nduration = 0.5\n'
-    sc = S.loads(text, source=f"README toml block {index}", base_dir=ROOT)
+    sc = S.loads(text, source=f"toml block {where}", base_dir=ROOT)
     log, summary = runner.run(sc, duration=0.5)
     assert np.isfinite(log.zeta).all() and summary["max_joint_limit_violation"] == 0.0
 
 
-def test_readme_cli_lines_run(tmp_path):
-    block = re.search(r"```\n(kinstack list.*?)```", (ROOT / "README.md").read_text(), re.S).group(1)
+ALL_TEXT = "\n".join(TEXT.values())
+
+
+def test_cli_lines_run(tmp_path):
+    block = re.search(r"```\n(kinstack list.*?)```", ALL_TEXT, re.S).group(1)
     lines = [line.split("#")[0].strip() for line in block.strip().splitlines()]
     assert lines[0] == "kinstack list" and lines[-1] == "kinstack demo"
     exe = Path(sys.executable).parent / "kinstack"
@@ -71,14 +92,14 @@ def test_readme_cli_lines_run(tmp_path):
 
 
 def _cli_block(first: str) -> list[str]:
-    block = re.search(r"```\n(" + re.escape(first) + r".*?)```", (ROOT / "README.md").read_text(), re.S).group(1)
+    block = re.search(r"```\n(" + re.escape(first) + r".*?)```", ALL_TEXT, re.S).group(1)
     return [line.split("#")[0].strip() for line in block.strip().splitlines()]
 
 
-def test_readme_sweep_and_export_lines_run(tmp_path):
+def test_sweep_and_export_lines_run(tmp_path):
     exe = str(Path(sys.executable).parent / "kinstack")
     sweep = _cli_block("kinstack sweep")[0].split()
-    assert sweep[:3] == ["kinstack", "sweep", "examples/sweeps/flagship.toml"]
+    assert sweep[:3] == ["kinstack", "sweep", "scenarios/sweeps/flagship.toml"]
     out = tmp_path / "sweep"
     args = [exe, *sweep[1:3], "--out", str(out), "--runs", "2", "--workers", "1"]  # shortened
     proc = subprocess.run(args, capture_output=True, text=True, cwd=ROOT, timeout=600)
