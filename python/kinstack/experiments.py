@@ -25,7 +25,7 @@ from kinstack import dynamics as D
 from kinstack import scenario as S
 from kinstack import tasks as T
 from kinstack.runner import summarize
-from kinstack.sim import simulate
+from kinstack.sim import simulate, simulate_scenario
 
 ROOT_SCENARIOS = S.SCENARIO_DIR
 
@@ -198,8 +198,7 @@ def run_switching(names=("joint_limits", "obstacle")):
         for mode in ("discrete", "continuous"):
             sc = S.load(ROOT_SCENARIOS / f"{name}.toml")
             sc.controller.switching = mode  # the same stack and gains, only the switching differs
-            log = simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, sc.duration, sc.control_rate, sc.plant_rate,
-                           goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance)
+            log = simulate_scenario(sc)
             summary = summarize(log, sc)
             out[f"{name}/{mode}"] = jump_metrics(log) | {
                 "converged": summary["converged"], "time_to_converge": summary["time_to_converge"],

@@ -9,15 +9,13 @@ from pathlib import Path
 import numpy as np
 
 from kinstack import scenario as S
-from kinstack.sim import Log, simulate
+from kinstack.sim import Log, simulate_scenario
 from kinstack.tasks import (
     Altitude,
     Clearance,
     FieldOfView,
     HorizontalAttitude,
-    JointLimit,
     Manipulability,
-    Obstacle,
 )
 
 
@@ -170,10 +168,8 @@ def run(scenario, out_dir=None, duration: float | None = None, progress: bool = 
         from kinstack.files import output_folder
 
         output_folder(out_dir)  # before the run: a folder that cannot be written fails now, not after it
-    log = simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, sc.duration, sc.control_rate, sc.plant_rate,
-                   goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance,
-                   events=list(sc.events), progress=progress, on_control=on_control,
-                   stream=Path(out_dir) / "log" if stream else None, simulator=simulator)
+    log = simulate_scenario(sc, progress=progress, on_control=on_control,
+                            stream=Path(out_dir) / "log" if stream else None, simulator=simulator)
     log.z_down = sc.z_down
     summary = summarize(log, sc)
     summary["problems"] = check_expectations(summary, sc)

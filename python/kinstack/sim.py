@@ -20,7 +20,7 @@ import numpy as np
 
 from kinstack._core import InvalidArgumentError
 from kinstack.bases import BaseModel, FixedBase
-from kinstack.fixed_order import matmul, matvec, norm
+from kinstack.fixed_order import norm
 from kinstack.geometry import exp_so3, integrate_pose, rotation_rpy, rpy_from_rotation  # noqa: F401 (kinstack.sim's names since 0.1)
 from kinstack.tasks import EqualityTask, JointLimit, Obstacle, ScalarSetTask
 
@@ -636,3 +636,17 @@ def simulate(
 
         write_text(Path(stream) / "meta.json", json.dumps(meta, indent=1) + "\n")
     return log
+
+
+def simulate_scenario(scenario, *, duration: float | None = None, **options) -> Log:
+    """Runs a loaded :class:`kinstack.scenario.Scenario` whole: its robot, controller, base model,
+    initial state, rates, goals (with its goal task and tolerance) and events, for its duration
+    or ``duration`` [s]. ``options`` are :func:`simulate`'s other keywords (``on_control``,
+    ``progress``, ``step``, ``stream``, ``simulator``) or overrides of the scenario's own
+    (``goals``, ``events``, ...)."""
+    sc = scenario
+    run = dict(goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance, events=list(sc.events))
+    run.update(options)
+    return simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, sc.duration if duration is None else duration,
+                    sc.control_rate, sc.plant_rate, **run)
+

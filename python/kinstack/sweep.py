@@ -199,7 +199,7 @@ def _read_toml(path: Path, what: str) -> dict:
 
     text = read_text(path, what, MAX_SWEEP_BYTES)
     try:
-        return S._parse_toml(text, S._Ctx(f"'{path}'"))
+        return S._parse_toml(text, S.LoadContext(f"'{path}'"))
     except S.ScenarioError as e:
         raise SweepError(str(e).replace("scenario ", f"{what} ", 1)) from None
 
@@ -354,7 +354,7 @@ def _check_support(sweep: Sweep, fail) -> None:
             if sweep.duration is not None:
                 data.setdefault("simulation", {})["duration"] = sweep.duration
             try:
-                S.from_dict(data, S._Ctx(f"{sweep.scenario_path.name} with {v.key} = {_toml_value(value)}"), sweep.scenario_path.parent)
+                S.from_dict(data, S.LoadContext(f"{sweep.scenario_path.name} with {v.key} = {_toml_value(value)}"), sweep.scenario_path.parent)
             except S.ScenarioError as e:
                 edge = "a value of its normal's mean +- 3 std" if v.kind == "normal" else "the edge of its support"
                 fail(f"vary[{n}].{v.kind}", f"at {v.key} = {_toml_value(value)} ({edge}) the scenario does not load: {e}")
@@ -504,7 +504,7 @@ def run_one(sweep: Sweep, i: int) -> dict:
     row.update(_flatten_params(sweep.draws(i)))
     t0 = time.perf_counter()
     try:
-        sc = S.from_dict(sweep.scenario_for(i), S._Ctx(f"run {i} of the sweep {sweep.source}"), sweep.scenario_path.parent)
+        sc = S.from_dict(sweep.scenario_for(i), S.LoadContext(f"run {i} of the sweep {sweep.source}"), sweep.scenario_path.parent)
     except S.ScenarioError as e:  # the draws together break a constraint: not a control failure
         row["ok"], row["invalid"], row["error"] = False, True, f"invalid draw: {e}"
         row["wall_time"] = time.perf_counter() - t0

@@ -26,9 +26,7 @@ SCENARIOS = S.list_scenarios()
 
 def _run(name: str, simulator: str, **kw):
     sc = S.load(name)
-    log = sim.simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, sc.duration, sc.control_rate, sc.plant_rate,
-                       goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance, events=list(sc.events),
-                       simulator=simulator, **kw)
+    log = sim.simulate_scenario(sc, simulator=simulator, **kw)
     return sc, log
 
 
@@ -219,15 +217,13 @@ def test_reference_run_does_not_depend_on_the_blas_kernel():
     """The base models and the pose update sum in a fixed order, so the reference run is the same
     with another OpenBLAS kernel (it was not, by 0.04 m, when they used numpy's BLAS products)."""
     code = ("import json, sys; from kinstack import scenario as S, sim; sc = S.load('uvms_intervention'); "
-            "log = sim.simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, sc.duration, sc.control_rate, sc.plant_rate, "
-            "goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance, simulator='python'); "
+            "log = sim.simulate_scenario(sc, simulator='python'); "
             "json.dump(log.eta.tolist(), sys.stdout)")
     env = dict(os.environ, OPENBLAS_CORETYPE="Sandybridge", OPENBLAS_NUM_THREADS="1")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     other_kernel = np.array(json.loads(out.stdout))
     sc = S.load("uvms_intervention")
-    native = sim.simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, sc.duration, sc.control_rate, sc.plant_rate,
-                          goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance, simulator="native")
+    native = sim.simulate_scenario(sc, simulator="native")
     assert np.abs(other_kernel - native.eta).max() <= 1e-12
 
 
@@ -246,9 +242,7 @@ def test_a_current_in_the_native_loop_is_the_reference_current(tmp_path, steady,
     for simulator in ("python", "native"):
         sc = S.load(path)
         assert isinstance(sc.base, kinstack.dynamics.InCurrent)
-        logs[simulator] = sim.simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, sc.duration, sc.control_rate,
-                                       sc.plant_rate, goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance,
-                                       simulator=simulator)
+        logs[simulator] = sim.simulate_scenario(sc, simulator=simulator)
     for key, value in _series(logs["python"]).items():
         assert _max_difference(value, _series(logs["native"])[key]) <= 1e-9, key
     _, calm = _run("flagship", "native")
@@ -363,9 +357,7 @@ def test_scenario_dynamics_run_natively_as_the_reference(tmp_path, name, dynamic
     for simulator in ("python", "native"):
         sc = S.load(path)
         assert isinstance(sc.base, (D.FirstOrderLag, D.MassDampingThrusters)) and sc.base.current is not None
-        logs[simulator] = sim.simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, 20.0, sc.control_rate, sc.plant_rate,
-                                       goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance,
-                                       events=list(sc.events), simulator=simulator)
+        logs[simulator] = sim.simulate_scenario(sc, duration=20.0, simulator=simulator)
     for key, value in _series(logs["python"]).items():
         assert _max_difference(value, _series(logs["native"])[key]) <= 1e-9, key
     if name == "thruster_failure":  # the event reached the thrusters inside the dynamics

@@ -73,32 +73,39 @@ def test_missing_oracles_fail_in_ci_and_skip_elsewhere(monkeypatch):
 
 
 def _import_graph() -> dict[str, set[str]]:
-    """kinstack's modules and the kinstack modules each imports, anywhere in its body (imports
-    inside functions count: a cycle through one still ties the modules together)."""
+    """kinstack's modules (``scenario``, ``scenario.schema``, ...) and the kinstack modules each
+    imports, anywhere in its body (imports inside functions count: a cycle through one still
+    ties the modules together)."""
     import ast
 
     package = ROOT / "python" / "kinstack"
-    names = {f.stem for f in package.glob("*.py") if f.stem != "__init__"}
+    files = {".".join(f.relative_to(package).with_suffix("").parts).removesuffix(".__init__"): f
+             for f in package.rglob("*.py")}
+    files.pop("__init__")
+
+    def module_of(dotted: str) -> str | None:
+        name = dotted.removeprefix("kinstack").removeprefix(".")
+        while name and name not in files:
+            name = name.rpartition(".")[0]
+        return name or None
+
     graph = {}
-    for f in package.glob("*.py"):
+    for name, f in files.items():
         deps = set()
         for node in ast.walk(ast.parse(f.read_text())):
             if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("kinstack"):
-                parts = node.module.split(".")
-                if len(parts) > 1 and parts[1] in names:
-                    deps.add(parts[1])
-                elif node.module == "kinstack":
-                    deps |= {a.name for a in node.names if a.name in names}
+                for a in node.names:  # `from kinstack.scenario import schema` imports the submodule
+                    deps.add(module_of(f"{node.module}.{a.name}"))
             elif isinstance(node, ast.Import):
-                deps |= {a.name.split(".")[1] for a in node.names
-                         if a.name.startswith("kinstack.") and a.name.split(".")[1] in names}
-        graph[f.stem] = deps - {f.stem}
+                deps |= {module_of(a.name) for a in node.names if a.name.startswith("kinstack.")}
+        graph[name] = {d for d in deps if d and d != name and not name.startswith(d + ".")}
     return graph
 
 
 def test_the_python_import_graph_has_no_cycle():
     graph = _import_graph()
     assert graph["sim"] >= {"bases", "geometry"} and "sim" in graph["runner"]  # the graph is read
+    assert graph["scenario.task_tables"] >= {"scenario.schema", "scenario.context", "tasks"}
     done, path = set(), []
 
     def visit(module):

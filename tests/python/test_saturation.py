@@ -107,9 +107,7 @@ def test_the_campaign_case_priority_saturation_keeps_the_set_tasks_push(tmp_path
         assert sc.controller.saturation == mode
         scales, obstacle_on = [], []
         i = [t.name for t in sc.tasks].index("obstacle[0]")
-        log = kinstack.sim.simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, sc.duration, sc.control_rate,
-                                    sc.plant_rate, goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance,
-                                    on_control=lambda t, e, q, z: (scales.append(sc.controller.velocity_scale),
+        log = kinstack.sim.simulate_scenario(sc, on_control=lambda t, e, q, z: (scales.append(sc.controller.velocity_scale),
                                                                    obstacle_on.append(sc.controller.activations[i] != 0)))
         results[mode] = (float(log.clearances.min()), np.array(scales), np.array(obstacle_on))
         # The log says which levels the saturation dropped (hatched in conflicts.png), and those

@@ -437,6 +437,10 @@ def test_the_scenario_reference_is_generated_from_the_schema():
         S.EXPECT_KEYS["surprise"] = False
         with pytest.raises(KeyError, match="'surprise'.*no description"):
             R.markdown()
+        from kinstack.scenario import schema
+
+        with pytest.raises(KeyError, match=r"\['surprise'\] of table 'expect' have no description"):
+            schema._check_documented()  # what runs at import
     finally:
         S.EXPECT_KEYS.clear()
         S.EXPECT_KEYS.update(saved)

@@ -11,7 +11,7 @@ import kinstack
 from kinstack import bases as B
 from kinstack import tasks as T
 from kinstack.geometry import integrate_pose, rotation_rpy, rpy_from_rotation
-from kinstack.sim import simulate
+from kinstack.sim import simulate, simulate_scenario
 
 
 def test_constant_twist_drives_a_circle_exactly():
@@ -96,12 +96,11 @@ def test_a_streamed_log_equals_the_in_memory_one_and_stays_on_disk(tmp_path):
     import sys
 
     from kinstack import scenario as S
-    from kinstack.sim import open_stream, simulate
+    from kinstack.sim import open_stream
 
     def run(stream=None):
         sc = S.load("uvms_intervention")
-        return simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, 2.0, sc.control_rate, sc.plant_rate,
-                        goal_task=sc.goal_task, goals=sc.goals, stream=stream)
+        return simulate_scenario(sc, duration=2.0, goal_tolerance=0.01, stream=stream)
 
     memory, disk = run(), run(tmp_path / "log")
     assert isinstance(disk.eta, np.memmap) and not isinstance(memory.eta, np.memmap)

@@ -20,8 +20,31 @@ from kinstack import bases as B
 from kinstack import tasks as T
 from kinstack._core import Error, InvalidArgumentError, Robot, TaskPriority
 from kinstack.robots import ROBOTS, Z_DOWN_ROBOTS, urdf_path
+from kinstack.scenario.context import LoadContext, ScenarioError, _Ctx  # noqa: F401 (LoadContext: public)
+from kinstack.scenario.schema import (  # noqa: F401 (the schema's names, kinstack.scenario's since 0.1)
+    CONTROLLER_KEYS,
+    COLLISION_KEYS,
+    CURRENT_KEYS,
+    DOCS,
+    DYNAMICS_KEYS,
+    EVENT_KEYS,
+    EXPECT_KEYS,
+    GOAL_KEYS,
+    INITIAL_KEYS,
+    MOUNT_KEYS,
+    RENAMED_TASK_KINDS,
+    ROBOT_KEYS,
+    SHAPE_KEYS,
+    SIMULATION_KEYS,
+    TASK_KEYS,
+    THRUSTER_BASE_KEYS,
+    THRUSTER_KEYS,
+    TOP_KEYS,
+)
+from kinstack.scenario.task_tables import TASK_BUILDERS, _TaskTable, relative_path, task_kind  # noqa: F401 (task_kind: public)
 
-SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+
+SCENARIO_DIR = Path(__file__).resolve().parents[1] / "scenarios"
 # Limits no one reaches by intent, checked when a scenario is loaded (and by kinstack.sim): a
 # run of at most 1e7 control steps (a day at 100 Hz) and 1e8 plant steps, plant rate at most
 # 1000 times the control rate.
@@ -30,131 +53,7 @@ MAX_PLANT_STEPS = 1e8
 MAX_RATE_RATIO = 1000
 
 
-class ScenarioError(InvalidArgumentError):
-    """A scenario file is invalid; the message names the file and the key."""
-
-
-# --- schema helpers -----------------------------------------------------------------------
-class _Ctx:
-    def __init__(self, source: str):
-        self.source = source
-
-    def fail(self, key: str, message: str):
-        raise ScenarioError(f"scenario {self.source}: {key}: {message}")
-
-    def table(self, value, key, allowed: dict[str, bool]):
-        """Checks a table: `allowed` maps key -> required."""
-        if not isinstance(value, dict):
-            self.fail(key, f"expected a table, received {type(value).__name__}")
-        for k in value:
-            if k not in allowed:
-                self.fail(f"{key}.{k}" if key else k, f"unknown key; valid keys here: {', '.join(sorted(allowed))}")
-        for k, required in allowed.items():
-            if required and k not in value:
-                self.fail(f"{key}.{k}" if key else k, "missing required key")
-        return value
-
-    def number(self, value, key, minimum=None, exclusive=False):
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.fail(key, f"expected a number, received {value!r}")
-        value = self._float(value, key)
-        if not math.isfinite(value):
-            self.fail(key, f"expected a finite number, received {value}")
-        if minimum is not None and (value < minimum or (exclusive and value == minimum)):
-            self.fail(key, f"expected a number {'>' if exclusive else '>='} {minimum}, received {value}")
-        return value
-
-    def vector(self, value, key, size=None):
-        if not isinstance(value, list) or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
-            self.fail(key, f"expected an array of numbers, received {value!r}")
-        if size is not None and len(value) != size:
-            self.fail(key, f"expected {size} numbers, received {len(value)}")
-        arr = np.array([self._float(v, key) for v in value], dtype=float)
-        if not np.isfinite(arr).all():
-            self.fail(key, "expected finite numbers")
-        return arr
-
-    def _float(self, value, key) -> float:
-        try:
-            return float(value)
-        except OverflowError:  # a TOML integer beyond any double
-            self.fail(key, f"an integer of {value.bit_length()} bits is too large for a number (at most about 1.8e308)")
-
-    def string(self, value, key, choices=None):
-        if not isinstance(value, str):
-            self.fail(key, f"expected a string, received {value!r}")
-        if choices is not None and value not in choices:
-            self.fail(key, f"unknown value {value!r}; expected one of: {', '.join(sorted(choices))}")
-        return value
-
-    def boolean(self, value, key):
-        if not isinstance(value, bool):
-            self.fail(key, f"expected true or false, received {value!r}")
-        return value
-
-
-_SET = {"activation": True, "deactivation": True, "rate": False, "name": False}
-# Task kinds under their names of kinstack 0.1, accepted with a DeprecationWarning for one release.
-RENAMED_TASK_KINDS = {"configuration": "posture"}
-TASK_KEYS = {
-    "position": {"type": True, "gain": False, "target": False, "name": False, "frame": False, "point": False},
-    "orientation": {"type": True, "gain": False, "target_rpy": True, "name": False, "frame": False},
-    "pose": {"type": True, "gain": False, "target": False, "target_rpy": False, "name": False, "frame": False,
-             "point": False},
-    "axis_alignment": {"type": True, "gain": False, "axis": True, "direction": True, "frame": False, "name": False},
-    "clearance": {"type": True, "bodies": True, "obstacles": True, **_SET},
-    "altitude": {"type": True, "minimum": True, "seabed": False, "body": False, "point": False, **_SET},
-    "horizontal_attitude": {"type": True, "max_tilt": True, **_SET},
-    "tool_axis_tilt": {"type": True, "max_angle": True, "frame": False, "axis": False, "direction": False, **_SET},
-    "manipulability": {"type": True, "minimum": True, "rows": False, **_SET},
-    "field_of_view": {"type": True, "frame": True, "axis": True, "target": False, "max_angle": True, **_SET},
-    "reach": {"type": True, "target": False, "max_distance": True, **_SET},
-    "joint_position": {"type": True, "gain": False, "joint": True, "target": True, "name": False},
-    "posture": {"type": True, "gain": False, "target": True, "name": False},
-    "base_position": {"type": True, "gain": False, "target": True, "name": False},
-    "base_heading": {"type": True, "gain": False, "target": True, "name": False},
-    "joint_limit": {"type": True, "joints": False, "activation": True, "deactivation": True, "rate": False,
-                    "hold": False, "lower": False, "upper": False},
-    "obstacle": {"type": True, "center": True, "radius": True, "activation": True, "deactivation": True,
-                 "rate": False, "one_row": False, "name": False},
-}
-TOP_KEYS = {"name": False, "description": False, "robot": True, "base": False, "initial": True, "controller": False,
-            "tasks": True, "goals": False, "simulation": True, "events": False, "expect": False, "bodies": False,
-            "collision": False,
-            "obstacles": False, "world": False, "current": False, "dynamics": False}
-# The other tables, key -> required (the loader checks against these; docs/scenario_reference.md
-# is generated from them).
-ROBOT_KEYS = {"urdf": True, "tip": True, "root": False, "mount": False}
-MOUNT_KEYS = {"xyz": False, "rpy": False}
-THRUSTER_BASE_KEYS = {"model": True, "layout": False, "thrusters": False, "damping": False, "weights": False,
-                      "max_thrust": False, "axes": False}
-THRUSTER_KEYS = {"name": True, "position": True, "direction": True}
-INITIAL_KEYS = {"eta": False, "q": False}
-GOAL_KEYS = {"position": False, "offset": False, "rpy": False}
-CONTROLLER_KEYS = {"damping": False, "max_velocity": False, "tolerance": False, "switching": False, "saturation": False}
-SIMULATION_KEYS = {"duration": True, "control_rate": False, "plant_rate": False, "tolerance": False}
-EVENT_KEYS = {"time": True, "action": True, "thruster": False}
-CURRENT_KEYS = {"steady": False, "gust_amplitude": False, "gust_periods": False, "seed": False}
-DYNAMICS_KEYS = {
-    "first_order_lag": {"model": True, "time_constants": False, "noise": False, "bias": False, "seed": False},
-    "mass_damping": {"model": True, "mass": True, "damping": False, "kp": False, "ki": False, "noise": False, "bias": False,
-                     "seed": False},
-}
-EXPECT_KEYS = {"converged": False, "max_final_error": False, "min_clearance": False, "max_joint_limit_violation": False,
-               "min_margin": False}
-SHAPE_KEYS = {
-    "sphere": {"name": True, "shape": True, "radius": True, "center": False, "link": False},
-    "capsule": {"name": True, "shape": True, "radius": True, "a": True, "b": True, "link": False},
-    "plane": {"name": True, "shape": True, "normal": True, "offset": True},
-}
-
-
-COLLISION_KEYS = {"srdf": False, "exclude": False, "package_dirs": False}
-
-
-def _relative(here: Path, path) -> Path:
-    p = Path(path)
-    return p if p.is_absolute() else here / p
+_relative = relative_path
 
 
 def _collision_bodies(ctx: "_Ctx", robot: Robot, collision: dict, here: Path) -> dict:
@@ -355,6 +254,7 @@ def _base(ctx: _Ctx, spec) -> B.BaseModel:
 
 def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray, bodies=None, obstacles=None, state0=None,
           collision=None, here: Path = Path(".")):
+    """The tasks one ``[[tasks]]`` table makes (a joint_limit or clearance table may make several)."""
     key = f"tasks[{i}]"
     if not isinstance(spec, dict):
         ctx.fail(key, "expected a table")
@@ -366,158 +266,7 @@ def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray, bodies=None, 
         kind = RENAMED_TASK_KINDS[kind]
     kind = ctx.string(kind, f"{key}.type", TASK_KEYS)
     ctx.table(spec, key, TASK_KEYS[kind])
-    gain = ctx.number(spec.get("gain", 1.0), f"{key}.gain", 0.0)
-    from kinstack.geometry import rotation_rpy
-
-    def rot(k):
-        return rotation_rpy(*ctx.vector(spec[k], f"{key}.{k}", 3))
-
-    def joint_ref(value, k):
-        if isinstance(value, bool) or not isinstance(value, (int, str)):
-            ctx.fail(k, f"expected a joint index or name, received {value!r}")
-        return value
-
-    bodies, obstacles = bodies or {}, obstacles or {}
-
-    def frame_ref(k, default=None):
-        value = spec.get(k, default)
-        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, str))):
-            ctx.fail(f"{key}.{k}", f"expected a link name or a frame index, received {value!r}")
-        return value
-
-    def vec(k, default=None):
-        return ctx.vector(spec[k], f"{key}.{k}", 3) if k in spec else default
-
-    def num(k, minimum=None, exclusive=False, default=None):
-        return ctx.number(spec[k], f"{key}.{k}", minimum, exclusive) if k in spec else default
-
-    def set_args():
-        return (num("activation"), num("deactivation"))
-
-    rate = num("rate", 0.0, True, 1.0)
-
-    def named(names, k, pool, what):
-        if names == "all":
-            return list(pool.values())
-        if isinstance(names, str):
-            names = [names]
-        if not isinstance(names, list) or not names:
-            ctx.fail(f"{key}.{k}", f"expected \"all\" or a list of {what} names, received {names!r}")
-        out = []
-        for n in names:
-            if n not in pool:
-                ctx.fail(f"{key}.{k}", f"unknown {what} {n!r}; defined: {', '.join(pool) or 'none'}")
-            out.append(pool[n])
-        return out
-
-    made = []
-    if kind == "position":
-        frame = frame_ref("frame")
-        point = vec("point")
-        if "target" in spec:
-            target = vec("target")
-        elif frame is None and point is None:
-            target = tip0
-        else:
-            ctx.fail(f"{key}.target", "a position task on a frame other than the tip needs a target")
-        made.append(T.Position(target, gain, frame=frame, point=point))
-    elif kind == "orientation":
-        made.append(T.Orientation(rot("target_rpy"), gain, frame=frame_ref("frame")))
-    elif kind == "pose":
-        # Default orientation: the controlled frame's at the initial state (the tip's by default).
-        M = np.eye(4)
-        if state0 is not None:
-            M = np.array(robot.frame_pose(*state0, frame_ref("frame")) if "frame" in spec else robot.ee_pose(*state0))
-        if "target" not in spec and ("frame" in spec or "point" in spec):
-            ctx.fail(f"{key}.target", "a pose task on a frame other than the tip needs a target")
-        M[:3, 3] = vec("target", tip0)
-        if "target_rpy" in spec:
-            M[:3, :3] = rot("target_rpy")
-        made.append(T.Pose(M, gain, frame=frame_ref("frame"), point=vec("point")))
-    elif kind == "axis_alignment":
-        made.append(T.AxisAlignment(vec("axis"), vec("direction"), gain, frame=frame_ref("frame")))
-    elif kind == "clearance":
-        body_list = named(spec["bodies"], "bodies", bodies, "body")
-        if spec["obstacles"] == "self":  # every pair of the bodies that can collide (kinstack.collision)
-            from kinstack.collision import self_collision_pairs
-
-            srdf = collision.get("srdf") if collision else None
-            pairs = self_collision_pairs(robot, body_list, srdf=None if srdf is None else _relative(here, srdf),
-                                         exclude=(collision or {}).get("exclude", ()))
-            made += [T.Clearance(a, b, *set_args(), rate) for a, b in pairs]
-        else:
-            obstacle_list = named(spec["obstacles"], "obstacles", {**obstacles, **bodies}, "obstacle or body")
-            made += T.clearances(robot, body_list, obstacle_list, *set_args(), rate=rate)
-        if not made:
-            ctx.fail(key, "no pair to keep apart (each body was paired only with itself or its own rigid part)")
-    elif kind == "altitude":
-        seabed = None
-        if "seabed" in spec:
-            seabed = named(spec["seabed"], "seabed", obstacles, "obstacle")[0]
-            if seabed.type != "plane":
-                ctx.fail(f"{key}.seabed", f"{spec['seabed']!r} is a {seabed.type}; the seabed must be a plane")
-        made.append(T.Altitude(num("minimum"), *set_args(), rate=rate, body=frame_ref("body"), point=vec("point"),
-                               seabed=seabed))
-    elif kind == "horizontal_attitude":
-        made.append(T.HorizontalAttitude(num("max_tilt"), *set_args(), rate=rate))
-    elif kind == "tool_axis_tilt":
-        made.append(T.ToolAxisTilt(num("max_angle"), *set_args(), rate=rate, frame=frame_ref("frame"), axis=vec("axis"),
-                                   direction=vec("direction")))
-    elif kind == "manipulability":
-        rows = ctx.string(spec.get("rows", "position"), f"{key}.rows", {"position", "full"})
-        made.append(T.Manipulability(num("minimum", 0.0), *set_args(), rate=rate, rows=rows))
-    elif kind == "field_of_view":
-        made.append(T.FieldOfView(frame_ref("frame"), vec("axis"), vec("target", tip0), num("max_angle"), *set_args(),
-                                  rate=rate))
-    elif kind == "reach":
-        made.append(T.Reach(vec("target", tip0), num("max_distance"), *set_args(), rate=rate))
-    elif kind == "joint_position":
-        made.append(T.JointPosition(joint_ref(spec["joint"], f"{key}.joint"), ctx.number(spec["target"], f"{key}.target"), gain))
-    elif kind == "posture":
-        made.append(T.Posture(ctx.vector(spec["target"], f"{key}.target", robot.n_joints), gain))
-    elif kind == "base_position":
-        made.append(T.BasePosition(ctx.vector(spec["target"], f"{key}.target", 3), gain))
-    elif kind == "base_heading":
-        made.append(T.BaseHeading(ctx.number(spec["target"], f"{key}.target"), gain))
-    elif kind == "joint_limit":
-        joints = spec.get("joints", "all")
-        if joints == "limited" or joints == "all":
-            finite = np.isfinite(robot.joint_limits).all(axis=1)
-            joints = [n for n, ok in zip(robot.joint_names, finite) if ok]
-        elif not isinstance(joints, list):
-            ctx.fail(f"{key}.joints", f"expected \"all\" or a list of joint indices or names, received {joints!r}")
-        a = ctx.number(spec["activation"], f"{key}.activation", 0.0)
-        d = ctx.number(spec["deactivation"], f"{key}.deactivation", 0.0)
-        if not d > a:
-            ctx.fail(f"{key}.deactivation", f"must be greater than activation ({a}) to avoid chatter, received {d}")
-        rate = ctx.number(spec.get("rate", 1.0), f"{key}.rate", 0.0, exclusive=True)
-        hold = ctx.boolean(spec.get("hold", False), f"{key}.hold")
-        # lower / upper: limits of the task's own instead of the URDF's (one value for every joint
-        # of the table, or one per joint).
-        bounds = {}
-        for k in ("lower", "upper"):
-            if k in spec:
-                v = spec[k]
-                values = ctx.vector(v, f"{key}.{k}", len(joints)) if isinstance(v, list) else np.full(len(joints), ctx.number(v, f"{key}.{k}"))
-                bounds[k] = values
-        if len(bounds) == 2 and not (bounds["lower"] < bounds["upper"]).all():
-            ctx.fail(f"{key}.upper", f"must be above lower for every joint, received lower {bounds['lower'].tolist()}, "
-                                     f"upper {bounds['upper'].tolist()}")
-        for n, j in enumerate(joints):
-            limits = {k: float(v[n]) for k, v in bounds.items()}
-            try:
-                made.append(T.JointLimit(joint_ref(j, f"{key}.joints"), a, d, rate=rate, hold=hold, **limits))
-            except Error as e:
-                ctx.fail(key, str(e))
-    elif kind == "obstacle":
-        r = ctx.number(spec["radius"], f"{key}.radius", 0.0)
-        a = ctx.number(spec["activation"], f"{key}.activation", 0.0)
-        d = ctx.number(spec["deactivation"], f"{key}.deactivation", 0.0)
-        if not r < a < d:
-            ctx.fail(key, f"expected radius < activation < deactivation, received {r}, {a}, {d}")
-        made.append(T.Obstacle(ctx.vector(spec["center"], f"{key}.center", 3), r, a, d,
-                               ctx.number(spec.get("rate", 1.0), f"{key}.rate", 0.0, exclusive=True),
-                               ctx.boolean(spec.get("one_row", False), f"{key}.one_row")))
+    made = TASK_BUILDERS[kind](_TaskTable(ctx, spec, key, robot, tip0, bodies, obstacles, state0, collision, here))
     if "name" in spec:
         if len(made) != 1:
             ctx.fail(f"{key}.name", "a name needs a task that makes a single task (give one body and one obstacle)")

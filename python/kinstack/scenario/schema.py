@@ -1,0 +1,156 @@
+"""The scenario file's schema, written once: for each table, its keys (key -> required), and for
+each key its meaning and units. The loader checks files against it, the sweep checks its keys
+through the loader, and ``python -m kinstack.scenario_reference`` prints it as
+docs/scenario_reference.md. A key without a description fails at import."""
+
+from __future__ import annotations
+
+_SET = {"activation": True, "deactivation": True, "rate": False, "name": False}
+# Task kinds under their names of kinstack 0.1, accepted with a DeprecationWarning for one release.
+RENAMED_TASK_KINDS = {"configuration": "posture"}
+TASK_KEYS = {
+    "position": {"type": True, "gain": False, "target": False, "name": False, "frame": False, "point": False},
+    "orientation": {"type": True, "gain": False, "target_rpy": True, "name": False, "frame": False},
+    "pose": {"type": True, "gain": False, "target": False, "target_rpy": False, "name": False, "frame": False,
+             "point": False},
+    "axis_alignment": {"type": True, "gain": False, "axis": True, "direction": True, "frame": False, "name": False},
+    "clearance": {"type": True, "bodies": True, "obstacles": True, **_SET},
+    "altitude": {"type": True, "minimum": True, "seabed": False, "body": False, "point": False, **_SET},
+    "horizontal_attitude": {"type": True, "max_tilt": True, **_SET},
+    "tool_axis_tilt": {"type": True, "max_angle": True, "frame": False, "axis": False, "direction": False, **_SET},
+    "manipulability": {"type": True, "minimum": True, "rows": False, **_SET},
+    "field_of_view": {"type": True, "frame": True, "axis": True, "target": False, "max_angle": True, **_SET},
+    "reach": {"type": True, "target": False, "max_distance": True, **_SET},
+    "joint_position": {"type": True, "gain": False, "joint": True, "target": True, "name": False},
+    "posture": {"type": True, "gain": False, "target": True, "name": False},
+    "base_position": {"type": True, "gain": False, "target": True, "name": False},
+    "base_heading": {"type": True, "gain": False, "target": True, "name": False},
+    "joint_limit": {"type": True, "joints": False, "activation": True, "deactivation": True, "rate": False,
+                    "hold": False, "lower": False, "upper": False},
+    "obstacle": {"type": True, "center": True, "radius": True, "activation": True, "deactivation": True,
+                 "rate": False, "one_row": False, "name": False},
+}
+TOP_KEYS = {"name": False, "description": False, "robot": True, "base": False, "initial": True, "controller": False,
+            "tasks": True, "goals": False, "simulation": True, "events": False, "expect": False, "bodies": False,
+            "collision": False,
+            "obstacles": False, "world": False, "current": False, "dynamics": False}
+# The other tables, key -> required (the loader checks against these; docs/scenario_reference.md
+# is generated from them).
+ROBOT_KEYS = {"urdf": True, "tip": True, "root": False, "mount": False}
+MOUNT_KEYS = {"xyz": False, "rpy": False}
+THRUSTER_BASE_KEYS = {"model": True, "layout": False, "thrusters": False, "damping": False, "weights": False,
+                      "max_thrust": False, "axes": False}
+THRUSTER_KEYS = {"name": True, "position": True, "direction": True}
+INITIAL_KEYS = {"eta": False, "q": False}
+GOAL_KEYS = {"position": False, "offset": False, "rpy": False}
+CONTROLLER_KEYS = {"damping": False, "max_velocity": False, "tolerance": False, "switching": False, "saturation": False}
+SIMULATION_KEYS = {"duration": True, "control_rate": False, "plant_rate": False, "tolerance": False}
+EVENT_KEYS = {"time": True, "action": True, "thruster": False}
+CURRENT_KEYS = {"steady": False, "gust_amplitude": False, "gust_periods": False, "seed": False}
+DYNAMICS_KEYS = {
+    "first_order_lag": {"model": True, "time_constants": False, "noise": False, "bias": False, "seed": False},
+    "mass_damping": {"model": True, "mass": True, "damping": False, "kp": False, "ki": False, "noise": False, "bias": False,
+                     "seed": False},
+}
+EXPECT_KEYS = {"converged": False, "max_final_error": False, "min_clearance": False, "max_joint_limit_violation": False,
+               "min_margin": False}
+SHAPE_KEYS = {
+    "sphere": {"name": True, "shape": True, "radius": True, "center": False, "link": False},
+    "capsule": {"name": True, "shape": True, "radius": True, "a": True, "b": True, "link": False},
+    "plane": {"name": True, "shape": True, "normal": True, "offset": True},
+}
+
+
+COLLISION_KEYS = {"srdf": False, "exclude": False, "package_dirs": False}
+
+
+# One line per key: meaning and units (the sections name the tables above).
+DOCS = {
+    "": {
+        "name": "run name (default: the file's stem)", "description": "one line shown by `kinstack run`",
+        "robot": "a shipped robot's name, or a table `{ urdf, tip, root, mount }`",
+        "base": "the base model table (omit: fixed; a shipped vehicle robot needs one, or `model = \"fixed\"` to hold it)",
+        "initial": "the initial state", "controller": "controller options", "tasks": "the stack, highest priority first",
+        "goals": "goals the last position/pose task follows in turn", "simulation": "duration and rates",
+        "events": "timed events (thruster vehicles)", "expect": "the run's own success criteria",
+        "bodies": 'collision bodies carried by links (`[[bodies]]`), or `"collision"`: one per `<collision>` element of '
+                  "the URDF's links (spheres; cylinders and capsules as capsules; boxes and meshes bounded by capsules)",
+        "collision": "with `bodies = \"collision\"`: `srdf` (its disable_collisions pairs are left out of `obstacles = "
+                     "\"self\"`), `exclude` ([[link, link], ...]), `package_dirs` (where package:// meshes live)",
+        "obstacles": "world obstacles",
+        "world": '`"ned"` (z down) or `"enu"`; default: NED for the shipped underwater robots',
+        "current": "a water current carrying the vehicle (floating bases)",
+        "dynamics": "the base's own dynamics around its kinematic model (kinstack.dynamics)",
+    },
+    "dynamics": {"model": '`"first_order_lag"` (any base) or `"mass_damping"` (thruster vehicles)',
+                 "time_constants": "first_order_lag: [s], one or six (body v, w; default 1)",
+                 "mass": "mass_damping: [kg, kg m^2], one or one per controlled DOF",
+                 "damping": "mass_damping: per controlled DOF (default: the vehicle's)",
+                 "kp": "mass_damping: PI gain (default 2)", "ki": "mass_damping: PI gain (default 0.5)",
+                 "noise": "std of the velocity feedback noise [m/s, rad/s] (default 0)",
+                 "bias": "velocity feedback bias, body [v; w] (six values)", "seed": "integer >= 0: the noise"},
+    "current": {"steady": "[m/s], world axes (default [0, 0, 0])", "gust_amplitude": "[m/s] (default 0)",
+                "gust_periods": "[s] of the gusts' sinusoids (default [4, 7, 11])",
+                "seed": "integer >= 0: the gusts' phases (default 0)"},
+    "robot": {"urdf": "URDF path (relative to the file)", "tip": "tip link", "root": "first link (default: the URDF root)",
+              "mount": "the root link in the body frame: `{ xyz = [m], rpy = [rad] }` or a 4x4 transform (default: the identity)"},
+    "thrusters": {"model": '`"thrusters"`', "layout": "a shipped layout name", "thrusters": "`[[base.thrusters]]` list",
+                  "damping": "per controlled DOF [N s/m or N m s/rad]", "weights": "allocation weight per thruster",
+                  "max_thrust": "[N], uniform scaling", "axes": "controlled axes (default yaw, x, y, z)"},
+    "thruster": {"name": "thruster name", "position": "(3,) body frame [m]", "direction": "(3,) thrust direction"},
+    "initial": {"eta": "(6,) [x, y, z, roll, pitch, yaw] [m, rad] (default zeros)", "q": "(n_joints,) [rad or m] (default zeros)"},
+    "goals": {"position": "(3,) world [m]", "offset": "(3,) from the initial tip [m]",
+              "rpy": "(3,) orientation for a pose task [rad]"},
+    "controller": {"damping": "damped least squares lambda (default 0)",
+                   "max_velocity": 'one bound or one per DOF [m/s, rad/s], or `"urdf"` (each joint\'s `<limit velocity>`, '
+                                   'none on the base axes); see saturation',
+                   "tolerance": "singular values at or below it count as zero (default 1e-6)",
+                   "switching": '`"discrete"` (the lecture\'s) or `"continuous"`',
+                   "saturation": '`"uniform"` (default: the whole zeta scaled down) or `"priority"` (the levels above '
+                                 'the first that exceeds a bound keep their solution; that level is scaled, those below dropped)'},
+    "simulation": {"duration": "[s]", "control_rate": "[Hz] (default 100)",
+                   "plant_rate": "[Hz], an integer multiple of control_rate (default 1000)",
+                   "tolerance": "goal convergence threshold [m] (default 0.01)"},
+    "events": {"time": "[s]", "action": '`"fail_thruster"`', "thruster": "thruster name or index"},
+    "expect": {"converged": "the run must converge (default true)", "max_final_error": "[m]",
+               "min_clearance": "least tip obstacle clearance [m] (default 0)",
+               "max_joint_limit_violation": "[rad or m] (default 0)", "min_margin": "least set-task margin (default 0)"},
+    "shape": {"name": "referred to by tasks", "shape": "sphere | capsule | plane", "radius": "[m]",
+              "center": "(3,) sphere centre [m] (link or world coordinates)", "a": "(3,) capsule end [m]",
+              "b": "(3,) capsule end [m]", "link": "the carrying link (bodies only)", "normal": "(3,) plane normal (world)",
+              "offset": "[m], free side normal . x >= offset"},
+    "task": {
+        "type": "the task type", "gain": "[1/s], default 1", "target": "target (position [m], or per the task)",
+        "target_rpy": "(3,) [rad]", "name": "name in logs and plots", "frame": "a link name or frame index",
+        "point": "(3,) point in the frame [m]", "joint": "joint index or name",
+        "joints": '`"all"` or `"limited"` (both: every joint with finite limits; continuous joints have none) or a list', "activation": "threshold where it switches on",
+        "deactivation": "threshold where it switches off (further inside the safe set)",
+        "rate": "speed away from the border while active (default 1)", "center": "(3,) sphere centre [m]",
+        "radius": "[m]", "one_row": "one-row obstacle form (default false)", "axis": "(3,) axis in the frame",
+        "direction": "(3,) world direction", "bodies": 'body names or `"all"`',
+        "obstacles": 'obstacle/body names, `"all"`, or `"self"` (every pair of the bodies that can collide: not on one '
+                     'rigid part, not on links joined by a joint, not disabled by the SRDF or `collision.exclude`)',
+        "minimum": "lower limit (altitude [m], manipulability)", "seabed": "a plane obstacle's name",
+        "body": "the link carrying the point (default the vehicle body)", "max_tilt": "[rad]", "max_angle": "[rad]",
+        "rows": '`"position"` or `"full"`', "max_distance": "[m]",
+        "hold": "hold the boundary (stop the joint only where the command would cross it) instead of pushing back (default false)",
+        "lower": "joint_limit: the task's own lower limit [rad or m], one value or one per joint (default: the URDF's)",
+        "upper": "joint_limit: the task's own upper limit [rad or m], one value or one per joint (default: the URDF's)",
+    },
+}
+
+
+def _check_documented() -> None:
+    tables = {"": TOP_KEYS, "robot": ROBOT_KEYS, "initial": INITIAL_KEYS, "controller": CONTROLLER_KEYS,
+              "simulation": SIMULATION_KEYS, "goals": GOAL_KEYS, "events": EVENT_KEYS, "current": CURRENT_KEYS,
+              "expect": EXPECT_KEYS, "thrusters": THRUSTER_BASE_KEYS, "thruster": THRUSTER_KEYS,
+              "dynamics": {k: 0 for m in DYNAMICS_KEYS.values() for k in m},
+              "shape": {k: 0 for m in SHAPE_KEYS.values() for k in m},
+              "task": {k: 0 for m in TASK_KEYS.values() for k in m}}
+    for section, keys in tables.items():
+        missing = [k for k in keys if k not in DOCS[section]]
+        if missing:
+            raise KeyError(f"scenario schema: key(s) {missing} of table {section!r} have no description in DOCS")
+
+
+_check_documented()
