@@ -19,6 +19,7 @@ endfunction()
 kinstack_add_test(test_kinematics kinematics.cpp)
 kinstack_add_test(test_model_errors model_errors.cpp)
 kinstack_add_test(test_solver solver.cpp)
+kinstack_add_test(test_task_jacobians task_jacobians.cpp)
 kinstack_add_test(test_long_run long_run.cpp)
 
 # The C interface from a C99 program (kinstack_c.h must be valid C; nothing may unwind into C).

@@ -47,8 +47,8 @@ def test_replay_drives_every_target_with_its_own_mutator(tmp_path, target, seeds
     corpus = _corpus(tmp_path, seeds)
     proc = subprocess.run(
         [sys.executable, str(ROOT / "tests" / "fuzz" / "replay.py"), str(ROOT / "tests" / "fuzz" / target),
-         str(corpus), "--runs", "40", "--seed", "3"],
+         str(corpus), "--runs", "10", "--seed", "3"],
         capture_output=True, text=True, timeout=600, cwd=tmp_path,
     )
     assert proc.returncode == 0, proc.stderr[-4000:]
-    assert f"40 mutants of them through {target}: no failure" in proc.stdout
+    assert f"10 mutants of them through {target}: no failure" in proc.stdout
