@@ -53,9 +53,6 @@ MAX_PLANT_STEPS = 1e8
 MAX_RATE_RATIO = 1000
 
 
-_relative = relative_path
-
-
 def _collision_bodies(ctx: "_Ctx", robot: Robot, collision: dict, here: Path) -> dict:
     """``bodies = "collision"``: the robot's bodies from its URDF (kinstack.collision), by name."""
     import warnings
@@ -72,7 +69,7 @@ def _collision_bodies(ctx: "_Ctx", robot: Robot, collision: dict, here: Path) ->
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", MeshBoundWarning)
         try:
-            made = collision_bodies(robot, package_dirs=[_relative(here, d) for d in dirs])
+            made = collision_bodies(robot, package_dirs=[relative_path(here, d) for d in dirs])
         except Error as e:
             ctx.fail("bodies", str(e))
     for w in caught:  # said once, as the loader's note (the mesh stand-ins are conservative)
