@@ -50,13 +50,17 @@ def test_a_fine_range_is_drawn_by_index_without_building_its_list():
         from kinstack import sweep as W
         spec = {"scenario": "obstacle", "runs": 50, "vary": [{"key": "tasks[1].activation", "range": [0.03, 0.04, 1e-12]}]}
         s = W.from_dict(spec)
+        s.draws(0)  # the first draw imports what a draw needs: count from after it
+        before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
         values = [s.draws(i)["tasks[1].activation"] for i in range(50)]
         assert all(0.03 <= v < 0.04 for v in values) and len(set(values)) > 40, values
-        print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024)
+        print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) // 1024)
         """,
         timeout=60,
     )
-    assert int(out) < 500  # MiB: an interpreter with numpy and the extension, no 5e10-element list
+    # MiB grown by 50 draws: a listed range grew by 17 MB/s; the interpreter's own size (about
+    # 500 MiB with numpy and the extension, more or less by machine) is not what is measured.
+    assert int(out) < 32
 
 
 @pytest.mark.parametrize("change, match", [
