@@ -13,7 +13,10 @@ function(kinstack_library target export_name)
     POSITION_INDEPENDENT_CODE ON
     VERSION ${PROJECT_VERSION}
     SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
-    EXPORT_NAME ${export_name})
+    EXPORT_NAME ${export_name}
+    # No <target>_EXPORTS define (nothing reads it): the shared and the static build of a source
+    # then compile with one command line, which ccache (scripts/test.sh) compiles once.
+    DEFINE_SYMBOL "")
   target_compile_features(${target} PUBLIC cxx_std_17)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
   # Eigen's templates instantiated here stay here: a library loaded before kinstack (KDL exports

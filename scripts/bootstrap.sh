@@ -14,8 +14,9 @@ WITH_TEST=0
 APT_PACKAGES=(g++ make cmake git python3 python3-dev python3-venv python3-pip
               libeigen3-dev liborocos-kdl-dev liburdfdom-dev libgtest-dev)
 # Test-only: the cross build of kinstack::core for 64-bit ARM and the emulator that runs it.
-# The browser test of the viewer: headless Chromium and its WebDriver.
-[[ $WITH_TEST == 1 ]] && APT_PACKAGES+=(g++-aarch64-linux-gnu qemu-user chromium chromium-driver)
+# The browser test of the viewer: headless Chromium and its WebDriver. ccache and Ninja:
+# the test command compiles kinstack::core once for the extension, build/cpp and the firmware test.
+[[ $WITH_TEST == 1 ]] && APT_PACKAGES+=(g++-aarch64-linux-gnu qemu-user chromium chromium-driver ccache ninja-build)
 missing=()
 for p in "${APT_PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -27,6 +28,9 @@ if ((${#missing[@]})); then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
+
+# With the test tools, the extension's build compiles through ccache too (see scripts/test.sh).
+[[ $WITH_TEST == 1 ]] && command -v ccache >/dev/null && export CMAKE_CXX_COMPILER_LAUNCHER="${CMAKE_CXX_COMPILER_LAUNCHER:-ccache}"
 
 PY="$ROOT/.venv/bin/python"
 if [[ ! -x "$PY" ]]; then

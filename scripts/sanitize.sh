@@ -6,6 +6,8 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 bash scripts/bootstrap.sh
 JOBS="$(nproc 2>/dev/null || echo 2)"
+START=$SECONDS
+elapsed() { local s=$((SECONDS - START)); printf '%dm %02ds' $((s / 60)) $((s % 60)); }
 echo "[sanitize] configure, build and run ctest with -fsanitize=address,undefined"
 # One build folder for the C++ tests and the Python extension: the sanitized core compiles once.
 # -O1 -g1, as the AddressSanitizer documentation advises: UBSan's checks make GCC's -O2 several
@@ -21,7 +23,9 @@ if ! cmake --build build/asan -j "$JOBS" > build/asan/build.log 2>&1; then
   echo "[sanitize] the sanitized build failed (build/asan/build.log)" >&2
   exit 1
 fi
+echo "[sanitize] built ($(elapsed))"
 (cd build/asan && ctest --output-on-failure -j "$JOBS")
+echo "[sanitize] ctest done ($(elapsed))"
 
 # The fuzz targets on their seeds (urdf/, scenarios/, tests/fuzz/seeds/) and 2,000 structure-aware
 # mutants each, against the Python extension built with the same sanitizers and loaded into an
@@ -40,19 +44,40 @@ asan_python() {
   LD_PRELOAD="$RUNTIMES" PYTHONPATH="$STAGE" ASAN_OPTIONS="detect_leaks=0:halt_on_error=1:strict_string_checks=1" "$PY" "$@"
 }
 asan_python -c "import kinstack._core as c, sys; assert c.__file__.startswith(sys.argv[1]), c.__file__" "$STAGE"
-for target in urdf scenario sweep; do
-  CORPUS="$(mktemp -d)"
+fuzz_target() {  # target name: its seeds and 2,000 mutants; output in build/asan/fuzz_<target>.log
+  local target=$1 corpus
+  corpus="$(mktemp -d)"
   case $target in
-    urdf) cp urdf/*.urdf tests/fuzz/seeds/*.urdf "$CORPUS/" ;;
-    scenario) cp scenarios/*.toml tests/fuzz/seeds/*.toml "$CORPUS/" ;;
-    sweep) cp scenarios/sweeps/*.toml tests/fuzz/seeds/sweep_*.toml "$CORPUS/" ;;
+    urdf) cp urdf/*.urdf tests/fuzz/seeds/*.urdf "$corpus/" ;;
+    scenario) cp scenarios/*.toml tests/fuzz/seeds/*.toml "$corpus/" ;;
+    sweep) cp scenarios/sweeps/*.toml tests/fuzz/seeds/sweep_*.toml "$corpus/" ;;
   esac
-  asan_python tests/fuzz/replay.py "tests/fuzz/fuzz_$target.py" "$CORPUS" --runs 2000 --seed 1 2>&1 | grep -v "^INFO: Instrumenting"
-  rm -rf "$CORPUS"
+  local rc=0
+  asan_python tests/fuzz/replay.py "tests/fuzz/fuzz_$target.py" "$corpus" --runs 2000 --seed 1 \
+    > "build/asan/fuzz_$target.log" 2>&1 || rc=$?
+  rm -rf "$corpus"
+  return $rc
+}
+# The three targets at once: each is one single-threaded Python process.
+TARGETS=(urdf scenario sweep)
+pids=()
+for target in "${TARGETS[@]}"; do fuzz_target "$target" & pids+=($!); done
+failed=0
+for i in "${!TARGETS[@]}"; do
+  target=${TARGETS[$i]}
+  if wait "${pids[$i]}"; then
+    grep -v "^INFO: Instrumenting" "build/asan/fuzz_$target.log" || true
+  else
+    failed=1
+    echo "[sanitize] fuzz target $target failed (build/asan/fuzz_$target.log):" >&2
+    cat "build/asan/fuzz_$target.log" >&2
+  fi
 done
+((failed == 0)) || exit 1
 
+echo "[sanitize] fuzz targets done ($(elapsed))"
 echo "[sanitize] the native simulator's and the saturation's tests against the sanitized extension"
 # The C++ closed loop writes into numpy arrays that Python allocates: any write past a series'
 # end, or a plant reading past its buffers, stops here.
-asan_python -m pytest -q -p no:cacheprovider tests/python/test_native_simulator.py tests/python/test_saturation.py \
+asan_python -m pytest -q -p no:cacheprovider -n "$JOBS" --dist loadgroup tests/python/test_native_simulator.py tests/python/test_saturation.py \
   -k "not blas_kernel"

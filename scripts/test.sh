@@ -16,6 +16,12 @@ START=$SECONDS
 elapsed() { local s=$((SECONDS - START)); printf '%dm %02ds' $((s / 60)) $((s % 60)); }
 bash "$ROOT/scripts/bootstrap.sh" --test
 echo "[test] installed what was missing ($(elapsed))"
+# Every CMake build here (the extension's, build/cpp, the firmware test's) compiles through
+# ccache with Ninja, as scikit-build-core builds the extension: kinstack::core's sources then
+# have one command line in all three and compile once (a first run's 3 builds of the core: 1).
+# CMake reads both variables from the environment for a new build folder (3.17 and newer).
+command -v ccache >/dev/null && export CMAKE_CXX_COMPILER_LAUNCHER="${CMAKE_CXX_COMPILER_LAUNCHER:-ccache}"
+command -v ninja >/dev/null && export CMAKE_GENERATOR="${CMAKE_GENERATOR:-Ninja}"
 cd "$ROOT"
 JOBS="$(nproc 2>/dev/null || echo 2)"
 

@@ -48,7 +48,12 @@ step(${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/firmware -B ${WORK_DIR}/firmware
      -DCMAKE_PREFIX_PATH=${PREFIX} -DCMAKE_BUILD_TYPE=Release -DCMAKE_EXPORT_COMPILE_COMMANDS=ON)
 step(${CMAKE_COMMAND} --build ${WORK_DIR}/firmware)
 file(READ ${WORK_DIR}/firmware/compile_commands.json compile_lines)
-file(READ ${WORK_DIR}/firmware/CMakeFiles/firmware_loop.dir/link.txt link_line)
+# The link line: in link.txt with Makefiles, in build.ninja with Ninja.
+if(EXISTS ${WORK_DIR}/firmware/CMakeFiles/firmware_loop.dir/link.txt)
+  file(READ ${WORK_DIR}/firmware/CMakeFiles/firmware_loop.dir/link.txt link_line)
+else()
+  file(STRINGS ${WORK_DIR}/firmware/build.ninja link_line REGEX "^build firmware_loop:|^  LINK_")
+endif()
 if("${compile_lines}${link_line}" MATCHES "kdl|urdf")
   message(FATAL_ERROR "the kinstack::core consumer sees KDL or urdfdom:\n${compile_lines}\n${link_line}")
 endif()

@@ -65,6 +65,15 @@ def build_firmware(name, prefix, *options):
     return build / "firmware_loop"
 
 
+def link_line(build: Path) -> str:
+    """The consumer's link command: link.txt with Makefiles, its statement in build.ninja with Ninja."""
+    link = build / "CMakeFiles" / "firmware_loop.dir" / "link.txt"
+    if link.is_file():
+        return link.read_text()
+    return "\n".join(line for line in (build / "build.ninja").read_text().splitlines()
+                     if line.startswith(("build firmware_loop:", "  LINK_")))
+
+
 def commands(output: str) -> np.ndarray:
     rows = [line.split() for line in output.splitlines() if line and not line.startswith("#")]
     return np.array(rows, dtype=float)
@@ -114,7 +123,7 @@ def test_core_without_urdf_builds_natively_and_for_arm_and_the_firmware_loop_giv
     assert "ARM aarch64" in run("file", arm), "the cross build did not produce an ARM program"
     # The consumer's compile and link lines: Eigen and kinstack's headers, libkinstack_core only.
     for build in (native.parent, arm.parent):
-        lines = (build / "compile_commands.json").read_text() + (build / "CMakeFiles" / "firmware_loop.dir" / "link.txt").read_text()
+        lines = (build / "compile_commands.json").read_text() + link_line(build)
         assert not re.search(r"kdl|urdf", lines, re.I), lines
         assert "-fno-exceptions" in lines
 
