@@ -22,6 +22,9 @@ option(KINSTACK_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 # OFF: kinstack::core alone (Eigen only; no urdfdom or KDL needed at all), for firmware and
 # cross builds. The tests, the examples that load URDFs and the Python module need it ON.
 option(KINSTACK_WITH_URDF "Build kinstack::urdf, the URDF loader (urdfdom, KDL)" ON)
+# OFF: no kinstack::sim (the simulator's base models and closed loop, Eigen and core only). The
+# tests and the Python module need it ON; a firmware build can leave it out.
+option(KINSTACK_WITH_SIM "Build kinstack::sim, the simulator's base models and closed loop" ON)
 
 # The installed C++ library is shared by default; the Python module links it
 # statically so that the wheel carries no second shared object.
@@ -52,6 +55,9 @@ if(KINSTACK_WITH_URDF)
 elseif(KINSTACK_BUILD_PYTHON)
   message(FATAL_ERROR "the Python module needs the URDF loader: KINSTACK_WITH_URDF must be ON")
 endif()
+if(KINSTACK_BUILD_PYTHON AND NOT KINSTACK_WITH_SIM)
+  message(FATAL_ERROR "the Python module needs the simulator: KINSTACK_WITH_SIM must be ON")
+endif()
 
 add_subdirectory(cpp)
 
@@ -61,12 +67,12 @@ endif()
 
 # The tests build beside the Python module too (scripts/sanitize.sh builds both in one folder,
 # so that the sanitized core compiles once); scikit-build-core switches them off.
-if(KINSTACK_BUILD_TESTS AND KINSTACK_WITH_URDF)
+if(KINSTACK_BUILD_TESTS AND KINSTACK_WITH_URDF AND KINSTACK_WITH_SIM)
   enable_testing()
   add_subdirectory(tests/cpp)
 endif()
 
-if(KINSTACK_BUILD_EXAMPLES AND KINSTACK_WITH_URDF AND NOT KINSTACK_BUILD_PYTHON)
+if(KINSTACK_BUILD_EXAMPLES AND KINSTACK_WITH_URDF AND KINSTACK_WITH_SIM AND NOT KINSTACK_BUILD_PYTHON)
   add_subdirectory(examples/cpp)
 endif()
 if(KINSTACK_BUILD_EXAMPLES AND NOT KINSTACK_BUILD_PYTHON)

@@ -1,11 +1,14 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-# Two libraries: kinstack::core (Eigen only: model, kinematics, tasks, solver, controller,
-# multi-rate scheduler, status codes; what firmware links) and kinstack::urdf (the URDF loader,
-# RobotModel::fromUrdfFile/fromUrdfString, on urdfdom and KDL). kinstack::kinstack is both.
+# Three libraries: kinstack::core (Eigen only: model, kinematics, tasks, solver, controller,
+# multi-rate scheduler, status codes; what firmware links), kinstack::sim (on core: the
+# simulator's base models and closed loop) and kinstack::urdf (the URDF loader,
+# RobotModel::fromUrdfFile/fromUrdfString, on urdfdom and KDL). kinstack::kinstack is all three.
 file(GLOB_RECURSE KINSTACK_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(REMOVE_ITEM KINSTACK_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/urdf_loader.cpp)
+list(FILTER KINSTACK_CORE_SOURCES EXCLUDE REGEX "/src/sim/")
+file(GLOB KINSTACK_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/sim/*.cpp)
 
 function(kinstack_library target export_name)
   add_library(kinstack::${export_name} ALIAS ${target})
@@ -30,8 +33,11 @@ function(kinstack_library target export_name)
   endif()
   # Honours `#pragma omp simd` (vectorised reductions in the solver's small kernels) without
   # OpenMP's run time: no threads, no extra library.
+  # No fused multiply-add contraction: GCC contracts by default wherever the target has FMA
+  # (aarch64; x86-64 with -march=haswell), which changes the rounding of the same source from one
+  # processor to another. Off, a firmware build on ARM gives the x86-64 build's numbers.
   if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-    target_compile_options(${target} PRIVATE -fopenmp-simd)
+    target_compile_options(${target} PRIVATE -fopenmp-simd -ffp-contract=off)
   endif()
 endfunction()
 
@@ -48,6 +54,13 @@ add_library(kinstack INTERFACE)
 add_library(kinstack::kinstack ALIAS kinstack)
 set_target_properties(kinstack PROPERTIES EXPORT_NAME kinstack)
 target_link_libraries(kinstack INTERFACE kinstack_core)
+if(KINSTACK_WITH_SIM)
+  add_library(kinstack_sim ${KINSTACK_SIM_SOURCES})
+  kinstack_library(kinstack_sim sim)
+  target_link_libraries(kinstack_sim PUBLIC kinstack_core)
+  target_link_libraries(kinstack INTERFACE kinstack_sim)
+  list(APPEND KINSTACK_INSTALL_TARGETS kinstack_sim)
+endif()
 if(KINSTACK_WITH_URDF)
   add_library(kinstack_urdf ${CMAKE_CURRENT_SOURCE_DIR}/src/urdf_loader.cpp)
   kinstack_library(kinstack_urdf urdf)

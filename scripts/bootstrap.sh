@@ -30,7 +30,10 @@ if ((${#missing[@]})); then
 fi
 
 # With the test tools, the extension's build compiles through ccache too (see scripts/test.sh).
-[[ $WITH_TEST == 1 ]] && command -v ccache >/dev/null && export CMAKE_CXX_COMPILER_LAUNCHER="${CMAKE_CXX_COMPILER_LAUNCHER:-ccache}"
+# The compiler by one name (g++) in every build: the name is part of ccache's key.
+if [[ $WITH_TEST == 1 ]] && command -v ccache >/dev/null; then
+  export CMAKE_CXX_COMPILER_LAUNCHER="${CMAKE_CXX_COMPILER_LAUNCHER:-ccache}" CXX="${CXX:-g++}"
+fi
 
 PY="$ROOT/.venv/bin/python"
 if [[ ! -x "$PY" ]]; then

@@ -22,6 +22,7 @@ echo "[test] installed what was missing ($(elapsed))"
 # CMake reads both variables from the environment for a new build folder (3.17 and newer).
 command -v ccache >/dev/null && export CMAKE_CXX_COMPILER_LAUNCHER="${CMAKE_CXX_COMPILER_LAUNCHER:-ccache}"
 command -v ninja >/dev/null && export CMAKE_GENERATOR="${CMAKE_GENERATOR:-Ninja}"
+export CXX="${CXX:-g++}"  # the compiler's name is part of ccache's key: g++, as bootstrap builds the extension
 cd "$ROOT"
 JOBS="$(nproc 2>/dev/null || echo 2)"
 
@@ -41,6 +42,7 @@ echo "[test] C++ done ($(elapsed))"
 echo "[test] Python: pytest"
 status=0
 # pytest-xdist, one worker per core; tests that must not overlap share a group (conftest.py).
-"$ROOT/.venv/bin/python" -m pytest -n "$JOBS" --dist loadgroup "${SLOW_PYTEST[@]}" "$@" || status=$?
+# --durations: the 20 slowest tests, so that a slow run (CI's is cold) says where its time went.
+"$ROOT/.venv/bin/python" -m pytest -n "$JOBS" --dist loadgroup --durations=20 "${SLOW_PYTEST[@]}" "$@" || status=$?
 echo "[test] Python done ($(elapsed) in all)"
 exit $status

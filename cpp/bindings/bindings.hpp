@@ -87,6 +87,7 @@ void bindShapes(py::module_& m);
 void bindWholeBodyTasks(py::module_& tasks);
 void bindController(py::module_& m);
 void bindSimulator(py::module_& m);
+void bindGeometry(py::module_& m);
 
 // One update at a time per controller. A controller's workspace serves one cycle; with a custom
 // Python task, another thread (or compute() itself) can call update while a cycle is under way

@@ -280,6 +280,7 @@ PYBIND11_MODULE(_core, m) {
   kinstack::bindings::bindShapes(m);
   kinstack::bindings::bindTasks(m);
   kinstack::bindings::bindController(m);
+  kinstack::bindings::bindGeometry(m);
   kinstack::bindings::bindSimulator(m);
   guardBareNew(m, py::reinterpret_steal<py::object>(PyCFunction_NewEx(&refuse_bare_new_def, nullptr, nullptr)));
 }

@@ -1,74 +1,21 @@
-// kinstack._core.sim: the closed loop of kinstack.sim.simulate in C++ (its fast path).
-//
-// ClosedLoop::run does, for control steps k0..k1-1, exactly what the Python loop of
-// kinstack/sim.py does per step (the reference, which stays for Python base models): the
-// controller's update, the base model's command, one row of every time series, the goal
-// switching, then the plant sub-steps (the base model's twist and step, the exact SE(3) pose
-// update, the joints, the worst margins and clearances). Events run in Python between calls.
-// The series are numpy arrays that Python allocates (in memory or mapped from disk); nothing is
-// allocated per step.
+// kinstack._core.sim: the simulator's base models and closed loop (kinstack::sim, the installed
+// C++ library) for kinstack.sim.simulate, its fast path. The series are numpy arrays that Python
+// allocates (in memory or mapped from disk): this file checks their dtypes and shapes and hands
+// their memory to sim::ClosedLoop, which writes one row per control step and allocates nothing.
+// Events run in Python between calls of run().
 #include <Eigen/SVD>
-#include <cmath>
-#include <limits>
 #include <memory>
 #include <vector>
 
-#include "base_plants.hpp"
 #include "bindings.hpp"
-#include "kinstack/tasks/obstacle.hpp"
-#include "kinstack/tasks/pose.hpp"
-#include "kinstack/tasks/position.hpp"
-#include "kinstack/tasks/scalar_set_task.hpp"
+#include "kinstack/sim.hpp"
 
 namespace kinstack {
 namespace bindings {
 
 namespace {
 
-using plants::BasePlant;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& x) {
-  Eigen::Matrix3d K;
-  K << 0, -x[2], x[1], x[2], 0, -x[0], -x[1], x[0], 0;
-  return K;
-}
-
-/// sim.rpy_from_rotation: roll, pitch, yaw with yaw kept within pi of `yaw_hint`.
-Eigen::Vector3d rpyNear(const Eigen::Matrix3d& R, double yaw_hint) {
-  const double pitch = std::atan2(-R(2, 0), std::hypot(R(0, 0), R(1, 0)));
-  const double roll = std::atan2(R(2, 1), R(2, 2));
-  double yaw = std::atan2(R(1, 0), R(0, 0));
-  const double two_pi = 2 * M_PI;
-  yaw += two_pi * std::nearbyint((yaw_hint - yaw) / two_pi);  // Python's round: half to even
-  return {roll, pitch, yaw};
-}
-
-/// sim.integrate_pose: the pose after dt under a constant body twist, with the SE(3)
-/// exponential (R' = R exp([w] dt), p' = p + R V(w dt) v dt).
-void integratePose(Vector6d& eta, const Eigen::Vector3d& v, const Eigen::Vector3d& w, double dt) {
-  using plants::matmul;
-  using plants::matvec;
-  const Eigen::Matrix3d R = rotationFromRpy(eta[3], eta[4], eta[5]);
-  const Eigen::Vector3d phi = w * dt;
-  const double a = plants::norm(phi);
-  const Eigen::Matrix3d K = skew(phi);
-  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
-  Eigen::Matrix3d V, E;
-  if (a < 1e-9) {
-    V = I + 0.5 * K;
-  } else {
-    V = I + (1 - std::cos(a)) / std::pow(a, 2.0) * K + matmul((a - std::sin(a)) / std::pow(a, 3.0) * K, K);
-  }
-  if (a < 1e-12) {  // sim.exp_so3 of phi (whose norm is a)
-    E = I + K;
-  } else {
-    E = I + std::sin(a) / a * K + matmul((1 - std::cos(a)) / std::pow(a, 2.0) * K, K);
-  }
-  const Eigen::Vector3d dp = matvec(matmul(R, V), v) * dt;
-  eta.head<3>() += dp;
-  eta.tail<3>() = rpyNear(matmul(R, E), eta[5]);
-}
+using sim::BasePlant;
 
 /// A writeable C-contiguous numpy array of the expected dtype and shape (steps, cols...). The
 /// array itself goes into `held`, so that its memory outlives the loop even when the dict's entry
@@ -95,244 +42,88 @@ T* seriesData(const py::dict& arrays, const char* name, py::ssize_t steps, py::s
   return static_cast<T*>(a.mutable_data());
 }
 
-template <typename Vec>
-void putRow(double* series, py::ssize_t k, const Vec& v) {
-  double* row = series + k * static_cast<py::ssize_t>(v.size());
-  for (Eigen::Index i = 0; i < v.size(); ++i) row[i] = v[i];
+sim::GoalSequence goalSequence(std::shared_ptr<tasks::Task> task, const Array& goals, std::vector<bool> position_only,
+                               double tolerance) {
+  sim::GoalSequence g;
+  if (!task) return g;
+  const MatrixMap rows = matrixView(goals, "goals", -1, 16);
+  for (Eigen::Index i = 0; i < rows.rows(); ++i) {
+    Eigen::Matrix4d M;
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) M(r, c) = rows(i, 4 * r + c);
+    }
+    g.goals.push_back(M);
+  }
+  g.task = std::move(task);
+  g.position_only = std::move(position_only);
+  g.tolerance = tolerance;
+  return g;
 }
+
+const std::shared_ptr<TaskPriority>& notNone(const std::shared_ptr<TaskPriority>& c) {
+  if (!c) throw InvalidArgument("ClosedLoop: controller is None");
+  return c;
+}
+
+/// sim::ClosedLoop over the numpy arrays of one kinstack.sim.simulate call: the arrays are held
+/// here, so that their memory outlives the loop even when the dict's entries are replaced.
+class PyClosedLoop {
+ public:
+  PyClosedLoop(const std::shared_ptr<TaskPriority>& controller, const Array& eta0, const Array& q0, py::ssize_t steps,
+               double control_rate, int substeps, const py::dict& arrays, std::shared_ptr<tasks::Task> goal_task,
+               const Array& goals, std::vector<bool> goal_position_only, double goal_tolerance,
+               std::shared_ptr<MultiRateScheduler> scheduler)
+      : controller_(notNone(controller)),
+        loop_(controller_, vectorView(eta0, "eta0", 6), vectorView(q0, "q0", controller_->model().nJoints()), steps,
+              control_rate, substeps, goalSequence(std::move(goal_task), goals, std::move(goal_position_only), goal_tolerance),
+              std::move(scheduler)) {
+    const sim::SeriesColumns& c = loop_.columns();
+    const py::ssize_t nt = c.tasks, nj = c.joints;
+    sim::Series s;
+    s.t = seriesData<double>(arrays, "t", steps, -1, held_);
+    s.eta = seriesData<double>(arrays, "eta", steps, 6, held_);
+    s.q = seriesData<double>(arrays, "q", steps, nj, held_);
+    s.zeta = seriesData<double>(arrays, "zeta", steps, c.dof, held_);
+    s.task_errors = seriesData<double>(arrays, "task_errors", steps, nt, held_);
+    s.activations = seriesData<double>(arrays, "activations", steps, nt, held_);
+    s.tip = seriesData<double>(arrays, "tip", steps, 3, held_);
+    s.clearances = seriesData<double>(arrays, "clearances", steps, c.obstacles, held_);
+    s.limit_margins = seriesData<double>(arrays, "limit_margins", steps, nj, held_);
+    s.goal_error = seriesData<double>(arrays, "goal_error", steps, -1, held_);
+    s.goal_index = seriesData<std::int64_t>(arrays, "goal_index", steps, -1, held_);
+    s.task_ranks = seriesData<std::int64_t>(arrays, "task_ranks", steps, nt, held_);
+    s.task_residuals = seriesData<double>(arrays, "task_residuals", steps, nt, held_);
+    s.task_min_singular_values = seriesData<double>(arrays, "task_min_singular_values", steps, nt, held_);
+    s.task_deficient = seriesData<bool>(arrays, "task_deficient", steps, nt, held_);
+    s.task_dropped = seriesData<bool>(arrays, "task_dropped", steps, nt, held_);
+    s.task_margins = seriesData<double>(arrays, "task_margins", steps, nt, held_);
+    s.task_values = seriesData<double>(arrays, "task_values", steps, nt, held_);
+    loop_.setSeries(s);
+  }
+
+  /// Control steps [k0, k1) with `plant`; arrays["actuators"] has the plant's actuators as columns.
+  void run(BasePlant& plant, py::ssize_t k0, py::ssize_t k1, const py::dict& arrays) {
+    std::vector<py::array> held;  // this call's actuator series, alive for the call
+    double* actuators = seriesData<double>(arrays, "actuators", loop_.steps(), plant.nActuators(), held);
+    const UpdateGuard guard(*controller_);
+    loop_.run(plant, k0, k1, actuators);
+  }
+
+  Eigen::VectorXd eta() const { return loop_.eta(); }
+  Eigen::VectorXd q() const { return loop_.q(); }
+  long long goalIndex() const { return loop_.goalIndex(); }
+  double hold() const { return loop_.hold(); }
+
+ private:
+  std::shared_ptr<TaskPriority> controller_;
+  sim::ClosedLoop loop_;
+  std::vector<py::array> held_;  // the series written into, alive as long as the loop
+};
 
 }  // namespace
 
-/// The closed loop of one simulate() call: its state (eta, q, the goal being tracked) and the
-/// arrays it writes into, one row per control step.
-class ClosedLoop {
- public:
-  ClosedLoop(std::shared_ptr<TaskPriority> controller, const Array& eta0, const Array& q0, py::ssize_t steps,
-             double control_rate, int substeps, const py::dict& arrays, std::shared_ptr<tasks::Task> goal_task,
-             const Array& goals, std::vector<bool> goal_position_only, double goal_tolerance,
-             std::shared_ptr<MultiRateScheduler> scheduler)
-      : c_(std::move(controller)),
-        scheduler_(std::move(scheduler)),
-        goal_task_(std::move(goal_task)),
-        steps_(steps),
-        control_rate_(control_rate),
-        substeps_(substeps),
-        goal_tolerance_(goal_tolerance),
-        goal_position_only_(std::move(goal_position_only)) {
-    if (!c_) throw InvalidArgument("ClosedLoop: controller is None");
-    if (scheduler_ && &scheduler_->controller() != c_.get()) {
-      throw InvalidArgument("ClosedLoop: the scheduler runs another controller");
-    }
-    const RobotModel& model = c_->model();
-    nb_ = model.nBase();
-    nj_ = model.nJoints();
-    dof_ = model.dof();
-    const auto& tasks = c_->tasks();
-    nt_ = static_cast<int>(tasks.size());
-    if (!(control_rate > 0) || substeps < 1) throw InvalidArgument("ClosedLoop: control_rate > 0 and substeps >= 1");
-    eta_ = vectorView(eta0, "eta0", 6);
-    q_ = vectorView(q0, "q0", nj_);
-    lower_.resize(nj_);
-    upper_.resize(nj_);
-    for (int i = 0; i < nj_; ++i) {
-      lower_[i] = model.joint(i).lower;
-      upper_[i] = model.joint(i).upper;
-    }
-    for (int i = 0; i < nt_; ++i) {
-      const tasks::Task* t = tasks[static_cast<std::size_t>(i)].get();
-      equality_.push_back(dynamic_cast<const tasks::EqualityTask*>(t) != nullptr);
-      scalar_.push_back(dynamic_cast<const tasks::ScalarSetTask*>(t));
-      if (const auto* o = dynamic_cast<const tasks::Obstacle*>(t)) obstacles_.push_back(o);
-      any_set_ = any_set_ || t->kind() == tasks::Task::Kind::Set;
-    }
-    if (goal_task_) {
-      position_goal_ = std::dynamic_pointer_cast<tasks::Position>(goal_task_);
-      pose_goal_ = std::dynamic_pointer_cast<tasks::Pose>(goal_task_);
-      const MatrixMap g = matrixView(goals, "goals", -1, 16);
-      goals_ = g;
-      if (goals_.rows() > 0 && !position_goal_ && !pose_goal_) {
-        throw InvalidArgument("ClosedLoop: a goal task with goals must be a Position or Pose task");
-      }
-      if (static_cast<std::size_t>(goals_.rows()) != goal_position_only_.size()) {
-        throw ShapeError("ClosedLoop: one goal_position_only flag per goal");
-      }
-    }
-    const py::ssize_t nt = nt_, nj = nj_;
-    t_ = seriesData<double>(arrays, "t", steps, -1, held_);
-    eta_s_ = seriesData<double>(arrays, "eta", steps, 6, held_);
-    q_s_ = seriesData<double>(arrays, "q", steps, nj, held_);
-    zeta_s_ = seriesData<double>(arrays, "zeta", steps, dof_, held_);
-    errors_s_ = seriesData<double>(arrays, "task_errors", steps, nt, held_);
-    act_s_ = seriesData<double>(arrays, "activations", steps, nt, held_);
-    tip_s_ = seriesData<double>(arrays, "tip", steps, 3, held_);
-    clear_s_ = seriesData<double>(arrays, "clearances", steps, static_cast<py::ssize_t>(obstacles_.size()), held_);
-    limit_s_ = seriesData<double>(arrays, "limit_margins", steps, nj, held_);
-    goal_err_s_ = seriesData<double>(arrays, "goal_error", steps, -1, held_);
-    goal_idx_s_ = seriesData<std::int64_t>(arrays, "goal_index", steps, -1, held_);
-    ranks_s_ = seriesData<std::int64_t>(arrays, "task_ranks", steps, nt, held_);
-    resid_s_ = seriesData<double>(arrays, "task_residuals", steps, nt, held_);
-    minsv_s_ = seriesData<double>(arrays, "task_min_singular_values", steps, nt, held_);
-    defic_s_ = seriesData<bool>(arrays, "task_deficient", steps, nt, held_);
-    dropped_s_ = seriesData<bool>(arrays, "task_dropped", steps, nt, held_);
-    margins_s_ = seriesData<double>(arrays, "task_margins", steps, nt, held_);
-    values_s_ = seriesData<double>(arrays, "task_values", steps, nt, held_);
-    zeta_.resize(dof_);
-    qdot_.resize(nj_);
-    margin_.resize(nj_);
-    task_margin_.resize(nt_);
-    sub_margin_.resize(nt_);
-    clr_.resize(static_cast<Eigen::Index>(obstacles_.size()));
-  }
-
-  /// Control steps [k0, k1) with base model `plant`; the actuator series must have the plant's
-  /// number of actuators as columns.
-  void run(BasePlant& plant, py::ssize_t k0, py::ssize_t k1, const py::dict& arrays) {
-    if (k0 < 0 || k1 > steps_ || k0 > k1) throw InvalidArgument("ClosedLoop.run: steps out of range");
-    if (plant.nBase() != nb_) {
-      throw InvalidArgument("ClosedLoop.run: the base model has " + std::to_string(plant.nBase()) + " axes, the robot " +
-                            std::to_string(nb_));
-    }
-    std::vector<py::array> held;  // this call's actuator series, alive for the call
-    double* act_s = seriesData<double>(arrays, "actuators", steps_, plant.nActuators(), held);
-    u_.resize(plant.nActuators());
-    const double dt = 1.0 / (control_rate_ * substeps_);
-    for (py::ssize_t k = k0; k < k1; ++k) {
-      const double t = static_cast<double>(k) / control_rate_;
-      {
-        const UpdateGuard guard(*c_);
-        zeta_ = scheduler_ ? scheduler_->step(eta_, q_) : c_->update(eta_, q_);
-      }
-      plant.command(zeta_.data(), eta_, u_);
-      const Eigen::Vector3d tip = c_->data().T_world_tip.translation();
-      double goal_err = kNaN;
-      if (goal_task_) {
-        const Eigen::VectorXd& e = goal_task_->error();
-        goal_err = plants::norm(e.head(std::min<Eigen::Index>(3, e.size())));
-      }
-      t_[k] = t;
-      putRow(eta_s_, k, eta_);
-      putRow(q_s_, k, q_);
-      putRow(zeta_s_, k, zeta_);
-      putRow(act_s, k, u_);
-      const auto& tasks = c_->tasks();
-      for (int i = 0; i < nt_; ++i) {
-        errors_s_[k * nt_ + i] = equality_[i] ? plants::norm(tasks[static_cast<std::size_t>(i)]->error()) : kNaN;
-      }
-      putRow(act_s_, k, c_->activations());
-      putRow(tip_s_, k, tip);
-      for (std::size_t j = 0; j < obstacles_.size(); ++j) {
-        clr_[static_cast<Eigen::Index>(j)] = plants::norm(Eigen::Vector3d(tip - obstacles_[j]->center())) - obstacles_[j]->radius();
-      }
-      margin_ = (q_ - lower_).cwiseMin(upper_ - q_);
-      if (any_set_) c_->margins(eta_, q_, task_margin_);
-      for (int i = 0; i < nt_; ++i) values_s_[k * nt_ + i] = scalar_[i] ? scalar_[i]->value() : kNaN;
-      goal_err_s_[k] = goal_err;
-      goal_idx_s_[k] = goal_index_;
-      const auto& levels = c_->report();
-      for (int i = 0; i < nt_; ++i) {
-        const LevelReport& r = levels[static_cast<std::size_t>(i)];
-        ranks_s_[k * nt_ + i] = r.rank;
-        resid_s_[k * nt_ + i] = r.residual;
-        minsv_s_[k * nt_ + i] = r.min_singular_value;
-        // A level that saturation="priority" dropped is the cut, not a level lost to a conflict.
-        const bool dropped = r.saturation == LevelSaturation::Dropped;
-        dropped_s_[k * nt_ + i] = dropped;
-        defic_s_[k * nt_ + i] = r.active && !dropped && r.method != LevelMethod::Skipped && r.rank < std::min(r.rows, dof_);
-      }
-      if (goal_task_ && goal_index_ + 1 < goals_.rows()) {
-        hold_ = goal_err < goal_tolerance_ ? hold_ + 1.0 / control_rate_ : 0.0;
-        if (hold_ >= 0.5) {
-          ++goal_index_;
-          setGoal(goal_index_);
-          hold_ = 0.0;
-        }
-      }
-      qdot_ = zeta_.tail(nj_);
-      for (int s = 0; s < substeps_; ++s) {
-        plant.twist(u_, eta_, v_, w_);
-        plant.step(u_, dt);
-        integratePose(eta_, v_, w_, dt);
-        q_ = q_ + qdot_ * dt;
-        margin_ = margin_.cwiseMin((q_ - lower_).cwiseMin(upper_ - q_));
-        if (any_set_) {
-          c_->margins(eta_, q_, sub_margin_);
-          for (int i = 0; i < nt_; ++i) task_margin_[i] = std::fmin(task_margin_[i], sub_margin_[i]);
-        }
-        if (!obstacles_.empty()) {
-          // margins() computed the kinematics of this state (there always is a set task here)
-          const Eigen::Vector3d p = c_->marginsData().T_world_tip.translation();
-          for (std::size_t j = 0; j < obstacles_.size(); ++j) {
-            const auto jj = static_cast<Eigen::Index>(j);
-            clr_[jj] = std::min(clr_[jj], plants::norm(Eigen::Vector3d(p - obstacles_[j]->center())) - obstacles_[j]->radius());
-          }
-        }
-      }
-      putRow(clear_s_, k, clr_);
-      putRow(limit_s_, k, margin_);
-      if (any_set_) {
-        putRow(margins_s_, k, task_margin_);
-      } else {
-        for (int i = 0; i < nt_; ++i) margins_s_[k * nt_ + i] = kNaN;
-      }
-    }
-  }
-
-  /// Sets goal `i` on the goal task (sim._set_goal: a position goal keeps a pose's orientation).
-  void setGoal(Eigen::Index i) {
-    Eigen::Matrix4d M;
-    for (int r = 0; r < 4; ++r) {
-      for (int col = 0; col < 4; ++col) M(r, col) = goals_(i, 4 * r + col);
-    }
-    if (pose_goal_) {
-      Eigen::Isometry3d T = pose_goal_->target();
-      if (goal_position_only_[static_cast<std::size_t>(i)]) {
-        T.translation() = M.block<3, 1>(0, 3);
-      } else {
-        T.matrix() = M;
-      }
-      pose_goal_->setTarget(T);
-    } else {
-      position_goal_->setTarget(M.block<3, 1>(0, 3));
-    }
-  }
-
-  Eigen::VectorXd eta() const { return eta_; }
-  Eigen::VectorXd q() const { return q_; }
-  long long goalIndex() const { return goal_index_; }
-  double hold() const { return hold_; }
-
- private:
-  std::shared_ptr<TaskPriority> c_;
-  std::shared_ptr<MultiRateScheduler> scheduler_;  // multi-rate: its step instead of the controller's update
-  std::shared_ptr<tasks::Task> goal_task_;
-  std::shared_ptr<tasks::Position> position_goal_;
-  std::shared_ptr<tasks::Pose> pose_goal_;
-  py::ssize_t steps_;
-  double control_rate_;
-  int substeps_;
-  double goal_tolerance_;
-  std::vector<bool> goal_position_only_;
-  Eigen::Matrix<double, Eigen::Dynamic, 16, Eigen::RowMajor> goals_;
-  int nb_ = 0, nj_ = 0, dof_ = 0, nt_ = 0;
-  std::vector<bool> equality_;
-  std::vector<const tasks::ScalarSetTask*> scalar_;
-  std::vector<const tasks::Obstacle*> obstacles_;
-  bool any_set_ = false;
-  Vector6d eta_;
-  Eigen::VectorXd q_, lower_, upper_, zeta_, qdot_, u_, margin_, task_margin_, sub_margin_, clr_;
-  Eigen::Vector3d v_, w_;
-  long long goal_index_ = 0;
-  double hold_ = 0.0;
-  std::vector<py::array> held_;  // the series written into, alive as long as the loop
-  double *t_, *eta_s_, *q_s_, *zeta_s_, *errors_s_, *act_s_, *tip_s_, *clear_s_, *limit_s_, *goal_err_s_, *resid_s_,
-      *minsv_s_, *margins_s_, *values_s_;
-  std::int64_t *goal_idx_s_, *ranks_s_;
-  bool* defic_s_;
-  bool* dropped_s_;
-};
-
 void bindSimulator(py::module_& root) {
-  using namespace plants;
+  using namespace sim;
   py::module_ m = root.def_submodule(
       "sim", "The simulator's fast path (kinstack.sim): base models and the closed loop in C++. Used by kinstack.sim.simulate.");
 
@@ -500,21 +291,21 @@ by Eigen's Jacobi SVD: the same bits on every x86-64 CPU, where numpy's ``linalg
 the LAPACK kernel of the machine. The base models use it for their fixed allocation matrices.
 )doc");
 
-  py::classh<ClosedLoop>(m, "ClosedLoop", R"doc(
+  py::classh<PyClosedLoop>(m, "ClosedLoop", R"doc(
 The closed loop of one :func:`kinstack.sim.simulate` call in C++: ``run(plant, k0, k1, arrays)``
 runs control steps ``k0 .. k1 - 1`` (the Python loop's steps, events excepted: they run in
 Python between calls) and writes one row per step into the numpy arrays of ``arrays``.
 )doc")
-      .def(py::init<std::shared_ptr<TaskPriority>, const Array&, const Array&, py::ssize_t, double, int, const py::dict&,
+      .def(py::init<const std::shared_ptr<TaskPriority>&, const Array&, const Array&, py::ssize_t, double, int, const py::dict&,
                     std::shared_ptr<tasks::Task>, const Array&, std::vector<bool>, double, std::shared_ptr<MultiRateScheduler>>(),
            py::arg("controller"), py::arg("eta0"), py::arg("q0"), py::arg("steps"), py::arg("control_rate"),
            py::arg("substeps"), py::arg("arrays"), py::arg("goal_task"), py::arg("goals"), py::arg("goal_position_only"),
            py::arg("goal_tolerance"), py::arg("scheduler") = nullptr, py::keep_alive<1, 2>())
-      .def("run", &ClosedLoop::run, py::arg("plant"), py::arg("k0"), py::arg("k1"), py::arg("arrays"))
-      .def_property_readonly("eta", &ClosedLoop::eta)
-      .def_property_readonly("q", &ClosedLoop::q)
-      .def_property_readonly("goal_index", &ClosedLoop::goalIndex)
-      .def_property_readonly("hold", &ClosedLoop::hold);
+      .def("run", &PyClosedLoop::run, py::arg("plant"), py::arg("k0"), py::arg("k1"), py::arg("arrays"))
+      .def_property_readonly("eta", &PyClosedLoop::eta)
+      .def_property_readonly("q", &PyClosedLoop::q)
+      .def_property_readonly("goal_index", &PyClosedLoop::goalIndex)
+      .def_property_readonly("hold", &PyClosedLoop::hold);
 }
 
 }  // namespace bindings

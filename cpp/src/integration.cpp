@@ -4,6 +4,7 @@
 
 #include "kinstack/checks.hpp"
 #include "kinstack/errors.hpp"
+#include "kinstack/fixed_order.hpp"
 
 namespace kinstack {
 
@@ -14,6 +15,35 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& w) {
   return K;
 }
 }  // namespace
+
+Eigen::Vector3d rpyFromRotation(const Eigen::Matrix3d& R, double yaw_hint) {
+  Eigen::Vector3d rpy = rpyFromRotation(R);
+  const double two_pi = 2 * M_PI;
+  rpy[2] += two_pi * std::nearbyint((yaw_hint - rpy[2]) / two_pi);  // half to even, as Python's round
+  return rpy;
+}
+
+Eigen::Matrix3d expSo3(const Eigen::Vector3d& phi) {
+  const double a = fixed_order::norm(phi);
+  const Eigen::Matrix3d K = skew(phi);
+  if (a < 1e-12) return Eigen::Matrix3d::Identity() + K;
+  return Eigen::Matrix3d::Identity() + std::sin(a) / a * K + fixed_order::matmul((1 - std::cos(a)) / std::pow(a, 2.0) * K, K);
+}
+
+void integratePose(Vector6d& eta, const Eigen::Vector3d& v, const Eigen::Vector3d& w, double dt) {
+  using fixed_order::matmul;
+  const Eigen::Matrix3d R = rotationFromRpy(eta[3], eta[4], eta[5]);
+  const Eigen::Vector3d phi = w * dt;
+  const double a = fixed_order::norm(phi);
+  const Eigen::Matrix3d K = skew(phi);
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d V = a < 1e-9 ? Eigen::Matrix3d(I + 0.5 * K)
+                                     : Eigen::Matrix3d(I + (1 - std::cos(a)) / std::pow(a, 2.0) * K +
+                                                       matmul((a - std::sin(a)) / std::pow(a, 3.0) * K, K));
+  const Eigen::Vector3d dp = fixed_order::matvec(matmul(R, V), v) * dt;
+  eta.head<3>() += dp;
+  eta.tail<3>() = rpyFromRotation(matmul(R, expSo3(phi)), eta[5]);
+}
 
 void integrate(const RobotModel& model, const Eigen::Ref<const Eigen::VectorXd>& eta,
                const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& zeta, double dt,
@@ -42,25 +72,10 @@ void integrate(const RobotModel& model, const Eigen::Ref<const Eigen::VectorXd>&
   }
   const double sr = std::sin(eta[3]), cr = std::cos(eta[3]), sp = std::sin(eta[4]), cp = std::cos(eta[4]);
   const Eigen::Vector3d w(rates[0] - sp * rates[2], cr * rates[1] + sr * cp * rates[2], -sr * rates[1] + cr * cp * rates[2]);
-  // SE(3) exponential of the constant body twist.
-  const Eigen::Matrix3d R = rotationFromRpy(eta[3], eta[4], eta[5]);
-  const Eigen::Vector3d phi = w * dt;
-  const double a = phi.norm();
-  const Eigen::Matrix3d K = skew(phi);
-  Eigen::Matrix3d expK, V;
-  if (a < 1e-9) {
-    expK = Eigen::Matrix3d::Identity() + K;
-    V = Eigen::Matrix3d::Identity() + 0.5 * K;
-  } else {
-    expK = Eigen::Matrix3d::Identity() + std::sin(a) / a * K + (1 - std::cos(a)) / (a * a) * K * K;
-    V = Eigen::Matrix3d::Identity() + (1 - std::cos(a)) / (a * a) * K + (a - std::sin(a)) / (a * a * a) * K * K;
-  }
-  const Eigen::Vector3d p = eta.head<3>() + R * V * v * dt;
-  Eigen::Vector3d rpy = rpyFromRotation(R * expK);
-  rpy[2] += 2.0 * M_PI * std::round((eta[5] - rpy[2]) / (2.0 * M_PI));  // keep yaw continuous
+  Vector6d pose = eta;
+  integratePose(pose, v, w, dt);
   const Eigen::VectorXd qn = q + zeta.tail(model.nJoints()) * dt;  // before writing: the outputs may alias the inputs
-  eta_out.head<3>() = p;
-  eta_out.tail<3>() = rpy;
+  eta_out = pose;
   q_out = qn;
 }
 

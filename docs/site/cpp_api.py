@@ -45,9 +45,11 @@ def _documented(lines: list[str]):
 def render(include_dir: Path) -> str:
     out = ["# C++ API", "",
            "Generated from the headers under `cpp/include/kinstack/` (their opening comments and "
-           "`///` doc comments). `#include <kinstack/kinstack.hpp>` includes them all; "
+           "`///` doc comments). `#include <kinstack/kinstack.hpp>` includes them all but the "
+           "simulator's (`#include <kinstack/sim.hpp>`, target `kinstack::sim`); "
            "firmware includes the ones it needs and links `kinstack::core`.", ""]
-    headers = sorted(include_dir.glob("*.hpp")) + sorted(include_dir.glob("*.h")) + sorted((include_dir / "tasks").glob("*.hpp"))
+    headers = sorted(include_dir.glob("*.hpp")) + sorted(include_dir.glob("*.h")) + sorted((include_dir / "tasks").glob("*.hpp")) \
+        + sorted((include_dir / "sim").glob("*.hpp"))
     for header in headers:
         rel = header.relative_to(include_dir.parent).as_posix()
         lines = header.read_text().splitlines()

@@ -1,12 +1,14 @@
 // Multi-rate control of the Girona500 AUV without Python (lecture 4, section 3.2): the full
 // update at 10 Hz, the arm alone at 200 Hz, with the reach weighting keeping the base still once
-// the goal is within the arm's reach. The plant: a base that only follows its velocity command
-// with a 1 s lag and drifts with a 5 cm/s current; an ideal arm.
+// the goal is within the arm's reach. The plant, from kinstack::sim (the models kinstack.sim runs
+// from Python): the Girona500's velocity loop (1 m/s, 0.6 rad/s) followed with a 1 s lag on
+// every axis, in a steady 5 cm/s current; an ideal arm.
 //
 //   multirate_loop URDF
 #include <cmath>
 #include <cstdio>
 #include <kinstack/kinstack.hpp>
+#include <kinstack/sim.hpp>
 
 using namespace kinstack;
 
@@ -33,19 +35,23 @@ int main(int argc, char** argv) {
     ctrl->setReachWeighting(ReachWeighting{3, 0.6, 1.0, 200.0});
     MultiRateScheduler sched(ctrl, 10.0, 200.0);
 
-    const double dt = 1.0 / 200.0, tau = 1.0;  // [s]
-    const Eigen::Vector3d current(0.05, 0.0, 0.0);  // [m/s], world
-    Eigen::VectorXd zeta(model->dof());
-    Eigen::Vector4d base_velocity = Eigen::Vector4d::Zero();  // (yaw rate, u, v, w) really achieved
+    const double dt = 1.0 / 200.0;  // [s]
+    sim::WaterCurrent current;
+    current.steady = Eigen::Vector3d(0.05, 0.0, 0.0);  // [m/s], world
+    sim::FirstOrderLagPlant plant(std::make_shared<sim::Girona500Plant>(1.0, 0.6), Vector6d::Constant(1.0),
+                                  /*noise=*/0.0, /*bias=*/Vector6d::Zero(), /*has_current=*/true, current);
+    Eigen::VectorXd zeta(model->dof()), u(plant.nActuators());
+    Eigen::Vector3d v, w;  // the body twist the plant achieves [m/s], [rad/s]
     double worst_late = 0.0;
     for (int k = 0; k < 200 * 30; ++k) {  // 30 s
       if (isFailure(sched.step(eta, q, zeta))) {
         std::fprintf(stderr, "controller failed: %s\n", statusString(ctrl->status()));
         return 1;
       }
-      base_velocity += (zeta.head<4>() - base_velocity) * (1.0 - std::exp(-dt / tau));
-      eta[5] += base_velocity[0] * dt;
-      eta.head<3>() += (rotationFromRpy(eta[3], eta[4], eta[5]) * base_velocity.tail<3>() + current) * dt;
+      plant.command(zeta.data(), eta, u);  // the base part of zeta: velocity-loop set-points
+      plant.twist(u, eta, v, w);
+      plant.step(u, dt);
+      integratePose(eta, v, w, dt);
       q += zeta.tail(4) * dt;
       if (k > 200 * 20) worst_late = std::max(worst_late, position->error().norm());
     }

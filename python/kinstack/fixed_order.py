@@ -5,8 +5,8 @@ and whether they fuse multiply and add) depend on the CPU: the same simulation t
 rounding from one machine to the next, and a set task that switches at a threshold can turn
 that rounding into a different run. The base models and the pose integration use these instead:
 each column is added in turn, ``y = A[:, 0] x_0 + A[:, 1] x_1 + ...`` (elementwise operations,
-exact IEEE rounding, no fused multiply-add), which the C++ simulator (``cpp/bindings/
-base_plants.hpp``, ``fixed_order``) does the same way, to the last bit.
+exact IEEE rounding, no fused multiply-add), which the C++ simulator (``kinstack::sim::fixed_order``,
+``cpp/include/kinstack/sim/base_plant.hpp``) does the same way, to the last bit.
 """
 
 from __future__ import annotations

@@ -1,6 +1,7 @@
 """Rotations and the pose integration shared by the base models, the simulator, the scenario
-loader and the viewer: the bottom of kinstack's Python layers (it imports only numpy and
-:mod:`kinstack.fixed_order`).
+loader and the viewer: the bottom of kinstack's Python layers (it imports no kinstack module,
+only the compiled core, whose one implementation of each it calls: ``cpp/src/integration.cpp``,
+``cpp/include/kinstack/rotation.hpp``; the C++ simulator calls the same functions).
 
 Conventions (README, "Conventions"): a base pose ``eta = (x, y, z, roll, pitch, yaw)`` is the
 body frame's position [m] and roll-pitch-yaw angles [rad] in the world frame; a body twist
@@ -9,62 +10,34 @@ body frame's position [m] and roll-pitch-yaw angles [rad] in the world frame; a 
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from kinstack.fixed_order import matmul, matvec, norm
+from kinstack import _core
 
 
 def rotation_rpy(roll, pitch, yaw) -> np.ndarray:
     """Rotation matrix of roll, pitch, yaw [rad] about the fixed x, y, z axes (Z-Y-X Euler, as in
     URDF's ``rpy``): ``R = Rz(yaw) Ry(pitch) Rx(roll)``; maps body-frame vectors into the parent
     frame."""
-    cr, sr, cp, sp, cy, sy = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
+    return _core.rotation_rpy(float(roll), float(pitch), float(yaw))
 
 
 def rpy_from_rotation(R, yaw_hint=0.0) -> tuple[float, float, float]:
     """Roll, pitch, yaw [rad] of a rotation matrix, the inverse of :func:`rotation_rpy`, with yaw
     moved by whole turns to the one closest to ``yaw_hint`` (so that a logged yaw is continuous).
-    Near pitch = +-pi/2 (gimbal lock) roll and yaw are not separable and come out ill-conditioned:
-    roll from ``R[2, 1:]``, yaw from the first column."""
-    pitch = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
-    roll = math.atan2(R[2, 1], R[2, 2])
-    yaw = math.atan2(R[1, 0], R[0, 0])
-    yaw += 2 * math.pi * round((yaw_hint - yaw) / (2 * math.pi))  # keep yaw continuous
-    return roll, pitch, yaw
+    At pitch = +-pi/2 (gimbal lock: ``hypot(R[0, 0], R[1, 0]) < 1e-12``) roll and yaw are not
+    separable: roll is 0 and yaw carries the whole turn about the vertical."""
+    return _core.rpy_from_rotation(R, float(yaw_hint))
 
 
 def exp_so3(w) -> np.ndarray:
     """Rotation matrix ``exp([w])`` of a rotation vector ``w`` [rad] (Rodrigues' formula)."""
-    angle = norm(w)
-    K = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
-    if angle < 1e-12:
-        return np.eye(3) + K
-    return np.eye(3) + math.sin(angle) / angle * K + matmul((1 - math.cos(angle)) / angle**2 * K, K)
+    return _core.exp_so3(w)
 
 
-def integrate_pose(eta, v_body, w_body, dt):
+def integrate_pose(eta, v_body, w_body, dt) -> np.ndarray:
     """Pose after dt [s] under a constant body twist, exactly (the SE(3) exponential):
     R' = R exp([w] dt), p' = p + R V(w dt) v dt with V = I + (1 - cos a)/a^2 K + (a - sin a)/a^3 K^2.
-    The products are summed in a fixed order (:mod:`kinstack.fixed_order`), so that every
-    machine, and the C++ simulator, gives the same numbers."""
-    R = rotation_rpy(*eta[3:])
-    phi = np.asarray(w_body, dtype=float) * dt
-    a = norm(phi)
-    K = np.array([[0, -phi[2], phi[1]], [phi[2], 0, -phi[0]], [-phi[1], phi[0], 0]])
-    if a < 1e-9:
-        V = np.eye(3) + 0.5 * K
-    else:
-        V = np.eye(3) + (1 - math.cos(a)) / a**2 * K + matmul((a - math.sin(a)) / a**3 * K, K)
-    out = np.empty(6)
-    out[:3] = eta[:3] + matvec(matmul(R, V), np.asarray(v_body, dtype=float)) * dt
-    out[3:] = rpy_from_rotation(matmul(R, exp_so3(phi)), yaw_hint=eta[5])
-    return out
+    The products are summed in a fixed order, so that every machine gives the same numbers; the
+    C++ simulator and ``Robot.integrate`` call the same function."""
+    return _core.integrate_pose(eta, v_body, w_body, float(dt))

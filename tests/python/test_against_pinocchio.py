@@ -122,3 +122,28 @@ def test_every_frame_pose_and_point_jacobian(name, base, rng):
             np.testing.assert_allclose(robot.frame_jacobian(eta_k, q, f, point=points[f]), J[:, columns], atol=1e-10,
                                        err_msg=f"{name} {base} frame {f}")
             np.testing.assert_allclose(robot.frame_jacobian(eta_k, q, k), robot.frame_jacobian(eta_k, q, f), atol=0)
+
+
+def test_the_pose_update_and_rotation_helpers_are_pinocchios_exponential():
+    """kinstack.geometry (the one C++ implementation the simulators call) against Pinocchio's
+    exp3 / exp6: random body twists and poses, pitch near and at +-pi/2 (gimbal lock) included."""
+    from kinstack import geometry as G
+
+    rng = np.random.default_rng(7)
+    pitches = list(rng.uniform(-1.5, 1.5, 40)) + [np.pi / 2, -np.pi / 2, np.pi / 2 - 1e-7]
+    for pitch in pitches:
+        eta = np.concatenate([rng.normal(size=3), [rng.uniform(-3, 3), pitch, rng.uniform(-3, 3)]])
+        v, w, dt = rng.normal(size=3), rng.normal(size=3), rng.uniform(0.001, 0.5)
+        R = G.rotation_rpy(*eta[3:])
+        start = pin.SE3(R, eta[:3])
+        end = start * pin.exp6(pin.Motion(v * dt, w * dt))  # body twist: right multiplication
+        out = G.integrate_pose(eta, v, w, dt)
+        np.testing.assert_allclose(out[:3], end.translation, atol=1e-12)
+        np.testing.assert_allclose(G.rotation_rpy(*out[3:]), end.rotation, atol=1e-12)
+        np.testing.assert_allclose(G.exp_so3(w * dt), pin.exp3(w * dt), atol=1e-14)
+        # the angles give back the rotation, whatever their representation at gimbal lock
+        rpy = G.rpy_from_rotation(R, yaw_hint=eta[5])
+        np.testing.assert_allclose(G.rotation_rpy(*rpy), R, atol=1e-12)
+        assert abs(rpy[2] - eta[5]) <= np.pi + 1e-12
+    locked = G.rpy_from_rotation(G.rotation_rpy(0.3, np.pi / 2, 0.5))
+    assert locked[0] == 0.0 and locked[1] == pytest.approx(np.pi / 2)  # roll 0 at the lock, yaw the rest

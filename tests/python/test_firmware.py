@@ -44,9 +44,10 @@ def require_tools(*tools):
 
 
 def build_core(name, *options):
-    """Configures, builds and installs kinstack::core alone (KINSTACK_WITH_URDF=OFF); returns the prefix."""
+    """Configures, builds and installs kinstack::core alone (KINSTACK_WITH_URDF=OFF, KINSTACK_WITH_SIM=OFF);
+    returns the prefix."""
     build, prefix = WORK / name / "build", WORK / name / "prefix"
-    run("cmake", "-S", ROOT, "-B", build, "-DCMAKE_BUILD_TYPE=Release", "-DKINSTACK_WITH_URDF=OFF",
+    run("cmake", "-S", ROOT, "-B", build, "-DCMAKE_BUILD_TYPE=Release", "-DKINSTACK_WITH_URDF=OFF", "-DKINSTACK_WITH_SIM=OFF",
         "-DKINSTACK_BUILD_TESTS=OFF", "-DKINSTACK_BUILD_EXAMPLES=OFF", *options)
     log = run("cmake", "--build", build, "-j2")
     run("cmake", "--install", build, "--prefix", prefix)

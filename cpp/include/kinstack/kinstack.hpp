@@ -8,6 +8,7 @@
 #include "kinstack/frame_kinematics.hpp"
 #include "kinstack/kinematics.hpp"
 #include "kinstack/shape.hpp"
+#include "kinstack/fixed_order.hpp"
 #include "kinstack/integration.hpp"
 #include "kinstack/kinematics_data.hpp"
 #include "kinstack/model_export.hpp"

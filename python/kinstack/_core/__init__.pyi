@@ -14,7 +14,7 @@ import numpy.typing
 import typing
 from . import tasks
 from . import sim
-__all__: list[str] = ['Capsule', 'Error', 'FileError', 'InvalidArgumentError', 'KinematicsData', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'export_model_header', 'sim', 'solve', 'tasks']
+__all__: list[str] = ['Capsule', 'Error', 'FileError', 'InvalidArgumentError', 'KinematicsData', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'exp_so3', 'export_model_header', 'integrate_pose', 'rotation_rpy', 'rpy_from_rotation', 'sim', 'solve', 'tasks']
 class Robot:
     """
     A vehicle-manipulator system: an immutable chain model plus its own kinematics workspace.
@@ -666,6 +666,10 @@ class MultiRateScheduler:
     @property
     def ticks_per_full_update(self) -> int:
         ...
+def exp_so3(w: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+    """
+    exp([w]) of a rotation vector w [rad] (kinstack.geometry.exp_so3).
+    """
 def export_model_header(robot: Robot, name: str, provenance: str = '') -> str:
     """
     C++ source of a header that builds ``robot``'s model from constants, for firmware without a URDF.
@@ -683,6 +687,18 @@ def export_model_header(robot: Robot, name: str, provenance: str = '') -> str:
     
     Raises:
         InvalidArgumentError: ``name`` is not a C++ identifier.
+    """
+def integrate_pose(eta: typing.Any, v_body: typing.Any, w_body: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+    """
+    eta after dt [s] under a constant body twist, with the SE(3) exponential (kinstack.geometry.integrate_pose).
+    """
+def rotation_rpy(roll: typing.SupportsFloat | typing.SupportsIndex, pitch: typing.SupportsFloat | typing.SupportsIndex, yaw: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+    """
+    R = Rz(yaw) Ry(pitch) Rx(roll) [rad] (kinstack.geometry.rotation_rpy).
+    """
+def rpy_from_rotation(R: typing.Any, yaw_hint: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> tuple[float, float, float]:
+    """
+    (roll, pitch, yaw) [rad] of R, yaw within pi of yaw_hint (kinstack.geometry.rpy_from_rotation).
     """
 def solve(tasks: collections.abc.Sequence, damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """
