@@ -101,30 +101,41 @@ def rpy_matrix(roll, pitch, yaw):
     return Rz @ Ry @ Rx
 
 
-def finite_difference_jacobian(robot: kinstack.Robot, eta, q, h: float = 1e-6) -> np.ndarray:
-    """Central differences of ee_pose along each quasi-velocity, written out from the
-    conventions alone: a base rate moves its RPY angle, a body-frame linear velocity moves
-    the base along the body axis R[:, k], a joint rate moves its joint."""
+def motion(robot: kinstack.Robot, eta, zeta):
+    """d(eta)/dt and dq/dt under the quasi-velocities zeta, written out from the conventions alone:
+    a base rate moves its RPY angle, a body-frame linear velocity moves the base along the body
+    axis R[:, k], a joint rate moves its joint."""
     R = rpy_matrix(*eta[3:])
-    angle_index = {"roll": 3, "pitch": 4, "yaw": 5}
-    body_axis = {"x": 0, "y": 1, "z": 2}
-    J = np.zeros((6, robot.dof))
-    for col in range(robot.dof):
-        d_eta = np.zeros(6)
-        d_q = np.zeros(robot.n_joints)
-        if col < robot.n_base:
-            axis = robot.base_axes[col]
-            if axis in angle_index:
-                d_eta[angle_index[axis]] = 1.0
-            else:
-                d_eta[:3] = R[:, body_axis[axis]]
+    d_eta = np.zeros(6)
+    for k, axis in enumerate(robot.base_axes):
+        if axis in ("roll", "pitch", "yaw"):
+            d_eta[3 + ("roll", "pitch", "yaw").index(axis)] += zeta[k]
         else:
-            d_q[col - robot.n_base] = 1.0
-        Tp = robot.ee_pose(eta + h * d_eta, q + h * d_q)
-        Tm = robot.ee_pose(eta - h * d_eta, q - h * d_q)
-        J[:3, col] = (Tp[:3, 3] - Tm[:3, 3]) / (2 * h)
-        J[3:, col] = rotation_log(Tp[:3, :3] @ Tm[:3, :3].T) / (2 * h)
-    return J
+            d_eta[:3] += R[:, "xyz".index(axis)] * zeta[k]
+    return d_eta, np.asarray(zeta, dtype=float)[robot.n_base:]
+
+
+def rate(robot: kinstack.Robot, sigma, eta, q, zeta, h: float = 1e-6) -> np.ndarray:
+    """The tests' one finite-difference helper: the central difference of sigma(eta, q) along the
+    motion zeta (motion()). sigma returns a vector (or a number), a rotation matrix (its rate is
+    the angular velocity, world axes), or a (vector, rotation) pair (both, stacked)."""
+    d_eta, d_q = motion(robot, eta, zeta)
+    plus, minus = sigma(eta + h * d_eta, q + h * d_q), sigma(eta - h * d_eta, q - h * d_q)
+    if isinstance(plus, tuple):
+        return np.concatenate([(plus[0] - minus[0]) / (2 * h), rotation_log(plus[1] @ minus[1].T) / (2 * h)])
+    plus, minus = np.asarray(plus, dtype=float), np.asarray(minus, dtype=float)
+    if plus.shape == (3, 3):
+        return rotation_log(plus @ minus.T) / (2 * h)
+    return (np.atleast_1d(plus) - np.atleast_1d(minus)) / (2 * h)
+
+
+def finite_difference_jacobian(robot: kinstack.Robot, eta, q, h: float = 1e-6) -> np.ndarray:
+    """The tip's (6, dof) Jacobian [linear; angular], world axes, by rate() along each quasi-velocity."""
+    def pose(e, qq):
+        T = robot.ee_pose(e, qq)
+        return T[:3, 3], T[:3, :3]
+
+    return np.column_stack([rate(robot, pose, eta, q, np.eye(robot.dof)[col], h) for col in range(robot.dof)])
 
 
 SLOW_MARKERS = ("build", "ray", "browser", "fuzz")

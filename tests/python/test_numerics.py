@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import kinstack
-from conftest import load, rotation_log, rpy_matrix
+from conftest import load, rate, rpy_matrix
 from sim_helpers import integrate
 
 from lecture import TOL, lecture_recursion, truncated_pinv
@@ -226,30 +226,6 @@ def test_strict_priority_on_singular_robot_poses(rng):
 # --- every task's Jacobian against finite differences of its own sigma ----------------------
 
 
-def motion(robot, eta, zeta):
-    """d(eta)/dt and dq/dt under the quasi-velocities zeta (first order, from the conventions)."""
-    R = rpy_matrix(*eta[3:])
-    d_eta = np.zeros(6)
-    for k, axis in enumerate(robot.base_axes):
-        if axis in ("roll", "pitch", "yaw"):
-            d_eta[3 + ("roll", "pitch", "yaw").index(axis)] += zeta[k]
-        else:
-            d_eta[:3] += R[:, "xyz".index(axis)] * zeta[k]
-    return d_eta, zeta[robot.n_base :]
-
-
-def sigma_rate(robot, sigma, eta, q, zeta, h=1e-6):
-    """Central difference of sigma along the motion zeta; sigma returns a vector, or a rotation
-    matrix whose rate is the angular velocity."""
-    d_eta, d_q = motion(robot, eta, zeta)
-    plus, minus = sigma(eta + h * d_eta, q + h * d_q), sigma(eta - h * d_eta, q - h * d_q)
-    if isinstance(plus, tuple):  # (vector, rotation)
-        return np.concatenate([(plus[0] - minus[0]) / (2 * h), rotation_log(plus[1] @ minus[1].T) / (2 * h)])
-    if plus.shape == (3, 3):
-        return rotation_log(plus @ minus.T) / (2 * h)
-    return (np.atleast_1d(plus) - np.atleast_1d(minus)) / (2 * h)
-
-
 def task_catalogue(robot, eta, q):
     """(task, sigma(eta, q)) for every built-in task kind."""
     T = robot.ee_pose(eta, q)
@@ -287,7 +263,7 @@ def test_every_task_jacobian_is_the_rate_of_its_sigma(rng, name, base):
             kinstack.TaskPriority(robot, [task]).update(eta, q)
             for _ in range(3):
                 zeta = rng.normal(size=robot.dof)
-                expected = sigma_rate(robot, sigma, eta, q, zeta)
+                expected = rate(robot, sigma, eta, q, zeta)
                 got = task.jacobian @ zeta
                 assert np.allclose(got, expected, atol=1e-6 * (1 + np.abs(expected).max())), (task.name, got, expected)
 

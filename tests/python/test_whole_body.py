@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import kinstack
-from conftest import URDF_ROBOTS, load, random_state
+from conftest import URDF_ROBOTS, load, random_state, rate
 from kinstack import tasks as T
 
 H = 1e-6
@@ -27,15 +27,13 @@ def sigma_at(robot, ctrl, task, eta, q):
 
 
 def check_jacobian(robot, task, eta, q, rng, trials=4, rtol=2e-5, atol=2e-7):
-    """Central differences of task.value along robot.integrate against J @ zeta."""
+    """Central differences of task.value along zeta (conftest.rate) against J @ zeta."""
     ctrl = bind(robot, task)
     for _ in range(trials):
         zeta = rng.normal(size=robot.dof)
         ctrl.update(eta, q)
         predicted = float(task.jacobian[0] @ zeta)
-        ep, qp = robot.integrate(eta, q, zeta, H)
-        em, qm = robot.integrate(eta, q, -zeta, H)
-        fd = (sigma_at(robot, ctrl, task, ep, qp) - sigma_at(robot, ctrl, task, em, qm)) / (2 * H)
+        fd = float(rate(robot, lambda e, qq: sigma_at(robot, ctrl, task, e, qq), eta, q, zeta, H)[0])
         assert fd == pytest.approx(predicted, rel=rtol, abs=atol), f"{task.name}: fd {fd} vs J zeta {predicted}"
 
 
@@ -57,16 +55,15 @@ def test_frame_jacobians_against_finite_differences(name, rng):
     for _ in range(3):
         eta, q = random_state(rov, rng)
         zeta = rng.normal(size=rov.dof)
-        ep, qp = rov.integrate(eta, q, zeta, H)
-        em, qm = rov.integrate(eta, q, -zeta, H)
         for f in rov.frame_names:
             point = rng.uniform(-0.2, 0.2, 3)
-            Tp, Tm = rov.frame_pose(ep, qp, f), rov.frame_pose(em, qm, f)
-            v = ((Tp[:3, :3] @ point + Tp[:3, 3]) - (Tm[:3, :3] @ point + Tm[:3, 3])) / (2 * H)
-            dR = Tp[:3, :3] @ Tm[:3, :3].T
-            w = np.array([dR[2, 1] - dR[1, 2], dR[0, 2] - dR[2, 0], dR[1, 0] - dR[0, 1]]) / 2 / (2 * H)
+
+            def frame_point(e, qq, f=f, point=point):  # the point's position and the frame's rotation
+                T_frame = rov.frame_pose(e, qq, f)
+                return T_frame[:3, :3] @ point + T_frame[:3, 3], T_frame[:3, :3]
+
             J = rov.frame_jacobian(eta, q, f, point=point)
-            np.testing.assert_allclose(J @ zeta, np.concatenate([v, w]), rtol=1e-5, atol=1e-6, err_msg=f)
+            np.testing.assert_allclose(J @ zeta, rate(rov, frame_point, eta, q, zeta, H), rtol=1e-5, atol=1e-6, err_msg=f)
 
 
 def test_clearance_jacobians(rov, rng):
