@@ -14,7 +14,8 @@ import sys
 
 from kinstack import bases as B
 from kinstack import scenario as S
-from kinstack.scenario.schema import DOCS
+from kinstack.scenario.schema import DOCS, SWEEP_KEYS, VARY_KEYS
+
 
 def _table(title: str, keys: dict, docs: dict) -> list[str]:
     lines = [f"| {title} | required | meaning |", "|---|---|---|"]
@@ -71,6 +72,9 @@ def markdown() -> str:
                 for old, new in S.RENAMED_TASK_KINDS.items() if new == kind]
         out += [""] if out[-1] != "" else []
         out += _table("key", keys, DOCS["task"])
+    out += ["## Sweep files", "", "`kinstack sweep FILE` runs a scenario many times, each with keys drawn anew "
+            "(kinstack.sweep). Top level:", ""] + _table("key", SWEEP_KEYS, DOCS["sweep"])
+    out += ["`[[vary]]`: `key` and exactly one distribution.", ""] + _table("key", VARY_KEYS, DOCS["vary"])
     return "\n".join(out).rstrip() + "\n"
 
 

@@ -76,15 +76,13 @@ import numpy as np
 
 from kinstack import scenario as S
 from kinstack._core import InvalidArgumentError
+from kinstack.scenario.schema import SWEEP_KEYS, VARY_DISTRIBUTIONS, VARY_KEYS
 
-SWEEP_KEYS = {"scenario": True, "runs": False, "seed": False, "duration": False, "success": False, "vary": True,
-              "set": False, "objective": False, "direction": False}
 # The scalar figures of a run (runner.summarize) an objective can name, besides min_clearance[TASK].
 FIGURES = ("final_position_error", "min_obstacle_clearance", "max_joint_limit_violation", "min_altitude", "max_tilt",
            "min_manipulability", "max_view_angle", "base_path_length", "tip_path_length", "time_to_converge",
            "goals_reached", "max_speed")
 DIRECTIONS = ("maximize", "minimize")
-DISTRIBUTIONS = ("uniform", "normal", "choice", "range")
 SUCCESS = ("converged", "expectations", "no_error")
 MAX_RUNS = 1_000_000  # runs of one sweep (the journal and the table hold every run)
 MAX_RANGE_VALUES = 10**12  # values of one range = [start, stop, step] (drawn by index, never listed)
@@ -261,10 +259,10 @@ def from_dict(spec: dict, base_dir=".", source: str = "<sweep>") -> Sweep:
         where = f"vary[{n}]"
         if not isinstance(v, dict) or "key" not in v:
             fail(where, "expected a table with 'key' and one distribution")
-        kinds = [k for k in v if k in DISTRIBUTIONS]
-        extra = [k for k in v if k not in DISTRIBUTIONS and k not in ("key", "offset_of")]
+        kinds = [k for k in v if k in VARY_DISTRIBUTIONS]
+        extra = [k for k in v if k not in VARY_KEYS]
         if len(kinds) != 1 or extra:
-            fail(where, f"expected 'key' and exactly one of {', '.join(DISTRIBUTIONS)}, received {', '.join(v)}")
+            fail(where, f"expected 'key' and exactly one of {', '.join(VARY_DISTRIBUTIONS)}, received {', '.join(v)}")
         keys, kind = v["key"], kinds[0]
         keys = keys if isinstance(keys, list) else [keys]  # several keys: one draw for all (a shape used twice)
         if not keys or not all(isinstance(k, str) for k in keys):

@@ -1,6 +1,6 @@
 """The scenario file's schema, written once: for each table, its keys (key -> required), and for
-each key its meaning and units. The loader checks files against it, the sweep checks its keys
-through the loader, and ``python -m kinstack.scenario_reference`` prints it as
+each key its meaning and units; the sweep file's too. The loader checks files against it, the
+sweep checks its own keys here and a scenario's through the loader, and ``python -m kinstack.scenario_reference`` prints it as
 docs/scenario_reference.md. A key without a description fails at import."""
 
 from __future__ import annotations
@@ -63,6 +63,12 @@ SHAPE_KEYS = {
 
 COLLISION_KEYS = {"srdf": False, "exclude": False, "package_dirs": False}
 
+# A sweep file (kinstack.sweep): its top-level keys, and the keys of one [[vary]] table besides
+# its distribution (exactly one of VARY_DISTRIBUTIONS).
+SWEEP_KEYS = {"scenario": True, "runs": False, "seed": False, "duration": False, "success": False, "vary": True,
+              "set": False, "objective": False, "direction": False}
+VARY_DISTRIBUTIONS = ("uniform", "normal", "choice", "range")
+VARY_KEYS = {"key": True, "offset_of": False, **{d: False for d in VARY_DISTRIBUTIONS}}
 
 # One line per key: meaning and units (the sections name the tables above).
 DOCS = {
@@ -119,6 +125,23 @@ DOCS = {
               "center": "(3,) sphere centre [m] (link or world coordinates)", "a": "(3,) capsule end [m]",
               "b": "(3,) capsule end [m]", "link": "the carrying link (bodies only)", "normal": "(3,) plane normal (world)",
               "offset": "[m], free side normal . x >= offset"},
+    "sweep": {
+        "scenario": "a shipped scenario's name, or a .toml path (relative to the sweep file)",
+        "runs": "number of runs (default 100, at most 1,000,000)", "seed": "integer >= 0: the draws (default 0)",
+        "duration": "[s] of every run, instead of the scenario's simulation.duration",
+        "success": '`"converged"` (default), `"expectations"` (the scenario\'s [expect]) or `"no_error"`',
+        "vary": "`[[vary]]`: the keys drawn for each run (below)",
+        "set": "`[set]`: scenario keys fixed for every run (`\"tasks[1].activation\" = 0.05`)",
+        "objective": "tuning: a figure of the runs to optimise (`min_obstacle_clearance`, ..., `min_clearance[TASK]`)",
+        "direction": '`"maximize"` (default) or `"minimize"` the objective',
+    },
+    "vary": {
+        "key": "a scenario key as in the file (`table.key`, `array[index].key`), or a list drawn together",
+        "offset_of": "another key: the draw is an offset from its value (a capsule's end from its other end)",
+        "uniform": "`[low, high]` (numbers, or arrays of the key's shape)",
+        "normal": "`{ mean = ..., std = ... }`", "choice": "an array of values, one drawn",
+        "range": "`[start, stop, step]`: one of its values, drawn by index",
+    },
     "task": {
         "type": "the task type", "gain": "[1/s], default 1", "target": "target (position [m], or per the task)",
         "target_rpy": "(3,) [rad]", "name": "name in logs and plots", "frame": "a link name or frame index",
@@ -146,7 +169,7 @@ def _check_documented() -> None:
               "expect": EXPECT_KEYS, "thrusters": THRUSTER_BASE_KEYS, "thruster": THRUSTER_KEYS,
               "dynamics": {k: 0 for m in DYNAMICS_KEYS.values() for k in m},
               "shape": {k: 0 for m in SHAPE_KEYS.values() for k in m},
-              "task": {k: 0 for m in TASK_KEYS.values() for k in m}}
+              "task": {k: 0 for m in TASK_KEYS.values() for k in m}, "sweep": SWEEP_KEYS, "vary": VARY_KEYS}
     for section, keys in tables.items():
         missing = [k for k in keys if k not in DOCS[section]]
         if missing:
