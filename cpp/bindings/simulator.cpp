@@ -73,8 +73,7 @@ class PyClosedLoop {
                double control_rate, int substeps, const py::dict& arrays, std::shared_ptr<tasks::Task> goal_task,
                const Array& goals, std::vector<bool> goal_position_only, double goal_tolerance,
                std::shared_ptr<MultiRateScheduler> scheduler)
-      : controller_(notNone(controller)),
-        loop_(controller_, vectorView(eta0, "eta0", 6), vectorView(q0, "q0", controller_->model().nJoints()), steps,
+      : loop_(controller, vectorView(eta0, "eta0", 6), vectorView(q0, "q0", notNone(controller)->model().nJoints()), steps,
               control_rate, substeps, goalSequence(std::move(goal_task), goals, std::move(goal_position_only), goal_tolerance),
               std::move(scheduler)) {
     const sim::SeriesColumns& c = loop_.columns();
@@ -105,7 +104,7 @@ class PyClosedLoop {
   void run(BasePlant& plant, py::ssize_t k0, py::ssize_t k1, const py::dict& arrays) {
     std::vector<py::array> held;  // this call's actuator series, alive for the call
     double* actuators = seriesData<double>(arrays, "actuators", loop_.steps(), plant.nActuators(), held);
-    const UpdateGuard guard(*controller_);
+    const UpdateGuard guard(loop_.controller());
     loop_.run(plant, k0, k1, actuators);
   }
 
@@ -115,7 +114,6 @@ class PyClosedLoop {
   double hold() const { return loop_.hold(); }
 
  private:
-  std::shared_ptr<TaskPriority> controller_;
   sim::ClosedLoop loop_;
   std::vector<py::array> held_;  // the series written into, alive as long as the loop
 };

@@ -70,8 +70,7 @@ void integrate(const RobotModel& model, const Eigen::Ref<const Eigen::VectorXd>&
       case BaseAxis::Z: v[2] = zeta[k]; break;
     }
   }
-  const double sr = std::sin(eta[3]), cr = std::cos(eta[3]), sp = std::sin(eta[4]), cp = std::cos(eta[4]);
-  const Eigen::Vector3d w(rates[0] - sp * rates[2], cr * rates[1] + sr * cp * rates[2], -sr * rates[1] + cr * cp * rates[2]);
+  const Eigen::Vector3d w = rpyRatesToBodyRates(eta[3], eta[4], rates[0], rates[1], rates[2]);
   Vector6d pose = eta;
   integratePose(pose, v, w, dt);
   const Eigen::VectorXd qn = q + zeta.tail(model.nJoints()) * dt;  // before writing: the outputs may alias the inputs

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <Eigen/Geometry>
 
 namespace kinstack {
@@ -33,6 +34,14 @@ inline Eigen::Vector3d rpyFromRotation(const Eigen::Matrix3d& R) {
     return {0.0, pitch, std::atan2(-R(0, 1), R(1, 1))};
   }
   return {std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0))};
+}
+
+/// Body angular velocity [p, q, r] from RPY rates for R = Rz(yaw) Ry(pitch) Rx(roll)
+/// (integrate() and the
+/// simulator's base models; bases.rpy_rates_to_body_rates in Python).
+inline Eigen::Vector3d rpyRatesToBodyRates(double roll, double pitch, double dr, double dp, double dy) {
+  const double sr = std::sin(roll), cr = std::cos(roll), sp = std::sin(pitch), cp = std::cos(pitch);
+  return {dr - sp * dy, cr * dp + sr * cp * dy, -sr * dp + cr * cp * dy};
 }
 
 /// Pose of {B} in {W} from eta = [x, y, z, roll, pitch, yaw].

@@ -16,13 +16,6 @@
 namespace kinstack {
 namespace sim {
 
-/// Body angular velocity [p, q, r] from RPY rates for R = Rz(yaw) Ry(pitch) Rx(roll)
-/// (bases.rpy_rates_to_body_rates).
-inline Eigen::Vector3d rpyRatesToBodyRates(double roll, double pitch, double dr, double dp, double dy) {
-  const double sr = std::sin(roll), cr = std::cos(roll), sp = std::sin(pitch), cp = std::cos(pitch);
-  return {dr - sp * dy, cr * dp + sr * cp * dy, -sr * dp + cr * cp * dy};
-}
-
 /// Scales u uniformly so that |u_i| <= limits_i (bases._scale_to_limits).
 inline void scaleToLimits(Eigen::Ref<Eigen::VectorXd> u, const Eigen::VectorXd& limits) {
   double ratio = 0.0;

@@ -86,6 +86,8 @@ class ClosedLoop {
   /// plant.nActuators() columns, or null) receives the plant's commands.
   void run(BasePlant& plant, long k0, long k1, double* actuators = nullptr);
 
+  /// The controller the loop runs.
+  const TaskPriority& controller() const { return *c_; }
   const Vector6d& eta() const { return eta_; }
   const Eigen::VectorXd& q() const { return q_; }
   long goalIndex() const { return goal_index_; }
