@@ -1,8 +1,9 @@
 """Simulator speed per shipped scenario: simulated seconds per wall second of
 ``kinstack.runner.run(scenario, plots=False)``, its wall time per control cycle, and that time
 against the controller's own ``update`` at the scenario's initial state (issue 15 asks for at most
-20x), for the C++ loop (``simulator="native"``, the default; the median of three runs) and the
-Python reference loop (``simulator="python"``, one run). Writes benchmarks/simulator_results.json,
+20x), with the base model's C++ plant (the default; the median of three runs) and with the base
+model called through its Python methods, as a model written in Python is (``simulator="python"``,
+one run). Writes benchmarks/simulator_results.json,
 which report.py puts into RESULTS.md:
 
     OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_simulator.py
@@ -40,7 +41,7 @@ def main(argv=None):
         for _ in range(3):
             sc = S.load(name)  # fresh state for the run
             t0 = time.perf_counter()
-            runner.run(sc, plots=False, simulator="native")
+            runner.run(sc, plots=False)
             walls.append(time.perf_counter() - t0)
         wall = sorted(walls)[1]
         sc = S.load(name)
@@ -56,7 +57,7 @@ def main(argv=None):
                          "python_realtime_factor": sc.duration / python_wall}
         r = results[name]
         print(f"{name:18s} {r['realtime_factor']:7.1f} x real time, {per_cycle_us:6.1f} us per control cycle, "
-              f"update {update_us:5.2f} us: {r['ratio']:5.1f}x (Python loop: {r['python_realtime_factor']:5.1f} x real time)")
+              f"update {update_us:5.2f} us: {r['ratio']:5.1f}x (through Python: {r['python_realtime_factor']:5.1f} x real time)")
     Path(args.out).write_text(json.dumps(results, indent=2) + "\n")
 
 

@@ -96,13 +96,14 @@ def simulator_section(sim: dict) -> list[str]:
         "## Simulator: simulated seconds per wall second",
         "",
         "`OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_simulator.py` (run.sh): "
-        "`kinstack.runner.run(scenario, plots=False)` per shipped scenario with the C++ loop (`simulator=\"native\"`, "
-        "the default; median of three runs) and with the Python reference loop (`simulator=\"python\"`, one run), and "
+        "`kinstack.runner.run(scenario, plots=False)` per shipped scenario with the base model's C++ plant (the default; "
+        "median of three runs) and with the base model called through its Python methods, as a model written in "
+        "Python is (`simulator=\"python\"`, one run), and "
         "the controller's `update` at the scenario's initial state (mean of 5,000 calls) in the same process. The "
         "wall time covers the whole run: the loop, the summary and the checks of the scenario's expectations.",
         "",
         "| scenario | simulated [s] | x real time | wall per control cycle [us] | plant steps per cycle | update [us] | "
-        "ratio | Python loop: x real time |",
+        "ratio | through Python: x real time |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for name, r in sim.items():
@@ -112,9 +113,8 @@ def simulator_section(sim: dict) -> list[str]:
     worst = max(r["ratio"] for r in sim.values())
     verdict = "met" if worst <= 20 else "not met"
     return lines + ["", f"Target (issue 15): at most 20x the controller's update per control cycle; measured at most "
-                        f"**{worst:.1f}x** ({verdict}). The two loops give the same runs (tests/python/"
-                        "test_native_simulator.py: every series of every shipped scenario within 1e-9; in practice "
-                        "within 1e-15).", ""]
+                        f"**{worst:.1f}x** ({verdict}). Both give the same runs (tests/python/"
+                        "test_sim_plants.py: every series of every shipped scenario within 1e-12).", ""]
 
 
 def main(argv=None):

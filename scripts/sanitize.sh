@@ -76,8 +76,8 @@ done
 ((failed == 0)) || exit 1
 
 echo "[sanitize] fuzz targets done ($(elapsed))"
-echo "[sanitize] the native simulator's and the saturation's tests against the sanitized extension"
+echo "[sanitize] the simulator's and the saturation's tests against the sanitized extension"
 # The C++ closed loop writes into numpy arrays that Python allocates: any write past a series'
 # end, or a plant reading past its buffers, stops here.
-asan_python -m pytest -q -p no:cacheprovider -n "$JOBS" --dist loadgroup tests/python/test_native_simulator.py tests/python/test_saturation.py \
+asan_python -m pytest -q -p no:cacheprovider -n "$JOBS" --dist loadgroup tests/python/test_sim_plants.py tests/python/test_saturation.py \
   -k "not blas_kernel"

@@ -21,6 +21,15 @@ void bindGeometry(py::module_& m) {
       py::arg("R"), py::arg("yaw_hint") = 0.0,
       "(roll, pitch, yaw) [rad] of R, yaw within pi of yaw_hint (kinstack.geometry.rpy_from_rotation).");
   m.def(
+      "rpy_rates_to_body_rates",
+      [](double roll, double pitch, const py::object& rates) {
+        const Eigen::Vector3d r = vector3(rates, "rates");
+        return Eigen::Vector3d(rpyRatesToBodyRates(roll, pitch, r[0], r[1], r[2]));
+      },
+      py::arg("roll"), py::arg("pitch"), py::arg("rates"),
+      "Body angular velocity [p, q, r] from RPY rates for R = Rz(yaw) Ry(pitch) Rx(roll) "
+      "(kinstack.geometry.rpy_rates_to_body_rates).");
+  m.def(
       "exp_so3", [](const py::object& w) { return expSo3(vector3(w, "w")); }, py::arg("w"),
       "exp([w]) of a rotation vector w [rad] (kinstack.geometry.exp_so3).");
   m.def(

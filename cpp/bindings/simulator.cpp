@@ -1,10 +1,11 @@
 // kinstack._core.sim: the simulator's base models and closed loop (kinstack::sim, the installed
-// C++ library) for kinstack.sim.simulate, its fast path. The series are numpy arrays that Python
+// C++ library) for kinstack.sim.simulate, its one loop. The series are numpy arrays that Python
 // allocates (in memory or mapped from disk): this file checks their dtypes and shapes and hands
 // their memory to sim::ClosedLoop, which writes one row per control step and allocates nothing.
 // Events run in Python between calls of run().
 #include <Eigen/SVD>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "bindings.hpp"
@@ -65,6 +66,58 @@ const std::shared_ptr<TaskPriority>& notNone(const std::shared_ptr<TaskPriority>
   return c;
 }
 
+/// A base model written in Python as a plant of the C++ loop (the loop runs with the GIL held).
+/// What the Python methods return is checked here, so that a wrong shape or a NaN is an error
+/// that names the model and the method, not a corrupted run.
+class PythonModelPlant final : public BasePlant {
+ public:
+  PythonModelPlant(py::object model, std::vector<int> slots, int n_actuators)
+      : BasePlant(std::move(slots), n_actuators), model_(std::move(model)) {
+    if (n_actuators < 0) throw InvalidArgument("PythonModelPlant: n_actuators must be >= 0");
+  }
+  void command(const double* z, const Vector6d& eta, Eigen::Ref<Eigen::VectorXd> u) override {
+    const Eigen::VectorXd zeta_base = Eigen::Map<const Eigen::VectorXd>(z, nBase());
+    u = checked(model_.attr("command")(zeta_base, eta), "command()", nActuators());
+  }
+  void twist(const Eigen::VectorXd& u, const Vector6d& eta, Eigen::Vector3d& v, Eigen::Vector3d& w) override {
+    const py::object r = model_.attr("twist")(u, eta);
+    if (!py::isinstance<py::tuple>(r) || py::len(r) != 2) {
+      throw InvalidArgument(what("twist()") + " must return a pair (v_body, w_body), received " + std::string(py::repr(r)));
+    }
+    const py::tuple t = r.cast<py::tuple>();
+    v = checked(t[0], "twist(): v_body", 3);
+    w = checked(t[1], "twist(): w_body", 3);
+  }
+  void step(const Eigen::VectorXd& u, double dt) override { model_.attr("step")(u, dt); }
+  void reset() override { model_.attr("reset")(); }
+
+ private:
+  std::string what(const std::string& method) const {
+    return "base model " + std::string(py::str(py::type::handle_of(model_).attr("__name__"))) + "." + method;
+  }
+  Eigen::VectorXd checked(const py::handle& value, const std::string& method, Eigen::Index size) const {
+    const std::string name = what(method);
+    const Eigen::VectorXd x = vectorX(py::reinterpret_borrow<py::object>(value), name.c_str(), size);
+    if (!x.allFinite()) throw InvalidArgument(name + " returned a non-finite value");
+    return x;
+  }
+  py::object model_;
+};
+
+/// A Python callable step(eta, q) -> zeta in place of the controller's update.
+class PythonControlStep final : public sim::ControlStep {
+ public:
+  explicit PythonControlStep(py::object fn) : fn_(std::move(fn)) {}
+  void compute(const Vector6d& eta, const Eigen::VectorXd& q, Eigen::VectorXd& zeta) override {
+    const Eigen::VectorXd z = vectorX(fn_(eta, q), "step(eta, q)", zeta.size());
+    if (!z.allFinite()) throw InvalidArgument("step(eta, q) returned a non-finite zeta");
+    zeta = z;
+  }
+
+ private:
+  py::object fn_;
+};
+
 /// sim::ClosedLoop over the numpy arrays of one kinstack.sim.simulate call: the arrays are held
 /// here, so that their memory outlives the loop even when the dict's entries are replaced.
 class PyClosedLoop {
@@ -104,8 +157,17 @@ class PyClosedLoop {
   void run(BasePlant& plant, py::ssize_t k0, py::ssize_t k1, const py::dict& arrays) {
     std::vector<py::array> held;  // this call's actuator series, alive for the call
     double* actuators = seriesData<double>(arrays, "actuators", loop_.steps(), plant.nActuators(), held);
-    const UpdateGuard guard(loop_.controller());
+    // The loop runs the controller's update: no other update may run meanwhile. A Python step
+    // runs the update itself, which takes the guard at each call.
+    std::optional<UpdateGuard> guard;
+    if (!python_step_) guard.emplace(loop_.controller());
     loop_.run(plant, k0, k1, actuators);
+  }
+
+  /// A Python callable step(eta, q) -> zeta in place of the controller's update, or None.
+  void setStep(const py::object& fn) {
+    python_step_ = !fn.is_none();
+    loop_.setControlStep(python_step_ ? std::make_shared<PythonControlStep>(fn) : nullptr);
   }
 
   Eigen::VectorXd eta() const { return loop_.eta(); }
@@ -115,6 +177,7 @@ class PyClosedLoop {
 
  private:
   sim::ClosedLoop loop_;
+  bool python_step_ = false;
   std::vector<py::array> held_;  // the series written into, alive as long as the loop
 };
 
@@ -126,9 +189,10 @@ void bindSimulator(py::module_& root) {
       "sim", "The simulator's fast path (kinstack.sim): base models and the closed loop in C++. Used by kinstack.sim.simulate.");
 
   py::classh<BasePlant>(m, "BasePlant", R"doc(
-A base model of :mod:`kinstack.bases` in C++ (built by ``kinstack.sim`` from the Python object's
-parameters and state): the same ``command``, ``twist`` and ``step``, and ``state`` / ``set_state``
-for the models that carry state (the car's steering angle; the multirotor's velocity).
+A base model of kinstack::sim in C++, the one implementation of its arithmetic: ``command``,
+``twist``, ``step``, ``reset``, and ``state`` / ``set_state`` (a flat vector) for the models that
+carry state. The classes of :mod:`kinstack.bases` and :mod:`kinstack.dynamics` hold one each
+(their ``plant``); :class:`PythonModelPlant` runs a model written in Python.
 )doc")
       .def(
           "command",
@@ -152,141 +216,154 @@ for the models that carry state (the car's steering angle; the multirotor's velo
       .def(
           "step", [](BasePlant& p, const py::object& u, double dt) { p.step(vectorX(u, "u", p.nActuators()), dt); },
           py::arg("u"), py::arg("dt"))
+      .def("reset", &BasePlant::reset)
       .def_property_readonly("state", &BasePlant::state)
       .def("set_state", [](BasePlant& p, const py::object& s) { p.setState(vectorX(s, "state", p.state().size())); })
       .def_property_readonly("n_actuators", &BasePlant::nActuators)
+      .def_property_readonly("n_base", &BasePlant::nBase);
+
+  py::classh<FixedPlant, BasePlant>(m, "FixedPlant").def(py::init<>());
+  py::classh<Girona500Plant, BasePlant>(m, "Girona500Plant")
+      .def(py::init<double, double>(), py::arg("max_linear"), py::arg("max_yaw_rate"));
+  py::classh<MultirotorPlant, BasePlant>(m, "MultirotorPlant")
+      .def(py::init([](double max_speed, double max_vertical_speed, double max_yaw_rate, double max_tilt,
+                       double velocity_time_constant, double attitude_time_constant, double gravity) {
+             return std::make_shared<MultirotorPlant>(MultirotorPlant::Params{
+                 max_speed, max_vertical_speed, max_yaw_rate, max_tilt, velocity_time_constant, attitude_time_constant, gravity});
+           }),
+           py::arg("max_speed"), py::arg("max_vertical_speed"), py::arg("max_yaw_rate"), py::arg("max_tilt"),
+           py::arg("velocity_time_constant"), py::arg("attitude_time_constant"), py::arg("gravity"))
+      .def_property_readonly("velocity", [](const MultirotorPlant& p) { return Eigen::Vector3d(p.velocity()); });
+  py::classh<MecanumPlant, BasePlant>(m, "MecanumPlant")
+      .def(py::init<double, double, double, double>(), py::arg("wheel_radius"), py::arg("half_length"),
+           py::arg("half_width"), py::arg("max_wheel_speed"))
+      .def_property_readonly("inverse_map", [](const MecanumPlant& p) { return Eigen::MatrixXd(p.inverseMap()); })
+      .def_property_readonly("forward_map", [](const MecanumPlant& p) { return Eigen::MatrixXd(p.forwardMap()); });
+  py::classh<UnicyclePlant, BasePlant>(m, "UnicyclePlant", "A unicycle (track 0: actuators v, w) or a differential drive (track > 0: rim speeds).")
+      .def(py::init([](double limit0, double limit1, double track) {
+             if (!(track >= 0)) throw InvalidArgument("UnicyclePlant: track must be >= 0 (0: a unicycle)");
+             return std::make_shared<UnicyclePlant>(limit0, limit1, track);
+           }),
+           py::arg("limit0"), py::arg("limit1"), py::arg("track") = 0.0);
+  py::classh<CarLikePlant, BasePlant>(m, "CarLikePlant")
+      .def(py::init([](double wheelbase, double max_speed, double max_steering, double max_steering_rate, double min_speed) {
+             return std::make_shared<CarLikePlant>(
+                 CarLikePlant::Params{wheelbase, max_speed, max_steering, max_steering_rate, min_speed});
+           }),
+           py::arg("wheelbase"), py::arg("max_speed"), py::arg("max_steering"), py::arg("max_steering_rate"),
+           py::arg("min_speed"))
+      .def_property_readonly("steering", &CarLikePlant::steering);
+  py::classh<ThrusterPlant, BasePlant>(m, "ThrusterPlant")
+      .def(py::init([](const std::vector<std::string>& axes, const py::object& positions, const py::object& directions,
+                       const py::object& damping, const py::object& weights, double max_thrust) {
+             std::vector<int> slots;
+             for (const auto& a : axes) {
+               const int s = axisSlot(a);
+               if (s < 0) throw InvalidArgument("thrusters: unknown axis '" + a + "'");
+               slots.push_back(s);
+             }
+             const Eigen::MatrixXd P = matrixX(positions, "thruster positions", 3, -1);
+             const Eigen::MatrixXd D = matrixX(directions, "thruster directions", 3, P.cols());
+             return std::make_shared<ThrusterPlant>(slots, P, D, vectorX(damping, "damping", static_cast<Eigen::Index>(axes.size())),
+                                                    vectorX(weights, "weights", P.cols()), max_thrust);
+           }),
+           py::arg("axes"), py::arg("positions"), py::arg("directions"), py::arg("damping"), py::arg("weights"),
+           py::arg("max_thrust"))
+      .def("fail", &ThrusterPlant::fail, py::arg("index"))
       .def(
-          "set_noise",
-          [](BasePlant& p, const py::object& rows) {
-            auto* d = dynamic_cast<DynamicsPlant*>(&p);
-            if (d == nullptr) throw InvalidArgument("set_noise: only the dynamics plants draw noise");
-            d->setNoise(matrixX(rows, "noise rows", -1, -1));
+          "allocate",
+          [](const ThrusterPlant& p, const py::object& tau) {
+            Eigen::VectorXd u(p.nActuators());
+            p.allocate(vectorX(tau, "tau", p.nBase()), u);
+            return u;
           },
-          py::arg("rows"), "The velocity feedback noise of the coming plant steps, one row per step (drawn in Python).");
+          py::arg("tau"))
+      .def(
+          "generalized_force",
+          [](ThrusterPlant& p, const py::object& u) {
+            Eigen::VectorXd tau(p.nBase());
+            p.generalizedForce(vectorX(u, "u", p.nActuators()), tau);
+            return tau;
+          },
+          py::arg("u"))
+      .def_property_readonly("configuration", [](const ThrusterPlant& p) { return p.configuration(); })
+      .def_property_readonly("full_configuration", [](const ThrusterPlant& p) { return p.fullConfiguration(); })
+      .def_property_readonly("allocation", [](const ThrusterPlant& p) { return p.allocation(); })
+      .def_property_readonly("healthy", [](const ThrusterPlant& p) { return p.healthy(); })
+      .def_property_readonly("damping", [](const ThrusterPlant& p) { return p.damping(); });
 
-  m.def("fixed_base", [] { return std::shared_ptr<BasePlant>(std::make_shared<FixedPlant>()); });
-  m.def(
-      "girona500",
-      [](double max_linear, double max_yaw_rate) {
-        return std::shared_ptr<BasePlant>(std::make_shared<Girona500Plant>(max_linear, max_yaw_rate));
-      },
-      py::arg("max_linear"), py::arg("max_yaw_rate"));
-  m.def(
-      "multirotor",
-      [](double max_speed, double max_vertical_speed, double max_yaw_rate, double max_tilt, double velocity_time_constant,
-         double attitude_time_constant, double gravity) {
-        return std::shared_ptr<BasePlant>(std::make_shared<MultirotorPlant>(MultirotorPlant::Params{
-            max_speed, max_vertical_speed, max_yaw_rate, max_tilt, velocity_time_constant, attitude_time_constant, gravity}));
-      },
-      py::arg("max_speed"), py::arg("max_vertical_speed"), py::arg("max_yaw_rate"), py::arg("max_tilt"),
-      py::arg("velocity_time_constant"), py::arg("attitude_time_constant"), py::arg("gravity"));
-  m.def(
-      "mecanum",
-      [](const py::object& inverse, const py::object& forward, double max_wheel_speed) {
-        return std::shared_ptr<BasePlant>(std::make_shared<MecanumPlant>(matrixX(inverse, "inverse", 4, 3),
-                                                                         matrixX(forward, "forward", 3, 4), max_wheel_speed));
-      },
-      py::arg("inverse"), py::arg("forward"), py::arg("max_wheel_speed"));
-  m.def(
-      "unicycle",
-      [](double max_speed, double max_turn_rate) {
-        return std::shared_ptr<BasePlant>(std::make_shared<UnicyclePlant>(max_speed, max_turn_rate, 0.0));
-      },
-      py::arg("max_speed"), py::arg("max_turn_rate"));
-  m.def(
-      "differential_drive",
-      [](double track, double max_wheel_speed) {
-        if (!(track > 0)) throw InvalidArgument("differential_drive: track must be > 0");
-        return std::shared_ptr<BasePlant>(std::make_shared<UnicyclePlant>(max_wheel_speed, max_wheel_speed, track));
-      },
-      py::arg("track"), py::arg("max_wheel_speed"));
-  m.def(
-      "car_like",
-      [](double wheelbase, double max_speed, double max_steering, double max_steering_rate, double min_speed) {
-        return std::shared_ptr<BasePlant>(std::make_shared<CarLikePlant>(
-            CarLikePlant::Params{wheelbase, max_speed, max_steering, max_steering_rate, min_speed}));
-      },
-      py::arg("wheelbase"), py::arg("max_speed"), py::arg("max_steering"), py::arg("max_steering_rate"),
-      py::arg("min_speed"));
-  m.def(
-      "thrusters",
-      [](const std::vector<std::string>& axes, const py::object& B, const py::object& allocation, const py::object& damping,
-         const py::object& healthy, double max_thrust) {
-        std::vector<int> slots;
-        for (const auto& a : axes) {
-          const int s = axisSlot(a);
-          if (s < 0) throw InvalidArgument("thrusters: unknown axis '" + a + "'");
-          slots.push_back(s);
-        }
-        const auto n = static_cast<Eigen::Index>(axes.size());
-        const Eigen::MatrixXd b = matrixX(B, "B", n, -1);
-        return std::shared_ptr<BasePlant>(std::make_shared<ThrusterPlant>(
-            slots, b, matrixX(allocation, "allocation", b.cols(), n), vectorX(damping, "damping", n),
-            vectorX(healthy, "healthy", b.cols()), max_thrust));
-      },
-      py::arg("axes"), py::arg("B"), py::arg("allocation"), py::arg("damping"), py::arg("healthy"), py::arg("max_thrust"));
-
-  auto waterCurrent = [](const py::object& current) {
-    // A kinstack.dynamics.Current (its steady part, gusts and phases), or None.
-    WaterCurrent c;
-    if (current.is_none()) return c;
-    c.steady = vector3(current.attr("steady"), "current.steady");
-    c.amplitude = current.attr("gust_amplitude").cast<double>();
-    c.periods = vectorX(current.attr("gust_periods"), "current.gust_periods", -1);
-    c.phases = matrixX(current.attr("phases"), "current.phases", 3, c.periods.size());
-    return c;
+  py::classh<WaterCurrent>(m, "WaterCurrent", "c(t) = steady + amplitude / n sum_k sin(2 pi t / T_k + phase_(axis, k)), world axes [m/s].")
+      .def(py::init([](const py::object& steady, double amplitude, const py::object& periods, const py::object& phases) {
+             WaterCurrent c;
+             c.steady = vector3(steady, "current.steady");
+             c.amplitude = amplitude;
+             c.periods = vectorX(periods, "current.gust_periods", -1);
+             c.phases = matrixX(phases, "current.phases", 3, c.periods.size());
+             return c;
+           }),
+           py::arg("steady"), py::arg("amplitude"), py::arg("periods"), py::arg("phases"))
+      .def("velocity", &WaterCurrent::velocity, py::arg("t"));
+  auto currentOrNone = [](const std::shared_ptr<WaterCurrent>& c) { return c ? *c : WaterCurrent{}; };
+  auto notNull = [](const std::shared_ptr<BasePlant>& inner, const char* what) {
+    if (!inner) throw InvalidArgument(std::string(what) + ": the wrapped plant is None");
+    return inner;
   };
+  py::classh<InCurrentPlant, BasePlant>(m, "InCurrentPlant")
+      .def(py::init([notNull](const std::shared_ptr<BasePlant>& inner, const WaterCurrent& current) {
+             return std::make_shared<InCurrentPlant>(notNull(inner, "InCurrentPlant"), current);
+           }),
+           py::arg("inner"), py::arg("current"))
+      .def_property_readonly("time", &InCurrentPlant::time);
+  py::classh<DynamicsPlant, BasePlant>(m, "DynamicsPlant")
+      .def_property_readonly("velocity", [](const DynamicsPlant& p) { return Vector6d(p.velocity()); })
+      .def_property_readonly("last_pose", [](const DynamicsPlant& p) { return Vector6d(p.lastPose()); })
+      .def_property_readonly("time", &DynamicsPlant::time)
+      .def(
+          "set_noise", [](DynamicsPlant& p, const py::object& rows) { p.setNoise(matrixX(rows, "noise rows", -1, -1)); },
+          py::arg("rows"), "The velocity feedback noise of the coming plant steps, one row per step.");
+  py::classh<FirstOrderLagPlant, DynamicsPlant>(m, "FirstOrderLagPlant")
+      .def(py::init([notNull, currentOrNone](const std::shared_ptr<BasePlant>& inner, const py::object& tau, double noise,
+                                             const py::object& bias, const std::shared_ptr<WaterCurrent>& current) {
+             return std::make_shared<FirstOrderLagPlant>(notNull(inner, "FirstOrderLagPlant"), vectorX(tau, "time_constants", 6),
+                                                         noise, vectorX(bias, "bias", 6), current != nullptr, currentOrNone(current));
+           }),
+           py::arg("inner"), py::arg("time_constants"), py::arg("noise"), py::arg("bias"), py::arg("current"));
+  py::classh<MassDampingPlant, DynamicsPlant>(m, "MassDampingPlant")
+      .def(py::init([currentOrNone](const std::shared_ptr<ThrusterPlant>& vehicle, const std::vector<int>& index,
+                                    const py::object& mass, const py::object& damping, double kp, double ki, double noise,
+                                    const py::object& bias, const std::shared_ptr<WaterCurrent>& current) {
+             if (!vehicle) throw InvalidArgument("MassDampingPlant: the vehicle must be a ThrusterPlant");
+             for (const int i : index) {
+               if (i < 0 || i > 5) throw InvalidArgument("MassDampingPlant: index entries are body DOF 0..5");
+             }
+             const auto n = static_cast<Eigen::Index>(index.size());
+             return std::make_shared<MassDampingPlant>(vehicle, index, vectorX(mass, "mass", n), vectorX(damping, "damping", n),
+                                                       kp, ki, noise, vectorX(bias, "bias", 6), current != nullptr,
+                                                       currentOrNone(current));
+           }),
+           py::arg("vehicle"), py::arg("index"), py::arg("mass"), py::arg("damping"), py::arg("kp"), py::arg("ki"),
+           py::arg("noise"), py::arg("bias"), py::arg("current"))
+      .def_property_readonly("integral", [](const MassDampingPlant& p) { return p.integral(); })
+      .def_property_readonly("commanded_velocity", [](const MassDampingPlant& p) { return p.commandedVelocity(); })
+      .def_property_readonly("thrusts", [](const MassDampingPlant& p) { return p.thrusts(); });
+
+  py::classh<PythonModelPlant, BasePlant>(m, "PythonModelPlant", R"doc(
+A base model written in Python, as a plant of the C++ loop: each ``command``, ``twist``, ``step``
+and ``reset`` calls the Python object's method (at Python speed), and checks what it returns
+(the actuator count, a pair of 3-vectors, finite values).
+)doc")
+      .def(py::init<py::object, std::vector<int>, int>(), py::arg("model"), py::arg("slots"), py::arg("n_actuators"));
+
   m.def(
-      "in_current",
-      [waterCurrent](const std::shared_ptr<BasePlant>& inner, const py::object& current) {
-        if (!inner) throw InvalidArgument("in_current: the wrapped plant is None");
-        return std::shared_ptr<BasePlant>(std::make_shared<InCurrentPlant>(inner, waterCurrent(current)));
-      },
-      py::arg("inner"), py::arg("current"));
-  m.def(
-      "first_order_lag",
-      [waterCurrent](const std::shared_ptr<BasePlant>& inner, const py::object& tau, double noise, const py::object& bias,
-                     const py::object& current) {
-        if (!inner) throw InvalidArgument("first_order_lag: the wrapped plant is None");
-        return std::shared_ptr<BasePlant>(std::make_shared<FirstOrderLagPlant>(
-            inner, vectorX(tau, "time_constants", 6), noise, vectorX(bias, "bias", 6), !current.is_none(), waterCurrent(current)));
-      },
-      py::arg("inner"), py::arg("time_constants"), py::arg("noise"), py::arg("bias"), py::arg("current"));
-  m.def(
-      "mass_damping",
-      [waterCurrent](const std::shared_ptr<BasePlant>& vehicle, const std::vector<int>& index, const py::object& mass,
-                     const py::object& damping, double kp, double ki, double noise, const py::object& bias,
-                     const py::object& current) {
-        auto thrusters = std::dynamic_pointer_cast<ThrusterPlant>(vehicle);
-        if (!thrusters) throw InvalidArgument("mass_damping: the vehicle must be a thrusters plant");
-        const auto n = static_cast<Eigen::Index>(index.size());
-        for (const int i : index) {
-          if (i < 0 || i > 5) throw InvalidArgument("mass_damping: index entries are body DOF 0..5");
-        }
-        return std::shared_ptr<BasePlant>(std::make_shared<MassDampingPlant>(
-            thrusters, index, vectorX(mass, "mass", n), vectorX(damping, "damping", n), kp, ki, noise,
-            vectorX(bias, "bias", 6), !current.is_none(), waterCurrent(current)));
-      },
-      py::arg("vehicle"), py::arg("index"), py::arg("mass"), py::arg("damping"), py::arg("kp"), py::arg("ki"),
-      py::arg("noise"), py::arg("bias"), py::arg("current"));
-  m.def(
-      "pinv",
-      [](const py::object& A, double rcond) {
+      "pinv", [](const py::object& A, double rcond) {
         const Eigen::MatrixXd M = matrixX(A, "pinv: A", -1, -1);
         checks::finite("pinv: A", M);
-        if (M.size() == 0) return Eigen::MatrixXd(M.cols(), M.rows());
-        const Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeThinU | Eigen::ComputeThinV);
-        const Eigen::VectorXd& s = svd.singularValues();
-        Eigen::VectorXd inv = Eigen::VectorXd::Zero(s.size());
-        for (Eigen::Index i = 0; i < s.size(); ++i) {
-          if (s[i] > rcond * s[0]) inv[i] = 1.0 / s[i];
-        }
-        return Eigen::MatrixXd(svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose());
+        return pseudoInverse(M, rcond);
       },
       py::arg("A"), py::arg("rcond") = 1e-15, R"doc(
 Moore-Penrose pseudo-inverse of ``A`` (singular values above ``rcond`` times the largest kept),
-by Eigen's Jacobi SVD: the same bits on every x86-64 CPU, where numpy's ``linalg.pinv`` follows
-the LAPACK kernel of the machine. The base models use it for their fixed allocation matrices.
+by Eigen's Jacobi SVD, as the base models compute their fixed matrices: the same bits on every
+x86-64 CPU, where numpy's ``linalg.pinv`` follows the LAPACK kernel of the machine.
 )doc");
 
   py::classh<PyClosedLoop>(m, "ClosedLoop", R"doc(
@@ -300,6 +377,8 @@ Python between calls) and writes one row per step into the numpy arrays of ``arr
            py::arg("substeps"), py::arg("arrays"), py::arg("goal_task"), py::arg("goals"), py::arg("goal_position_only"),
            py::arg("goal_tolerance"), py::arg("scheduler") = nullptr, py::keep_alive<1, 2>())
       .def("run", &PyClosedLoop::run, py::arg("plant"), py::arg("k0"), py::arg("k1"), py::arg("arrays"))
+      .def("set_step", &PyClosedLoop::setStep, py::arg("step"),
+           "A callable step(eta, q) -> zeta that runs at each control step in place of the controller's update (None: the update).")
       .def_property_readonly("eta", &PyClosedLoop::eta)
       .def_property_readonly("q", &PyClosedLoop::q)
       .def_property_readonly("goal_index", &PyClosedLoop::goalIndex)

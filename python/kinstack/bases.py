@@ -9,32 +9,33 @@ controlled RPY angles [rad/s], then body-frame linear velocities [m/s]. Every mo
 * ``twist(u, eta)`` gives the body twist the base achieves with commands ``u``:
   ``(v_body [m/s], w_body [rad/s])``, both in body axes;
 * ``step(u, dt)`` advances internal state (the car's steering angle);
+* ``reset()`` returns to the initial state;
 * ``constraints(eta)`` (non-holonomic bases) gives the Pfaffian matrix ``A(q)`` with
   ``A(q) q_dot = 0``.
 
-The simulator integrates the pose from the body twist with the exact rotation update.
+Each class holds its parameters (checked here, with errors that name them) and its ``plant``, the
+C++ model of ``kinstack::sim`` (``cpp/include/kinstack/sim/``) that does the arithmetic and holds
+the state: the same code runs in the simulator's loop, in a C++ program and when a script calls
+these methods. A model written in Python (a subclass of :class:`BaseModel` that overrides
+``command``, ``twist``, ``step`` or ``reset``) runs in the same loop, which calls its methods.
+Changing a parameter of a model builds its plant again (its state starts afresh).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from kinstack._core import InvalidArgumentError
-from kinstack.fixed_order import matmul, matvec, norm, pinv
+from kinstack._core import sim as _sim
+from kinstack.geometry import rpy_rates_to_body_rates  # noqa: F401 (kinstack.bases' name since 0.1)
 
 ANGLE_AXES = ("roll", "pitch", "yaw")
 LINEAR_AXES = ("x", "y", "z")
-
-
-def rpy_rates_to_body_rates(roll: float, pitch: float, rates: np.ndarray) -> np.ndarray:
-    """Body angular velocity [p, q, r] from RPY rates [roll_dot, pitch_dot, yaw_dot] for
-    R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    sr, cr, sp, cp = math.sin(roll), math.cos(roll), math.sin(pitch), math.cos(pitch)
-    dr, dp, dy = rates
-    return np.array([dr - sp * dy, cr * dp + sr * cp * dy, -sr * dp + cr * cp * dy])
+_AXIS_SLOTS = {"roll": 0, "pitch": 1, "yaw": 2, "x": 3, "y": 4, "z": 5}  # kinstack::sim::axisSlot
 
 
 def desired_body_twist(axes, zeta_base, eta):
@@ -77,30 +78,68 @@ def _as_array(value, name: str) -> np.ndarray:
         raise InvalidArgumentError(f"{name}: expected numbers, received {value!r}") from None
 
 
-def _scale_to_limits(u: np.ndarray, limits: np.ndarray) -> np.ndarray:
-    """Scales u uniformly so that |u_i| <= limits_i (keeps the direction)."""
-    ratio = np.max(np.abs(u) / limits) if len(u) else 0.0
-    return u / ratio if ratio > 1.0 else u
+_PLANT_METHODS = ("command", "twist", "step", "reset")
 
 
 class BaseModel:
-    """Interface of a base model; see the module docstring."""
+    """Interface of a base model; see the module docstring.
+
+    A subclass written in Python overrides ``command`` and ``twist`` (and ``step`` and ``reset``
+    when it has state); a shipped model builds its C++ plant in :meth:`_make_plant`.
+    """
 
     name = "base"
     axes: tuple[str, ...] = ()
     actuator_names: tuple[str, ...] = ()
 
+    def _make_plant(self):
+        """The C++ plant (``kinstack._core.sim.BasePlant``) of this model's parameters, or None
+        for a model written in Python."""
+        return None
+
+    def _parameters(self) -> tuple[str, ...]:
+        """The attributes the plant is built from (a change builds it again)."""
+        return tuple(f.name for f in dataclasses.fields(self)) if dataclasses.is_dataclass(self) else ()
+
+    def _build(self) -> None:
+        self.__dict__["_plant"] = self._make_plant()
+
+    def __setattr__(self, name, value):
+        object.__setattr__(self, name, value)
+        if "_plant" in self.__dict__ and name in self._parameters():
+            self._check()
+            self._build()
+
+    def _check(self) -> None:
+        """Checks the parameters (InvalidArgumentError naming the one at fault)."""
+
+    @property
+    def plant(self):
+        """The C++ model that does this model's arithmetic and holds its state (None for a model
+        written in Python)."""
+        if "_plant" not in self.__dict__:
+            self._build()
+        return self.__dict__["_plant"]
+
     def reset(self) -> None:
         """Clears internal state."""
+        if self.plant is not None:
+            self.plant.reset()
 
     def command(self, zeta_base: np.ndarray, eta: np.ndarray) -> np.ndarray:
-        raise NotImplementedError
+        if self.plant is None:
+            raise NotImplementedError(f"{type(self).__name__} must define command(zeta_base, eta)")
+        return self.plant.command(zeta_base, eta)
 
     def twist(self, u: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        raise NotImplementedError
+        if self.plant is None:
+            raise NotImplementedError(f"{type(self).__name__} must define twist(u, eta)")
+        return self.plant.twist(u, eta)
 
     def step(self, u: np.ndarray, dt: float) -> None:
         """Advances internal state by dt [s] under commands u."""
+        if self.plant is not None:
+            self.plant.step(u, dt)
 
     def constraints(self, eta: np.ndarray):
         """Pfaffian constraint matrix A(q), or None for holonomic bases."""
@@ -110,6 +149,19 @@ class BaseModel:
         """The bound on each actuator command (units of the command; inf where none)."""
         return np.full(len(self.actuator_names), np.inf)
 
+    def __getstate__(self):  # (pickling: the plant is rebuilt from the parameters, with its state)
+        state = dict(self.__dict__)
+        plant = state.pop("_plant", None)
+        if plant is not None:
+            state["_plant_state"] = np.array(plant.state)
+        return state
+
+    def __setstate__(self, state):
+        plant_state = state.pop("_plant_state", None)
+        self.__dict__.update(state)
+        if plant_state is not None:
+            self.plant.set_state(plant_state)
+
     def check_axes(self, robot_axes) -> None:
         if tuple(robot_axes) != tuple(self.axes):
             raise InvalidArgumentError(
@@ -118,16 +170,42 @@ class BaseModel:
             )
 
 
+def runs_natively(model: BaseModel) -> bool:
+    """Whether the loop can step ``model``'s C++ plant directly: it has one, and ``command``,
+    ``twist``, ``step`` and ``reset`` are kinstack's own (neither a subclass written elsewhere nor
+    the object itself replaces one)."""
+    if model.plant is None or any(name in vars(model) for name in _PLANT_METHODS):
+        return False
+    for name in _PLANT_METHODS:
+        owner = next(c for c in type(model).__mro__ if name in vars(c))
+        if owner.__module__ not in _NATIVE_MODULES:
+            return False
+    return True
+
+
+_NATIVE_MODULES = ("kinstack.bases", "kinstack.dynamics")
+
+
+def loop_plant(model: BaseModel):
+    """The plant the simulator's C++ loop steps for ``model``: its own C++ plant, or, for a model
+    written in Python, a ``PythonModelPlant`` that calls its methods."""
+    if runs_natively(model):
+        return model.plant
+    return _sim.PythonModelPlant(model, [_AXIS_SLOTS[a] for a in model.axes], len(model.actuator_names))
+
+
 class FixedBase(BaseModel):
     """No base motion (a fixed-base arm)."""
 
     name = "fixed"
 
-    def command(self, zeta_base, eta):
-        return np.zeros(0)
+    def _make_plant(self):
+        return _sim.FixedPlant()
 
-    def twist(self, u, eta):
-        return np.zeros(3), np.zeros(3)
+
+def _check_limit(name: str, value) -> None:
+    if not (isinstance(value, (int, float)) and not isinstance(value, bool) and value > 0):
+        raise InvalidArgumentError(f"{name} must be > 0 (inf for none), received {value!r}")
 
 
 @dataclass
@@ -136,7 +214,8 @@ class Floating(BaseModel):
     commands (an arm on a free-flying or well-controlled floating vehicle, before its dynamics
     matter). Actuators are the body twist ``(vx, vy, vz)`` [m/s] and ``(wx, wy, wz)`` [rad/s],
     body axes, limited to ``max_linear`` and ``max_angular`` (uniform scaling; unlimited by
-    default)."""
+    default). Written in Python: the model a subclass of :class:`BaseModel` can start from.
+    """
 
     max_linear: float = math.inf
     max_angular: float = math.inf
@@ -145,14 +224,18 @@ class Floating(BaseModel):
     actuator_names = ("vx", "vy", "vz", "wx", "wy", "wz")
 
     def __post_init__(self):
+        self._check()
+        self._build()
+
+    def _check(self):
         for k in ("max_linear", "max_angular"):
-            v = getattr(self, k)
-            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0):
-                raise InvalidArgumentError(f"{k} must be > 0 (inf for none), received {v!r}")
+            _check_limit(k, getattr(self, k))
 
     def command(self, zeta_base, eta):
         v, w = desired_body_twist(self.axes, np.asarray(zeta_base, dtype=float), eta)
-        return _scale_to_limits(np.concatenate([v, w]), self.actuator_limits())
+        u = np.concatenate([v, w])
+        ratio = np.max(np.abs(u) / self.actuator_limits())
+        return u / ratio if ratio > 1.0 else u
 
     def twist(self, u, eta):
         return np.array(u[:3], dtype=float), np.array(u[3:], dtype=float)
@@ -161,8 +244,16 @@ class Floating(BaseModel):
         return np.array([self.max_linear] * 3 + [self.max_angular] * 3, dtype=float)
 
 
+class _Native(BaseModel):
+    """A model with a C++ plant: __post_init__ checks the parameters and builds it."""
+
+    def __post_init__(self):
+        self._check()
+        self._build()
+
+
 @dataclass
-class Girona500(BaseModel):
+class Girona500(_Native):
     """Holonomic AUV, 4 controlled DOF: surge, sway, heave [m/s] and heading rate [rad/s].
 
     Roll and pitch are not controlled: the vehicle is passively stable in them, so they keep
@@ -178,23 +269,19 @@ class Girona500(BaseModel):
     axes = ("yaw", "x", "y", "z")
     actuator_names = ("u", "v", "w", "yaw_rate")
 
-    def __post_init__(self):
+    def _check(self):
         _check_positive("max_linear", self.max_linear)
         _check_positive("max_yaw_rate", self.max_yaw_rate)
 
-    def command(self, zeta_base, eta):
-        u = np.asarray(zeta_base, dtype=float)[[1, 2, 3, 0]]  # (yaw, x, y, z) -> (u, v, w, yaw_rate)
-        return _scale_to_limits(u, np.array([self.max_linear] * 3 + [self.max_yaw_rate]))
-
-    def twist(self, u, eta):
-        return np.array(u[:3]), rpy_rates_to_body_rates(eta[3], eta[4], np.array([0.0, 0.0, u[3]]))
+    def _make_plant(self):
+        return _sim.Girona500Plant(self.max_linear, self.max_yaw_rate)
 
     def actuator_limits(self):
         return np.array([self.max_linear] * 3 + [self.max_yaw_rate])
 
 
 @dataclass
-class Multirotor(BaseModel):
+class Multirotor(_Native):
     """Velocity-controlled multirotor (a quadcopter with a small arm; world z up), 4 controlled
     DOF: the velocity in the heading frame (x forward and y left, level; z up) [m/s] and the yaw
     rate [rad/s], the set-points of the vehicle's own velocity loop (``max_speed`` horizontal,
@@ -218,60 +305,28 @@ class Multirotor(BaseModel):
     axes = ("yaw", "x", "y", "z")
     actuator_names = ("v_forward", "v_left", "v_up", "yaw_rate")
 
-    def __post_init__(self):
+    def _check(self):
         for n in ("max_speed", "max_vertical_speed", "max_yaw_rate", "max_tilt", "velocity_time_constant",
                   "attitude_time_constant", "gravity"):
             _check_positive(n, getattr(self, n))
         if self.max_tilt >= math.pi / 2:
             raise InvalidArgumentError(f"max_tilt must be below pi/2 rad, received {self.max_tilt}")
-        self.reset()
 
-    def reset(self):
-        self.velocity = np.zeros(3)  # world frame [m/s]
-        self._eta = np.zeros(6)
+    def _make_plant(self):
+        return _sim.MultirotorPlant(self.max_speed, self.max_vertical_speed, self.max_yaw_rate, self.max_tilt,
+                                    self.velocity_time_constant, self.attitude_time_constant, self.gravity)
 
-    @staticmethod
-    def _heading(yaw):
-        c, s = math.cos(yaw), math.sin(yaw)
-        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-    def command(self, zeta_base, eta):
-        from kinstack.geometry import rotation_rpy
-
-        v_body, _ = desired_body_twist(self.axes, zeta_base, eta)
-        v_heading = matvec(matmul(self._heading(eta[5]).T, rotation_rpy(*eta[3:])), v_body)
-        u = np.array([v_heading[0], v_heading[1], v_heading[2], zeta_base[0]])
-        # Scale the horizontal speed, the vertical speed and the yaw rate to their limits at once.
-        horizontal = math.hypot(u[0], u[1])
-        scale = min(1.0, self.max_speed / horizontal if horizontal > 0 else 1.0,
-                    self.max_vertical_speed / abs(u[2]) if u[2] else 1.0, self.max_yaw_rate / abs(u[3]) if u[3] else 1.0)
-        return u * scale
-
-    def _targets(self, u, eta):
-        v_set = matvec(self._heading(eta[5]), u[:3])
-        accel = matvec(self._heading(eta[5]).T, (v_set - self.velocity) / self.velocity_time_constant)
-        pitch = float(np.clip(math.atan2(accel[0], self.gravity), -self.max_tilt, self.max_tilt))
-        roll = float(np.clip(-math.atan2(accel[1], self.gravity), -self.max_tilt, self.max_tilt))
-        return v_set, roll, pitch
-
-    def twist(self, u, eta):
-        from kinstack.geometry import rotation_rpy
-
-        self._eta = np.array(eta, dtype=float)
-        _, roll, pitch = self._targets(u, eta)
-        rates = np.array([(roll - eta[3]) / self.attitude_time_constant, (pitch - eta[4]) / self.attitude_time_constant, u[3]])
-        return matvec(rotation_rpy(*eta[3:]).T, self.velocity), rpy_rates_to_body_rates(eta[3], eta[4], rates)
-
-    def step(self, u, dt):
-        v_set, _, _ = self._targets(u, self._eta)
-        self.velocity = self.velocity + (v_set - self.velocity) * min(1.0, dt / self.velocity_time_constant)
+    @property
+    def velocity(self) -> np.ndarray:
+        """The vehicle's velocity, world axes [m/s]."""
+        return self.plant.velocity
 
     def actuator_limits(self):
         return np.array([self.max_speed, self.max_speed, self.max_vertical_speed, self.max_yaw_rate])
 
 
 @dataclass
-class Mecanum(BaseModel):
+class Mecanum(_Native):
     """Holonomic mecanum base with four Swedish wheels (order FL, FR, RL, RR), 3 DOF.
 
     Wheel angular speeds [rad/s] from the body twist ``(v_x, v_y, w_z)``:
@@ -287,36 +342,32 @@ class Mecanum(BaseModel):
     axes = ("yaw", "x", "y")
     actuator_names = ("wheel_fl", "wheel_fr", "wheel_rl", "wheel_rr")
 
-    def __post_init__(self):
+    def _check(self):
         for n in ("wheel_radius", "half_length", "half_width", "max_wheel_speed"):
             _check_positive(n, getattr(self, n))
-        k = self.half_length + self.half_width
-        with np.errstate(over="ignore"):  # a tiny radius overflows; refused just below
-            self.inverse = np.array([[1, -1, -k], [1, 1, k], [1, 1, -k], [1, -1, k]]) / self.wheel_radius
-        if not np.isfinite(self.inverse).all() or np.abs(self.inverse).max() > 1e12:
-            raise InvalidArgumentError(
-                f"mecanum geometry (wheel_radius {self.wheel_radius}, half_length {self.half_length}, "
-                f"half_width {self.half_width}) gives a degenerate wheel matrix"
-            )
-        self.forward = pinv(self.inverse)
+
+    def _make_plant(self):
+        return _sim.MecanumPlant(self.wheel_radius, self.half_length, self.half_width, self.max_wheel_speed)
+
+    @property
+    def inverse(self) -> np.ndarray:
+        """Wheel speeds [rad/s] from ``(v_x, v_y, w_z)``: the 4 x 3 map."""
+        return self.plant.inverse_map
+
+    @property
+    def forward(self) -> np.ndarray:
+        """``(v_x, v_y, w_z)`` from wheel speeds: the 3 x 4 pseudo-inverse of :attr:`inverse`."""
+        return self.plant.forward_map
 
     def wheel_speeds(self, vx, vy, wz):
-        return matvec(self.inverse, np.array([vx, vy, wz]))
-
-    def command(self, zeta_base, eta):
-        v, w = desired_body_twist(self.axes, zeta_base, eta)
-        return _scale_to_limits(self.wheel_speeds(v[0], v[1], w[2]), np.full(4, self.max_wheel_speed))
+        return self.inverse @ np.array([vx, vy, wz])
 
     def actuator_limits(self):
         return np.full(4, self.max_wheel_speed)
 
-    def twist(self, u, eta):
-        vx, vy, wz = matvec(self.forward, u)
-        return np.array([vx, vy, 0.0]), np.array([0.0, 0.0, wz])
-
 
 @dataclass
-class Unicycle(BaseModel):
+class Unicycle(_Native):
     """Non-holonomic unicycle, q = [x, y, theta]: forward speed v [m/s] and turn rate w [rad/s].
 
     Constraint (no lateral motion): ``[sin(theta), -cos(theta), 0] q_dot = 0``.
@@ -328,16 +379,12 @@ class Unicycle(BaseModel):
     axes = ("yaw", "x")
     actuator_names = ("v", "w")
 
-    def __post_init__(self):
+    def _check(self):
         _check_positive("max_speed", self.max_speed)
         _check_positive("max_turn_rate", self.max_turn_rate)
 
-    def command(self, zeta_base, eta):
-        v, w = desired_body_twist(self.axes, zeta_base, eta)
-        return _scale_to_limits(np.array([v[0], w[2]]), np.array([self.max_speed, self.max_turn_rate]))
-
-    def twist(self, u, eta):
-        return np.array([u[0], 0.0, 0.0]), np.array([0.0, 0.0, u[1]])
+    def _make_plant(self):
+        return _sim.UnicyclePlant(self.max_speed, self.max_turn_rate)
 
     def actuator_limits(self):
         return np.array([self.max_speed, self.max_turn_rate])
@@ -362,9 +409,12 @@ class DifferentialDrive(Unicycle):
     name = "differential_drive"
     actuator_names = ("v_left", "v_right")
 
-    def __post_init__(self):
+    def _check(self):
         _check_positive("track", self.track)
         _check_positive("max_wheel_speed", self.max_wheel_speed)
+
+    def _make_plant(self):
+        return _sim.UnicyclePlant(self.max_wheel_speed, self.max_wheel_speed, self.track)
 
     def wheel_speeds(self, v: float, w: float) -> np.ndarray:
         return np.array([v - w * self.track / 2, v + w * self.track / 2])
@@ -378,20 +428,12 @@ class DifferentialDrive(Unicycle):
             return math.inf
         return self.track / 2 * (v1 + v2) / (v2 - v1)
 
-    def command(self, zeta_base, eta):
-        v, w = desired_body_twist(self.axes, zeta_base, eta)
-        return _scale_to_limits(self.wheel_speeds(v[0], w[2]), np.full(2, self.max_wheel_speed))
-
     def actuator_limits(self):
         return np.full(2, self.max_wheel_speed)
 
-    def twist(self, u, eta):
-        v, w = self.body_speeds(u[0], u[1])
-        return np.array([v, 0.0, 0.0]), np.array([0.0, 0.0, w])
-
 
 @dataclass
-class CarLike(BaseModel):
+class CarLike(_Native):
     """Car-like, rear-wheel drive, q = [x_R, y_R, theta, alpha] (rear-axle centre, steering).
 
     ``x_R_dot = v cos(theta)``, ``y_R_dot = v sin(theta)``, ``theta_dot = v tan(alpha) / L``.
@@ -411,33 +453,21 @@ class CarLike(BaseModel):
     name = "car_like"
     axes = ("yaw", "x")
     actuator_names = ("v", "steering")
-    steering: float = field(default=0.0, init=False)
 
-    def __post_init__(self):
+    def _check(self):
         for n in ("wheelbase", "max_speed", "max_steering", "max_steering_rate", "min_speed"):
             _check_positive(n, getattr(self, n))
 
-    def reset(self):
-        self.steering = 0.0
+    def _make_plant(self):
+        return _sim.CarLikePlant(self.wheelbase, self.max_speed, self.max_steering, self.max_steering_rate, self.min_speed)
+
+    @property
+    def steering(self) -> float:
+        """The steering angle [rad]."""
+        return self.plant.steering
 
     def actuator_limits(self):
         return np.array([self.max_speed, self.max_steering])
-
-    def command(self, zeta_base, eta):
-        v, w = desired_body_twist(self.axes, zeta_base, eta)
-        speed = float(np.clip(v[0], -self.max_speed, self.max_speed))
-        if abs(speed) > self.min_speed:
-            alpha = math.atan(self.wheelbase * w[2] / speed)
-        else:
-            alpha = self.steering
-        return np.array([speed, float(np.clip(alpha, -self.max_steering, self.max_steering))])
-
-    def step(self, u, dt):
-        change = np.clip(u[1] - self.steering, -self.max_steering_rate * dt, self.max_steering_rate * dt)
-        self.steering += float(change)
-
-    def twist(self, u, eta):
-        return np.array([u[0], 0.0, 0.0]), np.array([0.0, 0.0, u[0] * math.tan(self.steering) / self.wheelbase])
 
     def constraints(self, eta):
         th, a, L = eta[5], self.steering, self.wheelbase
@@ -450,9 +480,9 @@ class ThrusterVehicle(BaseModel):
     """Redundant vehicle: more thrusters than controlled DOF.
 
     Each thruster ``i`` at body position ``p_i`` [m] pushing along the unit vector ``d_i`` gives
-    the column ``[d_i; p_i x d_i]`` of the 6 x n thruster configuration matrix ``B`` (forces [N],
-    torques [N m] per unit command). The controlled DOF select rows of ``B`` (``x, y, z`` forces,
-    ``yaw`` torque). At the velocity level each DOF is a linear damper, ``tau = D nu``
+    the column ``[d_i; p_i x d_i]`` of the 6 x n thruster configuration matrix ``B_full`` (forces
+    [N], torques [N m] per unit command). The controlled DOF select rows ``B`` of it (``x, y, z``
+    forces, ``yaw`` torque). At the velocity level each DOF is a linear damper, ``tau = D nu``
     (``damping`` [N s/m] or [N m s/rad] per controlled DOF), so the demanded generalised force is
     ``tau = D nu_des`` and the allocation is the weighted pseudo-inverse
     ``u = W^-1 B^T (B W^-1 B^T)^+ tau`` over the healthy thrusters (``weights`` W per thruster).
@@ -468,26 +498,25 @@ class ThrusterVehicle(BaseModel):
             raise InvalidArgumentError(f"axes must be a sequence of axis names, received {axes!r}")
         self.axes = tuple(axes)
         for a in self.axes:
-            if a not in ("yaw", "pitch", "roll", "x", "y", "z"):
+            if a not in _AXIS_SLOTS:
                 raise InvalidArgumentError(f"thruster vehicles control yaw, pitch, roll, x, y, z; axis {a!r} is not one of them")
         if len(thrusters) <= len(self.axes):
             raise InvalidArgumentError(
                 f"a redundant vehicle needs more thrusters ({len(thrusters)}) than controlled DOF ({len(self.axes)})"
             )
         self.actuator_names = tuple(t[0] for t in thrusters)
-        cols = []
+        positions, directions = [], []
         for name, pos, direction in thrusters:
             d = _as_array(direction, f"thruster {name!r} direction")
-            if d.shape != (3,) or not np.isfinite(d).all() or norm(d) < 1e-9:
+            if d.shape != (3,) or not np.isfinite(d).all() or math.sqrt(float(d @ d)) < 1e-9:
                 raise InvalidArgumentError(f"thruster {name!r}: direction must be a non-zero 3-vector")
-            d = d / norm(d)
             p = _as_array(pos, f"thruster {name!r} position")
             if p.shape != (3,) or not np.isfinite(p).all():
                 raise InvalidArgumentError(f"thruster {name!r}: position must be a finite 3-vector")
-            cols.append(np.concatenate([d, np.cross(p, d)]))
-        self.B_full = np.array(cols).T  # 6 x n
+            positions.append(p)
+            directions.append(d)
+        self.positions, self.directions = np.array(positions).T, np.array(directions).T  # 3 x n, body frame
         self.rows = [{"x": 0, "y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}[a] for a in self.axes]
-        self.B = self.B_full[self.rows]
         self.damping = np.full(len(self.axes), 40.0) if damping is None else _as_array(damping, "damping")
         if self.damping.shape != (len(self.axes),) or not np.all(self.damping > 0) or not np.isfinite(self.damping).all():
             raise InvalidArgumentError(f"damping: expected {len(self.axes)} positive values, one per controlled DOF")
@@ -495,53 +524,52 @@ class ThrusterVehicle(BaseModel):
         if self.weights.shape != (len(thrusters),) or not np.all(self.weights > 0) or not np.isfinite(self.weights).all():
             raise InvalidArgumentError(f"weights: expected {len(thrusters)} positive values, one per thruster")
         self.max_thrust = _check_positive("max_thrust", max_thrust)
-        self.healthy = np.ones(len(thrusters), dtype=bool)
-        self._update_allocation()
-        if np.linalg.matrix_rank(self.B) < len(self.axes):
-            raise InvalidArgumentError("the thrusters cannot actuate every controlled DOF (B has too low a rank)")
+        self._build()
 
-    def _update_allocation(self):
-        Winv = np.diag(np.where(self.healthy, 1.0 / self.weights, 0.0))
-        self.allocation = matmul(matmul(Winv, self.B.T), pinv(matmul(matmul(self.B, Winv), self.B.T)))
+    def _parameters(self):
+        return ("axes", "positions", "directions", "damping", "weights", "max_thrust")
 
-    def reset(self):
-        self.healthy[:] = True
-        self._update_allocation()
+    def _make_plant(self):
+        return _sim.ThrusterPlant(list(self.axes), self.positions, self.directions, self.damping, self.weights,
+                                  self.max_thrust)
+
+    @property
+    def B_full(self) -> np.ndarray:
+        """The 6 x n thruster configuration matrix (rows x, y, z forces [N]; roll, pitch, yaw
+        torques [N m])."""
+        return self.plant.full_configuration
+
+    @property
+    def B(self) -> np.ndarray:
+        """The rows of :attr:`B_full` of the controlled DOF (``axes`` order)."""
+        return self.plant.configuration
+
+    @property
+    def allocation(self) -> np.ndarray:
+        """The n x axes allocation matrix over the healthy thrusters."""
+        return self.plant.allocation
+
+    @property
+    def healthy(self) -> np.ndarray:
+        """Which thrusters work (bool per thruster)."""
+        return self.plant.healthy != 0.0
 
     def fail(self, index: int) -> None:
         """Thruster ``index`` stops; the allocation is redone over the remaining ones."""
-        if not 0 <= index < len(self.healthy):
-            raise InvalidArgumentError(f"thruster index {index} out of range (0 to {len(self.healthy) - 1})")
-        self.healthy[index] = False
-        self._update_allocation()
+        if isinstance(index, bool) or not isinstance(index, (int, np.integer)):
+            raise InvalidArgumentError(f"thruster index must be an integer, received {index!r}")
+        self.plant.fail(int(index))
 
     def allocate(self, tau: np.ndarray) -> np.ndarray:
         """Thruster commands for the generalised force tau (controlled rows), saturated."""
-        u = matvec(self.allocation, tau)
-        return _scale_to_limits(u, np.full(len(u), self.max_thrust))
+        return self.plant.allocate(tau)
 
     def actuator_limits(self):
         return np.full(len(self.actuator_names), self.max_thrust)
 
     def generalized_force(self, u: np.ndarray) -> np.ndarray:
-        return matvec(self.B, np.asarray(u) * self.healthy)
-
-    def command(self, zeta_base, eta):
-        v, w = desired_body_twist(self.axes, zeta_base, eta)
-        # Body velocities: the roll, pitch and yaw rows of B are torques about the body axes, so
-        # their velocities are the body rates (p, q, r).
-        nu = np.array([{"x": v[0], "y": v[1], "z": v[2], "roll": w[0], "pitch": w[1], "yaw": w[2]}[a] for a in self.axes])
-        return self.allocate(self.damping * nu)
-
-    def twist(self, u, eta):
-        nu = self.generalized_force(u) / self.damping
-        v, w = np.zeros(3), np.zeros(3)
-        for a, value in zip(self.axes, nu):
-            if a in ("roll", "pitch", "yaw"):
-                w[("roll", "pitch", "yaw").index(a)] = value
-            else:
-                v["xyz".index(a)] = value
-        return v, w
+        """The generalised force of the healthy thrusters, ``B (u * healthy)`` (controlled rows)."""
+        return self.plant.generalized_force(u)
 
 
 from kinstack.thruster_layouts import THRUSTER_LAYOUTS  # noqa: E402 (kinstack.bases' name since 0.1)

@@ -222,8 +222,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="also write animation.gif (off by default: it takes about 10 s, the run itself well under one)")
     run.add_argument("--stream", action="store_true",
                      help="write the time series to OUT/log/*.npy as the run goes (bounded memory for long runs)")
-    run.add_argument("--simulator", default="auto", choices=["auto", "native", "python"],
-                     help="the closed loop in C++ (native; auto where the base model allows) or the Python reference")
+    run.add_argument("--simulator", default="kinematic", choices=["kinematic", "auto", "native", "python"],
+                     help="the plant: kinstack's base models (kinematic; auto and native are its names since 0.1), "
+                          "or python: the same, the base model called through its Python methods")
     run.add_argument("--view", action="store_true", help="then serve the run in the 3D viewer (kinstack view)")
     run.add_argument("--port", type=int, default=8080, help="the viewer's port (with --view)")
     run.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,

@@ -1,7 +1,9 @@
 """Base dynamics (lecture 4, section 3.1): plants that make a base slow, inaccurate and disturbed.
 
 Both models wrap a kinematic base model of :mod:`kinstack.bases` and keep its interface
-(``command``, ``twist``, ``step``), so the simulator runs them unchanged:
+(``command``, ``twist``, ``step``, ``reset``), so the simulator runs them unchanged; like the
+base models, each holds its parameters and a C++ ``plant`` (``kinstack::sim``,
+``cpp/include/kinstack/sim/dynamics.hpp``) that does the arithmetic and holds the state:
 
 * :class:`FirstOrderLag`: the base's own velocity loop as a first-order lag per body DOF,
   ``nu_dot = (nu_cmd - nu_measured) / tau``, regulating a *measured* velocity that carries a bias
@@ -11,7 +13,8 @@ Both models wrap a kinematic base model of :mod:`kinstack.bases` and keep its in
   goes through the thruster allocation (saturation included).
 
 Floating bases feel a :class:`Current`: a steady water velocity plus gusts (a deterministic sum of
-sinusoids), in world axes. Body twists follow the conventions of :mod:`kinstack.bases`.
+sinusoids), in world axes. Body twists follow the conventions of :mod:`kinstack.bases`. The
+velocity feedback noise is drawn here, from numpy's generator of the model's ``seed``.
 """
 
 from __future__ import annotations
@@ -22,9 +25,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kinstack._core import InvalidArgumentError
-from kinstack.bases import BaseModel, ThrusterVehicle
-from kinstack.fixed_order import matvec
-from kinstack.geometry import rotation_rpy
+from kinstack._core import sim as _sim
+from kinstack.bases import BaseModel, ThrusterVehicle, loop_plant, runs_natively
 
 
 @dataclass
@@ -50,21 +52,55 @@ class Current:
             raise InvalidArgumentError("current: gust periods must be finite and > 0 [s]")
         self.phases = np.random.default_rng(self.seed).uniform(0, 2 * np.pi, (3, len(self.gust_periods)))
 
+    @property
+    def native(self):
+        """The current as the C++ plants take it (``kinstack._core.sim.WaterCurrent``)."""
+        return _sim.WaterCurrent(self.steady, float(self.gust_amplitude), np.asarray(self.gust_periods, dtype=float),
+                                 self.phases)
+
     def velocity(self, t: float) -> np.ndarray:
-        """The water velocity at time t [s], world axes [m/s] (summed in a fixed order with the
-        C library's sine, so that every machine and the C++ simulator agree to the last bit)."""
-        out = self.steady.copy()
-        if self.gust_amplitude > 0:
-            n = len(self.gust_periods)
-            for axis in range(3):
-                total = 0.0
-                for k, period in enumerate(self.gust_periods):
-                    total += math.sin(2 * math.pi / period * t + self.phases[axis, k])
-                out[axis] += self.gust_amplitude / n * total
-        return out
+        """The water velocity at time t [s], world axes [m/s]."""
+        return self.native.velocity(float(t))
 
 
-class InCurrent(BaseModel):
+def _check_current(current) -> None:
+    if current is not None and not isinstance(current, Current):
+        raise InvalidArgumentError(f"current must be a kinstack.dynamics.Current, received {type(current).__name__}")
+
+
+class _Wrapper(BaseModel):
+    """A model around a base model: its plant is built over the inner model's (the inner model's
+    own C++ plant, or the adapter of a model written in Python), and again when that changes."""
+
+    def _inner_plant(self):
+        return loop_plant(self.base)
+
+    @property
+    def plant(self):
+        inner = self.base.plant
+        if "_plant" not in self.__dict__ or self.__dict__.get("_inner") is not inner:
+            self.__dict__["_inner"] = inner
+            self._build()
+        return self.__dict__["_plant"]
+
+    def __getstate__(self):
+        state = super().__getstate__()
+        state.pop("_inner", None)
+        return state
+
+    def __getattr__(self, name):  # the wrapped model's own API (ThrusterVehicle.fail, healthy, ...)
+        if name.startswith("_") or name in ("base", "current"):
+            raise AttributeError(name)
+        return getattr(self.base, name)
+
+    def constraints(self, eta):
+        return self.base.constraints(eta)
+
+    def actuator_limits(self):
+        return self.base.actuator_limits()
+
+
+class InCurrent(_Wrapper):
     """A kinematic base model in a water current (or, for the multirotor, a wind): the vehicle
     achieves the body twist of its model relative to the water, and the water carries it,
     ``v_body = v_model + R^T c(t)`` (``c`` the :class:`Current`'s velocity, world axes [m/s];
@@ -82,37 +118,24 @@ class InCurrent(BaseModel):
         self.name = f"{base.name}+current"
         self.axes = base.axes
         self.actuator_names = base.actuator_names
-        self.t = 0.0
 
-    def __getattr__(self, name):  # the wrapped model's own API (ThrusterVehicle.fail, healthy, ...)
-        if name in ("base", "current"):
-            raise AttributeError(name)
-        return getattr(self.base, name)
+    def _make_plant(self):
+        return _sim.InCurrentPlant(self._inner_plant(), self.current.native)
 
-    def reset(self):
-        self.base.reset()
-        self.t = 0.0
-
-    def command(self, zeta_base, eta):
-        return self.base.command(zeta_base, eta)
-
-    def twist(self, u, eta):
-        v, w = self.base.twist(u, eta)
-        return v + matvec(rotation_rpy(*eta[3:]).T, self.current.velocity(self.t)), w
-
-    def step(self, u, dt):
-        self.base.step(u, dt)
-        self.t += dt
-
-    def constraints(self, eta):
-        return self.base.constraints(eta)
-
-    def actuator_limits(self):
-        return self.base.actuator_limits()
+    @property
+    def t(self) -> float:
+        """The time [s] the current has run."""
+        return self.plant.time
 
 
-class _Wrapped(BaseModel):
+class _Dynamics(_Wrapper):
+    """What the dynamics models share: the velocity relative to the water, its measurement's
+    bias and noise, the current."""
+
+    noise_width = 6  # noise values drawn per plant step
+
     def __init__(self, base: BaseModel, current: Current | None, noise: float, bias, seed: int):
+        _check_current(current)
         self.base = base
         self.name = f"{base.name}+{type(self).__name__}"
         self.axes = base.axes
@@ -120,37 +143,50 @@ class _Wrapped(BaseModel):
         self.current = current
         if not math.isfinite(noise) or noise < 0:
             raise InvalidArgumentError("noise must be finite and >= 0 [m/s or rad/s]")
-        self.noise = noise
+        self.noise = float(noise)
         self.bias = np.zeros(6) if bias is None else np.asarray(bias, dtype=float)
         if self.bias.shape != (6,) or not np.isfinite(self.bias).all():
             raise InvalidArgumentError("bias: expected 6 finite values, body [v_x, v_y, v_z, w_x, w_y, w_z]")
         self.seed = seed
-        self.reset()
-
-    def reset(self):
-        self.base.reset()
-        self.t = 0.0
-        self.nu = np.zeros(6)  # body [v; w] relative to the water
-        self.eta = np.zeros(6)
         self.rng = np.random.default_rng(self.seed)
 
-    def command(self, zeta_base, eta):
-        self.u = self.base.command(zeta_base, eta)
-        return self.u
+    def reset(self):
+        self.rng = np.random.default_rng(self.seed)
+        self.plant.reset()
 
-    def _water_body(self, eta):
-        if self.current is None:
-            return np.zeros(3)
-        return matvec(rotation_rpy(*eta[3:]).T, self.current.velocity(self.t))
+    def draw_noise(self, steps: int) -> None:
+        """Draws the velocity feedback noise of the next ``steps`` plant steps (no-op without noise)."""
+        if self.noise:
+            self.plant.set_noise(self.rng.normal(0, self.noise, (steps, self.noise_width)))
 
-    def twist(self, u, eta):
-        self.eta = np.asarray(eta, dtype=float)  # the simulator calls twist, then step
-        v = self.nu[:3] + self._water_body(eta)
-        return v, self.nu[3:].copy()
+    def step(self, u, dt):
+        self.draw_noise(1)
+        self.plant.step(u, dt)
+
+    @property
+    def nu(self) -> np.ndarray:
+        """The body twist relative to the water, ``[v; w]`` [m/s, rad/s]."""
+        return self.plant.velocity
+
+    @property
+    def t(self) -> float:
+        """The time [s] the model has run."""
+        return self.plant.time
+
+    @property
+    def eta(self) -> np.ndarray:
+        """The pose of the last ``twist`` call (the simulator calls twist, then step)."""
+        return self.plant.last_pose
+
+    def _current(self):
+        return None if self.current is None else self.current.native
 
 
-class FirstOrderLag(_Wrapped):
-    """First-order velocity loop per body DOF around a kinematic base model.
+class FirstOrderLag(_Dynamics):
+    """First-order velocity loop per body DOF around a kinematic base model:
+    ``nu_dot = (nu_cmd - nu_measured) / tau``, discretised exactly for a held set-point, with a
+    measured velocity that carries a bias and noise (so the real velocity settles at
+    ``nu_cmd - bias``).
 
     Args:
         base: the kinematic model whose ``twist(u)`` is the velocity set-point.
@@ -168,18 +204,11 @@ class FirstOrderLag(_Wrapped):
         self.tau = tau
         super().__init__(base, current, noise, bias, seed)
 
-    def step(self, u, dt):
-        v_cmd, w_cmd = self.base.twist(u, self.eta)
-        target = np.concatenate([v_cmd, w_cmd])
-        measured = self.nu + self.bias + (self.rng.normal(0, self.noise, 6) if self.noise else 0.0)
-        # Exact discretisation of the lag for a held set-point.
-        alpha = 1.0 - np.array([math.exp(-dt / tau) for tau in self.tau])  # the C library's exp: every machine alike
-        self.nu = self.nu + alpha * (target - measured)
-        self.base.step(u, dt)
-        self.t += dt
+    def _make_plant(self):
+        return _sim.FirstOrderLagPlant(self._inner_plant(), self.tau, self.noise, self.bias, self._current())
 
 
-class MassDampingThrusters(_Wrapped):
+class MassDampingThrusters(_Dynamics):
     """Rigid-body dynamics of a thruster vehicle per controlled DOF, driven by a PI velocity
     controller through the thruster allocation.
 
@@ -191,6 +220,11 @@ class MassDampingThrusters(_Wrapped):
 
     def __init__(self, vehicle: ThrusterVehicle, mass, damping=None, kp=2.0, ki=0.5, noise=0.0, bias=None,
                  current=None, seed=0):
+        if not isinstance(vehicle, ThrusterVehicle) or not runs_natively(vehicle) or any(
+                getattr(type(vehicle), m) is not getattr(ThrusterVehicle, m) for m in ("allocate", "generalized_force")):
+            raise InvalidArgumentError(
+                f"MassDampingThrusters needs a kinstack.bases.ThrusterVehicle whose allocation is kinstack's, received "
+                f"{type(vehicle).__name__}")
         n = len(vehicle.axes)
         self.mass = np.broadcast_to(np.asarray(mass, dtype=float), (n,)).copy()
         self.d = vehicle.damping.copy() if damping is None else np.broadcast_to(np.asarray(damping, dtype=float), (n,)).copy()
@@ -198,27 +232,29 @@ class MassDampingThrusters(_Wrapped):
             raise InvalidArgumentError("mass and damping must be finite and > 0, one per controlled DOF")
         self.kp, self.ki = float(kp), float(ki)
         self.index = [{"x": 0, "y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}[a] for a in vehicle.axes]
+        self.noise_width = n
         super().__init__(vehicle, current, noise, bias, seed)
 
-    def reset(self):
-        super().reset()
-        self.integral = np.zeros(len(self.index))
-        self.nu_cmd = np.zeros(len(self.index))
-        self.u = np.zeros(len(self.base.actuator_names))
-
-    def command(self, zeta_base, eta):
-        v, w = self.base.twist(self.base.command(zeta_base, eta), eta)  # the kinematic set-point
-        self.nu_cmd = np.concatenate([v, w])[self.index]
-        return self.u
-
     def step(self, u, dt):
-        nu = self.nu[self.index]
-        measured = nu + self.bias[self.index] + (self.rng.normal(0, self.noise, len(nu)) if self.noise else 0.0)
-        err = self.nu_cmd - measured
-        self.integral += err * dt
-        tau_des = self.d * self.nu_cmd + self.mass * (self.kp * err + self.ki * self.integral)
-        self.u = self.base.allocate(tau_des)
-        tau = self.base.generalized_force(self.u)
-        nu = nu + dt * (tau - self.d * nu) / self.mass
-        self.nu[self.index] = nu
-        self.t += dt
+        """Advances the dynamics by dt [s]; ``u`` is not read (the PI loop sets the thrusts) and
+        may be None."""
+        super().step(np.zeros(len(self.actuator_names)) if u is None else u, dt)
+
+    def _make_plant(self):
+        return _sim.MassDampingPlant(self.base.plant, self.index, self.mass, self.d, self.kp, self.ki, self.noise,
+                                     self.bias, self._current())
+
+    @property
+    def integral(self) -> np.ndarray:
+        """The PI loop's integral of the velocity error (controlled DOF)."""
+        return self.plant.integral
+
+    @property
+    def nu_cmd(self) -> np.ndarray:
+        """The commanded velocity (controlled DOF), from the vehicle's kinematic model."""
+        return self.plant.commanded_velocity
+
+    @property
+    def u(self) -> np.ndarray:
+        """The thrusts the PI loop set last."""
+        return self.plant.thrusts

@@ -140,7 +140,7 @@ def _two_pass_measured(robot, ctrl, base, ratio):
             zeta = ctrl.update(eta, q).copy()
             state["held"] = zeta[:nb].copy()
         else:
-            measured = B.quasi_velocities(robot.base_axes, *base.twist(None, eta), eta)
+            measured = B.quasi_velocities(robot.base_axes, *base.twist(np.zeros(len(base.actuator_names)), eta), eta)
             zeta = ctrl.update_arm_only(eta, q, base_velocity=measured).copy()
             zeta[:nb] = state["held"]
         state["tick"] += 1

@@ -30,6 +30,12 @@ def rpy_from_rotation(R, yaw_hint=0.0) -> tuple[float, float, float]:
     return _core.rpy_from_rotation(R, float(yaw_hint))
 
 
+def rpy_rates_to_body_rates(roll, pitch, rates) -> np.ndarray:
+    """Body angular velocity ``[p, q, r]`` [rad/s] from the RPY rates ``[roll_dot, pitch_dot,
+    yaw_dot]`` [rad/s] for ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (it does not depend on yaw)."""
+    return _core.rpy_rates_to_body_rates(float(roll), float(pitch), rates)
+
+
 def exp_so3(w) -> np.ndarray:
     """Rotation matrix ``exp([w])`` of a rotation vector ``w`` [rad] (Rodrigues' formula)."""
     return _core.exp_so3(w)

@@ -149,14 +149,13 @@ def scene(log: Log, sc: S.Scenario) -> dict:
 
 
 def run(scenario, out_dir=None, duration: float | None = None, progress: bool = False, plots: bool = True,
-        animation: bool = True, stream: bool = False, on_control=None, simulator: str = "auto") -> tuple[Log, dict]:
+        animation: bool = True, stream: bool = False, on_control=None, simulator: str = "kinematic") -> tuple[Log, dict]:
     """Loads (if given a path or name), simulates and, with ``out_dir``, writes summary.json,
     log.npz and the plots. ``duration`` [s] shortens the run. ``stream`` (with ``out_dir``)
     writes the time series to ``out_dir/log/*.npy`` while the run goes instead of keeping them
     in memory and writing log.npz (for long runs; read them with ``kinstack.sim.open_stream``).
     ``on_control(t, eta, q, zeta)`` is called at every control step (the live viewer uses it).
-    ``simulator``: ``"auto"`` (the C++ loop where the base model allows it), ``"native"`` or
-    ``"python"`` (the reference loop); see :func:`kinstack.sim.simulate`."""
+    ``simulator``: one of :data:`kinstack.sim.SIMULATORS`; see :func:`kinstack.sim.simulate`."""
     sc = scenario if isinstance(scenario, S.Scenario) else S.load(scenario)
     if duration is not None:
         sc.duration = float(duration)

@@ -6,6 +6,10 @@ base part of ``zeta`` into actuator commands, and the arm joints get their rates
 steps the commands are held (zero-order hold) while the plant integrates: the base pose from the
 body twist the base model realises (the exact SE(3) exponential of the twist, not a
 small-angle shortcut), the joints from their rates.
+
+The loop itself is C++ (``kinstack::sim::ClosedLoop``, ``cpp/src/sim/closed_loop.cpp``), the
+same a C++ program runs; this module prepares its series (numpy arrays, in memory or mapped from
+disk), runs the events and callbacks between its stretches of steps, and builds the :class:`Log`.
 """
 
 from __future__ import annotations
@@ -20,9 +24,8 @@ import numpy as np
 
 from kinstack._core import InvalidArgumentError
 from kinstack.bases import BaseModel, FixedBase
-from kinstack.fixed_order import norm
 from kinstack.geometry import exp_so3, integrate_pose, rotation_rpy, rpy_from_rotation  # noqa: F401 (kinstack.sim's names since 0.1)
-from kinstack.tasks import EqualityTask, JointLimit, Obstacle, ScalarSetTask
+from kinstack.tasks import JointLimit, Obstacle, ScalarSetTask
 
 
 @dataclass
@@ -190,12 +193,6 @@ class _Recorder:
         preallocate(path)  # a full disk is an error now, not a SIGBUS when a page is written
         return a
 
-    def put(self, name: str, k: int, value, dtype=float):
-        a = self.arrays.get(name)
-        if a is None:
-            a = self.arrays[name] = self._make(name, np.shape(value), dtype)
-        a[k] = value
-
     def get(self, name: str, tail=(), dtype=float) -> np.ndarray:
         if name not in self.arrays:  # a series with no columns (no obstacles, a fixed base)
             self.arrays[name] = self._make(name, tail, dtype)
@@ -235,87 +232,6 @@ def _progress(fraction: float, simulated: float = math.nan, started: float | Non
     sys.stderr.flush()
 
 
-def _native_plant(base):
-    """The C++ twin of a base model of :mod:`kinstack.bases` (``kinstack._core.sim``), built from
-    the object's parameters and state, or None for any other model (a subclass may override any
-    method, so only the exact classes qualify)."""
-    from kinstack import bases as B
-    from kinstack._core import sim as S
-
-    from kinstack import dynamics as D
-
-    kind = type(base)
-    if kind is D.InCurrent:
-        inner = _native_plant(base.base)
-        if inner is None or isinstance(base.base, D._Wrapped):  # (a noisy model inside: its draws are not reached)
-            return None
-        plant = S.in_current(inner, base.current)
-        plant.set_state(np.r_[base.t, inner.state])
-        return plant
-    if kind is D.FirstOrderLag:
-        inner = _native_plant(base.base)
-        if inner is None:
-            return None
-        plant = S.first_order_lag(inner, base.tau, base.noise, base.bias, base.current)
-        plant.set_state(np.r_[base.nu, base.t, base.eta, inner.state])
-        return plant
-    if kind is D.MassDampingThrusters:
-        vehicle = _native_plant(base.base)
-        if vehicle is None or type(base.base) is not B.ThrusterVehicle:
-            return None
-        plant = S.mass_damping(vehicle, list(base.index), base.mass, base.d, base.kp, base.ki, base.noise, base.bias,
-                               base.current)
-        plant.set_state(np.r_[base.nu, base.t, base.eta, base.integral, base.nu_cmd, base.u])
-        return plant
-    if any(name in vars(base) for name in ("command", "twist", "step", "reset", "allocate", "generalized_force")):
-        return None  # a method replaced on the instance: run what it says, in Python
-    if kind is B.FixedBase:
-        return S.fixed_base()
-    if kind is B.Girona500:
-        return S.girona500(base.max_linear, base.max_yaw_rate)
-    if kind is B.Multirotor:
-        plant = S.multirotor(base.max_speed, base.max_vertical_speed, base.max_yaw_rate, base.max_tilt,
-                             base.velocity_time_constant, base.attitude_time_constant, base.gravity)
-        plant.set_state(np.concatenate([base.velocity, base._eta]))
-        return plant
-    if kind is B.Mecanum:
-        return S.mecanum(base.inverse, base.forward, base.max_wheel_speed)
-    if kind is B.Unicycle:
-        return S.unicycle(base.max_speed, base.max_turn_rate)
-    if kind is B.DifferentialDrive:
-        return S.differential_drive(base.track, base.max_wheel_speed)
-    if kind is B.CarLike:
-        plant = S.car_like(base.wheelbase, base.max_speed, base.max_steering, base.max_steering_rate, base.min_speed)
-        plant.set_state([base.steering])
-        return plant
-    if kind is B.ThrusterVehicle:
-        return S.thrusters(list(base.axes), base.B, base.allocation, base.damping, base.healthy.astype(float), base.max_thrust)
-    return None
-
-
-def _store_plant_state(base, state) -> None:
-    """Gives a C++ plant's state (``plant.state``) back to its Python base model (before an
-    event, at the end of the run)."""
-    from kinstack import bases as B
-    from kinstack import dynamics as D
-
-    if type(base) is D.InCurrent:
-        base.t = float(state[0])
-        _store_plant_state(base.base, state[1:])
-    elif type(base) is D.FirstOrderLag:
-        base.nu, base.t, base.eta = np.array(state[:6]), float(state[6]), np.array(state[7:13])
-        _store_plant_state(base.base, state[13:])
-    elif type(base) is D.MassDampingThrusters:
-        n = len(base.index)
-        base.nu, base.t, base.eta = np.array(state[:6]), float(state[6]), np.array(state[7:13])
-        base.integral, base.nu_cmd = np.array(state[13:13 + n]), np.array(state[13 + n:13 + 2 * n])
-        base.u = np.array(state[13 + 2 * n:])
-    elif type(base) is B.Multirotor:
-        base.velocity, base._eta = np.array(state[:3]), np.array(state[3:])
-    elif type(base) is B.CarLike:
-        base.steering = float(state[0])
-
-
 def _scheduler_of(step):
     """The MultiRateScheduler whose ``step`` method ``step`` is, or None."""
     from kinstack._core import MultiRateScheduler
@@ -326,28 +242,19 @@ def _scheduler_of(step):
     return None
 
 
-def _noise_width(base) -> int:
-    """Velocity noise values a dynamics model draws per plant step (0: none)."""
-    from kinstack import dynamics as D
+def _noisy_models(base) -> list:
+    """The dynamics models whose C++ plants the loop steps directly and that draw velocity noise:
+    their draws are made here, from each model's own generator, before each stretch of steps (a
+    model whose methods run in Python draws its own in its ``step``)."""
+    from kinstack.bases import runs_natively
+    from kinstack.dynamics import _Dynamics
 
-    if type(base) in (D.FirstOrderLag, D.MassDampingThrusters) and base.noise:
-        return 6 if type(base) is D.FirstOrderLag else len(base.index)
-    return 0
-
-
-def _why_not_native(base, step, goal_task, goals, controller=None) -> str:
-    """Why the native loop cannot run this simulation ("" when it can)."""
-    from kinstack.tasks import Pose, Position
-
-    if step is not None and _scheduler_of(step) is None:
-        return "a custom step callable runs in Python (a MultiRateScheduler's step runs natively)"
-    if step is not None and _scheduler_of(step).controller is not controller:
-        return "the MultiRateScheduler runs another controller than the one simulated"
-    if _native_plant(base) is None:
-        return f"the base model {type(base).__name__} is written in Python (only the classes of kinstack.bases run natively)"
-    if goals and not isinstance(goal_task, (Position, Pose)):
-        return "goals need a Position or Pose goal task"
-    return ""
+    out, model = [], base
+    while model is not None and runs_natively(model):
+        if isinstance(model, _Dynamics) and model.noise:
+            out.append(model)
+        model = model.__dict__.get("base")
+    return out
 
 
 _SERIES = {  # name -> (columns: an int, or the attribute that gives them; dtype)
@@ -360,123 +267,39 @@ _SERIES = {  # name -> (columns: an int, or the attribute that gives them; dtype
 }
 
 
-def _run_native(robot, controller, base, eta, q, steps, control_rate, sub, goal_task, goals, goal_tolerance,
-                pending, ran, rec, on_control, progress, started, scheduler=None) -> None:
-    """The loop of :func:`simulate` in C++ (``kinstack._core.sim.ClosedLoop``), in stretches that
-    end where an event is due (events run here, on the Python objects), at a progress tick, or
-    after every step when ``on_control`` is given."""
-    from kinstack._core import sim as S
-    from kinstack.tasks import Obstacle, Pose
+def _goal_matrices(goal_task, goals) -> tuple[np.ndarray, list]:
+    """The goals as rows of 16 (homogeneous transforms) and which of them are positions only."""
+    from kinstack.tasks import Pose, Position
 
-    plant = _native_plant(base)
-    sizes = {"n_joints": robot.n_joints, "dof": robot.dof, "n_tasks": len(controller.tasks),
-             "n_obstacles": sum(isinstance(t, Obstacle) for t in controller.tasks), "n_actuators": plant.n_actuators}
-    for name, (cols, dtype) in _SERIES.items():
-        rec.arrays[name] = rec._make(name, (sizes[cols],) if isinstance(cols, str) else cols, dtype)
-    goal_matrices = np.zeros((len(goals), 16))
-    position_only = []
+    if goals and not isinstance(goal_task, (Position, Pose)):
+        raise InvalidArgumentError("goals need a Position or Pose goal task")
+    matrices, position_only = np.zeros((len(goals), 16)), []
     for i, g in enumerate(goals):
         if g.shape == (4, 4):
             if isinstance(goal_task, Pose) and not np.allclose(g[3], [0, 0, 0, 1], rtol=0, atol=1e-12):
                 raise InvalidArgumentError(f"goals[{i}]: the last row of a homogeneous transform must be [0, 0, 0, 1]")
-            goal_matrices[i] = g.reshape(16)
+            matrices[i] = g.reshape(16)
         else:
-            goal_matrices[i] = np.eye(4).reshape(16)
-            goal_matrices[i, [3, 7, 11]] = g
+            matrices[i] = np.eye(4).reshape(16)
+            matrices[i, [3, 7, 11]] = g
         position_only.append(g.shape == (3,))
-    loop = S.ClosedLoop(controller, eta, q, steps, control_rate, sub, rec.arrays, goal_task, goal_matrices,
-                        position_only, goal_tolerance, scheduler)
-    width = _noise_width(base)
-    tick = max(1, steps // 100)
-    k = 0
-    while k < steps:
-        t = k / control_rate
-        if pending and pending[0][0] <= t + 1e-12:
-            _store_plant_state(base, plant.state)
-            while pending and pending[0][0] <= t + 1e-12:
-                event = pending.pop(0)
-                event[1](robot, controller, base)
-                ran.append((t, event[2] if len(event) > 2 else getattr(event[1], "__name__", "event")))
-            plant = _native_plant(base)
-            if plant is None:
-                raise InvalidArgumentError(f"an event replaced the base model by {type(base).__name__}, which runs in Python only")
-        end = steps if on_control is None else k + 1
-        if progress:
-            end = min(end, (k // tick + 1) * tick)
-        if pending:
-            end = min(end, _first_step_at(pending[0][0], k + 1, control_rate))
-        if width:  # the noise of these plant steps, from the model's own generator (the reference's draws)
-            plant.set_noise(base.rng.normal(0, base.noise, ((end - k) * sub, width)))
-        loop.run(plant, k, end, rec.arrays)
-        if on_control is not None:
-            a = rec.arrays
-            on_control(t, np.array(a["eta"][k]), np.array(a["q"][k]), np.array(a["zeta"][k]))
-        k = end
-        if progress and (k % tick == 0 or k == steps):
-            _progress(k / steps, k / control_rate, started)
-    _store_plant_state(base, plant.state)
+    return matrices, position_only
 
 
-def _first_step_at(time: float, k: int, control_rate: float) -> int:
-    """The first control step from k on at which an event due at ``time`` [s] runs (the Python
-    loop's test, t + 1e-12 >= time with t = k / control_rate)."""
-    k = max(k, int(math.floor((time - 1e-12) * control_rate)) - 1)
-    while not (time <= k / control_rate + 1e-12):
-        k += 1
-    return k
+@dataclass
+class _Run:
+    """One simulate() call's settings, checked."""
+
+    steps: int
+    control_rate: float
+    substeps: int
+    goals: list
+    events: list
 
 
-def simulate(
-    robot,
-    controller,
-    base: BaseModel | None,
-    eta0,
-    q0,
-    duration: float,
-    control_rate: float = 100.0,
-    plant_rate: float = 1000.0,
-    goal_task=None,
-    goals=None,
-    goal_tolerance: float = 0.01,
-    events=(),
-    on_control: Callable | None = None,
-    progress: bool = False,
-    step: Callable | None = None,
-    stream=None,
-    simulator: str = "auto",
-) -> Log:
-    """Runs the closed loop and returns the :class:`Log`.
-
-    Args:
-        robot, controller: the :class:`kinstack.Robot` and its :class:`kinstack.TaskPriority`.
-        base: the base model (``None`` for a fixed base); its axes must be the robot's.
-        eta0, q0: initial base pose (6,) and joints (n_joints,).
-        duration: simulated time [s].
-        control_rate, plant_rate: [Hz]; plant_rate must be an integer multiple of control_rate, at
-            most 1000 times it; at most 1e7 control steps and 1e8 plant steps in all.
-        goal_task: the Position or Pose task whose target follows ``goals``.
-        goals: sequence of (3,) positions [m] or (4, 4) poses (a Pose task takes the orientation
-            too; a (3,) goal keeps its orientation); the next one is set once the goal task's
-            position error stays below ``goal_tolerance`` [m] for 0.5 s.
-        events: sequence of ``(time [s], callable(robot, controller, base))`` or ``(time, callable,
-            label)``, run once; the log records ``(time, label)``.
-        on_control: optional ``callable(t, eta, q, zeta)`` after each control step.
-        progress: print a progress bar on stderr.
-        step: what runs at each control step, ``callable(eta, q) -> zeta`` (default
-            ``controller.update``; e.g. a :class:`kinstack.MultiRateScheduler`'s ``step``).
-        stream: a folder: every time series is written there as it runs (one ``.npy`` per
-            series, mapped from disk, plus ``meta.json``), so that a long run's memory stays
-            bounded; the returned log's arrays are those files (read them later with
-            :func:`open_stream`). Default: in memory.
-        simulator: ``"native"``: the loop, the base model and the logging in C++
-            (``kinstack._core.sim``; for the base models of :mod:`kinstack.bases` and
-            :mod:`kinstack.dynamics`, not for their subclasses, and for ``step`` a
-            :class:`kinstack.MultiRateScheduler`'s); ``"python"``: the reference loop of this module,
-            which runs any base model written in Python (the two agree to rounding, checked on
-            every shipped scenario by the tests); ``"auto"`` (default): native where it can.
-    """
-    base = base or FixedBase()
-    base.check_axes(robot.base_axes)
+def _checked_run(duration, control_rate, plant_rate, goals, events, simulator) -> _Run:
+    if simulator not in SIMULATORS:
+        raise InvalidArgumentError(f"simulator must be one of {', '.join(map(repr, SIMULATORS))}, received {simulator!r}")
     if not (duration > 0 and math.isfinite(duration)):
         raise InvalidArgumentError(f"duration must be finite and > 0 [s], received {duration}")
     ratio = plant_rate / control_rate if control_rate > 0 else math.inf
@@ -484,117 +307,97 @@ def simulate(
         raise InvalidArgumentError(
             f"plant_rate ({plant_rate} Hz) must be a positive integer multiple of control_rate ({control_rate} Hz)"
         )
-    sub = int(round(ratio))
     if duration * control_rate > 1e7 or duration * plant_rate > 1e8:
         raise InvalidArgumentError(
             f"{duration} s at {control_rate} Hz (plant {plant_rate} Hz) is more than 1e7 control steps or 1e8 plant steps"
         )
     if duration * control_rate < 1:
         raise InvalidArgumentError(f"{duration} s at {control_rate} Hz is less than one control step")
-    dt = 1.0 / plant_rate
-    steps = int(round(duration * control_rate))
-    eta = np.array(eta0, dtype=float)
-    q = np.array(q0, dtype=float)
-    nb = robot.n_base
-    tasks = list(controller.tasks)
-    obstacles = [t for t in tasks if isinstance(t, Obstacle)]
-    lim = robot.joint_limits
-    thresholds = {}
-    for t in tasks:
-        if isinstance(t, JointLimit):
-            thresholds[t.joint_index] = (t.lower, t.upper, t.activation_threshold, t.deactivation_threshold)
-    scalar = [i for i, t in enumerate(tasks) if isinstance(t, ScalarSetTask)]
-    set_thresholds = {tasks[i].name: (tasks[i].bound, tasks[i].limit, tasks[i].activation_threshold,
-                                      tasks[i].deactivation_threshold) for i in scalar}
-    any_set = any(t.kind == "set" for t in tasks)
-    goals = [_goal(g) for g in (goals or [])]
-    goal_index = 0
-    if goal_task is not None and goals:
-        _set_goal(goal_task, goals[0])
-    pending = sorted(events, key=lambda e: e[0])
-    ran = []
-    base.reset()
-    controller.reset()
+    return _Run(int(round(duration * control_rate)), control_rate, int(round(ratio)), [_goal(g) for g in (goals or [])],
+                sorted(events, key=lambda e: e[0]))
 
-    rec = _Recorder(steps, Path(stream) if stream is not None else None)
+
+def _run_events(run: _Run, t: float, robot, controller, base, ran: list) -> bool:
+    """Runs the events due at time t [s] on the Python objects; True if any ran."""
+    due = False
+    while run.events and run.events[0][0] <= t + 1e-12:
+        event = run.events.pop(0)
+        event[1](robot, controller, base)
+        ran.append((t, event[2] if len(event) > 2 else getattr(event[1], "__name__", "event")))
+        due = True
+    return due
+
+
+def _run_loop(robot, controller, base, eta, q, run: _Run, goal_task, goal_tolerance, rec, ran, on_control, progress,
+              step, python_model) -> None:
+    """The closed loop in C++ (``kinstack._core.sim.ClosedLoop``, ``kinstack::sim``), in stretches
+    that end where an event is due (events run here, on the Python objects), at a progress tick,
+    or after every step when ``on_control`` is given."""
     import time
 
-    started = time.monotonic()
-    dof = robot.dof
-    hold = 0.0
-    if simulator not in ("auto", "native", "python"):
-        raise InvalidArgumentError(f"simulator must be 'auto', 'native' or 'python', received {simulator!r}")
-    why_not = _why_not_native(base, step, goal_task, goals, controller) if simulator != "python" else "simulator='python'"
-    if simulator == "native" and why_not:
-        raise InvalidArgumentError(f"simulator='native' is not possible here: {why_not}")
-    if not why_not:
-        _run_native(robot, controller, base, eta, q, steps, control_rate, sub, goal_task, goals, goal_tolerance,
-                    pending, ran, rec, on_control, progress, started, _scheduler_of(step) if step is not None else None)
-    for k in range(steps if why_not else 0):
-        t = k / control_rate
-        while pending and pending[0][0] <= t + 1e-12:
-            event = pending.pop(0)
-            event[1](robot, controller, base)
-            ran.append((t, event[2] if len(event) > 2 else getattr(event[1], "__name__", "event")))
-        zeta = step(eta, q) if step is not None else controller.update(eta, q)
-        u = base.command(zeta[:nb], eta)
-        tip = robot.ee_pose(eta, q)[:3, 3]
-        goal_err = norm(goal_task.error[:3]) if goal_task is not None else math.nan
-        rec.put("t", k, t)
-        rec.put("eta", k, eta)
-        rec.put("q", k, q)
-        rec.put("zeta", k, zeta)
-        rec.put("actuators", k, np.asarray(u, dtype=float))
-        rec.put("task_errors", k, [norm(x.error) if isinstance(x, EqualityTask) else math.nan for x in tasks])
-        rec.put("activations", k, controller.activations)
-        rec.put("tip", k, tip)
-        # Safety figures: the worst over this control step and the plant sub-steps that follow.
-        centers = [(np.asarray(o.center), o.radius) for o in obstacles]
-        clr = np.array([norm(tip - c) - r for c, r in centers])
-        margin = np.minimum(q - lim[:, 0], lim[:, 1] - q)
-        task_margin = controller.margins(eta, q) if any_set else None
-        values = np.full(len(tasks), math.nan)
-        for i in scalar:
-            values[i] = tasks[i].value
-        rec.put("task_values", k, values)
-        rec.put("goal_error", k, goal_err)
-        rec.put("goal_index", k, goal_index, int)
-        report = controller.report()
-        rec.put("task_ranks", k, [r.rank for r in report], int)
-        rec.put("task_residuals", k, [r.residual for r in report])
-        rec.put("task_min_singular_values", k, [r.min_singular_value for r in report])
-        # A level that saturation="priority" dropped is the cut, not a level lost to a conflict.
-        rec.put("task_dropped", k, [r.saturation == "dropped" for r in report], bool)
-        rec.put("task_deficient", k, [r.active and r.saturation != "dropped" and r.method != "skipped" and r.rank < min(r.rows, dof)
-                                      for r in report], bool)
-        if on_control is not None:
-            on_control(t, eta, q, zeta)
-        if goal_task is not None and goal_index + 1 < len(goals):
-            hold = hold + 1.0 / control_rate if goal_err < goal_tolerance else 0.0
-            if hold >= 0.5:
-                goal_index += 1
-                _set_goal(goal_task, goals[goal_index])
-                hold = 0.0
-        qdot = zeta[nb:]
-        for _ in range(sub):
-            v, w = base.twist(u, eta)
-            base.step(u, dt)
-            eta = integrate_pose(eta, v, w, dt)
-            q = q + qdot * dt
-            margin = np.minimum(margin, np.minimum(q - lim[:, 0], lim[:, 1] - q))
-            if any_set:
-                task_margin = np.fmin(task_margin, controller.margins(eta, q))
-            if centers:
-                p = robot.ee_pose(eta, q)[:3, 3]
-                clr = np.minimum(clr, [norm(p - c) - r for c, r in centers])
-        rec.put("clearances", k, clr)
-        rec.put("limit_margins", k, margin)
-        rec.put("task_margins", k, task_margin if any_set else np.full(len(tasks), math.nan))
-        if progress and (k % max(1, steps // 100) == 0 or k == steps - 1):
-            _progress((k + 1) / steps, (k + 1) / control_rate, started)
+    from kinstack._core import sim as S
+    from kinstack.bases import _AXIS_SLOTS, loop_plant
+    from kinstack.tasks import Obstacle
 
-    n_tasks = len(tasks)
-    log = Log(
+    started = time.monotonic()
+
+    def plant_of(model):
+        if python_model:
+            return S.PythonModelPlant(model, [_AXIS_SLOTS[a] for a in model.axes], len(model.actuator_names))
+        return loop_plant(model)
+
+    plant = plant_of(base)
+    sizes = {"n_joints": robot.n_joints, "dof": robot.dof, "n_tasks": len(controller.tasks),
+             "n_obstacles": sum(isinstance(t, Obstacle) for t in controller.tasks), "n_actuators": plant.n_actuators}
+    for name, (cols, dtype) in _SERIES.items():
+        rec.arrays[name] = rec._make(name, (sizes[cols],) if isinstance(cols, str) else cols, dtype)
+    goal_matrices, position_only = _goal_matrices(goal_task, run.goals)
+    scheduler = _scheduler_of(step) if step is not None else None
+    if scheduler is not None and scheduler.controller is not controller:
+        raise InvalidArgumentError("the MultiRateScheduler runs another controller than the one simulated")
+    loop = S.ClosedLoop(controller, eta, q, run.steps, run.control_rate, run.substeps, rec.arrays, goal_task,
+                        goal_matrices, position_only, goal_tolerance, scheduler)
+    if step is not None and scheduler is None:
+        loop.set_step(step)
+    noisy = _noisy_models(base) if not python_model else []
+    steps, tick, k = run.steps, max(1, run.steps // 100), 0
+    while k < steps:
+        t = k / run.control_rate
+        if _run_events(run, t, robot, controller, base, ran):
+            plant = plant_of(base)  # (an event may have changed the model's parameters)
+            noisy = _noisy_models(base) if not python_model else []
+        end = steps if on_control is None else k + 1
+        if progress:
+            end = min(end, (k // tick + 1) * tick)
+        if run.events:
+            end = min(end, _first_step_at(run.events[0][0], k + 1, run.control_rate))
+        for model in noisy:
+            model.draw_noise((end - k) * run.substeps)
+        loop.run(plant, k, end, rec.arrays)
+        if on_control is not None:
+            a = rec.arrays
+            on_control(t, np.array(a["eta"][k]), np.array(a["q"][k]), np.array(a["zeta"][k]))
+        k = end
+        if progress and (k % tick == 0 or k == steps):
+            _progress(k / steps, k / run.control_rate, started)
+
+
+def _first_step_at(time: float, k: int, control_rate: float) -> int:
+    """The first control step from k on at which an event due at ``time`` [s] runs (t + 1e-12 >=
+    time with t = k / control_rate)."""
+    k = max(k, int(math.floor((time - 1e-12) * control_rate)) - 1)
+    while not (time <= k / control_rate + 1e-12):
+        k += 1
+    return k
+
+
+def _make_log(robot, controller, base, rec, ran, goals) -> Log:
+    """The Log of a finished run: the recorded series and what the plots and exports need."""
+    tasks = list(controller.tasks)
+    n_tasks, dof = len(tasks), robot.dof
+    obstacles = [t for t in tasks if isinstance(t, Obstacle)]
+    scalar = [t for t in tasks if isinstance(t, ScalarSetTask)]
+    return Log(
         t=rec.get("t"),
         eta=rec.get("eta", (6,)),
         q=rec.get("q", (robot.n_joints,)),
@@ -614,7 +417,7 @@ def simulate(
         task_dropped=rec.get("task_dropped", (n_tasks,), bool),
         task_margins=rec.get("task_margins", (n_tasks,)),
         task_values=rec.get("task_values", (n_tasks,)),
-        set_task_thresholds=set_thresholds,
+        set_task_thresholds={t.name: (t.bound, t.limit, t.activation_threshold, t.deactivation_threshold) for t in scalar},
         world_shapes=_world_shapes(tasks),
         robot_bodies=_robot_bodies(tasks),
         actuator_limits=np.asarray(base.actuator_limits(), dtype=float),
@@ -624,17 +427,95 @@ def simulate(
         base_axes=list(robot.base_axes),
         joint_names=list(robot.joint_names),
         obstacles=[(np.array(o.center), o.radius, o.activation_distance, o.deactivation_distance) for o in obstacles],
-        joint_limits=np.array(lim),
-        limit_thresholds=thresholds,
+        joint_limits=np.array(robot.joint_limits),
+        limit_thresholds={t.joint_index: (t.lower, t.upper, t.activation_threshold, t.deactivation_threshold)
+                          for t in tasks if isinstance(t, JointLimit)},
         goals=np.array([g[:3, 3] if g.shape == (4, 4) else g for g in goals]) if goals else None,
     )
+
+
+def _write_meta(log: Log, stream) -> None:
+    import json
+
+    from kinstack.files import write_text
+
+    meta = {k: v for k, v in log.__dict__.items() if k in ("task_names", "actuator_names", "base_axes", "joint_names")}
+    write_text(Path(stream) / "meta.json", json.dumps(meta, indent=1) + "\n")
+
+
+SIMULATORS = ("kinematic", "auto", "native", "python")
+"""The plants :func:`simulate` runs: ``"kinematic"``, kinstack's base models (``"auto"`` and
+``"native"`` are its names since 0.1); ``"python"``, the same with the base model called through
+its Python methods (as a model written in Python is)."""
+
+
+def simulate(
+    robot,
+    controller,
+    base: BaseModel | None,
+    eta0,
+    q0,
+    duration: float,
+    control_rate: float = 100.0,
+    plant_rate: float = 1000.0,
+    goal_task=None,
+    goals=None,
+    goal_tolerance: float = 0.01,
+    events=(),
+    on_control: Callable | None = None,
+    progress: bool = False,
+    step: Callable | None = None,
+    stream=None,
+    simulator: str = "kinematic",
+) -> Log:
+    """Runs the closed loop and returns the :class:`Log`.
+
+    Args:
+        robot, controller: the :class:`kinstack.Robot` and its :class:`kinstack.TaskPriority`.
+        base: the base model (``None`` for a fixed base); its axes must be the robot's. A model
+            written in Python runs too (the loop calls its methods, at Python speed).
+        eta0, q0: initial base pose (6,) and joints (n_joints,).
+        duration: simulated time [s].
+        control_rate, plant_rate: [Hz]; plant_rate must be an integer multiple of control_rate, at
+            most 1000 times it; at most 1e7 control steps and 1e8 plant steps in all.
+        goal_task: the Position or Pose task whose target follows ``goals``.
+        goals: sequence of (3,) positions [m] or (4, 4) poses (a Pose task takes the orientation
+            too; a (3,) goal keeps its orientation); the next one is set once the goal task's
+            position error stays below ``goal_tolerance`` [m] for 0.5 s.
+        events: sequence of ``(time [s], callable(robot, controller, base))`` or ``(time, callable,
+            label)``, run once; the log records ``(time, label)``.
+        on_control: optional ``callable(t, eta, q, zeta)`` after each control step.
+        progress: print a progress bar on stderr.
+        step: what runs at each control step, ``callable(eta, q) -> zeta`` (default
+            ``controller.update``; e.g. a :class:`kinstack.MultiRateScheduler`'s ``step``, which
+            runs in C++). It must run the controller's update of (eta, q): the loop records the
+            controller's data (tip, conflict report) after it.
+        stream: a folder: every time series is written there as it runs (one ``.npy`` per
+            series, mapped from disk, plus ``meta.json``), so that a long run's memory stays
+            bounded; the returned log's arrays are those files (read them later with
+            :func:`open_stream`). Default: in memory.
+        simulator: one of :data:`SIMULATORS`.
+
+    The loop is ``kinstack::sim::ClosedLoop`` (C++): per control step the update, the base
+    model's command, one row of every series, the goal switching, then the plant steps (the
+    model's twist and step, the exact SE(3) pose update, the joints, the worst margins and
+    clearances over the sub-steps).
+    """
+    base = base or FixedBase()
+    base.check_axes(robot.base_axes)
+    run = _checked_run(duration, control_rate, plant_rate, goals, events, simulator)
+    eta, q = np.array(eta0, dtype=float), np.array(q0, dtype=float)
+    if goal_task is not None and run.goals:
+        _set_goal(goal_task, run.goals[0])
+    ran = []
+    base.reset()
+    controller.reset()
+    rec = _Recorder(run.steps, Path(stream) if stream is not None else None)
+    _run_loop(robot, controller, base, eta, q, run, goal_task, goal_tolerance, rec, ran, on_control, progress, step,
+              python_model=simulator == "python")
+    log = _make_log(robot, controller, base, rec, ran, run.goals)
     if stream is not None:
-        import json
-
-        meta = {k: v for k, v in log.__dict__.items() if k in ("task_names", "actuator_names", "base_axes", "joint_names")}
-        from kinstack.files import write_text
-
-        write_text(Path(stream) / "meta.json", json.dumps(meta, indent=1) + "\n")
+        _write_meta(log, stream)
     return log
 
 

@@ -114,11 +114,7 @@ TEST(SimBaseModels, CommandsBeyondTheLimitsAreScaledUniformly) {
 
 TEST(SimBaseModels, MecanumWheelSpeedsFollowTheRollerFormula) {
   const double r = 0.05, k = 0.228 + 0.158;
-  Eigen::Matrix<double, 4, 3> inverse;
-  inverse << 1, -1, -k, 1, 1, k, 1, 1, -k, 1, -1, k;
-  inverse /= r;
-  const Eigen::Matrix<double, 3, 4> forward = inverse.completeOrthogonalDecomposition().pseudoInverse();
-  sim::MecanumPlant base(inverse, forward, 20.0);
+  sim::MecanumPlant base(r, 0.228, 0.158, 20.0);
   const double z[3] = {0.2, 0.3, -0.1};  // axes (yaw, x, y)
   Eigen::VectorXd u(4);
   base.command(z, Vector6d::Zero(), u);
@@ -154,12 +150,20 @@ TEST(SimBaseModels, CarLikeSteersAtItsRateThenDrawsTheTurningCircle) {
   EXPECT_NEAR(w[2], 0.5 * std::tan(0.6) / 0.5, 1e-12);  // v tan(delta) / L
 }
 
+// Four horizontal thrusters on (yaw, x, y): two along x at y = -+0.3 m, two along y at x = +-0.3 m.
+static sim::ThrusterPlant fourHorizontalThrusters() {
+  Eigen::Matrix3Xd positions(3, 4), directions(3, 4);
+  positions << 0, 0, 0.3, -0.3, -0.3, 0.3, 0, 0, 0, 0, 0, 0;
+  directions << 2, 2, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0;  // not unit: the plant normalises them
+  return sim::ThrusterPlant({2, 3, 4}, positions, directions, Eigen::Vector3d(20, 50, 60), Eigen::VectorXd::Ones(4), 100.0);
+}
+
 TEST(SimBaseModels, ThrusterAllocationDeliversTheDemandedForce) {
   // Four horizontal thrusters on (yaw, x, y): B A = I on the controlled rows while unsaturated.
-  Eigen::MatrixXd B(3, 4);
+  sim::ThrusterPlant vehicle = fourHorizontalThrusters();
+  Eigen::MatrixXd B(3, 4);  // yaw torque [N m], x and y forces [N] per unit thrust
   B << 0.3, -0.3, 0.3, -0.3, 1, 1, 0, 0, 0, 0, 1, 1;
-  const Eigen::MatrixXd A = B.completeOrthogonalDecomposition().pseudoInverse();
-  sim::ThrusterPlant vehicle({2, 3, 4}, B, A, Eigen::Vector3d(20, 50, 60), Eigen::VectorXd::Ones(4), 100.0);
+  EXPECT_LT((vehicle.configuration() - B).norm(), 1e-15);
   const double z[3] = {0.1, 0.4, -0.2};
   Eigen::VectorXd u(4), tau(3);
   vehicle.command(z, Vector6d::Zero(), u);
@@ -170,6 +174,37 @@ TEST(SimBaseModels, ThrusterAllocationDeliversTheDemandedForce) {
   EXPECT_NEAR(w[2], 0.1, 1e-12);
   EXPECT_NEAR(v[0], 0.4, 1e-12);
   EXPECT_NEAR(v[1], -0.2, 1e-12);
+}
+
+TEST(SimBaseModels, AFailedThrusterGetsNothingAndTheOthersStillDeliver) {
+  sim::ThrusterPlant vehicle = fourHorizontalThrusters();
+  vehicle.fail(0);
+  const double z[3] = {0.1, 0.4, -0.2};
+  Eigen::VectorXd u(4), tau(3);
+  vehicle.command(z, Vector6d::Zero(), u);
+  EXPECT_EQ(u[0], 0.0);
+  vehicle.generalizedForce(u, tau);  // three thrusters left span (yaw, x, y): the demand is met
+  EXPECT_LT((tau - Eigen::Vector3d(20 * 0.1, 50 * 0.4, 60 * -0.2)).norm(), 1e-12);
+  EXPECT_THROW(vehicle.fail(4), InvalidArgument);
+  vehicle.reset();  // every thruster healthy again
+  EXPECT_EQ(vehicle.healthy().sum(), 4.0);
+}
+
+TEST(SimBaseModels, ThrustersThatCannotActuateADofAreRefused) {
+  Eigen::Matrix3Xd positions = Eigen::Matrix3Xd::Zero(3, 5), directions(3, 5);
+  directions << 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0;  // all along x, at the origin: no y, no yaw
+  EXPECT_THROW(sim::ThrusterPlant({2, 3, 4}, positions, directions, Eigen::Vector3d::Ones(), Eigen::VectorXd::Ones(5), 10.0),
+               InvalidArgument);
+}
+
+TEST(SimBaseModels, ResetRestoresTheInitialState) {
+  sim::CarLikePlant car({0.5, 1.0, 0.6, 1.0, 0.02});
+  Eigen::VectorXd u(2);
+  u << 0.5, 0.4;
+  car.step(u, 0.1);
+  EXPECT_GT(car.steering(), 0.0);
+  car.reset();
+  EXPECT_EQ(car.steering(), 0.0);
 }
 
 TEST(SimDynamics, TheFirstOrderLagIsExactForAHeldCommand) {
@@ -202,11 +237,7 @@ TEST(SimDynamics, ACurrentCarriesTheVehicleAlong) {
 
 TEST(SimDynamics, MassDampingReachesTheCommandedVelocity) {
   // m nu_dot = B u - d nu under a PI loop: the surge velocity settles at the command.
-  Eigen::MatrixXd B(3, 4);
-  B << 0.3, -0.3, 0.3, -0.3, 1, 1, 0, 0, 0, 0, 1, 1;
-  const Eigen::MatrixXd A = B.completeOrthogonalDecomposition().pseudoInverse();
-  auto vehicle = std::make_shared<sim::ThrusterPlant>(std::vector<int>{2, 3, 4}, B, A, Eigen::Vector3d(20, 50, 60),
-                                                      Eigen::VectorXd::Ones(4), 100.0);
+  auto vehicle = std::make_shared<sim::ThrusterPlant>(fourHorizontalThrusters());
   sim::MassDampingPlant plant(vehicle, {5, 0, 1}, Eigen::Vector3d(40, 150, 160), Eigen::Vector3d(20, 50, 60), 2.0, 0.5,
                               0.0, Vector6d::Zero(), false, {});
   Vector6d eta = Vector6d::Zero();

@@ -113,7 +113,7 @@ def test_a_scheduler_keeps_its_controller_alive_while_it_is_used():
     assert np.isfinite(z).all() and sched.controller.tasks[0].name
 
 
-def test_the_native_loop_keeps_the_series_it_writes_into():
+def test_the_loop_keeps_the_series_it_writes_into():
     # ClosedLoop used to keep raw pointers into the dict's arrays: replacing an entry freed the
     # array under it (SIGSEGV). It holds the arrays themselves now.
     out = in_child(
@@ -124,7 +124,7 @@ def test_the_native_loop_keeps_the_series_it_writes_into():
         from kinstack._core import sim as C
 
         sc = S.load("obstacle")
-        plant = sim._native_plant(sc.base)
+        plant = sc.base.plant
         steps, sub = 200, 10
         sizes = {"n_joints": sc.robot.n_joints, "dof": sc.robot.dof, "n_tasks": len(sc.controller.tasks),
                  "n_obstacles": 1, "n_actuators": plant.n_actuators}

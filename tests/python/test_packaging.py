@@ -105,6 +105,7 @@ def _import_graph() -> dict[str, set[str]]:
 def test_the_python_import_graph_has_no_cycle():
     graph = _import_graph()
     assert graph["sim"] >= {"bases", "geometry"} and "sim" in graph["runner"]  # the graph is read
+    assert graph["dynamics"] >= {"bases"} and "geometry" in graph["bases"]
     assert graph["scenario.task_tables"] >= {"scenario.schema", "scenario.context", "tasks"}
     done, path = set(), []
 
@@ -122,5 +123,5 @@ def test_the_python_import_graph_has_no_cycle():
     for module in sorted(graph):
         visit(module)
     # the bottom layer imports nothing of kinstack but itself
-    for bottom in ("geometry", "fixed_order", "thruster_layouts"):
-        assert graph[bottom] <= {"fixed_order"}, (bottom, graph[bottom])
+    for bottom in ("geometry", "thruster_layouts"):
+        assert graph[bottom] == set(), (bottom, graph[bottom])

@@ -119,14 +119,12 @@ def test_the_campaign_case_priority_saturation_keeps_the_set_tasks_push(tmp_path
     assert clearance > 0.05 and on.any()  # the obstacle task was active, and the tip stayed out
 
 
-@pytest.mark.parametrize("simulator", ["native", "python"])
-def test_the_log_records_the_levels_priority_saturation_dropped(simulator):
+def test_the_log_records_the_levels_priority_saturation_dropped():
     robot = kinstack.load_robot("arm7")
     stack = _stack(robot)
     ctrl = kinstack.TaskPriority(robot, stack, max_velocity=0.3, saturation="priority")
     q0 = np.array([0.4, -0.6, 0.3, -1.2, 0.5, 0.8, -0.3])
-    log = kinstack.sim.simulate(robot, ctrl, kinstack.bases.FixedBase(), np.zeros(6), q0, 3.0, 100.0, 1000.0,
-                                simulator=simulator)
+    log = kinstack.sim.simulate(robot, ctrl, kinstack.bases.FixedBase(), np.zeros(6), q0, 3.0, 100.0, 1000.0)
     posture = len(stack) - 1  # below the pose level: dropped while the pose level is the cut
     assert log.task_dropped[:, posture].any() and not (log.task_dropped & log.task_deficient).any()
     assert not log.task_dropped[:, 0].any()  # the obstacle task, at the top, is never dropped

@@ -36,6 +36,12 @@ inline Eigen::Matrix3d matmul(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B
   for (int k = 0; k < 3; ++k) C.col(k) = matvec(A, B.col(k));
   return C;
 }
+/// A B for any sizes, in the same order (matvecInto on each column of B): allocates its result.
+inline Eigen::MatrixXd matmul(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  Eigen::MatrixXd C(A.rows(), B.cols());
+  for (Eigen::Index k = 0; k < B.cols(); ++k) matvecInto(A, B.col(k), C.col(k));
+  return C;
+}
 /// sqrt(x0^2 + x1^2 + ...), added left to right (fixed_order.norm).
 template <typename Vec>
 double norm(const Vec& x) {

@@ -93,7 +93,11 @@ void ClosedLoop::run(BasePlant& plant, long k0, long k1, double* actuators) {
   u_.resize(plant.nActuators());
   const double dt = 1.0 / (control_rate_ * substeps_);
   for (long k = k0; k < k1; ++k) {
-    zeta_ = scheduler_ ? scheduler_->step(eta_, q_) : c_->update(eta_, q_);
+    if (step_) {
+      step_->compute(eta_, q_, zeta_);
+    } else {
+      zeta_ = scheduler_ ? scheduler_->step(eta_, q_) : c_->update(eta_, q_);
+    }
     plant.command(zeta_.data(), eta_, u_);
     double goal_err = kNaN;
     if (goals_.task) {

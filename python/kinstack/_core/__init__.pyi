@@ -14,7 +14,7 @@ import numpy.typing
 import typing
 from . import tasks
 from . import sim
-__all__: list[str] = ['Capsule', 'Error', 'FileError', 'InvalidArgumentError', 'KinematicsData', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'exp_so3', 'export_model_header', 'integrate_pose', 'rotation_rpy', 'rpy_from_rotation', 'sim', 'solve', 'tasks']
+__all__: list[str] = ['Capsule', 'Error', 'FileError', 'InvalidArgumentError', 'KinematicsData', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'exp_so3', 'export_model_header', 'integrate_pose', 'rotation_rpy', 'rpy_from_rotation', 'rpy_rates_to_body_rates', 'sim', 'solve', 'tasks']
 class Robot:
     """
     A vehicle-manipulator system: an immutable chain model plus its own kinematics workspace.
@@ -699,6 +699,10 @@ def rotation_rpy(roll: typing.SupportsFloat | typing.SupportsIndex, pitch: typin
 def rpy_from_rotation(R: typing.Any, yaw_hint: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> tuple[float, float, float]:
     """
     (roll, pitch, yaw) [rad] of R, yaw within pi of yaw_hint (kinstack.geometry.rpy_from_rotation).
+    """
+def rpy_rates_to_body_rates(roll: typing.SupportsFloat | typing.SupportsIndex, pitch: typing.SupportsFloat | typing.SupportsIndex, rates: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    """
+    Body angular velocity [p, q, r] from RPY rates for R = Rz(yaw) Ry(pitch) Rx(roll) (kinstack.geometry.rpy_rates_to_body_rates).
     """
 def solve(tasks: collections.abc.Sequence, damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """

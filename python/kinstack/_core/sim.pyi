@@ -8,12 +8,13 @@ import kinstack._core.tasks
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BasePlant', 'ClosedLoop', 'car_like', 'differential_drive', 'first_order_lag', 'fixed_base', 'girona500', 'in_current', 'mass_damping', 'mecanum', 'multirotor', 'pinv', 'thrusters', 'unicycle']
+__all__: list[str] = ['BasePlant', 'CarLikePlant', 'ClosedLoop', 'DynamicsPlant', 'FirstOrderLagPlant', 'FixedPlant', 'Girona500Plant', 'InCurrentPlant', 'MassDampingPlant', 'MecanumPlant', 'MultirotorPlant', 'PythonModelPlant', 'ThrusterPlant', 'UnicyclePlant', 'WaterCurrent', 'pinv']
 class BasePlant:
     """
-    A base model of :mod:`kinstack.bases` in C++ (built by ``kinstack.sim`` from the Python object's
-    parameters and state): the same ``command``, ``twist`` and ``step``, and ``state`` / ``set_state``
-    for the models that carry state (the car's steering angle; the multirotor's velocity).
+    A base model of kinstack::sim in C++, the one implementation of its arithmetic: ``command``,
+    ``twist``, ``step``, ``reset``, and ``state`` / ``set_state`` (a flat vector) for the models that
+    carry state. The classes of :mod:`kinstack.bases` and :mod:`kinstack.dynamics` hold one each
+    (their ``plant``); :class:`PythonModelPlant` runs a model written in Python.
     """
     @staticmethod
     def __new__(*args, **kwargs):
@@ -22,10 +23,8 @@ class BasePlant:
         """
     def command(self, zeta_base: typing.Any, eta: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
-    def set_noise(self, rows: typing.Any) -> None:
-        """
-        The velocity feedback noise of the coming plant steps, one row per step (drawn in Python).
-        """
+    def reset(self) -> None:
+        ...
     def set_state(self, arg0: typing.Any) -> None:
         ...
     def step(self, u: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -36,7 +35,183 @@ class BasePlant:
     def n_actuators(self) -> int:
         ...
     @property
+    def n_base(self) -> int:
+        ...
+    @property
     def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+class FixedPlant(BasePlant):
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self) -> None:
+        ...
+class Girona500Plant(BasePlant):
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self, max_linear: typing.SupportsFloat | typing.SupportsIndex, max_yaw_rate: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class MultirotorPlant(BasePlant):
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self, max_speed: typing.SupportsFloat | typing.SupportsIndex, max_vertical_speed: typing.SupportsFloat | typing.SupportsIndex, max_yaw_rate: typing.SupportsFloat | typing.SupportsIndex, max_tilt: typing.SupportsFloat | typing.SupportsIndex, velocity_time_constant: typing.SupportsFloat | typing.SupportsIndex, attitude_time_constant: typing.SupportsFloat | typing.SupportsIndex, gravity: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+class MecanumPlant(BasePlant):
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self, wheel_radius: typing.SupportsFloat | typing.SupportsIndex, half_length: typing.SupportsFloat | typing.SupportsIndex, half_width: typing.SupportsFloat | typing.SupportsIndex, max_wheel_speed: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def forward_map(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def inverse_map(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+class UnicyclePlant(BasePlant):
+    """
+    A unicycle (track 0: actuators v, w) or a differential drive (track > 0: rim speeds).
+    """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self, limit0: typing.SupportsFloat | typing.SupportsIndex, limit1: typing.SupportsFloat | typing.SupportsIndex, track: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        ...
+class CarLikePlant(BasePlant):
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self, wheelbase: typing.SupportsFloat | typing.SupportsIndex, max_speed: typing.SupportsFloat | typing.SupportsIndex, max_steering: typing.SupportsFloat | typing.SupportsIndex, max_steering_rate: typing.SupportsFloat | typing.SupportsIndex, min_speed: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def steering(self) -> float:
+        ...
+class ThrusterPlant(BasePlant):
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self, axes: collections.abc.Sequence[str], positions: typing.Any, directions: typing.Any, damping: typing.Any, weights: typing.Any, max_thrust: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def allocate(self, tau: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    def fail(self, index: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def generalized_force(self, u: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def allocation(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def configuration(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def damping(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def full_configuration(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def healthy(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+class WaterCurrent:
+    """
+    c(t) = steady + amplitude / n sum_k sin(2 pi t / T_k + phase_(axis, k)), world axes [m/s].
+    """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self, steady: typing.Any, amplitude: typing.SupportsFloat | typing.SupportsIndex, periods: typing.Any, phases: typing.Any) -> None:
+        ...
+    def velocity(self, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+class InCurrentPlant(BasePlant):
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self, inner: BasePlant, current: WaterCurrent) -> None:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+class DynamicsPlant(BasePlant):
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def set_noise(self, rows: typing.Any) -> None:
+        """
+        The velocity feedback noise of the coming plant steps, one row per step.
+        """
+    @property
+    def last_pose(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+    @property
+    def velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        ...
+class FirstOrderLagPlant(DynamicsPlant):
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self, inner: BasePlant, time_constants: typing.Any, noise: typing.SupportsFloat | typing.SupportsIndex, bias: typing.Any, current: WaterCurrent) -> None:
+        ...
+class MassDampingPlant(DynamicsPlant):
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self, vehicle: ThrusterPlant, index: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], mass: typing.Any, damping: typing.Any, kp: typing.SupportsFloat | typing.SupportsIndex, ki: typing.SupportsFloat | typing.SupportsIndex, noise: typing.SupportsFloat | typing.SupportsIndex, bias: typing.Any, current: WaterCurrent) -> None:
+        ...
+    @property
+    def commanded_velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def integral(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def thrusts(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+class PythonModelPlant(BasePlant):
+    """
+    A base model written in Python, as a plant of the C++ loop: each ``command``, ``twist``, ``step``
+    and ``reset`` calls the Python object's method (at Python speed), and checks what it returns
+    (the actuator count, a pair of 3-vectors, finite values).
+    """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self, model: typing.Any, slots: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], n_actuators: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
 class ClosedLoop:
     """
@@ -53,6 +228,10 @@ class ClosedLoop:
         ...
     def run(self, plant: BasePlant, k0: typing.SupportsInt | typing.SupportsIndex, k1: typing.SupportsInt | typing.SupportsIndex, arrays: dict) -> None:
         ...
+    def set_step(self, step: typing.Any) -> None:
+        """
+        A callable step(eta, q) -> zeta that runs at each control step in place of the controller's update (None: the update).
+        """
     @property
     def eta(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
@@ -65,31 +244,9 @@ class ClosedLoop:
     @property
     def q(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
-def car_like(wheelbase: typing.SupportsFloat | typing.SupportsIndex, max_speed: typing.SupportsFloat | typing.SupportsIndex, max_steering: typing.SupportsFloat | typing.SupportsIndex, max_steering_rate: typing.SupportsFloat | typing.SupportsIndex, min_speed: typing.SupportsFloat | typing.SupportsIndex) -> BasePlant:
-    ...
-def differential_drive(track: typing.SupportsFloat | typing.SupportsIndex, max_wheel_speed: typing.SupportsFloat | typing.SupportsIndex) -> BasePlant:
-    ...
-def first_order_lag(inner: BasePlant, time_constants: typing.Any, noise: typing.SupportsFloat | typing.SupportsIndex, bias: typing.Any, current: typing.Any) -> BasePlant:
-    ...
-def fixed_base() -> BasePlant:
-    ...
-def girona500(max_linear: typing.SupportsFloat | typing.SupportsIndex, max_yaw_rate: typing.SupportsFloat | typing.SupportsIndex) -> BasePlant:
-    ...
-def in_current(inner: BasePlant, current: typing.Any) -> BasePlant:
-    ...
-def mass_damping(vehicle: BasePlant, index: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], mass: typing.Any, damping: typing.Any, kp: typing.SupportsFloat | typing.SupportsIndex, ki: typing.SupportsFloat | typing.SupportsIndex, noise: typing.SupportsFloat | typing.SupportsIndex, bias: typing.Any, current: typing.Any) -> BasePlant:
-    ...
-def mecanum(inverse: typing.Any, forward: typing.Any, max_wheel_speed: typing.SupportsFloat | typing.SupportsIndex) -> BasePlant:
-    ...
-def multirotor(max_speed: typing.SupportsFloat | typing.SupportsIndex, max_vertical_speed: typing.SupportsFloat | typing.SupportsIndex, max_yaw_rate: typing.SupportsFloat | typing.SupportsIndex, max_tilt: typing.SupportsFloat | typing.SupportsIndex, velocity_time_constant: typing.SupportsFloat | typing.SupportsIndex, attitude_time_constant: typing.SupportsFloat | typing.SupportsIndex, gravity: typing.SupportsFloat | typing.SupportsIndex) -> BasePlant:
-    ...
 def pinv(A: typing.Any, rcond: typing.SupportsFloat | typing.SupportsIndex = 1e-15) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     Moore-Penrose pseudo-inverse of ``A`` (singular values above ``rcond`` times the largest kept),
-    by Eigen's Jacobi SVD: the same bits on every x86-64 CPU, where numpy's ``linalg.pinv`` follows
-    the LAPACK kernel of the machine. The base models use it for their fixed allocation matrices.
+    by Eigen's Jacobi SVD, as the base models compute their fixed matrices: the same bits on every
+    x86-64 CPU, where numpy's ``linalg.pinv`` follows the LAPACK kernel of the machine.
     """
-def thrusters(axes: collections.abc.Sequence[str], B: typing.Any, allocation: typing.Any, damping: typing.Any, healthy: typing.Any, max_thrust: typing.SupportsFloat | typing.SupportsIndex) -> BasePlant:
-    ...
-def unicycle(max_speed: typing.SupportsFloat | typing.SupportsIndex, max_turn_rate: typing.SupportsFloat | typing.SupportsIndex) -> BasePlant:
-    ...

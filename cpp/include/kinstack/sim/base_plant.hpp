@@ -16,7 +16,7 @@
 namespace kinstack {
 namespace sim {
 
-/// Scales u uniformly so that |u_i| <= limits_i (bases._scale_to_limits).
+/// Scales u uniformly so that |u_i| <= limits_i (keeps the direction of u).
 inline void scaleToLimits(Eigen::Ref<Eigen::VectorXd> u, const Eigen::VectorXd& limits) {
   double ratio = 0.0;
   for (Eigen::Index i = 0; i < u.size(); ++i) ratio = std::max(ratio, std::abs(u[i]) / limits[i]);
@@ -47,6 +47,9 @@ class BasePlant {
     (void)u;
     (void)dt;
   }
+  /// Back to the state the model was built with (the car's steering straight, every thruster
+  /// healthy, a dynamics model at rest at time 0), as at the start of a run.
+  virtual void reset() {}
   /// The internal state as a flat vector (empty for the stateless models), and its inverse.
   virtual Eigen::VectorXd state() const { return {}; }
   virtual void setState(const Eigen::VectorXd& s) { (void)s; }
@@ -57,7 +60,8 @@ class BasePlant {
 
  protected:
   BasePlant(std::vector<int> slots, int n_actuators) : slots_(std::move(slots)), n_actuators_(n_actuators) {}
-  /// bases.desired_body_twist: the body twist the controller asks for.
+  /// The body twist the controller asks for: the rates of the controlled RPY angles as body
+  /// rates, the controlled body velocities; the other components zero.
   void desiredBodyTwist(const double* zeta_base, const Vector6d& eta, Eigen::Vector3d& v, Eigen::Vector3d& w) const {
     double rates[3] = {0.0, 0.0, 0.0};
     v.setZero();

@@ -67,6 +67,16 @@ struct GoalSequence {
   double hold = 0.5;
 };
 
+/// What runs at each control step in place of the controller's update (a Python callable, a
+/// supervisor): zeta (size dof, resized by nobody: it has that size) for the measured (eta, q).
+/// It must run the controller's update of that state, whose data (tip pose, conflict report,
+/// task errors) the loop records.
+class ControlStep {
+ public:
+  virtual ~ControlStep() = default;
+  virtual void compute(const Vector6d& eta, const Eigen::VectorXd& q, Eigen::VectorXd& zeta) = 0;
+};
+
 class ClosedLoop {
  public:
   /// A loop of `steps` control steps at `control_rate` [Hz], each with `substeps` plant steps,
@@ -79,6 +89,8 @@ class ClosedLoop {
   /// The columns each series must have for this loop.
   const SeriesColumns& columns() const { return columns_; }
   long steps() const { return steps_; }
+  /// A step that replaces the controller's update (and the scheduler's), or null for none.
+  void setControlStep(std::shared_ptr<ControlStep> step) { step_ = std::move(step); }
   /// The buffers run() writes into (sized by steps() and columns(); they must outlive the runs).
   void setSeries(const Series& series) { series_ = series; }
 
@@ -102,6 +114,7 @@ class ClosedLoop {
 
   std::shared_ptr<TaskPriority> c_;
   std::shared_ptr<MultiRateScheduler> scheduler_;
+  std::shared_ptr<ControlStep> step_;
   GoalSequence goals_;
   std::shared_ptr<tasks::Position> position_goal_;
   std::shared_ptr<tasks::Pose> pose_goal_;

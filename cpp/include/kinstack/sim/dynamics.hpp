@@ -1,6 +1,7 @@
-// The slow, inaccurate base dynamics of kinstack::sim (python/kinstack/dynamics.py): a water
-// current, a first-order lag of the velocity loop, and mass-damping dynamics under a PI velocity
-// controller over a thruster vehicle. Each wraps a kinematic base model.
+// The slow, inaccurate base dynamics of kinstack::sim (lecture 4, section 3.1), written once (the
+// classes of kinstack.dynamics call these): a water current, a first-order lag of the velocity
+// loop, and mass-damping dynamics under a PI velocity controller over a thruster vehicle. Each
+// wraps a kinematic base model.
 #pragma once
 
 #include <Eigen/Core>
@@ -14,7 +15,7 @@
 namespace kinstack {
 namespace sim {
 
-/// dynamics.Current: c(t) = steady + amplitude / n sum_k sin(2 pi t / T_k + phase_(axis, k)),
+/// A water current (or a wind): c(t) = steady + amplitude / n sum_k sin(2 pi t / T_k + phase_(axis, k)),
 /// world axes [m/s].
 struct WaterCurrent {
   Eigen::Vector3d steady = Eigen::Vector3d::Zero();
@@ -40,7 +41,8 @@ struct WaterCurrent {
   }
 };
 
-/// dynamics.InCurrent: a base model in a water current, v_body = v_model + R^T c(t).
+/// A base model in a water current: the vehicle achieves its model's twist relative to the water,
+/// which carries it, v_body = v_model + R^T c(t) (w_body unchanged).
 class InCurrentPlant final : public BasePlant {
  public:
   InCurrentPlant(std::shared_ptr<BasePlant> inner, WaterCurrent current)
@@ -65,6 +67,12 @@ class InCurrentPlant final : public BasePlant {
     t_ = s[0];
     inner_->setState(s.tail(s.size() - 1));
   }
+  void reset() override {
+    inner_->reset();
+    t_ = 0.0;
+  }
+  /// The time [s] the current has run.
+  double time() const { return t_; }
 
  private:
   std::shared_ptr<BasePlant> inner_;
@@ -72,8 +80,9 @@ class InCurrentPlant final : public BasePlant {
   double t_ = 0.0;
 };
 
-/// The velocity feedback noise of the dynamics models, drawn in Python (numpy's generator, so that
-/// the draws are the reference's) for a stretch of plant steps: one row per step.
+/// The velocity feedback noise of the dynamics models for a stretch of plant steps, one row per
+/// step, drawn by the caller (kinstack.dynamics draws them with numpy's generator of the model's
+/// seed, so that a run is reproducible from Python).
 class NoiseRows {
  public:
   void set(const Eigen::MatrixXd& rows) {
@@ -92,8 +101,8 @@ class NoiseRows {
   Eigen::Index next_ = 0;
 };
 
-/// dynamics._Wrapped: the body twist relative to the water nu (6: v, w) plus the water's; the
-/// state common to the dynamics models.
+/// What the dynamics models share: the body twist relative to the water nu (6: v, w), to which
+/// the water's adds; the measured velocity's bias and noise.
 class DynamicsPlant : public BasePlant {
  public:
   void twist(const Eigen::VectorXd&, const Vector6d& eta, Eigen::Vector3d& v, Eigen::Vector3d& w) override {
@@ -104,6 +113,15 @@ class DynamicsPlant : public BasePlant {
   /// Noise rows for the coming plant steps (noise > 0 only).
   void setNoise(const Eigen::MatrixXd& rows) { noise_.set(rows); }
   double noise() const { return noise_sigma_; }
+  /// The body twist relative to the water [v; w], the eta of the last twist() and the time [s].
+  const Vector6d& velocity() const { return nu_; }
+  const Vector6d& lastPose() const { return eta_; }
+  double time() const { return t_; }
+  void reset() override {
+    nu_.setZero();
+    eta_.setZero();
+    t_ = 0.0;
+  }
 
  protected:
   DynamicsPlant(const BasePlant& inner, double noise, const Vector6d& bias, bool has_current, WaterCurrent current)
@@ -122,7 +140,7 @@ class DynamicsPlant : public BasePlant {
   double t_ = 0.0;
 };
 
-/// dynamics.FirstOrderLag: nu follows the kinematic model's twist as a first-order lag per DOF,
+/// A first-order velocity loop: nu follows the kinematic model's twist as a first-order lag per DOF,
 /// regulating a measured velocity with a bias and noise.
 class FirstOrderLagPlant final : public DynamicsPlant {
  public:
@@ -161,13 +179,17 @@ class FirstOrderLagPlant final : public DynamicsPlant {
     eta_ = s.segment<6>(7);
     inner_->setState(s.tail(s.size() - 13));
   }
+  void reset() override {
+    DynamicsPlant::reset();
+    inner_->reset();
+  }
 
  private:
   std::shared_ptr<BasePlant> inner_;
   Vector6d tau_;
 };
 
-/// dynamics.MassDampingThrusters: m nu_dot = B u - d nu per controlled DOF, u the allocation of a
+/// Rigid-body dynamics of a thruster vehicle: m nu_dot = B u - d nu per controlled DOF, u the allocation of a
 /// PI velocity controller's generalised force.
 class MassDampingPlant final : public DynamicsPlant {
  public:
@@ -235,6 +257,17 @@ class MassDampingPlant final : public DynamicsPlant {
     nu_cmd_ = s.segment(13 + n, n);
     u_ = s.segment(13 + 2 * n, u_.size());
   }
+  void reset() override {
+    DynamicsPlant::reset();
+    vehicle_->reset();
+    integral_.setZero();
+    nu_cmd_.setZero();
+    u_.setZero();
+  }
+  /// The PI loop's integral, the commanded velocity (controlled DOF) and the thrusts it last set.
+  const Eigen::VectorXd& integral() const { return integral_; }
+  const Eigen::VectorXd& commandedVelocity() const { return nu_cmd_; }
+  const Eigen::VectorXd& thrusts() const { return u_; }
 
  private:
   std::shared_ptr<ThrusterPlant> vehicle_;

@@ -1,7 +1,7 @@
-// The kinematic base models of kinstack::sim, one class per model of python/kinstack/bases.py
-// (the Python classes build these and hand them to the closed loop): fixed base, Girona500 AUV
+// The kinematic base models of kinstack::sim (lecture 4, section 2.1), written once: the Python
+// classes of kinstack.bases hold their parameters and call these. Fixed base, Girona500 AUV
 // (velocity loop set-points), multirotor, mecanum, unicycle and differential drive, car-like,
-// and a thruster vehicle (allocation and saturation).
+// and a redundant thruster vehicle (weighted allocation, saturation, failures).
 #pragma once
 
 #include <Eigen/Core>
@@ -9,12 +9,14 @@
 #include <cmath>
 #include <vector>
 
+#include "kinstack/errors.hpp"
 #include "kinstack/sim/base_plant.hpp"
+#include "kinstack/sim/pseudo_inverse.hpp"
 
 namespace kinstack {
 namespace sim {
 
-/// bases.FixedBase.
+/// No base motion (a fixed-base arm).
 class FixedPlant final : public BasePlant {
  public:
   FixedPlant() : BasePlant({}, 0) {}
@@ -25,7 +27,9 @@ class FixedPlant final : public BasePlant {
   }
 };
 
-/// bases.Girona500: set-points (u, v, w, yaw_rate) of the vehicle's velocity loop.
+/// Holonomic AUV, 4 controlled DOF (yaw, x, y, z): the set-points (u, v, w [m/s], yaw_rate
+/// [rad/s]) of the vehicle's velocity loop, scaled uniformly to max_linear and max_yaw_rate.
+/// Roll and pitch keep their trim; the heading rate maps to the body rates E(roll, pitch) [0, 0, r].
 class Girona500Plant final : public BasePlant {
  public:
   Girona500Plant(double max_linear, double max_yaw_rate) : BasePlant({2, 3, 4, 5}, 4), limits_(4) {
@@ -44,7 +48,10 @@ class Girona500Plant final : public BasePlant {
   Eigen::VectorXd limits_;
 };
 
-/// bases.Multirotor: velocity loop as a first-order lag, tilt from the horizontal acceleration.
+/// Velocity-controlled multirotor (world z up), 4 controlled DOF: the heading-frame velocity and
+/// the yaw rate. The velocity follows its set-point as a first-order lag; the horizontal
+/// acceleration a asks for pitch = atan(a_x / g), roll = -atan(a_y / g) (at most max_tilt), which
+/// the attitude follows with attitude_time_constant.
 class MultirotorPlant final : public BasePlant {
  public:
   struct Params {
@@ -90,6 +97,12 @@ class MultirotorPlant final : public BasePlant {
     velocity_ = s.head<3>();
     eta_ = s.tail<6>();
   }
+  void reset() override {
+    velocity_.setZero();
+    eta_.setZero();
+  }
+  /// The velocity, world axes [m/s].
+  const Eigen::Vector3d& velocity() const { return velocity_; }
 
  private:
   static Eigen::Matrix3d heading(double yaw) {
@@ -110,12 +123,25 @@ class MultirotorPlant final : public BasePlant {
   Vector6d eta_ = Vector6d::Zero();
 };
 
-/// bases.Mecanum: wheel speeds through the (4 x 3) inverse map, the twist through its
-/// pseudo-inverse, both given by the Python object.
+/// Holonomic mecanum base with four Swedish wheels (FL, FR, RL, RR), 3 DOF (yaw, x, y): wheel
+/// speeds [rad/s] w_i = (v_x -+ v_y -+ (lx + ly) w_z) / r (45-degree rollers), the body twist from
+/// them through the pseudo-inverse of that map.
 class MecanumPlant final : public BasePlant {
  public:
-  MecanumPlant(const Eigen::Matrix<double, 4, 3>& inverse, const Eigen::Matrix<double, 3, 4>& forward, double max_wheel_speed)
-      : BasePlant({2, 3, 4}, 4), inverse_(inverse), forward_(forward), limits_(Eigen::VectorXd::Constant(4, max_wheel_speed)) {}
+  /// wheel_radius r, half_length lx, half_width ly [m]; max_wheel_speed [rad/s]. Throws
+  /// InvalidArgument when the wheel map is degenerate (a tiny radius).
+  MecanumPlant(double wheel_radius, double half_length, double half_width, double max_wheel_speed)
+      : BasePlant({2, 3, 4}, 4), limits_(Eigen::VectorXd::Constant(4, max_wheel_speed)) {
+    const double k = half_length + half_width;
+    inverse_ << 1, -1, -k, 1, 1, k, 1, 1, -k, 1, -1, k;
+    inverse_ /= wheel_radius;
+    if (!inverse_.allFinite() || inverse_.cwiseAbs().maxCoeff() > 1e12) {
+      throw InvalidArgument("mecanum geometry (wheel_radius " + std::to_string(wheel_radius) + ", half_length " +
+                            std::to_string(half_length) + ", half_width " + std::to_string(half_width) +
+                            ") gives a degenerate wheel matrix");
+    }
+    forward_ = pseudoInverse(inverse_);
+  }
   void command(const double* z, const Vector6d& eta, Eigen::Ref<Eigen::VectorXd> u) override {
     Eigen::Vector3d v, w;
     desiredBodyTwist(z, eta, v, w);
@@ -127,6 +153,9 @@ class MecanumPlant final : public BasePlant {
     v << t[0], t[1], 0.0;
     w << 0.0, 0.0, t[2];
   }
+  /// Wheel speeds from (v_x, v_y, w_z): 4 x 3. Its pseudo-inverse, the twist from wheel speeds: 3 x 4.
+  const Eigen::Matrix<double, 4, 3>& inverseMap() const { return inverse_; }
+  const Eigen::Matrix<double, 3, 4>& forwardMap() const { return forward_; }
 
  private:
   Eigen::Matrix<double, 4, 3> inverse_;
@@ -134,8 +163,9 @@ class MecanumPlant final : public BasePlant {
   Eigen::VectorXd limits_;
 };
 
-/// bases.Unicycle (forward speed, turn rate) and bases.DifferentialDrive (rim speeds v1, v2:
-/// track > 0).
+/// Non-holonomic unicycle, 2 DOF (yaw, x): actuators forward speed v [m/s] and turn rate w
+/// [rad/s]; or, with track L > 0, a differential drive: rim speeds v1 (left), v2 (right) [m/s],
+/// v = (v1 + v2) / 2, w = (v2 - v1) / L.
 class UnicyclePlant final : public BasePlant {
  public:
   /// Unicycle: limits (max_speed, max_turn_rate), track 0. Differential drive: track > 0,
@@ -168,7 +198,9 @@ class UnicyclePlant final : public BasePlant {
   double track_;
 };
 
-/// bases.CarLike: the steering angle follows its command at a bounded rate.
+/// Car-like, rear-wheel drive, 2 DOF (yaw, x): actuators speed v [m/s] and steering angle alpha
+/// [rad]; theta_dot = v tan(alpha) / L. The yaw-rate command becomes alpha = atan(L psi_dot / v)
+/// (held below min_speed), limited to max_steering and reached at max_steering_rate.
 class CarLikePlant final : public BasePlant {
  public:
   struct Params {
@@ -193,27 +225,82 @@ class CarLikePlant final : public BasePlant {
   /// [steering angle [rad]].
   Eigen::VectorXd state() const override { return Eigen::VectorXd::Constant(1, steering_); }
   void setState(const Eigen::VectorXd& s) override { steering_ = s[0]; }
+  void reset() override { steering_ = 0.0; }
+  /// The steering angle [rad].
+  double steering() const { return steering_; }
 
  private:
   Params p_;
   double steering_ = 0.0;
 };
 
-/// bases.ThrusterVehicle: tau = D nu through the allocation the Python object holds (its
-/// healthy thrusters), saturated; the twist from the generalised force of the healthy thrusters.
+/// Redundant vehicle: more thrusters than controlled DOF. Thruster i at body position p_i [m],
+/// pushing along d_i, gives the column [d_i; p_i x d_i] of the 6 x n configuration matrix (forces
+/// [N], torques [N m] per unit command); the controlled DOF select its rows B. Each DOF is a
+/// linear damper, tau = D nu, and the allocation is the weighted pseudo-inverse
+/// u = W^-1 B^T (B W^-1 B^T)^+ tau over the healthy thrusters, scaled uniformly to max_thrust.
+/// fail(i) removes thruster i and redoes the allocation over the others.
 class ThrusterPlant final : public BasePlant {
  public:
-  ThrusterPlant(std::vector<int> slots, const Eigen::MatrixXd& B, const Eigen::MatrixXd& allocation,
-                const Eigen::VectorXd& damping, const Eigen::VectorXd& healthy, double max_thrust)
-      : BasePlant(std::move(slots), static_cast<int>(B.cols())),
-        B_(B),
-        allocation_(allocation),
+  /// slots: the controlled axes (0..2 roll, pitch, yaw; 3..5 x, y, z); positions and directions
+  /// (3 x n, body frame; directions need not be unit); damping (one per axis, > 0); weights (one
+  /// per thruster, > 0). Throws InvalidArgument when B cannot actuate every controlled DOF.
+  ThrusterPlant(std::vector<int> slots, const Eigen::Matrix3Xd& positions, const Eigen::Matrix3Xd& directions,
+                const Eigen::VectorXd& damping, const Eigen::VectorXd& weights, double max_thrust)
+      : BasePlant(std::move(slots), static_cast<int>(positions.cols())),
+        B_full_(6, positions.cols()),
         damping_(damping),
-        healthy_(healthy),
-        limits_(Eigen::VectorXd::Constant(B.cols(), max_thrust)),
-        nu_(B.rows()),
-        tau_(B.rows()),
-        masked_(B.cols()) {}
+        weights_(weights),
+        healthy_(Eigen::VectorXd::Ones(positions.cols())),
+        limits_(Eigen::VectorXd::Constant(positions.cols(), max_thrust)),
+        nu_(static_cast<Eigen::Index>(slots_.size())),
+        tau_(static_cast<Eigen::Index>(slots_.size())),
+        masked_(positions.cols()) {
+    const Eigen::Index n = positions.cols();
+    if (directions.cols() != n || weights.size() != n || damping.size() != static_cast<Eigen::Index>(slots_.size())) {
+      throw InvalidArgument("thrusters: one position, direction and weight per thruster, one damping per axis");
+    }
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Eigen::Vector3d d = directions.col(i) / fixed_order::norm(directions.col(i));
+      const Eigen::Vector3d p = positions.col(i);
+      B_full_.col(i) << d, p[1] * d[2] - p[2] * d[1], p[2] * d[0] - p[0] * d[2], p[0] * d[1] - p[1] * d[0];
+    }
+    B_.resize(static_cast<Eigen::Index>(slots_.size()), n);
+    for (std::size_t r = 0; r < slots_.size(); ++r) {  // B_full rows: x, y, z, roll, pitch, yaw
+      const int s = slots_[r];
+      B_.row(static_cast<Eigen::Index>(r)) = B_full_.row(s < 3 ? 3 + s : s - 3);
+    }
+    updateAllocation();
+    if (numericalRank(B_) < B_.rows()) {
+      throw InvalidArgument("the thrusters cannot actuate every controlled DOF (B has too low a rank)");
+    }
+  }
+  /// Thruster i stops producing thrust; the allocation is redone over the others.
+  void fail(Eigen::Index i) {
+    if (i < 0 || i >= healthy_.size()) {
+      throw InvalidArgument("thruster index " + std::to_string(i) + " out of range (0 to " +
+                            std::to_string(healthy_.size() - 1) + ")");
+    }
+    healthy_[i] = 0.0;
+    updateAllocation();
+  }
+  void reset() override {
+    healthy_.setOnes();
+    updateAllocation();
+  }
+  /// [healthy (1 or 0, one per thruster)].
+  Eigen::VectorXd state() const override { return healthy_; }
+  void setState(const Eigen::VectorXd& s) override {
+    healthy_ = s;
+    updateAllocation();
+  }
+  /// The 6 x n configuration matrix, its controlled rows B, the allocation (n x axes), the
+  /// health of each thruster (1 or 0).
+  const Eigen::MatrixXd& fullConfiguration() const { return B_full_; }
+  const Eigen::MatrixXd& configuration() const { return B_; }
+  const Eigen::MatrixXd& allocation() const { return allocation_; }
+  const Eigen::VectorXd& healthy() const { return healthy_; }
+  const Eigen::VectorXd& damping() const { return damping_; }
   void command(const double* z, const Vector6d& eta, Eigen::Ref<Eigen::VectorXd> u) override {
     Eigen::Vector3d v, w;
     desiredBodyTwist(z, eta, v, w);
@@ -225,13 +312,12 @@ class ThrusterPlant final : public BasePlant {
     fixed_order::matvecInto(allocation_, tau_, u);
     scaleToLimits(u, limits_);
   }
-  /// bases.ThrusterVehicle.allocate: thruster commands for the generalised force tau
-  /// (controlled rows), saturated.
+  /// Thruster commands for the generalised force tau (controlled rows), saturated.
   void allocate(const Eigen::VectorXd& tau, Eigen::VectorXd& u) const {
     fixed_order::matvecInto(allocation_, tau, u);
     scaleToLimits(u, limits_);
   }
-  /// bases.ThrusterVehicle.generalized_force: B (u * healthy), the controlled rows.
+  /// The generalised force of the healthy thrusters, B (u * healthy), controlled rows.
   void generalizedForce(const Eigen::VectorXd& u, Eigen::VectorXd& tau) {
     masked_ = u.cwiseProduct(healthy_);
     fixed_order::matvecInto(B_, masked_, tau);
@@ -248,8 +334,15 @@ class ThrusterPlant final : public BasePlant {
   }
 
  private:
-  Eigen::MatrixXd B_, allocation_;
-  Eigen::VectorXd damping_, healthy_, limits_, nu_, tau_, masked_;
+  // W^-1 B^T (B W^-1 B^T)^+ with W^-1 = diag(healthy_i / w_i), in the fixed order.
+  void updateAllocation() {
+    Eigen::MatrixXd Winv = Eigen::MatrixXd::Zero(B_.cols(), B_.cols());
+    for (Eigen::Index i = 0; i < B_.cols(); ++i) Winv(i, i) = healthy_[i] != 0.0 ? 1.0 / weights_[i] : 0.0;
+    const Eigen::MatrixXd Bt = B_.transpose();
+    allocation_ = fixed_order::matmul(fixed_order::matmul(Winv, Bt), pseudoInverse(fixed_order::matmul(fixed_order::matmul(B_, Winv), Bt)));
+  }
+  Eigen::MatrixXd B_full_, B_, allocation_;
+  Eigen::VectorXd damping_, weights_, healthy_, limits_, nu_, tau_, masked_;
 };
 
 }  // namespace sim

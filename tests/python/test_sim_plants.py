@@ -1,7 +1,11 @@
-"""The simulator's C++ loop (simulate(simulator="native"), kinstack._core.sim) against the Python
-reference loop of kinstack/sim.py: every shipped scenario, every base model, the events, the
-goals, streaming, the callbacks, the errors; and the reference's independence of the BLAS
-kernel (the fixed-order products of kinstack.fixed_order)."""
+"""The simulator's plants and its one loop (kinstack::sim, through kinstack.sim.simulate): the
+base models as thin classes over their C++ plants, models written in Python (the loop calls their
+methods), the events, goals, streaming, callbacks, custom steps and errors; and the run's
+independence of the BLAS kernel.
+
+Where two runs are compared (simulator="python" against the default), the arithmetic is the same
+C++ code, called once directly and once through the model's Python methods: the comparison checks
+the path through Python (arguments, state, noise draws, events), not a second implementation."""
 
 from __future__ import annotations
 
@@ -19,7 +23,6 @@ from kinstack import scenario as S
 from kinstack import sim
 from kinstack import tasks as T
 from kinstack._core import InvalidArgumentError, ShapeError
-from kinstack.fixed_order import matmul, matvec, norm, pinv
 
 SCENARIOS = S.list_scenarios()
 
@@ -47,36 +50,39 @@ def test_shipped_scenarios_are_listed():
     assert len(SCENARIOS) >= 9
 
 
+def _assert_same_runs(a, b, tol=1e-12):
+    assert set(_series(a)) == set(_series(b))
+    for key, value in _series(a).items():
+        assert _max_difference(value, _series(b)[key]) <= tol, key
+    assert a.events == b.events
+
+
 @pytest.mark.parametrize("name", SCENARIOS)
-def test_native_loop_gives_the_reference_run(name):
-    sc, ref = _run(name, "python")
-    _, fast = _run(name, "native")
-    assert set(_series(ref)) == set(_series(fast))
-    for key, value in _series(ref).items():
-        assert _max_difference(value, _series(fast)[key]) <= 1e-9, key
-    assert ref.events == fast.events
-    assert ref.actuator_names == fast.actuator_names and ref.task_names == fast.task_names
+def test_a_scenario_runs_the_same_through_its_models_python_methods(name):
+    sc, through_python = _run(name, "python")
+    _, direct = _run(name, "kinematic")
+    _assert_same_runs(through_python, direct)
+    assert through_python.actuator_names == direct.actuator_names and through_python.task_names == direct.task_names
     # Not a run that does nothing: the robot moved.
-    assert np.ptp(fast.q, axis=0).max() > 0.05
+    assert np.ptp(direct.q, axis=0).max() > 0.05
 
 
 def _set_tasks_switched(name: str) -> int:
-    sc, log = _run(name, "native")
+    sc, log = _run(name, "kinematic")
     set_columns = [i for i, t in enumerate(sc.tasks) if t.kind == "set"]
     return int((log.activations[:, set_columns] != 0).any(axis=0).sum())
 
 
 def test_the_compared_runs_switch_set_tasks():
-    # The comparison above covers the switching (the native runs equal the reference runs): in
-    # the runs of the flagship, the joint-limit, obstacle, youbot and UVMS scenarios set tasks
-    # switch on and off (11 of them in the UVMS run). Native runs only: they take a second each.
+    # The comparison above covers the switching: in the runs of the flagship, the joint-limit,
+    # obstacle, youbot and UVMS scenarios set tasks switch on and off (11 of them in the UVMS run).
     switched = {name: _set_tasks_switched(name) for name in SCENARIOS}
     assert sum(n > 0 for n in switched.values()) >= 5, switched
     assert switched["uvms_intervention"] >= 10, switched
 
 
-def test_thruster_failure_event_reaches_the_native_plant():
-    sc, log = _run("thruster_failure", "native")
+def test_a_thruster_failure_event_reaches_the_plant():
+    sc, log = _run("thruster_failure", "kinematic")
     (when, label), = log.events
     assert label.startswith("fail_thruster") and when == pytest.approx(8.0)
     failed = sc.base.actuator_names.index(label[len("fail_thruster("):-1])
@@ -86,69 +92,161 @@ def test_thruster_failure_event_reaches_the_native_plant():
     assert not sc.base.healthy[failed]
 
 
-def _plants():
-    vehicle = B.ThrusterVehicle(B.THRUSTER_LAYOUTS["thruster_auv_arm"])
-    failed = B.ThrusterVehicle(B.THRUSTER_LAYOUTS["bluerov2_alpha"], axes=("yaw", "x", "y", "z"))
-    failed.fail(2)
-    return [B.FixedBase(), B.Girona500(), B.Multirotor(), B.Mecanum(), B.Unicycle(), B.DifferentialDrive(),
-            B.CarLike(), vehicle, failed]
+class _Circling(B.BaseModel):
+    """A base model written wholly in Python: a unicycle that ignores its commands and drives a
+    circle of radius v / w."""
+
+    name, axes, actuator_names = "circling", ("yaw", "x"), ("v", "w")
+
+    def __init__(self, v=0.3, w=0.2):
+        self.v, self.w, self.steps = v, w, 0
+
+    def command(self, zeta_base, eta):
+        return np.array([self.v, self.w])
+
+    def twist(self, u, eta):
+        return np.array([u[0], 0.0, 0.0]), np.array([0.0, 0.0, u[1]])
+
+    def step(self, u, dt):
+        self.steps += 1
+
+    def reset(self):
+        self.steps = 0
 
 
-@pytest.mark.parametrize("base", _plants(), ids=lambda b: b.name)
-def test_each_native_base_model_matches_its_python_class(base):
-    plant = sim._native_plant(base)
-    assert plant is not None and plant.n_actuators == len(base.actuator_names)
-    rng = np.random.default_rng(3)  # (no reset: it would heal the failed thruster)
-    worst = 0.0
-    for _ in range(300):
-        zeta = rng.normal(size=len(base.axes)) * rng.choice([0.05, 1.0, 30.0])  # inside and beyond the limits
-        eta = np.r_[rng.normal(size=3), rng.normal(size=3) * 0.4]
-        u, u_native = base.command(zeta, eta), plant.command(zeta, eta)
-        v, w = base.twist(u, eta)
-        v_native, w_native = plant.twist(u, eta)
-        base.step(u, 0.002)
-        plant.step(u, 0.002)
-        worst = max(worst, np.abs(u - u_native).max(initial=0.0), np.abs(np.r_[v - v_native, w - w_native]).max())
-        np.testing.assert_array_equal(plant.state, sim._native_plant(base).state)  # the same internal state
-    assert worst == 0.0  # the same operations in the same order: the same bits
-
-
-def test_python_base_models_run_in_the_reference_loop():
-    class Slow(B.Unicycle):  # a subclass may change anything: it runs at Python speed
-        def twist(self, u, eta):
-            v, w = super().twist(u, eta)
-            return 0.5 * v, w
-
+def _kobuki():
     robot = kinstack.load_robot("kobuki_swift", base=("yaw", "x"))
     q0 = np.zeros(robot.n_joints)
     goal = robot.ee_pose(np.zeros(6), q0)[:3, 3] + [1.0, 0.5, 0.0]
     task = T.Position(goal, gain=1.0)
-    ctrl = kinstack.TaskPriority(robot, [task], damping=0.01)
-    assert "written in Python" in sim._why_not_native(Slow(), None, task, [goal])
-    with pytest.raises(InvalidArgumentError, match="Slow is written in Python"):
-        sim.simulate(robot, ctrl, Slow(), np.zeros(6), q0, 1.0, goal_task=task, simulator="native")
-    auto = sim.simulate(robot, ctrl, Slow(), np.zeros(6), q0, 2.0, goal_task=task)
-    ref = sim.simulate(robot, ctrl, Slow(), np.zeros(6), q0, 2.0, goal_task=task, simulator="python")
-    np.testing.assert_array_equal(auto.eta, ref.eta)
+    return robot, q0, task, kinstack.TaskPriority(robot, [task], damping=0.01)
+
+
+def test_a_model_written_in_python_runs_in_the_loop():
+    robot, q0, task, ctrl = _kobuki()
+    model = _Circling()
+    assert model.plant is None and not B.runs_natively(model)
+    log = sim.simulate(robot, ctrl, model, np.zeros(6), q0, 3.0, goal_task=task)
+    assert model.steps == 3000  # its step ran at every plant step (1 kHz)
+    # The exact circle of radius v / w, at every control step.
+    R, th = 0.3 / 0.2, 0.2 * log.t
+    np.testing.assert_allclose(log.eta[:, 0], R * np.sin(th), atol=1e-12)
+    np.testing.assert_allclose(log.eta[:, 1], R * (1 - np.cos(th)), atol=1e-12)
+    np.testing.assert_allclose(log.eta[:, 5], th, atol=1e-12)
+    np.testing.assert_array_equal(log.actuators, np.tile([0.3, 0.2], (len(log.t), 1)))
+
+
+def test_a_subclass_that_overrides_a_method_runs_its_python_method():
+    class Slow(B.Unicycle):  # half the speed of its commands
+        def twist(self, u, eta):
+            v, w = super().twist(u, eta)
+            return 0.5 * v, w
+
+    robot, q0, task, ctrl = _kobuki()
+    assert B.runs_natively(B.Unicycle()) and not B.runs_natively(Slow())
+    slow = sim.simulate(robot, ctrl, Slow(), np.zeros(6), q0, 2.0, goal_task=task)
+    fast = sim.simulate(robot, ctrl, B.Unicycle(), np.zeros(6), q0, 2.0, goal_task=task)
+    # The same commands for the first step, half the distance after it.
+    np.testing.assert_array_equal(slow.actuators[0], fast.actuators[0])
+    assert slow.eta[1, 0] == pytest.approx(0.5 * fast.eta[1, 0], rel=1e-12) and fast.eta[1, 0] > 0
     # ... and so does a method replaced on an instance of a shipped class.
     patched = B.Unicycle()
     patched.twist = lambda u, eta: (np.zeros(3), np.zeros(3))
-    assert sim._native_plant(patched) is None
+    assert not B.runs_natively(patched)
     still = sim.simulate(robot, ctrl, patched, np.zeros(6), q0, 1.0, goal_task=task)
     assert np.abs(still.eta).max() == 0.0
 
 
-def test_simulator_argument_is_checked():
+@pytest.mark.parametrize("method, bad, match", [
+    ("command", lambda self, z, eta: np.zeros(3), r"base model Bad.command\(\).*expected shape \(2,\), received \(3,\)"),
+    ("command", lambda self, z, eta: np.array([np.nan, 0.0]), r"base model Bad.command\(\) returned a non-finite value"),
+    ("twist", lambda self, u, eta: np.zeros(3), r"base model Bad.twist\(\) must return a pair \(v_body, w_body\)"),
+    ("twist", lambda self, u, eta: (np.zeros(3), np.zeros(2)), r"base model Bad.twist\(\): w_body.*expected shape \(3,\)"),
+])
+def test_what_a_python_model_returns_is_checked(method, bad, match):
+    Bad = type("Bad", (B.Unicycle,), {method: bad})
+    robot, q0, task, ctrl = _kobuki()
+    with pytest.raises((InvalidArgumentError, ShapeError), match=match):
+        sim.simulate(robot, ctrl, Bad(), np.zeros(6), q0, 1.0, goal_task=task)
+
+
+def test_an_exception_in_a_python_model_reaches_the_caller():
+    class Broken(B.Unicycle):
+        def step(self, u, dt):
+            raise RuntimeError("motor driver lost")
+
+    robot, q0, task, ctrl = _kobuki()
+    with pytest.raises(RuntimeError, match="motor driver lost"):
+        sim.simulate(robot, ctrl, Broken(), np.zeros(6), q0, 1.0, goal_task=task)
+    # The controller is usable afterwards (the loop's update guard was released).
+    assert ctrl.update(np.zeros(6), q0).shape == (robot.dof,)
+
+
+def test_a_parameter_change_builds_the_plant_again():
+    car = B.CarLike(wheelbase=0.5)
+    car.step([0.5, 0.4], 0.1)
+    assert car.steering == pytest.approx(0.1)
+    car.wheelbase = 1.0  # a new model: its state starts afresh
+    assert car.steering == 0.0
+    car.step([0.5, 0.4], 1.0)
+    _, w = car.twist([0.5, 0.4], np.zeros(6))
+    assert w[2] == pytest.approx(0.5 * np.tan(0.4) / 1.0)
+    wheels = B.Mecanum()
+    wheels.wheel_radius = 0.1
+    np.testing.assert_allclose(wheels.inverse[0], np.array([1, -1, -(0.228 + 0.158)]) / 0.1)
+    with pytest.raises(InvalidArgumentError, match="wheel_radius must be finite and > 0"):
+        wheels.wheel_radius = -1.0
+
+
+def test_models_pickle_with_their_state():
+    import pickle
+
+    from kinstack import dynamics as D
+
+    vehicle = B.ThrusterVehicle(B.THRUSTER_LAYOUTS["bluerov2_alpha"])
+    vehicle.fail(2)
+    copy = pickle.loads(pickle.dumps(vehicle))
+    assert not copy.healthy[2] and copy.healthy.sum() == 7
+    np.testing.assert_array_equal(copy.allocation, vehicle.allocation)
+    lag = D.FirstOrderLag(B.CarLike(), time_constants=0.5)
+    lag.command([0.0, 0.3], np.zeros(6))
+    for _ in range(10):
+        lag.twist([0.3, 0.2], np.zeros(6))
+        lag.step([0.3, 0.2], 0.01)
+    again = pickle.loads(pickle.dumps(lag))
+    np.testing.assert_array_equal(again.nu, lag.nu)
+    assert again.t == lag.t and again.base.steering == lag.base.steering > 0
+
+
+def test_simulator_and_step_arguments_are_checked():
     sc = S.load("obstacle")
-    with pytest.raises(InvalidArgumentError, match="simulator must be 'auto', 'native' or 'python'"):
+    with pytest.raises(InvalidArgumentError, match="simulator must be one of 'kinematic'"):
         sim.simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, 1.0, simulator="fast")
-    with pytest.raises(InvalidArgumentError, match="custom step callable"):
-        sim.simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, 1.0, step=sc.controller.update, simulator="native")
+    with pytest.raises(ShapeError, match=r"step\(eta, q\).*expected shape"):
+        sim.simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, 1.0, step=lambda eta, q: np.zeros(2))
 
 
-def test_streamed_native_run_equals_the_in_memory_one(tmp_path):
-    _, memory = _run("flagship", "native", stream=None)
-    _, streamed = _run("flagship", "native", stream=tmp_path / "log")
+def test_a_custom_step_runs_in_the_loop():
+    sc = S.load("obstacle")
+    calls = []
+
+    def step(eta, q):
+        calls.append(1)
+        return sc.controller.update(eta, q)
+
+    custom = sim.simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, 2.0, step=step)
+    plain = sim.simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, 2.0)
+    assert len(calls) == len(custom.t) == 200
+    _assert_same_runs(custom, plain, tol=0.0)
+    # A step that halves the command moves the arm half as far in the first control period.
+    half = sim.simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, 2.0,
+                        step=lambda eta, q: 0.5 * sc.controller.update(eta, q))
+    np.testing.assert_allclose(half.q[1] - half.q[0], 0.5 * (plain.q[1] - plain.q[0]), atol=1e-15)
+
+
+def test_a_streamed_run_equals_the_in_memory_one(tmp_path):
+    _, memory = _run("flagship", "kinematic", stream=None)
+    _, streamed = _run("flagship", "kinematic", stream=tmp_path / "log")
     for key, value in _series(memory).items():
         assert _max_difference(value, _series(streamed)[key]) == 0.0, key
     on_disk = sim.open_stream(tmp_path / "log")
@@ -156,9 +254,9 @@ def test_streamed_native_run_equals_the_in_memory_one(tmp_path):
     assert json.loads((tmp_path / "log" / "meta.json").read_text())["task_names"] == memory.task_names
 
 
-def test_on_control_and_progress_in_the_native_loop(capsys):
+def test_on_control_and_progress(capsys):
     seen = []
-    sc, log = _run("joint_limits", "native", on_control=lambda t, eta, q, zeta: seen.append((t, q.copy(), zeta.copy())),
+    sc, log = _run("joint_limits", "kinematic", on_control=lambda t, eta, q, zeta: seen.append((t, q.copy(), zeta.copy())),
                    progress=True)
     assert len(seen) == len(log.t)
     np.testing.assert_array_equal([s[0] for s in seen], log.t)
@@ -168,7 +266,7 @@ def test_on_control_and_progress_in_the_native_loop(capsys):
     assert "100.0%" in err and "simulated 20.0 s" in err
 
 
-def test_goals_switch_in_the_native_loop_as_in_the_reference():
+def test_goals_switch_once_each_is_held():
     robot = kinstack.load_robot("girona500_arm")
     q0 = np.array([0.0, 0.4, 0.3, 0.0])
     p0 = robot.ee_pose(np.zeros(6), q0)
@@ -176,15 +274,15 @@ def test_goals_switch_in_the_native_loop_as_in_the_reference():
     pose_goal = np.array(p0)
     pose_goal[:3, 3] += [0.2, -0.3, 0.0]
     goals.append(pose_goal)
-    logs = {}
-    for simulator in ("python", "native"):
-        task = T.Pose(p0, gain=1.0)
-        ctrl = kinstack.TaskPriority(robot, [task], damping=0.01)
-        logs[simulator] = sim.simulate(robot, ctrl, B.Girona500(), np.zeros(6), q0, 20.0, goal_task=task, goals=goals,
-                                       goal_tolerance=0.02, simulator=simulator)
-    assert logs["native"].goal_index.max() == 2  # every goal reached and switched to
-    for key, value in _series(logs["python"]).items():
-        assert _max_difference(value, _series(logs["native"])[key]) <= 1e-9, key
+    task = T.Pose(p0, gain=1.0)
+    ctrl = kinstack.TaskPriority(robot, [task], damping=0.01)
+    log = sim.simulate(robot, ctrl, B.Girona500(), np.zeros(6), q0, 20.0, goal_task=task, goals=goals, goal_tolerance=0.02)
+    assert log.goal_index.max() == 2  # every goal reached and switched to
+    for i in (1, 2):  # each switch came after 0.5 s (50 control steps) within tolerance of the goal before
+        k = int(np.argmax(log.goal_index == i))
+        assert (log.goal_error[k - 50:k] < 0.02).all() and log.goal_error[k - 51] >= 0.02
+    np.testing.assert_allclose(log.tip[-1], pose_goal[:3, 3], atol=0.02)
+    np.testing.assert_allclose(np.array(task.target), pose_goal, atol=1e-15)  # the orientation came too
 
 
 def test_closed_loop_names_a_bad_series():
@@ -199,23 +297,9 @@ def test_closed_loop_names_a_bad_series():
         kinstack._core.sim.ClosedLoop(ctrl, sc.eta0, sc.q0, steps, 100.0, 10, arrays, None, np.zeros((0, 16)), [], 0.01)
 
 
-def test_fixed_order_products():
-    rng = np.random.default_rng(0)
-    A, B_, x = rng.normal(size=(4, 3)), rng.normal(size=(3, 3)), rng.normal(size=3)
-    np.testing.assert_allclose(matvec(A, x), A @ x, rtol=1e-14, atol=1e-15)
-    np.testing.assert_allclose(matmul(A, B_), A @ B_, rtol=1e-14, atol=1e-15)
-    assert norm(x) == pytest.approx(np.linalg.norm(x), rel=1e-15)
-    M = rng.normal(size=(4, 8))
-    np.testing.assert_allclose(pinv(M), np.linalg.pinv(M), atol=1e-13)
-    np.testing.assert_allclose(pinv(np.outer([1.0, 2.0], [3.0, 4.0, 5.0])), np.linalg.pinv(np.outer([1.0, 2.0], [3.0, 4.0, 5.0])), atol=1e-14)
-    # The order is the stated one: the first column, then the others added one at a time.
-    big = np.array([[1e16, 1.0, -1e16]])
-    assert matvec(big, [1.0, 1.0, 1.0])[0] == 0.0  # (1e16 + 1) - 1e16 rounds the 1 away
-
-
-def test_reference_run_does_not_depend_on_the_blas_kernel():
-    """The base models and the pose update sum in a fixed order, so the reference run is the same
-    with another OpenBLAS kernel (it was not, by 0.04 m, when they used numpy's BLAS products)."""
+def test_a_run_does_not_depend_on_the_blas_kernel():
+    """The base models and the pose update sum in a fixed order, in C++, so a run is the same with
+    another OpenBLAS kernel (it was not, by 0.04 m, when the models used numpy's BLAS products)."""
     code = ("import json, sys; from kinstack import scenario as S, sim; sc = S.load('uvms_intervention'); "
             "log = sim.simulate_scenario(sc, simulator='python'); "
             "json.dump(log.eta.tolist(), sys.stdout)")
@@ -223,7 +307,7 @@ def test_reference_run_does_not_depend_on_the_blas_kernel():
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     other_kernel = np.array(json.loads(out.stdout))
     sc = S.load("uvms_intervention")
-    native = sim.simulate_scenario(sc, simulator="native")
+    native = sim.simulate_scenario(sc)
     assert np.abs(other_kernel - native.eta).max() <= 1e-12
 
 
@@ -235,7 +319,7 @@ def _flagship_in_current(steady, gusts):
 
 
 @pytest.mark.parametrize("steady, gusts", [((0.06, -0.04, 0.01), 0.0), ((0.0, 0.03, 0.0), 0.08)])
-def test_a_current_in_the_native_loop_is_the_reference_current(tmp_path, steady, gusts):
+def test_a_current_moves_the_vehicle_the_same_through_python(tmp_path, steady, gusts):
     path = tmp_path / "flagship_current.toml"
     path.write_text(_flagship_in_current(steady, gusts))
     logs = {}
@@ -243,9 +327,8 @@ def test_a_current_in_the_native_loop_is_the_reference_current(tmp_path, steady,
         sc = S.load(path)
         assert isinstance(sc.base, kinstack.dynamics.InCurrent)
         logs[simulator] = sim.simulate_scenario(sc, simulator=simulator)
-    for key, value in _series(logs["python"]).items():
-        assert _max_difference(value, _series(logs["native"])[key]) <= 1e-9, key
-    _, calm = _run("flagship", "native")
+    _assert_same_runs(logs["python"], logs["native"])
+    _, calm = _run("flagship", "kinematic")
     assert np.abs(logs["native"].eta - calm.eta).max() > 0.01  # the current moved the vehicle
 
 
@@ -263,7 +346,7 @@ def test_a_current_carries_a_vehicle_that_holds_still():
         log = sim.simulate(robot, ctrl, base, eta0, q0, 5.0, simulator=simulator)
         np.testing.assert_allclose(log.eta[-1, :3], eta0[:3] + c * log.t[-1], atol=1e-12)
         np.testing.assert_allclose(log.eta[:, 3:], np.tile(eta0[3:], (len(log.t), 1)), atol=1e-15)
-        assert base.t == pytest.approx(5.0)  # the plant's time came back to the Python object
+        assert base.t == pytest.approx(5.0)  # the model's clock ran with the loop
 
 
 def test_a_current_needs_a_floating_base(tmp_path):
@@ -295,7 +378,7 @@ def _dynamics_models():
 
 
 @pytest.mark.parametrize("which", ["first_order_lag", "mass_damping"])
-def test_dynamics_models_in_the_native_loop_are_the_reference(which):
+def test_dynamics_models_run_the_same_through_python(which):
     robot, q0, goal = _auv_case()
     logs, states = {}, {}
     for simulator in ("python", "native"):
@@ -306,14 +389,14 @@ def test_dynamics_models_in_the_native_loop_are_the_reference(which):
         logs[simulator] = sim.simulate(robot, ctrl, base, np.zeros(6), q0, 12.0, control_rate=50, plant_rate=500,
                                        goal_task=task, events=events, simulator=simulator)
         states[simulator] = (base.nu.copy(), base.t, base.rng.bit_generator.state["state"]["state"])
-    for key, value in _series(logs["python"]).items():
-        assert _max_difference(value, _series(logs["native"])[key]) <= 1e-9, key
-    np.testing.assert_allclose(states["native"][0], states["python"][0], atol=1e-12)  # the model's state came back
-    assert states["native"][1] == pytest.approx(12.0) and states["native"][2] == states["python"][2]  # and its generator
+    # The same noise draws: one row per plant step through Python, a stretch at once directly.
+    _assert_same_runs(logs["python"], logs["native"])
+    np.testing.assert_array_equal(states["native"][0], states["python"][0])
+    assert states["native"][1] == pytest.approx(12.0) and states["native"][2] == states["python"][2]
     assert np.ptp(logs["native"].eta[:, 0]) > 0.3  # the vehicle moved
 
 
-def test_a_multi_rate_scheduler_runs_in_the_native_loop():
+def test_a_multi_rate_scheduler_runs_in_the_loop():
     robot, q0, goal = _auv_case()
     logs = {}
     for simulator in ("python", "native"):
@@ -323,15 +406,13 @@ def test_a_multi_rate_scheduler_runs_in_the_native_loop():
         task = T.Position(goal, gain=2.0)
         ctrl = kinstack.TaskPriority(robot, [task], damping=0.01)
         sched = kinstack.MultiRateScheduler(ctrl, 10.0, 100.0, arm_tick="known_base_motion")
-        assert sim._why_not_native(base, sched.step, task, [], ctrl) == ""
         logs[simulator] = sim.simulate(robot, ctrl, base, np.zeros(6), q0, 8.0, control_rate=100, plant_rate=1000,
                                        goal_task=task, step=sched.step, simulator=simulator)
         assert sched.full_updates == 80 and sched.arm_updates == 720
-    for key, value in _series(logs["python"]).items():
-        assert _max_difference(value, _series(logs["native"])[key]) <= 1e-9, key
+    _assert_same_runs(logs["python"], logs["native"])
     other = kinstack.TaskPriority(robot, [T.Position(goal)])
-    assert "another controller" in sim._why_not_native(B.Girona500(), kinstack.MultiRateScheduler(other, 10, 100).step,
-                                                       None, [], kinstack.TaskPriority(robot, [T.Position(goal)]))
+    with pytest.raises(InvalidArgumentError, match="another controller"):
+        sim.simulate(robot, ctrl, B.Girona500(), np.zeros(6), q0, 1.0, step=kinstack.MultiRateScheduler(other, 10, 100).step)
 
 
 def _with_dynamics(tmp_path, name, dynamics, current=None):
@@ -349,7 +430,7 @@ def _with_dynamics(tmp_path, name, dynamics, current=None):
     ("flagship", 'model = "first_order_lag"\ntime_constants = [1.5, 1.5, 1.5, 1.0, 1.0, 1.0]\nnoise = 0.01\nseed = 3'),
     ("thruster_failure", 'model = "mass_damping"\nmass = [40.0, 90.0, 100.0, 110.0]\nnoise = 0.005\nbias = [0.01, 0, 0, 0, 0, 0]'),
 ])
-def test_scenario_dynamics_run_natively_as_the_reference(tmp_path, name, dynamics):
+def test_scenario_dynamics_run_the_same_through_python(tmp_path, name, dynamics):
     from kinstack import dynamics as D
 
     path = _with_dynamics(tmp_path, name, dynamics, current="[0.03, -0.02, 0.0]")
@@ -358,13 +439,12 @@ def test_scenario_dynamics_run_natively_as_the_reference(tmp_path, name, dynamic
         sc = S.load(path)
         assert isinstance(sc.base, (D.FirstOrderLag, D.MassDampingThrusters)) and sc.base.current is not None
         logs[simulator] = sim.simulate_scenario(sc, duration=20.0, simulator=simulator)
-    for key, value in _series(logs["python"]).items():
-        assert _max_difference(value, _series(logs["native"])[key]) <= 1e-9, key
+    _assert_same_runs(logs["python"], logs["native"])
     if name == "thruster_failure":  # the event reached the thrusters inside the dynamics
         assert len(logs["native"].events) == 1 and not sc.base.base.healthy.all()
         k = int(round(logs["native"].events[0][0] * 50))
         assert np.abs(logs["native"].actuators[k + 2:, 0]).max() == 0.0
-    _, kinematic = _run(name, "native")
+    _, kinematic = _run(name, "kinematic")
     assert np.abs(logs["native"].eta[:1000] - kinematic.eta[:1000]).max() > 0.01  # the dynamics changed the run
 
 
