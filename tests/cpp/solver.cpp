@@ -636,3 +636,19 @@ TEST(TaskPriority, ATaskServesOneControllerAtATime) {
   EXPECT_THROW(TaskPriority(arm, {fresh}, bad), InvalidArgument);
   EXPECT_NO_THROW(TaskPriority(arm, {fresh}));  // the failed constructions left it free
 }
+
+TEST(RecursiveSolver, TheControllerGivesTheDirectionsOfItsLastUpdate) {
+  // TaskPriority::usedDirections() completes the last level's directions (left unformed by the
+  // update): orthonormal, and every task's Jacobian vanishes on P = I - Q Q^T.
+  Eigen::MatrixXd dh(4, 4);  // a planar arm (d, theta_offset, a, alpha per joint)
+  dh << 0, 0, 0.3, 0, 0, 0, 0.25, 0, 0, 0, 0.2, 0, 0, 0, 0.15, 0;
+  auto model = std::make_shared<const RobotModel>(RobotModel::fromDh(dh, {}, Eigen::Isometry3d::Identity(), Eigen::MatrixXd()));
+  auto task = std::make_shared<tasks::Position>(Eigen::Vector3d(0.4, 0.3, 0.0));
+  TaskPriority ctrl(model, {task});
+  const Eigen::VectorXd q = Eigen::VectorXd::Constant(4, 0.3);
+  ctrl.update(Vector6d::Zero(), q);
+  const Eigen::MatrixXd Q = ctrl.usedDirections();
+  EXPECT_EQ(Q.cols(), 2);  // a planar arm: the position task uses two directions
+  EXPECT_LT((Q.transpose() * Q - Eigen::MatrixXd::Identity(2, 2)).norm(), 1e-12);
+  EXPECT_LT((task->jacobian() * ctrl.nullSpaceProjector()).norm(), 1e-9);
+}

@@ -33,6 +33,11 @@
 //    condition number).
 //  - exact path (any other level): Jacobi SVD of Jbar_i itself (Eigen's JacobiSVD, with its
 //    QR preconditioner; singular values to eps ||J|| absolute accuracy).
+// Every path returns the same small factor of its level (solver/workspace.hpp, LevelFactor): rank,
+// smallest kept singular value, method, the level's directions Y and w = pinv(M) residual, where
+// Jbar = M Y^T; one updateZeta (zeta += Y w) and one extendBasis (Q <- [Q Y]) serve them all. The
+// recursion is cpp/src/solver/recursion.cpp, each path a file beside it (gram_path.cpp,
+// eigen_path.cpp, complement_path.cpp, svd_path.cpp).
 // method(i) tells which path solved level i. The projector is never formed in the loop:
 // P_i = I - Q Q^T, where the columns of Q are the orthonormal directions V_r (or B^T) that the
 // levels above have used, so Jbar = J - (J Q) Q^T costs 2 m n k rather than m n^2.
@@ -44,12 +49,10 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
-#include <algorithm>
-#include <array>
 #include <vector>
 
+#include "kinstack/level_method.hpp"
+#include "kinstack/solver/workspace.hpp"
 #include "kinstack/status.hpp"
 
 namespace kinstack {
@@ -78,25 +81,6 @@ struct TaskTerm {
   bool regularized = false;
 };
 
-/// How the solver factorised a level in the last solve (a diagnostic).
-enum class LevelMethod {
-  Skipped,   ///< inactive (a = 0 or weight 0, or off in the configuration reported)
-  Cholesky,  ///< certified fast path: Cholesky of the Gram matrix of the kept rows (full rank)
-  Eigen,     ///< certified fast path: eigen-decomposition of the Gram matrix (rank deficient)
-  Svd,       ///< exact path: Jacobi SVD of Jbar (ill-conditioned, near the tolerance, large levels),
-             ///< or of J N when fewer directions are left than the level has rows
-};
-
-/// Short name of a LevelMethod ("skipped", "cholesky", "eigen", "svd"), for logs and reports.
-inline const char* levelMethodName(LevelMethod m) {
-  switch (m) {
-    case LevelMethod::Skipped: return "skipped";
-    case LevelMethod::Cholesky: return "cholesky";
-    case LevelMethod::Eigen: return "eigen";
-    case LevelMethod::Svd: return "svd";
-  }
-  return "unknown";
-}
 struct SolverOptions {
   /// Damping lambda >= 0 of the velocity update (same units as the singular
   /// values of J). 0: exact Moore-Penrose pseudo-inverse.
@@ -136,15 +120,14 @@ class RecursiveSolver {
   /// Tasks in transition (0 < w < 1) in the last solve, and the discrete solves it ran.
   int transitions() const { return transitions_; }
   int configurations() const { return configurations_; }
-  /// The projector P_k = I - Q Q^T after the last solve (n x n), in the scaled
-  /// coordinates xi = D^-1 zeta when column scales are set. Formed on request
-  /// (it allocates nothing, but costs n^2 k): the loop itself never needs it.
-  /// Like usedDirections(), it may complete the last level's directions, so it
-  /// must not run concurrently with another call on the same solver.
-  const Eigen::MatrixXd& nullSpaceProjector() const;
-  /// Q (n x k): an orthonormal basis of the directions used by the levels of
-  /// the last solve (k = sum of their ranks); P_k = I - Q Q^T.
-  Eigen::Block<const Eigen::MatrixXd, Eigen::Dynamic, Eigen::Dynamic, true> usedDirections() const {
+  /// The projector P_k = I - Q Q^T after the last solve (n x n), in the scaled coordinates
+  /// xi = D^-1 zeta when column scales are set. Formed on request (it allocates nothing, but
+  /// costs n^2 k): the loop itself never needs it. Not const: it may first form the last level's
+  /// directions, which solve() leaves unformed (nothing below that level reads them).
+  const Eigen::MatrixXd& nullSpaceProjector();
+  /// Q (n x k): an orthonormal basis of the directions used by the levels of the last solve
+  /// (k = sum of their ranks); P_k = I - Q Q^T. Not const, as nullSpaceProjector().
+  Eigen::Block<const Eigen::MatrixXd, Eigen::Dynamic, Eigen::Dynamic, true> usedDirections() {
     completeBasis();
     return static_cast<const Eigen::MatrixXd&>(Q_).leftCols(k_);
   }
@@ -165,139 +148,78 @@ class RecursiveSolver {
   const Eigen::VectorXd& columnScales() const { return scales_; }
 
  private:
-  static constexpr int kSmallTask = 8;
-  /// Largest bound tr(G) ||L^-1||_F^2 on cond(Jbar)^2 that the fast path accepts: the Gram
-  /// matrix then loses at most about eps * 1e6 ~ 2e-10 of relative accuracy.
-  static constexpr double kMaxCertifiedCondition2 = 1e6;
-  using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSmallTask, kSmallTask>;
-
-  struct Level {
-    Level(int m, int n);
-    bool small;  // may take the certified fast path (m <= kSmallTask)
-    int m;
-    Eigen::MatrixXd Jbar;  // m x n: J P_(i-1)
-    Eigen::MatrixXd JQ;    // m x n (first k columns used): J Q
-    // Fast path: the factor L of the kept rows' Gram matrix, the reciprocals of its diagonal
-    // and the kept rows (perm), so that the level's directions can be formed later.
-    Eigen::Matrix<double, kSmallTask, kSmallTask> factor;
-    Eigen::Matrix<double, kSmallTask, kSmallTask> gram;  // G = Jbar Jbar^T (top-left m x m)
-    Eigen::SelfAdjointEigenSolver<SmallMatrix> eig;
-    Eigen::MatrixXd JtU;  // n x m: Jbar^T U (eigen path)
-    std::array<double, kSmallTask> dinv{};
-    std::array<int, kSmallTask> perm{};
-    // Exact path
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd;
-    Eigen::VectorXd residual, w;
-    Eigen::MatrixXd Js;  // J D (scaled columns), when scales are set
-    int rank = 0;
-    double min_sv = 0.0;
-    LevelMethod method = LevelMethod::Skipped;
-  };
-  // Running state of the recursion: zeta (or xi with column scales) and the basis Q (n x k, the
-  // first k columns of an n x n buffer); each level appends its own directions, increasing k.
-  // How the columns of Q enter later projections: coordinate directions +-e_c (what a joint
-  // selection row, such as a joint limit, contributes: projecting it out just zeroes column c of
-  // J) and the general ones, listed; the fast path then projects with the general ones only.
-  struct Coordinates {
-    std::vector<int> general;  // indices of the general columns of Q
-    int n_general = 0;
-    std::vector<char> zeroed;  // zeroed[c]: +-e_c is a column of Q
-    void clear() {
-      n_general = 0;
-      std::fill(zeroed.begin(), zeroed.end(), 0);
-    }
-    void copyFrom(const Coordinates& o) {
-      n_general = o.n_general;
-      std::copy(o.general.begin(), o.general.begin() + o.n_general, general.begin());
-      zeroed = o.zeroed;
-    }
-  };
-  struct Recursion {
-    Eigen::Ref<Eigen::VectorXd> zeta;
-    Eigen::MatrixXd& Q;
-    int& k;
-    Coordinates& coords;
-  };
-  // Records the columns Q[:, from..to) just appended in `coords`: classify() tells coordinate
-  // directions from general ones (one-row levels, where joint selections come from);
-  // appendGeneral() takes them as general (always correct, only slower to project with).
-  static void classify(const Eigen::MatrixXd& Q, int from, int to, Coordinates& coords);
-  static void appendGeneral(int from, int to, Coordinates& coords);
-  // Copies the levels' figures into what rank(), minSingularValue() and method() report.
-  void report(std::size_t levels);
+  using Level = solver_detail::LevelWorkspace;
+  using LevelFactor = solver_detail::LevelFactor;
+  using Recursion = solver_detail::Recursion;
+  using Coordinates = solver_detail::Coordinates;
   static bool isActive(const TaskTerm& t) { return t.activation != 0.0 && !(t.regularized && t.weight <= 0.0); }
   static bool inTransition(const TaskTerm& t) { return isActive(t) && t.regularized && t.weight < 1.0; }
-
-  // The levels from `from` down of one discrete configuration (tasks in transition on where
-  // on_[i]). The last active level's directions are left out (deferred_ names the level when
-  // the fast path solved it); snapshots: save the state where snap_[i], at the levels where a
-  // later configuration starts again.
-  void runLevels(const TaskTerm* terms, std::size_t from, Recursion r, bool snapshots);
-  // One level: project, factor (fast path or SVD), decide the rank, update zeta, extend Q.
-  void solveLevel(Level& L, const TaskTerm& t, Recursion r, bool need_basis);
-  void solveOneRow(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot, Recursion r,
-                   bool need_basis);
-  bool solveCertified(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot,
-                      Recursion r, bool need_basis);
-  void project(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot, Recursion r);
-  bool solveByEigen(Level& L, Recursion r);
-  // The exact path for a small level with more rows than directions left: SVD of J N.
-  void solveInComplement(Level& L, const Eigen::MatrixXd& J, Recursion r);
-  void solveBySvd(Level& L, Recursion r);
-  static void formBasis(const Level& L, double* BT);
-  // Forms a deferred level's directions into Q[:, k..] and records them (k grows by its rank).
-  static void appendDeferredBasis(const Level& L, Eigen::MatrixXd& Q, int& k, Coordinates& coords);
-  void completeBasis() const;
-  const Eigen::MatrixXd* termJacobian(Level& L, const TaskTerm& t);
-  void solveBlended(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd> zeta);
   static void checkOptions(const SolverOptions& options);
+
+  // The recursion (solver/recursion.cpp). runLevels: the levels from `from` down of one
+  // discrete configuration (tasks in transition on where on_[i]); the last active level's
+  // directions are left unformed when its path allows (deferred_ names it); with `snapshots`, the
+  // state is saved where snap_[i], at the levels where a later configuration starts again.
+  void runLevels(const TaskTerm* terms, std::size_t from, Recursion r, bool snapshots);
+  // One level: project and factor (one of the paths), update zeta, extend the basis.
+  void solveLevel(Level& L, const TaskTerm& t, Recursion r, bool need_basis);
+  void factorLevel(Level& L, const TaskTerm& t, Recursion r, LevelFactor& f);
+  void solveBlended(const TaskTerm* terms, Eigen::Ref<Eigen::VectorXd> zeta);
+  const Eigen::MatrixXd* termJacobian(Level& L, const TaskTerm& t);
+  void report(std::size_t levels);  // the levels' figures into what rank(), method() ... report
+  void completeBasis();             // forms the deferred level's directions into Q_
+
+  // The two steps every path shares (solver/level_update.cpp): zeta += Y w, and Q <- [Q Y]
+  // (P -= Y Y^T), recording in `coords` how the new columns enter later projections.
+  static void updateZeta(const LevelFactor& f, const Level& L, Recursion r);
+  static void extendBasis(const LevelFactor& f, const Level& L, Eigen::MatrixXd& Q, int& k, Coordinates& coords);
+  static void formBasis(const Level& L, double* BT);  // Y = Jbar_kept^T L11^-T (the Gram paths)
+
+  // The paths. Each projects (or finds Jbar projected) and factors its level into f.
+  // Gram (gram_path.cpp): a one-row level, or the certified Cholesky of the kept rows' Gram
+  // matrix; false when no certificate holds (Jbar and the residual are then formed).
+  bool solveCertified(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot, Recursion r,
+                      LevelFactor& f);
+  void solveOneRow(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot, Recursion r,
+                   LevelFactor& f);
+  // Eigen (eigen_path.cpp): the eigen-decomposition of the Gram matrix, certified, else false.
+  bool solveByEigen(Level& L, Recursion r, LevelFactor& f);
+  // Complement (complement_path.cpp): a small level with more rows than directions left, by the
+  // SVD of J N (N an orthonormal basis of the directions left).
+  void solveInComplement(Level& L, const Eigen::MatrixXd& J, Recursion r, LevelFactor& f);
+  int complementBasis(Recursion r);  // N into complement_.basis; returns the free coordinates' count or -1
+  void jacobiSvd(Eigen::Index m, Eigen::Index d, std::array<int, solver_detail::kSmallTask>& order,
+                 std::array<double, solver_detail::kSmallTask>& sv);
+  // SVD (svd_path.cpp): Jacobi SVD of Jbar itself, the exact path for any level.
+  void project(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot, Recursion r);
+  void solveBySvd(Level& L, Recursion r, LevelFactor& f);
 
   int dof_;
   SolverOptions options_;
   std::vector<Level> levels_;
-  // n x n buffer; the first k_ columns are used. Mutable because the last active level's
-  // directions are formed only on request (pending_level_), never in the loop.
-  mutable Eigen::MatrixXd Q_;
-  mutable int k_ = 0;
-  mutable Coordinates coords_;
-  mutable int pending_level_ = -1;
+  // The basis of the last solve: the n x n buffer Q_ (first k_ columns used) and how its columns
+  // enter projections; pending_level_ names the level whose directions are not yet in it.
+  Eigen::MatrixXd Q_;
+  int k_ = 0;
+  Coordinates coords_;
+  int pending_level_ = -1;
   int last_active_ = -1;
   int first_nonfinite_ = -1;
   int transitions_ = 0, configurations_ = 0;
-  mutable Eigen::MatrixXd P_;  // nullSpaceProjector(), formed on request
-  // solveInComplement(): the free coordinates, the Householder QR of Q's general columns on
-  // them (reflectors below the diagonal, their coefficients tau), the basis N of the directions
-  // left, J N and its right singular vectors (fixed maximum size: no heap).
-  std::vector<int> free_;
-  Eigen::MatrixXd qr_, complement_;
-  Eigen::VectorXd tau_;
-  SmallMatrix JN_, JV_;
-  static constexpr int kJacobiSweeps = 30;
-  // What rank(), minSingularValue() and method() report: the last solve's (with tasks in
-  // transition, the dominant configuration's).
-  struct LevelInfo {
-    int rank = 0;
-    double min_sv = 0.0;
-    LevelMethod method = LevelMethod::Skipped;
-  };
-  std::vector<LevelInfo> reported_;
+  Eigen::MatrixXd P_;  // nullSpaceProjector(), formed on request
+  solver_detail::ComplementWorkspace complement_;
+  std::vector<solver_detail::LevelInfo> reported_;
   // Continuous switching: tasks in transition by decreasing weight, which are on in the
   // configuration being solved, its working state, and the state saved at each level.
   std::vector<int> order_;
   std::vector<char> on_, snap_;
-  std::vector<int> run_config_;          // the configurations solved, in order
-  std::vector<std::size_t> run_from_;   // the level each of them starts again from
+  std::vector<int> run_config_;         // the configurations solved, in order
+  std::vector<std::size_t> run_from_;  // the level each of them starts again from
   int deferred_ = -1;
   Eigen::VectorXd work_zeta_, blend_;
   Eigen::MatrixXd work_Q_;
   Coordinates work_coords_;
-  struct Snapshot {
-    Eigen::VectorXd zeta;
-    Eigen::MatrixXd Q;
-    int k = 0;
-    Coordinates coords;
-  };
-  std::vector<Snapshot> snapshots_;
+  std::vector<solver_detail::Snapshot> snapshots_;
   Eigen::VectorXd scales_;
   bool scaled_ = false;
 };

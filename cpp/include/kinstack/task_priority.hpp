@@ -202,6 +202,13 @@ class TaskPriority {
   const RobotModelPtr& modelPtr() const { return model_; }
   const KinematicsData& data() const { return data_; }
   const RecursiveSolver& solver() const { return solver_; }
+  /// The orthonormal directions the levels of the last update used, and P = I - Q Q^T (both in
+  /// the solver's coordinates): RecursiveSolver's, formed on request (not const: the last
+  /// level's directions are formed only when asked for).
+  Eigen::Block<const Eigen::MatrixXd, Eigen::Dynamic, Eigen::Dynamic, true> usedDirections() {
+    return solver_.usedDirections();
+  }
+  const Eigen::MatrixXd& nullSpaceProjector() { return solver_.nullSpaceProjector(); }
   const ControllerOptions& options() const { return options_; }
   void setDamping(double damping);
   void setSwitching(Switching switching);
