@@ -49,7 +49,7 @@ def render(include_dir: Path) -> str:
            "simulator's (`#include <kinstack/sim.hpp>`, target `kinstack::sim`); "
            "firmware includes the ones it needs and links `kinstack::core`.", ""]
     headers = sorted(include_dir.glob("*.hpp")) + sorted(include_dir.glob("*.h")) + sorted((include_dir / "tasks").glob("*.hpp")) \
-        + sorted((include_dir / "sim").glob("*.hpp"))
+        + sorted((include_dir / "sim").glob("*.hpp")) + sorted((include_dir / "solver").glob("*.hpp"))
     for header in headers:
         rel = header.relative_to(include_dir.parent).as_posix()
         lines = header.read_text().splitlines()
