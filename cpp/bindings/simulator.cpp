@@ -66,6 +66,17 @@ const std::shared_ptr<TaskPriority>& notNone(const std::shared_ptr<TaskPriority>
   return c;
 }
 
+/// The slots (sim::axisSlot) of base axis names; InvalidArgument for an unknown one.
+std::vector<int> axisSlots(const std::vector<std::string>& axes) {
+  std::vector<int> slots;
+  for (const auto& a : axes) {
+    const int s = sim::axisSlot(a);
+    if (s < 0) throw InvalidArgument("unknown base axis '" + a + "' (roll, pitch, yaw, x, y, z)");
+    slots.push_back(s);
+  }
+  return slots;
+}
+
 /// A base model written in Python as a plant of the C++ loop (the loop runs with the GIL held).
 /// What the Python methods return is checked here, so that a wrong shape or a NaN is an error
 /// that names the model and the method, not a corrupted run.
@@ -256,12 +267,7 @@ carry state. The classes of :mod:`kinstack.bases` and :mod:`kinstack.dynamics` h
   py::classh<ThrusterPlant, BasePlant>(m, "ThrusterPlant")
       .def(py::init([](const std::vector<std::string>& axes, const py::object& positions, const py::object& directions,
                        const py::object& damping, const py::object& weights, double max_thrust) {
-             std::vector<int> slots;
-             for (const auto& a : axes) {
-               const int s = axisSlot(a);
-               if (s < 0) throw InvalidArgument("thrusters: unknown axis '" + a + "'");
-               slots.push_back(s);
-             }
+             const std::vector<int> slots = axisSlots(axes);
              const Eigen::MatrixXd P = matrixX(positions, "thruster positions", 3, -1);
              const Eigen::MatrixXd D = matrixX(directions, "thruster directions", 3, P.cols());
              return std::make_shared<ThrusterPlant>(slots, P, D, vectorX(damping, "damping", static_cast<Eigen::Index>(axes.size())),
@@ -352,7 +358,10 @@ A base model written in Python, as a plant of the C++ loop: each ``command``, ``
 and ``reset`` calls the Python object's method (at Python speed), and checks what it returns
 (the actuator count, a pair of 3-vectors, finite values).
 )doc")
-      .def(py::init<py::object, std::vector<int>, int>(), py::arg("model"), py::arg("slots"), py::arg("n_actuators"));
+      .def(py::init([](py::object model, const std::vector<std::string>& axes, int n_actuators) {
+             return std::make_shared<PythonModelPlant>(std::move(model), axisSlots(axes), n_actuators);
+           }),
+           py::arg("model"), py::arg("axes"), py::arg("n_actuators"));
 
   m.def(
       "pinv", [](const py::object& A, double rcond) {

@@ -35,7 +35,7 @@ from kinstack.geometry import rpy_rates_to_body_rates  # noqa: F401 (kinstack.ba
 
 ANGLE_AXES = ("roll", "pitch", "yaw")
 LINEAR_AXES = ("x", "y", "z")
-_AXIS_SLOTS = {"roll": 0, "pitch": 1, "yaw": 2, "x": 3, "y": 4, "z": 5}  # kinstack::sim::axisSlot
+_BODY_DOF = {"x": 0, "y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}  # body DOF index of an axis: [v; w]
 
 
 def desired_body_twist(axes, zeta_base, eta):
@@ -186,12 +186,12 @@ def runs_natively(model: BaseModel) -> bool:
 _NATIVE_MODULES = ("kinstack.bases", "kinstack.dynamics")
 
 
-def loop_plant(model: BaseModel):
+def loop_plant(model: BaseModel, through_python: bool = False):
     """The plant the simulator's C++ loop steps for ``model``: its own C++ plant, or, for a model
-    written in Python, a ``PythonModelPlant`` that calls its methods."""
-    if runs_natively(model):
+    written in Python (or with ``through_python``), a ``PythonModelPlant`` that calls its methods."""
+    if not through_python and runs_natively(model):
         return model.plant
-    return _sim.PythonModelPlant(model, [_AXIS_SLOTS[a] for a in model.axes], len(model.actuator_names))
+    return _sim.PythonModelPlant(model, list(model.axes), len(model.actuator_names))
 
 
 class FixedBase(BaseModel):
@@ -420,7 +420,9 @@ class DifferentialDrive(Unicycle):
         return np.array([v - w * self.track / 2, v + w * self.track / 2])
 
     def body_speeds(self, v1: float, v2: float) -> tuple[float, float]:
-        return (v1 + v2) / 2, (v2 - v1) / self.track
+        """Forward speed [m/s] and turn rate [rad/s] of rim speeds v1 (left), v2 (right) [m/s]."""
+        v, w = self.plant.twist([v1, v2], np.zeros(6))
+        return float(v[0]), float(w[2])
 
     def turning_radius(self, v1: float, v2: float) -> float:
         """Signed radius [m] of the path of the axle centre (inf when going straight)."""
@@ -498,7 +500,7 @@ class ThrusterVehicle(BaseModel):
             raise InvalidArgumentError(f"axes must be a sequence of axis names, received {axes!r}")
         self.axes = tuple(axes)
         for a in self.axes:
-            if a not in _AXIS_SLOTS:
+            if a not in _BODY_DOF:
                 raise InvalidArgumentError(f"thruster vehicles control yaw, pitch, roll, x, y, z; axis {a!r} is not one of them")
         if len(thrusters) <= len(self.axes):
             raise InvalidArgumentError(
@@ -516,7 +518,7 @@ class ThrusterVehicle(BaseModel):
             positions.append(p)
             directions.append(d)
         self.positions, self.directions = np.array(positions).T, np.array(directions).T  # 3 x n, body frame
-        self.rows = [{"x": 0, "y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}[a] for a in self.axes]
+        self.rows = [_BODY_DOF[a] for a in self.axes]  # the rows of B_full (and body DOF) of the controlled axes
         self.damping = np.full(len(self.axes), 40.0) if damping is None else _as_array(damping, "damping")
         if self.damping.shape != (len(self.axes),) or not np.all(self.damping > 0) or not np.isfinite(self.damping).all():
             raise InvalidArgumentError(f"damping: expected {len(self.axes)} positive values, one per controlled DOF")

@@ -231,7 +231,7 @@ class MassDampingThrusters(_Dynamics):
         if np.any(self.mass <= 0) or np.any(self.d <= 0) or not (np.isfinite(self.mass).all() and np.isfinite(self.d).all()):
             raise InvalidArgumentError("mass and damping must be finite and > 0, one per controlled DOF")
         self.kp, self.ki = float(kp), float(ki)
-        self.index = [{"x": 0, "y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}[a] for a in vehicle.axes]
+        self.index = list(vehicle.rows)  # the body DOF of the controlled axes
         self.noise_width = n
         super().__init__(vehicle, current, noise, bias, seed)
 

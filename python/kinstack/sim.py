@@ -110,20 +110,6 @@ def _goal(g) -> np.ndarray:
     return g
 
 
-def _set_goal(task, goal: np.ndarray) -> None:
-    """A goal for a Position task (its position) or a Pose task: a (3,) goal moves the target's
-    position and keeps its orientation, a (4, 4) goal sets both."""
-    from kinstack.tasks import Pose
-
-    if isinstance(task, Pose):
-        target = goal if goal.shape == (4, 4) else np.array(task.target)
-        if goal.shape == (3,):
-            target[:3, 3] = goal
-        task.target = target
-    else:
-        task.target = goal[:3, 3] if goal.shape == (4, 4) else goal
-
-
 def _robot_bodies(tasks) -> list:
     from kinstack.tasks import Clearance
 
@@ -336,17 +322,12 @@ def _run_loop(robot, controller, base, eta, q, run: _Run, goal_task, goal_tolera
     import time
 
     from kinstack._core import sim as S
-    from kinstack.bases import _AXIS_SLOTS, loop_plant
+    from kinstack.bases import loop_plant
     from kinstack.tasks import Obstacle
 
     started = time.monotonic()
 
-    def plant_of(model):
-        if python_model:
-            return S.PythonModelPlant(model, [_AXIS_SLOTS[a] for a in model.axes], len(model.actuator_names))
-        return loop_plant(model)
-
-    plant = plant_of(base)
+    plant = loop_plant(base, python_model)
     sizes = {"n_joints": robot.n_joints, "dof": robot.dof, "n_tasks": len(controller.tasks),
              "n_obstacles": sum(isinstance(t, Obstacle) for t in controller.tasks), "n_actuators": plant.n_actuators}
     for name, (cols, dtype) in _SERIES.items():
@@ -364,7 +345,7 @@ def _run_loop(robot, controller, base, eta, q, run: _Run, goal_task, goal_tolera
     while k < steps:
         t = k / run.control_rate
         if _run_events(run, t, robot, controller, base, ran):
-            plant = plant_of(base)  # (an event may have changed the model's parameters)
+            plant = loop_plant(base, python_model)  # (an event may have changed the model's parameters)
             noisy = _noisy_models(base) if not python_model else []
         end = steps if on_control is None else k + 1
         if progress:
@@ -505,8 +486,6 @@ def simulate(
     base.check_axes(robot.base_axes)
     run = _checked_run(duration, control_rate, plant_rate, goals, events, simulator)
     eta, q = np.array(eta0, dtype=float), np.array(q0, dtype=float)
-    if goal_task is not None and run.goals:
-        _set_goal(goal_task, run.goals[0])
     ran = []
     base.reset()
     controller.reset()

@@ -74,6 +74,7 @@ ClosedLoop::ClosedLoop(std::shared_ptr<TaskPriority> controller, const Vector6d&
     if (goals_.goals.size() != goals_.position_only.size()) {
       throw ShapeError("ClosedLoop: one goal_position_only flag per goal");
     }
+    if (!goals_.goals.empty()) setGoal(0);
   }
   columns_ = {nj, model.dof(), static_cast<int>(c_->tasks().size()), static_cast<int>(obstacles_.size())};
   zeta_.resize(columns_.dof);

@@ -211,7 +211,7 @@ class PythonModelPlant(BasePlant):
         """
         Refused: create the object by calling its class (see the class's docstring).
         """
-    def __init__(self, model: typing.Any, slots: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], n_actuators: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def __init__(self, model: typing.Any, axes: collections.abc.Sequence[str], n_actuators: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
 class ClosedLoop:
     """

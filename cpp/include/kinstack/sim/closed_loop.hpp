@@ -56,7 +56,8 @@ struct Series {
   double* task_values = nullptr;               ///< each scalar set task's value
 };
 
-/// A sequence of goals for a Position or Pose task: the next goal is set once the position
+/// A sequence of goals for a Position or Pose task: the first is set when the loop is built, the
+/// next one once the position
 /// error has stayed below `tolerance` [m] for `hold` [s]. A position-only goal of a Pose task
 /// keeps the task's orientation target.
 struct GoalSequence {
