@@ -84,7 +84,7 @@ fi
 
 # The project: rebuilt only when a source file changed (tracked or new).
 hash_sources() {
-  git ls-files -z --cached --others --exclude-standard -- CMakeLists.txt pyproject.toml cmake cpp python urdf \
+  git ls-files -z --cached --others --exclude-standard -- CMakeLists.txt pyproject.toml cmake cpp python urdf scenarios \
     | while IFS= read -r -d '' f; do [[ -f "$f" ]] && sha1sum "$f"; done | sha1sum | cut -d' ' -f1
 }
 SRC_HASH="$(hash_sources 2>/dev/null || echo unknown)"

@@ -9,7 +9,7 @@
   <link name="link1">
     <visual><geometry><cylinder radius="0.05" length="0.2"/></geometry></visual>
     <collision><geometry><cylinder radius="0.05" length="0.2"/></geometry></collision>
-    <inertial><mass value="2.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="2.0"/><inertia ixx="0.007916666666666667" ixy="0" ixz="0" iyy="0.007916666666666667" iyz="0" izz="0.0025000000000000005"/></inertial>
   </link>
   <joint name="joint1" type="revolute">
     <parent link="base"/><child link="link1"/>
@@ -20,7 +20,7 @@
   <link name="link2">
     <visual><geometry><cylinder radius="0.05" length="0.2"/></geometry></visual>
     <collision><geometry><cylinder radius="0.05" length="0.2"/></geometry></collision>
-    <inertial><mass value="2.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="2.0"/><inertia ixx="0.007916666666666667" ixy="0" ixz="0" iyy="0.007916666666666667" iyz="0" izz="0.0025000000000000005"/></inertial>
   </link>
   <joint name="joint2" type="revolute">
     <parent link="link1"/><child link="link2"/>
@@ -31,7 +31,7 @@
   <link name="link3">
     <visual><geometry><cylinder radius="0.05" length="0.2"/></geometry></visual>
     <collision><geometry><cylinder radius="0.05" length="0.2"/></geometry></collision>
-    <inertial><mass value="2.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="2.0"/><inertia ixx="0.007916666666666667" ixy="0" ixz="0" iyy="0.007916666666666667" iyz="0" izz="0.0025000000000000005"/></inertial>
   </link>
   <joint name="joint3" type="revolute">
     <parent link="link2"/><child link="link3"/>
@@ -42,7 +42,7 @@
   <link name="link4">
     <visual><geometry><cylinder radius="0.05" length="0.2"/></geometry></visual>
     <collision><geometry><cylinder radius="0.05" length="0.2"/></geometry></collision>
-    <inertial><mass value="2.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="2.0"/><inertia ixx="0.007916666666666667" ixy="0" ixz="0" iyy="0.007916666666666667" iyz="0" izz="0.0025000000000000005"/></inertial>
   </link>
   <joint name="joint4" type="revolute">
     <parent link="link3"/><child link="link4"/>
@@ -53,7 +53,7 @@
   <link name="link5">
     <visual><geometry><cylinder radius="0.05" length="0.2"/></geometry></visual>
     <collision><geometry><cylinder radius="0.05" length="0.2"/></geometry></collision>
-    <inertial><mass value="2.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="2.0"/><inertia ixx="0.007916666666666667" ixy="0" ixz="0" iyy="0.007916666666666667" iyz="0" izz="0.0025000000000000005"/></inertial>
   </link>
   <joint name="joint5" type="revolute">
     <parent link="link4"/><child link="link5"/>
@@ -64,7 +64,7 @@
   <link name="link6">
     <visual><geometry><cylinder radius="0.05" length="0.2"/></geometry></visual>
     <collision><geometry><cylinder radius="0.05" length="0.2"/></geometry></collision>
-    <inertial><mass value="2.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="2.0"/><inertia ixx="0.007916666666666667" ixy="0" ixz="0" iyy="0.007916666666666667" iyz="0" izz="0.0025000000000000005"/></inertial>
   </link>
   <joint name="joint6" type="revolute">
     <parent link="link5"/><child link="link6"/>
@@ -75,7 +75,7 @@
   <link name="link7">
     <visual><geometry><cylinder radius="0.05" length="0.2"/></geometry></visual>
     <collision><geometry><cylinder radius="0.05" length="0.2"/></geometry></collision>
-    <inertial><mass value="2.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="2.0"/><inertia ixx="0.007916666666666667" ixy="0" ixz="0" iyy="0.007916666666666667" iyz="0" izz="0.0025000000000000005"/></inertial>
   </link>
   <joint name="joint7" type="revolute">
     <parent link="link6"/><child link="link7"/>

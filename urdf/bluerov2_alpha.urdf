@@ -5,7 +5,7 @@
   <link name="bluerov2">
     <visual><geometry><box size="0.457 0.575 0.254"/></geometry></visual>
     <collision><geometry><box size="0.457 0.575 0.254"/></geometry></collision>
-    <inertial><mass value="11.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="11.5"/><inertia ixx="0.3786767916666666" ixy="0" ixz="0" iyy="0.2619747916666667" iyz="0" izz="0.5169959166666667"/></inertial>
   </link>
   <link name="thruster_hfl">
     <visual><geometry><cylinder radius="0.05" length="0.1"/></geometry></visual>
@@ -80,7 +80,7 @@
   <link name="alpha_link1">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="alpha_joint1" type="revolute">
     <parent link="bluerov2"/><child link="alpha_link1"/>
@@ -91,7 +91,7 @@
   <link name="alpha_link2">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="alpha_joint2" type="revolute">
     <parent link="alpha_link1"/><child link="alpha_link2"/>
@@ -102,7 +102,7 @@
   <link name="alpha_link3">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="alpha_joint3" type="revolute">
     <parent link="alpha_link2"/><child link="alpha_link3"/>
@@ -113,7 +113,7 @@
   <link name="alpha_link4">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="alpha_joint4" type="continuous">
     <parent link="alpha_link3"/><child link="alpha_link4"/>

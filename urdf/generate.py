@@ -77,6 +77,24 @@ def dh_link(d, theta, a, alpha):
     return transform(rot_z(theta), (0, 0, d)), transform(rot_x(alpha), (a, 0, 0))
 
 
+def solid_inertia(visual, mass, extent=None):
+    """Principal moments [kg m^2] of a solid box, cylinder (axis z) or sphere of the given mass."""
+    import re
+
+    def attr(key):
+        return re.search(key + r'="([^"]+)"', visual).group(1)
+
+    if extent is not None or "<box" in visual:
+        x, y, z = extent if extent is not None else map(float, attr("size").split())
+        return (mass * (y * y + z * z) / 12, mass * (x * x + z * z) / 12, mass * (x * x + y * y) / 12)
+    if "<cylinder" in visual:
+        r, h = float(attr("radius")), float(attr("length"))
+        side = mass * (3 * r * r + h * h) / 12
+        return (side, side, mass * r * r / 2)
+    r = float(attr("radius"))
+    return (2 * mass * r * r / 5,) * 3
+
+
 class Urdf:
     def __init__(self, name: str, comment: str):
         self.lines = [
@@ -86,15 +104,19 @@ class Urdf:
             f'<robot name="{name}">',
         ]
 
-    def link(self, name, visual: str | None = None, mass: float | None = None):
+    def link(self, name, visual: str | None = None, mass: float | None = None, extent=None):
+        """A link; with a mass, its inertia is that of a solid body of the visual's primitive
+        (box, cylinder about z, sphere), or of a box of ``extent`` [m] for a mesh, so that a
+        physics engine (kinstack.mujoco) moves it as the real body would."""
         self.lines.append(f'  <link name="{name}">')
         if visual:
             self.lines.append(f"    <visual><geometry>{visual}</geometry></visual>")
             self.lines.append(f"    <collision><geometry>{visual}</geometry></collision>")
         if mass:
+            ixx, iyy, izz = solid_inertia(visual, mass, extent)
             self.lines.append(
                 f'    <inertial><mass value="{num(mass)}"/>'
-                '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>'
+                f'<inertia ixx="{num(ixx)}" ixy="0" ixz="0" iyy="{num(iyy)}" iyz="0" izz="{num(izz)}"/></inertial>'
             )
         self.lines.append("  </link>")
 
@@ -146,7 +168,8 @@ GIRONA500_ARM_MOUNT = transform(np.eye(3), (0.73, 0.0, 0.43))
 
 def girona500_arm() -> str:
     u = Urdf("girona500_arm", "Girona500-like AUV (body frame: x forward, z down) with a 4-DOF arm under its bow.")
-    u.link("girona500", '<mesh filename="package://girona500_description/meshes/girona500.dae"/>', mass=140)
+    u.link("girona500", '<mesh filename="package://girona500_description/meshes/girona500.dae"/>', mass=140,
+           extent=(1.5, 1.0, 1.0))  # the Girona500's length, width and height [m]
     u.link("camera")
     u.joint("camera_joint", "fixed", "girona500", "camera", transform(rot_x(PI / 2), (0.6, 0.0, 0.3)))
     dh_arm(u, "girona500", GIRONA500_ARM_MOUNT, GIRONA500_ARM_DH, GIRONA500_ARM_LIMITS, "arm_", "ee")

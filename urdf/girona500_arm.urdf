@@ -5,7 +5,7 @@
   <link name="girona500">
     <visual><geometry><mesh filename="package://girona500_description/meshes/girona500.dae"/></geometry></visual>
     <collision><geometry><mesh filename="package://girona500_description/meshes/girona500.dae"/></geometry></collision>
-    <inertial><mass value="140.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="140.0"/><inertia ixx="23.333333333333332" ixy="0" ixz="0" iyy="37.916666666666664" iyz="0" izz="37.916666666666664"/></inertial>
   </link>
   <link name="camera">
   </link>
@@ -16,7 +16,7 @@
   <link name="arm_link1">
     <visual><geometry><cylinder radius="0.03" length="0.1"/></geometry></visual>
     <collision><geometry><cylinder radius="0.03" length="0.1"/></geometry></collision>
-    <inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.5"/><inertia ixx="0.0005291666666666667" ixy="0" ixz="0" iyy="0.0005291666666666667" iyz="0" izz="0.000225"/></inertial>
   </link>
   <joint name="arm_joint1" type="revolute">
     <parent link="girona500"/><child link="arm_link1"/>
@@ -27,7 +27,7 @@
   <link name="arm_link2">
     <visual><geometry><cylinder radius="0.03" length="0.1"/></geometry></visual>
     <collision><geometry><cylinder radius="0.03" length="0.1"/></geometry></collision>
-    <inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.5"/><inertia ixx="0.0005291666666666667" ixy="0" ixz="0" iyy="0.0005291666666666667" iyz="0" izz="0.000225"/></inertial>
   </link>
   <joint name="arm_joint2" type="revolute">
     <parent link="arm_link1"/><child link="arm_link2"/>
@@ -38,7 +38,7 @@
   <link name="arm_link3">
     <visual><geometry><cylinder radius="0.03" length="0.1"/></geometry></visual>
     <collision><geometry><cylinder radius="0.03" length="0.1"/></geometry></collision>
-    <inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.5"/><inertia ixx="0.0005291666666666667" ixy="0" ixz="0" iyy="0.0005291666666666667" iyz="0" izz="0.000225"/></inertial>
   </link>
   <joint name="arm_joint3" type="revolute">
     <parent link="arm_link2"/><child link="arm_link3"/>
@@ -49,7 +49,7 @@
   <link name="arm_link4">
     <visual><geometry><cylinder radius="0.03" length="0.1"/></geometry></visual>
     <collision><geometry><cylinder radius="0.03" length="0.1"/></geometry></collision>
-    <inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.5"/><inertia ixx="0.0005291666666666667" ixy="0" ixz="0" iyy="0.0005291666666666667" iyz="0" izz="0.000225"/></inertial>
   </link>
   <joint name="arm_joint4" type="continuous">
     <parent link="arm_link3"/><child link="arm_link4"/>

@@ -5,12 +5,12 @@
   <link name="base_footprint">
     <visual><geometry><cylinder radius="0.175" length="0.1"/></geometry></visual>
     <collision><geometry><cylinder radius="0.175" length="0.1"/></geometry></collision>
-    <inertial><mass value="2.4"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="2.4"/><inertia ixx="0.020374999999999997" ixy="0" ixz="0" iyy="0.020374999999999997" iyz="0" izz="0.03675"/></inertial>
   </link>
   <link name="wheel_left">
     <visual><geometry><cylinder radius="0.035" length="0.03"/></geometry></visual>
     <collision><geometry><cylinder radius="0.035" length="0.03"/></geometry></collision>
-    <inertial><mass value="0.2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.2"/><inertia ixx="7.625000000000002e-05" ixy="0" ixz="0" iyy="7.625000000000002e-05" iyz="0" izz="0.00012250000000000002"/></inertial>
   </link>
   <joint name="wheel_left_joint" type="continuous">
     <parent link="base_footprint"/><child link="wheel_left"/>
@@ -20,7 +20,7 @@
   <link name="wheel_right">
     <visual><geometry><cylinder radius="0.035" length="0.03"/></geometry></visual>
     <collision><geometry><cylinder radius="0.035" length="0.03"/></geometry></collision>
-    <inertial><mass value="0.2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.2"/><inertia ixx="7.625000000000002e-05" ixy="0" ixz="0" iyy="7.625000000000002e-05" iyz="0" izz="0.00012250000000000002"/></inertial>
   </link>
   <joint name="wheel_right_joint" type="continuous">
     <parent link="base_footprint"/><child link="wheel_right"/>
@@ -36,7 +36,7 @@
   <link name="arm_link1">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="arm_joint1" type="revolute">
     <parent link="arm_mount"/><child link="arm_link1"/>
@@ -47,7 +47,7 @@
   <link name="arm_link2">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="arm_joint2" type="revolute">
     <parent link="arm_link1"/><child link="arm_link2"/>
@@ -58,7 +58,7 @@
   <link name="arm_link3">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="arm_joint3" type="revolute">
     <parent link="arm_link2"/><child link="arm_link3"/>
@@ -69,7 +69,7 @@
   <link name="arm_link4">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="arm_joint4" type="revolute">
     <parent link="arm_link3"/><child link="arm_link4"/>

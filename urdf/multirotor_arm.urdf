@@ -5,12 +5,12 @@
   <link name="multirotor">
     <visual><geometry><box size="0.5 0.5 0.12"/></geometry></visual>
     <collision><geometry><box size="0.5 0.5 0.12"/></geometry></collision>
-    <inertial><mass value="1.6"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="1.6"/><inertia ixx="0.03525333333333334" ixy="0" ixz="0" iyy="0.03525333333333334" iyz="0" izz="0.06666666666666667"/></inertial>
   </link>
   <link name="arm_link1">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="arm_joint1" type="revolute">
     <parent link="multirotor"/><child link="arm_link1"/>
@@ -21,7 +21,7 @@
   <link name="arm_link2">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="arm_joint2" type="revolute">
     <parent link="arm_link1"/><child link="arm_link2"/>
@@ -32,7 +32,7 @@
   <link name="arm_link3">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="arm_joint3" type="revolute">
     <parent link="arm_link2"/><child link="arm_link3"/>

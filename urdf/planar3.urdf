@@ -9,7 +9,7 @@
   <link name="link1">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="joint1" type="revolute">
     <parent link="base"/><child link="link1"/>
@@ -20,7 +20,7 @@
   <link name="link2">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="joint2" type="revolute">
     <parent link="link1"/><child link="link2"/>
@@ -31,7 +31,7 @@
   <link name="link3">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="joint3" type="revolute">
     <parent link="link2"/><child link="link3"/>

@@ -5,7 +5,7 @@
   <link name="body">
     <visual><geometry><box size="1.2 0.8 0.4"/></geometry></visual>
     <collision><geometry><box size="1.2 0.8 0.4"/></geometry></collision>
-    <inertial><mass value="120.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="120.0"/><inertia ixx="8.000000000000002" ixy="0" ixz="0" iyy="16.0" iyz="0" izz="20.8"/></inertial>
   </link>
   <link name="thruster_hfl">
     <visual><geometry><cylinder radius="0.05" length="0.1"/></geometry></visual>
@@ -74,7 +74,7 @@
   <link name="arm_link1">
     <visual><geometry><cylinder radius="0.03" length="0.1"/></geometry></visual>
     <collision><geometry><cylinder radius="0.03" length="0.1"/></geometry></collision>
-    <inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.5"/><inertia ixx="0.0005291666666666667" ixy="0" ixz="0" iyy="0.0005291666666666667" iyz="0" izz="0.000225"/></inertial>
   </link>
   <joint name="arm_joint1" type="revolute">
     <parent link="body"/><child link="arm_link1"/>
@@ -85,7 +85,7 @@
   <link name="arm_link2">
     <visual><geometry><cylinder radius="0.03" length="0.1"/></geometry></visual>
     <collision><geometry><cylinder radius="0.03" length="0.1"/></geometry></collision>
-    <inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.5"/><inertia ixx="0.0005291666666666667" ixy="0" ixz="0" iyy="0.0005291666666666667" iyz="0" izz="0.000225"/></inertial>
   </link>
   <joint name="arm_joint2" type="revolute">
     <parent link="arm_link1"/><child link="arm_link2"/>
@@ -96,7 +96,7 @@
   <link name="arm_link3">
     <visual><geometry><cylinder radius="0.03" length="0.1"/></geometry></visual>
     <collision><geometry><cylinder radius="0.03" length="0.1"/></geometry></collision>
-    <inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.5"/><inertia ixx="0.0005291666666666667" ixy="0" ixz="0" iyy="0.0005291666666666667" iyz="0" izz="0.000225"/></inertial>
   </link>
   <joint name="arm_joint3" type="revolute">
     <parent link="arm_link2"/><child link="arm_link3"/>
@@ -107,7 +107,7 @@
   <link name="arm_link4">
     <visual><geometry><cylinder radius="0.03" length="0.1"/></geometry></visual>
     <collision><geometry><cylinder radius="0.03" length="0.1"/></geometry></collision>
-    <inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.5"/><inertia ixx="0.0005291666666666667" ixy="0" ixz="0" iyy="0.0005291666666666667" iyz="0" izz="0.000225"/></inertial>
   </link>
   <joint name="arm_joint4" type="continuous">
     <parent link="arm_link3"/><child link="arm_link4"/>

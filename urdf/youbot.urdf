@@ -5,12 +5,12 @@
   <link name="base_footprint">
     <visual><geometry><box size="0.58 0.38 0.1"/></geometry></visual>
     <collision><geometry><box size="0.58 0.38 0.1"/></geometry></collision>
-    <inertial><mass value="20.0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="20.0"/><inertia ixx="0.25733333333333336" ixy="0" ixz="0" iyy="0.5773333333333334" iyz="0" izz="0.8013333333333333"/></inertial>
   </link>
   <link name="wheel_fl">
     <visual><geometry><cylinder radius="0.05" length="0.03"/></geometry></visual>
     <collision><geometry><cylinder radius="0.05" length="0.03"/></geometry></collision>
-    <inertial><mass value="0.2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.2"/><inertia ixx="0.00014000000000000001" ixy="0" ixz="0" iyy="0.00014000000000000001" iyz="0" izz="0.00025000000000000006"/></inertial>
   </link>
   <joint name="wheel_fl_joint" type="continuous">
     <parent link="base_footprint"/><child link="wheel_fl"/>
@@ -20,7 +20,7 @@
   <link name="wheel_fr">
     <visual><geometry><cylinder radius="0.05" length="0.03"/></geometry></visual>
     <collision><geometry><cylinder radius="0.05" length="0.03"/></geometry></collision>
-    <inertial><mass value="0.2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.2"/><inertia ixx="0.00014000000000000001" ixy="0" ixz="0" iyy="0.00014000000000000001" iyz="0" izz="0.00025000000000000006"/></inertial>
   </link>
   <joint name="wheel_fr_joint" type="continuous">
     <parent link="base_footprint"/><child link="wheel_fr"/>
@@ -30,7 +30,7 @@
   <link name="wheel_rl">
     <visual><geometry><cylinder radius="0.05" length="0.03"/></geometry></visual>
     <collision><geometry><cylinder radius="0.05" length="0.03"/></geometry></collision>
-    <inertial><mass value="0.2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.2"/><inertia ixx="0.00014000000000000001" ixy="0" ixz="0" iyy="0.00014000000000000001" iyz="0" izz="0.00025000000000000006"/></inertial>
   </link>
   <joint name="wheel_rl_joint" type="continuous">
     <parent link="base_footprint"/><child link="wheel_rl"/>
@@ -40,7 +40,7 @@
   <link name="wheel_rr">
     <visual><geometry><cylinder radius="0.05" length="0.03"/></geometry></visual>
     <collision><geometry><cylinder radius="0.05" length="0.03"/></geometry></collision>
-    <inertial><mass value="0.2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.2"/><inertia ixx="0.00014000000000000001" ixy="0" ixz="0" iyy="0.00014000000000000001" iyz="0" izz="0.00025000000000000006"/></inertial>
   </link>
   <joint name="wheel_rr_joint" type="continuous">
     <parent link="base_footprint"/><child link="wheel_rr"/>
@@ -50,7 +50,7 @@
   <link name="arm_link1">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="arm_joint1" type="revolute">
     <parent link="base_footprint"/><child link="arm_link1"/>
@@ -61,7 +61,7 @@
   <link name="arm_link2">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="arm_joint2" type="revolute">
     <parent link="arm_link1"/><child link="arm_link2"/>
@@ -72,7 +72,7 @@
   <link name="arm_link3">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="arm_joint3" type="revolute">
     <parent link="arm_link2"/><child link="arm_link3"/>
@@ -83,7 +83,7 @@
   <link name="arm_link4">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="arm_joint4" type="revolute">
     <parent link="arm_link3"/><child link="arm_link4"/>
@@ -94,7 +94,7 @@
   <link name="arm_link5">
     <visual><geometry><cylinder radius="0.02" length="0.08"/></geometry></visual>
     <collision><geometry><cylinder radius="0.02" length="0.08"/></geometry></collision>
-    <inertial><mass value="0.3"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <inertial><mass value="0.3"/><inertia ixx="0.00018999999999999998" ixy="0" ixz="0" iyy="0.00018999999999999998" iyz="0" izz="6e-05"/></inertial>
   </link>
   <joint name="arm_joint5" type="revolute">
     <parent link="arm_link4"/><child link="arm_link5"/>

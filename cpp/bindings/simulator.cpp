@@ -4,8 +4,11 @@
 // their memory to sim::ClosedLoop, which writes one row per control step and allocates nothing.
 // Events run in Python between calls of run().
 #include <Eigen/SVD>
+#include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "bindings.hpp"
@@ -115,6 +118,45 @@ class PythonModelPlant final : public BasePlant {
   py::object model_;
 };
 
+/// A whole-robot plant written in Python (kinstack.mujoco's MuJoCo plant) for the C++ loop:
+/// `command(zeta, eta, q) -> u` and `advance(u, dt, states)`, which writes the state measured
+/// after each plant step into the rows of `states` (a view of the loop's buffer). Both are
+/// checked here: the actuator count, the states' finiteness (a diverged physics step is an error
+/// that names the plant, never a NaN run).
+class PythonRobotPlant final : public sim::RobotPlant {
+ public:
+  PythonRobotPlant(py::object plant, int n_actuators) : plant_(std::move(plant)), n_actuators_(n_actuators) {
+    if (n_actuators < 0) throw InvalidArgument("PythonRobotPlant: n_actuators must be >= 0");
+  }
+  int nActuators() const override { return n_actuators_; }
+  void command(const Eigen::VectorXd& zeta, const Vector6d& eta, const Eigen::VectorXd& q,
+               Eigen::Ref<Eigen::VectorXd> u) override {
+    const std::string name = what("command()");
+    const Eigen::VectorXd x = vectorX(plant_.attr("command")(zeta, eta, q), name.c_str(), n_actuators_);
+    if (!x.allFinite()) throw InvalidArgument(name + " returned a non-finite value");
+    u = x;
+  }
+  void advance(const Eigen::VectorXd& u, double dt, Eigen::Ref<sim::StateRows> states) override {
+    // A view of the loop's buffer (no copy): the plant writes the rows in place.
+    const py::capsule owner(states.data(), [](void*) {});
+    py::array_t<double> view({states.rows(), states.cols()}, {states.outerStride() * static_cast<py::ssize_t>(sizeof(double)),
+                                                               static_cast<py::ssize_t>(sizeof(double))},
+                             states.data(), owner);
+    states.setConstant(std::numeric_limits<double>::quiet_NaN());
+    plant_.attr("advance")(u, dt, view);
+    if (!states.allFinite()) {
+      throw InvalidArgument(what("advance()") + " left a non-finite or unwritten state (the physics step diverged?)");
+    }
+  }
+
+ private:
+  std::string what(const std::string& method) const {
+    return "plant " + std::string(py::str(py::type::handle_of(plant_).attr("__name__"))) + "." + method;
+  }
+  py::object plant_;
+  int n_actuators_;
+};
+
 /// A Python callable step(eta, q) -> zeta in place of the controller's update.
 class PythonControlStep final : public sim::ControlStep {
  public:
@@ -127,6 +169,79 @@ class PythonControlStep final : public sim::ControlStep {
 
  private:
   py::object fn_;
+};
+
+/// A writeable, C-contiguous float64 numpy array of at least `size` entries: its data pointer.
+double* engineArray(const py::object& obj, const char* what, py::ssize_t size) {
+  if (!py::isinstance<py::array_t<double>>(obj)) throw InvalidArgument(std::string("EngineStepper: ") + what + " must be a float64 array");
+  py::array a = obj.cast<py::array>();
+  if (!a.writeable() || !(a.flags() & py::array::c_style) || a.size() < size) {
+    throw InvalidArgument(std::string("EngineStepper: ") + what + " must be writeable, C-contiguous, of at least " +
+                          std::to_string(size) + " entries");
+  }
+  return static_cast<double*>(a.mutable_data());
+}
+
+/// sim::EngineStepper over a MuJoCo model and data of kinstack.mujoco: the engine's arrays (numpy
+/// views of its data) and objects are held here, so that they outlive the stepper.
+class PyEngineStepper {
+ public:
+  PyEngineStepper(std::uintptr_t step, const py::object& model, const py::object& data, std::uintptr_t model_address,
+                  std::uintptr_t data_address, const py::object& qpos, const py::object& qvel, const py::object& wrench,
+                  const py::object& sensordata, int base_qpos, int base_qvel, std::vector<int> joint_qpos,
+                  sim::VehicleForces forces, const std::vector<std::pair<int, int>>& contacts, const Array& fixed_eta)
+      : held_{model, data, qpos, qvel, wrench, sensordata} {
+    sim::EngineState st;
+    st.qpos = engineArray(qpos, "qpos", 1);
+    st.qvel = engineArray(qvel, "qvel", 1);
+    st.vehicle_wrench = wrench.is_none() ? nullptr : engineArray(wrench, "vehicle wrench", 6);
+    st.sensordata = sensordata.is_none() ? nullptr : engineArray(sensordata, "sensordata", 1);
+    const py::ssize_t nq = py::len(qpos), nv = py::len(qvel), ns = sensordata.is_none() ? 0 : py::len(sensordata);
+    if (base_qpos >= 0 && (base_qpos + 7 > nq || base_qvel < 0 || base_qvel + 6 > nv)) {
+      throw InvalidArgument("EngineStepper: the free joint's addresses are outside qpos or qvel");
+    }
+    for (const int j : joint_qpos) {
+      if (j < 0 || j >= nq) throw InvalidArgument("EngineStepper: a joint's qpos address is outside qpos");
+    }
+    std::vector<sim::ContactWatch> watches;
+    for (const auto& [found, dist] : contacts) {
+      if (found < 0 || found >= ns || dist < 0 || dist >= ns) throw InvalidArgument("EngineStepper: a contact sensor is outside sensordata");
+      sim::ContactWatch w;
+      w.found = found;
+      w.dist = dist;
+      watches.push_back(w);
+    }
+    st.base_qpos = base_qpos;
+    st.base_qvel = base_qvel;
+    st.joint_qpos = std::move(joint_qpos);
+    stepper_.emplace(reinterpret_cast<sim::EngineStepFunction>(step), reinterpret_cast<const void*>(model_address),
+                     reinterpret_cast<void*>(data_address), std::move(st), std::move(forces), std::move(watches),
+                     vectorView(fixed_eta, "fixed_eta", 6));
+  }
+
+  void run(double dt, const py::object& states) {
+    if (!py::isinstance<py::array_t<double>>(states)) throw InvalidArgument("EngineStepper.run: states must be a float64 array");
+    py::array a = states.cast<py::array>();
+    if (a.ndim() != 2 || !a.writeable() || !(a.flags() & py::array::c_style)) {
+      throw InvalidArgument("EngineStepper.run: states must be a writeable C-contiguous 2-D array");
+    }
+    Eigen::Map<sim::StateRows> rows(static_cast<double*>(a.mutable_data()), a.shape(0), a.shape(1));
+    stepper_->run(dt, rows);
+  }
+
+  py::list contacts() const {
+    py::list out;
+    for (const auto& c : stepper_->contacts()) out.append(py::make_tuple(c.first_step, c.steps, c.max_penetration));
+    return out;
+  }
+  Eigen::VectorXd eta() { return stepper_->eta(); }
+  double time() const { return stepper_->time(); }
+  long steps() const { return stepper_->steps(); }
+  void setYaw(double yaw) { stepper_->setYaw(yaw); }
+
+ private:
+  std::vector<py::object> held_;
+  std::optional<sim::EngineStepper> stepper_;
 };
 
 /// sim::ClosedLoop over the numpy arrays of one kinstack.sim.simulate call: the arrays are held
@@ -170,6 +285,15 @@ class PyClosedLoop {
     double* actuators = seriesData<double>(arrays, "actuators", loop_.steps(), plant.nActuators(), held);
     // The loop runs the controller's update: no other update may run meanwhile. A Python step
     // runs the update itself, which takes the guard at each call.
+    std::optional<UpdateGuard> guard;
+    if (!python_step_) guard.emplace(loop_.controller());
+    loop_.run(plant, k0, k1, actuators);
+  }
+
+  /// The same with a whole-robot plant (a physics engine).
+  void runRobot(sim::RobotPlant& plant, py::ssize_t k0, py::ssize_t k1, const py::dict& arrays) {
+    std::vector<py::array> held;
+    double* actuators = seriesData<double>(arrays, "actuators", loop_.steps(), plant.nActuators(), held);
     std::optional<UpdateGuard> guard;
     if (!python_step_) guard.emplace(loop_.controller());
     loop_.run(plant, k0, k1, actuators);
@@ -375,6 +499,58 @@ by Eigen's Jacobi SVD, as the base models compute their fixed matrices: the same
 x86-64 CPU, where numpy's ``linalg.pinv`` follows the LAPACK kernel of the machine.
 )doc");
 
+  py::classh<RobotPlant>(m, "RobotPlant", R"doc(
+A plant that simulates the whole robot, base and arm, and measures its state (a physics engine):
+the closed loop takes the state it measures after each plant step (``kinstack::sim::RobotPlant``).
+)doc")
+      .def_property_readonly("n_actuators", &RobotPlant::nActuators);
+
+  py::classh<PythonRobotPlant, RobotPlant>(m, "PythonRobotPlant", R"doc(
+A whole-robot plant written in Python: ``plant.command(zeta, eta, q)`` returns the actuator
+commands (``n_actuators`` of them) for the controller's zeta at the measured state;
+``plant.advance(u, dt, states)`` runs ``len(states)`` plant steps of ``dt`` [s] under ``u`` and
+writes the state measured after each, ``[eta (6), q]``, into the rows of ``states``. Both are
+checked (count, finite values; errors name the plant and the method).
+)doc")
+      .def(py::init([](py::object plant, int n_actuators) {
+             return std::make_shared<PythonRobotPlant>(std::move(plant), n_actuators);
+           }),
+           py::arg("plant"), py::arg("n_actuators"));
+
+  py::class_<VehicleForces>(m, "VehicleForces", "The forces on a vehicle that a physics engine does not model (sim::VehicleForces).")
+      .def(py::init<>())
+      .def_readwrite("water", &VehicleForces::water)
+      .def_readwrite("linear", &VehicleForces::linear)
+      .def_readwrite("quadratic", &VehicleForces::quadratic)
+      .def_readwrite("center_of_mass", &VehicleForces::center_of_mass)
+      .def_property(
+          "current", [](const VehicleForces& f) { return f.current ? std::make_shared<WaterCurrent>(*f.current) : nullptr; },
+          [](VehicleForces& f, const std::shared_ptr<WaterCurrent>& c) { f.current = c; })
+      .def_readwrite("attitude_hold", &VehicleForces::attitude_hold)
+      .def_readwrite("kp", &VehicleForces::kp)
+      .def_readwrite("kd", &VehicleForces::kd);
+
+  py::classh<PyEngineStepper>(m, "EngineStepper", R"doc(
+The plant steps of a physics engine in C++ (kinstack.mujoco's: ``mj_step`` by its address, and
+numpy views of the engine's ``qpos``, ``qvel``, the vehicle's ``xfrc_applied`` row and
+``sensordata``): before each step the forces of :class:`VehicleForces`, after it the state
+``[eta, q]`` and the contact sensors ``(found, dist)`` indices of sensordata. For kinstack.mujoco;
+wrong addresses crash the process.
+)doc")
+      .def(py::init<std::uintptr_t, const py::object&, const py::object&, std::uintptr_t, std::uintptr_t, const py::object&,
+                    const py::object&, const py::object&, const py::object&, int, int, std::vector<int>, VehicleForces,
+                    const std::vector<std::pair<int, int>>&, const Array&>(),
+           py::arg("step"), py::arg("model"), py::arg("data"), py::arg("model_address"), py::arg("data_address"),
+           py::arg("qpos"), py::arg("qvel"), py::arg("wrench"), py::arg("sensordata"), py::arg("base_qpos"),
+           py::arg("base_qvel"), py::arg("joint_qpos"), py::arg("forces"), py::arg("contacts"), py::arg("fixed_eta"))
+      .def("run", &PyEngineStepper::run, py::arg("dt"), py::arg("states"),
+           "len(states) engine steps of dt [s]; row s of states receives [eta, q] after step s.")
+      .def("contacts", &PyEngineStepper::contacts, "(first step or -1, steps in contact, deepest penetration [m]) per contact sensor")
+      .def("eta", &PyEngineStepper::eta)
+      .def("set_yaw", &PyEngineStepper::setYaw, py::arg("yaw"))
+      .def_property_readonly("time", &PyEngineStepper::time)
+      .def_property_readonly("steps", &PyEngineStepper::steps);
+
   py::classh<PyClosedLoop>(m, "ClosedLoop", R"doc(
 The closed loop of one :func:`kinstack.sim.simulate` call in C++: ``run(plant, k0, k1, arrays)``
 runs control steps ``k0 .. k1 - 1`` (the Python loop's steps, events excepted: they run in
@@ -386,6 +562,8 @@ Python between calls) and writes one row per step into the numpy arrays of ``arr
            py::arg("substeps"), py::arg("arrays"), py::arg("goal_task"), py::arg("goals"), py::arg("goal_position_only"),
            py::arg("goal_tolerance"), py::arg("scheduler") = nullptr, py::keep_alive<1, 2>())
       .def("run", &PyClosedLoop::run, py::arg("plant"), py::arg("k0"), py::arg("k1"), py::arg("arrays"))
+      .def("run", &PyClosedLoop::runRobot, py::arg("plant"), py::arg("k0"), py::arg("k1"), py::arg("arrays"),
+           "Control steps k0 .. k1 - 1 with a whole-robot plant (a RobotPlant): the loop takes its measured states.")
       .def("set_step", &PyClosedLoop::setStep, py::arg("step"),
            "A callable step(eta, q) -> zeta that runs at each control step in place of the controller's update (None: the update).")
       .def_property_readonly("eta", &PyClosedLoop::eta)

@@ -3,8 +3,10 @@
   kinstack list                      the shipped scenarios
   kinstack run SCENARIO [--out DIR]  simulate a scenario (a name from `list` or a .toml path),
                                      print a summary, write summary.json, log.npz and plots
+                                     (--physics mujoco: on the MuJoCo physics engine)
   kinstack experiment NAME           base_dynamics, multirate or switching: the practical
-                                     extensions of the lecture, measured (summary.json, plots)
+                                     extensions of the lecture, measured (summary.json, plots);
+                                     physics, coupling: kinematic plant against MuJoCo
   kinstack demo                      print the tip pose and Jacobian of a shipped robot
   kinstack sweep SWEEP.toml --out DIR  thousands of randomised runs of a scenario (local cores or
                                      Ray): runs.csv, summary.json, plots, failures/*.toml
@@ -77,9 +79,12 @@ def _run(args: argparse.Namespace) -> int:
 
         live = viewer.live(sc, port=args.port)
         print(f"kinstack viewer: {live.url}")
+    if args.physics and args.simulator not in (None, args.physics):
+        print(f"kinstack run: --physics {args.physics} and --simulator {args.simulator} name two plants", file=sys.stderr)
+        return 2
     _, s = runner.run(sc, out_dir=out, duration=args.duration, progress=progress, plots=not args.no_plots, stream=args.stream,
                       animation=args.animation, on_control=live.on_control if live else None,
-                      simulator=args.simulator)
+                      simulator=args.physics or args.simulator)
     print(f"  converged:                 {s['converged']} (tolerance {sc.tolerance} m)")
     print(f"  time to converge:          {_fmt(s['time_to_converge'], ' s')}")
     print(f"  final position error:      {_fmt(s['final_position_error'], ' m')}")
@@ -92,6 +97,10 @@ def _run(args: argparse.Namespace) -> int:
         if s.get(key) is not None:
             print(f"  {key.replace('_', ' ') + ':':<27s}{_fmt(s[key], unit)}")
     print(f"  base path length:          {_fmt(s['base_path_length'], ' m')}")
+    if "physics" in s:
+        kinds = [c["kind"] for c in s["contacts"]]
+        print(f"  {s['physics']['engine']} {s['physics']['version']} contacts:   robot-obstacle {kinds.count('robot-obstacle')}, "
+              f"robot-self {kinds.count('robot-self')} (pairs of geoms; summary.json lists them)")
     plots = "" if args.no_plots else " and plots (*.png" + (", animation.gif" if args.animation else "") + ")"
     print(f"wrote {out}/summary.json, {'log/*.npy' if args.stream else 'log.npz'}{plots}")
     for p in s["problems"]:
@@ -222,16 +231,20 @@ def build_parser() -> argparse.ArgumentParser:
                      help="also write animation.gif (off by default: it takes about 10 s, the run itself well under one)")
     run.add_argument("--stream", action="store_true",
                      help="write the time series to OUT/log/*.npy as the run goes (bounded memory for long runs)")
-    run.add_argument("--simulator", default="kinematic", choices=["kinematic", "auto", "native", "python"],
+    run.add_argument("--simulator", default=None, choices=["kinematic", "auto", "native", "python", "mujoco"],
                      help="the plant: kinstack's base models (kinematic; auto and native are its names since 0.1), "
-                          "or python: the same, the base model called through its Python methods")
+                          "python: the same, the base model called through its Python methods, or mujoco "
+                          "(default: the scenario's [simulation] engine, kinematic unless it says otherwise)")
+    run.add_argument("--physics", choices=["mujoco"],
+                     help="run on a physics engine: mujoco (kinstack[mujoco]; the same as --simulator mujoco)")
     run.add_argument("--view", action="store_true", help="then serve the run in the 3D viewer (kinstack view)")
     run.add_argument("--port", type=int, default=8080, help="the viewer's port (with --view)")
     run.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                      help="progress bar (default: on for long runs on a terminal)")
     run.set_defaults(func=_run)
-    exp = sub.add_parser("experiment", help="the practical extensions, measured: base_dynamics, multirate, switching")
-    exp.add_argument("name", choices=["base_dynamics", "multirate", "switching"])
+    exp = sub.add_parser("experiment", help="the practical extensions, measured: base_dynamics, multirate, switching; "
+                                                  "on MuJoCo: physics, coupling")
+    exp.add_argument("name", choices=["base_dynamics", "multirate", "switching", "physics", "coupling"])
     exp.add_argument("--out", help="output folder (default: out/experiment_NAME)")
     exp.set_defaults(func=_experiment)
     swp = sub.add_parser("sweep", help="randomised runs of a scenario, on this machine's cores or on Ray")

@@ -7,6 +7,7 @@
     gusts, single rate against multi-rate.
 ``kinstack experiment switching``: the jump of the commanded velocities when set tasks switch,
     discrete against continuous switching, in the joint-limit and obstacle scenarios.
+``kinstack experiment physics`` and ``coupling``: on MuJoCo (:mod:`kinstack.mujoco.experiments`).
 
 Each writes ``summary.json`` and a plot into its output folder and returns the figures.
 """
@@ -273,10 +274,22 @@ def experiment(name: str, out_dir) -> dict:
     elif name == "switching":
         results, logs = run_switching()
         _plot_zeta(logs, out / "zeta.png", "commanded quasi-velocities, discrete and continuous switching")
+    elif name in PHYSICS_EXPERIMENTS:  # on MuJoCo (kinstack[mujoco]): imported only here
+        from kinstack.mujoco import experiments as P
+
+        if name == "physics":
+            results, _ = P.run_physics()
+        else:
+            results, logs = P.run_coupling()
+            P.plot_coupling(logs, out / "coupling.png")
     else:
-        raise kinstack.InvalidArgumentError(f"unknown experiment {name!r}; choose base_dynamics, multirate or switching")
+        raise kinstack.InvalidArgumentError(f"unknown experiment {name!r}; choose one of {', '.join(EXPERIMENTS)}")
     (out / "summary.json").write_text(json.dumps(results, indent=2) + "\n")
     return results
+
+
+PHYSICS_EXPERIMENTS = ("physics", "coupling")
+EXPERIMENTS = ("base_dynamics", "multirate", "switching", *PHYSICS_EXPERIMENTS)
 
 
 def _cell(v, digits=3, column=""):
@@ -291,6 +304,10 @@ def _cell(v, digits=3, column=""):
 
 def format_table(name: str, results: dict) -> str:
     """A Markdown table of an experiment's figures (the README's tables come from here)."""
+    if name in PHYSICS_EXPERIMENTS:
+        from kinstack.mujoco import experiments as P
+
+        return P.format_physics(results) if name == "physics" else P.format_coupling(results)
     if name == "base_dynamics":
         cols = ["settling_time", "mission_time", "overshoot", "oscillations", "final_error", "base_path_length"]
         head = "| goal / controller | settling [s] | mission [s] | overshoot [m] | oscillations | final error [m] | base path [m] |"

@@ -94,6 +94,11 @@ def summarize(log: Log, sc: S.Scenario) -> dict:
         "max_speed": float(np.max(np.abs(log.zeta))) if log.zeta.size else 0.0,
         "tolerance": tol,
         "worst_conflict": worst_conflict,
+        # A physics engine's run: the engine and its version, and its own contact list (each pair
+        # of geoms that touched: names, kind robot-obstacle or robot-self, first time [s], plant
+        # steps, deepest penetration [m]); robot_obstacle_contacts counts the first kind.
+        **({"physics": dict(log.physics), "contacts": list(log.contacts),
+            "robot_obstacle_contacts": sum(c["kind"] == "robot-obstacle" for c in log.contacts)} if log.physics else {}),
     }
 
 
@@ -149,13 +154,14 @@ def scene(log: Log, sc: S.Scenario) -> dict:
 
 
 def run(scenario, out_dir=None, duration: float | None = None, progress: bool = False, plots: bool = True,
-        animation: bool = True, stream: bool = False, on_control=None, simulator: str = "kinematic") -> tuple[Log, dict]:
+        animation: bool = True, stream: bool = False, on_control=None, simulator: str | None = None) -> tuple[Log, dict]:
     """Loads (if given a path or name), simulates and, with ``out_dir``, writes summary.json,
     log.npz and the plots. ``duration`` [s] shortens the run. ``stream`` (with ``out_dir``)
     writes the time series to ``out_dir/log/*.npy`` while the run goes instead of keeping them
     in memory and writing log.npz (for long runs; read them with ``kinstack.sim.open_stream``).
     ``on_control(t, eta, q, zeta)`` is called at every control step (the live viewer uses it).
-    ``simulator``: one of :data:`kinstack.sim.SIMULATORS`; see :func:`kinstack.sim.simulate`."""
+    ``simulator``: one of :data:`kinstack.sim.SIMULATORS` (default: the scenario's
+    ``[simulation] engine``); see :func:`kinstack.sim.simulate`."""
     sc = scenario if isinstance(scenario, S.Scenario) else S.load(scenario)
     if duration is not None:
         sc.duration = float(duration)

@@ -67,6 +67,10 @@ class Log:
     robot_bodies: list = field(default_factory=list)
     # True when the world's z points down (NED, the underwater robots): plots draw depth downwards.
     z_down: bool = False
+    # A physics engine's run (simulator="mujoco"): every pair of geoms that touched (names, kind,
+    # first time [s], steps, deepest penetration [m]) and the engine ({"engine", "version"}).
+    contacts: list = field(default_factory=list)
+    physics: dict = field(default_factory=dict)
     events: list = field(default_factory=list)
     task_names: list[str] = field(default_factory=list)
     actuator_names: list[str] = field(default_factory=list)
@@ -314,8 +318,18 @@ def _run_events(run: _Run, t: float, robot, controller, base, ran: list) -> bool
     return due
 
 
+def _physics_plant(robot, controller, base, eta, q, run: _Run, physics):
+    """The MuJoCo plant of a simulator="mujoco" run and its adapter for the C++ loop."""
+    from kinstack._core import sim as S
+    from kinstack.mujoco import MujocoPlant, build_scene
+
+    scene = build_scene(robot, base, controller.tasks, eta, run.control_rate * run.substeps, physics)
+    engine = MujocoPlant(scene, robot, base, eta, q)
+    return engine, S.PythonRobotPlant(engine, engine.n_actuators)
+
+
 def _run_loop(robot, controller, base, eta, q, run: _Run, goal_task, goal_tolerance, rec, ran, on_control, progress,
-              step, python_model) -> None:
+              step, python_model, physics_plant=None) -> None:
     """The closed loop in C++ (``kinstack._core.sim.ClosedLoop``, ``kinstack::sim``), in stretches
     that end where an event is due (events run here, on the Python objects), at a progress tick,
     or after every step when ``on_control`` is given."""
@@ -327,7 +341,7 @@ def _run_loop(robot, controller, base, eta, q, run: _Run, goal_task, goal_tolera
 
     started = time.monotonic()
 
-    plant = loop_plant(base, python_model)
+    plant = physics_plant if physics_plant is not None else loop_plant(base, python_model)
     sizes = {"n_joints": robot.n_joints, "dof": robot.dof, "n_tasks": len(controller.tasks),
              "n_obstacles": sum(isinstance(t, Obstacle) for t in controller.tasks), "n_actuators": plant.n_actuators}
     for name, (cols, dtype) in _SERIES.items():
@@ -340,11 +354,11 @@ def _run_loop(robot, controller, base, eta, q, run: _Run, goal_task, goal_tolera
                         goal_matrices, position_only, goal_tolerance, scheduler)
     if step is not None and scheduler is None:
         loop.set_step(step)
-    noisy = _noisy_models(base) if not python_model else []
+    noisy = _noisy_models(base) if not (python_model or physics_plant) else []
     steps, tick, k = run.steps, max(1, run.steps // 100), 0
     while k < steps:
         t = k / run.control_rate
-        if _run_events(run, t, robot, controller, base, ran):
+        if _run_events(run, t, robot, controller, base, ran) and physics_plant is None:
             plant = loop_plant(base, python_model)  # (an event may have changed the model's parameters)
             noisy = _noisy_models(base) if not python_model else []
         end = steps if on_control is None else k + 1
@@ -424,10 +438,11 @@ def _write_meta(log: Log, stream) -> None:
     write_text(Path(stream) / "meta.json", json.dumps(meta, indent=1) + "\n")
 
 
-SIMULATORS = ("kinematic", "auto", "native", "python")
+SIMULATORS = ("kinematic", "auto", "native", "python", "mujoco")
 """The plants :func:`simulate` runs: ``"kinematic"``, kinstack's base models (``"auto"`` and
 ``"native"`` are its names since 0.1); ``"python"``, the same with the base model called through
-its Python methods (as a model written in Python is)."""
+its Python methods (as a model written in Python is); ``"mujoco"``, the MuJoCo physics engine
+(:mod:`kinstack.mujoco`, the extra ``kinstack[mujoco]``)."""
 
 
 def simulate(
@@ -448,6 +463,7 @@ def simulate(
     step: Callable | None = None,
     stream=None,
     simulator: str = "kinematic",
+    physics=None,
 ) -> Log:
     """Runs the closed loop and returns the :class:`Log`.
 
@@ -476,6 +492,9 @@ def simulate(
             bounded; the returned log's arrays are those files (read them later with
             :func:`open_stream`). Default: in memory.
         simulator: one of :data:`SIMULATORS`.
+        physics: with ``simulator="mujoco"``, a :class:`kinstack.mujoco.PhysicsOptions` (default:
+            its defaults). The controller then runs on the state MuJoCo measures; the log gets
+            MuJoCo's ``contacts`` and the engine's version (``physics``).
 
     The loop is ``kinstack::sim::ClosedLoop`` (C++): per control step the update, the base
     model's command, one row of every series, the goal switching, then the plant steps (the
@@ -490,9 +509,17 @@ def simulate(
     base.reset()
     controller.reset()
     rec = _Recorder(run.steps, Path(stream) if stream is not None else None)
+    if physics is not None and simulator != "mujoco":
+        raise InvalidArgumentError(f"physics options are for simulator='mujoco', received simulator={simulator!r}")
+    engine, physics_plant = _physics_plant(robot, controller, base, eta, q, run, physics) if simulator == "mujoco" else (None, None)
     _run_loop(robot, controller, base, eta, q, run, goal_task, goal_tolerance, rec, ran, on_control, progress, step,
-              python_model=simulator == "python")
+              python_model=simulator == "python", physics_plant=physics_plant)
     log = _make_log(robot, controller, base, rec, ran, run.goals)
+    if engine is not None:
+        from kinstack.mujoco import mujoco_version
+
+        log.contacts = engine.contacts()
+        log.physics = {"engine": "mujoco", "version": mujoco_version(), "peak_effort": engine.peak_efforts()}
     if stream is not None:
         _write_meta(log, stream)
     return log
@@ -502,11 +529,19 @@ def simulate_scenario(scenario, *, duration: float | None = None, **options) -> 
     """Runs a loaded :class:`kinstack.scenario.Scenario` whole: its robot, controller, base model,
     initial state, rates, goals (with its goal task and tolerance) and events, for its duration
     or ``duration`` [s]. ``options`` are :func:`simulate`'s other keywords (``on_control``,
-    ``progress``, ``step``, ``stream``, ``simulator``) or overrides of the scenario's own
-    (``goals``, ``events``, ...)."""
+    ``progress``, ``step``, ``stream``, ``simulator``, ``physics``) or overrides of the scenario's
+    own (``goals``, ``events``, ...). The simulator is the scenario's ``[simulation] engine``
+    unless ``simulator`` names one; a MuJoCo run takes its physics from the ``[mujoco]`` table."""
     sc = scenario
     run = dict(goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance, events=list(sc.events))
     run.update(options)
+    if run.get("simulator") is None:
+        run["simulator"] = sc.engine
+    if run["simulator"] == "mujoco" and run.get("physics") is None:
+        from kinstack.mujoco import PhysicsOptions
+
+        package_dirs = tuple(sc.robot_spec.get("package_dirs", ()))
+        run["physics"] = PhysicsOptions(**sc.physics, z_down=sc.z_down, package_dirs=package_dirs)
     return simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, sc.duration if duration is None else duration,
                     sc.control_rate, sc.plant_rate, **run)
 

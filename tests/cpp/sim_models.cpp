@@ -255,14 +255,28 @@ TEST(SimDynamics, MassDampingReachesTheCommandedVelocity) {
   EXPECT_NEAR(w[2], 0.0, 1e-9);
 }
 
-TEST(SimClosedLoop, WritesCallerOwnedSeriesAndReachesTheGoal) {
-  auto model = std::make_shared<const RobotModel>(
+namespace {
+
+// The Girona500 arm at q0 = (0, 0.6, 0.8, 0) and a goal 0.4 m ahead of its tip.
+struct GironaReach {
+  std::shared_ptr<const RobotModel> model = std::make_shared<const RobotModel>(
       RobotModel::fromUrdfFile(KINSTACK_URDF_DIR "/girona500_arm.urdf", "ee", "", baseAxesFromPreset("girona500")));
-  Eigen::VectorXd q0(4);
-  q0 << 0.0, 0.6, 0.8, 0.0;
-  KinematicsData start(*model);
-  computeKinematics(*model, start, Vector6d::Zero(), q0);
-  const Eigen::Vector3d goal = start.T_world_tip.translation() + Eigen::Vector3d(0.4, 0.1, 0.1);
+  Eigen::VectorXd q0 = (Eigen::VectorXd(4) << 0.0, 0.6, 0.8, 0.0).finished();
+  Eigen::Vector3d goal;
+  GironaReach() {
+    KinematicsData start(*model);
+    computeKinematics(*model, start, Vector6d::Zero(), q0);
+    goal = start.T_world_tip.translation() + Eigen::Vector3d(0.4, 0.1, 0.1);
+  }
+};
+
+}  // namespace
+
+TEST(SimClosedLoop, WritesCallerOwnedSeriesAndReachesTheGoal) {
+  const GironaReach r;
+  const auto& model = r.model;
+  const Eigen::VectorXd& q0 = r.q0;
+  const Eigen::Vector3d& goal = r.goal;
   auto position = std::make_shared<tasks::Position>(goal, 2.0);
   auto controller = std::make_shared<TaskPriority>(model, std::vector<TaskPriority::TaskPtr>{position});
   const long steps = 400;
@@ -288,4 +302,85 @@ TEST(SimClosedLoop, WritesCallerOwnedSeriesAndReachesTheGoal) {
   sim::UnicyclePlant wrong(1.0, 1.0, 0.0);
   EXPECT_THROW(loop.run(wrong, 0, 1, nullptr), InvalidArgument);  // 2 axes, the robot 4
   EXPECT_THROW(sim::ClosedLoop(controller, Vector6d::Zero(), Eigen::VectorXd::Zero(3), steps, 40.0, 5), ShapeError);
+}
+
+namespace {
+
+// A whole-robot plant that integrates the Girona500 model itself (twist, exact pose update, joint
+// rates) and hands back what it measured: the same arithmetic as the loop's BasePlant path, so
+// both loops must write the same series.
+class IntegratingRobotPlant final : public sim::RobotPlant {
+ public:
+  IntegratingRobotPlant(const Vector6d& eta0, const Eigen::VectorXd& q0) : eta_(eta0), q_(q0), auv_(1.0, 0.6) {}
+  int nActuators() const override { return 4; }
+  void command(const Eigen::VectorXd& zeta, const Vector6d& eta, const Eigen::VectorXd& q,
+               Eigen::Ref<Eigen::VectorXd> u) override {
+    EXPECT_EQ((eta - eta_).norm(), 0.0);  // the loop measures what the plant reported
+    EXPECT_EQ((q - q_).norm(), 0.0);
+    auv_.command(zeta.data(), eta, u);
+    qdot_ = zeta.tail(q_.size());
+    u_ = u;
+    ++commands;
+  }
+  void advance(const Eigen::VectorXd& u, double dt, Eigen::Ref<sim::StateRows> states) override {
+    EXPECT_EQ((u - u_).norm(), 0.0);
+    Eigen::Vector3d v, w;
+    for (Eigen::Index s = 0; s < states.rows(); ++s) {
+      auv_.twist(u, eta_, v, w);
+      integratePose(eta_, v, w, dt);
+      q_ = q_ + qdot_ * dt;
+      states.row(s).head<6>() = eta_.transpose();
+      states.row(s).tail(q_.size()) = q_.transpose();
+    }
+  }
+  int commands = 0;
+
+ private:
+  Vector6d eta_;
+  Eigen::VectorXd q_, qdot_, u_;
+  sim::Girona500Plant auv_;
+};
+
+}  // namespace
+
+TEST(SimClosedLoop, AWholeRobotPlantThatIntegratesAsTheLoopDoesWritesTheSameSeries) {
+  const GironaReach r;
+  const auto& model = r.model;
+  const Eigen::VectorXd& q0 = r.q0;
+  const Eigen::Vector3d& goal = r.goal;
+  const long steps = 200;
+  std::vector<double> eta[2], q[2], margins[2], errors[2], actuators[2];
+  for (int which = 0; which < 2; ++which) {
+    auto position = std::make_shared<tasks::Position>(goal, 2.0);
+    auto limits = std::make_shared<tasks::JointLimit>(1, 0.05, 0.12, -0.7, 0.7, 0.5);  // joint 1 kept in [-0.7, 0.7]
+    auto controller = std::make_shared<TaskPriority>(model, std::vector<TaskPriority::TaskPtr>{limits, position});
+    sim::ClosedLoop loop(controller, Vector6d::Zero(), q0, steps, 40.0, 5);
+    eta[which].resize(steps * 6);
+    q[which].resize(steps * 4);
+    margins[which].resize(steps * 4);
+    errors[which].resize(steps * 2);
+    actuators[which].resize(steps * 4);
+    sim::Series series;
+    series.eta = eta[which].data();
+    series.q = q[which].data();
+    series.limit_margins = margins[which].data();
+    series.task_errors = errors[which].data();
+    loop.setSeries(series);
+    if (which == 0) {
+      sim::Girona500Plant auv(1.0, 0.6);
+      loop.run(auv, 0, steps, actuators[which].data());
+    } else {
+      IntegratingRobotPlant plant(Vector6d::Zero(), q0);
+      loop.run(plant, 0, steps / 2, actuators[which].data());
+      loop.run(plant, steps / 2, steps, actuators[which].data());
+      EXPECT_EQ(plant.commands, steps);
+    }
+  }
+  for (std::size_t i = 0; i < eta[0].size(); ++i) ASSERT_NEAR(eta[0][i], eta[1][i], 1e-12);
+  for (std::size_t i = 0; i < q[0].size(); ++i) ASSERT_NEAR(q[0][i], q[1][i], 1e-12);
+  for (std::size_t i = 0; i < margins[0].size(); ++i) {  // (the continuous joint's margin is inf in both)
+    ASSERT_TRUE(margins[0][i] == margins[1][i] || std::abs(margins[0][i] - margins[1][i]) < 1e-12) << i;
+  }
+  for (std::size_t i = 0; i < actuators[0].size(); ++i) ASSERT_NEAR(actuators[0][i], actuators[1][i], 1e-12);
+  EXPECT_LT(errors[1][(steps - 1) * 2 + 1], 1e-2);  // it reached the goal
 }

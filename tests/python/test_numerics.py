@@ -450,4 +450,4 @@ def test_the_conflict_report_example_of_the_readme_runs():
         "print(summary['worst_conflict']['task'], len(sc.controller.report()))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
-    assert out == ["position", "7"]
+    assert out == ["position", "9"]  # the flagship's nine tasks (its clearance: the hull and two arm links)

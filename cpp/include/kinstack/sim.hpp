@@ -6,4 +6,6 @@
 #include "kinstack/sim/base_plant.hpp"
 #include "kinstack/sim/closed_loop.hpp"
 #include "kinstack/sim/dynamics.hpp"
+#include "kinstack/sim/engine_stepper.hpp"
 #include "kinstack/sim/kinematic_bases.hpp"
+#include "kinstack/sim/robot_plant.hpp"

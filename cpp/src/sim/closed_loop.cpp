@@ -85,8 +85,12 @@ ClosedLoop::ClosedLoop(std::shared_ptr<TaskPriority> controller, const Vector6d&
   clr_.resize(columns_.obstacles);
 }
 
-void ClosedLoop::run(BasePlant& plant, long k0, long k1, double* actuators) {
+void ClosedLoop::checkRange(long k0, long k1) const {
   if (k0 < 0 || k1 > steps_ || k0 > k1) throw InvalidArgument("ClosedLoop.run: steps out of range");
+}
+
+void ClosedLoop::run(BasePlant& plant, long k0, long k1, double* actuators) {
+  checkRange(k0, k1);
   if (plant.nBase() != c_->model().nBase()) {
     throw InvalidArgument("ClosedLoop.run: the base model has " + std::to_string(plant.nBase()) + " axes, the robot " +
                           std::to_string(c_->model().nBase()));
@@ -94,25 +98,60 @@ void ClosedLoop::run(BasePlant& plant, long k0, long k1, double* actuators) {
   u_.resize(plant.nActuators());
   const double dt = 1.0 / (control_rate_ * substeps_);
   for (long k = k0; k < k1; ++k) {
-    if (step_) {
-      step_->compute(eta_, q_, zeta_);
-    } else {
-      zeta_ = scheduler_ ? scheduler_->step(eta_, q_) : c_->update(eta_, q_);
-    }
+    controlStep();
     plant.command(zeta_.data(), eta_, u_);
-    double goal_err = kNaN;
-    if (goals_.task) {
-      const Eigen::VectorXd& e = goals_.task->error();
-      goal_err = fixed_order::norm(e.head(std::min<Eigen::Index>(3, e.size())));
-    }
-    writeRow(k, static_cast<double>(k) / control_rate_, goal_err, actuators);
-    advanceGoal(goal_err);
+    recordStep(k, actuators);
     plantSteps(plant, dt);
-    putRow(series_.clearances, k, clr_);
-    putRow(series_.limit_margins, k, margin_);
-    if (series_.task_margins == nullptr) continue;
-    for (int i = 0; i < columns_.tasks; ++i) series_.task_margins[k * columns_.tasks + i] = any_set_ ? task_margin_[i] : kNaN;
+    finishRow(k);
   }
+}
+
+void ClosedLoop::run(RobotPlant& plant, long k0, long k1, double* actuators) {
+  checkRange(k0, k1);
+  if (plant.nActuators() < 0) throw InvalidArgument("ClosedLoop.run: the plant has a negative actuator count");
+  u_.resize(plant.nActuators());
+  states_.resize(substeps_, 6 + columns_.joints);
+  const double dt = 1.0 / (control_rate_ * substeps_);
+  for (long k = k0; k < k1; ++k) {
+    controlStep();
+    plant.command(zeta_, eta_, q_, u_);
+    recordStep(k, actuators);
+    plant.advance(u_, dt, states_);
+    for (int s = 0; s < substeps_; ++s) {
+      eta_ = states_.row(s).head<6>().transpose();
+      q_ = states_.row(s).tail(columns_.joints).transpose();
+      lowerMargins();
+    }
+    finishRow(k);
+  }
+}
+
+// The controller's update of the state at the step's start (or the step that replaces it).
+void ClosedLoop::controlStep() {
+  if (step_) {
+    step_->compute(eta_, q_, zeta_);
+  } else {
+    zeta_ = scheduler_ ? scheduler_->step(eta_, q_) : c_->update(eta_, q_);
+  }
+}
+
+// The step's row (the state at its start, the update, the plant's command) and the goal switching.
+void ClosedLoop::recordStep(long k, double* actuators) {
+  double goal_err = kNaN;
+  if (goals_.task) {
+    const Eigen::VectorXd& e = goals_.task->error();
+    goal_err = fixed_order::norm(e.head(std::min<Eigen::Index>(3, e.size())));
+  }
+  writeRow(k, static_cast<double>(k) / control_rate_, goal_err, actuators);
+  advanceGoal(goal_err);
+}
+
+// The worst margins and clearances over the step's plant steps, once they have run.
+void ClosedLoop::finishRow(long k) {
+  putRow(series_.clearances, k, clr_);
+  putRow(series_.limit_margins, k, margin_);
+  if (series_.task_margins == nullptr) return;
+  for (int i = 0; i < columns_.tasks; ++i) series_.task_margins[k * columns_.tasks + i] = any_set_ ? task_margin_[i] : kNaN;
 }
 
 // The row of step k, from the state at its start and the controller's update of it; also the
@@ -175,19 +214,24 @@ void ClosedLoop::plantSteps(BasePlant& plant, double dt) {
     plant.step(u_, dt);
     integratePose(eta_, v_, w_, dt);
     q_ = q_ + qdot_ * dt;
-    margin_ = margin_.cwiseMin((q_ - lower_).cwiseMin(upper_ - q_));
-    if (any_set_) {
-      c_->margins(eta_, q_, sub_margin_);
-      for (int i = 0; i < columns_.tasks; ++i) task_margin_[i] = std::fmin(task_margin_[i], sub_margin_[i]);
-    }
-    if (!obstacles_.empty()) {
-      // margins() computed the kinematics of this state (there always is a set task here)
-      const Eigen::Vector3d p = c_->marginsData().T_world_tip.translation();
-      for (std::size_t j = 0; j < obstacles_.size(); ++j) {
-        const auto jj = static_cast<Eigen::Index>(j);
-        clr_[jj] = std::min(clr_[jj], fixed_order::norm(Eigen::Vector3d(p - obstacles_[j]->center())) - obstacles_[j]->radius());
-      }
-    }
+    lowerMargins();
+  }
+}
+
+// The worst joint margins, task margins and tip clearances, lowered by the state (eta_, q_) of a
+// plant step.
+void ClosedLoop::lowerMargins() {
+  margin_ = margin_.cwiseMin((q_ - lower_).cwiseMin(upper_ - q_));
+  if (any_set_) {
+    c_->margins(eta_, q_, sub_margin_);
+    for (int i = 0; i < columns_.tasks; ++i) task_margin_[i] = std::fmin(task_margin_[i], sub_margin_[i]);
+  }
+  if (obstacles_.empty()) return;
+  // margins() computed the kinematics of this state (there always is a set task here)
+  const Eigen::Vector3d p = c_->marginsData().T_world_tip.translation();
+  for (std::size_t j = 0; j < obstacles_.size(); ++j) {
+    const auto jj = static_cast<Eigen::Index>(j);
+    clr_[jj] = std::min(clr_[jj], fixed_order::norm(Eigen::Vector3d(p - obstacles_[j]->center())) - obstacles_[j]->radius());
   }
 }
 

@@ -8,7 +8,7 @@ import kinstack._core.tasks
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BasePlant', 'CarLikePlant', 'ClosedLoop', 'DynamicsPlant', 'FirstOrderLagPlant', 'FixedPlant', 'Girona500Plant', 'InCurrentPlant', 'MassDampingPlant', 'MecanumPlant', 'MultirotorPlant', 'PythonModelPlant', 'ThrusterPlant', 'UnicyclePlant', 'WaterCurrent', 'pinv']
+__all__: list[str] = ['BasePlant', 'CarLikePlant', 'ClosedLoop', 'DynamicsPlant', 'EngineStepper', 'FirstOrderLagPlant', 'FixedPlant', 'Girona500Plant', 'InCurrentPlant', 'MassDampingPlant', 'MecanumPlant', 'MultirotorPlant', 'PythonModelPlant', 'PythonRobotPlant', 'RobotPlant', 'ThrusterPlant', 'UnicyclePlant', 'VehicleForces', 'WaterCurrent', 'pinv']
 class BasePlant:
     """
     A base model of kinstack::sim in C++, the one implementation of its arithmetic: ``command``,
@@ -213,6 +213,111 @@ class PythonModelPlant(BasePlant):
         """
     def __init__(self, model: typing.Any, axes: collections.abc.Sequence[str], n_actuators: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
+class RobotPlant:
+    """
+    A plant that simulates the whole robot, base and arm, and measures its state (a physics engine):
+    the closed loop takes the state it measures after each plant step (``kinstack::sim::RobotPlant``).
+    """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    @property
+    def n_actuators(self) -> int:
+        ...
+class PythonRobotPlant(RobotPlant):
+    """
+    A whole-robot plant written in Python: ``plant.command(zeta, eta, q)`` returns the actuator
+    commands (``n_actuators`` of them) for the controller's zeta at the measured state;
+    ``plant.advance(u, dt, states)`` runs ``len(states)`` plant steps of ``dt`` [s] under ``u`` and
+    writes the state measured after each, ``[eta (6), q]``, into the rows of ``states``. Both are
+    checked (count, finite values; errors name the plant and the method).
+    """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self, plant: typing.Any, n_actuators: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class VehicleForces:
+    """
+    The forces on a vehicle that a physics engine does not model (sim::VehicleForces).
+    """
+    attitude_hold: bool
+    current: WaterCurrent
+    water: bool
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self) -> None:
+        ...
+    @property
+    def center_of_mass(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @center_of_mass.setter
+    def center_of_mass(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @kd.setter
+    def kd(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
+    def kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @kp.setter
+    def kp(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
+    def linear(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        ...
+    @linear.setter
+    def linear(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 1]"]) -> None:
+        ...
+    @property
+    def quadratic(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        ...
+    @quadratic.setter
+    def quadratic(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 1]"]) -> None:
+        ...
+class EngineStepper:
+    """
+    The plant steps of a physics engine in C++ (kinstack.mujoco's: ``mj_step`` by its address, and
+    numpy views of the engine's ``qpos``, ``qvel``, the vehicle's ``xfrc_applied`` row and
+    ``sensordata``): before each step the forces of :class:`VehicleForces`, after it the state
+    ``[eta, q]`` and the contact sensors ``(found, dist)`` indices of sensordata. For kinstack.mujoco;
+    wrong addresses crash the process.
+    """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self, step: typing.SupportsInt | typing.SupportsIndex, model: typing.Any, data: typing.Any, model_address: typing.SupportsInt | typing.SupportsIndex, data_address: typing.SupportsInt | typing.SupportsIndex, qpos: typing.Any, qvel: typing.Any, wrench: typing.Any, sensordata: typing.Any, base_qpos: typing.SupportsInt | typing.SupportsIndex, base_qvel: typing.SupportsInt | typing.SupportsIndex, joint_qpos: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], forces: VehicleForces, contacts: collections.abc.Sequence[tuple[typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex]], fixed_eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    def contacts(self) -> list:
+        """
+        (first step or -1, steps in contact, deepest penetration [m]) per contact sensor
+        """
+    def eta(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    def run(self, dt: typing.SupportsFloat | typing.SupportsIndex, states: typing.Any) -> None:
+        """
+        len(states) engine steps of dt [s]; row s of states receives [eta, q] after step s.
+        """
+    def set_yaw(self, yaw: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def steps(self) -> int:
+        ...
+    @property
+    def time(self) -> float:
+        ...
 class ClosedLoop:
     """
     The closed loop of one :func:`kinstack.sim.simulate` call in C++: ``run(plant, k0, k1, arrays)``
@@ -226,8 +331,14 @@ class ClosedLoop:
         """
     def __init__(self, controller: kinstack._core.TaskPriority, eta0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], steps: typing.SupportsInt | typing.SupportsIndex, control_rate: typing.SupportsFloat | typing.SupportsIndex, substeps: typing.SupportsInt | typing.SupportsIndex, arrays: dict, goal_task: kinstack._core.tasks.Task, goals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], goal_position_only: collections.abc.Sequence[bool], goal_tolerance: typing.SupportsFloat | typing.SupportsIndex, scheduler: kinstack._core.MultiRateScheduler = None) -> None:
         ...
+    @typing.overload
     def run(self, plant: BasePlant, k0: typing.SupportsInt | typing.SupportsIndex, k1: typing.SupportsInt | typing.SupportsIndex, arrays: dict) -> None:
         ...
+    @typing.overload
+    def run(self, plant: RobotPlant, k0: typing.SupportsInt | typing.SupportsIndex, k1: typing.SupportsInt | typing.SupportsIndex, arrays: dict) -> None:
+        """
+        Control steps k0 .. k1 - 1 with a whole-robot plant (a RobotPlant): the loop takes its measured states.
+        """
     def set_step(self, step: typing.Any) -> None:
         """
         A callable step(eta, q) -> zeta that runs at each control step in place of the controller's update (None: the update).

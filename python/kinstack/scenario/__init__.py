@@ -32,6 +32,7 @@ from kinstack.scenario.schema import (  # noqa: F401 (the schema's names, kinsta
     GOAL_KEYS,
     INITIAL_KEYS,
     MOUNT_KEYS,
+    MUJOCO_KEYS,
     RENAMED_TASK_KINDS,
     ROBOT_KEYS,
     SHAPE_KEYS,
@@ -151,6 +152,10 @@ class Scenario:
     # Where the robot comes from, for tools that rebuild it (the viewer, the exports): the URDF
     # file (absolute), its tip and root links and the base axes.
     robot_spec: dict = field(default_factory=dict)
+    # The plant of simulate_scenario: "kinematic" (kinstack's base models) or "mujoco"
+    # ([simulation] engine), and the [mujoco] table's values (kinstack.mujoco.PhysicsOptions).
+    engine: str = "kinematic"
+    physics: dict = field(default_factory=dict)
 
 
 # The [base] models that move a shipped robot's preset base axes.
@@ -477,6 +482,8 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
         ctx.fail("tasks", str(e))
 
     s = ctx.table(data["simulation"], "simulation", SIMULATION_KEYS)
+    engine = ctx.string(s.get("engine", "kinematic"), "simulation.engine", {"kinematic", "mujoco"})
+    physics = _physics(ctx, data.get("mujoco"))
     control_rate = ctx.number(s.get("control_rate", 100.0), "simulation.control_rate", 0.0, exclusive=True)
     plant_rate = ctx.number(s.get("plant_rate", 1000.0), "simulation.plant_rate", 0.0, exclusive=True)
     ratio = plant_rate / control_rate
@@ -528,8 +535,35 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
         events=events, expect=dict(expect),
         z_down=(ctx.string(data["world"], "world", {"ned", "enu"}) == "ned") if "world" in data
         else (isinstance(data["robot"], str) and data["robot"] in Z_DOWN_ROBOTS),
-        robot_spec=_robot_spec(data["robot"], here, robot),
+        robot_spec=_robot_spec(data["robot"], here, robot), engine=engine, physics=physics,
     )
+
+
+def _physics(ctx: _Ctx, spec) -> dict:
+    """The ``[mujoco]`` table, checked (numbers >= 0 or > 0, six-vectors of damping)."""
+    if spec is None:
+        return {}
+    t = ctx.table(spec, "mujoco", MUJOCO_KEYS)
+    out = {}
+    for key, value in t.items():
+        k = f"mujoco.{key}"
+        if key in ("linear_damping", "quadratic_damping"):
+            v = ctx.vector(value, k, 6)
+            if not (v >= 0).all():
+                ctx.fail(k, f"expected six values >= 0, received {v.tolist()}")
+            out[key] = tuple(float(x) for x in v)
+        elif key == "buoyancy_offset":
+            out[key] = ctx.number(value, k)
+        elif key == "exclude":
+            if not isinstance(value, list) or not all(isinstance(p, list) and len(p) == 2 and all(isinstance(x, str) for x in p)
+                                                      for p in value):
+                ctx.fail(k, f"expected a list of [link, link] pairs, received {value!r}")
+            out[key] = tuple(tuple(p) for p in value)
+        elif key in ("joint_armature", "buoyancy"):
+            out[key] = ctx.number(value, k, 0.0)
+        else:
+            out[key] = ctx.number(value, k, 0.0, exclusive=True)
+    return out
 
 
 def _kinematic(base):

@@ -33,7 +33,7 @@ TASK_KEYS = {
 TOP_KEYS = {"name": False, "description": False, "robot": True, "base": False, "initial": True, "controller": False,
             "tasks": True, "goals": False, "simulation": True, "events": False, "expect": False, "bodies": False,
             "collision": False,
-            "obstacles": False, "world": False, "current": False, "dynamics": False}
+            "obstacles": False, "world": False, "current": False, "dynamics": False, "mujoco": False}
 # The other tables, key -> required (the loader checks against these; docs/scenario_reference.md
 # is generated from them).
 ROBOT_KEYS = {"urdf": True, "tip": True, "root": False, "mount": False}
@@ -44,7 +44,11 @@ THRUSTER_KEYS = {"name": True, "position": True, "direction": True}
 INITIAL_KEYS = {"eta": False, "q": False}
 GOAL_KEYS = {"position": False, "offset": False, "rpy": False}
 CONTROLLER_KEYS = {"damping": False, "max_velocity": False, "tolerance": False, "switching": False, "saturation": False}
-SIMULATION_KEYS = {"duration": True, "control_rate": False, "plant_rate": False, "tolerance": False}
+SIMULATION_KEYS = {"duration": True, "control_rate": False, "plant_rate": False, "tolerance": False, "engine": False}
+# The physics of a MuJoCo run (kinstack.mujoco.PhysicsOptions), key -> required.
+MUJOCO_KEYS = {"joint_gain": False, "joint_armature": False, "autopilot_time_constant": False, "buoyancy": False,
+               "buoyancy_offset": False, "linear_damping": False, "quadratic_damping": False,
+               "attitude_frequency": False, "friction": False, "exclude": False}
 EVENT_KEYS = {"time": True, "action": True, "thruster": False}
 CURRENT_KEYS = {"steady": False, "gust_amplitude": False, "gust_periods": False, "seed": False}
 DYNAMICS_KEYS = {
@@ -87,7 +91,19 @@ DOCS = {
         "world": '`"ned"` (z down) or `"enu"`; default: NED for the shipped underwater robots',
         "current": "a water current carrying the vehicle (floating bases)",
         "dynamics": "the base's own dynamics around its kinematic model (kinstack.dynamics)",
+        "mujoco": "the physics of a MuJoCo run (`engine = \"mujoco\"`, `--physics mujoco`; kinstack.mujoco)",
     },
+    "mujoco": {"joint_gain": "[N m s/rad] each arm joint's velocity servo, within the URDF's effort (default 20)",
+               "joint_armature": "[kg m^2] each arm joint's rotor inertia (default 0.01)",
+               "autopilot_time_constant": "[s] the body-velocity loop of girona500, multirotor, floating (default 0.3)",
+               "buoyancy": "the vehicle's buoyancy over its weight, in water (default 1: neutral)",
+               "buoyancy_offset": "[m] the centre of buoyancy above the vehicle's centre of mass (default 0.05)",
+               "linear_damping": "(6,) body x, y, z [N s/m], roll, pitch, yaw [N m s/rad] (default: the thruster "
+                                 "model's damping on its axes, else mass / 1 s and 2 x inertia / 1 s)",
+               "quadratic_damping": "(6,) [N s^2/m^2, N m s^2/rad^2] (default 0)",
+               "attitude_frequency": "[rad/s] a multirotor's roll-pitch loop, critically damped (default 20)",
+               "friction": "sliding friction coefficient of every geom (default 1)",
+               "exclude": "[[link, link], ...]: pairs MuJoCo never collides (a joint housing inside the vehicle's frame)"},
     "dynamics": {"model": '`"first_order_lag"` (any base) or `"mass_damping"` (thruster vehicles)',
                  "time_constants": "first_order_lag: [s], one or six (body v, w; default 1)",
                  "mass": "mass_damping: [kg, kg m^2], one or one per controlled DOF",
@@ -116,7 +132,9 @@ DOCS = {
                                  'the first that exceeds a bound keep their solution; that level is scaled, those below dropped)'},
     "simulation": {"duration": "[s]", "control_rate": "[Hz] (default 100)",
                    "plant_rate": "[Hz], an integer multiple of control_rate (default 1000)",
-                   "tolerance": "goal convergence threshold [m] (default 0.01)"},
+                   "tolerance": "goal convergence threshold [m] (default 0.01)",
+                   "engine": '`"kinematic"` (default: kinstack\'s base models) or `"mujoco"` (the MuJoCo physics engine, '
+                             "the extra kinstack[mujoco]; see `[mujoco]`)"},
     "events": {"time": "[s]", "action": '`"fail_thruster"`', "thruster": "thruster name or index"},
     "expect": {"converged": "the run must converge (default true)", "max_final_error": "[m]",
                "min_clearance": "least tip obstacle clearance [m] (default 0)",
@@ -166,7 +184,7 @@ DOCS = {
 def _check_documented() -> None:
     tables = {"": TOP_KEYS, "robot": ROBOT_KEYS, "initial": INITIAL_KEYS, "controller": CONTROLLER_KEYS,
               "simulation": SIMULATION_KEYS, "goals": GOAL_KEYS, "events": EVENT_KEYS, "current": CURRENT_KEYS,
-              "expect": EXPECT_KEYS, "thrusters": THRUSTER_BASE_KEYS, "thruster": THRUSTER_KEYS,
+              "expect": EXPECT_KEYS, "thrusters": THRUSTER_BASE_KEYS, "thruster": THRUSTER_KEYS, "mujoco": MUJOCO_KEYS,
               "dynamics": {k: 0 for m in DYNAMICS_KEYS.values() for k in m},
               "shape": {k: 0 for m in SHAPE_KEYS.values() for k in m},
               "task": {k: 0 for m in TASK_KEYS.values() for k in m}, "sweep": SWEEP_KEYS, "vary": VARY_KEYS}

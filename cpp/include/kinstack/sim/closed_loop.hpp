@@ -15,6 +15,7 @@
 
 #include "kinstack/multirate.hpp"
 #include "kinstack/sim/base_plant.hpp"
+#include "kinstack/sim/robot_plant.hpp"
 #include "kinstack/task_priority.hpp"
 #include "kinstack/tasks/obstacle.hpp"
 #include "kinstack/tasks/pose.hpp"
@@ -98,6 +99,9 @@ class ClosedLoop {
   /// Control steps [k0, k1) with base model `plant`; `actuators` (steps() rows of
   /// plant.nActuators() columns, or null) receives the plant's commands.
   void run(BasePlant& plant, long k0, long k1, double* actuators = nullptr);
+  /// The same steps with a plant that simulates the whole robot (a physics engine): the loop
+  /// takes the state it measures after each plant step instead of integrating a twist.
+  void run(RobotPlant& plant, long k0, long k1, double* actuators = nullptr);
 
   /// The controller the loop runs.
   const TaskPriority& controller() const { return *c_; }
@@ -108,9 +112,14 @@ class ClosedLoop {
   double hold() const { return hold_; }
 
  private:
+  void checkRange(long k0, long k1) const;
+  void controlStep();
+  void recordStep(long k, double* actuators);
+  void finishRow(long k);
   void writeRow(long k, double t, double goal_err, double* actuators);
   void advanceGoal(double goal_err);
   void plantSteps(BasePlant& plant, double dt);
+  void lowerMargins();
   void setGoal(std::size_t i);
 
   std::shared_ptr<TaskPriority> c_;
@@ -130,6 +139,7 @@ class ClosedLoop {
   bool any_set_ = false;
   Vector6d eta_;
   Eigen::VectorXd q_, lower_, upper_, zeta_, qdot_, u_, margin_, task_margin_, sub_margin_, clr_;
+  StateRows states_;
   Eigen::Vector3d v_, w_;
   long goal_index_ = 0;
   double hold_ = 0.0;

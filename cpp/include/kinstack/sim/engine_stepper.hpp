@@ -1,0 +1,89 @@
+// The plant steps of a physics engine (MuJoCo, through kinstack.mujoco), run in C++ so that what
+// kinstack adds per step stays small beside the engine's own step: before each step, the forces
+// the engine does not model (the water's damping on a vehicle, a multirotor's attitude loop);
+// after it, the state in kinstack's conventions and the engine's contact sensors. The engine is
+// reached through a C function `step(model, data)` and raw pointers into its data, so that
+// kinstack::sim does not depend on it.
+// Frames and units as in the README's Conventions: eta = [x, y, z, roll, pitch, yaw] (world
+// position [m], R = Rz(yaw) Ry(pitch) Rx(roll)); body axes are the vehicle's link axes.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "kinstack/rotation.hpp"
+#include "kinstack/sim/dynamics.hpp"
+#include "kinstack/sim/robot_plant.hpp"
+
+namespace kinstack {
+namespace sim {
+
+/// A physics engine's step over its model and data (MuJoCo's mj_step).
+using EngineStepFunction = void (*)(const void* model, void* data);
+
+/// Where the engine keeps what the stepper reads and writes (pointers into its data, valid while
+/// the engine's data lives; addresses as in the engine's generalised coordinates).
+struct EngineState {
+  const double* qpos = nullptr;
+  const double* qvel = nullptr;
+  double* vehicle_wrench = nullptr;  ///< 6: force, torque applied to the vehicle (world axes, at its centre of mass)
+  const double* sensordata = nullptr;
+  int base_qpos = -1;  ///< the free joint's qpos address (position, quaternion w x y z), -1 for a fixed base
+  int base_qvel = -1;  ///< its qvel address (linear world velocity of the body origin, angular body velocity)
+  std::vector<int> joint_qpos;  ///< qpos address of each of the controller's joints
+};
+
+/// The forces on the vehicle that the engine does not model.
+struct VehicleForces {
+  bool water = false;                         ///< Fossen damping on the velocity relative to the water
+  Vector6d linear = Vector6d::Zero();         ///< body [v; w]: [N s/m] x3, [N m s/rad] x3
+  Vector6d quadratic = Vector6d::Zero();      ///< [N s^2/m^2] x3, [N m s^2/rad^2] x3
+  Eigen::Vector3d center_of_mass = Eigen::Vector3d::Zero();  ///< in body axes [m]
+  std::shared_ptr<const WaterCurrent> current;  ///< world axes; null: still water
+  bool attitude_hold = false;                 ///< a multirotor's roll-pitch loop, torque = -kp angle - kd rate
+  Eigen::Vector2d kp = Eigen::Vector2d::Zero(), kd = Eigen::Vector2d::Zero();
+};
+
+/// One contact sensor of the engine (its "found" and "dist" values in sensordata) and what it saw.
+struct ContactWatch {
+  int found = 0;  ///< sensordata index of the number of contacts found
+  int dist = 0;   ///< sensordata index of the least distance (negative: penetration)
+  long first_step = -1;  ///< the first plant step in contact (-1: never)
+  long steps = 0;        ///< plant steps in contact
+  double max_penetration = 0.0;  ///< [m]
+};
+
+class EngineStepper {
+ public:
+  EngineStepper(EngineStepFunction step, const void* model, void* data, EngineState state, VehicleForces forces,
+                std::vector<ContactWatch> contacts, const Vector6d& fixed_eta);
+
+  /// `states.rows()` engine steps of dt [s]; row s receives [eta, q] after step s.
+  void run(double dt, Eigen::Ref<StateRows> states);
+  /// The measured eta now (the yaw continuous across +-pi, from the previous measurement).
+  Vector6d eta();
+  const std::vector<ContactWatch>& contacts() const { return contacts_; }
+  double time() const { return time_; }
+  long steps() const { return steps_; }
+  /// Where the yaw unwrapping starts (the initial eta's yaw).
+  void setYaw(double yaw) { yaw_ = yaw; }
+
+ private:
+  void applyForces();
+  void watchContacts();
+
+  EngineStepFunction step_;
+  const void* model_;
+  void* data_;
+  EngineState s_;
+  VehicleForces f_;
+  std::vector<ContactWatch> contacts_;
+  Vector6d fixed_eta_;
+  double yaw_;
+  double time_ = 0.0;
+  long steps_ = 0;
+};
+
+}  // namespace sim
+}  // namespace kinstack

@@ -1,0 +1,607 @@
+"""The MuJoCo model of a kinstack robot: its URDF through MuJoCo's own URDF import, its base as
+the base model says, and the world of its tasks.
+
+- The robot: MuJoCo reads the URDF (inertias, joint limits and efforts, collision geometry);
+  ``package://`` mesh paths are resolved first (the URDF's folder and its parents, or
+  ``package_dirs``). A mesh MuJoCo cannot read (``.dae``) or cannot find is replaced by the
+  link's collision bodies of the scenario (``[[bodies]]``), or else by the box of the link's
+  inertia, with a :class:`MeshFallbackWarning` naming the link and the file.
+- The base (the base model's ``name``): ``fixed`` welds the URDF's root link to the world at
+  ``eta0``; the floating vehicles get a free joint. ``thrusters``: one force actuator per
+  thruster at its mount along its direction (``ctrl`` = thrust [N], within ``max_thrust``).
+  ``girona500``, ``multirotor``, ``floating`` are commanded by body velocities: an autopilot (one
+  actuator per controlled body DOF at the vehicle's origin) tracks them, ``F = (k + d) v_cmd - k
+  v`` with ``k = M / autopilot_time_constant`` and ``d`` the linear damping (so that the damped
+  vehicle settles at the commanded speed).
+- Water (``girona500``, ``thrusters``): the arm's links are neutrally buoyant (MuJoCo's
+  ``gravcomp = 1`` at each link's centre of mass) and the vehicle gets a buoyancy of
+  ``buoyancy`` times its weight at a centre ``buoyancy_offset`` [m] above its centre of mass (a
+  small body with ``gravcomp`` > 1: MuJoCo's fluid model has no buoyancy); :mod:`kinstack.mujoco.plant`
+  applies linear plus quadratic damping (Fossen's form) on the velocity relative to the water.
+- Air (``multirotor``): the rotors carry the robot's weight at the vehicle's centre of mass
+  (``gravcomp``) and an attitude loop holds roll and pitch level; the arm's weight loads the
+  vehicle and the joints.
+- Land (``fixed``): the arm's servos compensate gravity (MuJoCo's ``actuatorgravcomp``: the
+  compensation counts against the joints' effort limits).
+- The arm: one velocity servo per joint, ``torque = joint_gain (qdot_cmd - qdot)`` within the
+  URDF's effort.
+- The world: the spheres, capsules and planes of the clearance, obstacle and altitude tasks as
+  geoms (``obstacle:<name>``), the robot's collision bodies of the clearance tasks as geoms of
+  their links (``body:<name>``).
+
+Wheeled bases (``unicycle``, ``differential_drive``, ``car_like``, ``mecanum``) are not modelled
+yet: building one is an error that says so.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from kinstack._core import InvalidArgumentError
+
+VELOCITY_BASES = ("floating", "girona500", "multirotor")  # commanded by body velocities: an autopilot tracks them
+FREE_BASES = (*VELOCITY_BASES, "thrusters")
+WATER_BASES = ("girona500", "thrusters")
+MESH_SUFFIXES = (".stl", ".obj", ".msh")  # the mesh files MuJoCo reads
+_BODY_DOF = {"x": 0, "y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}  # [v; w] of the body twist
+
+
+class MeshFallbackWarning(UserWarning):
+    """A URDF mesh that MuJoCo cannot read was replaced by primitives."""
+
+
+def _mujoco():
+    try:
+        import mujoco
+    except ImportError:
+        raise InvalidArgumentError("the MuJoCo plant needs the mujoco package: pip install 'kinstack[mujoco]'") from None
+    return mujoco
+
+
+def mujoco_version() -> str:
+    """The version of the installed MuJoCo."""
+    return _mujoco().__version__
+
+
+def _finite(name: str, value, n: int | None = None, positive: bool = False, nonnegative: bool = False):
+    a = np.asarray(value, dtype=float)
+    if n is None and a.shape != ():
+        raise InvalidArgumentError(f"mujoco.{name}: expected a number, received {value!r}")
+    if n is not None and a.shape != (n,):
+        raise InvalidArgumentError(f"mujoco.{name}: expected {n} numbers, received shape {a.shape}")
+    if not np.isfinite(a).all() or (positive and not (a > 0).all()) or (nonnegative and not (a >= 0).all()):
+        rule = " > 0" if positive else " >= 0" if nonnegative else ""
+        raise InvalidArgumentError(f"mujoco.{name}: expected finite values{rule}, received {value!r}")
+    return float(a) if n is None else tuple(float(x) for x in a)
+
+
+@dataclass
+class PhysicsOptions:
+    """The physical parameters of a MuJoCo run (a scenario's ``[mujoco]`` table). Units: SI."""
+
+    joint_gain: float = 20.0  # [N m s/rad] each arm joint's velocity servo
+    joint_armature: float = 0.01  # [kg m^2] each arm joint's rotor inertia
+    autopilot_time_constant: float = 0.3  # [s] the body-velocity loop of a velocity-commanded vehicle
+    buoyancy: float = 1.0  # the vehicle's buoyancy over its weight, in water (1: neutral)
+    buoyancy_offset: float = 0.05  # [m] centre of buoyancy above the vehicle's centre of mass
+    # [N s/m] x3, [N m s/rad] x3 (body x, y, z, roll, pitch, yaw); None: the thruster model's
+    # damping on its axes, else the mass (inertia) over 1 s (0.5 s for the rotations).
+    linear_damping: tuple | None = None
+    quadratic_damping: tuple = (0.0,) * 6  # [N s^2/m^2] x3, [N m s^2/rad^2] x3
+    attitude_frequency: float = 20.0  # [rad/s] the multirotor's roll-pitch loop (critically damped)
+    friction: float = 1.0  # sliding friction of every geom
+    z_down: bool = False  # the world's z points down (NED): gravity along +z
+    package_dirs: tuple = ()  # folders that hold the URDF's package:// paths
+    water_current: object = None  # a kinstack.dynamics.Current (None: still water or the base model's)
+    exclude: tuple = ()  # pairs of links MuJoCo never collides (a joint housing inside the vehicle's frame)
+
+    def __post_init__(self):
+        self.joint_gain = _finite("joint_gain", self.joint_gain, positive=True)
+        self.joint_armature = _finite("joint_armature", self.joint_armature, nonnegative=True)
+        self.autopilot_time_constant = _finite("autopilot_time_constant", self.autopilot_time_constant, positive=True)
+        self.buoyancy = _finite("buoyancy", self.buoyancy, nonnegative=True)
+        self.buoyancy_offset = _finite("buoyancy_offset", self.buoyancy_offset)
+        if self.linear_damping is not None:
+            self.linear_damping = _finite("linear_damping", self.linear_damping, 6, nonnegative=True)
+        self.quadratic_damping = _finite("quadratic_damping", self.quadratic_damping, 6, nonnegative=True)
+        self.attitude_frequency = _finite("attitude_frequency", self.attitude_frequency, positive=True)
+        self.friction = _finite("friction", self.friction, positive=True)
+        pairs = []
+        for pair in self.exclude:
+            if isinstance(pair, str) or len(pair) != 2 or not all(isinstance(x, str) for x in pair):
+                raise InvalidArgumentError(f"mujoco.exclude: expected pairs of link names, received {pair!r}")
+            pairs.append(tuple(pair))
+        self.exclude = tuple(pairs)
+
+
+@dataclass
+class RobotScene:
+    """A compiled MuJoCo model of a robot and its world, with the indices the plant needs."""
+
+    model: object  # mujoco.MjModel
+    kind: str  # the base model's name
+    joint_qpos: np.ndarray  # qpos address of each of the controller's joints (robot.joint_names order)
+    joint_dof: np.ndarray  # qvel address of each
+    arm_actuators: np.ndarray  # actuator index of each joint's velocity servo
+    base_actuators: np.ndarray  # thruster or autopilot actuator indices (base model's order)
+    autopilot_dof: list  # for an autopilot: the body DOF (0..5, [v; w]) each base actuator drives
+    vehicle: int  # body id of the base (the URDF's root link)
+    free: bool  # the base has a free joint
+    water: bool
+    damping_linear: np.ndarray  # (6,) body [v; w]
+    damping_quadratic: np.ndarray  # (6,)
+    attitude_gains: np.ndarray | None  # (kp, kd) per roll, pitch axis of a multirotor, or None
+    geom_kind: np.ndarray  # per geom: 0 robot, 1 obstacle, 2 other
+    # MuJoCo's contact sensors, one per pair of geoms that may touch: (geom names, kind
+    # "robot-obstacle" or "robot-self", sensordata index of "found", of "dist").
+    contact_sensors: list = field(default_factory=list)
+    replaced: list = field(default_factory=list)  # (link, mesh file) replaced by primitives
+    options: PhysicsOptions | None = None
+
+    def geom_name(self, i: int) -> str:
+        import mujoco
+
+        name = mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_GEOM, i)
+        if name:
+            return name
+        body = mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_BODY, int(self.model.geom_bodyid[i]))
+        return f"{body}/geom{i}"
+
+
+def _prepared_urdf(path: Path, package_dirs, bodies_by_link) -> tuple[str, list]:
+    """The URDF's text for MuJoCo: visuals dropped, mesh paths resolved, meshes MuJoCo cannot
+    read removed (listed in the second value, to be replaced)."""
+    from kinstack.collision import _resolve
+
+    try:
+        root = ET.fromstring(path.read_text())
+    except (OSError, ET.ParseError) as e:
+        raise InvalidArgumentError(f"{path}: cannot read the URDF for MuJoCo: {e}") from None
+    replaced = []
+    for link in root.iter("link"):
+        for visual in link.findall("visual"):
+            link.remove(visual)
+        for collision in link.findall("collision"):
+            mesh = collision.find("geometry/mesh")
+            if mesh is None:
+                continue
+            filename = mesh.get("filename", "")
+            found = _resolve(filename, path, package_dirs)
+            if found is not None and found.is_file() and found.suffix.lower() in MESH_SUFFIXES:
+                mesh.set("filename", str(found.resolve()))
+                continue
+            link.remove(collision)
+            replaced.append((link.get("name"), filename))
+    for old in root.findall("mujoco"):
+        root.remove(old)
+    extension = ET.SubElement(root, "mujoco")
+    ET.SubElement(extension, "compiler", fusestatic="false", discardvisual="true", strippath="false")
+    return ET.tostring(root, encoding="unicode"), replaced
+
+
+def _spec(mj, text: str, path: Path):
+    try:
+        return mj.MjSpec.from_string(text)
+    except Exception as e:  # MuJoCo raises ValueError with its parser's message
+        raise InvalidArgumentError(f"{path}: MuJoCo cannot load the URDF: {e}") from None
+
+
+def _quat_z_to(n) -> list:
+    """The quaternion (w, x, y, z) that turns the z axis onto the unit vector n."""
+    n = np.asarray(n, dtype=float) / np.linalg.norm(n)
+    z = np.array([0.0, 0.0, 1.0])
+    c = float(z @ n)
+    if c < -1 + 1e-12:
+        return [0.0, 1.0, 0.0, 0.0]
+    axis = np.cross(z, n)
+    w = math.sqrt((1 + c) / 2)
+    return [w, *(axis / (2 * w))]
+
+
+def _add_shape(mj, body, shape, name: str, friction: float):
+    """A kinstack shape (sphere, capsule, plane) as a geom of `body`, in its coordinates."""
+    g = body.add_geom(name=name)
+    g.friction = [friction, 0.005, 0.0001]
+    if shape.type == "sphere":
+        g.type = mj.mjtGeom.mjGEOM_SPHERE
+        g.size = [shape.radius, 0, 0]
+        g.pos = list(shape.center)
+    elif shape.type == "capsule":
+        a, b = np.asarray(shape.a, float), np.asarray(shape.b, float)
+        if np.linalg.norm(b - a) < 1e-9:
+            g.type, g.size, g.pos = mj.mjtGeom.mjGEOM_SPHERE, [shape.radius, 0, 0], list(a)
+        else:
+            g.type = mj.mjtGeom.mjGEOM_CAPSULE
+            g.size = [shape.radius, 0, 0]
+            g.fromto = [*a, *b]
+    else:  # plane: free side normal . x >= offset
+        n = np.asarray(shape.normal, float)
+        g.type = mj.mjtGeom.mjGEOM_PLANE
+        g.size = [0, 0, 1]
+        g.pos = list(n * shape.offset)
+        g.quat = _quat_z_to(n)
+    return g
+
+
+def _task_shapes(tasks):
+    """The world shapes (obstacles, seabeds) and the robot's bodies (on links) of the tasks, each once."""
+    from kinstack.tasks import Altitude, Clearance, Obstacle
+
+    world, bodies, seen = [], [], set()
+    for t in sorted(tasks, key=lambda t: isinstance(t, Obstacle)):  # named shapes first
+        if isinstance(t, Clearance):
+            shapes = [t.body, t.obstacle]
+        elif isinstance(t, Altitude):
+            shapes = [t.seabed]
+        elif isinstance(t, Obstacle):
+            shapes = [_Sphere(t.name, np.array(t.center), t.radius)]
+        else:
+            continue
+        for s in shapes:
+            key = _shape_key(s)  # by geometry: an obstacle task and a clearance task may avoid one sphere
+            if key in seen:
+                continue
+            seen.add(key)
+            (world if s.frame is None else bodies).append(s)
+    return world, bodies
+
+
+def _shape_key(s) -> tuple:
+    if s.type == "sphere":
+        where = tuple(np.round(np.asarray(s.center, float), 12))
+    elif s.type == "capsule":
+        where = tuple(np.round(np.r_[s.a, s.b], 12))
+    else:
+        where = tuple(np.round(np.r_[s.normal, s.offset], 12))
+    return s.frame, s.type, where, round(float(s.radius), 12)
+
+
+@dataclass
+class _Sphere:  # an Obstacle task's sphere, as a shape
+    name: str
+    center: np.ndarray
+    radius: float
+    type: str = "sphere"
+    frame: str | None = None
+
+
+def _replace_meshes(mj, spec, replaced, bodies, friction):
+    """Primitives for the meshes MuJoCo cannot read: the link's collision bodies of the tasks, or
+    the box of its inertia."""
+    for link, filename in replaced:
+        body = spec.body(link)
+        own = [s for s in bodies if s.frame == link]
+        if own:
+            what = "its collision bodies " + ", ".join(repr(s.name) for s in own) + " of the scenario"
+        else:
+            box = _inertia_box(body)
+            if box is None:
+                what = "nothing (the link has no inertia to size a box)"
+            else:
+                g = body.add_geom(name=f"{link}:inertia_box", type=mj.mjtGeom.mjGEOM_BOX, size=list(box / 2))
+                g.pos = list(body.ipos)
+                g.quat = list(body.iquat)
+                g.friction = [friction, 0.005, 0.0001]
+                what = f"the box of its inertia ({' x '.join(f'{x:.3g}' for x in box)} m)"
+        warnings.warn(f"link {link!r}: MuJoCo cannot read the mesh {filename!r}; replaced by {what}",
+                      MeshFallbackWarning, stacklevel=4)
+
+
+def _inertia_box(body):
+    """The sides [m] of the uniform box with the body's mass and principal moments, or None."""
+    m = float(body.mass)
+    i = np.asarray(body.inertia, dtype=float)
+    if not (i > 0).all():  # the URDF's inertia arrives as the full matrix (xx, yy, zz, xy, xz, yz)
+        f = np.asarray(body.fullinertia, dtype=float)
+        i = np.linalg.eigvalsh(np.array([[f[0], f[3], f[4]], [f[3], f[1], f[5]], [f[4], f[5], f[2]]]))
+    if not (m > 0 and np.isfinite(i).all() and (i > 0).all()):
+        return None
+    sq = 6.0 / m * np.array([i[1] + i[2] - i[0], i[0] + i[2] - i[1], i[0] + i[1] - i[2]])
+    return np.sqrt(np.maximum(sq, 1e-6))
+
+
+def _root_body(spec, path: Path):
+    children = [b for b in spec.bodies if b.parent is not None and b.parent.name == "world"]
+    if len(children) != 1:
+        raise InvalidArgumentError(f"{path}: expected one root link, MuJoCo found {len(children)}")
+    return children[0]
+
+
+def _place(body, eta0) -> None:
+    from kinstack.geometry import rotation_rpy
+
+    R = rotation_rpy(*eta0[3:])
+    body.pos = list(eta0[:3])
+    body.quat = _quat_from_matrix(R)
+
+
+def _quat_from_matrix(R) -> list:
+    import mujoco
+
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, np.asarray(R, dtype=float).reshape(9))
+    return list(q)
+
+
+def build_scene(robot, base, tasks, eta0, plant_rate: float, options: PhysicsOptions | None = None) -> RobotScene:
+    """The MuJoCo model of ``robot`` (a :class:`kinstack.Robot` loaded from a URDF file) on the
+    base of ``base`` (a :mod:`kinstack.bases` model), with the shapes of ``tasks``, at
+    ``plant_rate`` [Hz]; ``eta0`` places a fixed base."""
+    mj = _mujoco()
+    options = options or PhysicsOptions()
+    kind = getattr(base, "name", "fixed")
+    core = _innermost(base)
+    kind = core.name
+    if kind not in (*FREE_BASES, "fixed"):
+        raise InvalidArgumentError(
+            f"base: the MuJoCo plant models fixed bases and floating vehicles ({', '.join(FREE_BASES)}); "
+            f"the base model {kind!r} has no MuJoCo model yet"
+        )
+    urdf = getattr(robot, "urdf_path", None)
+    if urdf is None:
+        raise InvalidArgumentError("robot: the MuJoCo plant builds its model from the robot's URDF file; "
+                                   "load the robot with Robot.from_urdf")
+    path = Path(urdf)
+    world_shapes, robot_shapes = _task_shapes(tasks)
+    text, replaced = _prepared_urdf(path, options.package_dirs, robot_shapes)
+    spec = _spec(mj, text, path)
+    spec.option.timestep = 1.0 / plant_rate
+    spec.option.integrator = mj.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.gravity = [0.0, 0.0, 9.81 if options.z_down else -9.81]
+    root = _root_body(spec, path)
+    _replace_meshes(mj, spec, replaced, robot_shapes, options.friction)
+    for s in robot_shapes:
+        if spec.body(s.frame) is None:
+            raise InvalidArgumentError(f"bodies: {s.name!r} is on link {s.frame!r}, which MuJoCo's model of {path.name} lacks")
+        _add_shape(mj, spec.body(s.frame), s, f"body:{s.name}", options.friction)
+    for s in world_shapes:
+        _add_shape(mj, spec.worldbody, s, f"obstacle:{s.name}", options.friction)
+    for g in spec.geoms:
+        g.friction = [options.friction, 0.005, 0.0001]
+    free = kind in FREE_BASES
+    water = kind in WATER_BASES
+    if free:
+        root.add_freejoint(name="kinstack_base")
+    else:
+        _place(root, np.asarray(eta0, dtype=float))
+    joints = _arm(mj, spec, robot, root, options, water, free)
+    base_names = _base_actuators(mj, spec, core, root, options)
+    _buoyancy_carrier(spec, root, kind, options)
+    for a, b in options.exclude:
+        for link in (a, b):
+            if spec.body(link) is None:
+                raise InvalidArgumentError(f"mujoco.exclude: {link!r} is not a link of {path.name}")
+        spec.add_exclude(bodyname1=a, bodyname2=b)
+    pairs = _contact_sensors(mj, spec, root, options.exclude)
+    try:
+        model = spec.compile()
+    except Exception as e:
+        raise InvalidArgumentError(f"{path}: MuJoCo cannot compile the robot's model: {e}") from None
+    vehicle = mj.mj_name2id(model, mj.mjtObj.mjOBJ_BODY, root.name)
+    if free and float(model.body_mass[vehicle]) <= 0:
+        raise InvalidArgumentError(f"robot: the root link {root.name!r} of {path.name} has no mass; MuJoCo needs the "
+                                   "URDF's <inertial> of a floating vehicle")
+    _lift(mj, model, kind, vehicle, options)
+    scene = _scene(mj, model, kind, robot, joints, base_names, root.name, free, water, core, options, replaced)
+    for i, (names, pair_kind) in enumerate(pairs):
+        adr = int(model.sensor_adr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_SENSOR, f"contact{i}")])
+        scene.contact_sensors.append((names, pair_kind, adr, adr + 1))
+    return scene
+
+
+def _innermost(base):
+    """The base model under the dynamics wrappers (kinstack.dynamics): the one that names the base."""
+    model = base
+    while model is not None and "base" in getattr(model, "__dict__", {}) and hasattr(model.__dict__["base"], "axes"):
+        model = model.__dict__["base"]
+    return model
+
+
+def _arm(mj, spec, robot, root, options, water, free) -> list:
+    """One velocity servo per controller joint, within the URDF's effort; gravity compensation."""
+    joints = []
+    for name in robot.joint_names:
+        j = spec.joint(name)
+        if j is None:
+            raise InvalidArgumentError(f"robot: joint {name!r} is not a moving joint of MuJoCo's model of the URDF")
+        j.armature = options.joint_armature
+        a = spec.add_actuator(name=f"servo:{name}", target=name, trntype=mj.mjtTrn.mjTRN_JOINT)
+        a.set_to_velocity(kv=options.joint_gain)
+        effort = float(np.max(np.abs(j.actfrcrange))) if j.actfrclimited != mj.mjtLimited.mjLIMITED_FALSE else 0.0
+        if effort > 0:
+            a.forcelimited = mj.mjtLimited.mjLIMITED_TRUE
+            a.forcerange = [-effort, effort]
+            j.actfrclimited = mj.mjtLimited.mjLIMITED_FALSE  # the actuator's range applies it
+        if not free:
+            j.actgravcomp = True  # a land arm's servos compensate gravity, within their effort
+        joints.append(name)
+    moving = _moving_bodies(spec, root)
+    for b in spec.bodies:
+        if b.name in moving and (water or not free):
+            b.gravcomp = 1.0  # neutrally buoyant in water; a land arm's gravity compensation
+    return joints
+
+
+def _moving_bodies(spec, root) -> set:
+    """The names of the bodies below the root that a joint moves relative to it (the arm)."""
+    moving = set()
+    for b in spec.bodies:  # parents come before their children
+        if b.parent is None or b.name == root.name:
+            continue
+        if b.parent.name in moving or (b.parent.name != "world" and len(b.joints) > 0):
+            moving.add(b.name)
+    return moving
+
+
+def _base_actuators(mj, spec, base, root, options) -> list:
+    """The thrusters or the autopilot's actuators (names, in the base model's actuator order)."""
+    if base.name == "thrusters":
+        names = []
+        limit = float(base.max_thrust)
+        for i, name in enumerate(base.actuator_names):
+            site = root.add_site(name=f"thruster:{name}", pos=list(base.positions[:, i]))
+            site.size = [0.02, 0, 0]
+            d = np.asarray(base.directions[:, i], float)
+            a = spec.add_actuator(name=f"thruster:{name}", target=site.name, trntype=mj.mjtTrn.mjTRN_SITE)
+            a.set_to_motor()
+            a.gear = [*(d / np.linalg.norm(d)), 0, 0, 0]
+            a.ctrllimited = mj.mjtLimited.mjLIMITED_TRUE
+            a.ctrlrange = [-limit, limit]
+            names.append(a.name)
+        return names
+    if base.name in VELOCITY_BASES:
+        site = root.add_site(name="autopilot", pos=[0, 0, 0])
+        names = []
+        for axis in base.axes:
+            k = _BODY_DOF[axis]
+            gear = [0.0] * 6
+            gear[k] = 1.0
+            a = spec.add_actuator(name=f"autopilot:{axis}", target=site.name, trntype=mj.mjtTrn.mjTRN_SITE)
+            a.gear = gear
+            names.append(a.name)
+        return names
+    return []
+
+
+def _contact_sensors(mj, spec, root, exclude=()) -> list:
+    """One MuJoCo contact sensor ("found" and the least "dist") per pair of geoms that may touch:
+    each robot geom with each obstacle geom, and robot geoms of links that are neither the same
+    nor parent and child (those pairs are left out of the collisions)."""
+    robot, obstacles = [], []
+    below = {root.name}
+    for b in spec.bodies:  # parents come before their children
+        if b.parent is not None and b.parent.name in below:
+            below.add(b.name)
+    for g in spec.geoms:
+        if g.name.startswith("obstacle:"):
+            obstacles.append(g)
+        elif g.parent.name in below:
+            robot.append(g)
+    for i, g in enumerate(robot):
+        if not g.name:
+            g.name = f"{g.parent.name}/geom{i}"
+    pairs = [((a.name, o.name), "robot-obstacle") for a in robot for o in obstacles]
+    for i, a in enumerate(robot):
+        for b in robot[i + 1:]:
+            pa, pb = a.parent, b.parent
+            if pa.name == pb.name or pa.parent.name == pb.name or pb.parent.name == pa.name:
+                continue
+            if (pa.name, pb.name) in exclude or (pb.name, pa.name) in exclude:
+                continue
+            pairs.append(((a.name, b.name), "robot-self"))
+    for b in spec.bodies:  # links joined by a joint never collide (MuJoCo keeps a parent welded to the world in)
+        if b.name in below and b.name != root.name:
+            spec.add_exclude(bodyname1=b.parent.name, bodyname2=b.name)
+    data = (1 << int(mj.mjtConDataField.mjCONDATA_FOUND)) | (1 << int(mj.mjtConDataField.mjCONDATA_DIST))
+    for i, ((a, b), _) in enumerate(pairs):
+        sensor = spec.add_sensor(name=f"contact{i}", type=mj.mjtSensor.mjSENS_CONTACT)
+        sensor.objtype, sensor.objname = mj.mjtObj.mjOBJ_GEOM, a
+        sensor.reftype, sensor.refname = mj.mjtObj.mjOBJ_GEOM, b
+        sensor.intprm = [data, 1, 1, 0, 0, 0, 0, 0, 0, 0][: len(sensor.intprm)]  # found and dist; the least dist; one contact
+    return pairs
+
+
+def _buoyancy_carrier(spec, root, kind, options) -> None:
+    """In water, a small body at the centre of buoyancy whose gravcomp will carry the lift (its
+    value is set once the model is compiled: MuJoCo computes the masses of links the URDF gives
+    no inertia)."""
+    if kind in WATER_BASES and options.buoyancy > 0:
+        up = -1.0 if options.z_down else 1.0
+        cb = root.add_body(name="kinstack_buoyancy", pos=list(np.asarray(root.ipos) + [0, 0, up * options.buoyancy_offset]))
+        cb.mass = _CARRIER_MASS
+        cb.inertia = [1e-6] * 3
+        cb.explicitinertial = True
+        cb.gravcomp = 1.0  # set now so that MuJoCo counts it (ngravcomp); its value comes after compiling
+    elif kind == "multirotor":
+        root.gravcomp = 1.0  # (as above)
+
+
+_CARRIER_MASS = 0.1  # [kg]
+
+
+def _lift(mj, model, kind, vehicle: int, options) -> None:
+    """Buoyancy in water: ``buoyancy`` times the weight of the vehicle's rigid part (the root
+    link and every link welded to it; the arm's links are neutrally buoyant on their own) at the
+    centre of buoyancy. The rotors' lift in air: the whole robot's weight at the vehicle's
+    centre of mass."""
+    rigid = [b for b in range(1, model.nbody) if _welded_to(model, b, vehicle)]
+    if kind in WATER_BASES and options.buoyancy > 0:
+        cb = mj.mj_name2id(model, mj.mjtObj.mjOBJ_BODY, "kinstack_buoyancy")
+        weight = sum(float(model.body_mass[b]) for b in rigid if b != cb)
+        model.body_gravcomp[cb] = (options.buoyancy * weight + _CARRIER_MASS) / _CARRIER_MASS
+    elif kind == "multirotor":
+        model.body_gravcomp[vehicle] = float(model.body_subtreemass[vehicle]) / float(model.body_mass[vehicle])
+
+
+def _welded_to(model, b: int, root: int) -> bool:
+    """Whether body b is the root or hangs from it through bodies without joints."""
+    while b != root:
+        if b == 0 or model.body_jntnum[b] > 0:
+            return False
+        b = int(model.body_parentid[b])
+    return True
+
+
+def _scene(mj, model, kind, robot, joints, base_names, root_name, free, water, base, options, replaced) -> RobotScene:
+    jid = [mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, n) for n in joints]
+    vehicle = mj.mj_name2id(model, mj.mjtObj.mjOBJ_BODY, root_name)
+    mass = float(model.body_subtreemass[vehicle])
+    inertia = np.asarray(model.body_inertia[vehicle], dtype=float)
+    lin = np.zeros(6)
+    if options.linear_damping is not None:
+        lin[:] = options.linear_damping
+    else:
+        lin[:3] = mass
+        lin[3:] = 2.0 * inertia
+        if kind == "thrusters":
+            for axis, d in zip(base.axes, base.damping):
+                lin[_BODY_DOF[axis]] = d
+    attitude = None
+    if kind == "multirotor":
+        w = options.attitude_frequency
+        attitude = np.array([[inertia[0] * w * w, 2 * inertia[0] * w], [inertia[1] * w * w, 2 * inertia[1] * w]])
+    base_ids = np.array([mj.mj_name2id(model, mj.mjtObj.mjOBJ_ACTUATOR, n) for n in base_names], dtype=int)
+    autopilot = []
+    if kind in VELOCITY_BASES:
+        M = np.r_[[mass] * 3, inertia]
+        for i, axis in zip(base_ids, base.axes):
+            k = _BODY_DOF[axis]
+            gain = M[k] / options.autopilot_time_constant
+            model.actuator_gainprm[i, 0] = gain + lin[k]
+            model.actuator_biastype[i] = mj.mjtBias.mjBIAS_AFFINE
+            model.actuator_biasprm[i, :3] = [0.0, 0.0, -gain]
+            autopilot.append(k)
+    robot_bodies = _subtree(model, vehicle)
+    geom_kind = np.full(model.ngeom, 2, dtype=int)
+    for g in range(model.ngeom):
+        name = mj.mj_id2name(model, mj.mjtObj.mjOBJ_GEOM, g) or ""
+        if name.startswith("obstacle:"):
+            geom_kind[g] = 1
+        elif int(model.geom_bodyid[g]) in robot_bodies:
+            geom_kind[g] = 0
+    return RobotScene(
+        model=model, kind=kind,
+        joint_qpos=np.array([model.jnt_qposadr[j] for j in jid], dtype=int),
+        joint_dof=np.array([model.jnt_dofadr[j] for j in jid], dtype=int),
+        arm_actuators=np.array([mj.mj_name2id(model, mj.mjtObj.mjOBJ_ACTUATOR, f"servo:{n}") for n in joints], dtype=int),
+        base_actuators=base_ids, autopilot_dof=autopilot, vehicle=vehicle, free=free, water=water,
+        damping_linear=lin, damping_quadratic=np.asarray(options.quadratic_damping, dtype=float),
+        attitude_gains=attitude, geom_kind=geom_kind, replaced=replaced, options=options,
+    )
+
+
+def _subtree(model, root: int) -> set:
+    out = {root}
+    for b in range(model.nbody):
+        p = b
+        while p > 0 and p not in out:
+            p = int(model.body_parentid[p])
+        if p in out:
+            out.add(b)
+    return out

@@ -1,0 +1,237 @@
+"""The MuJoCo plant of the closed loop (``kinstack::sim::ClosedLoop`` through
+``kinstack._core.sim.PythonRobotPlant``): per control step, the base model's command (its
+allocation) and the arm's joint rates become MuJoCo's actuator controls; per plant step (in C++,
+``kinstack::sim::EngineStepper``), the water's forces, one ``mj_step``, MuJoCo's contact sensors
+and the measured state in kinstack's conventions.
+
+State: ``eta = [x, y, z, roll, pitch, yaw]`` of the URDF's root link (the free joint's position
+and the Z-Y-X angles of its quaternion, the yaw unwrapped to stay continuous), ``q`` the
+controller's joints from ``qpos``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from kinstack._core import InvalidArgumentError
+from kinstack.mujoco.model import RobotScene, _innermost, _mujoco
+
+
+def _water_current(base):
+    model = base
+    while model is not None:
+        current = model.__dict__.get("current") if hasattr(model, "__dict__") else None
+        if current is not None:
+            return current
+        model = model.__dict__.get("base") if hasattr(model, "__dict__") else None
+    return None
+
+
+# MuJoCo's warnings (a diverged step): collected here, where MuJoCo's own handler would append
+# them to MUJOCO_LOG.TXT in the working folder, and raised as the run's error.
+_WARNINGS: list[str] = []
+
+
+def _collect_warning(message) -> None:
+    _WARNINGS.append(str(message).strip())
+
+
+def _capture_warnings(mj) -> None:
+    if mj.get_mju_user_warning() is not _collect_warning:
+        mj.set_mju_user_warning(_collect_warning)
+
+
+def _step_address(mj) -> int:
+    """The address of MuJoCo's C function mj_step, in the library the mujoco package loaded."""
+    import ctypes
+    from pathlib import Path
+
+    libs = sorted(Path(mj.__file__).parent.glob("libmujoco.so*")) + sorted(Path(mj.__file__).parent.glob("libmujoco*.dylib"))
+    if not libs:
+        raise InvalidArgumentError(f"cannot find MuJoCo's shared library beside {mj.__file__}")
+    return ctypes.cast(ctypes.CDLL(str(libs[0])).mj_step, ctypes.c_void_p).value
+
+
+class MujocoPlant:
+    """The whole robot in MuJoCo, as the closed loop's plant (``command``/``advance``, the
+    protocol of ``kinstack._core.sim.PythonRobotPlant``).
+
+    Args:
+        scene: the :class:`kinstack.mujoco.RobotScene` (:func:`kinstack.mujoco.build_scene`).
+        robot: the :class:`kinstack.Robot` the controller runs (its base axes and joints).
+        base: the base model; its ``command`` turns the base part of zeta into the actuator
+            commands (thrusts [N] of a thruster vehicle, body velocities of the others), its
+            ``twist`` gives the body twist an autopilot tracks; a failed thruster gets no thrust.
+        eta0, q0: the initial state.
+    """
+
+    def __init__(self, scene: RobotScene, robot, base, eta0, q0):
+        mj = _mujoco()
+        _capture_warnings(mj)
+        self.mj, self.scene, self.robot = mj, scene, robot
+        self.base = _innermost(base)
+        self.current = scene.options.water_current or _water_current(base)
+        self.model = scene.model
+        self.data = mj.MjData(self.model)
+        self.n_base = len(robot.base_axes)
+        self.n_actuators = len(self.base.actuator_names)
+        self._thruster = scene.kind == "thrusters"
+        self._twist = np.zeros(6)
+        self._peak = np.zeros(self.model.nu)
+        self._reset(np.asarray(eta0, dtype=float), np.asarray(q0, dtype=float))
+
+    def _reset(self, eta0, q0) -> None:
+        mj, d, s = self.mj, self.data, self.scene
+        mj.mj_resetData(self.model, d)
+        if q0.shape != (len(s.joint_qpos),):
+            raise InvalidArgumentError(f"q0: expected {len(s.joint_qpos)} joints, received shape {q0.shape}")
+        if eta0.shape != (6,) or not np.isfinite(eta0).all() or not np.isfinite(q0).all():
+            raise InvalidArgumentError(f"eta0 and q0 must be finite, eta0 of shape (6,); received {eta0.shape}")
+        if s.free:
+            from kinstack.geometry import rotation_rpy
+
+            d.qpos[:3] = eta0[:3]
+            q = np.zeros(4)
+            mj.mju_mat2Quat(q, rotation_rpy(*eta0[3:]).reshape(9))
+            d.qpos[3:7] = q
+        d.qpos[s.joint_qpos] = q0
+        mj.mj_forward(self.model, d)
+        self.stepper = self._stepper(eta0)
+
+    def _stepper(self, eta0):
+        """The C++ steps (kinstack._core.sim.EngineStepper) over this model and data."""
+        from kinstack._core import sim as S
+
+        s, m, d = self.scene, self.model, self.data
+        forces = S.VehicleForces()
+        forces.water = bool(s.water)
+        forces.linear, forces.quadratic = s.damping_linear, s.damping_quadratic
+        forces.center_of_mass = np.asarray(m.body_ipos[s.vehicle], dtype=float)
+        if self.current is not None:
+            forces.current = self.current.native
+        if s.attitude_gains is not None:
+            forces.attitude_hold = True
+            forces.kp, forces.kd = s.attitude_gains[:, 0], s.attitude_gains[:, 1]
+        wrench = d.xfrc_applied[s.vehicle] if s.free else None
+        sensors = [(found, dist) for _, _, found, dist in s.contact_sensors]
+        stepper = S.EngineStepper(_step_address(self.mj), m, d, m._address, d._address, d.qpos, d.qvel, wrench,
+                                  d.sensordata if m.nsensordata else None, 0 if s.free else -1, 0 if s.free else -1,
+                                  [int(a) for a in s.joint_qpos], forces, sensors, eta0)
+        stepper.set_yaw(float(eta0[5]))
+        return stepper
+
+    # -- the protocol of PythonRobotPlant ------------------------------------------------
+    def command(self, zeta, eta, q) -> np.ndarray:
+        """The base model's commands for zeta's base part (the loop's actuator series), and
+        MuJoCo's controls: the arm's joint rates, the thrusts or the autopilot's velocities."""
+        s = self.scene
+        d = self.data
+        np.maximum(self._peak, np.abs(d.actuator_force), out=self._peak)  # (the forces of the last plant step)
+        eta = np.asarray(eta, dtype=float)
+        u = np.asarray(self.base.command(np.asarray(zeta[: self.n_base], dtype=float), eta), dtype=float) if self.n_base else np.zeros(0)
+        d.ctrl[s.arm_actuators] = zeta[self.n_base:]
+        if self._thruster:
+            d.ctrl[s.base_actuators] = u * self.base.healthy  # a failed thruster gives nothing in MuJoCo too
+        elif len(s.base_actuators):
+            self._autopilot_twist(u, eta)
+            d.ctrl[s.base_actuators] = self._twist[s.autopilot_dof]
+        return u
+
+    def _autopilot_twist(self, u, eta) -> None:
+        """The body twist the autopilot tracks: the base model's twist for its commands (girona500,
+        floating: the commanded body velocities within the model's limits); a multirotor's set-points
+        (heading-frame velocity and yaw rate: body axes, as its attitude loop holds it level) as
+        they are, where the kinematic model would first lag them through its own velocity loop."""
+        if self.scene.kind == "multirotor":
+            self._twist[:3], self._twist[3:] = u[:3], (0.0, 0.0, u[3])
+        else:
+            v, w = self.base.twist(u, eta)
+            self._twist[:3], self._twist[3:] = v, w
+
+    def advance(self, u, dt: float, states) -> None:
+        """``len(states)`` MuJoCo steps (the model's timestep must be dt), in C++; row s of
+        ``states`` receives [eta, q] after step s. MuJoCo's warnings (a diverged step) are errors."""
+        if abs(self.model.opt.timestep - dt) > 1e-12 * max(1.0, dt):
+            raise InvalidArgumentError(f"the MuJoCo model steps {self.model.opt.timestep} s, the loop {dt} s")
+        self.stepper.run(dt, states)
+        self._check_warnings()  # (a diverged step resets MuJoCo's data and leaves a warning)
+
+    # -- what the run saw -----------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        """The simulated time [s]."""
+        return self.stepper.time
+
+    def eta(self) -> np.ndarray:
+        """[x, y, z, roll, pitch, yaw] of the base from qpos (the yaw continuous across +-pi)."""
+        return np.asarray(self.stepper.eta())
+
+    def peak_efforts(self) -> dict:
+        """The largest actuator force seen at the control steps: the arm's joint torques [N m]
+        (``arm``) and the thrusts [N] or the autopilot's forces [N] and torques [N m] (``base``),
+        each the largest over its actuators (None when there are none)."""
+        s = self.scene
+
+        def peak(ids):
+            return float(self._peak[ids].max()) if len(ids) else None
+
+        return {"arm": peak(s.arm_actuators), "base": peak(s.base_actuators)}
+
+    def contacts(self) -> list[dict]:
+        """Every pair of geoms that touched: names, kind (``"robot-obstacle"`` or
+        ``"robot-self"``), first time [s], plant steps in contact, deepest penetration [m]."""
+        dt = float(self.model.opt.timestep)
+        out = []
+        # (a sensor reads the contacts at the start of the step that counted it: step `first` of
+        # the run, 1-based, starts at (first - 1) dt)
+        for (names, kind, _, _), (first, steps, depth) in zip(self.scene.contact_sensors, self.stepper.contacts()):
+            if steps:
+                out.append({"geoms": list(names), "kind": kind, "first_time": (first - 1) * dt, "steps": int(steps),
+                            "max_penetration": float(depth)})
+        return sorted(out, key=lambda e: (e["first_time"], e["geoms"]))
+
+    def _check_warnings(self) -> None:
+        d = self.data
+        bad = [(i, int(d.warning[i].number)) for i in range(len(d.warning)) if d.warning[i].number > 0]
+        if not bad:
+            return
+        names = {int(self.mj.mjtWarning.mjWARN_BADQACC): "the accelerations diverged (an unstable gain or timestep?)",
+                 int(self.mj.mjtWarning.mjWARN_BADQPOS): "the positions became non-finite",
+                 int(self.mj.mjtWarning.mjWARN_BADQVEL): "the velocities became non-finite",
+                 int(self.mj.mjtWarning.mjWARN_CONTACTFULL): "the contact buffer is full",
+                 int(self.mj.mjtWarning.mjWARN_CNSTRFULL): "the constraint buffer is full"}
+        said = f" (MuJoCo: {_WARNINGS[-1]})" if _WARNINGS else ""
+        for i, _ in bad:
+            if i in names:
+                _WARNINGS.clear()
+                raise InvalidArgumentError(f"MuJoCo at t = {self.time:.4f} s: {names[i]}{said}; lower mujoco.joint_gain or "
+                                           f"the damping, or raise simulation.plant_rate")
+
+
+def contacts_along(scene: RobotScene, eta, q, t) -> list[dict]:
+    """MuJoCo's contacts along a recorded trajectory (any run's ``log.eta``, ``log.q``,
+    ``log.t``, the kinematic plant's too): the robot posed at each row, MuJoCo's collision
+    detection run (``mj_forward``), its contact sensors read. An independent check of the
+    clearances that kinstack's own geometry computed for that run (at the rows' times only)."""
+    mj = _mujoco()
+    from kinstack.geometry import rotation_rpy
+
+    m = scene.model
+    d = mj.MjData(m)
+    eta, q, t = np.asarray(eta, float), np.asarray(q, float), np.asarray(t, float)
+    seen = {}
+    quat = np.zeros(4)
+    for k in range(len(t)):
+        if scene.free:
+            d.qpos[:3] = eta[k, :3]
+            mj.mju_mat2Quat(quat, rotation_rpy(*eta[k, 3:]).reshape(9))
+            d.qpos[3:7] = quat
+        d.qpos[scene.joint_qpos] = q[k]
+        mj.mj_forward(m, d)
+        for i, (names, kind, found, dist) in enumerate(scene.contact_sensors):
+            if d.sensordata[found] > 0:
+                e = seen.setdefault(i, {"geoms": list(names), "kind": kind, "first_time": float(t[k]), "steps": 0,
+                                        "max_penetration": 0.0})
+                e["steps"] += 1
+                e["max_penetration"] = max(e["max_penetration"], -float(d.sensordata[dist]))
+    return sorted(seen.values(), key=lambda e: (e["first_time"], e["geoms"]))

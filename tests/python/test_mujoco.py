@@ -1,0 +1,276 @@
+"""kinstack.mujoco: the MuJoCo plant against physics' own laws (buoyancy, momentum, damping's
+closed form), MuJoCo's kinematics against kinstack's, its contacts as a check that can fail, and
+the shipped scenarios under MuJoCo. MuJoCo is a test dependency: these tests fail, not skip,
+when it is missing."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import mujoco  # noqa: F401 (an oracle: missing, the suite fails here)
+import numpy as np
+import pytest
+
+import kinstack
+from kinstack import scenario as S
+from kinstack.bases import ThrusterVehicle
+from kinstack.mujoco import MujocoPlant, PhysicsOptions, build_scene, contacts_along
+from kinstack.mujoco.model import MeshFallbackWarning
+from kinstack.robots import load_robot
+from kinstack.sim import simulate, simulate_scenario
+
+WHEELED = {"youbot", "kobuki_swift", "car_arm"}
+
+
+def _quiet_scene(*args, **kw):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MeshFallbackWarning)
+        return build_scene(*args, **kw)
+
+
+def _thruster_vehicle(rate=500.0, **physics):
+    """The thruster_failure scenario's robot and thrusters, as a MuJoCo plant at `rate` [Hz]."""
+    sc = S.load("thruster_failure")
+    scene = _quiet_scene(sc.robot, sc.base, [], sc.eta0, rate, PhysicsOptions(z_down=True, **physics))
+    return sc, scene, MujocoPlant(scene, sc.robot, sc.base, sc.eta0, sc.q0)
+
+
+def _hold(plant, robot, seconds, dt=0.002, zeta=None):
+    """Runs the plant with a held command (zero by default); the last measured state."""
+    zeta = np.zeros(robot.dof) if zeta is None else zeta
+    states = np.zeros((int(round(seconds / dt)), 6 + robot.n_joints))
+    eta = plant.eta()
+    q = states[0, 6:] * 0 + plant.data.qpos[plant.scene.joint_qpos]
+    plant.command(zeta, eta, q)
+    plant.advance(None, dt, states)
+    return states
+
+
+def test_a_neutrally_buoyant_vehicle_with_a_zero_command_holds_its_depth():
+    sc, scene, plant = _thruster_vehicle()
+    states = _hold(plant, sc.robot, 10.0)
+    assert np.abs(states[:, 2] - sc.eta0[2]).max() < 1e-3  # [m] over 10 s
+    assert np.abs(states[:, 3:5]).max() < 1e-3  # level: the centre of buoyancy above the centre of mass
+    # Not vacuous: with 2 % less buoyancy it sinks (NED: z grows), with 2 % more it rises.
+    for buoyancy, sign in ((0.98, 1.0), (1.02, -1.0)):
+        sc, scene, plant = _thruster_vehicle(buoyancy=buoyancy)
+        states = _hold(plant, sc.robot, 10.0)
+        assert sign * (states[-1, 2] - sc.eta0[2]) > 0.1
+
+
+def test_a_tilted_vehicle_rights_itself_from_its_centre_of_buoyancy():
+    rolls = {}
+    for offset in (0.05, 0.0):  # [m] the centre of buoyancy above the centre of mass, and at it
+        sc, scene, plant = _thruster_vehicle(buoyancy_offset=offset)
+        eta0 = sc.eta0.copy()
+        eta0[3] = 0.3  # [rad] roll
+        plant = MujocoPlant(scene, sc.robot, sc.base, eta0, sc.q0)
+        rolls[offset] = _hold(plant, sc.robot, 20.0)[:, 3]
+    assert abs(rolls[0.05][-1]) < 0.01
+    assert abs(rolls[0.0][-1]) > 0.2  # no metacentric height, no restoring moment (not vacuous)
+
+
+def test_a_floating_vehicle_whose_arm_swings_conserves_the_systems_momentum():
+    """No thrust, no drag, no gravity: the arm's servos are internal forces, so the linear and
+    angular momentum of the whole robot stay zero while the vehicle moves in reaction. (MuJoCo's
+    4th-order Runge-Kutta: its semi-implicit Euler conserves momentum only to O(dt); no armature:
+    MuJoCo's rotor inertia has no reaction on the vehicle.)"""
+    sc, scene, plant = _thruster_vehicle(2000.0, linear_damping=(0.0,) * 6, joint_armature=0.0, joint_gain=0.2)
+    m, d = scene.model, plant.data
+    m.opt.gravity[:] = 0.0
+    m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    root = scene.vehicle
+    momentum, peak_rate = [], 0.0
+    states = np.zeros((1, 6 + sc.robot.n_joints))
+    for k in range(6000):  # 3 s of a swing of every joint
+        zeta = np.zeros(sc.robot.dof)
+        zeta[sc.robot.n_base:] = 1.0 * math.sin(2 * math.pi * k / 2000.0)
+        plant.command(zeta, plant.eta(), d.qpos[scene.joint_qpos])
+        plant.advance(None, 0.0005, states)
+        mujoco.mj_subtreeVel(m, d)
+        linear = d.subtree_linvel[root] * m.body_subtreemass[root]
+        momentum.append(np.r_[linear, d.subtree_angmom[root]])
+        peak_rate = max(peak_rate, float(np.abs(d.qvel[scene.joint_dof]).max()))
+    momentum = np.array(momentum)
+    assert np.abs(momentum).max() < 1e-6  # [kg m/s], [kg m^2/s]
+    # Not vacuous: the arm swung, and the vehicle moved in reaction.
+    assert peak_rate > 0.1  # [rad/s]
+    moved = np.abs(states[0, :6] - sc.eta0)
+    assert moved[:3].max() > 1e-4 and moved[3:].max() > 1e-4
+
+
+def test_linear_damping_decays_the_vehicles_speed_as_the_closed_form_says():
+    """Still water, no gravity, linear damping d on surge only: v(t) = v0 exp(-d t / m)."""
+    d_surge = 60.0
+    sc, scene, plant = _thruster_vehicle(linear_damping=(d_surge, 0, 0, 0, 0, 0), joint_gain=1e3)
+    m, data = scene.model, plant.data
+    m.opt.gravity[:] = 0.0
+    data.qvel[0] = 0.5  # [m/s] world x = body x (level, heading 0)
+    mass = float(m.body_subtreemass[scene.vehicle])
+    states = _hold(plant, sc.robot, 2.0)
+    x = states[:, 0] - sc.eta0[0]
+    t = np.arange(1, len(x) + 1) * 0.002
+    expected = 0.5 * mass / d_surge * (1 - np.exp(-d_surge * t / mass))
+    assert np.abs(x - expected).max() < 2e-3 * expected[-1]
+
+
+def test_mujocos_state_is_kinstacks_eta_and_its_tip_is_kinstacks_forward_kinematics():
+    robot = load_robot("girona500_arm")
+    eta0 = np.array([1.0, -2.0, 3.0, 0.2, -0.3, 2.9])
+    q0 = np.array([0.3, -0.4, 0.9, 1.1])
+    base = kinstack.bases.Girona500()
+    scene = _quiet_scene(robot, base, [], eta0, 500.0, PhysicsOptions(z_down=True))
+    plant = MujocoPlant(scene, robot, base, eta0, q0)
+    np.testing.assert_allclose(plant.eta(), eta0, atol=1e-12)
+    model, data = scene.model, plant.data
+    compared = 0
+    for name in robot.frame_names:  # every frame of kinstack's chain that is a MuJoCo body
+        body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+        if body < 0:
+            continue
+        T = np.asarray(robot.frame_pose(eta0, q0, name))
+        np.testing.assert_allclose(data.xpos[body], T[:3, 3], atol=1e-9, err_msg=name)
+        np.testing.assert_allclose(data.xmat[body].reshape(3, 3), T[:3, :3], atol=1e-9, err_msg=name)
+        compared += 1
+    assert compared >= 6  # the vehicle, the camera, the arm's links and the tip
+
+
+def test_a_failed_thruster_gives_no_thrust_in_mujoco():
+    sc, scene, plant = _thruster_vehicle()
+    zeta = np.zeros(sc.robot.dof)
+    zeta[sc.robot.base_axes.index("x")] = 0.3
+    plant.command(zeta, sc.eta0, sc.q0)
+    thrusts = plant.data.ctrl[scene.base_actuators].copy()
+    assert np.abs(thrusts[:4]).min() > 0.1  # each horizontal thruster pushes
+    sc.base.fail(0)
+    plant.command(zeta, sc.eta0, sc.q0)
+    after = plant.data.ctrl[scene.base_actuators]
+    assert after[0] == 0.0
+    gear = scene.model.actuator_gear[scene.base_actuators, :3]  # each thruster's direction in MuJoCo
+    np.testing.assert_allclose(gear.T @ after, gear.T @ thrusts, atol=1e-9)  # the others give the same force
+
+
+def _robot_obstacle(log) -> list:
+    return [c for c in log.contacts if c["kind"] == "robot-obstacle"]
+
+
+def test_the_flagships_arm_clearance_prevents_the_contact_mujoco_reports_without_it(tmp_path):
+    """MuJoCo's contacts are an independent check of the clearance figures: with the arm's
+    links in the clearance task the flagship reaches its goal and nothing touches the rock; with
+    the hull alone kept clear (the scenario before MuJoCo showed the gap) the arm hits it."""
+    warnings.simplefilter("ignore", MeshFallbackWarning)  # the hull's .dae: replaced by the hull capsule
+    sc = S.load("flagship")
+    log = simulate_scenario(sc, simulator="mujoco")
+    summary = kinstack.runner.summarize(log, sc)
+    assert summary["converged"]
+    assert _robot_obstacle(log) == []
+    arm = [i for i, t in enumerate(sc.tasks) if t.name in ("clearance[upper_arm|rock]", "clearance[forearm|rock]")]
+    assert len(arm) == 2 and all(np.count_nonzero(log.activations[:, i]) > 0 for i in arm)  # they acted
+    text = (S.SCENARIO_DIR / "flagship.toml").read_text()
+    hull_only = tmp_path / "hull_only.toml"
+    hull_only.write_text(text.replace('bodies = ["hull", "upper_arm", "forearm"]', 'bodies = ["hull"]'))
+    sc = S.load(hull_only)
+    assert [t.name for t in sc.tasks if t.name.startswith("clearance")] == ["clearance[hull|rock]"]
+    log = simulate_scenario(sc, simulator="mujoco")
+    touched = {c["geoms"][0].split("/")[0] for c in _robot_obstacle(log)} | {c["geoms"][1].split("/")[0] for c in _robot_obstacle(log)}
+    assert {"arm_link2", "arm_link3"} <= touched and "obstacle:rock" in touched
+    # kinstack's own geometry agrees that the arm was not kept clear: MuJoCo poses the kinematic run too
+    kin = simulate_scenario(sc)
+    scene = _quiet_scene(sc.robot, sc.base, sc.tasks, sc.eta0, sc.plant_rate, PhysicsOptions(z_down=True))
+    assert any(c["kind"] == "robot-obstacle" and c["max_penetration"] > 0.05 for c in contacts_along(scene, kin.eta, kin.q, kin.t))
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in S.SCENARIO_DIR.glob("*.toml")))
+def test_every_shipped_scenario_runs_a_second_under_mujoco_and_records_its_contacts(name, tmp_path):
+    import json
+
+    if name in WHEELED:
+        with pytest.raises(kinstack.InvalidArgumentError, match="has no MuJoCo model yet"):
+            kinstack.runner.run(name, tmp_path, duration=1.0, plots=False, simulator="mujoco")
+        return
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MeshFallbackWarning)
+        log, summary = kinstack.runner.run(name, tmp_path, duration=1.0, plots=False, simulator="mujoco")
+    written = json.loads((tmp_path / "summary.json").read_text())
+    assert written["physics"]["engine"] == "mujoco" and written["physics"]["version"] == mujoco.__version__
+    effort = written["physics"]["peak_effort"]
+    assert effort["arm"] > 0 and (effort["base"] is None) == (name in ("joint_limits", "obstacle"))
+    assert isinstance(written["contacts"], list)
+    assert np.isfinite(log.eta).all() and np.isfinite(log.q).all()
+    assert np.abs(np.diff(log.q, axis=0)).max() > 0 or np.abs(np.diff(log.eta, axis=0)).max() > 0  # it moved
+
+
+def test_bad_input_is_a_named_error():
+    robot = load_robot("youbot")
+    with pytest.raises(kinstack.InvalidArgumentError, match="'mecanum' has no MuJoCo model yet"):
+        build_scene(robot, kinstack.bases.Mecanum(), [], np.zeros(6), 500.0)
+    robot = load_robot("girona500_arm")
+    with pytest.raises(kinstack.InvalidArgumentError, match="mujoco.exclude: 'nowhere' is not a link"):
+        _quiet_scene(robot, kinstack.bases.Girona500(), [], np.zeros(6), 500.0, PhysicsOptions(exclude=[("nowhere", "ee")]))
+    with pytest.raises(kinstack.InvalidArgumentError, match="mujoco.joint_gain"):
+        PhysicsOptions(joint_gain=-1.0)
+    with pytest.raises(kinstack.InvalidArgumentError, match="mujoco.linear_damping: expected 6 numbers"):
+        PhysicsOptions(linear_damping=(1.0, 2.0))
+    with pytest.raises(kinstack.InvalidArgumentError, match="physics options are for simulator='mujoco'"):
+        simulate(robot, kinstack.TaskPriority(robot, [kinstack.tasks.Position([1.0, 0.0, 0.0])]), kinstack.bases.Girona500(),
+                 np.zeros(6), np.zeros(4), 0.1, physics=PhysicsOptions())
+
+
+def test_a_diverging_physics_step_is_an_error_not_a_nan_run(tmp_path, monkeypatch):
+    """An explicit force far too stiff for the timestep (quadratic damping of 1e7 on a vehicle
+    moving at 1 m/s) makes MuJoCo's state diverge: the run stops with an error naming MuJoCo and
+    its warning, and MuJoCo writes no MUJOCO_LOG.TXT into the working folder."""
+    monkeypatch.chdir(tmp_path)
+    sc, scene, plant = _thruster_vehicle(quadratic_damping=(1e7,) * 6)
+    plant.data.qvel[0] = 1.0
+    with pytest.raises(kinstack.InvalidArgumentError, match=r"MuJoCo at t = .*diverged.*\(MuJoCo: .*QACC"):
+        _hold(plant, sc.robot, 1.0)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_mesh_mujoco_cannot_read_is_replaced_with_a_warning_naming_the_link():
+    robot = load_robot("girona500_arm")
+    with pytest.warns(MeshFallbackWarning, match="link 'girona500'.*girona500.dae.*box of its inertia"):
+        scene = build_scene(robot, kinstack.bases.Girona500(), [], np.zeros(6), 500.0)
+    box = mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_GEOM, "girona500:inertia_box")
+    np.testing.assert_allclose(2 * scene.model.geom_size[box], [1.5, 1.0, 1.0], rtol=1e-6)  # the generator's extent
+
+
+def test_a_scenario_selects_mujoco_and_its_physics_table_is_checked(tmp_path):
+    text = (S.SCENARIO_DIR / "joint_limits.toml").read_text()
+    assert "[mujoco]" not in text and "engine" not in text
+    chosen = tmp_path / "chosen.toml"
+    chosen.write_text(text.replace("[simulation]", "[mujoco]\njoint_gain = 40.0\n\n[simulation]\nengine = \"mujoco\""))
+    sc = S.load(chosen)
+    assert sc.engine == "mujoco" and sc.physics == {"joint_gain": 40.0}
+    log, summary = kinstack.runner.run(sc, duration=0.5)  # the scenario's engine, no simulator named
+    assert log.physics["engine"] == "mujoco" and summary["physics"]["version"] == mujoco.__version__
+    kinematic, _ = kinstack.runner.run(S.load(chosen), duration=0.5, simulator="kinematic")
+    assert kinematic.physics == {}
+    for bad, key in (("joint_gain = -1.0", "mujoco.joint_gain"), ("linear_damping = [1.0]", "mujoco.linear_damping"),
+                     ("exclude = [\"a\"]", "mujoco.exclude"), ("gravity = 1.0", "mujoco")):
+        f = tmp_path / "bad.toml"
+        f.write_text(text.replace("[simulation]", f"[mujoco]\n{bad}\n\n[simulation]"))
+        with pytest.raises(S.ScenarioError, match=key):
+            S.load(f)
+    f = tmp_path / "engine.toml"
+    f.write_text(text.replace("[simulation]", "[simulation]\nengine = \"bullet\""))
+    with pytest.raises(S.ScenarioError, match="simulation.engine"):
+        S.load(f)
+
+
+def test_a_mujoco_run_folder_has_the_plots_and_exports_of_any_run(tmp_path):
+    from mcap.reader import make_reader
+
+    from kinstack import export as E
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MeshFallbackWarning)
+        log, summary = kinstack.runner.run("flagship", tmp_path, duration=2.0, animation=False, simulator="mujoco")
+    assert summary["plots"] and all((tmp_path / p).is_file() for p in summary["plots"])
+    arrays, scene = E.load_run(tmp_path)  # what the viewer replays
+    np.testing.assert_array_equal(arrays["eta"], log.eta)
+    assert scene["scenario"] == "flagship"
+    with E.to_mcap(tmp_path, tmp_path / "run.mcap").open("rb") as f:
+        assert make_reader(f).get_summary().statistics.message_count > len(log.t)
