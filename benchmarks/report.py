@@ -117,12 +117,42 @@ def simulator_section(sim: dict) -> list[str]:
                         "test_sim_plants.py: every series of every shipped scenario within 1e-12).", ""]
 
 
+def mujoco_section(r: dict) -> list[str]:
+    lines = [
+        "## MuJoCo in the loop",
+        "",
+        "`OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_mujoco.py` (run.sh), MuJoCo "
+        f"{r['mujoco_version']}: per scenario MuJoCo models, the wall time per control cycle of "
+        "`simulate_scenario(sc, simulator=\"mujoco\")` and of the kinematic plant (median of three runs each, same "
+        "process), and the same number of bare `mujoco.mj_step` calls on the same model (median of three). What kinstack "
+        "adds over the bare steps is the controller's update, the base model's command and, at every plant step, the "
+        "margins of the set tasks (kinstack's safety figures), the water's forces and the state in kinstack's conventions.",
+        "",
+        "| scenario | plant steps per cycle | MuJoCo run per cycle [us] | bare mj_step per cycle [us] | kinstack adds | "
+        "kinematic plant per cycle [us] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name, x in r["scenarios"].items():
+        lines.append(f"| {name} | {x['plant_steps_per_cycle']:.0f} | {x['mujoco_wall_per_cycle_us']:.1f} | "
+                     f"{x['bare_mj_step_per_cycle_us']:.1f} | {100 * x['overhead_over_bare']:+.0f} % | "
+                     f"{x['kinematic_wall_per_cycle_us']:.1f} |")
+    over = [n for n, x in r["scenarios"].items() if x["overhead_over_bare"] > 0.25]
+    sw = r["sweep"]
+    verdict = "met for every scenario" if not over else f"not met for {', '.join(over)}"
+    return lines + ["", f"Target (issue 26): kinstack adds at most 25 % to MuJoCo's own steps: {verdict}.",
+                    "", f"A sweep of the flagship (`scenarios/sweeps/flagship_physics.toml`, {sw['runs']} runs of 40 s, the "
+                        f"local engine on both cores): **{sw['mujoco']:.0f} runs per minute** under MuJoCo, "
+                        f"{sw['kinematic']:.0f} on the kinematic plant (the same file with `simulation.engine = "
+                        "\"kinematic\"`).", ""]
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser()
     parser.add_argument("--cpp", default=str(HERE / "cpp_results.json"))
     parser.add_argument("--python", default=str(HERE / "python_results.json"))
     parser.add_argument("--worst", default=str(HERE / "worst_case_results.json"))
     parser.add_argument("--sweep", default=str(HERE / "sweep_results.json"))
+    parser.add_argument("--mujoco", default=str(HERE / "mujoco_results.json"))
     parser.add_argument("--simulator", default=str(HERE / "simulator_results.json"))
     parser.add_argument("--out", default=str(HERE / "RESULTS.md"))
     args = parser.parse_args(argv)
@@ -262,6 +292,8 @@ def main(argv=None):
         lines += simulator_section(json.loads(Path(args.simulator).read_text()))
     if Path(args.sweep).exists():
         lines += sweep_section(json.loads(Path(args.sweep).read_text()))
+    if Path(args.mujoco).exists():
+        lines += mujoco_section(json.loads(Path(args.mujoco).read_text()))
     notes = HERE / "NOTES.md"
     if notes.exists():
         lines += [notes.read_text().rstrip(), ""]

@@ -22,4 +22,5 @@ build/bench/benchmarks/bench_worst_case --cycles 1000000 --json benchmarks/worst
 OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_python.py --out benchmarks/python_results.json
 OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_simulator.py
 OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_sweep.py
+OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_mujoco.py
 .venv/bin/python benchmarks/report.py

@@ -189,13 +189,17 @@ class PyEngineStepper {
   PyEngineStepper(std::uintptr_t step, const py::object& model, const py::object& data, std::uintptr_t model_address,
                   std::uintptr_t data_address, const py::object& qpos, const py::object& qvel, const py::object& wrench,
                   const py::object& sensordata, int base_qpos, int base_qvel, std::vector<int> joint_qpos,
-                  sim::VehicleForces forces, const std::vector<std::pair<int, int>>& contacts, const Array& fixed_eta)
-      : held_{model, data, qpos, qvel, wrench, sensordata} {
+                  sim::VehicleForces forces, const std::vector<std::pair<int, int>>& contacts, const Array& fixed_eta,
+                  const py::object& warned, const py::object& actuator_force)
+      : held_{model, data, qpos, qvel, wrench, sensordata, warned, actuator_force} {
     sim::EngineState st;
     st.qpos = engineArray(qpos, "qpos", 1);
     st.qvel = engineArray(qvel, "qvel", 1);
     st.vehicle_wrench = wrench.is_none() ? nullptr : engineArray(wrench, "vehicle wrench", 6);
     st.sensordata = sensordata.is_none() ? nullptr : engineArray(sensordata, "sensordata", 1);
+    st.warned = warned.is_none() ? nullptr : engineArray(warned, "warned", 1);
+    st.n_actuators = actuator_force.is_none() ? 0 : static_cast<int>(py::len(actuator_force));
+    st.actuator_force = actuator_force.is_none() ? nullptr : engineArray(actuator_force, "actuator_force", st.n_actuators);
     const py::ssize_t nq = py::len(qpos), nv = py::len(qvel), ns = sensordata.is_none() ? 0 : py::len(sensordata);
     if (base_qpos >= 0 && (base_qpos + 7 > nq || base_qvel < 0 || base_qvel + 6 > nv)) {
       throw InvalidArgument("EngineStepper: the free joint's addresses are outside qpos or qvel");
@@ -214,9 +218,10 @@ class PyEngineStepper {
     st.base_qpos = base_qpos;
     st.base_qvel = base_qvel;
     st.joint_qpos = std::move(joint_qpos);
-    stepper_.emplace(reinterpret_cast<sim::EngineStepFunction>(step), reinterpret_cast<const void*>(model_address),
-                     reinterpret_cast<void*>(data_address), std::move(st), std::move(forces), std::move(watches),
-                     vectorView(fixed_eta, "fixed_eta", 6));
+    stepper_ = std::make_shared<sim::EngineStepper>(
+        reinterpret_cast<sim::EngineStepFunction>(step), reinterpret_cast<const void*>(model_address),
+        reinterpret_cast<void*>(data_address), std::move(st), std::move(forces), std::move(watches),
+        vectorView(fixed_eta, "fixed_eta", 6));
   }
 
   void run(double dt, const py::object& states) {
@@ -235,13 +240,53 @@ class PyEngineStepper {
     return out;
   }
   Eigen::VectorXd eta() { return stepper_->eta(); }
+  Eigen::VectorXd peakForce() const { return stepper_->peakForce(); }
   double time() const { return stepper_->time(); }
   long steps() const { return stepper_->steps(); }
   void setYaw(double yaw) { stepper_->setYaw(yaw); }
+  const std::shared_ptr<sim::EngineStepper>& stepper() const { return stepper_; }
 
  private:
   std::vector<py::object> held_;
-  std::optional<sim::EngineStepper> stepper_;
+  std::shared_ptr<sim::EngineStepper> stepper_;
+};
+
+/// sim::EnginePlant over a PyEngineStepper and the engine's ctrl and actuator_force arrays (held).
+class PyEnginePlant final : public sim::RobotPlant {
+ public:
+  PyEnginePlant(const std::shared_ptr<PyEngineStepper>& stepper, std::shared_ptr<BasePlant> base, const std::string& drive,
+                std::vector<int> arm, std::vector<int> base_ids, std::vector<int> base_dof, const py::object& ctrl)
+      : stepper_(stepper), ctrl_(ctrl) {
+    if (!stepper) throw InvalidArgument("EnginePlant: stepper is None");
+    static const std::pair<const char*, sim::BaseDrive> kDrives[] = {{"none", sim::BaseDrive::None},
+                                                                     {"thrusters", sim::BaseDrive::Thrusters},
+                                                                     {"base_twist", sim::BaseDrive::BaseTwist},
+                                                                     {"setpoints", sim::BaseDrive::Setpoints}};
+    sim::EnginePlant::Actuators a;
+    bool known = false;
+    for (const auto& [name, value] : kDrives) {
+      if (drive == name) a.drive = value, known = true;
+    }
+    if (!known) throw InvalidArgument("EnginePlant: drive must be none, thrusters, base_twist or setpoints, received '" + drive + "'");
+    a.arm = std::move(arm);
+    a.base = std::move(base_ids);
+    a.base_dof = std::move(base_dof);
+    const py::ssize_t nu = py::len(ctrl);
+    plant_.emplace(stepper->stepper(), std::move(base), std::move(a), engineArray(ctrl, "ctrl", nu), static_cast<int>(nu));
+  }
+  int nActuators() const override { return plant_->nActuators(); }
+  void command(const Eigen::VectorXd& zeta, const Vector6d& eta, const Eigen::VectorXd& q,
+               Eigen::Ref<Eigen::VectorXd> u) override {
+    plant_->command(zeta, eta, q, u);
+  }
+  void advance(const Eigen::VectorXd& u, double dt, Eigen::Ref<sim::StateRows> states) override {
+    plant_->advance(u, dt, states);
+  }
+
+ private:
+  std::shared_ptr<PyEngineStepper> stepper_;
+  py::object ctrl_;
+  std::optional<sim::EnginePlant> plant_;
 };
 
 /// sim::ClosedLoop over the numpy arrays of one kinstack.sim.simulate call: the arrays are held
@@ -503,7 +548,28 @@ x86-64 CPU, where numpy's ``linalg.pinv`` follows the LAPACK kernel of the machi
 A plant that simulates the whole robot, base and arm, and measures its state (a physics engine):
 the closed loop takes the state it measures after each plant step (``kinstack::sim::RobotPlant``).
 )doc")
-      .def_property_readonly("n_actuators", &RobotPlant::nActuators);
+      .def_property_readonly("n_actuators", &RobotPlant::nActuators)
+      .def(
+          "command",
+          [](RobotPlant& p, const Eigen::VectorXd& zeta, const Vector6d& eta, const Eigen::VectorXd& q) {
+            Eigen::VectorXd u(p.nActuators());
+            p.command(zeta, eta, q, u);
+            return u;
+          },
+          py::arg("zeta"), py::arg("eta"), py::arg("q"), "The actuator commands for zeta at the measured state (eta, q).")
+      .def(
+          "advance",
+          [](RobotPlant& p, const Eigen::VectorXd& u, double dt, const py::object& states) {
+            if (!py::isinstance<py::array_t<double>>(states)) throw InvalidArgument("RobotPlant.advance: states must be a float64 array");
+            py::array a = states.cast<py::array>();
+            if (a.ndim() != 2 || !a.writeable() || !(a.flags() & py::array::c_style)) {
+              throw InvalidArgument("RobotPlant.advance: states must be a writeable C-contiguous 2-D array");
+            }
+            Eigen::Map<sim::StateRows> rows(static_cast<double*>(a.mutable_data()), a.shape(0), a.shape(1));
+            p.advance(u, dt, rows);
+          },
+          py::arg("u"), py::arg("dt"), py::arg("states"),
+          "len(states) plant steps of dt [s] under u; row s of states receives [eta, q] after step s.");
 
   py::classh<PythonRobotPlant, RobotPlant>(m, "PythonRobotPlant", R"doc(
 A whole-robot plant written in Python: ``plant.command(zeta, eta, q)`` returns the actuator
@@ -534,22 +600,39 @@ checked (count, finite values; errors name the plant and the method).
 The plant steps of a physics engine in C++ (kinstack.mujoco's: ``mj_step`` by its address, and
 numpy views of the engine's ``qpos``, ``qvel``, the vehicle's ``xfrc_applied`` row and
 ``sensordata``): before each step the forces of :class:`VehicleForces`, after it the state
-``[eta, q]`` and the contact sensors ``(found, dist)`` indices of sensordata. For kinstack.mujoco;
+``[eta, q]``, the contact sensors ``(found, dist)`` indices of sensordata and the peak of
+``actuator_force``; it stops once ``warned[0]`` is set (by the engine's warning handler). For kinstack.mujoco;
 wrong addresses crash the process.
 )doc")
       .def(py::init<std::uintptr_t, const py::object&, const py::object&, std::uintptr_t, std::uintptr_t, const py::object&,
                     const py::object&, const py::object&, const py::object&, int, int, std::vector<int>, VehicleForces,
-                    const std::vector<std::pair<int, int>>&, const Array&>(),
+                    const std::vector<std::pair<int, int>>&, const Array&, const py::object&, const py::object&>(),
            py::arg("step"), py::arg("model"), py::arg("data"), py::arg("model_address"), py::arg("data_address"),
            py::arg("qpos"), py::arg("qvel"), py::arg("wrench"), py::arg("sensordata"), py::arg("base_qpos"),
-           py::arg("base_qvel"), py::arg("joint_qpos"), py::arg("forces"), py::arg("contacts"), py::arg("fixed_eta"))
+           py::arg("base_qvel"), py::arg("joint_qpos"), py::arg("forces"), py::arg("contacts"), py::arg("fixed_eta"),
+           py::arg("warned") = py::none(), py::arg("actuator_force") = py::none())
       .def("run", &PyEngineStepper::run, py::arg("dt"), py::arg("states"),
            "len(states) engine steps of dt [s]; row s of states receives [eta, q] after step s.")
       .def("contacts", &PyEngineStepper::contacts, "(first step or -1, steps in contact, deepest penetration [m]) per contact sensor")
       .def("eta", &PyEngineStepper::eta)
+      .def_property_readonly("peak_force", &PyEngineStepper::peakForce, "The largest absolute force of each engine actuator so far.")
       .def("set_yaw", &PyEngineStepper::setYaw, py::arg("yaw"))
       .def_property_readonly("time", &PyEngineStepper::time)
       .def_property_readonly("steps", &PyEngineStepper::steps);
+
+  py::classh<PyEnginePlant, RobotPlant>(m, "EnginePlant", R"doc(
+The whole robot in a physics engine as the closed loop's plant, in C++ end to end
+(``sim::EnginePlant``): per control step the base model's C++ plant turns the base part of zeta
+into its commands, which reach the engine's base actuators as ``drive`` says (``"thrusters"``:
+the thrusts, a failed thruster giving nothing; ``"base_twist"``: an autopilot's velocity targets,
+the base model's body twist for them, body DOF ``base_dof``; ``"setpoints"``: the commands
+themselves; ``"none"``: a fixed base), and the joint rates the servos ``arm``; then the stepper's
+plant steps. ``ctrl`` is a numpy view of the engine's array.
+)doc")
+      .def(py::init<const std::shared_ptr<PyEngineStepper>&, std::shared_ptr<BasePlant>, const std::string&, std::vector<int>,
+                    std::vector<int>, std::vector<int>, const py::object&>(),
+           py::arg("stepper"), py::arg("base"), py::arg("drive"), py::arg("arm"), py::arg("base_actuators"),
+           py::arg("base_dof"), py::arg("ctrl"));
 
   py::classh<PyClosedLoop>(m, "ClosedLoop", R"doc(
 The closed loop of one :func:`kinstack.sim.simulate` call in C++: ``run(plant, k0, k1, arrays)``

@@ -319,17 +319,16 @@ def _run_events(run: _Run, t: float, robot, controller, base, ran: list) -> bool
 
 
 def _physics_plant(robot, controller, base, eta, q, run: _Run, physics):
-    """The MuJoCo plant of a simulator="mujoco" run and its adapter for the C++ loop."""
-    from kinstack._core import sim as S
+    """The MuJoCo plant of a simulator="mujoco" run (its ``native()`` is what the C++ loop steps)."""
     from kinstack.mujoco import MujocoPlant, build_scene
 
     scene = build_scene(robot, base, controller.tasks, eta, run.control_rate * run.substeps, physics)
     engine = MujocoPlant(scene, robot, base, eta, q)
-    return engine, S.PythonRobotPlant(engine, engine.n_actuators)
+    return engine
 
 
 def _run_loop(robot, controller, base, eta, q, run: _Run, goal_task, goal_tolerance, rec, ran, on_control, progress,
-              step, python_model, physics_plant=None) -> None:
+              step, python_model, engine=None) -> None:
     """The closed loop in C++ (``kinstack._core.sim.ClosedLoop``, ``kinstack::sim``), in stretches
     that end where an event is due (events run here, on the Python objects), at a progress tick,
     or after every step when ``on_control`` is given."""
@@ -341,7 +340,7 @@ def _run_loop(robot, controller, base, eta, q, run: _Run, goal_task, goal_tolera
 
     started = time.monotonic()
 
-    plant = physics_plant if physics_plant is not None else loop_plant(base, python_model)
+    plant = engine.native() if engine is not None else loop_plant(base, python_model)
     sizes = {"n_joints": robot.n_joints, "dof": robot.dof, "n_tasks": len(controller.tasks),
              "n_obstacles": sum(isinstance(t, Obstacle) for t in controller.tasks), "n_actuators": plant.n_actuators}
     for name, (cols, dtype) in _SERIES.items():
@@ -354,13 +353,14 @@ def _run_loop(robot, controller, base, eta, q, run: _Run, goal_task, goal_tolera
                         goal_matrices, position_only, goal_tolerance, scheduler)
     if step is not None and scheduler is None:
         loop.set_step(step)
-    noisy = _noisy_models(base) if not (python_model or physics_plant) else []
+    noisy = _noisy_models(base) if not (python_model or engine) else []
     steps, tick, k = run.steps, max(1, run.steps // 100), 0
     while k < steps:
         t = k / run.control_rate
-        if _run_events(run, t, robot, controller, base, ran) and physics_plant is None:
-            plant = loop_plant(base, python_model)  # (an event may have changed the model's parameters)
-            noisy = _noisy_models(base) if not python_model else []
+        if _run_events(run, t, robot, controller, base, ran):
+            # (an event may have changed the model's parameters, and so rebuilt its plant)
+            plant = engine.native() if engine is not None else loop_plant(base, python_model)
+            noisy = _noisy_models(base) if not (python_model or engine) else []
         end = steps if on_control is None else k + 1
         if progress:
             end = min(end, (k // tick + 1) * tick)
@@ -368,7 +368,11 @@ def _run_loop(robot, controller, base, eta, q, run: _Run, goal_task, goal_tolera
             end = min(end, _first_step_at(run.events[0][0], k + 1, run.control_rate))
         for model in noisy:
             model.draw_noise((end - k) * run.substeps)
-        loop.run(plant, k, end, rec.arrays)
+        try:
+            loop.run(plant, k, end, rec.arrays)
+        finally:
+            if engine is not None:
+                engine.raise_warnings()  # MuJoCo's own words for a diverged step
         if on_control is not None:
             a = rec.arrays
             on_control(t, np.array(a["eta"][k]), np.array(a["q"][k]), np.array(a["zeta"][k]))
@@ -511,9 +515,9 @@ def simulate(
     rec = _Recorder(run.steps, Path(stream) if stream is not None else None)
     if physics is not None and simulator != "mujoco":
         raise InvalidArgumentError(f"physics options are for simulator='mujoco', received simulator={simulator!r}")
-    engine, physics_plant = _physics_plant(robot, controller, base, eta, q, run, physics) if simulator == "mujoco" else (None, None)
+    engine = _physics_plant(robot, controller, base, eta, q, run, physics) if simulator == "mujoco" else None
     _run_loop(robot, controller, base, eta, q, run, goal_task, goal_tolerance, rec, ran, on_control, progress, step,
-              python_model=simulator == "python", physics_plant=physics_plant)
+              python_model=simulator == "python", engine=engine)
     log = _make_log(robot, controller, base, rec, ran, run.goals)
     if engine is not None:
         from kinstack.mujoco import mujoco_version

@@ -274,3 +274,66 @@ def test_a_mujoco_run_folder_has_the_plots_and_exports_of_any_run(tmp_path):
     assert scene["scenario"] == "flagship"
     with E.to_mcap(tmp_path, tmp_path / "run.mcap").open("rb") as f:
         assert make_reader(f).get_summary().statistics.message_count > len(log.t)
+
+
+def _physics_sweep(runs=6):
+    from kinstack import sweep as W
+
+    # The obstacle arm on MuJoCo, its servo gain drawn down to where it cannot reach the goal in
+    # 10 s: some runs fail, each failure file must reproduce its run.
+    return W.from_dict({
+        "scenario": "obstacle", "runs": runs, "seed": 4, "duration": 10.0,
+        "set": {"simulation.engine": "mujoco", "mujoco.joint_gain": 20.0},
+        "vary": [{"key": "mujoco.joint_gain", "choice": [0.005, 20.0]},
+                 {"key": "goals[0].position", "uniform": [[0.2, 0.9, 0.0], [0.4, 1.1, 0.0]]}],
+    })
+
+
+def _rows(folder):
+    import csv
+
+    with (folder / "runs.csv").open() as f:
+        return list(csv.DictReader(f))
+
+
+def test_a_sweep_varies_physical_parameters_under_mujoco_and_its_failures_reproduce(tmp_path):
+    from kinstack import sweep as W
+
+    summary = W.run(_physics_sweep(), tmp_path, workers=2)
+    rows = _rows(tmp_path)
+    assert {"mujoco.joint_gain", "robot_obstacle_contacts", "final_position_error"} <= set(rows[0])
+    failed = [r for r in rows if r["ok"] == "False"]
+    assert 0 < len(failed) < len(rows) and summary["failed"] == len(failed)
+    files = sorted((tmp_path / "failures").glob("run_*.toml"))
+    assert [f.stem for f in files] == [f"run_{int(r['run']):04d}" for r in failed]
+    sc = S.load(files[0])
+    assert sc.engine == "mujoco"
+    _, again = kinstack.runner.run(sc, plots=False)
+    assert again["final_position_error"] == float(failed[0]["final_position_error"])  # MuJoCo is deterministic
+
+
+@pytest.mark.ray
+def test_a_physics_sweep_on_ray_gives_the_local_engines_table(tmp_path):
+    from kinstack import sweep as W
+
+    spec = _physics_sweep(4)
+    W.run(spec, tmp_path / "local", workers=1)
+    W.run(spec, tmp_path / "ray", workers=2, engine="ray")
+    keep = lambda rows: [{k: v for k, v in r.items() if k != "wall_time"} for r in rows]  # noqa: E731
+    assert keep(_rows(tmp_path / "local")) == keep(_rows(tmp_path / "ray"))
+
+
+def test_a_floating_root_without_inertia_is_a_named_error(tmp_path):
+    urdf = tmp_path / "massless.urdf"
+    urdf.write_text("""<robot name="massless">
+  <link name="hull"/>
+  <link name="arm"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+  <joint name="j" type="revolute"><parent link="hull"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="5" velocity="1"/></joint>
+</robot>""")
+    robot = kinstack.Robot.from_urdf(str(urdf), "arm", base="floating")
+    with pytest.raises(kinstack.InvalidArgumentError, match="root link 'hull' of massless.urdf has no mass"):
+        build_scene(robot, kinstack.bases.Floating(), [], np.zeros(6), 500.0)
+    fixed = kinstack.Robot.from_urdf(str(urdf), "arm")
+    scene = build_scene(fixed, kinstack.bases.FixedBase(), [], np.zeros(6), 500.0)  # a fixed root may be massless
+    assert not scene.free

@@ -1,9 +1,11 @@
 #include "kinstack/sim/engine_stepper.hpp"
 
 #include <cmath>
+#include <string>
 #include <utility>
 
 #include "kinstack/errors.hpp"
+#include "kinstack/sim/kinematic_bases.hpp"
 
 namespace kinstack {
 namespace sim {
@@ -34,6 +36,10 @@ EngineStepper::EngineStepper(EngineStepFunction step, const void* model, void* d
     throw InvalidArgument("EngineStepper: forces on the vehicle need a free base and its wrench");
   }
   if (!contacts_.empty() && s_.sensordata == nullptr) throw InvalidArgument("EngineStepper: contact sensors need sensordata");
+  if (s_.n_actuators < 0 || (s_.n_actuators > 0 && s_.actuator_force == nullptr)) {
+    throw InvalidArgument("EngineStepper: actuator forces need their array");
+  }
+  peak_ = Eigen::VectorXd::Zero(s_.n_actuators);
 }
 
 void EngineStepper::run(double dt, Eigen::Ref<StateRows> states) {
@@ -44,9 +50,17 @@ void EngineStepper::run(double dt, Eigen::Ref<StateRows> states) {
     step_(model_, data_);
     time_ += dt;
     ++steps_;
+    if (s_.warned != nullptr && *s_.warned != 0.0) {
+      throw InvalidArgument("EngineStepper: the engine warned at its step " + std::to_string(steps_) +
+                            " (a diverged step); its state is no longer the run's");
+    }
     watchContacts();
+    for (int i = 0; i < s_.n_actuators; ++i) peak_[i] = std::fmax(peak_[i], std::abs(s_.actuator_force[i]));
     states.row(k).head<6>() = eta().transpose();
     for (Eigen::Index j = 0; j < nj; ++j) states(k, 6 + j) = s_.qpos[s_.joint_qpos[static_cast<std::size_t>(j)]];
+    if (!states.row(k).allFinite()) {
+      throw InvalidArgument("EngineStepper: the engine's state became non-finite at its step " + std::to_string(steps_));
+    }
   }
 }
 
@@ -91,6 +105,70 @@ void EngineStepper::watchContacts() {
     ++c.steps;
     c.max_penetration = std::fmax(c.max_penetration, -s_.sensordata[c.dist]);
   }
+}
+
+EnginePlant::EnginePlant(std::shared_ptr<EngineStepper> stepper, std::shared_ptr<BasePlant> base, Actuators actuators,
+                         double* ctrl, int n_ctrl)
+    : stepper_(std::move(stepper)), base_(std::move(base)), a_(std::move(actuators)), ctrl_(ctrl) {
+  if (!stepper_ || ctrl_ == nullptr || n_ctrl < 0) throw InvalidArgument("EnginePlant: the stepper and ctrl must be given");
+  for (const auto* ids : {&a_.arm, &a_.base}) {
+    for (const int i : *ids) {
+      if (i < 0 || i >= n_ctrl) throw InvalidArgument("EnginePlant: an actuator index is outside the engine's");
+    }
+  }
+  for (const int k : a_.base_dof) {
+    if (k < 0 || k > 5) throw InvalidArgument("EnginePlant: base_dof entries are body DOF 0..5");
+  }
+  const bool any_base = a_.drive != BaseDrive::None;
+  if (any_base != static_cast<bool>(base_)) throw InvalidArgument("EnginePlant: a base drive needs a base model, and only then");
+  if (a_.drive == BaseDrive::Thrusters && static_cast<int>(a_.base.size()) != base_->nActuators()) {
+    throw InvalidArgument("EnginePlant: one engine actuator per thruster");
+  }
+  if (a_.drive == BaseDrive::BaseTwist && a_.base_dof.size() != a_.base.size()) {
+    throw InvalidArgument("EnginePlant: one body DOF per autopilot actuator");
+  }
+  if (a_.drive == BaseDrive::Setpoints &&
+      (static_cast<int>(a_.base_dof.size()) != base_->nActuators() || a_.base.size() != a_.base_dof.size())) {
+    throw InvalidArgument("EnginePlant: one body DOF and one autopilot actuator per set-point");
+  }
+  thrusters_ = dynamic_cast<const ThrusterPlant*>(base_.get());
+}
+
+void EnginePlant::command(const Eigen::VectorXd& zeta, const Vector6d& eta, const Eigen::VectorXd& q,
+                          Eigen::Ref<Eigen::VectorXd> u) {
+  (void)q;
+  const int nb = base_ ? base_->nBase() : 0;
+  if (zeta.size() != nb + static_cast<Eigen::Index>(a_.arm.size())) {
+    throw ShapeError("EnginePlant.command: zeta has " + std::to_string(zeta.size()) + " entries, the plant " +
+                     std::to_string(nb) + " base axes and " + std::to_string(a_.arm.size()) + " joints");
+  }
+  if (u.size() != nActuators()) throw ShapeError("EnginePlant.command: u must have nActuators() entries");
+  for (std::size_t j = 0; j < a_.arm.size(); ++j) ctrl_[a_.arm[j]] = zeta[nb + static_cast<Eigen::Index>(j)];
+  if (!base_) return;
+  base_->command(zeta.data(), eta, u);
+  switch (a_.drive) {
+    case BaseDrive::Thrusters:
+      for (std::size_t i = 0; i < a_.base.size(); ++i) {
+        const auto k = static_cast<Eigen::Index>(i);
+        ctrl_[a_.base[i]] = thrusters_ != nullptr ? u[k] * thrusters_->healthy()[k] : u[k];
+      }
+      break;
+    case BaseDrive::BaseTwist:
+      base_->twist(u, eta, v_, w_);
+      twist_ << v_, w_;
+      for (std::size_t i = 0; i < a_.base.size(); ++i) ctrl_[a_.base[i]] = twist_[a_.base_dof[i]];
+      break;
+    case BaseDrive::Setpoints:
+      for (std::size_t i = 0; i < a_.base.size(); ++i) ctrl_[a_.base[i]] = u[static_cast<Eigen::Index>(i)];
+      break;
+    case BaseDrive::None:
+      break;
+  }
+}
+
+void EnginePlant::advance(const Eigen::VectorXd& u, double dt, Eigen::Ref<StateRows> states) {
+  (void)u;  // (held in the engine's ctrl since command())
+  stepper_->run(dt, states);
 }
 
 }  // namespace sim

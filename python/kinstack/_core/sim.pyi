@@ -8,7 +8,7 @@ import kinstack._core.tasks
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BasePlant', 'CarLikePlant', 'ClosedLoop', 'DynamicsPlant', 'EngineStepper', 'FirstOrderLagPlant', 'FixedPlant', 'Girona500Plant', 'InCurrentPlant', 'MassDampingPlant', 'MecanumPlant', 'MultirotorPlant', 'PythonModelPlant', 'PythonRobotPlant', 'RobotPlant', 'ThrusterPlant', 'UnicyclePlant', 'VehicleForces', 'WaterCurrent', 'pinv']
+__all__: list[str] = ['BasePlant', 'CarLikePlant', 'ClosedLoop', 'DynamicsPlant', 'EnginePlant', 'EngineStepper', 'FirstOrderLagPlant', 'FixedPlant', 'Girona500Plant', 'InCurrentPlant', 'MassDampingPlant', 'MecanumPlant', 'MultirotorPlant', 'PythonModelPlant', 'PythonRobotPlant', 'RobotPlant', 'ThrusterPlant', 'UnicyclePlant', 'VehicleForces', 'WaterCurrent', 'pinv']
 class BasePlant:
     """
     A base model of kinstack::sim in C++, the one implementation of its arithmetic: ``command``,
@@ -223,6 +223,14 @@ class RobotPlant:
         """
         Refused: create the object by calling its class (see the class's docstring).
         """
+    def advance(self, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], dt: typing.SupportsFloat | typing.SupportsIndex, states: typing.Any) -> None:
+        """
+        len(states) plant steps of dt [s] under u; row s of states receives [eta, q] after step s.
+        """
+    def command(self, zeta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 1]"], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The actuator commands for zeta at the measured state (eta, q).
+        """
     @property
     def n_actuators(self) -> int:
         ...
@@ -290,7 +298,8 @@ class EngineStepper:
     The plant steps of a physics engine in C++ (kinstack.mujoco's: ``mj_step`` by its address, and
     numpy views of the engine's ``qpos``, ``qvel``, the vehicle's ``xfrc_applied`` row and
     ``sensordata``): before each step the forces of :class:`VehicleForces`, after it the state
-    ``[eta, q]`` and the contact sensors ``(found, dist)`` indices of sensordata. For kinstack.mujoco;
+    ``[eta, q]``, the contact sensors ``(found, dist)`` indices of sensordata and the peak of
+    ``actuator_force``; it stops once ``warned[0]`` is set (by the engine's warning handler). For kinstack.mujoco;
     wrong addresses crash the process.
     """
     @staticmethod
@@ -298,7 +307,7 @@ class EngineStepper:
         """
         Refused: create the object by calling its class (see the class's docstring).
         """
-    def __init__(self, step: typing.SupportsInt | typing.SupportsIndex, model: typing.Any, data: typing.Any, model_address: typing.SupportsInt | typing.SupportsIndex, data_address: typing.SupportsInt | typing.SupportsIndex, qpos: typing.Any, qvel: typing.Any, wrench: typing.Any, sensordata: typing.Any, base_qpos: typing.SupportsInt | typing.SupportsIndex, base_qvel: typing.SupportsInt | typing.SupportsIndex, joint_qpos: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], forces: VehicleForces, contacts: collections.abc.Sequence[tuple[typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex]], fixed_eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+    def __init__(self, step: typing.SupportsInt | typing.SupportsIndex, model: typing.Any, data: typing.Any, model_address: typing.SupportsInt | typing.SupportsIndex, data_address: typing.SupportsInt | typing.SupportsIndex, qpos: typing.Any, qvel: typing.Any, wrench: typing.Any, sensordata: typing.Any, base_qpos: typing.SupportsInt | typing.SupportsIndex, base_qvel: typing.SupportsInt | typing.SupportsIndex, joint_qpos: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], forces: VehicleForces, contacts: collections.abc.Sequence[tuple[typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex]], fixed_eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], warned: typing.Any = None, actuator_force: typing.Any = None) -> None:
         ...
     def contacts(self) -> list:
         """
@@ -313,10 +322,32 @@ class EngineStepper:
     def set_yaw(self, yaw: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def peak_force(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The largest absolute force of each engine actuator so far.
+        """
+    @property
     def steps(self) -> int:
         ...
     @property
     def time(self) -> float:
+        ...
+class EnginePlant(RobotPlant):
+    """
+    The whole robot in a physics engine as the closed loop's plant, in C++ end to end
+    (``sim::EnginePlant``): per control step the base model's C++ plant turns the base part of zeta
+    into its commands, which reach the engine's base actuators as ``drive`` says (``"thrusters"``:
+    the thrusts, a failed thruster giving nothing; ``"base_twist"``: an autopilot's velocity targets,
+    the base model's body twist for them, body DOF ``base_dof``; ``"setpoints"``: the commands
+    themselves; ``"none"``: a fixed base), and the joint rates the servos ``arm``; then the stepper's
+    plant steps. ``ctrl`` is a numpy view of the engine's array.
+    """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self, stepper: EngineStepper, base: BasePlant, drive: str, arm: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], base_actuators: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], base_dof: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], ctrl: typing.Any) -> None:
         ...
 class ClosedLoop:
     """

@@ -335,37 +335,12 @@ def build_scene(robot, base, tasks, eta0, plant_rate: float, options: PhysicsOpt
     ``plant_rate`` [Hz]; ``eta0`` places a fixed base."""
     mj = _mujoco()
     options = options or PhysicsOptions()
-    kind = getattr(base, "name", "fixed")
-    core = _innermost(base)
-    kind = core.name
-    if kind not in (*FREE_BASES, "fixed"):
-        raise InvalidArgumentError(
-            f"base: the MuJoCo plant models fixed bases and floating vehicles ({', '.join(FREE_BASES)}); "
-            f"the base model {kind!r} has no MuJoCo model yet"
-        )
-    urdf = getattr(robot, "urdf_path", None)
-    if urdf is None:
-        raise InvalidArgumentError("robot: the MuJoCo plant builds its model from the robot's URDF file; "
-                                   "load the robot with Robot.from_urdf")
-    path = Path(urdf)
+    core = _modelled_base(base)
+    kind, free, water = core.name, core.name in FREE_BASES, core.name in WATER_BASES
     world_shapes, robot_shapes = _task_shapes(tasks)
-    text, replaced = _prepared_urdf(path, options.package_dirs, robot_shapes)
-    spec = _spec(mj, text, path)
-    spec.option.timestep = 1.0 / plant_rate
-    spec.option.integrator = mj.mjtIntegrator.mjINT_IMPLICITFAST
-    spec.option.gravity = [0.0, 0.0, 9.81 if options.z_down else -9.81]
+    spec, path, replaced = _robot_spec(mj, robot, robot_shapes, plant_rate, options)
     root = _root_body(spec, path)
-    _replace_meshes(mj, spec, replaced, robot_shapes, options.friction)
-    for s in robot_shapes:
-        if spec.body(s.frame) is None:
-            raise InvalidArgumentError(f"bodies: {s.name!r} is on link {s.frame!r}, which MuJoCo's model of {path.name} lacks")
-        _add_shape(mj, spec.body(s.frame), s, f"body:{s.name}", options.friction)
-    for s in world_shapes:
-        _add_shape(mj, spec.worldbody, s, f"obstacle:{s.name}", options.friction)
-    for g in spec.geoms:
-        g.friction = [options.friction, 0.005, 0.0001]
-    free = kind in FREE_BASES
-    water = kind in WATER_BASES
+    _add_geoms(mj, spec, path, replaced, robot_shapes, world_shapes, options.friction)
     if free:
         root.add_freejoint(name="kinstack_base")
     else:
@@ -373,26 +348,78 @@ def build_scene(robot, base, tasks, eta0, plant_rate: float, options: PhysicsOpt
     joints = _arm(mj, spec, robot, root, options, water, free)
     base_names = _base_actuators(mj, spec, core, root, options)
     _buoyancy_carrier(spec, root, kind, options)
-    for a, b in options.exclude:
-        for link in (a, b):
-            if spec.body(link) is None:
-                raise InvalidArgumentError(f"mujoco.exclude: {link!r} is not a link of {path.name}")
-        spec.add_exclude(bodyname1=a, bodyname2=b)
+    _exclude(spec, path, options.exclude)
     pairs = _contact_sensors(mj, spec, root, options.exclude)
-    try:
-        model = spec.compile()
-    except Exception as e:
-        raise InvalidArgumentError(f"{path}: MuJoCo cannot compile the robot's model: {e}") from None
+    model = _compile(mj, spec, path, root.name, free)
     vehicle = mj.mj_name2id(model, mj.mjtObj.mjOBJ_BODY, root.name)
-    if free and float(model.body_mass[vehicle]) <= 0:
-        raise InvalidArgumentError(f"robot: the root link {root.name!r} of {path.name} has no mass; MuJoCo needs the "
-                                   "URDF's <inertial> of a floating vehicle")
     _lift(mj, model, kind, vehicle, options)
     scene = _scene(mj, model, kind, robot, joints, base_names, root.name, free, water, core, options, replaced)
     for i, (names, pair_kind) in enumerate(pairs):
         adr = int(model.sensor_adr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_SENSOR, f"contact{i}")])
         scene.contact_sensors.append((names, pair_kind, adr, adr + 1))
     return scene
+
+
+def _modelled_base(base):
+    """The base model under the dynamics wrappers, if MuJoCo models its kind."""
+    core = _innermost(base)
+    if core.name not in (*FREE_BASES, "fixed"):
+        raise InvalidArgumentError(
+            f"base: the MuJoCo plant models fixed bases and floating vehicles ({', '.join(FREE_BASES)}); "
+            f"the base model {core.name!r} has no MuJoCo model yet"
+        )
+    return core
+
+
+def _robot_spec(mj, robot, robot_shapes, plant_rate, options):
+    """MuJoCo's spec of the robot's URDF, with the run's timestep, integrator and gravity."""
+    urdf = getattr(robot, "urdf_path", None)
+    if urdf is None:
+        raise InvalidArgumentError("robot: the MuJoCo plant builds its model from the robot's URDF file; "
+                                   "load the robot with Robot.from_urdf")
+    path = Path(urdf)
+    text, replaced = _prepared_urdf(path, options.package_dirs, robot_shapes)
+    spec = _spec(mj, text, path)
+    spec.option.timestep = 1.0 / plant_rate
+    spec.option.integrator = mj.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.gravity = [0.0, 0.0, 9.81 if options.z_down else -9.81]
+    return spec, path, replaced
+
+
+def _add_geoms(mj, spec, path, replaced, robot_shapes, world_shapes, friction) -> None:
+    """The fallbacks of unreadable meshes, the robot's collision bodies and the world's shapes."""
+    _replace_meshes(mj, spec, replaced, robot_shapes, friction)
+    for s in robot_shapes:
+        if spec.body(s.frame) is None:
+            raise InvalidArgumentError(f"bodies: {s.name!r} is on link {s.frame!r}, which MuJoCo's model of {path.name} lacks")
+        _add_shape(mj, spec.body(s.frame), s, f"body:{s.name}", friction)
+    for s in world_shapes:
+        _add_shape(mj, spec.worldbody, s, f"obstacle:{s.name}", friction)
+    for g in spec.geoms:
+        g.friction = [friction, 0.005, 0.0001]
+
+
+def _exclude(spec, path, pairs) -> None:
+    for a, b in pairs:
+        for link in (a, b):
+            if spec.body(link) is None:
+                raise InvalidArgumentError(f"mujoco.exclude: {link!r} is not a link of {path.name}")
+        spec.add_exclude(bodyname1=a, bodyname2=b)
+
+
+def _compile(mj, spec, path, root: str, free: bool):
+    try:
+        model = spec.compile()
+    except Exception as e:  # MuJoCo raises ValueError with its compiler's message
+        massless = free and "mass and inertia" in str(e) and f"'{root}'" in str(e)
+        if not massless:
+            raise InvalidArgumentError(f"{path}: MuJoCo cannot compile the robot's model: {e}") from None
+        model = None
+    vehicle = mj.mj_name2id(model, mj.mjtObj.mjOBJ_BODY, root) if model is not None else -1
+    if free and (model is None or float(model.body_mass[vehicle]) <= 0):
+        raise InvalidArgumentError(f"robot: the root link {root!r} of {path.name} has no mass; MuJoCo needs the "
+                                   "URDF's <inertial> of a floating vehicle")
+    return model
 
 
 def _innermost(base):

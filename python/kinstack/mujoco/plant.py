@@ -30,10 +30,12 @@ def _water_current(base):
 # MuJoCo's warnings (a diverged step): collected here, where MuJoCo's own handler would append
 # them to MUJOCO_LOG.TXT in the working folder, and raised as the run's error.
 _WARNINGS: list[str] = []
+_WARNED = np.zeros(1)  # set by the handler; the C++ steps stop at once when it is (EngineState.warned)
 
 
 def _collect_warning(message) -> None:
     _WARNINGS.append(str(message).strip())
+    _WARNED[0] = 1.0
 
 
 def _capture_warnings(mj) -> None:
@@ -76,8 +78,6 @@ class MujocoPlant:
         self.n_base = len(robot.base_axes)
         self.n_actuators = len(self.base.actuator_names)
         self._thruster = scene.kind == "thrusters"
-        self._twist = np.zeros(6)
-        self._peak = np.zeros(self.model.nu)
         self._reset(np.asarray(eta0, dtype=float), np.asarray(q0, dtype=float))
 
     def _reset(self, eta0, q0) -> None:
@@ -97,6 +97,7 @@ class MujocoPlant:
         d.qpos[s.joint_qpos] = q0
         mj.mj_forward(self.model, d)
         self.stepper = self._stepper(eta0)
+        self._native = self.native()
 
     def _stepper(self, eta0):
         """The C++ steps (kinstack._core.sim.EngineStepper) over this model and data."""
@@ -114,47 +115,51 @@ class MujocoPlant:
             forces.kp, forces.kd = s.attitude_gains[:, 0], s.attitude_gains[:, 1]
         wrench = d.xfrc_applied[s.vehicle] if s.free else None
         sensors = [(found, dist) for _, _, found, dist in s.contact_sensors]
+        _WARNINGS.clear()
+        _WARNED[0] = 0.0
         stepper = S.EngineStepper(_step_address(self.mj), m, d, m._address, d._address, d.qpos, d.qvel, wrench,
                                   d.sensordata if m.nsensordata else None, 0 if s.free else -1, 0 if s.free else -1,
-                                  [int(a) for a in s.joint_qpos], forces, sensors, eta0)
+                                  [int(a) for a in s.joint_qpos], forces, sensors, eta0, _WARNED,
+                                  d.actuator_force if m.nu else None)
         stepper.set_yaw(float(eta0[5]))
         return stepper
 
-    # -- the protocol of PythonRobotPlant ------------------------------------------------
-    def command(self, zeta, eta, q) -> np.ndarray:
-        """The base model's commands for zeta's base part (the loop's actuator series), and
-        MuJoCo's controls: the arm's joint rates, the thrusts or the autopilot's velocities."""
-        s = self.scene
-        d = self.data
-        np.maximum(self._peak, np.abs(d.actuator_force), out=self._peak)  # (the forces of the last plant step)
-        eta = np.asarray(eta, dtype=float)
-        u = np.asarray(self.base.command(np.asarray(zeta[: self.n_base], dtype=float), eta), dtype=float) if self.n_base else np.zeros(0)
-        d.ctrl[s.arm_actuators] = zeta[self.n_base:]
-        if self._thruster:
-            d.ctrl[s.base_actuators] = u * self.base.healthy  # a failed thruster gives nothing in MuJoCo too
-        elif len(s.base_actuators):
-            self._autopilot_twist(u, eta)
-            d.ctrl[s.base_actuators] = self._twist[s.autopilot_dof]
-        return u
+    def native(self):
+        """The plant the C++ loop steps (``kinstack._core.sim.EnginePlant``): the base model's C++
+        plant (or the adapter of a model written in Python) for its commands, this stepper for the
+        plant steps. Built again after an event, which may have rebuilt the base model's plant."""
+        from kinstack._core import sim as S
+        from kinstack.bases import loop_plant
 
-    def _autopilot_twist(self, u, eta) -> None:
-        """The body twist the autopilot tracks: the base model's twist for its commands (girona500,
-        floating: the commanded body velocities within the model's limits); a multirotor's set-points
-        (heading-frame velocity and yaw rate: body axes, as its attitude loop holds it level) as
-        they are, where the kinematic model would first lag them through its own velocity loop."""
-        if self.scene.kind == "multirotor":
-            self._twist[:3], self._twist[3:] = u[:3], (0.0, 0.0, u[3])
+        s, d = self.scene, self.data
+        if s.kind == "fixed":
+            drive, plant, base_ids, dof = "none", None, [], []
+        elif self._thruster:
+            drive, plant, base_ids, dof = "thrusters", loop_plant(self.base), list(s.base_actuators), []
+        elif s.kind == "multirotor":  # its set-points (heading frame, level) are body velocities here
+            by_dof = dict(zip(s.autopilot_dof, s.base_actuators))
+            dof = [0, 1, 2, 5]  # v_forward, v_left, v_up, yaw_rate
+            drive, plant, base_ids = "setpoints", loop_plant(self.base), [int(by_dof[k]) for k in dof]
         else:
-            v, w = self.base.twist(u, eta)
-            self._twist[:3], self._twist[3:] = v, w
+            drive, plant, base_ids, dof = "base_twist", loop_plant(self.base), list(s.base_actuators), list(s.autopilot_dof)
+        return S.EnginePlant(self.stepper, plant, drive, [int(a) for a in s.arm_actuators], [int(a) for a in base_ids],
+                             [int(k) for k in dof], d.ctrl)
+
+    # -- the plant's two steps (in C++: EnginePlant) ------------------------------------
+    def command(self, zeta, eta, q) -> np.ndarray:
+        """The base model's commands for zeta's base part (the loop's actuator series); MuJoCo's
+        controls get the arm's joint rates and the thrusts or the autopilot's velocities."""
+        return np.asarray(self._native.command(np.asarray(zeta, float), np.asarray(eta, float), np.asarray(q, float)))
 
     def advance(self, u, dt: float, states) -> None:
-        """``len(states)`` MuJoCo steps (the model's timestep must be dt), in C++; row s of
-        ``states`` receives [eta, q] after step s. MuJoCo's warnings (a diverged step) are errors."""
+        """``len(states)`` MuJoCo steps (the model's timestep must be dt); row s of ``states``
+        receives [eta, q] after step s. MuJoCo's warnings (a diverged step) are errors."""
         if abs(self.model.opt.timestep - dt) > 1e-12 * max(1.0, dt):
             raise InvalidArgumentError(f"the MuJoCo model steps {self.model.opt.timestep} s, the loop {dt} s")
-        self.stepper.run(dt, states)
-        self._check_warnings()  # (a diverged step resets MuJoCo's data and leaves a warning)
+        try:
+            self._native.advance(np.zeros(self.n_actuators) if u is None else np.asarray(u, float), dt, states)
+        finally:
+            self.raise_warnings()
 
     # -- what the run saw -----------------------------------------------------------------
     @property
@@ -167,13 +172,15 @@ class MujocoPlant:
         return np.asarray(self.stepper.eta())
 
     def peak_efforts(self) -> dict:
-        """The largest actuator force seen at the control steps: the arm's joint torques [N m]
+        """The largest actuator force over the run's plant steps: the arm's joint torques [N m]
         (``arm``) and the thrusts [N] or the autopilot's forces [N] and torques [N m] (``base``),
         each the largest over its actuators (None when there are none)."""
         s = self.scene
 
+        force = np.asarray(self.stepper.peak_force)
+
         def peak(ids):
-            return float(self._peak[ids].max()) if len(ids) else None
+            return float(force[ids].max()) if len(ids) else None
 
         return {"arm": peak(s.arm_actuators), "base": peak(s.base_actuators)}
 
@@ -189,6 +196,15 @@ class MujocoPlant:
                 out.append({"geoms": list(names), "kind": kind, "first_time": (first - 1) * dt, "steps": int(steps),
                             "max_penetration": float(depth)})
         return sorted(out, key=lambda e: (e["first_time"], e["geoms"]))
+
+    def raise_warnings(self) -> None:
+        """An error naming MuJoCo's warning, if it gave one (a diverged step)."""
+        if _WARNINGS:
+            self._check_warnings()
+            message = _WARNINGS[-1]
+            _WARNINGS.clear()
+            raise InvalidArgumentError(f"MuJoCo at t = {self.time:.4f} s: {message}; lower mujoco.joint_gain or the "
+                                       "damping, or raise simulation.plant_rate")
 
     def _check_warnings(self) -> None:
         d = self.data

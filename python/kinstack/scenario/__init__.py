@@ -299,6 +299,8 @@ def get_key(data, path):
 
 
 def set_key(data, path, value):
+    if len(path) == 2 and isinstance(path[0], str) and path[0] in TOP_KEYS and path[0] not in data:
+        data[path[0]] = {}  # a top-level table the file leaves out ([mujoco], [current]): the loader checks it
     get_key(data, path[:-1])[path[-1]] = value
 
 

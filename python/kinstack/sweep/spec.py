@@ -207,13 +207,17 @@ def from_dict(spec: dict, base_dir=".", source: str = "<sweep>") -> Sweep:
         if not keys or not all(isinstance(k, str) for k in keys):
             fail(f"{where}.key", f"expected a scenario key or a list of them, received {v['key']!r}")
         paths = []
+        nominal = spec.get("set", {}) if isinstance(spec.get("set", {}), dict) else {}
         for key in keys:
             try:
                 path = _parse_key(key)
-                current = _get(scenario, path)
+                # A key the file leaves at its default takes the nominal value [set] gives it (the
+                # loader checks it): "mujoco.buoyancy" = 1.0 in [set], drawn around it in [[vary]].
+                current = nominal[key] if key in nominal and _absent(scenario, path) else _get(scenario, path)
             except (ValueError, KeyError, IndexError, TypeError):
                 fail(f"{where}.key", f"{key!r} is not a key of the scenario {scenario_path.name} "
-                                     "(write it as in the file: table.key, array[index].key)")
+                                     "(write it as in the file: table.key, array[index].key; a key the file "
+                                     "leaves at its default needs its nominal value in [set])")
             _check_distribution(fail, f"{where}.{kind}", kind, v[kind], current, key)
             paths.append(path)
         offset = None
@@ -232,6 +236,9 @@ def from_dict(spec: dict, base_dir=".", source: str = "<sweep>") -> Sweep:
     for key, value in spec.get("set", {}).items() if isinstance(spec.get("set", {}), dict) else fail("set", "expected a table"):
         try:
             path = _parse_key(key)
+            if len(path) == 2 and isinstance(path[0], str) and path[0] in S.TOP_KEYS and path[0] not in scenario:
+                fixed.append((key, path, value))  # a key of a table the file leaves out ([mujoco]; the loader checks it)
+                continue
             parent = _get(scenario, path[:-1])
             if isinstance(path[-1], str) and isinstance(parent, dict) and path[-1] not in parent:
                 fixed.append((key, path, value))  # a key the file leaves at its default (the loader checks it)
@@ -259,6 +266,17 @@ def from_dict(spec: dict, base_dir=".", source: str = "<sweep>") -> Sweep:
                   fixed, objective, direction or "maximize")
     _check_support(sweep, fail)
     return sweep
+
+
+def _absent(scenario: dict, path) -> bool:
+    """Whether the last key of `path` is missing from a table the scenario has (or from a
+    top-level table it lacks)."""
+    parent = scenario
+    for p in path[:-1]:
+        if isinstance(parent, dict) and isinstance(p, str) and p not in parent and p == path[0]:
+            return True
+        parent = parent[p]
+    return isinstance(parent, dict) and isinstance(path[-1], str) and path[-1] not in parent
 
 
 def _support(v: Vary) -> list:

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "kinstack/rotation.hpp"
+#include "kinstack/sim/base_plant.hpp"
 #include "kinstack/sim/dynamics.hpp"
 #include "kinstack/sim/robot_plant.hpp"
 
@@ -32,6 +33,9 @@ struct EngineState {
   int base_qpos = -1;  ///< the free joint's qpos address (position, quaternion w x y z), -1 for a fixed base
   int base_qvel = -1;  ///< its qvel address (linear world velocity of the body origin, angular body velocity)
   std::vector<int> joint_qpos;  ///< qpos address of each of the controller's joints
+  const double* warned = nullptr;  ///< non-zero once the engine warned (its warning handler sets it): the run stops
+  const double* actuator_force = nullptr;  ///< the engine's actuator forces, n_actuators of them (or null)
+  int n_actuators = 0;
 };
 
 /// The forces on the vehicle that the engine does not model.
@@ -64,6 +68,8 @@ class EngineStepper {
   /// The measured eta now (the yaw continuous across +-pi, from the previous measurement).
   Vector6d eta();
   const std::vector<ContactWatch>& contacts() const { return contacts_; }
+  /// The largest |force| of each engine actuator over every step so far.
+  const Eigen::VectorXd& peakForce() const { return peak_; }
   double time() const { return time_; }
   long steps() const { return steps_; }
   /// Where the yaw unwrapping starts (the initial eta's yaw).
@@ -79,10 +85,51 @@ class EngineStepper {
   EngineState s_;
   VehicleForces f_;
   std::vector<ContactWatch> contacts_;
+  Eigen::VectorXd peak_;
   Vector6d fixed_eta_;
   double yaw_;
   double time_ = 0.0;
   long steps_ = 0;
+};
+
+class ThrusterPlant;
+
+/// How the base model's commands reach the engine's base actuators.
+enum class BaseDrive {
+  None,        ///< a fixed base: no base actuators
+  Thrusters,   ///< ctrl = the commands (thrusts [N]); a failed thruster of a ThrusterPlant gives nothing
+  BaseTwist,   ///< an autopilot tracks the body twist the base model gives for its commands
+  Setpoints,   ///< an autopilot tracks the commands themselves, each as one body DOF (a multirotor's set-points)
+};
+
+/// The whole robot in a physics engine as the closed loop's plant, in C++ end to end: per
+/// control step the base model's command (its allocation) and the joint rates become the
+/// engine's controls; per plant step the EngineStepper. The engine's ctrl array is a raw pointer
+/// into its data, as EngineStepper's.
+class EnginePlant final : public RobotPlant {
+ public:
+  struct Actuators {
+    std::vector<int> arm;        ///< ctrl index of each joint's velocity servo (controller order)
+    std::vector<int> base;       ///< ctrl index of each base actuator
+    std::vector<int> base_dof;   ///< BaseTwist: the body DOF (0..5, [v; w]) each base actuator tracks;
+                                 ///< Setpoints: the body DOF of each command
+    BaseDrive drive = BaseDrive::None;
+  };
+  EnginePlant(std::shared_ptr<EngineStepper> stepper, std::shared_ptr<BasePlant> base, Actuators actuators, double* ctrl,
+              int n_ctrl);
+  int nActuators() const override { return base_ ? base_->nActuators() : 0; }
+  void command(const Eigen::VectorXd& zeta, const Vector6d& eta, const Eigen::VectorXd& q,
+               Eigen::Ref<Eigen::VectorXd> u) override;
+  void advance(const Eigen::VectorXd& u, double dt, Eigen::Ref<StateRows> states) override;
+
+ private:
+  std::shared_ptr<EngineStepper> stepper_;
+  std::shared_ptr<BasePlant> base_;
+  const ThrusterPlant* thrusters_ = nullptr;
+  Actuators a_;
+  double* ctrl_;
+  Vector6d twist_ = Vector6d::Zero();
+  Eigen::Vector3d v_, w_;
 };
 
 }  // namespace sim
