@@ -60,7 +60,7 @@ def _sweep_runs_per_minute(engine: str, runs: int) -> float:
     with tempfile.TemporaryDirectory() as tmp:
         spec = Path(tmp) / "sweep.toml"
         spec.write_text(text.replace('"simulation.engine" = "mujoco"', f'"simulation.engine" = "{engine}"')
-                        .replace("runs = 40", f"runs = {runs}"))
+                        .replace("runs = 200", f"runs = {runs}"))
         t0 = time.perf_counter()
         sweep.run(spec, Path(tmp) / "out", progress=False)
         return runs / (time.perf_counter() - t0) * 60.0

@@ -75,8 +75,19 @@ def _velocity_limits(self, urdf=None):
     return velocity_limits(self, urdf)
 
 
+def _from_mjcf(path, tip, base=None, root=None):
+    """A robot from an MJCF file (MuJoCo compiles it; kinstack reads the body tree from the root
+    body to ``tip``, joint axes and placements): see :mod:`kinstack.mujoco.mjcf`. Needs the extra
+    ``kinstack[mujoco]``. ``base``: a preset or axes (default: ``"floating"`` when the root body
+    has a free joint, else ``"fixed"``)."""
+    from kinstack.mujoco.mjcf import robot_from_mjcf
+
+    return robot_from_mjcf(path, tip, base=base, root=root)
+
+
 Robot.collision_bodies = _collision_bodies
 Robot.velocity_limits = _velocity_limits
+Robot.from_mjcf = staticmethod(_from_mjcf)
 
 
 def __getattr__(name):

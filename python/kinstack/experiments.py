@@ -26,6 +26,7 @@ from kinstack import dynamics as D
 from kinstack import scenario as S
 from kinstack import tasks as T
 from kinstack.runner import summarize
+from kinstack.tables import rows_table
 from kinstack.sim import simulate, simulate_scenario
 
 ROOT_SCENARIOS = S.SCENARIO_DIR
@@ -292,16 +293,6 @@ PHYSICS_EXPERIMENTS = ("physics", "coupling")
 EXPERIMENTS = ("base_dynamics", "multirate", "switching", *PHYSICS_EXPERIMENTS)
 
 
-def _cell(v, digits=3, column=""):
-    if v is None:
-        return "not reached" if "time" in column else "n/a"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, float):
-        return f"{v:.{digits}g}" if abs(v) < 1e4 else f"{v:.3g}"
-    return str(v)
-
-
 def format_table(name: str, results: dict) -> str:
     """A Markdown table of an experiment's figures (the README's tables come from here)."""
     if name in PHYSICS_EXPERIMENTS:
@@ -324,7 +315,4 @@ def format_table(name: str, results: dict) -> str:
                 "max_joint_limit_violation", "min_obstacle_clearance"]
         head = ("| scenario / switching | largest change of zeta | typical change | ratio | converged | time to converge [s] |"
                 " final error [m] | joint-limit violation | min clearance [m] |")
-    lines = [head, "|" + "---|" * (len(cols) + 1)]
-    for key, r in results.items():
-        lines.append(f"| {key} | " + " | ".join(_cell(r[c], column=c) for c in cols) + " |")
-    return "\n".join(lines)
+    return rows_table(head, results, cols)

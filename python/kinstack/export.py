@@ -89,7 +89,8 @@ def _check_scene(scene, path: Path) -> dict:
     if not isinstance(scene, dict):
         bad(f"expected a JSON object, received {type(scene).__name__}")
     robot = scene.get("robot")
-    if robot is not None and not (isinstance(robot, dict) and all(isinstance(robot.get(k), str) for k in ("urdf", "tip"))
+    if robot is not None and not (isinstance(robot, dict) and isinstance(robot.get("tip"), str)
+                                  and any(isinstance(robot.get(k), str) for k in ("urdf", "mjcf"))
                                   and isinstance(robot.get("base", []), list)
                                   and all(isinstance(a, str) for a in robot.get("base", []))
                                   and isinstance(robot.get("root") or "", str)
@@ -175,6 +176,8 @@ def robot_of(scene: dict):
     import kinstack
 
     spec = scene.get("robot") or {}
+    if spec.get("mjcf") and Path(spec["mjcf"]).is_file():  # a robot written for MuJoCo (kinstack[mujoco])
+        return kinstack.Robot.from_mjcf(spec["mjcf"], spec["tip"], root=spec.get("root"), base=tuple(spec["base"]) or "fixed")
     if not spec.get("urdf") or not Path(spec["urdf"]).is_file():
         return None
     mount = np.array(spec["mount"], float) if spec.get("mount") is not None else None

@@ -337,3 +337,107 @@ def test_a_floating_root_without_inertia_is_a_named_error(tmp_path):
     fixed = kinstack.Robot.from_urdf(str(urdf), "arm")
     scene = build_scene(fixed, kinstack.bases.FixedBase(), [], np.zeros(6), 500.0)  # a fixed root may be massless
     assert not scene.free
+
+
+DATA = __import__("pathlib").Path(__file__).resolve().parent / "data"
+
+
+def _mjcf_of_urdf(name: str, folder) -> str:
+    """The MJCF MuJoCo writes for a shipped URDF (its own conversion, not kinstack's)."""
+    from kinstack.mujoco.model import _prepared_urdf
+    from kinstack.robots import urdf_path
+
+    text, _ = _prepared_urdf(urdf_path(name), (), [])
+    out = folder / f"{name}.xml"
+    out.write_text(mujoco.MjSpec.from_string(text).to_xml())
+    return str(out)
+
+
+def _set_joint(model, data, name, value):
+    j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+    data.qpos[model.jnt_qposadr[j]] = value
+    return int(model.jnt_dofadr[j])
+
+
+def test_a_robot_from_mjcf_has_mujocos_body_poses_and_jacobians(tmp_path):
+    """Robot.from_mjcf on hand-written MJCF (euler, axisangle, quat and xyaxes orientations,
+    joints off their bodies' origins, two joints in one body, a slide joint, degrees, a free
+    root) and on the MJCF MuJoCo writes for two shipped URDFs: every body's pose and the
+    Jacobian columns of every joint, against MuJoCo's mj_forward and mj_jacBody (1e-9)."""
+    from kinstack.geometry import rotation_rpy
+
+    models = [(str(DATA / "mjcf_arm.xml"), "tool"), (str(DATA / "mjcf_vehicle.xml"), "forearm"),
+              (_mjcf_of_urdf("arm7", tmp_path), "tcp"), (_mjcf_of_urdf("girona500_arm", tmp_path), "ee")]
+    rng = np.random.default_rng(7)
+    compared = 0
+    for path, tip in models:
+        robot = kinstack.Robot.from_mjcf(path, tip)
+        m = mujoco.MjModel.from_xml_path(path)
+        d = mujoco.MjData(m)
+        free = robot.n_base > 0
+        assert free == (path.endswith("vehicle.xml"))
+        for _ in range(4):
+            eta = np.r_[rng.uniform(-1, 1, 3), rng.uniform(-0.5, 0.5, 3)] if free else np.zeros(6)
+            if free:
+                quat = np.zeros(4)
+                mujoco.mju_mat2Quat(quat, rotation_rpy(*eta[3:]).reshape(9))
+                d.qpos[:7] = np.r_[eta[:3], quat]
+            q = rng.uniform(0.0, 0.15, robot.n_joints)
+            dofs = [_set_joint(m, d, n, q[i]) for i, n in enumerate(robot.joint_names)]
+            mujoco.mj_forward(m, d)
+            for b in range(1, m.nbody):
+                name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b)
+                if name not in robot.frame_names:
+                    continue
+                T = np.asarray(robot.frame_pose(eta, q, name))
+                np.testing.assert_allclose(T[:3, 3], d.xpos[b], atol=1e-9, err_msg=f"{path}: {name}")
+                np.testing.assert_allclose(T[:3, :3], d.xmat[b].reshape(3, 3), atol=1e-9, err_msg=f"{path}: {name}")
+                J = np.asarray(robot.frame_jacobian(eta, q, name))
+                jp, jr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+                mujoco.mj_jacBody(m, d, jp, jr, b)
+                np.testing.assert_allclose(J[:3, robot.n_base:], jp[:, dofs], atol=1e-9, err_msg=f"{path}: {name}")
+                np.testing.assert_allclose(J[3:, robot.n_base:], jr[:, dofs], atol=1e-9, err_msg=f"{path}: {name}")
+                compared += 1
+    assert compared >= 4 * (5 + 3 + 7 + 6)
+
+
+def test_mjcf_robots_with_what_kinstack_cannot_model_are_named_errors(tmp_path):
+    with pytest.raises(kinstack.InvalidArgumentError, match="no body 'hand'; its bodies: base, link1"):
+        kinstack.Robot.from_mjcf(str(DATA / "mjcf_arm.xml"), "hand")
+    ball = tmp_path / "ball.xml"
+    ball.write_text('<mujoco><worldbody><body name="a"><geom size="0.1"/><body name="b"><joint name="wrist" type="ball"/>'
+                    '<geom size="0.1"/></body></body></worldbody></mujoco>')
+    with pytest.raises(kinstack.InvalidArgumentError, match="joint 'wrist' of body 'b' is a ball joint"):
+        kinstack.Robot.from_mjcf(str(ball), "b")
+    with pytest.raises(kinstack.InvalidArgumentError, match="MuJoCo cannot load the MJCF file"):
+        kinstack.Robot.from_mjcf(str(tmp_path / "missing.xml"), "b")
+
+
+def test_a_scenario_names_an_mjcf_robot_and_runs_it_on_both_plants(tmp_path):
+    sc_file = tmp_path / "mjcf_arm.toml"
+    sc_file.write_text(f"""
+robot = {{ mjcf = "{DATA / 'mjcf_arm.xml'}", tip = "tool" }}
+[initial]
+q = [0.2, 0.3, 0.2, 0.05, 0.1]
+[[tasks]]
+type = "joint_limit"
+joints = "limited"
+activation = 0.02
+deactivation = 0.04
+[[tasks]]
+type = "position"
+gain = 1.0
+[[goals]]
+offset = [0.05, 0.08, -0.04]
+[simulation]
+duration = 12.0
+control_rate = 50.0
+plant_rate = 500.0
+""")
+    sc = S.load(sc_file)
+    assert sc.robot.joint_names == ["j1", "j2a", "j2b", "j3", "j4"] and sc.robot_spec["mjcf"].endswith("mjcf_arm.xml")
+    for plant in ("kinematic", "mujoco"):
+        log, summary = kinstack.runner.run(S.load(sc_file), tmp_path / plant, plots=False, simulator=plant)
+        assert summary["converged"], (plant, summary["final_position_error"])
+    arrays, scene = kinstack.export.load_run(tmp_path / "mujoco")  # the run folder names the MJCF robot
+    assert kinstack.export.robot_of(scene).joint_names == sc.robot.joint_names

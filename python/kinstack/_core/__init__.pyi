@@ -51,6 +51,14 @@ class Robot:
         Joints are named ``joint1`` ... ``jointn``; the tip is called ``ee``.
         """
     @staticmethod
+    def from_mjcf(path, tip, base = None, root = None):
+        """
+        A robot from an MJCF file (MuJoCo compiles it; kinstack reads the body tree from the root
+            body to ``tip``, joint axes and placements): see :mod:`kinstack.mujoco.mjcf`. Needs the extra
+            ``kinstack[mujoco]``. ``base``: a preset or axes (default: ``"floating"`` when the root body
+            has a free joint, else ``"fixed"``).
+        """
+    @staticmethod
     def from_urdf(path: typing.Any, tip: str, root: typing.Any = None, base: typing.Any = 'fixed', mount: typing.Any = None) -> typing.Any:
         """
         Load the chain from link ``root`` to link ``tip`` of a URDF file.

@@ -13,6 +13,8 @@ the clearance figures, which kinstack's geometry computes.
 - :func:`build_scene` builds the MuJoCo model of a robot, its base and the world of its tasks.
 - :class:`PhysicsOptions` holds the physical parameters (the scenario's ``[mujoco]`` table).
 - :class:`MujocoPlant` is the plant the closed loop steps.
+- :func:`contacts_along` poses MuJoCo's model along any run's log and reads its contacts.
+- ``kinstack.Robot.from_mjcf`` (:mod:`kinstack.mujoco.mjcf`) reads a robot written for MuJoCo.
 """
 
 from kinstack.mujoco.model import PhysicsOptions, RobotScene, build_scene, mujoco_version

@@ -158,17 +158,14 @@ def plot_coupling(logs, path) -> None:
 
 
 def format_physics(results: dict) -> str:
-    from kinstack.experiments import _cell
+    from kinstack.tables import rows_table
 
     cols = ["converged", "time_to_converge", "final_position_error", "min_clearance", "robot_obstacle_contacts",
             "max_penetration", "max_tilt", "min_joint_limit_margin", "peak_arm_effort", "peak_base_effort"]
     head = ("| scenario / plant | converged | time to converge [s] | final error [m] | least clearance, kinstack [m] |"
             " robot-obstacle contacts, MuJoCo | deepest [m] | largest tilt [rad] | least joint-limit margin [rad] |"
             " peak joint torque [N m] | peak base effort [N] |")
-    lines = [head, "|" + "---|" * (len(cols) + 1)]
-    for key, r in results.items():
-        lines.append(f"| {key} | " + " | ".join(_cell(r[c], column=c) for c in cols) + " |")
-    return "\n".join(lines)
+    return rows_table(head, results, cols)
 
 
 def format_coupling(results: dict) -> str:

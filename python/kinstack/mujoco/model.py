@@ -29,8 +29,9 @@ the base model says, and the world of its tasks.
   geoms (``obstacle:<name>``), the robot's collision bodies of the clearance tasks as geoms of
   their links (``body:<name>``).
 
-Wheeled bases (``unicycle``, ``differential_drive``, ``car_like``, ``mecanum``) are not modelled
-yet: building one is an error that says so.
+A robot from ``Robot.from_mjcf`` brings its own MJCF file, which is the robot's model here (a free
+joint on its root stays the floating base's). Wheeled bases (``unicycle``, ``differential_drive``,
+``car_like``, ``mecanum``) are not modelled yet: building one is an error that says so.
 """
 
 from __future__ import annotations
@@ -313,12 +314,33 @@ def _root_body(spec, path: Path):
     return children[0]
 
 
-def _place(body, eta0) -> None:
+def _place_base(mj, spec, root, free: bool, eta0, path) -> None:
+    """A free joint on the root of a floating base (an MJCF robot may bring its own); a fixed
+    root at eta0, composed with the root's own placement in an MJCF file (kinstack's mount)."""
     from kinstack.geometry import rotation_rpy
 
-    R = rotation_rpy(*eta0[3:])
-    body.pos = list(eta0[:3])
-    body.quat = _quat_from_matrix(R)
+    own_free = [j for j in root.joints if j.type == mj.mjtJoint.mjJNT_FREE]
+    if free:
+        if not own_free:
+            root.add_freejoint(name="kinstack_base")
+        return
+    if own_free:
+        raise InvalidArgumentError(f"base: the root body {root.name!r} of {path.name} has a free joint, the scenario's base "
+                                   "is fixed; name a floating base model")
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = rotation_rpy(*eta0[3:]), eta0[:3]
+    own = np.eye(4)  # the root's placement as MuJoCo compiles it (an MJCF file may give it by euler, axisangle, ...)
+    if root.alt.type != mj.mjtOrientation.mjORIENTATION_QUAT or np.any(np.asarray(root.pos) != 0) \
+            or np.any(np.asarray(root.quat) != [1, 0, 0, 0]):
+        compiled = spec.copy().compile()
+        b = mj.mj_name2id(compiled, mj.mjtObj.mjOBJ_BODY, root.name)
+        R = np.zeros(9)
+        mj.mju_quat2Mat(R, np.asarray(compiled.body_quat[b], dtype=float))
+        own[:3, :3], own[:3, 3] = R.reshape(3, 3), compiled.body_pos[b]
+    M = T @ own
+    root.pos = list(M[:3, 3])
+    root.alt.type = mj.mjtOrientation.mjORIENTATION_QUAT
+    root.quat = _quat_from_matrix(M[:3, :3])
 
 
 def _quat_from_matrix(R) -> list:
@@ -341,10 +363,7 @@ def build_scene(robot, base, tasks, eta0, plant_rate: float, options: PhysicsOpt
     spec, path, replaced = _robot_spec(mj, robot, robot_shapes, plant_rate, options)
     root = _root_body(spec, path)
     _add_geoms(mj, spec, path, replaced, robot_shapes, world_shapes, options.friction)
-    if free:
-        root.add_freejoint(name="kinstack_base")
-    else:
-        _place(root, np.asarray(eta0, dtype=float))
+    _place_base(mj, spec, root, free, np.asarray(eta0, dtype=float), path)
     joints = _arm(mj, spec, robot, root, options, water, free)
     base_names = _base_actuators(mj, spec, core, root, options)
     _buoyancy_carrier(spec, root, kind, options)
@@ -372,14 +391,23 @@ def _modelled_base(base):
 
 
 def _robot_spec(mj, robot, robot_shapes, plant_rate, options):
-    """MuJoCo's spec of the robot's URDF, with the run's timestep, integrator and gravity."""
-    urdf = getattr(robot, "urdf_path", None)
-    if urdf is None:
-        raise InvalidArgumentError("robot: the MuJoCo plant builds its model from the robot's URDF file; "
-                                   "load the robot with Robot.from_urdf")
-    path = Path(urdf)
-    text, replaced = _prepared_urdf(path, options.package_dirs, robot_shapes)
-    spec = _spec(mj, text, path)
+    """MuJoCo's spec of the robot's URDF (or of its MJCF file, for a robot from
+    Robot.from_mjcf), with the run's timestep, integrator and gravity."""
+    mjcf, urdf = getattr(robot, "mjcf_path", None), getattr(robot, "urdf_path", None)
+    replaced = []
+    if mjcf is not None:
+        path = Path(mjcf)
+        try:
+            spec = mj.MjSpec.from_file(str(path))
+        except Exception as e:  # MuJoCo raises ValueError with its parser's message
+            raise InvalidArgumentError(f"{path}: MuJoCo cannot load the MJCF file: {e}") from None
+    elif urdf is not None:
+        path = Path(urdf)
+        text, replaced = _prepared_urdf(path, options.package_dirs, robot_shapes)
+        spec = _spec(mj, text, path)
+    else:
+        raise InvalidArgumentError("robot: the MuJoCo plant builds its model from the robot's URDF or MJCF file; "
+                                   "load the robot with Robot.from_urdf or Robot.from_mjcf")
     spec.option.timestep = 1.0 / plant_rate
     spec.option.integrator = mj.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.gravity = [0.0, 0.0, 9.81 if options.z_down else -9.81]

@@ -176,12 +176,19 @@ def _robot(ctx: _Ctx, spec, base_axes, here: Path, held: bool = False) -> Robot:
                              f"model = \"fixed\" to hold it still on purpose")
         return Robot.from_urdf(str(urdf_path(spec)), tip, base=base_axes)
     ctx.table(spec, "robot", ROBOT_KEYS)
-    path = Path(ctx.string(spec["urdf"], "robot.urdf"))
+    if ("urdf" in spec) == ("mjcf" in spec):
+        ctx.fail("robot", "name the robot's description by exactly one of urdf and mjcf")
+    key = "urdf" if "urdf" in spec else "mjcf"
+    path = Path(ctx.string(spec[key], f"robot.{key}"))
     if not path.is_absolute():
         path = here / path
+    tip = ctx.string(spec["tip"], "robot.tip")
     try:
-        return Robot.from_urdf(str(path), ctx.string(spec["tip"], "robot.tip"),
-                               root=spec.get("root"), base=base_axes, mount=_mount(ctx, spec.get("mount")))
+        if key == "mjcf":
+            if spec.get("mount") is not None:
+                ctx.fail("robot.mount", "an MJCF robot is placed by its file (its root body's pos and orientation)")
+            return Robot.from_mjcf(str(path), tip, base=base_axes or "fixed", root=spec.get("root"))
+        return Robot.from_urdf(str(path), tip, root=spec.get("root"), base=base_axes, mount=_mount(ctx, spec.get("mount")))
     except Error as e:
         ctx.fail("robot", str(e))
 
@@ -643,8 +650,9 @@ def _robot_spec(spec, here: Path, robot: Robot) -> dict:
         file, tip, _ = ROBOTS[spec]
         out = {"name": spec, "urdf": str(urdf_path(spec)), "tip": tip, "root": None}
     else:
-        path = Path(spec["urdf"])
-        out = {"name": path.stem, "urdf": str((path if path.is_absolute() else here / path).resolve()), "tip": spec["tip"],
+        key = "urdf" if "urdf" in spec else "mjcf"
+        path = Path(spec[key])
+        out = {"name": path.stem, key: str((path if path.is_absolute() else here / path).resolve()), "tip": spec["tip"],
                "root": spec.get("root")}
         if spec.get("mount") is not None:
             out["mount"] = _mount(_Ctx("<spec>"), spec["mount"]).tolist()

@@ -36,7 +36,7 @@ TOP_KEYS = {"name": False, "description": False, "robot": True, "base": False, "
             "obstacles": False, "world": False, "current": False, "dynamics": False, "mujoco": False}
 # The other tables, key -> required (the loader checks against these; docs/scenario_reference.md
 # is generated from them).
-ROBOT_KEYS = {"urdf": True, "tip": True, "root": False, "mount": False}
+ROBOT_KEYS = {"urdf": False, "mjcf": False, "tip": True, "root": False, "mount": False}  # urdf or mjcf: exactly one
 MOUNT_KEYS = {"xyz": False, "rpy": False}
 THRUSTER_BASE_KEYS = {"model": True, "layout": False, "thrusters": False, "damping": False, "weights": False,
                       "max_thrust": False, "axes": False}
@@ -78,7 +78,7 @@ VARY_KEYS = {"key": True, "offset_of": False, **{d: False for d in VARY_DISTRIBU
 DOCS = {
     "": {
         "name": "run name (default: the file's stem)", "description": "one line shown by `kinstack run`",
-        "robot": "a shipped robot's name, or a table `{ urdf, tip, root, mount }`",
+        "robot": "a shipped robot's name, or a table `{ urdf, tip, root, mount }` (or `mjcf` in place of `urdf`)",
         "base": "the base model table (omit: fixed; a shipped vehicle robot needs one, or `model = \"fixed\"` to hold it)",
         "initial": "the initial state", "controller": "controller options", "tasks": "the stack, highest priority first",
         "goals": "goals the last position/pose task follows in turn", "simulation": "duration and rates",
@@ -114,7 +114,9 @@ DOCS = {
     "current": {"steady": "[m/s], world axes (default [0, 0, 0])", "gust_amplitude": "[m/s] (default 0)",
                 "gust_periods": "[s] of the gusts' sinusoids (default [4, 7, 11])",
                 "seed": "integer >= 0: the gusts' phases (default 0)"},
-    "robot": {"urdf": "URDF path (relative to the file)", "tip": "tip link", "root": "first link (default: the URDF root)",
+    "robot": {"urdf": "URDF path (relative to the file)",
+              "mjcf": "or an MJCF path (a robot written for MuJoCo: Robot.from_mjcf, the extra kinstack[mujoco]); "
+                      "its bodies are the links", "tip": "tip link", "root": "first link (default: the URDF root)",
               "mount": "the root link in the body frame: `{ xyz = [m], rpy = [rad] }` or a 4x4 transform (default: the identity)"},
     "thrusters": {"model": '`"thrusters"`', "layout": "a shipped layout name", "thrusters": "`[[base.thrusters]]` list",
                   "damping": "per controlled DOF [N s/m or N m s/rad]", "weights": "allocation weight per thruster",

@@ -320,7 +320,12 @@ MAX_SUPPORT_CHECKS = 50  # choices checked, at most
 
 def _check_distribution(fail, where, kind, spec, current, key):
     def numeric(x):
-        return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+        if not isinstance(x, (int, float)) or isinstance(x, bool):
+            return False
+        try:  # (an int beyond a double's range, as a [set] value may be, is not a number here)
+            return math.isfinite(x)
+        except OverflowError:
+            return False
 
     shape = len(current) if isinstance(current, list) else None
     if shape is None and not numeric(current) and kind in ("uniform", "normal"):
