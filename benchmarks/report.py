@@ -122,21 +122,23 @@ def mujoco_section(r: dict) -> list[str]:
         "## MuJoCo in the loop",
         "",
         "`OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_mujoco.py` (run.sh), MuJoCo "
-        f"{r['mujoco_version']}: per scenario MuJoCo models, the wall time per control cycle of "
-        "`simulate_scenario(sc, simulator=\"mujoco\")` and of the kinematic plant (median of three runs each, same "
-        "process), and the same number of bare `mujoco.mj_step` calls on the same model (median of three). What kinstack "
-        "adds over the bare steps is the controller's update, the base model's command and, at every plant step, the "
-        "margins of the set tasks (kinstack's safety figures), the water's forces and the state in kinstack's conventions.",
+        f"{r['mujoco_version']}: per scenario MuJoCo models, the wall time per control cycle of the closed loop of "
+        "`simulate_scenario(sc, simulator=\"mujoco\")` (median of three runs), the wall time spent inside `mj_step` in "
+        "that same loop (the same steps on the same states), and what kinstack adds: the rest, the controller's update, "
+        "the base model's command and, at every plant step, the set tasks' margins (kinstack's safety figures), the "
+        "water's forces and the state in kinstack's conventions. For reference, as many bare `mj_step` calls from the "
+        "run's initial state with its first command held (another path, other contacts), and the kinematic plant's "
+        "whole run.",
         "",
-        "| scenario | plant steps per cycle | MuJoCo run per cycle [us] | bare mj_step per cycle [us] | kinstack adds | "
-        "kinematic plant per cycle [us] |",
-        "|---|---|---|---|---|---|",
+        "| scenario | plant steps per cycle | MuJoCo loop per cycle [us] | of it in mj_step [us] | kinstack adds | "
+        "bare mj_step per cycle [us] | kinematic run per cycle [us] |",
+        "|---|---|---|---|---|---|---|",
     ]
     for name, x in r["scenarios"].items():
         lines.append(f"| {name} | {x['plant_steps_per_cycle']:.0f} | {x['mujoco_wall_per_cycle_us']:.1f} | "
-                     f"{x['bare_mj_step_per_cycle_us']:.1f} | {100 * x['overhead_over_bare']:+.0f} % | "
-                     f"{x['kinematic_wall_per_cycle_us']:.1f} |")
-    over = [n for n, x in r["scenarios"].items() if x["overhead_over_bare"] > 0.25]
+                     f"{x['mj_step_in_loop_per_cycle_us']:.1f} | {100 * x['overhead']:+.0f} % | "
+                     f"{x['bare_mj_step_per_cycle_us']:.1f} | {x['kinematic_wall_per_cycle_us']:.1f} |")
+    over = [n for n, x in r["scenarios"].items() if x["overhead"] > 0.25]
     sw = r["sweep"]
     verdict = "met for every scenario" if not over else f"not met for {', '.join(over)}"
     return lines + ["", f"Target (issue 26): kinstack adds at most 25 % to MuJoCo's own steps: {verdict}.",

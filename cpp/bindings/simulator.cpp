@@ -188,7 +188,7 @@ class PyEngineStepper {
  public:
   PyEngineStepper(std::uintptr_t step, const py::object& model, const py::object& data, std::uintptr_t model_address,
                   std::uintptr_t data_address, const py::object& qpos, const py::object& qvel, const py::object& wrench,
-                  const py::object& sensordata, int base_qpos, int base_qvel, std::vector<int> joint_qpos,
+                  const py::object& sensordata, int base_qpos, int base_qvel, bool planar, std::vector<int> joint_qpos,
                   sim::VehicleForces forces, const std::vector<std::pair<int, int>>& contacts, const Array& fixed_eta,
                   const py::object& warned, const py::object& actuator_force)
       : held_{model, data, qpos, qvel, wrench, sensordata, warned, actuator_force} {
@@ -201,9 +201,13 @@ class PyEngineStepper {
     st.n_actuators = actuator_force.is_none() ? 0 : static_cast<int>(py::len(actuator_force));
     st.actuator_force = actuator_force.is_none() ? nullptr : engineArray(actuator_force, "actuator_force", st.n_actuators);
     const py::ssize_t nq = py::len(qpos), nv = py::len(qvel), ns = sensordata.is_none() ? 0 : py::len(sensordata);
-    if (base_qpos >= 0 && (base_qpos + 7 > nq || base_qvel < 0 || base_qvel + 6 > nv)) {
+    if (base_qpos >= 0 && !planar && (base_qpos + 7 > nq || base_qvel < 0 || base_qvel + 6 > nv)) {
       throw InvalidArgument("EngineStepper: the free joint's addresses are outside qpos or qvel");
     }
+    if (base_qpos >= 0 && planar && base_qpos + 3 > nq) {
+      throw InvalidArgument("EngineStepper: the planar joints' addresses are outside qpos");
+    }
+    st.planar = planar;
     for (const int j : joint_qpos) {
       if (j < 0 || j >= nq) throw InvalidArgument("EngineStepper: a joint's qpos address is outside qpos");
     }
@@ -243,6 +247,7 @@ class PyEngineStepper {
   Eigen::VectorXd peakForce() const { return stepper_->peakForce(); }
   double time() const { return stepper_->time(); }
   long steps() const { return stepper_->steps(); }
+  double engineSeconds() const { return stepper_->engineSeconds(); }
   void setYaw(double yaw) { stepper_->setYaw(yaw); }
   const std::shared_ptr<sim::EngineStepper>& stepper() const { return stepper_; }
 
@@ -255,22 +260,27 @@ class PyEngineStepper {
 class PyEnginePlant final : public sim::RobotPlant {
  public:
   PyEnginePlant(const std::shared_ptr<PyEngineStepper>& stepper, std::shared_ptr<BasePlant> base, const std::string& drive,
-                std::vector<int> arm, std::vector<int> base_ids, std::vector<int> base_dof, const py::object& ctrl)
+                std::vector<int> arm, std::vector<int> base_ids, std::vector<int> base_dof, const Eigen::MatrixXd& map,
+                const py::object& ctrl)
       : stepper_(stepper), ctrl_(ctrl) {
     if (!stepper) throw InvalidArgument("EnginePlant: stepper is None");
     static const std::pair<const char*, sim::BaseDrive> kDrives[] = {{"none", sim::BaseDrive::None},
                                                                      {"thrusters", sim::BaseDrive::Thrusters},
                                                                      {"base_twist", sim::BaseDrive::BaseTwist},
-                                                                     {"setpoints", sim::BaseDrive::Setpoints}};
+                                                                     {"setpoints", sim::BaseDrive::Setpoints},
+                                                                     {"linear", sim::BaseDrive::Linear}};
     sim::EnginePlant::Actuators a;
     bool known = false;
     for (const auto& [name, value] : kDrives) {
       if (drive == name) a.drive = value, known = true;
     }
-    if (!known) throw InvalidArgument("EnginePlant: drive must be none, thrusters, base_twist or setpoints, received '" + drive + "'");
+    if (!known) {
+      throw InvalidArgument("EnginePlant: drive must be none, thrusters, base_twist, setpoints or linear, received '" + drive + "'");
+    }
     a.arm = std::move(arm);
     a.base = std::move(base_ids);
     a.base_dof = std::move(base_dof);
+    a.map = map;
     const py::ssize_t nu = py::len(ctrl);
     plant_.emplace(stepper->stepper(), std::move(base), std::move(a), engineArray(ctrl, "ctrl", nu), static_cast<int>(nu));
   }
@@ -605,11 +615,11 @@ numpy views of the engine's ``qpos``, ``qvel``, the vehicle's ``xfrc_applied`` r
 wrong addresses crash the process.
 )doc")
       .def(py::init<std::uintptr_t, const py::object&, const py::object&, std::uintptr_t, std::uintptr_t, const py::object&,
-                    const py::object&, const py::object&, const py::object&, int, int, std::vector<int>, VehicleForces,
+                    const py::object&, const py::object&, const py::object&, int, int, bool, std::vector<int>, VehicleForces,
                     const std::vector<std::pair<int, int>>&, const Array&, const py::object&, const py::object&>(),
            py::arg("step"), py::arg("model"), py::arg("data"), py::arg("model_address"), py::arg("data_address"),
            py::arg("qpos"), py::arg("qvel"), py::arg("wrench"), py::arg("sensordata"), py::arg("base_qpos"),
-           py::arg("base_qvel"), py::arg("joint_qpos"), py::arg("forces"), py::arg("contacts"), py::arg("fixed_eta"),
+           py::arg("base_qvel"), py::arg("planar"), py::arg("joint_qpos"), py::arg("forces"), py::arg("contacts"), py::arg("fixed_eta"),
            py::arg("warned") = py::none(), py::arg("actuator_force") = py::none())
       .def("run", &PyEngineStepper::run, py::arg("dt"), py::arg("states"),
            "len(states) engine steps of dt [s]; row s of states receives [eta, q] after step s.")
@@ -618,7 +628,9 @@ wrong addresses crash the process.
       .def_property_readonly("peak_force", &PyEngineStepper::peakForce, "The largest absolute force of each engine actuator so far.")
       .def("set_yaw", &PyEngineStepper::setYaw, py::arg("yaw"))
       .def_property_readonly("time", &PyEngineStepper::time)
-      .def_property_readonly("steps", &PyEngineStepper::steps);
+      .def_property_readonly("steps", &PyEngineStepper::steps)
+      .def_property_readonly("engine_seconds", &PyEngineStepper::engineSeconds,
+                             "Wall time [s] spent inside the engine's step function so far.");
 
   py::classh<PyEnginePlant, RobotPlant>(m, "EnginePlant", R"doc(
 The whole robot in a physics engine as the closed loop's plant, in C++ end to end
@@ -626,13 +638,14 @@ The whole robot in a physics engine as the closed loop's plant, in C++ end to en
 into its commands, which reach the engine's base actuators as ``drive`` says (``"thrusters"``:
 the thrusts, a failed thruster giving nothing; ``"base_twist"``: an autopilot's velocity targets,
 the base model's body twist for them, body DOF ``base_dof``; ``"setpoints"``: the commands
-themselves; ``"none"``: a fixed base), and the joint rates the servos ``arm``; then the stepper's
+themselves; ``"linear"``: ``map @ u``, a wheeled base's wheel speeds [rad/s]; ``"none"``: a fixed
+base), and the joint rates the servos ``arm``; then the stepper's
 plant steps. ``ctrl`` is a numpy view of the engine's array.
 )doc")
       .def(py::init<const std::shared_ptr<PyEngineStepper>&, std::shared_ptr<BasePlant>, const std::string&, std::vector<int>,
-                    std::vector<int>, std::vector<int>, const py::object&>(),
+                    std::vector<int>, std::vector<int>, const Eigen::MatrixXd&, const py::object&>(),
            py::arg("stepper"), py::arg("base"), py::arg("drive"), py::arg("arm"), py::arg("base_actuators"),
-           py::arg("base_dof"), py::arg("ctrl"));
+           py::arg("base_dof"), py::arg("map"), py::arg("ctrl"));
 
   py::classh<PyClosedLoop>(m, "ClosedLoop", R"doc(
 The closed loop of one :func:`kinstack.sim.simulate` call in C++: ``run(plant, k0, k1, arrays)``

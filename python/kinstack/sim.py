@@ -369,7 +369,10 @@ def _run_loop(robot, controller, base, eta, q, run: _Run, goal_task, goal_tolera
         for model in noisy:
             model.draw_noise((end - k) * run.substeps)
         try:
+            t_run = time.perf_counter()
             loop.run(plant, k, end, rec.arrays)
+            if engine is not None:
+                engine.loop_seconds += time.perf_counter() - t_run
         finally:
             if engine is not None:
                 engine.raise_warnings()  # MuJoCo's own words for a diverged step
@@ -523,7 +526,9 @@ def simulate(
         from kinstack.mujoco import mujoco_version
 
         log.contacts = engine.contacts()
-        log.physics = {"engine": "mujoco", "version": mujoco_version(), "peak_effort": engine.peak_efforts()}
+        log.physics = {"engine": "mujoco", "version": mujoco_version(), "peak_effort": engine.peak_efforts(),
+                       # wall time [s] of the C++ loop and of MuJoCo's own steps in it (what kinstack adds: the rest)
+                       "loop_wall_s": engine.loop_seconds, "engine_wall_s": engine.stepper.engine_seconds}
     if stream is not None:
         _write_meta(log, stream)
     return log

@@ -20,7 +20,7 @@ from kinstack.mujoco.model import MeshFallbackWarning
 from kinstack.robots import load_robot
 from kinstack.sim import simulate, simulate_scenario
 
-WHEELED = {"youbot", "kobuki_swift", "car_arm"}
+UNMODELLED = {"car_arm"}  # the car-like base has no MuJoCo model yet
 
 
 def _quiet_scene(*args, **kw):
@@ -185,7 +185,7 @@ def test_the_flagships_arm_clearance_prevents_the_contact_mujoco_reports_without
 def test_every_shipped_scenario_runs_a_second_under_mujoco_and_records_its_contacts(name, tmp_path):
     import json
 
-    if name in WHEELED:
+    if name in UNMODELLED:
         with pytest.raises(kinstack.InvalidArgumentError, match="has no MuJoCo model yet"):
             kinstack.runner.run(name, tmp_path, duration=1.0, plots=False, simulator="mujoco")
         return
@@ -196,15 +196,17 @@ def test_every_shipped_scenario_runs_a_second_under_mujoco_and_records_its_conta
     assert written["physics"]["engine"] == "mujoco" and written["physics"]["version"] == mujoco.__version__
     effort = written["physics"]["peak_effort"]
     assert effort["arm"] > 0 and (effort["base"] is None) == (name in ("joint_limits", "obstacle"))
+    if name in ("kobuki_swift", "youbot"):  # on the ground: no tilt, no sinking
+        assert np.abs(log.eta[:, 3:5]).max() < 0.02 and np.abs(log.eta[:, 2] - log.eta[0, 2]).max() < 0.01
     assert isinstance(written["contacts"], list)
     assert np.isfinite(log.eta).all() and np.isfinite(log.q).all()
     assert np.abs(np.diff(log.q, axis=0)).max() > 0 or np.abs(np.diff(log.eta, axis=0)).max() > 0  # it moved
 
 
 def test_bad_input_is_a_named_error():
-    robot = load_robot("youbot")
-    with pytest.raises(kinstack.InvalidArgumentError, match="'mecanum' has no MuJoCo model yet"):
-        build_scene(robot, kinstack.bases.Mecanum(), [], np.zeros(6), 500.0)
+    robot = load_robot("car_arm")
+    with pytest.raises(kinstack.InvalidArgumentError, match="'car_like' has no MuJoCo model yet"):
+        build_scene(robot, kinstack.bases.CarLike(), [], np.zeros(6), 500.0)
     robot = load_robot("girona500_arm")
     with pytest.raises(kinstack.InvalidArgumentError, match="mujoco.exclude: 'nowhere' is not a link"):
         _quiet_scene(robot, kinstack.bases.Girona500(), [], np.zeros(6), 500.0, PhysicsOptions(exclude=[("nowhere", "ee")]))
@@ -441,3 +443,43 @@ plant_rate = 500.0
         assert summary["converged"], (plant, summary["final_position_error"])
     arrays, scene = kinstack.export.load_run(tmp_path / "mujoco")  # the run folder names the MJCF robot
     assert kinstack.export.robot_of(scene).joint_names == sc.robot.joint_names
+
+
+def _kobuki(friction=1.0, model="unicycle"):
+    robot = load_robot("kobuki_swift")
+    base = kinstack.bases.Unicycle() if model == "unicycle" else kinstack.bases.DifferentialDrive()
+    q0 = np.array([0.0, 0.3, 0.2, 0.0])
+    scene = _quiet_scene(robot, base, [], np.zeros(6), 500.0, PhysicsOptions(friction=friction))
+    return robot, scene, MujocoPlant(scene, robot, base, np.zeros(6), q0), q0
+
+
+def test_a_unicycle_under_mujoco_rolls_on_its_wheels_and_cannot_move_sideways_unless_they_slip():
+    robot, scene, plant, _ = _kobuki()
+    zeta = np.zeros(robot.dof)
+    zeta[robot.base_axes.index("x")], zeta[robot.base_axes.index("yaw")] = 0.3, 0.5  # [m/s], [rad/s]
+    states = _hold(plant, robot, 4.0, zeta=zeta)
+    eta = states[-1, :6]
+    # The arc of radius v / w = 0.6 m from the origin, as the wheels draw it: the forward speed
+    # within 3 %, the turn rate within 10 % (each wheel's contact is a line across its width,
+    # which scrubs as the base turns), so the path within 0.05 m of the arc.
+    v = np.linalg.norm(np.diff(states[:, :2], axis=0), axis=1).sum() / 4.0
+    assert abs(v - 0.3) < 0.009 and abs(eta[5] / 4.0 - 0.5) < 0.05
+    assert abs(math.hypot(eta[0], eta[1] - 0.6) - 0.6) < 0.05
+    assert np.abs(states[:, 3:5]).max() < 0.01  # level on its wheels and casters
+    # Pushed sideways (10 N at the base, about a third of what its wheels' friction holds), it
+    # does not move sideways; on ice (friction 0.01) it slides.
+    slid = {}
+    for friction in (1.0, 0.01):
+        robot, scene, plant, _ = _kobuki(friction)
+        plant.data.xfrc_applied[scene.vehicle, 1] = 10.0
+        states = _hold(plant, robot, 1.0)
+        slid[friction] = abs(states[-1, 1])
+    assert slid[1.0] < 0.005 < 0.1 < slid[0.01]
+
+
+def test_a_differential_drive_turns_on_the_spot_when_its_wheels_turn_opposite_ways():
+    robot, scene, plant, _ = _kobuki(model="differential_drive")
+    zeta = np.zeros(robot.dof)
+    zeta[robot.base_axes.index("yaw")] = 1.0  # [rad/s]: rim speeds -/+ 0.115 m/s
+    states = _hold(plant, robot, 2.0, zeta=zeta)
+    assert np.hypot(*states[-1, :2]) < 0.01 and 1.6 < states[-1, 5] < 2.05

@@ -1,5 +1,6 @@
 #include "kinstack/sim/engine_stepper.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -32,7 +33,7 @@ EngineStepper::EngineStepper(EngineStepFunction step, const void* model, void* d
   if (step_ == nullptr || model_ == nullptr || data_ == nullptr || s_.qpos == nullptr || s_.qvel == nullptr) {
     throw InvalidArgument("EngineStepper: the engine's step, model, data, qpos and qvel must be given");
   }
-  if ((f_.water || f_.attitude_hold) && (s_.base_qpos < 0 || s_.vehicle_wrench == nullptr)) {
+  if ((f_.water || f_.attitude_hold) && (s_.base_qpos < 0 || s_.planar || s_.vehicle_wrench == nullptr)) {
     throw InvalidArgument("EngineStepper: forces on the vehicle need a free base and its wrench");
   }
   if (!contacts_.empty() && s_.sensordata == nullptr) throw InvalidArgument("EngineStepper: contact sensors need sensordata");
@@ -47,7 +48,9 @@ void EngineStepper::run(double dt, Eigen::Ref<StateRows> states) {
   if (states.cols() != 6 + nj) throw ShapeError("EngineStepper.run: states need 6 + n_joints columns");
   for (Eigen::Index k = 0; k < states.rows(); ++k) {
     if (f_.water || f_.attitude_hold) applyForces();
+    const auto started = std::chrono::steady_clock::now();
     step_(model_, data_);
+    engine_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     time_ += dt;
     ++steps_;
     if (s_.warned != nullptr && *s_.warned != 0.0) {
@@ -67,6 +70,13 @@ void EngineStepper::run(double dt, Eigen::Ref<StateRows> states) {
 Vector6d EngineStepper::eta() {
   if (s_.base_qpos < 0) return fixed_eta_;
   const double* p = s_.qpos + s_.base_qpos;
+  if (s_.planar) {
+    Vector6d eta = fixed_eta_;
+    eta[0] = p[0];
+    eta[1] = p[1];
+    eta[5] = p[2];  // (a hinge's angle: continuous already)
+    return eta;
+  }
   const Eigen::Vector3d rpy = rpyFromRotation(rotationOf(p + 3));
   yaw_ += std::remainder(rpy[2] - yaw_, 2.0 * M_PI);
   Vector6d eta;
@@ -127,6 +137,10 @@ EnginePlant::EnginePlant(std::shared_ptr<EngineStepper> stepper, std::shared_ptr
   if (a_.drive == BaseDrive::BaseTwist && a_.base_dof.size() != a_.base.size()) {
     throw InvalidArgument("EnginePlant: one body DOF per autopilot actuator");
   }
+  if (a_.drive == BaseDrive::Linear &&
+      (a_.map.rows() != static_cast<Eigen::Index>(a_.base.size()) || a_.map.cols() != base_->nActuators())) {
+    throw ShapeError("EnginePlant: the map has one row per base actuator and one column per command");
+  }
   if (a_.drive == BaseDrive::Setpoints &&
       (static_cast<int>(a_.base_dof.size()) != base_->nActuators() || a_.base.size() != a_.base_dof.size())) {
     throw InvalidArgument("EnginePlant: one body DOF and one autopilot actuator per set-point");
@@ -160,6 +174,11 @@ void EnginePlant::command(const Eigen::VectorXd& zeta, const Vector6d& eta, cons
       break;
     case BaseDrive::Setpoints:
       for (std::size_t i = 0; i < a_.base.size(); ++i) ctrl_[a_.base[i]] = u[static_cast<Eigen::Index>(i)];
+      break;
+    case BaseDrive::Linear:
+      for (std::size_t i = 0; i < a_.base.size(); ++i) {
+        ctrl_[a_.base[i]] = a_.map.row(static_cast<Eigen::Index>(i)).dot(u);
+      }
       break;
     case BaseDrive::None:
       break;

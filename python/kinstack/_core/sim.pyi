@@ -307,7 +307,7 @@ class EngineStepper:
         """
         Refused: create the object by calling its class (see the class's docstring).
         """
-    def __init__(self, step: typing.SupportsInt | typing.SupportsIndex, model: typing.Any, data: typing.Any, model_address: typing.SupportsInt | typing.SupportsIndex, data_address: typing.SupportsInt | typing.SupportsIndex, qpos: typing.Any, qvel: typing.Any, wrench: typing.Any, sensordata: typing.Any, base_qpos: typing.SupportsInt | typing.SupportsIndex, base_qvel: typing.SupportsInt | typing.SupportsIndex, joint_qpos: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], forces: VehicleForces, contacts: collections.abc.Sequence[tuple[typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex]], fixed_eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], warned: typing.Any = None, actuator_force: typing.Any = None) -> None:
+    def __init__(self, step: typing.SupportsInt | typing.SupportsIndex, model: typing.Any, data: typing.Any, model_address: typing.SupportsInt | typing.SupportsIndex, data_address: typing.SupportsInt | typing.SupportsIndex, qpos: typing.Any, qvel: typing.Any, wrench: typing.Any, sensordata: typing.Any, base_qpos: typing.SupportsInt | typing.SupportsIndex, base_qvel: typing.SupportsInt | typing.SupportsIndex, planar: bool, joint_qpos: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], forces: VehicleForces, contacts: collections.abc.Sequence[tuple[typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex]], fixed_eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], warned: typing.Any = None, actuator_force: typing.Any = None) -> None:
         ...
     def contacts(self) -> list:
         """
@@ -321,6 +321,11 @@ class EngineStepper:
         """
     def set_yaw(self, yaw: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+    @property
+    def engine_seconds(self) -> float:
+        """
+        Wall time [s] spent inside the engine's step function so far.
+        """
     @property
     def peak_force(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
@@ -339,7 +344,8 @@ class EnginePlant(RobotPlant):
     into its commands, which reach the engine's base actuators as ``drive`` says (``"thrusters"``:
     the thrusts, a failed thruster giving nothing; ``"base_twist"``: an autopilot's velocity targets,
     the base model's body twist for them, body DOF ``base_dof``; ``"setpoints"``: the commands
-    themselves; ``"none"``: a fixed base), and the joint rates the servos ``arm``; then the stepper's
+    themselves; ``"linear"``: ``map @ u``, a wheeled base's wheel speeds [rad/s]; ``"none"``: a fixed
+    base), and the joint rates the servos ``arm``; then the stepper's
     plant steps. ``ctrl`` is a numpy view of the engine's array.
     """
     @staticmethod
@@ -347,7 +353,7 @@ class EnginePlant(RobotPlant):
         """
         Refused: create the object by calling its class (see the class's docstring).
         """
-    def __init__(self, stepper: EngineStepper, base: BasePlant, drive: str, arm: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], base_actuators: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], base_dof: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], ctrl: typing.Any) -> None:
+    def __init__(self, stepper: EngineStepper, base: BasePlant, drive: str, arm: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], base_actuators: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], base_dof: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], map: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], ctrl: typing.Any) -> None:
         ...
 class ClosedLoop:
     """

@@ -29,9 +29,14 @@ the base model says, and the world of its tasks.
   geoms (``obstacle:<name>``), the robot's collision bodies of the clearance tasks as geoms of
   their links (``body:<name>``).
 
+- Wheeled bases (``unicycle``, ``differential_drive``): real wheels (the URDF's two hinges on the
+  root that the controller does not move) with velocity servos, frictionless casters, a ground
+  plane only they touch. ``mecanum``: planar joints driven through the wheel kinematics by an
+  autopilot.
+
 A robot from ``Robot.from_mjcf`` brings its own MJCF file, which is the robot's model here (a free
-joint on its root stays the floating base's). Wheeled bases (``unicycle``, ``differential_drive``,
-``car_like``, ``mecanum``) are not modelled yet: building one is an error that says so.
+joint on its root stays the floating base's). The car-like base is not modelled yet: building one
+is an error that says so.
 """
 
 from __future__ import annotations
@@ -47,8 +52,12 @@ import numpy as np
 from kinstack._core import InvalidArgumentError
 
 VELOCITY_BASES = ("floating", "girona500", "multirotor")  # commanded by body velocities: an autopilot tracks them
-FREE_BASES = (*VELOCITY_BASES, "thrusters")
+WHEELED_BASES = ("unicycle", "differential_drive")  # real wheels on a ground plane
+PLANAR_BASES = ("mecanum",)  # planar joints (x, y, yaw) driven through the wheel kinematics
+FREE_BASES = (*VELOCITY_BASES, "thrusters", *WHEELED_BASES)
 WATER_BASES = ("girona500", "thrusters")
+LAND_BASES = ("fixed", *WHEELED_BASES, *PLANAR_BASES)
+_GROUND, _ROBOT = 2, 1  # collision bits: the ground touches only wheels and casters
 MESH_SUFFIXES = (".stl", ".obj", ".msh")  # the mesh files MuJoCo reads
 _BODY_DOF = {"x": 0, "y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}  # [v; w] of the body twist
 
@@ -97,6 +106,7 @@ class PhysicsOptions:
     quadratic_damping: tuple = (0.0,) * 6  # [N s^2/m^2] x3, [N m s^2/rad^2] x3
     attitude_frequency: float = 20.0  # [rad/s] the multirotor's roll-pitch loop (critically damped)
     friction: float = 1.0  # sliding friction of every geom
+    wheel_gain: float = 2.0  # [N m s/rad] each wheel's velocity servo (wheeled bases)
     z_down: bool = False  # the world's z points down (NED): gravity along +z
     package_dirs: tuple = ()  # folders that hold the URDF's package:// paths
     water_current: object = None  # a kinstack.dynamics.Current (None: still water or the base model's)
@@ -113,6 +123,7 @@ class PhysicsOptions:
         self.quadratic_damping = _finite("quadratic_damping", self.quadratic_damping, 6, nonnegative=True)
         self.attitude_frequency = _finite("attitude_frequency", self.attitude_frequency, positive=True)
         self.friction = _finite("friction", self.friction, positive=True)
+        self.wheel_gain = _finite("wheel_gain", self.wheel_gain, positive=True)
         pairs = []
         for pair in self.exclude:
             if isinstance(pair, str) or len(pair) != 2 or not all(isinstance(x, str) for x in pair):
@@ -144,6 +155,8 @@ class RobotScene:
     contact_sensors: list = field(default_factory=list)
     replaced: list = field(default_factory=list)  # (link, mesh file) replaced by primitives
     options: PhysicsOptions | None = None
+    wheel_map: np.ndarray | None = None  # a wheeled base: wheel speeds [rad/s] = wheel_map @ the base model's commands
+    planar: bool = False  # the base on planar joints (x, y, yaw) instead of a free joint
 
     def geom_name(self, i: int) -> str:
         import mujoco
@@ -314,12 +327,26 @@ def _root_body(spec, path: Path):
     return children[0]
 
 
-def _place_base(mj, spec, root, free: bool, eta0, path) -> None:
-    """A free joint on the root of a floating base (an MJCF robot may bring its own); a fixed
-    root at eta0, composed with the root's own placement in an MJCF file (kinstack's mount)."""
+def _place_base(mj, spec, root, free: bool, eta0, path, planar: bool = False) -> None:
+    """A free joint on the root of a floating base (an MJCF robot may bring its own); planar
+    joints (slide x, slide y, hinge z, in the world's axes) for a mecanum base, at eta0's height
+    and tilt; a fixed root at eta0, composed with the root's own placement in an MJCF file
+    (kinstack's mount)."""
     from kinstack.geometry import rotation_rpy
 
     own_free = [j for j in root.joints if j.type == mj.mjtJoint.mjJNT_FREE]
+    if planar:
+        if own_free:
+            raise InvalidArgumentError(f"base: the root body {root.name!r} of {path.name} has a free joint; a mecanum "
+                                       "base moves on planar joints")
+        for name, kind, axis in (("kinstack_x", mj.mjtJoint.mjJNT_SLIDE, [1, 0, 0]),
+                                 ("kinstack_y", mj.mjtJoint.mjJNT_SLIDE, [0, 1, 0]),
+                                 ("kinstack_yaw", mj.mjtJoint.mjJNT_HINGE, [0, 0, 1])):
+            root.add_joint(name=name, type=kind, axis=axis)
+        root.pos = [0.0, 0.0, float(eta0[2])]
+        root.alt.type = mj.mjtOrientation.mjORIENTATION_QUAT
+        root.quat = _quat_from_matrix(rotation_rpy(float(eta0[3]), float(eta0[4]), 0.0))
+        return
     if free:
         if not own_free:
             root.add_freejoint(name="kinstack_base")
@@ -359,13 +386,16 @@ def build_scene(robot, base, tasks, eta0, plant_rate: float, options: PhysicsOpt
     options = options or PhysicsOptions()
     core = _modelled_base(base)
     kind, free, water = core.name, core.name in FREE_BASES, core.name in WATER_BASES
+    land = kind in LAND_BASES
     world_shapes, robot_shapes = _task_shapes(tasks)
     spec, path, replaced = _robot_spec(mj, robot, robot_shapes, plant_rate, options)
     root = _root_body(spec, path)
     _add_geoms(mj, spec, path, replaced, robot_shapes, world_shapes, options.friction)
-    _place_base(mj, spec, root, free, np.asarray(eta0, dtype=float), path)
-    joints = _arm(mj, spec, robot, root, options, water, free)
+    _place_base(mj, spec, root, free, np.asarray(eta0, dtype=float), path, planar=kind in PLANAR_BASES)
+    wheels = _wheels(mj, spec, root, robot, path, options) if kind in WHEELED_BASES else []
+    joints = _arm(mj, spec, robot, root, options, water, land, skip={w.parent.name for w in wheels})
     base_names = _base_actuators(mj, spec, core, root, options)
+    wheel_map = _wheel_actuators(mj, spec, core, wheels, options) if wheels else None
     _buoyancy_carrier(spec, root, kind, options)
     _exclude(spec, path, options.exclude)
     pairs = _contact_sensors(mj, spec, root, options.exclude)
@@ -373,6 +403,10 @@ def build_scene(robot, base, tasks, eta0, plant_rate: float, options: PhysicsOpt
     vehicle = mj.mj_name2id(model, mj.mjtObj.mjOBJ_BODY, root.name)
     _lift(mj, model, kind, vehicle, options)
     scene = _scene(mj, model, kind, robot, joints, base_names, root.name, free, water, core, options, replaced)
+    if wheel_map is not None:
+        scene.base_actuators = np.array([mj.mj_name2id(model, mj.mjtObj.mjOBJ_ACTUATOR, n) for n in wheel_map[0]], dtype=int)
+        scene.wheel_map = wheel_map[1]
+    scene.planar = kind in PLANAR_BASES
     for i, (names, pair_kind) in enumerate(pairs):
         adr = int(model.sensor_adr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_SENSOR, f"contact{i}")])
         scene.contact_sensors.append((names, pair_kind, adr, adr + 1))
@@ -382,10 +416,10 @@ def build_scene(robot, base, tasks, eta0, plant_rate: float, options: PhysicsOpt
 def _modelled_base(base):
     """The base model under the dynamics wrappers, if MuJoCo models its kind."""
     core = _innermost(base)
-    if core.name not in (*FREE_BASES, "fixed"):
+    if core.name not in (*FREE_BASES, *PLANAR_BASES, "fixed"):
         raise InvalidArgumentError(
-            f"base: the MuJoCo plant models fixed bases and floating vehicles ({', '.join(FREE_BASES)}); "
-            f"the base model {core.name!r} has no MuJoCo model yet"
+            f"base: the MuJoCo plant models fixed bases, floating vehicles and wheeled bases "
+            f"({', '.join((*FREE_BASES, *PLANAR_BASES))}); the base model {core.name!r} has no MuJoCo model yet"
         )
     return core
 
@@ -458,8 +492,9 @@ def _innermost(base):
     return model
 
 
-def _arm(mj, spec, robot, root, options, water, free) -> list:
-    """One velocity servo per controller joint, within the URDF's effort; gravity compensation."""
+def _arm(mj, spec, robot, root, options, water, land, skip=()) -> list:
+    """One velocity servo per controller joint, within the URDF's effort; gravity compensation
+    (``skip``: bodies left out of it, a wheeled base's wheels)."""
     joints = []
     for name in robot.joint_names:
         j = spec.joint(name)
@@ -473,14 +508,72 @@ def _arm(mj, spec, robot, root, options, water, free) -> list:
             a.forcelimited = mj.mjtLimited.mjLIMITED_TRUE
             a.forcerange = [-effort, effort]
             j.actfrclimited = mj.mjtLimited.mjLIMITED_FALSE  # the actuator's range applies it
-        if not free:
+        if land:
             j.actgravcomp = True  # a land arm's servos compensate gravity, within their effort
         joints.append(name)
     moving = _moving_bodies(spec, root)
     for b in spec.bodies:
-        if b.name in moving and (water or not free):
+        if b.name in moving and b.name not in skip and (water or land):
             b.gravcomp = 1.0  # neutrally buoyant in water; a land arm's gravity compensation
     return joints
+
+
+def _wheels(mj, spec, root, robot, path, options) -> list:
+    """A wheeled base's wheels: the URDF's hinges on the root that the controller does not move,
+    each a cylinder about its axis (the URDF's wheel cylinder, whose axis is its z), touching a
+    ground plane (the only robot geoms that do, with two frictionless casters fore and aft)."""
+    wheels = [j for j in spec.joints if j.parent.parent is not None and j.parent.parent.name == root.name
+              and j.type == mj.mjtJoint.mjJNT_HINGE and j.name not in robot.joint_names]
+    if len(wheels) != 2:
+        raise InvalidArgumentError(f"base: a {'/'.join(WHEELED_BASES)} base needs two wheels, hinges on the root link "
+                                   f"{root.name!r} that the controller does not move; {path.name} has {len(wheels)}")
+    radius = None
+    for w in wheels:
+        body = w.parent
+        old = [g for g in spec.geoms if g.parent.name == body.name]
+        size = np.asarray(old[0].size, dtype=float) if old else np.array([0.05, 0.015, 0])
+        radius = float(size[0])
+        for g in old:
+            spec.delete(g)
+        axis = np.asarray(w.axis, dtype=float) / np.linalg.norm(w.axis)
+        g = body.add_geom(name=f"wheel:{body.name}", type=mj.mjtGeom.mjGEOM_CYLINDER, size=[radius, 0, 0],
+                          fromto=[*(-size[1] * axis), *(size[1] * axis)])
+        g.contype, g.conaffinity = _ROBOT | _GROUND, _ROBOT | _GROUND
+        g.friction = [options.friction, 0.005, 0.0001]
+        g.condim = 3
+    reach = max((float(np.hypot(*np.asarray(g.pos)[:2])) + float(np.asarray(g.size)[0]) for g in spec.geoms
+                 if g.parent.name == root.name), default=0.2)
+    for sign in (1.0, -1.0):  # casters: no friction (normal force only)
+        c = root.add_geom(name=f"caster:{'front' if sign > 0 else 'rear'}", type=mj.mjtGeom.mjGEOM_SPHERE,
+                          size=[radius / 2, 0, 0], pos=[sign * 0.7 * reach, 0.0, radius / 2])
+        c.contype, c.conaffinity, c.condim = _ROBOT | _GROUND, _ROBOT | _GROUND, 1
+        c.priority = 1  # its condim (normal force only) decides its contacts with the ground
+    ground = spec.worldbody.add_geom(name="ground", type=mj.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1])
+    ground.contype, ground.conaffinity = _GROUND, _GROUND
+    ground.friction = [options.friction, 0.005, 0.0001]
+    return wheels
+
+
+def _wheel_actuators(mj, spec, base, wheels, options) -> tuple[list, np.ndarray]:
+    """A velocity servo per wheel (``wheel_gain``) and the map from the base model's commands to
+    wheel speeds [rad/s]: rim speeds (differential drive) or forward speed and turn rate
+    (unicycle) over the wheels' radius and separation, signed by each wheel's axis."""
+    pos = [np.asarray(w.parent.pos, dtype=float) for w in wheels]
+    left = 0 if pos[0][1] > pos[1][1] else 1
+    order = [wheels[left], wheels[1 - left]]
+    track = abs(float(pos[0][1] - pos[1][1]))
+    radius = float(np.asarray(next(g for g in spec.geoms if g.name == f"wheel:{order[0].parent.name}").size)[0])
+    names, rows = [], []
+    for side, w in zip((-1.0, 1.0), order):  # left, right
+        a = spec.add_actuator(name=f"wheel:{w.name}", target=w.name, trntype=mj.mjtTrn.mjTRN_JOINT)
+        a.set_to_velocity(kv=options.wheel_gain)
+        sign = 1.0 if float(np.asarray(w.axis) @ [0.0, 1.0, 0.0]) >= 0 else -1.0  # +y: rolling forward
+        if base.name == "differential_drive":
+            rows.append([sign / radius if side < 0 else 0.0, sign / radius if side > 0 else 0.0])
+        else:  # unicycle: (v, w)
+            rows.append([sign / radius, sign * side * track / 2 / radius])
+        names.append(a.name)
+    return names, np.array(rows)
 
 
 def _moving_bodies(spec, root) -> set:
@@ -510,7 +603,7 @@ def _base_actuators(mj, spec, base, root, options) -> list:
             a.ctrlrange = [-limit, limit]
             names.append(a.name)
         return names
-    if base.name in VELOCITY_BASES:
+    if base.name in (*VELOCITY_BASES, *PLANAR_BASES):
         site = root.add_site(name="autopilot", pos=[0, 0, 0])
         names = []
         for axis in base.axes:
@@ -623,12 +716,13 @@ def _scene(mj, model, kind, robot, joints, base_names, root_name, free, water, b
         attitude = np.array([[inertia[0] * w * w, 2 * inertia[0] * w], [inertia[1] * w * w, 2 * inertia[1] * w]])
     base_ids = np.array([mj.mj_name2id(model, mj.mjtObj.mjOBJ_ACTUATOR, n) for n in base_names], dtype=int)
     autopilot = []
-    if kind in VELOCITY_BASES:
+    if kind in (*VELOCITY_BASES, *PLANAR_BASES):
         M = np.r_[[mass] * 3, inertia]
         for i, axis in zip(base_ids, base.axes):
             k = _BODY_DOF[axis]
             gain = M[k] / options.autopilot_time_constant
-            model.actuator_gainprm[i, 0] = gain + lin[k]
+            # (the feed-forward of the water's damping, which only water applies)
+            model.actuator_gainprm[i, 0] = gain + (lin[k] if water else 0.0)
             model.actuator_biastype[i] = mj.mjtBias.mjBIAS_AFFINE
             model.actuator_biasprm[i, :3] = [0.0, 0.0, -gain]
             autopilot.append(k)

@@ -78,6 +78,7 @@ class MujocoPlant:
         self.n_base = len(robot.base_axes)
         self.n_actuators = len(self.base.actuator_names)
         self._thruster = scene.kind == "thrusters"
+        self.loop_seconds = 0.0  # wall time of the closed loop's runs over this plant (kinstack.sim adds it up)
         self._reset(np.asarray(eta0, dtype=float), np.asarray(q0, dtype=float))
 
     def _reset(self, eta0, q0) -> None:
@@ -87,7 +88,9 @@ class MujocoPlant:
             raise InvalidArgumentError(f"q0: expected {len(s.joint_qpos)} joints, received shape {q0.shape}")
         if eta0.shape != (6,) or not np.isfinite(eta0).all() or not np.isfinite(q0).all():
             raise InvalidArgumentError(f"eta0 and q0 must be finite, eta0 of shape (6,); received {eta0.shape}")
-        if s.free:
+        if s.planar:
+            d.qpos[self._planar_qpos():][:3] = eta0[[0, 1, 5]]
+        elif s.free:
             from kinstack.geometry import rotation_rpy
 
             d.qpos[:3] = eta0[:3]
@@ -98,6 +101,11 @@ class MujocoPlant:
         mj.mj_forward(self.model, d)
         self.stepper = self._stepper(eta0)
         self._native = self.native()
+
+    def _planar_qpos(self) -> int:
+        """The qpos address of a planar base's joints (x, then y, then yaw)."""
+        j = self.mj.mj_name2id(self.model, self.mj.mjtObj.mjOBJ_JOINT, "kinstack_x")
+        return int(self.model.jnt_qposadr[j])
 
     def _stepper(self, eta0):
         """The C++ steps (kinstack._core.sim.EngineStepper) over this model and data."""
@@ -118,7 +126,8 @@ class MujocoPlant:
         _WARNINGS.clear()
         _WARNED[0] = 0.0
         stepper = S.EngineStepper(_step_address(self.mj), m, d, m._address, d._address, d.qpos, d.qvel, wrench,
-                                  d.sensordata if m.nsensordata else None, 0 if s.free else -1, 0 if s.free else -1,
+                                  d.sensordata if m.nsensordata else None,
+                                  self._planar_qpos() if s.planar else 0 if s.free else -1, 0 if s.free else -1, s.planar,
                                   [int(a) for a in s.joint_qpos], forces, sensors, eta0, _WARNED,
                                   d.actuator_force if m.nu else None)
         stepper.set_yaw(float(eta0[5]))
@@ -132,8 +141,11 @@ class MujocoPlant:
         from kinstack.bases import loop_plant
 
         s, d = self.scene, self.data
+        mapping = np.zeros((0, 0))
         if s.kind == "fixed":
             drive, plant, base_ids, dof = "none", None, [], []
+        elif s.wheel_map is not None:  # wheel speeds from the commands
+            drive, plant, base_ids, dof, mapping = "linear", loop_plant(self.base), list(s.base_actuators), [], s.wheel_map
         elif self._thruster:
             drive, plant, base_ids, dof = "thrusters", loop_plant(self.base), list(s.base_actuators), []
         elif s.kind == "multirotor":  # its set-points (heading frame, level) are body velocities here
@@ -143,7 +155,7 @@ class MujocoPlant:
         else:
             drive, plant, base_ids, dof = "base_twist", loop_plant(self.base), list(s.base_actuators), list(s.autopilot_dof)
         return S.EnginePlant(self.stepper, plant, drive, [int(a) for a in s.arm_actuators], [int(a) for a in base_ids],
-                             [int(k) for k in dof], d.ctrl)
+                             [int(k) for k in dof], np.asarray(mapping, dtype=float), d.ctrl)
 
     # -- the plant's two steps (in C++: EnginePlant) ------------------------------------
     def command(self, zeta, eta, q) -> np.ndarray:
@@ -237,8 +249,13 @@ def contacts_along(scene: RobotScene, eta, q, t) -> list[dict]:
     eta, q, t = np.asarray(eta, float), np.asarray(q, float), np.asarray(t, float)
     seen = {}
     quat = np.zeros(4)
+    planar = None
+    if scene.planar:
+        planar = int(m.jnt_qposadr[mj.mj_name2id(m, mj.mjtObj.mjOBJ_JOINT, "kinstack_x")])
     for k in range(len(t)):
-        if scene.free:
+        if planar is not None:
+            d.qpos[planar:planar + 3] = eta[k, [0, 1, 5]]
+        elif scene.free:
             d.qpos[:3] = eta[k, :3]
             mj.mju_mat2Quat(quat, rotation_rpy(*eta[k, 3:]).reshape(9))
             d.qpos[3:7] = quat

@@ -31,6 +31,7 @@ struct EngineState {
   double* vehicle_wrench = nullptr;  ///< 6: force, torque applied to the vehicle (world axes, at its centre of mass)
   const double* sensordata = nullptr;
   int base_qpos = -1;  ///< the free joint's qpos address (position, quaternion w x y z), -1 for a fixed base
+  bool planar = false;  ///< the base on planar joints instead: qpos[base_qpos + 0, 1, 2] = x, y, yaw (z, roll, pitch as fixed_eta)
   int base_qvel = -1;  ///< its qvel address (linear world velocity of the body origin, angular body velocity)
   std::vector<int> joint_qpos;  ///< qpos address of each of the controller's joints
   const double* warned = nullptr;  ///< non-zero once the engine warned (its warning handler sets it): the run stops
@@ -72,6 +73,9 @@ class EngineStepper {
   const Eigen::VectorXd& peakForce() const { return peak_; }
   double time() const { return time_; }
   long steps() const { return steps_; }
+  /// The wall time [s] spent inside the engine's step function so far (what the engine itself
+  /// costs, against which what kinstack adds is measured).
+  double engineSeconds() const { return engine_seconds_; }
   /// Where the yaw unwrapping starts (the initial eta's yaw).
   void setYaw(double yaw) { yaw_ = yaw; }
 
@@ -90,6 +94,7 @@ class EngineStepper {
   double yaw_;
   double time_ = 0.0;
   long steps_ = 0;
+  double engine_seconds_ = 0.0;
 };
 
 class ThrusterPlant;
@@ -100,6 +105,7 @@ enum class BaseDrive {
   Thrusters,   ///< ctrl = the commands (thrusts [N]); a failed thruster of a ThrusterPlant gives nothing
   BaseTwist,   ///< an autopilot tracks the body twist the base model gives for its commands
   Setpoints,   ///< an autopilot tracks the commands themselves, each as one body DOF (a multirotor's set-points)
+  Linear,      ///< ctrl = map u (wheel speeds [rad/s] from a wheeled base's commands)
 };
 
 /// The whole robot in a physics engine as the closed loop's plant, in C++ end to end: per
@@ -113,6 +119,7 @@ class EnginePlant final : public RobotPlant {
     std::vector<int> base;       ///< ctrl index of each base actuator
     std::vector<int> base_dof;   ///< BaseTwist: the body DOF (0..5, [v; w]) each base actuator tracks;
                                  ///< Setpoints: the body DOF of each command
+    Eigen::MatrixXd map;         ///< Linear: base actuators x commands
     BaseDrive drive = BaseDrive::None;
   };
   EnginePlant(std::shared_ptr<EngineStepper> stepper, std::shared_ptr<BasePlant> base, Actuators actuators, double* ctrl,
