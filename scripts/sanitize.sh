@@ -76,8 +76,9 @@ done
 ((failed == 0)) || exit 1
 
 echo "[sanitize] fuzz targets done ($(elapsed))"
-echo "[sanitize] the simulator's and the saturation's tests against the sanitized extension"
-# The C++ closed loop writes into numpy arrays that Python allocates: any write past a series'
-# end, or a plant reading past its buffers, stops here.
+echo "[sanitize] the simulator's, the saturation's and the MuJoCo plant's tests against the sanitized extension"
+# The C++ closed loop writes into numpy arrays that Python allocates, and the MuJoCo plant's C++
+# steps read and write MuJoCo's arrays through raw pointers: any write past a series' end, or a
+# plant reading past its buffers, stops here. (The sweeps' worker processes and Ray are left out.)
 asan_python -m pytest -q -p no:cacheprovider -n "$JOBS" --dist loadgroup tests/python/test_sim_plants.py tests/python/test_saturation.py \
-  -k "not blas_kernel"
+  tests/python/test_mujoco.py -k "not blas_kernel and not sweep"
