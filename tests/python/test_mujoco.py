@@ -483,3 +483,17 @@ def test_a_differential_drive_turns_on_the_spot_when_its_wheels_turn_opposite_wa
     zeta[robot.base_axes.index("yaw")] = 1.0  # [rad/s]: rim speeds -/+ 0.115 m/s
     states = _hold(plant, robot, 2.0, zeta=zeta)
     assert np.hypot(*states[-1, :2]) < 0.01 and 1.6 < states[-1, 5] < 2.05
+
+
+def test_a_moving_link_whose_mesh_cannot_be_read_and_has_no_fallback_is_a_named_error(tmp_path):
+    urdf = tmp_path / "meshy.urdf"
+    urdf.write_text("""<robot name="meshy">
+  <link name="hull"><inertial><mass value="5"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+  <link name="claw"><collision><geometry><mesh filename="package://nowhere/claw.dae"/></geometry></collision></link>
+  <joint name="j" type="revolute"><parent link="hull"/><child link="claw"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="5" velocity="1"/></joint>
+</robot>""")
+    robot = kinstack.Robot.from_urdf(str(urdf), "claw", base="floating")
+    with pytest.raises(kinstack.InvalidArgumentError, match=r"link 'claw': MuJoCo cannot read or find the mesh "
+                                                             r"'package://nowhere/claw.dae'.*\[\[bodies\]\]"):
+        build_scene(robot, kinstack.bases.Floating(), [], np.zeros(6), 500.0)

@@ -457,3 +457,62 @@ def test_scenario_dynamics_are_checked(tmp_path):
         S.load(_with_dynamics(tmp_path, "flagship", 'model = "first_order_lag"\ntime_constants = [1.0, 2.0]'))
     with pytest.raises(S.ScenarioError, match=r"dynamics.mass: missing required key"):
         S.load(_with_dynamics(tmp_path, "thruster_failure", 'model = "mass_damping"'))
+
+
+class _IntegratingRobot:
+    """A whole-robot plant written in Python (the protocol of kinstack._core.sim.PythonRobotPlant)
+    that integrates the Girona500 model as the kinematic loop does: the same series must come out."""
+
+    def __init__(self, eta0, q0, bad=None):
+        self.base, self.eta, self.q, self.bad = B.Girona500(), np.array(eta0, float), np.array(q0, float), bad
+
+    def command(self, zeta, eta, q):
+        assert np.array_equal(eta, self.eta) and np.array_equal(q, self.q)  # the loop measures what we reported
+        self.qdot = np.array(zeta[4:])
+        u = self.base.command(np.array(zeta[:4]), eta)
+        return u[:2] if self.bad == "count" else u
+
+    def advance(self, u, dt, states):
+        from kinstack._core import integrate_pose
+
+        for s in range(len(states)):
+            v, w = self.base.twist(u, self.eta)
+            self.eta = np.asarray(integrate_pose(self.eta, v, w, dt))
+            self.q = self.q + self.qdot * dt
+            states[s, :6], states[s, 6:] = self.eta, self.q
+        if self.bad == "nan":
+            states[-1, 0] = np.nan
+
+
+def _loop_series(robot, controller, plant, eta0, q0, steps, rate=40.0, substeps=5):
+    from kinstack._core import sim as S
+
+    sizes = {"n_joints": robot.n_joints, "dof": robot.dof, "n_tasks": len(controller.tasks), "n_obstacles": 0,
+             "n_actuators": plant.n_actuators}
+    arrays = {name: np.zeros((steps, *(((sizes[c],) if isinstance(c, str) else c))), dtype=t)
+              for name, (c, t) in sim._SERIES.items()}
+    loop = S.ClosedLoop(controller, np.array(eta0, float), np.array(q0, float), steps, rate, substeps, arrays, None,
+                        np.zeros((0, 16)), [], 0.01)
+    loop.run(plant, 0, steps, arrays)
+    return arrays
+
+
+def test_a_whole_robot_plant_written_in_python_runs_in_the_c_loop_and_its_mistakes_are_named():
+    from kinstack._core import sim as S
+
+    robot = kinstack.load_robot("girona500_arm")
+    eta0, q0 = np.zeros(6), np.array([0.0, 0.6, 0.8, 0.0])
+    goal = np.asarray(robot.ee_pose(eta0, q0))[:3, 3] + [0.4, 0.1, 0.1]
+
+    def controller():
+        return kinstack.TaskPriority(robot, [T.JointLimit(1, 0.05, 0.12, -0.7, 0.7, 0.5), T.Position(goal, 2.0)])
+
+    reference = _loop_series(robot, controller(), B.Girona500().plant, eta0, q0, 120)
+    ours = _loop_series(robot, controller(), S.PythonRobotPlant(_IntegratingRobot(eta0, q0), 4), eta0, q0, 120)
+    for name in ("eta", "q", "zeta", "actuators", "task_errors", "limit_margins", "task_margins"):
+        np.testing.assert_allclose(ours[name], reference[name], rtol=0, atol=1e-12, err_msg=name)
+    assert reference["task_errors"][-1, 1] < 0.05 < reference["task_errors"][0, 1]  # it moved to the goal
+    with pytest.raises(InvalidArgumentError, match=r"plant _IntegratingRobot.command\(\)"):
+        _loop_series(robot, controller(), S.PythonRobotPlant(_IntegratingRobot(eta0, q0, "count"), 4), eta0, q0, 3)
+    with pytest.raises(InvalidArgumentError, match=r"plant _IntegratingRobot.advance\(\) left a non-finite"):
+        _loop_series(robot, controller(), S.PythonRobotPlant(_IntegratingRobot(eta0, q0, "nan"), 4), eta0, q0, 3)

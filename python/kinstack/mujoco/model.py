@@ -285,9 +285,10 @@ class _Sphere:  # an Obstacle task's sphere, as a shape
     frame: str | None = None
 
 
-def _replace_meshes(mj, spec, replaced, bodies, friction):
+def _replace_meshes(mj, spec, replaced, bodies, friction, static=()):
     """Primitives for the meshes MuJoCo cannot read: the link's collision bodies of the tasks, or
-    the box of its inertia."""
+    the box of its inertia. A link with neither is an error, unless it is ``static`` (a fixed
+    base's root, welded to the world, whose shape only the arm could touch)."""
     for link, filename in replaced:
         body = spec.body(link)
         own = [s for s in bodies if s.frame == link]
@@ -295,8 +296,13 @@ def _replace_meshes(mj, spec, replaced, bodies, friction):
             what = "its collision bodies " + ", ".join(repr(s.name) for s in own) + " of the scenario"
         else:
             box = _inertia_box(body)
+            if box is None and link not in static:
+                raise InvalidArgumentError(
+                    f"link {link!r}: MuJoCo cannot read or find the mesh {filename!r}, and the link has neither collision "
+                    "bodies ([[bodies]] with link = this link) nor an inertia to size a box from; give it [[bodies]], or "
+                    "collision.package_dirs where its package lives")
             if box is None:
-                what = "nothing (the link has no inertia to size a box)"
+                what = "nothing (the link has no inertia to size a box; it is welded to the world)"
             else:
                 g = body.add_geom(name=f"{link}:inertia_box", type=mj.mjtGeom.mjGEOM_BOX, size=list(box / 2))
                 g.pos = list(body.ipos)
@@ -390,7 +396,8 @@ def build_scene(robot, base, tasks, eta0, plant_rate: float, options: PhysicsOpt
     world_shapes, robot_shapes = _task_shapes(tasks)
     spec, path, replaced = _robot_spec(mj, robot, robot_shapes, plant_rate, options)
     root = _root_body(spec, path)
-    _add_geoms(mj, spec, path, replaced, robot_shapes, world_shapes, options.friction)
+    _add_geoms(mj, spec, path, replaced, robot_shapes, world_shapes, options.friction, () if free or kind in PLANAR_BASES
+               else (root.name,))
     _place_base(mj, spec, root, free, np.asarray(eta0, dtype=float), path, planar=kind in PLANAR_BASES)
     wheels = _wheels(mj, spec, root, robot, path, options) if kind in WHEELED_BASES else []
     joints = _arm(mj, spec, robot, root, options, water, land, skip={w.parent.name for w in wheels})
@@ -448,9 +455,9 @@ def _robot_spec(mj, robot, robot_shapes, plant_rate, options):
     return spec, path, replaced
 
 
-def _add_geoms(mj, spec, path, replaced, robot_shapes, world_shapes, friction) -> None:
+def _add_geoms(mj, spec, path, replaced, robot_shapes, world_shapes, friction, static=()) -> None:
     """The fallbacks of unreadable meshes, the robot's collision bodies and the world's shapes."""
-    _replace_meshes(mj, spec, replaced, robot_shapes, friction)
+    _replace_meshes(mj, spec, replaced, robot_shapes, friction, static)
     for s in robot_shapes:
         if spec.body(s.frame) is None:
             raise InvalidArgumentError(f"bodies: {s.name!r} is on link {s.frame!r}, which MuJoCo's model of {path.name} lacks")
