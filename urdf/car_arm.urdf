@@ -28,6 +28,9 @@
     <axis xyz="0.0 1.0 0.0"/>
   </joint>
   <link name="steer_fl">
+    <visual><geometry><cylinder radius="0.02" length="0.04"/></geometry></visual>
+    <collision><geometry><cylinder radius="0.02" length="0.04"/></geometry></collision>
+    <inertial><mass value="0.1"/><inertia ixx="2.3333333333333336e-05" ixy="0" ixz="0" iyy="2.3333333333333336e-05" iyz="0" izz="2e-05"/></inertial>
   </link>
   <joint name="steer_fl_joint" type="revolute">
     <parent link="base_footprint"/><child link="steer_fl"/>
@@ -46,6 +49,9 @@
     <axis xyz="0.0 1.0 0.0"/>
   </joint>
   <link name="steer_fr">
+    <visual><geometry><cylinder radius="0.02" length="0.04"/></geometry></visual>
+    <collision><geometry><cylinder radius="0.02" length="0.04"/></geometry></collision>
+    <inertial><mass value="0.1"/><inertia ixx="2.3333333333333336e-05" ixy="0" ixz="0" iyy="2.3333333333333336e-05" iyz="0" izz="2e-05"/></inertial>
   </link>
   <joint name="steer_fr_joint" type="revolute">
     <parent link="base_footprint"/><child link="steer_fr"/>

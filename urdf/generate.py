@@ -268,7 +268,7 @@ def car_arm() -> str:
     u.link("base_footprint", '<box size="0.7 0.4 0.15"/>', mass=15)
     wheels(u, "base_footprint", [("wheel_rl", (0, 0.2, 0.06)), ("wheel_rr", (0, -0.2, 0.06))], 0.06)
     for side, y in (("l", 0.2), ("r", -0.2)):
-        u.link(f"steer_f{side}")
+        u.link(f"steer_f{side}", '<cylinder radius="0.02" length="0.04"/>', mass=0.1)  # the steering knuckle
         u.joint(f"steer_f{side}_joint", "revolute", "base_footprint", f"steer_f{side}", transform(p=(0.5, y, 0.06)),
                 (0, 0, 1), (-0.6, 0.6))
         wheels(u, f"steer_f{side}", [(f"wheel_f{side}", (0, 0, 0))], 0.06)

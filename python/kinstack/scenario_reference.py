@@ -47,6 +47,10 @@ def markdown() -> str:
             "current acts on the dynamics.", ""]
     keys = {k: v for m in S.DYNAMICS_KEYS.values() for k, v in m.items()}
     out += _table("key", {k: (k == "model") for k in keys}, DOCS["dynamics"])
+    out += ["## `[mujoco]`", "", "The physics of a run on MuJoCo (`[simulation] engine = \"mujoco\"` or "
+            "`kinstack run --physics mujoco`; the extra kinstack[mujoco]; kinstack.mujoco.PhysicsOptions): see "
+            "docs/site/physics.md for what each base becomes.", ""]
+    out += _table("key", S.MUJOCO_KEYS, DOCS["mujoco"])
     out += ["## `[expect]`", ""] + _table("key", S.EXPECT_KEYS, DOCS["expect"])
     out += ["## `[base]`", "", "`model` is one of the base models below; the other keys are its parameters.", ""]
     for name, cls in B.BASE_MODELS.items():

@@ -20,7 +20,7 @@ from kinstack.mujoco.model import MeshFallbackWarning
 from kinstack.robots import load_robot
 from kinstack.sim import simulate, simulate_scenario
 
-UNMODELLED = {"car_arm"}  # the car-like base has no MuJoCo model yet
+UNMODELLED: set = set()  # every shipped scenario's base has a MuJoCo model
 
 
 def _quiet_scene(*args, **kw):
@@ -204,9 +204,14 @@ def test_every_shipped_scenario_runs_a_second_under_mujoco_and_records_its_conta
 
 
 def test_bad_input_is_a_named_error():
-    robot = load_robot("car_arm")
-    with pytest.raises(kinstack.InvalidArgumentError, match="'car_like' has no MuJoCo model yet"):
-        build_scene(robot, kinstack.bases.CarLike(), [], np.zeros(6), 500.0)
+    class Hovercraft(kinstack.bases.BaseModel):  # a base model written in Python: MuJoCo cannot know its body
+        name = "hovercraft"
+        axes = ("yaw", "x")
+        actuator_names = ("v", "w")
+
+    robot = load_robot("kobuki_swift")
+    with pytest.raises(kinstack.InvalidArgumentError, match="'hovercraft' has no MuJoCo model yet"):
+        build_scene(robot, Hovercraft(), [], np.zeros(6), 500.0)
     robot = load_robot("girona500_arm")
     with pytest.raises(kinstack.InvalidArgumentError, match="mujoco.exclude: 'nowhere' is not a link"):
         _quiet_scene(robot, kinstack.bases.Girona500(), [], np.zeros(6), 500.0, PhysicsOptions(exclude=[("nowhere", "ee")]))

@@ -186,7 +186,11 @@ void EnginePlant::command(const Eigen::VectorXd& zeta, const Vector6d& eta, cons
 }
 
 void EnginePlant::advance(const Eigen::VectorXd& u, double dt, Eigen::Ref<StateRows> states) {
-  (void)u;  // (held in the engine's ctrl since command())
+  // The commands are held in the engine's ctrl since command(); the base model's own state (a
+  // car's steering, which its next command starts from) moves as in the kinematic plant.
+  if (base_) {
+    for (Eigen::Index s = 0; s < states.rows(); ++s) base_->step(u, dt);
+  }
   stepper_->run(dt, states);
 }
 

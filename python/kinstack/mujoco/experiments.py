@@ -28,9 +28,9 @@ from kinstack.mujoco.plant import contacts_along
 from kinstack.runner import summarize
 from kinstack.sim import simulate, simulate_scenario
 
-# The scenarios with a base MuJoCo models (kinstack.mujoco.model: all but the car-like).
+# The shipped scenarios (kinstack.mujoco.model models every base of theirs).
 PHYSICS_SCENARIOS = ("flagship", "uvms_intervention", "thruster_failure", "drone_arm", "kobuki_swift", "youbot",
-                     "joint_limits", "obstacle")
+                     "car_arm", "joint_limits", "obstacle")
 
 
 def _figures(sc, log, summary, contacts) -> dict:

@@ -34,9 +34,12 @@ the base model says, and the world of its tasks.
   plane only they touch. ``mecanum``: planar joints driven through the wheel kinematics by an
   autopilot.
 
+- ``car_like``: the rear wheels through an open differential (a tendon's velocity servo), the
+  steering hinges by position servos, the front wheels rolling free.
+
 A robot from ``Robot.from_mjcf`` brings its own MJCF file, which is the robot's model here (a free
-joint on its root stays the floating base's). The car-like base is not modelled yet: building one
-is an error that says so.
+joint on its root stays the floating base's). A base model written in Python has no MuJoCo body:
+building one is an error that says so.
 """
 
 from __future__ import annotations
@@ -53,10 +56,11 @@ from kinstack._core import InvalidArgumentError
 
 VELOCITY_BASES = ("floating", "girona500", "multirotor")  # commanded by body velocities: an autopilot tracks them
 WHEELED_BASES = ("unicycle", "differential_drive")  # real wheels on a ground plane
+CAR_BASES = ("car_like",)  # driven rear wheels, steered front wheels, on a ground plane
 PLANAR_BASES = ("mecanum",)  # planar joints (x, y, yaw) driven through the wheel kinematics
-FREE_BASES = (*VELOCITY_BASES, "thrusters", *WHEELED_BASES)
+FREE_BASES = (*VELOCITY_BASES, "thrusters", *WHEELED_BASES, *CAR_BASES)
 WATER_BASES = ("girona500", "thrusters")
-LAND_BASES = ("fixed", *WHEELED_BASES, *PLANAR_BASES)
+LAND_BASES = ("fixed", *WHEELED_BASES, *CAR_BASES, *PLANAR_BASES)
 _GROUND, _ROBOT = 2, 1  # collision bits: the ground touches only wheels and casters
 MESH_SUFFIXES = (".stl", ".obj", ".msh")  # the mesh files MuJoCo reads
 _BODY_DOF = {"x": 0, "y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}  # [v; w] of the body twist
@@ -107,6 +111,7 @@ class PhysicsOptions:
     attitude_frequency: float = 20.0  # [rad/s] the multirotor's roll-pitch loop (critically damped)
     friction: float = 1.0  # sliding friction of every geom
     wheel_gain: float = 2.0  # [N m s/rad] each wheel's velocity servo (wheeled bases)
+    steering_gain: float = 20.0  # [N m/rad] a car's steering position servos (their damping a tenth of it, [N m s/rad])
     z_down: bool = False  # the world's z points down (NED): gravity along +z
     package_dirs: tuple = ()  # folders that hold the URDF's package:// paths
     water_current: object = None  # a kinstack.dynamics.Current (None: still water or the base model's)
@@ -124,6 +129,7 @@ class PhysicsOptions:
         self.attitude_frequency = _finite("attitude_frequency", self.attitude_frequency, positive=True)
         self.friction = _finite("friction", self.friction, positive=True)
         self.wheel_gain = _finite("wheel_gain", self.wheel_gain, positive=True)
+        self.steering_gain = _finite("steering_gain", self.steering_gain, positive=True)
         pairs = []
         for pair in self.exclude:
             if isinstance(pair, str) or len(pair) != 2 or not all(isinstance(x, str) for x in pair):
@@ -400,9 +406,11 @@ def build_scene(robot, base, tasks, eta0, plant_rate: float, options: PhysicsOpt
                else (root.name,))
     _place_base(mj, spec, root, free, np.asarray(eta0, dtype=float), path, planar=kind in PLANAR_BASES)
     wheels = _wheels(mj, spec, root, robot, path, options) if kind in WHEELED_BASES else []
-    joints = _arm(mj, spec, robot, root, options, water, land, skip={w.parent.name for w in wheels})
+    joints = _arm(mj, spec, robot, root, options, water, land, skip={w.parent.name for w in wheels} | _below_steering(spec, root))
     base_names = _base_actuators(mj, spec, core, root, options)
     wheel_map = _wheel_actuators(mj, spec, core, wheels, options) if wheels else None
+    if kind == "car_like":
+        wheel_map = _car(mj, spec, root, robot, path, options)
     _buoyancy_carrier(spec, root, kind, options)
     _exclude(spec, path, options.exclude)
     pairs = _contact_sensors(mj, spec, root, options.exclude)
@@ -525,29 +533,47 @@ def _arm(mj, spec, robot, root, options, water, land, skip=()) -> list:
     return joints
 
 
+def _wheel_geom(mj, spec, joint, options) -> float:
+    """The wheel of a hinge: its body's URDF cylinder (whose axis is its z) turned about the
+    hinge's axis; it touches the ground. Returns the radius [m]."""
+    body = joint.parent
+    old = [g for g in spec.geoms if g.parent.name == body.name]
+    size = np.asarray(old[0].size, dtype=float) if old else np.array([0.05, 0.015, 0])
+    for g in old:
+        spec.delete(g)
+    axis = np.asarray(joint.axis, dtype=float) / np.linalg.norm(joint.axis)
+    g = body.add_geom(name=f"wheel:{body.name}", type=mj.mjtGeom.mjGEOM_CYLINDER, size=[float(size[0]), 0, 0],
+                      fromto=[*(-size[1] * axis), *(size[1] * axis)])
+    g.contype, g.conaffinity = _ROBOT | _GROUND, _ROBOT | _GROUND
+    g.friction = [options.friction, 0.005, 0.0001]
+    g.condim = 3
+    joint.armature = options.joint_armature  # the drive's rotor inertia (and a stable servo on a light wheel)
+    return float(size[0])
+
+
+def _ground(mj, spec, options) -> None:
+    ground = spec.worldbody.add_geom(name="ground", type=mj.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1])
+    ground.contype, ground.conaffinity = _GROUND, _GROUND
+    ground.friction = [options.friction, 0.005, 0.0001]
+
+
+def _base_hinges(mj, spec, parent: str, robot, about) -> list:
+    """The hinges of the bodies below ``parent`` that the controller does not move, whose axis is
+    mostly along ``about`` (y: wheels, z: steering)."""
+    return [j for j in spec.joints if j.parent.parent is not None and j.parent.parent.name == parent
+            and j.type == mj.mjtJoint.mjJNT_HINGE and j.name not in robot.joint_names
+            and abs(float(np.asarray(j.axis) @ about)) > 0.9 * float(np.linalg.norm(j.axis))]
+
+
 def _wheels(mj, spec, root, robot, path, options) -> list:
     """A wheeled base's wheels: the URDF's hinges on the root that the controller does not move,
-    each a cylinder about its axis (the URDF's wheel cylinder, whose axis is its z), touching a
-    ground plane (the only robot geoms that do, with two frictionless casters fore and aft)."""
-    wheels = [j for j in spec.joints if j.parent.parent is not None and j.parent.parent.name == root.name
-              and j.type == mj.mjtJoint.mjJNT_HINGE and j.name not in robot.joint_names]
+    each a cylinder about its axis, touching a ground plane (the only robot geoms that do, with two
+    frictionless casters fore and aft)."""
+    wheels = _base_hinges(mj, spec, root.name, robot, [0.0, 1.0, 0.0])
     if len(wheels) != 2:
-        raise InvalidArgumentError(f"base: a {'/'.join(WHEELED_BASES)} base needs two wheels, hinges on the root link "
-                                   f"{root.name!r} that the controller does not move; {path.name} has {len(wheels)}")
-    radius = None
-    for w in wheels:
-        body = w.parent
-        old = [g for g in spec.geoms if g.parent.name == body.name]
-        size = np.asarray(old[0].size, dtype=float) if old else np.array([0.05, 0.015, 0])
-        radius = float(size[0])
-        for g in old:
-            spec.delete(g)
-        axis = np.asarray(w.axis, dtype=float) / np.linalg.norm(w.axis)
-        g = body.add_geom(name=f"wheel:{body.name}", type=mj.mjtGeom.mjGEOM_CYLINDER, size=[radius, 0, 0],
-                          fromto=[*(-size[1] * axis), *(size[1] * axis)])
-        g.contype, g.conaffinity = _ROBOT | _GROUND, _ROBOT | _GROUND
-        g.friction = [options.friction, 0.005, 0.0001]
-        g.condim = 3
+        raise InvalidArgumentError(f"base: a {'/'.join(WHEELED_BASES)} base needs two wheels, hinges about y on the "
+                                   f"root link {root.name!r} that the controller does not move; {path.name} has {len(wheels)}")
+    radius = min(_wheel_geom(mj, spec, w, options) for w in wheels)
     reach = max((float(np.hypot(*np.asarray(g.pos)[:2])) + float(np.asarray(g.size)[0]) for g in spec.geoms
                  if g.parent.name == root.name), default=0.2)
     for sign in (1.0, -1.0):  # casters: no friction (normal force only)
@@ -555,10 +581,46 @@ def _wheels(mj, spec, root, robot, path, options) -> list:
                           size=[radius / 2, 0, 0], pos=[sign * 0.7 * reach, 0.0, radius / 2])
         c.contype, c.conaffinity, c.condim = _ROBOT | _GROUND, _ROBOT | _GROUND, 1
         c.priority = 1  # its condim (normal force only) decides its contacts with the ground
-    ground = spec.worldbody.add_geom(name="ground", type=mj.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1])
-    ground.contype, ground.conaffinity = _GROUND, _GROUND
-    ground.friction = [options.friction, 0.005, 0.0001]
+    _ground(mj, spec, options)
     return wheels
+
+
+def _car(mj, spec, root, robot, path, options) -> tuple[list, list, np.ndarray]:
+    """A car-like base: the two rear wheels (hinges about y on the root) driven through an open
+    differential at the commanded speed, the two steering hinges (about z on the root) by position servos at
+    the commanded steering angle (both wheels at the same angle: the base model's bicycle), the
+    front wheels below them rolling free; all four wheels on a ground plane. Returns the driven
+    joints, the actuator names and the map from the commands (speed, steering) to their ctrl."""
+    rear = _base_hinges(mj, spec, root.name, robot, [0.0, 1.0, 0.0])
+    steer = _base_hinges(mj, spec, root.name, robot, [0.0, 0.0, 1.0])
+    front = [w for s in steer for w in _base_hinges(mj, spec, s.parent.name, robot, [0.0, 1.0, 0.0])]
+    if len(rear) != 2 or len(steer) != 2 or len(front) != 2:
+        raise InvalidArgumentError(f"base: a car_like base needs two rear wheels (hinges about y on {root.name!r}), two "
+                                   f"steering hinges (about z) each carrying a front wheel; {path.name} has {len(rear)}, "
+                                   f"{len(steer)} and {len(front)}")
+    radius = [_wheel_geom(mj, spec, w, options) for w in rear]
+    for w in front:
+        _wheel_geom(mj, spec, w, options)
+    _ground(mj, spec, options)
+    names, rows = [], []
+    # An open differential: one velocity servo on the rear wheels' mean speed (a fixed tendon of
+    # both), whose torque is shared equally, so that the wheels may turn at the speeds a curve
+    # asks of them (a spool would fight the steering).
+    axle = spec.add_tendon(name="differential")
+    signs = [1.0 if float(np.asarray(w.axis) @ [0.0, 1.0, 0.0]) >= 0 else -1.0 for w in rear]
+    for w, sign in zip(rear, signs):
+        axle.wrap_joint(w.name, 0.5 * sign)
+    a = spec.add_actuator(name="wheel:differential", target="differential", trntype=mj.mjtTrn.mjTRN_TENDON)
+    a.set_to_velocity(kv=2 * options.wheel_gain)
+    names.append(a.name)
+    rows.append([1.0 / float(np.mean(radius)), 0.0])
+    for s in steer:
+        a = spec.add_actuator(name=f"steering:{s.name}", target=s.name, trntype=mj.mjtTrn.mjTRN_JOINT)
+        a.set_to_position(kp=options.steering_gain, kv=0.1 * options.steering_gain)
+        sign = 1.0 if float(np.asarray(s.axis) @ [0.0, 0.0, 1.0]) >= 0 else -1.0
+        names.append(a.name)
+        rows.append([0.0, sign])
+    return names, np.array(rows)
 
 
 def _wheel_actuators(mj, spec, base, wheels, options) -> tuple[list, np.ndarray]:
@@ -581,6 +643,11 @@ def _wheel_actuators(mj, spec, base, wheels, options) -> tuple[list, np.ndarray]
             rows.append([sign / radius, sign * side * track / 2 / radius])
         names.append(a.name)
     return names, np.array(rows)
+
+
+def _below_steering(spec, root) -> set:
+    """The bodies of the wheels and steering of a wheeled base (no arm gravity compensation)."""
+    return {b.name for b in spec.bodies if b.name.startswith(("wheel", "steer")) and b.name != root.name}
 
 
 def _moving_bodies(spec, root) -> set:

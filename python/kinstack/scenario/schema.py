@@ -48,7 +48,8 @@ SIMULATION_KEYS = {"duration": True, "control_rate": False, "plant_rate": False,
 # The physics of a MuJoCo run (kinstack.mujoco.PhysicsOptions), key -> required.
 MUJOCO_KEYS = {"joint_gain": False, "joint_armature": False, "autopilot_time_constant": False, "buoyancy": False,
                "buoyancy_offset": False, "linear_damping": False, "quadratic_damping": False,
-               "attitude_frequency": False, "friction": False, "exclude": False, "wheel_gain": False}
+               "attitude_frequency": False, "friction": False, "exclude": False, "wheel_gain": False,
+               "steering_gain": False}
 EVENT_KEYS = {"time": True, "action": True, "thruster": False}
 CURRENT_KEYS = {"steady": False, "gust_amplitude": False, "gust_periods": False, "seed": False}
 DYNAMICS_KEYS = {
@@ -103,7 +104,9 @@ DOCS = {
                "quadratic_damping": "(6,) [N s^2/m^2, N m s^2/rad^2] (default 0)",
                "attitude_frequency": "[rad/s] a multirotor's roll-pitch loop, critically damped (default 20)",
                "friction": "sliding friction coefficient of every geom, the wheels' on the ground too (default 1)",
-               "wheel_gain": "[N m s/rad] each wheel's velocity servo, unicycle and differential_drive (default 2)",
+               "wheel_gain": "[N m s/rad] each wheel's velocity servo, unicycle and differential_drive; twice it on a car's "
+                             "differential (default 2)",
+               "steering_gain": "[N m/rad] a car's steering position servos, damped by a tenth of it [N m s/rad] (default 20)",
                "exclude": "[[link, link], ...]: pairs MuJoCo never collides (a joint housing inside the vehicle's frame)"},
     "dynamics": {"model": '`"first_order_lag"` (any base) or `"mass_damping"` (thruster vehicles)',
                  "time_constants": "first_order_lag: [s], one or six (body v, w; default 1)",
