@@ -100,6 +100,23 @@ class _Wrapper(BaseModel):
         return self.base.actuator_limits()
 
 
+def kinematic_model(base: BaseModel) -> BaseModel:
+    """The kinematic base model inside the wrappers of this module (the one that names the base,
+    what events act on and what a physics engine models)."""
+    while isinstance(base, _Wrapper):
+        base = base.base
+    return base
+
+
+def water_current(base: BaseModel) -> Current | None:
+    """The current of the outermost wrapper that has one, or None."""
+    while isinstance(base, _Wrapper):
+        if base.current is not None:
+            return base.current
+        base = base.base
+    return None
+
+
 class InCurrent(_Wrapper):
     """A kinematic base model in a water current (or, for the multirotor, a wind): the vehicle
     achieves the body twist of its model relative to the water, and the water carries it,

@@ -406,7 +406,7 @@ def build_scene(robot, base, tasks, eta0, plant_rate: float, options: PhysicsOpt
                else (root.name,))
     _place_base(mj, spec, root, free, np.asarray(eta0, dtype=float), path, planar=kind in PLANAR_BASES)
     wheels = _wheels(mj, spec, root, robot, path, options) if kind in WHEELED_BASES else []
-    joints = _arm(mj, spec, robot, root, options, water, land, skip={w.parent.name for w in wheels} | _below_steering(spec, root))
+    joints = _arm(mj, spec, robot, root, options, water, land, skip={w.parent.name for w, _ in wheels} | _below_steering(spec, root))
     base_names = _base_actuators(mj, spec, core, root, options)
     wheel_map = _wheel_actuators(mj, spec, core, wheels, options) if wheels else None
     if kind == "car_like":
@@ -430,7 +430,9 @@ def build_scene(robot, base, tasks, eta0, plant_rate: float, options: PhysicsOpt
 
 def _modelled_base(base):
     """The base model under the dynamics wrappers, if MuJoCo models its kind."""
-    core = _innermost(base)
+    from kinstack.dynamics import kinematic_model
+
+    core = kinematic_model(base)
     if core.name not in (*FREE_BASES, *PLANAR_BASES, "fixed"):
         raise InvalidArgumentError(
             f"base: the MuJoCo plant models fixed bases, floating vehicles and wheeled bases "
@@ -496,14 +498,6 @@ def _compile(mj, spec, path, root: str, free: bool):
     if free and (model is None or float(model.body_mass[vehicle]) <= 0):
         raise InvalidArgumentError(f"robot: the root link {root!r} of {path.name} has no mass; MuJoCo needs the "
                                    "URDF's <inertial> of a floating vehicle")
-    return model
-
-
-def _innermost(base):
-    """The base model under the dynamics wrappers (kinstack.dynamics): the one that names the base."""
-    model = base
-    while model is not None and "base" in getattr(model, "__dict__", {}) and hasattr(model.__dict__["base"], "axes"):
-        model = model.__dict__["base"]
     return model
 
 
@@ -573,7 +567,8 @@ def _wheels(mj, spec, root, robot, path, options) -> list:
     if len(wheels) != 2:
         raise InvalidArgumentError(f"base: a {'/'.join(WHEELED_BASES)} base needs two wheels, hinges about y on the "
                                    f"root link {root.name!r} that the controller does not move; {path.name} has {len(wheels)}")
-    radius = min(_wheel_geom(mj, spec, w, options) for w in wheels)
+    radii = [_wheel_geom(mj, spec, w, options) for w in wheels]
+    radius = min(radii)
     reach = max((float(np.hypot(*np.asarray(g.pos)[:2])) + float(np.asarray(g.size)[0]) for g in spec.geoms
                  if g.parent.name == root.name), default=0.2)
     for sign in (1.0, -1.0):  # casters: no friction (normal force only)
@@ -582,7 +577,7 @@ def _wheels(mj, spec, root, robot, path, options) -> list:
         c.contype, c.conaffinity, c.condim = _ROBOT | _GROUND, _ROBOT | _GROUND, 1
         c.priority = 1  # its condim (normal force only) decides its contacts with the ground
     _ground(mj, spec, options)
-    return wheels
+    return list(zip(wheels, radii))
 
 
 def _car(mj, spec, root, robot, path, options) -> tuple[list, list, np.ndarray]:
@@ -627,11 +622,11 @@ def _wheel_actuators(mj, spec, base, wheels, options) -> tuple[list, np.ndarray]
     """A velocity servo per wheel (``wheel_gain``) and the map from the base model's commands to
     wheel speeds [rad/s]: rim speeds (differential drive) or forward speed and turn rate
     (unicycle) over the wheels' radius and separation, signed by each wheel's axis."""
-    pos = [np.asarray(w.parent.pos, dtype=float) for w in wheels]
+    pos = [np.asarray(w.parent.pos, dtype=float) for w, _ in wheels]
     left = 0 if pos[0][1] > pos[1][1] else 1
-    order = [wheels[left], wheels[1 - left]]
+    order = [wheels[left][0], wheels[1 - left][0]]
     track = abs(float(pos[0][1] - pos[1][1]))
-    radius = float(np.asarray(next(g for g in spec.geoms if g.name == f"wheel:{order[0].parent.name}").size)[0])
+    radius = wheels[left][1]
     names, rows = [], []
     for side, w in zip((-1.0, 1.0), order):  # left, right
         a = spec.add_actuator(name=f"wheel:{w.name}", target=w.name, trntype=mj.mjtTrn.mjTRN_JOINT)

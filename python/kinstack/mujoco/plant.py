@@ -1,7 +1,7 @@
 """The MuJoCo plant of the closed loop (``kinstack::sim::ClosedLoop`` through
-``kinstack._core.sim.PythonRobotPlant``): per control step, the base model's command (its
-allocation) and the arm's joint rates become MuJoCo's actuator controls; per plant step (in C++,
-``kinstack::sim::EngineStepper``), the water's forces, one ``mj_step``, MuJoCo's contact sensors
+``kinstack._core.sim.EnginePlant``, all in C++): per control step, the base model's command (its
+allocation) and the arm's joint rates become MuJoCo's actuator controls; per plant step
+(``kinstack::sim::EngineStepper``), the water's forces, one ``mj_step``, MuJoCo's contact sensors
 and the measured state in kinstack's conventions.
 
 State: ``eta = [x, y, z, roll, pitch, yaw]`` of the URDF's root link (the free joint's position
@@ -14,17 +14,30 @@ from __future__ import annotations
 import numpy as np
 
 from kinstack._core import InvalidArgumentError
-from kinstack.mujoco.model import RobotScene, _innermost, _mujoco
+from kinstack.dynamics import kinematic_model, water_current
+from kinstack.mujoco.model import RobotScene, _mujoco
 
 
-def _water_current(base):
-    model = base
-    while model is not None:
-        current = model.__dict__.get("current") if hasattr(model, "__dict__") else None
-        if current is not None:
-            return current
-        model = model.__dict__.get("base") if hasattr(model, "__dict__") else None
-    return None
+def _planar_qpos(scene: RobotScene) -> int:
+    """The qpos address of a planar base's joints (x, then y, then yaw)."""
+    mj = _mujoco()
+    return int(scene.model.jnt_qposadr[mj.mj_name2id(scene.model, mj.mjtObj.mjOBJ_JOINT, "kinstack_x")])
+
+
+def set_state(scene: RobotScene, qpos, eta, q) -> None:
+    """MuJoCo's qpos for kinstack's state (eta, q): a planar base's x, y, yaw, a free base's
+    position and the quaternion of R = Rz(yaw) Ry(pitch) Rx(roll), the controller's joints."""
+    mj = _mujoco()
+    if scene.planar:
+        a = _planar_qpos(scene)
+        qpos[a:a + 3] = np.asarray(eta)[[0, 1, 5]]
+    elif scene.free:
+        from kinstack.geometry import rotation_rpy
+
+        quat = np.zeros(4)
+        mj.mju_mat2Quat(quat, rotation_rpy(*eta[3:]).reshape(9))
+        qpos[:3], qpos[3:7] = eta[:3], quat
+    qpos[scene.joint_qpos] = q
 
 
 # MuJoCo's warnings (a diverged step): collected here, where MuJoCo's own handler would append
@@ -71,8 +84,8 @@ class MujocoPlant:
         mj = _mujoco()
         _capture_warnings(mj)
         self.mj, self.scene, self.robot = mj, scene, robot
-        self.base = _innermost(base)
-        self.current = scene.options.water_current or _water_current(base)
+        self.base = kinematic_model(base)
+        self.current = scene.options.water_current or water_current(base)
         self.model = scene.model
         self.data = mj.MjData(self.model)
         self.n_base = len(robot.base_axes)
@@ -88,24 +101,13 @@ class MujocoPlant:
             raise InvalidArgumentError(f"q0: expected {len(s.joint_qpos)} joints, received shape {q0.shape}")
         if eta0.shape != (6,) or not np.isfinite(eta0).all() or not np.isfinite(q0).all():
             raise InvalidArgumentError(f"eta0 and q0 must be finite, eta0 of shape (6,); received {eta0.shape}")
-        if s.planar:
-            d.qpos[self._planar_qpos():][:3] = eta0[[0, 1, 5]]
-        elif s.free:
-            from kinstack.geometry import rotation_rpy
-
-            d.qpos[:3] = eta0[:3]
-            q = np.zeros(4)
-            mj.mju_mat2Quat(q, rotation_rpy(*eta0[3:]).reshape(9))
-            d.qpos[3:7] = q
-        d.qpos[s.joint_qpos] = q0
+        set_state(s, d.qpos, eta0, q0)
         mj.mj_forward(self.model, d)
         self.stepper = self._stepper(eta0)
         self._native = self.native()
 
     def _planar_qpos(self) -> int:
-        """The qpos address of a planar base's joints (x, then y, then yaw)."""
-        j = self.mj.mj_name2id(self.model, self.mj.mjtObj.mjOBJ_JOINT, "kinstack_x")
-        return int(self.model.jnt_qposadr[j])
+        return _planar_qpos(self.scene)
 
     def _stepper(self, eta0):
         """The C++ steps (kinstack._core.sim.EngineStepper) over this model and data."""
@@ -210,30 +212,21 @@ class MujocoPlant:
         return sorted(out, key=lambda e: (e["first_time"], e["geoms"]))
 
     def raise_warnings(self) -> None:
-        """An error naming MuJoCo's warning, if it gave one (a diverged step)."""
-        if _WARNINGS:
-            self._check_warnings()
-            message = _WARNINGS[-1]
-            _WARNINGS.clear()
-            raise InvalidArgumentError(f"MuJoCo at t = {self.time:.4f} s: {message}; lower mujoco.joint_gain or the "
-                                       "damping, or raise simulation.plant_rate")
-
-    def _check_warnings(self) -> None:
-        d = self.data
-        bad = [(i, int(d.warning[i].number)) for i in range(len(d.warning)) if d.warning[i].number > 0]
-        if not bad:
+        """An error naming MuJoCo's warning, if it gave one (a diverged step: MuJoCo resets its
+        data then, so the run stops here)."""
+        if not _WARNINGS:
             return
-        names = {int(self.mj.mjtWarning.mjWARN_BADQACC): "the accelerations diverged (an unstable gain or timestep?)",
-                 int(self.mj.mjtWarning.mjWARN_BADQPOS): "the positions became non-finite",
-                 int(self.mj.mjtWarning.mjWARN_BADQVEL): "the velocities became non-finite",
-                 int(self.mj.mjtWarning.mjWARN_CONTACTFULL): "the contact buffer is full",
-                 int(self.mj.mjtWarning.mjWARN_CNSTRFULL): "the constraint buffer is full"}
-        said = f" (MuJoCo: {_WARNINGS[-1]})" if _WARNINGS else ""
-        for i, _ in bad:
-            if i in names:
-                _WARNINGS.clear()
-                raise InvalidArgumentError(f"MuJoCo at t = {self.time:.4f} s: {names[i]}{said}; lower mujoco.joint_gain or "
-                                           f"the damping, or raise simulation.plant_rate")
+        mj, d = self.mj, self.data
+        names = {mj.mjtWarning.mjWARN_BADQACC: "the accelerations diverged (an unstable gain or timestep?)",
+                 mj.mjtWarning.mjWARN_BADQPOS: "the positions became non-finite",
+                 mj.mjtWarning.mjWARN_BADQVEL: "the velocities became non-finite",
+                 mj.mjtWarning.mjWARN_CONTACTFULL: "the contact buffer is full",
+                 mj.mjtWarning.mjWARN_CNSTRFULL: "the constraint buffer is full"}
+        what = [text + ": " for w, text in names.items() if d.warning[int(w)].number > 0][:1]
+        message = _WARNINGS[-1]
+        _WARNINGS.clear()
+        raise InvalidArgumentError(f"MuJoCo at t = {self.time:.4f} s: {''.join(what)}(MuJoCo: {message}); lower "
+                                   "mujoco.joint_gain or the damping, or raise simulation.plant_rate")
 
 
 def contacts_along(scene: RobotScene, eta, q, t) -> list[dict]:
@@ -242,24 +235,12 @@ def contacts_along(scene: RobotScene, eta, q, t) -> list[dict]:
     detection run (``mj_forward``), its contact sensors read. An independent check of the
     clearances that kinstack's own geometry computed for that run (at the rows' times only)."""
     mj = _mujoco()
-    from kinstack.geometry import rotation_rpy
-
     m = scene.model
     d = mj.MjData(m)
     eta, q, t = np.asarray(eta, float), np.asarray(q, float), np.asarray(t, float)
     seen = {}
-    quat = np.zeros(4)
-    planar = None
-    if scene.planar:
-        planar = int(m.jnt_qposadr[mj.mj_name2id(m, mj.mjtObj.mjOBJ_JOINT, "kinstack_x")])
     for k in range(len(t)):
-        if planar is not None:
-            d.qpos[planar:planar + 3] = eta[k, [0, 1, 5]]
-        elif scene.free:
-            d.qpos[:3] = eta[k, :3]
-            mj.mju_mat2Quat(quat, rotation_rpy(*eta[k, 3:]).reshape(9))
-            d.qpos[3:7] = quat
-        d.qpos[scene.joint_qpos] = q[k]
+        set_state(scene, d.qpos, eta[k], q[k])
         mj.mj_forward(m, d)
         for i, (names, kind, found, dist) in enumerate(scene.contact_sensors):
             if d.sensordata[found] > 0:

@@ -577,9 +577,9 @@ def _physics(ctx: _Ctx, spec) -> dict:
 
 def _kinematic(base):
     """The kinematic base model inside the wrappers of kinstack.dynamics (what events act on)."""
-    while hasattr(base, "base") and isinstance(getattr(base, "base"), B.BaseModel):
-        base = base.base
-    return base
+    from kinstack.dynamics import kinematic_model
+
+    return kinematic_model(base)
 
 
 def _dynamics(ctx: _Ctx, spec, base: B.BaseModel, current_spec) -> B.BaseModel:
