@@ -60,6 +60,20 @@ def orange(img: np.ndarray) -> np.ndarray:
     return (r > 110) & (r - g > 50) & (g - b > 30)
 
 
+def settled(feature):
+    """A condition for :func:`wait_for`: the image's ``feature`` (a boolean mask) is not empty and
+    is the same as in the previous screenshot."""
+    last = []
+
+    def condition(img):
+        now = feature(img)
+        same = bool(last) and now.sum() > 30 and np.array_equal(now, last[0])
+        last[:] = [now]
+        return same
+
+    return condition
+
+
 def wait_for(driver, condition, timeout=90.0, period=1.0):
     """Screenshots until ``condition(image)`` holds; returns the image (AssertionError on timeout)."""
     end = time.monotonic() + timeout

@@ -47,10 +47,14 @@ def test_the_viewer_draws_the_robot_and_the_slider_moves_it(flagship_run):
             driver.get(v.url)
             first = browser.wait_for(driver, lambda img: browser.orange(img).sum() > 30 and img.std() > 10)
             assert first.std() > 10  # not a blank canvas
+            # The scene first settles (software WebGL on a loaded CI machine draws slowly): two
+            # screenshots a second apart with the same robot pixels, then the slider moves.
+            first = browser.wait_for(driver, browser.settled(browser.orange))
             mask = browser.orange(first)
             v.set_time(11.0)  # the vehicle has moved a few metres since t = 0
             moved = browser.wait_for(driver, lambda img: browser.orange(img).sum() > 30 and
-                                     (browser.orange(img) != mask).sum() > 50, timeout=30.0)
+                                     (browser.orange(img) != mask).sum() > 50)
+            assert abs(v.time.value - 11.0) < 0.1, v.time.value  # nothing moved the slider back
             c0 = np.argwhere(mask).mean(axis=0)
             c1 = np.argwhere(browser.orange(moved)).mean(axis=0)
             assert np.linalg.norm(c1 - c0) > 5.0, (c0, c1)  # the robot's pixels moved on screen
