@@ -171,7 +171,12 @@ def _view(args: argparse.Namespace) -> int:
 def _export(args: argparse.Namespace) -> int:
     from kinstack import export as E
 
-    out = E.to_mcap(args.run, args.out) if args.format == "mcap" else E.to_csv(args.run, args.out)
+    if args.format == "rosbag2":
+        from kinstack.ros2.bag import to_rosbag2
+
+        out = to_rosbag2(args.run, args.out)
+    else:
+        out = E.to_mcap(args.run, args.out) if args.format == "mcap" else E.to_csv(args.run, args.out)
     print(f"wrote {out}")
     return 0
 
@@ -267,10 +272,15 @@ def build_parser() -> argparse.ArgumentParser:
     vw.add_argument("--allow-origin", action="append", metavar="URL",
                     help="a page origin besides the viewer's own that may open its websocket (e.g. a proxy's)")
     vw.set_defaults(func=_view)
-    exp_run = sub.add_parser("export", help="write a run as MCAP (Foxglove) or tidy CSV")
+    from kinstack.ros2.commands import add_parsers as _ros2_parsers
+
+    _ros2_parsers(sub)
+    exp_run = sub.add_parser("export", help="write a run as MCAP (Foxglove), a ROS 2 bag or tidy CSV")
     exp_run.add_argument("run", help="a run folder (kinstack run --out DIR) or its log.npz")
-    exp_run.add_argument("--format", default="mcap", choices=["mcap", "csv"])
-    exp_run.add_argument("--out", help="the file to write (default: RUN_DIR/log.mcap or log.csv)")
+    exp_run.add_argument("--format", default="mcap", choices=["mcap", "rosbag2", "csv"],
+                         help="mcap: JSON messages for Foxglove; rosbag2: a ROS 2 bag (MCAP storage, CDR, standard "
+                              "messages; kinstack[rosbag]); csv: long form")
+    exp_run.add_argument("--out", help="where to write (default: RUN_DIR/log.mcap, RUN_DIR/rosbag2 or RUN_DIR/log.csv)")
     exp_run.set_defaults(func=_export)
     exm = sub.add_parser("export-model", help="write a C++ header that builds a robot model from constants (firmware)")
     exm.add_argument("urdf", help="a URDF file, or the name of a shipped robot")
@@ -287,8 +297,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    ros_args = []
+    if "--ros-args" in argv:  # a ROS node's own arguments (kinstack ros2, ros2-sim)
+        i = argv.index("--ros-args")
+        argv, ros_args = argv[:i], argv[i + 1:]
     args = build_parser().parse_args(argv)
     try:
+        if hasattr(args, "ros_func"):
+            return args.ros_func(args, ros_args)
+        if ros_args:
+            print(f"kinstack {args.command}: --ros-args is for the ROS 2 nodes (kinstack ros2, ros2-sim)", file=sys.stderr)
+            return 2
         return args.func(args)
     except kinstack.Error as error:
         print(f"kinstack: error: {error}", file=sys.stderr)

@@ -1,0 +1,95 @@
+"""kinstack on a ROS 2 robot: the controller as a node, a simulated robot, ROS 2 bags.
+
+``kinstack ros2 SCENARIO`` runs the scenario's controller as a ROS 2 node
+(:mod:`kinstack.ros2.controller_node`), ``kinstack ros2-sim SCENARIO`` a robot that obeys it
+(:mod:`kinstack.ros2.sim_node`), ``kinstack export RUN --format rosbag2`` a run as a bag
+(:mod:`kinstack.ros2.bag`). The nodes need ROS 2 Jazzy's rclpy and message packages, installed
+as wheels by ``pip install 'kinstack[ros2]'``; the bag needs only ``rosbags``
+(``kinstack[rosbag]``). The core never imports this package.
+
+The controller node's topics (every name a parameter; defaults after REP 103/105 and
+ros2_control's forward command controller):
+
+====================================== ================================= ===========================
+topic (parameter)                      type                              direction
+====================================== ================================= ===========================
+``/joint_states`` (joint_states_topic) ``sensor_msgs/JointState``        in: by name, any order
+``/odom`` (odom_topic)                 ``nav_msgs/Odometry``             in: the base pose (world)
+``/goal_pose``, ``/goal_point``        ``geometry_msgs/PoseStamped``,    in: replace the goals
+                                       ``PointStamped``
+``/cmd_vel`` (cmd_vel_topic)           ``geometry_msgs/Twist`` (or       out: body twist
+                                       ``TwistStamped``)
+``/thruster_setpoints``                ``std_msgs/Float64MultiArray``    out: thrusts [N], thruster
+(thrusters_topic)                                                        bases instead of cmd_vel
+``/forward_velocity_controller/        ``std_msgs/Float64MultiArray``    out: joint rates, in the
+commands`` (joint_command_topic)                                         order of ``joints``
+``/diagnostics``                       ``diagnostic_msgs/DiagnosticArray`` out: controller, tasks
+``/kinstack/markers``                  ``visualization_msgs/MarkerArray`` out: obstacles, goal
+====================================== ================================= ===========================
+
+Frames: :mod:`kinstack.ros2.frames` (the NED scenarios' conversion to ENU/FLU).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from kinstack._core import InvalidArgumentError
+
+# A Fast DDS profile that keeps every DDS socket on the loopback interface (and shared memory):
+# what the tests and CI use, and a bench setup that must not reach the network.
+LOOPBACK_PROFILE = Path(__file__).with_name("loopback_profile.xml")
+
+
+def require():
+    """Imports rclpy, or an InvalidArgumentError that says what to install."""
+    try:
+        import rclpy  # noqa: F401
+        from diagnostic_msgs.msg import DiagnosticArray  # noqa: F401
+        from nav_msgs.msg import Odometry  # noqa: F401
+        from visualization_msgs.msg import MarkerArray  # noqa: F401
+    except ImportError as e:
+        raise InvalidArgumentError(f"the ROS 2 nodes need ROS 2 Jazzy's rclpy and messages ({e.name or e} is "
+                                   "missing): pip install 'kinstack[ros2]'") from None
+
+
+def loopback_environment(domain_id: int) -> dict:
+    """Environment variables that keep ROS 2 traffic on this machine: the discovery range
+    LOCALHOST, a domain of its own and the loopback profile (the caller's own profile kept)."""
+    env = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": str(int(domain_id)),
+           "RMW_IMPLEMENTATION": "rmw_fastrtps_cpp"}
+    if "FASTRTPS_DEFAULT_PROFILES_FILE" not in os.environ:
+        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(LOOPBACK_PROFILE)
+    return env
+
+
+def spin(nodes, duration: float | None = None, on_stop=None) -> None:
+    """Spins ``nodes`` in one executor until SIGINT (or ``duration`` [s] of wall time), then calls
+    each node's ``stop()`` (the controller's zero command) and shuts rclpy down."""
+    import time
+
+    import rclpy
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+
+    ex = SingleThreadedExecutor()
+    for n in nodes:
+        ex.add_node(n)
+    end = None if duration is None else time.monotonic() + duration
+    try:
+        while rclpy.ok() and (end is None or time.monotonic() < end):
+            ex.spin_once(timeout_sec=0.05)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        for n in nodes:
+            stop = getattr(n, "stop", None)
+            if stop is not None and rclpy.ok():
+                stop()
+        if on_stop is not None:
+            on_stop()
+        for n in nodes:
+            n.destroy_node()
+        ex.shutdown()
+        if rclpy.ok():
+            rclpy.shutdown()

@@ -1,0 +1,238 @@
+"""A run as a ROS 2 bag: ``kinstack export RUN --format rosbag2 [--out DIR]`` (default
+``RUN/rosbag2``), a rosbag2 folder (``metadata.yaml`` and one ``.mcap`` file, MCAP storage,
+CDR-encoded standard messages of ROS 2 Jazzy) that ``ros2 bag play``, RViz (through play) and
+Foxglove read. Written with the ``rosbags`` package (``pip install 'kinstack[rosbag]'``); no
+ROS installation is needed. One message per topic and control step, stamped with the run's time
+(``t`` [s] from 0):
+
+===================================== =================================== =========================
+topic                                 type                                content
+===================================== =================================== =========================
+``/joint_states``                     ``sensor_msgs/msg/JointState``      position; velocity: the
+                                                                          commanded rates
+``/odom``                             ``nav_msgs/msg/Odometry``           the base pose; the body
+                                                                          twist to the next step
+``/tf``                               ``tf2_msgs/msg/TFMessage``          ``odom`` -> every link
+``/cmd_vel``                          ``geometry_msgs/msg/Twist``         the body twist asked for
+``/forward_velocity_controller/       ``std_msgs/msg/Float64MultiArray``  the joint rates
+commands``
+``/diagnostics``                      ``diagnostic_msgs/msg/              each task: activation,
+                                      DiagnosticArray``                   error or margin, rank
+``/kinstack/markers``                 ``visualization_msgs/msg/           the obstacles and goals,
+                                      MarkerArray``                       at the first step
+===================================== =================================== =========================
+
+Frames as the nodes' topics (:mod:`kinstack.ros2.frames`): an underwater (NED) run is written
+in ENU with a FLU body (REP 103); ``frames="native"`` keeps the run's own. A fixed-base run has
+no ``/odom`` and no ``/cmd_vel``.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from kinstack._core import InvalidArgumentError
+from kinstack.ros2.frames import TopicFrames, quaternion_xyzw
+
+TOPICS = {
+    "/joint_states": "sensor_msgs/msg/JointState",
+    "/odom": "nav_msgs/msg/Odometry",
+    "/tf": "tf2_msgs/msg/TFMessage",
+    "/cmd_vel": "geometry_msgs/msg/Twist",
+    "/forward_velocity_controller/commands": "std_msgs/msg/Float64MultiArray",
+    "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
+    "/kinstack/markers": "visualization_msgs/msg/MarkerArray",
+}
+WORLD_FRAME = "odom"
+BASE_FRAME = "base_link"
+
+
+def _typestore():
+    try:
+        from rosbags.typesys import Stores, get_typestore
+    except ImportError:
+        raise InvalidArgumentError("the rosbag2 export needs the rosbags package: pip install 'kinstack[rosbag]'") from None
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+class _Builder:
+    """rosbags' message classes, filled from numpy."""
+
+    def __init__(self, ts):
+        self.T = ts.types
+
+    def time(self, t: float):
+        ns = int(round(t * 1e9))
+        return self.T["builtin_interfaces/msg/Time"](sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+    def header(self, t, frame=""):
+        return self.T["std_msgs/msg/Header"](stamp=self.time(t), frame_id=frame)
+
+    def vec(self, v):
+        return self.T["geometry_msgs/msg/Vector3"](x=float(v[0]), y=float(v[1]), z=float(v[2]))
+
+    def point(self, v):
+        return self.T["geometry_msgs/msg/Point"](x=float(v[0]), y=float(v[1]), z=float(v[2]))
+
+    def quat(self, R):
+        x, y, z, w = quaternion_xyzw(R)
+        return self.T["geometry_msgs/msg/Quaternion"](x=x, y=y, z=z, w=w)
+
+    def twist(self, v, w):
+        return self.T["geometry_msgs/msg/Twist"](linear=self.vec(v), angular=self.vec(w))
+
+    def pose(self, p, R):
+        return self.T["geometry_msgs/msg/Pose"](position=self.point(p), orientation=self.quat(R))
+
+    def float_array(self, values):
+        T = self.T
+        layout = T["std_msgs/msg/MultiArrayLayout"](dim=[], data_offset=0)
+        return T["std_msgs/msg/Float64MultiArray"](layout=layout, data=np.asarray(values, dtype=np.float64))
+
+    def transform(self, t, parent, child, T4):
+        T = self.T
+        tr = T["geometry_msgs/msg/Transform"](translation=self.vec(T4[:3, 3]), rotation=self.quat(T4[:3, :3]))
+        return T["geometry_msgs/msg/TransformStamped"](header=self.header(t, parent), child_frame_id=child, transform=tr)
+
+
+def _value(x) -> str:
+    return "nan" if x is None or not math.isfinite(float(x)) else f"{float(x):.9g}"
+
+
+def _diagnostics(b: _Builder, t, k, arrays, tasks, hardware):
+    T = b.T
+    S, KV = T["diagnostic_msgs/msg/DiagnosticStatus"], T["diagnostic_msgs/msg/KeyValue"]
+    margins = arrays.get("task_margins")
+    ranks = arrays.get("task_ranks")
+    status = []
+    for i, name in enumerate(tasks):
+        a = float(arrays["activations"][k, i])
+        err = float(arrays["task_errors"][k, i])
+        values = [KV(key="activation", value=_value(a))]
+        values.append(KV(key="error", value=_value(err)) if math.isfinite(err) else
+                      KV(key="margin", value=_value(margins[k, i] if margins is not None else None)))
+        if ranks is not None:
+            values.append(KV(key="rank", value=str(int(ranks[k, i]))))
+        status.append(S(level=S.OK, name=f"kinstack: task {name}", message="active" if a != 0 else "inactive",
+                        hardware_id=hardware, values=values))
+    return T["diagnostic_msgs/msg/DiagnosticArray"](header=b.header(t), status=status)
+
+
+def _markers(b: _Builder, t, scene, frames: TopicFrames):
+    T = b.T
+    M = T["visualization_msgs/msg/Marker"]
+    out, i = [], 0
+    grey, green = T["std_msgs/msg/ColorRGBA"](r=0.6, g=0.6, b=0.6, a=0.8), T["std_msgs/msg/ColorRGBA"](r=0.1, g=0.8, b=0.2, a=0.9)
+    zero = T["builtin_interfaces/msg/Duration"](sec=0, nanosec=0)
+
+    def marker(ns, kind, p, scale, color, R=np.eye(3)):
+        nonlocal i
+        m = M(header=b.header(t, WORLD_FRAME), ns=ns, id=i, type=kind, action=M.ADD,
+              pose=b.pose(frames.point_to_topic(p), frames._w @ R), scale=b.vec(scale), color=color, lifetime=zero,
+              frame_locked=False, points=[], colors=[], texture_resource="", texture=T["sensor_msgs/msg/CompressedImage"](
+                  header=b.header(0.0), format="", data=np.zeros(0, np.uint8)),
+              uv_coordinates=[], text="", mesh_resource="", mesh_file=T["visualization_msgs/msg/MeshFile"](
+                  filename="", data=np.zeros(0, np.uint8)), mesh_use_embedded_materials=False)
+        i += 1
+        return m
+
+    from kinstack.export import align_z
+
+    for o in scene.get("obstacles", []):
+        r = float(o["radius"])
+        if o["type"] == "sphere":
+            out.append(marker("obstacles", M.SPHERE, o["a"], [2 * r] * 3, grey))
+        elif o["type"] == "capsule":
+            a, c = np.asarray(o["a"], float), np.asarray(o["b"], float)
+            out.append(marker("obstacles", M.CYLINDER, (a + c) / 2, [2 * r, 2 * r, float(np.linalg.norm(c - a))], grey,
+                              align_z(c - a)))
+            out += [marker("obstacles", M.SPHERE, e, [2 * r] * 3, grey) for e in (a, c)]
+        elif o["type"] == "plane":
+            n = np.asarray(o["normal"], float)
+            out.append(marker("obstacles", M.CUBE, n * float(o["offset"]), [20.0, 20.0, 0.01], grey, align_z(n)))
+    for g in scene.get("goals") or []:
+        out.append(marker("goals", M.SPHERE, np.asarray(g, float)[:3], [0.05] * 3, green))
+    return T["visualization_msgs/msg/MarkerArray"](markers=out)
+
+
+def _scene_shapes(arrays, scene) -> dict:
+    """The world's obstacles (the shapes the clearance tasks avoid, the obstacle tasks' spheres)
+    and the goals, from the run's scene.json and log (what the viewer draws)."""
+    shapes = list(scene.get("world_shapes") or [])
+    seen = {(tuple(np.round(o.get("a", ()), 9)), round(float(o.get("radius", 0.0)), 9)) for o in shapes}
+    for row in np.asarray(arrays.get("obstacles", np.zeros((0, 6)))).reshape(-1, 6):
+        key = (tuple(np.round(row[:3], 9)), round(float(row[3]), 9))
+        if key not in seen:
+            shapes.append({"type": "sphere", "a": row[:3].tolist(), "radius": float(row[3])})
+            seen.add(key)
+    return {"obstacles": shapes, "goals": scene.get("goals")}
+
+
+def to_rosbag2(run, out=None, frames: str = "rep103") -> Path:
+    """Writes the run (a folder or its log.npz) as a rosbag2 folder; returns it (default
+    RUN/rosbag2; an existing bag there is replaced)."""
+    ts = _typestore()
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    from kinstack import export as E
+    from kinstack.bases import desired_body_twist
+
+    arrays, scene = E.load_run(run)
+    run_dir = Path(run) if Path(run).is_dir() else Path(run).parent
+    out = Path(out) if out is not None else run_dir / "rosbag2"
+    if out.exists():
+        if not (out / "metadata.yaml").is_file():
+            raise InvalidArgumentError(f"{out} exists and is not a rosbag2 folder: give --out a new folder")
+        shutil.rmtree(out)
+    robot = E.robot_of(scene)
+    tf = TopicFrames(bool(scene.get("z_down", False)), frames)
+    b = _Builder(ts)
+    t, eta, q, zeta = arrays["t"], arrays["eta"], arrays["q"], arrays["zeta"]
+    joints = [str(n) for n in arrays["joint_names"]]
+    axes = [str(a) for a in arrays["base_axes"]]
+    tasks = [str(n) for n in arrays["task_names"]]
+    nb = len(axes)
+    hardware = str(scene.get("scenario", "kinstack"))
+    shapes = _scene_shapes(arrays, scene)
+    with Writer(out, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        conn = {topic: w.add_connection(topic, msgtype, typestore=ts) for topic, msgtype in TOPICS.items()
+                if nb or topic not in ("/odom", "/cmd_vel")}
+
+        def put(topic, k, msg):
+            w.write(conn[topic], int(round(float(t[k]) * 1e9)), ts.serialize_cdr(msg, TOPICS[topic]))
+
+        T = ts.types
+        for k in range(len(t)):
+            tk = float(t[k])
+            qdot = zeta[k, nb:]
+            put("/joint_states", k, T["sensor_msgs/msg/JointState"](
+                header=b.header(tk), name=joints, position=np.asarray(q[k], np.float64),
+                velocity=np.asarray(qdot, np.float64), effort=np.zeros(0)))
+            put("/forward_velocity_controller/commands", k, b.float_array(qdot))
+            finite = np.isfinite(eta[k]).all() and np.isfinite(q[k]).all()
+            if nb and finite:
+                p, R = tf.base_pose_to_topic(eta[k])
+                k1 = min(k + 1, len(t) - 1)
+                from kinstack.ros2.sim_node import _body_twist
+
+                v, wv = _body_twist(eta[k], eta[k1], float(t[k1] - t[k])) if k1 > k else (np.zeros(3), np.zeros(3))
+                cov = np.zeros(36)
+                pose = T["geometry_msgs/msg/PoseWithCovariance"](pose=b.pose(p, R), covariance=cov)
+                twist = T["geometry_msgs/msg/TwistWithCovariance"](
+                    twist=b.twist(tf.body_to_topic(v), tf.body_to_topic(wv)), covariance=cov)
+                put("/odom", k, T["nav_msgs/msg/Odometry"](header=b.header(tk, WORLD_FRAME), child_frame_id=BASE_FRAME,
+                                                           pose=pose, twist=twist))
+                vc, wc = desired_body_twist(axes, zeta[k, :nb], eta[k])
+                put("/cmd_vel", k, b.twist(tf.body_to_topic(vc), tf.body_to_topic(wc)))
+            if finite and robot is not None:
+                poses = E.link_poses(robot, eta[k], q[k])
+                put("/tf", k, T["tf2_msgs/msg/TFMessage"](transforms=[
+                    b.transform(tk, WORLD_FRAME, name, tf.frame_to_topic(P)) for name, P in zip(robot.frame_names, poses)]))
+            put("/diagnostics", k, _diagnostics(b, tk, k, arrays, tasks, hardware))
+            if k == 0:
+                put("/kinstack/markers", k, _markers(b, tk, shapes, tf))
+    return out

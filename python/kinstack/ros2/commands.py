@@ -1,0 +1,102 @@
+"""``kinstack ros2`` and ``kinstack ros2-sim``: the nodes from the command line (arguments after
+``--ros-args`` go to ROS, as for any node: ``-p rate:=100.0``, ``-r /cmd_vel:=/vehicle/cmd``)."""
+
+from __future__ import annotations
+
+import json
+import signal
+import sys
+from pathlib import Path
+
+
+def _load(args):
+    from kinstack import scenario as S
+    from kinstack.cli import _overrides
+
+    return S.load(args.scenario, _overrides(args.set))
+
+
+def _init(ros_args):
+    from kinstack import ros2
+
+    ros2.require()
+    import rclpy
+
+    rclpy.init(args=["kinstack", "--ros-args", *ros_args] if ros_args else None,
+               signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    # SIGINT and SIGTERM end the spin (the nodes' stop() runs: the zero command), not the process
+    def _stop(*_):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, _stop)
+    signal.signal(signal.SIGTERM, _stop)
+
+
+def write_run(node, out: Path) -> dict:
+    """The controller node's run as a run folder (log.npz, summary.json, scene.json), as
+    ``kinstack run`` writes one; returns the summary."""
+    from kinstack import runner
+    from kinstack.files import output_folder, write_text
+
+    sc = node.scenario
+    log = node.log()
+    out = output_folder(out)
+    summary = {"source": "ros2", "cycles": node.cycles, "zero_command_cycles": node.faults,
+               "faults": sorted({cause for _, cause in node.recorder.faults})}
+    if len(log.t):
+        summary = runner.summarize(log, sc) | summary
+        log.save(out / "log.npz")
+        write_text(out / "scene.json", json.dumps(runner.scene(log, sc), indent=1) + "\n")
+    write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def controller(args, ros_args) -> int:
+    sc = _load(args)
+    _init(ros_args)
+    from kinstack import ros2
+    from kinstack.ros2.controller_node import ControllerNode
+
+    node = ControllerNode(sc)
+    p = node.params
+    print(f"kinstack ros2: {sc.name} at {p['rate']} Hz ({p['trigger']}); in {p['joint_states_topic']}"
+          + (f", {p['odom_topic']}" if node.n_base else "") + f"; out {p['joint_command_topic']}"
+          + ((f", {p['thrusters_topic']}" if node.thrusters else f", {p['cmd_vel_topic']}") if node.n_base else ""),
+          flush=True)
+    ros2.spin([node], args.duration)
+    if args.out:
+        s = write_run(node, Path(args.out))
+        print(f"wrote {args.out}: {node.cycles} cycles, {node.faults} with a zero command; "
+              f"final position error {s.get('final_position_error')}", flush=True)
+    return 0
+
+
+def sim(args, ros_args) -> int:
+    sc = _load(args)
+    _init(ros_args)
+    from kinstack import ros2
+    from kinstack.ros2.sim_node import RobotSimNode
+
+    node = RobotSimNode(sc, physics=args.physics)
+    print(f"kinstack ros2-sim: {sc.name} on the {args.physics or 'kinematic'} plant at {node.params['rate']} Hz",
+          flush=True)
+    ros2.spin([node], args.duration)
+    if node.dropped:
+        print(f"kinstack ros2-sim: {node.dropped:.3f} s of simulated time skipped (the process fell behind real time)",
+              file=sys.stderr)
+    return 0
+
+
+def add_parsers(sub) -> None:
+    for name, func, help_ in (("ros2", controller, "run a scenario's controller as a ROS 2 node (kinstack[ros2])"),
+                              ("ros2-sim", sim, "a simulated robot as a ROS 2 node, for `kinstack ros2` (kinstack[ros2])")):
+        p = sub.add_parser(name, help=help_, epilog="Arguments after --ros-args go to ROS (parameters: -p NAME:=VALUE).")
+        p.add_argument("scenario", help="a shipped scenario name or a .toml file")
+        p.add_argument("--set", action="append", metavar="KEY=VALUE", help="a scenario key's value (TOML); repeatable")
+        p.add_argument("--duration", type=float, help="stop after this wall time [s] (default: until Ctrl-C)")
+        if name == "ros2":
+            p.add_argument("--out", help="when the node stops, write its run there (log.npz, summary.json, scene.json)")
+        else:
+            p.add_argument("--physics", choices=["kinematic", "mujoco"], default=None,
+                           help="the plant: kinstack's base models (default) or MuJoCo (kinstack[mujoco])")
+        p.set_defaults(ros_func=func)

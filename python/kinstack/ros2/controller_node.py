@@ -1,0 +1,326 @@
+"""The scenario's controller as a ROS 2 node (``kinstack ros2 SCENARIO``).
+
+Each control step (a timer at ``rate`` [Hz], or each joint state with ``trigger =
+"joint_states"``) checks the measurements, runs the task-priority update on them and publishes
+the base command and the joint velocities; a fault publishes a zero command instead, with an
+ERROR diagnostic naming it and a log line, and the node goes on (it resumes on good data). The
+topics, parameters and faults are tabled in ``kinstack.ros2``'s docstring and the docs page
+"kinstack on a ROS 2 robot".
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from kinstack.bases import desired_body_twist
+from kinstack.dynamics import kinematic_model
+from kinstack.ros2 import messages as M
+from kinstack.ros2.frames import TopicFrames
+from kinstack.ros2.recorder import StepRecorder
+
+
+def _goal_matrix(goal) -> np.ndarray:
+    goal = np.asarray(goal, dtype=float)
+    if goal.shape == (4, 4):
+        return goal
+    T = np.eye(4)
+    T[:3, 3] = goal
+    return T
+
+
+class GoalSequence:
+    """The scenario's goals, in turn, as the simulator's loop sets them: the next once the goal
+    task's position error stays below ``tolerance`` [m] for ``hold`` [s]. A Pose task takes a
+    (4, 4) goal whole, a (3,) goal keeps its orientation; a goal received on a topic replaces
+    the sequence."""
+
+    hold = 0.5
+
+    def __init__(self, goal_task, goals, tolerance: float):
+        self.task, self.tolerance = goal_task, tolerance
+        self.goals = [np.asarray(g, dtype=float) for g in goals]
+        self.index, self._held = 0, 0.0
+        if self.task is not None and self.goals:
+            self.set(self.goals[0])
+
+    def set(self, goal) -> None:
+        T = _goal_matrix(goal)
+        if np.shape(self.task.target) == (4, 4):
+            target = np.array(self.task.target, dtype=float)
+            target[:3, 3] = T[:3, 3]
+            if np.shape(goal) == (4, 4):
+                target[:3, :3] = T[:3, :3]
+            self.task.target = target
+        else:
+            self.task.target = T[:3, 3]
+
+    def replace(self, goal) -> None:
+        self.goals, self.index, self._held = [np.asarray(goal, dtype=float)], 0, 0.0
+        self.set(self.goals[0])
+
+    def error(self) -> float:
+        return float(np.linalg.norm(self.task.error[:3])) if self.task is not None else math.nan
+
+    def advance(self, dt: float) -> None:
+        if self.task is None or self.index + 1 >= len(self.goals):
+            return
+        self._held = self._held + dt if self.error() < self.tolerance else 0.0
+        if self._held >= self.hold:
+            self.index, self._held = self.index + 1, 0.0
+            self.set(self.goals[self.index])
+
+
+class Measurements:
+    """The latest joint state and odometry, with their arrival times (monotonic [s])."""
+
+    def __init__(self, joint_names, fixed_eta, frames: TopicFrames):
+        self.names = list(joint_names)
+        self.index = {n: i for i, n in enumerate(self.names)}
+        self.q = np.full(len(self.names), np.nan)
+        self.eta = np.array(fixed_eta, dtype=float)
+        self.needs_odometry = fixed_eta is None
+        if self.needs_odometry:
+            self.eta = np.full(6, np.nan)
+        self.frames = frames
+        self.joints_at = -math.inf if self.names else math.inf
+        self.odom_at = -math.inf
+        self.missing: list[str] = list(self.names)
+        self.bad: str | None = None  # why the last message could not be used
+
+    def joint_state(self, msg, now: float) -> None:
+        q = np.full(len(self.names), np.nan)
+        found = np.zeros(len(self.names), dtype=bool)
+        for name, value in zip(msg.name, msg.position):
+            i = self.index.get(name)
+            if i is not None:  # extra joints (a gripper, another arm) are not the controller's
+                q[i], found[i] = value, True
+        self.missing = [n for n, f in zip(self.names, found) if not f]
+        if len(msg.position) != len(msg.name):
+            self.bad = f"a joint state has {len(msg.name)} names and {len(msg.position)} positions"
+            return
+        self.bad = None
+        self.q, self.joints_at = q, now
+
+    def odometry(self, msg, now: float) -> None:
+        p = msg.pose.pose.position
+        o = msg.pose.pose.orientation
+        try:
+            from kinstack.ros2.frames import rotation_from_quaternion
+
+            R = rotation_from_quaternion(o.x, o.y, o.z, o.w)
+        except Exception as e:  # a zero or NaN quaternion: not a pose
+            self.eta, self.odom_at = np.full(6, np.nan), now
+            self.bad = f"odometry: {e}"
+            return
+        hint = self.eta[5] if np.isfinite(self.eta[5]) else 0.0
+        self.eta = self.frames.base_pose_from_topic([p.x, p.y, p.z], R, hint)
+        self.odom_at = now
+
+    def fault(self, now: float, timeout: float, joint_topic: str, odom_topic: str) -> str | None:
+        """Why (eta, q) cannot be used now, or None."""
+        if self.bad is not None:
+            return self.bad
+        if self.names:
+            if self.joints_at == -math.inf:
+                return f"no joint state received yet on {joint_topic}"
+            if self.missing:
+                return f"joint {self.missing[0]!r} is missing from {joint_topic}" + (
+                    f" (and {len(self.missing) - 1} more)" if len(self.missing) > 1 else "")
+            if now - self.joints_at > timeout:
+                return f"the joint state is {now - self.joints_at:.3f} s old (timeout {timeout:.3f} s) on {joint_topic}"
+            bad = [n for n, x in zip(self.names, self.q) if not math.isfinite(x)]
+            if bad:
+                return f"joint {bad[0]!r}'s position is {self.q[self.index[bad[0]]]} on {joint_topic}"
+        if self.needs_odometry:
+            if self.odom_at == -math.inf:
+                return f"no odometry received yet on {odom_topic}"
+            if now - self.odom_at > timeout:
+                return f"the odometry is {now - self.odom_at:.3f} s old (timeout {timeout:.3f} s) on {odom_topic}"
+            if not np.isfinite(self.eta).all():
+                return f"the odometry's pose is not finite on {odom_topic}: {self.eta.tolist()}"
+        return None
+
+
+def _node_class():
+    from rclpy.node import Node
+
+    class ControllerNode(Node):
+        """The controller node; see the module docstring. ``scenario`` is a loaded
+        :class:`kinstack.scenario.Scenario`; ``out`` (a folder) gets the run's log.npz,
+        summary.json and scene.json when the node stops (:meth:`write`)."""
+
+        def __init__(self, scenario, node_name: str = "kinstack_controller", **node_options):
+            super().__init__(node_name, **node_options)
+            sc = self.scenario = scenario
+            self.robot, self.controller, self.base = sc.robot, sc.controller, sc.base
+            self.kinematic = kinematic_model(sc.base) if sc.base is not None else None
+            p = self.params = M.declare(self, M.controller_parameters(sc))
+            self.frames = TopicFrames(sc.z_down, p["frames"])
+            self.period = 1.0 / p["rate"]
+            self.timeout = p["timeout"] if p["timeout"] > 0 else 5.0 * self.period
+            self.joints = M.joint_order(p["joints"], self.robot.joint_names, "joints")
+            self.n_base = len(self.robot.base_axes)
+            self.thrusters = M.is_thruster_base(self.kinematic)
+            fixed_eta = sc.eta0 if self.n_base == 0 else None
+            self.meas = Measurements(self.robot.joint_names, fixed_eta, self.frames)
+            self.goals = GoalSequence(sc.goal_task, sc.goals, sc.tolerance)
+            self.recorder = StepRecorder(self.robot, self.controller, self.base, sc.goal_task)
+            self.fault: str | None = "not started"
+            self.faults = 0
+            self.cycles = 0
+            self.latencies: list[float] = []  # [s], a joint state's arrival to the command's publication
+            self._arrival = math.nan
+            self._t0 = time.monotonic()
+            self._last_error_log = -math.inf
+            self._last_diagnostics = -math.inf
+            self.controller.reset()
+            self.base.reset()
+            self._make_topics()
+            if p["trigger"] == "timer":
+                self.timer = self.create_timer(self.period, self.step)
+            self.create_timer(1.0, self.publish_markers)
+
+        # -- topics -------------------------------------------------------------------
+        def _make_topics(self):
+            p, msgs = self.params, M.types()
+            qos = 10
+            self.create_subscription(msgs.JointState, p["joint_states_topic"], self._on_joint_state, qos)
+            if self.n_base:
+                self.create_subscription(msgs.Odometry, p["odom_topic"], self._on_odometry, qos)
+                if self.thrusters:
+                    self.base_pub = self.create_publisher(msgs.Float64MultiArray, p["thrusters_topic"], qos)
+                elif p["cmd_vel_stamped"]:
+                    self.base_pub = self.create_publisher(msgs.TwistStamped, p["cmd_vel_topic"], qos)
+                else:
+                    self.base_pub = self.create_publisher(msgs.Twist, p["cmd_vel_topic"], qos)
+            self.joint_pub = self.create_publisher(msgs.Float64MultiArray, p["joint_command_topic"], qos)
+            self.diag_pub = self.create_publisher(msgs.DiagnosticArray, p["diagnostics_topic"], qos)
+            self.marker_pub = self.create_publisher(msgs.MarkerArray, p["markers_topic"], qos)
+            if self.scenario.goal_task is not None:
+                self.create_subscription(msgs.PoseStamped, p["goal_pose_topic"], self._on_goal_pose, qos)
+                self.create_subscription(msgs.PointStamped, p["goal_point_topic"], self._on_goal_point, qos)
+
+        def now(self) -> float:
+            return time.monotonic()
+
+        def _on_joint_state(self, msg):
+            self._arrival = self.now()
+            self.meas.joint_state(msg, self._arrival)
+            if self.params["trigger"] == "joint_states":
+                self.step()
+
+        def _on_odometry(self, msg):
+            self.meas.odometry(msg, self.now())
+
+        def _on_goal_pose(self, msg):
+            p, o = msg.pose.position, msg.pose.orientation
+            from kinstack.ros2.frames import rotation_from_quaternion
+
+            try:
+                R = rotation_from_quaternion(o.x, o.y, o.z, o.w)
+            except Exception as e:
+                self.get_logger().error(f"goal on {self.params['goal_pose_topic']} ignored: {e}")
+                return
+            self._set_goal(self.frames.goal_from_topic([p.x, p.y, p.z], R), self.params["goal_pose_topic"])
+
+        def _on_goal_point(self, msg):
+            p = msg.point
+            self._set_goal(self.frames.goal_from_topic([p.x, p.y, p.z]), self.params["goal_point_topic"])
+
+        def _set_goal(self, goal, topic: str):
+            g = np.asarray(goal, dtype=float)
+            if not np.isfinite(g).all():
+                self.get_logger().error(f"goal on {topic} ignored: it is not finite")
+                return
+            self.goals.replace(g)
+            self.get_logger().info(f"new goal from {topic}: {np.round(_goal_matrix(g)[:3, 3], 4).tolist()}")
+
+        # -- the control step -----------------------------------------------------------
+        def step(self):
+            """One control step: measurements checked, update, commands (or zero) published."""
+            now = self.now()
+            m = self.meas
+            fault = m.fault(now, self.timeout, self.params["joint_states_topic"], self.params["odom_topic"])
+            zeta = None
+            if fault is None:
+                try:
+                    zeta = np.asarray(self.controller.update(m.eta, m.q), dtype=float)
+                    if not np.isfinite(zeta).all():
+                        fault, zeta = "the controller's command is not finite", None
+                except Exception as e:  # the node stays up; the command is zero until the fault clears
+                    fault, zeta = f"the controller raised {type(e).__name__}: {e}", None
+            if fault is None:
+                u = self.publish_command(zeta, m.eta)
+                self.goals.advance(self.period)
+                self.recorder.record(now - self._t0, m.eta, m.q, zeta, u, self.goals.index)
+            else:
+                self.publish_zero()
+                self.recorder.faults.append((now - self._t0, fault))
+                self.faults += 1
+            if math.isfinite(self._arrival):
+                self.latencies.append(self.now() - self._arrival)
+                self._arrival = math.nan
+            self._report(fault, now)
+            self.cycles += 1
+
+        def publish_command(self, zeta, eta) -> np.ndarray:
+            """Publishes zeta's base part (a body twist, or the thrusts) and joint rates; returns
+            the base model's actuator commands (the log's series)."""
+            msgs = self.msgs = getattr(self, "msgs", M.types())
+            zb, qdot = zeta[: self.n_base], zeta[self.n_base:]
+            u = self.base.command(zb, eta) if self.n_base else np.zeros(0)
+            if self.n_base:
+                if self.thrusters:
+                    self.base_pub.publish(msgs.Float64MultiArray(data=[float(x) for x in u]))
+                else:
+                    v, w = desired_body_twist(self.robot.base_axes, zb, eta)
+                    self.base_pub.publish(M.twist(self, self.frames.body_to_topic(v), self.frames.body_to_topic(w)))
+            order = self.joints
+            self.joint_pub.publish(msgs.Float64MultiArray(data=[float(qdot[i]) for i in order]))
+            return np.asarray(u, dtype=float)
+
+        def publish_zero(self):
+            msgs = M.types()
+            if self.n_base:
+                if self.thrusters:
+                    self.base_pub.publish(msgs.Float64MultiArray(data=[0.0] * len(self.base.actuator_names)))
+                else:
+                    self.base_pub.publish(M.twist(self, np.zeros(3), np.zeros(3)))
+            self.joint_pub.publish(msgs.Float64MultiArray(data=[0.0] * len(self.joints)))
+
+        # -- diagnostics, log lines, markers ------------------------------------------
+        def _report(self, fault, now):
+            changed = fault != self.fault
+            if fault is not None and (changed or now - self._last_error_log >= 1.0):
+                self.get_logger().error(f"zero command: {fault}")
+                self._last_error_log = now
+            elif fault is None and changed and self.fault is not None:
+                self.get_logger().info("measurements good: control resumed" if self.recorder.rows else "control started")
+            self.fault = fault
+            if changed or now - self._last_diagnostics >= 1.0 / self.params["diagnostics_rate"]:
+                self.diag_pub.publish(M.diagnostics(self, fault))
+                self._last_diagnostics = now
+
+        def publish_markers(self):
+            self.marker_pub.publish(M.markers(self))
+
+        def stop(self):
+            """The zero command, before the node goes (on shutdown, SIGINT)."""
+            self.publish_zero()
+            self.diag_pub.publish(M.diagnostics(self, "the node is shutting down", level="WARN"))
+
+        def log(self):
+            """The run as a :class:`kinstack.sim.Log` (the control steps that ran the update)."""
+            log = self.recorder.log(self.scenario.goals)
+            log.z_down = self.scenario.z_down
+            return log
+
+    return ControllerNode
+
+
+def ControllerNode(scenario, **kwargs):
+    """Builds the controller node (rclpy must be initialised); see the module docstring."""
+    return _node_class()(scenario, **kwargs)
