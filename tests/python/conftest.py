@@ -138,7 +138,7 @@ def finite_difference_jacobian(robot: kinstack.Robot, eta, q, h: float = 1e-6) -
     return np.column_stack([rate(robot, pose, eta, q, np.eye(robot.dof)[col], h) for col in range(robot.dof)])
 
 
-SLOW_MARKERS = ("build", "ray", "browser", "fuzz")
+SLOW_MARKERS = ("build", "ray", "browser", "fuzz", "ros2")
 
 
 def pytest_collection_modifyitems(config, items):

@@ -1,0 +1,192 @@
+"""The controller node on ROS 2, timed (the flagship's controller; a driver process publishes
+its joint states and odometry over DDS, loopback and shared memory):
+
+1. latency: with ``trigger = "joint_states"``, from a joint state's arrival in the node (its
+   callback's start) to the commands' publication (after the last publish), and the driver's
+   round trip (its publication to its receipt of the joint command: two DDS hops more), over
+   at least 10,000 cycles at 250 Hz; next to the controller's own update (``TaskPriority.update``
+   on the same states, in the same process);
+2. rates held: with ``trigger = "timer"`` at 250, 500 and 1000 Hz over 10,000 cycles each, the
+   cycles whose start came a whole period or more late (a missed period), and the worst interval.
+
+Writes benchmarks/ros2_results.json and prints the figures:
+
+    ip netns add kbench && ip netns exec kbench ip link set lo up   # optional: loopback only
+    OPENBLAS_NUM_THREADS=1 [ip netns exec kbench] .venv/bin/python benchmarks/bench_ros2.py
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+
+
+def driver(rate: float, seconds: float, out: str) -> None:
+    """Publishes the flagship's initial state at ``rate`` and records the joint commands' round trip."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+
+    from kinstack import scenario as S
+    from kinstack.ros2 import messages as M
+    from kinstack.ros2.frames import TopicFrames, quaternion_xyzw
+
+    rclpy.init()
+    T = M.types()
+    sc = S.load("flagship")
+    node = Node("kinstack_bench_driver")
+    js_pub = node.create_publisher(T.JointState, "/joint_states", 10)
+    od_pub = node.create_publisher(T.Odometry, "/odom", 10)
+    sent, trips = {}, []
+
+    def on_command(msg):
+        t = time.perf_counter()
+        if sent:
+            trips.append(t - sent.pop(max(sent)))
+            sent.clear()
+
+    node.create_subscription(T.Float64MultiArray, "/forward_velocity_controller/commands", on_command, 10)
+    p, R = TopicFrames(True).base_pose_to_topic(sc.eta0)
+    od = T.Odometry()
+    od.pose.pose.position.x, od.pose.pose.position.y, od.pose.pose.position.z = (float(x) for x in p)
+    o = od.pose.pose.orientation
+    o.x, o.y, o.z, o.w = (float(x) for x in quaternion_xyzw(R))
+    js = T.JointState()
+    js.name = list(sc.robot.joint_names)
+    k = [0]
+
+    def tick():
+        od_pub.publish(od)
+        js.position = [float(x) + 1e-4 * np.sin(0.01 * k[0]) for x in sc.q0]  # the state moves a little
+        sent[k[0]] = time.perf_counter()
+        js_pub.publish(js)
+        k[0] += 1
+
+    node.create_timer(1.0 / rate, tick)
+    ex = SingleThreadedExecutor()
+    ex.add_node(node)
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        ex.spin_once(timeout_sec=0.01)
+    Path(out).write_text(json.dumps({"round_trip_s": trips, "published": k[0]}))
+
+
+def _stats(xs) -> dict:
+    a = np.asarray(xs) * 1e3
+    return {"median_ms": float(np.median(a)), "p99_ms": float(np.percentile(a, 99)), "max_ms": float(a.max()), "n": len(a)}
+
+
+def _controller(trigger: str, rate: float, seconds: float, drive_rate: float):
+    """Runs the controller node against a driver process; returns the node and the driver's data."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    from kinstack import scenario as S
+    from kinstack.ros2.controller_node import ControllerNode
+
+    out = Path(os.environ.get("TMPDIR", "/tmp")) / f"kinstack_bench_driver_{os.getpid()}.json"
+    drv = subprocess.Popen([sys.executable, __file__, "--driver", str(drive_rate), str(seconds + 3.0), str(out)])
+    rclpy.init()
+    node = ControllerNode(S.load("flagship"), parameter_overrides=[
+        rclpy.parameter.Parameter("trigger", value=trigger), rclpy.parameter.Parameter("rate", value=float(rate)),
+        rclpy.parameter.Parameter("diagnostics_rate", value=1.0)])
+    starts = []
+    step = node.step
+
+    def timed():
+        starts.append(time.perf_counter())
+        step()
+
+    node.step = timed
+    if trigger == "timer":
+        node.destroy_timer(node.timer)
+        node.timer = node.create_timer(1.0 / rate, timed)
+    ex = SingleThreadedExecutor()
+    ex.add_node(node)
+    time.sleep(1.5)  # the driver's start
+    node.latencies.clear()
+    starts.clear()
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        ex.spin_once(timeout_sec=0.01)
+    node.destroy_node()
+    rclpy.shutdown()
+    drv.wait()
+    data = json.loads(out.read_text())
+    out.unlink()
+    return node, starts, data
+
+
+def latency(cycles: int) -> dict:
+    rate = 250.0
+    node, starts, data = _controller("joint_states", rate, cycles / rate + 1.0, rate)
+    good = len(starts) - node.faults
+    from kinstack import scenario as S
+
+    sc = S.load("flagship")
+    c, eta, q = sc.controller, sc.eta0, np.array(sc.q0, float)
+    c.update(eta, q)
+    ts = []
+    for _ in range(5000):
+        t0 = time.perf_counter()
+        c.update(eta, q)
+        ts.append(time.perf_counter() - t0)
+    return {"rate_hz": rate, "cycles": len(starts), "zero_command_cycles": node.faults, "good_cycles": good,
+            "arrival_to_publication": _stats(node.latencies), "driver_round_trip": _stats(data["round_trip_s"]),
+            "controller_update": _stats(ts)}
+
+
+def rates(cycles: int) -> list[dict]:
+    rows = []
+    for rate in (250.0, 500.0, 1000.0):
+        node, starts, _ = _controller("timer", rate, cycles / rate + 0.5, rate)
+        gaps = np.diff(starts)
+        period = 1.0 / rate
+        missed = int(np.count_nonzero(gaps >= 2.0 * period))
+        rows.append({"rate_hz": rate, "cycles": len(starts), "missed_periods": missed,
+                     "late_cycles_over_half_a_period": int(np.count_nonzero(gaps > 1.5 * period)),
+                     "worst_interval_ms": float(gaps.max() * 1e3), "p99_interval_ms": float(np.percentile(gaps, 99) * 1e3),
+                     "zero_command_cycles": node.faults})
+        print(f"  timer at {rate:.0f} Hz: {len(starts)} cycles, {missed} missed periods, worst interval "
+              f"{gaps.max() * 1e3:.2f} ms", flush=True)
+    return rows
+
+
+def main() -> None:
+    if len(sys.argv) > 1 and sys.argv[1] == "--driver":
+        driver(float(sys.argv[2]), float(sys.argv[3]), sys.argv[4])
+        return
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--cycles", type=int, default=10_000)
+    ap.add_argument("--out", default=str(HERE / "ros2_results.json"))
+    args = ap.parse_args()
+    from kinstack import ros2
+
+    os.environ.update({k: v for k, v in ros2.loopback_environment(int(os.environ.get("ROS_DOMAIN_ID", "77"))).items()})
+    lat = latency(args.cycles)
+    a, r, u = lat["arrival_to_publication"], lat["driver_round_trip"], lat["controller_update"]
+    print(f"latency over {a['n']} cycles at 250 Hz: arrival to publication median {a['median_ms']:.3f} ms, "
+          f"p99 {a['p99_ms']:.3f} ms, max {a['max_ms']:.3f} ms; driver round trip median {r['median_ms']:.3f} ms, "
+          f"p99 {r['p99_ms']:.3f} ms; the controller's update alone median {u['median_ms'] * 1e3:.1f} us", flush=True)
+    held = rates(args.cycles)
+    import platform
+
+    result = {"command": "OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_ros2.py", "date": time.strftime("%Y-%m-%d"),
+              "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores",
+              "latency": lat, "rates": held,
+              "highest_rate_held_hz": max([h["rate_hz"] for h in held if h["missed_periods"] == 0], default=None)}
+    Path(args.out).write_text(json.dumps(result, indent=2) + "\n")
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()

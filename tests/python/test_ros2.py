@@ -1,0 +1,242 @@
+"""kinstack on ROS 2: the frames on the topics, the controller node against the simulated robot
+node over DDS (two processes, as a user runs them) reaching the goals of the in-process run with
+the set tasks active and held, the fail-safe zero command on every fault, the rosbag2 export read
+back by readers kinstack does not write (rosbags, and rclpy's own CDR deserializer).
+
+Every node runs in a network namespace with only a loopback interface, its own ROS domain and
+the discovery range LOCALHOST (ros2_bench.RosBench)."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from conftest import require
+from kinstack import runner
+from kinstack import scenario as S
+from kinstack.geometry import rotation_rpy
+from kinstack.ros2.frames import ENU_FROM_NED, TopicFrames, quaternion_xyzw, rotation_from_quaternion
+
+ros = pytest.mark.ros2
+
+
+# -- frames (no ROS needed) ------------------------------------------------------------------
+
+def test_a_ned_pose_is_written_in_enu_with_a_flu_body_and_read_back():
+    f = TopicFrames(z_down=True)
+    # north 1 m, east 2 m, 3 m deep, heading east (yaw 90 deg in NED): in ENU x = 2 (east),
+    # y = 1 (north), z = -3, and the body's x axis points east, its z axis up.
+    p, R = f.base_pose_to_topic([1.0, 2.0, 3.0, 0.0, 0.0, math.pi / 2])
+    assert np.allclose(p, [2.0, 1.0, -3.0])
+    assert np.allclose(R[:, 0], [1.0, 0.0, 0.0], atol=1e-12) and np.allclose(R[:, 2], [0.0, 0.0, 1.0], atol=1e-12)
+    assert np.isclose(np.linalg.det(ENU_FROM_NED), 1.0)
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        eta = np.r_[rng.normal(size=3), rng.uniform(-1.2, 1.2, 2), rng.uniform(-3, 3)]
+        p, R = f.base_pose_to_topic(eta)
+        back = f.base_pose_from_topic(p, rotation_from_quaternion(*quaternion_xyzw(R)), eta[5])
+        assert np.allclose(back, eta, atol=1e-9)
+        assert np.allclose(rotation_from_quaternion(*quaternion_xyzw(rotation_rpy(*eta[3:]))), rotation_rpy(*eta[3:]))
+    # a body velocity: forward stays forward, starboard (y right) becomes -y (left), down -z
+    assert np.allclose(f.body_to_topic([1.0, 2.0, 3.0]), [1.0, -2.0, -3.0])
+    native = TopicFrames(z_down=True, convention="native")
+    assert np.allclose(native.base_pose_to_topic([1, 2, 3, 0, 0, 0])[0], [1, 2, 3])
+    assert not TopicFrames(z_down=False).converts  # the wheeled worlds are ENU already
+
+
+def test_a_zero_quaternion_is_an_error_naming_it():
+    with pytest.raises(Exception, match="not a rotation"):
+        rotation_from_quaternion(0.0, 0.0, 0.0, 0.0)
+
+
+# -- the bag (rosbags; rclpy's deserializer, without a node) ----------------------------------
+
+def test_the_rosbag2_export_is_read_back_by_rosbags_and_by_rclpy(tmp_path):
+    require("rosbags", "reading the ROS 2 bag")
+    require("rclpy", "rclpy's CDR deserializer")
+    from rclpy.serialization import deserialize_message
+    from rosbags.highlevel import AnyReader
+    from sensor_msgs.msg import JointState
+
+    from kinstack import export as E
+    from kinstack.ros2.bag import to_rosbag2
+
+    runner.run("flagship", out_dir=tmp_path, duration=2.0, plots=False)
+    bag = to_rosbag2(tmp_path)
+    arrays, scene = E.load_run(tmp_path)
+    robot = E.robot_of(scene)
+    steps = len(arrays["t"])
+    f = TopicFrames(z_down=True)
+    seen = {}
+    with AnyReader([bag]) as reader:
+        for con, stamp, raw in reader.messages():
+            k = seen.setdefault(con.topic, 0)
+            seen[con.topic] += 1
+            msg = reader.deserialize(raw, con.msgtype)
+            assert stamp == int(round(arrays["t"][k] * 1e9))
+            if con.topic == "/joint_states":
+                assert list(msg.name) == [str(n) for n in arrays["joint_names"]]
+                assert np.array_equal(msg.position, arrays["q"][k])
+                other = deserialize_message(raw, JointState)  # rclpy's C deserializer agrees
+                assert list(other.position) == list(arrays["q"][k]) and list(other.name) == list(msg.name)
+            elif con.topic == "/odom":
+                p = msg.pose.pose.position
+                o = msg.pose.pose.orientation
+                eta = f.base_pose_from_topic([p.x, p.y, p.z], rotation_from_quaternion(o.x, o.y, o.z, o.w),
+                                             arrays["eta"][k, 5])
+                assert np.allclose(eta, arrays["eta"][k], atol=1e-9)
+            elif con.topic == "/tf":
+                poses = E.link_poses(robot, arrays["eta"][k], arrays["q"][k])
+                assert [t.child_frame_id for t in msg.transforms] == robot.frame_names
+                for t, P in zip(msg.transforms, poses):
+                    tr = t.transform.translation
+                    assert np.allclose([tr.x, tr.y, tr.z], ENU_FROM_NED @ P[:3, 3], atol=1e-9)
+            elif con.topic == "/diagnostics":
+                for i, s in enumerate(msg.status):
+                    a = {kv.key: kv.value for kv in s.values}
+                    assert float(a["activation"]) == pytest.approx(arrays["activations"][k, i], abs=1e-8)
+            elif con.topic == "/kinstack/markers":
+                rock = msg.markers[0].pose.position
+                assert np.allclose([rock.x, rock.y, rock.z], ENU_FROM_NED @ np.array(scene["world_shapes"][0]["a"]))
+    for topic in ("/joint_states", "/odom", "/tf", "/cmd_vel", "/diagnostics", "/forward_velocity_controller/commands"):
+        assert seen[topic] == steps, topic
+    assert seen["/kinstack/markers"] == 1
+    assert (bag / "metadata.yaml").read_text().count("storage_identifier: mcap") == 1
+
+
+def test_the_core_never_imports_ros_and_a_missing_rclpy_says_what_to_install():
+    code = ("import sys, kinstack, kinstack.cli, kinstack.runner, kinstack.sim\n"
+            "assert not any(m.split('.')[0] in ('rclpy', 'rosbags') for m in sys.modules), 'the core imported ROS'\n"
+            "class Block:\n"
+            "    def find_spec(self, name, *a):\n"
+            "        if name.split('.')[0] == 'rclpy': raise ImportError('no rclpy', name='rclpy')\n"
+            "sys.meta_path.insert(0, Block())\n"
+            "sys.exit(kinstack.cli.main(['ros2', 'flagship']))\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 1, r.stderr
+    assert "pip install 'kinstack[ros2]'" in r.stderr and "rclpy" in r.stderr
+
+
+# -- the nodes over DDS --------------------------------------------------------------------
+
+
+def _bench():
+    require("rclpy", "the ROS 2 nodes")
+    import ros2_bench
+
+    return ros2_bench
+
+
+def _loop_over_ros(name, seconds, tmp_path):
+    rb = _bench()
+    in_process = runner.run(name, plots=False)[1]
+    with rb.RosBench() as bench:
+        assert bench.interfaces() == ["lo"]  # nothing the nodes send can leave the machine
+        sim = bench.kinstack("ros2-sim", name, "--duration", seconds + 4)
+        ctrl = bench.kinstack("ros2", name, "--duration", seconds, "--out", tmp_path / "run")
+        out = bench.finish(ctrl, timeout=seconds + 60)
+        assert ctrl.returncode == 0, out
+        bench.finish(sim, timeout=30)
+    s = json.loads((tmp_path / "run" / "summary.json").read_text())
+    return in_process, s, out
+
+
+@ros
+@pytest.mark.parametrize("name, seconds", [("flagship", 21.0), ("youbot", 15.0)])
+def test_the_loop_over_ros2_reaches_the_goal_of_the_in_process_run_with_the_set_tasks_held(name, seconds, tmp_path):
+    ref, s, out = _loop_over_ros(name, seconds, tmp_path)
+    sc = S.load(name)
+    assert s["converged"], (s, out)
+    assert s["final_position_error"] < sc.tolerance
+    # The timing: the node measures the state one DDS hop (well under a plant step) after the
+    # plant step and the first cycles wait for the first messages, so convergence comes within
+    # 0.5 s (25 control periods) of the in-process run's.
+    assert abs(s["time_to_converge"] - ref["time_to_converge"]) < 0.5, (s["time_to_converge"], ref["time_to_converge"])
+    assert s["max_joint_limit_violation"] == 0.0
+    active = {k: v for k, v in s["set_tasks"].items() if v["active_steps"] > 0}
+    assert active == {k: v for k, v in s["set_tasks"].items() if ref["set_tasks"][k]["active_steps"] > 0} and active
+    for task, v in s["set_tasks"].items():  # every set task held at the control steps
+        assert v["min_margin"] is None or v["min_margin"] > -1e-3, (task, v)
+    # The first cycles, before the first joint state arrived, published zero and said why.
+    assert s["zero_command_cycles"] < 10 and all("no joint state" in f or "no odometry" in f for f in s["faults"])
+
+
+@ros
+def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_control_resumes(tmp_path):
+    rb = _bench()
+    with rb.RosBench() as bench:
+        obs = bench.probe("observe", tmp_path / "seen.json", 14.0)
+        sim = bench.kinstack("ros2-sim", "flagship")
+        ctrl = bench.kinstack("ros2", "flagship", "--out", tmp_path / "run")
+        time.sleep(5.0)
+        sim.kill()  # the robot's drivers die: no joint state, no odometry
+        sim.wait()
+        killed = time.time()
+        time.sleep(3.0)
+        sim = bench.kinstack("ros2-sim", "flagship")  # they come back (the vehicle at its start again)
+        time.sleep(3.0)
+        bench.interrupt(ctrl)  # SIGINT: a zero command, then the node exits
+        out = bench.finish(ctrl, timeout=30)
+        stopped = time.time()
+        assert ctrl.returncode == 0, out
+        bench.finish(obs, timeout=30)
+        sim.kill()
+    seen = json.loads((tmp_path / "seen.json").read_text())
+    joints = [(t, np.array(v)) for t, v in seen["joints"]]
+    diag = seen["diagnostics"]
+    kill_t, back_t, stop_t = killed, killed + 3.0, stopped
+    moving = [t for t, v in joints if np.abs(v).max() > 1e-6]
+    assert any(t < kill_t for t in moving)  # it was commanding motion before
+    # within the timeout (five control periods, 0.1 s) and a few cycles, only zero commands
+    during = [v for t, v in joints if kill_t + 0.5 < t < back_t - 0.2]
+    assert during and all(np.all(v == 0.0) for v in during)
+    errors = [d for t, d in diag if kill_t < t < back_t + 1.0 and d["level"] == 2]
+    assert errors and "old" in errors[0]["message"] and "/joint_states" in errors[0]["message"]
+    assert any(t > back_t + 0.5 for t in moving)  # control resumed on the new measurements
+    assert any(d["level"] == 0 for t, d in diag if t > back_t + 0.5)
+    assert np.all(joints[-1][1] == 0.0)  # the last command, at SIGINT: zero
+    assert "zero command" in out and "resumed" in out
+    s = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert s["zero_command_cycles"] > 50 and any("old" in f for f in s["faults"])
+    assert stop_t > back_t
+
+
+@ros
+def test_every_fault_publishes_zero_and_names_its_cause_and_good_data_resumes(tmp_path):
+    rb = _bench()
+    with rb.RosBench() as bench:
+        p = bench.probe("faults", tmp_path / "faults.json")
+        out = bench.finish(p, timeout=90)
+        assert p.returncode == 0, out
+    r = json.loads((tmp_path / "faults.json").read_text())["phases"]
+    causes = {"missing_joint": "'arm_joint4' is missing from /joint_states", "nan_joint": "'arm_joint4'",
+              "stale": "old", "controller_raises": "RuntimeError: a fault injected by the test"}
+    for phase, cause in causes.items():
+        got = r[phase]
+        assert got["fault"] is not None and cause in got["fault"], (phase, got["fault"])
+        assert got["joints"] and all(v == [0.0] * len(v) for v in got["joints"]), phase
+        assert got["cmd_vel"] and all(v == [0.0] * 6 for v in got["cmd_vel"]), phase
+        assert any(d["level"] == 2 and cause in d["message"] for d in got["diagnostics"]), (phase, got["diagnostics"])
+    for phase in ("good", "good_again", "any_order_extra_joint", "resumed", "recovered"):
+        got = r[phase]
+        assert got["fault"] is None, (phase, got["fault"])
+        assert any(any(x != 0.0 for x in v) for v in got["joints"]), phase
+        assert any(d["level"] == 0 and d["n"] > 1 for d in got["diagnostics"]), phase  # a status per task too
+
+
+@ros
+def test_a_bad_parameter_is_an_error_naming_it():
+    rb = _bench()
+    with rb.RosBench() as bench:
+        p = bench.kinstack("ros2", "flagship", "--ros-args", "-p", "rate:=-5.0")
+        out = bench.finish(p, timeout=60)
+        q = bench.kinstack("ros2", "flagship", "--ros-args", "-p", "joints:=[arm_joint1,elbow]")
+        out2 = bench.finish(q, timeout=60)
+    assert p.returncode == 1 and "parameter 'rate' must be a finite rate > 0" in out, out
+    assert q.returncode == 1 and "'elbow' is not a joint of the robot" in out2, out2
