@@ -3,6 +3,7 @@
     ros2_probe.py observe OUT SECONDS   records the controller's commands and diagnostics
     ros2_probe.py faults OUT            feeds a controller node crafted measurements, phase by
                                         phase, and records what it published in each
+    ros2_probe.py inputs OUT            a thruster vehicle's node: thrusts, altimeter, goal
 
 Each writes a JSON file the test reads."""
 
@@ -134,9 +135,70 @@ def faults(out):
         result[name] = {"fault": ctrl.fault, "cmd_vel": tail("cmd_vel"), "joints": tail("joints"),
                         "diagnostics": tail("diagnostics")}
     ctrl.controller = original
+    from kinstack.bases import desired_body_twist
+
+    rng = np.random.default_rng(1)
+    worst = 0.0
+    for _ in range(50):  # the node's hot-path body twist is kinstack.bases.desired_body_twist
+        zb, eta = rng.normal(size=ctrl.n_base), np.r_[rng.normal(size=3), rng.uniform(-1, 1, 3)]
+        for a, b in zip(ctrl._body_twist(zb, eta), desired_body_twist(sc.robot.base_axes, zb, eta)):
+            worst = max(worst, float(np.abs(np.asarray(a) - b).max()))
     with open(out, "w") as f:
-        json.dump({"phases": result, "n_joints": n}, f, default=float)
+        json.dump({"phases": result, "n_joints": n, "body_twist_difference": worst}, f, default=float)
+
+
+def inputs(out):
+    """uvms_intervention (a thruster vehicle with an altitude task): its thrusts, an altimeter
+    reading and one outside the sensor's range, a goal point in ENU."""
+    from kinstack import scenario as S
+    from kinstack.ros2.controller_node import ControllerNode
+    from kinstack.tasks import Altitude
+
+    rclpy.init()
+    T = M.types()
+    ctrl = ControllerNode(S.load("uvms_intervention"))
+    drv = Driver(S.load("uvms_intervention"))
+    extra = Node("kinstack_test_inputs")
+    thrusts = []
+    extra.create_subscription(T.Float64MultiArray, "/thruster_setpoints", lambda m: thrusts.append(list(m.data)), 50)
+    alt_pub = extra.create_publisher(T.Range, "/altitude", 10)
+    goal_pub = extra.create_publisher(T.PointStamped, "/goal_point", 10)
+    ex = SingleThreadedExecutor()
+    for n in (ctrl, drv, extra):
+        ex.add_node(n)
+    altitude = [t for t in ctrl.controller.tasks if isinstance(t, Altitude)][0]
+
+    def run(seconds, publish=None):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            drv.publish()
+            if publish is not None:
+                publish()
+            for _ in range(5):
+                ex.spin_once(timeout_sec=0.002)
+
+    result = {"altitude_before": None}
+    run(0.6)
+    result["thrusts"] = thrusts[-3:]
+    result["altitude_before"] = altitude.value
+
+    def reading(r, top=30.0):
+        m = T.Range()
+        m.range, m.min_range, m.max_range = r, 0.1, top
+        return lambda: alt_pub.publish(m)
+
+    run(0.4, reading(1.7))
+    result["altitude_measured"] = altitude.value
+    run(0.4, reading(50.0))
+    result["altitude_after_out_of_range"] = altitude.value
+    p = T.PointStamped()
+    p.point.x, p.point.y, p.point.z = 1.0, 2.0, -3.0
+    run(0.4, lambda: goal_pub.publish(p))
+    result["goal_target"] = list(map(float, ctrl.scenario.goal_task.target))
+    result["fault"] = ctrl.fault
+    with open(out, "w") as f:
+        json.dump(result, f, default=float)
 
 
 if __name__ == "__main__":
-    {"observe": observe, "faults": faults}[sys.argv[1]](*sys.argv[2:])
+    {"observe": observe, "faults": faults, "inputs": inputs}[sys.argv[1]](*sys.argv[2:])

@@ -133,13 +133,14 @@ def _bench():
     return ros2_bench
 
 
-def _loop_over_ros(name, seconds, tmp_path):
+def _loop_over_ros(name, seconds, tmp_path, ros_args=()):
     rb = _bench()
     in_process = runner.run(name, plots=False)[1]
+    ros_args = ["--ros-args", *ros_args] if ros_args else []
     with rb.RosBench() as bench:
         assert bench.interfaces() == ["lo"]  # nothing the nodes send can leave the machine
-        sim = bench.kinstack("ros2-sim", name, "--duration", seconds + 4)
-        ctrl = bench.kinstack("ros2", name, "--duration", seconds, "--out", tmp_path / "run")
+        sim = bench.kinstack("ros2-sim", name, "--duration", seconds + 4, *ros_args)
+        ctrl = bench.kinstack("ros2", name, "--duration", seconds, "--out", tmp_path / "run", *ros_args)
         out = bench.finish(ctrl, timeout=seconds + 60)
         assert ctrl.returncode == 0, out
         bench.finish(sim, timeout=30)
@@ -148,9 +149,14 @@ def _loop_over_ros(name, seconds, tmp_path):
 
 
 @ros
-@pytest.mark.parametrize("name, seconds", [("flagship", 21.0), ("youbot", 15.0)])
-def test_the_loop_over_ros2_reaches_the_goal_of_the_in_process_run_with_the_set_tasks_held(name, seconds, tmp_path):
-    ref, s, out = _loop_over_ros(name, seconds, tmp_path)
+@pytest.mark.parametrize("name, seconds, ros_args", [
+    ("flagship", 21.0, ()),
+    # the mecanum base on geometry_msgs/TwistStamped, its topic remapped as a user would
+    ("youbot", 15.0, ("-p", "cmd_vel_stamped:=true", "-p", "cmd_vel_topic:=/base/cmd_vel")),
+])
+def test_the_loop_over_ros2_reaches_the_goal_of_the_in_process_run_with_the_set_tasks_held(name, seconds, ros_args,
+                                                                                            tmp_path):
+    ref, s, out = _loop_over_ros(name, seconds, tmp_path, ros_args)
     sc = S.load(name)
     assert s["converged"], (s, out)
     assert s["final_position_error"] < sc.tolerance
@@ -214,7 +220,9 @@ def test_every_fault_publishes_zero_and_names_its_cause_and_good_data_resumes(tm
         p = bench.probe("faults", tmp_path / "faults.json")
         out = bench.finish(p, timeout=90)
         assert p.returncode == 0, out
-    r = json.loads((tmp_path / "faults.json").read_text())["phases"]
+    everything = json.loads((tmp_path / "faults.json").read_text())
+    assert everything["body_twist_difference"] < 1e-12
+    r = everything["phases"]
     causes = {"missing_joint": "'arm_joint4' is missing from /joint_states", "nan_joint": "'arm_joint4'",
               "stale": "old", "controller_raises": "RuntimeError: a fault injected by the test"}
     for phase, cause in causes.items():
@@ -228,6 +236,26 @@ def test_every_fault_publishes_zero_and_names_its_cause_and_good_data_resumes(tm
         assert got["fault"] is None, (phase, got["fault"])
         assert any(any(x != 0.0 for x in v) for v in got["joints"]), phase
         assert any(d["level"] == 0 and d["n"] > 1 for d in got["diagnostics"]), phase  # a status per task too
+
+
+@ros
+def test_a_thruster_vehicle_gets_its_thrusts_an_altimeter_moves_its_seabed_and_a_goal_point_is_taken_in_enu(tmp_path):
+    rb = _bench()
+    with rb.RosBench() as bench:
+        p = bench.probe("inputs", tmp_path / "inputs.json")
+        out = bench.finish(p, timeout=90)
+        assert p.returncode == 0, out
+    r = json.loads((tmp_path / "inputs.json").read_text())
+    sc = S.load("uvms_intervention")
+    assert r["fault"] is None
+    assert r["thrusts"] and all(len(u) == len(sc.base.actuator_names) for u in r["thrusts"])
+    assert any(abs(x) > 1e-6 for u in r["thrusts"] for x in u)
+    # the seabed of the scenario's geometry first; then the altimeter's reading (the vehicle held
+    # at its start by the test's driver), and a reading beyond the sensor's range changes nothing
+    assert abs(r["altitude_before"] - 1.7) > 0.1
+    assert r["altitude_measured"] == pytest.approx(1.7, abs=1e-6)  # (Range.range is a float32)
+    assert r["altitude_after_out_of_range"] == pytest.approx(r["altitude_measured"], abs=1e-12)
+    assert np.allclose(r["goal_target"], [2.0, 1.0, 3.0])  # ENU (1, 2, -3): north 2, east 1, depth 3
 
 
 @ros

@@ -57,7 +57,7 @@ def controller(args, ros_args) -> int:
     from kinstack import ros2
     from kinstack.ros2.controller_node import ControllerNode
 
-    node = ControllerNode(sc)
+    node = ControllerNode(sc, record=bool(args.out))
     p = node.params
     print(f"kinstack ros2: {sc.name} at {p['rate']} Hz ({p['trigger']}); in {p['joint_states_topic']}"
           + (f", {p['odom_topic']}" if node.n_base else "") + f"; out {p['joint_command_topic']}"

@@ -15,7 +15,8 @@ import time
 
 import numpy as np
 
-from kinstack.bases import desired_body_twist
+from kinstack.bases import ANGLE_AXES, LINEAR_AXES
+from kinstack.geometry import rpy_rates_to_body_rates
 from kinstack.dynamics import kinematic_model
 from kinstack.ros2 import messages as M
 from kinstack.ros2.frames import TopicFrames
@@ -88,9 +89,15 @@ class Measurements:
         self.joints_at = -math.inf if self.names else math.inf
         self.odom_at = -math.inf
         self.missing: list[str] = list(self.names)
+        self._names_seen: list[str] | None = None  # the names of the last complete joint state, and their order
+        self._order = np.zeros(0, dtype=int)
         self.bad: str | None = None  # why the last message could not be used
 
     def joint_state(self, msg, now: float) -> None:
+        if msg.name == self._names_seen and len(msg.position) == len(msg.name):  # the usual case: the same list
+            self.q = np.asarray(msg.position, dtype=float)[self._order]
+            self.joints_at, self.bad, self.missing = now, None, []
+            return
         q = np.full(len(self.names), np.nan)
         found = np.zeros(len(self.names), dtype=bool)
         for name, value in zip(msg.name, msg.position):
@@ -103,6 +110,9 @@ class Measurements:
             return
         self.bad = None
         self.q, self.joints_at = q, now
+        if not self.missing:  # the next message with these names takes the fast path
+            self._names_seen = list(msg.name)
+            self._order = np.array([list(msg.name).index(n) for n in self.names], dtype=int)
 
     def odometry(self, msg, now: float) -> None:
         p = msg.pose.pose.position
@@ -131,8 +141,8 @@ class Measurements:
                     f" (and {len(self.missing) - 1} more)" if len(self.missing) > 1 else "")
             if now - self.joints_at > timeout:
                 return f"the joint state is {now - self.joints_at:.3f} s old (timeout {timeout:.3f} s) on {joint_topic}"
-            bad = [n for n, x in zip(self.names, self.q) if not math.isfinite(x)]
-            if bad:
+            if not np.isfinite(self.q).all():
+                bad = [n for n, x in zip(self.names, self.q) if not math.isfinite(x)]
                 return f"joint {bad[0]!r}'s position is {self.q[self.index[bad[0]]]} on {joint_topic}"
         if self.needs_odometry:
             if self.odom_at == -math.inf:
@@ -149,10 +159,11 @@ def _node_class():
 
     class ControllerNode(Node):
         """The controller node; see the module docstring. ``scenario`` is a loaded
-        :class:`kinstack.scenario.Scenario`; ``out`` (a folder) gets the run's log.npz,
-        summary.json and scene.json when the node stops (:meth:`write`)."""
+        :class:`kinstack.scenario.Scenario`. With ``record``, each control step's row of the
+        run's series is kept, after the commands went out (:meth:`log`; ``kinstack ros2 --out``
+        writes it as a run folder)."""
 
-        def __init__(self, scenario, node_name: str = "kinstack_controller", **node_options):
+        def __init__(self, scenario, node_name: str = "kinstack_controller", record: bool = False, **node_options):
             super().__init__(node_name, **node_options)
             sc = self.scenario = scenario
             self.robot, self.controller, self.base = sc.robot, sc.controller, sc.base
@@ -164,10 +175,18 @@ def _node_class():
             self.joints = M.joint_order(p["joints"], self.robot.joint_names, "joints")
             self.n_base = len(self.robot.base_axes)
             self.thrusters = M.is_thruster_base(self.kinematic)
+            axes = list(self.robot.base_axes)
+            self._angle_at = [i for i, a in enumerate(axes) if a in ANGLE_AXES]
+            self._angle_slots = [ANGLE_AXES.index(axes[i]) for i in self._angle_at]
+            self._linear_at = [i for i, a in enumerate(axes) if a in LINEAR_AXES]
+            self._linear_slots = [LINEAR_AXES.index(axes[i]) for i in self._linear_at]
+            self._to_topic = self.frames._b
             fixed_eta = sc.eta0 if self.n_base == 0 else None
             self.meas = Measurements(self.robot.joint_names, fixed_eta, self.frames)
             self.goals = GoalSequence(sc.goal_task, sc.goals, sc.tolerance)
+            self.record = record
             self.recorder = StepRecorder(self.robot, self.controller, self.base, sc.goal_task)
+            self.started = False  # a control step has published a command
             self.fault: str | None = "not started"
             self.faults = 0
             self.cycles = 0
@@ -197,8 +216,16 @@ def _node_class():
                 else:
                     self.base_pub = self.create_publisher(msgs.Twist, p["cmd_vel_topic"], qos)
             self.joint_pub = self.create_publisher(msgs.Float64MultiArray, p["joint_command_topic"], qos)
+            # the messages of every cycle, filled in place (no message built per cycle)
+            self._joint_msg, self._thrust_msg = msgs.Float64MultiArray(), msgs.Float64MultiArray()
+            self._twist_msg = msgs.TwistStamped() if p["cmd_vel_stamped"] else msgs.Twist()
             self.diag_pub = self.create_publisher(msgs.DiagnosticArray, p["diagnostics_topic"], qos)
             self.marker_pub = self.create_publisher(msgs.MarkerArray, p["markers_topic"], qos)
+            from kinstack.tasks import Altitude
+
+            self.altitude_tasks = [t for t in self.controller.tasks if isinstance(t, Altitude)]
+            if self.altitude_tasks:
+                self.create_subscription(msgs.Range, p["altitude_topic"], self._on_altitude, qos)
             if self.scenario.goal_task is not None:
                 self.create_subscription(msgs.PoseStamped, p["goal_pose_topic"], self._on_goal_pose, qos)
                 self.create_subscription(msgs.PointStamped, p["goal_point_topic"], self._on_goal_point, qos)
@@ -214,6 +241,18 @@ def _node_class():
 
         def _on_odometry(self, msg):
             self.meas.odometry(msg, self.now())
+
+        def _on_altitude(self, msg):
+            """An altimeter reading: each altitude task's seabed plane moves (at the next update)
+            so that its point is that high above it; a reading outside the sensor's range is
+            ignored, with a log line."""
+            r = float(msg.range)
+            if not (math.isfinite(r) and msg.min_range <= r <= msg.max_range):
+                self.get_logger().warning(f"altitude {r} m on {self.params['altitude_topic']} ignored (outside the "
+                                          f"sensor's range [{msg.min_range}, {msg.max_range}] m)", throttle_duration_sec=1.0)
+                return
+            for t in self.altitude_tasks:
+                t.set_measured_altitude(r)
 
         def _on_goal_pose(self, msg):
             p, o = msg.pose.position, msg.pose.orientation
@@ -254,42 +293,54 @@ def _node_class():
                     fault, zeta = f"the controller raised {type(e).__name__}: {e}", None
             if fault is None:
                 u = self.publish_command(zeta, m.eta)
-                self.goals.advance(self.period)
-                self.recorder.record(now - self._t0, m.eta, m.q, zeta, u, self.goals.index)
             else:
                 self.publish_zero()
-                self.recorder.faults.append((now - self._t0, fault))
-                self.faults += 1
-            if math.isfinite(self._arrival):
+            if math.isfinite(self._arrival):  # the commands are out: what follows is bookkeeping
                 self.latencies.append(self.now() - self._arrival)
                 self._arrival = math.nan
+            if fault is None:
+                goal = self.goals.index
+                self.goals.advance(self.period)
+                if self.record:
+                    self.recorder.record(now - self._t0, m.eta, m.q, zeta, np.zeros(0) if u is None else u, goal)
+            else:
+                self.recorder.faults.append((now - self._t0, fault))
+                self.faults += 1
             self._report(fault, now)
+            self.started = self.started or fault is None
             self.cycles += 1
 
-        def publish_command(self, zeta, eta) -> np.ndarray:
-            """Publishes zeta's base part (a body twist, or the thrusts) and joint rates; returns
-            the base model's actuator commands (the log's series)."""
-            msgs = self.msgs = getattr(self, "msgs", M.types())
+        def publish_command(self, zeta, eta) -> np.ndarray | None:
+            """Publishes the joint rates and zeta's base part (the body twist it asks for, or
+            the thrusts of the base model's allocation); returns the base model's actuator
+            commands (the log's series; computed for a twist only when the run is recorded)."""
             zb, qdot = zeta[: self.n_base], zeta[self.n_base:]
-            u = self.base.command(zb, eta) if self.n_base else np.zeros(0)
+            self.joint_pub.publish(M.float_array(self._joint_msg, qdot[self.joints]))
+            u = None
             if self.n_base:
                 if self.thrusters:
-                    self.base_pub.publish(msgs.Float64MultiArray(data=[float(x) for x in u]))
+                    u = self.base.command(zb, eta)
+                    self.base_pub.publish(M.float_array(self._thrust_msg, u))
                 else:
-                    v, w = desired_body_twist(self.robot.base_axes, zb, eta)
-                    self.base_pub.publish(M.twist(self, self.frames.body_to_topic(v), self.frames.body_to_topic(w)))
-            order = self.joints
-            self.joint_pub.publish(msgs.Float64MultiArray(data=[float(qdot[i]) for i in order]))
-            return np.asarray(u, dtype=float)
+                    v, w = self._body_twist(zb, eta)
+                    self.base_pub.publish(M.twist(self, self._to_topic @ v, self._to_topic @ w))
+                    if self.record:
+                        u = self.base.command(zb, eta)
+            return u
+
+        def _body_twist(self, zb, eta):
+            """desired_body_twist(axes, zb, eta), its slots found once (the hot path)."""
+            rates, v = np.zeros(3), np.zeros(3)
+            rates[self._angle_slots], v[self._linear_slots] = zb[self._angle_at], zb[self._linear_at]
+            return v, rpy_rates_to_body_rates(eta[3], eta[4], rates)
 
         def publish_zero(self):
-            msgs = M.types()
             if self.n_base:
                 if self.thrusters:
-                    self.base_pub.publish(msgs.Float64MultiArray(data=[0.0] * len(self.base.actuator_names)))
+                    self.base_pub.publish(M.float_array(self._thrust_msg, np.zeros(len(self.base.actuator_names))))
                 else:
                     self.base_pub.publish(M.twist(self, np.zeros(3), np.zeros(3)))
-            self.joint_pub.publish(msgs.Float64MultiArray(data=[0.0] * len(self.joints)))
+            self.joint_pub.publish(M.float_array(self._joint_msg, np.zeros(len(self.joints))))
 
         # -- diagnostics, log lines, markers ------------------------------------------
         def _report(self, fault, now):
@@ -298,7 +349,7 @@ def _node_class():
                 self.get_logger().error(f"zero command: {fault}")
                 self._last_error_log = now
             elif fault is None and changed and self.fault is not None:
-                self.get_logger().info("measurements good: control resumed" if self.recorder.rows else "control started")
+                self.get_logger().info("measurements good: control resumed" if self.started else "control started")
             self.fault = fault
             if changed or now - self._last_diagnostics >= 1.0 / self.params["diagnostics_rate"]:
                 self.diag_pub.publish(M.diagnostics(self, fault))

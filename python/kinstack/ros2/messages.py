@@ -3,6 +3,7 @@ when a node starts: the module itself imports no ROS package)."""
 
 from __future__ import annotations
 
+import array
 import math
 import types as _types
 
@@ -21,13 +22,13 @@ def types():
         from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
         from geometry_msgs.msg import PointStamped, PoseStamped, Twist, TwistStamped
         from nav_msgs.msg import Odometry
-        from sensor_msgs.msg import JointState
+        from sensor_msgs.msg import JointState, Range
         from std_msgs.msg import Float64MultiArray
         from visualization_msgs.msg import Marker, MarkerArray
 
         _TYPES = _types.SimpleNamespace(**{c.__name__: c for c in (
             DiagnosticArray, DiagnosticStatus, KeyValue, PointStamped, PoseStamped, Twist, TwistStamped, Odometry,
-            JointState, Float64MultiArray, Marker, MarkerArray)})
+            JointState, Range, Float64MultiArray, Marker, MarkerArray)})
     return _TYPES
 
 
@@ -64,6 +65,7 @@ def controller_parameters(sc) -> dict:
         "markers_topic": "/kinstack/markers",
         "goal_pose_topic": "/goal_pose",
         "goal_point_topic": "/goal_point",
+        "altitude_topic": "/altitude",  # sensor_msgs/Range: an altimeter, for the scenario's altitude tasks
     }
 
 
@@ -122,17 +124,24 @@ def stamp(node):
     return node.get_clock().now().to_msg()
 
 
+def float_array(msg, values):
+    """``msg`` (a Float64MultiArray) with ``values``, in place (an array.array: rclpy takes it
+    without checking every element)."""
+    data = array.array("d")
+    data.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
+    msg.data = data
+    return msg
+
+
 def twist(node, v, w):
-    """The body twist command (Twist, or TwistStamped in the base frame)."""
-    msgs = types()
-    t = msgs.Twist()
-    t.linear.x, t.linear.y, t.linear.z = (float(x) for x in v)
-    t.angular.x, t.angular.y, t.angular.z = (float(x) for x in w)
-    if not node.params["cmd_vel_stamped"]:
-        return t
-    s = msgs.TwistStamped()
-    s.header.stamp, s.header.frame_id, s.twist = stamp(node), node.params["base_frame"], t
-    return s
+    """The body twist command, in the node's message (Twist, or TwistStamped in the base frame)."""
+    msg = node._twist_msg
+    t = msg if not node.params["cmd_vel_stamped"] else msg.twist
+    t.linear.x, t.linear.y, t.linear.z = float(v[0]), float(v[1]), float(v[2])
+    t.angular.x, t.angular.y, t.angular.z = float(w[0]), float(w[1]), float(w[2])
+    if node.params["cmd_vel_stamped"]:
+        msg.header.stamp, msg.header.frame_id = stamp(node), node.params["base_frame"]
+    return msg
 
 
 def _pair(key, value) -> object:
