@@ -7,12 +7,13 @@ its joint states and odometry over DDS, loopback and shared memory):
    at least 10,000 cycles at 250 Hz; next to the controller's own update (``TaskPriority.update``
    on the same states, in the same process);
 2. rates held: with ``trigger = "timer"`` at 250, 500 and 1000 Hz over 10,000 cycles each, the
-   cycles whose start came a whole period or more late (a missed period), and the worst interval.
+   cycles whose start came a whole period or more late (a missed period), and the worst interval;
+   next to the machine's own: a bare Python loop that sleeps to each period of 250 Hz, no ROS.
 
 Writes benchmarks/ros2_results.json and prints the figures:
 
-    ip netns add kbench && ip netns exec kbench ip link set lo up   # optional: loopback only
-    OPENBLAS_NUM_THREADS=1 [ip netns exec kbench] .venv/bin/python benchmarks/bench_ros2.py
+    ip netns add NS && ip netns exec NS ip link set lo up   # loopback only (benchmarks/run.sh does this)
+    OPENBLAS_NUM_THREADS=1 ip netns exec NS .venv/bin/python benchmarks/bench_ros2.py
 """
 
 from __future__ import annotations
@@ -74,6 +75,9 @@ def driver(rate: float, seconds: float, out: str) -> None:
     node.create_timer(1.0 / rate, tick)
     ex = SingleThreadedExecutor()
     ex.add_node(node)
+    from kinstack.ros2 import steady
+
+    steady()
     end = time.monotonic() + seconds
     while time.monotonic() < end:
         ex.spin_once(timeout_sec=0.01)
@@ -112,6 +116,9 @@ def _controller(trigger: str, rate: float, seconds: float, drive_rate: float):
         node.timer = node.create_timer(1.0 / rate, timed)
     ex = SingleThreadedExecutor()
     ex.add_node(node)
+    from kinstack.ros2 import steady
+
+    steady()  # as kinstack.ros2.spin does
     time.sleep(1.5)  # the driver's start
     node.latencies.clear()
     starts.clear()
@@ -143,6 +150,21 @@ def latency(cycles: int) -> dict:
     return {"rate_hz": rate, "cycles": len(starts), "zero_command_cycles": node.faults, "good_cycles": good,
             "arrival_to_publication": _stats(node.latencies), "driver_round_trip": _stats(data["round_trip_s"]),
             "controller_update": _stats(ts)}
+
+
+def bare_loop(rate: float, cycles: int) -> dict:
+    """The machine's own jitter: a Python loop that sleeps to each period's start, no ROS."""
+    period, starts = 1.0 / rate, []
+    nxt = time.perf_counter()
+    for _ in range(cycles):
+        nxt += period
+        wait = nxt - time.perf_counter()
+        if wait > 0:
+            time.sleep(wait)
+        starts.append(time.perf_counter())
+    gaps = np.diff(starts)
+    return {"rate_hz": rate, "cycles": cycles, "missed_periods": int(np.count_nonzero(gaps >= 2.0 * period)),
+            "worst_interval_ms": float(gaps.max() * 1e3), "p99_interval_ms": float(np.percentile(gaps, 99) * 1e3)}
 
 
 def rates(cycles: int) -> list[dict]:
@@ -178,11 +200,15 @@ def main() -> None:
           f"p99 {a['p99_ms']:.3f} ms, max {a['max_ms']:.3f} ms; driver round trip median {r['median_ms']:.3f} ms, "
           f"p99 {r['p99_ms']:.3f} ms; the controller's update alone median {u['median_ms'] * 1e3:.1f} us", flush=True)
     held = rates(args.cycles)
-    import platform
+    bare = bare_loop(250.0, args.cycles)
+    print(f"  a bare Python loop sleeping to 250 Hz (no ROS): {bare['missed_periods']} missed periods in "
+          f"{bare['cycles']}, worst interval {bare['worst_interval_ms']:.2f} ms", flush=True)
+    sys.path.insert(0, str(HERE))
+    from report import cpu_model
 
-    result = {"command": "OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_ros2.py", "date": time.strftime("%Y-%m-%d"),
-              "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores",
-              "latency": lat, "rates": held,
+    result = {"command": "OPENBLAS_NUM_THREADS=1 ip netns exec NS .venv/bin/python benchmarks/bench_ros2.py", "date": time.strftime("%Y-%m-%d"),
+              "machine": f"{cpu_model()}, {os.cpu_count()} cores",
+              "latency": lat, "rates": held, "bare_loop": bare,
               "highest_rate_held_hz": max([h["rate_hz"] for h in held if h["missed_periods"] == 0], default=None)}
     Path(args.out).write_text(json.dumps(result, indent=2) + "\n")
     print(f"wrote {args.out}")

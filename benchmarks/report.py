@@ -148,6 +148,44 @@ def mujoco_section(r: dict) -> list[str]:
                         "\"kinematic\"`).", ""]
 
 
+def ros2_section(r: dict) -> list[str]:
+    lat, held = r["latency"], r["rates"]
+    a, t, u = lat["arrival_to_publication"], lat["driver_round_trip"], lat["controller_update"]
+    lines = [
+        "## ROS 2",
+        "",
+        f"`{r['command']}` ({r['date']}, {r['machine']}; in a network namespace with only loopback, run.sh): the "
+        "flagship's controller node (`kinstack.ros2`) against a driver process that publishes its joint states and "
+        "odometry over DDS (Fast DDS, loopback and shared memory) and records the joint commands.",
+        "",
+        "| at 250 Hz, `trigger = \"joint_states\"` | median [ms] | p99 [ms] | max [ms] | cycles |",
+        "|---|---|---|---|---|",
+        f"| a joint state's arrival in the node to the commands' publication | {a['median_ms']:.3f} | {a['p99_ms']:.3f} | "
+        f"{a['max_ms']:.3f} | {a['n']} |",
+        f"| the driver's round trip (its publication to its receipt of the command) | {t['median_ms']:.3f} | "
+        f"{t['p99_ms']:.3f} | {t['max_ms']:.3f} | {t['n']} |",
+        f"| the controller's own update (`TaskPriority.update`, same states) | {u['median_ms']:.4f} | {u['p99_ms']:.4f} | "
+        f"{u['max_ms']:.4f} | {u['n']} |",
+        "",
+        "| timer rate [Hz] | cycles | missed periods (a whole period or more late) | worst interval [ms] | p99 interval [ms] |",
+        "|---|---|---|---|---|",
+    ]
+    for h in held:
+        lines.append(f"| {h['rate_hz']:.0f} | {h['cycles']} | {h['missed_periods']} | {h['worst_interval_ms']:.2f} | "
+                     f"{h['p99_interval_ms']:.2f} |")
+    if "bare_loop" in r:
+        b = r["bare_loop"]
+        lines.append(f"| {b['rate_hz']:.0f}, a bare Python loop sleeping to each period (no ROS: the machine's own "
+                     f"jitter) | {b['cycles']} | {b['missed_periods']} | {b['worst_interval_ms']:.2f} | "
+                     f"{b['p99_interval_ms']:.2f} |")
+    ok = lambda b: "met" if b else "not met"  # noqa: E731
+    h250 = next((h for h in held if h["rate_hz"] == 250.0), None)
+    return lines + ["", f"Targets (issue 27): median under 0.3 ms: {ok(a['median_ms'] < 0.3)}; p99 under 1 ms: "
+                        f"{ok(a['p99_ms'] < 1.0)}; 250 Hz over 10,000 cycles with no missed period: "
+                        f"{ok(h250 is not None and h250['cycles'] >= 10000 and h250['missed_periods'] == 0)}. Highest rate "
+                        f"held with no missed period: {r['highest_rate_held_hz']} Hz.", ""]
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser()
     parser.add_argument("--cpp", default=str(HERE / "cpp_results.json"))
@@ -156,6 +194,7 @@ def main(argv=None):
     parser.add_argument("--sweep", default=str(HERE / "sweep_results.json"))
     parser.add_argument("--mujoco", default=str(HERE / "mujoco_results.json"))
     parser.add_argument("--simulator", default=str(HERE / "simulator_results.json"))
+    parser.add_argument("--ros2", default=str(HERE / "ros2_results.json"))
     parser.add_argument("--out", default=str(HERE / "RESULTS.md"))
     args = parser.parse_args(argv)
     cpp = json.loads(Path(args.cpp).read_text())
@@ -296,6 +335,8 @@ def main(argv=None):
         lines += sweep_section(json.loads(Path(args.sweep).read_text()))
     if Path(args.mujoco).exists():
         lines += mujoco_section(json.loads(Path(args.mujoco).read_text()))
+    if Path(args.ros2).exists():
+        lines += ros2_section(json.loads(Path(args.ros2).read_text()))
     notes = HERE / "NOTES.md"
     if notes.exists():
         lines += [notes.read_text().rstrip(), ""]

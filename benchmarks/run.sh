@@ -23,4 +23,9 @@ OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_pytho
 OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_simulator.py
 OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_sweep.py
 OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_mujoco.py
+# The ROS 2 node in a network namespace of its own (only loopback), as its tests run.
+ip netns add kinstack-bench 2>/dev/null || true
+ip netns exec kinstack-bench ip link set lo up
+OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 ip netns exec kinstack-bench .venv/bin/python benchmarks/bench_ros2.py
+ip netns delete kinstack-bench
 .venv/bin/python benchmarks/report.py

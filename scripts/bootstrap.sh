@@ -16,7 +16,8 @@ APT_PACKAGES=(g++ make cmake git python3 python3-dev python3-venv python3-pip
 # Test-only: the cross build of kinstack::core for 64-bit ARM and the emulator that runs it.
 # The browser test of the viewer: headless Chromium and its WebDriver. ccache and Ninja:
 # the test command compiles kinstack::core once for the extension, build/cpp and the firmware test.
-[[ $WITH_TEST == 1 ]] && APT_PACKAGES+=(g++-aarch64-linux-gnu qemu-user chromium chromium-driver ccache ninja-build)
+# The ROS 2 tests run their nodes in a network namespace of their own (ip, from iproute2).
+[[ $WITH_TEST == 1 ]] && APT_PACKAGES+=(g++-aarch64-linux-gnu qemu-user chromium chromium-driver ccache ninja-build iproute2)
 missing=()
 for p in "${APT_PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

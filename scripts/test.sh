@@ -3,7 +3,7 @@
 # the C++ suite (ctest, in build/cpp) and the Python suite (pytest, on every core).
 #   scripts/test.sh [pytest arguments]   everything (what CI runs)
 #   scripts/test.sh --quick [...]        while working: leaves out the slow integration tests
-#                                        (builds, the ARM cross build, Ray, the browser, fuzzing:
+#                                        (builds, the ARM cross build, Ray, the browser, fuzzing, ROS 2:
 #                                        the markers of pyproject.toml, ctest's label "slow")
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -25,6 +25,10 @@ command -v ninja >/dev/null && export CMAKE_GENERATOR="${CMAKE_GENERATOR:-Ninja}
 export CXX="${CXX:-g++}"  # the compiler's name is part of ccache's key: g++, as bootstrap builds the extension
 cd "$ROOT"
 JOBS="$(nproc 2>/dev/null || echo 2)"
+# ROS 2 traffic stays on this machine: the ROS 2 tests run their nodes in a network namespace
+# with only loopback and a domain per test worker (tests/python/ros2_bench.py); anything else
+# that starts a ROS 2 participant gets the LOCALHOST range and a domain of the test run's own.
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-59}"
 
 echo "[test] C++: configure, build, ctest"
 # The in-tree examples are left out: installed_package_example builds them against the installed

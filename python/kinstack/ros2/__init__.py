@@ -64,6 +64,16 @@ def loopback_environment(domain_id: int) -> dict:
     return env
 
 
+def steady() -> None:
+    """Moves every object made so far (modules, the scenario, the nodes) out of the garbage
+    collector's reach (``gc.freeze``): a full collection over them would otherwise pause the
+    control loop for milliseconds now and then."""
+    import gc
+
+    gc.collect()
+    gc.freeze()
+
+
 def spin(nodes, duration: float | None = None, on_stop=None) -> None:
     """Spins ``nodes`` in one executor until SIGINT (or ``duration`` [s] of wall time), then calls
     each node's ``stop()`` (the controller's zero command) and shuts rclpy down."""
@@ -75,6 +85,7 @@ def spin(nodes, duration: float | None = None, on_stop=None) -> None:
     ex = SingleThreadedExecutor()
     for n in nodes:
         ex.add_node(n)
+    steady()
     end = None if duration is None else time.monotonic() + duration
     try:
         while rclpy.ok() and (end is None or time.monotonic() < end):
