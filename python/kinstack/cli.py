@@ -305,6 +305,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         if hasattr(args, "ros_func"):
+            args.overrides = _overrides(args.set)
             return args.ros_func(args, ros_args)
         if ros_args:
             print(f"kinstack {args.command}: --ros-args is for the ROS 2 nodes (kinstack ros2, ros2-sim)", file=sys.stderr)

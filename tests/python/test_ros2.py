@@ -160,10 +160,12 @@ def test_the_loop_over_ros2_reaches_the_goal_of_the_in_process_run_with_the_set_
     sc = S.load(name)
     assert s["converged"], (s, out)
     assert s["final_position_error"] < sc.tolerance
-    # The timing: the node measures the state one DDS hop (well under a plant step) after the
-    # plant step and the first cycles wait for the first messages, so convergence comes within
-    # 0.5 s (25 control periods) of the in-process run's.
-    assert abs(s["time_to_converge"] - ref["time_to_converge"]) < 0.5, (s["time_to_converge"], ref["time_to_converge"])
+    # The timing (the log's time starts at the node's first control step, as the in-process
+    # run's): the node measures a state up to a plant tick and a DDS hop old, and its timer and
+    # the robot's run on two clocks out of phase, a late cycle on a loaded machine holding a
+    # command longer; so convergence comes within 0.75 s (about 5 % of the run, 37 control
+    # periods) of the in-process run's.
+    assert abs(s["time_to_converge"] - ref["time_to_converge"]) < 0.75, (s["time_to_converge"], ref["time_to_converge"])
     assert s["max_joint_limit_violation"] == 0.0
     active = {k: v for k, v in s["set_tasks"].items() if v["active_steps"] > 0}
     assert active == {k: v for k, v in s["set_tasks"].items() if ref["set_tasks"][k]["active_steps"] > 0} and active

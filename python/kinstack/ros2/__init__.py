@@ -10,22 +10,16 @@ as wheels by ``pip install 'kinstack[ros2]'``; the bag needs only ``rosbags``
 The controller node's topics (every name a parameter; defaults after REP 103/105 and
 ros2_control's forward command controller):
 
-====================================== ================================= ===========================
-topic (parameter)                      type                              direction
-====================================== ================================= ===========================
-``/joint_states`` (joint_states_topic) ``sensor_msgs/JointState``        in: by name, any order
-``/odom`` (odom_topic)                 ``nav_msgs/Odometry``             in: the base pose (world)
-``/goal_pose``, ``/goal_point``        ``geometry_msgs/PoseStamped``,    in: replace the goals
-                                       ``PointStamped``
-``/cmd_vel`` (cmd_vel_topic)           ``geometry_msgs/Twist`` (or       out: body twist
-                                       ``TwistStamped``)
-``/thruster_setpoints``                ``std_msgs/Float64MultiArray``    out: thrusts [N], thruster
-(thrusters_topic)                                                        bases instead of cmd_vel
-``/forward_velocity_controller/        ``std_msgs/Float64MultiArray``    out: joint rates, in the
-commands`` (joint_command_topic)                                         order of ``joints``
-``/diagnostics``                       ``diagnostic_msgs/DiagnosticArray`` out: controller, tasks
-``/kinstack/markers``                  ``visualization_msgs/MarkerArray`` out: obstacles, goal
-====================================== ================================= ===========================
+- in: ``/joint_states`` (``sensor_msgs/JointState``, by name, any order), ``/odom``
+  (``nav_msgs/Odometry``, the base pose), ``/goal_pose`` and ``/goal_point``
+  (``geometry_msgs/PoseStamped``, ``PointStamped``: replace the goals), ``/altitude``
+  (``sensor_msgs/Range``, for the altitude tasks);
+- out: ``/cmd_vel`` (``geometry_msgs/Twist`` or ``TwistStamped``, the body twist) or, for a
+  thruster base, ``/thruster_setpoints`` (``std_msgs/Float64MultiArray``, thrusts [N]);
+  ``/forward_velocity_controller/commands`` (``std_msgs/Float64MultiArray``, the joint rates in
+  the order of the ``joints`` parameter); ``/diagnostics`` (``diagnostic_msgs/DiagnosticArray``:
+  the controller's status and one per task); ``/kinstack/markers``
+  (``visualization_msgs/MarkerArray``: obstacles and goal).
 
 Frames: :mod:`kinstack.ros2.frames` (the NED scenarios' conversion to ENU/FLU).
 """

@@ -5,22 +5,15 @@ Foxglove read. Written with the ``rosbags`` package (``pip install 'kinstack[ros
 ROS installation is needed. One message per topic and control step, stamped with the run's time
 (``t`` [s] from 0):
 
-===================================== =================================== =========================
-topic                                 type                                content
-===================================== =================================== =========================
-``/joint_states``                     ``sensor_msgs/msg/JointState``      position; velocity: the
-                                                                          commanded rates
-``/odom``                             ``nav_msgs/msg/Odometry``           the base pose; the body
-                                                                          twist to the next step
-``/tf``                               ``tf2_msgs/msg/TFMessage``          ``odom`` -> every link
-``/cmd_vel``                          ``geometry_msgs/msg/Twist``         the body twist asked for
-``/forward_velocity_controller/       ``std_msgs/msg/Float64MultiArray``  the joint rates
-commands``
-``/diagnostics``                      ``diagnostic_msgs/msg/              each task: activation,
-                                      DiagnosticArray``                   error or margin, rank
-``/kinstack/markers``                 ``visualization_msgs/msg/           the obstacles and goals,
-                                      MarkerArray``                       at the first step
-===================================== =================================== =========================
+- ``/joint_states`` (``sensor_msgs/msg/JointState``): positions, and the commanded rates as velocities;
+- ``/odom`` (``nav_msgs/msg/Odometry``): the base pose, and the body twist to the next step;
+- ``/tf`` (``tf2_msgs/msg/TFMessage``): ``odom`` -> every link;
+- ``/cmd_vel`` (``geometry_msgs/msg/Twist``): the body twist the controller asked for;
+- ``/forward_velocity_controller/commands`` (``std_msgs/msg/Float64MultiArray``): the joint rates;
+- ``/diagnostics`` (``diagnostic_msgs/msg/DiagnosticArray``): each task's activation, error or
+  margin and rank;
+- ``/kinstack/markers`` (``visualization_msgs/msg/MarkerArray``): the obstacles and goals, at the
+  first step.
 
 Frames as the nodes' topics (:mod:`kinstack.ros2.frames`): an underwater (NED) run is written
 in ENU with a FLU body (REP 103); ``frames="native"`` keeps the run's own. A fixed-base run has
@@ -36,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from kinstack._core import InvalidArgumentError
-from kinstack.ros2.frames import TopicFrames, quaternion_xyzw
+from kinstack.ros2.frames import TopicFrames, body_twist_between, quaternion_xyzw
 
 TOPICS = {
     "/joint_states": "sensor_msgs/msg/JointState",
@@ -172,6 +165,74 @@ def _scene_shapes(arrays, scene) -> dict:
     return {"obstacles": shapes, "goals": scene.get("goals")}
 
 
+def _bag_folder(run, out) -> Path:
+    run_dir = Path(run) if Path(run).is_dir() else Path(run).parent
+    out = Path(out) if out is not None else run_dir / "rosbag2"
+    if out.exists():
+        if not (out / "metadata.yaml").is_file():
+            raise InvalidArgumentError(f"{out} exists and is not a rosbag2 folder: give --out a new folder")
+        shutil.rmtree(out)
+    return out
+
+
+class _Run:
+    """The run's series and what each step's messages need."""
+
+    def __init__(self, arrays, scene, frames: str):
+        from kinstack import export as E
+
+        self.arrays, self.scene = arrays, scene
+        self.robot = E.robot_of(scene)
+        self.tf = TopicFrames(bool(scene.get("z_down", False)), frames)
+        self.t, self.eta, self.q, self.zeta = arrays["t"], arrays["eta"], arrays["q"], arrays["zeta"]
+        self.joints = [str(n) for n in arrays["joint_names"]]
+        self.axes = [str(a) for a in arrays["base_axes"]]
+        self.tasks = [str(n) for n in arrays["task_names"]]
+        self.nb = len(self.axes)
+        self.hardware = str(scene.get("scenario", "kinstack"))
+        self.shapes = _scene_shapes(arrays, scene)
+
+
+def _base_messages(b: _Builder, r: _Run, k: int):
+    """/odom (the pose; the twist to the next step) and /cmd_vel (the twist asked for) of step k."""
+    from kinstack.bases import desired_body_twist
+
+    T, tf, tk = b.T, r.tf, float(r.t[k])
+    p, R = tf.base_pose_to_topic(r.eta[k])
+    k1 = min(k + 1, len(r.t) - 1)
+    v, w = body_twist_between(r.eta[k], r.eta[k1], float(r.t[k1] - r.t[k])) if k1 > k else (np.zeros(3), np.zeros(3))
+    cov = np.zeros(36)
+    pose = T["geometry_msgs/msg/PoseWithCovariance"](pose=b.pose(p, R), covariance=cov)
+    twist = T["geometry_msgs/msg/TwistWithCovariance"](twist=b.twist(tf.body_to_topic(v), tf.body_to_topic(w)),
+                                                        covariance=cov)
+    yield "/odom", T["nav_msgs/msg/Odometry"](header=b.header(tk, WORLD_FRAME), child_frame_id=BASE_FRAME, pose=pose,
+                                              twist=twist)
+    vc, wc = desired_body_twist(r.axes, r.zeta[k, : r.nb], r.eta[k])
+    yield "/cmd_vel", b.twist(tf.body_to_topic(vc), tf.body_to_topic(wc))
+
+
+def _step_messages(b: _Builder, r: _Run, k: int):
+    """(topic, message) of every topic at control step k."""
+    from kinstack import export as E
+
+    T, tk = b.T, float(r.t[k])
+    qdot = r.zeta[k, r.nb:]
+    yield "/joint_states", T["sensor_msgs/msg/JointState"](
+        header=b.header(tk), name=r.joints, position=np.asarray(r.q[k], np.float64),
+        velocity=np.asarray(qdot, np.float64), effort=np.zeros(0))
+    yield "/forward_velocity_controller/commands", b.float_array(qdot)
+    finite = np.isfinite(r.eta[k]).all() and np.isfinite(r.q[k]).all()  # (a run that diverged: no pose)
+    if r.nb and finite:
+        yield from _base_messages(b, r, k)
+    if finite and r.robot is not None:
+        poses = E.link_poses(r.robot, r.eta[k], r.q[k])
+        yield "/tf", T["tf2_msgs/msg/TFMessage"](transforms=[
+            b.transform(tk, WORLD_FRAME, name, r.tf.frame_to_topic(P)) for name, P in zip(r.robot.frame_names, poses)])
+    yield "/diagnostics", _diagnostics(b, tk, k, r.arrays, r.tasks, r.hardware)
+    if k == 0:
+        yield "/kinstack/markers", _markers(b, tk, r.shapes, r.tf)
+
+
 def to_rosbag2(run, out=None, frames: str = "rep103") -> Path:
     """Writes the run (a folder or its log.npz) as a rosbag2 folder; returns it (default
     RUN/rosbag2; an existing bag there is replaced)."""
@@ -179,60 +240,16 @@ def to_rosbag2(run, out=None, frames: str = "rep103") -> Path:
     from rosbags.rosbag2 import StoragePlugin, Writer
 
     from kinstack import export as E
-    from kinstack.bases import desired_body_twist
 
     arrays, scene = E.load_run(run)
-    run_dir = Path(run) if Path(run).is_dir() else Path(run).parent
-    out = Path(out) if out is not None else run_dir / "rosbag2"
-    if out.exists():
-        if not (out / "metadata.yaml").is_file():
-            raise InvalidArgumentError(f"{out} exists and is not a rosbag2 folder: give --out a new folder")
-        shutil.rmtree(out)
-    robot = E.robot_of(scene)
-    tf = TopicFrames(bool(scene.get("z_down", False)), frames)
+    out = _bag_folder(run, out)
+    r = _Run(arrays, scene, frames)
     b = _Builder(ts)
-    t, eta, q, zeta = arrays["t"], arrays["eta"], arrays["q"], arrays["zeta"]
-    joints = [str(n) for n in arrays["joint_names"]]
-    axes = [str(a) for a in arrays["base_axes"]]
-    tasks = [str(n) for n in arrays["task_names"]]
-    nb = len(axes)
-    hardware = str(scene.get("scenario", "kinstack"))
-    shapes = _scene_shapes(arrays, scene)
     with Writer(out, version=9, storage_plugin=StoragePlugin.MCAP) as w:
         conn = {topic: w.add_connection(topic, msgtype, typestore=ts) for topic, msgtype in TOPICS.items()
-                if nb or topic not in ("/odom", "/cmd_vel")}
-
-        def put(topic, k, msg):
-            w.write(conn[topic], int(round(float(t[k]) * 1e9)), ts.serialize_cdr(msg, TOPICS[topic]))
-
-        T = ts.types
-        for k in range(len(t)):
-            tk = float(t[k])
-            qdot = zeta[k, nb:]
-            put("/joint_states", k, T["sensor_msgs/msg/JointState"](
-                header=b.header(tk), name=joints, position=np.asarray(q[k], np.float64),
-                velocity=np.asarray(qdot, np.float64), effort=np.zeros(0)))
-            put("/forward_velocity_controller/commands", k, b.float_array(qdot))
-            finite = np.isfinite(eta[k]).all() and np.isfinite(q[k]).all()
-            if nb and finite:
-                p, R = tf.base_pose_to_topic(eta[k])
-                k1 = min(k + 1, len(t) - 1)
-                from kinstack.ros2.sim_node import _body_twist
-
-                v, wv = _body_twist(eta[k], eta[k1], float(t[k1] - t[k])) if k1 > k else (np.zeros(3), np.zeros(3))
-                cov = np.zeros(36)
-                pose = T["geometry_msgs/msg/PoseWithCovariance"](pose=b.pose(p, R), covariance=cov)
-                twist = T["geometry_msgs/msg/TwistWithCovariance"](
-                    twist=b.twist(tf.body_to_topic(v), tf.body_to_topic(wv)), covariance=cov)
-                put("/odom", k, T["nav_msgs/msg/Odometry"](header=b.header(tk, WORLD_FRAME), child_frame_id=BASE_FRAME,
-                                                           pose=pose, twist=twist))
-                vc, wc = desired_body_twist(axes, zeta[k, :nb], eta[k])
-                put("/cmd_vel", k, b.twist(tf.body_to_topic(vc), tf.body_to_topic(wc)))
-            if finite and robot is not None:
-                poses = E.link_poses(robot, eta[k], q[k])
-                put("/tf", k, T["tf2_msgs/msg/TFMessage"](transforms=[
-                    b.transform(tk, WORLD_FRAME, name, tf.frame_to_topic(P)) for name, P in zip(robot.frame_names, poses)]))
-            put("/diagnostics", k, _diagnostics(b, tk, k, arrays, tasks, hardware))
-            if k == 0:
-                put("/kinstack/markers", k, _markers(b, tk, shapes, tf))
+                if r.nb or topic not in ("/odom", "/cmd_vel")}
+        for k in range(len(r.t)):
+            stamp = int(round(float(r.t[k]) * 1e9))
+            for topic, msg in _step_messages(b, r, k):
+                w.write(conn[topic], stamp, ts.serialize_cdr(msg, TOPICS[topic]))
     return out

@@ -10,10 +10,10 @@ from pathlib import Path
 
 
 def _load(args):
+    """The scenario, with the ``--set`` overrides (kinstack.cli parsed them into ``args.overrides``)."""
     from kinstack import scenario as S
-    from kinstack.cli import _overrides
 
-    return S.load(args.scenario, _overrides(args.set))
+    return S.load(args.scenario, getattr(args, "overrides", None))
 
 
 def _init(ros_args):

@@ -154,224 +154,223 @@ class Measurements:
         return None
 
 
-def _node_class():
-    from rclpy.node import Node
+try:
+    from rclpy.node import Node as _Node
+except ImportError:  # a node made without rclpy: kinstack.ros2.require() says what to install
+    _Node = object
 
-    class ControllerNode(Node):
-        """The controller node; see the module docstring. ``scenario`` is a loaded
-        :class:`kinstack.scenario.Scenario`. With ``record``, each control step's row of the
-        run's series is kept, after the commands went out (:meth:`log`; ``kinstack ros2 --out``
-        writes it as a run folder)."""
 
-        def __init__(self, scenario, node_name: str = "kinstack_controller", record: bool = False, **node_options):
-            super().__init__(node_name, **node_options)
-            sc = self.scenario = scenario
-            self.robot, self.controller, self.base = sc.robot, sc.controller, sc.base
-            self.kinematic = kinematic_model(sc.base) if sc.base is not None else None
-            p = self.params = M.declare(self, M.controller_parameters(sc))
-            self.frames = TopicFrames(sc.z_down, p["frames"])
-            self.period = 1.0 / p["rate"]
-            self.timeout = p["timeout"] if p["timeout"] > 0 else 5.0 * self.period
-            self.joints = M.joint_order(p["joints"], self.robot.joint_names, "joints")
-            self.n_base = len(self.robot.base_axes)
-            self.thrusters = M.is_thruster_base(self.kinematic)
-            axes = list(self.robot.base_axes)
-            self._angle_at = [i for i, a in enumerate(axes) if a in ANGLE_AXES]
-            self._angle_slots = [ANGLE_AXES.index(axes[i]) for i in self._angle_at]
-            self._linear_at = [i for i, a in enumerate(axes) if a in LINEAR_AXES]
-            self._linear_slots = [LINEAR_AXES.index(axes[i]) for i in self._linear_at]
-            self._to_topic = self.frames._b
-            fixed_eta = sc.eta0 if self.n_base == 0 else None
-            self.meas = Measurements(self.robot.joint_names, fixed_eta, self.frames)
-            self.goals = GoalSequence(sc.goal_task, sc.goals, sc.tolerance)
-            self.record = record
-            self.recorder = StepRecorder(self.robot, self.controller, self.base, sc.goal_task)
-            self.started = False  # a control step has published a command
-            self.fault: str | None = "not started"
-            self.faults = 0
-            self.cycles = 0
-            self.latencies: list[float] = []  # [s], a joint state's arrival to the command's publication
-            self._arrival = math.nan
-            self._t0 = time.monotonic()
-            self._last_error_log = -math.inf
-            self._last_diagnostics = -math.inf
-            self.controller.reset()
-            self.base.reset()
-            self._make_topics()
-            if p["trigger"] == "timer":
-                self.timer = self.create_timer(self.period, self.step)
-            self.create_timer(1.0, self.publish_markers)
+class ControllerNode(_Node):
+    """The controller node; see the module docstring. ``scenario`` is a loaded
+    :class:`kinstack.scenario.Scenario`. With ``record``, each control step's row of the
+    run's series is kept, after the commands went out (:meth:`log`; ``kinstack ros2 --out``
+    writes it as a run folder)."""
 
-        # -- topics -------------------------------------------------------------------
-        def _make_topics(self):
-            p, msgs = self.params, M.types()
-            qos = 10
-            self.create_subscription(msgs.JointState, p["joint_states_topic"], self._on_joint_state, qos)
-            if self.n_base:
-                self.create_subscription(msgs.Odometry, p["odom_topic"], self._on_odometry, qos)
-                if self.thrusters:
-                    self.base_pub = self.create_publisher(msgs.Float64MultiArray, p["thrusters_topic"], qos)
-                elif p["cmd_vel_stamped"]:
-                    self.base_pub = self.create_publisher(msgs.TwistStamped, p["cmd_vel_topic"], qos)
-                else:
-                    self.base_pub = self.create_publisher(msgs.Twist, p["cmd_vel_topic"], qos)
-            self.joint_pub = self.create_publisher(msgs.Float64MultiArray, p["joint_command_topic"], qos)
-            # the messages of every cycle, filled in place (no message built per cycle)
-            self._joint_msg, self._thrust_msg = msgs.Float64MultiArray(), msgs.Float64MultiArray()
-            self._twist_msg = msgs.TwistStamped() if p["cmd_vel_stamped"] else msgs.Twist()
-            self.diag_pub = self.create_publisher(msgs.DiagnosticArray, p["diagnostics_topic"], qos)
-            self.marker_pub = self.create_publisher(msgs.MarkerArray, p["markers_topic"], qos)
-            from kinstack.tasks import Altitude
+    def __init__(self, scenario, node_name: str = "kinstack_controller", record: bool = False, **node_options):
+        from kinstack import ros2
 
-            self.altitude_tasks = [t for t in self.controller.tasks if isinstance(t, Altitude)]
-            if self.altitude_tasks:
-                self.create_subscription(msgs.Range, p["altitude_topic"], self._on_altitude, qos)
-            if self.scenario.goal_task is not None:
-                self.create_subscription(msgs.PoseStamped, p["goal_pose_topic"], self._on_goal_pose, qos)
-                self.create_subscription(msgs.PointStamped, p["goal_point_topic"], self._on_goal_point, qos)
+        ros2.require()
+        super().__init__(node_name, **node_options)
+        sc = self.scenario = scenario
+        self.robot, self.controller, self.base = sc.robot, sc.controller, sc.base
+        self.kinematic = kinematic_model(sc.base) if sc.base is not None else None
+        p = self.params = M.declare(self, M.controller_parameters(sc))
+        self.frames = TopicFrames(sc.z_down, p["frames"])
+        self.period = 1.0 / p["rate"]
+        self.timeout = p["timeout"] if p["timeout"] > 0 else 5.0 * self.period
+        self.joints = M.joint_order(p["joints"], self.robot.joint_names, "joints")
+        self.n_base = len(self.robot.base_axes)
+        self.thrusters = M.is_thruster_base(self.kinematic)
+        axes = list(self.robot.base_axes)
+        self._angle_at = [i for i, a in enumerate(axes) if a in ANGLE_AXES]
+        self._angle_slots = [ANGLE_AXES.index(axes[i]) for i in self._angle_at]
+        self._linear_at = [i for i, a in enumerate(axes) if a in LINEAR_AXES]
+        self._linear_slots = [LINEAR_AXES.index(axes[i]) for i in self._linear_at]
+        self._to_topic = self.frames._b
+        fixed_eta = sc.eta0 if self.n_base == 0 else None
+        self.meas = Measurements(self.robot.joint_names, fixed_eta, self.frames)
+        self.goals = GoalSequence(sc.goal_task, sc.goals, sc.tolerance)
+        self.record = record
+        self.recorder = StepRecorder(self.robot, self.controller, self.base, sc.goal_task)
+        self.started = False  # a control step has published a command
+        self.fault: str | None = "not started"
+        self.faults = 0
+        self.cycles = 0
+        self.latencies: list[float] = []  # [s], a joint state's arrival to the command's publication
+        self._arrival = math.nan
+        self._t0 = time.monotonic()
+        self._last_error_log = -math.inf
+        self._last_diagnostics = -math.inf
+        self.controller.reset()
+        self.base.reset()
+        self._make_topics()
+        if p["trigger"] == "timer":
+            self.timer = self.create_timer(self.period, self.step)
+        self.create_timer(1.0, self.publish_markers)
 
-        def now(self) -> float:
-            return time.monotonic()
+    # -- topics -------------------------------------------------------------------
+    def _make_topics(self):
+        p, msgs = self.params, M.types()
+        qos = 10
+        self.create_subscription(msgs.JointState, p["joint_states_topic"], self._on_joint_state, qos)
+        if self.n_base:
+            self.create_subscription(msgs.Odometry, p["odom_topic"], self._on_odometry, qos)
+            if self.thrusters:
+                self.base_pub = self.create_publisher(msgs.Float64MultiArray, p["thrusters_topic"], qos)
+            elif p["cmd_vel_stamped"]:
+                self.base_pub = self.create_publisher(msgs.TwistStamped, p["cmd_vel_topic"], qos)
+            else:
+                self.base_pub = self.create_publisher(msgs.Twist, p["cmd_vel_topic"], qos)
+        self.joint_pub = self.create_publisher(msgs.Float64MultiArray, p["joint_command_topic"], qos)
+        # the messages of every cycle, filled in place (no message built per cycle)
+        self._joint_msg, self._thrust_msg = msgs.Float64MultiArray(), msgs.Float64MultiArray()
+        self._twist_msg = msgs.TwistStamped() if p["cmd_vel_stamped"] else msgs.Twist()
+        self.diag_pub = self.create_publisher(msgs.DiagnosticArray, p["diagnostics_topic"], qos)
+        self.marker_pub = self.create_publisher(msgs.MarkerArray, p["markers_topic"], qos)
+        from kinstack.tasks import Altitude
 
-        def _on_joint_state(self, msg):
-            self._arrival = self.now()
-            self.meas.joint_state(msg, self._arrival)
-            if self.params["trigger"] == "joint_states":
-                self.step()
+        self.altitude_tasks = [t for t in self.controller.tasks if isinstance(t, Altitude)]
+        if self.altitude_tasks:
+            self.create_subscription(msgs.Range, p["altitude_topic"], self._on_altitude, qos)
+        if self.scenario.goal_task is not None:
+            self.create_subscription(msgs.PoseStamped, p["goal_pose_topic"], self._on_goal_pose, qos)
+            self.create_subscription(msgs.PointStamped, p["goal_point_topic"], self._on_goal_point, qos)
 
-        def _on_odometry(self, msg):
-            self.meas.odometry(msg, self.now())
+    def now(self) -> float:
+        return time.monotonic()
 
-        def _on_altitude(self, msg):
-            """An altimeter reading: each altitude task's seabed plane moves (at the next update)
-            so that its point is that high above it; a reading outside the sensor's range is
-            ignored, with a log line."""
-            r = float(msg.range)
-            if not (math.isfinite(r) and msg.min_range <= r <= msg.max_range):
-                self.get_logger().warning(f"altitude {r} m on {self.params['altitude_topic']} ignored (outside the "
-                                          f"sensor's range [{msg.min_range}, {msg.max_range}] m)", throttle_duration_sec=1.0)
-                return
-            for t in self.altitude_tasks:
-                t.set_measured_altitude(r)
+    def _on_joint_state(self, msg):
+        self._arrival = self.now()
+        self.meas.joint_state(msg, self._arrival)
+        if self.params["trigger"] == "joint_states":
+            self.step()
 
-        def _on_goal_pose(self, msg):
-            p, o = msg.pose.position, msg.pose.orientation
-            from kinstack.ros2.frames import rotation_from_quaternion
+    def _on_odometry(self, msg):
+        self.meas.odometry(msg, self.now())
 
+    def _on_altitude(self, msg):
+        """An altimeter reading: each altitude task's seabed plane moves (at the next update)
+        so that its point is that high above it; a reading outside the sensor's range is
+        ignored, with a log line."""
+        r = float(msg.range)
+        if not (math.isfinite(r) and msg.min_range <= r <= msg.max_range):
+            self.get_logger().warning(f"altitude {r} m on {self.params['altitude_topic']} ignored (outside the "
+                                      f"sensor's range [{msg.min_range}, {msg.max_range}] m)", throttle_duration_sec=1.0)
+            return
+        for t in self.altitude_tasks:
+            t.set_measured_altitude(r)
+
+    def _on_goal_pose(self, msg):
+        p, o = msg.pose.position, msg.pose.orientation
+        from kinstack.ros2.frames import rotation_from_quaternion
+
+        try:
+            R = rotation_from_quaternion(o.x, o.y, o.z, o.w)
+        except Exception as e:
+            self.get_logger().error(f"goal on {self.params['goal_pose_topic']} ignored: {e}")
+            return
+        self._set_goal(self.frames.goal_from_topic([p.x, p.y, p.z], R), self.params["goal_pose_topic"])
+
+    def _on_goal_point(self, msg):
+        p = msg.point
+        self._set_goal(self.frames.goal_from_topic([p.x, p.y, p.z]), self.params["goal_point_topic"])
+
+    def _set_goal(self, goal, topic: str):
+        g = np.asarray(goal, dtype=float)
+        if not np.isfinite(g).all():
+            self.get_logger().error(f"goal on {topic} ignored: it is not finite")
+            return
+        self.goals.replace(g)
+        self.get_logger().info(f"new goal from {topic}: {np.round(_goal_matrix(g)[:3, 3], 4).tolist()}")
+
+    # -- the control step -----------------------------------------------------------
+    def step(self):
+        """One control step: measurements checked, update, commands (or zero) published."""
+        now = self.now()
+        m = self.meas
+        fault = m.fault(now, self.timeout, self.params["joint_states_topic"], self.params["odom_topic"])
+        zeta = None
+        if fault is None:
             try:
-                R = rotation_from_quaternion(o.x, o.y, o.z, o.w)
-            except Exception as e:
-                self.get_logger().error(f"goal on {self.params['goal_pose_topic']} ignored: {e}")
-                return
-            self._set_goal(self.frames.goal_from_topic([p.x, p.y, p.z], R), self.params["goal_pose_topic"])
-
-        def _on_goal_point(self, msg):
-            p = msg.point
-            self._set_goal(self.frames.goal_from_topic([p.x, p.y, p.z]), self.params["goal_point_topic"])
-
-        def _set_goal(self, goal, topic: str):
-            g = np.asarray(goal, dtype=float)
-            if not np.isfinite(g).all():
-                self.get_logger().error(f"goal on {topic} ignored: it is not finite")
-                return
-            self.goals.replace(g)
-            self.get_logger().info(f"new goal from {topic}: {np.round(_goal_matrix(g)[:3, 3], 4).tolist()}")
-
-        # -- the control step -----------------------------------------------------------
-        def step(self):
-            """One control step: measurements checked, update, commands (or zero) published."""
-            now = self.now()
-            m = self.meas
-            fault = m.fault(now, self.timeout, self.params["joint_states_topic"], self.params["odom_topic"])
-            zeta = None
-            if fault is None:
-                try:
-                    zeta = np.asarray(self.controller.update(m.eta, m.q), dtype=float)
-                    if not np.isfinite(zeta).all():
-                        fault, zeta = "the controller's command is not finite", None
-                except Exception as e:  # the node stays up; the command is zero until the fault clears
-                    fault, zeta = f"the controller raised {type(e).__name__}: {e}", None
-            if fault is None:
-                u = self.publish_command(zeta, m.eta)
-            else:
-                self.publish_zero()
-            if math.isfinite(self._arrival):  # the commands are out: what follows is bookkeeping
-                self.latencies.append(self.now() - self._arrival)
-                self._arrival = math.nan
-            if fault is None:
-                goal = self.goals.index
-                self.goals.advance(self.period)
-                if self.record:
-                    self.recorder.record(now - self._t0, m.eta, m.q, zeta, np.zeros(0) if u is None else u, goal)
-            else:
-                self.recorder.faults.append((now - self._t0, fault))
-                self.faults += 1
-            self._report(fault, now)
-            self.started = self.started or fault is None
-            self.cycles += 1
-
-        def publish_command(self, zeta, eta) -> np.ndarray | None:
-            """Publishes the joint rates and zeta's base part (the body twist it asks for, or
-            the thrusts of the base model's allocation); returns the base model's actuator
-            commands (the log's series; computed for a twist only when the run is recorded)."""
-            zb, qdot = zeta[: self.n_base], zeta[self.n_base:]
-            self.joint_pub.publish(M.float_array(self._joint_msg, qdot[self.joints]))
-            u = None
-            if self.n_base:
-                if self.thrusters:
-                    u = self.base.command(zb, eta)
-                    self.base_pub.publish(M.float_array(self._thrust_msg, u))
-                else:
-                    v, w = self._body_twist(zb, eta)
-                    self.base_pub.publish(M.twist(self, self._to_topic @ v, self._to_topic @ w))
-                    if self.record:
-                        u = self.base.command(zb, eta)
-            return u
-
-        def _body_twist(self, zb, eta):
-            """desired_body_twist(axes, zb, eta), its slots found once (the hot path)."""
-            rates, v = np.zeros(3), np.zeros(3)
-            rates[self._angle_slots], v[self._linear_slots] = zb[self._angle_at], zb[self._linear_at]
-            return v, rpy_rates_to_body_rates(eta[3], eta[4], rates)
-
-        def publish_zero(self):
-            if self.n_base:
-                if self.thrusters:
-                    self.base_pub.publish(M.float_array(self._thrust_msg, np.zeros(len(self.base.actuator_names))))
-                else:
-                    self.base_pub.publish(M.twist(self, np.zeros(3), np.zeros(3)))
-            self.joint_pub.publish(M.float_array(self._joint_msg, np.zeros(len(self.joints))))
-
-        # -- diagnostics, log lines, markers ------------------------------------------
-        def _report(self, fault, now):
-            changed = fault != self.fault
-            if fault is not None and (changed or now - self._last_error_log >= 1.0):
-                self.get_logger().error(f"zero command: {fault}")
-                self._last_error_log = now
-            elif fault is None and changed and self.fault is not None:
-                self.get_logger().info("measurements good: control resumed" if self.started else "control started")
-            self.fault = fault
-            if changed or now - self._last_diagnostics >= 1.0 / self.params["diagnostics_rate"]:
-                self.diag_pub.publish(M.diagnostics(self, fault))
-                self._last_diagnostics = now
-
-        def publish_markers(self):
-            self.marker_pub.publish(M.markers(self))
-
-        def stop(self):
-            """The zero command, before the node goes (on shutdown, SIGINT)."""
+                zeta = np.asarray(self.controller.update(m.eta, m.q), dtype=float)
+                if not np.isfinite(zeta).all():
+                    fault, zeta = "the controller's command is not finite", None
+            except Exception as e:  # the node stays up; the command is zero until the fault clears
+                fault, zeta = f"the controller raised {type(e).__name__}: {e}", None
+        if fault is None:
+            u = self.publish_command(zeta, m.eta)
+        else:
             self.publish_zero()
-            self.diag_pub.publish(M.diagnostics(self, "the node is shutting down", level="WARN"))
+        if math.isfinite(self._arrival):  # the commands are out: what follows is bookkeeping
+            self.latencies.append(self.now() - self._arrival)
+            self._arrival = math.nan
+        if fault is None:
+            goal = self.goals.index
+            self.goals.advance(self.period)
+            if self.record:
+                self.recorder.record(now - self._t0, m.eta, m.q, zeta, np.zeros(0) if u is None else u, goal)
+        else:
+            self.recorder.faults.append((now - self._t0, fault))
+            self.faults += 1
+        self._report(fault, now)
+        self.started = self.started or fault is None
+        self.cycles += 1
 
-        def log(self):
-            """The run as a :class:`kinstack.sim.Log` (the control steps that ran the update)."""
-            log = self.recorder.log(self.scenario.goals)
-            log.z_down = self.scenario.z_down
-            return log
+    def publish_command(self, zeta, eta) -> np.ndarray | None:
+        """Publishes the joint rates and zeta's base part (the body twist it asks for, or
+        the thrusts of the base model's allocation); returns the base model's actuator
+        commands (the log's series; computed for a twist only when the run is recorded)."""
+        zb, qdot = zeta[: self.n_base], zeta[self.n_base:]
+        self.joint_pub.publish(M.float_array(self._joint_msg, qdot[self.joints]))
+        u = None
+        if self.n_base:
+            if self.thrusters:
+                u = self.base.command(zb, eta)
+                self.base_pub.publish(M.float_array(self._thrust_msg, u))
+            else:
+                v, w = self._body_twist(zb, eta)
+                self.base_pub.publish(M.twist(self, self._to_topic @ v, self._to_topic @ w))
+                if self.record:
+                    u = self.base.command(zb, eta)
+        return u
 
-    return ControllerNode
+    def _body_twist(self, zb, eta):
+        """desired_body_twist(axes, zb, eta), its slots found once (the hot path)."""
+        rates, v = np.zeros(3), np.zeros(3)
+        rates[self._angle_slots], v[self._linear_slots] = zb[self._angle_at], zb[self._linear_at]
+        return v, rpy_rates_to_body_rates(eta[3], eta[4], rates)
 
+    def publish_zero(self):
+        if self.n_base:
+            if self.thrusters:
+                self.base_pub.publish(M.float_array(self._thrust_msg, np.zeros(len(self.base.actuator_names))))
+            else:
+                self.base_pub.publish(M.twist(self, np.zeros(3), np.zeros(3)))
+        self.joint_pub.publish(M.float_array(self._joint_msg, np.zeros(len(self.joints))))
 
-def ControllerNode(scenario, **kwargs):
-    """Builds the controller node (rclpy must be initialised); see the module docstring."""
-    return _node_class()(scenario, **kwargs)
+    # -- diagnostics, log lines, markers ------------------------------------------
+    def _report(self, fault, now):
+        changed = fault != self.fault
+        if fault is not None and (changed or now - self._last_error_log >= 1.0):
+            self.get_logger().error(f"zero command: {fault}")
+            self._last_error_log = now
+        elif fault is None and changed and self.fault is not None:
+            self.get_logger().info("measurements good: control resumed" if self.started else "control started")
+        self.fault = fault
+        if changed or now - self._last_diagnostics >= 1.0 / self.params["diagnostics_rate"]:
+            self.diag_pub.publish(M.diagnostics(self, fault))
+            self._last_diagnostics = now
+
+    def publish_markers(self):
+        self.marker_pub.publish(M.markers(self))
+
+    def stop(self):
+        """The zero command, before the node goes (on shutdown, SIGINT)."""
+        self.publish_zero()
+        self.diag_pub.publish(M.diagnostics(self, "the node is shutting down", level="WARN"))
+
+    def log(self):
+        """The run as a :class:`kinstack.sim.Log` (the control steps that ran the update)."""
+        log = self.recorder.log(self.scenario.goals)
+        log.z_down = self.scenario.z_down
+        return log

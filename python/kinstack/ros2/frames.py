@@ -122,3 +122,17 @@ class TopicFrames:
         out = np.array(T, dtype=float)
         out[:3, :3], out[:3, 3] = self._w @ out[:3, :3], self._w @ out[:3, 3]
         return out
+
+
+def body_twist_between(eta0, eta1, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """(v, w): the body twist [m/s, rad/s] that moves the pose ``eta0`` to ``eta1`` in ``dt`` [s]
+    (the rotation's log over dt, the displacement in eta0's body frame over dt): the twist an
+    odometry message gives for a step."""
+    if dt <= 0:
+        return np.zeros(3), np.zeros(3)
+    R0, R1 = rotation_rpy(*eta0[3:]), rotation_rpy(*eta1[3:])
+    dR = R0.T @ R1
+    angle = math.acos(max(-1.0, min(1.0, (np.trace(dR) - 1.0) / 2.0)))
+    axis = np.array([dR[2, 1] - dR[1, 2], dR[0, 2] - dR[2, 0], dR[1, 0] - dR[0, 1]])
+    w = axis * (0.5 if angle < 1e-9 else angle / (2.0 * math.sin(angle))) / dt
+    return R0.T @ (np.asarray(eta1[:3]) - np.asarray(eta0[:3])) / dt, w

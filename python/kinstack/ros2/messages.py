@@ -81,19 +81,27 @@ def declare(node, defaults: dict) -> dict:
     """Declares every parameter (``--ros-args -p name:=value`` overrides it) and returns the
     values, checked (InvalidArgumentError naming the parameter)."""
     values = {name: node.declare_parameter(name, default).value for name, default in defaults.items()}
-    for name in ("rate", "diagnostics_rate", "control_rate"):
-        if name in values and not (isinstance(values[name], float) and math.isfinite(values[name]) and values[name] > 0):
-            raise InvalidArgumentError(f"parameter {name!r} must be a finite rate > 0 [Hz], received {values[name]!r}")
-    if not (math.isfinite(values["timeout"]) and values["timeout"] >= 0):
-        raise InvalidArgumentError(f"parameter 'timeout' must be >= 0 [s], received {values['timeout']!r}")
-    if values["frames"] not in CONVENTIONS:
-        raise InvalidArgumentError(f"parameter 'frames' must be one of {CONVENTIONS}, received {values['frames']!r}")
-    if "trigger" in values and values["trigger"] not in TRIGGERS:
-        raise InvalidArgumentError(f"parameter 'trigger' must be one of {TRIGGERS}, received {values['trigger']!r}")
     for name, value in values.items():
-        if name.endswith("_topic") and (not isinstance(value, str) or not value):
-            raise InvalidArgumentError(f"parameter {name!r} must be a topic name, received {value!r}")
+        why = _bad_parameter(name, value)
+        if why:
+            raise InvalidArgumentError(f"parameter {name!r} must be {why}, received {value!r}")
     return values
+
+
+def _bad_parameter(name: str, value) -> str | None:
+    """What the parameter's value must be, when it is not."""
+    if name in ("rate", "diagnostics_rate", "control_rate"):
+        ok = isinstance(value, float) and math.isfinite(value) and value > 0
+        return None if ok else "a finite rate > 0 [Hz]"
+    if name == "timeout":
+        return None if math.isfinite(value) and value >= 0 else ">= 0 [s]"
+    if name == "frames":
+        return None if value in CONVENTIONS else f"one of {CONVENTIONS}"
+    if name == "trigger":
+        return None if value in TRIGGERS else f"one of {TRIGGERS}"
+    if name.endswith("_topic"):
+        return None if isinstance(value, str) and value else "a topic name"
+    return None
 
 
 def joint_order(names, robot_joints, key: str) -> list[int]:

@@ -26,16 +26,21 @@ class StepRecorder:
         self.lower, self.upper = lim[:, 0], lim[:, 1]
         self.rows: dict[str, list] = {}
         self.faults: list[tuple[float, str]] = []  # (t, cause) of each control step that published zero
+        self.t0: float | None = None  # the node's time of the first row
 
     def _put(self, name, value):
         self.rows.setdefault(name, []).append(value)
 
     def record(self, t, eta, q, zeta, u, goal_index: int) -> None:
-        """The row of a control step whose update gave ``zeta`` at (eta, q)."""
+        """The row of a control step whose update gave ``zeta`` at (eta, q); the log's time
+        starts at the first such step (as a simulated run's at its first step)."""
         c, tasks = self.controller, self.tasks
+        if self.t0 is None:
+            self.t0 = float(t)
+        t = float(t) - self.t0
         tip = np.asarray(self.robot.ee_pose(eta, q))[:3, 3]
         reports = c.report()
-        self._put("t", float(t))
+        self._put("t", t)
         self._put("eta", np.array(eta, dtype=float))
         self._put("q", np.array(q, dtype=float))
         self._put("zeta", np.array(zeta, dtype=float))

@@ -19,7 +19,7 @@ from kinstack.bases import quasi_velocities
 from kinstack.dynamics import kinematic_model
 from kinstack.geometry import integrate_pose
 from kinstack.ros2 import messages as M
-from kinstack.ros2.frames import TopicFrames, quaternion_xyzw
+from kinstack.ros2.frames import TopicFrames, body_twist_between, quaternion_xyzw
 
 
 class KinematicRobotPlant:
@@ -66,155 +66,140 @@ def _plant(sc, physics: str | None):
     return MujocoPlant(scene, sc.robot, sc.base, sc.eta0, sc.q0)
 
 
-def _node_class():
-    from rclpy.node import Node
+try:
+    from rclpy.node import Node as _Node
+except ImportError:  # a node made without rclpy: kinstack.ros2.require() says what to install
+    _Node = object
 
-    class RobotSimNode(Node):
-        """The simulated robot node; see the module docstring."""
 
-        def __init__(self, scenario, physics: str | None = None, node_name: str = "kinstack_robot_sim", **node_options):
-            super().__init__(node_name, **node_options)
-            sc = self.scenario = scenario
-            p = self.params = M.declare(self, M.sim_parameters(sc))
-            self.robot = sc.robot
-            self.frames = TopicFrames(sc.z_down, p["frames"])
-            self.joints = M.joint_order(p["joints"], self.robot.joint_names, "joints")
-            self.n_base = len(self.robot.base_axes)
-            self.thrusters = M.is_thruster_base(kinematic_model(sc.base)) if self.n_base else False
-            self.plant = _plant(sc, physics)
-            self.dt = 1.0 / p["rate"]
-            self.timeout = p["timeout"] if p["timeout"] > 0 else 5.0 / p["control_rate"]
-            self.eta, self.q = np.array(sc.eta0, dtype=float), np.array(sc.q0, dtype=float)
-            self.v_body, self.w_body = np.zeros(3), np.zeros(3)  # the commanded body twist (scenario frames)
-            self.thrust = np.zeros(len(sc.base.actuator_names)) if self.thrusters else None
-            self.qdot = np.zeros(self.robot.n_joints)
-            self.base_at = self.joints_at = -math.inf
-            self.measured_twist = (np.zeros(3), np.zeros(3))
-            self.steps = 0
-            self.dropped = 0.0  # [s] of simulated time skipped because the process fell behind real time
-            self.stale = True
-            self._make_topics()
-            self._t0 = time.monotonic()
-            self.create_timer(self.dt, self.tick)
+class RobotSimNode(_Node):
+    """The simulated robot node; see the module docstring."""
 
-        def _make_topics(self):
-            p, msgs = self.params, M.types()
-            if self.n_base:
-                if self.thrusters:
-                    self.create_subscription(msgs.Float64MultiArray, p["thrusters_topic"], self._on_thrusts, 10)
-                elif p["cmd_vel_stamped"]:
-                    self.create_subscription(msgs.TwistStamped, p["cmd_vel_topic"], lambda m: self._on_twist(m.twist), 10)
-                else:
-                    self.create_subscription(msgs.Twist, p["cmd_vel_topic"], self._on_twist, 10)
-                self.odom_pub = self.create_publisher(msgs.Odometry, p["odom_topic"], 10)
-            self.create_subscription(msgs.Float64MultiArray, p["joint_command_topic"], self._on_joint_command, 10)
-            self.joint_pub = self.create_publisher(msgs.JointState, p["joint_states_topic"], 10)
+    def __init__(self, scenario, physics: str | None = None, node_name: str = "kinstack_robot_sim", **node_options):
+        from kinstack import ros2
 
-        # -- commands -------------------------------------------------------------------
-        def _on_twist(self, t):
-            v = np.array([t.linear.x, t.linear.y, t.linear.z])
-            w = np.array([t.angular.x, t.angular.y, t.angular.z])
-            if not (np.isfinite(v).all() and np.isfinite(w).all()):
-                self.get_logger().error(f"a twist on {self.params['cmd_vel_topic']} is not finite: ignored")
-                return
-            self.v_body, self.w_body = self.frames.body_from_topic(v), self.frames.body_from_topic(w)
-            self.base_at = time.monotonic()
+        ros2.require()
+        super().__init__(node_name, **node_options)
+        sc = self.scenario = scenario
+        p = self.params = M.declare(self, M.sim_parameters(sc))
+        self.robot = sc.robot
+        self.frames = TopicFrames(sc.z_down, p["frames"])
+        self.joints = M.joint_order(p["joints"], self.robot.joint_names, "joints")
+        self.n_base = len(self.robot.base_axes)
+        self.thrusters = M.is_thruster_base(kinematic_model(sc.base)) if self.n_base else False
+        self.plant = _plant(sc, physics)
+        self.dt = 1.0 / p["rate"]
+        self.timeout = p["timeout"] if p["timeout"] > 0 else 5.0 / p["control_rate"]
+        self.eta, self.q = np.array(sc.eta0, dtype=float), np.array(sc.q0, dtype=float)
+        self.v_body, self.w_body = np.zeros(3), np.zeros(3)  # the commanded body twist (scenario frames)
+        self.thrust = np.zeros(len(sc.base.actuator_names)) if self.thrusters else None
+        self.qdot = np.zeros(self.robot.n_joints)
+        self.base_at = self.joints_at = -math.inf
+        self.measured_twist = (np.zeros(3), np.zeros(3))
+        self.steps = 0
+        self.dropped = 0.0  # [s] of simulated time skipped because the process fell behind real time
+        self.stale = True
+        self._make_topics()
+        self._t0 = time.monotonic()
+        self.create_timer(self.dt, self.tick)
 
-        def _on_thrusts(self, msg):
-            u = np.array(msg.data, dtype=float)
-            if u.shape != self.thrust.shape or not np.isfinite(u).all():
-                self.get_logger().error(f"thrusts on {self.params['thrusters_topic']}: expected {len(self.thrust)} "
-                                        f"finite values, received {len(u)}: ignored")
-                return
-            self.thrust, self.base_at = u, time.monotonic()
-
-        def _on_joint_command(self, msg):
-            rates = np.array(msg.data, dtype=float)
-            if rates.shape != (len(self.joints),) or not np.isfinite(rates).all():
-                self.get_logger().error(f"joint command on {self.params['joint_command_topic']}: expected "
-                                        f"{len(self.joints)} finite values, received {len(rates)}: ignored")
-                return
-            qdot = np.zeros(self.robot.n_joints)
-            qdot[self.joints] = rates
-            self.qdot, self.joints_at = qdot, time.monotonic()
-
-        def _zeta(self, now: float) -> np.ndarray:
-            """The held command as the controller's zeta (zero where it is older than the timeout)."""
-            stale_base = self.n_base and now - self.base_at > self.timeout
-            stale_joints = now - self.joints_at > self.timeout
-            stale = bool(stale_base or stale_joints)
-            if stale and not self.stale and self.steps:
-                self.get_logger().warning(f"commands older than {self.timeout:.3f} s: the robot stops")
-            self.stale = stale
-            base = np.zeros(self.n_base)
-            if self.n_base and not stale_base and not self.thrusters:
-                base = quasi_velocities(self.robot.base_axes, self.v_body, self.w_body, self.eta)
-            return np.concatenate([base, np.zeros(self.robot.n_joints) if stale_joints else self.qdot])
-
-        # -- the plant, in real time ------------------------------------------------------
-        def tick(self):
-            now = time.monotonic()
-            due = int((now - self._t0) / self.dt) - self.steps
-            if due <= 0:
-                return
-            most = max(1, int(0.1 / self.dt))  # a stall longer than 0.1 s is skipped, not replayed
-            if due > most:
-                self.dropped += (due - most) * self.dt
-                self.steps += due - most
-                due = most
-            zeta = self._zeta(now)
-            u = self.plant.command(zeta, self.eta, self.q)
+    def _make_topics(self):
+        p, msgs = self.params, M.types()
+        if self.n_base:
             if self.thrusters:
-                u = self.thrust if not (now - self.base_at > self.timeout) else np.zeros_like(self.thrust)
-            states = np.empty((due, 6 + self.robot.n_joints))
-            eta_before = self.eta
-            self.plant.advance(u, self.dt, states)
-            self.eta, self.q = states[-1, :6].copy(), states[-1, 6:].copy()
-            self.steps += due
-            self.measured_twist = _body_twist(eta_before, self.eta, due * self.dt)
-            self.publish_state(zeta)
+                self.create_subscription(msgs.Float64MultiArray, p["thrusters_topic"], self._on_thrusts, 10)
+            elif p["cmd_vel_stamped"]:
+                self.create_subscription(msgs.TwistStamped, p["cmd_vel_topic"], lambda m: self._on_twist(m.twist), 10)
+            else:
+                self.create_subscription(msgs.Twist, p["cmd_vel_topic"], self._on_twist, 10)
+            self.odom_pub = self.create_publisher(msgs.Odometry, p["odom_topic"], 10)
+        self.create_subscription(msgs.Float64MultiArray, p["joint_command_topic"], self._on_joint_command, 10)
+        self.joint_pub = self.create_publisher(msgs.JointState, p["joint_states_topic"], 10)
 
-        def publish_state(self, zeta):
-            msgs, p = M.types(), self.params
-            stamp = M.stamp(self)
-            js = msgs.JointState()
-            js.header.stamp = stamp
-            names = self.robot.joint_names
-            js.name = [names[i] for i in self.joints]
-            js.position = [float(self.q[i]) for i in self.joints]
-            js.velocity = [float(zeta[self.n_base + i]) for i in self.joints]
-            self.joint_pub.publish(js)
-            if not self.n_base:
-                return
-            od = msgs.Odometry()
-            od.header.stamp, od.header.frame_id, od.child_frame_id = stamp, p["world_frame"], p["base_frame"]
-            pos, R = self.frames.base_pose_to_topic(self.eta)
-            od.pose.pose.position.x, od.pose.pose.position.y, od.pose.pose.position.z = (float(x) for x in pos)
-            o = od.pose.pose.orientation
-            o.x, o.y, o.z, o.w = (float(x) for x in quaternion_xyzw(R))
-            v, w = (self.frames.body_to_topic(x) for x in self.measured_twist)
-            tw = od.twist.twist
-            tw.linear.x, tw.linear.y, tw.linear.z = (float(x) for x in v)
-            tw.angular.x, tw.angular.y, tw.angular.z = (float(x) for x in w)
-            self.odom_pub.publish(od)
+    # -- commands -------------------------------------------------------------------
+    def _on_twist(self, t):
+        v = np.array([t.linear.x, t.linear.y, t.linear.z])
+        w = np.array([t.angular.x, t.angular.y, t.angular.z])
+        if not (np.isfinite(v).all() and np.isfinite(w).all()):
+            self.get_logger().error(f"a twist on {self.params['cmd_vel_topic']} is not finite: ignored")
+            return
+        self.v_body, self.w_body = self.frames.body_from_topic(v), self.frames.body_from_topic(w)
+        self.base_at = time.monotonic()
 
-    return RobotSimNode
+    def _on_thrusts(self, msg):
+        u = np.array(msg.data, dtype=float)
+        if u.shape != self.thrust.shape or not np.isfinite(u).all():
+            self.get_logger().error(f"thrusts on {self.params['thrusters_topic']}: expected {len(self.thrust)} "
+                                    f"finite values, received {len(u)}: ignored")
+            return
+        self.thrust, self.base_at = u, time.monotonic()
 
+    def _on_joint_command(self, msg):
+        rates = np.array(msg.data, dtype=float)
+        if rates.shape != (len(self.joints),) or not np.isfinite(rates).all():
+            self.get_logger().error(f"joint command on {self.params['joint_command_topic']}: expected "
+                                    f"{len(self.joints)} finite values, received {len(rates)}: ignored")
+            return
+        qdot = np.zeros(self.robot.n_joints)
+        qdot[self.joints] = rates
+        self.qdot, self.joints_at = qdot, time.monotonic()
 
-def _body_twist(eta0, eta1, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """The constant body twist that moves eta0 to eta1 in dt [s] (the odometry's twist)."""
-    from kinstack.geometry import rotation_rpy
+    def _zeta(self, now: float) -> np.ndarray:
+        """The held command as the controller's zeta (zero where it is older than the timeout)."""
+        stale_base = self.n_base and now - self.base_at > self.timeout
+        stale_joints = now - self.joints_at > self.timeout
+        stale = bool(stale_base or stale_joints)
+        if stale and not self.stale and self.steps:
+            self.get_logger().warning(f"commands older than {self.timeout:.3f} s: the robot stops")
+        self.stale = stale
+        base = np.zeros(self.n_base)
+        if self.n_base and not stale_base and not self.thrusters:
+            base = quasi_velocities(self.robot.base_axes, self.v_body, self.w_body, self.eta)
+        return np.concatenate([base, np.zeros(self.robot.n_joints) if stale_joints else self.qdot])
 
-    if dt <= 0:
-        return np.zeros(3), np.zeros(3)
-    R0, R1 = rotation_rpy(*eta0[3:]), rotation_rpy(*eta1[3:])
-    dR = R0.T @ R1
-    angle = math.acos(max(-1.0, min(1.0, (np.trace(dR) - 1.0) / 2.0)))
-    axis = np.array([dR[2, 1] - dR[1, 2], dR[0, 2] - dR[2, 0], dR[1, 0] - dR[0, 1]])
-    w = axis * (0.5 if angle < 1e-9 else angle / (2.0 * math.sin(angle))) / dt
-    return R0.T @ (np.asarray(eta1[:3]) - np.asarray(eta0[:3])) / dt, w
+    # -- the plant, in real time ------------------------------------------------------
+    def tick(self):
+        now = time.monotonic()
+        due = int((now - self._t0) / self.dt) - self.steps
+        if due <= 0:
+            return
+        most = max(1, int(0.1 / self.dt))  # a stall longer than 0.1 s is skipped, not replayed
+        if due > most:
+            self.dropped += (due - most) * self.dt
+            self.steps += due - most
+            due = most
+        zeta = self._zeta(now)
+        u = self.plant.command(zeta, self.eta, self.q)
+        if self.thrusters:
+            u = self.thrust if not (now - self.base_at > self.timeout) else np.zeros_like(self.thrust)
+        states = np.empty((due, 6 + self.robot.n_joints))
+        eta_before = self.eta
+        self.plant.advance(u, self.dt, states)
+        self.eta, self.q = states[-1, :6].copy(), states[-1, 6:].copy()
+        self.steps += due
+        self.measured_twist = body_twist_between(eta_before, self.eta, due * self.dt)
+        self.publish_state(zeta)
 
-
-def RobotSimNode(scenario, physics: str | None = None, **kwargs):
-    """Builds the simulated robot node (rclpy must be initialised); see the module docstring."""
-    return _node_class()(scenario, physics, **kwargs)
+    def publish_state(self, zeta):
+        msgs, p = M.types(), self.params
+        stamp = M.stamp(self)
+        js = msgs.JointState()
+        js.header.stamp = stamp
+        names = self.robot.joint_names
+        js.name = [names[i] for i in self.joints]
+        js.position = [float(self.q[i]) for i in self.joints]
+        js.velocity = [float(zeta[self.n_base + i]) for i in self.joints]
+        self.joint_pub.publish(js)
+        if not self.n_base:
+            return
+        od = msgs.Odometry()
+        od.header.stamp, od.header.frame_id, od.child_frame_id = stamp, p["world_frame"], p["base_frame"]
+        pos, R = self.frames.base_pose_to_topic(self.eta)
+        od.pose.pose.position.x, od.pose.pose.position.y, od.pose.pose.position.z = (float(x) for x in pos)
+        o = od.pose.pose.orientation
+        o.x, o.y, o.z, o.w = (float(x) for x in quaternion_xyzw(R))
+        v, w = (self.frames.body_to_topic(x) for x in self.measured_twist)
+        tw = od.twist.twist
+        tw.linear.x, tw.linear.y, tw.linear.z = (float(x) for x in v)
+        tw.angular.x, tw.angular.y, tw.angular.z = (float(x) for x in w)
+        self.odom_pub.publish(od)
