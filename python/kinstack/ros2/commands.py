@@ -84,6 +84,16 @@ def sim(args, ros_args) -> int:
     if node.dropped:
         print(f"kinstack ros2-sim: {node.dropped:.3f} s of simulated time skipped (the process fell behind real time)",
               file=sys.stderr)
+    if args.out:
+        from kinstack.files import output_folder, write_text
+
+        contacts = node.plant.contacts() if hasattr(node.plant, "contacts") else None
+        report = {"scenario": node.scenario.name, "physics": args.physics or "kinematic", "plant_steps": node.steps,
+                  "simulated_s": node.steps * node.dt, "skipped_s": node.dropped, "contacts": contacts,
+                  "robot_obstacle_contacts": None if contacts is None else
+                  sum(1 for c in contacts if c["kind"] == "robot-obstacle")}
+        write_text(output_folder(Path(args.out)) / "sim.json", json.dumps(report, indent=2) + "\n")
+        print(f"wrote {args.out}/sim.json", flush=True)
     return 0
 
 
@@ -97,6 +107,8 @@ def add_parsers(sub) -> None:
         if name == "ros2":
             p.add_argument("--out", help="when the node stops, write its run there (log.npz, summary.json, scene.json)")
         else:
+            p.add_argument("--out", help="when the node stops, write sim.json there (plant steps, skipped time; "
+                                         "MuJoCo's contacts)")
             p.add_argument("--physics", choices=["kinematic", "mujoco"], default=None,
                            help="the plant: kinstack's base models (default) or MuJoCo (kinstack[mujoco])")
         p.set_defaults(ros_func=func)
