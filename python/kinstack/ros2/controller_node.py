@@ -89,6 +89,9 @@ class Measurements:
         self.joints_at = -math.inf if self.names else math.inf
         self.odom_at = -math.inf
         self.missing: list[str] = list(self.names)
+        self.q_ok = not self.names  # the last joint state's positions are finite
+        self.eta_ok = not self.needs_odometry  # the last odometry's pose is finite
+        self.odom_problem: str | None = None
         self._names_seen: list[str] | None = None  # the names of the last complete joint state, and their order
         self._order = np.zeros(0, dtype=int)
         self.bad: str | None = None  # why the last message could not be used
@@ -97,6 +100,7 @@ class Measurements:
         if msg.name == self._names_seen and len(msg.position) == len(msg.name):  # the usual case: the same list
             self.q = np.asarray(msg.position, dtype=float)[self._order]
             self.joints_at, self.bad, self.missing = now, None, []
+            self.q_ok = bool(np.isfinite(self.q).all())
             return
         q = np.full(len(self.names), np.nan)
         found = np.zeros(len(self.names), dtype=bool)
@@ -110,6 +114,7 @@ class Measurements:
             return
         self.bad = None
         self.q, self.joints_at = q, now
+        self.q_ok = bool(np.isfinite(q).all())
         if not self.missing:  # the next message with these names takes the fast path
             self._names_seen = list(msg.name)
             self._order = np.array([list(msg.name).index(n) for n in self.names], dtype=int)
@@ -117,20 +122,28 @@ class Measurements:
     def odometry(self, msg, now: float) -> None:
         p = msg.pose.pose.position
         o = msg.pose.pose.orientation
+        self.odom_at = now
         try:
             from kinstack.ros2.frames import rotation_from_quaternion
 
             R = rotation_from_quaternion(o.x, o.y, o.z, o.w)
         except Exception as e:  # a zero or NaN quaternion: not a pose
-            self.eta, self.odom_at = np.full(6, np.nan), now
-            self.bad = f"odometry: {e}"
+            self.eta, self.eta_ok, self.odom_problem = np.full(6, np.nan), False, f"odometry: {e}"
             return
         hint = self.eta[5] if np.isfinite(self.eta[5]) else 0.0
         self.eta = self.frames.base_pose_from_topic([p.x, p.y, p.z], R, hint)
-        self.odom_at = now
+        self.eta_ok = bool(np.isfinite(self.eta).all())
+        self.odom_problem = None if self.eta_ok else f"the odometry's pose is not finite: {self.eta.tolist()}"
 
     def fault(self, now: float, timeout: float, joint_topic: str, odom_topic: str) -> str | None:
-        """Why (eta, q) cannot be used now, or None."""
+        """Why (eta, q) cannot be used now, or None (checked in one expression on the usual,
+        good path; the cause is looked for only when there is one)."""
+        if (self.bad is None and self.q_ok and not self.missing and now - self.joints_at <= timeout
+                and (not self.needs_odometry or (self.eta_ok and now - self.odom_at <= timeout))):
+            return None
+        return self._cause(now, timeout, joint_topic, odom_topic)
+
+    def _cause(self, now, timeout, joint_topic, odom_topic) -> str:
         if self.bad is not None:
             return self.bad
         if self.names:
@@ -141,17 +154,14 @@ class Measurements:
                     f" (and {len(self.missing) - 1} more)" if len(self.missing) > 1 else "")
             if now - self.joints_at > timeout:
                 return f"the joint state is {now - self.joints_at:.3f} s old (timeout {timeout:.3f} s) on {joint_topic}"
-            if not np.isfinite(self.q).all():
+            if not self.q_ok:
                 bad = [n for n, x in zip(self.names, self.q) if not math.isfinite(x)]
                 return f"joint {bad[0]!r}'s position is {self.q[self.index[bad[0]]]} on {joint_topic}"
-        if self.needs_odometry:
-            if self.odom_at == -math.inf:
-                return f"no odometry received yet on {odom_topic}"
-            if now - self.odom_at > timeout:
-                return f"the odometry is {now - self.odom_at:.3f} s old (timeout {timeout:.3f} s) on {odom_topic}"
-            if not np.isfinite(self.eta).all():
-                return f"the odometry's pose is not finite on {odom_topic}: {self.eta.tolist()}"
-        return None
+        if self.odom_at == -math.inf:
+            return f"no odometry received yet on {odom_topic}"
+        if now - self.odom_at > timeout:
+            return f"the odometry is {now - self.odom_at:.3f} s old (timeout {timeout:.3f} s) on {odom_topic}"
+        return f"{self.odom_problem} on {odom_topic}"
 
 
 try:
