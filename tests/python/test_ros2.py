@@ -66,6 +66,7 @@ def test_the_rosbag2_export_is_read_back_by_rosbags_and_by_rclpy(tmp_path):
     from sensor_msgs.msg import JointState
 
     from kinstack import export as E
+    from kinstack.bases import desired_body_twist
     from kinstack.ros2.bag import to_rosbag2
 
     runner.run("flagship", out_dir=tmp_path, duration=2.0, plots=False)
@@ -98,6 +99,13 @@ def test_the_rosbag2_export_is_read_back_by_rosbags_and_by_rclpy(tmp_path):
                 for t, P in zip(msg.transforms, poses):
                     tr = t.transform.translation
                     assert np.allclose([tr.x, tr.y, tr.z], ENU_FROM_NED @ P[:3, 3], atol=1e-9)
+            elif con.topic == "/forward_velocity_controller/commands":
+                assert np.array_equal(msg.data, arrays["zeta"][k, len(arrays["base_axes"]):])
+            elif con.topic == "/cmd_vel":
+                nb = len(arrays["base_axes"])
+                v, w = desired_body_twist([str(a) for a in arrays["base_axes"]], arrays["zeta"][k, :nb], arrays["eta"][k])
+                got = [msg.linear.x, msg.linear.y, msg.linear.z, msg.angular.x, msg.angular.y, msg.angular.z]
+                assert np.allclose(got, np.r_[f.body_to_topic(v), f.body_to_topic(w)], atol=1e-12)
             elif con.topic == "/diagnostics":
                 for i, s in enumerate(msg.status):
                     a = {kv.key: kv.value for kv in s.values}
