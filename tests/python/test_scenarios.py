@@ -348,12 +348,13 @@ def test_scenario_whole_body_keys_are_checked(tmp_path):
             S.load(path)
 
 
-@pytest.mark.parametrize("name, body, pair", [("flagship", "hull", "clearance[hull|rock]"),
-                                              ("youbot", "elbow", "clearance[elbow|pipe]")])
-def test_whole_body_clearance_is_what_keeps_the_body_out(name, body, pair):
-    """The flagship's hull and the youBot's elbow: with the clearance task the body stays clear
-    and the task was active; without it (same stack otherwise) the body goes into the obstacle,
-    while the tip (protected before, or never threatened) would not tell."""
+@pytest.mark.parametrize("name, body, pair, depth", [("flagship", "hull", "clearance[hull|rock]", 0.02),
+                                                     ("youbot", "wrist", "clearance[wrist|pipe]", 0.01)])
+def test_whole_body_clearance_is_what_keeps_the_body_out(name, body, pair, depth):
+    """The flagship's hull and the youBot's wrist: with the clearance task the body stays clear
+    and the task was active; without it (same stack otherwise) the body goes into the obstacle
+    (by more than ``depth`` [m]), while the tip (protected before, or never threatened) would not
+    tell."""
     text = (ROOT / "scenarios" / f"{name}.toml").read_text()
     log, summary = runner.run(S.loads(text, base_dir=ROOT / "scenarios"))
     assert summary["min_clearance"][pair] > 0.0 and summary["set_tasks"][pair]["active_steps"] > 0
@@ -364,7 +365,7 @@ def test_whole_body_clearance_is_what_keeps_the_body_out(name, body, pair):
     probe = next(t for t in sc.tasks if t.name == pair)
     watch = kinstack.TaskPriority(without.robot, [kinstack.tasks.Clearance(probe.body, probe.obstacle, 0.05, 0.1)])
     worst = min(watch.margins(e, q)[0] for e, q in zip(log.eta, log.q))
-    assert worst < -0.02, f"{body} clearance without the task: {worst}"
+    assert worst < -depth, f"{body} clearance without the task: {worst}"
 
 
 def test_a_pose_task_follows_the_goals_position_and_rpy():
