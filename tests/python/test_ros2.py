@@ -169,6 +169,8 @@ def _loop_over_ros(name, seconds, tmp_path, ros_args=(), physics="kinematic"):
     ("youbot", 15.0, ("-p", "cmd_vel_stamped:=true", "-p", "cmd_vel_topic:=/base/cmd_vel"), "kinematic"),
     # the robot on the other side is MuJoCo's (compared with the in-process MuJoCo run)
     ("flagship", 21.0, (), "mujoco"),
+    # a fixed-base arm: joint states only, no odometry, no base command
+    ("obstacle", 9.0, (), "kinematic"),
 ])
 def test_the_loop_over_ros2_reaches_the_goal_of_the_in_process_run_with_the_set_tasks_held(name, seconds, ros_args,
                                                                                             physics, tmp_path):
