@@ -80,6 +80,24 @@ class RosBench:
         self.close()
 
 
+def wait_for_line(p: subprocess.Popen, start: str, timeout: float) -> str:
+    """Reads ``p``'s output until a line that starts with ``start`` (AssertionError after
+    ``timeout`` [s] or when the process ends first)."""
+    import select
+
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        ready, _, _ = select.select([p.stdout], [], [], max(0.0, end - time.monotonic()))
+        if not ready:
+            break
+        line = p.stdout.readline()
+        if not line:
+            raise AssertionError(f"{p.args} ended before printing {start!r}")
+        if line.startswith(start):
+            return line
+    raise AssertionError(f"{p.args} printed no {start!r} within {timeout} s")
+
+
 def read_json(path: Path, timeout: float = 5.0) -> dict:
     end = time.monotonic() + timeout
     while not path.exists() and time.monotonic() < end:

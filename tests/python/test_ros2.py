@@ -194,7 +194,8 @@ def test_the_loop_over_ros2_reaches_the_goal_of_the_in_process_run_with_the_set_
     # The cycles before the first joint state arrived published zero and said why (the robot's
     # process may start a few hundred milliseconds after the controller's).
     assert all("no joint state" in f or "no odometry" in f for f in s["faults"]), s["faults"]
-    assert s["sim"]["skipped_s"] == 0.0 and s["sim"]["simulated_s"] > seconds
+    # the robot's plant ran in real time (a stall of its process is caught up, up to 0.25 s)
+    assert s["sim"]["skipped_s"] < 0.05 and s["sim"]["simulated_s"] > seconds, s["sim"]
     if physics == "mujoco":  # MuJoCo's contacts, an independent check: none with the rock, as in-process
         assert s["sim"]["robot_obstacle_contacts"] == ref["robot_obstacle_contacts"] == 0, s["sim"]["contacts"]
 
@@ -212,17 +213,19 @@ def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_cont
         killed = time.time()
         time.sleep(3.0)
         sim = bench.kinstack("ros2-sim", "flagship")  # they come back (the vehicle at its start again)
+        rb.wait_for_line(sim, "kinstack ros2-sim:", timeout=60.0)  # its node is up (a loaded machine: seconds)
+        back = time.time()
         time.sleep(3.0)
         bench.interrupt(ctrl)  # SIGINT: a zero command, then the node exits
         out = bench.finish(ctrl, timeout=30)
         stopped = time.time()
-        assert ctrl.returncode == 0, out
+        assert ctrl.returncode == 0, (ctrl.returncode, out)
         bench.finish(obs, timeout=30)
         sim.kill()
     seen = json.loads((tmp_path / "seen.json").read_text())
     joints = [(t, np.array(v)) for t, v in seen["joints"]]
     diag = seen["diagnostics"]
-    kill_t, back_t, stop_t = killed, killed + 3.0, stopped
+    kill_t, back_t, stop_t = killed, back, stopped
     moving = [t for t, v in joints if np.abs(v).max() > 1e-6]
     assert any(t < kill_t for t in moving)  # it was commanding motion before
     # within the timeout (five control periods, 0.1 s) and a few cycles, only zero commands

@@ -163,7 +163,7 @@ class RobotSimNode(_Node):
         due = int((now - self._t0) / self.dt) - self.steps
         if due <= 0:
             return
-        most = max(1, int(0.1 / self.dt))  # a stall longer than 0.1 s is skipped, not replayed
+        most = max(1, int(0.25 / self.dt))  # a stall longer than 0.25 s is skipped, not replayed
         if due > most:
             self.dropped += (due - most) * self.dt
             self.steps += due - most
