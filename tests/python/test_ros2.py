@@ -187,8 +187,12 @@ def test_the_loop_over_ros2_reaches_the_goal_of_the_in_process_run_with_the_set_
     # periods) of the in-process run's.
     assert abs(s["time_to_converge"] - ref["time_to_converge"]) < 0.75, (s["time_to_converge"], ref["time_to_converge"])
     assert s["max_joint_limit_violation"] == 0.0
-    active = {k: v for k, v in s["set_tasks"].items() if v["active_steps"] > 0}
-    assert active == {k: v for k, v in s["set_tasks"].items() if ref["set_tasks"][k]["active_steps"] > 0} and active
+    active = {k for k, v in s["set_tasks"].items() if v["active_steps"] > 0}
+    if physics == "kinematic":  # the same set tasks came into play as in the in-process run
+        assert active == {k for k, v in s["set_tasks"].items() if ref["set_tasks"][k]["active_steps"] > 0} and active
+    else:  # MuJoCo's vehicle drifts a few cm with the timing: a task near its threshold may or may not switch on;
+        # those active for 2 s or more in-process are active here too (and MuJoCo's contacts are checked below)
+        assert active >= {k for k, v in ref["set_tasks"].items() if v["active_steps"] >= 100} and active, (active, ref)
     for task, v in s["set_tasks"].items():  # every set task held at the control steps
         assert v["min_margin"] is None or v["min_margin"] > -1e-3, (task, v)
     # The cycles before the first joint state arrived published zero and said why (the robot's

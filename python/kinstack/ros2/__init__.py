@@ -68,6 +68,16 @@ def steady() -> None:
     gc.freeze()
 
 
+_STOP = []  # set by request_stop(): the spin loop ends at its next turn
+
+
+def request_stop(*_):
+    """Ends :func:`spin` at its next turn (within 50 ms): what SIGINT and SIGTERM do. A flag,
+    not an exception: an exception raised from a signal handler can land inside rclpy's C++
+    conversion of a message, which turns it into another error."""
+    _STOP.append(True)
+
+
 def spin(nodes, duration: float | None = None, on_stop=None) -> None:
     """Spins ``nodes`` in one executor until SIGINT (or ``duration`` [s] of wall time), then calls
     each node's ``stop()`` (the controller's zero command) and shuts rclpy down."""
@@ -81,8 +91,9 @@ def spin(nodes, duration: float | None = None, on_stop=None) -> None:
         ex.add_node(n)
     steady()
     end = None if duration is None else time.monotonic() + duration
+    _STOP.clear()
     try:
-        while rclpy.ok() and (end is None or time.monotonic() < end):
+        while rclpy.ok() and not _STOP and (end is None or time.monotonic() < end):
             ex.spin_once(timeout_sec=0.05)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

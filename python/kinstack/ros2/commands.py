@@ -25,11 +25,8 @@ def _init(ros_args):
     rclpy.init(args=["kinstack", "--ros-args", *ros_args] if ros_args else None,
                signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     # SIGINT and SIGTERM end the spin (the nodes' stop() runs: the zero command), not the process
-    def _stop(*_):
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGINT, _stop)
-    signal.signal(signal.SIGTERM, _stop)
+    signal.signal(signal.SIGINT, ros2.request_stop)
+    signal.signal(signal.SIGTERM, ros2.request_stop)
 
 
 def write_run(node, out: Path) -> dict:
