@@ -246,14 +246,20 @@ def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_cont
     assert stop_t > back_t
 
 
-@ros
-def test_every_fault_publishes_zero_and_names_its_cause_and_good_data_resumes(tmp_path):
+def _probe(kind: str, tmp_path) -> dict:
+    """Runs ``ros2_probe.py KIND`` in the tests' namespace and returns what it wrote."""
     rb = _bench()
     with rb.RosBench() as bench:
-        p = bench.probe("faults", tmp_path / "faults.json")
+        p = bench.probe(kind, tmp_path / f"{kind}.json")
         out = bench.finish(p, timeout=90)
         assert p.returncode == 0, out
-    everything = json.loads((tmp_path / "faults.json").read_text())
+    return json.loads((tmp_path / f"{kind}.json").read_text())
+
+
+@ros
+def test_every_fault_publishes_zero_and_names_its_cause_and_good_data_resumes(tmp_path):
+    result = _probe("faults", tmp_path)
+    everything = result
     assert everything["body_twist_difference"] < 1e-12
     r = everything["phases"]
     causes = {"missing_joint": "'arm_joint4' is missing from /joint_states", "nan_joint": "'arm_joint4'",
@@ -273,12 +279,8 @@ def test_every_fault_publishes_zero_and_names_its_cause_and_good_data_resumes(tm
 
 @ros
 def test_a_thruster_vehicle_gets_its_thrusts_an_altimeter_moves_its_seabed_and_a_goal_point_is_taken_in_enu(tmp_path):
-    rb = _bench()
-    with rb.RosBench() as bench:
-        p = bench.probe("inputs", tmp_path / "inputs.json")
-        out = bench.finish(p, timeout=90)
-        assert p.returncode == 0, out
-    r = json.loads((tmp_path / "inputs.json").read_text())
+    result = _probe("inputs", tmp_path)
+    r = result
     sc = S.load("uvms_intervention")
     assert r["fault"] is None
     assert r["thrusts"] and all(len(u) == len(sc.base.actuator_names) for u in r["thrusts"])
