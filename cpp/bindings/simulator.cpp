@@ -261,7 +261,7 @@ class PyEnginePlant final : public sim::RobotPlant {
  public:
   PyEnginePlant(const std::shared_ptr<PyEngineStepper>& stepper, std::shared_ptr<BasePlant> base, const std::string& drive,
                 std::vector<int> arm, std::vector<int> base_ids, std::vector<int> base_dof, const Eigen::MatrixXd& map,
-                const py::object& ctrl)
+                const py::object& ctrl, const Vector6d& velocity_gain)
       : stepper_(stepper), ctrl_(ctrl) {
     if (!stepper) throw InvalidArgument("EnginePlant: stepper is None");
     static const std::pair<const char*, sim::BaseDrive> kDrives[] = {{"none", sim::BaseDrive::None},
@@ -281,6 +281,7 @@ class PyEnginePlant final : public sim::RobotPlant {
     a.base = std::move(base_ids);
     a.base_dof = std::move(base_dof);
     a.map = map;
+    a.velocity_gain = velocity_gain;
     const py::ssize_t nu = py::len(ctrl);
     plant_.emplace(stepper->stepper(), std::move(base), std::move(a), engineArray(ctrl, "ctrl", nu), static_cast<int>(nu));
   }
@@ -640,12 +641,14 @@ the thrusts, a failed thruster giving nothing; ``"base_twist"``: an autopilot's 
 the base model's body twist for them, body DOF ``base_dof``; ``"setpoints"``: the commands
 themselves; ``"linear"``: ``map @ u``, a wheeled base's wheel speeds [rad/s]; ``"none"``: a fixed
 base), and the joint rates the servos ``arm``; then the stepper's
-plant steps. ``ctrl`` is a numpy view of the engine's array.
+plant steps. ``ctrl`` is a numpy view of the engine's array. ``velocity_gain`` (body [v; w],
+[N s/m] x3, [N m s/rad] x3; ``"thrusters"`` only) closes a velocity loop on the engine's measured
+body twist: thrusts = allocation(D nu_cmd + K (nu_cmd - nu)); zero: the open-loop allocation.
 )doc")
       .def(py::init<const std::shared_ptr<PyEngineStepper>&, std::shared_ptr<BasePlant>, const std::string&, std::vector<int>,
-                    std::vector<int>, std::vector<int>, const Eigen::MatrixXd&, const py::object&>(),
+                    std::vector<int>, std::vector<int>, const Eigen::MatrixXd&, const py::object&, const Vector6d&>(),
            py::arg("stepper"), py::arg("base"), py::arg("drive"), py::arg("arm"), py::arg("base_actuators"),
-           py::arg("base_dof"), py::arg("map"), py::arg("ctrl"));
+           py::arg("base_dof"), py::arg("map"), py::arg("ctrl"), py::arg("velocity_gain") = Vector6d::Zero());
 
   py::classh<PyClosedLoop>(m, "ClosedLoop", R"doc(
 The closed loop of one :func:`kinstack.sim.simulate` call in C++: ``run(plant, k0, k1, arrays)``

@@ -151,6 +151,55 @@ def test_a_failed_thruster_gives_no_thrust_in_mujoco():
     np.testing.assert_allclose(gear.T @ after, gear.T @ thrusts, atol=1e-9)  # the others give the same force
 
 
+def test_a_thruster_vehicles_velocity_loop_adds_the_measured_twists_error_to_the_allocation():
+    """[mujoco] thruster_velocity_gain K: thrusts = allocation(D nu_cmd + K (nu_cmd - nu)) on
+    MuJoCo's measured twist. The allocation is linear (no saturation here), so the thrusts for a
+    command equal the open-loop thrusts for nu_cmd + (K / D) (nu_cmd - nu); with the vehicle at the
+    commanded twist they are the open loop's; and from rest the commanded surge is reached
+    (D + K) / D times sooner."""
+    gain = (90.0, 0.0, 0.0, 0.0, 0.0, 20.0)  # body x [N s/m], yaw [N m s/rad]
+    sc, scene, looped = _thruster_vehicle(thruster_velocity_gain=gain)
+    _, _, open_loop = _thruster_vehicle()
+    axes = list(sc.robot.base_axes)
+    damping = dict(zip(axes, sc.base.damping))
+    zeta = np.zeros(sc.robot.dof)
+    zeta[axes.index("x")], zeta[axes.index("yaw")] = 0.2, 0.1
+    for surge, yaw_rate in ((0.2, 0.1), (0.05, -0.03)):  # at the commanded twist, then off it
+        looped.data.qvel[0], looped.data.qvel[5] = surge, yaw_rate  # level, heading 0: body axes = world axes
+        looped.command(zeta, sc.eta0, sc.q0)
+        shifted = zeta.copy()
+        shifted[axes.index("x")] += gain[0] / damping["x"] * (0.2 - surge)
+        shifted[axes.index("yaw")] += gain[5] / damping["yaw"] * (0.1 - yaw_rate)
+        open_loop.command(shifted, sc.eta0, sc.q0)
+        thrusts = looped.data.ctrl[scene.base_actuators]
+        assert np.abs(thrusts).max() < sc.base.max_thrust  # unsaturated: the allocation is linear
+        np.testing.assert_allclose(thrusts, open_loop.data.ctrl[scene.base_actuators], atol=1e-9)
+    # From rest, a held surge command: time to 63 % of it, open loop against the loop.
+    zeta[:] = 0.0
+    zeta[axes.index("x")] = 0.2
+    reached = {}
+    for name, physics in (("open", {}), ("loop", {"thruster_velocity_gain": gain})):
+        sc, scene, plant = _thruster_vehicle(**physics)
+        speed = []
+        for _ in range(400):  # 4 s, the command refreshed each 10 ms
+            plant.command(zeta, plant.eta(), sc.q0)
+            plant.advance(None, 0.002, np.zeros((5, 6 + sc.robot.n_joints)))
+            speed.append(plant.data.qvel[0])
+        reached[name] = 0.01 * np.argmax(np.asarray(speed) >= 0.63 * 0.2)
+    assert reached["open"] > 0 and reached["loop"] > 0
+    ratio = reached["open"] / reached["loop"]
+    assert 0.7 * (damping["x"] + gain[0]) / damping["x"] < ratio < 1.3 * (damping["x"] + gain[0]) / damping["x"], reached
+
+
+def test_a_velocity_loop_on_a_base_without_thrusters_is_a_named_error():
+    robot = load_robot("girona500_arm")
+    with pytest.raises(kinstack.InvalidArgumentError, match="mujoco.thruster_velocity_gain: only a thruster vehicle"):
+        _quiet_scene(robot, kinstack.bases.Girona500(), [], np.zeros(6), 500.0,
+                     PhysicsOptions(thruster_velocity_gain=(1.0, 0, 0, 0, 0, 0)))
+    with pytest.raises(kinstack.InvalidArgumentError, match="mujoco.thruster_velocity_gain: expected finite values >= 0"):
+        PhysicsOptions(thruster_velocity_gain=(-1.0, 0, 0, 0, 0, 0))
+
+
 def _robot_obstacle(log) -> list:
     return [c for c in log.contacts if c["kind"] == "robot-obstacle"]
 

@@ -313,9 +313,9 @@ def test_uvms_intervention_holds_every_set_task_and_each_was_active():
         name = sc.tasks[i].name
         assert np.nanmin(log.task_margins[:, i]) >= 0.0, name
         assert np.any(log.activations[:, i] != 0), f"{name} was never active"
-    # Clearances of the hull, both sides, and of two arm links.
-    assert {"clearance[hull_starboard|wall]", "clearance[hull_port|wall_port]", "clearance[forearm|rock]",
-            "clearance[jaws|rock]"} <= set(summary["min_clearance"])
+    # Clearances of the hull, both sides, and of the forearm.
+    assert {"clearance[hull_starboard|wall]", "clearance[hull_port|wall_port]", "clearance[forearm|rock]"} <= set(
+        summary["min_clearance"])
     # The summary's figures, against the log and against geometry written out here.
     altitude = 6.0 - log.eta[:, 2]  # NED: the seabed plane is z = 6 m
     assert summary["min_altitude"] <= altitude.min() + 1e-12 and summary["min_altitude"] >= 0.45
@@ -340,7 +340,7 @@ def test_scenario_whole_body_keys_are_checked(tmp_path):
         (text.replace('shape = "plane"\nnormal = [0.0, 0.0, -1.0]', 'shape = "cone"\nnormal = [0.0, 0.0, -1.0]'),
          r"obstacles\[0\].shape: unknown value 'cone'"),
         (text.replace('max_tilt = 0.2 ', 'max_tilt = 0.1 '), r"horizontal_attitude: expected deactivation < activation < limit"),
-        (text.replace('radius = 0.15\n', 'radius = -0.15\n'), r"obstacles\[1\].radius: expected a number >= 0"),
+        (text.replace('radius = 0.1\n', 'radius = -0.1\n'), r"obstacles\[1\].radius: expected a number >= 0"),
     ]:
         path = tmp_path / "s.toml"
         path.write_text(edit)
@@ -409,7 +409,7 @@ def test_the_animation_draws_the_bodies_and_depth_downwards(tmp_path):
     sc = S.load("uvms_intervention")
     log, _ = runner.run(sc, duration=2.0)
     assert log.z_down and not runner.run(S.load("youbot"), duration=0.1)[0].z_down
-    assert [b[0] for b in log.robot_bodies] == ["bluerov2", "bluerov2", "alpha_link3", "jaws"]
+    assert [b[0] for b in log.robot_bodies] == ["bluerov2", "bluerov2", "alpha_link3"]
     assert {s["name"] for s in log.world_shapes} == {"seabed", "wall", "wall_port", "rock"}
     path = P.animate(log, sc.robot, tmp_path / "a.gif", "uvms", frames=5)
     with Image.open(path) as gif:

@@ -84,6 +84,16 @@ Vector6d EngineStepper::eta() {
   return eta;
 }
 
+void EngineStepper::bodyTwist(Vector6d& nu) const {
+  if (s_.base_qpos < 0 || s_.planar || s_.base_qvel < 0) {
+    nu.setZero();
+    return;
+  }
+  const Eigen::Matrix3d R = rotationOf(s_.qpos + s_.base_qpos + 3);
+  nu.head<3>() = R.transpose() * Eigen::Map<const Eigen::Vector3d>(s_.qvel + s_.base_qvel);  // world -> body axes
+  nu.tail<3>() = Eigen::Map<const Eigen::Vector3d>(s_.qvel + s_.base_qvel + 3);           // body axes already
+}
+
 // The water's damping (on the velocity of the centre of mass relative to the current, body axes)
 // and the attitude loop, as the vehicle's applied wrench (world axes, at its centre of mass).
 void EngineStepper::applyForces() {
@@ -146,6 +156,29 @@ EnginePlant::EnginePlant(std::shared_ptr<EngineStepper> stepper, std::shared_ptr
     throw InvalidArgument("EnginePlant: one body DOF and one autopilot actuator per set-point");
   }
   thrusters_ = dynamic_cast<const ThrusterPlant*>(base_.get());
+  if (!a_.velocity_gain.allFinite() || (a_.velocity_gain.array() < 0.0).any()) {
+    throw InvalidArgument("EnginePlant: velocity_gain must be six finite values >= 0");
+  }
+  velocity_loop_ = (a_.velocity_gain.array() > 0.0).any();
+  if (velocity_loop_ && (a_.drive != BaseDrive::Thrusters || thrusters_ == nullptr)) {
+    throw InvalidArgument("EnginePlant: a velocity loop (velocity_gain) needs a thruster vehicle (drive thrusters)");
+  }
+  tau_ = Eigen::VectorXd::Zero(base_ ? base_->nBase() : 0);
+}
+
+// The thruster vehicle's velocity loop: the damping's feed-forward D nu_cmd, as the open-loop
+// allocation gives, plus K (nu_cmd - nu) on the engine's measured twist, for each controlled row.
+void EnginePlant::velocityLoop(const double* zeta_base, const Vector6d& eta, Eigen::Ref<Eigen::VectorXd> u) {
+  base_->commandedTwist(zeta_base, eta, v_, w_);
+  twist_ << v_, w_;
+  stepper_->bodyTwist(measured_);
+  const std::vector<int>& slots = base_->slots();
+  for (std::size_t i = 0; i < slots.size(); ++i) {
+    const int k = slots[i] < 3 ? 3 + slots[i] : slots[i] - 3;  // slot (roll, pitch, yaw, x, y, z) -> body DOF [v; w]
+    const auto r = static_cast<Eigen::Index>(i);
+    tau_[r] = thrusters_->damping()[r] * twist_[k] + a_.velocity_gain[k] * (twist_[k] - measured_[k]);
+  }
+  thrusters_->allocate(tau_, u);
 }
 
 void EnginePlant::command(const Eigen::VectorXd& zeta, const Vector6d& eta, const Eigen::VectorXd& q,
@@ -159,7 +192,11 @@ void EnginePlant::command(const Eigen::VectorXd& zeta, const Vector6d& eta, cons
   if (u.size() != nActuators()) throw ShapeError("EnginePlant.command: u must have nActuators() entries");
   for (std::size_t j = 0; j < a_.arm.size(); ++j) ctrl_[a_.arm[j]] = zeta[nb + static_cast<Eigen::Index>(j)];
   if (!base_) return;
-  base_->command(zeta.data(), eta, u);
+  if (velocity_loop_) {
+    velocityLoop(zeta.data(), eta, u);
+  } else {
+    base_->command(zeta.data(), eta, u);
+  }
   switch (a_.drive) {
     case BaseDrive::Thrusters:
       for (std::size_t i = 0; i < a_.base.size(); ++i) {

@@ -108,6 +108,10 @@ class PhysicsOptions:
     # damping on its axes, else the mass (inertia) over 1 s (0.5 s for the rotations).
     linear_damping: tuple | None = None
     quadratic_damping: tuple = (0.0,) * 6  # [N s^2/m^2] x3, [N m s^2/rad^2] x3
+    # [N s/m] x3, [N m s/rad] x3 (body x, y, z, roll, pitch, yaw): a thruster vehicle's velocity
+    # loop on MuJoCo's measured body twist, thrusts = allocation(D nu_cmd + K (nu_cmd - nu)), as a
+    # real vehicle's low-level controller; zero: the allocation of D nu_cmd alone (open loop).
+    thruster_velocity_gain: tuple = (0.0,) * 6
     attitude_frequency: float = 20.0  # [rad/s] the multirotor's roll-pitch loop (critically damped)
     friction: float = 1.0  # sliding friction of every geom
     wheel_gain: float = 2.0  # [N m s/rad] each wheel's velocity servo (wheeled bases)
@@ -126,6 +130,7 @@ class PhysicsOptions:
         if self.linear_damping is not None:
             self.linear_damping = _finite("linear_damping", self.linear_damping, 6, nonnegative=True)
         self.quadratic_damping = _finite("quadratic_damping", self.quadratic_damping, 6, nonnegative=True)
+        self.thruster_velocity_gain = _finite("thruster_velocity_gain", self.thruster_velocity_gain, 6, nonnegative=True)
         self.attitude_frequency = _finite("attitude_frequency", self.attitude_frequency, positive=True)
         self.friction = _finite("friction", self.friction, positive=True)
         self.wheel_gain = _finite("wheel_gain", self.wheel_gain, positive=True)
@@ -399,6 +404,10 @@ def build_scene(robot, base, tasks, eta0, plant_rate: float, options: PhysicsOpt
     core = _modelled_base(base)
     kind, free, water = core.name, core.name in FREE_BASES, core.name in WATER_BASES
     land = kind in LAND_BASES
+    if kind != "thrusters" and any(options.thruster_velocity_gain):
+        raise InvalidArgumentError(f"mujoco.thruster_velocity_gain: only a thruster vehicle (base model 'thrusters') has "
+                                   f"this velocity loop; the base model is '{kind}' (an autopilot's is "
+                                   "autopilot_time_constant)")
     world_shapes, robot_shapes = _task_shapes(tasks)
     spec, path, replaced = _robot_spec(mj, robot, robot_shapes, plant_rate, options)
     root = _root_body(spec, path)

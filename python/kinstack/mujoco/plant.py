@@ -157,7 +157,8 @@ class MujocoPlant:
         else:
             drive, plant, base_ids, dof = "base_twist", loop_plant(self.base), list(s.base_actuators), list(s.autopilot_dof)
         return S.EnginePlant(self.stepper, plant, drive, [int(a) for a in s.arm_actuators], [int(a) for a in base_ids],
-                             [int(k) for k in dof], np.asarray(mapping, dtype=float), d.ctrl)
+                             [int(k) for k in dof], np.asarray(mapping, dtype=float), d.ctrl,
+                             np.asarray(s.options.thruster_velocity_gain, dtype=float))
 
     # -- the plant's two steps (in C++: EnginePlant) ------------------------------------
     def command(self, zeta, eta, q) -> np.ndarray:

@@ -556,7 +556,7 @@ def _physics(ctx: _Ctx, spec) -> dict:
     out = {}
     for key, value in t.items():
         k = f"mujoco.{key}"
-        if key in ("linear_damping", "quadratic_damping"):
+        if key in ("linear_damping", "quadratic_damping", "thruster_velocity_gain"):
             v = ctx.vector(value, k, 6)
             if not (v >= 0).all():
                 ctx.fail(k, f"expected six values >= 0, received {v.tolist()}")

@@ -48,7 +48,7 @@ SIMULATION_KEYS = {"duration": True, "control_rate": False, "plant_rate": False,
 # The physics of a MuJoCo run (kinstack.mujoco.PhysicsOptions), key -> required.
 MUJOCO_KEYS = {"joint_gain": False, "joint_armature": False, "autopilot_time_constant": False, "buoyancy": False,
                "buoyancy_offset": False, "linear_damping": False, "quadratic_damping": False,
-               "attitude_frequency": False, "friction": False, "exclude": False, "wheel_gain": False,
+               "thruster_velocity_gain": False, "attitude_frequency": False, "friction": False, "exclude": False, "wheel_gain": False,
                "steering_gain": False}
 EVENT_KEYS = {"time": True, "action": True, "thruster": False}
 CURRENT_KEYS = {"steady": False, "gust_amplitude": False, "gust_periods": False, "seed": False}
@@ -102,6 +102,9 @@ DOCS = {
                "linear_damping": "(6,) body x, y, z [N s/m], roll, pitch, yaw [N m s/rad] (default: the thruster "
                                  "model's damping on its axes, else mass / 1 s and 2 x inertia / 1 s)",
                "quadratic_damping": "(6,) [N s^2/m^2, N m s^2/rad^2] (default 0)",
+               "thruster_velocity_gain": "(6,) body x, y, z [N s/m], roll, pitch, yaw [N m s/rad]: a thruster vehicle's "
+                                         "velocity loop on MuJoCo's measured twist, thrusts = allocation(D nu_cmd + "
+                                         "K (nu_cmd - nu)) (default 0: the allocation alone, open loop)",
                "attitude_frequency": "[rad/s] a multirotor's roll-pitch loop, critically damped (default 20)",
                "friction": "sliding friction coefficient of every geom, the wheels' on the ground too (default 1)",
                "wheel_gain": "[N m s/rad] each wheel's velocity servo, unicycle and differential_drive; twice it on a car's "

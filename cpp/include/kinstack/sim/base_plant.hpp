@@ -54,6 +54,11 @@ class BasePlant {
   virtual Eigen::VectorXd state() const { return {}; }
   virtual void setState(const Eigen::VectorXd& s) { (void)s; }
   int nActuators() const { return n_actuators_; }
+  /// The body twist the controller asks for (v [m/s], w [rad/s], body axes): the rates of the
+  /// controlled RPY angles as body rates, the controlled body velocities, the rest zero.
+  void commandedTwist(const double* zeta_base, const Vector6d& eta, Eigen::Vector3d& v, Eigen::Vector3d& w) const {
+    desiredBodyTwist(zeta_base, eta, v, w);
+  }
   int nBase() const { return static_cast<int>(slots_.size()); }
   /// The base axes as slots (0..2 roll, pitch, yaw rates; 3..5 body x, y, z).
   const std::vector<int>& slots() const { return slots_; }

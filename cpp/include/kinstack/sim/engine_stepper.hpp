@@ -68,6 +68,9 @@ class EngineStepper {
   void run(double dt, Eigen::Ref<StateRows> states);
   /// The measured eta now (the yaw continuous across +-pi, from the previous measurement).
   Vector6d eta();
+  /// The vehicle's measured body twist [v; w] (of its origin, body axes); zero for a fixed or
+  /// planar base.
+  void bodyTwist(Vector6d& nu) const;
   const std::vector<ContactWatch>& contacts() const { return contacts_; }
   /// The largest |force| of each engine actuator over every step so far.
   const Eigen::VectorXd& peakForce() const { return peak_; }
@@ -121,6 +124,10 @@ class EnginePlant final : public RobotPlant {
                                  ///< Setpoints: the body DOF of each command
     Eigen::MatrixXd map;         ///< Linear: base actuators x commands
     BaseDrive drive = BaseDrive::None;
+    /// Thrusters: the vehicle's velocity loop on the engine's measured body twist, per body DOF
+    /// [v; w] ([N s/m] x3, [N m s/rad] x3): thrusts = allocation(D nu_cmd + K (nu_cmd - nu)).
+    /// Zero (the default): the allocation of D nu_cmd alone, open loop.
+    Vector6d velocity_gain = Vector6d::Zero();
   };
   EnginePlant(std::shared_ptr<EngineStepper> stepper, std::shared_ptr<BasePlant> base, Actuators actuators, double* ctrl,
               int n_ctrl);
@@ -130,13 +137,18 @@ class EnginePlant final : public RobotPlant {
   void advance(const Eigen::VectorXd& u, double dt, Eigen::Ref<StateRows> states) override;
 
  private:
+  void velocityLoop(const double* zeta_base, const Vector6d& eta, Eigen::Ref<Eigen::VectorXd> u);
+
   std::shared_ptr<EngineStepper> stepper_;
   std::shared_ptr<BasePlant> base_;
   const ThrusterPlant* thrusters_ = nullptr;
   Actuators a_;
   double* ctrl_;
   Vector6d twist_ = Vector6d::Zero();
+  Vector6d measured_ = Vector6d::Zero();
   Eigen::Vector3d v_, w_;
+  Eigen::VectorXd tau_;  // the controlled rows' generalised force of the velocity loop
+  bool velocity_loop_ = false;
 };
 
 }  // namespace sim

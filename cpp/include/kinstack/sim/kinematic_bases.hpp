@@ -313,7 +313,7 @@ class ThrusterPlant final : public BasePlant {
     scaleToLimits(u, limits_);
   }
   /// Thruster commands for the generalised force tau (controlled rows), saturated.
-  void allocate(const Eigen::VectorXd& tau, Eigen::VectorXd& u) const {
+  void allocate(const Eigen::VectorXd& tau, Eigen::Ref<Eigen::VectorXd> u) const {
     fixed_order::matvecInto(allocation_, tau, u);
     scaleToLimits(u, limits_);
   }
