@@ -346,14 +346,16 @@ class EnginePlant(RobotPlant):
     the base model's body twist for them, body DOF ``base_dof``; ``"setpoints"``: the commands
     themselves; ``"linear"``: ``map @ u``, a wheeled base's wheel speeds [rad/s]; ``"none"``: a fixed
     base), and the joint rates the servos ``arm``; then the stepper's
-    plant steps. ``ctrl`` is a numpy view of the engine's array.
+    plant steps. ``ctrl`` is a numpy view of the engine's array. ``velocity_gain`` (body [v; w],
+    [N s/m] x3, [N m s/rad] x3; ``"thrusters"`` only) closes a velocity loop on the engine's measured
+    body twist: thrusts = allocation(D nu_cmd + K (nu_cmd - nu)); zero: the open-loop allocation.
     """
     @staticmethod
     def __new__(*args, **kwargs):
         """
         Refused: create the object by calling its class (see the class's docstring).
         """
-    def __init__(self, stepper: EngineStepper, base: BasePlant, drive: str, arm: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], base_actuators: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], base_dof: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], map: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], ctrl: typing.Any) -> None:
+    def __init__(self, stepper: EngineStepper, base: BasePlant, drive: str, arm: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], base_actuators: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], base_dof: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], map: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], ctrl: typing.Any, velocity_gain: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 1]"] = ...) -> None:
         ...
 class ClosedLoop:
     """
