@@ -190,8 +190,8 @@ class PyEngineStepper {
                   std::uintptr_t data_address, const py::object& qpos, const py::object& qvel, const py::object& wrench,
                   const py::object& sensordata, int base_qpos, int base_qvel, bool planar, std::vector<int> joint_qpos,
                   sim::VehicleForces forces, const std::vector<std::pair<int, int>>& contacts, const Array& fixed_eta,
-                  const py::object& warned, const py::object& actuator_force)
-      : held_{model, data, qpos, qvel, wrench, sensordata, warned, actuator_force} {
+                  const py::object& warned, const py::object& actuator_force, const py::object& ctrl)
+      : held_{model, data, qpos, qvel, wrench, sensordata, warned, actuator_force, ctrl} {
     sim::EngineState st;
     st.qpos = engineArray(qpos, "qpos", 1);
     st.qvel = engineArray(qvel, "qvel", 1);
@@ -200,6 +200,7 @@ class PyEngineStepper {
     st.warned = warned.is_none() ? nullptr : engineArray(warned, "warned", 1);
     st.n_actuators = actuator_force.is_none() ? 0 : static_cast<int>(py::len(actuator_force));
     st.actuator_force = actuator_force.is_none() ? nullptr : engineArray(actuator_force, "actuator_force", st.n_actuators);
+    st.ctrl = ctrl.is_none() ? nullptr : engineArray(ctrl, "ctrl", st.n_actuators);
     const py::ssize_t nq = py::len(qpos), nv = py::len(qvel), ns = sensordata.is_none() ? 0 : py::len(sensordata);
     if (base_qpos >= 0 && !planar && (base_qpos + 7 > nq || base_qvel < 0 || base_qvel + 6 > nv)) {
       throw InvalidArgument("EngineStepper: the free joint's addresses are outside qpos or qvel");
@@ -267,7 +268,7 @@ class PyEnginePlant final : public sim::RobotPlant {
     static const std::pair<const char*, sim::BaseDrive> kDrives[] = {{"none", sim::BaseDrive::None},
                                                                      {"thrusters", sim::BaseDrive::Thrusters},
                                                                      {"base_twist", sim::BaseDrive::BaseTwist},
-                                                                     {"setpoints", sim::BaseDrive::Setpoints},
+                                                                     {"rotors", sim::BaseDrive::Rotors},
                                                                      {"linear", sim::BaseDrive::Linear}};
     sim::EnginePlant::Actuators a;
     bool known = false;
@@ -275,7 +276,8 @@ class PyEnginePlant final : public sim::RobotPlant {
       if (drive == name) a.drive = value, known = true;
     }
     if (!known) {
-      throw InvalidArgument("EnginePlant: drive must be none, thrusters, base_twist, setpoints or linear, received '" + drive + "'");
+      throw InvalidArgument("EnginePlant: drive must be none, thrusters, base_twist, rotors or linear, received '" +
+                            drive + "'");
     }
     a.arm = std::move(arm);
     a.base = std::move(base_ids);
@@ -605,7 +607,28 @@ checked (count, finite values; errors name the plant and the method).
           [](VehicleForces& f, const std::shared_ptr<WaterCurrent>& c) { f.current = c; })
       .def_readwrite("attitude_hold", &VehicleForces::attitude_hold)
       .def_readwrite("kp", &VehicleForces::kp)
-      .def_readwrite("kd", &VehicleForces::kd);
+      .def_readwrite("kd", &VehicleForces::kd)
+      .def_readwrite("rotors", &VehicleForces::rotors);
+
+  py::class_<sim::RotorLoop>(m, "RotorLoop", R"doc(
+A multirotor's flight controller before every engine step (sim::RotorLoop): set-points (forward,
+left, up [m/s] in the heading frame, yaw rate [rad/s]) -> acceleration (a PI loop:
+velocity_time_constant and integral_time [s]) -> tilt within max_tilt [rad] and collective thrust -> roll/pitch PID (VehicleForces.kp, kd, attitude_integral_time [s])
+and a yaw-rate loop (yaw_gain [N m s/rad]) -> rotor thrusts = mixer @ [thrust; torques], each in
+[0, max_thrust] [N], written to the engine's ctrl at the indices ``ctrl``. A z-up world.
+)doc")
+      .def(py::init<>())
+      .def_readwrite("enabled", &sim::RotorLoop::enabled)
+      .def_readwrite("ctrl", &sim::RotorLoop::ctrl)
+      .def_readwrite("mixer", &sim::RotorLoop::mixer)
+      .def_readwrite("max_thrust", &sim::RotorLoop::max_thrust)
+      .def_readwrite("mass", &sim::RotorLoop::mass)
+      .def_readwrite("gravity", &sim::RotorLoop::gravity)
+      .def_readwrite("velocity_time_constant", &sim::RotorLoop::velocity_time_constant)
+      .def_readwrite("integral_time", &sim::RotorLoop::integral_time)
+      .def_readwrite("attitude_integral_time", &sim::RotorLoop::attitude_integral_time)
+      .def_readwrite("max_tilt", &sim::RotorLoop::max_tilt)
+      .def_readwrite("yaw_gain", &sim::RotorLoop::yaw_gain);
 
   py::classh<PyEngineStepper>(m, "EngineStepper", R"doc(
 The plant steps of a physics engine in C++ (kinstack.mujoco's: ``mj_step`` by its address, and
@@ -617,11 +640,12 @@ wrong addresses crash the process.
 )doc")
       .def(py::init<std::uintptr_t, const py::object&, const py::object&, std::uintptr_t, std::uintptr_t, const py::object&,
                     const py::object&, const py::object&, const py::object&, int, int, bool, std::vector<int>, VehicleForces,
-                    const std::vector<std::pair<int, int>>&, const Array&, const py::object&, const py::object&>(),
+                    const std::vector<std::pair<int, int>>&, const Array&, const py::object&, const py::object&,
+                    const py::object&>(),
            py::arg("step"), py::arg("model"), py::arg("data"), py::arg("model_address"), py::arg("data_address"),
            py::arg("qpos"), py::arg("qvel"), py::arg("wrench"), py::arg("sensordata"), py::arg("base_qpos"),
            py::arg("base_qvel"), py::arg("planar"), py::arg("joint_qpos"), py::arg("forces"), py::arg("contacts"), py::arg("fixed_eta"),
-           py::arg("warned") = py::none(), py::arg("actuator_force") = py::none())
+           py::arg("warned") = py::none(), py::arg("actuator_force") = py::none(), py::arg("ctrl") = py::none())
       .def("run", &PyEngineStepper::run, py::arg("dt"), py::arg("states"),
            "len(states) engine steps of dt [s]; row s of states receives [eta, q] after step s.")
       .def("contacts", &PyEngineStepper::contacts, "(first step or -1, steps in contact, deepest penetration [m]) per contact sensor")
@@ -638,8 +662,8 @@ The whole robot in a physics engine as the closed loop's plant, in C++ end to en
 (``sim::EnginePlant``): per control step the base model's C++ plant turns the base part of zeta
 into its commands, which reach the engine's base actuators as ``drive`` says (``"thrusters"``:
 the thrusts, a failed thruster giving nothing; ``"base_twist"``: an autopilot's velocity targets,
-the base model's body twist for them, body DOF ``base_dof``; ``"setpoints"``: the commands
-themselves; ``"linear"``: ``map @ u``, a wheeled base's wheel speeds [rad/s]; ``"none"``: a fixed
+the base model's body twist for them, body DOF ``base_dof``; ``"rotors"``: the set-points of
+the stepper's rotor loop (a multirotor, :class:`RotorLoop`); ``"linear"``: ``map @ u``, a wheeled base's wheel speeds [rad/s]; ``"none"``: a fixed
 base), and the joint rates the servos ``arm``; then the stepper's
 plant steps. ``ctrl`` is a numpy view of the engine's array. ``velocity_gain`` (body [v; w],
 [N s/m] x3, [N m s/rad] x3; ``"thrusters"`` only) closes a velocity loop on the engine's measured

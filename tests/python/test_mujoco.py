@@ -200,6 +200,61 @@ def test_a_velocity_loop_on_a_base_without_thrusters_is_a_named_error():
         PhysicsOptions(thruster_velocity_gain=(-1.0, 0, 0, 0, 0, 0))
 
 
+def _drone(max_tilt=0.3, **physics):
+    """The drone_arm scenario's quadcopter with its arm as a MuJoCo plant (500 Hz), and a runner
+    that holds body-velocity set-points (yaw rate, x, y, z) for some seconds, refreshed at 50 Hz:
+    it returns eta, the world velocity of the vehicle and the rotor thrusts at each refresh."""
+    sc = S.load("drone_arm")
+    base = kinstack.bases.Multirotor(max_speed=1.0, max_tilt=max_tilt)
+    scene = _quiet_scene(sc.robot, base, [], sc.eta0, 500.0, PhysicsOptions(**physics))
+    plant = MujocoPlant(scene, sc.robot, base, sc.eta0, sc.q0)
+
+    def fly(seconds, yaw_rate=0.0, x=0.0, y=0.0, z=0.0):
+        zeta = np.zeros(sc.robot.dof)
+        zeta[:4] = [yaw_rate, x, y, z]  # the multirotor's axes: yaw, x, y, z
+        etas, velocities, thrusts = [], [], []
+        for _ in range(int(round(seconds * 50))):
+            eta = plant.eta()
+            plant.command(zeta, eta, plant.data.qpos[scene.joint_qpos])
+            plant.advance(None, 0.002, np.zeros((10, 6 + sc.robot.n_joints)))
+            etas.append(plant.eta())
+            velocities.append(plant.data.qvel[:3].copy())
+            thrusts.append(plant.data.actuator_force[scene.base_actuators].copy())
+        return np.array(etas), np.array(velocities), np.array(thrusts)
+
+    return sc, scene, plant, fly
+
+
+def test_a_multirotor_under_mujoco_hovers_on_its_rotors_and_moves_sideways_by_tilting():
+    """No lift but the four rotors' (no gravity compensation on any body): with zero set-points
+    the quadcopter holds its height and its thrusts add up to the robot's weight; asked to fly
+    forward it pitches its thrust forward (pitch > 0, z up) and reaches the speed; with the tilt
+    limited to 0.02 rad the same speed takes several times longer (the motion comes from the
+    tilt, not vacuous)."""
+    sc, scene, plant, fly = _drone()
+    model = scene.model
+    assert np.all(model.body_gravcomp == 0.0)
+    weight = float(model.body_subtreemass[scene.vehicle]) * 9.81
+    eta, _, thrusts = fly(3.0)
+    assert np.abs(eta[:, 2] - sc.eta0[2]).max() < 0.03  # [m] the hover, its arm hanging
+    assert thrusts[-1].sum() == pytest.approx(weight, rel=0.01) and (thrusts[-1] > 0).all()
+    eta, v, thrusts = fly(4.0, x=0.5)
+    assert eta[:50, 4].max() > 0.05 and np.abs(eta[:, 3]).max() < 0.02  # pitched forward, not rolled
+    assert v[-1, 0] == pytest.approx(0.5, abs=0.02) and abs(v[-1, 1]) < 0.02
+    assert thrusts.max() <= float(model.actuator_ctrlrange[scene.base_actuators[0], 1]) + 1e-9
+    speed_time = {}
+    for tilt in (0.3, 0.02):
+        _, _, _, fly = _drone(max_tilt=tilt)
+        fly(1.0)
+        _, v, _ = fly(6.0, x=0.5)
+        speed_time[tilt] = 0.02 * np.argmax(v[:, 0] >= 0.4)
+    assert speed_time[0.3] > 0 and speed_time[0.02] > 3 * speed_time[0.3], speed_time
+    with pytest.raises(kinstack.InvalidArgumentError, match="a multirotor under MuJoCo flies in a z-up world"):
+        _quiet_scene(sc.robot, sc.base, [], sc.eta0, 500.0, PhysicsOptions(z_down=True))
+    with pytest.raises(kinstack.InvalidArgumentError, match="mujoco.rotor_thrust_to_weight: expected more than 1"):
+        PhysicsOptions(rotor_thrust_to_weight=0.9)
+
+
 def _robot_obstacle(log) -> list:
     return [c for c in log.contacts if c["kind"] == "robot-obstacle"]
 

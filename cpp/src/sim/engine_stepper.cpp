@@ -1,5 +1,6 @@
 #include "kinstack/sim/engine_stepper.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -33,8 +34,21 @@ EngineStepper::EngineStepper(EngineStepFunction step, const void* model, void* d
   if (step_ == nullptr || model_ == nullptr || data_ == nullptr || s_.qpos == nullptr || s_.qvel == nullptr) {
     throw InvalidArgument("EngineStepper: the engine's step, model, data, qpos and qvel must be given");
   }
-  if ((f_.water || f_.attitude_hold) && (s_.base_qpos < 0 || s_.planar || s_.vehicle_wrench == nullptr)) {
+  if ((f_.water || f_.attitude_hold || f_.rotors.enabled) && (s_.base_qpos < 0 || s_.planar || s_.vehicle_wrench == nullptr)) {
     throw InvalidArgument("EngineStepper: forces on the vehicle need a free base and its wrench");
+  }
+  if (f_.rotors.enabled) {
+    const RotorLoop& r = f_.rotors;
+    if (r.ctrl.size() != 4 || s_.ctrl == nullptr) throw InvalidArgument("EngineStepper: the rotor loop needs four rotors and ctrl");
+    for (const int i : r.ctrl) {
+      if (i < 0 || i >= s_.n_actuators) throw InvalidArgument("EngineStepper: a rotor's ctrl index is outside the engine's");
+    }
+    if (!r.mixer.allFinite() || !(r.max_thrust > 0) || !(r.mass > 0) || !(r.gravity > 0) || !(r.velocity_time_constant > 0) ||
+        !(r.max_tilt > 0 && r.max_tilt < 1.5) || !(r.yaw_gain >= 0) || !(r.integral_time > 0) ||
+        !(r.attitude_integral_time > 0)) {
+      throw InvalidArgument("EngineStepper: the rotor loop's mixer, limits, mass, gravity and gains must be finite and positive");
+    }
+    if (f_.attitude_hold) throw InvalidArgument("EngineStepper: a multirotor flown by its rotors has no separate attitude hold");
   }
   if (!contacts_.empty() && s_.sensordata == nullptr) throw InvalidArgument("EngineStepper: contact sensors need sensordata");
   if (s_.n_actuators < 0 || (s_.n_actuators > 0 && s_.actuator_force == nullptr)) {
@@ -48,6 +62,7 @@ void EngineStepper::run(double dt, Eigen::Ref<StateRows> states) {
   if (states.cols() != 6 + nj) throw ShapeError("EngineStepper.run: states need 6 + n_joints columns");
   for (Eigen::Index k = 0; k < states.rows(); ++k) {
     if (f_.water || f_.attitude_hold) applyForces();
+    if (f_.rotors.enabled) flyRotors(dt);
     const auto started = std::chrono::steady_clock::now();
     step_(model_, data_);
     engine_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -82,6 +97,44 @@ Vector6d EngineStepper::eta() {
   Vector6d eta;
   eta << p[0], p[1], p[2], rpy[0], rpy[1], yaw_;
   return eta;
+}
+
+// The multirotor's flight controller (see RotorLoop): velocity loop, tilt and collective
+// thrust, attitude PD and yaw-rate loop, then the mixer; what flies the vehicle is MuJoCo's
+// rotor forces, so saturation and the arm's reaction act as on a real one.
+void EngineStepper::flyRotors(double dt) {
+  const RotorLoop& r = f_.rotors;
+  const double* p = s_.qpos + s_.base_qpos;
+  const Eigen::Matrix3d R = rotationOf(p + 3);
+  const Eigen::Vector3d rpy = rpyFromRotation(R);
+  const double c = std::cos(rpy[2]), s = std::sin(rpy[2]);
+  const Eigen::Map<const Eigen::Vector3d> v(s_.qvel + s_.base_qvel);  // world axes
+  const Eigen::Map<const Eigen::Vector3d> w(s_.qvel + s_.base_qvel + 3);  // body axes
+  // The PI velocity loop in the heading frame (yaw only): the acceleration it asks for. The
+  // integral is bounded to what the largest tilt (and a tenth of g vertically) can give.
+  const Eigen::Vector3d e(setpoints_[0] - (c * v[0] + s * v[1]), setpoints_[1] - (-s * v[0] + c * v[1]), setpoints_[2] - v[2]);
+  velocity_integral_ += e * dt;
+  const double bound_h = r.integral_time * r.velocity_time_constant * r.gravity * std::tan(r.max_tilt);
+  const double bound_v = r.integral_time * r.velocity_time_constant * 0.1 * r.gravity;
+  for (int i = 0; i < 3; ++i) velocity_integral_[i] = std::clamp(velocity_integral_[i], -(i < 2 ? bound_h : bound_v), i < 2 ? bound_h : bound_v);
+  const Eigen::Vector3d a = (e + velocity_integral_ / r.integral_time) / r.velocity_time_constant;
+  const double ax = a[0], ay = a[1], az = a[2];
+  // The horizontal part by tilting the thrust (as the kinematic model's targets), the vertical
+  // part by the collective thrust, which the present tilt projects.
+  const double pitch = std::clamp(std::atan2(ax, r.gravity), -r.max_tilt, r.max_tilt);
+  const double roll = std::clamp(-std::atan2(ay, r.gravity), -r.max_tilt, r.max_tilt);
+  const double up = std::max(R(2, 2), 0.2);  // body z's vertical component (the thrust's share that lifts)
+  Eigen::Vector4d wrench;
+  wrench[0] = std::max(0.0, r.mass * (r.gravity + az) / up);
+  const Eigen::Vector2d tilt_error(rpy[0] - roll, rpy[1] - pitch);
+  attitude_integral_ += tilt_error * dt;
+  const double bound = r.attitude_integral_time * r.max_tilt;
+  for (int i = 0; i < 2; ++i) attitude_integral_[i] = std::clamp(attitude_integral_[i], -bound, bound);
+  wrench[1] = -f_.kp[0] * (tilt_error[0] + attitude_integral_[0] / r.attitude_integral_time) - f_.kd[0] * w[0];
+  wrench[2] = -f_.kp[1] * (tilt_error[1] + attitude_integral_[1] / r.attitude_integral_time) - f_.kd[1] * w[1];
+  wrench[3] = r.yaw_gain * (setpoints_[3] - w[2]);
+  const Eigen::Vector4d thrusts = r.mixer * wrench;
+  for (int i = 0; i < 4; ++i) s_.ctrl[r.ctrl[static_cast<std::size_t>(i)]] = std::clamp(thrusts[i], 0.0, r.max_thrust);
 }
 
 void EngineStepper::bodyTwist(Vector6d& nu) const {
@@ -151,9 +204,9 @@ EnginePlant::EnginePlant(std::shared_ptr<EngineStepper> stepper, std::shared_ptr
       (a_.map.rows() != static_cast<Eigen::Index>(a_.base.size()) || a_.map.cols() != base_->nActuators())) {
     throw ShapeError("EnginePlant: the map has one row per base actuator and one column per command");
   }
-  if (a_.drive == BaseDrive::Setpoints &&
-      (static_cast<int>(a_.base_dof.size()) != base_->nActuators() || a_.base.size() != a_.base_dof.size())) {
-    throw InvalidArgument("EnginePlant: one body DOF and one autopilot actuator per set-point");
+  if ((a_.drive == BaseDrive::Rotors) != stepper_->flownByRotors() ||
+      (a_.drive == BaseDrive::Rotors && base_->nActuators() != 4)) {
+    throw InvalidArgument("EnginePlant: the rotors drive needs a stepper with a rotor loop and four set-points, and only it");
   }
   thrusters_ = dynamic_cast<const ThrusterPlant*>(base_.get());
   if (!a_.velocity_gain.allFinite() || (a_.velocity_gain.array() < 0.0).any()) {
@@ -209,8 +262,8 @@ void EnginePlant::command(const Eigen::VectorXd& zeta, const Vector6d& eta, cons
       twist_ << v_, w_;
       for (std::size_t i = 0; i < a_.base.size(); ++i) ctrl_[a_.base[i]] = twist_[a_.base_dof[i]];
       break;
-    case BaseDrive::Setpoints:
-      for (std::size_t i = 0; i < a_.base.size(); ++i) ctrl_[a_.base[i]] = u[static_cast<Eigen::Index>(i)];
+    case BaseDrive::Rotors:
+      stepper_->setRotorSetpoints(Eigen::Vector4d(u[0], u[1], u[2], u[3]));
       break;
     case BaseDrive::Linear:
       for (std::size_t i = 0; i < a_.base.size(); ++i) {

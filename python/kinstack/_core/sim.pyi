@@ -8,7 +8,7 @@ import kinstack._core.tasks
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BasePlant', 'CarLikePlant', 'ClosedLoop', 'DynamicsPlant', 'EnginePlant', 'EngineStepper', 'FirstOrderLagPlant', 'FixedPlant', 'Girona500Plant', 'InCurrentPlant', 'MassDampingPlant', 'MecanumPlant', 'MultirotorPlant', 'PythonModelPlant', 'PythonRobotPlant', 'RobotPlant', 'ThrusterPlant', 'UnicyclePlant', 'VehicleForces', 'WaterCurrent', 'pinv']
+__all__: list[str] = ['BasePlant', 'CarLikePlant', 'ClosedLoop', 'DynamicsPlant', 'EnginePlant', 'EngineStepper', 'FirstOrderLagPlant', 'FixedPlant', 'Girona500Plant', 'InCurrentPlant', 'MassDampingPlant', 'MecanumPlant', 'MultirotorPlant', 'PythonModelPlant', 'PythonRobotPlant', 'RobotPlant', 'RotorLoop', 'ThrusterPlant', 'UnicyclePlant', 'VehicleForces', 'WaterCurrent', 'pinv']
 class BasePlant:
     """
     A base model of kinstack::sim in C++, the one implementation of its arithmetic: ``command``,
@@ -255,6 +255,7 @@ class VehicleForces:
     """
     attitude_hold: bool
     current: WaterCurrent
+    rotors: ...
     water: bool
     @staticmethod
     def __new__(*args, **kwargs):
@@ -293,6 +294,82 @@ class VehicleForces:
     @quadratic.setter
     def quadratic(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 1]"]) -> None:
         ...
+class RotorLoop:
+    """
+    A multirotor's flight controller before every engine step (sim::RotorLoop): set-points (forward,
+    left, up [m/s] in the heading frame, yaw rate [rad/s]) -> acceleration (a PI loop:
+    velocity_time_constant and integral_time [s]) -> tilt within max_tilt [rad] and collective thrust -> roll/pitch PID (VehicleForces.kp, kd, attitude_integral_time [s])
+    and a yaw-rate loop (yaw_gain [N m s/rad]) -> rotor thrusts = mixer @ [thrust; torques], each in
+    [0, max_thrust] [N], written to the engine's ctrl at the indices ``ctrl``. A z-up world.
+    """
+    enabled: bool
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self) -> None:
+        ...
+    @property
+    def attitude_integral_time(self) -> float:
+        ...
+    @attitude_integral_time.setter
+    def attitude_integral_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ctrl(self) -> list[int]:
+        ...
+    @ctrl.setter
+    def ctrl(self, arg0: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def gravity(self) -> float:
+        ...
+    @gravity.setter
+    def gravity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def integral_time(self) -> float:
+        ...
+    @integral_time.setter
+    def integral_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def mass(self) -> float:
+        ...
+    @mass.setter
+    def mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_thrust(self) -> float:
+        ...
+    @max_thrust.setter
+    def max_thrust(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_tilt(self) -> float:
+        ...
+    @max_tilt.setter
+    def max_tilt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def mixer(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        ...
+    @mixer.setter
+    def mixer(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"]) -> None:
+        ...
+    @property
+    def velocity_time_constant(self) -> float:
+        ...
+    @velocity_time_constant.setter
+    def velocity_time_constant(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def yaw_gain(self) -> float:
+        ...
+    @yaw_gain.setter
+    def yaw_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class EngineStepper:
     """
     The plant steps of a physics engine in C++ (kinstack.mujoco's: ``mj_step`` by its address, and
@@ -307,7 +384,7 @@ class EngineStepper:
         """
         Refused: create the object by calling its class (see the class's docstring).
         """
-    def __init__(self, step: typing.SupportsInt | typing.SupportsIndex, model: typing.Any, data: typing.Any, model_address: typing.SupportsInt | typing.SupportsIndex, data_address: typing.SupportsInt | typing.SupportsIndex, qpos: typing.Any, qvel: typing.Any, wrench: typing.Any, sensordata: typing.Any, base_qpos: typing.SupportsInt | typing.SupportsIndex, base_qvel: typing.SupportsInt | typing.SupportsIndex, planar: bool, joint_qpos: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], forces: VehicleForces, contacts: collections.abc.Sequence[tuple[typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex]], fixed_eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], warned: typing.Any = None, actuator_force: typing.Any = None) -> None:
+    def __init__(self, step: typing.SupportsInt | typing.SupportsIndex, model: typing.Any, data: typing.Any, model_address: typing.SupportsInt | typing.SupportsIndex, data_address: typing.SupportsInt | typing.SupportsIndex, qpos: typing.Any, qvel: typing.Any, wrench: typing.Any, sensordata: typing.Any, base_qpos: typing.SupportsInt | typing.SupportsIndex, base_qvel: typing.SupportsInt | typing.SupportsIndex, planar: bool, joint_qpos: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], forces: VehicleForces, contacts: collections.abc.Sequence[tuple[typing.SupportsInt | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex]], fixed_eta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], warned: typing.Any = None, actuator_force: typing.Any = None, ctrl: typing.Any = None) -> None:
         ...
     def contacts(self) -> list:
         """
@@ -343,8 +420,8 @@ class EnginePlant(RobotPlant):
     (``sim::EnginePlant``): per control step the base model's C++ plant turns the base part of zeta
     into its commands, which reach the engine's base actuators as ``drive`` says (``"thrusters"``:
     the thrusts, a failed thruster giving nothing; ``"base_twist"``: an autopilot's velocity targets,
-    the base model's body twist for them, body DOF ``base_dof``; ``"setpoints"``: the commands
-    themselves; ``"linear"``: ``map @ u``, a wheeled base's wheel speeds [rad/s]; ``"none"``: a fixed
+    the base model's body twist for them, body DOF ``base_dof``; ``"rotors"``: the set-points of
+    the stepper's rotor loop (a multirotor, :class:`RotorLoop`); ``"linear"``: ``map @ u``, a wheeled base's wheel speeds [rad/s]; ``"none"``: a fixed
     base), and the joint rates the servos ``arm``; then the stepper's
     plant steps. ``ctrl`` is a numpy view of the engine's array. ``velocity_gain`` (body [v; w],
     [N s/m] x3, [N m s/rad] x3; ``"thrusters"`` only) closes a velocity loop on the engine's measured

@@ -9,18 +9,23 @@ the base model says, and the world of its tasks.
 - The base (the base model's ``name``): ``fixed`` welds the URDF's root link to the world at
   ``eta0``; the floating vehicles get a free joint. ``thrusters``: one force actuator per
   thruster at its mount along its direction (``ctrl`` = thrust [N], within ``max_thrust``).
-  ``girona500``, ``multirotor``, ``floating`` are commanded by body velocities: an autopilot (one
-  actuator per controlled body DOF at the vehicle's origin) tracks them, ``F = (k + d) v_cmd - k
-  v`` with ``k = M / autopilot_time_constant`` and ``d`` the linear damping (so that the damped
-  vehicle settles at the commanded speed).
+  ``girona500``, ``floating`` are commanded by body velocities: an autopilot (one actuator per
+  controlled body DOF at the vehicle's origin) tracks them, ``F = (k + d) v_cmd - k v`` with
+  ``k = M / autopilot_time_constant`` and ``d`` the linear damping (so that the damped vehicle
+  settles at the commanded speed). ``multirotor``: four rotors (force actuators along the body's
+  z at the corners of an X, ``rotor_arm`` from the centre, a reaction torque ``rotor_torque``
+  times the thrust about z, each within [0, ``rotor_thrust_to_weight`` times its share of the
+  weight]) flown by the vehicle's flight controller (``kinstack::sim::RotorLoop``).
 - Water (``girona500``, ``thrusters``): the arm's links are neutrally buoyant (MuJoCo's
   ``gravcomp = 1`` at each link's centre of mass) and the vehicle gets a buoyancy of
   ``buoyancy`` times its weight at a centre ``buoyancy_offset`` [m] above its centre of mass (a
   small body with ``gravcomp`` > 1: MuJoCo's fluid model has no buoyancy); :mod:`kinstack.mujoco.plant`
   applies linear plus quadratic damping (Fossen's form) on the velocity relative to the water.
-- Air (``multirotor``): the rotors carry the robot's weight at the vehicle's centre of mass
-  (``gravcomp``) and an attitude loop holds roll and pitch level; the arm's weight loads the
-  vehicle and the joints.
+- Air (``multirotor``): gravity on every link; the rotors carry the robot and move it sideways by
+  tilting their thrust (the velocity set-points become an acceleration, a tilt within the base
+  model's ``max_tilt`` and a collective thrust; a PD loop on roll and pitch at
+  ``attitude_frequency`` and a yaw-rate loop give the torques; a mixer the four thrusts); the
+  arm's weight loads the vehicle and the joints.
 - Land (``fixed``): the arm's servos compensate gravity (MuJoCo's ``actuatorgravcomp``: the
   compensation counts against the joints' effort limits).
 - The arm: one velocity servo per joint, ``torque = joint_gain (qdot_cmd - qdot)`` within the
@@ -101,7 +106,7 @@ class PhysicsOptions:
 
     joint_gain: float = 20.0  # [N m s/rad] each arm joint's velocity servo
     joint_armature: float = 0.01  # [kg m^2] each arm joint's rotor inertia
-    autopilot_time_constant: float = 0.3  # [s] the body-velocity loop of a velocity-commanded vehicle
+    autopilot_time_constant: float = 0.3  # [s] the body-velocity loop of girona500 and floating
     buoyancy: float = 1.0  # the vehicle's buoyancy over its weight, in water (1: neutral)
     buoyancy_offset: float = 0.05  # [m] centre of buoyancy above the vehicle's centre of mass
     # [N s/m] x3, [N m s/rad] x3 (body x, y, z, roll, pitch, yaw); None: the thruster model's
@@ -113,6 +118,9 @@ class PhysicsOptions:
     # real vehicle's low-level controller; zero: the allocation of D nu_cmd alone (open loop).
     thruster_velocity_gain: tuple = (0.0,) * 6
     attitude_frequency: float = 20.0  # [rad/s] the multirotor's roll-pitch loop (critically damped)
+    rotor_arm: float = 0.25  # [m] a multirotor's rotors from its centre (an X: at +-45 and +-135 degrees)
+    rotor_thrust_to_weight: float = 2.0  # each rotor's largest thrust over its share of the robot's weight
+    rotor_torque: float = 0.016  # [m] the reaction torque about body z per newton of a rotor's thrust
     friction: float = 1.0  # sliding friction of every geom
     wheel_gain: float = 2.0  # [N m s/rad] each wheel's velocity servo (wheeled bases)
     steering_gain: float = 20.0  # [N m/rad] a car's steering position servos (their damping a tenth of it, [N m s/rad])
@@ -132,6 +140,12 @@ class PhysicsOptions:
         self.quadratic_damping = _finite("quadratic_damping", self.quadratic_damping, 6, nonnegative=True)
         self.thruster_velocity_gain = _finite("thruster_velocity_gain", self.thruster_velocity_gain, 6, nonnegative=True)
         self.attitude_frequency = _finite("attitude_frequency", self.attitude_frequency, positive=True)
+        self.rotor_arm = _finite("rotor_arm", self.rotor_arm, positive=True)
+        self.rotor_thrust_to_weight = _finite("rotor_thrust_to_weight", self.rotor_thrust_to_weight, positive=True)
+        if self.rotor_thrust_to_weight <= 1.0:
+            raise InvalidArgumentError(f"mujoco.rotor_thrust_to_weight: expected more than 1 (the rotors must lift the "
+                                       f"robot), received {self.rotor_thrust_to_weight!r}")
+        self.rotor_torque = _finite("rotor_torque", self.rotor_torque, positive=True)
         self.friction = _finite("friction", self.friction, positive=True)
         self.wheel_gain = _finite("wheel_gain", self.wheel_gain, positive=True)
         self.steering_gain = _finite("steering_gain", self.steering_gain, positive=True)
@@ -404,6 +418,9 @@ def build_scene(robot, base, tasks, eta0, plant_rate: float, options: PhysicsOpt
     core = _modelled_base(base)
     kind, free, water = core.name, core.name in FREE_BASES, core.name in WATER_BASES
     land = kind in LAND_BASES
+    if kind == "multirotor" and options.z_down:
+        raise InvalidArgumentError("a multirotor under MuJoCo flies in a z-up world (ENU, world = \"enu\"); this scenario's "
+                                   "world is z-down")
     if kind != "thrusters" and any(options.thruster_velocity_gain):
         raise InvalidArgumentError(f"mujoco.thruster_velocity_gain: only a thruster vehicle (base model 'thrusters') has "
                                    f"this velocity loop; the base model is '{kind}' (an autopilot's is "
@@ -681,6 +698,19 @@ def _base_actuators(mj, spec, base, root, options) -> list:
             a.ctrlrange = [-limit, limit]
             names.append(a.name)
         return names
+    if base.name == "multirotor":  # four rotors of an X, spinning in turn (their reaction torques cancel)
+        names = []
+        a_r = options.rotor_arm / np.sqrt(2.0)
+        for i, (x, y, spin) in enumerate(_ROTORS):
+            site = root.add_site(name=f"rotor{i}", pos=[x * a_r, y * a_r, 0.0])
+            site.size = [0.02, 0, 0]
+            a = spec.add_actuator(name=f"rotor{i}", target=site.name, trntype=mj.mjtTrn.mjTRN_SITE)
+            a.set_to_motor()
+            a.gear = [0, 0, 1, 0, 0, spin * options.rotor_torque]
+            a.ctrllimited = mj.mjtLimited.mjLIMITED_TRUE
+            a.ctrlrange = [0.0, 1.0]  # [N] (set once the model is compiled: from its mass)
+            names.append(a.name)
+        return names
     if base.name in (*VELOCITY_BASES, *PLANAR_BASES):
         site = root.add_site(name="autopilot", pos=[0, 0, 0])
         names = []
@@ -744,11 +774,21 @@ def _buoyancy_carrier(spec, root, kind, options) -> None:
         cb.inertia = [1e-6] * 3
         cb.explicitinertial = True
         cb.gravcomp = 1.0  # set now so that MuJoCo counts it (ngravcomp); its value comes after compiling
-    elif kind == "multirotor":
-        root.gravcomp = 1.0  # (as above)
 
 
 _CARRIER_MASS = 0.1  # [kg]
+# A multirotor's rotors: (x, y) directions of the X (times rotor_arm / sqrt 2), spin (+1: its
+# reaction torque about body +z), front-left, front-right, rear-right, rear-left.
+_ROTORS = ((1.0, 1.0, 1.0), (1.0, -1.0, -1.0), (-1.0, -1.0, 1.0), (-1.0, 1.0, -1.0))
+
+
+def rotor_mixer(options) -> np.ndarray:
+    """The rotor thrusts [N] from [collective thrust [N]; roll, pitch, yaw torques [N m]] (body
+    axes, about the vehicle's origin) of :data:`_ROTORS` at ``options.rotor_arm``."""
+    a_r = options.rotor_arm / np.sqrt(2.0)
+    wrench = np.array([[1.0] * 4, [y * a_r for _, y, _ in _ROTORS], [-x * a_r for x, _, _ in _ROTORS],
+                       [spin * options.rotor_torque for _, _, spin in _ROTORS]])
+    return np.linalg.inv(wrench)
 
 
 def _lift(mj, model, kind, vehicle: int, options) -> None:
@@ -761,8 +801,11 @@ def _lift(mj, model, kind, vehicle: int, options) -> None:
         cb = mj.mj_name2id(model, mj.mjtObj.mjOBJ_BODY, "kinstack_buoyancy")
         weight = sum(float(model.body_mass[b]) for b in rigid if b != cb)
         model.body_gravcomp[cb] = (options.buoyancy * weight + _CARRIER_MASS) / _CARRIER_MASS
-    elif kind == "multirotor":
-        model.body_gravcomp[vehicle] = float(model.body_subtreemass[vehicle]) / float(model.body_mass[vehicle])
+    elif kind == "multirotor":  # each rotor's largest thrust
+        share = float(model.body_subtreemass[vehicle]) * float(np.linalg.norm(model.opt.gravity)) / 4.0
+        for i in range(4):
+            model.actuator_ctrlrange[mj.mj_name2id(model, mj.mjtObj.mjOBJ_ACTUATOR, f"rotor{i}")] = [
+                0.0, options.rotor_thrust_to_weight * share]
 
 
 def _welded_to(model, b: int, root: int) -> bool:
@@ -794,7 +837,7 @@ def _scene(mj, model, kind, robot, joints, base_names, root_name, free, water, b
         attitude = np.array([[inertia[0] * w * w, 2 * inertia[0] * w], [inertia[1] * w * w, 2 * inertia[1] * w]])
     base_ids = np.array([mj.mj_name2id(model, mj.mjtObj.mjOBJ_ACTUATOR, n) for n in base_names], dtype=int)
     autopilot = []
-    if kind in (*VELOCITY_BASES, *PLANAR_BASES):
+    if kind in (*VELOCITY_BASES, *PLANAR_BASES) and kind != "multirotor":
         M = np.r_[[mass] * 3, inertia]
         for i, axis in zip(base_ids, base.axes):
             k = _BODY_DOF[axis]

@@ -121,8 +121,9 @@ class MujocoPlant:
         if self.current is not None:
             forces.current = self.current.native
         if s.attitude_gains is not None:
-            forces.attitude_hold = True
             forces.kp, forces.kd = s.attitude_gains[:, 0], s.attitude_gains[:, 1]
+        if s.kind == "multirotor":
+            forces.rotors = self._rotor_loop()
         wrench = d.xfrc_applied[s.vehicle] if s.free else None
         sensors = [(found, dist) for _, _, found, dist in s.contact_sensors]
         _WARNINGS.clear()
@@ -131,9 +132,32 @@ class MujocoPlant:
                                   d.sensordata if m.nsensordata else None,
                                   self._planar_qpos() if s.planar else 0 if s.free else -1, 0 if s.free else -1, s.planar,
                                   [int(a) for a in s.joint_qpos], forces, sensors, eta0, _WARNED,
-                                  d.actuator_force if m.nu else None)
+                                  d.actuator_force if m.nu else None, d.ctrl if m.nu else None)
         stepper.set_yaw(float(eta0[5]))
         return stepper
+
+    def _rotor_loop(self):
+        """The multirotor's flight controller (kinstack._core.sim.RotorLoop) over this model."""
+        from kinstack._core import sim as S
+
+        from kinstack.mujoco.model import rotor_mixer
+
+        s, m = self.scene, self.model
+        core = self.base
+        loop = S.RotorLoop()
+        loop.enabled = True
+        loop.ctrl = [int(a) for a in s.base_actuators]
+        loop.mixer = rotor_mixer(s.options)
+        loop.max_thrust = float(m.actuator_ctrlrange[s.base_actuators[0], 1])
+        loop.mass = float(m.body_subtreemass[s.vehicle])
+        loop.gravity = float(np.linalg.norm(m.opt.gravity))
+        loop.velocity_time_constant = float(core.velocity_time_constant)
+        loop.integral_time = 4.0 * loop.velocity_time_constant  # (the PI's zero a quarter of the loop's bandwidth)
+        loop.attitude_integral_time = 4.0 / s.options.attitude_frequency  # (the PID stays stable above 1 / (2 w))
+        loop.max_tilt = float(core.max_tilt)
+        # the yaw-rate loop's gain: the vehicle's yaw inertia over half the attitude loop's period
+        loop.yaw_gain = float(2.0 * m.body_inertia[s.vehicle][2] * s.options.attitude_frequency)
+        return loop
 
     def native(self):
         """The plant the C++ loop steps (``kinstack._core.sim.EnginePlant``): the base model's C++
@@ -150,10 +174,8 @@ class MujocoPlant:
             drive, plant, base_ids, dof, mapping = "linear", loop_plant(self.base), list(s.base_actuators), [], s.wheel_map
         elif self._thruster:
             drive, plant, base_ids, dof = "thrusters", loop_plant(self.base), list(s.base_actuators), []
-        elif s.kind == "multirotor":  # its set-points (heading frame, level) are body velocities here
-            by_dof = dict(zip(s.autopilot_dof, s.base_actuators))
-            dof = [0, 1, 2, 5]  # v_forward, v_left, v_up, yaw_rate
-            drive, plant, base_ids = "setpoints", loop_plant(self.base), [int(by_dof[k]) for k in dof]
+        elif s.kind == "multirotor":  # its set-points go to the stepper's flight controller, which flies the rotors
+            drive, plant, base_ids, dof = "rotors", loop_plant(self.base), list(s.base_actuators), []
         else:
             drive, plant, base_ids, dof = "base_twist", loop_plant(self.base), list(s.base_actuators), list(s.autopilot_dof)
         return S.EnginePlant(self.stepper, plant, drive, [int(a) for a in s.arm_actuators], [int(a) for a in base_ids],

@@ -48,7 +48,8 @@ SIMULATION_KEYS = {"duration": True, "control_rate": False, "plant_rate": False,
 # The physics of a MuJoCo run (kinstack.mujoco.PhysicsOptions), key -> required.
 MUJOCO_KEYS = {"joint_gain": False, "joint_armature": False, "autopilot_time_constant": False, "buoyancy": False,
                "buoyancy_offset": False, "linear_damping": False, "quadratic_damping": False,
-               "thruster_velocity_gain": False, "attitude_frequency": False, "friction": False, "exclude": False, "wheel_gain": False,
+               "thruster_velocity_gain": False, "attitude_frequency": False, "rotor_arm": False,
+               "rotor_thrust_to_weight": False, "rotor_torque": False, "friction": False, "exclude": False, "wheel_gain": False,
                "steering_gain": False}
 EVENT_KEYS = {"time": True, "action": True, "thruster": False}
 CURRENT_KEYS = {"steady": False, "gust_amplitude": False, "gust_periods": False, "seed": False}
@@ -96,7 +97,7 @@ DOCS = {
     },
     "mujoco": {"joint_gain": "[N m s/rad] each arm joint's velocity servo, within the URDF's effort (default 20)",
                "joint_armature": "[kg m^2] each arm joint's rotor inertia (default 0.01)",
-               "autopilot_time_constant": "[s] the body-velocity loop of girona500, multirotor, floating (default 0.3)",
+               "autopilot_time_constant": "[s] the body-velocity loop of girona500 and floating (default 0.3)",
                "buoyancy": "the vehicle's buoyancy over its weight, in water (default 1: neutral)",
                "buoyancy_offset": "[m] the centre of buoyancy above the vehicle's centre of mass (default 0.05)",
                "linear_damping": "(6,) body x, y, z [N s/m], roll, pitch, yaw [N m s/rad] (default: the thruster "
@@ -106,6 +107,9 @@ DOCS = {
                                          "velocity loop on MuJoCo's measured twist, thrusts = allocation(D nu_cmd + "
                                          "K (nu_cmd - nu)) (default 0: the allocation alone, open loop)",
                "attitude_frequency": "[rad/s] a multirotor's roll-pitch loop, critically damped (default 20)",
+               "rotor_arm": "[m] a multirotor's four rotors from its centre, an X (default 0.25)",
+               "rotor_thrust_to_weight": "each rotor's largest thrust over its share of the robot's weight, > 1 (default 2)",
+               "rotor_torque": "[m] a rotor's reaction torque about body z per newton of its thrust (default 0.016)",
                "friction": "sliding friction coefficient of every geom, the wheels' on the ground too (default 1)",
                "wheel_gain": "[N m s/rad] each wheel's velocity servo, unicycle and differential_drive; twice it on a car's "
                              "differential (default 2)",

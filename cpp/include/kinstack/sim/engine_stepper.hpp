@@ -37,6 +37,29 @@ struct EngineState {
   const double* warned = nullptr;  ///< non-zero once the engine warned (its warning handler sets it): the run stops
   const double* actuator_force = nullptr;  ///< the engine's actuator forces, n_actuators of them (or null)
   int n_actuators = 0;
+  double* ctrl = nullptr;  ///< the engine's controls, n_actuators of them (the rotor loop writes its rotors'; or null)
+};
+
+/// A multirotor's own flight controller, run before every engine step: its set-points (forward,
+/// left, up speed in the heading frame [m/s], yaw rate [rad/s]) become an acceleration
+/// (a PI velocity loop: the integral takes up what the arm's weight and the attitude loop's
+/// offset would otherwise leave as a steady drift), a tilt and a collective thrust (the horizontal acceleration by tilting the
+/// thrust, within max_tilt), body torques (roll and pitch PID on the tilt, a yaw-rate loop), and
+/// four rotor thrusts through the mixer, each within [0, max_thrust]. A z-up world and body.
+struct RotorLoop {
+  bool enabled = false;
+  std::vector<int> ctrl;  ///< the engine's ctrl index of each rotor's actuator (a force along body z)
+  Eigen::Matrix4d mixer = Eigen::Matrix4d::Zero();  ///< rotor thrusts [N] from [thrust [N]; torques [N m], body axes]
+  double max_thrust = 0.0;              ///< [N] per rotor
+  double mass = 0.0;                    ///< [kg] the whole robot's
+  double gravity = 9.81;                ///< [m/s^2]
+  double velocity_time_constant = 0.4;  ///< [s] a = (e + integral(e) / integral_time) / velocity_time_constant
+  double integral_time = 1.6;           ///< [s] the velocity loop's integral time
+  double max_tilt = 0.35;               ///< [rad]
+  double yaw_gain = 0.0;                ///< [N m s/rad] torque per yaw-rate error
+  /// [s] the roll and pitch loop's integral time (a PID: the integral takes up the arm's weight's
+  /// torque about the vehicle's origin, which a PD would leave as a steady tilt)
+  double attitude_integral_time = 0.2;
 };
 
 /// The forces on the vehicle that the engine does not model.
@@ -47,7 +70,8 @@ struct VehicleForces {
   Eigen::Vector3d center_of_mass = Eigen::Vector3d::Zero();  ///< in body axes [m]
   std::shared_ptr<const WaterCurrent> current;  ///< world axes; null: still water
   bool attitude_hold = false;                 ///< a multirotor's roll-pitch loop, torque = -kp angle - kd rate
-  Eigen::Vector2d kp = Eigen::Vector2d::Zero(), kd = Eigen::Vector2d::Zero();
+  Eigen::Vector2d kp = Eigen::Vector2d::Zero(), kd = Eigen::Vector2d::Zero();  ///< (also the rotor loop's)
+  RotorLoop rotors;                           ///< a multirotor flown by its rotors (then no attitude_hold)
 };
 
 /// One contact sensor of the engine (its "found" and "dist" values in sensordata) and what it saw.
@@ -81,9 +105,13 @@ class EngineStepper {
   double engineSeconds() const { return engine_seconds_; }
   /// Where the yaw unwrapping starts (the initial eta's yaw).
   void setYaw(double yaw) { yaw_ = yaw; }
+  /// The rotor loop's set-points: forward, left, up [m/s] (heading frame), yaw rate [rad/s].
+  void setRotorSetpoints(const Eigen::Vector4d& u) { setpoints_ = u; }
+  bool flownByRotors() const { return f_.rotors.enabled; }
 
  private:
   void applyForces();
+  void flyRotors(double dt);
   void watchContacts();
 
   EngineStepFunction step_;
@@ -94,6 +122,9 @@ class EngineStepper {
   std::vector<ContactWatch> contacts_;
   Eigen::VectorXd peak_;
   Vector6d fixed_eta_;
+  Eigen::Vector4d setpoints_ = Eigen::Vector4d::Zero();
+  Eigen::Vector3d velocity_integral_ = Eigen::Vector3d::Zero();  // of the rotor loop's velocity error (heading frame) [m]
+  Eigen::Vector2d attitude_integral_ = Eigen::Vector2d::Zero();  // of its roll and pitch errors [rad s]
   double yaw_;
   double time_ = 0.0;
   long steps_ = 0;
@@ -107,7 +138,7 @@ enum class BaseDrive {
   None,        ///< a fixed base: no base actuators
   Thrusters,   ///< ctrl = the commands (thrusts [N]); a failed thruster of a ThrusterPlant gives nothing
   BaseTwist,   ///< an autopilot tracks the body twist the base model gives for its commands
-  Setpoints,   ///< an autopilot tracks the commands themselves, each as one body DOF (a multirotor's set-points)
+  Rotors,      ///< the commands are the set-points of the stepper's rotor loop (a multirotor flown by its rotors)
   Linear,      ///< ctrl = map u (wheel speeds [rad/s] from a wheeled base's commands)
 };
 
@@ -120,8 +151,7 @@ class EnginePlant final : public RobotPlant {
   struct Actuators {
     std::vector<int> arm;        ///< ctrl index of each joint's velocity servo (controller order)
     std::vector<int> base;       ///< ctrl index of each base actuator
-    std::vector<int> base_dof;   ///< BaseTwist: the body DOF (0..5, [v; w]) each base actuator tracks;
-                                 ///< Setpoints: the body DOF of each command
+    std::vector<int> base_dof;   ///< BaseTwist: the body DOF (0..5, [v; w]) each base actuator tracks
     Eigen::MatrixXd map;         ///< Linear: base actuators x commands
     BaseDrive drive = BaseDrive::None;
     /// Thrusters: the vehicle's velocity loop on the engine's measured body twist, per body DOF
