@@ -181,6 +181,7 @@ TEST(NoAllocation, WholeBodyAndUvmsTasks) {
     for (int i = 0; i < 200; ++i) states.push_back(test::randomState(*model, gen));
     double sink = 0;
     Eigen::VectorXd seen_active = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(stack.size()));
+    Eigen::VectorXd margins(static_cast<Eigen::Index>(stack.size()));
     const long n = test::countAllocations([&] {
       for (int k = 0; k < 4000; ++k) {
         const auto& s = states[static_cast<std::size_t>(k % 200)];
@@ -188,6 +189,8 @@ TEST(NoAllocation, WholeBodyAndUvmsTasks) {
         if (k % 3 == 0) altitude->setMeasuredAltitude(0.8 + 0.001 * (k % 100));
         fov->setTarget(target + Eigen::Vector3d(0.001 * (k % 20), 0, 0));
         sink += ctrl.update(s.eta, s.q)[0];
+        ctrl.margins(s.eta, s.q, margins);  // (the simulator's safety figures, at every plant step)
+        sink += margins[8];
         seen_active += ctrl.activations().cwiseAbs();
       }
     });

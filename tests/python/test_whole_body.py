@@ -116,16 +116,21 @@ def test_manipulability_gradient_on_a_seven_joint_arm_and_near_singular_poses(rn
 
 
 def test_manipulability_value_is_sqrt_det(rng):
-    rov = kinstack.load_robot("bluerov2_alpha")
-    for rows, sl in (("position", slice(0, 3)),):
+    """The value (the SVD's product of singular values, in update) and the margin measured at the
+    simulator's plant steps (the Gram determinant, in margins) both equal sqrt(det(J_a J_a^T))
+    written out here with numpy, for the position rows and for the full Jacobian."""
+    for name, rows, sl in (("bluerov2_alpha", "position", slice(0, 3)), ("arm7", "full", slice(0, 6))):
+        robot = kinstack.load_robot(name)
         task = T.Manipulability(1e-6, 2e-6, 3e-6, rows=rows)
-        ctrl = bind(rov, task)
+        ctrl = bind(robot, task)
         for _ in range(5):
-            eta, q = bent_state(rov, rng)
+            eta, q = bent_state(robot, rng)
             ctrl.update(eta, q)
-            Ja = rov.jacobian(eta, q)[sl, rov.n_base:]
-            assert task.value == pytest.approx(math.sqrt(np.linalg.det(Ja @ Ja.T)), rel=1e-10)
-            assert np.all(task.jacobian[0, : rov.n_base] == 0)
+            Ja = robot.jacobian(eta, q)[sl, robot.n_base:]
+            mu = math.sqrt(np.linalg.det(Ja @ Ja.T))
+            assert task.value == pytest.approx(mu, rel=1e-10)
+            assert ctrl.margins(eta, q)[0] == pytest.approx(mu - 1e-6, rel=1e-9)
+            assert np.all(task.jacobian[0, : robot.n_base] == 0)
 
 
 def test_axis_alignment_error_and_jacobian(rov, rng):

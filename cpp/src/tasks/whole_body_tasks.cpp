@@ -1,5 +1,7 @@
 // The one-row set tasks on any body: Clearance, Altitude, ToolAxisTilt, HorizontalAttitude,
 // Manipulability, FieldOfView, Reach; and the AxisAlignment equality task.
+#include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -274,17 +276,23 @@ void Manipulability::onBind(const RobotModel& model) {
                           std::to_string(model.nJoints()));
   }
   Ja_ = Eigen::MatrixXd::Zero(m_, model.nJoints());
-  Ja_measure_ = Ja_;
   M_ = Eigen::MatrixXd::Zero(m_, model.nJoints());
   svd_ = Eigen::JacobiSVD<Eigen::MatrixXd>(m_, model.nJoints(), Eigen::ComputeThinU | Eigen::ComputeThinV);
 }
 
+// mu = prod_k s_k = sqrt(det(J_a J_a^T)): the Gram determinant, far cheaper than the SVD that
+// update() needs for the gradient, because the margins are measured at every plant step.
 double Manipulability::measure(const RobotModel& model, const KinematicsData& data) const {
-  Ja_measure_ = data.J_world_tip.block(0, model.nBase(), m_, model.nJoints());
-  svd_.compute(Ja_measure_);
-  double mu = 1.0;
-  for (int k = 0; k < m_; ++k) mu *= svd_.singularValues()[k];
-  return mu;
+  const auto Ja = data.J_world_tip.block(0, model.nBase(), m_, model.nJoints());
+  double gram = 0.0;
+  if (m_ == 3) {
+    const Eigen::Matrix3d G = Ja.lazyProduct(Ja.transpose());
+    gram = G.determinant();
+  } else {
+    const Eigen::Matrix<double, 6, 6> G = Ja.lazyProduct(Ja.transpose());
+    gram = G.determinant();
+  }
+  return std::sqrt(std::max(0.0, gram));
 }
 
 void Manipulability::update(const RobotModel& model, const KinematicsData& data) {

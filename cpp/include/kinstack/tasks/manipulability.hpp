@@ -29,8 +29,7 @@ class Manipulability : public ScalarSetTask {
   Rows rows_;
   int m_ = 3;
   Eigen::MatrixXd Ja_, M_;
-  mutable Eigen::MatrixXd Ja_measure_;
-  mutable Eigen::JacobiSVD<Eigen::MatrixXd> svd_;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd_;
 };
 
 }  // namespace tasks
