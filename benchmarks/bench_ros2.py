@@ -89,7 +89,12 @@ def _stats(xs) -> dict:
     return {"median_ms": float(np.median(a)), "p99_ms": float(np.percentile(a, 99)), "max_ms": float(a.max()), "n": len(a)}
 
 
-def _controller(trigger: str, rate: float, seconds: float, drive_rate: float):
+# How the node's executor waits (the parameters spin and realtime_priority): the default, a
+# real-time thread (SCHED_FIFO, which the driver's wake-up cannot preempt), and busy polling.
+MODES = {"blocking": ("blocking", 0), "blocking, SCHED_FIFO 50": ("blocking", 50), "busy": ("busy", 0)}
+
+
+def _controller(trigger: str, rate: float, seconds: float, drive_rate: float, mode: str = "blocking"):
     """Runs the controller node against a driver process; returns the node and the driver's data."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
@@ -100,9 +105,11 @@ def _controller(trigger: str, rate: float, seconds: float, drive_rate: float):
     out = Path(os.environ.get("TMPDIR", "/tmp")) / f"kinstack_bench_driver_{os.getpid()}.json"
     drv = subprocess.Popen([sys.executable, __file__, "--driver", str(drive_rate), str(seconds + 3.0), str(out)])
     rclpy.init()
+    spin, priority = MODES[mode]
     node = ControllerNode(S.load("flagship"), parameter_overrides=[
         rclpy.parameter.Parameter("trigger", value=trigger), rclpy.parameter.Parameter("rate", value=float(rate)),
-        rclpy.parameter.Parameter("diagnostics_rate", value=1.0)])
+        rclpy.parameter.Parameter("diagnostics_rate", value=1.0), rclpy.parameter.Parameter("spin", value=spin),
+        rclpy.parameter.Parameter("realtime_priority", value=priority)])
     starts = []
     step = node.step
 
@@ -116,16 +123,20 @@ def _controller(trigger: str, rate: float, seconds: float, drive_rate: float):
         node.timer = node.create_timer(1.0 / rate, timed)
     ex = SingleThreadedExecutor()
     ex.add_node(node)
-    from kinstack.ros2 import steady
+    from kinstack.ros2 import realtime, steady
 
-    steady()  # as kinstack.ros2.spin does
+    realtime(priority)  # as kinstack.ros2.spin does
+    steady()
     time.sleep(1.5)  # the driver's start
     node.latencies.clear()
     starts.clear()
     end = time.monotonic() + seconds
+    timeout = 0.0 if spin == "busy" else 0.05
     while time.monotonic() < end:
-        ex.spin_once(timeout_sec=0.01)
+        ex.spin_once(timeout_sec=timeout)
     node.destroy_node()
+    if priority:
+        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
     rclpy.shutdown()
     drv.wait()
     data = json.loads(out.read_text())
@@ -133,9 +144,9 @@ def _controller(trigger: str, rate: float, seconds: float, drive_rate: float):
     return node, starts, data
 
 
-def latency(cycles: int) -> dict:
+def latency(cycles: int, mode: str) -> dict:
     rate = 250.0
-    node, starts, data = _controller("joint_states", rate, cycles / rate + 1.0, rate)
+    node, starts, data = _controller("joint_states", rate, cycles / rate + 1.0, rate, mode)
     good = len(starts) - node.faults
     from kinstack import scenario as S
 
@@ -167,18 +178,18 @@ def bare_loop(rate: float, cycles: int) -> dict:
             "worst_interval_ms": float(gaps.max() * 1e3), "p99_interval_ms": float(np.percentile(gaps, 99) * 1e3)}
 
 
-def rates(cycles: int) -> list[dict]:
+def rates(cycles: int, mode: str) -> list[dict]:
     rows = []
     for rate in (250.0, 500.0, 1000.0):
-        node, starts, _ = _controller("timer", rate, cycles / rate + 0.5, rate)
+        node, starts, _ = _controller("timer", rate, cycles / rate + 0.5, rate, mode)
         gaps = np.diff(starts)
         period = 1.0 / rate
         missed = int(np.count_nonzero(gaps >= 2.0 * period))
-        rows.append({"rate_hz": rate, "cycles": len(starts), "missed_periods": missed,
+        rows.append({"mode": mode, "rate_hz": rate, "cycles": len(starts), "missed_periods": missed,
                      "late_cycles_over_half_a_period": int(np.count_nonzero(gaps > 1.5 * period)),
                      "worst_interval_ms": float(gaps.max() * 1e3), "p99_interval_ms": float(np.percentile(gaps, 99) * 1e3),
                      "zero_command_cycles": node.faults})
-        print(f"  timer at {rate:.0f} Hz: {len(starts)} cycles, {missed} missed periods, worst interval "
+        print(f"  {mode}: timer at {rate:.0f} Hz: {len(starts)} cycles, {missed} missed periods, worst interval "
               f"{gaps.max() * 1e3:.2f} ms", flush=True)
     return rows
 
@@ -194,12 +205,14 @@ def main() -> None:
     from kinstack import ros2
 
     os.environ.update({k: v for k, v in ros2.loopback_environment(int(os.environ.get("ROS_DOMAIN_ID", "77"))).items()})
-    lat = latency(args.cycles)
-    a, r, u = lat["arrival_to_publication"], lat["driver_round_trip"], lat["controller_update"]
-    print(f"latency over {a['n']} cycles at 250 Hz: arrival to publication median {a['median_ms']:.3f} ms, "
-          f"p99 {a['p99_ms']:.3f} ms, max {a['max_ms']:.3f} ms; driver round trip median {r['median_ms']:.3f} ms, "
-          f"p99 {r['p99_ms']:.3f} ms; the controller's update alone median {u['median_ms'] * 1e3:.1f} us", flush=True)
-    held = rates(args.cycles)
+    lat, held = {}, []
+    for mode in MODES:
+        lat[mode] = latency(args.cycles, mode)
+        a, r, u = lat[mode]["arrival_to_publication"], lat[mode]["driver_round_trip"], lat[mode]["controller_update"]
+        print(f"{mode}: latency over {a['n']} cycles at 250 Hz: arrival to publication median {a['median_ms']:.3f} ms, "
+              f"p99 {a['p99_ms']:.3f} ms, max {a['max_ms']:.3f} ms; driver round trip median {r['median_ms']:.3f} ms, "
+              f"p99 {r['p99_ms']:.3f} ms; the controller's update alone median {u['median_ms'] * 1e3:.1f} us", flush=True)
+        held += rates(args.cycles, mode)
     bare = bare_loop(250.0, args.cycles)
     print(f"  a bare Python loop sleeping to 250 Hz (no ROS): {bare['missed_periods']} missed periods in "
           f"{bare['cycles']}, worst interval {bare['worst_interval_ms']:.2f} ms", flush=True)
@@ -209,7 +222,8 @@ def main() -> None:
     result = {"command": "OPENBLAS_NUM_THREADS=1 ip netns exec NS .venv/bin/python benchmarks/bench_ros2.py", "date": time.strftime("%Y-%m-%d"),
               "machine": f"{cpu_model()}, {os.cpu_count()} cores",
               "latency": lat, "rates": held, "bare_loop": bare,
-              "highest_rate_held_hz": max([h["rate_hz"] for h in held if h["missed_periods"] == 0], default=None)}
+              "highest_rate_held_hz": {m: max([h["rate_hz"] for h in held if h["mode"] == m and h["missed_periods"] == 0],
+                                              default=None) for m in MODES}}
     Path(args.out).write_text(json.dumps(result, indent=2) + "\n")
     print(f"wrote {args.out}")
 

@@ -150,40 +150,55 @@ def mujoco_section(r: dict) -> list[str]:
 
 def ros2_section(r: dict) -> list[str]:
     lat, held = r["latency"], r["rates"]
-    a, t, u = lat["arrival_to_publication"], lat["driver_round_trip"], lat["controller_update"]
+    if "arrival_to_publication" in lat:  # (results of one mode, before the modes were measured)
+        lat = {"blocking": lat}
     lines = [
         "## ROS 2",
         "",
         f"`{r['command']}` ({r['date']}, {r['machine']}; in a network namespace with only loopback, run.sh): the "
         "flagship's controller node (`kinstack.ros2`) against a driver process that publishes its joint states and "
-        "odometry over DDS (Fast DDS, loopback and shared memory) and records the joint commands.",
+        "odometry over DDS (Fast DDS, loopback and shared memory) and records the joint commands; the commands go "
+        "out as CDR bytes that kinstack writes. Three ways for the node's executor to wait (parameters `spin` and "
+        "`realtime_priority`): `blocking` (the default: it sleeps until data or a timer is due), `blocking, "
+        "SCHED_FIFO 50` (`realtime_priority:=50`: the thread the driver's wake-up cannot preempt) and `busy` "
+        "(`spin:=busy`: it polls without sleeping, so its core stays hot: a whole core).",
         "",
-        "| at 250 Hz, `trigger = \"joint_states\"` | median [ms] | p99 [ms] | max [ms] | cycles |",
-        "|---|---|---|---|---|",
-        f"| a joint state's arrival in the node to the commands' publication | {a['median_ms']:.3f} | {a['p99_ms']:.3f} | "
-        f"{a['max_ms']:.3f} | {a['n']} |",
-        f"| the driver's round trip (its publication to its receipt of the command) | {t['median_ms']:.3f} | "
-        f"{t['p99_ms']:.3f} | {t['max_ms']:.3f} | {t['n']} |",
-        f"| the controller's own update (`TaskPriority.update`, same states) | {u['median_ms']:.4f} | {u['p99_ms']:.4f} | "
-        f"{u['max_ms']:.4f} | {u['n']} |",
-        "",
-        "| timer rate [Hz] | cycles | missed periods (a whole period or more late) | worst interval [ms] | p99 interval [ms] |",
-        "|---|---|---|---|---|",
+        "| at 250 Hz, `trigger = \"joint_states\"` | mode | median [ms] | p99 [ms] | max [ms] | cycles |",
+        "|---|---|---|---|---|---|",
     ]
+    for mode, m in lat.items():
+        a, t = m["arrival_to_publication"], m["driver_round_trip"]
+        lines += [f"| a joint state's arrival in the node to the commands' publication | {mode} | {a['median_ms']:.3f} | "
+                  f"{a['p99_ms']:.3f} | {a['max_ms']:.3f} | {a['n']} |",
+                  f"| the driver's round trip (its publication to its receipt of the command) | {mode} | "
+                  f"{t['median_ms']:.3f} | {t['p99_ms']:.3f} | {t['max_ms']:.3f} | {t['n']} |"]
+    u = next(iter(lat.values()))["controller_update"]
+    lines += [f"| the controller's own update (`TaskPriority.update`, same states) | | {u['median_ms']:.4f} | "
+              f"{u['p99_ms']:.4f} | {u['max_ms']:.4f} | {u['n']} |",
+              "",
+              "| mode | timer rate [Hz] | cycles | missed periods (a whole period or more late) | worst interval [ms] | "
+              "p99 interval [ms] |",
+              "|---|---|---|---|---|---|"]
     for h in held:
-        lines.append(f"| {h['rate_hz']:.0f} | {h['cycles']} | {h['missed_periods']} | {h['worst_interval_ms']:.2f} | "
-                     f"{h['p99_interval_ms']:.2f} |")
+        lines.append(f"| {h.get('mode', 'blocking')} | {h['rate_hz']:.0f} | {h['cycles']} | {h['missed_periods']} | "
+                     f"{h['worst_interval_ms']:.2f} | {h['p99_interval_ms']:.2f} |")
     if "bare_loop" in r:
         b = r["bare_loop"]
-        lines.append(f"| {b['rate_hz']:.0f}, a bare Python loop sleeping to each period (no ROS: the machine's own "
-                     f"jitter) | {b['cycles']} | {b['missed_periods']} | {b['worst_interval_ms']:.2f} | "
-                     f"{b['p99_interval_ms']:.2f} |")
+        lines.append(f"| a bare Python loop sleeping to each period (no ROS: the machine's own jitter) | {b['rate_hz']:.0f} | "
+                     f"{b['cycles']} | {b['missed_periods']} | {b['worst_interval_ms']:.2f} | {b['p99_interval_ms']:.2f} |")
     ok = lambda b: "met" if b else "not met"  # noqa: E731
-    h250 = next((h for h in held if h["rate_hz"] == 250.0), None)
-    return lines + ["", f"Targets (issue 27): median under 0.3 ms: {ok(a['median_ms'] < 0.3)}; p99 under 1 ms: "
-                        f"{ok(a['p99_ms'] < 1.0)}; 250 Hz over 10,000 cycles with no missed period: "
-                        f"{ok(h250 is not None and h250['cycles'] >= 10000 and h250['missed_periods'] == 0)}. Highest rate "
-                        f"held with no missed period: {r['highest_rate_held_hz']} Hz.", ""]
+    lines.append("")
+    for mode, m in lat.items():
+        a = m["arrival_to_publication"]
+        h250 = next((h for h in held if h.get("mode", "blocking") == mode and h["rate_hz"] == 250.0), None)
+        highest = r["highest_rate_held_hz"]
+        highest = highest.get(mode) if isinstance(highest, dict) else highest
+        lines.append(f"Targets (issue 27), {mode}: median under 0.3 ms: {ok(a['median_ms'] < 0.3)}; p99 under 1 ms: "
+                     f"{ok(a['p99_ms'] < 1.0)}; 250 Hz over 10,000 cycles with no missed period: "
+                     f"{ok(h250 is not None and h250['cycles'] >= 10000 and h250['missed_periods'] == 0)}. Highest rate "
+                     f"held with no missed period: {highest} Hz.")
+        lines.append("")
+    return lines
 
 
 def main(argv=None):

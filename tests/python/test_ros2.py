@@ -164,13 +164,14 @@ def _loop_over_ros(name, seconds, tmp_path, ros_args=(), physics="kinematic"):
 
 @ros
 @pytest.mark.parametrize("name, seconds, ros_args, physics", [
-    ("flagship", 21.0, (), "kinematic"),
+    # the controller's thread under SCHED_FIFO (the tests run as root: ip netns)
+    ("flagship", 21.0, ("-p", "realtime_priority:=20"), "kinematic"),
     # the mecanum base on geometry_msgs/TwistStamped, its topic remapped as a user would
     ("youbot", 15.0, ("-p", "cmd_vel_stamped:=true", "-p", "cmd_vel_topic:=/base/cmd_vel"), "kinematic"),
     # the robot on the other side is MuJoCo's (compared with the in-process MuJoCo run)
     ("flagship", 21.0, (), "mujoco"),
-    # a fixed-base arm: joint states only, no odometry, no base command
-    ("obstacle", 9.0, (), "kinematic"),
+    # a fixed-base arm: joint states only, no odometry, no base command; the executor polling
+    ("obstacle", 9.0, ("-p", "spin:=busy"), "kinematic"),
 ])
 def test_the_loop_over_ros2_reaches_the_goal_of_the_in_process_run_with_the_set_tasks_held(name, seconds, ros_args,
                                                                                             physics, tmp_path):
@@ -301,5 +302,56 @@ def test_a_bad_parameter_is_an_error_naming_it():
         out = bench.finish(p, timeout=60)
         q = bench.kinstack("ros2", "flagship", "--ros-args", "-p", "joints:=[arm_joint1,elbow]")
         out2 = bench.finish(q, timeout=60)
+        r = bench.kinstack("ros2", "flagship", "--ros-args", "-p", "spin:=fast")
+        out3 = bench.finish(r, timeout=60)
+        b = bench.kinstack("ros2", "flagship", "--ros-args", "-p", "spin:=busy", "-p", "realtime_priority:=10")
+        out4 = bench.finish(b, timeout=60)
     assert p.returncode == 1 and "parameter 'rate' must be a finite rate > 0" in out, out
     assert q.returncode == 1 and "'elbow' is not a joint of the robot" in out2, out2
+    assert r.returncode == 1 and "parameter 'spin' must be one of ('blocking', 'busy')" in out3, out3
+    assert b.returncode == 1 and "spin:=busy with a real-time priority" in out4, out4
+
+
+def test_the_commands_cdr_bytes_are_rclpys_own_serialization():
+    """The joint rates, thrusts and twist go out as CDR bytes that kinstack writes
+    (publish(bytes)): they are rclpy's serialize_message of the same messages, for any length,
+    but for the 4 bytes of alignment padding before the values (unspecified by CDR: rclpy's are
+    whatever was in memory, kinstack's zeros), and deserialize back to the values."""
+    require("rclpy", "ROS 2's Python client")
+    from rclpy.serialization import deserialize_message, serialize_message
+
+    from kinstack.ros2 import messages as M
+
+    T = M.types()
+    rng = np.random.default_rng(3)
+    for n in (0, 1, 4, 7, 8):
+        cdr = M.CdrFloat64Array(n)
+        for _ in range(3):
+            values = rng.normal(size=n)
+            data = cdr.pack(values)
+            ref = serialize_message(T.Float64MultiArray(data=values.tolist()))
+            assert len(data) == len(ref) == 20 + 8 * n and data[16:20] == bytes(4), n
+            assert data[:16] == ref[:16] and data[20:] == ref[20:], n
+            np.testing.assert_array_equal(deserialize_message(data, T.Float64MultiArray).data, values)
+    tw = M.CdrTwist()
+    v, w = rng.normal(size=3), rng.normal(size=3)
+    msg = T.Twist()
+    msg.linear.x, msg.linear.y, msg.linear.z = (float(x) for x in v)
+    msg.angular.x, msg.angular.y, msg.angular.z = (float(x) for x in w)
+    assert tw.pack(v, w) == serialize_message(msg)
+    zero = M.CdrFloat64Array(3).pack(0.0)
+    assert zero[20:] == bytes(24) and deserialize_message(zero, T.Float64MultiArray).data.tolist() == [0.0] * 3
+
+
+def test_a_realtime_priority_is_set_or_refused_with_what_it_needs():
+    """realtime_priority: the thread under SCHED_FIFO at that priority, or (without the
+    privilege) an error that names the parameter and what it needs; 0 changes nothing."""
+    code = ("import os\nfrom kinstack import ros2\nros2.realtime(0)\nassert os.sched_getscheduler(0) == os.SCHED_OTHER\n"
+            "try:\n    ros2.realtime(12)\n    print('fifo', os.sched_getscheduler(0) == os.SCHED_FIFO, "
+            "os.sched_getparam(0).sched_priority)\nexcept Exception as e:\n    print('refused', e)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    if out.stdout.startswith("fifo"):
+        assert out.stdout.split() == ["fifo", "True", "12"]
+    else:
+        assert "parameter 'realtime_priority': SCHED_FIFO at 12 was refused" in out.stdout and "CAP_SYS_NICE" in out.stdout

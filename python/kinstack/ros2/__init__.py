@@ -78,23 +78,43 @@ def request_stop(*_):
     _STOP.append(True)
 
 
-def spin(nodes, duration: float | None = None, on_stop=None) -> None:
+def realtime(priority: int) -> None:
+    """This thread under SCHED_FIFO at ``priority`` (1..99; 0 leaves the default policy): no
+    ordinary process preempts the control step, such as the one its own publication wakes."""
+    if priority <= 0:
+        return
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    except (PermissionError, OSError) as e:
+        raise InvalidArgumentError(f"parameter 'realtime_priority': SCHED_FIFO at {priority} was refused ({e}); it needs "
+                                   "CAP_SYS_NICE or an rtprio limit (ulimit -r), or realtime_priority:=0") from None
+
+
+def spin(nodes, duration: float | None = None, on_stop=None, busy: bool = False, realtime_priority: int = 0) -> None:
     """Spins ``nodes`` in one executor until SIGINT (or ``duration`` [s] of wall time), then calls
-    each node's ``stop()`` (the controller's zero command) and shuts rclpy down."""
+    each node's ``stop()`` (the controller's zero command) and shuts rclpy down. ``busy``: the
+    executor polls without sleeping (the process stays on its core, caches hot: a whole core);
+    ``realtime_priority``: :func:`realtime` (not with ``busy``: the kernel throttles a
+    real-time thread that never sleeps, 50 ms in every second by default)."""
     import time
 
     import rclpy
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
+    if busy and realtime_priority > 0:
+        raise InvalidArgumentError("spin:=busy and realtime_priority > 0 together: the kernel throttles a real-time "
+                                   "thread that never sleeps (sched_rt_runtime_us), which stalls the loop; choose one")
     ex = SingleThreadedExecutor()
     for n in nodes:
         ex.add_node(n)
+    realtime(realtime_priority)
     steady()
     end = None if duration is None else time.monotonic() + duration
+    timeout = 0.0 if busy else 0.05
     _STOP.clear()
     try:
         while rclpy.ok() and not _STOP and (end is None or time.monotonic() < end):
-            ex.spin_once(timeout_sec=0.05)
+            ex.spin_once(timeout_sec=timeout)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

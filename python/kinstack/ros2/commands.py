@@ -60,7 +60,7 @@ def controller(args, ros_args) -> int:
           + (f", {p['odom_topic']}" if node.n_base else "") + f"; out {p['joint_command_topic']}"
           + ((f", {p['thrusters_topic']}" if node.thrusters else f", {p['cmd_vel_topic']}") if node.n_base else ""),
           flush=True)
-    ros2.spin([node], args.duration)
+    ros2.spin([node], args.duration, busy=p["spin"] == "busy", realtime_priority=p["realtime_priority"])
     if args.out:
         s = write_run(node, Path(args.out))
         print(f"wrote {args.out}: {node.cycles} cycles, {node.faults} with a zero command; "

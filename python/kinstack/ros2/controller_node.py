@@ -15,6 +15,8 @@ import time
 
 import numpy as np
 
+from kinstack._core import InvalidArgumentError
+
 from kinstack.bases import ANGLE_AXES, LINEAR_AXES
 from kinstack.geometry import rpy_rates_to_body_rates
 from kinstack.dynamics import kinematic_model
@@ -185,6 +187,10 @@ class ControllerNode(_Node):
         self.robot, self.controller, self.base = sc.robot, sc.controller, sc.base
         self.kinematic = kinematic_model(sc.base) if sc.base is not None else None
         p = self.params = M.declare(self, M.controller_parameters(sc))
+        if p["spin"] == "busy" and p["realtime_priority"] > 0:
+            raise InvalidArgumentError("parameters 'spin' and 'realtime_priority': spin:=busy with a real-time priority "
+                                       "would have the kernel throttle a thread that never sleeps (sched_rt_runtime_us); "
+                                       "choose one")
         self.frames = TopicFrames(sc.z_down, p["frames"])
         self.period = 1.0 / p["rate"]
         self.timeout = p["timeout"] if p["timeout"] > 0 else 5.0 * self.period
@@ -232,8 +238,11 @@ class ControllerNode(_Node):
             else:
                 self.base_pub = self.create_publisher(msgs.Twist, p["cmd_vel_topic"], qos)
         self.joint_pub = self.create_publisher(msgs.Float64MultiArray, p["joint_command_topic"], qos)
-        # the messages of every cycle, filled in place (no message built per cycle)
-        self._joint_msg, self._thrust_msg = msgs.Float64MultiArray(), msgs.Float64MultiArray()
+        # the commands of every cycle, serialized in place (no message built per cycle); a
+        # TwistStamped (its header) goes through rclpy's conversion
+        self._joint_cdr = M.CdrFloat64Array(len(self.joints))
+        self._thrust_cdr = M.CdrFloat64Array(len(self.base.actuator_names)) if self.thrusters else None
+        self._twist_cdr = M.CdrTwist()
         self._twist_msg = msgs.TwistStamped() if p["cmd_vel_stamped"] else msgs.Twist()
         self.diag_pub = self.create_publisher(msgs.DiagnosticArray, p["diagnostics_topic"], qos)
         self.marker_pub = self.create_publisher(msgs.MarkerArray, p["markers_topic"], qos)
@@ -331,15 +340,15 @@ class ControllerNode(_Node):
         the thrusts of the base model's allocation); returns the base model's actuator
         commands (the log's series; computed for a twist only when the run is recorded)."""
         zb, qdot = zeta[: self.n_base], zeta[self.n_base:]
-        self.joint_pub.publish(M.float_array(self._joint_msg, qdot[self.joints]))
+        self.joint_pub.publish(self._joint_cdr.pack(qdot[self.joints]))
         u = None
         if self.n_base:
             if self.thrusters:
                 u = self.base.command(zb, eta)
-                self.base_pub.publish(M.float_array(self._thrust_msg, u))
+                self.base_pub.publish(self._thrust_cdr.pack(u))
             else:
                 v, w = self._body_twist(zb, eta)
-                self.base_pub.publish(M.twist(self, self._to_topic @ v, self._to_topic @ w))
+                self._publish_twist(self._to_topic @ v, self._to_topic @ w)
                 if self.record:
                     u = self.base.command(zb, eta)
         return u
@@ -350,13 +359,19 @@ class ControllerNode(_Node):
         rates[self._angle_slots], v[self._linear_slots] = zb[self._angle_at], zb[self._linear_at]
         return v, rpy_rates_to_body_rates(eta[3], eta[4], rates)
 
+    def _publish_twist(self, v, w):
+        if self.params["cmd_vel_stamped"]:
+            self.base_pub.publish(M.twist(self, v, w))
+        else:
+            self.base_pub.publish(self._twist_cdr.pack(v, w))
+
     def publish_zero(self):
         if self.n_base:
             if self.thrusters:
-                self.base_pub.publish(M.float_array(self._thrust_msg, np.zeros(len(self.base.actuator_names))))
+                self.base_pub.publish(self._thrust_cdr.pack(0.0))
             else:
-                self.base_pub.publish(M.twist(self, np.zeros(3), np.zeros(3)))
-        self.joint_pub.publish(M.float_array(self._joint_msg, np.zeros(len(self.joints))))
+                self._publish_twist(np.zeros(3), np.zeros(3))
+        self.joint_pub.publish(self._joint_cdr.pack(0.0))
 
     # -- diagnostics, log lines, markers ------------------------------------------
     def _report(self, fault, now):

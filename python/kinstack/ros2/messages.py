@@ -3,8 +3,8 @@ when a node starts: the module itself imports no ROS package)."""
 
 from __future__ import annotations
 
-import array
 import math
+import struct
 import types as _types
 
 import numpy as np
@@ -13,6 +13,7 @@ from kinstack._core import InvalidArgumentError
 from kinstack.ros2.frames import CONVENTIONS, quaternion_xyzw
 
 TRIGGERS = ("timer", "joint_states")
+SPINS = ("blocking", "busy")
 
 
 def types():
@@ -66,6 +67,10 @@ def controller_parameters(sc) -> dict:
         "goal_pose_topic": "/goal_pose",
         "goal_point_topic": "/goal_point",
         "altitude_topic": "/altitude",  # sensor_msgs/Range: an altimeter, for the scenario's altitude tasks
+        # "blocking": the executor sleeps until data or a timer is due; "busy": it polls without
+        # sleeping, so the process stays on its core, hot (lower latency and jitter; a whole core)
+        "spin": "blocking",
+        "realtime_priority": 0,  # 1..99: the node's thread under SCHED_FIFO at that priority (0: the default policy)
     }
 
 
@@ -99,6 +104,10 @@ def _bad_parameter(name: str, value) -> str | None:
         return None if value in CONVENTIONS else f"one of {CONVENTIONS}"
     if name == "trigger":
         return None if value in TRIGGERS else f"one of {TRIGGERS}"
+    if name == "spin":
+        return None if value in SPINS else f"one of {SPINS}"
+    if name == "realtime_priority":
+        return None if isinstance(value, int) and 0 <= value <= 99 else "an integer from 0 (off) to 99"
     if name.endswith("_topic"):
         return None if isinstance(value, str) and value else "a topic name"
     return None
@@ -132,13 +141,40 @@ def stamp(node):
     return node.get_clock().now().to_msg()
 
 
-def float_array(msg, values):
-    """``msg`` (a Float64MultiArray) with ``values``, in place (an array.array: rclpy takes it
-    without checking every element)."""
-    data = array.array("d")
-    data.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
-    msg.data = data
-    return msg
+_CDR_LE = b"\x00\x01\x00\x00"  # the encapsulation header of little-endian CDR, as rmw_fastrtps writes
+
+
+class CdrFloat64Array:
+    """A ``std_msgs/Float64MultiArray`` of ``n`` values (an empty layout) as its CDR bytes, for
+    ``publisher.publish(bytes)``: serialized once, the values rewritten in place, so that a
+    command skips rclpy's conversion of a message object (tens of microseconds of a cycle on a
+    cold cache). The bytes are rclpy's own ``serialize_message`` of the same message but for the
+    padding, which CDR leaves unspecified (rclpy's holds whatever was in memory; here zeros).
+    Tested."""
+
+    def __init__(self, n: int):
+        # layout.dim (an empty sequence), layout.data_offset, data's length, and 4 bytes of padding
+        # (float64 aligns to 8; Fast CDR pads an empty array too)
+        head = _CDR_LE + struct.pack("<III", 0, 0, n) + bytes(4)
+        self._buf = bytearray(head + bytes(8 * n))
+        self._data = np.frombuffer(self._buf, dtype="<f8", offset=len(head)) if n else np.zeros(0)
+
+    def pack(self, values) -> bytes:
+        self._data[:] = values
+        return bytes(self._buf)
+
+
+class CdrTwist:
+    """A ``geometry_msgs/Twist`` as its CDR bytes (linear then angular, three float64 each), as
+    :class:`CdrFloat64Array`."""
+
+    def __init__(self):
+        self._buf = bytearray(_CDR_LE + bytes(48))
+        self._data = np.frombuffer(self._buf, dtype="<f8", offset=4)
+
+    def pack(self, v, w) -> bytes:
+        self._data[:3], self._data[3:] = v, w
+        return bytes(self._buf)
 
 
 def twist(node, v, w):
