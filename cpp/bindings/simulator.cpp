@@ -407,6 +407,17 @@ carry state. The classes of :mod:`kinstack.bases` and :mod:`kinstack.dynamics` h
           },
           py::arg("u"), py::arg("eta"))
       .def(
+          "commanded_twist",
+          [](const BasePlant& p, const py::object& zeta_base, const py::object& eta) {
+            const Eigen::VectorXd z = vectorX(zeta_base, "zeta_base", p.nBase());
+            Eigen::Vector3d v, w;
+            p.commandedTwist(z.data(), vectorX(eta, "eta", 6), v, w);
+            return py::make_tuple(v, w);
+          },
+          py::arg("zeta_base"), py::arg("eta"),
+          "The body twist (v [m/s], w [rad/s], body axes) the base part of zeta asks for: the controlled body "
+          "velocities, the rates of the controlled RPY angles as body rates, the rest zero.")
+      .def(
           "step", [](BasePlant& p, const py::object& u, double dt) { p.step(vectorX(u, "u", p.nActuators()), dt); },
           py::arg("u"), py::arg("dt"))
       .def("reset", &BasePlant::reset)

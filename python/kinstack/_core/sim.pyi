@@ -23,6 +23,10 @@ class BasePlant:
         """
     def command(self, zeta_base: typing.Any, eta: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
+    def commanded_twist(self, zeta_base: typing.Any, eta: typing.Any) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]]:
+        """
+        The body twist (v [m/s], w [rad/s], body axes) the base part of zeta asks for: the controlled body velocities, the rates of the controlled RPY angles as body rates, the rest zero.
+        """
     def reset(self) -> None:
         ...
     def set_state(self, arg0: typing.Any) -> None:

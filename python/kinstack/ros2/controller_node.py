@@ -17,8 +17,7 @@ import numpy as np
 
 from kinstack._core import InvalidArgumentError
 
-from kinstack.bases import ANGLE_AXES, LINEAR_AXES
-from kinstack.geometry import rpy_rates_to_body_rates
+from kinstack.bases import loop_plant
 from kinstack.dynamics import kinematic_model
 from kinstack.ros2 import messages as M
 from kinstack.ros2.frames import TopicFrames
@@ -197,11 +196,7 @@ class ControllerNode(_Node):
         self.joints = M.joint_order(p["joints"], self.robot.joint_names, "joints")
         self.n_base = len(self.robot.base_axes)
         self.thrusters = M.is_thruster_base(self.kinematic)
-        axes = list(self.robot.base_axes)
-        self._angle_at = [i for i, a in enumerate(axes) if a in ANGLE_AXES]
-        self._angle_slots = [ANGLE_AXES.index(axes[i]) for i in self._angle_at]
-        self._linear_at = [i for i, a in enumerate(axes) if a in LINEAR_AXES]
-        self._linear_slots = [LINEAR_AXES.index(axes[i]) for i in self._linear_at]
+        self._plant = loop_plant(self.kinematic) if self.n_base else None  # the base model's C++ arithmetic
         self._to_topic = self.frames._b
         fixed_eta = sc.eta0 if self.n_base == 0 else None
         self.meas = Measurements(self.robot.joint_names, fixed_eta, self.frames)
@@ -354,10 +349,9 @@ class ControllerNode(_Node):
         return u
 
     def _body_twist(self, zb, eta):
-        """desired_body_twist(axes, zb, eta), its slots found once (the hot path)."""
-        rates, v = np.zeros(3), np.zeros(3)
-        rates[self._angle_slots], v[self._linear_slots] = zb[self._angle_at], zb[self._linear_at]
-        return v, rpy_rates_to_body_rates(eta[3], eta[4], rates)
+        """The body twist zeta's base part asks for (kinstack.bases.desired_body_twist), by the
+        base model's C++ plant: one call on the hot path."""
+        return self._plant.commanded_twist(zb, eta)
 
     def _publish_twist(self, v, w):
         if self.params["cmd_vel_stamped"]:
