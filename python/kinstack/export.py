@@ -208,6 +208,32 @@ def align_z(direction) -> np.ndarray:
     return np.column_stack([x, np.cross(z, x), z])
 
 
+PLANE_SIZE = 20.0  # [m] the side of the square slab that draws a plane (on its free side's border)
+PLANE_THICKNESS = 0.01  # [m]
+
+
+def shape_primitives(shape: dict) -> list[tuple[str, np.ndarray, np.ndarray, list[float]]]:
+    """A world shape (a ``world_shapes`` entry of scene.json: ``type`` sphere, capsule or plane,
+    world frame) as the primitives every export draws, ``(kind, position [m], rotation, size [m])``
+    with ``kind`` "sphere", "cylinder" (its axis the rotation's z) or "cube": a sphere; a capsule as
+    a cylinder and a sphere at each end; a plane as a thin square slab. The one walk over the shapes
+    that the MCAP scene, the ROS 2 markers and the bag's markers share."""
+    eye = np.eye(3)
+    if shape["type"] == "sphere":
+        d = 2.0 * float(shape["radius"])
+        return [("sphere", np.asarray(shape["a"], float), eye, [d, d, d])]
+    if shape["type"] == "capsule":
+        a, b = np.asarray(shape["a"], float), np.asarray(shape["b"], float)
+        d = 2.0 * float(shape["radius"])
+        return [("cylinder", (a + b) / 2, align_z(b - a), [d, d, float(np.linalg.norm(b - a))]),
+                ("sphere", a, eye, [d, d, d]), ("sphere", b, eye, [d, d, d])]
+    if shape["type"] == "plane":
+        n = np.asarray(shape["normal"], float)
+        return [("cube", n * float(shape["offset"]), align_z(n), [PLANE_SIZE, PLANE_SIZE, PLANE_THICKNESS])]
+    raise InvalidArgumentError(f"world shape {shape.get('name', '?')!r}: unknown type {shape['type']!r} "
+                               "(expected sphere, capsule or plane)")
+
+
 def _quaternion(R: np.ndarray) -> dict:
     w, x, y, z = quaternion_wxyz(R)
     return {"x": x, "y": y, "z": z, "w": w}
@@ -261,6 +287,7 @@ def world_frame_id(frame_names) -> str:
 
 def _scene_entities(arrays, scene, t0, world="world") -> list[dict]:
     color = {"r": 0.85, "g": 0.35, "b": 0.2, "a": 0.6}
+    plane_color = {"r": 0.6, "g": 0.55, "b": 0.4, "a": 0.4}
     entities = []
     ident = {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
     for i, o in enumerate(arrays.get("obstacles", np.zeros((0, 6)))):
@@ -271,20 +298,12 @@ def _scene_entities(arrays, scene, t0, world="world") -> list[dict]:
     for s in scene.get("world_shapes", []):
         e = {"timestamp": _stamp(t0), "frame_id": world, "id": s["name"], "lifetime": _stamp(0), "frame_locked": False,
              "metadata": [{"key": "type", "value": s["type"]}]}
-        if s["type"] == "sphere":
-            d = 2 * s["radius"]
-            e["spheres"] = [{"pose": {"position": _vec(s["a"]), "orientation": ident}, "size": _vec([d, d, d]), "color": color}]
-        elif s["type"] == "capsule":
-            a, b = np.array(s["a"]), np.array(s["b"])
-            d = 2 * s["radius"]
-            R = align_z(b - a)
-            e["cylinders"] = [{"pose": {"position": _vec((a + b) / 2), "orientation": _quaternion(R)},
-                               "size": _vec([d, d, float(np.linalg.norm(b - a))]), "bottom_scale": 1.0, "top_scale": 1.0, "color": color}]
-            e["spheres"] = [{"pose": {"position": _vec(p), "orientation": ident}, "size": _vec([d, d, d]), "color": color} for p in (a, b)]
-        else:  # a plane: a thin square slab, 20 m across, on the free side's border
-            n = np.array(s["normal"], float)
-            e["cubes"] = [{"pose": {"position": _vec(n * s["offset"]), "orientation": _quaternion(align_z(n))},
-                           "size": _vec([20.0, 20.0, 0.01]), "color": {"r": 0.6, "g": 0.55, "b": 0.4, "a": 0.4}}]
+        for kind, p, R, size in shape_primitives(s):
+            prim = {"pose": {"position": _vec(p), "orientation": _quaternion(R) if kind != "sphere" else ident},
+                    "size": _vec(size), "color": plane_color if kind == "cube" else color}
+            if kind == "cylinder":
+                prim |= {"bottom_scale": 1.0, "top_scale": 1.0}
+            e.setdefault(f"{kind}s", []).append(prim)
         entities.append(e)
     for i, g in enumerate(scene.get("goals", [])):
         entities.append({"timestamp": _stamp(t0), "frame_id": world, "id": f"goal[{i}]", "lifetime": _stamp(0),

@@ -186,3 +186,27 @@ def test_an_export_never_overwrites_the_runs_own_files(good_run, tmp_path, name)
         proc = cli("export", folder, "--format", fmt, "--out", folder / name)
         assert proc.returncode == 1 and "is one of the run's own files" in proc.stderr, proc.stderr
     assert (folder / name).read_bytes() == before
+
+
+def test_every_export_draws_a_world_shape_as_the_same_primitives():
+    """kinstack.export.shape_primitives, which the MCAP scene and the ROS 2 markers and bags
+    share: a sphere at its centre, a capsule as a cylinder along its axis between two end
+    spheres, a plane as a thin slab whose z is its normal on its border; an unknown type is a
+    named error."""
+    (kind, p, R, size), = E.shape_primitives({"type": "sphere", "a": [1.0, 2.0, 3.0], "radius": 0.25})
+    assert kind == "sphere" and p.tolist() == [1.0, 2.0, 3.0] and size == [0.5, 0.5, 0.5]
+    a, b = np.array([0.0, 0.0, 1.0]), np.array([0.3, 0.4, 1.0])
+    prims = E.shape_primitives({"type": "capsule", "a": a, "b": b, "radius": 0.1})
+    assert [k for k, *_ in prims] == ["cylinder", "sphere", "sphere"]
+    _, p, R, size = prims[0]
+    np.testing.assert_allclose(p, (a + b) / 2)
+    np.testing.assert_allclose(R[:, 2], (b - a) / 0.5, atol=1e-12)  # the cylinder's axis along the capsule's
+    np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
+    assert size == pytest.approx([0.2, 0.2, 0.5])
+    np.testing.assert_allclose([prims[1][1], prims[2][1]], [a, b])
+    (kind, p, R, size), = E.shape_primitives({"type": "plane", "normal": [0.0, -1.0, 0.0], "offset": -0.47})
+    assert kind == "cube" and size == [E.PLANE_SIZE, E.PLANE_SIZE, E.PLANE_THICKNESS]
+    np.testing.assert_allclose(p, [0.0, 0.47, 0.0])  # n . p = offset: on the plane
+    np.testing.assert_allclose(R[:, 2], [0.0, -1.0, 0.0], atol=1e-12)
+    with pytest.raises(E.InvalidArgumentError, match="world shape 'cone': unknown type 'cone'"):
+        E.shape_primitives({"type": "cone", "name": "cone"})

@@ -133,20 +133,11 @@ def _markers(b: _Builder, t, scene, frames: TopicFrames):
         i += 1
         return m
 
-    from kinstack.export import align_z
+    from kinstack.export import shape_primitives
 
+    kinds = {"sphere": M.SPHERE, "cylinder": M.CYLINDER, "cube": M.CUBE}
     for o in scene.get("obstacles", []):
-        r = float(o["radius"])
-        if o["type"] == "sphere":
-            out.append(marker("obstacles", M.SPHERE, o["a"], [2 * r] * 3, grey))
-        elif o["type"] == "capsule":
-            a, c = np.asarray(o["a"], float), np.asarray(o["b"], float)
-            out.append(marker("obstacles", M.CYLINDER, (a + c) / 2, [2 * r, 2 * r, float(np.linalg.norm(c - a))], grey,
-                              align_z(c - a)))
-            out += [marker("obstacles", M.SPHERE, e, [2 * r] * 3, grey) for e in (a, c)]
-        elif o["type"] == "plane":
-            n = np.asarray(o["normal"], float)
-            out.append(marker("obstacles", M.CUBE, n * float(o["offset"]), [20.0, 20.0, 0.01], grey, align_z(n)))
+        out += [marker("obstacles", kinds[kind], p, size, grey, R) for kind, p, R, size in shape_primitives(o)]
     for g in scene.get("goals") or []:
         out.append(marker("goals", M.SPHERE, np.asarray(g, float)[:3], [0.05] * 3, green))
     return T["visualization_msgs/msg/MarkerArray"](markers=out)

@@ -246,32 +246,19 @@ def _marker(node, ns, i, kind, p, scale, rgba, R=None):
 
 
 def world_markers(node, shapes, goal):
-    """The obstacles (spheres; capsules as a cylinder and two spheres; planes as a thin box) and
-    the goal, in the world frame of the topics."""
+    """The obstacles (kinstack.export.shape_primitives: spheres; capsules as a cylinder and two
+    spheres; planes as a thin box) and the goal, in the world frame of the topics."""
+    from kinstack.export import shape_primitives
+
     msgs = types()
     out = msgs.MarkerArray()
-    grey, green = (0.6, 0.6, 0.6, 0.8), (0.1, 0.8, 0.2, 0.9)
+    kinds = {"sphere": msgs.Marker.SPHERE, "cylinder": msgs.Marker.CYLINDER, "cube": msgs.Marker.CUBE}
+    grey, ground, green = (0.6, 0.6, 0.6, 0.8), (0.5, 0.4, 0.3, 0.5), (0.1, 0.8, 0.2, 0.9)
     i = 0
     for sh in shapes:
-        r = float(sh.get("radius", 0.0))
-        if sh["type"] == "sphere":
-            out.markers.append(_marker(node, "obstacles", i, msgs.Marker.SPHERE, sh["a"], [2 * r] * 3, grey))
-        elif sh["type"] == "capsule":
-            a, b = np.asarray(sh["a"], float), np.asarray(sh["b"], float)
-            from kinstack.export import align_z
-
-            out.markers.append(_marker(node, "obstacles", i, msgs.Marker.CYLINDER, (a + b) / 2,
-                                       [2 * r, 2 * r, float(np.linalg.norm(b - a))], grey, align_z(b - a)))
-            for end in (a, b):
-                i += 1
-                out.markers.append(_marker(node, "obstacles", i, msgs.Marker.SPHERE, end, [2 * r] * 3, grey))
-        elif sh["type"] == "plane":
-            from kinstack.export import align_z
-
-            n = np.asarray(sh["normal"], float)
-            out.markers.append(_marker(node, "obstacles", i, msgs.Marker.CUBE, n * float(sh["offset"]), [20.0, 20.0, 0.01],
-                                       (0.5, 0.4, 0.3, 0.5), align_z(n)))
-        i += 1
+        for kind, p, R, size in shape_primitives(sh):
+            out.markers.append(_marker(node, "obstacles", i, kinds[kind], p, size, ground if kind == "cube" else grey, R))
+            i += 1
     if goal is not None:
         out.markers.append(_marker(node, "goal", 0, msgs.Marker.SPHERE, goal, [0.05] * 3, green))
     return out
