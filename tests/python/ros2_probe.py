@@ -33,14 +33,17 @@ class Observer(Node):
         T = M.types()
         self.t0 = time.monotonic()
         self.rows = {"cmd_vel": [], "joints": [], "diagnostics": []}
-        self.create_subscription(T.Twist, "/cmd_vel", lambda m: self._put("cmd_vel", [
-            m.linear.x, m.linear.y, m.linear.z, m.angular.x, m.angular.y, m.angular.z]), 50)
+        self.create_subscription(T.Twist, "/cmd_vel", lambda m, info: self._put("cmd_vel", [
+            m.linear.x, m.linear.y, m.linear.z, m.angular.x, m.angular.y, m.angular.z], info), 50)
         self.create_subscription(T.Float64MultiArray, "/forward_velocity_controller/commands",
-                                 lambda m: self._put("joints", list(m.data)), 50)
-        self.create_subscription(T.DiagnosticArray, "/diagnostics", lambda m: self._put("diagnostics", _status(m)), 50)
+                                 lambda m, info: self._put("joints", list(m.data), info), 50)
+        self.create_subscription(T.DiagnosticArray, "/diagnostics",
+                                 lambda m, info: self._put("diagnostics", _status(m), info), 50)
 
-    def _put(self, key, value):
-        self.rows[key].append([time.time(), value])  # wall time: the test compares it with its own
+    def _put(self, key, value, info):
+        # when it was published (DDS's source timestamp, the publisher's wall clock on this
+        # machine), not when this process got to it: a stalled observer takes queued messages late
+        self.rows[key].append([info["source_timestamp"] * 1e-9, value])
 
 
 def observe(out, seconds):

@@ -19,6 +19,21 @@ Eigen::Matrix3d rotationOf(const double* q) {
   return Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
 }
 
+// A rotor loop's parameters and its rotors' ctrl indices, checked once at construction.
+void checkRotorLoop(const VehicleForces& f, const EngineState& s) {
+  const RotorLoop& r = f.rotors;
+  if (r.ctrl.size() != 4 || s.ctrl == nullptr) throw InvalidArgument("EngineStepper: the rotor loop needs four rotors and ctrl");
+  for (const int i : r.ctrl) {
+    if (i < 0 || i >= s.n_actuators) throw InvalidArgument("EngineStepper: a rotor's ctrl index is outside the engine's");
+  }
+  const bool positive = r.max_thrust > 0 && r.mass > 0 && r.gravity > 0 && r.velocity_time_constant > 0 &&
+                        r.integral_time > 0 && r.attitude_integral_time > 0 && r.yaw_gain >= 0;
+  if (!r.mixer.allFinite() || !positive || !(r.max_tilt > 0 && r.max_tilt < 1.5)) {
+    throw InvalidArgument("EngineStepper: the rotor loop's mixer, limits, mass, gravity and gains must be finite and positive");
+  }
+  if (f.attitude_hold) throw InvalidArgument("EngineStepper: a multirotor flown by its rotors has no separate attitude hold");
+}
+
 }  // namespace
 
 EngineStepper::EngineStepper(EngineStepFunction step, const void* model, void* data, EngineState state,
@@ -37,19 +52,7 @@ EngineStepper::EngineStepper(EngineStepFunction step, const void* model, void* d
   if ((f_.water || f_.attitude_hold || f_.rotors.enabled) && (s_.base_qpos < 0 || s_.planar || s_.vehicle_wrench == nullptr)) {
     throw InvalidArgument("EngineStepper: forces on the vehicle need a free base and its wrench");
   }
-  if (f_.rotors.enabled) {
-    const RotorLoop& r = f_.rotors;
-    if (r.ctrl.size() != 4 || s_.ctrl == nullptr) throw InvalidArgument("EngineStepper: the rotor loop needs four rotors and ctrl");
-    for (const int i : r.ctrl) {
-      if (i < 0 || i >= s_.n_actuators) throw InvalidArgument("EngineStepper: a rotor's ctrl index is outside the engine's");
-    }
-    if (!r.mixer.allFinite() || !(r.max_thrust > 0) || !(r.mass > 0) || !(r.gravity > 0) || !(r.velocity_time_constant > 0) ||
-        !(r.max_tilt > 0 && r.max_tilt < 1.5) || !(r.yaw_gain >= 0) || !(r.integral_time > 0) ||
-        !(r.attitude_integral_time > 0)) {
-      throw InvalidArgument("EngineStepper: the rotor loop's mixer, limits, mass, gravity and gains must be finite and positive");
-    }
-    if (f_.attitude_hold) throw InvalidArgument("EngineStepper: a multirotor flown by its rotors has no separate attitude hold");
-  }
+  if (f_.rotors.enabled) checkRotorLoop(f_, s_);
   if (!contacts_.empty() && s_.sensordata == nullptr) throw InvalidArgument("EngineStepper: contact sensors need sensordata");
   if (s_.n_actuators < 0 || (s_.n_actuators > 0 && s_.actuator_force == nullptr)) {
     throw InvalidArgument("EngineStepper: actuator forces need their array");
