@@ -163,6 +163,10 @@ def _loop_over_ros(name, seconds, tmp_path, ros_args=(), physics="kinematic"):
 
 
 @ros
+# One worker runs these in turn: the SCHED_FIFO and busy-polling controllers take a core each, and
+# beside them the MuJoCo robot (a 500 Hz real-time plant) fell behind and its forearm touched the
+# rock on CI's two loaded cores.
+@pytest.mark.xdist_group("ros2_loop")
 @pytest.mark.parametrize("name, seconds, ros_args, physics", [
     # the controller's thread under SCHED_FIFO (the tests run as root: ip netns)
     ("flagship", 21.0, ("-p", "realtime_priority:=20"), "kinematic"),
