@@ -616,15 +616,12 @@ checked (count, finite values; errors name the plant and the method).
       .def_property(
           "current", [](const VehicleForces& f) { return f.current ? std::make_shared<WaterCurrent>(*f.current) : nullptr; },
           [](VehicleForces& f, const std::shared_ptr<WaterCurrent>& c) { f.current = c; })
-      .def_readwrite("attitude_hold", &VehicleForces::attitude_hold)
-      .def_readwrite("kp", &VehicleForces::kp)
-      .def_readwrite("kd", &VehicleForces::kd)
       .def_readwrite("rotors", &VehicleForces::rotors);
 
   py::class_<sim::RotorLoop>(m, "RotorLoop", R"doc(
 A multirotor's flight controller before every engine step (sim::RotorLoop): set-points (forward,
 left, up [m/s] in the heading frame, yaw rate [rad/s]) -> acceleration (a PI loop:
-velocity_time_constant and integral_time [s]) -> tilt within max_tilt [rad] and collective thrust -> roll/pitch PID (VehicleForces.kp, kd, attitude_integral_time [s])
+velocity_time_constant and integral_time [s]) -> tilt within max_tilt [rad] and collective thrust -> roll/pitch PID (kp, kd, attitude_integral_time [s])
 and a yaw-rate loop (yaw_gain [N m s/rad]) -> rotor thrusts = mixer @ [thrust; torques], each in
 [0, max_thrust] [N], written to the engine's ctrl at the indices ``ctrl``. A z-up world.
 )doc")
@@ -639,7 +636,9 @@ and a yaw-rate loop (yaw_gain [N m s/rad]) -> rotor thrusts = mixer @ [thrust; t
       .def_readwrite("integral_time", &sim::RotorLoop::integral_time)
       .def_readwrite("attitude_integral_time", &sim::RotorLoop::attitude_integral_time)
       .def_readwrite("max_tilt", &sim::RotorLoop::max_tilt)
-      .def_readwrite("yaw_gain", &sim::RotorLoop::yaw_gain);
+      .def_readwrite("yaw_gain", &sim::RotorLoop::yaw_gain)
+      .def_readwrite("kp", &sim::RotorLoop::kp)
+      .def_readwrite("kd", &sim::RotorLoop::kd);
 
   py::classh<PyEngineStepper>(m, "EngineStepper", R"doc(
 The plant steps of a physics engine in C++ (kinstack.mujoco's: ``mj_step`` by its address, and

@@ -26,12 +26,11 @@ void checkRotorLoop(const VehicleForces& f, const EngineState& s) {
   for (const int i : r.ctrl) {
     if (i < 0 || i >= s.n_actuators) throw InvalidArgument("EngineStepper: a rotor's ctrl index is outside the engine's");
   }
-  const bool positive = r.max_thrust > 0 && r.mass > 0 && r.gravity > 0 && r.velocity_time_constant > 0 &&
+  const bool positive = (r.kp.array() > 0).all() && (r.kd.array() > 0).all() && r.max_thrust > 0 && r.mass > 0 && r.gravity > 0 && r.velocity_time_constant > 0 &&
                         r.integral_time > 0 && r.attitude_integral_time > 0 && r.yaw_gain >= 0;
   if (!r.mixer.allFinite() || !positive || !(r.max_tilt > 0 && r.max_tilt < 1.5)) {
     throw InvalidArgument("EngineStepper: the rotor loop's mixer, limits, mass, gravity and gains must be finite and positive");
   }
-  if (f.attitude_hold) throw InvalidArgument("EngineStepper: a multirotor flown by its rotors has no separate attitude hold");
 }
 
 }  // namespace
@@ -49,7 +48,7 @@ EngineStepper::EngineStepper(EngineStepFunction step, const void* model, void* d
   if (step_ == nullptr || model_ == nullptr || data_ == nullptr || s_.qpos == nullptr || s_.qvel == nullptr) {
     throw InvalidArgument("EngineStepper: the engine's step, model, data, qpos and qvel must be given");
   }
-  if ((f_.water || f_.attitude_hold || f_.rotors.enabled) && (s_.base_qpos < 0 || s_.planar || s_.vehicle_wrench == nullptr)) {
+  if ((f_.water || f_.rotors.enabled) && (s_.base_qpos < 0 || s_.planar || s_.vehicle_wrench == nullptr)) {
     throw InvalidArgument("EngineStepper: forces on the vehicle need a free base and its wrench");
   }
   if (f_.rotors.enabled) checkRotorLoop(f_, s_);
@@ -64,7 +63,7 @@ void EngineStepper::run(double dt, Eigen::Ref<StateRows> states) {
   const Eigen::Index nj = static_cast<Eigen::Index>(s_.joint_qpos.size());
   if (states.cols() != 6 + nj) throw ShapeError("EngineStepper.run: states need 6 + n_joints columns");
   for (Eigen::Index k = 0; k < states.rows(); ++k) {
-    if (f_.water || f_.attitude_hold) applyForces();
+    if (f_.water) applyForces();
     if (f_.rotors.enabled) flyRotors(dt);
     const auto started = std::chrono::steady_clock::now();
     step_(model_, data_);
@@ -133,8 +132,8 @@ void EngineStepper::flyRotors(double dt) {
   attitude_integral_ += tilt_error * dt;
   const double bound = r.attitude_integral_time * r.max_tilt;
   for (int i = 0; i < 2; ++i) attitude_integral_[i] = std::clamp(attitude_integral_[i], -bound, bound);
-  wrench[1] = -f_.kp[0] * (tilt_error[0] + attitude_integral_[0] / r.attitude_integral_time) - f_.kd[0] * w[0];
-  wrench[2] = -f_.kp[1] * (tilt_error[1] + attitude_integral_[1] / r.attitude_integral_time) - f_.kd[1] * w[1];
+  wrench[1] = -r.kp[0] * (tilt_error[0] + attitude_integral_[0] / r.attitude_integral_time) - r.kd[0] * w[0];
+  wrench[2] = -r.kp[1] * (tilt_error[1] + attitude_integral_[1] / r.attitude_integral_time) - r.kd[1] * w[1];
   wrench[3] = r.yaw_gain * (setpoints_[3] - w[2]);
   const Eigen::Vector4d thrusts = r.mixer * wrench;
   for (int i = 0; i < 4; ++i) s_.ctrl[r.ctrl[static_cast<std::size_t>(i)]] = std::clamp(thrusts[i], 0.0, r.max_thrust);
@@ -163,11 +162,6 @@ void EngineStepper::applyForces() {
   if (f_.water) {
     if (f_.current) nu.head<3>() -= R.transpose() * f_.current->velocity(time_);
     tau = -(f_.linear + f_.quadratic.cwiseProduct(nu.cwiseAbs())).cwiseProduct(nu);
-  }
-  if (f_.attitude_hold) {
-    const Eigen::Vector3d rpy = rpyFromRotation(R);
-    tau[3] -= f_.kp[0] * rpy[0] + f_.kd[0] * w[0];
-    tau[4] -= f_.kp[1] * rpy[1] + f_.kd[1] * w[1];
   }
   Eigen::Map<Vector6d> wrench(s_.vehicle_wrench);
   wrench.head<3>() = R * tau.head<3>();

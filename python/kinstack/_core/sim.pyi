@@ -257,7 +257,6 @@ class VehicleForces:
     """
     The forces on a vehicle that a physics engine does not model (sim::VehicleForces).
     """
-    attitude_hold: bool
     current: WaterCurrent
     rotors: ...
     water: bool
@@ -275,18 +274,6 @@ class VehicleForces:
     def center_of_mass(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
         ...
     @property
-    def kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
-    @kd.setter
-    def kd(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
-        ...
-    @property
-    def kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
-    @kp.setter
-    def kp(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
-        ...
-    @property
     def linear(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
         ...
     @linear.setter
@@ -302,7 +289,7 @@ class RotorLoop:
     """
     A multirotor's flight controller before every engine step (sim::RotorLoop): set-points (forward,
     left, up [m/s] in the heading frame, yaw rate [rad/s]) -> acceleration (a PI loop:
-    velocity_time_constant and integral_time [s]) -> tilt within max_tilt [rad] and collective thrust -> roll/pitch PID (VehicleForces.kp, kd, attitude_integral_time [s])
+    velocity_time_constant and integral_time [s]) -> tilt within max_tilt [rad] and collective thrust -> roll/pitch PID (kp, kd, attitude_integral_time [s])
     and a yaw-rate loop (yaw_gain [N m s/rad]) -> rotor thrusts = mixer @ [thrust; torques], each in
     [0, max_thrust] [N], written to the engine's ctrl at the indices ``ctrl``. A z-up world.
     """
@@ -337,6 +324,18 @@ class RotorLoop:
         ...
     @integral_time.setter
     def integral_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @kd.setter
+    def kd(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
+    def kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @kp.setter
+    def kp(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
     def mass(self) -> float:

@@ -120,8 +120,6 @@ class MujocoPlant:
         forces.center_of_mass = np.asarray(m.body_ipos[s.vehicle], dtype=float)
         if self.current is not None:
             forces.current = self.current.native
-        if s.attitude_gains is not None:
-            forces.kp, forces.kd = s.attitude_gains[:, 0], s.attitude_gains[:, 1]
         if s.kind == "multirotor":
             forces.rotors = self._rotor_loop()
         wrench = d.xfrc_applied[s.vehicle] if s.free else None
@@ -157,6 +155,7 @@ class MujocoPlant:
         loop.max_tilt = float(core.max_tilt)
         # the yaw-rate loop's gain: the vehicle's yaw inertia over half the attitude loop's period
         loop.yaw_gain = float(2.0 * m.body_inertia[s.vehicle][2] * s.options.attitude_frequency)
+        loop.kp, loop.kd = s.attitude_gains[:, 0], s.attitude_gains[:, 1]
         return loop
 
     def native(self):

@@ -1,6 +1,6 @@
 // The plant steps of a physics engine (MuJoCo, through kinstack.mujoco), run in C++ so that what
 // kinstack adds per step stays small beside the engine's own step: before each step, the forces
-// the engine does not model (the water's damping on a vehicle, a multirotor's attitude loop);
+// the engine does not model (the water's damping on a vehicle, a multirotor's flight controller);
 // after it, the state in kinstack's conventions and the engine's contact sensors. The engine is
 // reached through a C function `step(model, data)` and raw pointers into its data, so that
 // kinstack::sim does not depend on it.
@@ -57,6 +57,8 @@ struct RotorLoop {
   double integral_time = 1.6;           ///< [s] the velocity loop's integral time
   double max_tilt = 0.35;               ///< [rad]
   double yaw_gain = 0.0;                ///< [N m s/rad] torque per yaw-rate error
+  /// the roll and pitch PID's proportional [N m/rad] and derivative [N m s/rad] gains
+  Eigen::Vector2d kp = Eigen::Vector2d::Zero(), kd = Eigen::Vector2d::Zero();
   /// [s] the roll and pitch loop's integral time (a PID: the integral takes up the arm's weight's
   /// torque about the vehicle's origin, which a PD would leave as a steady tilt)
   double attitude_integral_time = 0.2;
@@ -69,9 +71,7 @@ struct VehicleForces {
   Vector6d quadratic = Vector6d::Zero();      ///< [N s^2/m^2] x3, [N m s^2/rad^2] x3
   Eigen::Vector3d center_of_mass = Eigen::Vector3d::Zero();  ///< in body axes [m]
   std::shared_ptr<const WaterCurrent> current;  ///< world axes; null: still water
-  bool attitude_hold = false;                 ///< a multirotor's roll-pitch loop, torque = -kp angle - kd rate
-  Eigen::Vector2d kp = Eigen::Vector2d::Zero(), kd = Eigen::Vector2d::Zero();  ///< (also the rotor loop's)
-  RotorLoop rotors;                           ///< a multirotor flown by its rotors (then no attitude_hold)
+  RotorLoop rotors;                           ///< a multirotor flown by its rotors
 };
 
 /// One contact sensor of the engine (its "found" and "dist" values in sensordata) and what it saw.
