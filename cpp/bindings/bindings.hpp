@@ -88,6 +88,7 @@ void bindWholeBodyTasks(py::module_& tasks);
 void bindController(py::module_& m);
 void bindSimulator(py::module_& m);
 void bindGeometry(py::module_& m);
+void bindCommandCycle(py::module_& m);  // after bindSimulator (sim.BasePlant)
 
 // One update at a time per controller. A controller's workspace serves one cycle; with a custom
 // Python task, another thread (or compute() itself) can call update while a cycle is under way

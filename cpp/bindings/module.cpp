@@ -282,5 +282,6 @@ PYBIND11_MODULE(_core, m) {
   kinstack::bindings::bindController(m);
   kinstack::bindings::bindGeometry(m);
   kinstack::bindings::bindSimulator(m);
+  kinstack::bindings::bindCommandCycle(m);
   guardBareNew(m, py::reinterpret_steal<py::object>(PyCFunction_NewEx(&refuse_bare_new_def, nullptr, nullptr)));
 }

@@ -8,6 +8,7 @@ twists ``[v; w]`` (linear, then angular) in world axes; quasi-velocities
 
 from kinstack._core import (
     Capsule,
+    CommandCycle,
     Error,
     FileError,
     InvalidArgumentError,
@@ -31,6 +32,7 @@ from kinstack.robots import load_robot, urdf_path
 
 __all__ = [
     "Capsule",
+    "CommandCycle",
     "Error",
     "FileError",
     "InvalidArgumentError",

@@ -4,8 +4,10 @@
 
 #include <atomic>
 #include <cstdlib>
+#include <cstring>
 
 #include "kinstack/kinstack_c.h"
+#include "kinstack/sim.hpp"
 #include "test_helpers.hpp"
 
 extern "C" void* __libc_malloc(std::size_t);
@@ -357,4 +359,44 @@ TEST(NoAllocation, CInterfaceUpdateIsTheControllersAndAllocatesNothing) {
   kinstack_task_destroy(tasks[0]);
   kinstack_task_destroy(tasks[1]);
   kinstack_model_destroy(model);
+}
+
+TEST(NoAllocation, CommandCycleFromAJointStatesBytesToTheCommandsBytes) {
+  // kinstack.ros2's hot path: the positions read in place, the update, both commands written.
+  auto model = std::make_shared<const RobotModel>(
+      RobotModel::fromUrdfFile(test::urdfPath("arm7.urdf"), "tcp", "", baseAxesFromPreset("planar")));
+  auto ctrl = std::make_shared<TaskPriority>(
+      model, std::vector<TaskPriority::TaskPtr>{std::make_shared<tasks::JointLimit>(1, 0.3, 0.5),
+                                                std::make_shared<tasks::Position>(Eigen::Vector3d(1.2, -0.4, 0.6), 1.0)});
+  CommandCycle cycle(ctrl, std::make_shared<sim::MecanumPlant>(0.05, 0.2, 0.2, 20.0), BaseCommand::Twist,
+                     {0, 1, 2, 3, 4, 5, 6}, Eigen::Matrix3d::Identity());
+  // a JointState with frame_id "" and joints j0..j6 (CDR: stamp, frame_id, names, positions, velocity, effort)
+  std::vector<std::uint8_t> msg{0, 1, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 7, 0, 0, 0};
+  for (int j = 0; j < 7; ++j) {
+    const std::uint8_t name[8] = {3, 0, 0, 0, 'j', static_cast<std::uint8_t>('0' + j), 0, 0};
+    msg.insert(msg.end(), name, name + (j < 6 ? 8 : 7));
+  }
+  while ((msg.size() - 4) % 4) msg.push_back(0);
+  msg.insert(msg.end(), {7, 0, 0, 0});
+  while ((msg.size() - 4) % 8) msg.push_back(0);
+  const std::size_t values = msg.size();
+  msg.resize(values + 7 * 8 + 8, 0);  // positions, then empty velocity and effort
+  cdr::JointStatePositions reader;
+  ASSERT_TRUE(reader.learn(msg.data(), msg.size(), {6, 5, 4, 3, 2, 1, 0}));
+  Eigen::VectorXd q(7);
+  Vector6d eta = Vector6d::Zero();
+  double sink = 0;
+  const long n = test::countAllocations([&] {
+    for (int k = 0; k < 2000; ++k) {
+      const double x = 0.001 * (k % 100);
+      std::memcpy(msg.data() + values + 8 * (k % 7), &x, 8);
+      eta[0] = x;
+      if (!reader.read(msg.data(), msg.size(), q)) sink += 1e9;
+      if (!cycle.step(eta, q)) sink += 1e9;
+      sink += cycle.jointCommand().value(0) + cycle.baseCommand().value(0);
+    }
+  });
+  EXPECT_EQ(n, 0);
+  EXPECT_TRUE(std::isfinite(sink));
+  EXPECT_LT(std::abs(sink), 1e8);  // every read and step succeeded
 }

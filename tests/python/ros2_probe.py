@@ -114,20 +114,18 @@ def faults(out):
         "recovered": {},
     }
     result = {}
-    original = ctrl.controller
+    original = ctrl._cycle  # the node's update and commands, in one C++ call
+
+    class Raising:
+        def __getattr__(self, attr):
+            return getattr(original, attr)
+
+        def step(self, eta, q):
+            raise RuntimeError("a fault injected by the test")
+
     for name, phase in phases.items():
         obs.rows = {"cmd_vel": [], "joints": [], "diagnostics": []}
-        if phase and phase.get("raise"):
-            class Raising:
-                def __getattr__(self, attr):
-                    return getattr(original, attr)
-
-                def update(self, eta, q):
-                    raise RuntimeError("a fault injected by the test")
-
-            ctrl.controller = Raising()
-        else:
-            ctrl.controller = original
+        ctrl._cycle = Raising() if phase and phase.get("raise") else original
         end = time.monotonic() + 0.8
         while time.monotonic() < end:
             if phase is not None:
@@ -137,15 +135,17 @@ def faults(out):
         tail = lambda key: [v for t, v in obs.rows[key]][-5:]  # noqa: E731
         result[name] = {"fault": ctrl.fault, "cmd_vel": tail("cmd_vel"), "joints": tail("joints"),
                         "diagnostics": tail("diagnostics")}
-    ctrl.controller = original
+    ctrl._cycle = original
     from kinstack.bases import desired_body_twist
 
     rng = np.random.default_rng(1)
-    worst = 0.0
-    for _ in range(50):  # the node's hot-path body twist is kinstack.bases.desired_body_twist
-        zb, eta = rng.normal(size=ctrl.n_base), np.r_[rng.normal(size=3), rng.uniform(-1, 1, 3)]
-        for a, b in zip(ctrl._body_twist(zb, eta), desired_body_twist(sc.robot.base_axes, zb, eta)):
-            worst = max(worst, float(np.abs(np.asarray(a) - b).max()))
+    worst, q = 0.0, np.array(ctrl.meas.q)
+    for _ in range(50):  # the node's hot-path body twist is kinstack.bases.desired_body_twist, in FLU
+        eta = np.r_[rng.normal(size=3), rng.uniform(-1, 1, 3)]
+        assert original.step(eta, q)
+        v, w = desired_body_twist(sc.robot.base_axes, original.zeta[: ctrl.n_base], eta)
+        B = ctrl.frames._b
+        worst = max(worst, float(np.abs(original.base_values - np.r_[B @ v, B @ w]).max()))
     with open(out, "w") as f:
         json.dump({"phases": result, "n_joints": n, "body_twist_difference": worst}, f, default=float)
 

@@ -318,33 +318,141 @@ def test_a_bad_parameter_is_an_error_naming_it():
 
 def test_the_commands_cdr_bytes_are_rclpys_own_serialization():
     """The joint rates, thrusts and twist go out as CDR bytes that kinstack writes
-    (publish(bytes)): they are rclpy's serialize_message of the same messages, for any length,
-    but for the 4 bytes of alignment padding before the values (unspecified by CDR: rclpy's are
-    whatever was in memory, kinstack's zeros), and deserialize back to the values."""
+    (kinstack._core.cdr.Float64Message, publish(bytes)): they are rclpy's serialize_message of
+    the same messages, for any length, but for the 4 bytes of alignment padding before the
+    values (unspecified by CDR: rclpy's are whatever was in memory, kinstack's zeros), and
+    deserialize back to the values."""
     require("rclpy", "ROS 2's Python client")
     from rclpy.serialization import deserialize_message, serialize_message
 
+    from kinstack._core import cdr
     from kinstack.ros2 import messages as M
 
     T = M.types()
     rng = np.random.default_rng(3)
     for n in (0, 1, 4, 7, 8):
-        cdr = M.CdrFloat64Array(n)
+        msg = cdr.Float64Message.float64_multi_array(n)
         for _ in range(3):
             values = rng.normal(size=n)
-            data = cdr.pack(values)
+            data = msg.pack(values)
             ref = serialize_message(T.Float64MultiArray(data=values.tolist()))
             assert len(data) == len(ref) == 20 + 8 * n and data[16:20] == bytes(4), n
             assert data[:16] == ref[:16] and data[20:] == ref[20:], n
             np.testing.assert_array_equal(deserialize_message(data, T.Float64MultiArray).data, values)
-    tw = M.CdrTwist()
+    tw = cdr.Float64Message.twist()
     v, w = rng.normal(size=3), rng.normal(size=3)
     msg = T.Twist()
     msg.linear.x, msg.linear.y, msg.linear.z = (float(x) for x in v)
     msg.angular.x, msg.angular.y, msg.angular.z = (float(x) for x in w)
-    assert tw.pack(v, w) == serialize_message(msg)
-    zero = M.CdrFloat64Array(3).pack(0.0)
+    assert tw.pack(np.concatenate([v, w])) == serialize_message(msg)
+    zero = cdr.Float64Message.float64_multi_array(3).pack(0.0)
     assert zero[20:] == bytes(24) and deserialize_message(zero, T.Float64MultiArray).data.tolist() == [0.0] * 3
+
+
+def _joint_state_bytes(T, names, positions, frame_id="", velocities=()):
+    from rclpy.serialization import serialize_message
+
+    msg = T.JointState()
+    msg.header.frame_id = frame_id
+    msg.header.stamp.sec, msg.header.stamp.nanosec = 1766000000, 5
+    msg.name, msg.position, msg.velocity = list(names), [float(x) for x in positions], [float(x) for x in velocities]
+    return serialize_message(msg)
+
+
+def test_a_joint_states_positions_are_read_in_place_from_rclpys_bytes_and_any_other_message_is_none():
+    """kinstack._core.cdr.JointStatePositions on rclpy's own serialization of random joint states:
+    the learned names' positions in the learned order whatever the frame id, the stamp, the
+    velocities; None for other names, their order, fewer positions, a short buffer."""
+    require("rclpy", "ROS 2's Python client")
+    from kinstack._core import cdr
+    from kinstack.ros2 import messages as M
+
+    T = M.types()
+    rng = np.random.default_rng(8)
+    for trial in range(20):
+        n = int(rng.integers(1, 9))
+        names = [f"joint_{'x' * int(rng.integers(0, 6))}{i}" for i in range(n)]
+        order = rng.permutation(n)[: int(rng.integers(1, n + 1))].tolist()
+        r = cdr.JointStatePositions()
+        assert r.read(_joint_state_bytes(T, names, np.zeros(n))) is None  # nothing learned
+        assert r.learn(_joint_state_bytes(T, names, rng.normal(size=n), "f" * trial), order)
+        for frame in ("", "a", "base_link", "x" * int(rng.integers(0, 30))):
+            q = rng.normal(size=n)
+            data = _joint_state_bytes(T, names, q, frame, velocities=rng.normal(size=n))
+            np.testing.assert_array_equal(r.read(data), q[order])
+        if n > 1:
+            assert r.read(_joint_state_bytes(T, names[::-1], np.zeros(n))) is None
+        assert r.read(_joint_state_bytes(T, names[:-1] + ["other"], np.zeros(n))) is None
+        assert r.read(_joint_state_bytes(T, names, np.zeros(n - 1))) is None
+        good = _joint_state_bytes(T, names, np.zeros(n))
+        assert all(r.read(good[:k]) is None for k in (0, 10, len(good) // 2, len(good) - 17))
+    assert not cdr.JointStatePositions().learn(b"\x00\x01\x00\x00" + bytes(30), [0])
+
+
+def test_the_node_reads_joint_states_in_place_and_any_new_names_or_order_through_rclpy():
+    """The controller node's measurements from raw joint-state bytes: the first message (and any
+    with new names or order, extra joints, a missing one) deserialized and matched by name, the
+    next ones with those names read in place; every time q is the robot's joints by name."""
+    require("rclpy", "ROS 2's Python client")
+    from kinstack.ros2 import messages as M
+    from kinstack.ros2.controller_node import Measurements
+    from kinstack.ros2.frames import TopicFrames
+
+    T = M.types()
+    names = ["a", "b", "c"]
+    m = Measurements(names, np.zeros(6), TopicFrames(False))
+    rng = np.random.default_rng(4)
+    streams = [["c", "a", "b"], ["c", "a", "b"], ["gripper", "b", "a", "c"], ["gripper", "b", "a", "c"], ["a", "b", "c"]]
+    for k, order in enumerate(streams):
+        values = {n: float(x) for n, x in zip(order, rng.normal(size=len(order)))}
+        m.joint_state_cdr(_joint_state_bytes(T, order, [values[n] for n in order]), float(k), T.JointState)
+        np.testing.assert_array_equal(m.q, [values[n] for n in names])
+        assert m.missing == [] and m.bad is None and m.q_ok and m.joints_at == k
+        assert m._cdr.learned
+    m.joint_state_cdr(_joint_state_bytes(T, ["a", "c"], [1.0, 2.0]), 9.0, T.JointState)
+    assert m.missing == ["b"] and m.fault(9.0, 1.0, "/joint_states", "/odom") == "joint 'b' is missing from /joint_states"
+    m.joint_state_cdr(_joint_state_bytes(T, names, [1.0, math.nan, 3.0]), 10.0, T.JointState)  # in place
+    assert not m.q_ok and "joint 'b'" in m.fault(10.0, 1.0, "/joint_states", "/odom")
+    m.joint_state_cdr(_joint_state_bytes(T, names, [1.0, 2.0, 3.0]), 11.0, T.JointState)
+    assert m.fault(11.0, 1.0, "/joint_states", "/odom") is None and m.q.tolist() == [1.0, 2.0, 3.0]
+
+
+def test_the_command_cycle_is_the_controllers_update_and_the_base_models_twist_in_the_topics_frame():
+    """kinstack.CommandCycle (the node's hot path) against the same controller's update and the
+    base model's commanded twist, rotated into the topic's base frame, for youbot (a twist) and
+    a thruster vehicle (the allocation's thrusts)."""
+    from kinstack._core import CommandCycle
+    from kinstack.bases import loop_plant
+    from kinstack.dynamics import kinematic_model
+    from kinstack.ros2.frames import TopicFrames
+
+    for name in ("youbot", "uvms_intervention"):
+        sc = S.load(name)
+        plant = loop_plant(kinematic_model(sc.base))
+        thrusters = len(sc.base.actuator_names) > 0 and name == "uvms_intervention"
+        to_topic = TopicFrames(sc.z_down)._b
+        joints = list(range(len(sc.robot.joint_names)))[::-1]
+        cycle = CommandCycle(sc.controller, loop_plant(sc.base) if thrusters else plant,
+                             "actuators" if thrusters else "twist", joints, to_topic)
+        eta, q = np.asarray(sc.eta0, float), np.asarray(sc.q0, float)
+        eta[:2] -= [2.0, 1.0]  # the goal out of the arm's reach: the base moves
+        assert cycle.step(eta, q)
+        zeta = sc.controller.update(eta, q)
+        nb = len(sc.robot.base_axes)
+        np.testing.assert_array_equal(cycle.zeta, zeta)
+        np.testing.assert_array_equal(cycle.joint_values, zeta[nb:][joints])
+        if thrusters:
+            np.testing.assert_array_equal(cycle.base_values, sc.base.command(zeta[:nb], eta))
+        else:
+            v, w = plant.commanded_twist(zeta[:nb], eta)
+            np.testing.assert_allclose(cycle.base_values, np.concatenate([to_topic @ v, to_topic @ w]), rtol=0, atol=1e-15)
+        assert np.abs(cycle.base_values).max() > 0
+        cycle.zero()
+        assert not cycle.joint_values.any() and not cycle.base_values.any()
+    with pytest.raises(Exception, match="base_command must be 'none', 'twist' or 'actuators', received 'wheels'"):
+        CommandCycle(sc.controller, plant, "wheels", [0], np.eye(3))
+    with pytest.raises(Exception, match="eta: expected shape"):
+        CommandCycle(sc.controller, plant, "twist", [0], np.eye(3)).step(np.zeros(5), q)
 
 
 def test_a_realtime_priority_is_set_or_refused_with_what_it_needs():

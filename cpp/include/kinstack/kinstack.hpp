@@ -2,6 +2,8 @@
 #pragma once
 
 #include "kinstack/base_axes.hpp"
+#include "kinstack/cdr.hpp"
+#include "kinstack/command_cycle.hpp"
 #include "kinstack/checks.hpp"
 #include "kinstack/errors.hpp"
 #include "kinstack/distance.hpp"

@@ -14,7 +14,8 @@ import numpy.typing
 import typing
 from . import tasks
 from . import sim
-__all__: list[str] = ['Capsule', 'Error', 'FileError', 'InvalidArgumentError', 'KinematicsData', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'exp_so3', 'export_model_header', 'integrate_pose', 'rotation_rpy', 'rpy_from_rotation', 'rpy_rates_to_body_rates', 'sim', 'solve', 'tasks']
+from . import cdr
+__all__: list[str] = ['Capsule', 'CommandCycle', 'Error', 'FileError', 'InvalidArgumentError', 'KinematicsData', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'cdr', 'exp_so3', 'export_model_header', 'integrate_pose', 'rotation_rpy', 'rpy_from_rotation', 'rpy_rates_to_body_rates', 'sim', 'solve', 'tasks']
 class Robot:
     """
     A vehicle-manipulator system: an immutable chain model plus its own kinematics workspace.
@@ -674,6 +675,65 @@ class MultiRateScheduler:
     @property
     def ticks_per_full_update(self) -> int:
         ...
+class CommandCycle:
+    """
+    One control cycle of a controller node on serialized messages: ``step(eta, q)`` runs the
+    controller's update at the measured state and writes the commands in place, as the bytes a ROS 2
+    publisher sends (``publish(bytes)``): the joint rates as a ``std_msgs/Float64MultiArray`` in the
+    order of ``joints`` (for ros2_control's forward_command_controller), and the base's part as a
+    ``geometry_msgs/Twist`` in the topic's base frame (``base_command="twist"``: the base model's
+    commanded twist, rotated by ``to_topic``) or as a Float64MultiArray of the base model's actuator
+    commands (``"actuators"``: a thruster allocation). After construction nothing allocates in C++.
+    
+    Args:
+        controller: the :class:`TaskPriority` to run.
+        base: the base model's C++ plant (``kinstack.bases.loop_plant(model)``), None for a fixed base.
+        base_command: "none" (a fixed base), "twist" or "actuators".
+        joints: for each entry of the joint command, the index of the robot's joint (its
+            ``joint_names`` order).
+        to_topic: (3, 3) rotation from body axes to the topic's base frame (identity; the FRD to
+            FLU flip of a z-down world).
+    """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self, controller: TaskPriority, base: sim.BasePlant, base_command: str, joints: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], to_topic: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> None:
+        ...
+    def step(self, eta: numpy.typing.ArrayLike, q: numpy.typing.ArrayLike) -> bool:
+        """
+        The update at (eta, q) and both commands written: True; False when the command is not finite (both commands then zero). Raises as TaskPriority.update.
+        """
+    def zero(self) -> None:
+        """
+        Both commands zero (a fault; the shutdown).
+        """
+    @property
+    def base_command(self) -> bytes:
+        """
+        The base command's bytes (Twist, or Float64MultiArray of the actuators; an empty array for none).
+        """
+    @property
+    def base_values(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The base command's values (the twist's six, or the actuators'), a new array.
+        """
+    @property
+    def joint_command(self) -> bytes:
+        """
+        The joint command's bytes (Float64MultiArray).
+        """
+    @property
+    def joint_values(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The joint command's values, a new array.
+        """
+    @property
+    def zeta(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        zeta of the last step, a new array.
+        """
 def exp_so3(w: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
     """
     exp([w]) of a rotation vector w [rad] (kinstack.geometry.exp_so3).

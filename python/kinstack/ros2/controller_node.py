@@ -3,7 +3,9 @@
 Each control step (a timer at ``rate`` [Hz], or each joint state with ``trigger =
 "joint_states"``) checks the measurements, runs the task-priority update on them and publishes
 the base command and the joint velocities; a fault publishes a zero command instead, with an
-ERROR diagnostic naming it and a log line, and the node goes on (it resumes on good data). The
+ERROR diagnostic naming it and a log line, and the node goes on (it resumes on good data). From
+a joint state's bytes to the commands' bytes the step is C++ (kinstack.CommandCycle and
+kinstack._core.cdr): Python checks the measurements' age and publishes. The
 topics, parameters and faults are tabled in ``kinstack.ros2``'s docstring and the docs page
 "kinstack on a ROS 2 robot".
 """
@@ -15,7 +17,7 @@ import time
 
 import numpy as np
 
-from kinstack._core import InvalidArgumentError
+from kinstack._core import CommandCycle, InvalidArgumentError, cdr
 
 from kinstack.bases import loop_plant
 from kinstack.dynamics import kinematic_model
@@ -95,7 +97,24 @@ class Measurements:
         self.odom_problem: str | None = None
         self._names_seen: list[str] | None = None  # the names of the last complete joint state, and their order
         self._order = np.zeros(0, dtype=int)
+        self._cdr = cdr.JointStatePositions()  # reads the positions of a message with those names
         self.bad: str | None = None  # why the last message could not be used
+
+    def joint_state_cdr(self, data: bytes, now: float, message_type) -> None:
+        """A joint state as its CDR bytes (a raw subscription): with the names of the last
+        complete one, its positions are read in place; any other is deserialized and taken as
+        :meth:`joint_state` takes a message (and, complete, its names are learned)."""
+        q = self._cdr.read(data)
+        if q is not None:
+            self.q, self.joints_at, self.bad, self.missing = q, now, None, []
+            self.q_ok = bool(np.isfinite(self.q).all())
+            return
+        from rclpy.serialization import deserialize_message
+
+        seen = self._names_seen
+        self.joint_state(deserialize_message(data, message_type), now)
+        if self._names_seen is not seen:  # a complete message with new names
+            self._cdr.learn(data, self._order.tolist())
 
     def joint_state(self, msg, now: float) -> None:
         if msg.name == self._names_seen and len(msg.position) == len(msg.name):  # the usual case: the same list
@@ -223,7 +242,9 @@ class ControllerNode(_Node):
     def _make_topics(self):
         p, msgs = self.params, M.types()
         qos = 10
-        self.create_subscription(msgs.JointState, p["joint_states_topic"], self._on_joint_state, qos)
+        self._joint_state_type = msgs.JointState
+        # raw: the bytes, read in place on the usual path (Measurements.joint_state_cdr)
+        self.create_subscription(msgs.JointState, p["joint_states_topic"], self._on_joint_state, qos, raw=True)
         if self.n_base:
             self.create_subscription(msgs.Odometry, p["odom_topic"], self._on_odometry, qos)
             if self.thrusters:
@@ -233,11 +254,12 @@ class ControllerNode(_Node):
             else:
                 self.base_pub = self.create_publisher(msgs.Twist, p["cmd_vel_topic"], qos)
         self.joint_pub = self.create_publisher(msgs.Float64MultiArray, p["joint_command_topic"], qos)
-        # the commands of every cycle, serialized in place (no message built per cycle); a
-        # TwistStamped (its header) goes through rclpy's conversion
-        self._joint_cdr = M.CdrFloat64Array(len(self.joints))
-        self._thrust_cdr = M.CdrFloat64Array(len(self.base.actuator_names)) if self.thrusters else None
-        self._twist_cdr = M.CdrTwist()
+        # the update and the commands of every cycle in one C++ call, the commands serialized in
+        # place (no message built per cycle); a TwistStamped (its header) goes through rclpy's
+        # conversion
+        kind = "none" if not self.n_base else ("actuators" if self.thrusters else "twist")
+        plant = None if not self.n_base else (loop_plant(self.base) if self.thrusters else self._plant)
+        self._cycle = CommandCycle(self.controller, plant, kind, [int(j) for j in self.joints], self._to_topic)
         self._twist_msg = msgs.TwistStamped() if p["cmd_vel_stamped"] else msgs.Twist()
         self.diag_pub = self.create_publisher(msgs.DiagnosticArray, p["diagnostics_topic"], qos)
         self.marker_pub = self.create_publisher(msgs.MarkerArray, p["markers_topic"], qos)
@@ -253,9 +275,9 @@ class ControllerNode(_Node):
     def now(self) -> float:
         return time.monotonic()
 
-    def _on_joint_state(self, msg):
+    def _on_joint_state(self, data: bytes):
         self._arrival = self.now()
-        self.meas.joint_state(msg, self._arrival)
+        self.meas.joint_state_cdr(data, self._arrival, self._joint_state_type)
         if self.params["trigger"] == "joint_states":
             self.step()
 
@@ -303,18 +325,15 @@ class ControllerNode(_Node):
         now = self.now()
         m = self.meas
         fault = m.fault(now, self.timeout, self.params["joint_states_topic"], self.params["odom_topic"])
-        zeta = None
         if fault is None:
             try:
-                zeta = np.asarray(self.controller.update(m.eta, m.q), dtype=float)
-                if not np.isfinite(zeta).all():
-                    fault, zeta = "the controller's command is not finite", None
+                if not self._cycle.step(m.eta, m.q):
+                    fault = "the controller's command is not finite"
             except Exception as e:  # the node stays up; the command is zero until the fault clears
-                fault, zeta = f"the controller raised {type(e).__name__}: {e}", None
-        if fault is None:
-            u = self.publish_command(zeta, m.eta)
-        else:
-            self.publish_zero()
+                fault = f"the controller raised {type(e).__name__}: {e}"
+        if fault is not None:
+            self._cycle.zero()
+        self.publish_commands()
         if math.isfinite(self._arrival):  # the commands are out: what follows is bookkeeping
             self.latencies.append(self.now() - self._arrival)
             self._arrival = math.nan
@@ -322,7 +341,7 @@ class ControllerNode(_Node):
             goal = self.goals.index
             self.goals.advance(self.period)
             if self.record:
-                self.recorder.record(now - self._t0, m.eta, m.q, zeta, np.zeros(0) if u is None else u, goal)
+                self.recorder.record(now - self._t0, m.eta, m.q, self._cycle.zeta, self._actuators(m.eta), goal)
         else:
             self.recorder.faults.append((now - self._t0, fault))
             self.faults += 1
@@ -330,42 +349,29 @@ class ControllerNode(_Node):
         self.started = self.started or fault is None
         self.cycles += 1
 
-    def publish_command(self, zeta, eta) -> np.ndarray | None:
-        """Publishes the joint rates and zeta's base part (the body twist it asks for, or
-        the thrusts of the base model's allocation); returns the base model's actuator
-        commands (the log's series; computed for a twist only when the run is recorded)."""
-        zb, qdot = zeta[: self.n_base], zeta[self.n_base:]
-        self.joint_pub.publish(self._joint_cdr.pack(qdot[self.joints]))
-        u = None
+    def publish_commands(self):
+        """Publishes the cycle's commands: the joint rates, and the base's part (the body twist
+        zeta asks for, or the thrusts of the base model's allocation)."""
+        c = self._cycle
+        self.joint_pub.publish(c.joint_command)
         if self.n_base:
-            if self.thrusters:
-                u = self.base.command(zb, eta)
-                self.base_pub.publish(self._thrust_cdr.pack(u))
+            if self.params["cmd_vel_stamped"] and not self.thrusters:
+                t = c.base_values
+                self.base_pub.publish(M.twist(self, t[:3], t[3:]))
             else:
-                v, w = self._body_twist(zb, eta)
-                self._publish_twist(self._to_topic @ v, self._to_topic @ w)
-                if self.record:
-                    u = self.base.command(zb, eta)
-        return u
+                self.base_pub.publish(c.base_command)
 
-    def _body_twist(self, zb, eta):
-        """The body twist zeta's base part asks for (kinstack.bases.desired_body_twist), by the
-        base model's C++ plant: one call on the hot path."""
-        return self._plant.commanded_twist(zb, eta)
-
-    def _publish_twist(self, v, w):
-        if self.params["cmd_vel_stamped"]:
-            self.base_pub.publish(M.twist(self, v, w))
-        else:
-            self.base_pub.publish(self._twist_cdr.pack(v, w))
+    def _actuators(self, eta) -> np.ndarray:
+        """The base model's actuator commands of the last step (the log's series)."""
+        if not self.n_base:
+            return np.zeros(0)
+        if self.thrusters:
+            return self._cycle.base_values
+        return self.base.command(self._cycle.zeta[: self.n_base], eta)
 
     def publish_zero(self):
-        if self.n_base:
-            if self.thrusters:
-                self.base_pub.publish(self._thrust_cdr.pack(0.0))
-            else:
-                self._publish_twist(np.zeros(3), np.zeros(3))
-        self.joint_pub.publish(self._joint_cdr.pack(0.0))
+        self._cycle.zero()
+        self.publish_commands()
 
     # -- diagnostics, log lines, markers ------------------------------------------
     def _report(self, fault, now):

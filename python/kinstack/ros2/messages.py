@@ -4,7 +4,6 @@ when a node starts: the module itself imports no ROS package)."""
 from __future__ import annotations
 
 import math
-import struct
 import types as _types
 
 import numpy as np
@@ -139,42 +138,6 @@ def is_thruster_base(kinematic) -> bool:
 
 def stamp(node):
     return node.get_clock().now().to_msg()
-
-
-_CDR_LE = b"\x00\x01\x00\x00"  # the encapsulation header of little-endian CDR, as rmw_fastrtps writes
-
-
-class CdrFloat64Array:
-    """A ``std_msgs/Float64MultiArray`` of ``n`` values (an empty layout) as its CDR bytes, for
-    ``publisher.publish(bytes)``: serialized once, the values rewritten in place, so that a
-    command skips rclpy's conversion of a message object (tens of microseconds of a cycle on a
-    cold cache). The bytes are rclpy's own ``serialize_message`` of the same message but for the
-    padding, which CDR leaves unspecified (rclpy's holds whatever was in memory; here zeros).
-    Tested."""
-
-    def __init__(self, n: int):
-        # layout.dim (an empty sequence), layout.data_offset, data's length, and 4 bytes of padding
-        # (float64 aligns to 8; Fast CDR pads an empty array too)
-        head = _CDR_LE + struct.pack("<III", 0, 0, n) + bytes(4)
-        self._buf = bytearray(head + bytes(8 * n))
-        self._data = np.frombuffer(self._buf, dtype="<f8", offset=len(head)) if n else np.zeros(0)
-
-    def pack(self, values) -> bytes:
-        self._data[:] = values
-        return bytes(self._buf)
-
-
-class CdrTwist:
-    """A ``geometry_msgs/Twist`` as its CDR bytes (linear then angular, three float64 each), as
-    :class:`CdrFloat64Array`."""
-
-    def __init__(self):
-        self._buf = bytearray(_CDR_LE + bytes(48))
-        self._data = np.frombuffer(self._buf, dtype="<f8", offset=4)
-
-    def pack(self, v, w) -> bytes:
-        self._data[:3], self._data[3:] = v, w
-        return bytes(self._buf)
 
 
 def twist(node, v, w):
