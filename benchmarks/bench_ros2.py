@@ -8,7 +8,9 @@ its joint states and odometry over DDS, loopback and shared memory):
    on the same states, in the same process);
 2. rates held: with ``trigger = "timer"`` at 250, 500 and 1000 Hz over 10,000 cycles each, the
    cycles whose start came a whole period or more late (a missed period), and the worst interval;
-   next to the machine's own: a bare Python loop that sleeps to each period of 250 Hz, no ROS.
+   next to the machine's own: a bare Python loop that sleeps to each period of 250 Hz, no ROS, and
+   a C loop that sleeps to each period's absolute start, locked in memory, as an ordinary process
+   and under SCHED_FIFO (the missed periods no process on the machine avoids).
 
 Writes benchmarks/ros2_results.json and prints the figures:
 
@@ -178,6 +180,61 @@ def bare_loop(rate: float, cycles: int) -> dict:
             "worst_interval_ms": float(gaps.max() * 1e3), "p99_interval_ms": float(np.percentile(gaps, 99) * 1e3)}
 
 
+# The machine's own jitter without Python: a C loop that sleeps to each period's absolute start
+# (clock_nanosleep, TIMER_ABSTIME), locked in memory; run as is and under SCHED_FIFO.
+MACHINE_LOOP_C = r"""
+#include <stdio.h>
+#include <stdlib.h>
+#include <sys/mman.h>
+#include <time.h>
+int main(int argc, char** argv) {
+  const int n = atoi(argv[1]);
+  const double period = 1.0 / atof(argv[2]);
+  double* t = malloc(sizeof(double) * (size_t)n);
+  mlockall(MCL_CURRENT | MCL_FUTURE);
+  struct timespec next, now;
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  for (int k = 0; k < n; ++k) {
+    next.tv_nsec += (long)(period * 1e9);
+    if (next.tv_nsec >= 1000000000L) { next.tv_nsec -= 1000000000L; next.tv_sec += 1; }
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, NULL);
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    t[k] = (double)now.tv_sec + 1e-9 * (double)now.tv_nsec;
+  }
+  for (int k = 0; k < n; ++k) printf("%.9f\n", t[k]);
+  return 0;
+}
+"""
+
+
+def machine_loop(rate: float, cycles: int) -> list[dict]:
+    """MACHINE_LOOP_C at ``rate``, as an ordinary process and under SCHED_FIFO 50 (chrt): the
+    missed periods that no process on this machine avoids."""
+    import shutil
+    import tempfile
+
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        return []
+    rows = []
+    with tempfile.TemporaryDirectory() as d:
+        src, exe = Path(d) / "loop.c", Path(d) / "loop"
+        src.write_text(MACHINE_LOOP_C)
+        subprocess.run([cc, "-O2", "-o", str(exe), str(src)], check=True)
+        for label, prefix in (("C loop", []), ("C loop, SCHED_FIFO 50", ["chrt", "-f", "50"])):
+            out = subprocess.run(prefix + [str(exe), str(cycles), str(rate)], capture_output=True, text=True)
+            if out.returncode != 0:
+                continue
+            gaps = np.diff(np.array(out.stdout.split(), dtype=float))
+            period = 1.0 / rate
+            rows.append({"loop": label, "rate_hz": rate, "cycles": cycles,
+                         "missed_periods": int(np.count_nonzero(gaps >= 2.0 * period)),
+                         "worst_interval_ms": float(gaps.max() * 1e3), "p99_interval_ms": float(np.percentile(gaps, 99) * 1e3)})
+            print(f"  {label} sleeping to {rate:.0f} Hz (no Python, no ROS): {rows[-1]['missed_periods']} missed periods "
+                  f"in {cycles}, worst interval {rows[-1]['worst_interval_ms']:.2f} ms", flush=True)
+    return rows
+
+
 def rates(cycles: int, mode: str) -> list[dict]:
     rows = []
     for rate in (250.0, 500.0, 1000.0):
@@ -216,12 +273,13 @@ def main() -> None:
     bare = bare_loop(250.0, args.cycles)
     print(f"  a bare Python loop sleeping to 250 Hz (no ROS): {bare['missed_periods']} missed periods in "
           f"{bare['cycles']}, worst interval {bare['worst_interval_ms']:.2f} ms", flush=True)
+    machine = machine_loop(250.0, args.cycles)
     sys.path.insert(0, str(HERE))
     from report import cpu_model
 
     result = {"command": "OPENBLAS_NUM_THREADS=1 ip netns exec NS .venv/bin/python benchmarks/bench_ros2.py", "date": time.strftime("%Y-%m-%d"),
               "machine": f"{cpu_model()}, {os.cpu_count()} cores",
-              "latency": lat, "rates": held, "bare_loop": bare,
+              "latency": lat, "rates": held, "bare_loop": bare, "machine_loop": machine,
               "highest_rate_held_hz": {m: max([h["rate_hz"] for h in held if h["mode"] == m and h["missed_periods"] == 0],
                                               default=None) for m in MODES}}
     Path(args.out).write_text(json.dumps(result, indent=2) + "\n")

@@ -157,8 +157,8 @@ def ros2_section(r: dict) -> list[str]:
         "",
         f"`{r['command']}` ({r['date']}, {r['machine']}; in a network namespace with only loopback, run.sh): the "
         "flagship's controller node (`kinstack.ros2`) against a driver process that publishes its joint states and "
-        "odometry over DDS (Fast DDS, loopback and shared memory) and records the joint commands; the commands go "
-        "out as CDR bytes that kinstack writes. Three ways for the node's executor to wait (parameters `spin` and "
+        "odometry over DDS (Fast DDS, loopback and shared memory) and records the joint commands; from the joint "
+        "state's CDR bytes to the commands' the node's step is one C++ call (`kinstack.CommandCycle`). Three ways for the node's executor to wait (parameters `spin` and "
         "`realtime_priority`): `blocking` (the default: it sleeps until data or a timer is due), `blocking, "
         "SCHED_FIFO 50` (`realtime_priority:=50`: the thread the driver's wake-up cannot preempt) and `busy` "
         "(`spin:=busy`: it polls without sleeping, so its core stays hot: a whole core).",
@@ -186,6 +186,10 @@ def ros2_section(r: dict) -> list[str]:
         b = r["bare_loop"]
         lines.append(f"| a bare Python loop sleeping to each period (no ROS: the machine's own jitter) | {b['rate_hz']:.0f} | "
                      f"{b['cycles']} | {b['missed_periods']} | {b['worst_interval_ms']:.2f} | {b['p99_interval_ms']:.2f} |")
+    for m in r.get("machine_loop", []):
+        lines.append(f"| a {m['loop']} sleeping to each period's absolute start, locked in memory (no Python, no ROS) | "
+                     f"{m['rate_hz']:.0f} | {m['cycles']} | {m['missed_periods']} | {m['worst_interval_ms']:.2f} | "
+                     f"{m['p99_interval_ms']:.2f} |")
     ok = lambda b: "met" if b else "not met"  # noqa: E731
     lines.append("")
     for mode, m in lat.items():

@@ -64,13 +64,17 @@ double Float64Message::value(int i) const {
   return v;
 }
 
-bool JointStatePositions::learn(const std::uint8_t* data, std::size_t size, const std::vector<int>& order) {
-  if (!littleEndian(data, size)) return false;
-  const std::size_t start = namesStart(data, size);
-  std::uint32_t count = 0;
-  if (start == 0 || !u32(data, size, start, count) || count > size) return false;
-  std::size_t end = start + 4;
-  std::vector<std::pair<std::size_t, std::size_t>> spans{{0, 4}};
+namespace {
+
+using Spans = std::vector<std::pair<std::size_t, std::size_t>>;
+
+// Walks the `count` strings of the name sequence at `start`: the spans that carry data (offsets
+// from `start`; the padding between strings left out) and where the sequence ends. False when
+// the buffer ends first.
+bool nameSpans(const std::uint8_t* data, std::size_t size, std::size_t start, std::uint32_t count, Spans& spans,
+               std::size_t& end) {
+  spans.assign(1, {0, 4});
+  end = start + 4;
   for (std::uint32_t k = 0; k < count; ++k) {
     std::uint32_t length = 0;
     end = align(end, 4);
@@ -82,9 +86,26 @@ bool JointStatePositions::learn(const std::uint8_t* data, std::size_t size, cons
     }
     end += 4 + length;
   }
+  return end <= size;
+}
+
+// Whether `count` positions follow the names ending at `end`, whole.
+bool positionsFollow(const std::uint8_t* data, std::size_t size, std::size_t end, std::uint32_t count) {
   std::uint32_t positions = 0;
-  if (end > size || !u32(data, size, align(end, 4), positions) || positions != count) return false;
-  if (align(align(end, 4) + 4, 8) + 8 * static_cast<std::size_t>(count) > size) return false;
+  if (!u32(data, size, align(end, 4), positions) || positions != count) return false;
+  return align(align(end, 4) + 4, 8) + 8 * static_cast<std::size_t>(count) <= size;
+}
+
+}  // namespace
+
+bool JointStatePositions::learn(const std::uint8_t* data, std::size_t size, const std::vector<int>& order) {
+  if (!littleEndian(data, size)) return false;
+  const std::size_t start = namesStart(data, size);
+  std::uint32_t count = 0;
+  if (start == 0 || !u32(data, size, start, count) || count > size) return false;
+  Spans spans;
+  std::size_t end = 0;
+  if (!nameSpans(data, size, start, count, spans, end) || !positionsFollow(data, size, end, count)) return false;
   for (int i : order) {
     if (i < 0 || static_cast<std::uint32_t>(i) >= count) return false;
   }

@@ -90,6 +90,16 @@ def realtime(priority: int) -> None:
                                    "CAP_SYS_NICE or an rtprio limit (ulimit -r), or realtime_priority:=0") from None
 
 
+def check_executor(spin_mode: str, realtime_priority: int) -> None:
+    """Refuses busy polling under a real-time priority (the parameters ``spin`` and
+    ``realtime_priority``): the kernel throttles a real-time thread that never sleeps (50 ms in
+    every second by default, sched_rt_runtime_us), which stalls the loop."""
+    if spin_mode == "busy" and realtime_priority > 0:
+        raise InvalidArgumentError("parameters 'spin' and 'realtime_priority': spin:=busy with a real-time priority "
+                                   "would have the kernel throttle a thread that never sleeps (sched_rt_runtime_us); "
+                                   "choose one")
+
+
 def spin(nodes, duration: float | None = None, on_stop=None, busy: bool = False, realtime_priority: int = 0) -> None:
     """Spins ``nodes`` in one executor until SIGINT (or ``duration`` [s] of wall time), then calls
     each node's ``stop()`` (the controller's zero command) and shuts rclpy down. ``busy``: the
@@ -101,9 +111,7 @@ def spin(nodes, duration: float | None = None, on_stop=None, busy: bool = False,
     import rclpy
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
-    if busy and realtime_priority > 0:
-        raise InvalidArgumentError("spin:=busy and realtime_priority > 0 together: the kernel throttles a real-time "
-                                   "thread that never sleeps (sched_rt_runtime_us), which stalls the loop; choose one")
+    check_executor("busy" if busy else "blocking", realtime_priority)
     ex = SingleThreadedExecutor()
     for n in nodes:
         ex.add_node(n)

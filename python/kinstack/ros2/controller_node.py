@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from kinstack._core import CommandCycle, InvalidArgumentError, cdr
+from kinstack._core import CommandCycle, cdr
 
 from kinstack.bases import loop_plant
 from kinstack.dynamics import kinematic_model
@@ -205,10 +205,7 @@ class ControllerNode(_Node):
         self.robot, self.controller, self.base = sc.robot, sc.controller, sc.base
         self.kinematic = kinematic_model(sc.base) if sc.base is not None else None
         p = self.params = M.declare(self, M.controller_parameters(sc))
-        if p["spin"] == "busy" and p["realtime_priority"] > 0:
-            raise InvalidArgumentError("parameters 'spin' and 'realtime_priority': spin:=busy with a real-time priority "
-                                       "would have the kernel throttle a thread that never sleeps (sched_rt_runtime_us); "
-                                       "choose one")
+        ros2.check_executor(p["spin"], p["realtime_priority"])
         self.frames = TopicFrames(sc.z_down, p["frames"])
         self.period = 1.0 / p["rate"]
         self.timeout = p["timeout"] if p["timeout"] > 0 else 5.0 * self.period
