@@ -197,8 +197,10 @@ def ros2_section(r: dict) -> list[str]:
         h250 = next((h for h in held if h.get("mode", "blocking") == mode and h["rate_hz"] == 250.0), None)
         highest = r["highest_rate_held_hz"]
         highest = highest.get(mode) if isinstance(highest, dict) else highest
-        lines.append(f"Targets (issue 27), {mode}: median under 0.3 ms: {ok(a['median_ms'] < 0.3)}; p99 under 1 ms: "
-                     f"{ok(a['p99_ms'] < 1.0)}; 250 Hz over 10,000 cycles with no missed period: "
+        enough = a["n"] >= 10000
+        lines.append(f"Targets (issue 27), {mode}: over {a['n']} cycles{'' if enough else ' (fewer than 10,000: not met)'}, "
+                     f"median under 0.3 ms: {ok(enough and a['median_ms'] < 0.3)}; p99 under 1 ms: "
+                     f"{ok(enough and a['p99_ms'] < 1.0)}; 250 Hz over 10,000 cycles with no missed period: "
                      f"{ok(h250 is not None and h250['cycles'] >= 10000 and h250['missed_periods'] == 0)}. Highest rate "
                      f"held with no missed period: {highest} Hz.")
         lines.append("")
