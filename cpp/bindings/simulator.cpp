@@ -703,6 +703,33 @@ Python between calls) and writes one row per step into the numpy arrays of ``arr
       .def_property_readonly("q", &PyClosedLoop::q)
       .def_property_readonly("goal_index", &PyClosedLoop::goalIndex)
       .def_property_readonly("hold", &PyClosedLoop::hold);
+
+  py::classh<sim::GoalSwitch>(m, "GoalSwitch", R"doc(
+A run's goals in turn on its goal task (kinstack::sim::GoalSwitch, the simulator loop's own): the
+first set at once, the next once the task's position error has stayed below ``tolerance`` [m] for
+``hold`` [s]; a position-only goal of a Pose task keeps its orientation target. The ROS 2 node
+switches goals with it.
+
+Args:
+    goal_task: the Position or Pose task, or None (nothing to switch).
+    goals: (n, 16) homogeneous transforms, row-major (kinstack.sim's goal rows).
+    position_only: one flag per goal.
+)doc")
+      .def(py::init([](std::shared_ptr<tasks::Task> task, const Array& goals, std::vector<bool> position_only,
+                       double tolerance, double hold) {
+             sim::GoalSequence g = goalSequence(std::move(task), goals, std::move(position_only), tolerance);
+             g.hold = hold;
+             return std::make_shared<sim::GoalSwitch>(std::move(g));
+           }),
+           py::arg("goal_task").none(true), py::arg("goals"), py::arg("position_only"), py::arg("tolerance"),
+           py::arg("hold") = 0.5)
+      .def("advance", &sim::GoalSwitch::advance, py::arg("goal_error"), py::arg("dt"),
+           "After a control step of ``dt`` [s] whose goal error is ``goal_error`` [m]: the time within tolerance and, "
+           "past the hold time, the next goal.")
+      .def_property_readonly("error", &sim::GoalSwitch::error,
+                             "The goal task's position error now [m] (NaN without a goal task).")
+      .def_property_readonly("index", &sim::GoalSwitch::index, "The goal the task holds now.")
+      .def_property_readonly("hold", &sim::GoalSwitch::hold, "How long [s] the error has been within tolerance.");
 }
 
 }  // namespace bindings

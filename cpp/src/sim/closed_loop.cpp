@@ -65,17 +65,6 @@ ClosedLoop::ClosedLoop(std::shared_ptr<TaskPriority> controller, const Vector6d&
     if (const auto* o = dynamic_cast<const tasks::Obstacle*>(t)) obstacles_.push_back(o);
     any_set_ = any_set_ || t->kind() == tasks::Task::Kind::Set;
   }
-  if (goals_.task) {
-    position_goal_ = std::dynamic_pointer_cast<tasks::Position>(goals_.task);
-    pose_goal_ = std::dynamic_pointer_cast<tasks::Pose>(goals_.task);
-    if (!goals_.goals.empty() && !position_goal_ && !pose_goal_) {
-      throw InvalidArgument("ClosedLoop: a goal task with goals must be a Position or Pose task");
-    }
-    if (goals_.goals.size() != goals_.position_only.size()) {
-      throw ShapeError("ClosedLoop: one goal_position_only flag per goal");
-    }
-    if (!goals_.goals.empty()) setGoal(0);
-  }
   columns_ = {nj, model.dof(), static_cast<int>(c_->tasks().size()), static_cast<int>(obstacles_.size())};
   zeta_.resize(columns_.dof);
   qdot_.resize(nj);
@@ -137,13 +126,9 @@ void ClosedLoop::controlStep() {
 
 // The step's row (the state at its start, the update, the plant's command) and the goal switching.
 void ClosedLoop::recordStep(long k, double* actuators) {
-  double goal_err = kNaN;
-  if (goals_.task) {
-    const Eigen::VectorXd& e = goals_.task->error();
-    goal_err = fixed_order::norm(e.head(std::min<Eigen::Index>(3, e.size())));
-  }
+  const double goal_err = goals_.error();
   writeRow(k, static_cast<double>(k) / control_rate_, goal_err, actuators);
-  advanceGoal(goal_err);
+  goals_.advance(goal_err, 1.0 / control_rate_);
 }
 
 // The worst margins and clearances over the step's plant steps, once they have run.
@@ -179,7 +164,7 @@ void ClosedLoop::writeRow(long k, double t, double goal_err, double* actuators) 
   if (any_set_) c_->margins(eta_, q_, task_margin_);
   for (long i = 0; i < nt; ++i) putAt(series_.task_values, k * nt + i, scalar_[i] ? scalar_[i]->value() : kNaN);
   putAt(series_.goal_error, k, goal_err);
-  putAt<std::int64_t>(series_.goal_index, k, goal_index_);
+  putAt<std::int64_t>(series_.goal_index, k, goals_.index());
   const auto& levels = c_->report();
   const int dof = columns_.dof;
   for (long i = 0; i < nt; ++i) {
@@ -192,17 +177,6 @@ void ClosedLoop::writeRow(long k, double t, double goal_err, double* actuators) 
     putAt(series_.task_dropped, k * nt + i, dropped);
     putAt(series_.task_deficient, k * nt + i,
           r.active && !dropped && r.method != LevelMethod::Skipped && r.rank < std::min(r.rows, dof));
-  }
-}
-
-// The goal switching: the next goal once the error has stayed within tolerance for goals_.hold.
-void ClosedLoop::advanceGoal(double goal_err) {
-  if (!goals_.task || goal_index_ + 1 >= static_cast<long>(goals_.goals.size())) return;
-  hold_ = goal_err < goals_.tolerance ? hold_ + 1.0 / control_rate_ : 0.0;
-  if (hold_ >= goals_.hold) {
-    ++goal_index_;
-    setGoal(static_cast<std::size_t>(goal_index_));
-    hold_ = 0.0;
   }
 }
 
@@ -232,22 +206,6 @@ void ClosedLoop::lowerMargins() {
   for (std::size_t j = 0; j < obstacles_.size(); ++j) {
     const auto jj = static_cast<Eigen::Index>(j);
     clr_[jj] = std::min(clr_[jj], fixed_order::norm(Eigen::Vector3d(p - obstacles_[j]->center())) - obstacles_[j]->radius());
-  }
-}
-
-// Goal i on the goal task (kinstack.sim's _set_goal: a position goal keeps a pose's orientation).
-void ClosedLoop::setGoal(std::size_t i) {
-  const Eigen::Matrix4d& M = goals_.goals[i];
-  if (pose_goal_) {
-    Eigen::Isometry3d T = pose_goal_->target();
-    if (goals_.position_only[i]) {
-      T.translation() = M.block<3, 1>(0, 3);
-    } else {
-      T.matrix() = M;
-    }
-    pose_goal_->setTarget(T);
-  } else {
-    position_goal_->setTarget(M.block<3, 1>(0, 3));
   }
 }
 

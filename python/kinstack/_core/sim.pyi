@@ -8,7 +8,7 @@ import kinstack._core.tasks
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BasePlant', 'CarLikePlant', 'ClosedLoop', 'DynamicsPlant', 'EnginePlant', 'EngineStepper', 'FirstOrderLagPlant', 'FixedPlant', 'Girona500Plant', 'InCurrentPlant', 'MassDampingPlant', 'MecanumPlant', 'MultirotorPlant', 'PythonModelPlant', 'PythonRobotPlant', 'RobotPlant', 'RotorLoop', 'ThrusterPlant', 'UnicyclePlant', 'VehicleForces', 'WaterCurrent', 'pinv']
+__all__: list[str] = ['BasePlant', 'CarLikePlant', 'ClosedLoop', 'DynamicsPlant', 'EnginePlant', 'EngineStepper', 'FirstOrderLagPlant', 'FixedPlant', 'Girona500Plant', 'GoalSwitch', 'InCurrentPlant', 'MassDampingPlant', 'MecanumPlant', 'MultirotorPlant', 'PythonModelPlant', 'PythonRobotPlant', 'RobotPlant', 'RotorLoop', 'ThrusterPlant', 'UnicyclePlant', 'VehicleForces', 'WaterCurrent', 'pinv']
 class BasePlant:
     """
     A base model of kinstack::sim in C++, the one implementation of its arithmetic: ``command``,
@@ -474,6 +474,44 @@ class ClosedLoop:
     @property
     def q(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
+class GoalSwitch:
+    """
+    A run's goals in turn on its goal task (kinstack::sim::GoalSwitch, the simulator loop's own): the
+    first set at once, the next once the task's position error has stayed below ``tolerance`` [m] for
+    ``hold`` [s]; a position-only goal of a Pose task keeps its orientation target. The ROS 2 node
+    switches goals with it.
+    
+    Args:
+        goal_task: the Position or Pose task, or None (nothing to switch).
+        goals: (n, 16) homogeneous transforms, row-major (kinstack.sim's goal rows).
+        position_only: one flag per goal.
+    """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self, goal_task: kinstack._core.tasks.Task, goals: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], position_only: collections.abc.Sequence[bool], tolerance: typing.SupportsFloat | typing.SupportsIndex, hold: typing.SupportsFloat | typing.SupportsIndex = 0.5) -> None:
+        ...
+    def advance(self, goal_error: typing.SupportsFloat | typing.SupportsIndex, dt: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        After a control step of ``dt`` [s] whose goal error is ``goal_error`` [m]: the time within tolerance and, past the hold time, the next goal.
+        """
+    @property
+    def error(self) -> float:
+        """
+        The goal task's position error now [m] (NaN without a goal task).
+        """
+    @property
+    def hold(self) -> float:
+        """
+        How long [s] the error has been within tolerance.
+        """
+    @property
+    def index(self) -> int:
+        """
+        The goal the task holds now.
+        """
 def pinv(A: typing.Any, rcond: typing.SupportsFloat | typing.SupportsIndex = 1e-15) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     Moore-Penrose pseudo-inverse of ``A`` (singular values above ``rcond`` times the largest kept),

@@ -18,6 +18,7 @@ import time
 import numpy as np
 
 from kinstack._core import CommandCycle, cdr
+from kinstack._core import sim as _sim
 
 from kinstack.bases import loop_plant
 from kinstack.dynamics import kinematic_model
@@ -26,55 +27,37 @@ from kinstack.ros2.frames import TopicFrames
 from kinstack.ros2.recorder import StepRecorder
 
 
-def _goal_matrix(goal) -> np.ndarray:
-    goal = np.asarray(goal, dtype=float)
-    if goal.shape == (4, 4):
-        return goal
-    T = np.eye(4)
-    T[:3, 3] = goal
-    return T
-
-
 class GoalSequence:
-    """The scenario's goals, in turn, as the simulator's loop sets them: the next once the goal
-    task's position error stays below ``tolerance`` [m] for ``hold`` [s]. A Pose task takes a
-    (4, 4) goal whole, a (3,) goal keeps its orientation; a goal received on a topic replaces
-    the sequence."""
+    """The scenario's goals, in turn, switched as the simulator's loop switches them (its C++
+    ``sim.GoalSwitch``: the next once the goal task's position error stays below ``tolerance``
+    [m] for ``hold`` [s]; a Pose task takes a (4, 4) goal whole, a (3,) goal keeps its
+    orientation); a goal received on a topic replaces the sequence."""
 
     hold = 0.5
 
     def __init__(self, goal_task, goals, tolerance: float):
         self.task, self.tolerance = goal_task, tolerance
-        self.goals = [np.asarray(g, dtype=float) for g in goals]
-        self.index, self._held = 0, 0.0
-        if self.task is not None and self.goals:
-            self.set(self.goals[0])
+        self._bind(goals)
 
-    def set(self, goal) -> None:
-        T = _goal_matrix(goal)
-        if np.shape(self.task.target) == (4, 4):
-            target = np.array(self.task.target, dtype=float)
-            target[:3, 3] = T[:3, 3]
-            if np.shape(goal) == (4, 4):
-                target[:3, :3] = T[:3, :3]
-            self.task.target = target
-        else:
-            self.task.target = T[:3, 3]
+    def _bind(self, goals) -> None:
+        from kinstack.sim import _goal_matrices
+
+        self.goals = [np.asarray(g, dtype=float) for g in goals] if self.task is not None else []
+        matrices, flags = _goal_matrices(self.task, self.goals)
+        self._switch = _sim.GoalSwitch(self.task, matrices, flags, self.tolerance, self.hold)
 
     def replace(self, goal) -> None:
-        self.goals, self.index, self._held = [np.asarray(goal, dtype=float)], 0, 0.0
-        self.set(self.goals[0])
+        self._bind([goal])
+
+    @property
+    def index(self) -> int:
+        return self._switch.index
 
     def error(self) -> float:
-        return float(np.linalg.norm(self.task.error[:3])) if self.task is not None else math.nan
+        return self._switch.error
 
     def advance(self, dt: float) -> None:
-        if self.task is None or self.index + 1 >= len(self.goals):
-            return
-        self._held = self._held + dt if self.error() < self.tolerance else 0.0
-        if self._held >= self.hold:
-            self.index, self._held = self.index + 1, 0.0
-            self.set(self.goals[self.index])
+        self._switch.advance(self._switch.error, dt)
 
 
 class Measurements:
@@ -314,7 +297,7 @@ class ControllerNode(_Node):
             self.get_logger().error(f"goal on {topic} ignored: it is not finite")
             return
         self.goals.replace(g)
-        self.get_logger().info(f"new goal from {topic}: {np.round(_goal_matrix(g)[:3, 3], 4).tolist()}")
+        self.get_logger().info(f"new goal from {topic}: {np.round(g[:3, 3] if g.shape == (4, 4) else g, 4).tolist()}")
 
     # -- the control step -----------------------------------------------------------
     def step(self):

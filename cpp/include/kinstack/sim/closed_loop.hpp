@@ -15,6 +15,7 @@
 
 #include "kinstack/multirate.hpp"
 #include "kinstack/sim/base_plant.hpp"
+#include "kinstack/sim/goal_switch.hpp"
 #include "kinstack/sim/robot_plant.hpp"
 #include "kinstack/task_priority.hpp"
 #include "kinstack/tasks/obstacle.hpp"
@@ -57,18 +58,6 @@ struct Series {
   double* task_values = nullptr;               ///< each scalar set task's value
 };
 
-/// A sequence of goals for a Position or Pose task: the first is set when the loop is built, the
-/// next one once the position
-/// error has stayed below `tolerance` [m] for `hold` [s]. A position-only goal of a Pose task
-/// keeps the task's orientation target.
-struct GoalSequence {
-  std::shared_ptr<tasks::Task> task;
-  std::vector<Eigen::Matrix4d> goals;  ///< homogeneous transforms, world frame
-  std::vector<bool> position_only;     ///< one flag per goal
-  double tolerance = 0.01;
-  double hold = 0.5;
-};
-
 /// What runs at each control step in place of the controller's update (a Python callable, a
 /// supervisor): zeta (size dof, resized by nobody: it has that size) for the measured (eta, q).
 /// It must run the controller's update of that state, whose data (tip pose, conflict report,
@@ -107,9 +96,9 @@ class ClosedLoop {
   const TaskPriority& controller() const { return *c_; }
   const Vector6d& eta() const { return eta_; }
   const Eigen::VectorXd& q() const { return q_; }
-  long goalIndex() const { return goal_index_; }
+  long goalIndex() const { return goals_.index(); }
   /// How long [s] the goal error has been within tolerance.
-  double hold() const { return hold_; }
+  double hold() const { return goals_.hold(); }
 
  private:
   void checkRange(long k0, long k1) const;
@@ -117,17 +106,13 @@ class ClosedLoop {
   void recordStep(long k, double* actuators);
   void finishRow(long k);
   void writeRow(long k, double t, double goal_err, double* actuators);
-  void advanceGoal(double goal_err);
   void plantSteps(BasePlant& plant, double dt);
   void lowerMargins();
-  void setGoal(std::size_t i);
 
   std::shared_ptr<TaskPriority> c_;
   std::shared_ptr<MultiRateScheduler> scheduler_;
   std::shared_ptr<ControlStep> step_;
-  GoalSequence goals_;
-  std::shared_ptr<tasks::Position> position_goal_;
-  std::shared_ptr<tasks::Pose> pose_goal_;
+  GoalSwitch goals_;
   long steps_;
   double control_rate_;
   int substeps_;
@@ -141,8 +126,6 @@ class ClosedLoop {
   Eigen::VectorXd q_, lower_, upper_, zeta_, qdot_, u_, margin_, task_margin_, sub_margin_, clr_;
   StateRows states_;
   Eigen::Vector3d v_, w_;
-  long goal_index_ = 0;
-  double hold_ = 0.0;
 };
 
 }  // namespace sim
