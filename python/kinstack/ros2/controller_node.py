@@ -78,9 +78,7 @@ class Measurements:
         self.q_ok = not self.names  # the last joint state's positions are finite
         self.eta_ok = not self.needs_odometry  # the last odometry's pose is finite
         self.odom_problem: str | None = None
-        self._names_seen: list[str] | None = None  # the names of the last complete joint state, and their order
-        self._order = np.zeros(0, dtype=int)
-        self._cdr = cdr.JointStatePositions()  # reads the positions of a message with those names
+        self._cdr = cdr.JointStatePositions()  # reads the positions of a message with the last complete one's names
         self.bad: str | None = None  # why the last message could not be used
 
     def joint_state_cdr(self, data: bytes, now: float, message_type) -> None:
@@ -94,17 +92,13 @@ class Measurements:
             return
         from rclpy.serialization import deserialize_message
 
-        seen = self._names_seen
-        self.joint_state(deserialize_message(data, message_type), now)
-        if self._names_seen is not seen:  # a complete message with new names
-            self._cdr.learn(data, self._order.tolist())
+        order = self.joint_state(deserialize_message(data, message_type), now)
+        if order is not None:  # complete: the next message with these names is read in place
+            self._cdr.learn(data, order)
 
-    def joint_state(self, msg, now: float) -> None:
-        if msg.name == self._names_seen and len(msg.position) == len(msg.name):  # the usual case: the same list
-            self.q = np.asarray(msg.position, dtype=float)[self._order]
-            self.joints_at, self.bad, self.missing = now, None, []
-            self.q_ok = bool(np.isfinite(self.q).all())
-            return
+    def joint_state(self, msg, now: float) -> list[int] | None:
+        """A joint state matched by name (any order, extra joints ignored); for a complete one,
+        the index in the message of each of the controller's joints, else None."""
         q = np.full(len(self.names), np.nan)
         found = np.zeros(len(self.names), dtype=bool)
         for name, value in zip(msg.name, msg.position):
@@ -114,13 +108,14 @@ class Measurements:
         self.missing = [n for n, f in zip(self.names, found) if not f]
         if len(msg.position) != len(msg.name):
             self.bad = f"a joint state has {len(msg.name)} names and {len(msg.position)} positions"
-            return
+            return None
         self.bad = None
         self.q, self.joints_at = q, now
         self.q_ok = bool(np.isfinite(q).all())
-        if not self.missing:  # the next message with these names takes the fast path
-            self._names_seen = list(msg.name)
-            self._order = np.array([list(msg.name).index(n) for n in self.names], dtype=int)
+        if self.missing:
+            return None
+        names = list(msg.name)
+        return [names.index(n) for n in self.names]
 
     def odometry(self, msg, now: float) -> None:
         p = msg.pose.pose.position
@@ -241,6 +236,7 @@ class ControllerNode(_Node):
         plant = None if not self.n_base else (loop_plant(self.base) if self.thrusters else self._plant)
         self._cycle = CommandCycle(self.controller, plant, kind, [int(j) for j in self.joints], self._to_topic)
         self._twist_msg = msgs.TwistStamped() if p["cmd_vel_stamped"] else msgs.Twist()
+        self._stamped_twist = bool(p["cmd_vel_stamped"]) and not self.thrusters
         self.diag_pub = self.create_publisher(msgs.DiagnosticArray, p["diagnostics_topic"], qos)
         self.marker_pub = self.create_publisher(msgs.MarkerArray, p["markers_topic"], qos)
         from kinstack.tasks import Altitude
@@ -335,7 +331,7 @@ class ControllerNode(_Node):
         c = self._cycle
         self.joint_pub.publish(c.joint_command)
         if self.n_base:
-            if self.params["cmd_vel_stamped"] and not self.thrusters:
+            if self._stamped_twist:
                 t = c.base_values
                 self.base_pub.publish(M.twist(self, t[:3], t[3:]))
             else:
