@@ -101,6 +101,18 @@ deserializes it whole.
             return std::move(q);
           },
           py::arg("data"), "The positions in the learned order (a new array), or None (see the class).")
+      .def_static(
+          "malformed",
+          [](const py::bytes& data) -> py::object {
+            std::size_t size = 0;
+            const std::uint8_t* p = bytesData(data, size);
+            const char* why = cdr::JointStatePositions::malformed(p, size);
+            return why ? py::object(py::str(why)) : py::object(py::none());
+          },
+          py::arg("data"),
+          "Why ``data`` is not a whole little-endian JointState (header, names, positions, velocities, efforts "
+          "within the buffer), or None: checked before rclpy's deserializer, which raises on such bytes and "
+          "prints a line per message.")
       .def_property_readonly("learned", &cdr::JointStatePositions::learned);
 
   py::classh<CommandCycle>(root, "CommandCycle", R"doc(

@@ -44,7 +44,10 @@ Float64Message::Float64Message(std::vector<std::uint8_t> head, int n) : bytes_(s
 }
 
 Float64Message Float64Message::float64MultiArray(int n) {
-  if (n < 0) throw InvalidArgument("Float64MultiArray: the number of values must be >= 0, received " + std::to_string(n));
+  if (n < 0 || n > Float64Message::kMaxValues) {
+    throw InvalidArgument("Float64MultiArray: the number of values must be in [0, " +
+                          std::to_string(Float64Message::kMaxValues) + "], received " + std::to_string(n));
+  }
   std::vector<std::uint8_t> head(kLittleEndian, kLittleEndian + 4);
   putU32(head, 0);  // layout.dim: an empty sequence
   putU32(head, 0);  // layout.data_offset
@@ -89,11 +92,25 @@ bool nameSpans(const std::uint8_t* data, std::size_t size, std::size_t start, st
   return end <= size;
 }
 
-// Whether `count` positions follow the names ending at `end`, whole.
-bool positionsFollow(const std::uint8_t* data, std::size_t size, std::size_t end, std::uint32_t count) {
-  std::uint32_t positions = 0;
-  if (!u32(data, size, align(end, 4), positions) || positions != count) return false;
-  return align(align(end, 4) + 4, 8) + 8 * static_cast<std::size_t>(count) <= size;
+// Where the float64 sequence at `offset` (its uint32 count, then the values aligned to 8) ends,
+// or 0 when the buffer ends first. An empty sequence is its count alone, as Fast CDR reads it.
+std::size_t float64SequenceEnd(const std::uint8_t* data, std::size_t size, std::size_t offset, std::uint32_t& count) {
+  const std::size_t at = align(offset, 4);
+  if (!u32(data, size, at, count) || count > size / 8) return 0;
+  const std::size_t end = (count ? align(at + 4, 8) : at + 4) + 8 * static_cast<std::size_t>(count);
+  return end <= size ? end : 0;
+}
+
+// Where the positions (`count` of them) that follow the names ending at `end` start, or 0 when
+// they are not `count`, or when they or the velocity and effort sequences after them are not
+// whole: what rclpy would refuse to deserialize is refused here too.
+std::size_t positionsAt(const std::uint8_t* data, std::size_t size, std::size_t end, std::uint32_t count) {
+  std::uint32_t positions = 0, velocities = 0, efforts = 0;
+  const std::size_t positions_end = float64SequenceEnd(data, size, end, positions);
+  if (positions_end == 0 || positions != count) return 0;
+  const std::size_t velocities_end = float64SequenceEnd(data, size, positions_end, velocities);
+  if (velocities_end == 0 || float64SequenceEnd(data, size, velocities_end, efforts) == 0) return 0;
+  return positions_end - 8 * static_cast<std::size_t>(count);
 }
 
 }  // namespace
@@ -105,7 +122,7 @@ bool JointStatePositions::learn(const std::uint8_t* data, std::size_t size, cons
   if (start == 0 || !u32(data, size, start, count) || count > size) return false;
   Spans spans;
   std::size_t end = 0;
-  if (!nameSpans(data, size, start, count, spans, end) || !positionsFollow(data, size, end, count)) return false;
+  if (!nameSpans(data, size, start, count, spans, end) || positionsAt(data, size, end, count) == 0) return false;
   for (int i : order) {
     if (i < 0 || static_cast<std::uint32_t>(i) >= count) return false;
   }
@@ -116,6 +133,24 @@ bool JointStatePositions::learn(const std::uint8_t* data, std::size_t size, cons
   return true;
 }
 
+const char* JointStatePositions::malformed(const std::uint8_t* data, std::size_t size) {
+  if (size < 4 || data[0] != 0 || data[1] != 1) return "not a little-endian plain CDR message";
+  const std::size_t start = namesStart(data, size);
+  std::uint32_t count = 0;
+  if (start == 0 || !u32(data, size, start, count)) return "the header ends past the message";
+  if (count > size / 4) return "the name count is larger than the message";
+  Spans spans;
+  std::size_t end = 0;
+  if (!nameSpans(data, size, start, count, spans, end)) return "a name ends past the message";
+  std::uint32_t n = 0;
+  for (const char* what : {"the positions end past the message", "the velocities end past the message",
+                           "the efforts end past the message"}) {
+    end = float64SequenceEnd(data, size, end, n);
+    if (end == 0) return what;
+  }
+  return nullptr;
+}
+
 bool JointStatePositions::read(const std::uint8_t* data, std::size_t size, Eigen::Ref<Eigen::VectorXd> q) const {
   if (count_ < 0 || q.size() != static_cast<Eigen::Index>(order_.size()) || !littleEndian(data, size)) return false;
   const std::size_t start = namesStart(data, size);
@@ -124,11 +159,8 @@ bool JointStatePositions::read(const std::uint8_t* data, std::size_t size, Eigen
   for (const auto& span : spans_) {
     if (std::memcmp(data + start + span.first, names_.data() + span.first, span.second) != 0) return false;
   }
-  std::uint32_t positions = 0;
-  const std::size_t count_at = align(end, 4);
-  if (!u32(data, size, count_at, positions) || positions != static_cast<std::uint32_t>(count_)) return false;
-  const std::size_t values = align(count_at + 4, 8);
-  if (values + 8 * static_cast<std::size_t>(count_) > size) return false;
+  const std::size_t values = positionsAt(data, size, end, static_cast<std::uint32_t>(count_));
+  if (values == 0) return false;
   for (std::size_t i = 0; i < order_.size(); ++i) std::memcpy(&q[static_cast<Eigen::Index>(i)], data + values + 8 * order_[i], 8);
   return true;
 }

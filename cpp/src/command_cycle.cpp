@@ -45,6 +45,12 @@ CommandCycle::CommandCycle(std::shared_ptr<TaskPriority> controller, std::shared
       joint_command_(cdr::Float64Message::float64MultiArray(static_cast<int>(joints_.size()))),
       base_command_(cdr::Float64Message::float64MultiArray(0)) {
   if (!controller_) throw InvalidArgument("CommandCycle: the controller is null");
+  // The body-to-topic axes are a rotation (REP 103 or the identity): a NaN or a scaling would
+  // publish a wrong twist on every cycle.
+  if (!to_topic_.allFinite() || (to_topic_.transpose() * to_topic_ - Eigen::Matrix3d::Identity()).norm() > 1e-9 ||
+      to_topic_.determinant() < 0.0) {
+    throw InvalidArgument("CommandCycle: to_topic must be a rotation matrix (finite, orthonormal, determinant 1)");
+  }
   const RobotModel& model = controller_->model();
   n_base_ = model.nBase();
   for (int j : joints_) {

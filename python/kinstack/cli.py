@@ -11,7 +11,7 @@
   kinstack sweep SWEEP.toml --out DIR  thousands of randomised runs of a scenario (local cores or
                                      Ray): runs.csv, summary.json, plots, failures/*.toml
   kinstack view RUN_DIR [--port P]     a 3D replay in the browser, with the task stack beside it
-  kinstack export RUN_DIR --format mcap|csv  a run for Foxglove (MCAP) or as tidy CSV
+  kinstack export RUN_DIR --format mcap|rosbag2|csv  a run for Foxglove (MCAP), as a ROS 2 bag or as tidy CSV
   kinstack export-model URDF --tip LINK --base PRESET --name NAME --out FILE.hpp
                                      a C++ header that builds the model from constants
                                      (firmware: no URDF, KDL or XML parser at run time)
@@ -174,9 +174,14 @@ def _export(args: argparse.Namespace) -> int:
     if args.format == "rosbag2":
         from kinstack.ros2.bag import to_rosbag2
 
-        out = to_rosbag2(args.run, args.out)
-    else:
-        out = E.to_mcap(args.run, args.out) if args.format == "mcap" else E.to_csv(args.run, args.out)
+        out, replaced = to_rosbag2(args.run, args.out, force=args.force)
+        print(f"wrote {out}" + (" (replaced the bag kinstack had written there)" if replaced else ""))
+        return 0
+    if args.force:
+        print("kinstack export: --force is for --format rosbag2 (a file export replaces its own file whole)",
+              file=sys.stderr)
+        return 2
+    out = E.to_mcap(args.run, args.out) if args.format == "mcap" else E.to_csv(args.run, args.out)
     print(f"wrote {out}")
     return 0
 
@@ -281,6 +286,9 @@ def build_parser() -> argparse.ArgumentParser:
                          help="mcap: JSON messages for Foxglove; rosbag2: a ROS 2 bag (MCAP storage, CDR, standard "
                               "messages; kinstack[rosbag]); csv: long form")
     exp_run.add_argument("--out", help="where to write (default: RUN_DIR/log.mcap, RUN_DIR/rosbag2 or RUN_DIR/log.csv)")
+    exp_run.add_argument("--force", action="store_true",
+                         help="rosbag2: replace the bag kinstack wrote in --out even when the folder holds other "
+                              "files (those are kept; nothing kinstack did not write is deleted)")
     exp_run.set_defaults(func=_export)
     exm = sub.add_parser("export-model", help="write a C++ header that builds a robot model from constants (firmware)")
     exm.add_argument("urdf", help="a URDF file, or the name of a shipped robot")

@@ -8,6 +8,9 @@
 - :func:`atomic_write` writes to a temporary name in the destination folder and renames it
   only when the whole file is written: a full disk leaves the previous file (or none), never a
   truncated one presented as a result, and the error names the file.
+- :func:`write_folder` writes a folder of results (a ROS 2 bag) beside its destination and
+  moves it there when complete, replacing only a folder of kinstack's own and deleting no file
+  it did not write.
 - :func:`preallocate` reserves a memory-mapped file's blocks on disk up front, so that a full
   disk is an error when the file is created instead of a SIGBUS when a page is written.
 """
@@ -136,3 +139,65 @@ def preallocate(path) -> None:
             raise _write_error(path, e) from None
     finally:
         os.close(fd)
+
+
+def _check_replaceable(target: Path, owns, force: bool, what: str) -> set[str] | None:
+    """The files of ``target`` that may be replaced (None: it does not exist yet), or a
+    :class:`~kinstack.FileError` saying why it may not be."""
+    if target.is_symlink():
+        raise FileError(f"{what} '{target}' is a symbolic link: give a real folder")
+    if not target.exists():
+        return None
+    if not target.is_dir():
+        raise FileError(f"{what} '{target}' exists and is not a folder")
+    own = owns(target)
+    if own is None:
+        raise FileError(f"{what} '{target}' exists and was not written by kinstack: give a new folder "
+                        "(nothing in it is deleted)")
+    others = sorted(p.name for p in target.iterdir() if p.name not in own)
+    if others and not force:
+        raise FileError(f"{what} '{target}' holds files kinstack did not write ({', '.join(others[:3])}"
+                        f"{', ...' if len(others) > 3 else ''}): give a new folder, or --force to replace "
+                        "only kinstack's files in it")
+    return own
+
+
+def write_folder(target, write, owns, force: bool = False, what: str = "output folder") -> bool:
+    """Writes a folder whole, then puts it at ``target``, deleting nothing that kinstack did
+    not write: ``write(path)`` fills ``path`` (a new folder beside ``target``; it does not exist
+    yet); ``owns(folder)`` names the files of an existing folder that kinstack wrote (None: not
+    kinstack's, which is never replaced). An existing folder of kinstack's is replaced when it
+    holds nothing else, or with ``force`` (its other files kept). An interruption or an error
+    while writing leaves ``target`` as it was. True when a previous folder was replaced."""
+    target = Path(target)
+    _check_replaceable(target, owns, force, what)
+    if not target.parent.is_dir():
+        raise FileError(f"{what}: the folder of '{target}' does not exist")
+    try:
+        work = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp"))
+    except OSError as e:
+        raise _write_error(target, e) from None
+    try:
+        new = work / target.name
+        write(new)
+        own = _check_replaceable(target, owns, force, what)  # again: it may have appeared meanwhile
+        try:
+            if own is None:
+                os.rename(new, target)
+            elif set(own) >= {p.name for p in target.iterdir()}:  # only kinstack's: swapped whole
+                os.rename(target, work / "previous")
+                os.rename(new, target)
+            else:  # --force beside other files: kinstack's replaced one by one, the others kept
+                files = sorted(new.iterdir(), key=lambda p: p.name == "metadata.yaml")  # the index last
+                for p in files:
+                    os.replace(p, target / p.name)
+                for name in own - {p.name for p in files}:  # kinstack's previous files the new one has not
+                    with contextlib.suppress(FileNotFoundError):
+                        (target / name).unlink()
+        except OSError as e:
+            raise _write_error(target, e) from None
+        return own is not None
+    finally:
+        import shutil
+
+        shutil.rmtree(work, ignore_errors=True)  # holds only what this call wrote (and a replaced folder of kinstack's)

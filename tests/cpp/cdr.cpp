@@ -3,6 +3,7 @@
 // kinstack::CommandCycle against the controller's own update and the base model's commanded twist.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -142,6 +143,58 @@ TEST(CdrJointStatePositions, AnyOtherMessageReadsAsFalseWithTheOutputUntouched) 
   EXPECT_EQ(q, Eigen::Vector2d(1.0, 2.0));
 }
 
+// Issue #34 item 8: a count of 4 with 3 values read its 4th from the velocity sequence's bytes.
+// Every cut of a message (inside the positions, inside or before the velocity and effort
+// sequences) is refused, as rclpy's deserialization refuses it; a whole message reads.
+TEST(CdrJointStatePositions, AMessageCutAnywhereIsRefusedAsRclpyRefusesIt) {
+  const std::vector<std::string> names{"j1", "j2", "j3", "j4"};
+  const auto good = jointState("base_link", names, {1.0, 2.0, 3.0, 4.0}, {0.5, 0.25, 0.125, 0.0625});
+  cdr::JointStatePositions r;
+  ASSERT_TRUE(r.learn(good.data(), good.size(), {0, 1, 2, 3}));
+  Eigen::VectorXd q = Eigen::VectorXd::Constant(4, 42.0);
+  for (std::size_t cut = 0; cut < good.size(); ++cut) {
+    const std::vector<std::uint8_t> short_buffer(good.begin(), good.begin() + static_cast<long>(cut));
+    EXPECT_FALSE(read(r, short_buffer, q)) << "cut at " << cut << " of " << good.size();
+    cdr::JointStatePositions fresh;
+    EXPECT_FALSE(fresh.learn(short_buffer.data(), short_buffer.size(), {0, 1, 2, 3})) << "cut at " << cut;
+    EXPECT_NE(cdr::JointStatePositions::malformed(short_buffer.data(), short_buffer.size()), nullptr) << cut;
+  }
+  EXPECT_EQ(cdr::JointStatePositions::malformed(good.data(), good.size()), nullptr);
+  EXPECT_EQ(q, Eigen::VectorXd::Constant(4, 42.0));
+  // Four names, a position count of 4 and only 3 values, then the (empty) velocity and effort.
+  Writer w;
+  w.u32(1);
+  w.u32(2);
+  w.str("base_link");
+  w.u32(4);
+  for (const auto& n : names) w.str(n);
+  w.u32(4);
+  for (double x : {1.0, 2.0, 3.0}) w.f64(x);
+  w.u32(0);
+  w.u32(0);
+  EXPECT_FALSE(read(r, w.b, q));
+  EXPECT_FALSE(cdr::JointStatePositions().learn(w.b.data(), w.b.size(), {0, 1, 2, 3}));
+  EXPECT_STREQ(cdr::JointStatePositions::malformed(w.b.data(), w.b.size()), "the velocities end past the message");
+  std::vector<std::uint8_t> huge_count{0, 1, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0x80};
+  EXPECT_STREQ(cdr::JointStatePositions::malformed(huge_count.data(), huge_count.size()),
+               "the name count is larger than the message");
+  // A velocity count that promises more values than the buffer holds.
+  auto lying_velocity = jointState("base_link", names, {1.0, 2.0, 3.0, 4.0}, {0.5});
+  lying_velocity.resize(lying_velocity.size() - 4);  // the effort count gone
+  EXPECT_FALSE(read(r, lying_velocity, q));
+  EXPECT_EQ(q, Eigen::VectorXd::Constant(4, 42.0));
+  ASSERT_TRUE(read(r, good, q));
+  EXPECT_EQ(q, Eigen::Vector4d(1.0, 2.0, 3.0, 4.0));
+}
+
+TEST(CdrFloat64Message, ASizeOutsideItsBoundIsANamedError) {
+  EXPECT_THROW(cdr::Float64Message::float64MultiArray(-1), InvalidArgument);
+  EXPECT_THROW(cdr::Float64Message::float64MultiArray(cdr::Float64Message::kMaxValues + 1), InvalidArgument);
+  EXPECT_THROW(cdr::Float64Message::float64MultiArray(2147483647), InvalidArgument);
+  EXPECT_EQ(cdr::Float64Message::float64MultiArray(cdr::Float64Message::kMaxValues).size(),
+            cdr::Float64Message::kMaxValues);
+}
+
 TEST(CdrJointStatePositions, LearnRefusesWhatItCannotReadAndKeepsWhatItHad) {
   cdr::JointStatePositions r;
   const auto good = jointState("", {"a", "b"}, {1.0, 2.0});
@@ -224,4 +277,10 @@ TEST(CommandCycle, AMismatchIsAnErrorNamingIt) {
   EXPECT_NE(message([&] { CommandCycle(r.controller, nullptr, BaseCommand::None, {0}, I); }).find("3 base axes"), std::string::npos);
   auto unicycle = std::make_shared<sim::UnicyclePlant>(1.0, 1.0, 0.0);
   EXPECT_NE(message([&] { CommandCycle(r.controller, unicycle, BaseCommand::Twist, {0}, I); }).find("the base model has 2 axes, the robot 3"), std::string::npos);
+  // Issue #34 item 14: a NaN (or a scaling, or a reflection) as the body-to-topic axes.
+  Eigen::Matrix3d nan_axes = I;
+  nan_axes(1, 1) = std::nan("");
+  for (const Eigen::Matrix3d& bad : {nan_axes, Eigen::Matrix3d(2.0 * I), Eigen::Matrix3d(-I)}) {
+    EXPECT_NE(message([&] { CommandCycle(r.controller, r.base, BaseCommand::Twist, {0}, bad); }).find("to_topic must be a rotation"), std::string::npos);
+  }
 }

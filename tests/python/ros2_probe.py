@@ -4,6 +4,9 @@
     ros2_probe.py faults OUT            feeds a controller node crafted measurements, phase by
                                         phase, and records what it published in each
     ros2_probe.py inputs OUT            a thruster vehicle's node: thrusts, altimeter, goal
+    ros2_probe.py parameters OUT        bad start values and run-time changes of the nodes' parameters
+    ros2_probe.py malformed OUT SECONDS publishes malformed joint-state bytes (and a joint named
+                                        twice) on /joint_states, beside the robot's own
 
 Each writes a JSON file the test reads."""
 
@@ -70,7 +73,7 @@ class Driver(Node):
         self.names, self.q = list(sc.robot.joint_names), np.array(sc.q0, dtype=float)
         self.eta = np.array(sc.eta0, dtype=float)
 
-    def publish(self, names=None, positions=None, odom=True):
+    def publish(self, names=None, positions=None, odom=True, odom_frame="odom"):
         T = M.types()
         m = T.JointState()
         m.name = list(self.names if names is None else names)
@@ -81,6 +84,7 @@ class Driver(Node):
 
             p, R = TopicFrames(True).base_pose_to_topic(self.eta)
             o = T.Odometry()
+            o.header.frame_id, o.child_frame_id = odom_frame, "base_link"
             o.pose.pose.position.x, o.pose.pose.position.y, o.pose.pose.position.z = (float(x) for x in p)
             q = quaternion_xyzw(R)
             o.pose.pose.orientation.x, o.pose.pose.orientation.y, o.pose.pose.orientation.z, o.pose.pose.orientation.w = (
@@ -108,6 +112,7 @@ def faults(out):
         "good_again": {},
         "nan_joint": {"positions": np.r_[drv.q[:-1], np.nan]},
         "any_order_extra_joint": {"names": shuffled, "positions": np.r_[drv.q[::-1], 0.3]},
+        "odometry_in_another_frame": {"odom_frame": "map"},
         "stale": None,  # nothing published
         "resumed": {},
         "controller_raises": {"raise": True},
@@ -129,7 +134,7 @@ def faults(out):
         end = time.monotonic() + 0.8
         while time.monotonic() < end:
             if phase is not None:
-                drv.publish(phase.get("names"), phase.get("positions"))
+                drv.publish(phase.get("names"), phase.get("positions"), odom_frame=phase.get("odom_frame", "odom"))
             for _ in range(5):
                 ex.spin_once(timeout_sec=0.002)
         tail = lambda key: [v for t, v in obs.rows[key]][-5:]  # noqa: E731
@@ -198,10 +203,108 @@ def inputs(out):
     p.point.x, p.point.y, p.point.z = 1.0, 2.0, -3.0
     run(0.4, lambda: goal_pub.publish(p))
     result["goal_target"] = list(map(float, ctrl.scenario.goal_task.target))
+    # a goal in the base frame: placed through the measured base pose; in an unknown frame: refused
+    p.header.frame_id = "base_link"
+    run(0.4, lambda: goal_pub.publish(p))
+    result["goal_in_base"] = list(map(float, ctrl.scenario.goal_task.target))
+    pos, R = ctrl.frames.base_pose_to_topic(ctrl.meas.eta)
+    result["goal_in_base_expected"] = ctrl.frames.goal_from_topic(pos + R @ np.array([1.0, 2.0, -3.0])).tolist()
+    p.header.frame_id = "some_other_robot/base_link"
+    run(0.4, lambda: goal_pub.publish(p))
+    result["goal_after_unknown_frame"] = list(map(float, ctrl.scenario.goal_task.target))
     result["fault"] = ctrl.fault
     with open(out, "w") as f:
         json.dump(result, f, default=float)
 
 
+def malformed(out, seconds):
+    """Bytes no reader can take, from a participant other than the robot: every cut of a valid
+    joint state, a name count of 2^31, lengths past the end, random bytes, random mutations,
+    and a well-formed message that names a joint twice, in turn at about 500 Hz."""
+    from rclpy.serialization import serialize_message
+
+    from kinstack import scenario as S
+
+    rclpy.init()
+    T = M.types()
+    node = Node("kinstack_test_malformed")
+    pub = node.create_publisher(T.JointState, "/joint_states", 10)
+    names = list(S.load("flagship").robot.joint_names)
+    m = T.JointState()
+    m.header.frame_id, m.name, m.position = "base_link", names, [0.1] * len(names)
+    good = bytes(serialize_message(m))
+    m.name, m.position = names + names[:1], [0.1] * (len(names) + 1)
+    twice = bytes(serialize_message(m))
+    rng = np.random.default_rng(6)
+    fixed = [b"\x00\x01\x00\x00" + bytes(8) + (1).to_bytes(4, "little") + bytes(4) + (2**31).to_bytes(4, "little")]
+    fixed += [good[:k] for k in range(0, len(good), 5)] + [twice]
+    sent = 0
+    end = time.monotonic() + float(seconds)
+    while time.monotonic() < end:
+        k = sent % (len(fixed) + 2)
+        if k < len(fixed):
+            data = fixed[k]
+        elif k == len(fixed):
+            data = bytes(rng.integers(0, 256, int(rng.integers(1, 300)), dtype=np.uint8))
+        else:
+            b = bytearray(good)
+            for i in rng.integers(4, len(b), int(rng.integers(1, 6))):
+                b[i] = int(rng.integers(0, 256))
+            data = bytes(b)
+        pub.publish(data)
+        sent += 1
+        time.sleep(0.002)
+    with open(out, "w") as f:
+        json.dump({"sent": sent}, f)
+
+
+def parameters(out):
+    """Each bad start value of the controller's and the simulated robot's parameters (the error's
+    text, or the exception's type when it is not kinstack's), then run-time changes through the
+    parameter service's own call (set_parameters): whether each was taken and the node's value."""
+    from rclpy.parameter import Parameter
+
+    from kinstack import Error
+    from kinstack import scenario as S
+    from kinstack.ros2.controller_node import ControllerNode
+    from kinstack.ros2.sim_node import RobotSimNode
+
+    rclpy.init()
+    sc = S.load("flagship")
+    bad = {"rate": [-5.0, 0.0, 1e-300, 1e9, float("nan"), "fast", True], "timeout": [-5.0, float("inf")],
+           "joints": [[], ["arm_joint1"], [1, 2]], "trigger": ["bogus"], "spin": ["fast"],
+           "realtime_priority": [100, -1, 2.5], "frames": ["ned"], "world_frame": ["", "/odom"],
+           "joint_states_topic": ["bad topic", "123abc", "/a//b", "~/x/{y}", ""],
+           "cmd_vel_topic": ["a b"], "diagnostics_rate": [0.0]}
+    result = {"start": [], "accepted": {}, "runtime": []}
+    for kind, cls in (("controller", ControllerNode), ("sim", RobotSimNode)):
+        for name, values in bad.items():
+            if kind == "sim" and name in ("trigger", "spin", "realtime_priority", "diagnostics_rate", "cmd_vel_topic"):
+                continue
+            for v in values:
+                try:
+                    node = cls(S.load("flagship"), parameter_overrides=[Parameter(name, value=v)])
+                    node.destroy_node()
+                    result["start"].append([kind, name, repr(v), None])
+                except Error as e:
+                    result["start"].append([kind, name, repr(v), str(e)])
+                except Exception as e:  # not kinstack's: a raw traceback on the command line
+                    result["start"].append([kind, name, repr(v), f"RAW {type(e).__name__}: {e}"])
+    for name, v in (("rate", 100), ("timeout", 1), ("diagnostics_rate", 20)):  # integers where floats are expected
+        node = ControllerNode(S.load("flagship"), parameter_overrides=[Parameter(name, value=v)])
+        result["accepted"][name] = [node.params[name], type(node.params[name]).__name__]
+        node.destroy_node()
+    node = ControllerNode(sc)
+    for name, v in (("rate", -1.0), ("rate", 200.0), ("timeout", -5.0), ("timeout", 0.5), ("trigger", "bogus"),
+                    ("diagnostics_rate", 2.0), ("diagnostics_rate", 0.0), ("joints", ["x"])):
+        r = node.set_parameters([Parameter(name, value=v)])[0]
+        result["runtime"].append([name, repr(v), bool(r.successful), r.reason, repr(node.params[name]),
+                                  node.timeout if name == "timeout" else None])
+    node.destroy_node()
+    with open(out, "w") as f:
+        json.dump(result, f, default=float)
+
+
 if __name__ == "__main__":
-    {"observe": observe, "faults": faults, "inputs": inputs}[sys.argv[1]](*sys.argv[2:])
+    {"observe": observe, "faults": faults, "inputs": inputs, "malformed": malformed,
+     "parameters": parameters}[sys.argv[1]](*sys.argv[2:])

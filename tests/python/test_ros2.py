@@ -70,7 +70,8 @@ def test_the_rosbag2_export_is_read_back_by_rosbags_and_by_rclpy(tmp_path):
     from kinstack.ros2.bag import to_rosbag2
 
     runner.run("flagship", out_dir=tmp_path, duration=2.0, plots=False)
-    bag = to_rosbag2(tmp_path)
+    bag, replaced = to_rosbag2(tmp_path)
+    assert not replaced
     arrays, scene = E.load_run(tmp_path)
     robot = E.robot_of(scene)
     steps = len(arrays["t"])
@@ -117,6 +118,95 @@ def test_the_rosbag2_export_is_read_back_by_rosbags_and_by_rclpy(tmp_path):
         assert seen[topic] == steps, topic
     assert seen["/kinstack/markers"] == 1
     assert (bag / "metadata.yaml").read_text().count("storage_identifier: mcap") == 1
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "kinstack.cli", *map(str, args)], capture_output=True, text=True,
+                          timeout=300)
+
+
+def test_a_rosbag2_export_never_deletes_a_file_it_did_not_write(tmp_path, monkeypatch):
+    """Issue #34 items 17-19: ``--out`` a folder holding a ``metadata.yaml`` and the user's files
+    is refused with one line and left whole (it was deleted recursively); a bag kinstack wrote is
+    replaced when the folder holds nothing else, and said; with --force beside other files only
+    kinstack's are replaced; a symlink or an unwritable parent is one line, not a traceback."""
+    require("rosbags", "writing the ROS 2 bag")
+    runner.run("youbot", out_dir=tmp_path / "run", duration=0.5, plots=False)
+    notes = tmp_path / "notes"
+    notes.mkdir()
+    (notes / "metadata.yaml").write_text("my: notes\n")
+    (notes / "photo.jpg").write_bytes(b"\xff\xd8 a photo")
+    r = _cli("export", tmp_path / "run", "--format", "rosbag2", "--out", notes)
+    assert r.returncode == 1 and "was not written by kinstack" in r.stderr and "Traceback" not in r.stderr, r.stderr
+    assert sorted(p.name for p in notes.iterdir()) == ["metadata.yaml", "photo.jpg"]
+    assert (notes / "metadata.yaml").read_text() == "my: notes\n"
+    # a bag kinstack wrote, alone in its folder: replaced, and said
+    bag = tmp_path / "bag"
+    r = _cli("export", tmp_path / "run", "--format", "rosbag2", "--out", bag)
+    assert r.returncode == 0 and "replaced" not in r.stdout, r.stderr
+    first = sorted(p.name for p in bag.iterdir())
+    r = _cli("export", tmp_path / "run", "--format", "rosbag2", "--out", bag)
+    assert r.returncode == 0 and "replaced the bag kinstack had written there" in r.stdout, (r.stdout, r.stderr)
+    assert sorted(p.name for p in bag.iterdir()) == first
+    # the user's file beside it: refused without --force; with it, kept
+    (bag / "README.txt").write_text("mine")
+    r = _cli("export", tmp_path / "run", "--format", "rosbag2", "--out", bag)
+    assert r.returncode == 1 and "README.txt" in r.stderr and "--force" in r.stderr, r.stderr
+    r = _cli("export", tmp_path / "run", "--format", "rosbag2", "--out", bag, "--force")
+    assert r.returncode == 0 and (bag / "README.txt").read_text() == "mine", r.stderr
+    assert sorted(p.name for p in bag.iterdir()) == sorted(first + ["README.txt"])
+    # a symlink, an unwritable parent, a file in the way: one line each
+    link = tmp_path / "link"
+    link.symlink_to(bag)
+    (tmp_path / "file").write_text("x")
+    for out, says in ((link, "symbolic link"), (tmp_path / "file", "not a folder"),
+                      (tmp_path / "missing" / "bag", "does not exist")):
+        r = _cli("export", tmp_path / "run", "--format", "rosbag2", "--out", out)
+        assert r.returncode == 1 and says in r.stderr and "Traceback" not in r.stderr, (out, r.stderr)
+    assert link.is_symlink() and (bag / "README.txt").exists()
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]  # no work folder left
+    # an unwritable parent (the tests run as root, who writes anywhere: the refusal is simulated)
+    import tempfile
+
+    from kinstack import FileError
+    from kinstack.ros2.bag import to_rosbag2
+
+    def refused(*a, **k):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(tempfile, "mkdtemp", refused)
+    with pytest.raises(FileError, match="cannot write .*new_bag.*Permission denied"):
+        to_rosbag2(tmp_path / "run", tmp_path / "new_bag")
+
+
+def test_an_interrupted_rosbag2_export_leaves_the_previous_bag_whole(tmp_path, monkeypatch):
+    """Issue #34 item 18: Ctrl-C during a re-export deleted the previous bag first and left a
+    partial MCAP without metadata.yaml. The new bag is written beside it and moved over it only
+    when complete."""
+    require("rosbags", "writing the ROS 2 bag")
+    from rosbags.highlevel import AnyReader
+
+    from kinstack.ros2 import bag as B
+
+    runner.run("youbot", out_dir=tmp_path / "run", duration=0.5, plots=False)
+    out, _ = B.to_rosbag2(tmp_path / "run", tmp_path / "bag")
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    calls = {"n": 0}
+    real = B._step_messages
+
+    def interrupted(b, r, k):
+        calls["n"] += 1
+        if calls["n"] > 20:
+            raise KeyboardInterrupt
+        yield from real(b, r, k)
+
+    monkeypatch.setattr(B, "_step_messages", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        B.to_rosbag2(tmp_path / "run", tmp_path / "bag")
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
+    with AnyReader([out]) as reader:  # still a whole bag
+        assert sum(1 for _ in reader.messages()) > 0
 
 
 def test_the_core_never_imports_ros_and_a_missing_rclpy_says_what_to_install():
@@ -192,17 +282,21 @@ def test_the_loop_over_ros2_reaches_the_goal_of_the_in_process_run_with_the_set_
     # periods) of the in-process run's.
     assert abs(s["time_to_converge"] - ref["time_to_converge"]) < 0.75, (s["time_to_converge"], ref["time_to_converge"])
     assert s["max_joint_limit_violation"] == 0.0
+    # Which set tasks switch on depends on the timing: the node acts on states a plant tick and
+    # a DDS hop old, on a clock out of phase with the robot's, so the arm passes a few
+    # millimetres nearer or farther from a threshold than in-process, and a task near its
+    # threshold may switch on in one run and not the other (CI saw clearance[upper_arm|rock]
+    # active over ROS 2 only). What timing cannot change: the set tasks that held the robot
+    # for 2 s or more in-process (100 control steps) hold it over ROS 2 too, so the margins
+    # below are not vacuous, and every margin holds.
     active = {k for k, v in s["set_tasks"].items() if v["active_steps"] > 0}
-    if physics == "kinematic":  # the same set tasks came into play as in the in-process run
-        assert active == {k for k, v in s["set_tasks"].items() if ref["set_tasks"][k]["active_steps"] > 0} and active
-    else:  # MuJoCo's vehicle drifts a few cm with the timing: a task near its threshold may or may not switch on;
-        # those active for 2 s or more in-process are active here too (and MuJoCo's contacts are checked below)
-        assert active >= {k for k, v in ref["set_tasks"].items() if v["active_steps"] >= 100} and active, (active, ref)
+    long_active = {k for k, v in ref["set_tasks"].items() if v["active_steps"] >= 100}
+    assert long_active and active >= long_active, (active, ref["set_tasks"])
     for task, v in s["set_tasks"].items():  # every set task held at the control steps
         assert v["min_margin"] is None or v["min_margin"] > -1e-3, (task, v)
     # The cycles before the first joint state arrived published zero and said why (the robot's
     # process may start a few hundred milliseconds after the controller's).
-    assert all("no joint state" in f or "no odometry" in f for f in s["faults"]), s["faults"]
+    assert set(s["faults"]) <= {"not_started", "no_joint_state", "no_odometry"}, s["faults"]
     # the robot's plant ran in real time (a stall of its process is caught up, up to 0.25 s)
     assert s["sim"]["skipped_s"] < 0.05 and s["sim"]["simulated_s"] > seconds, s["sim"]
     if physics == "mujoco":  # MuJoCo's contacts, an independent check: none with the rock, as in-process
@@ -246,9 +340,62 @@ def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_cont
     assert any(d["level"] == 0 for t, d in diag if t > back_t + 0.5)
     assert np.all(joints[-1][1] == 0.0)  # the last command, at SIGINT: zero
     assert "zero command" in out and "resumed" in out
+    # the stale fault logged at once and then once a second, not every cycle (its age changes)
+    stale_lines = out.count("zero command: the joint state is")
+    assert 1 <= stale_lines <= (back_t - kill_t) + 3, stale_lines
     s = json.loads((tmp_path / "run" / "summary.json").read_text())
-    assert s["zero_command_cycles"] > 50 and any("old" in f for f in s["faults"])
+    # counted by kind (one entry, however many distinct ages its text gave), the wall time said
+    assert s["zero_command_cycles"] > 50 and s["faults"]["stale_joint_state"]["cycles"] > 25, s["faults"]
+    assert "old" in s["faults"]["stale_joint_state"]["first"]
+    assert sum(f["cycles"] for f in s["faults"].values()) == s["zero_command_cycles"]
+    assert s["duration"] > 10.0 and s["log_rows"] < s["cycles"]
     assert stop_t > back_t
+
+
+@ros
+def test_malformed_joint_states_from_another_node_give_zero_and_an_error_and_control_resumes(tmp_path):
+    """Issue #34 item 6: any participant on the domain can publish any bytes on /joint_states.
+    Beside the simulated robot, another node publishes malformed joint states (every cut of a
+    valid one, a name count of 2^31, random bytes and mutations, a joint named twice) for 3 s:
+    the controller stays up, publishes zero with an ERROR naming the cause, logs each kind at
+    most once a second, resumes on the robot's good messages once the flood stops, and writes
+    its run folder on SIGINT."""
+    rb = _bench()
+    with rb.RosBench() as bench:
+        obs = bench.probe("observe", tmp_path / "seen.json", 16.0)
+        sim = bench.kinstack("ros2-sim", "flagship")
+        ctrl = bench.kinstack("ros2", "flagship", "--out", tmp_path / "run")
+        rb.wait_for_line(sim, "kinstack ros2-sim:", timeout=60.0)
+        time.sleep(4.0)
+        flood_start = time.time()
+        flood = bench.probe("malformed", tmp_path / "sent.json", 3.0)
+        flood_out = bench.finish(flood, timeout=60)
+        assert flood.returncode == 0, flood_out
+        flood_end = time.time()
+        time.sleep(4.0)
+        assert ctrl.poll() is None, bench.finish(ctrl)  # still up
+        bench.interrupt(ctrl)
+        out = bench.finish(ctrl, timeout=30)
+        bench.finish(obs, timeout=30)
+        sim.kill()
+    assert ctrl.returncode == 0, out
+    # no traceback, and not a line per message: rclpy's deserializer (which prints one to stderr
+    # for each message it refuses) is not asked about bytes kinstack's check refuses
+    assert "Traceback" not in out and out.count("sequence size exceeds") < 5, out
+    sent = json.loads((tmp_path / "sent.json").read_text())["sent"]
+    assert sent > 500, sent
+    seen = json.loads((tmp_path / "seen.json").read_text())
+    joints = [(t, np.array(v)) for t, v in seen["joints"]]
+    errors = [d["message"] for t, d in seen["diagnostics"] if flood_start < t < flood_end + 0.5 and d["level"] == 2]
+    assert any("cannot be read" in e for e in errors), errors[:5]
+    assert any(flood_start < t < flood_end and np.all(v == 0.0) for t, v in joints)  # zero during the flood
+    assert any(t > flood_end + 1.0 and np.abs(v).max() > 1e-6 for t, v in joints)  # control resumed after
+    assert any(d["level"] == 0 for t, d in seen["diagnostics"] if t > flood_end + 1.0)
+    # at most one line a second per kind, not one per message
+    unreadable = out.count("cannot be read")
+    assert 1 <= unreadable <= 3.0 + 2, unreadable
+    s = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert {"unreadable_joint_state", "duplicate_joint"} <= set(s["faults"]), s["faults"]
 
 
 def _probe(kind: str, tmp_path) -> dict:
@@ -268,7 +415,8 @@ def test_every_fault_publishes_zero_and_names_its_cause_and_good_data_resumes(tm
     assert everything["body_twist_difference"] < 1e-12
     r = everything["phases"]
     causes = {"missing_joint": "'arm_joint4' is missing from /joint_states", "nan_joint": "'arm_joint4'",
-              "stale": "old", "controller_raises": "RuntimeError: a fault injected by the test"}
+              "stale": "old", "controller_raises": "RuntimeError: a fault injected by the test",
+              "odometry_in_another_frame": "odometry in frame 'map'"}  # (issue #34 item 12)
     for phase, cause in causes.items():
         got = r[phase]
         assert got["fault"] is not None and cause in got["fault"], (phase, got["fault"])
@@ -296,6 +444,11 @@ def test_a_thruster_vehicle_gets_its_thrusts_an_altimeter_moves_its_seabed_and_a
     assert r["altitude_measured"] == pytest.approx(1.7, abs=1e-6)  # (Range.range is a float32)
     assert r["altitude_after_out_of_range"] == pytest.approx(r["altitude_measured"], abs=1e-12)
     assert np.allclose(r["goal_target"], [2.0, 1.0, 3.0])  # ENU (1, 2, -3): north 2, east 1, depth 3
+    # issue #34 item 12: the same point in base_link is placed through the measured base pose,
+    # not taken as a world point; in an unknown frame it is refused (the goal stays)
+    assert np.allclose(r["goal_in_base"], r["goal_in_base_expected"], atol=1e-9)
+    assert not np.allclose(r["goal_in_base"], r["goal_target"], atol=0.1)
+    assert r["goal_after_unknown_frame"] == r["goal_in_base"]
 
 
 @ros
@@ -310,10 +463,46 @@ def test_a_bad_parameter_is_an_error_naming_it():
         out3 = bench.finish(r, timeout=60)
         b = bench.kinstack("ros2", "flagship", "--ros-args", "-p", "spin:=busy", "-p", "realtime_priority:=10")
         out4 = bench.finish(b, timeout=60)
-    assert p.returncode == 1 and "parameter 'rate' must be a finite rate > 0" in out, out
+    assert p.returncode == 1 and "parameter 'rate' must be a rate in [0.1, 10000] Hz" in out, out
     assert q.returncode == 1 and "'elbow' is not a joint of the robot" in out2, out2
     assert r.returncode == 1 and "parameter 'spin' must be one of ('blocking', 'busy')" in out3, out3
     assert b.returncode == 1 and "spin:=busy with a real-time priority" in out4, out4
+
+
+@ros
+def test_every_bad_parameter_is_one_line_naming_it_and_a_run_time_change_is_applied_or_refused(tmp_path):
+    """Issue #34 item 9: 9 of 25 bad start values gave raw tracebacks (an integer rate, 1e-300,
+    an empty joint list, topic names rclpy refuses, malformed --ros-args), and ``ros2 param set``
+    reported every change as set and then ignored it."""
+    s = _probe("parameters", tmp_path)
+    raw = [row for row in s["start"] if row[3] is None or row[3].startswith("RAW")]
+    assert not raw, raw  # every bad value refused, by kinstack, with a message
+    for kind, name, value, message in s["start"]:
+        assert f"parameter {name!r}" in message and "\n" not in message, (kind, name, value, message)
+    assert len(s["start"]) >= 40
+    assert s["accepted"] == {"rate": [100.0, "float"], "timeout": [1.0, "float"], "diagnostics_rate": [20.0, "float"]}
+    runtime = {(name, value): (ok, reason, now, timeout) for name, value, ok, reason, now, timeout in s["runtime"]}
+    assert runtime[("timeout", "0.5")][:1] == (True,) and runtime[("timeout", "0.5")][3] == 0.5  # applied
+    assert runtime[("diagnostics_rate", "2.0")][:3] == (True, "", "2.0")
+    for key in (("rate", "-1.0"), ("rate", "200.0"), ("trigger", "'bogus'"), ("joints", "['x']")):
+        ok, reason, now, _ = runtime[key]
+        assert not ok and "read at start only" in reason, (key, reason)
+    for key in (("timeout", "-5.0"), ("diagnostics_rate", "0.0")):
+        ok, reason, now, _ = runtime[key]
+        assert not ok and f"parameter {key[0]!r} must be" in reason, (key, reason)
+    assert runtime[("timeout", "-5.0")][2] == "0.0"  # the refused value was not kept (still the default)
+    # on the command line: an integer rate runs, a malformed --ros-args is one line
+    rb = _bench()
+    with rb.RosBench() as bench:
+        good = bench.kinstack("ros2", "flagship", "--duration", "1", "--ros-args", "-p", "rate:=100")
+        out = bench.finish(good, timeout=60)
+        bad = bench.kinstack("ros2", "flagship", "--ros-args", "-p", "rate")
+        out2 = bench.finish(bad, timeout=60)
+        tiny = bench.kinstack("ros2", "flagship", "--ros-args", "-p", "rate:=1e-300")
+        out3 = bench.finish(tiny, timeout=60)
+    assert good.returncode == 0 and "at 100.0 Hz" in out, out
+    assert bad.returncode == 1 and "--ros-args" in out2 and "Traceback" not in out2, out2
+    assert tiny.returncode == 1 and "parameter 'rate' must be a rate in" in out3 and "Traceback" not in out3, out3
 
 
 def test_the_commands_cdr_bytes_are_rclpys_own_serialization():
@@ -415,6 +604,63 @@ def test_the_node_reads_joint_states_in_place_and_any_new_names_or_order_through
     assert not m.q_ok and "joint 'b'" in m.fault(10.0, 1.0, "/joint_states", "/odom")
     m.joint_state_cdr(_joint_state_bytes(T, names, [1.0, 2.0, 3.0]), 11.0, T.JointState)
     assert m.fault(11.0, 1.0, "/joint_states", "/odom") is None and m.q.tolist() == [1.0, 2.0, 3.0]
+
+
+def _malformed_joint_states(T, names, rng, mutations: int):
+    """Bytes a joint-state topic may carry from a broken or hostile participant: a 24-byte message
+    whose name count is 2^31, every cut of a valid message, a string length past the end, a
+    position count past the values, random bytes, and random mutations of a valid message."""
+    good = bytes(_joint_state_bytes(T, names, np.arange(len(names), dtype=float), "base_link"))
+    out = [b"\x00\x01\x00\x00" + bytes(8) + (1).to_bytes(4, "little") + bytes(4) + (2**31).to_bytes(4, "little")]
+    out += [good[:k] for k in range(0, len(good), 3)]
+    lying = bytearray(good)
+    lying[12:16] = (10**6).to_bytes(4, "little")  # frame_id's length past the end
+    out.append(bytes(lying))
+    out += [bytes(rng.integers(0, 256, int(rng.integers(1, 200)), dtype=np.uint8)) for _ in range(50)]
+    for _ in range(mutations):
+        m = bytearray(good)
+        for i in rng.integers(4, len(m), int(rng.integers(1, 6))):
+            m[i] = int(rng.integers(0, 256))
+        out.append(bytes(m))
+    return good, out
+
+
+def test_a_joint_state_that_cannot_be_read_or_names_a_joint_twice_is_a_fault_and_the_next_good_one_resumes():
+    """Issue #34 items 6-8: malformed bytes (which rclpy's deserializer raises on) and duplicate
+    names are a fault named by its kind, never an exception out of the subscription's callback;
+    a name given twice gives no q at all (not the first value on one path and the last on the
+    other); a good message afterwards is taken at once."""
+    require("rclpy", "ROS 2's Python client")
+    from kinstack.ros2 import messages as M
+    from kinstack.ros2.controller_node import Measurements
+    from kinstack.ros2.frames import TopicFrames
+
+    T = M.types()
+    names = ["a", "b", "c"]
+    m = Measurements(names, np.zeros(6), TopicFrames(False))
+    rng = np.random.default_rng(34)
+    good, bad = _malformed_joint_states(T, names, rng, 2000)
+    m.joint_state_cdr(good, 0.0, T.JointState)
+    assert m._cdr.learned and m.fault(0.0, 1.0, "/js", "/odom") is None
+    kinds = set()
+    for k, data in enumerate(bad):
+        m.joint_state_cdr(data, 1.0 + k, T.JointState)  # never raises
+        f = m.fault(1.0 + k, 1.0, "/js", "/odom")
+        if f is not None:
+            kinds.add(f.kind)
+            assert "/js" in str(f)
+        else:  # a mutation that is still a well-formed joint state with the robot's three joints
+            assert m.q_ok and m.missing == []
+        m.joint_state_cdr(good, 1.5 + k, T.JointState)  # and the next good message is taken at once
+        assert m.fault(1.5 + k, 1.0, "/js", "/odom") is None and m.q.tolist() == [0.0, 1.0, 2.0]
+    assert "unreadable_joint_state" in kinds, kinds
+    # a joint named twice: a fault on the first message and on every later one, no q taken
+    twice = _joint_state_bytes(T, ["a", "b", "a", "c"], [9.0, 1.0, 1.0, 2.0])
+    for k in range(3):
+        m.joint_state_cdr(twice, 100.0 + k, T.JointState)
+        f = m.fault(100.0 + k, 1.0, "/js", "/odom")
+        assert f is not None and f.kind == "duplicate_joint" and "'a' twice" in f, f
+    assert m._cdr.read(twice) is None  # the reader never learned the duplicated list
 
 
 def test_the_command_cycle_is_the_controllers_update_and_the_base_models_twist_in_the_topics_frame():

@@ -18,7 +18,10 @@ namespace cdr {
 /// serialized once, its values rewritten in place each cycle (no message object, no allocation).
 class Float64Message {
  public:
-  /// std_msgs/Float64MultiArray with an empty layout and `n` values.
+  /// The most values a message holds (a command of a robot's joints or thrusters is far fewer;
+  /// the bound keeps a wrong count from allocating gigabytes).
+  static constexpr int kMaxValues = 1 << 20;
+  /// std_msgs/Float64MultiArray with an empty layout and `n` values (0 <= n <= kMaxValues).
   static Float64Message float64MultiArray(int n);
   /// geometry_msgs/Twist: linear x, y, z then angular x, y, z.
   static Float64Message twist();
@@ -53,9 +56,15 @@ class JointStatePositions {
   bool learn(const std::uint8_t* data, std::size_t size, const std::vector<int>& order);
   /// q[i] = position[order[i]] when `data`'s names are the learned ones (q of size
   /// order.size()); false, q untouched, for any other message (other names or their order, a
-  /// big-endian sender, a position count other than the name count, a short buffer). Allocates
+  /// big-endian sender, a position count other than the name count, a buffer that ends inside the
+  /// positions or before the velocity and effort sequences are whole: what rclpy refuses). Allocates
   /// nothing.
   bool read(const std::uint8_t* data, std::size_t size, Eigen::Ref<Eigen::VectorXd> q) const;
+  /// Why `data` is not a whole little-endian sensor_msgs/JointState (its header, names and three
+  /// float64 sequences each within the buffer), or nullptr when it is one. Checked before a
+  /// client library's deserializer, which refuses such bytes with an exception and a line on
+  /// stderr per message: any participant on the domain can publish any bytes. Allocates nothing.
+  static const char* malformed(const std::uint8_t* data, std::size_t size);
   /// Whether a name sequence was learned.
   bool learned() const { return count_ >= 0; }
   /// The size of read()'s output.

@@ -59,6 +59,11 @@ class JointStatePositions:
         """
         Refused: create the object by calling its class (see the class's docstring).
         """
+    @staticmethod
+    def malformed(data: bytes) -> typing.Any:
+        """
+        Why ``data`` is not a whole little-endian JointState (header, names, positions, velocities, efforts within the buffer), or None: checked before rclpy's deserializer, which raises on such bytes and prints a line per message.
+        """
     def __init__(self) -> None:
         ...
     def learn(self, data: bytes, order: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> bool:

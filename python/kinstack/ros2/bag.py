@@ -23,7 +23,6 @@ no ``/odom`` and no ``/cmd_vel``.
 from __future__ import annotations
 
 import math
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +39,7 @@ TOPICS = {
     "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
     "/kinstack/markers": "visualization_msgs/msg/MarkerArray",
 }
+WRITER_KEY = "writer"  # custom_data of metadata.yaml: "kinstack" marks the bags kinstack may replace
 WORLD_FRAME = "odom"
 BASE_FRAME = "base_link"
 
@@ -156,14 +156,30 @@ def _scene_shapes(arrays, scene) -> dict:
     return {"obstacles": shapes, "goals": scene.get("goals")}
 
 
-def _bag_folder(run, out) -> Path:
-    run_dir = Path(run) if Path(run).is_dir() else Path(run).parent
-    out = Path(out) if out is not None else run_dir / "rosbag2"
-    if out.exists():
-        if not (out / "metadata.yaml").is_file():
-            raise InvalidArgumentError(f"{out} exists and is not a rosbag2 folder: give --out a new folder")
-        shutil.rmtree(out)
-    return out
+def default_folder(run) -> Path:
+    """Where a run's bag goes without ``--out``: ``RUN/rosbag2``."""
+    return (Path(run) if Path(run).is_dir() else Path(run).parent) / "rosbag2"
+
+
+def kinstack_bag_files(folder: Path) -> set[str] | None:
+    """The files of the bag kinstack wrote in ``folder`` (its ``metadata.yaml`` says so in
+    ``custom_data``: ``writer: kinstack``) — the metadata and the storage files it lists — or None
+    for a folder that is not such a bag."""
+    from ruamel.yaml import YAML
+
+    from kinstack.files import read_text
+
+    meta = folder / "metadata.yaml"
+    try:
+        info = YAML(typ="safe").load(read_text(meta, "bag metadata", 1 << 20))["rosbag2_bagfile_information"]
+        if (info.get("custom_data") or {}).get(WRITER_KEY) != "kinstack":
+            return None
+        files = [str(f) for f in info.get("relative_file_paths") or []]
+    except Exception:  # no metadata, not YAML, not a bag's: not kinstack's
+        return None
+    if any(Path(f).name != f for f in files):
+        return None
+    return {"metadata.yaml", *files}
 
 
 class _Run:
@@ -224,23 +240,32 @@ def _step_messages(b: _Builder, r: _Run, k: int):
         yield "/kinstack/markers", _markers(b, tk, r.shapes, r.tf)
 
 
-def to_rosbag2(run, out=None, frames: str = "rep103") -> Path:
-    """Writes the run (a folder or its log.npz) as a rosbag2 folder; returns it (default
-    RUN/rosbag2; an existing bag there is replaced)."""
+def to_rosbag2(run, out=None, frames: str = "rep103", force: bool = False) -> tuple[Path, bool]:
+    """Writes the run (a folder or its log.npz) as a rosbag2 folder (default RUN/rosbag2);
+    returns it and whether a previous bag was replaced. The bag is written beside ``out`` and
+    moved there when complete (an interruption leaves the previous one); an existing ``out``
+    is replaced only when it is a bag kinstack wrote and holds nothing else, or with ``force``
+    (kinstack's files replaced, the others kept); no file kinstack did not write is deleted."""
     ts = _typestore()
     from rosbags.rosbag2 import StoragePlugin, Writer
 
     from kinstack import export as E
+    from kinstack.files import write_folder
 
     arrays, scene = E.load_run(run)
-    out = _bag_folder(run, out)
+    out = Path(out) if out is not None else default_folder(run)
     r = _Run(arrays, scene, frames)
     b = _Builder(ts)
-    with Writer(out, version=9, storage_plugin=StoragePlugin.MCAP) as w:
-        conn = {topic: w.add_connection(topic, msgtype, typestore=ts) for topic, msgtype in TOPICS.items()
-                if r.nb or topic not in ("/odom", "/cmd_vel")}
-        for k in range(len(r.t)):
-            stamp = int(round(float(r.t[k]) * 1e9))
-            for topic, msg in _step_messages(b, r, k):
-                w.write(conn[topic], stamp, ts.serialize_cdr(msg, TOPICS[topic]))
-    return out
+
+    def write(path: Path) -> None:
+        with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+            w.set_custom_data(WRITER_KEY, "kinstack")
+            conn = {topic: w.add_connection(topic, msgtype, typestore=ts) for topic, msgtype in TOPICS.items()
+                    if r.nb or topic not in ("/odom", "/cmd_vel")}
+            for k in range(len(r.t)):
+                stamp = int(round(float(r.t[k]) * 1e9))
+                for topic, msg in _step_messages(b, r, k):
+                    w.write(conn[topic], stamp, ts.serialize_cdr(msg, TOPICS[topic]))
+
+    replaced = write_folder(out, write, kinstack_bag_files, force=force, what="rosbag2 folder")
+    return out, replaced

@@ -22,11 +22,29 @@ def _init(ros_args):
     ros2.require()
     import rclpy
 
-    rclpy.init(args=["kinstack", "--ros-args", *ros_args] if ros_args else None,
-               signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    from kinstack import InvalidArgumentError
+
+    try:
+        rclpy.init(args=["kinstack", "--ros-args", *ros_args] if ros_args else None,
+                   signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    except Exception as e:  # rcl's own parser: a malformed rule or parameter
+        reason = " ".join(str(e).split())[:300]
+        raise InvalidArgumentError(f"--ros-args {' '.join(ros_args)}: ROS could not parse them ({reason})") from None
     # SIGINT and SIGTERM end the spin (the nodes' stop() runs: the zero command), not the process
     signal.signal(signal.SIGINT, ros2.request_stop)
     signal.signal(signal.SIGTERM, ros2.request_stop)
+
+
+def fault_counts(faults) -> dict:
+    """The zero-command cycles by the kind of their fault: how many, and the first one's time
+    [s from the node's start] and text (a stale joint state's text carries its age; its kind
+    counts once)."""
+    counts: dict[str, dict] = {}
+    for t, fault in faults:
+        kind = getattr(fault, "kind", str(fault))
+        entry = counts.setdefault(kind, {"cycles": 0, "first_t": float(t), "first": str(fault)})
+        entry["cycles"] += 1
+    return counts
 
 
 def write_run(node, out: Path) -> dict:
@@ -39,11 +57,17 @@ def write_run(node, out: Path) -> dict:
     log = node.log()
     out = output_folder(out)
     summary = {"source": "ros2", "cycles": node.cycles, "zero_command_cycles": node.faults,
-               "faults": sorted({cause for _, cause in node.recorder.faults})}
+               "log_rows": int(len(log.t)),
+               "log_note": "log.npz holds the control steps that ran the update; the zero-command cycles are "
+                           "counted by kind under 'faults', not logged",
+               "faults": fault_counts(node.recorder.faults)}
     if len(log.t):
         summary = runner.summarize(log, sc) | summary
         log.save(out / "log.npz")
         write_text(out / "scene.json", json.dumps(runner.scene(log, sc), indent=1) + "\n")
+    # the wall time the node ran, not the scenario's duration (the node runs until stopped)
+    summary["duration"] = float(node.now() - node._t0)
+    summary["scenario_duration"] = float(sc.duration)
     write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     return summary
 

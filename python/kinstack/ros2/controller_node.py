@@ -60,6 +60,20 @@ class GoalSequence:
         self._switch.advance(self._switch.error, dt)
 
 
+class Fault(str):
+    """Why a control step published a zero command: its text (the log line, the diagnostic's
+    message) and its ``kind``, which decides when a fault is new. A stale joint state's text
+    carries its age and changes every cycle; its kind does not, so it is logged at once and
+    then once a second, and counted once by kind in the run's summary."""
+
+    kind: str
+
+    def __new__(cls, kind: str, text: str):
+        fault = super().__new__(cls, text)
+        fault.kind = kind
+        return fault
+
+
 class Measurements:
     """The latest joint state and odometry, with their arrival times (monotonic [s])."""
 
@@ -92,46 +106,72 @@ class Measurements:
             return
         from rclpy.serialization import deserialize_message
 
-        order = self.joint_state(deserialize_message(data, message_type), now)
+        why = cdr.JointStatePositions.malformed(data) if data[1:2] == b"\x01" else None  # (big-endian: rclpy's check)
+        if why is not None:
+            self.bad = Fault("unreadable_joint_state", f"a joint state of {len(data)} bytes cannot be read ({why})")
+            return
+        try:
+            msg = deserialize_message(data, message_type)
+        except Exception as e:  # any participant on the domain can publish any bytes: a fault, not an exit
+            reason = str(e).splitlines()[0] if str(e) else type(e).__name__
+            self.bad = Fault("unreadable_joint_state", f"a joint state of {len(data)} bytes cannot be read "
+                                                       f"({type(e).__name__}: {reason})")
+            return
+        order = self.joint_state(msg, now)
         if order is not None:  # complete: the next message with these names is read in place
             self._cdr.learn(data, order)
 
     def joint_state(self, msg, now: float) -> list[int] | None:
         """A joint state matched by name (any order, extra joints ignored); for a complete one,
         the index in the message of each of the controller's joints, else None."""
+        names = list(msg.name)
+        if len(set(names)) != len(names):  # which position is the joint's? Neither is taken.
+            seen: set[str] = set()
+            twice = next(n for n in names if n in seen or seen.add(n))
+            self.bad = Fault("duplicate_joint", f"a joint state names {twice!r} twice")
+            return None
         q = np.full(len(self.names), np.nan)
         found = np.zeros(len(self.names), dtype=bool)
-        for name, value in zip(msg.name, msg.position):
+        for name, value in zip(names, msg.position):
             i = self.index.get(name)
             if i is not None:  # extra joints (a gripper, another arm) are not the controller's
                 q[i], found[i] = value, True
         self.missing = [n for n, f in zip(self.names, found) if not f]
-        if len(msg.position) != len(msg.name):
-            self.bad = f"a joint state has {len(msg.name)} names and {len(msg.position)} positions"
+        if len(msg.position) != len(names):
+            self.bad = Fault("joint_state_shape", f"a joint state has {len(names)} names and {len(msg.position)} positions")
             return None
         self.bad = None
         self.q, self.joints_at = q, now
         self.q_ok = bool(np.isfinite(q).all())
         if self.missing:
             return None
-        names = list(msg.name)
         return [names.index(n) for n in self.names]
 
-    def odometry(self, msg, now: float) -> None:
+    def odometry(self, msg, now: float, world_frame: str, base_frame: str) -> None:
+        """An odometry message: the base pose, when its header names ``world_frame`` (and its
+        child, when it names one, ``base_frame``); another frame's pose is a fault (another
+        robot's odometry, or a map frame, would be taken for this robot's)."""
         p = msg.pose.pose.position
         o = msg.pose.pose.orientation
         self.odom_at = now
+        if msg.header.frame_id != world_frame or msg.child_frame_id not in ("", base_frame):
+            self.eta, self.eta_ok = np.full(6, np.nan), False
+            self.odom_problem = Fault("odometry_frame", f"odometry in frame {msg.header.frame_id!r} -> "
+                                                        f"{msg.child_frame_id!r}, expected {world_frame!r} -> "
+                                                        f"{base_frame!r}")
+            return
         try:
             from kinstack.ros2.frames import rotation_from_quaternion
 
             R = rotation_from_quaternion(o.x, o.y, o.z, o.w)
         except Exception as e:  # a zero or NaN quaternion: not a pose
-            self.eta, self.eta_ok, self.odom_problem = np.full(6, np.nan), False, f"odometry: {e}"
+            self.eta, self.eta_ok, self.odom_problem = np.full(6, np.nan), False, Fault("bad_odometry", f"odometry: {e}")
             return
         hint = self.eta[5] if np.isfinite(self.eta[5]) else 0.0
         self.eta = self.frames.base_pose_from_topic([p.x, p.y, p.z], R, hint)
         self.eta_ok = bool(np.isfinite(self.eta).all())
-        self.odom_problem = None if self.eta_ok else f"the odometry's pose is not finite: {self.eta.tolist()}"
+        self.odom_problem = None if self.eta_ok else Fault("bad_odometry",
+                                                           f"the odometry's pose is not finite: {self.eta.tolist()}")
 
     def fault(self, now: float, timeout: float, joint_topic: str, odom_topic: str) -> str | None:
         """Why (eta, q) cannot be used now, or None (checked in one expression on the usual,
@@ -141,25 +181,28 @@ class Measurements:
             return None
         return self._cause(now, timeout, joint_topic, odom_topic)
 
-    def _cause(self, now, timeout, joint_topic, odom_topic) -> str:
+    def _cause(self, now, timeout, joint_topic, odom_topic) -> Fault:
         if self.bad is not None:
-            return self.bad
+            return Fault(self.bad.kind, f"{self.bad} on {joint_topic}")
         if self.names:
             if self.joints_at == -math.inf:
-                return f"no joint state received yet on {joint_topic}"
+                return Fault("no_joint_state", f"no joint state received yet on {joint_topic}")
             if self.missing:
-                return f"joint {self.missing[0]!r} is missing from {joint_topic}" + (
-                    f" (and {len(self.missing) - 1} more)" if len(self.missing) > 1 else "")
+                return Fault("missing_joint", f"joint {self.missing[0]!r} is missing from {joint_topic}" + (
+                    f" (and {len(self.missing) - 1} more)" if len(self.missing) > 1 else ""))
             if now - self.joints_at > timeout:
-                return f"the joint state is {now - self.joints_at:.3f} s old (timeout {timeout:.3f} s) on {joint_topic}"
+                return Fault("stale_joint_state", f"the joint state is {now - self.joints_at:.3f} s old "
+                                                  f"(timeout {timeout:.3f} s) on {joint_topic}")
             if not self.q_ok:
                 bad = [n for n, x in zip(self.names, self.q) if not math.isfinite(x)]
-                return f"joint {bad[0]!r}'s position is {self.q[self.index[bad[0]]]} on {joint_topic}"
+                return Fault("joint_position_not_finite",
+                             f"joint {bad[0]!r}'s position is {self.q[self.index[bad[0]]]} on {joint_topic}")
         if self.odom_at == -math.inf:
-            return f"no odometry received yet on {odom_topic}"
+            return Fault("no_odometry", f"no odometry received yet on {odom_topic}")
         if now - self.odom_at > timeout:
-            return f"the odometry is {now - self.odom_at:.3f} s old (timeout {timeout:.3f} s) on {odom_topic}"
-        return f"{self.odom_problem} on {odom_topic}"
+            return Fault("stale_odometry", f"the odometry is {now - self.odom_at:.3f} s old "
+                                           f"(timeout {timeout:.3f} s) on {odom_topic}")
+        return Fault(self.odom_problem.kind, f"{self.odom_problem} on {odom_topic}")
 
 
 try:
@@ -186,7 +229,7 @@ class ControllerNode(_Node):
         ros2.check_executor(p["spin"], p["realtime_priority"])
         self.frames = TopicFrames(sc.z_down, p["frames"])
         self.period = 1.0 / p["rate"]
-        self.timeout = p["timeout"] if p["timeout"] > 0 else 5.0 * self.period
+        self.timeout = p["timeout"] if p["timeout"] > 0 else self._default_timeout()
         self.joints = M.joint_order(p["joints"], self.robot.joint_names, "joints")
         self.n_base = len(self.robot.base_axes)
         self.thrusters = M.is_thruster_base(self.kinematic)
@@ -198,20 +241,33 @@ class ControllerNode(_Node):
         self.record = record
         self.recorder = StepRecorder(self.robot, self.controller, self.base, sc.goal_task)
         self.started = False  # a control step has published a command
-        self.fault: str | None = "not started"
+        self.fault: Fault | None = Fault("not_started", "not started")
         self.faults = 0
         self.cycles = 0
         self.latencies: list[float] = []  # [s], a joint state's arrival to the command's publication
         self._arrival = math.nan
         self._t0 = time.monotonic()
-        self._last_error_log = -math.inf
+        self._last_log: dict[str, float] = {}  # a log line's kind -> when it was last written
         self._last_diagnostics = -math.inf
         self.controller.reset()
         self.base.reset()
         self._make_topics()
+        self.add_on_set_parameters_callback(lambda params: M.refuse_or_apply(self, params, self._apply_parameter))
         if p["trigger"] == "timer":
             self.timer = self.create_timer(self.period, self.step)
         self.create_timer(1.0, self.publish_markers)
+
+    def _default_timeout(self) -> float:
+        """Five control periods, and at least DEFAULT_TIMEOUT: at 50 Hz five periods are 0.1 s,
+        which a loaded 2-core machine's scheduling exceeds several times a minute (each a zero
+        command in mid-motion); the cost of the floor is a dead driver noticed 0.25 s late."""
+        return max(5.0 * self.period, M.DEFAULT_TIMEOUT)
+
+    def _apply_parameter(self, name: str, value) -> None:
+        """A change through the parameter service (messages.RUNTIME_PARAMETERS), already checked;
+        diagnostics_rate is read from self.params each cycle."""
+        if name == "timeout":
+            self.timeout = value if value > 0 else self._default_timeout()
 
     # -- topics -------------------------------------------------------------------
     def _make_topics(self):
@@ -258,7 +314,7 @@ class ControllerNode(_Node):
             self.step()
 
     def _on_odometry(self, msg):
-        self.meas.odometry(msg, self.now())
+        self.meas.odometry(msg, self.now(), self.params["world_frame"], self.params["base_frame"])
 
     def _on_altitude(self, msg):
         """An altimeter reading: each altitude task's seabed plane moves (at the next update)
@@ -276,16 +332,39 @@ class ControllerNode(_Node):
         p, o = msg.pose.position, msg.pose.orientation
         from kinstack.ros2.frames import rotation_from_quaternion
 
+        topic = self.params["goal_pose_topic"]
         try:
             R = rotation_from_quaternion(o.x, o.y, o.z, o.w)
         except Exception as e:
-            self.get_logger().error(f"goal on {self.params['goal_pose_topic']} ignored: {e}")
+            self.get_logger().error(f"goal on {topic} ignored: {e}")
             return
-        self._set_goal(self.frames.goal_from_topic([p.x, p.y, p.z], R), self.params["goal_pose_topic"])
+        world = self._goal_in_world(msg.header.frame_id, [p.x, p.y, p.z], R, topic)
+        if world is not None:
+            self._set_goal(self.frames.goal_from_topic(*world), topic)
 
     def _on_goal_point(self, msg):
         p = msg.point
-        self._set_goal(self.frames.goal_from_topic([p.x, p.y, p.z]), self.params["goal_point_topic"])
+        topic = self.params["goal_point_topic"]
+        world = self._goal_in_world(msg.header.frame_id, [p.x, p.y, p.z], None, topic)
+        if world is not None:
+            self._set_goal(self.frames.goal_from_topic(world[0]), topic)
+
+    def _goal_in_world(self, frame_id: str, p, R, topic: str):
+        """A goal's point (and rotation) in the world frame of the topics: as it is when its
+        header names ``world_frame`` (or no frame), through the measured base pose when it names
+        ``base_frame``; None, with a log line, for any other frame (it cannot be placed)."""
+        world, base = self.params["world_frame"], self.params["base_frame"]
+        if frame_id in ("", world):
+            return np.asarray(p, float), R
+        if frame_id != base:
+            self.get_logger().error(f"goal on {topic} ignored: its frame {frame_id!r} is neither the world frame "
+                                    f"{world!r} nor the base frame {base!r}")
+            return None
+        if not np.isfinite(self.meas.eta).all():
+            self.get_logger().error(f"goal on {topic} in {base!r} ignored: no base pose measured yet")
+            return None
+        pos, R_base = self.frames.base_pose_to_topic(self.meas.eta)
+        return pos + R_base @ np.asarray(p, float), (None if R is None else R_base @ R)
 
     def _set_goal(self, goal, topic: str):
         g = np.asarray(goal, dtype=float)
@@ -304,9 +383,9 @@ class ControllerNode(_Node):
         if fault is None:
             try:
                 if not self._cycle.step(m.eta, m.q):
-                    fault = "the controller's command is not finite"
+                    fault = Fault("command_not_finite", "the controller's command is not finite")
             except Exception as e:  # the node stays up; the command is zero until the fault clears
-                fault = f"the controller raised {type(e).__name__}: {e}"
+                fault = Fault("controller_raised", f"the controller raised {type(e).__name__}: {e}")
         if fault is not None:
             self._cycle.zero()
         self.publish_commands()
@@ -351,12 +430,19 @@ class ControllerNode(_Node):
 
     # -- diagnostics, log lines, markers ------------------------------------------
     def _report(self, fault, now):
-        changed = fault != self.fault
-        if fault is not None and (changed or now - self._last_error_log >= 1.0):
-            self.get_logger().error(f"zero command: {fault}")
-            self._last_error_log = now
-        elif fault is None and changed and self.fault is not None:
-            self.get_logger().info("measurements good: control resumed" if self.started else "control started")
+        """The fault's log line at once and then at most once a second per kind (a stream of
+        bad messages between good ones must not flood the log), the diagnostic on each change
+        of kind and at ``diagnostics_rate``."""
+        changed = (fault and fault.kind) != (self.fault and self.fault.kind)
+        line = "error" if fault is not None else ("resumed" if changed and self.fault is not None else None)
+        if line is not None:
+            key = fault.kind if fault is not None else line
+            if now - self._last_log.get(key, -math.inf) >= 1.0:
+                if fault is not None:
+                    self.get_logger().error(f"zero command: {fault}")
+                else:
+                    self.get_logger().info("measurements good: control resumed" if self.started else "control started")
+                self._last_log[key] = now
         self.fault = fault
         if changed or now - self._last_diagnostics >= 1.0 / self.params["diagnostics_rate"]:
             self.diag_pub.publish(M.diagnostics(self, fault))

@@ -51,7 +51,7 @@ def common_parameters(sc) -> dict:
         "cmd_vel_stamped": False,  # geometry_msgs/TwistStamped instead of Twist
         "thrusters_topic": "/thruster_setpoints",
         "joint_command_topic": "/forward_velocity_controller/commands",
-        "timeout": 0.0,  # [s] a measurement (or command) older than this is a fault; 0: five control periods
+        "timeout": 0.0,  # [s] a measurement (or command) older than this is a fault; 0: five control periods, >= 0.25 s
     }
 
 
@@ -81,24 +81,57 @@ def sim_parameters(sc) -> dict:
     }
 
 
+# [s] the least default timeout: five periods at 50 Hz (0.1 s) trip on a loaded machine's
+# scheduling several times a minute; the floor's cost is a dead driver noticed 0.25 s late.
+DEFAULT_TIMEOUT = 0.25
+# The rates a node accepts [Hz]: a Python timer above 10 kHz cannot keep up, and below 0.1 Hz a
+# control loop is not one (1 / 1e-300 would overflow the timer's period).
+RATE_RANGE = (0.1, 10_000.0)
+# What a running node takes through the parameter service (``ros2 param set``); every other
+# parameter is read at start and a change is refused, saying so.
+RUNTIME_PARAMETERS = ("timeout", "diagnostics_rate")
+
+
 def declare(node, defaults: dict) -> dict:
     """Declares every parameter (``--ros-args -p name:=value`` overrides it) and returns the
-    values, checked (InvalidArgumentError naming the parameter)."""
-    values = {name: node.declare_parameter(name, default).value for name, default in defaults.items()}
-    for name, value in values.items():
-        why = _bad_parameter(name, value)
-        if why:
-            raise InvalidArgumentError(f"parameter {name!r} must be {why}, received {value!r}")
+    values, checked (InvalidArgumentError naming the parameter). An integer is taken where a
+    float is expected (``-p rate:=100``, as ROS users write it)."""
+    from rcl_interfaces.msg import ParameterDescriptor
+
+    values = {}
+    for name, default in defaults.items():
+        try:  # dynamic typing: a value of another type gets this function's message, not rclpy's traceback
+            value = node.declare_parameter(name, default, ParameterDescriptor(dynamic_typing=True)).value
+        except Exception as e:
+            raise InvalidArgumentError(f"parameter {name!r}: {e}") from None
+        values[name] = check_parameter(name, value, default)
     return values
+
+
+def check_parameter(name: str, value, default):
+    """``value`` as the parameter's type (an integer where a float is expected becomes a float),
+    or an InvalidArgumentError naming the parameter and what it must be."""
+    if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if isinstance(default, list) and isinstance(value, (list, tuple)):
+        value = list(value)
+    why = _bad_parameter(name, value)
+    if why is None and type(value) is not type(default):
+        why = f"of type {type(default).__name__}"
+    if why:
+        raise InvalidArgumentError(f"parameter {name!r} must be {why}, received {value!r}")
+    return value
 
 
 def _bad_parameter(name: str, value) -> str | None:
     """What the parameter's value must be, when it is not."""
     if name in ("rate", "diagnostics_rate", "control_rate"):
-        ok = isinstance(value, float) and math.isfinite(value) and value > 0
-        return None if ok else "a finite rate > 0 [Hz]"
+        lo, hi = RATE_RANGE
+        ok = isinstance(value, float) and math.isfinite(value) and lo <= value <= hi
+        return None if ok else f"a rate in [{lo:g}, {hi:g}] Hz"
     if name == "timeout":
-        return None if math.isfinite(value) and value >= 0 else ">= 0 [s]"
+        ok = isinstance(value, float) and math.isfinite(value) and 0 <= value <= 3600
+        return None if ok else "in [0, 3600] s (0: five control periods)"
     if name == "frames":
         return None if value in CONVENTIONS else f"one of {CONVENTIONS}"
     if name == "trigger":
@@ -106,10 +139,56 @@ def _bad_parameter(name: str, value) -> str | None:
     if name == "spin":
         return None if value in SPINS else f"one of {SPINS}"
     if name == "realtime_priority":
-        return None if isinstance(value, int) and 0 <= value <= 99 else "an integer from 0 (off) to 99"
+        ok = isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= 99
+        return None if ok else "an integer from 0 (off) to 99"
+    if name == "joints":
+        ok = isinstance(value, list) and value and all(isinstance(n, str) for n in value)
+        return None if ok else "a non-empty list of joint names"
     if name.endswith("_topic"):
-        return None if isinstance(value, str) and value else "a topic name"
+        return None if isinstance(value, str) and _topic_problem(value) is None else \
+            f"a valid ROS topic name ({_topic_problem(value) if isinstance(value, str) else 'not a string'})"
+    if name.endswith("_frame"):
+        ok = isinstance(value, str) and value and value.strip() == value and not value.startswith("/")
+        return None if ok else "a frame id (not empty, no leading '/' or spaces)"
     return None
+
+
+def _topic_problem(name: str) -> str | None:
+    """Why rclpy would refuse ``name`` as a topic, or None."""
+    from rclpy.expand_topic_name import expand_topic_name
+    from rclpy.validate_full_topic_name import validate_full_topic_name
+
+    try:
+        validate_full_topic_name(expand_topic_name(name, "kinstack", "/"))
+    except Exception as e:
+        return str(e).splitlines()[0] or type(e).__name__
+    return None
+
+
+def refuse_or_apply(node, params, apply) -> object:
+    """The nodes' answer to ``ros2 param set``: a parameter of RUNTIME_PARAMETERS is checked as
+    at start and handed to ``apply(name, value)``; any other change is refused with the reason
+    (never reported as set and then ignored)."""
+    from rcl_interfaces.msg import SetParametersResult
+
+    for p in params:
+        if p.name not in node.params:
+            continue  # rclpy's own (use_sim_time, ...)
+        if p.name not in RUNTIME_PARAMETERS:
+            if p.value == node.params[p.name]:
+                continue
+            return SetParametersResult(successful=False, reason=f"parameter {p.name!r} is read at start only: "
+                                                                 "restart the node to change it")
+        try:
+            check_parameter(p.name, p.value, node.params[p.name])
+        except InvalidArgumentError as e:
+            return SetParametersResult(successful=False, reason=str(e))
+    for p in params:
+        if p.name in RUNTIME_PARAMETERS:
+            value = check_parameter(p.name, p.value, node.params[p.name])
+            node.params[p.name] = value
+            apply(p.name, value)
+    return SetParametersResult(successful=True)
 
 
 def joint_order(names, robot_joints, key: str) -> list[int]:

@@ -72,6 +72,9 @@ except ImportError:  # a node made without rclpy: kinstack.ros2.require() says w
     _Node = object
 
 
+MAX_CATCH_UP = 2500  # plant steps one late tick may run at the most
+
+
 class RobotSimNode(_Node):
     """The simulated robot node; see the module docstring."""
 
@@ -89,7 +92,7 @@ class RobotSimNode(_Node):
         self.thrusters = M.is_thruster_base(kinematic_model(sc.base)) if self.n_base else False
         self.plant = _plant(sc, physics)
         self.dt = 1.0 / p["rate"]
-        self.timeout = p["timeout"] if p["timeout"] > 0 else 5.0 / p["control_rate"]
+        self.timeout = p["timeout"] if p["timeout"] > 0 else max(5.0 / p["control_rate"], M.DEFAULT_TIMEOUT)
         self.eta, self.q = np.array(sc.eta0, dtype=float), np.array(sc.q0, dtype=float)
         self.v_body, self.w_body = np.zeros(3), np.zeros(3)  # the commanded body twist (scenario frames)
         self.thrust = np.zeros(len(sc.base.actuator_names)) if self.thrusters else None
@@ -100,8 +103,14 @@ class RobotSimNode(_Node):
         self.dropped = 0.0  # [s] of simulated time skipped because the process fell behind real time
         self.stale = True
         self._make_topics()
+        self.add_on_set_parameters_callback(lambda params: M.refuse_or_apply(self, params, self._apply_parameter))
         self._t0 = time.monotonic()
         self.create_timer(self.dt, self.tick)
+
+    def _apply_parameter(self, name: str, value) -> None:
+        """A change through the parameter service (messages.RUNTIME_PARAMETERS), already checked."""
+        if name == "timeout":
+            self.timeout = value if value > 0 else max(5.0 / self.params["control_rate"], M.DEFAULT_TIMEOUT)
 
     def _make_topics(self):
         p, msgs = self.params, M.types()
@@ -163,7 +172,9 @@ class RobotSimNode(_Node):
         due = int((now - self._t0) / self.dt) - self.steps
         if due <= 0:
             return
-        most = max(1, int(0.25 / self.dt))  # a stall longer than 0.25 s is skipped, not replayed
+        # a stall longer than 0.25 s (or MAX_CATCH_UP steps) is skipped, not replayed: a tick
+        # always ends, and the node keeps reading its commands and signals
+        most = min(max(1, int(0.25 / self.dt)), MAX_CATCH_UP)
         if due > most:
             self.dropped += (due - most) * self.dt
             self.steps += due - most
