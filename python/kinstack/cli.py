@@ -117,7 +117,10 @@ def _experiment(args: argparse.Namespace) -> int:
     from kinstack import experiments
 
     out = Path(args.out) if args.out else Path("out") / f"experiment_{args.name}"
-    results = experiments.experiment(args.name, out)
+    if args.scenarios and args.name != "physics":
+        raise kinstack.InvalidArgumentError(f"experiment {args.name}: scenarios are given to 'physics' only "
+                                            f"(kinstack experiment physics SCENARIO ...), received {args.scenarios}")
+    results = experiments.experiment(args.name, out, scenarios=args.scenarios or None)
     print(experiments.format_table(args.name, results))
     print(f"wrote {out}/summary.json and plots")
     return 0
@@ -255,6 +258,8 @@ def build_parser() -> argparse.ArgumentParser:
     exp = sub.add_parser("experiment", help="the practical extensions, measured: base_dynamics, multirate, switching; "
                                                   "on MuJoCo: physics, coupling")
     exp.add_argument("name", choices=["base_dynamics", "multirate", "switching", "physics", "coupling"])
+    exp.add_argument("scenarios", nargs="*", metavar="SCENARIO",
+                     help="physics: the scenarios to run on both plants (names or .toml files; default: the shipped ones)")
     exp.add_argument("--out", help="output folder (default: out/experiment_NAME)")
     exp.set_defaults(func=_experiment)
     swp = sub.add_parser("sweep", help="randomised runs of a scenario, on this machine's cores or on Ray")

@@ -260,7 +260,9 @@ def _plot_zeta(logs, path, title):
     return path
 
 
-def experiment(name: str, out_dir) -> dict:
+def experiment(name: str, out_dir, scenarios=None) -> dict:
+    """Runs experiment ``name`` and writes its summary.json and plots in ``out_dir``;
+    ``scenarios`` (names or .toml paths) are the ones ``physics`` runs (default: the shipped ones)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     if name == "base_dynamics":
@@ -279,7 +281,7 @@ def experiment(name: str, out_dir) -> dict:
         from kinstack.mujoco import experiments as P
 
         if name == "physics":
-            results, _ = P.run_physics()
+            results, _ = P.run_physics(tuple(scenarios) if scenarios else P.PHYSICS_SCENARIOS)
         else:
             results, logs = P.run_coupling()
             P.plot_coupling(logs, out / "coupling.png")

@@ -547,10 +547,7 @@ def simulate_scenario(scenario, *, duration: float | None = None, **options) -> 
     if run.get("simulator") is None:
         run["simulator"] = sc.engine
     if run["simulator"] == "mujoco" and run.get("physics") is None:
-        from kinstack.mujoco import PhysicsOptions
-
-        package_dirs = tuple(sc.robot_spec.get("package_dirs", ()))
-        run["physics"] = PhysicsOptions(**sc.physics, z_down=sc.z_down, package_dirs=package_dirs)
+        run["physics"] = sc.physics_options()
     return simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, sc.duration if duration is None else duration,
                     sc.control_rate, sc.plant_rate, **run)
 

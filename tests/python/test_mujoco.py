@@ -520,8 +520,12 @@ def test_mjcf_robots_with_what_kinstack_cannot_model_are_named_errors(tmp_path):
                     '<geom size="0.1"/></body></body></worldbody></mujoco>')
     with pytest.raises(kinstack.InvalidArgumentError, match="joint 'wrist' of body 'b' is a ball joint"):
         kinstack.Robot.from_mjcf(str(ball), "b")
-    with pytest.raises(kinstack.InvalidArgumentError, match="MuJoCo cannot load the MJCF file"):
+    with pytest.raises(kinstack.FileError, match="does not exist"):
         kinstack.Robot.from_mjcf(str(tmp_path / "missing.xml"), "b")
+    bad = tmp_path / "bad.xml"
+    bad.write_text("<mujoco><worldbody><body name='a'>")
+    with pytest.raises(kinstack.InvalidArgumentError, match="MuJoCo cannot load the MJCF file"):
+        kinstack.Robot.from_mjcf(str(bad), "a")
 
 
 def test_a_scenario_names_an_mjcf_robot_and_runs_it_on_both_plants(tmp_path):
@@ -606,3 +610,195 @@ def test_a_moving_link_whose_mesh_cannot_be_read_and_has_no_fallback_is_a_named_
     with pytest.raises(kinstack.InvalidArgumentError, match=r"link 'claw': MuJoCo cannot read or find the mesh "
                                                              r"'package://nowhere/claw.dae'.*\[\[bodies\]\]"):
         build_scene(robot, kinstack.bases.Floating(), [], np.zeros(6), 500.0)
+
+
+def _mujoco_link_poses_match_kinstacks(robot, base, eta0, rng, trials=5):
+    """Every link of kinstack's chain that is a MuJoCo body: its pose after mj_kinematics at
+    random states equals kinstack's frame_pose (1e-9). With a mount, MuJoCo's root body is the
+    body frame {B} (kinstack's frame 0) and carries the URDF's root at the mount. Returns how
+    many poses were compared."""
+    from kinstack.mujoco.plant import set_state
+
+    scene = _quiet_scene(robot, base, [], eta0, 500.0, PhysicsOptions(z_down=False))
+    model, data = scene.model, mujoco.MjData(scene.model)
+    lim = np.array(robot.joint_limits, float).reshape(-1, 2)
+    lo, hi = np.maximum(lim[:, 0], -np.pi), np.minimum(lim[:, 1], np.pi)
+    names = list(robot.frame_names)
+    mounted = names[0] != robot.root_link
+    compared = 0
+    for _ in range(trials):
+        eta = np.array(eta0, float)
+        if scene.free:
+            eta = np.r_[rng.uniform(-2, 2, 3), rng.uniform(-1.2, 1.2, 2), rng.uniform(-3, 3)]
+        elif scene.planar:
+            eta[[0, 1, 5]] = np.r_[rng.uniform(-2, 2, 2), rng.uniform(-3, 3)]
+        q = rng.uniform(lo, hi)
+        set_state(scene, data.qpos, eta, q)
+        mujoco.mj_kinematics(model, data)
+        for name in names:
+            if mounted and name == robot.root_link:
+                continue  # (MuJoCo's body of that name is {B}, compared as frame 0)
+            body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, robot.root_link if name == names[0] else name)
+            if body < 0:
+                continue
+            T = np.asarray(robot.frame_pose(eta, q, name))
+            np.testing.assert_allclose(data.xpos[body], T[:3, 3], atol=1e-9, err_msg=name)
+            np.testing.assert_allclose(data.xmat[body].reshape(3, 3), T[:3, :3], atol=1e-9, err_msg=name)
+            compared += 1
+    return compared
+
+
+@pytest.mark.parametrize("name", sorted(n for n in S.list_scenarios()))
+def test_every_shipped_robots_links_sit_in_mujoco_where_kinstack_puts_them(name):
+    sc = S.load(name)
+    n = _mujoco_link_poses_match_kinstacks(sc.robot, sc.base, sc.eta0, np.random.default_rng(11))
+    assert n >= 3 * 5, n
+
+
+@pytest.mark.parametrize("urdf, tip, scenario", [
+    ("girona500_arm.urdf", "ee", "flagship"),   # floating (a thruster vehicle)
+    ("arm7.urdf", "tcp", "joint_limits"),        # fixed
+    ("youbot.urdf", None, "youbot"),             # mecanum (planar joints)
+    ("kobuki_swift.urdf", None, "kobuki_swift"),  # wheels
+])
+def test_a_mounted_robot_sits_in_mujoco_at_its_mount_on_every_base_kind(urdf, tip, scenario):
+    """Issue #34 item 1: robot.mount was ignored under MuJoCo (the Panda's tool 0.3 m low; a UR5
+    mounted upside down flipped over). The same URDF mounted 0.3 m up and upside down, on each
+    base kind: every link's pose in MuJoCo is kinstack's."""
+    from kinstack.geometry import rotation_rpy
+
+    sc = S.load(scenario)
+    ref = sc.robot
+    M = np.eye(4)
+    M[:3, :3], M[:3, 3] = rotation_rpy(np.pi, 0.0, 0.4), [0.05, -0.02, 0.3]
+    path = kinstack.urdf_path(urdf.removesuffix(".urdf"))
+    robot = kinstack.Robot.from_urdf(str(path), tip or ref.tip_link, root=ref.root_link, base=tuple(ref.base_axes), mount=M)
+    assert robot.frame_names[0] != robot.root_link  # the body frame is a frame of its own
+    np.testing.assert_allclose(robot.frame_pose(np.zeros(6), np.zeros(robot.n_joints), robot.root_link), M, atol=1e-12)
+    n = _mujoco_link_poses_match_kinstacks(robot, sc.base, sc.eta0, np.random.default_rng(12))
+    assert n >= 3 * 5, n
+
+
+def test_an_obstacle_no_task_avoids_is_in_mujocos_world_and_its_contact_is_reported(tmp_path):
+    """Issue #34 item 2: build_scene took its geoms from the tasks' shapes, so an [[obstacles]]
+    entry no task avoids was not in MuJoCo at all (an arm driven into such a ball reported no
+    contact). The joint-limit scenario with a ball at its goal that no task names: the tip
+    converges into it, and MuJoCo, which sees the whole world, reports the contact."""
+    from kinstack import runner
+
+    text = (S.SCENARIO_DIR / "joint_limits.toml").read_text() + (
+        "\n[[obstacles]]\nname = \"unavoided\"\nshape = \"sphere\"\ncenter = [-0.6, 0.45, 0.0]\nradius = 0.3\n")
+    path = tmp_path / "hidden_ball.toml"
+    path.write_text(text)
+    sc = S.load(path)
+    assert [s.name for s in sc.world] == ["unavoided"] and not any("unavoided" in t.name for t in sc.tasks)
+    scene = _quiet_scene(sc.robot, sc.base, sc.tasks, sc.eta0, sc.plant_rate, sc.physics_options())
+    assert mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_GEOM, "obstacle:unavoided") >= 0
+    log = simulate_scenario(sc, duration=8.0)
+    assert runner.summarize(log, sc)["final_position_error"] < 0.01  # the controller ignores the ball
+    hits = [c for c in contacts_along(scene, log.eta, log.q, log.t) if c["kind"] == "robot-obstacle"]
+    assert hits and all("obstacle:unavoided" in c["geoms"] for c in hits), hits[:3]
+
+
+def _jointed_root_arm(n: int, name=lambda i: f"l{i}", joint=lambda i: f"j{i}") -> str:
+    """The usual MJCF arm: the first body under <worldbody> carries a hinge; n bodies in a chain."""
+    body = ""
+    for i in reversed(range(n)):
+        axis = ("0 0 1", "0 1 0", "1 0 0")[i % 3]
+        body = (f'<body name="{name(i)}" pos="0 0 {0.1 if i else 0.2}" euler="0 {10 * (i % 4)} 0">'
+                f'<joint name="{joint(i)}" type="hinge" axis="{axis}" pos="0 0.01 0"/>'
+                f'<geom type="capsule" size="0.02" fromto="0 0 0 0 0 0.1" mass="0.2"/>{body}</body>')
+    return f'<mujoco><compiler angle="degree"/><worldbody>{body}</worldbody></mujoco>'
+
+
+def _compare_with_mujoco(path, robot, rng, trials=4) -> int:
+    """Every body of the chain: pose and Jacobian columns against mj_forward and mj_jacBody."""
+    m = mujoco.MjModel.from_xml_path(str(path))
+    d = mujoco.MjData(m)
+    compared = 0
+    for _ in range(trials):
+        q = rng.uniform(-1.0, 1.0, robot.n_joints)
+        dofs = [_set_joint(m, d, n, q[i]) for i, n in enumerate(robot.joint_names)]
+        mujoco.mj_forward(m, d)
+        for b in range(1, m.nbody):
+            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b)
+            if name not in robot.frame_names:
+                continue
+            T = np.asarray(robot.frame_pose(np.zeros(6), q, name))
+            np.testing.assert_allclose(T[:3, 3], d.xpos[b], atol=1e-9, err_msg=name)
+            np.testing.assert_allclose(T[:3, :3], d.xmat[b].reshape(3, 3), atol=1e-9, err_msg=name)
+            J = np.asarray(robot.frame_jacobian(np.zeros(6), q, name))
+            jp, jr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+            mujoco.mj_jacBody(m, d, jp, jr, b)
+            np.testing.assert_allclose(J[:3], jp[:, dofs], atol=1e-9, err_msg=name)
+            np.testing.assert_allclose(J[3:], jr[:, dofs], atol=1e-9, err_msg=name)
+            compared += 1
+    return compared
+
+
+def test_the_first_bodys_joint_of_an_mjcf_arm_is_a_joint_of_the_chain(tmp_path):
+    """Issue #34 item 15: the hinge of the first body (<worldbody><body><joint>) was dropped, the
+    tip 0.87 m off. Arms of 1, 3 and 7 bodies whose first body has a hinge, and a 200-body chain:
+    every hinge is kinstack's, and poses and Jacobians are MuJoCo's (mj_jacBody, 1e-9)."""
+    rng = np.random.default_rng(15)
+    for n in (1, 3, 7, 200):
+        path = tmp_path / f"arm{n}.xml"
+        path.write_text(_jointed_root_arm(n))
+        robot = kinstack.Robot.from_mjcf(str(path), f"l{n - 1}")
+        assert robot.joint_names == [f"j{i}" for i in range(n)], robot.joint_names[:3]
+        assert robot.n_base == 0 and robot.frame_names[0] == "world"
+        assert _compare_with_mujoco(path, robot, rng, trials=4 if n < 200 else 1) >= min(n, 200)
+
+
+def test_an_mjcf_robots_names_are_kept_exactly_and_its_file_checked_as_a_urdfs(tmp_path):
+    """Issue #34 item 16: names went into the generated URDF unescaped (``wrist&amp;hand`` became
+    ``wristhand``; a ``"`` gave a misleading parse error; a crafted name injected elements); a
+    FIFO hung the loader. Tendons and equality constraints on the chain were ignored."""
+    import os
+
+    names = ["wrist&hand", 'say "hi"', "a<b>c", "x'/><link name='evil"]
+    path = tmp_path / "names.xml"
+    xml_names = [n.replace("&", "&amp;").replace('"', "&quot;").replace("<", "&lt;").replace(">", "&gt;") for n in names]
+    path.write_text(_jointed_root_arm(4, name=lambda i: xml_names[i], joint=lambda i: f"{xml_names[i]}_joint"))
+    robot = kinstack.Robot.from_mjcf(str(path), names[-1])
+    assert [f for f in robot.frame_names if f in names] == names and robot.frame_names[-1] == names[-1]
+    assert robot.joint_names == [f"{n}_joint" for n in names]
+    assert not [f for f in robot.frame_names if f == "evil" or f.startswith("evil")]
+    assert _compare_with_mujoco(path, robot, np.random.default_rng(16)) >= 4 * 4
+    fifo = tmp_path / "arm.fifo"
+    os.mkfifo(fifo)
+    with pytest.raises(kinstack.FileError, match="not a regular file"):
+        kinstack.Robot.from_mjcf(str(fifo), "l0")
+    coupled = tmp_path / "coupled.xml"
+    arm = _jointed_root_arm(3)
+    coupled.write_text(arm.replace("</worldbody>", "</worldbody><tendon><fixed name='couple'><joint joint='j0' coef='1'/>"
+                                                   "<joint joint='j1' coef='-1'/></fixed></tendon>"))
+    with pytest.raises(kinstack.InvalidArgumentError, match="tendon 'couple' couples joint 'j0'"):
+        kinstack.Robot.from_mjcf(str(coupled), "l2")
+    equal = tmp_path / "equal.xml"
+    equal.write_text(arm.replace("</worldbody>", "</worldbody><equality><joint joint1='j1' joint2='j2'/></equality>"))
+    with pytest.raises(kinstack.InvalidArgumentError, match="equality constraint couples joint 'j1'"):
+        kinstack.Robot.from_mjcf(str(equal), "l2")
+    # a tendon between joints off the chain (a gripper's fingers) is left to MuJoCo
+    assert kinstack.Robot.from_mjcf(str(equal), "l0").joint_names == ["j0"]
+
+
+def test_every_defaulted_key_can_be_set_and_the_physics_experiment_takes_the_users_scenario(tmp_path):
+    """Issue #34 item 5: ``--set mujoco.joint_gain=200`` was refused because the file does not
+    write it, and ``kinstack experiment physics`` ran only the shipped scenarios."""
+    import json
+    import subprocess
+    import sys
+
+    sc = S.load("flagship", {"mujoco.joint_gain": 200.0, "controller.damping": 0.01})
+    assert sc.physics["joint_gain"] == 200.0 and sc.physics_options().joint_gain == 200.0
+    with pytest.raises(S.ScenarioError, match="mujoco.no_such_key: unknown key; valid keys here: .*joint_gain"):
+        S.load("flagship", {"mujoco.no_such_key": 1.0})
+    mine = tmp_path / "my_arm.toml"
+    mine.write_text((S.SCENARIO_DIR / "joint_limits.toml").read_text().replace("duration = 20.0", "duration = 1.0")
+                    .replace('name = "joint_limits"', 'name = "my_arm"'))
+    r = subprocess.run([sys.executable, "-m", "kinstack.cli", "experiment", "physics", str(mine), "--out", str(tmp_path / "x")],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    results = json.loads((tmp_path / "x" / "summary.json").read_text())
+    assert set(results) == {"my_arm/kinematic", "my_arm/mujoco"}, results.keys()

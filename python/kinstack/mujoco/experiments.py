@@ -56,14 +56,15 @@ def run_physics(names=PHYSICS_SCENARIOS) -> tuple[dict, dict]:
     out, logs = {}, {}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", MeshFallbackWarning)
-        for name in names:
+        for name in names:  # a shipped scenario's name or a scenario file
             sc = S.load(name)
+            name = sc.name
             for plant in ("kinematic", "mujoco"):
                 log = simulate_scenario(sc, simulator=plant)
                 summary = summarize(log, sc)
                 if plant == "kinematic":  # MuJoCo's geometry on the kinematic run
                     scene = build_scene(sc.robot, sc.base, sc.tasks, sc.eta0, sc.plant_rate,
-                                        PhysicsOptions(**sc.physics, z_down=sc.z_down))
+                                        sc.physics_options())
                     contacts = contacts_along(scene, log.eta, log.q, log.t)
                 else:
                     contacts = log.contacts

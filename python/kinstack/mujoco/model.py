@@ -128,6 +128,9 @@ class PhysicsOptions:
     package_dirs: tuple = ()  # folders that hold the URDF's package:// paths
     water_current: object = None  # a kinstack.dynamics.Current (None: still water or the base model's)
     exclude: tuple = ()  # pairs of links MuJoCo never collides (a joint housing inside the vehicle's frame)
+    # kinstack shapes of the world (and on links) beyond the tasks' own: every obstacle a scenario
+    # declares is a MuJoCo geom, avoided by a task or not
+    shapes: tuple = ()
 
     def __post_init__(self):
         self.joint_gain = _finite("joint_gain", self.joint_gain, positive=True)
@@ -268,20 +271,22 @@ def _add_shape(mj, body, shape, name: str, friction: float):
     return g
 
 
-def _task_shapes(tasks):
-    """The world shapes (obstacles, seabeds) and the robot's bodies (on links) of the tasks, each once."""
+def _task_shapes(tasks, declared=()):
+    """The world shapes (obstacles, seabeds) and the robot's bodies (on links) of the tasks and of
+    ``declared`` (the scenario's own, which no task may name), each once."""
     from kinstack.tasks import Altitude, Clearance, Obstacle
 
     world, bodies, seen = [], [], set()
+    groups = []
     for t in sorted(tasks, key=lambda t: isinstance(t, Obstacle)):  # named shapes first
         if isinstance(t, Clearance):
-            shapes = [t.body, t.obstacle]
+            groups.append([t.body, t.obstacle])
         elif isinstance(t, Altitude):
-            shapes = [t.seabed]
+            groups.append([t.seabed])
         elif isinstance(t, Obstacle):
-            shapes = [_Sphere(t.name, np.array(t.center), t.radius)]
-        else:
-            continue
+            groups.append([_Sphere(t.name, np.array(t.center), t.radius)])
+    groups.append(list(declared))  # last: the tasks' geoms keep their names and order
+    for shapes in groups:
         for s in shapes:
             key = _shape_key(s)  # by geometry: an obstacle task and a clearance task may avoid one sphere
             if key in seen:
@@ -401,6 +406,38 @@ def _place_base(mj, spec, root, free: bool, eta0, path, planar: bool = False) ->
     root.quat = _quat_from_matrix(M[:3, :3])
 
 
+def _robot_mount(robot) -> np.ndarray:
+    """B_T_root: where the robot's root link sits in its body frame {B} (kinstack's ``mount``;
+    the identity unless the scenario mounts the URDF elsewhere)."""
+    if robot.frame_names[0] == robot.root_link:
+        return np.eye(4)
+    return np.asarray(robot.frame_pose(np.zeros(6), np.zeros(robot.n_joints), robot.root_link), dtype=float)
+
+
+def _mount_root(mj, spec, root, M) -> None:
+    """Puts the root link at the mount ``M`` (B_T_root) in MuJoCo's root body, which is then the
+    body frame {B} that the base's joints move (as kinstack's chain: the body, then the URDF's
+    root at its mount): the root's geoms, sites and child bodies are placed through a frame at
+    ``M``, its inertia moved and turned by ``M``. What is added later (thrusters, the
+    buoyancy's carrier) is given in {B}, as kinstack gives it."""
+    if np.allclose(M, np.eye(4), atol=1e-15):
+        return
+    compiled = spec.copy().compile()  # the root's inertia as MuJoCo compiles it (URDF: a full matrix)
+    b = mj.mj_name2id(compiled, mj.mjtObj.mjOBJ_BODY, root.name)
+    frame = root.add_frame(pos=list(M[:3, 3]), quat=_quat_from_matrix(M[:3, :3]))
+    for child in [*root.geoms, *root.sites, *root.bodies, *root.cameras]:
+        child.set_frame(frame)
+    if compiled.body_mass[b] > 0:
+        Ri = np.zeros(9)
+        mj.mju_quat2Mat(Ri, np.asarray(compiled.body_iquat[b], dtype=float))
+        root.explicitinertial = True
+        root.ipos = list(M[:3, :3] @ compiled.body_ipos[b] + M[:3, 3])
+        root.iquat = _quat_from_matrix(M[:3, :3] @ Ri.reshape(3, 3))
+        root.inertia = list(compiled.body_inertia[b])
+        root.fullinertia = [np.nan] * 6
+        root.mass = float(compiled.body_mass[b])
+
+
 def _quat_from_matrix(R) -> list:
     import mujoco
 
@@ -425,11 +462,12 @@ def build_scene(robot, base, tasks, eta0, plant_rate: float, options: PhysicsOpt
         raise InvalidArgumentError(f"mujoco.thruster_velocity_gain: only a thruster vehicle (base model 'thrusters') has "
                                    f"this velocity loop; the base model is '{kind}' (an autopilot's is "
                                    "autopilot_time_constant)")
-    world_shapes, robot_shapes = _task_shapes(tasks)
+    world_shapes, robot_shapes = _task_shapes(tasks, options.shapes)
     spec, path, replaced = _robot_spec(mj, robot, robot_shapes, plant_rate, options)
     root = _root_body(spec, path)
     _add_geoms(mj, spec, path, replaced, robot_shapes, world_shapes, options.friction, () if free or kind in PLANAR_BASES
                else (root.name,))
+    _mount_root(mj, spec, root, _robot_mount(robot))
     _place_base(mj, spec, root, free, np.asarray(eta0, dtype=float), path, planar=kind in PLANAR_BASES)
     wheels = _wheels(mj, spec, root, robot, path, options) if kind in WHEELED_BASES else []
     joints = _arm(mj, spec, robot, root, options, water, land, skip={w.parent.name for w, _ in wheels} | _below_steering(spec, root))

@@ -59,9 +59,9 @@ def _plant(sc, physics: str | None):
         from kinstack._core import InvalidArgumentError
 
         raise InvalidArgumentError(f"physics must be 'kinematic' or 'mujoco', received {physics!r}")
-    from kinstack.mujoco import MujocoPlant, PhysicsOptions, build_scene
+    from kinstack.mujoco import MujocoPlant, build_scene
 
-    options = PhysicsOptions(**sc.physics, z_down=sc.z_down, package_dirs=tuple(sc.robot_spec.get("package_dirs", ())))
+    options = sc.physics_options()
     scene = build_scene(sc.robot, sc.base, sc.controller.tasks, sc.eta0, sc.plant_rate, options)
     return MujocoPlant(scene, sc.robot, sc.base, sc.eta0, sc.q0)
 

@@ -156,6 +156,19 @@ class Scenario:
     # ([simulation] engine), and the [mujoco] table's values (kinstack.mujoco.PhysicsOptions).
     engine: str = "kinematic"
     physics: dict = field(default_factory=dict)
+    # Every shape of the world and on the robot that the file declares ([[obstacles]], [[bodies]]),
+    # whether or not a task names it: what an independent check (MuJoCo's contacts) must see.
+    world: list = field(default_factory=list)
+
+    def physics_options(self, **overrides):
+        """The MuJoCo plant's :class:`kinstack.mujoco.PhysicsOptions` of this scenario: its
+        ``[mujoco]`` table, its world's orientation, its URDF's package folders and every shape
+        of :attr:`world`."""
+        from kinstack.mujoco import PhysicsOptions
+
+        options = dict(self.physics, z_down=self.z_down, package_dirs=tuple(self.robot_spec.get("package_dirs", ())),
+                       shapes=tuple(self.world))
+        return PhysicsOptions(**(options | overrides))
 
 
 # The [base] models that move a shipped robot's preset base axes.
@@ -311,12 +324,39 @@ def set_key(data, path, value):
     get_key(data, path[:-1])[path[-1]] = value
 
 
+def _defaulted_key(path) -> bool:
+    """Whether ``path`` is a key with a default that a file may leave out (``mujoco.joint_gain``,
+    ``robot.mount``, ``controller.damping``): ``--set`` may give it though the file does not."""
+    from kinstack.scenario import schema
+
+    tables = {"robot": schema.ROBOT_KEYS, "controller": schema.CONTROLLER_KEYS, "simulation": schema.SIMULATION_KEYS,
+              "mujoco": schema.MUJOCO_KEYS, "current": schema.CURRENT_KEYS, "initial": schema.INITIAL_KEYS,
+              "expect": schema.EXPECT_KEYS, "collision": schema.COLLISION_KEYS}
+    if len(path) == 1:
+        return isinstance(path[0], str) and path[0] in TOP_KEYS
+    return len(path) == 2 and isinstance(path[1], str) and path[1] in tables.get(path[0], {})
+
+
+def _set_defaulted(data: dict, path: list, value) -> bool:
+    """Sets a defaulted key (and the tables it needs) that the file may not write; False when a
+    table on the way is something else in the file (then the key is checked as written)."""
+    table = data
+    for name in path[:-1]:
+        table = table.setdefault(name, {})
+        if not isinstance(table, dict):
+            return False
+    table[path[-1]] = value
+    return True
+
+
 def apply_overrides(data: dict, overrides: dict, source: str) -> dict:
     """``data`` (a scenario's TOML table) with each ``key -> value`` of ``overrides`` set
-    (``kinstack run --set KEY=VALUE``); a key must name a table that exists in the file."""
+    (``kinstack run --set KEY=VALUE``); a key must be in the file, or be one with a default."""
     for key, value in overrides.items():
         try:
             path = parse_key(key)
+            if all(isinstance(p, str) for p in path) and _defaulted_key(path[:2]) and _set_defaulted(data, path, value):
+                continue
             parent = get_key(data, path[:-1])
             if isinstance(path[-1], int) and not (isinstance(parent, list) and path[-1] < len(parent)):
                 raise IndexError(key)
@@ -431,7 +471,7 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
     collision = ctx.table(data.get("collision", {}), "collision", COLLISION_KEYS)
     bodies = _collision_bodies(ctx, robot, collision, here) if data.get("bodies") == "collision" \
         else _shapes(ctx, data.get("bodies", []), "bodies", robot, True)
-    obstacles = _shapes(ctx, data.get("obstacles", []), "obstacles", robot, False)
+    obstacles = obstacles_declared = _shapes(ctx, data.get("obstacles", []), "obstacles", robot, False)
     for name in set(bodies) & set(obstacles):
         ctx.fail("obstacles", f"{name!r} names both a body and an obstacle")
     stack = []
@@ -545,6 +585,7 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
         z_down=(ctx.string(data["world"], "world", {"ned", "enu"}) == "ned") if "world" in data
         else (isinstance(data["robot"], str) and data["robot"] in Z_DOWN_ROBOTS),
         robot_spec=_robot_spec(data["robot"], here, robot), engine=engine, physics=physics,
+        world=[*obstacles_declared.values(), *bodies.values()],
     )
 
 
