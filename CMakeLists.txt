@@ -15,8 +15,10 @@ endif()
 project(kinstack VERSION ${_kinstack_version} LANGUAGES CXX)
 
 option(KINSTACK_BUILD_PYTHON "Build the Python extension kinstack._core" OFF)
-option(KINSTACK_BUILD_TESTS "Build the C++ tests (GoogleTest)" ${PROJECT_IS_TOP_LEVEL})
-option(KINSTACK_BUILD_EXAMPLES "Build the C++ examples in-tree" ${PROJECT_IS_TOP_LEVEL})
+# Off by default: a user's `cmake --build` builds the libraries alone; scripts/test.sh turns the
+# tests on (their build is most of the C++ build's time).
+option(KINSTACK_BUILD_TESTS "Build the C++ tests (GoogleTest)" OFF)
+option(KINSTACK_BUILD_EXAMPLES "Build the C++ examples in-tree" OFF)
 option(KINSTACK_BUILD_BENCHMARKS "Build the C++ benchmarks (Google Benchmark)" OFF)
 option(KINSTACK_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 # OFF: kinstack::core alone (Eigen only; no urdfdom or KDL needed at all), for firmware and

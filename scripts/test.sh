@@ -33,7 +33,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-5
 echo "[test] C++: configure, build, ctest"
 # The in-tree examples are left out: installed_package_example builds them against the installed
 # package, as their users do.
-cmake -S . -B build/cpp -DCMAKE_BUILD_TYPE=Release -DKINSTACK_BUILD_EXAMPLES=OFF >/dev/null
+cmake -S . -B build/cpp -DCMAKE_BUILD_TYPE=Release -DKINSTACK_BUILD_TESTS=ON -DKINSTACK_BUILD_EXAMPLES=OFF >/dev/null
 echo "[test] building the C++ suite (about 3 minutes on 2 cores the first time; the log: build/cpp/build.log)"
 if ! cmake --build build/cpp -j "$JOBS" > build/cpp/build.log 2>&1; then
   tail -n 60 build/cpp/build.log >&2

@@ -88,7 +88,11 @@ def _run(args: argparse.Namespace) -> int:
     print(f"  converged:                 {s['converged']} (tolerance {sc.tolerance} m)")
     print(f"  time to converge:          {_fmt(s['time_to_converge'], ' s')}")
     print(f"  final position error:      {_fmt(s['final_position_error'], ' m')}")
-    print(f"  min obstacle clearance:    {_fmt(s['min_obstacle_clearance'], ' m')}")
+    held = [d for d in (s.get("min_clearance") or {}).values() if d is not None]
+    if s["min_obstacle_clearance"] is not None or not held:
+        print(f"  min obstacle clearance:    {_fmt(s['min_obstacle_clearance'], ' m')}")
+    else:  # the obstacles are held by clearance tasks (printed per pair below): their least
+        print(f"  min obstacle clearance:    {_fmt(min(held), ' m')} (clearance tasks)")
     print(f"  max joint-limit violation: {_fmt(s['max_joint_limit_violation'])}")
     print(f"  activation switches:       {s['activation_switches']}")
     for pair, d in s.get("min_clearance", {}).items():
@@ -98,13 +102,19 @@ def _run(args: argparse.Namespace) -> int:
             print(f"  {key.replace('_', ' ') + ':':<27s}{_fmt(s[key], unit)}")
     print(f"  base path length:          {_fmt(s['base_path_length'], ' m')}")
     if "physics" in s:
-        kinds = [c["kind"] for c in s["contacts"]]
+        kinds = [c["kind"] for c in s["contacts"] if not c.get("at_start")]
         print(f"  {s['physics']['engine']} {s['physics']['version']} contacts:   robot-obstacle {kinds.count('robot-obstacle')}, "
               f"robot-self {kinds.count('robot-self')} (pairs of geoms; summary.json lists them)")
+        start = [c for c in s["contacts"] if c.get("at_start")]
+        if start:
+            print(f"  in contact from t = 0:     {len(start)} pair(s), the model's geometry in its initial pose, not the "
+                  f"run's doing (e.g. {' / '.join(start[0]['geoms'])})")
     plots = "" if args.no_plots else " and plots (*.png" + (", animation.gif" if args.animation else "") + ")"
     print(f"wrote {out}/summary.json, {'log/*.npy' if args.stream else 'log.npz'}{plots}")
     for p in s["problems"]:
         print(f"  PROBLEM: {p}")
+    for w in s.get("warnings", []):
+        print(f"  WARNING: {w}")
     if live is not None and not args.stream:
         from kinstack.export import load_run
 
@@ -177,8 +187,10 @@ def _export(args: argparse.Namespace) -> int:
     if args.format == "rosbag2":
         from kinstack.ros2.bag import to_rosbag2
 
-        out, replaced = to_rosbag2(args.run, args.out, force=args.force)
-        print(f"wrote {out}" + (" (replaced the bag kinstack had written there)" if replaced else ""))
+        bag = to_rosbag2(args.run, args.out, force=args.force)
+        print(f"wrote {bag.path}" + (" (replaced the bag kinstack had written there)" if bag.replaced else ""))
+        for note in bag.notes:
+            print(f"kinstack export: note: {note}", file=sys.stderr)
         return 0
     if args.force:
         print("kinstack export: --force is for --format rosbag2 (a file export replaces its own file whole)",
@@ -330,6 +342,11 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("kinstack: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # `kinstack list | head`: the reader went away, as for any Unix tool
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit's flush
+        return 141
 
 
 if __name__ == "__main__":

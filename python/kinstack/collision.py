@@ -220,7 +220,8 @@ def _adjacent_links(root: ET.Element) -> set[frozenset]:
     return pairs
 
 
-def _disabled_in_srdf(srdf) -> set[frozenset]:
+def disabled_in_srdf(srdf) -> set[frozenset]:
+    """The link pairs of an SRDF's ``disable_collisions`` elements (a path or the XML text)."""
     root = _parse(srdf, f"SRDF '{srdf}'" if not str(srdf).lstrip().startswith("<") else "SRDF")
     return {frozenset((d.get("link1"), d.get("link2"))) for d in root.iter("disable_collisions")}
 
@@ -229,7 +230,7 @@ def self_collision_pairs(robot, bodies, urdf=None, srdf=None, exclude=()) -> lis
     """Pairs of ``bodies`` that can collide (see the module's docstring), each once."""
     source = urdf if urdf is not None else getattr(robot, "urdf_path", None) or getattr(robot, "urdf_xml", None)
     adjacent = _adjacent_links(_parse(source, "URDF")) if source is not None else set()
-    disabled = _disabled_in_srdf(srdf) if srdf is not None else set()
+    disabled = disabled_in_srdf(srdf) if srdf is not None else set()
     excluded = {frozenset(p) for p in exclude}
     for p in excluded:
         if len(p) != 2:

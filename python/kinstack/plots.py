@@ -350,7 +350,11 @@ def plot_set_tasks(log: Log, path: Path, title: str = "") -> Path:
         ax.plot(log.t, sigma, lw=1.2, color="C0")
         band = abs(off - limit)
         if np.nanmax(np.abs(sigma - limit)) > 6 * band:  # a long approach would flatten the band
-            ax.set_ylim(*sorted((limit - 0.3 * (off - limit), limit + 3 * (off - limit))))
+            lo, hi = sorted((limit - 0.3 * (off - limit), limit + 3 * (off - limit)))
+            if np.isfinite(sigma).any():  # and the curve's nearest approach to its limit stays in view
+                near = np.nanmin(sigma) if bound == "lower" else np.nanmax(sigma)
+                lo, hi = min(lo, near - 0.3 * band), max(hi, near + 0.3 * band)
+            ax.set_ylim(lo, hi)
         ax.axhline(limit, color="C3", lw=1.2, label="limit")
         ax.axhline(on, color="C1", lw=0.9, ls="--", label="on")
         ax.axhline(off, color="C2", lw=0.9, ls=":", label="off")

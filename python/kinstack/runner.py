@@ -32,6 +32,38 @@ def _extreme(log: Log, sc: S.Scenario, kind) -> float | None:
     return worst
 
 
+SERVO_LAG = 0.2  # a joint whose RMS rate error exceeds this share of its RMS command is lagging
+SERVO_LAG_FLOOR = 0.01  # [rad/s or m/s] and exceeds this
+
+
+def servo_tracking(log: Log) -> dict:
+    """How a physics run's arm followed its commands: per joint, the RMS of the commanded rate
+    and of its error (the measured rate between control steps minus the command held over the
+    step) [rad/s or m/s], its servo's peak torque and effort limit; and ``warnings`` for a joint
+    that reached its effort limit or lags its command (RMS error above SERVO_LAG of its RMS
+    command and above SERVO_LAG_FLOOR). Empty for a run without physics."""
+    efforts = (log.physics or {}).get("joint_effort")
+    if not efforts or len(log.t) < 2:
+        return {}
+    nb = log.zeta.shape[1] - log.q.shape[1]
+    dt = np.diff(log.t)[:, None]
+    rates = np.diff(log.q, axis=0) / dt
+    cmd = log.zeta[:-1, nb:]
+    joints, warnings = {}, []
+    for j, name in enumerate(log.joint_names):
+        e = efforts.get(name, {})
+        rms_cmd = float(np.sqrt(np.nanmean(cmd[:, j] ** 2)))
+        rms_err = float(np.sqrt(np.nanmean((rates[:, j] - cmd[:, j]) ** 2)))
+        joints[name] = {"rms_command": rms_cmd, "rms_error": rms_err, "peak_torque": e.get("peak"), "limit": e.get("limit")}
+        if e.get("limit") and e.get("peak", 0.0) >= 0.999 * e["limit"]:
+            warnings.append(f"joint {name!r} reached its effort limit ({e['limit']:g} N m): it cannot follow its "
+                            "command there (raise the URDF's effort, or slow the controller)")
+        if rms_err > max(SERVO_LAG * rms_cmd, SERVO_LAG_FLOOR):
+            warnings.append(f"joint {name!r} lags its command: RMS rate error {rms_err:.3g} against an RMS command of "
+                            f"{rms_cmd:.3g} (more than {SERVO_LAG:.0%}; mujoco.joint_gain or joint_time_constant)")
+    return {"servo_tracking": joints, "warnings": warnings}
+
+
 def summarize(log: Log, sc: S.Scenario) -> dict:
     """The figures of a run (units in the key descriptions of the README)."""
     err = log.goal_error
@@ -99,6 +131,7 @@ def summarize(log: Log, sc: S.Scenario) -> dict:
         # steps, deepest penetration [m]); robot_obstacle_contacts counts the first kind.
         **({"physics": dict(log.physics), "contacts": list(log.contacts),
             "robot_obstacle_contacts": sum(c["kind"] == "robot-obstacle" for c in log.contacts)} if log.physics else {}),
+        **servo_tracking(log),
     }
 
 

@@ -527,6 +527,7 @@ def simulate(
 
         log.contacts = engine.contacts()
         log.physics = {"engine": "mujoco", "version": mujoco_version(), "peak_effort": engine.peak_efforts(),
+                       "joint_effort": engine.joint_efforts(),
                        # wall time [s] of the C++ loop and of MuJoCo's own steps in it (what kinstack adds: the rest)
                        "loop_wall_s": engine.loop_seconds, "engine_wall_s": engine.stepper.engine_seconds}
     if stream is not None:

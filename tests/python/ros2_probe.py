@@ -199,6 +199,11 @@ def inputs(out):
     result["altitude_measured"] = altitude.value
     run(0.4, reading(50.0))
     result["altitude_after_out_of_range"] = altitude.value
+    # a second source on the joint command topic (another controller): warned about, by name
+    extra.create_publisher(T.Float64MultiArray, "/forward_velocity_controller/commands", 10)
+    run(0.3)
+    result["publisher_warnings"] = ctrl.check_command_publishers()
+    result["publisher_warnings_again"] = ctrl.check_command_publishers()
     p = T.PointStamped()
     p.point.x, p.point.y, p.point.z = 1.0, 2.0, -3.0
     run(0.4, lambda: goal_pub.publish(p))

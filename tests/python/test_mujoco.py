@@ -802,3 +802,113 @@ def test_every_defaulted_key_can_be_set_and_the_physics_experiment_takes_the_use
     assert r.returncode == 0, r.stderr
     results = json.loads((tmp_path / "x" / "summary.json").read_text())
     assert set(results) == {"my_arm/kinematic", "my_arm/mujoco"}, results.keys()
+
+
+def test_mujoco_collides_the_urdfs_geometry_and_leaves_out_the_srdfs_disabled_pairs(tmp_path):
+    """Issue #34 item 3: a pair the SRDF disables (panda_link5 / panda_hand) was "in contact"
+    for thousands of plant steps, and kinstack's bounding capsules collided on top of the URDF's
+    meshes (a fatter robot than the real one). The Panda of example-robot-data with its SRDF and
+    its collision bodies: MuJoCo collides the URDF's meshes alone, has no contact sensor (and no
+    collision) for any disabled pair, and a contact present at t = 0 is flagged as the model's."""
+    from conftest import example_robot_urdf
+
+    urdf = example_robot_urdf("panda_description/urdf/panda.urdf")
+    srdf = urdf.parents[1] / "srdf" / "panda.srdf"
+    path = tmp_path / "panda.toml"
+    path.write_text(f'''robot = {{ urdf = "{urdf}", tip = "panda_link8" }}
+bodies = "collision"
+[collision]
+srdf = "{srdf}"
+[initial]
+q = [0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8]
+[[tasks]]
+type = "clearance"
+bodies = "all"
+obstacles = "self"
+activation = 0.01
+deactivation = 0.03
+[[tasks]]
+type = "position"
+[[goals]]
+offset = [0.15, 0.1, -0.1]
+[simulation]
+duration = 1.0
+''')
+    sc = S.load(path)
+    assert ("panda_hand", "panda_link5") in sc.disabled_pairs and len(sc.disabled_pairs) >= 30
+    scene = _quiet_scene(sc.robot, sc.base, sc.tasks, sc.eta0, sc.plant_rate, sc.physics_options())
+    m = scene.model
+    names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or "" for g in range(m.ngeom)]
+    meshes = [g for g in range(m.ngeom) if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH]
+    assert len(meshes) >= 9  # the URDF's collision meshes, read by MuJoCo
+    assert not [n for g, n in enumerate(names) if n.startswith("body:") and (m.geom_contype[g] or m.geom_conaffinity[g])]
+    body_of = lambda geom: mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, m.geom_bodyid[names.index(geom)])  # noqa: E731
+    sensed = {frozenset((body_of(a), body_of(b))) for (a, b), kind, *_ in scene.contact_sensors if kind == "robot-self"}
+    disabled = {frozenset(p) for p in sc.disabled_pairs}
+    assert sensed and not (sensed & disabled), sorted(map(sorted, sensed & disabled))
+    # MuJoCo itself never collides a disabled pair: excluded in the model
+    excluded = {frozenset((mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(p) >> 16),
+                           mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(p) & 0xFFFF))) for p in m.exclude_signature}
+    assert frozenset(("panda_link5", "panda_hand")) in excluded
+    # a ball around the hand: in contact from the first row is the model's (at_start), a contact
+    # that begins later is the run's
+    hand = np.asarray(sc.robot.frame_pose(sc.eta0, sc.q0, "panda_hand"))[:3, 3]
+    ball = kinstack.Sphere(0.05, point=hand, name="ball")
+    scene = _quiet_scene(sc.robot, sc.base, sc.tasks, sc.eta0, sc.plant_rate, sc.physics_options(shapes=(ball,)))
+    away = np.array(sc.q0) + np.r_[1.2, np.zeros(6)]  # the arm turned away from the ball
+    eta, t = np.tile(sc.eta0, (2, 1)), np.array([0.0, 0.1])
+    from_start = [c for c in contacts_along(scene, eta, np.array([sc.q0, sc.q0]), t) if "obstacle:ball" in c["geoms"]]
+    later = [c for c in contacts_along(scene, eta, np.array([away, sc.q0]), t) if "obstacle:ball" in c["geoms"]]
+    assert from_start and all(c["at_start"] for c in from_start), from_start
+    assert later and not any(c["at_start"] for c in later), later
+
+
+def test_a_heavy_urdf_arms_servos_track_their_commands_and_a_lagging_joint_is_warned_about(tmp_path):
+    """Issue #34 item 4: with joint_gain = 20 for every joint a Panda lagged its commands (on a
+    mobile base it ended 0.71 m from its goal). Each servo's gain is now at least the joint's
+    inertia over joint_time_constant: the Panda's joints follow their commanded rates (RMS error
+    within 20 % of the RMS command); with the old uniform gain the summary warns about the
+    joints that lag, naming them."""
+    from conftest import example_robot_urdf
+    from kinstack import runner
+
+    urdf = example_robot_urdf("panda_description/urdf/panda.urdf")
+    path = tmp_path / "panda.toml"
+    path.write_text(f'''name = "panda"
+robot = {{ urdf = "{urdf}", tip = "panda_link8" }}
+[initial]
+q = [0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8]
+[controller]
+max_velocity = 0.5
+[[tasks]]
+type = "joint_limit"
+joints = "all"
+activation = 0.05
+deactivation = 0.15
+[[tasks]]
+type = "position"
+gain = 1.0
+[[goals]]
+offset = [0.2, 0.2, -0.2]
+[simulation]
+duration = 4.0
+control_rate = 100.0
+plant_rate = 1000.0
+''')
+    tracking = {}
+    for tc in (0.01, 1000.0):
+        sc = S.load(path, {"mujoco.joint_time_constant": tc})
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            s = runner.summarize(simulate_scenario(sc, simulator="mujoco"), sc)
+        tracking[tc] = s
+    derived, uniform = tracking[0.01], tracking[1000.0]
+    gains = {n: j["gain"] for n, j in derived["physics"]["joint_effort"].items()}
+    assert gains["panda_joint2"] > 100.0 and min(gains.values()) == 20.0, gains  # heavy joints stiffer; the floor kept
+    assert all(j["gain"] == 20.0 for j in uniform["physics"]["joint_effort"].values())
+    for name, j in derived["servo_tracking"].items():
+        assert j["rms_error"] <= max(0.2 * j["rms_command"], 0.01), (name, j)
+    assert not [w for w in derived["warnings"] if "lags" in w], derived["warnings"]
+    lagging = [w for w in uniform["warnings"] if "lags its command" in w]
+    assert lagging and any("panda_joint1" in w or "panda_joint3" in w for w in lagging), uniform["warnings"]
+    assert derived["converged"]

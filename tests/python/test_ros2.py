@@ -58,6 +58,14 @@ def test_a_zero_quaternion_is_an_error_naming_it():
 
 # -- the bag (rosbags; rclpy's deserializer, without a node) ----------------------------------
 
+def _transform_matrix(tr) -> np.ndarray:
+    q = tr.rotation
+    T = np.eye(4)
+    T[:3, :3] = rotation_from_quaternion(q.x, q.y, q.z, q.w)
+    T[:3, 3] = [tr.translation.x, tr.translation.y, tr.translation.z]
+    return T
+
+
 def test_the_rosbag2_export_is_read_back_by_rosbags_and_by_rclpy(tmp_path):
     require("rosbags", "reading the ROS 2 bag")
     require("rclpy", "rclpy's CDR deserializer")
@@ -70,8 +78,9 @@ def test_the_rosbag2_export_is_read_back_by_rosbags_and_by_rclpy(tmp_path):
     from kinstack.ros2.bag import to_rosbag2
 
     runner.run("flagship", out_dir=tmp_path, duration=2.0, plots=False)
-    bag, replaced = to_rosbag2(tmp_path)
-    assert not replaced
+    export = to_rosbag2(tmp_path)
+    bag = export.path
+    assert not export.replaced and export.notes == []
     arrays, scene = E.load_run(tmp_path)
     robot = E.robot_of(scene)
     steps = len(arrays["t"])
@@ -94,12 +103,17 @@ def test_the_rosbag2_export_is_read_back_by_rosbags_and_by_rclpy(tmp_path):
                 eta = f.base_pose_from_topic([p.x, p.y, p.z], rotation_from_quaternion(o.x, o.y, o.z, o.w),
                                              arrays["eta"][k, 5])
                 assert np.allclose(eta, arrays["eta"][k], atol=1e-9)
-            elif con.topic == "/tf":
+            elif con.topic == "/tf":  # one tree (REP 105): odom -> base_link -> every link
                 poses = E.link_poses(robot, arrays["eta"][k], arrays["q"][k])
-                assert [t.child_frame_id for t in msg.transforms] == robot.frame_names
-                for t, P in zip(msg.transforms, poses):
-                    tr = t.transform.translation
-                    assert np.allclose([tr.x, tr.y, tr.z], ENU_FROM_NED @ P[:3, 3], atol=1e-9)
+                tf = msg.transforms
+                assert [(t.header.frame_id, t.child_frame_id) for t in tf] == \
+                    [("odom", "base_link")] + [("base_link", n) for n in robot.frame_names]
+                base = _transform_matrix(tf[0].transform)
+                for t, P in zip(tf[1:], poses):  # odom -> base_link -> link is the link's world pose
+                    np.testing.assert_allclose((base @ _transform_matrix(t.transform))[:3, 3], ENU_FROM_NED @ P[:3, 3],
+                                               atol=1e-9)
+                    np.testing.assert_allclose((base @ _transform_matrix(t.transform))[:3, :3], ENU_FROM_NED @ P[:3, :3],
+                                               atol=1e-9)
             elif con.topic == "/forward_velocity_controller/commands":
                 assert np.array_equal(msg.data, arrays["zeta"][k, len(arrays["base_axes"]):])
             elif con.topic == "/cmd_vel":
@@ -165,6 +179,15 @@ def test_a_rosbag2_export_never_deletes_a_file_it_did_not_write(tmp_path, monkey
         assert r.returncode == 1 and says in r.stderr and "Traceback" not in r.stderr, (out, r.stderr)
     assert link.is_symlink() and (bag / "README.txt").exists()
     assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]  # no work folder left
+    # a run whose robot file is gone: the bag has no /tf, and says so (issue #34 item 21)
+    import json as _json
+
+    scene_file = tmp_path / "run" / "scene.json"
+    scene = _json.loads(scene_file.read_text())
+    scene["robot"]["urdf"] = str(tmp_path / "gone.urdf")
+    scene_file.write_text(_json.dumps(scene))
+    r = _cli("export", tmp_path / "run", "--format", "rosbag2", "--out", tmp_path / "no_tf")
+    assert r.returncode == 0 and "gone.urdf" in r.stderr and "no /tf" in r.stderr, (r.stdout, r.stderr)
     # an unwritable parent (the tests run as root, who writes anywhere: the refusal is simulated)
     import tempfile
 
@@ -189,7 +212,7 @@ def test_an_interrupted_rosbag2_export_leaves_the_previous_bag_whole(tmp_path, m
     from kinstack.ros2 import bag as B
 
     runner.run("youbot", out_dir=tmp_path / "run", duration=0.5, plots=False)
-    out, _ = B.to_rosbag2(tmp_path / "run", tmp_path / "bag")
+    out = B.to_rosbag2(tmp_path / "run", tmp_path / "bag").path
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     calls = {"n": 0}
     real = B._step_messages
@@ -449,6 +472,10 @@ def test_a_thruster_vehicle_gets_its_thrusts_an_altimeter_moves_its_seabed_and_a
     assert np.allclose(r["goal_in_base"], r["goal_in_base_expected"], atol=1e-9)
     assert not np.allclose(r["goal_in_base"], r["goal_target"], atol=0.1)
     assert r["goal_after_unknown_frame"] == r["goal_in_base"]
+    # issue #34 item 14: another node publishing on a command topic is warned about once, by name
+    assert any("kinstack_test_inputs" in w and "/forward_velocity_controller/commands" in w
+               for w in r["publisher_warnings"]), r["publisher_warnings"]
+    assert r["publisher_warnings_again"] == []
 
 
 @ros

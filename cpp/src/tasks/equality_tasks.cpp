@@ -140,7 +140,7 @@ void JointPosition::update(const RobotModel&, const KinematicsData& data) {
 
 // --- Posture ---
 Posture::Posture(const Eigen::VectorXd& target, double gain)
-    : EqualityTask("configuration", static_cast<int>(target.size()), gain) {
+    : EqualityTask("posture", static_cast<int>(target.size()), gain) {
   setTarget(target);
 }
 

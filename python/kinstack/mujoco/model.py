@@ -28,8 +28,10 @@ the base model says, and the world of its tasks.
   arm's weight loads the vehicle and the joints.
 - Land (``fixed``): the arm's servos compensate gravity (MuJoCo's ``actuatorgravcomp``: the
   compensation counts against the joints' effort limits).
-- The arm: one velocity servo per joint, ``torque = joint_gain (qdot_cmd - qdot)`` within the
-  URDF's effort.
+- The arm: one velocity servo per joint, ``torque = K_j (qdot_cmd - qdot)`` within the URDF's
+  effort, ``K_j = max(joint_gain, I_j / joint_time_constant)`` with ``I_j`` the joint's largest
+  inertia (the diagonal of MuJoCo's mass matrix over sample poses): a heavy arm's servos are
+  as quick as a light one's.
 - The world: the spheres, capsules and planes of the clearance, obstacle and altitude tasks as
   geoms (``obstacle:<name>``), the robot's collision bodies of the clearance tasks as geoms of
   their links (``body:<name>``).
@@ -104,7 +106,11 @@ def _finite(name: str, value, n: int | None = None, positive: bool = False, nonn
 class PhysicsOptions:
     """The physical parameters of a MuJoCo run (a scenario's ``[mujoco]`` table). Units: SI."""
 
-    joint_gain: float = 20.0  # [N m s/rad] each arm joint's velocity servo
+    joint_gain: float = 20.0  # [N m s/rad] each arm joint's velocity servo, at the least
+    # [s] the servos' time constant: each joint's gain is at least its inertia over this (the
+    # largest diagonal of MuJoCo's mass matrix over sample poses), so a heavy arm (a Panda) tracks
+    # its commanded rates as a light one does; joint_gain is the floor
+    joint_time_constant: float = 0.01
     joint_armature: float = 0.01  # [kg m^2] each arm joint's rotor inertia
     autopilot_time_constant: float = 0.3  # [s] the body-velocity loop of girona500 and floating
     buoyancy: float = 1.0  # the vehicle's buoyancy over its weight, in water (1: neutral)
@@ -131,10 +137,15 @@ class PhysicsOptions:
     # kinstack shapes of the world (and on links) beyond the tasks' own: every obstacle a scenario
     # declares is a MuJoCo geom, avoided by a task or not
     shapes: tuple = ()
+    # pairs of links that never collide, from the scenario's SRDF (disable_collisions) and its
+    # [collision] exclude: kinstack's self-clearance leaves them out, and so does MuJoCo (a pair
+    # whose link MuJoCo's model lacks, fused away with a fixed joint, is skipped)
+    disabled_pairs: tuple = ()
 
     def __post_init__(self):
         self.joint_gain = _finite("joint_gain", self.joint_gain, positive=True)
         self.joint_armature = _finite("joint_armature", self.joint_armature, nonnegative=True)
+        self.joint_time_constant = _finite("joint_time_constant", self.joint_time_constant, positive=True)
         self.autopilot_time_constant = _finite("autopilot_time_constant", self.autopilot_time_constant, positive=True)
         self.buoyancy = _finite("buoyancy", self.buoyancy, nonnegative=True)
         self.buoyancy_offset = _finite("buoyancy_offset", self.buoyancy_offset)
@@ -477,10 +488,14 @@ def build_scene(robot, base, tasks, eta0, plant_rate: float, options: PhysicsOpt
         wheel_map = _car(mj, spec, root, robot, path, options)
     _buoyancy_carrier(spec, root, kind, options)
     _exclude(spec, path, options.exclude)
-    pairs = _contact_sensors(mj, spec, root, options.exclude)
+    disabled = tuple((a, b) for a, b in options.disabled_pairs if spec.body(a) is not None and spec.body(b) is not None)
+    for a, b in disabled:
+        spec.add_exclude(bodyname1=a, bodyname2=b)
+    pairs = _contact_sensors(mj, spec, root, tuple(options.exclude) + disabled)
     model = _compile(mj, spec, path, root.name, free)
     vehicle = mj.mj_name2id(model, mj.mjtObj.mjOBJ_BODY, root.name)
     _lift(mj, model, kind, vehicle, options)
+    _servo_gains(mj, model, joints, options)
     scene = _scene(mj, model, kind, robot, joints, base_names, root.name, free, water, core, options, replaced)
     if wheel_map is not None:
         scene.base_actuators = np.array([mj.mj_name2id(model, mj.mjtObj.mjOBJ_ACTUATOR, n) for n in wheel_map[0]], dtype=int)
@@ -532,10 +547,21 @@ def _robot_spec(mj, robot, robot_shapes, plant_rate, options):
 def _add_geoms(mj, spec, path, replaced, robot_shapes, world_shapes, friction, static=()) -> None:
     """The fallbacks of unreadable meshes, the robot's collision bodies and the world's shapes."""
     _replace_meshes(mj, spec, replaced, robot_shapes, friction, static)
+    # MuJoCo collides the URDF's own collision geometry: kinstack's bodies (bounding capsules,
+    # fatter than the robot) are added to a link as colliding geoms only where it has none of
+    # its own (no <collision>, or a mesh MuJoCo cannot read), and said; elsewhere they are kept
+    # as geoms that collide with nothing (for the viewer and MuJoCo's rendering).
+    own = {b.name for b in spec.bodies if any(g.contype or g.conaffinity for g in b.geoms)}
+    fallback = {link for link, _ in replaced}
     for s in robot_shapes:
         if spec.body(s.frame) is None:
             raise InvalidArgumentError(f"bodies: {s.name!r} is on link {s.frame!r}, which MuJoCo's model of {path.name} lacks")
-        _add_shape(mj, spec.body(s.frame), s, f"body:{s.name}", friction)
+        g = _add_shape(mj, spec.body(s.frame), s, f"body:{s.name}", friction)
+        if s.frame in own and s.frame not in fallback:
+            g.contype, g.conaffinity, g.group = 0, 0, 3
+        elif s.frame not in fallback:
+            warnings.warn(f"link {s.frame!r} has no collision geometry in {path.name}: MuJoCo collides its body "
+                          f"{s.name!r} of the scenario instead", MeshFallbackWarning, stacklevel=3)
     for s in world_shapes:
         _add_shape(mj, spec.worldbody, s, f"obstacle:{s.name}", friction)
     for g in spec.geoms:
@@ -775,7 +801,7 @@ def _contact_sensors(mj, spec, root, exclude=()) -> list:
     for g in spec.geoms:
         if g.name.startswith("obstacle:"):
             obstacles.append(g)
-        elif g.parent.name in below:
+        elif g.parent.name in below and (g.contype or g.conaffinity):  # (kinstack's non-colliding bodies left out)
             robot.append(g)
     for i, g in enumerate(robot):
         if not g.name:
@@ -853,6 +879,35 @@ def _welded_to(model, b: int, root: int) -> bool:
             return False
         b = int(model.body_parentid[b])
     return True
+
+
+def _servo_gains(mj, model, joints, options, poses: int = 8) -> None:
+    """Each arm servo's gain K_j = max(joint_gain, I_j / joint_time_constant) [N m s/rad], I_j
+    the joint's largest inertia [kg m^2] (the diagonal of the mass matrix, armature included)
+    over the zero pose and ``poses`` poses within the limits (a fixed seed: the model is the
+    same every time)."""
+    d = mj.MjData(model)
+    dof = [int(model.jnt_dofadr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, n)]) for n in joints]
+    adr = [int(model.jnt_qposadr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, n)]) for n in joints]
+    lo = np.array([model.jnt_range[mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, n)][0] for n in joints])
+    hi = np.array([model.jnt_range[mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, n)][1] for n in joints])
+    unlimited = ~(hi > lo)
+    lo[unlimited], hi[unlimited] = -np.pi, np.pi
+    lo, hi = np.maximum(lo, -np.pi), np.minimum(hi, np.pi)
+    rng = np.random.default_rng(0)
+    inertia = np.zeros(len(joints))
+    M = np.zeros((model.nv, model.nv))
+    for k in range(poses + 1):
+        d.qpos[:] = model.qpos0
+        if k:
+            d.qpos[adr] = rng.uniform(lo, hi)
+        mj.mj_forward(model, d)
+        mj.mj_fullM(model, d, M)
+        inertia = np.maximum(inertia, np.diag(M)[dof])
+    gains = np.maximum(options.joint_gain, inertia / options.joint_time_constant)
+    for n, kv in zip(joints, gains):
+        a = mj.mj_name2id(model, mj.mjtObj.mjOBJ_ACTUATOR, f"servo:{n}")
+        model.actuator_gainprm[a, 0], model.actuator_biasprm[a, 2] = kv, -kv
 
 
 def _scene(mj, model, kind, robot, joints, base_names, root_name, free, water, base, options, replaced) -> RobotScene:

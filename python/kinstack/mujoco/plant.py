@@ -220,17 +220,34 @@ class MujocoPlant:
 
         return {"arm": peak(s.arm_actuators), "base": peak(s.base_actuators)}
 
+    def joint_efforts(self) -> dict:
+        """Each arm joint's servo: its largest torque over the run [N m], its effort limit [N m]
+        (None: unlimited) and its gain [N m s/rad]."""
+        mj = _mujoco()
+        s, m = self.scene, self.model
+        force = np.asarray(self.stepper.peak_force)
+        out = {}
+        for a in s.arm_actuators:
+            name = mj.mj_id2name(m, mj.mjtObj.mjOBJ_ACTUATOR, int(a)).removeprefix("servo:")
+            limited = bool(m.actuator_forcelimited[a])
+            out[name] = {"peak": float(force[a]), "limit": float(m.actuator_forcerange[a, 1]) if limited else None,
+                         "gain": float(m.actuator_gainprm[a, 0])}
+        return out
+
     def contacts(self) -> list[dict]:
         """Every pair of geoms that touched: names, kind (``"robot-obstacle"`` or
-        ``"robot-self"``), first time [s], plant steps in contact, deepest penetration [m]."""
+        ``"robot-self"``), first time [s], plant steps in contact, deepest penetration [m], and
+        ``at_start``: in contact from the first step (the model's geometry, not the run's doing)."""
         dt = float(self.model.opt.timestep)
         out = []
         # (a sensor reads the contacts at the start of the step that counted it: step `first` of
         # the run, 1-based, starts at (first - 1) dt)
         for (names, kind, _, _), (first, steps, depth) in zip(self.scene.contact_sensors, self.stepper.contacts()):
             if steps:
+                # in contact from the first step: the model's own geometry (two meshes that touch
+                # in the initial pose), not something the run did
                 out.append({"geoms": list(names), "kind": kind, "first_time": (first - 1) * dt, "steps": int(steps),
-                            "max_penetration": float(depth)})
+                            "max_penetration": float(depth), "at_start": int(first) == 1})
         return sorted(out, key=lambda e: (e["first_time"], e["geoms"]))
 
     def raise_warnings(self) -> None:
@@ -267,7 +284,7 @@ def contacts_along(scene: RobotScene, eta, q, t) -> list[dict]:
         for i, (names, kind, found, dist) in enumerate(scene.contact_sensors):
             if d.sensordata[found] > 0:
                 e = seen.setdefault(i, {"geoms": list(names), "kind": kind, "first_time": float(t[k]), "steps": 0,
-                                        "max_penetration": 0.0})
+                                        "max_penetration": 0.0, "at_start": k == 0})
                 e["steps"] += 1
                 e["max_penetration"] = max(e["max_penetration"], -float(d.sensordata[dist]))
     return sorted(seen.values(), key=lambda e: (e["first_time"], e["geoms"]))

@@ -7,7 +7,8 @@ ROS installation is needed. One message per topic and control step, stamped with
 
 - ``/joint_states`` (``sensor_msgs/msg/JointState``): positions, and the commanded rates as velocities;
 - ``/odom`` (``nav_msgs/msg/Odometry``): the base pose, and the body twist to the next step;
-- ``/tf`` (``tf2_msgs/msg/TFMessage``): ``odom`` -> every link;
+- ``/tf`` (``tf2_msgs/msg/TFMessage``): one tree (REP 105), ``odom`` -> ``base_link`` (the base
+  pose) -> every link of the chain;
 - ``/cmd_vel`` (``geometry_msgs/msg/Twist``): the body twist the controller asked for;
 - ``/forward_velocity_controller/commands`` (``std_msgs/msg/Float64MultiArray``): the joint rates;
 - ``/diagnostics`` (``diagnostic_msgs/msg/DiagnosticArray``): each task's activation, error or
@@ -23,6 +24,7 @@ no ``/odom`` and no ``/cmd_vel``.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -198,6 +200,10 @@ class _Run:
         self.nb = len(self.axes)
         self.hardware = str(scene.get("scenario", "kinstack"))
         self.shapes = _scene_shapes(arrays, scene)
+        spec = scene.get("robot") or {}
+        self.notes = [] if self.robot is not None or not (spec.get("urdf") or spec.get("mjcf")) else [
+            f"the run's robot file {spec.get('urdf') or spec.get('mjcf')!r} cannot be found: the bag has no /tf "
+            "(the links' poses need the robot's model)"]
 
 
 def _base_messages(b: _Builder, r: _Run, k: int):
@@ -232,17 +238,39 @@ def _step_messages(b: _Builder, r: _Run, k: int):
     if r.nb and finite:
         yield from _base_messages(b, r, k)
     if finite and r.robot is not None:
-        poses = E.link_poses(r.robot, r.eta[k], r.q[k])
-        yield "/tf", T["tf2_msgs/msg/TFMessage"](transforms=[
-            b.transform(tk, WORLD_FRAME, name, r.tf.frame_to_topic(P)) for name, P in zip(r.robot.frame_names, poses)])
+        yield "/tf", T["tf2_msgs/msg/TFMessage"](transforms=_tf_tree(b, r, k, tk, E.link_poses(r.robot, r.eta[k], r.q[k])))
     yield "/diagnostics", _diagnostics(b, tk, k, r.arrays, r.tasks, r.hardware)
     if k == 0:
         yield "/kinstack/markers", _markers(b, tk, r.shapes, r.tf)
 
 
-def to_rosbag2(run, out=None, frames: str = "rep103", force: bool = False) -> tuple[Path, bool]:
-    """Writes the run (a folder or its log.npz) as a rosbag2 folder (default RUN/rosbag2);
-    returns it and whether a previous bag was replaced. The bag is written beside ``out`` and
+def _tf_tree(b: _Builder, r: "_Run", k: int, tk: float, poses) -> list:
+    """One connected tree, as REP 105 has it: ``odom`` -> ``base_link`` (the base pose, the
+    frame /odom's child names) -> every link of the chain (its pose in the base frame; a link
+    that is itself called ``base_link`` is that frame)."""
+    p, R = r.tf.base_pose_to_topic(r.eta[k])
+    base = np.eye(4)
+    base[:3, :3], base[:3, 3] = R, p
+    inv = np.eye(4)
+    inv[:3, :3], inv[:3, 3] = R.T, -R.T @ p
+    out = [b.transform(tk, WORLD_FRAME, BASE_FRAME, base)]
+    out += [b.transform(tk, BASE_FRAME, name, inv @ r.tf.frame_to_topic(P))
+            for name, P in zip(r.robot.frame_names, poses) if name != BASE_FRAME]
+    return out
+
+
+@dataclass
+class BagExport:
+    """What :func:`to_rosbag2` wrote: the folder, whether it replaced a bag kinstack had written
+    there, and what the bag lacks and why (a run whose robot file is gone has no /tf)."""
+
+    path: Path
+    replaced: bool
+    notes: list
+
+
+def to_rosbag2(run, out=None, frames: str = "rep103", force: bool = False) -> BagExport:
+    """Writes the run (a folder or its log.npz) as a rosbag2 folder (default RUN/rosbag2). The bag is written beside ``out`` and
     moved there when complete (an interruption leaves the previous one); an existing ``out``
     is replaced only when it is a bag kinstack wrote and holds nothing else, or with ``force``
     (kinstack's files replaced, the others kept); no file kinstack did not write is deleted."""
@@ -268,4 +296,4 @@ def to_rosbag2(run, out=None, frames: str = "rep103", force: bool = False) -> tu
                     w.write(conn[topic], stamp, ts.serialize_cdr(msg, TOPICS[topic]))
 
     replaced = write_folder(out, write, kinstack_bag_files, force=force, what="rosbag2 folder")
-    return out, replaced
+    return BagExport(out, replaced, r.notes)

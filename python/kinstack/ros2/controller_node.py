@@ -256,6 +256,8 @@ class ControllerNode(_Node):
         if p["trigger"] == "timer":
             self.timer = self.create_timer(self.period, self.step)
         self.create_timer(1.0, self.publish_markers)
+        self._other_publishers: dict[str, set] = {}  # command topic -> the other publishers warned about
+        self.create_timer(1.0, self.check_command_publishers)
 
     def _default_timeout(self) -> float:
         """Five control periods, and at least DEFAULT_TIMEOUT: at 50 Hz five periods are 0.1 s,
@@ -447,6 +449,25 @@ class ControllerNode(_Node):
         if changed or now - self._last_diagnostics >= 1.0 / self.params["diagnostics_rate"]:
             self.diag_pub.publish(M.diagnostics(self, fault))
             self._last_diagnostics = now
+
+    def check_command_publishers(self) -> list[str]:
+        """A WARN line for each publisher other than this node on a command topic (a second
+        controller, a teleop node: two sources command the same robot, each cycle overriding the
+        other); once per publisher. Returns the warnings of this check."""
+        p, said = self.params, []
+        topics = [p["joint_command_topic"]] + ([p["thrusters_topic"] if self.thrusters else p["cmd_vel_topic"]]
+                                              if self.n_base else [])
+        me = (self.get_namespace().rstrip("/") + "/" + self.get_name()).lstrip("/")
+        for topic in topics:
+            others = {f"{i.node_namespace.rstrip('/')}/{i.node_name}".lstrip("/")
+                      for i in self.get_publishers_info_by_topic(topic)} - {me}
+            new = others - self._other_publishers.setdefault(topic, set())
+            if new:
+                said.append(f"another node also publishes on {topic}: {', '.join(sorted(new))} (two sources command "
+                            "the same robot)")
+                self.get_logger().warning(said[-1])
+                self._other_publishers[topic] |= new
+        return said
 
     def publish_markers(self):
         self.marker_pub.publish(M.markers(self))

@@ -159,6 +159,8 @@ class Scenario:
     # Every shape of the world and on the robot that the file declares ([[obstacles]], [[bodies]]),
     # whether or not a task names it: what an independent check (MuJoCo's contacts) must see.
     world: list = field(default_factory=list)
+    # Pairs of links that never collide: the SRDF's disable_collisions and [collision] exclude.
+    disabled_pairs: list = field(default_factory=list)
 
     def physics_options(self, **overrides):
         """The MuJoCo plant's :class:`kinstack.mujoco.PhysicsOptions` of this scenario: its
@@ -167,7 +169,7 @@ class Scenario:
         from kinstack.mujoco import PhysicsOptions
 
         options = dict(self.physics, z_down=self.z_down, package_dirs=tuple(self.robot_spec.get("package_dirs", ())),
-                       shapes=tuple(self.world))
+                       shapes=tuple(self.world), disabled_pairs=tuple(self.disabled_pairs))
         return PhysicsOptions(**(options | overrides))
 
 
@@ -585,8 +587,22 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
         z_down=(ctx.string(data["world"], "world", {"ned", "enu"}) == "ned") if "world" in data
         else (isinstance(data["robot"], str) and data["robot"] in Z_DOWN_ROBOTS),
         robot_spec=_robot_spec(data["robot"], here, robot), engine=engine, physics=physics,
-        world=[*obstacles_declared.values(), *bodies.values()],
+        world=[*obstacles_declared.values(), *bodies.values()], disabled_pairs=_disabled_pairs(ctx, collision, here),
     )
+
+
+def _disabled_pairs(ctx: _Ctx, collision: dict, here: Path) -> list:
+    """The link pairs that never collide: the SRDF's disable_collisions, then [collision] exclude."""
+    pairs = []
+    if collision.get("srdf") is not None:
+        from kinstack.collision import disabled_in_srdf
+
+        try:
+            pairs += [tuple(sorted(p)) for p in disabled_in_srdf(relative_path(here, collision["srdf"])) if len(p) == 2]
+        except Error as e:
+            ctx.fail("collision.srdf", str(e))
+    pairs += [tuple(p) for p in collision.get("exclude", ()) if isinstance(p, (list, tuple)) and len(p) == 2]
+    return sorted(set(pairs))
 
 
 def _physics(ctx: _Ctx, spec) -> dict:

@@ -46,7 +46,7 @@ GOAL_KEYS = {"position": False, "offset": False, "rpy": False}
 CONTROLLER_KEYS = {"damping": False, "max_velocity": False, "tolerance": False, "switching": False, "saturation": False}
 SIMULATION_KEYS = {"duration": True, "control_rate": False, "plant_rate": False, "tolerance": False, "engine": False}
 # The physics of a MuJoCo run (kinstack.mujoco.PhysicsOptions), key -> required.
-MUJOCO_KEYS = {"joint_gain": False, "joint_armature": False, "autopilot_time_constant": False, "buoyancy": False,
+MUJOCO_KEYS = {"joint_gain": False, "joint_time_constant": False, "joint_armature": False, "autopilot_time_constant": False, "buoyancy": False,
                "buoyancy_offset": False, "linear_damping": False, "quadratic_damping": False,
                "thruster_velocity_gain": False, "attitude_frequency": False, "rotor_arm": False,
                "rotor_thrust_to_weight": False, "rotor_torque": False, "friction": False, "exclude": False, "wheel_gain": False,
@@ -95,7 +95,8 @@ DOCS = {
         "dynamics": "the base's own dynamics around its kinematic model (kinstack.dynamics)",
         "mujoco": "the physics of a MuJoCo run (`engine = \"mujoco\"`, `--physics mujoco`; kinstack.mujoco)",
     },
-    "mujoco": {"joint_gain": "[N m s/rad] each arm joint's velocity servo, within the URDF's effort (default 20)",
+    "mujoco": {"joint_gain": "[N m s/rad] each arm joint's velocity servo, within the URDF's effort, at the least (default 20)",
+               "joint_time_constant": "[s] the servos' time constant: a joint's gain is at least its largest inertia over it (default 0.01)",
                "joint_armature": "[kg m^2] each arm joint's rotor inertia (default 0.01)",
                "autopilot_time_constant": "[s] the body-velocity loop of girona500 and floating (default 0.3)",
                "buoyancy": "the vehicle's buoyancy over its weight, in water (default 1: neutral)",
