@@ -394,7 +394,8 @@ def _physics_sweep(runs=6):
     # 10 s: some runs fail, each failure file must reproduce its run.
     return W.from_dict({
         "scenario": "obstacle", "runs": runs, "seed": 4, "duration": 10.0,
-        "set": {"simulation.engine": "mujoco", "mujoco.joint_gain": 20.0},
+        # (joint_time_constant this long: each servo's gain is joint_gain, which the sweep varies)
+        "set": {"simulation.engine": "mujoco", "mujoco.joint_gain": 20.0, "mujoco.joint_time_constant": 1e6},
         "vary": [{"key": "mujoco.joint_gain", "choice": [0.005, 20.0]},
                  {"key": "goals[0].position", "uniform": [[0.2, 0.9, 0.0], [0.4, 1.1, 0.0]]}],
     })

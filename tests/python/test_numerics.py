@@ -397,7 +397,7 @@ def test_conflict_report_says_what_each_level_asked_for_and_got(rng):
     assert report[3].residual > 0.1  # the configuration task has one DOF left for 7 rows
     assert ctrl.first_rank_deficient == first_deficient == 3
     assert ctrl.status == "rank_deficient"
-    assert "task 3 ('configuration'), rank 1 of 7 rows" in ctrl.status_detail
+    assert "task 3 ('posture'), rank 1 of 7 rows" in ctrl.status_detail
     assert "LevelReport('position', active=True" in repr(report[0])
 
 
