@@ -9,6 +9,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 RUNS="${1:-20}"
 LOAD="${2:-$(nproc 2>/dev/null || echo 2)}"
 PY="${SOAK_PYTHON:-$ROOT/.venv/bin/python}"
+LOGS="${SOAK_LOGS:-${TMPDIR:-/tmp}/kinstack-soak}"  # each failing run's whole output
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-58}" KINSTACK_REQUIRE_TEST_DEPS=1
 cd "$ROOT"
 pids=()
@@ -23,6 +24,7 @@ for ((k = 1; k <= RUNS; k++)); do
   else
     failed=$((failed + 1)); verdict=FAILED
     printf '%s\n' "$out" | grep -E "^(FAILED|ERROR)" | sed 's/^/    /'
+    mkdir -p "$LOGS" && printf '%s\n' "$out" > "$LOGS/run_$k.txt" && echo "    (the run's output: $LOGS/run_$k.txt)"
   fi
   echo "run $k/$RUNS: $verdict in $((SECONDS - start)) s ($(printf '%s\n' "$out" | tail -n 1))"
 done

@@ -50,13 +50,19 @@ class Observer(Node):
 
 
 def observe(out, seconds):
-    rclpy.init()
+    """Records for SECONDS, or until SIGINT (then writes what it has: a test that waits for
+    events on a loaded machine stops it when they are over, instead of guessing a duration)."""
+    import signal
+
+    stop = []
+    signal.signal(signal.SIGINT, lambda *_: stop.append(True))
+    rclpy.init(signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     node = Observer()
     ex = SingleThreadedExecutor()
     ex.add_node(node)
     print("observing", flush=True)
     end = time.monotonic() + float(seconds)
-    while time.monotonic() < end:
+    while time.monotonic() < end and not stop:
         ex.spin_once(timeout_sec=0.02)
     with open(out, "w") as f:
         json.dump(node.rows, f)
@@ -299,6 +305,17 @@ def parameters(out):
         node = ControllerNode(S.load("flagship"), parameter_overrides=[Parameter(name, value=v)])
         result["accepted"][name] = [node.params[name], type(node.params[name]).__name__]
         node.destroy_node()
+    # a simulated robot whose timer tick comes 1000 s late (a stalled process, or a huge rate):
+    # one tick runs at most MAX_CATCH_UP plant steps and skips the rest, and it returns
+    from kinstack.ros2.sim_node import MAX_CATCH_UP
+
+    robot = RobotSimNode(S.load("flagship"), parameter_overrides=[Parameter("rate", value=10000.0)])
+    robot._t0 -= 1000.0
+    t = time.monotonic()
+    robot.tick()
+    result["late_tick"] = {"steps": robot.steps, "dropped": robot.dropped, "seconds": time.monotonic() - t,
+                           "most": MAX_CATCH_UP, "dt": robot.dt}
+    robot.destroy_node()
     node = ControllerNode(sc)
     for name, v in (("rate", -1.0), ("rate", 200.0), ("timeout", -5.0), ("timeout", 0.5), ("trigger", "bogus"),
                     ("diagnostics_rate", 2.0), ("diagnostics_rate", 0.0), ("joints", ["x"])):

@@ -76,7 +76,8 @@ def test_a_floating_vehicle_whose_arm_swings_conserves_the_systems_momentum():
     angular momentum of the whole robot stay zero while the vehicle moves in reaction. (MuJoCo's
     4th-order Runge-Kutta: its semi-implicit Euler conserves momentum only to O(dt); no armature:
     MuJoCo's rotor inertia has no reaction on the vehicle.)"""
-    sc, scene, plant = _thruster_vehicle(2000.0, linear_damping=(0.0,) * 6, joint_armature=0.0, joint_gain=0.2)
+    sc, scene, plant = _thruster_vehicle(2000.0, linear_damping=(0.0,) * 6, joint_armature=0.0, joint_gain=0.2,
+                                         joint_time_constant=1e6)  # (each servo's gain joint_gain: a soft swing)
     m, d = scene.model, plant.data
     m.opt.gravity[:] = 0.0
     m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
@@ -269,8 +270,10 @@ def test_the_flagships_arm_clearance_prevents_the_contact_mujoco_reports_without
     summary = kinstack.runner.summarize(log, sc)
     assert summary["converged"]
     assert _robot_obstacle(log) == []
-    arm = [i for i, t in enumerate(sc.tasks) if t.name in ("clearance[upper_arm|rock]", "clearance[forearm|rock]")]
-    assert len(arm) == 2 and all(np.count_nonzero(log.activations[:, i]) > 0 for i in arm)  # they acted
+    # the forearm's clearance acted (the upper arm's stays inactive on both plants: with servos
+    # that track, MuJoCo's arm passes where the kinematic run's does)
+    forearm = [i for i, t in enumerate(sc.tasks) if t.name == "clearance[forearm|rock]"]
+    assert len(forearm) == 1 and np.count_nonzero(log.activations[:, forearm[0]]) > 50
     text = (S.SCENARIO_DIR / "flagship.toml").read_text()
     hull_only = tmp_path / "hull_only.toml"
     hull_only.write_text(text.replace('bodies = ["hull", "upper_arm", "forearm"]', 'bodies = ["hull"]'))

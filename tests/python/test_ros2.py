@@ -330,7 +330,7 @@ def test_the_loop_over_ros2_reaches_the_goal_of_the_in_process_run_with_the_set_
 def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_control_resumes(tmp_path):
     rb = _bench()
     with rb.RosBench() as bench:
-        obs = bench.probe("observe", tmp_path / "seen.json", 14.0)
+        obs = bench.probe("observe", tmp_path / "seen.json", 120.0)  # (until interrupted below)
         sim = bench.kinstack("ros2-sim", "flagship")
         ctrl = bench.kinstack("ros2", "flagship", "--out", tmp_path / "run")
         time.sleep(5.0)
@@ -346,6 +346,7 @@ def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_cont
         out = bench.finish(ctrl, timeout=30)
         stopped = time.time()
         assert ctrl.returncode == 0, (ctrl.returncode, out)
+        bench.interrupt(obs)
         bench.finish(obs, timeout=30)
         sim.kill()
     seen = json.loads((tmp_path / "seen.json").read_text())
@@ -385,7 +386,7 @@ def test_malformed_joint_states_from_another_node_give_zero_and_an_error_and_con
     its run folder on SIGINT."""
     rb = _bench()
     with rb.RosBench() as bench:
-        obs = bench.probe("observe", tmp_path / "seen.json", 16.0)
+        obs = bench.probe("observe", tmp_path / "seen.json", 120.0)  # (until interrupted below)
         sim = bench.kinstack("ros2-sim", "flagship")
         ctrl = bench.kinstack("ros2", "flagship", "--out", tmp_path / "run")
         rb.wait_for_line(sim, "kinstack ros2-sim:", timeout=60.0)
@@ -399,6 +400,7 @@ def test_malformed_joint_states_from_another_node_give_zero_and_an_error_and_con
         assert ctrl.poll() is None, bench.finish(ctrl)  # still up
         bench.interrupt(ctrl)
         out = bench.finish(ctrl, timeout=30)
+        bench.interrupt(obs)
         bench.finish(obs, timeout=30)
         sim.kill()
     assert ctrl.returncode == 0, out
@@ -406,7 +408,7 @@ def test_malformed_joint_states_from_another_node_give_zero_and_an_error_and_con
     # for each message it refuses) is not asked about bytes kinstack's check refuses
     assert "Traceback" not in out and out.count("sequence size exceeds") < 5, out
     sent = json.loads((tmp_path / "sent.json").read_text())["sent"]
-    assert sent > 500, sent
+    assert sent > 200, sent  # (about 1,500 on a quiet machine: 3 s at 500 Hz)
     seen = json.loads((tmp_path / "seen.json").read_text())
     joints = [(t, np.array(v)) for t, v in seen["joints"]]
     errors = [d["message"] for t, d in seen["diagnostics"] if flood_start < t < flood_end + 0.5 and d["level"] == 2]
@@ -414,9 +416,10 @@ def test_malformed_joint_states_from_another_node_give_zero_and_an_error_and_con
     assert any(flood_start < t < flood_end and np.all(v == 0.0) for t, v in joints)  # zero during the flood
     assert any(t > flood_end + 1.0 and np.abs(v).max() > 1e-6 for t, v in joints)  # control resumed after
     assert any(d["level"] == 0 for t, d in seen["diagnostics"] if t > flood_end + 1.0)
-    # at most one line a second per kind, not one per message
+    # at most one line a second per kind, not one per message (the flood's span includes its
+    # process's start, seconds on a loaded machine)
     unreadable = out.count("cannot be read")
-    assert 1 <= unreadable <= 3.0 + 2, unreadable
+    assert 1 <= unreadable <= (flood_end - flood_start) + 2, (unreadable, flood_end - flood_start)
     s = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert {"unreadable_joint_state", "duplicate_joint"} <= set(s["faults"]), s["faults"]
 
@@ -518,6 +521,10 @@ def test_every_bad_parameter_is_one_line_naming_it_and_a_run_time_change_is_appl
         ok, reason, now, _ = runtime[key]
         assert not ok and f"parameter {key[0]!r} must be" in reason, (key, reason)
     assert runtime[("timeout", "-5.0")][2] == "0.0"  # the refused value was not kept (still the default)
+    # issue #34 item 10: a tick 1000 s late ran MAX_CATCH_UP plant steps, skipped the rest, returned
+    late = s["late_tick"]
+    assert late["dropped"] == pytest.approx(1000.0 - late["most"] * late["dt"], abs=0.01), late
+    assert late["steps"] == pytest.approx(1000.0 / late["dt"], abs=2) and late["seconds"] < 10.0, late
     # on the command line: an integer rate runs, a malformed --ros-args is one line
     rb = _bench()
     with rb.RosBench() as bench:
