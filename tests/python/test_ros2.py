@@ -358,8 +358,10 @@ def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_cont
     # within the timeout (five control periods, 0.1 s) and a few cycles, only zero commands
     during = [v for t, v in joints if kill_t + 0.5 < t < back_t - 0.2]
     assert during and all(np.all(v == 0.0) for v in during)
-    errors = [d for t, d in diag if kill_t < t < back_t + 1.0 and d["level"] == 2]
-    assert errors and "old" in errors[0]["message"] and "/joint_states" in errors[0]["message"]
+    errors = [(t, d) for t, d in diag if kill_t < t < back_t + 1.0 and d["level"] == 2]
+    assert errors and "old" in errors[0][1]["message"] and "/joint_states" in errors[0][1]["message"]
+    # the first ERROR within the timeout (0.25 s) and a few cycles of the kill, not seconds later
+    assert errors[0][0] - kill_t < 1.0, errors[0][0] - kill_t
     assert any(t > back_t + 0.5 for t in moving)  # control resumed on the new measurements
     assert any(d["level"] == 0 for t, d in diag if t > back_t + 0.5)
     assert np.all(joints[-1][1] == 0.0)  # the last command, at SIGINT: zero
