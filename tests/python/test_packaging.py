@@ -125,3 +125,16 @@ def test_the_python_import_graph_has_no_cycle():
     # the bottom layer imports nothing of kinstack but itself
     for bottom in ("geometry", "thruster_layouts"):
         assert graph[bottom] == set(), (bottom, graph[bottom])
+
+
+def test_a_users_cmake_build_is_the_libraries_alone(tmp_path):
+    """Issue #34 item 20: `cmake -S . -B build && cmake --build build` built every test and example
+    (KINSTACK_BUILD_TESTS was on at the top level): 14 minutes. With the defaults, the build's
+    targets are the libraries (and what installs them), no test or example."""
+    build = tmp_path / "build"
+    subprocess.run(["cmake", "-S", str(ROOT), "-B", str(build), "-DCMAKE_BUILD_TYPE=Release"], check=True,
+                   capture_output=True, text=True, timeout=300)
+    targets = subprocess.run(["cmake", "--build", str(build), "--target", "help"], check=True, capture_output=True,
+                             text=True, timeout=120).stdout
+    assert "kinstack_core" in targets and "kinstack_sim" in targets
+    assert "test_kinematics" not in targets and "test_cdr" not in targets and "example" not in targets.lower(), targets

@@ -210,3 +210,57 @@ def test_every_export_draws_a_world_shape_as_the_same_primitives():
     np.testing.assert_allclose(R[:, 2], [0.0, -1.0, 0.0], atol=1e-12)
     with pytest.raises(E.InvalidArgumentError, match="world shape 'cone': unknown type 'cone'"):
         E.shape_primitives({"type": "cone", "name": "cone"})
+
+
+def _kinstack(*args, stdin=None, shell=None):
+    if shell is not None:
+        return subprocess.run(shell, shell=True, capture_output=True, text=True, timeout=300)
+    return subprocess.run([sys.executable, "-m", "kinstack", *map(str, args)], capture_output=True, text=True, timeout=300)
+
+
+def test_the_command_lines_small_things(tmp_path):
+    """Issue #34 item 21: ``python -m kinstack`` failed (no __main__); ``kinstack list | head``
+    ended with a BrokenPipeError traceback; ``--help`` left rosbag2 out of export; the summary
+    printed ``min obstacle clearance: n/a`` when clearance tasks hold the obstacles."""
+    r = _kinstack("--help")
+    assert r.returncode == 0 and "mcap|rosbag2|csv" in r.stdout, r.stderr
+    head = _kinstack(shell=f"{sys.executable} -m kinstack list | head -n 1")
+    assert head.stdout.strip() and "Traceback" not in head.stderr and "BrokenPipe" not in head.stderr, head.stderr
+    r = _kinstack("run", "uvms_intervention", "--duration", "1", "--no-plots", "--out", tmp_path / "uvms")
+    line = next(x for x in r.stdout.splitlines() if "min obstacle clearance" in x)
+    assert "n/a" not in line and "(clearance tasks)" in line, line
+
+
+def test_the_set_task_plot_keeps_each_curves_nearest_approach_in_view(tmp_path, monkeypatch):
+    """Issue #34 item 21: set_tasks.png fixed a long approach's y axis near the limit, so a curve
+    that stayed farther away showed nothing."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from kinstack import plots
+
+    log, _ = run_scenario("uvms_intervention", out_dir=None, duration=2.0, plots=False)
+    limits = {}
+    real_save = plots._save
+
+    def keep(fig, path):
+        limits.update({ax.get_title(): ax.get_ylim() for ax in fig.axes if ax.get_title()})
+        return real_save(fig, path)
+
+    monkeypatch.setattr(plots, "_save", keep)
+    plots.plot_set_tasks(log, tmp_path / "set_tasks.png")
+    index = {n: i for i, n in enumerate(log.task_names)}
+    checked = 0
+    for name, (bound, limit, on, off) in log.set_task_thresholds.items():
+        m = log.task_margins[:, index[name]]
+        sigma = limit + m if bound == "lower" else limit - m
+        if not np.isfinite(sigma).any():
+            continue
+        near = np.nanmin(sigma) if bound == "lower" else np.nanmax(sigma)
+        lo, hi = limits[name]
+        assert lo <= near <= hi, (name, near, (lo, hi))
+        checked += 1
+    assert checked >= 3
+    plt.close("all")
