@@ -80,12 +80,15 @@ class RosBench:
         self.close()
 
 
-def wait_for_line(p: subprocess.Popen, start: str, timeout: float) -> str:
-    """Reads ``p``'s output until a line that starts with ``start`` (AssertionError after
-    ``timeout`` [s] or when the process ends first)."""
+def wait_for_line(p: subprocess.Popen, start: str, timeout: float, anywhere: bool = False) -> str:
+    """Reads ``p``'s output until a line that starts with ``start`` (or, ``anywhere``, holds it)
+    (AssertionError after ``timeout`` [s] or when the process ends first). The lines read are
+    consumed: a later ``finish`` returns what follows; the lines read, up to that one, are
+    returned."""
     import select
 
     end = time.monotonic() + timeout
+    read = ""
     while time.monotonic() < end:
         ready, _, _ = select.select([p.stdout], [], [], max(0.0, end - time.monotonic()))
         if not ready:
@@ -93,8 +96,9 @@ def wait_for_line(p: subprocess.Popen, start: str, timeout: float) -> str:
         line = p.stdout.readline()
         if not line:
             raise AssertionError(f"{p.args} ended before printing {start!r}")
-        if line.startswith(start):
-            return line
+        read += line
+        if line.startswith(start) or (anywhere and start in line):
+            return read
     raise AssertionError(f"{p.args} printed no {start!r} within {timeout} s")
 
 

@@ -332,8 +332,11 @@ def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_cont
     with rb.RosBench() as bench:
         obs = bench.probe("observe", tmp_path / "seen.json", 120.0)  # (until interrupted below)
         sim = bench.kinstack("ros2-sim", "flagship")
+        launched = time.time()
         ctrl = bench.kinstack("ros2", "flagship", "--out", tmp_path / "run")
-        time.sleep(5.0)
+        # control under way (a loaded machine takes seconds to start two nodes), then 2 s of it
+        rb.wait_for_line(ctrl, "control started", timeout=60.0, anywhere=True)
+        time.sleep(2.0)
         sim.kill()  # the robot's drivers die: no joint state, no odometry
         sim.wait()
         killed = time.time()
@@ -341,9 +344,11 @@ def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_cont
         sim = bench.kinstack("ros2-sim", "flagship")  # they come back (the vehicle at its start again)
         rb.wait_for_line(sim, "kinstack ros2-sim:", timeout=60.0)  # its node is up (a loaded machine: seconds)
         back = time.time()
-        time.sleep(3.0)
+        # control resumes once the controller has discovered the new robot (seconds when loaded)
+        out = rb.wait_for_line(ctrl, "control resumed", timeout=60.0, anywhere=True)
+        time.sleep(1.5)
         bench.interrupt(ctrl)  # SIGINT: a zero command, then the node exits
-        out = bench.finish(ctrl, timeout=30)
+        out += bench.finish(ctrl, timeout=30)
         stopped = time.time()
         assert ctrl.returncode == 0, (ctrl.returncode, out)
         bench.interrupt(obs)
@@ -359,7 +364,8 @@ def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_cont
     during = [v for t, v in joints if kill_t + 0.5 < t < back_t - 0.2]
     assert during and all(np.all(v == 0.0) for v in during)
     errors = [(t, d) for t, d in diag if kill_t < t < back_t + 1.0 and d["level"] == 2]
-    assert errors and "old" in errors[0][1]["message"] and "/joint_states" in errors[0][1]["message"]
+    first = errors[0][1]["message"] if errors else ""  # (whichever went stale first: both stopped)
+    assert "old" in first and ("/joint_states" in first or "/odom" in first), errors[:3]
     # the first ERROR within the timeout (0.25 s) and a few cycles of the kill, not seconds later
     assert errors[0][0] - kill_t < 1.0, errors[0][0] - kill_t
     assert any(t > back_t + 0.5 for t in moving)  # control resumed on the new measurements
@@ -374,7 +380,9 @@ def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_cont
     assert s["zero_command_cycles"] > 50 and s["faults"]["stale_joint_state"]["cycles"] > 25, s["faults"]
     assert "old" in s["faults"]["stale_joint_state"]["first"]
     assert sum(f["cycles"] for f in s["faults"].values()) == s["zero_command_cycles"]
-    assert s["duration"] > 10.0 and s["log_rows"] < s["cycles"]
+    # the wall time the node ran (not the scenario's 30 s): from its start to SIGINT
+    assert back_t - kill_t + 3.0 < s["duration"] < stop_t - launched + 0.5, (s["duration"], stop_t - launched)
+    assert s["scenario_duration"] == S.load("flagship").duration and s["log_rows"] < s["cycles"]
     assert stop_t > back_t
 
 
@@ -391,8 +399,8 @@ def test_malformed_joint_states_from_another_node_give_zero_and_an_error_and_con
         obs = bench.probe("observe", tmp_path / "seen.json", 120.0)  # (until interrupted below)
         sim = bench.kinstack("ros2-sim", "flagship")
         ctrl = bench.kinstack("ros2", "flagship", "--out", tmp_path / "run")
-        rb.wait_for_line(sim, "kinstack ros2-sim:", timeout=60.0)
-        time.sleep(4.0)
+        rb.wait_for_line(ctrl, "control started", timeout=60.0, anywhere=True)
+        time.sleep(2.0)
         flood_start = time.time()
         flood = bench.probe("malformed", tmp_path / "sent.json", 3.0)
         flood_out = bench.finish(flood, timeout=60)
