@@ -1,14 +1,17 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-# Three libraries: kinstack::core (Eigen only: model, kinematics, tasks, solver, controller,
+# Four libraries: kinstack::core (Eigen only: model, kinematics, tasks, solver, controller,
 # multi-rate scheduler, status codes; what firmware links), kinstack::sim (on core: the
-# simulator's base models and closed loop) and kinstack::urdf (the URDF loader,
-# RobotModel::fromUrdfFile/fromUrdfString, on urdfdom and KDL). kinstack::kinstack is all three.
+# simulator's base models and closed loop), kinstack::ros2 (on sim: a controller node's cycle on
+# serialized ROS 2 messages, CDR read and written in place; no ROS package needed) and
+# kinstack::urdf (the URDF loader, RobotModel::fromUrdfFile/fromUrdfString, on urdfdom and KDL).
+# kinstack::kinstack is all four. Nothing includes upwards: core nothing of sim or ros2.
 file(GLOB_RECURSE KINSTACK_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(REMOVE_ITEM KINSTACK_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/urdf_loader.cpp)
-list(FILTER KINSTACK_CORE_SOURCES EXCLUDE REGEX "/src/sim/")
+list(FILTER KINSTACK_CORE_SOURCES EXCLUDE REGEX "/src/(sim|ros2)/")
 file(GLOB KINSTACK_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/sim/*.cpp)
+file(GLOB KINSTACK_ROS2_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/ros2/*.cpp)
 
 function(kinstack_library target export_name)
   add_library(kinstack::${export_name} ALIAS ${target})
@@ -60,6 +63,11 @@ if(KINSTACK_WITH_SIM)
   target_link_libraries(kinstack_sim PUBLIC kinstack_core)
   target_link_libraries(kinstack INTERFACE kinstack_sim)
   list(APPEND KINSTACK_INSTALL_TARGETS kinstack_sim)
+  add_library(kinstack_ros2 ${KINSTACK_ROS2_SOURCES})
+  kinstack_library(kinstack_ros2 ros2)
+  target_link_libraries(kinstack_ros2 PUBLIC kinstack_sim)
+  target_link_libraries(kinstack INTERFACE kinstack_ros2)
+  list(APPEND KINSTACK_INSTALL_TARGETS kinstack_ros2)
 endif()
 if(KINSTACK_WITH_URDF)
   add_library(kinstack_urdf ${CMAKE_CURRENT_SOURCE_DIR}/src/urdf_loader.cpp)

@@ -1,17 +1,21 @@
-// kinstack._core.cdr (kinstack::cdr: a joint state's positions read in place, commands written in
-// place) and kinstack._core.CommandCycle (kinstack::CommandCycle): the hot path of kinstack.ros2's
+// kinstack._core.cdr (kinstack::ros2::cdr: a joint state's positions read in place, commands written
+// in place) and kinstack._core.CommandCycle (kinstack::ros2::CommandCycle): the hot path of kinstack.ros2's
 // controller node, one call from the bytes a subscription took to the bytes a publisher sends.
 #include <memory>
 #include <vector>
 
 #include "bindings.hpp"
-#include "kinstack/cdr.hpp"
-#include "kinstack/command_cycle.hpp"
+#include "kinstack/ros2/cdr.hpp"
+#include "kinstack/ros2/command_cycle.hpp"
 
 namespace kinstack {
 namespace bindings {
 
 namespace {
+
+using ros2::BaseCommand;
+using ros2::CommandCycle;
+namespace cdr = ros2::cdr;
 
 const std::uint8_t* bytesData(const py::bytes& b, std::size_t& size) {
   char* data = nullptr;

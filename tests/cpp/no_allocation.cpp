@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "kinstack/kinstack_c.h"
+#include "kinstack/ros2/command_cycle.hpp"
 #include "kinstack/sim.hpp"
 #include "test_helpers.hpp"
 
@@ -47,6 +48,9 @@ long countAllocations(F&& f) {
 }  // namespace kinstack
 
 using namespace kinstack;
+using kinstack::ros2::BaseCommand;
+using kinstack::ros2::CommandCycle;
+namespace cdr = kinstack::ros2::cdr;
 
 TEST(NoAllocation, CounterSeesAllocations) {
   // The counter itself works: a vector that grows is seen.

@@ -137,4 +137,25 @@ def test_a_users_cmake_build_is_the_libraries_alone(tmp_path):
     targets = subprocess.run(["cmake", "--build", str(build), "--target", "help"], check=True, capture_output=True,
                              text=True, timeout=120).stdout
     assert "kinstack_core" in targets and "kinstack_sim" in targets
-    assert "test_kinematics" not in targets and "test_cdr" not in targets and "example" not in targets.lower(), targets
+    assert "test_kinematics" not in targets and "test_ros2_cdr" not in targets and "example" not in targets.lower(), targets
+
+
+def test_the_architecture_page_names_every_folder_and_library_of_the_tree():
+    """The architecture page cannot go stale unnoticed (issue #35 item 1): every folder of the
+    C++ sources and headers and of the Python package, and every library target of
+    cpp/CMakeLists.txt, is named on docs/site/architecture.md."""
+    import re
+
+    page = (ROOT / "docs" / "site" / "architecture.md").read_text()
+    folders = [p for base in ("cpp/src", "cpp/include/kinstack", "cpp/bindings", "python/kinstack")
+               for p in [ROOT / base, *(ROOT / base).rglob("*")] if p.is_dir() and "__pycache__" not in p.parts]
+    missing = []
+    for f in folders:
+        rel = f.relative_to(ROOT).as_posix()
+        short = f.name
+        if f"`{rel}/`" not in page and f"`{rel}`" not in page and f"`{short}`" not in page and f"{rel}/" not in page:
+            missing.append(rel)
+    targets = re.findall(r"kinstack_library\(\w+ (\w+)\)", (ROOT / "cpp" / "CMakeLists.txt").read_text())
+    assert {"core", "sim", "ros2", "urdf"} <= set(targets)
+    missing += [f"kinstack::{t}" for t in targets if f"`kinstack::{t}`" not in page]
+    assert not missing, f"docs/site/architecture.md does not name: {missing}"

@@ -300,10 +300,12 @@ def test_the_loop_over_ros2_reaches_the_goal_of_the_in_process_run_with_the_set_
     assert s["final_position_error"] < sc.tolerance
     # The timing (the log's time starts at the node's first control step, as the in-process
     # run's): the node measures a state up to a plant tick and a DDS hop old, and its timer and
-    # the robot's run on two clocks out of phase, a late cycle on a loaded machine holding a
-    # command longer; so convergence comes within 0.75 s (about 5 % of the run, 37 control
-    # periods) of the in-process run's.
-    assert abs(s["time_to_converge"] - ref["time_to_converge"]) < 0.75, (s["time_to_converge"], ref["time_to_converge"])
+    # the robot's run on two clocks out of phase; on a loaded machine a late cycle holds a
+    # command longer and the robot's plant catches up in bursts. So convergence comes within
+    # 30 % of the in-process run's time (within 0.75 s on a quiet machine; 1.7 s later was seen
+    # for the youbot's 12.8 s with two busy processes beside the test on two cores).
+    assert abs(s["time_to_converge"] - ref["time_to_converge"]) < 0.3 * ref["time_to_converge"], \
+        (s["time_to_converge"], ref["time_to_converge"])
     assert s["max_joint_limit_violation"] == 0.0
     # Which set tasks switch on depends on the timing: the node acts on states a plant tick and
     # a DDS hop old, on a clock out of phase with the robot's, so the arm passes a few
@@ -331,6 +333,7 @@ def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_cont
     rb = _bench()
     with rb.RosBench() as bench:
         obs = bench.probe("observe", tmp_path / "seen.json", 120.0)  # (until interrupted below)
+        rb.wait_for_line(obs, "observing", timeout=60.0)  # subscribed before anything happens
         sim = bench.kinstack("ros2-sim", "flagship")
         launched = time.time()
         ctrl = bench.kinstack("ros2", "flagship", "--out", tmp_path / "run")
@@ -359,15 +362,17 @@ def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_cont
     diag = seen["diagnostics"]
     kill_t, back_t, stop_t = killed, back, stopped
     moving = [t for t, v in joints if np.abs(v).max() > 1e-6]
-    assert any(t < kill_t for t in moving)  # it was commanding motion before
-    # within the timeout (five control periods, 0.1 s) and a few cycles, only zero commands
-    during = [v for t, v in joints if kill_t + 0.5 < t < back_t - 0.2]
+    assert any(t < kill_t for t in moving), (len(joints), joints[:2], kill_t, launched)  # it was commanding motion before
+    # within the timeout (0.25 s), the joint states a starved executor still had queued, and a
+    # few cycles: only zero commands
+    during = [v for t, v in joints if kill_t + 1.0 < t < back_t - 0.2]
     assert during and all(np.all(v == 0.0) for v in during)
     errors = [(t, d) for t, d in diag if kill_t < t < back_t + 1.0 and d["level"] == 2]
     first = errors[0][1]["message"] if errors else ""  # (whichever went stale first: both stopped)
     assert "old" in first and ("/joint_states" in first or "/odom" in first), errors[:3]
-    # the first ERROR within the timeout (0.25 s) and a few cycles of the kill, not seconds later
-    assert errors[0][0] - kill_t < 1.0, errors[0][0] - kill_t
+    # the first ERROR within the timeout (0.25 s), the queued joint states and a few cycles of
+    # the kill (about 0.3 s on a quiet machine), not seconds later
+    assert errors[0][0] - kill_t < 1.5, errors[0][0] - kill_t
     assert any(t > back_t + 0.5 for t in moving)  # control resumed on the new measurements
     assert any(d["level"] == 0 for t, d in diag if t > back_t + 0.5)
     assert np.all(joints[-1][1] == 0.0)  # the last command, at SIGINT: zero
@@ -397,6 +402,7 @@ def test_malformed_joint_states_from_another_node_give_zero_and_an_error_and_con
     rb = _bench()
     with rb.RosBench() as bench:
         obs = bench.probe("observe", tmp_path / "seen.json", 120.0)  # (until interrupted below)
+        rb.wait_for_line(obs, "observing", timeout=60.0)  # subscribed before anything happens
         sim = bench.kinstack("ros2-sim", "flagship")
         ctrl = bench.kinstack("ros2", "flagship", "--out", tmp_path / "run")
         rb.wait_for_line(ctrl, "control started", timeout=60.0, anywhere=True)

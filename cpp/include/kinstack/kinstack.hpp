@@ -2,8 +2,6 @@
 #pragma once
 
 #include "kinstack/base_axes.hpp"
-#include "kinstack/cdr.hpp"
-#include "kinstack/command_cycle.hpp"
 #include "kinstack/checks.hpp"
 #include "kinstack/errors.hpp"
 #include "kinstack/distance.hpp"

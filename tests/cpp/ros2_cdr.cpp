@@ -1,6 +1,6 @@
-// kinstack::cdr against a CDR writer written here field by field (the layout of ROS 2's
+// kinstack::ros2::cdr against a CDR writer written here field by field (the layout of ROS 2's
 // sensor_msgs/JointState, std_msgs/Float64MultiArray, geometry_msgs/Twist), and
-// kinstack::CommandCycle against the controller's own update and the base model's commanded twist.
+// kinstack::ros2::CommandCycle against the controller's own update and the base model's commanded twist.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,12 +9,13 @@
 #include <string>
 #include <vector>
 
-#include "kinstack/cdr.hpp"
-#include "kinstack/command_cycle.hpp"
+#include "kinstack/ros2/cdr.hpp"
+#include "kinstack/ros2/command_cycle.hpp"
 #include "kinstack/sim.hpp"
 #include "test_helpers.hpp"
 
 using namespace kinstack;
+using namespace kinstack::ros2;
 
 namespace {
 

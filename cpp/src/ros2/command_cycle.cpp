@@ -1,4 +1,4 @@
-#include "kinstack/command_cycle.hpp"
+#include "kinstack/ros2/command_cycle.hpp"
 
 #include <cmath>
 #include <string>
@@ -6,6 +6,7 @@
 #include "kinstack/errors.hpp"
 
 namespace kinstack {
+namespace ros2 {
 
 namespace {
 
@@ -100,4 +101,5 @@ void CommandCycle::zero() {
   base_command_.setZero();
 }
 
+}  // namespace ros2
 }  // namespace kinstack

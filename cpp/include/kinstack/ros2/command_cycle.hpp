@@ -10,11 +10,12 @@
 #include <memory>
 #include <vector>
 
-#include "kinstack/cdr.hpp"
+#include "kinstack/ros2/cdr.hpp"
 #include "kinstack/sim/base_plant.hpp"
 #include "kinstack/task_priority.hpp"
 
 namespace kinstack {
+namespace ros2 {
 
 /// What the base command is: none (a fixed base), the body twist zeta asks for (the base model's
 /// commandedTwist, rotated into the topic's base frame), or the base model's actuator commands.
@@ -57,4 +58,5 @@ class CommandCycle {
   Eigen::VectorXd actuators_;  // the base model's commands (Actuators)
 };
 
+}  // namespace ros2
 }  // namespace kinstack

@@ -12,6 +12,7 @@
 #include <vector>
 
 namespace kinstack {
+namespace ros2 {
 namespace cdr {
 
 /// A message whose serialized form is a fixed head and then `size()` float64 values:
@@ -81,4 +82,5 @@ class JointStatePositions {
 };
 
 }  // namespace cdr
+}  // namespace ros2
 }  // namespace kinstack

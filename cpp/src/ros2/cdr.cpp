@@ -1,4 +1,4 @@
-#include "kinstack/cdr.hpp"
+#include "kinstack/ros2/cdr.hpp"
 
 #include <cstring>
 #include <stdexcept>
@@ -6,6 +6,7 @@
 #include "kinstack/errors.hpp"
 
 namespace kinstack {
+namespace ros2 {
 namespace cdr {
 
 namespace {
@@ -166,4 +167,5 @@ bool JointStatePositions::read(const std::uint8_t* data, std::size_t size, Eigen
 }
 
 }  // namespace cdr
+}  // namespace ros2
 }  // namespace kinstack
