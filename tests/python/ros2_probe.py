@@ -44,6 +44,8 @@ class Observer(Node):
                                  lambda m, info: self._put("diagnostics", _status(m), info), 50)
 
     def _put(self, key, value, info):
+        if key == "joints" and not self.rows["joints"]:
+            print("first joint command", flush=True)  # (a test waits for it: the topics are matched)
         # when it was published (DDS's source timestamp, the publisher's wall clock on this
         # machine), not when this process got to it: a stalled observer takes queued messages late
         self.rows[key].append([info["source_timestamp"] * 1e-9, value])
@@ -119,6 +121,7 @@ def faults(out):
         "nan_joint": {"positions": np.r_[drv.q[:-1], np.nan]},
         "any_order_extra_joint": {"names": shuffled, "positions": np.r_[drv.q[::-1], 0.3]},
         "odometry_in_another_frame": {"odom_frame": "map"},
+        "duplicate_joint": {"names": drv.names + drv.names[:1], "positions": np.r_[drv.q, drv.q[:1]]},
         "stale": None,  # nothing published
         "resumed": {},
         "controller_raises": {"raise": True},

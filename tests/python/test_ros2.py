@@ -337,8 +337,10 @@ def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_cont
         sim = bench.kinstack("ros2-sim", "flagship")
         launched = time.time()
         ctrl = bench.kinstack("ros2", "flagship", "--out", tmp_path / "run")
-        # control under way (a loaded machine takes seconds to start two nodes), then 2 s of it
+        # control under way and seen by the observer (a loaded machine takes seconds to start two
+        # nodes, and DDS's discovery may wait for its next announcement), then 2 s of it
         rb.wait_for_line(ctrl, "control started", timeout=60.0, anywhere=True)
+        rb.wait_for_line(obs, "first joint command", timeout=60.0)
         time.sleep(2.0)
         sim.kill()  # the robot's drivers die: no joint state, no odometry
         sim.wait()
@@ -362,7 +364,7 @@ def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_cont
     diag = seen["diagnostics"]
     kill_t, back_t, stop_t = killed, back, stopped
     moving = [t for t, v in joints if np.abs(v).max() > 1e-6]
-    assert any(t < kill_t for t in moving), (len(joints), joints[:2], kill_t, launched)  # it was commanding motion before
+    assert any(t < kill_t for t in moving)  # it was commanding motion before
     # within the timeout (0.25 s), the joint states a starved executor still had queued, and a
     # few cycles: only zero commands
     during = [v for t, v in joints if kill_t + 1.0 < t < back_t - 0.2]
@@ -406,6 +408,7 @@ def test_malformed_joint_states_from_another_node_give_zero_and_an_error_and_con
         sim = bench.kinstack("ros2-sim", "flagship")
         ctrl = bench.kinstack("ros2", "flagship", "--out", tmp_path / "run")
         rb.wait_for_line(ctrl, "control started", timeout=60.0, anywhere=True)
+        rb.wait_for_line(obs, "first joint command", timeout=60.0)
         time.sleep(2.0)
         flood_start = time.time()
         flood = bench.probe("malformed", tmp_path / "sent.json", 3.0)
@@ -437,7 +440,9 @@ def test_malformed_joint_states_from_another_node_give_zero_and_an_error_and_con
     unreadable = out.count("cannot be read")
     assert 1 <= unreadable <= (flood_end - flood_start) + 2, (unreadable, flood_end - flood_start)
     s = json.loads((tmp_path / "run" / "summary.json").read_text())
-    assert {"unreadable_joint_state", "duplicate_joint"} <= set(s["faults"]), s["faults"]
+    # (a joint named twice is a phase of its own in the faults test: in this flood it is one
+    # message in twenty, which a loaded machine's few control steps may not see first)
+    assert "unreadable_joint_state" in s["faults"], s["faults"]
 
 
 def _probe(kind: str, tmp_path) -> dict:
@@ -458,7 +463,8 @@ def test_every_fault_publishes_zero_and_names_its_cause_and_good_data_resumes(tm
     r = everything["phases"]
     causes = {"missing_joint": "'arm_joint4' is missing from /joint_states", "nan_joint": "'arm_joint4'",
               "stale": "old", "controller_raises": "RuntimeError: a fault injected by the test",
-              "odometry_in_another_frame": "odometry in frame 'map'"}  # (issue #34 item 12)
+              "odometry_in_another_frame": "odometry in frame 'map'",  # (issue #34 item 12)
+              "duplicate_joint": "names 'arm_joint1' twice"}  # (issue #34 item 7)
     for phase, cause in causes.items():
         got = r[phase]
         assert got["fault"] is not None and cause in got["fault"], (phase, got["fault"])

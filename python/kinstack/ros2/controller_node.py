@@ -93,7 +93,11 @@ class Measurements:
         self.eta_ok = not self.needs_odometry  # the last odometry's pose is finite
         self.odom_problem: str | None = None
         self._cdr = cdr.JointStatePositions()  # reads the positions of a message with the last complete one's names
-        self.bad: str | None = None  # why the last message could not be used
+        self.bad: Fault | None = None  # why the last message could not be used
+        # the first message refused since the last control step asked (fault()): a step after a
+        # bad message publishes zero even when a good one followed it (corrupt bytes on the topic
+        # mean something is wrong; a flood of them between good messages is not averaged away)
+        self.refused: Fault | None = None
 
     def joint_state_cdr(self, data: bytes, now: float, message_type) -> None:
         """A joint state as its CDR bytes (a raw subscription): with the names of the last
@@ -108,14 +112,14 @@ class Measurements:
 
         why = cdr.JointStatePositions.malformed(data) if data[1:2] == b"\x01" else None  # (big-endian: rclpy's check)
         if why is not None:
-            self.bad = Fault("unreadable_joint_state", f"a joint state of {len(data)} bytes cannot be read ({why})")
+            self._refuse(Fault("unreadable_joint_state", f"a joint state of {len(data)} bytes cannot be read ({why})"))
             return
         try:
             msg = deserialize_message(data, message_type)
         except Exception as e:  # any participant on the domain can publish any bytes: a fault, not an exit
             reason = str(e).splitlines()[0] if str(e) else type(e).__name__
-            self.bad = Fault("unreadable_joint_state", f"a joint state of {len(data)} bytes cannot be read "
-                                                       f"({type(e).__name__}: {reason})")
+            self._refuse(Fault("unreadable_joint_state", f"a joint state of {len(data)} bytes cannot be read "
+                                                         f"({type(e).__name__}: {reason})"))
             return
         order = self.joint_state(msg, now)
         if order is not None:  # complete: the next message with these names is read in place
@@ -128,7 +132,7 @@ class Measurements:
         if len(set(names)) != len(names):  # which position is the joint's? Neither is taken.
             seen: set[str] = set()
             twice = next(n for n in names if n in seen or seen.add(n))
-            self.bad = Fault("duplicate_joint", f"a joint state names {twice!r} twice")
+            self._refuse(Fault("duplicate_joint", f"a joint state names {twice!r} twice"))
             return None
         q = np.full(len(self.names), np.nan)
         found = np.zeros(len(self.names), dtype=bool)
@@ -138,7 +142,7 @@ class Measurements:
                 q[i], found[i] = value, True
         self.missing = [n for n, f in zip(self.names, found) if not f]
         if len(msg.position) != len(names):
-            self.bad = Fault("joint_state_shape", f"a joint state has {len(names)} names and {len(msg.position)} positions")
+            self._refuse(Fault("joint_state_shape", f"a joint state has {len(names)} names and {len(msg.position)} positions"))
             return None
         self.bad = None
         self.q, self.joints_at = q, now
@@ -146,6 +150,10 @@ class Measurements:
         if self.missing:
             return None
         return [names.index(n) for n in self.names]
+
+    def _refuse(self, fault: Fault) -> None:
+        self.bad = fault
+        self.refused = self.refused or fault
 
     def odometry(self, msg, now: float, world_frame: str, base_frame: str) -> None:
         """An odometry message: the base pose, when its header names ``world_frame`` (and its
@@ -176,14 +184,20 @@ class Measurements:
     def fault(self, now: float, timeout: float, joint_topic: str, odom_topic: str) -> str | None:
         """Why (eta, q) cannot be used now, or None (checked in one expression on the usual,
         good path; the cause is looked for only when there is one)."""
-        if (self.bad is None and self.q_ok and not self.missing and now - self.joints_at <= timeout
+        if (self.bad is None and self.refused is None and self.q_ok and not self.missing and now - self.joints_at <= timeout
                 and (not self.needs_odometry or (self.eta_ok and now - self.odom_at <= timeout))):
             return None
-        return self._cause(now, timeout, joint_topic, odom_topic)
+        fault = self._cause(now, timeout, joint_topic, odom_topic)
+        self.refused = None  # (asked once per control step)
+        return fault
 
     def _cause(self, now, timeout, joint_topic, odom_topic) -> Fault:
-        if self.bad is not None:
-            return Fault(self.bad.kind, f"{self.bad} on {joint_topic}")
+        # a message refused since the last step; else the last message's problem, unless nothing
+        # has come for longer than the timeout (then that is the news)
+        stale = self.names and self.joints_at != -math.inf and now - self.joints_at > timeout
+        bad = self.refused or (None if stale else self.bad)
+        if bad is not None:
+            return Fault(bad.kind, f"{bad} on {joint_topic}")
         if self.names:
             if self.joints_at == -math.inf:
                 return Fault("no_joint_state", f"no joint state received yet on {joint_topic}")
