@@ -34,6 +34,7 @@ fi
 # The compiler by one name (g++) in every build: the name is part of ccache's key.
 if [[ $WITH_TEST == 1 ]] && command -v ccache >/dev/null; then
   export CMAKE_CXX_COMPILER_LAUNCHER="${CMAKE_CXX_COMPILER_LAUNCHER:-ccache}" CXX="${CXX:-g++}"
+  export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$ROOT}"  # (relative paths in the key: see scripts/test.sh)
 fi
 
 PY="$ROOT/.venv/bin/python"

@@ -21,6 +21,10 @@ echo "[test] installed what was missing ($(elapsed))"
 # have one command line in all three and compile once (a first run's 3 builds of the core: 1).
 # CMake reads both variables from the environment for a new build folder (3.17 and newer).
 command -v ccache >/dev/null && export CMAKE_CXX_COMPILER_LAUNCHER="${CMAKE_CXX_COMPILER_LAUNCHER:-ccache}"
+# Paths inside the repository enter ccache's key relative to the build folder, so that another
+# clone on the same machine (CI's) reuses what this one compiled (build/cpp and the extension's
+# build/python-* are at the same depth, so they share the core's objects too).
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$ROOT}"
 command -v ninja >/dev/null && export CMAKE_GENERATOR="${CMAKE_GENERATOR:-Ninja}"
 export CXX="${CXX:-g++}"  # the compiler's name is part of ccache's key: g++, as bootstrap builds the extension
 cd "$ROOT"
