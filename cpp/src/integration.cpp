@@ -73,9 +73,10 @@ void integrate(const RobotModel& model, const Eigen::Ref<const Eigen::VectorXd>&
   const Eigen::Vector3d w = rpyRatesToBodyRates(eta[3], eta[4], rates[0], rates[1], rates[2]);
   Vector6d pose = eta;
   integratePose(pose, v, w, dt);
-  const Eigen::VectorXd qn = q + zeta.tail(model.nJoints()) * dt;  // before writing: the outputs may alias the inputs
+  // Entry by entry (q_out may alias q: each entry reads only its own), so nothing is allocated.
+  const int n_base = model.nBase();
+  for (Eigen::Index j = 0; j < q.size(); ++j) q_out[j] = q[j] + zeta[n_base + j] * dt;
   eta_out = pose;
-  q_out = qn;
 }
 
 }  // namespace kinstack

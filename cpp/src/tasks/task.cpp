@@ -6,6 +6,28 @@
 namespace kinstack {
 namespace tasks {
 
+Task::Task(const Task& other)
+    : J_(other.J_),
+      xdot_(other.xdot_),
+      error_(other.error_),
+      activation_(other.activation_),
+      continuous_(other.continuous_),
+      hold_direction_(other.hold_direction_),
+      name_(other.name_),
+      kind_(other.kind_),
+      dim_(other.dim_) {}
+
+std::shared_ptr<Task> Task::clone() const {
+  std::shared_ptr<Task> t = copy();
+  if (!t) {
+    throw InvalidArgument("task '" + name_ + "' cannot be copied (a task written in Python keeps its state in Python): "
+                          "give each controller a task object of its own");
+  }
+  t->reset();
+  t->hold_direction_ = 0.0;
+  return t;
+}
+
 void Task::bind(const RobotModel& model, const void* owner) {
   if (owner_ != nullptr && owner_ != owner) {
     throw InvalidArgument("task '" + name_ + "' is already used by another controller; a task holds that controller's "

@@ -34,6 +34,9 @@ class Altitude : public ScalarSetTask {
   std::shared_ptr<Plane> seabed_;
   bool measured_ = false;
   double measured_altitude_ = 0.0;
+
+ private:
+  std::shared_ptr<Task> copy() const override { return std::make_shared<Altitude>(*this); }
 };
 
 }  // namespace tasks

@@ -29,6 +29,9 @@ class AxisAlignment : public EqualityTask {
   FramePoint at_;
   Eigen::Vector3d axis_, direction_;
   double angle_ = 0.0;
+
+ private:
+  std::shared_ptr<Task> copy() const override { return std::make_shared<AxisAlignment>(*this); }
 };
 
 }  // namespace tasks

@@ -22,6 +22,9 @@ class BaseHeading : public EqualityTask {
  private:
   double target_;
   int column_ = -1;
+
+ private:
+  std::shared_ptr<Task> copy() const override { return std::make_shared<BaseHeading>(*this); }
 };
 
 }  // namespace tasks

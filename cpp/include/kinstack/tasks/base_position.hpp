@@ -23,6 +23,9 @@ class BasePosition : public EqualityTask {
 
  private:
   Eigen::Vector3d target_;
+
+ private:
+  std::shared_ptr<Task> copy() const override { return std::make_shared<BasePosition>(*this); }
 };
 
 }  // namespace tasks

@@ -37,6 +37,9 @@ class Clearance : public ScalarSetTask {
   int body_frame_ = -1, obstacle_frame_ = -1;
   ClosestPair pair_;
   bool have_normal_ = false;
+
+ private:
+  std::shared_ptr<Task> copy() const override { return std::make_shared<Clearance>(*this); }
 };
 
 }  // namespace tasks

@@ -29,6 +29,9 @@ class FieldOfView : public ScalarSetTask {
   void onBind(const RobotModel& model) override;
   FramePoint at_;
   Eigen::Vector3d axis_, target_;
+
+ private:
+  std::shared_ptr<Task> copy() const override { return std::make_shared<FieldOfView>(*this); }
 };
 
 }  // namespace tasks

@@ -16,6 +16,9 @@ class HorizontalAttitude : public ToolAxisTilt {
 
  private:
   void onBind(const RobotModel& model) override;
+
+ private:
+  std::shared_ptr<Task> copy() const override { return std::make_shared<HorizontalAttitude>(*this); }
 };
 
 }  // namespace tasks

@@ -59,6 +59,9 @@ class JointLimit : public Task {
   bool hold_ = false;
   int index_ = -1;
   std::optional<IntervalHysteresis> hysteresis_;
+
+ private:
+  std::shared_ptr<Task> copy() const override { return std::make_shared<JointLimit>(*this); }
 };
 
 }  // namespace tasks

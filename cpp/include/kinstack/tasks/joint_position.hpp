@@ -25,6 +25,9 @@ class JointPosition : public EqualityTask {
   JointRef joint_;
   double target_;
   int index_ = -1;
+
+ private:
+  std::shared_ptr<Task> copy() const override { return std::make_shared<JointPosition>(*this); }
 };
 
 }  // namespace tasks

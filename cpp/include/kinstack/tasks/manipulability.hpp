@@ -30,6 +30,9 @@ class Manipulability : public ScalarSetTask {
   int m_ = 3;
   Eigen::MatrixXd Ja_, M_;
   Eigen::JacobiSVD<Eigen::MatrixXd> svd_;
+
+ private:
+  std::shared_ptr<Task> copy() const override { return std::make_shared<Manipulability>(*this); }
 };
 
 }  // namespace tasks

@@ -44,6 +44,9 @@ class Obstacle : public Task {
   bool one_row_;
   DistanceHysteresis hysteresis_;
   double distance_ = 0.0;
+
+ private:
+  std::shared_ptr<Task> copy() const override { return std::make_shared<Obstacle>(*this); }
 };
 
 }  // namespace tasks

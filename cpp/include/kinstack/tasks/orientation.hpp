@@ -24,6 +24,9 @@ class Orientation : public EqualityTask {
   void onBindEquality(const RobotModel& model) override;
   Eigen::Matrix3d target_;
   FramePoint at_;
+
+ private:
+  std::shared_ptr<Task> copy() const override { return std::make_shared<Orientation>(*this); }
 };
 
 /// Throws InvalidArgument (NonFiniteError) unless R is a finite rotation matrix.

@@ -30,6 +30,9 @@ class Pose : public EqualityTask {
   void onBindEquality(const RobotModel& model) override;
   Eigen::Isometry3d target_;
   FramePoint at_;
+
+ private:
+  std::shared_ptr<Task> copy() const override { return std::make_shared<Pose>(*this); }
 };
 
 }  // namespace tasks

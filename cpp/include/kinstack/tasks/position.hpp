@@ -28,6 +28,9 @@ class Position : public EqualityTask {
   void onBindEquality(const RobotModel& model) override;
   Eigen::Vector3d target_;
   FramePoint at_;
+
+ private:
+  std::shared_ptr<Task> copy() const override { return std::make_shared<Position>(*this); }
 };
 
 }  // namespace tasks

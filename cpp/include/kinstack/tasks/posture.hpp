@@ -22,6 +22,9 @@ class Posture : public EqualityTask {
 
  private:
   Eigen::VectorXd target_;
+
+ private:
+  std::shared_ptr<Task> copy() const override { return std::make_shared<Posture>(*this); }
 };
 
 /// The name of Posture up to kinstack 0.1; removed in the next release.

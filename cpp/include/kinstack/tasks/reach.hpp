@@ -22,6 +22,9 @@ class Reach : public ScalarSetTask {
  private:
   void onBind(const RobotModel& model) override;
   Eigen::Vector3d target_;
+
+ private:
+  std::shared_ptr<Task> copy() const override { return std::make_shared<Reach>(*this); }
 };
 
 }  // namespace tasks

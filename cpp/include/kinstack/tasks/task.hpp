@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -25,8 +26,14 @@ class Task {
   enum class Kind { Equality, Set };
 
   virtual ~Task() = default;
-  Task(const Task&) = delete;
   Task& operator=(const Task&) = delete;
+
+  /// A new task with this one's configuration (name, target, gains, thresholds, rates; the
+  /// shapes of a Clearance or Altitude are shared, not copied: moving one moves it for every
+  /// copy), unbound and with its hysteresis cleared: one more copy of the
+  /// task for another controller (kinstack::Batch makes one per robot). Throws InvalidArgument
+  /// for a task that cannot be copied (one written in Python: its state lives in Python).
+  std::shared_ptr<Task> clone() const;
 
   /// Human-readable name, for logs and plots (e.g. "position", "joint_limit[arm_joint2]").
   const std::string& name() const { return name_; }
@@ -96,6 +103,8 @@ class Task {
 
  protected:
   Task(std::string name, int dim, Kind kind) : name_(std::move(name)), kind_(kind), dim_(dim) {}
+  /// The configuration and buffers, not the binding: the copy is bound by nobody (see clone()).
+  Task(const Task& other);
   /// Task-specific checks and set-up; may change dim (e.g. one row per joint).
   virtual void onBind(const RobotModel& model) { (void)model; }
   /// Called once J_ (zero, dim x dof) exists: tasks whose Jacobian does not depend on the
@@ -113,6 +122,10 @@ class Task {
   double hold_direction_ = 0.0;
 
  private:
+  /// clone()'s copy of the concrete task (each built-in task returns make_shared<Self>(*this));
+  /// null, the default, for a task that cannot be copied.
+  virtual std::shared_ptr<Task> copy() const { return nullptr; }
+
   std::string name_;
   Kind kind_;
   int dim_;

@@ -29,6 +29,9 @@ class ToolAxisTilt : public ScalarSetTask {
   void onBind(const RobotModel& model) override;
   FramePoint at_;
   Eigen::Vector3d axis_, direction_;
+
+ private:
+  std::shared_ptr<Task> copy() const override { return std::make_shared<ToolAxisTilt>(*this); }
 };
 
 }  // namespace tasks
