@@ -51,6 +51,7 @@ if(KINSTACK_SANITIZE)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED CONFIG)
+find_package(Threads REQUIRED)
 if(KINSTACK_WITH_URDF)
   find_package(orocos_kdl REQUIRED CONFIG)
   find_package(urdfdom REQUIRED CONFIG)

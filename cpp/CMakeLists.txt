@@ -49,8 +49,8 @@ kinstack_library(kinstack_core core)
 target_include_directories(kinstack_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-# Eigen is part of the public headers.
-target_link_libraries(kinstack_core PUBLIC Eigen3::Eigen)
+# Eigen is part of the public headers. The standard library's threads: kinstack::Batch's pool.
+target_link_libraries(kinstack_core PUBLIC Eigen3::Eigen Threads::Threads)
 set(KINSTACK_INSTALL_TARGETS kinstack_core)
 
 add_library(kinstack INTERFACE)

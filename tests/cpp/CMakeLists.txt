@@ -23,6 +23,7 @@ kinstack_add_test(test_task_jacobians task_jacobians.cpp)
 kinstack_add_test(test_long_run long_run.cpp)
 kinstack_add_test(test_sim_models sim_models.cpp)
 kinstack_add_test(test_ros2_cdr ros2_cdr.cpp)
+kinstack_add_test(test_batch batch.cpp)
 
 # The C interface from a C99 program (kinstack_c.h must be valid C; nothing may unwind into C).
 enable_language(C)

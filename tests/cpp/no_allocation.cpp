@@ -404,3 +404,35 @@ TEST(NoAllocation, CommandCycleFromAJointStatesBytesToTheCommandsBytes) {
   EXPECT_TRUE(std::isfinite(sink));
   EXPECT_LT(std::abs(sink), 1e8);  // every read and step succeeded
 }
+
+TEST(NoAllocation, BatchUpdateAndIntegrateOnThePool) {
+  auto model = std::make_shared<const RobotModel>(
+      RobotModel::fromUrdfFile(test::urdfPath("arm7.urdf"), "tcp", "", baseAxesFromPreset("planar")));
+  using namespace kinstack::tasks;
+  std::vector<TaskPriority::TaskPtr> stack;
+  for (int j = 0; j < 7; ++j) stack.push_back(std::make_shared<JointLimit>(j, 0.3, 0.5));
+  stack.push_back(std::make_shared<Obstacle>(Eigen::Vector3d(0.5, 0.0, 0.5), 0.1, 0.3, 0.4));
+  stack.push_back(std::make_shared<Position>(Eigen::Vector3d(0.5, 0.1, 0.5), 0.5));
+  stack.push_back(std::make_shared<Posture>(Eigen::VectorXd::Zero(7), 0.2));
+  const int n = 64;
+  Batch batch(model, stack, n, {}, 2);
+  ASSERT_EQ(batch.threads(), 2);
+  std::mt19937 gen(3);
+  BatchArray eta(n, 6), q(n, 7), z(n, 10);
+  for (int i = 0; i < n; ++i) {
+    const test::State s = test::randomState(*model, gen);
+    eta.row(i) = s.eta.transpose();
+    q.row(i) = s.q.transpose();
+  }
+  batch.update(eta, q, z);  // the first call may set up what the threads need
+  double sink = 0;
+  const long allocations = test::countAllocations([&] {
+    for (int k = 0; k < 200; ++k) {
+      batch.update(eta, q, z);
+      sink += z(k % n, 0);
+      batch.integrate(eta, q, z, 0.01, eta, q);
+    }
+  });
+  EXPECT_EQ(allocations, 0);
+  EXPECT_TRUE(std::isfinite(sink));
+}

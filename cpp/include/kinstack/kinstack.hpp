@@ -19,6 +19,7 @@
 #include "kinstack/recursive_solver.hpp"
 #include "kinstack/status.hpp"
 #include "kinstack/task_priority.hpp"
+#include "kinstack/batch.hpp"
 #include "kinstack/tasks/altitude.hpp"
 #include "kinstack/tasks/axis_alignment.hpp"
 #include "kinstack/tasks/base_heading.hpp"
