@@ -89,6 +89,15 @@ void bindController(py::module_& m);
 void bindSimulator(py::module_& m);
 void bindGeometry(py::module_& m);
 void bindCommandCycle(py::module_& m);  // after bindSimulator (sim.BasePlant)
+void bindBatch(py::module_& m);  // after bindController
+
+/// A Status as Python names it (TaskPriority.status): "ok", "rank_deficient", ...
+const char* statusName(Status s);
+
+/// TaskPriority's keyword options as ControllerOptions (InvalidArgument naming a bad one); the
+/// one reading of them for TaskPriority and Batch.
+ControllerOptions controllerOptions(const Robot& robot, double damping, const py::object& max_velocity, double tolerance,
+                                    const std::string& switching, const std::string& saturation);
 
 // One update at a time per controller. A controller's workspace serves one cycle; with a custom
 // Python task, another thread (or compute() itself) can call update while a cycle is under way

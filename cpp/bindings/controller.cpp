@@ -8,8 +8,6 @@
 namespace kinstack {
 namespace bindings {
 
-namespace {
-
 const char* statusName(Status s) {
   switch (s) {
     case Status::Ok: return "ok";
@@ -21,6 +19,9 @@ const char* statusName(Status s) {
   }
   return "unknown";
 }
+
+namespace {
+
 
 const char* saturationName(LevelSaturation s) {
   return s == LevelSaturation::Scaled ? "scaled" : s == LevelSaturation::Dropped ? "dropped" : "none";
@@ -59,6 +60,34 @@ Saturation saturationValue(const std::string& mode) {
   if (mode == "priority") return Saturation::Priority;
   throw InvalidArgument("saturation must be \"uniform\" or \"priority\", received \"" + mode + "\"");
 }
+
+}  // namespace
+
+ControllerOptions controllerOptions(const Robot& robot, double damping, const py::object& max_velocity, double tolerance,
+                                    const std::string& switching, const std::string& saturation) {
+  if (switching != "discrete" && switching != "continuous") {
+    throw InvalidArgument("switching must be \"discrete\" or \"continuous\", received \"" + switching + "\"");
+  }
+  ControllerOptions o;
+  o.saturation = saturationValue(saturation);
+  o.switching = switching == "continuous" ? Switching::Continuous : Switching::Discrete;
+  o.damping = damping;
+  o.tolerance = tolerance;
+  if (!max_velocity.is_none()) {
+    const bool scalar = PyFloat_Check(max_velocity.ptr()) || PyLong_Check(max_velocity.ptr()) ||
+                        (py::isinstance<py::array>(max_velocity) && py::reinterpret_borrow<py::array>(max_velocity).ndim() == 0) ||
+                        (!py::isinstance<py::sequence>(max_velocity) && !py::isinstance<py::array>(max_velocity) &&
+                         PyNumber_Check(max_velocity.ptr()));  // numpy scalars
+    if (scalar) {
+      o.max_velocity = Eigen::VectorXd::Constant(1, activationValue(max_velocity, "max_velocity"));
+    } else {
+      o.max_velocity = vectorX(max_velocity, "max_velocity", robot.model().dof());
+    }
+  }
+  return o;
+}
+
+namespace {
 
 std::string statusDetail(const TaskPriority& c) {
   std::string s = statusName(c.status());
@@ -299,26 +328,7 @@ current state, then runs the recursion.
                        double damping, const py::object& max_velocity, double tolerance, const std::string& switching,
                        const std::string& saturation) {
              if (!robot) throw InvalidArgument("robot must be a kinstack.Robot, received None");
-             if (switching != "discrete" && switching != "continuous") {
-               throw InvalidArgument("switching must be \"discrete\" or \"continuous\", received \"" + switching + "\"");
-             }
-             ControllerOptions o;
-             o.saturation = saturationValue(saturation);
-             o.switching = switching == "continuous" ? Switching::Continuous : Switching::Discrete;
-             o.damping = damping;
-             o.tolerance = tolerance;
-             if (!max_velocity.is_none()) {
-               const bool scalar = PyFloat_Check(max_velocity.ptr()) || PyLong_Check(max_velocity.ptr()) ||
-                                   (py::isinstance<py::array>(max_velocity) &&
-                                    py::reinterpret_borrow<py::array>(max_velocity).ndim() == 0) ||
-                                   (!py::isinstance<py::sequence>(max_velocity) && !py::isinstance<py::array>(max_velocity) &&
-                                    PyNumber_Check(max_velocity.ptr()));  // numpy scalars
-               if (scalar) {
-                 o.max_velocity = Eigen::VectorXd::Constant(1, activationValue(max_velocity, "max_velocity"));
-               } else {
-                 o.max_velocity = vectorX(max_velocity, "max_velocity", robot->model().dof());
-               }
-             }
+             const ControllerOptions o = controllerOptions(*robot, damping, max_velocity, tolerance, switching, saturation);
              return std::make_shared<TaskPriority>(robot->modelPtr(), tasks, o);
            }),
            py::arg("robot"), py::arg("tasks"), py::arg("damping") = 0.0, py::arg("max_velocity") = py::none(),

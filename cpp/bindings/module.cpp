@@ -280,6 +280,7 @@ PYBIND11_MODULE(_core, m) {
   kinstack::bindings::bindShapes(m);
   kinstack::bindings::bindTasks(m);
   kinstack::bindings::bindController(m);
+  kinstack::bindings::bindBatch(m);
   kinstack::bindings::bindGeometry(m);
   kinstack::bindings::bindSimulator(m);
   kinstack::bindings::bindCommandCycle(m);

@@ -7,6 +7,7 @@ twists ``[v; w]`` (linear, then angular) in world axes; quasi-velocities
 """
 
 from kinstack._core import (
+    Batch,
     Capsule,
     CommandCycle,
     Error,
@@ -31,6 +32,7 @@ from kinstack import tasks
 from kinstack.robots import load_robot, urdf_path
 
 __all__ = [
+    "Batch",
     "Capsule",
     "CommandCycle",
     "Error",

@@ -15,7 +15,7 @@ import typing
 from . import tasks
 from . import sim
 from . import cdr
-__all__: list[str] = ['Capsule', 'CommandCycle', 'Error', 'FileError', 'InvalidArgumentError', 'KinematicsData', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'cdr', 'exp_so3', 'export_model_header', 'integrate_pose', 'rotation_rpy', 'rpy_from_rotation', 'rpy_rates_to_body_rates', 'sim', 'solve', 'tasks']
+__all__: list[str] = ['Batch', 'Capsule', 'CommandCycle', 'Error', 'FileError', 'InvalidArgumentError', 'KinematicsData', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'cdr', 'exp_so3', 'export_model_header', 'integrate_pose', 'rotation_rpy', 'rpy_from_rotation', 'rpy_rates_to_body_rates', 'sim', 'solve', 'tasks']
 class Robot:
     """
     A vehicle-manipulator system: an immutable chain model plus its own kinematics workspace.
@@ -675,6 +675,109 @@ class MultiRateScheduler:
     @property
     def ticks_per_full_update(self) -> int:
         ...
+class Batch:
+    """
+    ``n`` independent copies of one priority stack on one shared robot model, updated in one call.
+    
+    Args:
+        robot: a :class:`kinstack.Robot` (its model is shared by every copy, not copied).
+        tasks: the stack, as for :class:`kinstack.TaskPriority`; every task is cloned for every
+            copy (its target, gains, thresholds and rates; the shapes of clearances are shared, so
+            moving one moves it in every copy), the given objects stay
+            unbound and can serve a controller of their own. A task written in Python cannot be
+            cloned (InvalidArgumentError).
+        n: the number of copies (>= 1).
+        threads: worker threads (>= 1), or None for the machine's cores; never more than ``n``.
+        damping, max_velocity, tolerance, switching, saturation: as for :class:`kinstack.TaskPriority`,
+            the same for every copy.
+    
+    Each copy is a :class:`kinstack.TaskPriority` of its own (:meth:`controller`), so row ``i`` of
+    :meth:`update` is, bit for bit, what that controller returns for row ``i`` of the state, whatever
+    the number of threads. The work runs in C++ on a pool of threads with the GIL released; nothing is
+    allocated per call when ``out`` is given.
+    """
+    STATUS: typing.ClassVar[dict] = {0: 'ok', 1: 'rank_deficient', 2: 'saturated', 3: 'rank_deficient_and_saturated', -1: 'invalid_input', -2: 'non_finite_result'}
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self, robot: Robot, tasks: collections.abc.Sequence[tasks.Task], n: typing.SupportsInt | typing.SupportsIndex, *, threads: typing.Any = None, damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_velocity: typing.Any = None, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06, switching: str = 'discrete', saturation: str = 'uniform') -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def controller(self, i: typing.SupportsInt | typing.SupportsIndex) -> TaskPriority:
+        """
+        Copy ``i``'s :class:`kinstack.TaskPriority` (its report, remedies, weights), owned by the batch.
+        """
+    def integrate(self, eta: typing.Any, q: typing.Any, zeta: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+        """
+        The state of every copy after ``dt`` [s] of constant ``zeta`` (the robot's own integration,
+        :meth:`kinstack.Robot.integrate`, row by row on the pool).
+        
+        Returns:
+            ``(eta, q)``: ``(n, 6)`` and ``(n, n_joints)``. A row with a non-finite entry is returned
+            unchanged (its update has failed already: see :attr:`status`).
+        """
+    def reset(self, mask: typing.Any = None) -> None:
+        """
+        Clears the copies where ``mask`` ``(n,)`` is true (all copies without a mask): hysteresis, last command, status.
+        """
+    def set_targets(self, task: typing.Any, values: typing.Any) -> None:
+        """
+        Sets one task's target for every copy, one row per copy.
+        
+        Args:
+            task: one of the tasks the batch was made from, or its index in the stack.
+            values: ``Position``, ``BasePosition``, ``FieldOfView``, ``Reach``: ``(n, 3)`` [m] (world);
+                ``Obstacle``: its centre, ``(n, 3)`` [m]; ``Pose``: ``(n, 4, 4)`` homogeneous matrices;
+                ``Orientation``: ``(n, 3, 3)`` rotations; ``Posture``: ``(n, n_joints)``;
+                ``JointPosition``, ``BaseHeading``: ``(n,)``.
+        
+        Every row is checked (finite; a rotation) before any copy changes: an error names the row and
+        leaves every target as it was.
+        """
+    def update(self, eta: typing.Any, q: typing.Any, out: typing.Any = None) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        One control cycle of every copy.
+        
+        Args:
+            eta: ``(n, 6)`` base poses [m, rad], one row per copy. q: ``(n, n_joints)`` joint positions.
+            out: optional writeable C-contiguous float64 ``(n, dof)`` array to write zeta into (and return).
+        
+        Returns:
+            zeta ``(n, dof)``. A row whose update fails (a NaN in its state) is zero and its
+            :attr:`status` negative; the other rows are unaffected.
+        """
+    @property
+    def activations(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        ``(n, tasks)``: every task's activation in every copy after the last update.
+        """
+    @property
+    def dof(self) -> int:
+        ...
+    @property
+    def n(self) -> int:
+        """
+        The number of copies.
+        """
+    @property
+    def status(self) -> numpy.typing.NDArray[numpy.int8]:
+        """
+        ``(n,)`` int8: each copy's status code after the last update (``kinstack.Batch.STATUS``
+        names them: 0 ok, 1 rank_deficient, 2 saturated, 3 both; negative: a failed row, zero command).
+        """
+    @property
+    def tasks(self) -> list[tasks.Task]:
+        """
+        The tasks the copies were cloned from (stack order).
+        """
+    @property
+    def threads(self) -> int:
+        """
+        The number of threads of the pool.
+        """
 class CommandCycle:
     """
     One control cycle of a controller node on serialized messages: ``step(eta, q)`` runs the

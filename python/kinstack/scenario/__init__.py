@@ -18,7 +18,7 @@ import numpy as np
 
 from kinstack import bases as B
 from kinstack import tasks as T
-from kinstack._core import Error, InvalidArgumentError, Robot, TaskPriority
+from kinstack._core import Batch, Error, InvalidArgumentError, Robot, TaskPriority
 from kinstack.robots import ROBOTS, Z_DOWN_ROBOTS, urdf_path
 from kinstack.scenario.context import LoadContext, ScenarioError, _Ctx  # noqa: F401 (LoadContext: public)
 from kinstack.scenario.schema import (  # noqa: F401 (the schema's names, kinstack.scenario's since 0.1)
@@ -161,6 +161,14 @@ class Scenario:
     world: list = field(default_factory=list)
     # Pairs of links that never collide: the SRDF's disable_collisions and [collision] exclude.
     disabled_pairs: list = field(default_factory=list)
+    # The [controller] table's options of `controller` (TaskPriority's keyword arguments).
+    controller_options: dict = field(default_factory=dict)
+
+    def batch(self, n: int, threads: int | None = None) -> Batch:
+        """``n`` copies of this scenario's stack with its controller's options, in one
+        :class:`kinstack.Batch` (every copy starts with the file's targets; see
+        :meth:`kinstack.Batch.set_targets`)."""
+        return Batch(self.robot, self.tasks, n, threads=threads, **self.controller_options)
 
     def physics_options(self, **overrides):
         """The MuJoCo plant's :class:`kinstack.mujoco.PhysicsOptions` of this scenario: its
@@ -520,13 +528,12 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
             ctx.fail("controller.max_velocity", str(e))
     elif mv is not None:
         mv = ctx.vector(mv, "controller.max_velocity", robot.dof) if isinstance(mv, list) else ctx.number(mv, "controller.max_velocity", 0.0, exclusive=True)
+    options = dict(damping=ctx.number(c.get("damping", 0.0), "controller.damping", 0.0), max_velocity=mv,
+                   tolerance=ctx.number(c.get("tolerance", 1e-6), "controller.tolerance", 0.0),
+                   switching=ctx.string(c.get("switching", "discrete"), "controller.switching", {"discrete", "continuous"}),
+                   saturation=ctx.string(c.get("saturation", "uniform"), "controller.saturation", {"uniform", "priority"}))
     try:
-        controller = TaskPriority(robot, stack, damping=ctx.number(c.get("damping", 0.0), "controller.damping", 0.0),
-                                  max_velocity=mv, tolerance=ctx.number(c.get("tolerance", 1e-6), "controller.tolerance", 0.0),
-                                  switching=ctx.string(c.get("switching", "discrete"), "controller.switching",
-                                                       {"discrete", "continuous"}),
-                                  saturation=ctx.string(c.get("saturation", "uniform"), "controller.saturation",
-                                                        {"uniform", "priority"}))
+        controller = TaskPriority(robot, stack, **options)
     except ScenarioError:
         raise
     except Error as e:
@@ -579,7 +586,8 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
         ctx.fail("simulation.duration", f"{duration} s at a plant rate of {plant_rate} Hz is more than {MAX_PLANT_STEPS:.0e} plant steps")
     return Scenario(
         name=_output_name(ctx, data, default_name), description=ctx.string(data.get("description", ""), "description"),
-        source=ctx.source, robot=robot, base=base, controller=controller, tasks=stack, goal_task=goal_task, goals=goals,
+        source=ctx.source, robot=robot, base=base, controller=controller, controller_options=options, tasks=stack,
+        goal_task=goal_task, goals=goals,
         eta0=eta0, q0=q0, duration=duration,
         control_rate=control_rate, plant_rate=plant_rate,
         tolerance=ctx.number(s.get("tolerance", 0.01), "simulation.tolerance", 0.0, exclusive=True),
