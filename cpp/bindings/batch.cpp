@@ -240,6 +240,20 @@ names them: 0 ok, 1 rank_deficient, 2 saturated, 3 both; negative: a failed row,
           },
           "``(n, tasks)``: every task's activation in every copy after the last update.")
       .def(
+          "errors",
+          [](const Batch& b, const py::object& task) {
+            const int k = taskOf(b, task);
+            py::array_t<double> e = newArray(b.size(), b.tasks()[static_cast<std::size_t>(k)]->dim());
+            auto rows = mutableRowsOf(e);
+            b.errors(k, rows);
+            return e;
+          },
+          py::arg("task"),
+          R"doc(``(n, dim)``: the error of ``task`` (its stack index or the task itself) in every copy after
+the last update: ``sigma_d - sigma`` for an equality task (a ``Pose``: position [m], then
+orientation [rad], world frame), the signed distance to the border of its safe set for a set task.
+A rollout reads it to see which copies have reached their goal.)doc")
+      .def(
           "controller", [](Batch& b, int i) -> TaskPriority& { return b.controller(i); }, py::arg("i"),
           py::return_value_policy::reference_internal,
           "Copy ``i``'s :class:`kinstack.TaskPriority` (its report, remedies, weights), owned by the batch.");

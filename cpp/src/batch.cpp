@@ -319,11 +319,15 @@ void applyRow(Target kind, tasks::Task& t, const Row& r) {
 
 }  // namespace
 
-std::array<int, 2> Batch::targetShape(int task) const {
+const tasks::Task& Batch::taskOf(int task) const {
   if (task < 0 || task >= nTasks()) {
     throw InvalidArgument("Batch: task index " + std::to_string(task) + " is out of range (0 to " + std::to_string(nTasks() - 1) + ")");
   }
-  switch (targetOf(*tasks_[static_cast<std::size_t>(task)])) {
+  return *tasks_[static_cast<std::size_t>(task)];
+}
+
+std::array<int, 2> Batch::targetShape(int task) const {
+  switch (targetOf(taskOf(task))) {
     case Target::Point:
     case Target::Centre: return {3, 0};
     case Target::Pose: return {4, 4};
@@ -355,6 +359,14 @@ void Batch::setTargets(int task, const Eigen::Ref<const BatchArray>& values) {
 void Batch::activations(Eigen::Ref<BatchArray> out) const {
   checks::matrixShape("Batch.activations out", out.rows(), out.cols(), size(), nTasks());
   for (int i = 0; i < size(); ++i) out.row(i) = copies_[static_cast<std::size_t>(i)]->activations().transpose();
+}
+
+void Batch::errors(int task, Eigen::Ref<BatchArray> out) const {
+  const tasks::Task& t = taskOf(task);
+  checks::matrixShape("Batch.errors out", out.rows(), out.cols(), size(), t.dim());
+  for (int i = 0; i < size(); ++i) {
+    out.row(i) = copies_[static_cast<std::size_t>(i)]->tasks()[static_cast<std::size_t>(task)]->error().transpose();
+  }
 }
 
 void Batch::reset() {

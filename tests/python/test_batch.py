@@ -247,3 +247,25 @@ def test_reset_with_a_mask_clears_only_those_copies():
     batch.update(eta, q_mid)
     np.testing.assert_array_equal(batch.activations[:, 0], [0, -1, 0, -1])
     assert batch.controller(1).activations[0] == -1 and batch.controller(0).activations[0] == 0
+
+
+def test_errors_are_each_copys_task_error():
+    robot = panda()
+    q0 = np.array([0, -0.5, 0, -2.0, 0, 1.6, 0.8])
+    n = 12
+    eta, q = random_states(robot, n, np.random.default_rng(4), spread=0.6)
+    batch = kinstack.Batch(robot, panda_stack(robot, q0), n, threads=2)
+    batch.update(eta, q)
+    pose = batch.errors(7)
+    assert pose.shape == (n, 6)
+    np.testing.assert_array_equal(batch.errors(batch.tasks[7]), pose)
+    limits = batch.errors(0)
+    assert limits.shape == (n, 1)
+    for i in range(n):
+        np.testing.assert_array_equal(pose[i], batch.controller(i).tasks[7].error)
+        # Independently: the pose error's position part is the goal minus the flange position.
+        goal = batch.tasks[7].target
+        np.testing.assert_allclose(pose[i, :3], goal[:3, 3] - robot.ee_pose(eta[i], q[i])[:3, 3], atol=1e-12)
+    assert len({round(float(np.linalg.norm(p)), 9) for p in pose}) == n
+    with pytest.raises(kinstack.InvalidArgumentError, match="out of range"):
+        batch.errors(9)

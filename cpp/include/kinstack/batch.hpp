@@ -80,6 +80,11 @@ class Batch {
   const std::vector<Status>& status() const { return status_; }
   /// Activation of every task of every copy in the last update, (n x tasks) into `out`.
   void activations(Eigen::Ref<BatchArray> out) const;
+  /// Task `task`'s error in every copy after the last update, (n x dim) into `out`: sigma_d -
+  /// sigma for an equality task (a pose: position [m] then orientation [rad], world frame), the
+  /// signed distance to the border of its safe set for a set task (Task::error). What a rollout
+  /// reads to see which copies have reached their goal.
+  void errors(int task, Eigen::Ref<BatchArray> out) const;
   /// Clears every copy (hysteresis, last command), or the copy `i` alone.
   void reset();
   void reset(int i);
@@ -91,6 +96,7 @@ class Batch {
  private:
   static void updateRows(void* self, int begin, int end);
   static void integrateRows(void* self, int begin, int end);
+  const tasks::Task& taskOf(int task) const;  // the template of stack index `task`, or InvalidArgument
   void checkRows(const char* what, const Eigen::Ref<const BatchArray>& a, Eigen::Index cols) const;
 
   RobotModelPtr model_;

@@ -710,6 +710,13 @@ class Batch:
         """
         Copy ``i``'s :class:`kinstack.TaskPriority` (its report, remedies, weights), owned by the batch.
         """
+    def errors(self, task: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        ``(n, dim)``: the error of ``task`` (its stack index or the task itself) in every copy after
+        the last update: ``sigma_d - sigma`` for an equality task (a ``Pose``: position [m], then
+        orientation [rad], world frame), the signed distance to the border of its safe set for a set task.
+        A rollout reads it to see which copies have reached their goal.
+        """
     def integrate(self, eta: typing.Any, q: typing.Any, zeta: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
         """
         The state of every copy after ``dt`` [s] of constant ``zeta`` (the robot's own integration,
