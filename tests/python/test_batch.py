@@ -269,3 +269,21 @@ def test_errors_are_each_copys_task_error():
     assert len({round(float(np.linalg.norm(p)), 9) for p in pose}) == n
     with pytest.raises(kinstack.InvalidArgumentError, match="out of range"):
         batch.errors(9)
+
+
+def test_the_batch_reach_example_reaches_its_targets_within_the_joint_limits():
+    """examples/batch_reach.py, small: most targets reached, the joint limits in play and held."""
+    import re
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "batch_reach.py"
+    example_robot_urdf("panda_description/urdf/panda.urdf")  # fails in CI if missing
+    out = subprocess.run([sys.executable, str(example), "--robots", "96", "--seconds", "8", "--threads", "2"],
+                         capture_output=True, text=True, timeout=300, check=True).stdout
+    reached, late = map(int, re.search(r"targets: (\d+) reached, (\d+) not", out).groups())
+    assert reached >= 96 and reached / (reached + late) >= 0.9, out
+    assert float(re.search(r"violation: ([0-9.e+-]+) rad", out).group(1)) <= 1e-9, out
+    assert int(re.search(r"in play: in (\d+) of", out).group(1)) > 0, out
+    assert float(re.search(r"solves per second: ([0-9,]+)", out).group(1).replace(",", "")) > 0
