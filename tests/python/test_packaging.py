@@ -159,3 +159,22 @@ def test_the_architecture_page_names_every_folder_and_library_of_the_tree():
     assert {"core", "sim", "ros2", "urdf"} <= set(targets)
     missing += [f"kinstack::{t}" for t in targets if f"`kinstack::{t}`" not in page]
     assert not missing, f"docs/site/architecture.md does not name: {missing}"
+
+
+def test_results_holds_only_what_the_pages_show():
+    """results/ in git: the figures the README and the docs pages show (1.5 MB at most in all) and
+    the small summaries their numbers come from (and the tuning's best scenario); logs, tables and
+    failures are what the commands the docs give produce, not committed."""
+    tracked = subprocess.run(["git", "ls-files", "results"], cwd=ROOT, capture_output=True, text=True,
+                             check=True).stdout.split()
+    assert tracked, "results/ is empty: the pages' figures are missing"
+    pages = "\n".join(p.read_text() for p in [ROOT / "README.md", *(ROOT / "docs").rglob("*.md")])
+    images = [f for f in tracked if f.endswith((".png", ".gif", ".svg", ".jpg"))]
+    shown = [f for f in images if f in pages]
+    assert sorted(shown) == sorted(images), f"figures no page shows: {sorted(set(images) - set(shown))}"
+    total = sum((ROOT / f).stat().st_size for f in images)
+    assert total <= 1.5 * 2**20, f"the figures in results/ take {total / 2**20:.2f} MB (at most 1.5)"
+    other = [f for f in tracked if f not in images]
+    summaries = [f for f in other if f.endswith((".json", ".md", ".toml")) and "/failures/" not in f
+                 and (ROOT / f).stat().st_size < 64 * 1024]
+    assert summaries == other, f"results/ holds more than figures and small summaries: {sorted(set(other) - set(summaries))}"

@@ -93,11 +93,11 @@ def test_uniform_saturation_scales_every_level_alike():
 
 
 def test_the_campaign_case_priority_saturation_keeps_the_set_tasks_push(tmp_path):
-    """Run 1504 of the flagship robustness campaign (results/sweeps): the goal level near a
+    """Run 1504 of the flagship robustness campaign (its failure file, kept as test data): the goal level near a
     singularity asks for hundreds of times the velocity bound; uniform scaling then slows the
     obstacle task's push to a few mm/s and the current carries the tip into the rock. With
     priority saturation the set tasks keep their full rate and the tip stays out."""
-    failure = Path(__file__).resolve().parents[2] / "results" / "sweeps" / "flagship_robustness" / "failures" / "run_1504.toml"
+    failure = Path(__file__).resolve().parent / "data" / "flagship_robustness_run_1504.toml"
     text = failure.read_text()
     results = {}
     for mode in ("uniform", "priority"):
