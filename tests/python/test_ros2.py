@@ -263,8 +263,11 @@ def _loop_over_ros(name, seconds, tmp_path, ros_args=(), physics="kinematic"):
     ros_args = ["--ros-args", *ros_args] if ros_args else []
     with rb.RosBench() as bench:
         assert bench.interfaces() == ["lo"]  # nothing the nodes send can leave the machine
-        sim = bench.kinstack("ros2-sim", name, "--physics", physics, "--duration", seconds + 4, "--out", tmp_path / "sim",
+        sim = bench.kinstack("ros2-sim", name, "--physics", physics, "--duration", seconds + 8, "--out", tmp_path / "sim",
                              *ros_args)
+        # The robot's node up before the controller's starts its clock: on a loaded machine its
+        # start (imports, the plant) took over 3 s, which the controller's run then lacked.
+        rb.wait_for_line(sim, "kinstack ros2-sim:", timeout=60.0)
         ctrl = bench.kinstack("ros2", name, "--duration", seconds, "--out", tmp_path / "run", *ros_args)
         out = bench.finish(ctrl, timeout=seconds + 60)
         assert ctrl.returncode == 0, out
@@ -280,15 +283,17 @@ def _loop_over_ros(name, seconds, tmp_path, ros_args=(), physics="kinematic"):
 # beside them the MuJoCo robot (a 500 Hz real-time plant) fell behind and its forearm touched the
 # rock on CI's two loaded cores.
 @pytest.mark.xdist_group("ros2_loop")
+# `seconds` of the controller's node: the in-process run's time to converge (flagship 16.2 s, youbot
+# 12.8 s, obstacle 6.8 s) and at least 4 s for DDS's discovery and the timing of a loaded machine.
 @pytest.mark.parametrize("name, seconds, ros_args, physics", [
     # the controller's thread under SCHED_FIFO (the tests run as root: ip netns)
     ("flagship", 21.0, ("-p", "realtime_priority:=20"), "kinematic"),
     # the mecanum base on geometry_msgs/TwistStamped, its topic remapped as a user would
-    ("youbot", 15.0, ("-p", "cmd_vel_stamped:=true", "-p", "cmd_vel_topic:=/base/cmd_vel"), "kinematic"),
+    ("youbot", 17.0, ("-p", "cmd_vel_stamped:=true", "-p", "cmd_vel_topic:=/base/cmd_vel"), "kinematic"),
     # the robot on the other side is MuJoCo's (compared with the in-process MuJoCo run)
     ("flagship", 21.0, (), "mujoco"),
     # a fixed-base arm: joint states only, no odometry, no base command; the executor polling
-    ("obstacle", 9.0, ("-p", "spin:=busy"), "kinematic"),
+    ("obstacle", 11.0, ("-p", "spin:=busy"), "kinematic"),
 ])
 def test_the_loop_over_ros2_reaches_the_goal_of_the_in_process_run_with_the_set_tasks_held(name, seconds, ros_args,
                                                                                             physics, tmp_path):
