@@ -207,6 +207,53 @@ def ros2_section(r: dict) -> list[str]:
     return lines
 
 
+def batch_section(r: dict) -> list[str]:
+    """Many robots per call (bench_batch.py): solves per second by library, problem and n."""
+    rows = r["rows"]
+    sizes = sorted({x["n"] for x in rows})
+    libraries = list(dict.fromkeys((x["problem"], x["library"]) for x in rows))
+    lines = [
+        "## Many robots per call",
+        "",
+        f"Measured on {r['date']} by `{r['command']}` (its own run, after the rest; {r['cpu']}, {r['cores']} cores; "
+        f"mink {r['versions'].get('mink')}, mink-warp {r.get('mink_warp_versions', {}).get('mink-warp')} on warp-lang "
+        f"{r.get('mink_warp_versions', {}).get('warp-lang')} and mujoco-warp "
+        f"{r.get('mink_warp_versions', {}).get('mujoco-warp')}). One solve: one robot's control cycle (new target, "
+        "command, integration over 10 ms); solves per second = robots x steps / wall time, median of "
+        f"{rows[0].get('repeats', '?')} repeats. How the problems correspond: the docstring of "
+        "`benchmarks/bench_batch.py`.",
+        "",
+        "| problem | library | " + " | ".join(f"n = {n:,}" for n in sizes) + " |",
+        "|---|---|" + "---|" * len(sizes),
+    ]
+    for problem, library in libraries:
+        cells = []
+        for n in sizes:
+            x = next((x for x in rows if x["problem"] == problem and x["library"] == library and x["n"] == n), None)
+            cells.append("" if x is None else f"{x['solves_per_s']:,.0f}" if "solves_per_s" in x else x.get("error", ""))
+        lines.append(f"| {problem} | {library} | " + " | ".join(cells) + " |")
+
+    def rate(library, n, problem="panda"):
+        x = next((x for x in rows if x["problem"] == problem and x["library"] == library and x["n"] == n), {})
+        return x.get("solves_per_s")
+
+    batch, warp = rate("kinstack.Batch", 1024), rate("mink-warp (Warp CPU)", 1024)
+    lines += ["", "Targets (issue 37), Panda stack at n = 1,024, same run:", "", "| target | measured | met |", "|---|---|---|"]
+    if batch:
+        lines.append(f"| >= 1,000,000 solves/s | {batch:,.0f} | {'yes' if batch >= 1e6 else 'no'} |")
+    if batch and warp:
+        lines.append(f"| >= 5x mink-warp on Warp's CPU backend | {batch / warp:.1f}x | {'yes' if batch / warp >= 5 else 'no'} |")
+    one = rate("kinstack.Batch threads=1", 1024)
+    if batch and one:
+        lines.append(f"| scales with cores ({r['cores']} threads against 1) | {batch / one:.2f}x | "
+                     f"{'yes' if batch / one >= 0.8 * r['cores'] else 'no'} |")
+    lines += ["", "mink-warp's own published figures, for another machine (its `benchmarks/RESULTS.md`, commit "
+              "da86ed0 of 2026-07-06, the Panda scene, FrameTask + PostureTask, float32): 3,309,956 solves/s at 1,024 "
+              "worlds and 16,091,936 at 16,384 on an NVIDIA RTX 4070 Ti SUPER (CUDA graph), 195,326 at 1,024 on Warp's "
+              "CPU backend on an Apple Silicon laptop. kinstack has no GPU backend.", ""]
+    return lines
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser()
     parser.add_argument("--cpp", default=str(HERE / "cpp_results.json"))
@@ -216,6 +263,7 @@ def main(argv=None):
     parser.add_argument("--mujoco", default=str(HERE / "mujoco_results.json"))
     parser.add_argument("--simulator", default=str(HERE / "simulator_results.json"))
     parser.add_argument("--ros2", default=str(HERE / "ros2_results.json"))
+    parser.add_argument("--batch", default=str(HERE / "batch_results.json"))
     parser.add_argument("--out", default=str(HERE / "RESULTS.md"))
     args = parser.parse_args(argv)
     cpp = json.loads(Path(args.cpp).read_text())
@@ -358,6 +406,8 @@ def main(argv=None):
         lines += mujoco_section(json.loads(Path(args.mujoco).read_text()))
     if Path(args.ros2).exists():
         lines += ros2_section(json.loads(Path(args.ros2).read_text()))
+    if Path(args.batch).exists():
+        lines += batch_section(json.loads(Path(args.batch).read_text()))
     notes = HERE / "NOTES.md"
     if notes.exists():
         lines += [notes.read_text().rstrip(), ""]
