@@ -89,7 +89,7 @@ def test_self_collision_pairs_leave_out_adjacent_and_disabled_links(name):
     srdf = example_robot_urdf(ROBOTS[name][0]).parents[1] / "srdf"
     files = sorted(srdf.glob("*.srdf")) if srdf.is_dir() else []
     if files:
-        disabled = C._disabled_in_srdf(files[0])
+        disabled = C.disabled_in_srdf(files[0])
         fewer = C.self_collision_pairs(robot, bodies, srdf=files[0])
         assert len(fewer) < len(pairs) and not any(frozenset((a.frame, b.frame)) in disabled for a, b in fewer)
     one = next(iter(links))
