@@ -48,10 +48,10 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def _list(args: argparse.Namespace) -> int:
-    from kinstack import scenario as S
+    from kinstack.scenario import list_scenarios, load as load_scenario
 
-    for name in S.list_scenarios():
-        sc = S.load(name)
+    for name in list_scenarios():
+        sc = load_scenario(name)
         print(f"{name:20s} {sc.description}")
     return 0
 
@@ -66,9 +66,9 @@ def _fmt(value, unit=""):
 
 def _run(args: argparse.Namespace) -> int:
     from kinstack import runner
-    from kinstack import scenario as S
+    from kinstack.scenario import load as load_scenario
 
-    sc = S.load(args.scenario, _overrides(args.set))
+    sc = load_scenario(args.scenario, _overrides(args.set))
     out = Path(args.out) if args.out else Path("out") / sc.name  # sc.name is a plain file name (scenario loader)
     steps = (args.duration or sc.duration) * sc.control_rate
     progress = args.progress if args.progress is not None else (sys.stderr.isatty() and steps > 1000)
@@ -152,13 +152,12 @@ def _overrides(items) -> dict:
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from kinstack import sweep as W
-
-    spec = W.load(args.sweep, _overrides(args.set))
+    from kinstack import sweep
+    spec = sweep.load(args.sweep, _overrides(args.set))
     out = Path(args.out) if args.out else Path("out") / f"sweep_{Path(args.sweep).stem}"
     runs = args.runs if args.runs is not None else spec.runs
     print(f"sweep {args.sweep}: {runs} runs of {spec.scenario_path.stem} (seed {spec.seed}), engine {args.engine}")
-    s = W.run(spec, out, runs=runs, workers=args.workers, engine=args.engine, address=args.address, resume=args.resume,
+    s = sweep.run(spec, out, runs=runs, workers=args.workers, engine=args.engine, address=args.address, resume=args.resume,
               progress=args.progress)
     print(f"  success rate: {s['success_rate']:.3f} ({s['failed']} of {s['runs']} runs failed)")
     for k in ("final_position_error", "min_obstacle_clearance"):
@@ -182,8 +181,7 @@ def _view(args: argparse.Namespace) -> int:
 
 
 def _export(args: argparse.Namespace) -> int:
-    from kinstack import export as E
-
+    from kinstack import export
     if args.format == "rosbag2":
         from kinstack.ros2.bag import to_rosbag2
 
@@ -196,7 +194,7 @@ def _export(args: argparse.Namespace) -> int:
         print("kinstack export: --force is for --format rosbag2 (a file export replaces its own file whole)",
               file=sys.stderr)
         return 2
-    out = E.to_mcap(args.run, args.out) if args.format == "mcap" else E.to_csv(args.run, args.out)
+    out = export.to_mcap(args.run, args.out) if args.format == "mcap" else export.to_csv(args.run, args.out)
     print(f"wrote {out}")
     return 0
 

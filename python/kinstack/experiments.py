@@ -21,15 +21,15 @@ from pathlib import Path
 import numpy as np
 
 import kinstack
-from kinstack import bases as B
-from kinstack import dynamics as D
-from kinstack import scenario as S
-from kinstack import tasks as T
+from kinstack import bases
+from kinstack import dynamics
+from kinstack.scenario import SCENARIO_DIR, load as load_scenario
+from kinstack import tasks
 from kinstack.runner import summarize
 from kinstack.tables import rows_table
 from kinstack.sim import simulate, simulate_scenario
 
-ROOT_SCENARIOS = S.SCENARIO_DIR
+ROOT_SCENARIOS = SCENARIO_DIR
 
 
 # --- metrics --------------------------------------------------------------------------------
@@ -74,8 +74,8 @@ def base_dynamics_setup(remedy: str, goal_offset=(2.5, 0.8, 0.4)):
     eta0 = np.array([0.0, 0.0, 2.0, 0.0, 0.0, 0.0])
     q0 = np.array([0.0, 0.6, 0.8, 0.0])
     goal = robot.ee_pose(eta0, q0)[:3, 3] + np.asarray(goal_offset)
-    stack = [T.JointLimit(j, 0.05, 0.12, rate=0.5) for j in range(3)]
-    position = T.Position(goal, 1.0)
+    stack = [tasks.JointLimit(j, 0.05, 0.12, rate=0.5) for j in range(3)]
+    position = tasks.Position(goal, 1.0)
     stack.append(position)
     ctrl = kinstack.TaskPriority(robot, stack, max_velocity=0.6)
     goal_index = len(stack) - 1
@@ -90,7 +90,7 @@ def base_dynamics_setup(remedy: str, goal_offset=(2.5, 0.8, 0.4)):
         ctrl.set_reach_weighting(goal_index, inner=0.6, outer=1.0, base_weight=200.0)
     elif remedy != "plain":
         raise kinstack.InvalidArgumentError(f"unknown remedy {remedy!r}")
-    base = D.FirstOrderLag(B.Girona500(max_linear=0.6, max_yaw_rate=0.5), time_constants=[2.0, 2.0, 2.0, 1.5, 1.5, 1.5],
+    base = dynamics.FirstOrderLag(bases.Girona500(max_linear=0.6, max_yaw_rate=0.5), time_constants=[2.0, 2.0, 2.0, 1.5, 1.5, 1.5],
                            noise=0.003, bias=[0.002, -0.002, 0.0, 0, 0, 0.0], seed=1)
     return robot, ctrl, base, eta0, q0, position, goal
 
@@ -119,10 +119,10 @@ def multirate_setup():
     q0 = np.array([0.0, 0.6, 0.8, 0.0])
     target = robot.ee_pose(eta0, q0)[:3, 3]
     # Gain 8 [1/s]: about the largest the 10 Hz single-rate loop tolerates (K dt = 0.8).
-    stack = [T.JointLimit(j, 0.05, 0.12, rate=0.5) for j in range(3)] + [T.Position(target, 8.0)]
+    stack = [tasks.JointLimit(j, 0.05, 0.12, rate=0.5) for j in range(3)] + [tasks.Position(target, 8.0)]
     ctrl = kinstack.TaskPriority(robot, stack, max_velocity=1.0)
-    base = D.FirstOrderLag(B.Girona500(max_linear=0.6, max_yaw_rate=0.5), time_constants=[1.5, 1.5, 1.5, 1.0, 1.0, 1.0],
-                           current=D.Current(steady=(0.05, -0.03, 0.0), gust_amplitude=0.15, gust_periods=(3.0, 5.0, 8.0), seed=3),
+    base = dynamics.FirstOrderLag(bases.Girona500(max_linear=0.6, max_yaw_rate=0.5), time_constants=[1.5, 1.5, 1.5, 1.0, 1.0, 1.0],
+                           current=dynamics.Current(steady=(0.05, -0.03, 0.0), gust_amplitude=0.15, gust_periods=(3.0, 5.0, 8.0), seed=3),
                            seed=2)
     return robot, ctrl, base, eta0, q0, stack[-1], target
 
@@ -142,7 +142,7 @@ def _two_pass_measured(robot, ctrl, base, ratio):
             zeta = ctrl.update(eta, q).copy()
             state["held"] = zeta[:nb].copy()
         else:
-            measured = B.quasi_velocities(robot.base_axes, *base.twist(np.zeros(len(base.actuator_names)), eta), eta)
+            measured = bases.quasi_velocities(robot.base_axes, *base.twist(np.zeros(len(base.actuator_names)), eta), eta)
             zeta = ctrl.update_arm_only(eta, q, base_velocity=measured).copy()
             zeta[:nb] = state["held"]
         state["tick"] += 1
@@ -198,7 +198,7 @@ def run_switching(names=("joint_limits", "obstacle")):
     out, logs = {}, {}
     for name in names:
         for mode in ("discrete", "continuous"):
-            sc = S.load(ROOT_SCENARIOS / f"{name}.toml")
+            sc = load_scenario(ROOT_SCENARIOS / f"{name}.toml")
             sc.controller.switching = mode  # the same stack and gains, only the switching differs
             log = simulate_scenario(sc)
             summary = summarize(log, sc)
@@ -278,13 +278,12 @@ def experiment(name: str, out_dir, scenarios=None) -> dict:
         results, logs = run_switching()
         _plot_zeta(logs, out / "zeta.png", "commanded quasi-velocities, discrete and continuous switching")
     elif name in PHYSICS_EXPERIMENTS:  # on MuJoCo (kinstack[mujoco]): imported only here
-        from kinstack.mujoco import experiments as P
-
+        from kinstack.mujoco import experiments as mujoco_experiments
         if name == "physics":
-            results, _ = P.run_physics(tuple(scenarios) if scenarios else P.PHYSICS_SCENARIOS)
+            results, _ = mujoco_experiments.run_physics(tuple(scenarios) if scenarios else mujoco_experiments.PHYSICS_SCENARIOS)
         else:
-            results, logs = P.run_coupling()
-            P.plot_coupling(logs, out / "coupling.png")
+            results, logs = mujoco_experiments.run_coupling()
+            mujoco_experiments.plot_coupling(logs, out / "coupling.png")
     else:
         raise kinstack.InvalidArgumentError(f"unknown experiment {name!r}; choose one of {', '.join(EXPERIMENTS)}")
     (out / "summary.json").write_text(json.dumps(results, indent=2) + "\n")
@@ -298,9 +297,8 @@ EXPERIMENTS = ("base_dynamics", "multirate", "switching", *PHYSICS_EXPERIMENTS)
 def format_table(name: str, results: dict) -> str:
     """A Markdown table of an experiment's figures (the README's tables come from here)."""
     if name in PHYSICS_EXPERIMENTS:
-        from kinstack.mujoco import experiments as P
-
-        return P.format_physics(results) if name == "physics" else P.format_coupling(results)
+        from kinstack.mujoco import experiments as mujoco_experiments
+        return mujoco_experiments.format_physics(results) if name == "physics" else mujoco_experiments.format_coupling(results)
     if name == "base_dynamics":
         cols = ["settling_time", "mission_time", "overshoot", "oscillations", "final_error", "base_path_length"]
         head = "| goal / controller | settling [s] | mission [s] | overshoot [m] | oscillations | final error [m] | base path [m] |"

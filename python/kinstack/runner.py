@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from kinstack import scenario as S
+from kinstack.scenario import Scenario, load as load_scenario
 from kinstack.sim import Log, simulate_scenario
 from kinstack.tasks import (
     Altitude,
@@ -19,7 +19,7 @@ from kinstack.tasks import (
 )
 
 
-def _extreme(log: Log, sc: S.Scenario, kind) -> float | None:
+def _extreme(log: Log, sc: Scenario, kind) -> float | None:
     """The worst value of sigma over the run (plant sub-steps) for the tasks of a kind: the least
     for a lower bound, the largest for an upper bound (sigma = limit +- margin)."""
     worst = None
@@ -64,7 +64,7 @@ def servo_tracking(log: Log) -> dict:
     return {"servo_tracking": joints, "warnings": warnings}
 
 
-def summarize(log: Log, sc: S.Scenario) -> dict:
+def summarize(log: Log, sc: Scenario) -> dict:
     """The figures of a run (units in the key descriptions of the README)."""
     err = log.goal_error
     tol = sc.tolerance
@@ -135,7 +135,7 @@ def summarize(log: Log, sc: S.Scenario) -> dict:
     }
 
 
-def check_expectations(summary: dict, sc: S.Scenario) -> list[str]:
+def check_expectations(summary: dict, sc: Scenario) -> list[str]:
     """Failures of the scenario's own goals ([expect] table, plus no set task violated)."""
     problems = []
     e = sc.expect
@@ -167,7 +167,7 @@ def _jsonable(x):
     return x
 
 
-def scene(log: Log, sc: S.Scenario) -> dict:
+def scene(log: Log, sc: Scenario) -> dict:
     """What a run's folder holds besides log.npz (scene.json): the robot (URDF, tip, root, base
     axes), the world's orientation, the shapes the tasks avoid, the robot's collision bodies, the
     goals and the cameras of the field-of-view tasks."""
@@ -195,7 +195,7 @@ def run(scenario, out_dir=None, duration: float | None = None, progress: bool = 
     ``on_control(t, eta, q, zeta)`` is called at every control step (the live viewer uses it).
     ``simulator``: one of :data:`kinstack.sim.SIMULATORS` (default: the scenario's
     ``[simulation] engine``); see :func:`kinstack.sim.simulate`."""
-    sc = scenario if isinstance(scenario, S.Scenario) else S.load(scenario)
+    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     if duration is not None:
         sc.duration = float(duration)
     if stream and out_dir is None:
@@ -218,9 +218,8 @@ def run(scenario, out_dir=None, duration: float | None = None, progress: bool = 
         if not stream:
             log.save(out / "log.npz")
         if plots:
-            from kinstack import plots as P
-
-            summary["plots"] = [p.name for p in P.plot_all(log, sc.robot, out, title=sc.name, animation=animation)]
+            from kinstack import plots as plotting
+            summary["plots"] = [p.name for p in plotting.plot_all(log, sc.robot, out, title=sc.name, animation=animation)]
         write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
         # What the viewer and the exports need besides the time series: the robot, the world.
         write_text(out / "scene.json", json.dumps(scene(log, sc), indent=1) + "\n")

@@ -334,7 +334,7 @@ def _run_loop(robot, controller, base, eta, q, run: _Run, goal_task, goal_tolera
     or after every step when ``on_control`` is given."""
     import time
 
-    from kinstack._core import sim as S
+    from kinstack._core import sim as _sim
     from kinstack.bases import loop_plant
     from kinstack.tasks import Obstacle
 
@@ -349,7 +349,7 @@ def _run_loop(robot, controller, base, eta, q, run: _Run, goal_task, goal_tolera
     scheduler = _scheduler_of(step) if step is not None else None
     if scheduler is not None and scheduler.controller is not controller:
         raise InvalidArgumentError("the MultiRateScheduler runs another controller than the one simulated")
-    loop = S.ClosedLoop(controller, eta, q, run.steps, run.control_rate, run.substeps, rec.arrays, goal_task,
+    loop = _sim.ClosedLoop(controller, eta, q, run.steps, run.control_rate, run.substeps, rec.arrays, goal_task,
                         goal_matrices, position_only, goal_tolerance, scheduler)
     if step is not None and scheduler is None:
         loop.set_step(step)

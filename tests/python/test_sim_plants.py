@@ -485,20 +485,20 @@ class _IntegratingRobot:
 
 
 def _loop_series(robot, controller, plant, eta0, q0, steps, rate=40.0, substeps=5):
-    from kinstack._core import sim as S
+    from kinstack._core import sim as _sim
 
     sizes = {"n_joints": robot.n_joints, "dof": robot.dof, "n_tasks": len(controller.tasks), "n_obstacles": 0,
              "n_actuators": plant.n_actuators}
     arrays = {name: np.zeros((steps, *(((sizes[c],) if isinstance(c, str) else c))), dtype=t)
               for name, (c, t) in sim._SERIES.items()}
-    loop = S.ClosedLoop(controller, np.array(eta0, float), np.array(q0, float), steps, rate, substeps, arrays, None,
+    loop = _sim.ClosedLoop(controller, np.array(eta0, float), np.array(q0, float), steps, rate, substeps, arrays, None,
                         np.zeros((0, 16)), [], 0.01)
     loop.run(plant, 0, steps, arrays)
     return arrays
 
 
 def test_a_whole_robot_plant_written_in_python_runs_in_the_c_loop_and_its_mistakes_are_named():
-    from kinstack._core import sim as S
+    from kinstack._core import sim as _sim
 
     robot = kinstack.load_robot("girona500_arm")
     eta0, q0 = np.zeros(6), np.array([0.0, 0.6, 0.8, 0.0])
@@ -508,11 +508,11 @@ def test_a_whole_robot_plant_written_in_python_runs_in_the_c_loop_and_its_mistak
         return kinstack.TaskPriority(robot, [T.JointLimit(1, 0.05, 0.12, -0.7, 0.7, 0.5), T.Position(goal, 2.0)])
 
     reference = _loop_series(robot, controller(), B.Girona500().plant, eta0, q0, 120)
-    ours = _loop_series(robot, controller(), S.PythonRobotPlant(_IntegratingRobot(eta0, q0), 4), eta0, q0, 120)
+    ours = _loop_series(robot, controller(), _sim.PythonRobotPlant(_IntegratingRobot(eta0, q0), 4), eta0, q0, 120)
     for name in ("eta", "q", "zeta", "actuators", "task_errors", "limit_margins", "task_margins"):
         np.testing.assert_allclose(ours[name], reference[name], rtol=0, atol=1e-12, err_msg=name)
     assert reference["task_errors"][-1, 1] < 0.05 < reference["task_errors"][0, 1]  # it moved to the goal
     with pytest.raises(InvalidArgumentError, match=r"plant _IntegratingRobot.command\(\)"):
-        _loop_series(robot, controller(), S.PythonRobotPlant(_IntegratingRobot(eta0, q0, "count"), 4), eta0, q0, 3)
+        _loop_series(robot, controller(), _sim.PythonRobotPlant(_IntegratingRobot(eta0, q0, "count"), 4), eta0, q0, 3)
     with pytest.raises(InvalidArgumentError, match=r"plant _IntegratingRobot.advance\(\) left a non-finite"):
-        _loop_series(robot, controller(), S.PythonRobotPlant(_IntegratingRobot(eta0, q0, "nan"), 4), eta0, q0, 3)
+        _loop_series(robot, controller(), _sim.PythonRobotPlant(_IntegratingRobot(eta0, q0, "nan"), 4), eta0, q0, 3)

@@ -20,9 +20,9 @@ import warnings
 import numpy as np
 
 import kinstack
-from kinstack import bases as B
-from kinstack import scenario as S
-from kinstack import tasks as T
+from kinstack import bases
+from kinstack.scenario import load as load_scenario
+from kinstack import tasks
 from kinstack.mujoco.model import MeshFallbackWarning, PhysicsOptions, build_scene
 from kinstack.mujoco.plant import contacts_along
 from kinstack.runner import summarize
@@ -57,7 +57,7 @@ def run_physics(names=PHYSICS_SCENARIOS) -> tuple[dict, dict]:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", MeshFallbackWarning)
         for name in names:  # a shipped scenario's name or a scenario file
-            sc = S.load(name)
+            sc = load_scenario(name)
             name = sc.name
             for plant in ("kinematic", "mujoco"):
                 log = simulate_scenario(sc, simulator=plant)
@@ -88,14 +88,14 @@ def coupling_setup():
     from kinstack.thruster_layouts import THRUSTER_LAYOUTS
 
     robot = kinstack.load_robot("bluerov2_alpha", base=("yaw", "x", "y", "z"))
-    base = B.ThrusterVehicle(THRUSTER_LAYOUTS["bluerov2_alpha"], axes=("yaw", "x", "y", "z"), damping=[4.0, 30.0, 30.0, 30.0],
+    base = bases.ThrusterVehicle(THRUSTER_LAYOUTS["bluerov2_alpha"], axes=("yaw", "x", "y", "z"), damping=[4.0, 30.0, 30.0, 30.0],
                              max_thrust=40.0)
     eta0 = np.array([0.0, 0.0, 3.0, 0.0, 0.0, 0.0])
     q0 = np.array([0.0, 0.8, -1.2, 0.0])
     start = np.asarray(robot.ee_pose(eta0, q0))[:3, 3]
-    tip = T.Position(start, COUPLING_GAIN)
-    stack = [T.JointLimit(j, 0.1, 0.2, rate=0.5) for j in range(3)] + [tip, T.BaseHeading(0.0, 1.0),
-                                                                         T.BasePosition(eta0[:3], 1.0)]
+    tip = tasks.Position(start, COUPLING_GAIN)
+    stack = [tasks.JointLimit(j, 0.1, 0.2, rate=0.5) for j in range(3)] + [tip, tasks.BaseHeading(0.0, 1.0),
+                                                                         tasks.BasePosition(eta0[:3], 1.0)]
     ctrl = kinstack.TaskPriority(robot, stack, max_velocity=1.0)
     return robot, ctrl, base, eta0, q0, tip, start
 

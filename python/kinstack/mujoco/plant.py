@@ -111,10 +111,10 @@ class MujocoPlant:
 
     def _stepper(self, eta0):
         """The C++ steps (kinstack._core.sim.EngineStepper) over this model and data."""
-        from kinstack._core import sim as S
+        from kinstack._core import sim as _sim
 
         s, m, d = self.scene, self.model, self.data
-        forces = S.VehicleForces()
+        forces = _sim.VehicleForces()
         forces.water = bool(s.water)
         forces.linear, forces.quadratic = s.damping_linear, s.damping_quadratic
         forces.center_of_mass = np.asarray(m.body_ipos[s.vehicle], dtype=float)
@@ -126,7 +126,7 @@ class MujocoPlant:
         sensors = [(found, dist) for _, _, found, dist in s.contact_sensors]
         _WARNINGS.clear()
         _WARNED[0] = 0.0
-        stepper = S.EngineStepper(_step_address(self.mj), m, d, m._address, d._address, d.qpos, d.qvel, wrench,
+        stepper = _sim.EngineStepper(_step_address(self.mj), m, d, m._address, d._address, d.qpos, d.qvel, wrench,
                                   d.sensordata if m.nsensordata else None,
                                   self._planar_qpos() if s.planar else 0 if s.free else -1, 0 if s.free else -1, s.planar,
                                   [int(a) for a in s.joint_qpos], forces, sensors, eta0, _WARNED,
@@ -136,13 +136,13 @@ class MujocoPlant:
 
     def _rotor_loop(self):
         """The multirotor's flight controller (kinstack._core.sim.RotorLoop) over this model."""
-        from kinstack._core import sim as S
+        from kinstack._core import sim as _sim
 
         from kinstack.mujoco.model import rotor_mixer
 
         s, m = self.scene, self.model
         core = self.base
-        loop = S.RotorLoop()
+        loop = _sim.RotorLoop()
         loop.enabled = True
         loop.ctrl = [int(a) for a in s.base_actuators]
         loop.mixer = rotor_mixer(s.options)
@@ -162,7 +162,7 @@ class MujocoPlant:
         """The plant the C++ loop steps (``kinstack._core.sim.EnginePlant``): the base model's C++
         plant (or the adapter of a model written in Python) for its commands, this stepper for the
         plant steps. Built again after an event, which may have rebuilt the base model's plant."""
-        from kinstack._core import sim as S
+        from kinstack._core import sim as _sim
         from kinstack.bases import loop_plant
 
         s, d = self.scene, self.data
@@ -177,7 +177,7 @@ class MujocoPlant:
             drive, plant, base_ids, dof = "rotors", loop_plant(self.base), list(s.base_actuators), []
         else:
             drive, plant, base_ids, dof = "base_twist", loop_plant(self.base), list(s.base_actuators), list(s.autopilot_dof)
-        return S.EnginePlant(self.stepper, plant, drive, [int(a) for a in s.arm_actuators], [int(a) for a in base_ids],
+        return _sim.EnginePlant(self.stepper, plant, drive, [int(a) for a in s.arm_actuators], [int(a) for a in base_ids],
                              [int(k) for k in dof], np.asarray(mapping, dtype=float), d.ctrl,
                              np.asarray(s.options.thruster_velocity_gain, dtype=float))
 

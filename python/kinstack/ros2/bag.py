@@ -188,10 +188,9 @@ class _Run:
     """The run's series and what each step's messages need."""
 
     def __init__(self, arrays, scene, frames: str):
-        from kinstack import export as E
-
+        from kinstack import export
         self.arrays, self.scene = arrays, scene
-        self.robot = E.robot_of(scene)
+        self.robot = export.robot_of(scene)
         self.tf = TopicFrames(bool(scene.get("z_down", False)), frames)
         self.t, self.eta, self.q, self.zeta = arrays["t"], arrays["eta"], arrays["q"], arrays["zeta"]
         self.joints = [str(n) for n in arrays["joint_names"]]
@@ -226,8 +225,7 @@ def _base_messages(b: _Builder, r: _Run, k: int):
 
 def _step_messages(b: _Builder, r: _Run, k: int):
     """(topic, message) of every topic at control step k."""
-    from kinstack import export as E
-
+    from kinstack import export
     T, tk = b.T, float(r.t[k])
     qdot = r.zeta[k, r.nb:]
     yield "/joint_states", T["sensor_msgs/msg/JointState"](
@@ -238,7 +236,7 @@ def _step_messages(b: _Builder, r: _Run, k: int):
     if r.nb and finite:
         yield from _base_messages(b, r, k)
     if finite and r.robot is not None:
-        yield "/tf", T["tf2_msgs/msg/TFMessage"](transforms=_tf_tree(b, r, k, tk, E.link_poses(r.robot, r.eta[k], r.q[k])))
+        yield "/tf", T["tf2_msgs/msg/TFMessage"](transforms=_tf_tree(b, r, k, tk, export.link_poses(r.robot, r.eta[k], r.q[k])))
     yield "/diagnostics", _diagnostics(b, tk, k, r.arrays, r.tasks, r.hardware)
     if k == 0:
         yield "/kinstack/markers", _markers(b, tk, r.shapes, r.tf)
@@ -277,10 +275,10 @@ def to_rosbag2(run, out=None, frames: str = "rep103", force: bool = False) -> Ba
     ts = _typestore()
     from rosbags.rosbag2 import StoragePlugin, Writer
 
-    from kinstack import export as E
+    from kinstack import export
     from kinstack.files import write_folder
 
-    arrays, scene = E.load_run(run)
+    arrays, scene = export.load_run(run)
     out = Path(out) if out is not None else default_folder(run)
     r = _Run(arrays, scene, frames)
     b = _Builder(ts)

@@ -11,9 +11,9 @@ from pathlib import Path
 
 def _load(args):
     """The scenario, with the ``--set`` overrides (kinstack.cli parsed them into ``args.overrides``)."""
-    from kinstack import scenario as S
+    from kinstack.scenario import load as load_scenario
 
-    return S.load(args.scenario, getattr(args, "overrides", None))
+    return load_scenario(args.scenario, getattr(args, "overrides", None))
 
 
 def _init(ros_args):

@@ -22,7 +22,7 @@ from kinstack._core import sim as _sim
 
 from kinstack.bases import loop_plant
 from kinstack.dynamics import kinematic_model
-from kinstack.ros2 import messages as M
+from kinstack.ros2 import messages
 from kinstack.ros2.frames import TopicFrames
 from kinstack.ros2.recorder import StepRecorder
 
@@ -239,14 +239,14 @@ class ControllerNode(_Node):
         sc = self.scenario = scenario
         self.robot, self.controller, self.base = sc.robot, sc.controller, sc.base
         self.kinematic = kinematic_model(sc.base) if sc.base is not None else None
-        p = self.params = M.declare(self, M.controller_parameters(sc))
+        p = self.params = messages.declare(self, messages.controller_parameters(sc))
         ros2.check_executor(p["spin"], p["realtime_priority"])
         self.frames = TopicFrames(sc.z_down, p["frames"])
         self.period = 1.0 / p["rate"]
         self.timeout = p["timeout"] if p["timeout"] > 0 else self._default_timeout()
-        self.joints = M.joint_order(p["joints"], self.robot.joint_names, "joints")
+        self.joints = messages.joint_order(p["joints"], self.robot.joint_names, "joints")
         self.n_base = len(self.robot.base_axes)
-        self.thrusters = M.is_thruster_base(self.kinematic)
+        self.thrusters = messages.is_thruster_base(self.kinematic)
         self._plant = loop_plant(self.kinematic) if self.n_base else None  # the base model's C++ arithmetic
         self._to_topic = self.frames._b
         fixed_eta = sc.eta0 if self.n_base == 0 else None
@@ -266,7 +266,7 @@ class ControllerNode(_Node):
         self.controller.reset()
         self.base.reset()
         self._make_topics()
-        self.add_on_set_parameters_callback(lambda params: M.refuse_or_apply(self, params, self._apply_parameter))
+        self.add_on_set_parameters_callback(lambda params: messages.refuse_or_apply(self, params, self._apply_parameter))
         if p["trigger"] == "timer":
             self.timer = self.create_timer(self.period, self.step)
         self.create_timer(1.0, self.publish_markers)
@@ -277,7 +277,7 @@ class ControllerNode(_Node):
         """Five control periods, and at least DEFAULT_TIMEOUT: at 50 Hz five periods are 0.1 s,
         which a loaded 2-core machine's scheduling exceeds several times a minute (each a zero
         command in mid-motion); the cost of the floor is a dead driver noticed 0.25 s late."""
-        return max(5.0 * self.period, M.DEFAULT_TIMEOUT)
+        return max(5.0 * self.period, messages.DEFAULT_TIMEOUT)
 
     def _apply_parameter(self, name: str, value) -> None:
         """A change through the parameter service (messages.RUNTIME_PARAMETERS), already checked;
@@ -287,7 +287,7 @@ class ControllerNode(_Node):
 
     # -- topics -------------------------------------------------------------------
     def _make_topics(self):
-        p, msgs = self.params, M.types()
+        p, msgs = self.params, messages.types()
         qos = 10
         self._joint_state_type = msgs.JointState
         # raw: the bytes, read in place on the usual path (Measurements.joint_state_cdr)
@@ -428,7 +428,7 @@ class ControllerNode(_Node):
         if self.n_base:
             if self._stamped_twist:
                 t = c.base_values
-                self.base_pub.publish(M.twist(self, t[:3], t[3:]))
+                self.base_pub.publish(messages.twist(self, t[:3], t[3:]))
             else:
                 self.base_pub.publish(c.base_command)
 
@@ -461,7 +461,7 @@ class ControllerNode(_Node):
                 self._last_log[key] = now
         self.fault = fault
         if changed or now - self._last_diagnostics >= 1.0 / self.params["diagnostics_rate"]:
-            self.diag_pub.publish(M.diagnostics(self, fault))
+            self.diag_pub.publish(messages.diagnostics(self, fault))
             self._last_diagnostics = now
 
     def check_command_publishers(self) -> list[str]:
@@ -484,12 +484,12 @@ class ControllerNode(_Node):
         return said
 
     def publish_markers(self):
-        self.marker_pub.publish(M.markers(self))
+        self.marker_pub.publish(messages.markers(self))
 
     def stop(self):
         """The zero command, before the node goes (on shutdown, SIGINT)."""
         self.publish_zero()
-        self.diag_pub.publish(M.diagnostics(self, "the node is shutting down", level="WARN"))
+        self.diag_pub.publish(messages.diagnostics(self, "the node is shutting down", level="WARN"))
 
     def log(self):
         """The run as a :class:`kinstack.sim.Log` (the control steps that ran the update)."""

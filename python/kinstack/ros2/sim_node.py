@@ -18,7 +18,7 @@ import numpy as np
 from kinstack.bases import quasi_velocities
 from kinstack.dynamics import kinematic_model
 from kinstack.geometry import integrate_pose
-from kinstack.ros2 import messages as M
+from kinstack.ros2 import messages
 from kinstack.ros2.frames import TopicFrames, body_twist_between, quaternion_xyzw
 
 
@@ -84,15 +84,15 @@ class RobotSimNode(_Node):
         ros2.require()
         super().__init__(node_name, **node_options)
         sc = self.scenario = scenario
-        p = self.params = M.declare(self, M.sim_parameters(sc))
+        p = self.params = messages.declare(self, messages.sim_parameters(sc))
         self.robot = sc.robot
         self.frames = TopicFrames(sc.z_down, p["frames"])
-        self.joints = M.joint_order(p["joints"], self.robot.joint_names, "joints")
+        self.joints = messages.joint_order(p["joints"], self.robot.joint_names, "joints")
         self.n_base = len(self.robot.base_axes)
-        self.thrusters = M.is_thruster_base(kinematic_model(sc.base)) if self.n_base else False
+        self.thrusters = messages.is_thruster_base(kinematic_model(sc.base)) if self.n_base else False
         self.plant = _plant(sc, physics)
         self.dt = 1.0 / p["rate"]
-        self.timeout = p["timeout"] if p["timeout"] > 0 else max(5.0 / p["control_rate"], M.DEFAULT_TIMEOUT)
+        self.timeout = p["timeout"] if p["timeout"] > 0 else max(5.0 / p["control_rate"], messages.DEFAULT_TIMEOUT)
         self.eta, self.q = np.array(sc.eta0, dtype=float), np.array(sc.q0, dtype=float)
         self.v_body, self.w_body = np.zeros(3), np.zeros(3)  # the commanded body twist (scenario frames)
         self.thrust = np.zeros(len(sc.base.actuator_names)) if self.thrusters else None
@@ -103,17 +103,17 @@ class RobotSimNode(_Node):
         self.dropped = 0.0  # [s] of simulated time skipped because the process fell behind real time
         self.stale = True
         self._make_topics()
-        self.add_on_set_parameters_callback(lambda params: M.refuse_or_apply(self, params, self._apply_parameter))
+        self.add_on_set_parameters_callback(lambda params: messages.refuse_or_apply(self, params, self._apply_parameter))
         self._t0 = time.monotonic()
         self.create_timer(self.dt, self.tick)
 
     def _apply_parameter(self, name: str, value) -> None:
         """A change through the parameter service (messages.RUNTIME_PARAMETERS), already checked."""
         if name == "timeout":
-            self.timeout = value if value > 0 else max(5.0 / self.params["control_rate"], M.DEFAULT_TIMEOUT)
+            self.timeout = value if value > 0 else max(5.0 / self.params["control_rate"], messages.DEFAULT_TIMEOUT)
 
     def _make_topics(self):
-        p, msgs = self.params, M.types()
+        p, msgs = self.params, messages.types()
         if self.n_base:
             if self.thrusters:
                 self.create_subscription(msgs.Float64MultiArray, p["thrusters_topic"], self._on_thrusts, 10)
@@ -192,8 +192,8 @@ class RobotSimNode(_Node):
         self.publish_state(zeta)
 
     def publish_state(self, zeta):
-        msgs, p = M.types(), self.params
-        stamp = M.stamp(self)
+        msgs, p = messages.types(), self.params
+        stamp = messages.stamp(self)
         js = msgs.JointState()
         js.header.stamp = stamp
         names = self.robot.joint_names

@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from kinstack import bases as B
-from kinstack import tasks as T
+from kinstack import bases
+from kinstack import tasks as task_classes
 from kinstack._core import Batch, Error, InvalidArgumentError, Robot, TaskPriority
 from kinstack.robots import ROBOTS, Z_DOWN_ROBOTS, urdf_path
 from kinstack.scenario.context import LoadContext, ScenarioError, _Ctx  # noqa: F401 (LoadContext: public)
@@ -135,7 +135,7 @@ class Scenario:
     description: str
     source: str
     robot: Robot
-    base: B.BaseModel
+    base: bases.BaseModel
     controller: TaskPriority
     tasks: list
     goal_task: Any
@@ -234,16 +234,16 @@ def _mount(ctx: _Ctx, spec) -> np.ndarray | None:
     return T
 
 
-def _base(ctx: _Ctx, spec) -> B.BaseModel:
+def _base(ctx: _Ctx, spec) -> bases.BaseModel:
     if spec is None:
-        return B.FixedBase()
+        return bases.FixedBase()
     ctx.table(spec, "base", {k: False for k in spec} | {"model": True})
-    model = ctx.string(spec["model"], "base.model", B.BASE_MODELS)
+    model = ctx.string(spec["model"], "base.model", bases.BASE_MODELS)
     params = {k: v for k, v in spec.items() if k != "model"}
     if model == "thrusters":
         ctx.table(params, "base", {k: v for k, v in THRUSTER_BASE_KEYS.items() if k != "model"})
         if "layout" in params:
-            layout = B.THRUSTER_LAYOUTS[ctx.string(params.pop("layout"), "base.layout", B.THRUSTER_LAYOUTS)]
+            layout = bases.THRUSTER_LAYOUTS[ctx.string(params.pop("layout"), "base.layout", bases.THRUSTER_LAYOUTS)]
         elif "thrusters" in params:
             layout = []
             thrusters = params.pop("thrusters")
@@ -267,10 +267,10 @@ def _base(ctx: _Ctx, spec) -> B.BaseModel:
         if "max_thrust" in params:
             params["max_thrust"] = ctx.number(params["max_thrust"], "base.max_thrust", 0.0, exclusive=True)
         try:
-            return B.ThrusterVehicle(layout, **params)
+            return bases.ThrusterVehicle(layout, **params)
         except (TypeError, ValueError, Error) as e:
             ctx.fail("base", str(e))
-    cls = B.BASE_MODELS[model]
+    cls = bases.BASE_MODELS[model]
     import dataclasses
 
     valid = {f.name for f in dataclasses.fields(cls) if f.init} if dataclasses.is_dataclass(cls) else set()
@@ -492,10 +492,10 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
             raise
         except Error as e:
             ctx.fail(f"tasks[{i}]", str(e))
-    obstacles = [t for t in stack if isinstance(t, T.Obstacle) and t.name == "obstacle"]
+    obstacles = [t for t in stack if isinstance(t, task_classes.Obstacle) and t.name == "obstacle"]
     for k, o in enumerate(obstacles):
         o.name = f"obstacle[{k}]"
-    goal_task = next((t for t in reversed(stack) if isinstance(t, (T.Position, T.Pose))), None)
+    goal_task = next((t for t in reversed(stack) if isinstance(t, (task_classes.Position, task_classes.Pose))), None)
 
     goals = []
     for i, g in enumerate(data.get("goals", [])):
@@ -514,7 +514,7 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
         goals.append(p)
     if goals and goal_task is None:
         ctx.fail("goals", "goals need a position or pose task in the stack")
-    if any(np.shape(g) == (4, 4) for g in goals) and not isinstance(goal_task, T.Pose):
+    if any(np.shape(g) == (4, 4) for g in goals) and not isinstance(goal_task, task_classes.Pose):
         ctx.fail("goals", "a goal with rpy needs a pose task to follow it (the last position/pose task is a position task)")
 
     c = ctx.table(data.get("controller", {}), "controller", CONTROLLER_KEYS)
@@ -554,7 +554,7 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
         ctx.table(e, k, EVENT_KEYS)
         time = ctx.number(e["time"], k + ".time", 0.0)
         action = ctx.string(e["action"], k + ".action", {"fail_thruster"})
-        if not isinstance(base, B.ThrusterVehicle):
+        if not isinstance(base, bases.ThrusterVehicle):
             ctx.fail(k + ".action", "fail_thruster needs base.model = \"thrusters\"")
         which = e.get("thruster")
         index = base.actuator_names.index(which) if which in base.actuator_names else which
@@ -647,11 +647,10 @@ def _kinematic(base):
     return kinematic_model(base)
 
 
-def _dynamics(ctx: _Ctx, spec, base: B.BaseModel, current_spec) -> B.BaseModel:
+def _dynamics(ctx: _Ctx, spec, base: bases.BaseModel, current_spec) -> bases.BaseModel:
     """The base model inside the dynamics of the ``[dynamics]`` table (kinstack.dynamics), in the
     ``[current]`` when there is one."""
-    from kinstack import dynamics as D
-
+    from kinstack import dynamics
     if not isinstance(spec, dict) or "model" not in spec:
         ctx.fail("dynamics", f"expected a table with model = \"first_order_lag\" or \"mass_damping\", received {spec!r}")
     model = ctx.string(spec["model"], "dynamics.model", DYNAMICS_KEYS)
@@ -675,11 +674,11 @@ def _dynamics(ctx: _Ctx, spec, base: B.BaseModel, current_spec) -> B.BaseModel:
 
     try:
         if model == "first_order_lag":
-            return D.FirstOrderLag(base, per_dof("time_constants", 6, 1.0), noise=noise, bias=bias, current=current, seed=seed)
-        if not isinstance(base, B.ThrusterVehicle):
+            return dynamics.FirstOrderLag(base, per_dof("time_constants", 6, 1.0), noise=noise, bias=bias, current=current, seed=seed)
+        if not isinstance(base, bases.ThrusterVehicle):
             ctx.fail("dynamics.model", f"mass_damping needs base.model = \"thrusters\", not {base.name!r}")
         n = len(base.axes)
-        return D.MassDampingThrusters(base, per_dof("mass", n), damping=per_dof("damping", n) if "damping" in d else None,
+        return dynamics.MassDampingThrusters(base, per_dof("mass", n), damping=per_dof("damping", n) if "damping" in d else None,
                                       kp=ctx.number(d.get("kp", 2.0), "dynamics.kp", 0.0),
                                       ki=ctx.number(d.get("ki", 0.5), "dynamics.ki", 0.0),
                                       noise=noise, bias=bias, current=current, seed=seed)
@@ -691,11 +690,10 @@ def _dynamics(ctx: _Ctx, spec, base: B.BaseModel, current_spec) -> B.BaseModel:
         ctx.fail("dynamics", str(e))
 
 
-def _current(ctx: _Ctx, spec, base: B.BaseModel) -> B.BaseModel:
+def _current(ctx: _Ctx, spec, base: bases.BaseModel) -> bases.BaseModel:
     """The base model in the water current of the ``[current]`` table (kinstack.dynamics.InCurrent)."""
-    from kinstack import dynamics as D
-
-    if not isinstance(base, (B.Girona500, B.ThrusterVehicle, B.Multirotor)):
+    from kinstack import dynamics
+    if not isinstance(base, (bases.Girona500, bases.ThrusterVehicle, bases.Multirotor)):
         ctx.fail("current", f"a current carries floating bases (girona500, thrusters, multirotor), not base model {base.name!r}")
     c = ctx.table(spec, "current", CURRENT_KEYS)
     periods = ctx.vector(c.get("gust_periods", [4.0, 7.0, 11.0]), "current.gust_periods")
@@ -704,10 +702,10 @@ def _current(ctx: _Ctx, spec, base: B.BaseModel) -> B.BaseModel:
     seed = c.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         ctx.fail("current.seed", f"expected an integer >= 0, received {seed!r}")
-    current = D.Current(steady=tuple(ctx.vector(c.get("steady", [0.0, 0.0, 0.0]), "current.steady", 3)),
+    current = dynamics.Current(steady=tuple(ctx.vector(c.get("steady", [0.0, 0.0, 0.0]), "current.steady", 3)),
                         gust_amplitude=ctx.number(c.get("gust_amplitude", 0.0), "current.gust_amplitude", 0.0),
                         gust_periods=tuple(periods.tolist()), seed=seed)
-    return D.InCurrent(base, current)
+    return dynamics.InCurrent(base, current)
 
 
 def _robot_spec(spec, here: Path, robot: Robot) -> dict:

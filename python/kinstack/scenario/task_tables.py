@@ -9,7 +9,7 @@ from typing import Callable
 
 import numpy as np
 
-from kinstack import tasks as T
+from kinstack import tasks
 from kinstack._core import Error, Robot
 from kinstack.scenario.context import LoadContext as _Ctx
 from kinstack.scenario.schema import TASK_KEYS
@@ -99,12 +99,12 @@ def _position(t: _TaskTable) -> list:
         target = t.tip0
     else:
         t.fail("target", "a position task on a frame other than the tip needs a target")
-    return [T.Position(target, t.gain, frame=frame, point=point)]
+    return [tasks.Position(target, t.gain, frame=frame, point=point)]
 
 
 @task_kind("orientation")
 def _orientation(t: _TaskTable) -> list:
-    return [T.Orientation(t.rot("target_rpy"), t.gain, frame=t.frame_ref("frame"))]
+    return [tasks.Orientation(t.rot("target_rpy"), t.gain, frame=t.frame_ref("frame"))]
 
 
 @task_kind("pose")
@@ -118,12 +118,12 @@ def _pose(t: _TaskTable) -> list:
     M[:3, 3] = t.vec("target", t.tip0)
     if "target_rpy" in t.spec:
         M[:3, :3] = t.rot("target_rpy")
-    return [T.Pose(M, t.gain, frame=t.frame_ref("frame"), point=t.vec("point"))]
+    return [tasks.Pose(M, t.gain, frame=t.frame_ref("frame"), point=t.vec("point"))]
 
 
 @task_kind("axis_alignment")
 def _axis_alignment(t: _TaskTable) -> list:
-    return [T.AxisAlignment(t.vec("axis"), t.vec("direction"), t.gain, frame=t.frame_ref("frame"))]
+    return [tasks.AxisAlignment(t.vec("axis"), t.vec("direction"), t.gain, frame=t.frame_ref("frame"))]
 
 
 @task_kind("clearance")
@@ -136,10 +136,10 @@ def _clearance(t: _TaskTable) -> list:
         srdf = collision.get("srdf")
         pairs = self_collision_pairs(t.robot, body_list, srdf=None if srdf is None else relative_path(t.here, srdf),
                                      exclude=collision.get("exclude", ()))
-        made = [T.Clearance(a, b, *t.set_args(), t.rate) for a, b in pairs]
+        made = [tasks.Clearance(a, b, *t.set_args(), t.rate) for a, b in pairs]
     else:
         obstacle_list = t.named(t.spec["obstacles"], "obstacles", {**t.obstacles, **t.bodies}, "obstacle or body")
-        made = T.clearances(t.robot, body_list, obstacle_list, *t.set_args(), rate=t.rate)
+        made = tasks.clearances(t.robot, body_list, obstacle_list, *t.set_args(), rate=t.rate)
     if not made:
         t.fail("", "no pair to keep apart (each body was paired only with itself or its own rigid part)")
     return made
@@ -152,57 +152,57 @@ def _altitude(t: _TaskTable) -> list:
         seabed = t.named(t.spec["seabed"], "seabed", t.obstacles, "obstacle")[0]
         if seabed.type != "plane":
             t.fail("seabed", f"{t.spec['seabed']!r} is a {seabed.type}; the seabed must be a plane")
-    return [T.Altitude(t.num("minimum"), *t.set_args(), rate=t.rate, body=t.frame_ref("body"), point=t.vec("point"),
+    return [tasks.Altitude(t.num("minimum"), *t.set_args(), rate=t.rate, body=t.frame_ref("body"), point=t.vec("point"),
                        seabed=seabed)]
 
 
 @task_kind("horizontal_attitude")
 def _horizontal_attitude(t: _TaskTable) -> list:
-    return [T.HorizontalAttitude(t.num("max_tilt"), *t.set_args(), rate=t.rate)]
+    return [tasks.HorizontalAttitude(t.num("max_tilt"), *t.set_args(), rate=t.rate)]
 
 
 @task_kind("tool_axis_tilt")
 def _tool_axis_tilt(t: _TaskTable) -> list:
-    return [T.ToolAxisTilt(t.num("max_angle"), *t.set_args(), rate=t.rate, frame=t.frame_ref("frame"), axis=t.vec("axis"),
+    return [tasks.ToolAxisTilt(t.num("max_angle"), *t.set_args(), rate=t.rate, frame=t.frame_ref("frame"), axis=t.vec("axis"),
                            direction=t.vec("direction"))]
 
 
 @task_kind("manipulability")
 def _manipulability(t: _TaskTable) -> list:
     rows = t.ctx.string(t.spec.get("rows", "position"), f"{t.key}.rows", {"position", "full"})
-    return [T.Manipulability(t.num("minimum", 0.0), *t.set_args(), rate=t.rate, rows=rows)]
+    return [tasks.Manipulability(t.num("minimum", 0.0), *t.set_args(), rate=t.rate, rows=rows)]
 
 
 @task_kind("field_of_view")
 def _field_of_view(t: _TaskTable) -> list:
-    return [T.FieldOfView(t.frame_ref("frame"), t.vec("axis"), t.vec("target", t.tip0), t.num("max_angle"), *t.set_args(),
+    return [tasks.FieldOfView(t.frame_ref("frame"), t.vec("axis"), t.vec("target", t.tip0), t.num("max_angle"), *t.set_args(),
                           rate=t.rate)]
 
 
 @task_kind("reach")
 def _reach(t: _TaskTable) -> list:
-    return [T.Reach(t.vec("target", t.tip0), t.num("max_distance"), *t.set_args(), rate=t.rate)]
+    return [tasks.Reach(t.vec("target", t.tip0), t.num("max_distance"), *t.set_args(), rate=t.rate)]
 
 
 @task_kind("joint_position")
 def _joint_position(t: _TaskTable) -> list:
     joint = t.joint_ref(t.spec["joint"], f"{t.key}.joint")
-    return [T.JointPosition(joint, t.ctx.number(t.spec["target"], f"{t.key}.target"), t.gain)]
+    return [tasks.JointPosition(joint, t.ctx.number(t.spec["target"], f"{t.key}.target"), t.gain)]
 
 
 @task_kind("posture")
 def _posture(t: _TaskTable) -> list:
-    return [T.Posture(t.ctx.vector(t.spec["target"], f"{t.key}.target", t.robot.n_joints), t.gain)]
+    return [tasks.Posture(t.ctx.vector(t.spec["target"], f"{t.key}.target", t.robot.n_joints), t.gain)]
 
 
 @task_kind("base_position")
 def _base_position(t: _TaskTable) -> list:
-    return [T.BasePosition(t.ctx.vector(t.spec["target"], f"{t.key}.target", 3), t.gain)]
+    return [tasks.BasePosition(t.ctx.vector(t.spec["target"], f"{t.key}.target", 3), t.gain)]
 
 
 @task_kind("base_heading")
 def _base_heading(t: _TaskTable) -> list:
-    return [T.BaseHeading(t.ctx.number(t.spec["target"], f"{t.key}.target"), t.gain)]
+    return [tasks.BaseHeading(t.ctx.number(t.spec["target"], f"{t.key}.target"), t.gain)]
 
 
 @task_kind("joint_limit")
@@ -234,7 +234,7 @@ def _joint_limit(t: _TaskTable) -> list:
     for n, j in enumerate(joints):
         limits = {k: float(v[n]) for k, v in bounds.items()}
         try:
-            made.append(T.JointLimit(t.joint_ref(j, f"{key}.joints"), a, d, rate=rate, hold=hold, **limits))
+            made.append(tasks.JointLimit(t.joint_ref(j, f"{key}.joints"), a, d, rate=rate, hold=hold, **limits))
         except Error as e:
             ctx.fail(key, str(e))
     return made
@@ -248,7 +248,7 @@ def _obstacle(t: _TaskTable) -> list:
     d = ctx.number(spec["deactivation"], f"{key}.deactivation", 0.0)
     if not r < a < d:
         ctx.fail(key, f"expected radius < activation < deactivation, received {r}, {a}, {d}")
-    return [T.Obstacle(ctx.vector(spec["center"], f"{key}.center", 3), r, a, d,
+    return [tasks.Obstacle(ctx.vector(spec["center"], f"{key}.center", 3), r, a, d,
                        ctx.number(spec.get("rate", 1.0), f"{key}.rate", 0.0, exclusive=True),
                        ctx.boolean(spec.get("one_row", False), f"{key}.one_row"))]
 

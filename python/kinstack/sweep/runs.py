@@ -9,7 +9,7 @@ import sys
 import time
 from pathlib import Path
 
-from kinstack import scenario as S
+from kinstack.scenario import LoadContext, ScenarioError, from_dict as scenario_from_dict
 from kinstack.sweep.spec import JOURNAL_FORMAT, Sweep, SweepError
 
 
@@ -43,8 +43,8 @@ def run_one(sweep: Sweep, i: int) -> dict:
     row.update(_flatten_params(sweep.draws(i)))
     t0 = time.perf_counter()
     try:
-        sc = S.from_dict(sweep.scenario_for(i), S.LoadContext(f"run {i} of the sweep {sweep.source}"), sweep.scenario_path.parent)
-    except S.ScenarioError as e:  # the draws together break a constraint: not a control failure
+        sc = scenario_from_dict(sweep.scenario_for(i), LoadContext(f"run {i} of the sweep {sweep.source}"), sweep.scenario_path.parent)
+    except ScenarioError as e:  # the draws together break a constraint: not a control failure
         row["ok"], row["invalid"], row["error"] = False, True, f"invalid draw: {e}"
         row["wall_time"] = time.perf_counter() - t0
         return row

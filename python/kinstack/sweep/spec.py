@@ -11,7 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
-from kinstack import scenario as S
+from kinstack.scenario import (SCENARIO_DIR, TOP_KEYS, LoadContext, ScenarioError, _parse_toml, get_key, list_scenarios,
+                               parse_key, set_key)
+from kinstack.scenario import from_dict as scenario_from_dict
 from kinstack._core import InvalidArgumentError
 from kinstack.scenario.schema import SWEEP_KEYS, VARY_DISTRIBUTIONS, VARY_KEYS
 from kinstack.sweep.toml_writer import _toml_value, to_toml
@@ -126,7 +128,7 @@ def _range_count(spec) -> int:
 
 
 # Scenario keys as written in the file (table.key, array[index].key): the scenario module's.
-_parse_key, _get, _set = S.parse_key, S.get_key, S.set_key
+_parse_key, _get, _set = parse_key, get_key, set_key
 
 
 def _read_toml(path: Path, what: str) -> dict:
@@ -136,8 +138,8 @@ def _read_toml(path: Path, what: str) -> dict:
 
     text = read_text(path, what, MAX_SWEEP_BYTES)
     try:
-        return S._parse_toml(text, S.LoadContext(f"'{path}'"))
-    except S.ScenarioError as e:
+        return _parse_toml(text, LoadContext(f"'{path}'"))
+    except ScenarioError as e:
         raise SweepError(str(e).replace("scenario ", f"{what} ", 1)) from None
 
 
@@ -168,9 +170,9 @@ def from_dict(spec: dict, base_dir=".", source: str = "<sweep>") -> Sweep:
     name = spec["scenario"]
     if not isinstance(name, str):
         fail("scenario", f"expected a shipped scenario's name or a .toml path, received {name!r}")
-    scenario_path = Path(base_dir) / name if name.endswith(".toml") else S.SCENARIO_DIR / f"{name}.toml"
+    scenario_path = Path(base_dir) / name if name.endswith(".toml") else SCENARIO_DIR / f"{name}.toml"
     if not scenario_path.is_file():
-        fail("scenario", f"no scenario {name!r} (shipped: {', '.join(S.list_scenarios())})")
+        fail("scenario", f"no scenario {name!r} (shipped: {', '.join(list_scenarios())})")
     scenario = _read_toml(scenario_path, "scenario")
     runs, seed = spec.get("runs", 100), spec.get("seed", 0)
     for k, v in (("runs", runs), ("seed", seed)):
@@ -236,7 +238,7 @@ def from_dict(spec: dict, base_dir=".", source: str = "<sweep>") -> Sweep:
     for key, value in spec.get("set", {}).items() if isinstance(spec.get("set", {}), dict) else fail("set", "expected a table"):
         try:
             path = _parse_key(key)
-            if len(path) == 2 and isinstance(path[0], str) and path[0] in S.TOP_KEYS and path[0] not in scenario:
+            if len(path) == 2 and isinstance(path[0], str) and path[0] in TOP_KEYS and path[0] not in scenario:
                 fixed.append((key, path, value))  # a key of a table the file leaves out ([mujoco]; the loader checks it)
                 continue
             parent = _get(scenario, path[:-1])
@@ -309,8 +311,8 @@ def _check_support(sweep: Sweep, fail) -> None:
             if sweep.duration is not None:
                 data.setdefault("simulation", {})["duration"] = sweep.duration
             try:
-                S.from_dict(data, S.LoadContext(f"{sweep.scenario_path.name} with {v.key} = {_toml_value(value)}"), sweep.scenario_path.parent)
-            except S.ScenarioError as e:
+                scenario_from_dict(data, LoadContext(f"{sweep.scenario_path.name} with {v.key} = {_toml_value(value)}"), sweep.scenario_path.parent)
+            except ScenarioError as e:
                 edge = "a value of its normal's mean +- 3 std" if v.kind == "normal" else "the edge of its support"
                 fail(f"vary[{n}].{v.kind}", f"at {v.key} = {_toml_value(value)} ({edge}) the scenario does not load: {e}")
 
