@@ -24,8 +24,10 @@
 
 namespace kinstack {
 
-/// A fixed set of threads that run one job at a time over [0, n), split into contiguous chunks:
-/// the caller takes the first chunk and waits for the others. A job is a function pointer and a
+/// A fixed set of threads that run one job at a time over the rows [0, n). The rows are taken in
+/// blocks from a shared counter by the caller and the workers alike, so that a thread the machine
+/// preempts (or rows whose set tasks are active, which cost more) does not hold the others up; a
+/// row's result does not depend on which thread computes it. A job is a function pointer and a
 /// context (no std::function, which may allocate per call).
 class WorkerPool {
  public:
@@ -34,7 +36,7 @@ class WorkerPool {
   explicit WorkerPool(int threads) : threads_(threads) {
     try {
       workers_.reserve(static_cast<std::size_t>(threads - 1));
-      for (int i = 1; i < threads; ++i) workers_.emplace_back([this, i] { work(i); });
+      for (int i = 1; i < threads; ++i) workers_.emplace_back([this] { work(); });
     } catch (const std::system_error& e) {
       stop();
       throw Error("Batch: could not start " + std::to_string(threads) + " threads: " + e.what());
@@ -46,8 +48,7 @@ class WorkerPool {
 
   void run(Job job, void* context, int n) {
     // Below a few rows per thread, waking the workers costs more than it saves.
-    const int chunks = std::min(threads_, std::max(1, n / kMinRowsPerChunk));
-    if (chunks == 1) {
+    if (threads_ == 1 || n < 2 * kMinBlock) {
       job(context, 0, n);
       return;
     }
@@ -56,29 +57,35 @@ class WorkerPool {
       job_ = job;
       context_ = context;
       n_ = n;
-      chunks_ = chunks;
-      pending_ = chunks - 1;
+      // About eight blocks per thread: enough to balance, few enough that the counter is cold.
+      block_ = std::max(kMinBlock, n / (8 * threads_));
+      next_.store(0, std::memory_order_relaxed);
+      pending_ = threads_ - 1;
       ++generation_;
     }
     start_.notify_all();
-    job(context, 0, chunkEnd(0, n, chunks));
+    takeBlocks(job, context, n, block_);
     std::unique_lock<std::mutex> lock(mutex_);
     done_.wait(lock, [this] { return pending_ == 0; });
   }
 
  private:
-  static constexpr int kMinRowsPerChunk = 8;
+  static constexpr int kMinBlock = 8;
 
-  static int chunkEnd(int chunk, int n, int chunks) {
-    return static_cast<int>(static_cast<long long>(n) * (chunk + 1) / chunks);
+  void takeBlocks(Job job, void* context, int n, int block) {
+    for (;;) {
+      const int begin = next_.fetch_add(block, std::memory_order_relaxed);
+      if (begin >= n) return;
+      job(context, begin, std::min(n, begin + block));
+    }
   }
 
-  void work(int index) {
+  void work() {
     unsigned long seen = 0;
     for (;;) {
       Job job = nullptr;
       void* context = nullptr;
-      int n = 0, chunks = 0;
+      int n = 0, block = 0;
       {
         std::unique_lock<std::mutex> lock(mutex_);
         start_.wait(lock, [&] { return stop_ || generation_ != seen; });
@@ -87,13 +94,11 @@ class WorkerPool {
         job = job_;
         context = context_;
         n = n_;
-        chunks = chunks_;
+        block = block_;
       }
-      if (index < chunks) job(context, chunkEnd(index - 1, n, chunks), chunkEnd(index, n, chunks));
-      if (index < chunks) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        if (--pending_ == 0) done_.notify_one();
-      }
+      takeBlocks(job, context, n, block);
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (--pending_ == 0) done_.notify_one();
     }
   }
 
@@ -114,7 +119,8 @@ class WorkerPool {
   std::condition_variable start_, done_;
   Job job_ = nullptr;
   void* context_ = nullptr;
-  int n_ = 0, chunks_ = 0, pending_ = 0;
+  int n_ = 0, block_ = 0, pending_ = 0;
+  std::atomic<int> next_{0};
   unsigned long generation_ = 0;
   bool stop_ = false;
 };
