@@ -354,11 +354,15 @@ def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_cont
         sim.wait()
         killed = time.time()
         time.sleep(3.0)
+        # No joint state can come before the new robot's process starts: `restart` bounds the dead
+        # time from above (its "up" line may be read late on a loaded machine, after it publishes).
+        restart = time.time()
         sim = bench.kinstack("ros2-sim", "flagship")  # they come back (the vehicle at its start again)
         rb.wait_for_line(sim, "kinstack ros2-sim:", timeout=60.0)  # its node is up (a loaded machine: seconds)
         back = time.time()
         # control resumes once the controller has discovered the new robot (seconds when loaded)
         out = rb.wait_for_line(ctrl, "control resumed", timeout=60.0, anywhere=True)
+        resumed = time.time()  # (no earlier than the controller resumed)
         time.sleep(1.5)
         bench.interrupt(ctrl)  # SIGINT: a zero command, then the node exits
         out += bench.finish(ctrl, timeout=30)
@@ -374,8 +378,8 @@ def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_cont
     moving = [t for t, v in joints if np.abs(v).max() > 1e-6]
     assert any(t < kill_t for t in moving)  # it was commanding motion before
     # within the timeout (0.25 s), the joint states a starved executor still had queued, and a
-    # few cycles: only zero commands
-    during = [v for t, v in joints if kill_t + 1.0 < t < back_t - 0.2]
+    # few cycles: only zero commands, until the new robot's process started
+    during = [v for t, v in joints if kill_t + 1.0 < t < restart]
     assert during and all(np.all(v == 0.0) for v in during)
     errors = [(t, d) for t, d in diag if kill_t < t < back_t + 1.0 and d["level"] == 2]
     first = errors[0][1]["message"] if errors else ""  # (whichever went stale first: both stopped)
@@ -387,9 +391,10 @@ def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_cont
     assert any(d["level"] == 0 for t, d in diag if t > back_t + 0.5)
     assert np.all(joints[-1][1] == 0.0)  # the last command, at SIGINT: zero
     assert "zero command" in out and "resumed" in out
-    # the stale fault logged at once and then once a second, not every cycle (its age changes)
+    # the stale fault logged at once and then once a second while it lasts (from the kill until
+    # control resumed), not every cycle (its age changes)
     stale_lines = out.count("zero command: the joint state is")
-    assert 1 <= stale_lines <= (back_t - kill_t) + 3, stale_lines
+    assert 1 <= stale_lines <= (resumed - kill_t) + 3, (stale_lines, resumed - kill_t)
     s = json.loads((tmp_path / "run" / "summary.json").read_text())
     # counted by kind (one entry, however many distinct ages its text gave), the wall time said
     assert s["zero_command_cycles"] > 50 and s["faults"]["stale_joint_state"]["cycles"] > 25, s["faults"]
