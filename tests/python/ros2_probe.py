@@ -66,6 +66,11 @@ def observe(out, seconds):
     end = time.monotonic() + float(seconds)
     while time.monotonic() < end and not stop:
         ex.spin_once(timeout_sec=0.02)
+    # What has arrived but not been taken yet (the controller's last, zero command, acknowledged
+    # by DDS before its node exits) is taken before writing: half a second more of spinning.
+    drain = time.monotonic() + 0.5
+    while time.monotonic() < drain:
+        ex.spin_once(timeout_sec=0.02)
     with open(out, "w") as f:
         json.dump(node.rows, f)
 

@@ -487,9 +487,17 @@ class ControllerNode(_Node):
         self.marker_pub.publish(messages.markers(self))
 
     def stop(self):
-        """The zero command, before the node goes (on shutdown, SIGINT)."""
+        """The zero command, before the node goes (on shutdown, SIGINT), and up to half a second
+        for every matched subscriber (the robot's drivers) to acknowledge it: a process that exits
+        right after publishing may take the last sample with it (a soak run on a loaded machine
+        saw the robot's side miss the final zero)."""
         self.publish_zero()
         self.diag_pub.publish(messages.diagnostics(self, "the node is shutting down", level="WARN"))
+        from rclpy.duration import Duration
+
+        for pub in (self.joint_pub, getattr(self, "base_pub", None)):
+            if pub is not None and not pub.wait_for_all_acked(Duration(seconds=0.5)):
+                self.get_logger().warning(f"the zero command on {pub.topic_name} was not acknowledged within 0.5 s")
 
     def log(self):
         """The run as a :class:`kinstack.sim.Log` (the control steps that ran the update)."""
