@@ -444,11 +444,11 @@ def test_malformed_joint_states_from_another_node_give_zero_and_an_error_and_con
     seen = json.loads((tmp_path / "seen.json").read_text())
     joints = [(t, np.array(v)) for t, v in seen["joints"]]
     errors = [d["message"] for t, d in seen["diagnostics"] if flood_start < t < flood_end + 0.5 and d["level"] == 2]
-    # An ERROR during the flood: the unreadable message, or, when the flood starves the node's
-    # executor of the robot's good joint states for longer than the timeout (a soak run beside a
-    # CPU load), the staleness it caused; the unreadable message is then in the log and the
-    # summary (below) whatever the timing.
-    assert errors and all("cannot be read" in e or " old " in e for e in errors), errors[:5]
+    # ERRORs during the flood: the unreadable messages and the joint named twice (one message in
+    # twenty), or, when the flood starves the node's executor of the robot's good joint states for
+    # longer than the timeout (a soak run beside a CPU load), the staleness it caused; the
+    # unreadable message is in the log and the summary (below) whatever the timing.
+    assert errors and all(("cannot be read" in e or "twice" in e or " old " in e) for e in errors), errors[:5]
     assert "cannot be read" in out
     assert any(flood_start < t < flood_end and np.all(v == 0.0) for t, v in joints)  # zero during the flood
     assert any(t > flood_end + 1.0 and np.abs(v).max() > 1e-6 for t, v in joints)  # control resumed after
