@@ -564,7 +564,9 @@ def test_every_bad_parameter_is_one_line_naming_it_and_a_run_time_change_is_appl
     # issue #34 item 10: a tick 1000 s late ran MAX_CATCH_UP plant steps, skipped the rest, returned
     late = s["late_tick"]
     assert late["dropped"] == pytest.approx(1000.0 - late["most"] * late["dt"], abs=0.01), late
-    assert late["steps"] == pytest.approx(1000.0 / late["dt"], abs=2) and late["seconds"] < 10.0, late
+    # (the steps of the 1000 s, and of the wall time between shifting the clock and the tick: a
+    # soak run on a loaded machine saw 4 ms of it, 40 steps; 0.1 s allowed)
+    assert late["steps"] == pytest.approx(1000.0 / late["dt"], abs=max(2.0, 0.1 / late["dt"])) and late["seconds"] < 10.0, late
     # on the command line: an integer rate runs, a malformed --ros-args is one line
     rb = _bench()
     with rb.RosBench() as bench:
