@@ -129,6 +129,9 @@ def faults(out):
         "duplicate_joint": {"names": drv.names + drv.names[:1], "positions": np.r_[drv.q, drv.q[:1]]},
         "stale": None,  # nothing published
         "resumed": {},
+        # good messages the executor takes 0.6 s late (a starved executor): their age is counted
+        # from their reception, so they are stale when taken, not fresh for another timeout
+        "queued": {"queued": True},
         "controller_raises": {"raise": True},
         "recovered": {},
     }
@@ -146,6 +149,12 @@ def faults(out):
         obs.rows = {"cmd_vel": [], "joints": [], "diagnostics": []}
         ctrl._cycle = Raising() if phase and phase.get("raise") else original
         end = time.monotonic() + 0.8
+        if phase and phase.get("queued"):
+            for _ in range(3):
+                drv.publish()
+            time.sleep(0.6)  # nothing spins: the messages wait in the middleware's queue
+            end = time.monotonic() + 0.15  # (less than the timeout, 0.25 s)
+            phase = None  # and nothing more is published
         while time.monotonic() < end:
             if phase is not None:
                 drv.publish(phase.get("names"), phase.get("positions"), odom_frame=phase.get("odom_frame", "odom"))

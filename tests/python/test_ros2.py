@@ -377,8 +377,9 @@ def test_stale_measurements_give_a_zero_command_and_an_error_diagnostic_and_cont
     kill_t, back_t, stop_t = killed, back, stopped
     moving = [t for t, v in joints if np.abs(v).max() > 1e-6]
     assert any(t < kill_t for t in moving)  # it was commanding motion before
-    # within the timeout (0.25 s), the joint states a starved executor still had queued, and a
-    # few cycles: only zero commands, until the new robot's process started
+    # after the timeout (0.25 s, counted from each joint state's reception, so a starved
+    # executor's queue does not extend it) and a few cycles: only zero commands, until the new
+    # robot's process started
     during = [v for t, v in joints if kill_t + 1.0 < t < restart]
     assert during and all(np.all(v == 0.0) for v in during)
     errors = [(t, d) for t, d in diag if kill_t < t < back_t + 1.0 and d["level"] == 2]
@@ -480,7 +481,7 @@ def test_every_fault_publishes_zero_and_names_its_cause_and_good_data_resumes(tm
     assert everything["body_twist_difference"] < 1e-12
     r = everything["phases"]
     causes = {"missing_joint": "'arm_joint4' is missing from /joint_states", "nan_joint": "'arm_joint4'",
-              "stale": "old", "controller_raises": "RuntimeError: a fault injected by the test",
+              "stale": "old", "queued": "old", "controller_raises": "RuntimeError: a fault injected by the test",
               "odometry_in_another_frame": "odometry in frame 'map'",  # (issue #34 item 12)
               "duplicate_joint": "names 'arm_joint1' twice"}  # (issue #34 item 7)
     for phase, cause in causes.items():

@@ -323,14 +323,29 @@ class ControllerNode(_Node):
     def now(self) -> float:
         return time.monotonic()
 
-    def _on_joint_state(self, data: bytes):
-        self._arrival = self.now()
-        self.meas.joint_state_cdr(data, self._arrival, self._joint_state_type)
+    def _on_joint_state(self, data: bytes, info):
+        self._arrival = self.now()  # (the latency is counted from here: what the node controls)
+        self.meas.joint_state_cdr(data, self.received_at(info, self._arrival), self._joint_state_type)
         if self.params["trigger"] == "joint_states":
             self.step()
 
-    def _on_odometry(self, msg):
-        self.meas.odometry(msg, self.now(), self.params["world_frame"], self.params["base_frame"])
+    def _on_odometry(self, msg, info):
+        self.meas.odometry(msg, self.received_at(info), self.params["world_frame"], self.params["base_frame"])
+
+    def received_at(self, info, taken: float | None = None) -> float:
+        """When the middleware received a message, on the node's clock (:meth:`now`, seconds).
+
+        A measurement's age is counted from its reception, not from when the executor took it:
+        an executor starved of CPU takes queued messages late, and a joint state queued before
+        the robot's drivers died would otherwise look fresh for as long as the queue lasts. The
+        reception time is the middleware's ``received_timestamp`` (system clock, this machine's,
+        so no clock skew between hosts enters); where the middleware gives none (0), the time
+        it was taken."""
+        taken = self.now() if taken is None else taken
+        ns = info.get("received_timestamp", 0) if info else 0
+        if not ns:
+            return taken
+        return taken - max(0.0, time.time() - ns * 1e-9)  # (a reception is never later than its take)
 
     def _on_altitude(self, msg):
         """An altimeter reading: each altitude task's seabed plane moves (at the next update)
