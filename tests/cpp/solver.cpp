@@ -81,7 +81,8 @@ Reference lectureRecursion(const std::vector<Eigen::MatrixXd>& J, const std::vec
 TEST(RecursiveSolver, AnnihilatedRowsStayOnTheCertifiedCholeskyPath) {
   // A 3-row task above a 6-row task that repeats it (the lecture's obstacle task above a pose
   // task): the lower level's first three rows vanish in J P. The pivoted Cholesky leaves them
-  // out with a certified rank, and matches the SVD recursion, with and without damping.
+  // out with a certified rank, and matches the SVD recursion, with and without damping; with
+  // fewer directions left than the level's rows (n < 9) the complement path takes the level.
   std::mt19937 gen(7);
   std::normal_distribution<double> nd;
   for (int trial = 0; trial < 60; ++trial) {
@@ -99,7 +100,7 @@ TEST(RecursiveSolver, AnnihilatedRowsStayOnTheCertifiedCholeskyPath) {
     Eigen::VectorXd zeta(n);
     EXPECT_EQ(solver.solve(terms.data(), zeta), Status::RankDeficient);
     EXPECT_EQ(solver.method(0), LevelMethod::Cholesky);
-    EXPECT_EQ(solver.method(1), LevelMethod::Cholesky);
+    EXPECT_EQ(solver.method(1), n - 3 < 6 ? LevelMethod::Svd : LevelMethod::Cholesky) << "n " << n;
     EXPECT_EQ(solver.rank(1), 3);
     const Reference ref = lectureRecursion(J, x, n, damping, 1e-6);
     EXPECT_LT((zeta - ref.zeta).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial;

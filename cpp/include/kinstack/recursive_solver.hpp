@@ -186,7 +186,8 @@ class RecursiveSolver {
   bool solveByEigen(Level& L, Recursion r, LevelFactor& f);
   // Complement (complement_path.cpp): a small level with more rows than directions left, by the
   // SVD of J N (N an orthonormal basis of the directions left).
-  void solveInComplement(Level& L, const Eigen::MatrixXd& J, Recursion r, LevelFactor& f);
+  void solveInComplement(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot, Recursion r,
+                         LevelFactor& f);
   int complementBasis(Recursion r);  // N into complement_.basis; returns the free coordinates' count or -1
   void jacobiSvd(Eigen::Index m, Eigen::Index d, std::array<int, solver_detail::kSmallTask>& order,
                  std::array<double, solver_detail::kSmallTask>& sv);

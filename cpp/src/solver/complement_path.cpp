@@ -131,13 +131,18 @@ void RecursiveSolver::jacobiSvd(Eigen::Index m, Eigen::Index d, std::array<int, 
   }
 }
 
-void RecursiveSolver::solveInComplement(Level& L, const Eigen::MatrixXd& J, Recursion r, LevelFactor& f) {
+void RecursiveSolver::solveInComplement(Level& L, const Eigen::MatrixXd& J, double activation,
+                                        const Eigen::VectorXd& xdot, Recursion r, LevelFactor& f) {
   const Eigen::Index n = L.Jbar.cols(), m = L.m, d = n - r.k;
   const int nf = complementBasis(r);
   if (nf < 0) {  // the basis is not split as expected: take Jbar's own SVD
+    project(L, J, activation, xdot, r);
     solveBySvd(L, r, f);
     return;
   }
+  // residual = a_i xdot_i - J_i zeta_(i-1) (Jbar itself is never formed on this path)
+  L.residual = activation * xdot;
+  L.residual.noalias() -= J.lazyProduct(r.zeta);
   f.method = LevelMethod::Svd;
   // J N = J_F N_F (m x d), and its SVD.
   const double* N = complement_.basis.data();

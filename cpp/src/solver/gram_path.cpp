@@ -354,8 +354,7 @@ int factorSmallLevel(SmallLevel& s) {
 
 template <int R>
 bool choleskySmallLevel(SmallLevel& s) {
-  // More rows than directions left: they must be dependent, straight to the pivoted factorisation.
-  if (R > static_cast<int>(s.n) - s.k) return factorSmallLevel<R, true>(s) == 1;
+  // (A level with more rows than directions left never comes here: the complement path takes it.)
   const int done = factorSmallLevel<R, false>(s);  // the common case: rows independent, in order
   return done >= 0 ? done == 1 : factorSmallLevel<R, true>(s) == 1;
 }

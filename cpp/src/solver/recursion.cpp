@@ -99,13 +99,16 @@ void RecursiveSolver::factorLevel(Level& L, const TaskTerm& t, Recursion r, Leve
   const Eigen::MatrixXd& J = *termJacobian(L, t);
   const double activation = t.regularized ? (t.activation < 0 ? -1.0 : 1.0) : t.activation;
   if (L.small) {
+    if (L.m > dof_ - r.k) {
+      // More rows than directions left (a posture under a pose, a pose under joint limits): the
+      // rows are dependent, so no Gram factor is tried; the SVD of the small m x (n - k) matrix
+      // J N is exact and cheaper than a pivoted factorisation of the m x m Gram matrix.
+      solveInComplement(L, J, activation, *t.xdot, r, f);
+      return;
+    }
     // The Gram kernels project as they go; when no certificate holds, Jbar and the residual are
     // already formed for the other paths.
     if (solveCertified(L, J, activation, *t.xdot, r, f)) return;
-    if (L.m > dof_ - r.k) {  // more rows than directions left: exact and small, in the complement
-      solveInComplement(L, J, r, f);
-      return;
-    }
     if (solveByEigen(L, r, f)) return;  // (a path that fails leaves f as it found it)
   } else {
     project(L, J, activation, *t.xdot, r);
