@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <mutex>
 #include <string>
@@ -29,6 +30,12 @@ namespace kinstack {
 /// preempts (or rows whose set tasks are active, which cost more) does not hold the others up; a
 /// row's result does not depend on which thread computes it. A job is a function pointer and a
 /// context (no std::function, which may allocate per call).
+///
+/// A rollout calls the pool in quick succession (update, integrate, update, ...): a worker that
+/// has finished a job watches for the next one for a short while (kSpin) before it sleeps, so
+/// that the next call does not pay for waking it (tens of microseconds on a virtual machine, as
+/// long as a whole call on 64 rows); the caller likewise watches for the workers to finish
+/// before it sleeps.
 class WorkerPool {
  public:
   using Job = void (*)(void* context, int begin, int end);
@@ -52,25 +59,44 @@ class WorkerPool {
       job(context, 0, n);
       return;
     }
+    // About eight blocks per thread: enough to balance, few enough that the counter is cold.
+    const int block = std::max(kMinBlock, n / (8 * threads_));
     {
       std::lock_guard<std::mutex> lock(mutex_);
       job_ = job;
       context_ = context;
       n_ = n;
-      // About eight blocks per thread: enough to balance, few enough that the counter is cold.
-      block_ = std::max(kMinBlock, n / (8 * threads_));
+      block_ = block;
       next_.store(0, std::memory_order_relaxed);
-      pending_ = threads_ - 1;
-      ++generation_;
+      pending_.store(threads_ - 1, std::memory_order_relaxed);
+      generation_.fetch_add(1, std::memory_order_release);  // publishes the job to watching workers
     }
-    start_.notify_all();
-    takeBlocks(job, context, n, block_);
+    start_.notify_all();  // and to sleeping ones
+    takeBlocks(job, context, n, block);
+    if (watch([this] { return pending_.load(std::memory_order_acquire) == 0; })) return;
     std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [this] { return pending_ == 0; });
+    done_.wait(lock, [this] { return pending_.load(std::memory_order_acquire) == 0; });
   }
 
  private:
   static constexpr int kMinBlock = 8;
+  /// How long a thread watches for what it waits for before it sleeps.
+  static constexpr std::chrono::microseconds kSpin{200};
+
+  // Polls `ready` for up to kSpin; true once it holds.
+  template <typename Ready>
+  static bool watch(Ready ready) {
+    const auto until = std::chrono::steady_clock::now() + kSpin;
+    for (int i = 1;; ++i) {
+      if (ready()) return true;
+      if (i % 64 == 0 && std::chrono::steady_clock::now() > until) return ready();
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#elif defined(__aarch64__)
+      asm volatile("yield");
+#endif
+    }
+  }
 
   void takeBlocks(Job job, void* context, int n, int block) {
     for (;;) {
@@ -83,29 +109,35 @@ class WorkerPool {
   void work() {
     unsigned long seen = 0;
     for (;;) {
+      auto news = [&] { return stop_.load(std::memory_order_acquire) || generation_.load(std::memory_order_acquire) != seen; };
+      if (!watch(news)) {
+        std::unique_lock<std::mutex> lock(mutex_);
+        start_.wait(lock, news);
+      }
+      if (stop_.load(std::memory_order_acquire)) return;
       Job job = nullptr;
       void* context = nullptr;
       int n = 0, block = 0;
       {
-        std::unique_lock<std::mutex> lock(mutex_);
-        start_.wait(lock, [&] { return stop_ || generation_ != seen; });
-        if (stop_) return;
-        seen = generation_;
+        std::lock_guard<std::mutex> lock(mutex_);
+        seen = generation_.load(std::memory_order_relaxed);
         job = job_;
         context = context_;
         n = n_;
         block = block_;
       }
       takeBlocks(job, context, n, block);
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (--pending_ == 0) done_.notify_one();
+      if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+        std::lock_guard<std::mutex> lock(mutex_);  // (the caller may be between its check and its sleep)
+        done_.notify_one();
+      }
     }
   }
 
   void stop() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
+      stop_.store(true, std::memory_order_release);
     }
     start_.notify_all();
     for (auto& t : workers_) {
@@ -119,10 +151,11 @@ class WorkerPool {
   std::condition_variable start_, done_;
   Job job_ = nullptr;
   void* context_ = nullptr;
-  int n_ = 0, block_ = 0, pending_ = 0;
+  int n_ = 0, block_ = 0;
+  std::atomic<int> pending_{0};
   std::atomic<int> next_{0};
-  unsigned long generation_ = 0;
-  bool stop_ = false;
+  std::atomic<unsigned long> generation_{0};
+  std::atomic<bool> stop_{false};
 };
 
 namespace {
