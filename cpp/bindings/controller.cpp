@@ -73,7 +73,17 @@ ControllerOptions controllerOptions(const Robot& robot, double damping, const py
   o.switching = switching == "continuous" ? Switching::Continuous : Switching::Discrete;
   o.damping = damping;
   o.tolerance = tolerance;
-  if (!max_velocity.is_none()) {
+  if (py::isinstance<py::str>(max_velocity)) {
+    // Each joint's <limit velocity>, none on the base axes.
+    if (max_velocity.cast<std::string>() != "urdf") {
+      throw InvalidArgument("max_velocity must be a number, one per DOF, None or \"urdf\", received \"" +
+                            max_velocity.cast<std::string>() + "\"");
+    }
+    if (!robot.model().loadedFromUrdf()) {
+      throw InvalidArgument("max_velocity=\"urdf\": the robot was not loaded from a URDF, so it has no <limit velocity>");
+    }
+    o.max_velocity = robot.model().velocityLimits();
+  } else if (!max_velocity.is_none()) {
     const bool scalar = PyFloat_Check(max_velocity.ptr()) || PyLong_Check(max_velocity.ptr()) ||
                         (py::isinstance<py::array>(max_velocity) && py::reinterpret_borrow<py::array>(max_velocity).ndim() == 0) ||
                         (!py::isinstance<py::sequence>(max_velocity) && !py::isinstance<py::array>(max_velocity) &&
@@ -304,8 +314,9 @@ Args:
     tasks: tasks in priority order (first = highest); set tasks (joint limits, obstacles) belong
         at the top.
     damping: lambda >= 0 of the velocity update (see :func:`kinstack.solve`).
-    max_velocity: None, one bound for every DOF or one per DOF ([rad/s] or [m/s]); when any
-        component of zeta would exceed its bound, zeta is scaled down uniformly, which keeps its
+    max_velocity: None, one bound for every DOF, one per DOF ([rad/s] or [m/s]) or ``"urdf"``
+        (:meth:`Robot.velocity_limits`: each joint's ``<limit velocity>``, none on the base
+        axes; as a scenario's ``max_velocity = "urdf"``); when any component of zeta would exceed its bound, zeta is scaled down uniformly, which keeps its
         direction and the priorities.
     tolerance: singular values <= tolerance count as zero.
     switching: ``"discrete"`` (the lecture's activation functions) or ``"continuous"``: set-task

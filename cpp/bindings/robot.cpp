@@ -176,6 +176,12 @@ Joints are named ``joint1`` ... ``jointn``; the tip is called ``ee``.
             return L;
           },
           "``(n_joints, 2)`` array of [lower, upper] limits [rad] or [m]; -inf, inf for continuous joints.")
+      .def(
+          "velocity_limits", [](const Robot& r) { return r.model().velocityLimits(); },
+          R"doc(``max_velocity`` per DOF, ``(dof,)``: inf for the base axes, then each joint's ``<limit
+velocity>`` [rad/s] or [m/s] from the URDF (inf where it gives none, or 0); all inf for a robot
+not loaded from a URDF. What ``TaskPriority(..., max_velocity="urdf")`` and a scenario's
+``max_velocity = "urdf"`` bound the command by.)doc")
       .def_property_readonly(
           "root_link", [](const Robot& r) { return r.model().rootLink(); }, "First link of the chain.")
       .def_property_readonly(

@@ -157,7 +157,8 @@ std::string exportModelHeader(const RobotModel& model, const std::string& name, 
       << p << "T_prev_joint = " << pose(j.T_prev_joint) << ";\n"
       << p << "axis = " << vector3(j.axis) << ";\n"
       << p << "lower = " << number(j.lower) << ";\n"
-      << p << "upper = " << number(j.upper) << ";\n";
+      << p << "upper = " << number(j.upper) << ";\n"
+      << p << "max_velocity = " << number(j.max_velocity) << ";\n";
   }
   o << "  std::vector<FrameModel> frames(" << model.nFrames() << ");\n";
   for (int k = 0; k < model.nFrames(); ++k) {

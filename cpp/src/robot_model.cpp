@@ -85,6 +85,10 @@ RobotModel::RobotModel(std::vector<BaseAxis> base_axes, const Eigen::Isometry3d&
       throw ModelError("joint '" + j.name + "' has invalid limits [" + std::to_string(j.lower) + ", " +
                        std::to_string(j.upper) + "]: lower must not exceed upper");
     }
+    if (!(j.max_velocity > 0)) {
+      throw ModelError("joint '" + j.name + "' has a velocity limit of " + std::to_string(j.max_velocity) +
+                       ": it must be > 0 (or not given)");
+    }
   }
   const int last = static_cast<int>(joints_.size()) - 1;
   if (frames_.empty()) {
@@ -138,6 +142,12 @@ RobotModel::RobotModel(std::vector<BaseAxis> base_axes, const Eigen::Isometry3d&
     throw ModelError("the chain from '" + root_link_ + "' to '" + tip_link_ +
                      "' has no movable joint and the base is fixed: the model has no degree of freedom");
   }
+}
+
+Eigen::VectorXd RobotModel::velocityLimits() const {
+  Eigen::VectorXd v = Eigen::VectorXd::Constant(dof(), std::numeric_limits<double>::infinity());
+  for (int i = 0; i < nJoints(); ++i) v[nBase() + i] = joints_[static_cast<std::size_t>(i)].max_velocity;
+  return v;
 }
 
 int RobotModel::jointIndex(const std::string& name) const {

@@ -247,10 +247,12 @@ Eigen::Isometry3d toEigen(const KDL::Frame& F) {
 }
 
 void setLimits(const urdf::Joint& uj, JointModel& j) {
-  if (uj.type != urdf::Joint::CONTINUOUS && uj.limits) {
+  if (!uj.limits) return;
+  if (uj.type != urdf::Joint::CONTINUOUS) {
     j.lower = uj.limits->lower;
     j.upper = uj.limits->upper;
   }
+  if (uj.limits->velocity != 0.0) j.max_velocity = uj.limits->velocity;  // (0: none given; a negative one is refused)
 }
 
 }  // namespace
@@ -406,7 +408,9 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string&
     if (joints.empty()) carry = mount_root * carry;  // base-only chain: the tip hangs from the body
   }
   const Eigen::Isometry3d T_body_root = joints.empty() ? Eigen::Isometry3d::Identity() : mount_root;  // before the move
-  return RobotModel(base_axes, T_body_root, std::move(joints), carry, root_name, tip, std::move(all));
+  RobotModel model(base_axes, T_body_root, std::move(joints), carry, root_name, tip, std::move(all));
+  model.loaded_from_urdf_ = true;
+  return model;
 }
 
 RobotModel RobotModel::fromUrdfFile(const std::string& path, const std::string& tip, const std::string& root,

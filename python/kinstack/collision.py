@@ -13,16 +13,14 @@
   parts of the robot, not on links joined by a joint (adjacent links touch at the joint by
   design), not disabled by the SRDF (``<disable_collisions link1 link2>``, MoveIt's), not
   excluded by the caller.
-- :func:`velocity_limits` gives ``max_velocity`` per DOF from each joint's ``<limit
-  velocity>`` [rad/s or m/s] (inf for the base axes and for joints without one).
 
 Scenario files name them with ``bodies = "collision"``, ``obstacles = "self"`` in a clearance
-task, a ``[collision]`` table (``srdf``, ``exclude``) and ``max_velocity = "urdf"``.
+task and a ``[collision]`` table (``srdf``, ``exclude``); ``max_velocity = "urdf"`` is each joint's
+``<limit velocity>`` (:meth:`kinstack.Robot.velocity_limits`, read with the URDF).
 """
 
 from __future__ import annotations
 
-import math
 import re
 import struct
 import warnings
@@ -248,22 +246,4 @@ def self_collision_pairs(robot, bodies, urdf=None, srdf=None, exclude=()) -> lis
     return pairs
 
 
-def velocity_limits(robot, urdf=None) -> np.ndarray:
-    """``max_velocity`` per DOF (``robot.dof``): inf for the base axes, each joint's ``<limit
-    velocity>`` [rad/s or m/s] (inf where the URDF gives none or 0)."""
-    source = urdf if urdf is not None else getattr(robot, "urdf_path", None) or getattr(robot, "urdf_xml", None)
-    if source is None:
-        raise ModelError("velocity_limits: the robot was not loaded from a URDF; pass urdf=PATH")
-    root = _parse(source, "URDF")
-    limits = {}
-    for joint in root.findall("joint"):
-        limit = joint.find("limit")
-        if limit is not None and limit.get("velocity") is not None:
-            v = float(_numbers(limit.get("velocity"), 1, f"joint '{joint.get('name')}' limit velocity")[0])
-            if v < 0:
-                raise ModelError(f"joint '{joint.get('name')}': limit velocity {v} is negative")
-            limits[joint.get("name")] = v if v > 0 else math.inf
-    return np.array([math.inf] * robot.n_base + [limits.get(n, math.inf) for n in robot.joint_names])
-
-
-__all__ = ["FileError", "MeshBoundWarning", "bounding_capsule", "collision_bodies", "self_collision_pairs", "velocity_limits"]
+__all__ = ["FileError", "MeshBoundWarning", "bounding_capsule", "collision_bodies", "self_collision_pairs"]

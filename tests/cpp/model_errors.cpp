@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <limits>
 
 #include "test_helpers.hpp"
 
@@ -63,4 +64,28 @@ TEST(ModelErrors, StateShapeAndFiniteness) {
   const RobotModel other = RobotModel::fromUrdfFile(test::urdfPath("arm7.urdf"), "tcp", "", baseAxesFromPreset("planar"));
   EXPECT_NE(messageOf<ShapeError>([&] { computeKinematics(other, data, Vector6d::Zero(), q); }).find("KinematicsData"),
             std::string::npos);
+}
+
+TEST(ModelErrors, VelocityLimitsFromTheUrdf) {
+  // <limit velocity> per joint (0 or none: unbounded), +inf on the base axes; a negative one
+  // names its joint.
+  const std::string urdf = R"(<robot name='r'>
+    <link name='base'/><link name='a'/><link name='b'/>
+    <joint name='j1' type='revolute'><parent link='base'/><child link='a'/><axis xyz='0 0 1'/>
+      <limit lower='-1' upper='1' effort='1' velocity='2.5'/></joint>
+    <joint name='j2' type='continuous'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/>
+      <limit effort='1' velocity='0'/></joint>
+  </robot>)";
+  const RobotModel m = RobotModel::fromUrdfString(urdf, "b", "", baseAxesFromPreset("planar"));
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(m.loadedFromUrdf());
+  EXPECT_EQ(m.velocityLimits(), (Eigen::VectorXd(5) << inf, inf, inf, 2.5, inf).finished());
+  std::string negative = urdf;
+  negative.replace(negative.find("velocity='2.5'"), 14, "velocity='-2.5'");
+  const auto msg = messageOf<ModelError>([&] { RobotModel::fromUrdfString(negative, "b", "", {}); });
+  EXPECT_NE(msg.find("joint 'j1' has a velocity limit of -2.5"), std::string::npos) << msg;
+  const RobotModel dh = RobotModel::fromDh((Eigen::MatrixXd(1, 4) << 0, 0, 1, 0).finished(), {},
+                                           Eigen::Isometry3d::Identity(), Eigen::MatrixXd());
+  EXPECT_FALSE(dh.loadedFromUrdf());
+  EXPECT_TRUE(std::isinf(dh.velocityLimits()[0]));
 }

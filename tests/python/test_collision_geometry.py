@@ -145,6 +145,36 @@ def test_velocity_limits_are_the_urdfs(name):
     assert floating.velocity_limits()[:3].tolist() == [math.inf] * 3
 
 
+def test_task_priority_takes_the_urdfs_velocity_limits_by_name_and_refuses_them_without_a_urdf(tmp_path):
+    """``TaskPriority(..., max_velocity="urdf")`` bounds the command by each joint's ``<limit
+    velocity>`` as the vector would (the bound reached: the command was scaled); a DH robot has
+    none, another string is not a bound, and a negative URDF velocity names its joint."""
+    robot = load("panda")
+    limits = robot.velocity_limits()
+    assert np.isfinite(limits).all() and len(set(limits.tolist())) > 1
+
+    def stack():
+        return [kinstack.tasks.Posture(np.full(robot.n_joints, 2.5), gain=50.0)]
+
+    q = np.zeros(robot.n_joints)
+    by_name = kinstack.TaskPriority(robot, stack(), max_velocity="urdf").update(np.zeros(6), q)
+    by_vector = kinstack.TaskPriority(robot, stack(), max_velocity=limits).update(np.zeros(6), q)
+    np.testing.assert_array_equal(by_name, by_vector)
+    assert np.abs(by_name).max() > 0 and np.isclose(np.abs(by_name / limits).max(), 1.0, rtol=1e-12)
+    dh = kinstack.Robot.from_dh(np.array([[0.0, 0.0, 1.0, 0.0]]))
+    with pytest.raises(kinstack.InvalidArgumentError, match="not loaded from a URDF"):
+        kinstack.TaskPriority(dh, [kinstack.tasks.Posture(np.zeros(1))], max_velocity="urdf")
+    with pytest.raises(kinstack.InvalidArgumentError, match='None or "urdf", received "fast"'):
+        kinstack.TaskPriority(robot, stack(), max_velocity="fast")
+    with open(robot.urdf_path) as f:
+        text = f.read()
+    bad = tmp_path / "negative.urdf"
+    bad.write_text(text.replace('velocity="2.175"', 'velocity="-2.175"', 1))
+    assert bad.read_text() != text
+    with pytest.raises(kinstack.ModelError, match="joint 'panda_joint1' has a velocity limit of -2.175"):
+        kinstack.Robot.from_urdf(bad, ROBOTS["panda"][1])
+
+
 def test_a_scenario_names_the_urdfs_bodies_self_collision_and_velocity_limits(tmp_path, capsys):
     urdf = example_robot_urdf(ROBOTS["panda"][0])
     srdf = urdf.parents[1] / "srdf" / "panda.srdf"

@@ -239,5 +239,5 @@ def test_task_and_controller_arguments_get_clear_errors():
         kinstack.tasks.JointLimit(1, 0.05, 0.1, lower=float("nan"), upper=1.0)
     ctrl = kinstack.TaskPriority(robot, [kinstack.tasks.Posture(np.zeros(7))], max_velocity=np.float32(0.5))
     assert np.abs(ctrl.update(np.zeros(6), np.ones(7))).max() <= 0.5 + 1e-12
-    with pytest.raises(kinstack.InvalidArgumentError, match="max_velocity: expected an array of numbers, received an object of type str"):
+    with pytest.raises(kinstack.InvalidArgumentError, match='max_velocity must be a number, one per DOF, None or "urdf", received "fast"'):
         kinstack.TaskPriority(robot, [kinstack.tasks.Posture(np.zeros(7))], max_velocity="fast")

@@ -50,6 +50,9 @@ struct JointModel {
   /// Limits [rad] or [m]; -inf / +inf for continuous or unlimited joints.
   double lower = -std::numeric_limits<double>::infinity();
   double upper = std::numeric_limits<double>::infinity();
+  /// The largest speed the joint's drive allows [rad/s] or [m/s] (a URDF's <limit velocity>);
+  /// +inf when none is given (a URDF velocity of 0 means none).
+  double max_velocity = std::numeric_limits<double>::infinity();
 };
 
 class RobotModel {
@@ -98,6 +101,12 @@ class RobotModel {
   /// Column of `axis` in zeta, or -1 when it is not controlled.
   int baseColumn(BaseAxis axis) const { return base_column_[static_cast<int>(axis)]; }
   const std::vector<JointModel>& joints() const { return joints_; }
+  /// max_velocity per DOF (dof()): +inf for the base axes, then each joint's max_velocity.
+  Eigen::VectorXd velocityLimits() const;
+  /// True for a model loaded from a URDF (fromUrdfFile, fromUrdfString), whose joints carry the
+  /// URDF's velocity limits; a DH or assembled model has none (ControllerOptions' "urdf" bound
+  /// is refused for it).
+  bool loadedFromUrdf() const { return loaded_from_urdf_; }
   const JointModel& joint(int i) const { return joints_.at(static_cast<std::size_t>(i)); }
   /// Index of the joint called `name` among the arm joints (0-based); throws
   /// InvalidArgument listing the joint names when there is none.
@@ -151,6 +160,7 @@ class RobotModel {
   std::vector<AlignedJoint> aligned_;
   Eigen::Isometry3d aligned_tip_;
   std::vector<FrameModel> frames_;
+  bool loaded_from_urdf_ = false;
   std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> aligned_frames_;
 };
 

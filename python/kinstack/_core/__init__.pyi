@@ -169,10 +169,12 @@ class Robot:
         """
         ``(n_joints + 2, 3)`` world positions [m]: body origin, each joint origin, tip (for drawing).
         """
-    def velocity_limits(self, urdf = None):
+    def velocity_limits(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
-        ``max_velocity`` per DOF from the URDF's ``<limit velocity>`` (inf for base axes): see
-            :func:`kinstack.collision.velocity_limits`.
+        ``max_velocity`` per DOF, ``(dof,)``: inf for the base axes, then each joint's ``<limit
+        velocity>`` [rad/s] or [m/s] from the URDF (inf where it gives none, or 0); all inf for a robot
+        not loaded from a URDF. What ``TaskPriority(..., max_velocity="urdf")`` and a scenario's
+        ``max_velocity = "urdf"`` bound the command by.
         """
     @property
     def base_axes(self) -> tuple:
@@ -452,8 +454,9 @@ class TaskPriority:
         tasks: tasks in priority order (first = highest); set tasks (joint limits, obstacles) belong
             at the top.
         damping: lambda >= 0 of the velocity update (see :func:`kinstack.solve`).
-        max_velocity: None, one bound for every DOF or one per DOF ([rad/s] or [m/s]); when any
-            component of zeta would exceed its bound, zeta is scaled down uniformly, which keeps its
+        max_velocity: None, one bound for every DOF, one per DOF ([rad/s] or [m/s]) or ``"urdf"``
+            (:meth:`Robot.velocity_limits`: each joint's ``<limit velocity>``, none on the base
+            axes; as a scenario's ``max_velocity = "urdf"``); when any component of zeta would exceed its bound, zeta is scaled down uniformly, which keeps its
             direction and the priorities.
         tolerance: singular values <= tolerance count as zero.
         switching: ``"discrete"`` (the lecture's activation functions) or ``"continuous"``: set-task
