@@ -201,8 +201,7 @@ Args:
 
   py::classh<Posture, EqualityTask>(m, "Posture", R"doc(
 The arm's posture: all arm joints, n_joints rows: ``sigma = q``, ``J = [0 | I]``, error
-``target - q``. (Named ``Configuration`` up to kinstack 0.1; that name still works, with a
-DeprecationWarning, for one release.)
+``target - q``.
 
 Args:
     target: (n_joints,) desired joint positions [rad or m].

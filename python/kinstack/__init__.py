@@ -71,14 +71,6 @@ def _collision_bodies(self, urdf=None, package_dirs=()):
     return collision_bodies(self, urdf, package_dirs)
 
 
-def _velocity_limits(self, urdf=None):
-    """``max_velocity`` per DOF from the URDF's ``<limit velocity>`` (inf for base axes): see
-    :func:`kinstack.collision.velocity_limits`."""
-    from kinstack.collision import velocity_limits
-
-    return velocity_limits(self, urdf)
-
-
 def _from_mjcf(path, tip, base=None, root=None):
     """A robot from an MJCF file (MuJoCo compiles it; kinstack reads the body tree from the root
     body to ``tip``, joint axes and placements): see :mod:`kinstack.mujoco.mjcf`. Needs the extra
@@ -90,17 +82,10 @@ def _from_mjcf(path, tip, base=None, root=None):
 
 
 Robot.collision_bodies = _collision_bodies
-Robot.velocity_limits = _velocity_limits
 Robot.from_mjcf = staticmethod(_from_mjcf)
 
 
 def __getattr__(name):
-    if name == "KinematicsState":  # the Python name of KinematicsData up to kinstack 0.1
-        import warnings
-
-        warnings.warn("kinstack.KinematicsState is now kinstack.KinematicsData (the C++ name)", DeprecationWarning,
-                      stacklevel=2)
-        return KinematicsData
     if name in _SUBMODULES:
         import importlib
 

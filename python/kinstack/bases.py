@@ -31,7 +31,7 @@ import numpy as np
 
 from kinstack._core import InvalidArgumentError
 from kinstack._core import sim as _sim
-from kinstack.geometry import rpy_rates_to_body_rates  # noqa: F401 (kinstack.bases' name since 0.1)
+from kinstack.geometry import rpy_rates_to_body_rates
 
 ANGLE_AXES = ("roll", "pitch", "yaw")
 LINEAR_AXES = ("x", "y", "z")
@@ -573,8 +573,6 @@ class ThrusterVehicle(BaseModel):
         """The generalised force of the healthy thrusters, ``B (u * healthy)`` (controlled rows)."""
         return self.plant.generalized_force(u)
 
-
-from kinstack.thruster_layouts import THRUSTER_LAYOUTS  # noqa: E402 (kinstack.bases' name since 0.1)
 
 BASE_MODELS = {
     "fixed": FixedBase,

@@ -254,8 +254,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="also write animation.gif (off by default: it takes about 10 s, the run itself well under one)")
     run.add_argument("--stream", action="store_true",
                      help="write the time series to OUT/log/*.npy as the run goes (bounded memory for long runs)")
-    run.add_argument("--simulator", default=None, choices=["kinematic", "auto", "native", "python", "mujoco"],
-                     help="the plant: kinstack's base models (kinematic; auto and native are its names since 0.1), "
+    run.add_argument("--simulator", default=None, choices=["kinematic", "python", "mujoco"],
+                     help="the plant: kinstack's base models (kinematic), "
                           "python: the same, the base model called through its Python methods, or mujoco "
                           "(default: the scenario's [simulation] engine, kinematic unless it says otherwise)")
     run.add_argument("--physics", choices=["mujoco"],

@@ -13,10 +13,9 @@ import dataclasses
 import sys
 
 from kinstack import bases
-from kinstack.scenario import (CONTROLLER_KEYS, CURRENT_KEYS, DYNAMICS_KEYS, EVENT_KEYS, EXPECT_KEYS, GOAL_KEYS,
-                               INITIAL_KEYS, MUJOCO_KEYS, RENAMED_TASK_KINDS, ROBOT_KEYS, SHAPE_KEYS, SIMULATION_KEYS,
-                               TASK_KEYS, THRUSTER_BASE_KEYS, THRUSTER_KEYS, TOP_KEYS)
-from kinstack.scenario.schema import DOCS, SWEEP_KEYS, VARY_KEYS
+from kinstack.scenario.schema import (CONTROLLER_KEYS, CURRENT_KEYS, DYNAMICS_KEYS, EVENT_KEYS, EXPECT_KEYS, GOAL_KEYS,
+                                      INITIAL_KEYS, MUJOCO_KEYS, ROBOT_KEYS, SHAPE_KEYS, SIMULATION_KEYS,
+                                      TASK_KEYS, THRUSTER_BASE_KEYS, THRUSTER_KEYS, TOP_KEYS, DOCS, SWEEP_KEYS, VARY_KEYS)
 
 
 def _table(title: str, keys: dict, docs: dict) -> list[str]:
@@ -74,9 +73,6 @@ def markdown() -> str:
     out += ["## `[[tasks]]`", "", "One table per task (a `joint_limit` or `clearance` table may make several).", ""]
     for kind, keys in TASK_KEYS.items():
         out += [f"### `type = \"{kind}\"`", ""]
-        out += [f"Formerly `type = \"{old}\"` (still read, with a DeprecationWarning, for one release)."
-                for old, new in RENAMED_TASK_KINDS.items() if new == kind]
-        out += [""] if out[-1] != "" else []
         out += _table("key", keys, DOCS["task"])
     out += ["## Sweep files", "", "`kinstack sweep FILE` runs a scenario many times, each with keys drawn anew "
             "(kinstack.sweep). Top level:", ""] + _table("key", SWEEP_KEYS, DOCS["sweep"])

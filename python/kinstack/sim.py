@@ -24,7 +24,6 @@ import numpy as np
 
 from kinstack._core import InvalidArgumentError
 from kinstack.bases import BaseModel, FixedBase
-from kinstack.geometry import exp_so3, integrate_pose, rotation_rpy, rpy_from_rotation  # noqa: F401 (kinstack.sim's names since 0.1)
 from kinstack.tasks import JointLimit, Obstacle, ScalarSetTask
 
 
@@ -257,6 +256,19 @@ _SERIES = {  # name -> (columns: an int, or the attribute that gives them; dtype
 }
 
 
+def goal_switch(goal_task, goals, tolerance: float, hold: float | None = None):
+    """The scenario's goals in turn on ``goal_task``, switched as the simulator's loop switches
+    them: its C++ ``GoalSwitch`` (the next goal once the task's position error has stayed below
+    ``tolerance`` [m] for ``hold`` [s], by default the loop's; a Pose task takes a (4, 4) goal whole, a (3,) goal keeps
+    its orientation). Its ``advance(goal_error, dt)`` is called once per control step with its own
+    ``error``; ``index`` is the goal the task holds. ``goal_task`` None: no goals (error NaN)."""
+    goals = [np.asarray(g, dtype=float) for g in goals] if goal_task is not None else []
+    matrices, flags = _goal_matrices(goal_task, goals)
+    from kinstack._core import sim as _sim
+
+    return _sim.GoalSwitch(goal_task, matrices, flags, tolerance, *(() if hold is None else (hold,)))
+
+
 def _goal_matrices(goal_task, goals) -> tuple[np.ndarray, list]:
     """The goals as rows of 16 (homogeneous transforms) and which of them are positions only."""
     from kinstack.tasks import Pose, Position
@@ -445,9 +457,8 @@ def _write_meta(log: Log, stream) -> None:
     write_text(Path(stream) / "meta.json", json.dumps(meta, indent=1) + "\n")
 
 
-SIMULATORS = ("kinematic", "auto", "native", "python", "mujoco")
-"""The plants :func:`simulate` runs: ``"kinematic"``, kinstack's base models (``"auto"`` and
-``"native"`` are its names since 0.1); ``"python"``, the same with the base model called through
+SIMULATORS = ("kinematic", "python", "mujoco")
+"""The plants :func:`simulate` runs: ``"kinematic"``, kinstack's base models; ``"python"``, the same with the base model called through
 its Python methods (as a model written in Python is); ``"mujoco"``, the MuJoCo physics engine
 (:mod:`kinstack.mujoco`, the extra ``kinstack[mujoco]``)."""
 

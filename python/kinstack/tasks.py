@@ -106,14 +106,3 @@ __all__ = [
     "ToolAxisTilt",
     "clearances",
 ]
-
-
-def __getattr__(name):
-    # Configuration was the name of Posture up to kinstack 0.1 (a configuration is the robot's
-    # whole state (eta, q); the task holds the arm's joints): kept for one release.
-    if name == "Configuration":
-        import warnings
-
-        warnings.warn("kinstack.tasks.Configuration is now kinstack.tasks.Posture", DeprecationWarning, stacklevel=2)
-        return Posture
-    raise AttributeError(f"module 'kinstack.tasks' has no attribute '{name}'")

@@ -28,7 +28,7 @@ SWEEPS = Path(__file__).resolve().parents[2] / "scenarios" / "sweeps"
 def one_input(data: bytes) -> None:
     text = data.decode("utf-8", errors="replace")
     try:
-        spec = scenario._parse_toml(text, scenario._Ctx("<fuzz>"))
+        spec = scenario._parse_toml(text, scenario.LoadContext("<fuzz>"))
         s = sweep.from_dict(spec, base_dir=SWEEPS, source="<fuzz>")
     except kinstack.Error:
         return

@@ -12,6 +12,7 @@ import kinstack
 from conftest import URDF_DIR
 from kinstack import bases as B
 from kinstack.geometry import integrate_pose
+from kinstack.thruster_layouts import THRUSTER_LAYOUTS
 
 
 def drive(base, commands, eta0=None, dt=1e-3, steps=4000):
@@ -107,7 +108,7 @@ def test_car_like_steering_follows_the_yaw_rate_command_within_limits():
 
 
 def layout():
-    return B.THRUSTER_LAYOUTS["thruster_auv_arm"]
+    return THRUSTER_LAYOUTS["thruster_auv_arm"]
 
 
 def test_thruster_allocation_meets_the_demand_and_reallocates_after_a_failure():

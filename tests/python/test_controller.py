@@ -450,3 +450,11 @@ def test_a_custom_task_that_refers_to_its_controller_is_collected():
     for ctrl in kept:
         assert ctrl.update(np.zeros(6), np.zeros(4))[-1] == pytest.approx(0.1)
         assert ctrl.tasks[0].ctrl is ctrl
+
+
+def test_the_posture_task_is_the_arm_joints_towards_their_target():
+    robot = kinstack.load_robot("planar3")
+    ctrl = kinstack.TaskPriority(robot, [kinstack.tasks.Posture(np.zeros(3), gain=2.0)])
+    q = np.array([0.3, -0.2, 0.1])
+    zeta = ctrl.update(np.zeros(6), q)
+    np.testing.assert_allclose(zeta[-3:], -2.0 * q, atol=1e-12)

@@ -11,6 +11,7 @@ from kinstack import dynamics as D
 from kinstack import experiments as E
 from kinstack import tasks as T
 from kinstack.sim import simulate
+from kinstack.thruster_layouts import THRUSTER_LAYOUTS
 
 
 def test_first_order_lag_step_response_and_feedback_bias():
@@ -37,7 +38,7 @@ def test_current_moves_a_floating_base_and_is_deterministic():
 
 
 def test_mass_damping_thrusters_track_the_velocity_command():
-    vehicle = B.ThrusterVehicle(B.THRUSTER_LAYOUTS["thruster_auv_arm"], max_thrust=30.0)
+    vehicle = B.ThrusterVehicle(THRUSTER_LAYOUTS["thruster_auv_arm"], max_thrust=30.0)
     base = D.MassDampingThrusters(vehicle, mass=[15.0, 120.0, 120.0, 150.0])
     base.command(np.array([0.1, 0.3, 0.0, -0.1]), np.zeros(6))  # (yaw, x, y, z)
     for _ in range(30000):

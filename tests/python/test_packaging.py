@@ -104,7 +104,7 @@ def _import_graph() -> dict[str, set[str]]:
 
 def test_the_python_import_graph_has_no_cycle():
     graph = _import_graph()
-    assert graph["sim"] >= {"bases", "geometry"} and "sim" in graph["runner"]  # the graph is read
+    assert graph["sim"] >= {"bases", "tasks"} and "sim" in graph["runner"]  # the graph is read
     assert graph["dynamics"] >= {"bases"} and "geometry" in graph["bases"]
     assert graph["scenario.task_tables"] >= {"scenario.schema", "scenario.context", "tasks"}
     done, path = set(), []

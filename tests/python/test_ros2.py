@@ -793,12 +793,12 @@ def test_a_realtime_priority_is_set_or_refused_with_what_it_needs():
 
 
 def test_the_nodes_goals_switch_as_the_simulators_loop_switches_them():
-    """The node's GoalSequence is the simulator loop's C++ GoalSwitch: the next goal once the
+    """The node's goals are the simulator loop's C++ GoalSwitch (kinstack.sim.goal_switch): the next goal once the
     error has stayed below the tolerance for the hold time (a larger error starts the hold
     again), the last goal stays; a Pose task takes a (4, 4) goal whole and keeps its orientation
     under a (3,) goal; a goal from a topic replaces the sequence; the error is the goal task's."""
     from kinstack.geometry import rotation_rpy
-    from kinstack.ros2.controller_node import GoalSequence
+    from kinstack.sim import goal_switch
     from kinstack.tasks import Pose
 
     R0 = rotation_rpy(0.1, 0.2, 0.3)
@@ -807,8 +807,7 @@ def test_the_nodes_goals_switch_as_the_simulators_loop_switches_them():
     task = Pose(T0, 1.0)
     T2 = np.eye(4)
     T2[:3, :3], T2[:3, 3] = rotation_rpy(0.0, 0.0, 1.0), [0.0, 0.0, 2.0]
-    g = GoalSequence(task, [np.array([3.0, 1.0, 0.5]), T2], tolerance=0.05)
-    sw = g._switch
+    sw = goal_switch(task, [np.array([3.0, 1.0, 0.5]), T2], tolerance=0.05)
     np.testing.assert_allclose(np.asarray(task.target)[:3, 3], [3.0, 1.0, 0.5])
     np.testing.assert_allclose(np.asarray(task.target)[:3, :3], R0)  # a position keeps the orientation
     for _ in range(4):
@@ -822,13 +821,13 @@ def test_the_nodes_goals_switch_as_the_simulators_loop_switches_them():
     for _ in range(20):
         sw.advance(0.0, 0.1)
     assert sw.index == 1  # the last goal stays
-    g.replace(np.array([0.5, 0.5, 0.5]))
-    assert g.index == 0 and g.goals[0].tolist() == [0.5, 0.5, 0.5]
+    g = goal_switch(task, [np.array([0.5, 0.5, 0.5])], tolerance=0.05)  # what the node does with a goal from a topic
+    assert g.index == 0
     np.testing.assert_allclose(np.asarray(task.target)[:3, 3], [0.5, 0.5, 0.5])
     sc = S.load("youbot")
-    goals = GoalSequence(sc.goal_task, sc.goals, sc.tolerance)
+    goals = goal_switch(sc.goal_task, sc.goals, sc.tolerance)
     sc.controller.update(np.asarray(sc.eta0, float), np.asarray(sc.q0, float))
-    assert goals.error() == pytest.approx(float(np.linalg.norm(sc.goal_task.error[:3])), rel=1e-15) and goals.error() > 0.01
-    none = GoalSequence(None, [], 0.01)
-    assert math.isnan(none.error()) and none.index == 0
-    none.advance(1.0)
+    assert goals.error == pytest.approx(float(np.linalg.norm(sc.goal_task.error[:3])), rel=1e-15) and goals.error > 0.01
+    none = goal_switch(None, [], 0.01)
+    assert math.isnan(none.error) and none.index == 0
+    none.advance(none.error, 1.0)

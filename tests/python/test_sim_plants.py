@@ -23,6 +23,7 @@ from kinstack import scenario as S
 from kinstack import sim
 from kinstack import tasks as T
 from kinstack._core import InvalidArgumentError, ShapeError
+from kinstack.thruster_layouts import THRUSTER_LAYOUTS
 
 SCENARIOS = S.list_scenarios()
 
@@ -203,7 +204,7 @@ def test_models_pickle_with_their_state():
 
     from kinstack import dynamics as D
 
-    vehicle = B.ThrusterVehicle(B.THRUSTER_LAYOUTS["bluerov2_alpha"])
+    vehicle = B.ThrusterVehicle(THRUSTER_LAYOUTS["bluerov2_alpha"])
     vehicle.fail(2)
     copy = pickle.loads(pickle.dumps(vehicle))
     assert not copy.healthy[2] and copy.healthy.sum() == 7
@@ -323,13 +324,13 @@ def test_a_current_moves_the_vehicle_the_same_through_python(tmp_path, steady, g
     path = tmp_path / "flagship_current.toml"
     path.write_text(_flagship_in_current(steady, gusts))
     logs = {}
-    for simulator in ("python", "native"):
+    for simulator in ("python", "kinematic"):
         sc = S.load(path)
         assert isinstance(sc.base, kinstack.dynamics.InCurrent)
         logs[simulator] = sim.simulate_scenario(sc, simulator=simulator)
-    _assert_same_runs(logs["python"], logs["native"])
+    _assert_same_runs(logs["python"], logs["kinematic"])
     _, calm = _run("flagship", "kinematic")
-    assert np.abs(logs["native"].eta - calm.eta).max() > 0.01  # the current moved the vehicle
+    assert np.abs(logs["kinematic"].eta - calm.eta).max() > 0.01  # the current moved the vehicle
 
 
 def test_a_current_carries_a_vehicle_that_holds_still():
@@ -341,7 +342,7 @@ def test_a_current_carries_a_vehicle_that_holds_still():
     ctrl = kinstack.TaskPriority(robot, [T.Posture(q0, gain=0.0)])
     c = np.array([0.1, -0.05, 0.02])
     eta0 = np.array([1.0, 2.0, 3.0, 0.0, 0.0, 0.7])
-    for simulator in ("python", "native"):
+    for simulator in ("python", "kinematic"):
         base = InCurrent(B.Girona500(), Current(steady=tuple(c)))
         log = sim.simulate(robot, ctrl, base, eta0, q0, 5.0, simulator=simulator)
         np.testing.assert_allclose(log.eta[-1, :3], eta0[:3] + c * log.t[-1], atol=1e-12)
@@ -372,7 +373,7 @@ def _dynamics_models():
     current = D.Current(steady=(0.05, -0.03, 0.0), gust_amplitude=0.1, gust_periods=(3.0, 5.0), seed=2)
     lag = D.FirstOrderLag(B.Girona500(), time_constants=[1.5, 1.5, 1.5, 1.0, 1.0, 1.0], noise=0.02,
                           bias=[0.01, 0.0, 0.0, 0.0, 0.0, 0.005], current=current, seed=4)
-    vehicle = B.ThrusterVehicle(B.THRUSTER_LAYOUTS["thruster_auv_arm"])
+    vehicle = B.ThrusterVehicle(THRUSTER_LAYOUTS["thruster_auv_arm"])
     mass = D.MassDampingThrusters(vehicle, mass=[30.0, 80.0, 90.0, 100.0], noise=0.01, current=current, seed=5)
     return {"first_order_lag": lag, "mass_damping": mass}
 
@@ -381,7 +382,7 @@ def _dynamics_models():
 def test_dynamics_models_run_the_same_through_python(which):
     robot, q0, goal = _auv_case()
     logs, states = {}, {}
-    for simulator in ("python", "native"):
+    for simulator in ("python", "kinematic"):
         base = _dynamics_models()[which]
         task = T.Position(goal, gain=1.0)
         ctrl = kinstack.TaskPriority(robot, [T.JointLimit(1, 0.1, 0.2), task], damping=0.01, max_velocity=0.5)
@@ -390,16 +391,16 @@ def test_dynamics_models_run_the_same_through_python(which):
                                        goal_task=task, events=events, simulator=simulator)
         states[simulator] = (base.nu.copy(), base.t, base.rng.bit_generator.state["state"]["state"])
     # The same noise draws: one row per plant step through Python, a stretch at once directly.
-    _assert_same_runs(logs["python"], logs["native"])
-    np.testing.assert_array_equal(states["native"][0], states["python"][0])
-    assert states["native"][1] == pytest.approx(12.0) and states["native"][2] == states["python"][2]
-    assert np.ptp(logs["native"].eta[:, 0]) > 0.3  # the vehicle moved
+    _assert_same_runs(logs["python"], logs["kinematic"])
+    np.testing.assert_array_equal(states["kinematic"][0], states["python"][0])
+    assert states["kinematic"][1] == pytest.approx(12.0) and states["kinematic"][2] == states["python"][2]
+    assert np.ptp(logs["kinematic"].eta[:, 0]) > 0.3  # the vehicle moved
 
 
 def test_a_multi_rate_scheduler_runs_in_the_loop():
     robot, q0, goal = _auv_case()
     logs = {}
-    for simulator in ("python", "native"):
+    for simulator in ("python", "kinematic"):
         from kinstack import dynamics as D
 
         base = D.FirstOrderLag(B.Girona500(), time_constants=1.5, current=D.Current(steady=(0.05, 0.0, 0.0)))
@@ -409,7 +410,7 @@ def test_a_multi_rate_scheduler_runs_in_the_loop():
         logs[simulator] = sim.simulate(robot, ctrl, base, np.zeros(6), q0, 8.0, control_rate=100, plant_rate=1000,
                                        goal_task=task, step=sched.step, simulator=simulator)
         assert sched.full_updates == 80 and sched.arm_updates == 720
-    _assert_same_runs(logs["python"], logs["native"])
+    _assert_same_runs(logs["python"], logs["kinematic"])
     other = kinstack.TaskPriority(robot, [T.Position(goal)])
     with pytest.raises(InvalidArgumentError, match="another controller"):
         sim.simulate(robot, ctrl, B.Girona500(), np.zeros(6), q0, 1.0, step=kinstack.MultiRateScheduler(other, 10, 100).step)
@@ -435,17 +436,17 @@ def test_scenario_dynamics_run_the_same_through_python(tmp_path, name, dynamics)
 
     path = _with_dynamics(tmp_path, name, dynamics, current="[0.03, -0.02, 0.0]")
     logs = {}
-    for simulator in ("python", "native"):
+    for simulator in ("python", "kinematic"):
         sc = S.load(path)
         assert isinstance(sc.base, (D.FirstOrderLag, D.MassDampingThrusters)) and sc.base.current is not None
         logs[simulator] = sim.simulate_scenario(sc, duration=20.0, simulator=simulator)
-    _assert_same_runs(logs["python"], logs["native"])
+    _assert_same_runs(logs["python"], logs["kinematic"])
     if name == "thruster_failure":  # the event reached the thrusters inside the dynamics
-        assert len(logs["native"].events) == 1 and not sc.base.base.healthy.all()
-        k = int(round(logs["native"].events[0][0] * 50))
-        assert np.abs(logs["native"].actuators[k + 2:, 0]).max() == 0.0
+        assert len(logs["kinematic"].events) == 1 and not sc.base.base.healthy.all()
+        k = int(round(logs["kinematic"].events[0][0] * 50))
+        assert np.abs(logs["kinematic"].actuators[k + 2:, 0]).max() == 0.0
     _, kinematic = _run(name, "kinematic")
-    assert np.abs(logs["native"].eta[:1000] - kinematic.eta[:1000]).max() > 0.01  # the dynamics changed the run
+    assert np.abs(logs["kinematic"].eta[:1000] - kinematic.eta[:1000]).max() > 0.01  # the dynamics changed the run
 
 
 def test_scenario_dynamics_are_checked(tmp_path):

@@ -154,13 +154,13 @@ def test_the_shipped_sweeps_load_and_their_runs_are_complete_scenarios(name):
     spec = W.load(path)
     assert spec.runs >= 200
     data = spec.scenario_for(3)
-    S.from_dict(data, S._Ctx(name), spec.scenario_path.parent)  # every run's scenario loads
+    S.from_dict(data, S.LoadContext(name), spec.scenario_path.parent)  # every run's scenario loads
     if name == "flagship_robustness":  # one draw for both copies of the rock
         assert data["obstacles"][0]["center"] == data["tasks"][1]["center"] == spec.draws(3)["obstacles[0].center"]
         assert data["obstacles"][0]["radius"] == data["tasks"][1]["radius"]
         # the water current is drawn, and the run's vehicle is in it
         assert data["current"]["steady"] == spec.draws(3)["current.steady"] != [0.0, 0.0, 0.0]
-        assert S.from_dict(data, S._Ctx(name), spec.scenario_path.parent).base.current.steady.tolist() == data["current"]["steady"]
+        assert S.from_dict(data, S.LoadContext(name), spec.scenario_path.parent).base.current.steady.tolist() == data["current"]["steady"]
 
 
 def test_a_list_of_keys_takes_one_draw_and_every_key_is_checked():

@@ -18,46 +18,12 @@ import time
 import numpy as np
 
 from kinstack._core import CommandCycle, cdr
-from kinstack._core import sim as _sim
-
 from kinstack.bases import loop_plant
 from kinstack.dynamics import kinematic_model
 from kinstack.ros2 import messages
 from kinstack.ros2.frames import TopicFrames
 from kinstack.ros2.recorder import StepRecorder
-
-
-class GoalSequence:
-    """The scenario's goals, in turn, switched as the simulator's loop switches them (its C++
-    ``sim.GoalSwitch``: the next once the goal task's position error stays below ``tolerance``
-    [m] for ``hold`` [s]; a Pose task takes a (4, 4) goal whole, a (3,) goal keeps its
-    orientation); a goal received on a topic replaces the sequence."""
-
-    hold = 0.5
-
-    def __init__(self, goal_task, goals, tolerance: float):
-        self.task, self.tolerance = goal_task, tolerance
-        self._bind(goals)
-
-    def _bind(self, goals) -> None:
-        from kinstack.sim import _goal_matrices
-
-        self.goals = [np.asarray(g, dtype=float) for g in goals] if self.task is not None else []
-        matrices, flags = _goal_matrices(self.task, self.goals)
-        self._switch = _sim.GoalSwitch(self.task, matrices, flags, self.tolerance, self.hold)
-
-    def replace(self, goal) -> None:
-        self._bind([goal])
-
-    @property
-    def index(self) -> int:
-        return self._switch.index
-
-    def error(self) -> float:
-        return self._switch.error
-
-    def advance(self, dt: float) -> None:
-        self._switch.advance(self._switch.error, dt)
+from kinstack.sim import goal_switch
 
 
 class Fault(str):
@@ -251,7 +217,7 @@ class ControllerNode(_Node):
         self._to_topic = self.frames._b
         fixed_eta = sc.eta0 if self.n_base == 0 else None
         self.meas = Measurements(self.robot.joint_names, fixed_eta, self.frames)
-        self.goals = GoalSequence(sc.goal_task, sc.goals, sc.tolerance)
+        self.goals = goal_switch(sc.goal_task, sc.goals, sc.tolerance)  # (the simulator loop's)
         self.record = record
         self.recorder = StepRecorder(self.robot, self.controller, self.base, sc.goal_task)
         self.started = False  # a control step has published a command
@@ -402,7 +368,7 @@ class ControllerNode(_Node):
         if not np.isfinite(g).all():
             self.get_logger().error(f"goal on {topic} ignored: it is not finite")
             return
-        self.goals.replace(g)
+        self.goals = goal_switch(self.scenario.goal_task, [g], self.scenario.tolerance)  # replaces the sequence
         self.get_logger().info(f"new goal from {topic}: {np.round(g[:3, 3] if g.shape == (4, 4) else g, 4).tolist()}")
 
     # -- the control step -----------------------------------------------------------
@@ -425,7 +391,7 @@ class ControllerNode(_Node):
             self._arrival = math.nan
         if fault is None:
             goal = self.goals.index
-            self.goals.advance(self.period)
+            self.goals.advance(self.goals.error, self.period)
             if self.record:
                 self.recorder.record(now - self._t0, m.eta, m.q, self._cycle.zeta, self._actuators(m.eta), goal)
         else:

@@ -20,12 +20,12 @@ from kinstack import bases
 from kinstack import tasks as task_classes
 from kinstack._core import Batch, Error, InvalidArgumentError, Robot, TaskPriority
 from kinstack.robots import ROBOTS, Z_DOWN_ROBOTS, urdf_path
-from kinstack.scenario.context import LoadContext, ScenarioError, _Ctx  # noqa: F401 (LoadContext: public)
-from kinstack.scenario.schema import (  # noqa: F401 (the schema's names, kinstack.scenario's since 0.1)
+from kinstack.thruster_layouts import THRUSTER_LAYOUTS
+from kinstack.scenario.context import LoadContext, ScenarioError
+from kinstack.scenario.schema import (
     CONTROLLER_KEYS,
     COLLISION_KEYS,
     CURRENT_KEYS,
-    DOCS,
     DYNAMICS_KEYS,
     EVENT_KEYS,
     EXPECT_KEYS,
@@ -33,7 +33,6 @@ from kinstack.scenario.schema import (  # noqa: F401 (the schema's names, kinsta
     INITIAL_KEYS,
     MOUNT_KEYS,
     MUJOCO_KEYS,
-    RENAMED_TASK_KINDS,
     ROBOT_KEYS,
     SHAPE_KEYS,
     SIMULATION_KEYS,
@@ -54,7 +53,7 @@ MAX_PLANT_STEPS = 1e8
 MAX_RATE_RATIO = 1000
 
 
-def _collision_bodies(ctx: "_Ctx", robot: Robot, collision: dict, here: Path) -> dict:
+def _collision_bodies(ctx: LoadContext, robot: Robot, collision: dict, here: Path) -> dict:
     """``bodies = "collision"``: the robot's bodies from its URDF (kinstack.collision), by name."""
     import warnings
 
@@ -82,7 +81,7 @@ def _collision_bodies(ctx: "_Ctx", robot: Robot, collision: dict, here: Path) ->
     return {b.name: b for b in made}
 
 
-def _shapes(ctx: "_Ctx", specs, key: str, robot: Robot, on_robot: bool) -> dict:
+def _shapes(ctx: LoadContext, specs, key: str, robot: Robot, on_robot: bool) -> dict:
     """[[bodies]] (carried by a link: `link` required) or [[obstacles]] (world shapes)."""
     import kinstack
 
@@ -186,7 +185,7 @@ _MODELS_FOR_PRESET = {"floating": "floating", "girona500": "girona500, thrusters
                       "unicycle": "unicycle, differential_drive or car_like", "planar": "mecanum (or planar)"}
 
 
-def _robot(ctx: _Ctx, spec, base_axes, here: Path, held: bool = False) -> Robot:
+def _robot(ctx: LoadContext, spec, base_axes, here: Path, held: bool = False) -> Robot:
     if isinstance(spec, str):
         ctx.string(spec, "robot", ROBOTS)
         file, tip, preset = ROBOTS[spec]
@@ -216,7 +215,7 @@ def _robot(ctx: _Ctx, spec, base_axes, here: Path, held: bool = False) -> Robot:
         ctx.fail("robot", str(e))
 
 
-def _mount(ctx: _Ctx, spec) -> np.ndarray | None:
+def _mount(ctx: LoadContext, spec) -> np.ndarray | None:
     """``robot.mount``: where the URDF's root link sits in the body frame, as ``{ xyz = [m],
     rpy = [rad] }`` (URDF's convention: R = Rz(yaw) Ry(pitch) Rx(roll)) or a 4x4 transform."""
     if spec is None:
@@ -234,7 +233,7 @@ def _mount(ctx: _Ctx, spec) -> np.ndarray | None:
     return T
 
 
-def _base(ctx: _Ctx, spec) -> bases.BaseModel:
+def _base(ctx: LoadContext, spec) -> bases.BaseModel:
     if spec is None:
         return bases.FixedBase()
     ctx.table(spec, "base", {k: False for k in spec} | {"model": True})
@@ -243,7 +242,7 @@ def _base(ctx: _Ctx, spec) -> bases.BaseModel:
     if model == "thrusters":
         ctx.table(params, "base", {k: v for k, v in THRUSTER_BASE_KEYS.items() if k != "model"})
         if "layout" in params:
-            layout = bases.THRUSTER_LAYOUTS[ctx.string(params.pop("layout"), "base.layout", bases.THRUSTER_LAYOUTS)]
+            layout = THRUSTER_LAYOUTS[ctx.string(params.pop("layout"), "base.layout", THRUSTER_LAYOUTS)]
         elif "thrusters" in params:
             layout = []
             thrusters = params.pop("thrusters")
@@ -284,18 +283,13 @@ def _base(ctx: _Ctx, spec) -> bases.BaseModel:
         ctx.fail("base", str(e))
 
 
-def _task(ctx: _Ctx, spec, i: int, robot: Robot, tip0: np.ndarray, bodies=None, obstacles=None, state0=None,
+def _task(ctx: LoadContext, spec, i: int, robot: Robot, tip0: np.ndarray, bodies=None, obstacles=None, state0=None,
           collision=None, here: Path = Path(".")):
     """The tasks one ``[[tasks]]`` table makes (a joint_limit or clearance table may make several)."""
     key = f"tasks[{i}]"
     if not isinstance(spec, dict):
         ctx.fail(key, "expected a table")
     kind = spec.get("type")
-    if isinstance(kind, str) and kind in RENAMED_TASK_KINDS:
-        import warnings
-
-        warnings.warn(f"{key}.type: {kind!r} is now {RENAMED_TASK_KINDS[kind]!r}", DeprecationWarning, stacklevel=2)
-        kind = RENAMED_TASK_KINDS[kind]
     kind = ctx.string(kind, f"{key}.type", TASK_KEYS)
     ctx.table(spec, key, TASK_KEYS[kind])
     made = TASK_BUILDERS[kind](_TaskTable(ctx, spec, key, robot, tip0, bodies, obstacles, state0, collision, here))
@@ -388,7 +382,7 @@ def load(path, overrides: dict | None = None) -> Scenario:
         if not shipped.exists():
             raise ScenarioError(f"unknown scenario {str(path)!r}; shipped scenarios: {', '.join(list_scenarios())}")
         path = shipped
-    ctx = _Ctx(f"'{path}'")
+    ctx = LoadContext(f"'{path}'")
     from kinstack._core import FileError
 
     if path.is_dir():
@@ -412,7 +406,7 @@ MAX_SCENARIO_BYTES = 1 << 20
 MAX_TOML_DEPTH = 32
 
 
-def _parse_toml(text: str, ctx: _Ctx) -> dict:
+def _parse_toml(text: str, ctx: LoadContext) -> dict:
     # Brackets outside strings and comments. A string or a comment ends at the latest with its
     # line, so an apostrophe in a comment ("the arm's tip") cannot hide what follows.
     depth, deepest, quote, comment = 0, 0, None, False
@@ -448,11 +442,11 @@ def _parse_toml(text: str, ctx: _Ctx) -> dict:
 def loads(text: str, source: str = "<string>", base_dir=".") -> Scenario:
     """Parses a scenario from TOML text; ``source`` names it in errors, ``base_dir`` resolves
     relative URDF paths."""
-    ctx = _Ctx(source)
+    ctx = LoadContext(source)
     return from_dict(_parse_toml(text, ctx), ctx, Path(base_dir), "scenario")
 
 
-def _output_name(ctx: _Ctx, data: dict, default_name: str) -> str:
+def _output_name(ctx: LoadContext, data: dict, default_name: str) -> str:
     """The scenario's name, which names its output folder (``out/NAME``): a plain file name, so
     that no scenario file can move a write outside the folder the user chose. Without a ``name``
     key, the file's stem with any other character as ``_``."""
@@ -466,7 +460,7 @@ def _output_name(ctx: _Ctx, data: dict, default_name: str) -> str:
         ctx.fail("name", str(e).removeprefix("name: "))
 
 
-def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario") -> Scenario:
+def from_dict(data: dict, ctx: LoadContext, here: Path, default_name: str = "scenario") -> Scenario:
     ctx.table(data, "", TOP_KEYS)
     base = _base(ctx, data.get("base"))
     held = isinstance(data.get("base"), dict) and data["base"].get("model") == "fixed"  # a vehicle held still on purpose
@@ -519,14 +513,8 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
 
     c = ctx.table(data.get("controller", {}), "controller", CONTROLLER_KEYS)
     mv = c.get("max_velocity")
-    if mv == "urdf":  # each joint's <limit velocity>, none on the base axes (kinstack.collision.velocity_limits)
-        from kinstack.collision import velocity_limits
-
-        try:
-            mv = velocity_limits(robot)
-        except Error as e:
-            ctx.fail("controller.max_velocity", str(e))
-    elif mv is not None:
+    # "urdf": each joint's <limit velocity>, none on the base axes, as TaskPriority reads it
+    if mv is not None and mv != "urdf":
         mv = ctx.vector(mv, "controller.max_velocity", robot.dof) if isinstance(mv, list) else ctx.number(mv, "controller.max_velocity", 0.0, exclusive=True)
     options = dict(damping=ctx.number(c.get("damping", 0.0), "controller.damping", 0.0), max_velocity=mv,
                    tolerance=ctx.number(c.get("tolerance", 1e-6), "controller.tolerance", 0.0),
@@ -537,7 +525,7 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
     except ScenarioError:
         raise
     except Error as e:
-        ctx.fail("tasks", str(e))
+        ctx.fail("controller.max_velocity" if str(e).startswith("max_velocity") else "tasks", str(e))
 
     s = ctx.table(data["simulation"], "simulation", SIMULATION_KEYS)
     engine = ctx.string(s.get("engine", "kinematic"), "simulation.engine", {"kinematic", "mujoco"})
@@ -599,7 +587,7 @@ def from_dict(data: dict, ctx: _Ctx, here: Path, default_name: str = "scenario")
     )
 
 
-def _disabled_pairs(ctx: _Ctx, collision: dict, here: Path) -> list:
+def _disabled_pairs(ctx: LoadContext, collision: dict, here: Path) -> list:
     """The link pairs that never collide: the SRDF's disable_collisions, then [collision] exclude."""
     pairs = []
     if collision.get("srdf") is not None:
@@ -613,7 +601,7 @@ def _disabled_pairs(ctx: _Ctx, collision: dict, here: Path) -> list:
     return sorted(set(pairs))
 
 
-def _physics(ctx: _Ctx, spec) -> dict:
+def _physics(ctx: LoadContext, spec) -> dict:
     """The ``[mujoco]`` table, checked (numbers >= 0 or > 0, six-vectors of damping)."""
     if spec is None:
         return {}
@@ -647,7 +635,7 @@ def _kinematic(base):
     return kinematic_model(base)
 
 
-def _dynamics(ctx: _Ctx, spec, base: bases.BaseModel, current_spec) -> bases.BaseModel:
+def _dynamics(ctx: LoadContext, spec, base: bases.BaseModel, current_spec) -> bases.BaseModel:
     """The base model inside the dynamics of the ``[dynamics]`` table (kinstack.dynamics), in the
     ``[current]`` when there is one."""
     from kinstack import dynamics
@@ -690,7 +678,7 @@ def _dynamics(ctx: _Ctx, spec, base: bases.BaseModel, current_spec) -> bases.Bas
         ctx.fail("dynamics", str(e))
 
 
-def _current(ctx: _Ctx, spec, base: bases.BaseModel) -> bases.BaseModel:
+def _current(ctx: LoadContext, spec, base: bases.BaseModel) -> bases.BaseModel:
     """The base model in the water current of the ``[current]`` table (kinstack.dynamics.InCurrent)."""
     from kinstack import dynamics
     if not isinstance(base, (bases.Girona500, bases.ThrusterVehicle, bases.Multirotor)):
@@ -718,7 +706,7 @@ def _robot_spec(spec, here: Path, robot: Robot) -> dict:
         out = {"name": path.stem, key: str((path if path.is_absolute() else here / path).resolve()), "tip": spec["tip"],
                "root": spec.get("root")}
         if spec.get("mount") is not None:
-            out["mount"] = _mount(_Ctx("<spec>"), spec["mount"]).tolist()
+            out["mount"] = _mount(LoadContext("<spec>"), spec["mount"]).tolist()
     return out | {"base": list(robot.base_axes)}
 
 

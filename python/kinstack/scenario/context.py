@@ -75,4 +75,3 @@ class LoadContext:
         return value
 
 
-_Ctx = LoadContext  # the name up to kinstack 0.1 (the sweep module and tests used it)

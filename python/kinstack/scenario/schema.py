@@ -6,8 +6,6 @@ docs/scenario_reference.md. A key without a description fails at import."""
 from __future__ import annotations
 
 _SET = {"activation": True, "deactivation": True, "rate": False, "name": False}
-# Task kinds under their names of kinstack 0.1, accepted with a DeprecationWarning for one release.
-RENAMED_TASK_KINDS = {"configuration": "posture"}
 TASK_KEYS = {
     "position": {"type": True, "gain": False, "target": False, "name": False, "frame": False, "point": False},
     "orientation": {"type": True, "gain": False, "target_rpy": True, "name": False, "frame": False},

@@ -11,7 +11,7 @@ import numpy as np
 
 from kinstack import tasks
 from kinstack._core import Error, Robot
-from kinstack.scenario.context import LoadContext as _Ctx
+from kinstack.scenario.context import LoadContext
 from kinstack.scenario.schema import TASK_KEYS
 
 
@@ -26,7 +26,7 @@ class _TaskTable:
     (``tasks[i]``) and what its builder may need (the robot, the tip at the initial state, the
     named bodies and obstacles, the ``[collision]`` table), with the readers every builder uses."""
 
-    def __init__(self, ctx: _Ctx, spec: dict, key: str, robot: Robot, tip0: np.ndarray, bodies, obstacles, state0,
+    def __init__(self, ctx: LoadContext, spec: dict, key: str, robot: Robot, tip0: np.ndarray, bodies, obstacles, state0,
                  collision, here: Path):
         self.ctx, self.spec, self.key, self.robot, self.tip0 = ctx, spec, key, robot, tip0
         self.bodies, self.obstacles, self.state0, self.collision, self.here = bodies or {}, obstacles or {}, state0, collision, here

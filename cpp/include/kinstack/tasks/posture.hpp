@@ -27,8 +27,5 @@ class Posture : public EqualityTask {
   std::shared_ptr<Task> copy() const override { return std::make_shared<Posture>(*this); }
 };
 
-/// The name of Posture up to kinstack 0.1; removed in the next release.
-using Configuration [[deprecated("kinstack::tasks::Configuration is now kinstack::tasks::Posture")]] = Posture;
-
 }  // namespace tasks
 }  // namespace kinstack
