@@ -25,7 +25,7 @@ import mujoco
 
 from kinstack import scenario as S
 from kinstack.mujoco import MujocoPlant, PhysicsOptions, build_scene
-from kinstack.mujoco.experiments import PHYSICS_SCENARIOS
+from kinstack.mujoco_experiments import PHYSICS_SCENARIOS
 from kinstack.mujoco.model import MeshFallbackWarning
 from kinstack.sim import simulate_scenario
 

@@ -63,28 +63,6 @@ _SUBMODULES = ("bases", "cli", "collision", "dynamics", "experiments", "export",
                "scenario", "sim", "sweep")
 
 
-def _collision_bodies(self, urdf=None, package_dirs=()):
-    """The robot's collision bodies from its URDF's ``<collision>`` elements (spheres and
-    capsules carried by its links): see :func:`kinstack.collision.collision_bodies`."""
-    from kinstack.collision import collision_bodies
-
-    return collision_bodies(self, urdf, package_dirs)
-
-
-def _from_mjcf(path, tip, base=None, root=None):
-    """A robot from an MJCF file (MuJoCo compiles it; kinstack reads the body tree from the root
-    body to ``tip``, joint axes and placements): see :mod:`kinstack.mujoco.mjcf`. Needs the extra
-    ``kinstack[mujoco]``. ``base``: a preset or axes (default: ``"floating"`` when the root body
-    has a free joint, else ``"fixed"``)."""
-    from kinstack.mujoco.mjcf import robot_from_mjcf
-
-    return robot_from_mjcf(path, tip, base=base, root=root)
-
-
-Robot.collision_bodies = _collision_bodies
-Robot.from_mjcf = staticmethod(_from_mjcf)
-
-
 def __getattr__(name):
     if name in _SUBMODULES:
         import importlib

@@ -7,7 +7,7 @@
     gusts, single rate against multi-rate.
 ``kinstack experiment switching``: the jump of the commanded velocities when set tasks switch,
     discrete against continuous switching, in the joint-limit and obstacle scenarios.
-``kinstack experiment physics`` and ``coupling``: on MuJoCo (:mod:`kinstack.mujoco.experiments`).
+``kinstack experiment physics`` and ``coupling``: on MuJoCo (:mod:`kinstack.mujoco_experiments`).
 
 Each writes ``summary.json`` and a plot into its output folder and returns the figures.
 """
@@ -278,7 +278,7 @@ def experiment(name: str, out_dir, scenarios=None) -> dict:
         results, logs = run_switching()
         _plot_zeta(logs, out / "zeta.png", "commanded quasi-velocities, discrete and continuous switching")
     elif name in PHYSICS_EXPERIMENTS:  # on MuJoCo (kinstack[mujoco]): imported only here
-        from kinstack.mujoco import experiments as mujoco_experiments
+        from kinstack import mujoco_experiments
         if name == "physics":
             results, _ = mujoco_experiments.run_physics(tuple(scenarios) if scenarios else mujoco_experiments.PHYSICS_SCENARIOS)
         else:
@@ -297,7 +297,7 @@ EXPERIMENTS = ("base_dynamics", "multirate", "switching", *PHYSICS_EXPERIMENTS)
 def format_table(name: str, results: dict) -> str:
     """A Markdown table of an experiment's figures (the README's tables come from here)."""
     if name in PHYSICS_EXPERIMENTS:
-        from kinstack.mujoco import experiments as mujoco_experiments
+        from kinstack import mujoco_experiments
         return mujoco_experiments.format_physics(results) if name == "physics" else mujoco_experiments.format_coupling(results)
     if name == "base_dynamics":
         cols = ["settling_time", "mission_time", "overshoot", "oscillations", "final_error", "base_path_length"]

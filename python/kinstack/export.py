@@ -177,7 +177,9 @@ def robot_of(scene: dict):
 
     spec = scene.get("robot") or {}
     if spec.get("mjcf") and Path(spec["mjcf"]).is_file():  # a robot written for MuJoCo (kinstack[mujoco])
-        return kinstack.Robot.from_mjcf(spec["mjcf"], spec["tip"], root=spec.get("root"), base=tuple(spec["base"]) or "fixed")
+        from kinstack.mujoco.mjcf import robot_from_mjcf
+
+        return robot_from_mjcf(spec["mjcf"], spec["tip"], root=spec.get("root"), base=tuple(spec["base"]) or "fixed")
     if not spec.get("urdf") or not Path(spec["urdf"]).is_file():
         return None
     mount = np.array(spec["mount"], float) if spec.get("mount") is not None else None

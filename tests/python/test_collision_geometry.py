@@ -32,7 +32,7 @@ def load(name):
 def bodies_of(robot):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        bodies = robot.collision_bodies()
+        bodies = C.collision_bodies(robot)
     return bodies, [w for w in caught if issubclass(w.category, C.MeshBoundWarning)]
 
 

@@ -16,6 +16,7 @@ import kinstack
 from kinstack import scenario as S
 from kinstack.bases import ThrusterVehicle
 from kinstack.mujoco import MujocoPlant, PhysicsOptions, build_scene, contacts_along
+from kinstack.mujoco.mjcf import robot_from_mjcf
 from kinstack.mujoco.model import MeshFallbackWarning
 from kinstack.robots import load_robot
 from kinstack.sim import simulate, simulate_scenario
@@ -486,7 +487,7 @@ def test_a_robot_from_mjcf_has_mujocos_body_poses_and_jacobians(tmp_path):
     rng = np.random.default_rng(7)
     compared = 0
     for path, tip in models:
-        robot = kinstack.Robot.from_mjcf(path, tip)
+        robot = robot_from_mjcf(path, tip)
         m = mujoco.MjModel.from_xml_path(path)
         d = mujoco.MjData(m)
         free = robot.n_base > 0
@@ -518,18 +519,18 @@ def test_a_robot_from_mjcf_has_mujocos_body_poses_and_jacobians(tmp_path):
 
 def test_mjcf_robots_with_what_kinstack_cannot_model_are_named_errors(tmp_path):
     with pytest.raises(kinstack.InvalidArgumentError, match="no body 'hand'; its bodies: base, link1"):
-        kinstack.Robot.from_mjcf(str(DATA / "mjcf_arm.xml"), "hand")
+        robot_from_mjcf(str(DATA / "mjcf_arm.xml"), "hand")
     ball = tmp_path / "ball.xml"
     ball.write_text('<mujoco><worldbody><body name="a"><geom size="0.1"/><body name="b"><joint name="wrist" type="ball"/>'
                     '<geom size="0.1"/></body></body></worldbody></mujoco>')
     with pytest.raises(kinstack.InvalidArgumentError, match="joint 'wrist' of body 'b' is a ball joint"):
-        kinstack.Robot.from_mjcf(str(ball), "b")
+        robot_from_mjcf(str(ball), "b")
     with pytest.raises(kinstack.FileError, match="does not exist"):
-        kinstack.Robot.from_mjcf(str(tmp_path / "missing.xml"), "b")
+        robot_from_mjcf(str(tmp_path / "missing.xml"), "b")
     bad = tmp_path / "bad.xml"
     bad.write_text("<mujoco><worldbody><body name='a'>")
     with pytest.raises(kinstack.InvalidArgumentError, match="MuJoCo cannot load the MJCF file"):
-        kinstack.Robot.from_mjcf(str(bad), "a")
+        robot_from_mjcf(str(bad), "a")
 
 
 def test_a_scenario_names_an_mjcf_robot_and_runs_it_on_both_plants(tmp_path):
@@ -748,7 +749,7 @@ def test_the_first_bodys_joint_of_an_mjcf_arm_is_a_joint_of_the_chain(tmp_path):
     for n in (1, 3, 7, 200):
         path = tmp_path / f"arm{n}.xml"
         path.write_text(_jointed_root_arm(n))
-        robot = kinstack.Robot.from_mjcf(str(path), f"l{n - 1}")
+        robot = robot_from_mjcf(str(path), f"l{n - 1}")
         assert robot.joint_names == [f"j{i}" for i in range(n)], robot.joint_names[:3]
         assert robot.n_base == 0 and robot.frame_names[0] == "world"
         assert _compare_with_mujoco(path, robot, rng, trials=4 if n < 200 else 1) >= min(n, 200)
@@ -764,7 +765,7 @@ def test_an_mjcf_robots_names_are_kept_exactly_and_its_file_checked_as_a_urdfs(t
     path = tmp_path / "names.xml"
     xml_names = [n.replace("&", "&amp;").replace('"', "&quot;").replace("<", "&lt;").replace(">", "&gt;") for n in names]
     path.write_text(_jointed_root_arm(4, name=lambda i: xml_names[i], joint=lambda i: f"{xml_names[i]}_joint"))
-    robot = kinstack.Robot.from_mjcf(str(path), names[-1])
+    robot = robot_from_mjcf(str(path), names[-1])
     assert [f for f in robot.frame_names if f in names] == names and robot.frame_names[-1] == names[-1]
     assert robot.joint_names == [f"{n}_joint" for n in names]
     assert not [f for f in robot.frame_names if f == "evil" or f.startswith("evil")]
@@ -772,19 +773,19 @@ def test_an_mjcf_robots_names_are_kept_exactly_and_its_file_checked_as_a_urdfs(t
     fifo = tmp_path / "arm.fifo"
     os.mkfifo(fifo)
     with pytest.raises(kinstack.FileError, match="not a regular file"):
-        kinstack.Robot.from_mjcf(str(fifo), "l0")
+        robot_from_mjcf(str(fifo), "l0")
     coupled = tmp_path / "coupled.xml"
     arm = _jointed_root_arm(3)
     coupled.write_text(arm.replace("</worldbody>", "</worldbody><tendon><fixed name='couple'><joint joint='j0' coef='1'/>"
                                                    "<joint joint='j1' coef='-1'/></fixed></tendon>"))
     with pytest.raises(kinstack.InvalidArgumentError, match="tendon 'couple' couples joint 'j0'"):
-        kinstack.Robot.from_mjcf(str(coupled), "l2")
+        robot_from_mjcf(str(coupled), "l2")
     equal = tmp_path / "equal.xml"
     equal.write_text(arm.replace("</worldbody>", "</worldbody><equality><joint joint1='j1' joint2='j2'/></equality>"))
     with pytest.raises(kinstack.InvalidArgumentError, match="equality constraint couples joint 'j1'"):
-        kinstack.Robot.from_mjcf(str(equal), "l2")
+        robot_from_mjcf(str(equal), "l2")
     # a tendon between joints off the chain (a gripper's fingers) is left to MuJoCo
-    assert kinstack.Robot.from_mjcf(str(equal), "l0").joint_names == ["j0"]
+    assert robot_from_mjcf(str(equal), "l0").joint_names == ["j0"]
 
 
 def test_every_defaulted_key_can_be_set_and_the_physics_experiment_takes_the_users_scenario(tmp_path):

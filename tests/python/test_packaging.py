@@ -81,13 +81,15 @@ def _import_graph() -> dict[str, set[str]]:
     package = ROOT / "python" / "kinstack"
     files = {".".join(f.relative_to(package).with_suffix("").parts).removesuffix(".__init__"): f
              for f in package.rglob("*.py")}
-    files.pop("__init__")
+    files["kinstack"] = files.pop("__init__")  # the package's face, a module like the others
 
     def module_of(dotted: str) -> str | None:
+        if dotted == "kinstack._core" or dotted.startswith("kinstack._core."):
+            return None  # the compiled core: imports nothing of the Python package
         name = dotted.removeprefix("kinstack").removeprefix(".")
         while name and name not in files:
             name = name.rpartition(".")[0]
-        return name or None
+        return name or "kinstack"
 
     graph = {}
     for name, f in files.items():
@@ -122,9 +124,32 @@ def test_the_python_import_graph_has_no_cycle():
 
     for module in sorted(graph):
         visit(module)
+    # the package's face imports the compiled core, the tasks and the robots' loader, and loads
+    # the other submodules on first use (so no submodule's import reaches back into it)
+    assert graph["kinstack"] == {"tasks", "robots"}, graph["kinstack"]
     # the bottom layer imports nothing of kinstack but itself
     for bottom in ("geometry", "thruster_layouts"):
         assert graph[bottom] == set(), (bottom, graph[bottom])
+
+
+def test_no_module_adds_methods_to_another_modules_class():
+    """Issue #35 item 5: a class's methods are defined where the class is (the compiled core's
+    classes in its bindings), not assigned from another module (``Robot.from_mjcf = ...`` made
+    the package face import the MuJoCo package, an import circle grimp saw and this graph did not)."""
+    import ast
+
+    package = ROOT / "python" / "kinstack"
+    assigned = []
+    for f in package.rglob("*.py"):
+        tree = ast.parse(f.read_text())
+        imported = {a.asname or a.name for node in tree.body if isinstance(node, ast.ImportFrom) and node.module
+                    and node.module.startswith("kinstack") for a in node.names}
+        for node in tree.body:
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target] if isinstance(node, ast.AnnAssign) else []
+            for t in targets:
+                if isinstance(t, ast.Attribute) and isinstance(t.value, ast.Name) and t.value.id in imported:
+                    assigned.append(f"{f.relative_to(package)}:{node.lineno}: {t.value.id}.{t.attr}")
+    assert assigned == [], assigned
 
 
 def test_a_users_cmake_build_is_the_libraries_alone(tmp_path):

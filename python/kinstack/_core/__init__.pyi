@@ -52,14 +52,6 @@ class Robot:
         Joints are named ``joint1`` ... ``jointn``; the tip is called ``ee``.
         """
     @staticmethod
-    def from_mjcf(path, tip, base = None, root = None):
-        """
-        A robot from an MJCF file (MuJoCo compiles it; kinstack reads the body tree from the root
-            body to ``tip``, joint axes and placements): see :mod:`kinstack.mujoco.mjcf`. Needs the extra
-            ``kinstack[mujoco]``. ``base``: a preset or axes (default: ``"floating"`` when the root body
-            has a free joint, else ``"fixed"``).
-        """
-    @staticmethod
     def from_urdf(path: typing.Any, tip: str, root: typing.Any = None, base: typing.Any = 'fixed', mount: typing.Any = None) -> typing.Any:
         """
         Load the chain from link ``root`` to link ``tip`` of a URDF file.
@@ -90,11 +82,6 @@ class Robot:
         """
     def __repr__(self) -> str:
         ...
-    def collision_bodies(self, urdf = None, package_dirs = tuple()):
-        """
-        The robot's collision bodies from its URDF's ``<collision>`` elements (spheres and
-            capsules carried by its links): see :func:`kinstack.collision.collision_bodies`.
-        """
     def ee_pose(self, eta: numpy.typing.ArrayLike, q: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
         """
         Pose of the tip link in the world frame.

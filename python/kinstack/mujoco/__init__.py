@@ -14,10 +14,12 @@ the clearance figures, which kinstack's geometry computes.
 - :class:`PhysicsOptions` holds the physical parameters (the scenario's ``[mujoco]`` table).
 - :class:`MujocoPlant` is the plant the closed loop steps.
 - :func:`contacts_along` poses MuJoCo's model along any run's log and reads its contacts.
-- ``kinstack.Robot.from_mjcf`` (:mod:`kinstack.mujoco.mjcf`) reads a robot written for MuJoCo.
+- :func:`robot_from_mjcf` (:mod:`kinstack.mujoco.mjcf`) reads a robot written for MuJoCo.
 """
 
+from kinstack.mujoco.mjcf import robot_from_mjcf
 from kinstack.mujoco.model import PhysicsOptions, RobotScene, build_scene, mujoco_version
 from kinstack.mujoco.plant import MujocoPlant, contacts_along
 
-__all__ = ["MujocoPlant", "contacts_along", "PhysicsOptions", "RobotScene", "build_scene", "mujoco_version"]
+__all__ = ["MujocoPlant", "contacts_along", "PhysicsOptions", "RobotScene", "build_scene", "mujoco_version",
+           "robot_from_mjcf"]

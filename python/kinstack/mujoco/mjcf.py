@@ -1,4 +1,4 @@
-"""Robots written for MuJoCo: ``Robot.from_mjcf(path, tip, base=...)``.
+"""Robots written for MuJoCo: ``kinstack.mujoco.robot_from_mjcf(path, tip, base=...)``.
 
 MuJoCo compiles the MJCF file (includes, defaults, ``euler``/``axisangle``/``xyaxes``
 orientations and the compiler's angle units all resolved by MuJoCo itself); kinstack reads the

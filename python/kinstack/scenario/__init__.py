@@ -209,7 +209,9 @@ def _robot(ctx: LoadContext, spec, base_axes, here: Path, held: bool = False) ->
         if key == "mjcf":
             if spec.get("mount") is not None:
                 ctx.fail("robot.mount", "an MJCF robot is placed by its file (its root body's pos and orientation)")
-            return Robot.from_mjcf(str(path), tip, base=base_axes or "fixed", root=spec.get("root"))
+            from kinstack.mujoco.mjcf import robot_from_mjcf  # (the extra kinstack[mujoco])
+
+            return robot_from_mjcf(str(path), tip, base=base_axes or "fixed", root=spec.get("root"))
         return Robot.from_urdf(str(path), tip, root=spec.get("root"), base=base_axes, mount=_mount(ctx, spec.get("mount")))
     except Error as e:
         ctx.fail("robot", str(e))

@@ -125,7 +125,7 @@ DOCS = {
                 "gust_periods": "[s] of the gusts' sinusoids (default [4, 7, 11])",
                 "seed": "integer >= 0: the gusts' phases (default 0)"},
     "robot": {"urdf": "URDF path (relative to the file)",
-              "mjcf": "or an MJCF path (a robot written for MuJoCo: Robot.from_mjcf, the extra kinstack[mujoco]); "
+              "mjcf": "or an MJCF path (a robot written for MuJoCo: kinstack.mujoco.robot_from_mjcf, the extra kinstack[mujoco]); "
                       "its bodies are the links", "tip": "tip link", "root": "first link (default: the URDF root)",
               "mount": "the root link in the body frame: `{ xyz = [m], rpy = [rad] }` or a 4x4 transform (default: the identity)"},
     "thrusters": {"model": '`"thrusters"`', "layout": "a shipped layout name", "thrusters": "`[[base.thrusters]]` list",
