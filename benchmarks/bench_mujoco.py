@@ -1,5 +1,5 @@
 """MuJoCo in the loop, timed: per scenario MuJoCo models, the wall time per control cycle of
-``simulate_scenario(sc, simulator="mujoco")``'s closed loop next to the kinematic plant's whole
+``simulate_scenario(sc, plant="mujoco")``'s closed loop next to the kinematic plant's whole
 run (same process, the median of three runs each), and what kinstack adds on top of MuJoCo's own
 steps: the loop's wall time against the wall time spent inside ``mj_step`` in that same loop
 (``log.physics["loop_wall_s"]`` and ``["engine_wall_s"]``, the same steps on the same states),
@@ -36,11 +36,11 @@ def _median(xs):
     return sorted(xs)[len(xs) // 2]
 
 
-def _run_wall(name: str, simulator: str) -> tuple[float, float, float]:
+def _run_wall(name: str, plant: str) -> tuple[float, float, float]:
     """The whole run's wall time, and (MuJoCo) its loop's and MuJoCo's own steps' in it [s]."""
     sc = S.load(name)
     t0 = time.perf_counter()
-    log = simulate_scenario(sc, simulator=simulator)
+    log = simulate_scenario(sc, plant=plant)
     wall = time.perf_counter() - t0
     return wall, log.physics.get("loop_wall_s", wall), log.physics.get("engine_wall_s", float("nan"))
 
@@ -61,13 +61,13 @@ def _bare_wall(name: str) -> tuple[float, int]:
     return time.perf_counter() - t0, steps
 
 
-def _sweep_runs_per_minute(engine: str, runs: int) -> float:
+def _sweep_runs_per_minute(plant: str, runs: int) -> float:
     from kinstack import sweep
 
     text = (HERE.parent / "scenarios" / "sweeps" / "flagship_physics.toml").read_text()
     with tempfile.TemporaryDirectory() as tmp:
         spec = Path(tmp) / "sweep.toml"
-        spec.write_text(text.replace('"simulation.engine" = "mujoco"', f'"simulation.engine" = "{engine}"')
+        spec.write_text(text.replace('"simulation.plant" = "mujoco"', f'"simulation.plant" = "{plant}"')
                         .replace("runs = 200", f"runs = {runs}"))
         t0 = time.perf_counter()
         sweep.run(spec, Path(tmp) / "out", progress=False)
@@ -99,7 +99,7 @@ def main(argv=None):
         print(f"{name:18s} MuJoCo loop {r['mujoco_wall_per_cycle_us']:7.1f} us per control cycle, of which mj_step "
               f"{r['mj_step_in_loop_per_cycle_us']:7.1f} us: kinstack adds {100 * r['overhead']:5.1f} % (bare mj_step "
               f"{r['bare_mj_step_per_cycle_us']:7.1f} us); kinematic run {r['kinematic_wall_per_cycle_us']:6.1f} us")
-    results["sweep"] = {engine: _sweep_runs_per_minute(engine, args.sweep_runs) for engine in ("mujoco", "kinematic")}
+    results["sweep"] = {plant: _sweep_runs_per_minute(plant, args.sweep_runs) for plant in ("mujoco", "kinematic")}
     results["sweep"]["runs"] = args.sweep_runs
     print(f"sweep of the flagship ({args.sweep_runs} runs, local engine): MuJoCo {results['sweep']['mujoco']:.0f} runs per "
           f"minute, kinematic {results['sweep']['kinematic']:.0f}")

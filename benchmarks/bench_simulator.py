@@ -2,7 +2,7 @@
 ``kinstack.runner.run(scenario, plots=False)``, its wall time per control cycle, and that time
 against the controller's own ``update`` at the scenario's initial state (issue 15 asks for at most
 20x), with the base model's C++ plant (the default; the median of three runs) and with the base
-model called through its Python methods, as a model written in Python is (``simulator="python"``,
+model called through its Python methods, as a model written in Python is (``plant="python"``,
 one run). Writes benchmarks/simulator_results.json,
 which report.py puts into RESULTS.md:
 
@@ -46,7 +46,7 @@ def main(argv=None):
         wall = sorted(walls)[1]
         sc = S.load(name)
         t0 = time.perf_counter()
-        runner.run(sc, plots=False, simulator="python")
+        runner.run(sc, plots=False, plant="python")
         python_wall = time.perf_counter() - t0
         cycles = sc.duration * sc.control_rate
         per_cycle_us = wall / cycles * 1e6

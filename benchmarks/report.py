@@ -98,7 +98,7 @@ def simulator_section(sim: dict) -> list[str]:
         "`OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_simulator.py` (run.sh): "
         "`kinstack.runner.run(scenario, plots=False)` per shipped scenario with the base model's C++ plant (the default; "
         "median of three runs) and with the base model called through its Python methods, as a model written in "
-        "Python is (`simulator=\"python\"`, one run), and "
+        "Python is (`plant=\"python\"`, one run), and "
         "the controller's `update` at the scenario's initial state (mean of 5,000 calls) in the same process. The "
         "wall time covers the whole run: the loop, the summary and the checks of the scenario's expectations.",
         "",
@@ -123,7 +123,7 @@ def mujoco_section(r: dict) -> list[str]:
         "",
         "`OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_mujoco.py` (run.sh), MuJoCo "
         f"{r['mujoco_version']}: per scenario MuJoCo models, the wall time per control cycle of the closed loop of "
-        "`simulate_scenario(sc, simulator=\"mujoco\")` (median of three runs), the wall time spent inside `mj_step` in "
+        "`simulate_scenario(sc, plant=\"mujoco\")` (median of three runs), the wall time spent inside `mj_step` in "
         "that same loop (the same steps on the same states), and what kinstack adds: the rest, the controller's update, "
         "the base model's command and, at every plant step, the set tasks' margins (kinstack's safety figures), the "
         "water's forces and the state in kinstack's conventions. For reference, as many bare `mj_step` calls from the "
@@ -144,7 +144,7 @@ def mujoco_section(r: dict) -> list[str]:
     return lines + ["", f"Target (issue 26): kinstack adds at most 25 % to MuJoCo's own steps: {verdict}.",
                     "", f"A sweep of the flagship (`scenarios/sweeps/flagship_physics.toml`, {sw['runs']} runs of 40 s, the "
                         f"local engine on both cores): **{sw['mujoco']:.0f} runs per minute** under MuJoCo, "
-                        f"{sw['kinematic']:.0f} on the kinematic plant (the same file with `simulation.engine = "
+                        f"{sw['kinematic']:.0f} on the kinematic plant (the same file with `simulation.plant = "
                         "\"kinematic\"`).", ""]
 
 

@@ -3,7 +3,7 @@
   kinstack list                      the shipped scenarios
   kinstack run SCENARIO [--out DIR]  simulate a scenario (a name from `list` or a .toml path),
                                      print a summary, write summary.json, log.npz and plots
-                                     (--physics mujoco: on the MuJoCo physics engine)
+                                     (--plant mujoco: on the MuJoCo physics engine)
   kinstack experiment NAME           base_dynamics, multirate or switching: the practical
                                      extensions of the lecture, measured (summary.json, plots);
                                      physics, coupling: kinematic plant against MuJoCo
@@ -28,6 +28,7 @@ import numpy as np
 
 import kinstack
 from kinstack.robots import ROBOTS, load_robot
+from kinstack.sim import PLANTS
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -79,12 +80,9 @@ def _run(args: argparse.Namespace) -> int:
 
         live = viewer.live(sc, port=args.port)
         print(f"kinstack viewer: {live.url}")
-    if args.physics and args.simulator not in (None, args.physics):
-        print(f"kinstack run: --physics {args.physics} and --simulator {args.simulator} name two plants", file=sys.stderr)
-        return 2
     _, s = runner.run(sc, out_dir=out, duration=args.duration, progress=progress, plots=not args.no_plots, stream=args.stream,
                       animation=args.animation, on_control=live.on_control if live else None,
-                      simulator=args.physics or args.simulator)
+                      plant=args.plant)
     print(f"  converged:                 {s['converged']} (tolerance {sc.tolerance} m)")
     print(f"  time to converge:          {_fmt(s['time_to_converge'], ' s')}")
     print(f"  final position error:      {_fmt(s['final_position_error'], ' m')}")
@@ -254,12 +252,10 @@ def build_parser() -> argparse.ArgumentParser:
                      help="also write animation.gif (off by default: it takes about 10 s, the run itself well under one)")
     run.add_argument("--stream", action="store_true",
                      help="write the time series to OUT/log/*.npy as the run goes (bounded memory for long runs)")
-    run.add_argument("--simulator", default=None, choices=["kinematic", "python", "mujoco"],
-                     help="the plant: kinstack's base models (kinematic), "
-                          "python: the same, the base model called through its Python methods, or mujoco "
-                          "(default: the scenario's [simulation] engine, kinematic unless it says otherwise)")
-    run.add_argument("--physics", choices=["mujoco"],
-                     help="run on a physics engine: mujoco (kinstack[mujoco]; the same as --simulator mujoco)")
+    run.add_argument("--plant", default=None, choices=list(PLANTS),
+                     help="what the controller drives: kinematic (kinstack's base models), python (the same, the "
+                          "base model called through its Python methods) or mujoco (the MuJoCo physics engine, "
+                          "kinstack[mujoco]); default: the scenario's [simulation] plant, kinematic unless it says otherwise")
     run.add_argument("--view", action="store_true", help="then serve the run in the 3D viewer (kinstack view)")
     run.add_argument("--port", type=int, default=8080, help="the viewer's port (with --view)")
     run.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,

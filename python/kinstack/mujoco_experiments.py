@@ -60,7 +60,7 @@ def run_physics(names=PHYSICS_SCENARIOS) -> tuple[dict, dict]:
             sc = load_scenario(name)
             name = sc.name
             for plant in ("kinematic", "mujoco"):
-                log = simulate_scenario(sc, simulator=plant)
+                log = simulate_scenario(sc, plant=plant)
                 summary = summarize(log, sc)
                 if plant == "kinematic":  # MuJoCo's geometry on the kinematic run
                     scene = build_scene(sc.robot, sc.base, sc.tasks, sc.eta0, sc.plant_rate,
@@ -122,7 +122,7 @@ def run_coupling(duration=12.0, full_rate=10.0, arm_rate=200.0, settle=3.0) -> t
             step = kinstack.MultiRateScheduler(ctrl, full_rate, arm_rate).step if mode == "multi_rate" else None
             physics = PhysicsOptions(z_down=True, exclude=COUPLING_EXCLUDE) if plant == "mujoco" else None
             log = simulate(robot, ctrl, base, eta0, q0, duration, control_rate=rate, plant_rate=1000.0,
-                           on_control=move_target, step=step, simulator=plant, physics=physics)
+                           on_control=move_target, step=step, plant=plant, physics=physics)
             keep = log.t >= settle
             target = np.array([_circle(start, t) for t in log.t[keep]])
             e = np.linalg.norm(log.tip[keep] - target, axis=1)

@@ -187,14 +187,14 @@ def scene(log: Log, sc: Scenario) -> dict:
 
 
 def run(scenario, out_dir=None, duration: float | None = None, progress: bool = False, plots: bool = True,
-        animation: bool = True, stream: bool = False, on_control=None, simulator: str | None = None) -> tuple[Log, dict]:
+        animation: bool = True, stream: bool = False, on_control=None, plant: str | None = None) -> tuple[Log, dict]:
     """Loads (if given a path or name), simulates and, with ``out_dir``, writes summary.json,
     log.npz and the plots. ``duration`` [s] shortens the run. ``stream`` (with ``out_dir``)
     writes the time series to ``out_dir/log/*.npy`` while the run goes instead of keeping them
     in memory and writing log.npz (for long runs; read them with ``kinstack.sim.open_stream``).
     ``on_control(t, eta, q, zeta)`` is called at every control step (the live viewer uses it).
-    ``simulator``: one of :data:`kinstack.sim.SIMULATORS` (default: the scenario's
-    ``[simulation] engine``); see :func:`kinstack.sim.simulate`."""
+    ``plant``: what the controller drives, one of :data:`kinstack.sim.PLANTS` (default: the
+    scenario's ``[simulation] plant``); see :func:`kinstack.sim.simulate`."""
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     if duration is not None:
         sc.duration = float(duration)
@@ -207,7 +207,7 @@ def run(scenario, out_dir=None, duration: float | None = None, progress: bool = 
 
         output_folder(out_dir)  # before the run: a folder that cannot be written fails now, not after it
     log = simulate_scenario(sc, progress=progress, on_control=on_control,
-                            stream=Path(out_dir) / "log" if stream else None, simulator=simulator)
+                            stream=Path(out_dir) / "log" if stream else None, plant=plant)
     log.z_down = sc.z_down
     summary = summarize(log, sc)
     summary["problems"] = check_expectations(summary, sc)

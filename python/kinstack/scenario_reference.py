@@ -48,8 +48,8 @@ def markdown() -> str:
             "current acts on the dynamics.", ""]
     keys = {k: v for m in DYNAMICS_KEYS.values() for k, v in m.items()}
     out += _table("key", {k: (k == "model") for k in keys}, DOCS["dynamics"])
-    out += ["## `[mujoco]`", "", "The physics of a run on MuJoCo (`[simulation] engine = \"mujoco\"` or "
-            "`kinstack run --physics mujoco`; the extra kinstack[mujoco]; kinstack.mujoco.PhysicsOptions): see "
+    out += ["## `[mujoco]`", "", "The physics of a run on MuJoCo (`[simulation] plant = \"mujoco\"` or "
+            "`kinstack run --plant mujoco`; the extra kinstack[mujoco]; kinstack.mujoco.PhysicsOptions): see "
             "docs/site/physics.md for what each base becomes.", ""]
     out += _table("key", MUJOCO_KEYS, DOCS["mujoco"])
     out += ["## `[expect]`", ""] + _table("key", EXPECT_KEYS, DOCS["expect"])

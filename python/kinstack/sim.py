@@ -66,7 +66,7 @@ class Log:
     robot_bodies: list = field(default_factory=list)
     # True when the world's z points down (NED, the underwater robots): plots draw depth downwards.
     z_down: bool = False
-    # A physics engine's run (simulator="mujoco"): every pair of geoms that touched (names, kind,
+    # A physics engine's run (plant="mujoco"): every pair of geoms that touched (names, kind,
     # first time [s], steps, deepest penetration [m]) and the engine ({"engine", "version"}).
     contacts: list = field(default_factory=list)
     physics: dict = field(default_factory=dict)
@@ -299,9 +299,9 @@ class _Run:
     events: list
 
 
-def _checked_run(duration, control_rate, plant_rate, goals, events, simulator) -> _Run:
-    if simulator not in SIMULATORS:
-        raise InvalidArgumentError(f"simulator must be one of {', '.join(map(repr, SIMULATORS))}, received {simulator!r}")
+def _checked_run(duration, control_rate, plant_rate, goals, events, plant) -> _Run:
+    if plant not in PLANTS:
+        raise InvalidArgumentError(f"plant must be one of {', '.join(map(repr, PLANTS))}, received {plant!r}")
     if not (duration > 0 and math.isfinite(duration)):
         raise InvalidArgumentError(f"duration must be finite and > 0 [s], received {duration}")
     ratio = plant_rate / control_rate if control_rate > 0 else math.inf
@@ -331,7 +331,7 @@ def _run_events(run: _Run, t: float, robot, controller, base, ran: list) -> bool
 
 
 def _physics_plant(robot, controller, base, eta, q, run: _Run, physics):
-    """The MuJoCo plant of a simulator="mujoco" run (its ``native()`` is what the C++ loop steps)."""
+    """The MuJoCo plant of a plant="mujoco" run (its ``native()`` is what the C++ loop steps)."""
     from kinstack.mujoco import MujocoPlant, build_scene
 
     scene = build_scene(robot, base, controller.tasks, eta, run.control_rate * run.substeps, physics)
@@ -457,7 +457,7 @@ def _write_meta(log: Log, stream) -> None:
     write_text(Path(stream) / "meta.json", json.dumps(meta, indent=1) + "\n")
 
 
-SIMULATORS = ("kinematic", "python", "mujoco")
+PLANTS = ("kinematic", "python", "mujoco")
 """The plants :func:`simulate` runs: ``"kinematic"``, kinstack's base models; ``"python"``, the same with the base model called through
 its Python methods (as a model written in Python is); ``"mujoco"``, the MuJoCo physics engine
 (:mod:`kinstack.mujoco`, the extra ``kinstack[mujoco]``)."""
@@ -480,7 +480,7 @@ def simulate(
     progress: bool = False,
     step: Callable | None = None,
     stream=None,
-    simulator: str = "kinematic",
+    plant: str = "kinematic",
     physics=None,
 ) -> Log:
     """Runs the closed loop and returns the :class:`Log`.
@@ -509,8 +509,8 @@ def simulate(
             series, mapped from disk, plus ``meta.json``), so that a long run's memory stays
             bounded; the returned log's arrays are those files (read them later with
             :func:`open_stream`). Default: in memory.
-        simulator: one of :data:`SIMULATORS`.
-        physics: with ``simulator="mujoco"``, a :class:`kinstack.mujoco.PhysicsOptions` (default:
+        plant: what the controller drives, one of :data:`PLANTS`.
+        physics: with ``plant="mujoco"``, a :class:`kinstack.mujoco.PhysicsOptions` (default:
             its defaults). The controller then runs on the state MuJoCo measures; the log gets
             MuJoCo's ``contacts`` and the engine's version (``physics``).
 
@@ -521,17 +521,17 @@ def simulate(
     """
     base = base or FixedBase()
     base.check_axes(robot.base_axes)
-    run = _checked_run(duration, control_rate, plant_rate, goals, events, simulator)
+    run = _checked_run(duration, control_rate, plant_rate, goals, events, plant)
     eta, q = np.array(eta0, dtype=float), np.array(q0, dtype=float)
     ran = []
     base.reset()
     controller.reset()
     rec = _Recorder(run.steps, Path(stream) if stream is not None else None)
-    if physics is not None and simulator != "mujoco":
-        raise InvalidArgumentError(f"physics options are for simulator='mujoco', received simulator={simulator!r}")
-    engine = _physics_plant(robot, controller, base, eta, q, run, physics) if simulator == "mujoco" else None
+    if physics is not None and plant != "mujoco":
+        raise InvalidArgumentError(f"physics options are for plant='mujoco', received plant={plant!r}")
+    engine = _physics_plant(robot, controller, base, eta, q, run, physics) if plant == "mujoco" else None
     _run_loop(robot, controller, base, eta, q, run, goal_task, goal_tolerance, rec, ran, on_control, progress, step,
-              python_model=simulator == "python", engine=engine)
+              python_model=plant == "python", engine=engine)
     log = _make_log(robot, controller, base, rec, ran, run.goals)
     if engine is not None:
         from kinstack.mujoco import mujoco_version
@@ -550,15 +550,15 @@ def simulate_scenario(scenario, *, duration: float | None = None, **options) -> 
     """Runs a loaded :class:`kinstack.scenario.Scenario` whole: its robot, controller, base model,
     initial state, rates, goals (with its goal task and tolerance) and events, for its duration
     or ``duration`` [s]. ``options`` are :func:`simulate`'s other keywords (``on_control``,
-    ``progress``, ``step``, ``stream``, ``simulator``, ``physics``) or overrides of the scenario's
-    own (``goals``, ``events``, ...). The simulator is the scenario's ``[simulation] engine``
-    unless ``simulator`` names one; a MuJoCo run takes its physics from the ``[mujoco]`` table."""
+    ``progress``, ``step``, ``stream``, ``plant``, ``physics``) or overrides of the scenario's
+    own (``goals``, ``events``, ...). The plant is the scenario's ``[simulation] plant`` unless
+    ``plant`` names one; a MuJoCo run takes its physics from the ``[mujoco]`` table."""
     sc = scenario
     run = dict(goal_task=sc.goal_task, goals=sc.goals, goal_tolerance=sc.tolerance, events=list(sc.events))
     run.update(options)
-    if run.get("simulator") is None:
-        run["simulator"] = sc.engine
-    if run["simulator"] == "mujoco" and run.get("physics") is None:
+    if run.get("plant") is None:
+        run["plant"] = sc.plant
+    if run["plant"] == "mujoco" and run.get("physics") is None:
         run["physics"] = sc.physics_options()
     return simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, sc.duration if duration is None else duration,
                     sc.control_rate, sc.plant_rate, **run)

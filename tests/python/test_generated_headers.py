@@ -42,7 +42,7 @@ STUB = r"""
 namespace kinstack {
 enum class BaseAxis { Yaw, Pitch, Roll, X, Y, Z };
 struct JointModel { enum class Type { Revolute, Prismatic }; std::string name; Type type; Eigen::Isometry3d T_prev_joint;
-                    Eigen::Vector3d axis; double lower, upper; };
+                    Eigen::Vector3d axis; double lower, upper, max_velocity; };
 struct FrameModel { std::string name; int parent_joint; Eigen::Isometry3d T_parent_frame; };
 struct RobotModel {
   RobotModel(std::vector<BaseAxis>, const Eigen::Isometry3d&, std::vector<JointModel> j, const Eigen::Isometry3d&,

@@ -267,7 +267,7 @@ def test_the_flagships_arm_clearance_prevents_the_contact_mujoco_reports_without
     the hull alone kept clear (the scenario before MuJoCo showed the gap) the arm hits it."""
     warnings.simplefilter("ignore", MeshFallbackWarning)  # the hull's .dae: replaced by the hull capsule
     sc = S.load("flagship")
-    log = simulate_scenario(sc, simulator="mujoco")
+    log = simulate_scenario(sc, plant="mujoco")
     summary = kinstack.runner.summarize(log, sc)
     assert summary["converged"]
     assert _robot_obstacle(log) == []
@@ -280,7 +280,7 @@ def test_the_flagships_arm_clearance_prevents_the_contact_mujoco_reports_without
     hull_only.write_text(text.replace('bodies = ["hull", "upper_arm", "forearm"]', 'bodies = ["hull"]'))
     sc = S.load(hull_only)
     assert [t.name for t in sc.tasks if t.name.startswith("clearance")] == ["clearance[hull|rock]"]
-    log = simulate_scenario(sc, simulator="mujoco")
+    log = simulate_scenario(sc, plant="mujoco")
     touched = {c["geoms"][0].split("/")[0] for c in _robot_obstacle(log)} | {c["geoms"][1].split("/")[0] for c in _robot_obstacle(log)}
     assert {"arm_link2", "arm_link3"} <= touched and "obstacle:rock" in touched
     # kinstack's own geometry agrees that the arm was not kept clear: MuJoCo poses the kinematic run too
@@ -295,11 +295,11 @@ def test_every_shipped_scenario_runs_a_second_under_mujoco_and_records_its_conta
 
     if name in UNMODELLED:
         with pytest.raises(kinstack.InvalidArgumentError, match="has no MuJoCo model yet"):
-            kinstack.runner.run(name, tmp_path, duration=1.0, plots=False, simulator="mujoco")
+            kinstack.runner.run(name, tmp_path, duration=1.0, plots=False, plant="mujoco")
         return
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", MeshFallbackWarning)
-        log, summary = kinstack.runner.run(name, tmp_path, duration=1.0, plots=False, simulator="mujoco")
+        log, summary = kinstack.runner.run(name, tmp_path, duration=1.0, plots=False, plant="mujoco")
     written = json.loads((tmp_path / "summary.json").read_text())
     assert written["physics"]["engine"] == "mujoco" and written["physics"]["version"] == mujoco.__version__
     effort = written["physics"]["peak_effort"]
@@ -327,7 +327,7 @@ def test_bad_input_is_a_named_error():
         PhysicsOptions(joint_gain=-1.0)
     with pytest.raises(kinstack.InvalidArgumentError, match="mujoco.linear_damping: expected 6 numbers"):
         PhysicsOptions(linear_damping=(1.0, 2.0))
-    with pytest.raises(kinstack.InvalidArgumentError, match="physics options are for simulator='mujoco'"):
+    with pytest.raises(kinstack.InvalidArgumentError, match="physics options are for plant='mujoco'"):
         simulate(robot, kinstack.TaskPriority(robot, [kinstack.tasks.Position([1.0, 0.0, 0.0])]), kinstack.bases.Girona500(),
                  np.zeros(6), np.zeros(4), 0.1, physics=PhysicsOptions())
 
@@ -354,14 +354,14 @@ def test_a_mesh_mujoco_cannot_read_is_replaced_with_a_warning_naming_the_link():
 
 def test_a_scenario_selects_mujoco_and_its_physics_table_is_checked(tmp_path):
     text = (S.SCENARIO_DIR / "joint_limits.toml").read_text()
-    assert "[mujoco]" not in text and "engine" not in text
+    assert "[mujoco]" not in text and "plant =" not in text
     chosen = tmp_path / "chosen.toml"
-    chosen.write_text(text.replace("[simulation]", "[mujoco]\njoint_gain = 40.0\n\n[simulation]\nengine = \"mujoco\""))
+    chosen.write_text(text.replace("[simulation]", "[mujoco]\njoint_gain = 40.0\n\n[simulation]\nplant = \"mujoco\""))
     sc = S.load(chosen)
-    assert sc.engine == "mujoco" and sc.physics == {"joint_gain": 40.0}
-    log, summary = kinstack.runner.run(sc, duration=0.5)  # the scenario's engine, no simulator named
+    assert sc.plant == "mujoco" and sc.physics == {"joint_gain": 40.0}
+    log, summary = kinstack.runner.run(sc, duration=0.5)  # the scenario's plant, none named
     assert log.physics["engine"] == "mujoco" and summary["physics"]["version"] == mujoco.__version__
-    kinematic, _ = kinstack.runner.run(S.load(chosen), duration=0.5, simulator="kinematic")
+    kinematic, _ = kinstack.runner.run(S.load(chosen), duration=0.5, plant="kinematic")
     assert kinematic.physics == {}
     for bad, key in (("joint_gain = -1.0", "mujoco.joint_gain"), ("linear_damping = [1.0]", "mujoco.linear_damping"),
                      ("exclude = [\"a\"]", "mujoco.exclude"), ("gravity = 1.0", "mujoco")):
@@ -370,8 +370,8 @@ def test_a_scenario_selects_mujoco_and_its_physics_table_is_checked(tmp_path):
         with pytest.raises(S.ScenarioError, match=key):
             S.load(f)
     f = tmp_path / "engine.toml"
-    f.write_text(text.replace("[simulation]", "[simulation]\nengine = \"bullet\""))
-    with pytest.raises(S.ScenarioError, match="simulation.engine"):
+    f.write_text(text.replace("[simulation]", "[simulation]\nplant = \"bullet\""))
+    with pytest.raises(S.ScenarioError, match="simulation.plant"):
         S.load(f)
 
 
@@ -382,7 +382,7 @@ def test_a_mujoco_run_folder_has_the_plots_and_exports_of_any_run(tmp_path):
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", MeshFallbackWarning)
-        log, summary = kinstack.runner.run("flagship", tmp_path, duration=2.0, animation=False, simulator="mujoco")
+        log, summary = kinstack.runner.run("flagship", tmp_path, duration=2.0, animation=False, plant="mujoco")
     assert summary["plots"] and all((tmp_path / p).is_file() for p in summary["plots"])
     arrays, scene = E.load_run(tmp_path)  # what the viewer replays
     np.testing.assert_array_equal(arrays["eta"], log.eta)
@@ -399,7 +399,7 @@ def _physics_sweep(runs=6):
     return W.from_dict({
         "scenario": "obstacle", "runs": runs, "seed": 4, "duration": 10.0,
         # (joint_time_constant this long: each servo's gain is joint_gain, which the sweep varies)
-        "set": {"simulation.engine": "mujoco", "mujoco.joint_gain": 20.0, "mujoco.joint_time_constant": 1e6},
+        "set": {"simulation.plant": "mujoco", "mujoco.joint_gain": 20.0, "mujoco.joint_time_constant": 1e6},
         "vary": [{"key": "mujoco.joint_gain", "choice": [0.005, 20.0]},
                  {"key": "goals[0].position", "uniform": [[0.2, 0.9, 0.0], [0.4, 1.1, 0.0]]}],
     })
@@ -423,7 +423,7 @@ def test_a_sweep_varies_physical_parameters_under_mujoco_and_its_failures_reprod
     files = sorted((tmp_path / "failures").glob("run_*.toml"))
     assert [f.stem for f in files] == [f"run_{int(r['run']):04d}" for r in failed]
     sc = S.load(files[0])
-    assert sc.engine == "mujoco"
+    assert sc.plant == "mujoco"
     _, again = kinstack.runner.run(sc, plots=False)
     assert again["final_position_error"] == float(failed[0]["final_position_error"])  # MuJoCo is deterministic
 
@@ -557,7 +557,7 @@ plant_rate = 500.0
     sc = S.load(sc_file)
     assert sc.robot.joint_names == ["j1", "j2a", "j2b", "j3", "j4"] and sc.robot_spec["mjcf"].endswith("mjcf_arm.xml")
     for plant in ("kinematic", "mujoco"):
-        log, summary = kinstack.runner.run(S.load(sc_file), tmp_path / plant, plots=False, simulator=plant)
+        log, summary = kinstack.runner.run(S.load(sc_file), tmp_path / plant, plots=False, plant=plant)
         assert summary["converged"], (plant, summary["final_position_error"])
     arrays, scene = kinstack.export.load_run(tmp_path / "mujoco")  # the run folder names the MJCF robot
     assert kinstack.export.robot_of(scene).joint_names == sc.robot.joint_names
@@ -905,7 +905,7 @@ plant_rate = 1000.0
         sc = S.load(path, {"mujoco.joint_time_constant": tc})
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            s = runner.summarize(simulate_scenario(sc, simulator="mujoco"), sc)
+            s = runner.summarize(simulate_scenario(sc, plant="mujoco"), sc)
         tracking[tc] = s
     derived, uniform = tracking[0.01], tracking[1000.0]
     gains = {n: j["gain"] for n, j in derived["physics"]["joint_effort"].items()}

@@ -255,15 +255,15 @@ def _bench():
     return ros2_bench
 
 
-def _loop_over_ros(name, seconds, tmp_path, ros_args=(), physics="kinematic"):
+def _loop_over_ros(name, seconds, tmp_path, ros_args=(), plant="kinematic"):
     rb = _bench()
     with warnings.catch_warnings():  # (MuJoCo's flagship: the hull's mesh replaced, as its tests check)
         warnings.simplefilter("ignore")
-        in_process = runner.run(name, plots=False, simulator=physics)[1]
+        in_process = runner.run(name, plots=False, plant=plant)[1]
     ros_args = ["--ros-args", *ros_args] if ros_args else []
     with rb.RosBench() as bench:
         assert bench.interfaces() == ["lo"]  # nothing the nodes send can leave the machine
-        sim = bench.kinstack("ros2-sim", name, "--physics", physics, "--duration", seconds + 8, "--out", tmp_path / "sim",
+        sim = bench.kinstack("ros2-sim", name, "--plant", plant, "--duration", seconds + 8, "--out", tmp_path / "sim",
                              *ros_args)
         # The robot's node up before the controller's starts its clock: on a loaded machine its
         # start (imports, the plant) took over 3 s, which the controller's run then lacked.

@@ -3,7 +3,7 @@ base models as thin classes over their C++ plants, models written in Python (the
 methods), the events, goals, streaming, callbacks, custom steps and errors; and the run's
 independence of the BLAS kernel.
 
-Where two runs are compared (simulator="python" against the default), the arithmetic is the same
+Where two runs are compared (plant="python" against the default), the arithmetic is the same
 C++ code, called once directly and once through the model's Python methods: the comparison checks
 the path through Python (arguments, state, noise draws, events), not a second implementation."""
 
@@ -28,9 +28,9 @@ from kinstack.thruster_layouts import THRUSTER_LAYOUTS
 SCENARIOS = S.list_scenarios()
 
 
-def _run(name: str, simulator: str, **kw):
+def _run(name: str, plant: str, **kw):
     sc = S.load(name)
-    log = sim.simulate_scenario(sc, simulator=simulator, **kw)
+    log = sim.simulate_scenario(sc, plant=plant, **kw)
     return sc, log
 
 
@@ -221,8 +221,8 @@ def test_models_pickle_with_their_state():
 
 def test_simulator_and_step_arguments_are_checked():
     sc = S.load("obstacle")
-    with pytest.raises(InvalidArgumentError, match="simulator must be one of 'kinematic'"):
-        sim.simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, 1.0, simulator="fast")
+    with pytest.raises(InvalidArgumentError, match="plant must be one of 'kinematic'"):
+        sim.simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, 1.0, plant="fast")
     with pytest.raises(ShapeError, match=r"step\(eta, q\).*expected shape"):
         sim.simulate(sc.robot, sc.controller, sc.base, sc.eta0, sc.q0, 1.0, step=lambda eta, q: np.zeros(2))
 
@@ -302,7 +302,7 @@ def test_a_run_does_not_depend_on_the_blas_kernel():
     """The base models and the pose update sum in a fixed order, in C++, so a run is the same with
     another OpenBLAS kernel (it was not, by 0.04 m, when the models used numpy's BLAS products)."""
     code = ("import json, sys; from kinstack import scenario as S, sim; sc = S.load('uvms_intervention'); "
-            "log = sim.simulate_scenario(sc, simulator='python'); "
+            "log = sim.simulate_scenario(sc, plant='python'); "
             "json.dump(log.eta.tolist(), sys.stdout)")
     env = dict(os.environ, OPENBLAS_CORETYPE="Sandybridge", OPENBLAS_NUM_THREADS="1")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
@@ -324,10 +324,10 @@ def test_a_current_moves_the_vehicle_the_same_through_python(tmp_path, steady, g
     path = tmp_path / "flagship_current.toml"
     path.write_text(_flagship_in_current(steady, gusts))
     logs = {}
-    for simulator in ("python", "kinematic"):
+    for plant in ("python", "kinematic"):
         sc = S.load(path)
         assert isinstance(sc.base, kinstack.dynamics.InCurrent)
-        logs[simulator] = sim.simulate_scenario(sc, simulator=simulator)
+        logs[plant] = sim.simulate_scenario(sc, plant=plant)
     _assert_same_runs(logs["python"], logs["kinematic"])
     _, calm = _run("flagship", "kinematic")
     assert np.abs(logs["kinematic"].eta - calm.eta).max() > 0.01  # the current moved the vehicle
@@ -342,9 +342,9 @@ def test_a_current_carries_a_vehicle_that_holds_still():
     ctrl = kinstack.TaskPriority(robot, [T.Posture(q0, gain=0.0)])
     c = np.array([0.1, -0.05, 0.02])
     eta0 = np.array([1.0, 2.0, 3.0, 0.0, 0.0, 0.7])
-    for simulator in ("python", "kinematic"):
+    for plant in ("python", "kinematic"):
         base = InCurrent(B.Girona500(), Current(steady=tuple(c)))
-        log = sim.simulate(robot, ctrl, base, eta0, q0, 5.0, simulator=simulator)
+        log = sim.simulate(robot, ctrl, base, eta0, q0, 5.0, plant=plant)
         np.testing.assert_allclose(log.eta[-1, :3], eta0[:3] + c * log.t[-1], atol=1e-12)
         np.testing.assert_allclose(log.eta[:, 3:], np.tile(eta0[3:], (len(log.t), 1)), atol=1e-15)
         assert base.t == pytest.approx(5.0)  # the model's clock ran with the loop
@@ -382,14 +382,14 @@ def _dynamics_models():
 def test_dynamics_models_run_the_same_through_python(which):
     robot, q0, goal = _auv_case()
     logs, states = {}, {}
-    for simulator in ("python", "kinematic"):
+    for plant in ("python", "kinematic"):
         base = _dynamics_models()[which]
         task = T.Position(goal, gain=1.0)
         ctrl = kinstack.TaskPriority(robot, [T.JointLimit(1, 0.1, 0.2), task], damping=0.01, max_velocity=0.5)
         events = [(4.0, lambda r, c, b: b.base.fail(1), "fail")] if which == "mass_damping" else []
-        logs[simulator] = sim.simulate(robot, ctrl, base, np.zeros(6), q0, 12.0, control_rate=50, plant_rate=500,
-                                       goal_task=task, events=events, simulator=simulator)
-        states[simulator] = (base.nu.copy(), base.t, base.rng.bit_generator.state["state"]["state"])
+        logs[plant] = sim.simulate(robot, ctrl, base, np.zeros(6), q0, 12.0, control_rate=50, plant_rate=500,
+                                       goal_task=task, events=events, plant=plant)
+        states[plant] = (base.nu.copy(), base.t, base.rng.bit_generator.state["state"]["state"])
     # The same noise draws: one row per plant step through Python, a stretch at once directly.
     _assert_same_runs(logs["python"], logs["kinematic"])
     np.testing.assert_array_equal(states["kinematic"][0], states["python"][0])
@@ -400,15 +400,15 @@ def test_dynamics_models_run_the_same_through_python(which):
 def test_a_multi_rate_scheduler_runs_in_the_loop():
     robot, q0, goal = _auv_case()
     logs = {}
-    for simulator in ("python", "kinematic"):
+    for plant in ("python", "kinematic"):
         from kinstack import dynamics as D
 
         base = D.FirstOrderLag(B.Girona500(), time_constants=1.5, current=D.Current(steady=(0.05, 0.0, 0.0)))
         task = T.Position(goal, gain=2.0)
         ctrl = kinstack.TaskPriority(robot, [task], damping=0.01)
         sched = kinstack.MultiRateScheduler(ctrl, 10.0, 100.0, arm_tick="known_base_motion")
-        logs[simulator] = sim.simulate(robot, ctrl, base, np.zeros(6), q0, 8.0, control_rate=100, plant_rate=1000,
-                                       goal_task=task, step=sched.step, simulator=simulator)
+        logs[plant] = sim.simulate(robot, ctrl, base, np.zeros(6), q0, 8.0, control_rate=100, plant_rate=1000,
+                                       goal_task=task, step=sched.step, plant=plant)
         assert sched.full_updates == 80 and sched.arm_updates == 720
     _assert_same_runs(logs["python"], logs["kinematic"])
     other = kinstack.TaskPriority(robot, [T.Position(goal)])
@@ -436,10 +436,10 @@ def test_scenario_dynamics_run_the_same_through_python(tmp_path, name, dynamics)
 
     path = _with_dynamics(tmp_path, name, dynamics, current="[0.03, -0.02, 0.0]")
     logs = {}
-    for simulator in ("python", "kinematic"):
+    for plant in ("python", "kinematic"):
         sc = S.load(path)
         assert isinstance(sc.base, (D.FirstOrderLag, D.MassDampingThrusters)) and sc.base.current is not None
-        logs[simulator] = sim.simulate_scenario(sc, duration=20.0, simulator=simulator)
+        logs[plant] = sim.simulate_scenario(sc, duration=20.0, plant=plant)
     _assert_same_runs(logs["python"], logs["kinematic"])
     if name == "thruster_failure":  # the event reached the thrusters inside the dynamics
         assert len(logs["kinematic"].events) == 1 and not sc.base.base.healthy.all()

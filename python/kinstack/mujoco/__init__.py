@@ -1,8 +1,8 @@
 """kinstack's controllers on the MuJoCo physics engine (the extra ``kinstack[mujoco]``; the core
 never imports this package).
 
-``kinstack.simulate(..., simulator="mujoco")`` (a scenario's ``[simulation] engine = "mujoco"``,
-``kinstack run SCENARIO --physics mujoco``) runs the same controller in the same closed loop
+``kinstack.simulate(..., plant="mujoco")`` (a scenario's ``[simulation] plant = "mujoco"``,
+``kinstack run SCENARIO --plant mujoco``) runs the same controller in the same closed loop
 (``kinstack::sim::ClosedLoop``) on a MuJoCo model of the robot instead of kinstack's kinematic
 plants: the controller reads ``eta`` and ``q`` from MuJoCo's ``qpos`` (in kinstack's
 conventions), its command goes through the base model's allocation to MuJoCo's actuators, and

@@ -98,8 +98,8 @@ def sim(args, ros_args) -> int:
     from kinstack import ros2
     from kinstack.ros2.sim_node import RobotSimNode
 
-    node = RobotSimNode(sc, physics=args.physics)
-    print(f"kinstack ros2-sim: {sc.name} on the {args.physics or 'kinematic'} plant at {node.params['rate']} Hz",
+    node = RobotSimNode(sc, plant=args.plant)
+    print(f"kinstack ros2-sim: {sc.name} on the {node.plant_name} plant at {node.params['rate']} Hz",
           flush=True)
     ros2.spin([node], args.duration)
     if node.dropped:
@@ -109,7 +109,7 @@ def sim(args, ros_args) -> int:
         from kinstack.files import output_folder, write_text
 
         contacts = node.plant.contacts() if hasattr(node.plant, "contacts") else None
-        report = {"scenario": node.scenario.name, "physics": args.physics or "kinematic", "plant_steps": node.steps,
+        report = {"scenario": node.scenario.name, "plant": node.plant_name, "plant_steps": node.steps,
                   "simulated_s": node.steps * node.dt, "skipped_s": node.dropped, "contacts": contacts,
                   "robot_obstacle_contacts": None if contacts is None else
                   sum(1 for c in contacts if c["kind"] == "robot-obstacle")}
@@ -130,6 +130,7 @@ def add_parsers(sub) -> None:
         else:
             p.add_argument("--out", help="when the node stops, write sim.json there (plant steps, skipped time; "
                                          "MuJoCo's contacts)")
-            p.add_argument("--physics", choices=["kinematic", "mujoco"], default=None,
-                           help="the plant: kinstack's base models (default) or MuJoCo (kinstack[mujoco])")
+            p.add_argument("--plant", choices=["kinematic", "mujoco"], default=None,
+                           help="what the commands drive: kinstack's base models (kinematic) or MuJoCo "
+                                "(kinstack[mujoco]); default: the scenario's [simulation] plant")
         p.set_defaults(ros_func=func)

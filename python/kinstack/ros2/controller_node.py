@@ -218,6 +218,7 @@ class ControllerNode(_Node):
         fixed_eta = sc.eta0 if self.n_base == 0 else None
         self.meas = Measurements(self.robot.joint_names, fixed_eta, self.frames)
         self.goals = goal_switch(sc.goal_task, sc.goals, sc.tolerance)  # (the simulator loop's)
+        self.has_goal = sc.goal_task is not None and bool(sc.goals)  # (a goal from a topic makes one)
         self.record = record
         self.recorder = StepRecorder(self.robot, self.controller, self.base, sc.goal_task)
         self.started = False  # a control step has published a command
@@ -369,6 +370,7 @@ class ControllerNode(_Node):
             self.get_logger().error(f"goal on {topic} ignored: it is not finite")
             return
         self.goals = goal_switch(self.scenario.goal_task, [g], self.scenario.tolerance)  # replaces the sequence
+        self.has_goal = True
         self.get_logger().info(f"new goal from {topic}: {np.round(g[:3, 3] if g.shape == (4, 4) else g, 4).tolist()}")
 
     # -- the control step -----------------------------------------------------------

@@ -309,8 +309,9 @@ def world_markers(node, shapes, goal):
 def markers(node):
     from kinstack.sim import _world_shapes
 
-    g = node.goals
-    goal = np.asarray(g.goals[g.index], float) if g.task is not None and g.goals else None
+    # the goal the goal task holds now (its GoalSwitch set it as the task's target)
+    task = node.scenario.goal_task
+    goal = np.asarray(task.target, float) if task is not None and node.has_goal else None
     if goal is not None and goal.shape == (4, 4):
         goal = goal[:3, 3]
     from kinstack.tasks import Obstacle

@@ -4,7 +4,8 @@ It subscribes to the commands the controller node publishes (the body twist or t
 joint velocities), steps a plant in real time at ``rate`` [Hz] (the scenario's plant rate) and
 publishes the joint states and the odometry after each step. The plant is kinstack's own
 (:class:`KinematicRobotPlant`: the base model of the scenario, with its dynamics, as in
-``kinstack run``) or MuJoCo's (``--physics mujoco``: :class:`kinstack.mujoco.MujocoPlant`).
+``kinstack run``) or MuJoCo's (``--plant mujoco``: :class:`kinstack.mujoco.MujocoPlant`); by
+default the scenario's ``[simulation] plant``.
 Like a robot's driver, it stops (zero command) when the commands are older than ``timeout``.
 """
 
@@ -52,13 +53,13 @@ class KinematicRobotPlant:
             states[s, :6], states[s, 6:] = self.eta, self.q
 
 
-def _plant(sc, physics: str | None):
-    if physics is None or physics == "kinematic":
+def _plant(sc, plant: str):
+    if plant == "kinematic":
         return KinematicRobotPlant(sc.robot, sc.base, sc.eta0, sc.q0)
-    if physics != "mujoco":
+    if plant != "mujoco":
         from kinstack._core import InvalidArgumentError
 
-        raise InvalidArgumentError(f"physics must be 'kinematic' or 'mujoco', received {physics!r}")
+        raise InvalidArgumentError(f"plant must be 'kinematic' or 'mujoco', received {plant!r}")
     from kinstack.mujoco import MujocoPlant, build_scene
 
     options = sc.physics_options()
@@ -78,7 +79,7 @@ MAX_CATCH_UP = 2500  # plant steps one late tick may run at the most
 class RobotSimNode(_Node):
     """The simulated robot node; see the module docstring."""
 
-    def __init__(self, scenario, physics: str | None = None, node_name: str = "kinstack_robot_sim", **node_options):
+    def __init__(self, scenario, plant: str | None = None, node_name: str = "kinstack_robot_sim", **node_options):
         from kinstack import ros2
 
         ros2.require()
@@ -90,7 +91,8 @@ class RobotSimNode(_Node):
         self.joints = messages.joint_order(p["joints"], self.robot.joint_names, "joints")
         self.n_base = len(self.robot.base_axes)
         self.thrusters = messages.is_thruster_base(kinematic_model(sc.base)) if self.n_base else False
-        self.plant = _plant(sc, physics)
+        self.plant_name = plant or sc.plant  # (the scenario's [simulation] plant unless one is named)
+        self.plant = _plant(sc, self.plant_name)
         self.dt = 1.0 / p["rate"]
         self.timeout = p["timeout"] if p["timeout"] > 0 else max(5.0 / p["control_rate"], messages.DEFAULT_TIMEOUT)
         self.eta, self.q = np.array(sc.eta0, dtype=float), np.array(sc.q0, dtype=float)

@@ -152,8 +152,8 @@ class Scenario:
     # file (absolute), its tip and root links and the base axes.
     robot_spec: dict = field(default_factory=dict)
     # The plant of simulate_scenario: "kinematic" (kinstack's base models) or "mujoco"
-    # ([simulation] engine), and the [mujoco] table's values (kinstack.mujoco.PhysicsOptions).
-    engine: str = "kinematic"
+    # ([simulation] plant), and the [mujoco] table's values (kinstack.mujoco.PhysicsOptions).
+    plant: str = "kinematic"
     physics: dict = field(default_factory=dict)
     # Every shape of the world and on the robot that the file declares ([[obstacles]], [[bodies]]),
     # whether or not a task names it: what an independent check (MuJoCo's contacts) must see.
@@ -530,7 +530,7 @@ def from_dict(data: dict, ctx: LoadContext, here: Path, default_name: str = "sce
         ctx.fail("controller.max_velocity" if str(e).startswith("max_velocity") else "tasks", str(e))
 
     s = ctx.table(data["simulation"], "simulation", SIMULATION_KEYS)
-    engine = ctx.string(s.get("engine", "kinematic"), "simulation.engine", {"kinematic", "mujoco"})
+    plant = ctx.string(s.get("plant", "kinematic"), "simulation.plant", {"kinematic", "mujoco"})
     physics = _physics(ctx, data.get("mujoco"))
     control_rate = ctx.number(s.get("control_rate", 100.0), "simulation.control_rate", 0.0, exclusive=True)
     plant_rate = ctx.number(s.get("plant_rate", 1000.0), "simulation.plant_rate", 0.0, exclusive=True)
@@ -584,7 +584,7 @@ def from_dict(data: dict, ctx: LoadContext, here: Path, default_name: str = "sce
         events=events, expect=dict(expect),
         z_down=(ctx.string(data["world"], "world", {"ned", "enu"}) == "ned") if "world" in data
         else (isinstance(data["robot"], str) and data["robot"] in Z_DOWN_ROBOTS),
-        robot_spec=_robot_spec(data["robot"], here, robot), engine=engine, physics=physics,
+        robot_spec=_robot_spec(data["robot"], here, robot), plant=plant, physics=physics,
         world=[*obstacles_declared.values(), *bodies.values()], disabled_pairs=_disabled_pairs(ctx, collision, here),
     )
 

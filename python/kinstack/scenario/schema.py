@@ -42,7 +42,7 @@ THRUSTER_KEYS = {"name": True, "position": True, "direction": True}
 INITIAL_KEYS = {"eta": False, "q": False}
 GOAL_KEYS = {"position": False, "offset": False, "rpy": False}
 CONTROLLER_KEYS = {"damping": False, "max_velocity": False, "tolerance": False, "switching": False, "saturation": False}
-SIMULATION_KEYS = {"duration": True, "control_rate": False, "plant_rate": False, "tolerance": False, "engine": False}
+SIMULATION_KEYS = {"duration": True, "control_rate": False, "plant_rate": False, "tolerance": False, "plant": False}
 # The physics of a MuJoCo run (kinstack.mujoco.PhysicsOptions), key -> required.
 MUJOCO_KEYS = {"joint_gain": False, "joint_time_constant": False, "joint_armature": False, "autopilot_time_constant": False, "buoyancy": False,
                "buoyancy_offset": False, "linear_damping": False, "quadratic_damping": False,
@@ -91,7 +91,7 @@ DOCS = {
         "world": '`"ned"` (z down) or `"enu"`; default: NED for the shipped underwater robots',
         "current": "a water current carrying the vehicle (floating bases)",
         "dynamics": "the base's own dynamics around its kinematic model (kinstack.dynamics)",
-        "mujoco": "the physics of a MuJoCo run (`engine = \"mujoco\"`, `--physics mujoco`; kinstack.mujoco)",
+        "mujoco": "the physics of a MuJoCo run (`plant = \"mujoco\"`, `--plant mujoco`; kinstack.mujoco)",
     },
     "mujoco": {"joint_gain": "[N m s/rad] each arm joint's velocity servo, within the URDF's effort, at the least (default 20)",
                "joint_time_constant": "[s] the servos' time constant: a joint's gain is at least its largest inertia over it (default 0.01)",
@@ -145,8 +145,8 @@ DOCS = {
     "simulation": {"duration": "[s]", "control_rate": "[Hz] (default 100)",
                    "plant_rate": "[Hz], an integer multiple of control_rate (default 1000)",
                    "tolerance": "goal convergence threshold [m] (default 0.01)",
-                   "engine": '`"kinematic"` (default: kinstack\'s base models) or `"mujoco"` (the MuJoCo physics engine, '
-                             "the extra kinstack[mujoco]; see `[mujoco]`)"},
+                   "plant": 'what the controller drives: `"kinematic"` (default: kinstack\'s base models) or `"mujoco"` '
+                            "(the MuJoCo physics engine, the extra kinstack[mujoco]; see `[mujoco]`)"},
     "events": {"time": "[s]", "action": '`"fail_thruster"`', "thruster": "thruster name or index"},
     "expect": {"converged": "the run must converge (default true)", "max_final_error": "[m]",
                "min_clearance": "least tip obstacle clearance [m] (default 0)",
