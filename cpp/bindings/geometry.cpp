@@ -33,6 +33,28 @@ void bindGeometry(py::module_& m) {
       "exp_so3", [](const py::object& w) { return expSo3(vector3(w, "w")); }, py::arg("w"),
       "exp([w]) of a rotation vector w [rad] (kinstack.geometry.exp_so3).");
   m.def(
+      "quaternion_wxyz", [](const py::object& R) { return quaternionWxyz(Eigen::Matrix3d(matrixX(R, "R", 3, 3))); },
+      py::arg("R"), "Unit quaternion (w, x, y, z), w >= 0, of a rotation matrix (kinstack.geometry.quaternion_wxyz).");
+  m.def(
+      "rotation_from_wxyz",
+      [](double w, double x, double y, double z) {
+        const double n = std::sqrt(w * w + x * x + y * y + z * z);
+        if (!std::isfinite(n) || n < 1e-9) {
+          throw InvalidArgument("the orientation quaternion (x=" + std::to_string(x) + ", y=" + std::to_string(y) +
+                                ", z=" + std::to_string(z) + ", w=" + std::to_string(w) +
+                                ") is not a rotation (its norm is zero or not finite)");
+        }
+        return rotationFromQuaternion(Eigen::Vector4d(w, x, y, z));
+      },
+      py::arg("w"), py::arg("x"), py::arg("y"), py::arg("z"),
+      "Rotation matrix of a quaternion, normalised first (kinstack.geometry.rotation_from_wxyz).");
+  m.def(
+      "log_so3", [](const py::object& R) { return logSo3(Eigen::Matrix3d(matrixX(R, "R", 3, 3))); }, py::arg("R"),
+      "log(R): the rotation vector [rad], angle in [0, pi] (kinstack.geometry.log_so3).");
+  m.def(
+      "align_z", [](const py::object& d) { return alignZ(vector3(d, "direction")); }, py::arg("direction"),
+      "A rotation whose z axis is along direction (kinstack.geometry.align_z).");
+  m.def(
       "integrate_pose",
       [](const py::object& eta, const py::object& v, const py::object& w, double dt) {
         Vector6d pose = vectorX(eta, "eta", 6);

@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from kinstack._core import FileError, InvalidArgumentError
-from kinstack.geometry import rotation_rpy
+from kinstack.geometry import align_z, quaternion_wxyz, rotation_rpy
 
 
 # The series every run log holds, with their trailing shapes ("n" joints, "b" base axes, "k"
@@ -190,24 +190,6 @@ def robot_of(scene: dict):
 def link_poses(robot, eta, q) -> list[np.ndarray]:
     """T_world_frame of every frame of ``robot`` at (eta, q)."""
     return [robot.frame_pose(eta, q, k) for k in range(len(robot.frame_names))]
-
-
-def quaternion_wxyz(R: np.ndarray) -> tuple:
-    """(w, x, y, z) of a rotation matrix (the viewer's and Foxglove's orientations)."""
-    w = math.sqrt(max(0.0, 1.0 + R[0, 0] + R[1, 1] + R[2, 2])) / 2.0
-    x = math.copysign(math.sqrt(max(0.0, 1.0 + R[0, 0] - R[1, 1] - R[2, 2])) / 2.0, R[2, 1] - R[1, 2])
-    y = math.copysign(math.sqrt(max(0.0, 1.0 - R[0, 0] + R[1, 1] - R[2, 2])) / 2.0, R[0, 2] - R[2, 0])
-    z = math.copysign(math.sqrt(max(0.0, 1.0 - R[0, 0] - R[1, 1] + R[2, 2])) / 2.0, R[1, 0] - R[0, 1])
-    return (w, x, y, z)
-
-
-def align_z(direction) -> np.ndarray:
-    """A rotation whose z axis is along ``direction`` (cylinders, planes, camera cones)."""
-    z = np.asarray(direction, float)
-    z = z / (np.linalg.norm(z) or 1.0)
-    x = np.cross([0.0, 1.0, 0.0] if abs(z[1]) < 0.9 else [1.0, 0.0, 0.0], z)
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(z, x), z])
 
 
 PLANE_SIZE = 20.0  # [m] the side of the square slab that draws a plane (on its free side's border)

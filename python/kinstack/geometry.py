@@ -41,6 +41,29 @@ def exp_so3(w) -> np.ndarray:
     return _core.exp_so3(w)
 
 
+def log_so3(R) -> np.ndarray:
+    """``log(R)``: the rotation vector (axis times angle, angle in [0, pi]) [rad] of a rotation matrix."""
+    return _core.log_so3(R)
+
+
+def quaternion_wxyz(R) -> tuple[float, float, float, float]:
+    """The unit quaternion ``(w, x, y, z)``, ``w >= 0``, of a rotation matrix (the viewer's,
+    Foxglove's and MuJoCo's order; ROS's is :func:`kinstack.ros2.frames.quaternion_xyzw`)."""
+    return tuple(float(c) for c in _core.quaternion_wxyz(R))
+
+
+def rotation_from_wxyz(w, x, y, z) -> np.ndarray:
+    """The rotation matrix of a quaternion ``(w, x, y, z)``, normalised first; a zero or
+    non-finite one is an InvalidArgumentError naming it."""
+    return _core.rotation_from_wxyz(float(w), float(x), float(y), float(z))
+
+
+def align_z(direction) -> np.ndarray:
+    """A rotation whose z axis is along ``direction`` (cylinders, planes, camera cones): its x axis
+    is ``e_y x z`` normalised (``e_x x z`` when the direction is within 26 degrees of ``e_y``)."""
+    return _core.align_z(direction)
+
+
 def integrate_pose(eta, v_body, w_body, dt) -> np.ndarray:
     """Pose after dt [s] under a constant body twist, exactly (the SE(3) exponential):
     R' = R exp([w] dt), p' = p + R V(w dt) v dt with V = I + (1 - cos a)/a^2 K + (a - sin a)/a^3 K^2.

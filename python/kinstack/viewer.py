@@ -29,9 +29,9 @@ from pathlib import Path
 
 import numpy as np
 
-from kinstack.export import align_z as _align_z
 from kinstack.export import load_run, robot_of
-from kinstack.export import quaternion_wxyz as _wxyz
+from kinstack.geometry import align_z as _align_z
+from kinstack.geometry import quaternion_wxyz as _wxyz
 from kinstack.geometry import rotation_rpy
 
 ROBOT_COLOR = (235, 120, 30)  # links without a URDF material

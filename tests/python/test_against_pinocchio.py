@@ -12,6 +12,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import kinstack
+
 from conftest import BASE_PRESETS, URDF_DIR, URDF_ROBOTS, load, random_state, require
 
 pin = require("pinocchio", "the kinematics oracle")
@@ -147,3 +149,35 @@ def test_the_pose_update_and_rotation_helpers_are_pinocchios_exponential():
         assert abs(rpy[2] - eta[5]) <= np.pi + 1e-12
     locked = G.rpy_from_rotation(G.rotation_rpy(0.3, np.pi / 2, 0.5))
     assert locked[0] == 0.0 and locked[1] == pytest.approx(np.pi / 2)  # roll 0 at the lock, yaw the rest
+
+
+def test_the_quaternion_the_so3_log_and_align_z_are_pinocchios():
+    """The quaternion of a rotation (w >= 0), its rotation back, the SO(3) log and a rotation
+    whose z axis is a given direction, from the C++ core (kinstack.geometry: the viewer, the
+    exports and the ROS 2 nodes read them), against Pinocchio's log3 and Quaternion, near the
+    identity, at half turns and at random."""
+    from kinstack import geometry as G
+
+    rng = np.random.default_rng(35)
+    vectors = [rng.normal(size=3) * rng.uniform(0.0, np.pi) for _ in range(200)]
+    vectors += [np.array([1e-9, 0.0, 0.0]), np.zeros(3)]
+    vectors += [np.pi * a / np.linalg.norm(a) * (1 - 1e-12) for a in rng.normal(size=(20, 3))]  # half turns
+    for w in vectors:
+        R = pin.exp3(w)
+        np.testing.assert_allclose(G.log_so3(R), pin.log3(R), atol=1e-9)
+        q = G.quaternion_wxyz(R)
+        ref = pin.Quaternion(R).coeffs()  # (x, y, z, w)
+        ref = -ref if ref[3] < 0 else ref
+        assert q[0] >= 0.0 and abs(np.linalg.norm(q) - 1.0) < 1e-15
+        np.testing.assert_allclose([q[1], q[2], q[3], q[0]], ref, atol=1e-12)
+        np.testing.assert_allclose(G.rotation_from_wxyz(*q), R, atol=1e-14)
+    np.testing.assert_allclose(G.rotation_from_wxyz(2.0, 0.0, 0.0, 0.0), np.eye(3))  # normalised first
+    with pytest.raises(kinstack.InvalidArgumentError, match="not a rotation"):
+        G.rotation_from_wxyz(0.0, 0.0, 0.0, 0.0)
+    with pytest.raises(kinstack.InvalidArgumentError, match="not a rotation"):
+        G.rotation_from_wxyz(np.nan, 0.0, 0.0, 1.0)
+    for d in list(rng.normal(size=(100, 3))) + [np.array([0.0, 1.0, 0.0]), np.array([0.0, -3.0, 0.1])]:
+        A = G.align_z(d)
+        np.testing.assert_allclose(A.T @ A, np.eye(3), atol=1e-14)
+        assert np.linalg.det(A) == pytest.approx(1.0, abs=1e-14)
+        np.testing.assert_allclose(A[:, 2], d / np.linalg.norm(d), atol=1e-15)

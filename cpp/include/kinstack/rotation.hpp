@@ -52,6 +52,41 @@ inline Eigen::Isometry3d poseFromEta(const Vector6d& eta) {
   return T;
 }
 
+/// The unit quaternion (w, x, y, z) of a rotation matrix, with w >= 0 (Shepperd's method: the
+/// largest of the four candidates, accurate at every angle).
+inline Eigen::Vector4d quaternionWxyz(const Eigen::Matrix3d& R) {
+  const Eigen::Quaterniond q(R);
+  Eigen::Vector4d wxyz(q.w(), q.x(), q.y(), q.z());
+  if (wxyz[0] < 0) wxyz = -wxyz;
+  return wxyz / wxyz.norm();
+}
+
+/// The rotation of a quaternion (w, x, y, z), normalised first. Precondition: its norm is finite
+/// and not zero (the bindings check it, naming the quaternion).
+inline Eigen::Matrix3d rotationFromQuaternion(const Eigen::Vector4d& wxyz) {
+  return Eigen::Quaterniond(wxyz[0], wxyz[1], wxyz[2], wxyz[3]).normalized().toRotationMatrix();
+}
+
+/// log(R): the rotation vector (axis times angle, angle in [0, pi]) [rad]; log(exp([w])) = w for
+/// |w| < pi.
+inline Eigen::Vector3d logSo3(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
+/// A rotation whose z axis is along `direction` (any non-zero length; zero: the identity's z):
+/// x is the unit vector of ref x z with ref = e_y, or e_x when the direction is within 26 degrees
+/// of e_y, and y = z x x. What draws cylinders, planes and cones along an axis.
+inline Eigen::Matrix3d alignZ(const Eigen::Vector3d& direction) {
+  const double n = direction.norm();
+  const Eigen::Vector3d z = n > 0 ? Eigen::Vector3d(direction / n) : Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d ref = std::abs(z.y()) < 0.9 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d x = ref.cross(z).normalized();
+  Eigen::Matrix3d R;
+  R << x, z.cross(x), z;
+  return R;
+}
+
 /// Orientation error in world axes [rad]: the rotation vector (axis times
 /// angle, angle in [0, pi]) of R_target * R_current^T. Commanding the angular
 /// velocity w = K e (world axes) turns R_current towards R_target.

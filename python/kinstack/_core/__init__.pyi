@@ -15,7 +15,7 @@ import typing
 from . import tasks
 from . import sim
 from . import cdr
-__all__: list[str] = ['Batch', 'Capsule', 'CommandCycle', 'Error', 'FileError', 'InvalidArgumentError', 'KinematicsData', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'cdr', 'exp_so3', 'export_model_header', 'integrate_pose', 'rotation_rpy', 'rpy_from_rotation', 'rpy_rates_to_body_rates', 'sim', 'solve', 'tasks']
+__all__: list[str] = ['Batch', 'Capsule', 'CommandCycle', 'Error', 'FileError', 'InvalidArgumentError', 'KinematicsData', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'align_z', 'cdr', 'exp_so3', 'export_model_header', 'integrate_pose', 'log_so3', 'quaternion_wxyz', 'rotation_from_wxyz', 'rotation_rpy', 'rpy_from_rotation', 'rpy_rates_to_body_rates', 'sim', 'solve', 'tasks']
 class Robot:
     """
     A vehicle-manipulator system: an immutable chain model plus its own kinematics workspace.
@@ -834,6 +834,10 @@ class CommandCycle:
         """
         zeta of the last step, a new array.
         """
+def align_z(direction: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+    """
+    A rotation whose z axis is along direction (kinstack.geometry.align_z).
+    """
 def exp_so3(w: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
     """
     exp([w]) of a rotation vector w [rad] (kinstack.geometry.exp_so3).
@@ -859,6 +863,18 @@ def export_model_header(robot: Robot, name: str, provenance: str = '') -> str:
 def integrate_pose(eta: typing.Any, v_body: typing.Any, w_body: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """
     eta after dt [s] under a constant body twist, with the SE(3) exponential (kinstack.geometry.integrate_pose).
+    """
+def log_so3(R: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    """
+    log(R): the rotation vector [rad], angle in [0, pi] (kinstack.geometry.log_so3).
+    """
+def quaternion_wxyz(R: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]:
+    """
+    Unit quaternion (w, x, y, z), w >= 0, of a rotation matrix (kinstack.geometry.quaternion_wxyz).
+    """
+def rotation_from_wxyz(w: typing.SupportsFloat | typing.SupportsIndex, x: typing.SupportsFloat | typing.SupportsIndex, y: typing.SupportsFloat | typing.SupportsIndex, z: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+    """
+    Rotation matrix of a quaternion, normalised first (kinstack.geometry.rotation_from_wxyz).
     """
 def rotation_rpy(roll: typing.SupportsFloat | typing.SupportsIndex, pitch: typing.SupportsFloat | typing.SupportsIndex, yaw: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
     """

@@ -17,12 +17,10 @@ converted:
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from kinstack._core import InvalidArgumentError
-from kinstack.geometry import rotation_rpy, rpy_from_rotation
+from kinstack.geometry import log_so3, quaternion_wxyz, rotation_from_wxyz, rotation_rpy, rpy_from_rotation
 
 ENU_FROM_NED = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
 FLU_FROM_FRD = np.diag([1.0, -1.0, -1.0])
@@ -30,42 +28,16 @@ CONVENTIONS = ("rep103", "native")
 
 
 def quaternion_xyzw(R: np.ndarray) -> np.ndarray:
-    """Unit quaternion ``[x, y, z, w]`` (ROS's order, w >= 0) of a rotation matrix."""
-    R = np.asarray(R, dtype=float)
-    tr = R[0, 0] + R[1, 1] + R[2, 2]
-    # Shepperd's method: the largest of the four candidates, for accuracy near every angle.
-    candidates = (tr, R[0, 0], R[1, 1], R[2, 2])
-    i = int(np.argmax(candidates))
-    if i == 0:
-        s = 2.0 * math.sqrt(max(1.0 + tr, 0.0))
-        q = [(R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s, 0.25 * s]
-    elif i == 1:
-        s = 2.0 * math.sqrt(max(1.0 + R[0, 0] - R[1, 1] - R[2, 2], 0.0))
-        q = [0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s, (R[2, 1] - R[1, 2]) / s]
-    elif i == 2:
-        s = 2.0 * math.sqrt(max(1.0 - R[0, 0] + R[1, 1] - R[2, 2], 0.0))
-        q = [(R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s, (R[0, 2] - R[2, 0]) / s]
-    else:
-        s = 2.0 * math.sqrt(max(1.0 - R[0, 0] - R[1, 1] + R[2, 2], 0.0))
-        q = [(R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s, (R[1, 0] - R[0, 1]) / s]
-    q = np.array(q)
-    q /= np.linalg.norm(q)
-    return -q if q[3] < 0 else q
+    """Unit quaternion ``[x, y, z, w]`` (ROS's order, w >= 0) of a rotation matrix
+    (:func:`kinstack.geometry.quaternion_wxyz`, reordered)."""
+    w, x, y, z = quaternion_wxyz(np.asarray(R, dtype=float))
+    return np.array([x, y, z, w])
 
 
 def rotation_from_quaternion(x: float, y: float, z: float, w: float) -> np.ndarray:
-    """Rotation matrix of a quaternion ``(x, y, z, w)``; it must have a finite, non-zero norm
-    (normalised here; InvalidArgumentError otherwise)."""
-    n = math.sqrt(x * x + y * y + z * z + w * w)
-    if not math.isfinite(n) or n < 1e-9:
-        raise InvalidArgumentError(f"the orientation quaternion (x={x}, y={y}, z={z}, w={w}) is not a rotation "
-                                   "(its norm is zero or not finite)")
-    x, y, z, w = x / n, y / n, z / n, w / n
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+    """Rotation matrix of a quaternion ``(x, y, z, w)`` (ROS's order); it must have a finite,
+    non-zero norm (normalised here; InvalidArgumentError otherwise): :func:`kinstack.geometry.rotation_from_wxyz`."""
+    return rotation_from_wxyz(w, x, y, z)
 
 
 class TopicFrames:
@@ -131,8 +103,4 @@ def body_twist_between(eta0, eta1, dt: float) -> tuple[np.ndarray, np.ndarray]:
     if dt <= 0:
         return np.zeros(3), np.zeros(3)
     R0, R1 = rotation_rpy(*eta0[3:]), rotation_rpy(*eta1[3:])
-    dR = R0.T @ R1
-    angle = math.acos(max(-1.0, min(1.0, (np.trace(dR) - 1.0) / 2.0)))
-    axis = np.array([dR[2, 1] - dR[1, 2], dR[0, 2] - dR[2, 0], dR[1, 0] - dR[0, 1]])
-    w = axis * (0.5 if angle < 1e-9 else angle / (2.0 * math.sin(angle))) / dt
-    return R0.T @ (np.asarray(eta1[:3]) - np.asarray(eta0[:3])) / dt, w
+    return R0.T @ (np.asarray(eta1[:3]) - np.asarray(eta0[:3])) / dt, log_so3(R0.T @ R1) / dt
