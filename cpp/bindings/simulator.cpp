@@ -729,6 +729,8 @@ Args:
       .def_property_readonly("error", &sim::GoalSwitch::error,
                              "The goal task's position error now [m] (NaN without a goal task).")
       .def_property_readonly("index", &sim::GoalSwitch::index, "The goal the task holds now.")
+      .def_property_readonly(
+          "goal_count", [](const sim::GoalSwitch& g) { return g.goals().goals.size(); }, "How many goals it switches between.")
       .def_property_readonly("hold", &sim::GoalSwitch::hold, "How long [s] the error has been within tolerance.");
 }
 

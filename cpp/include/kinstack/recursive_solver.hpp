@@ -193,6 +193,9 @@ class RecursiveSolver {
                  std::array<double, solver_detail::kSmallTask>& sv);
   // SVD (svd_path.cpp): Jacobi SVD of Jbar itself, the exact path for any level.
   void project(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot, Recursion r);
+  // residual = a_i xdot_i - J_i zeta_(i-1), the step project() and the complement path share.
+  static void formResidual(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot,
+                           Recursion r);
   void solveBySvd(Level& L, Recursion r, LevelFactor& f);
 
   int dof_;

@@ -140,9 +140,7 @@ void RecursiveSolver::solveInComplement(Level& L, const Eigen::MatrixXd& J, doub
     solveBySvd(L, r, f);
     return;
   }
-  // residual = a_i xdot_i - J_i zeta_(i-1) (Jbar itself is never formed on this path)
-  L.residual = activation * xdot;
-  L.residual.noalias() -= J.lazyProduct(r.zeta);
+  formResidual(L, J, activation, xdot, r);  // (Jbar itself is never formed on this path)
   f.method = LevelMethod::Svd;
   // J N = J_F N_F (m x d), and its SVD.
   const double* N = complement_.basis.data();

@@ -5,11 +5,16 @@
 
 namespace kinstack {
 
+void RecursiveSolver::formResidual(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot,
+                                   Recursion r) {
+  L.residual = activation * xdot;
+  L.residual.noalias() -= J.lazyProduct(r.zeta);
+}
+
 void RecursiveSolver::project(Level& L, const Eigen::MatrixXd& J, double activation, const Eigen::VectorXd& xdot,
                               Recursion r) {
   // residual = a_i xdot_i - J_i zeta_{i-1};  Jbar = J - (J Q) Q^T  (lazy products: no allocation)
-  L.residual = activation * xdot;
-  L.residual.noalias() -= J.lazyProduct(r.zeta);
+  formResidual(L, J, activation, xdot, r);
   L.Jbar = J;
   if (r.k > 0) {
     L.JQ.leftCols(r.k).noalias() = J.lazyProduct(r.Q.leftCols(r.k));

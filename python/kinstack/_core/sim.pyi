@@ -503,6 +503,11 @@ class GoalSwitch:
         The goal task's position error now [m] (NaN without a goal task).
         """
     @property
+    def goal_count(self) -> int:
+        """
+        How many goals it switches between.
+        """
+    @property
     def hold(self) -> float:
         """
         How long [s] the error has been within tolerance.

@@ -218,7 +218,6 @@ class ControllerNode(_Node):
         fixed_eta = sc.eta0 if self.n_base == 0 else None
         self.meas = Measurements(self.robot.joint_names, fixed_eta, self.frames)
         self.goals = goal_switch(sc.goal_task, sc.goals, sc.tolerance)  # (the simulator loop's)
-        self.has_goal = sc.goal_task is not None and bool(sc.goals)  # (a goal from a topic makes one)
         self.record = record
         self.recorder = StepRecorder(self.robot, self.controller, self.base, sc.goal_task)
         self.started = False  # a control step has published a command
@@ -297,9 +296,9 @@ class ControllerNode(_Node):
             self.step()
 
     def _on_odometry(self, msg, info):
-        self.meas.odometry(msg, self.received_at(info), self.params["world_frame"], self.params["base_frame"])
+        self.meas.odometry(msg, self.received_at(info, self.now()), self.params["world_frame"], self.params["base_frame"])
 
-    def received_at(self, info, taken: float | None = None) -> float:
+    def received_at(self, info, taken: float) -> float:
         """When the middleware received a message, on the node's clock (:meth:`now`, seconds).
 
         A measurement's age is counted from its reception, not from when the executor took it:
@@ -307,8 +306,7 @@ class ControllerNode(_Node):
         the robot's drivers died would otherwise look fresh for as long as the queue lasts. The
         reception time is the middleware's ``received_timestamp`` (system clock, this machine's,
         so no clock skew between hosts enters); where the middleware gives none (0), the time
-        it was taken."""
-        taken = self.now() if taken is None else taken
+        it was taken (``taken``, on the node's clock)."""
         ns = info.get("received_timestamp", 0) if info else 0
         if not ns:
             return taken
@@ -370,7 +368,6 @@ class ControllerNode(_Node):
             self.get_logger().error(f"goal on {topic} ignored: it is not finite")
             return
         self.goals = goal_switch(self.scenario.goal_task, [g], self.scenario.tolerance)  # replaces the sequence
-        self.has_goal = True
         self.get_logger().info(f"new goal from {topic}: {np.round(g[:3, 3] if g.shape == (4, 4) else g, 4).tolist()}")
 
     # -- the control step -----------------------------------------------------------

@@ -311,7 +311,7 @@ def markers(node):
 
     # the goal the goal task holds now (its GoalSwitch set it as the task's target)
     task = node.scenario.goal_task
-    goal = np.asarray(task.target, float) if task is not None and node.has_goal else None
+    goal = np.asarray(task.target, float) if task is not None and node.goals.goal_count else None
     if goal is not None and goal.shape == (4, 4):
         goal = goal[:3, 3]
     from kinstack.tasks import Obstacle
