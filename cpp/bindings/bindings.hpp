@@ -90,6 +90,7 @@ void bindSimulator(py::module_& m);
 void bindGeometry(py::module_& m);
 void bindCommandCycle(py::module_& m);  // after bindSimulator (sim.BasePlant)
 void bindBatch(py::module_& m);  // after bindController
+void bindHierarchical(py::module_& m);
 
 /// A Status as Python names it (TaskPriority.status): "ok", "rank_deficient", ...
 const char* statusName(Status s);

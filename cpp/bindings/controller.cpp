@@ -14,6 +14,7 @@ const char* statusName(Status s) {
     case Status::RankDeficient: return "rank_deficient";
     case Status::Saturated: return "saturated";
     case Status::RankDeficientAndSaturated: return "rank_deficient_and_saturated";
+    case Status::IterationLimit: return "iteration_limit";
     case Status::InvalidInput: return "invalid_input";
     case Status::NonFiniteResult: return "non_finite_result";
   }

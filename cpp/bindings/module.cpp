@@ -281,6 +281,7 @@ PYBIND11_MODULE(_core, m) {
   kinstack::bindings::bindTasks(m);
   kinstack::bindings::bindController(m);
   kinstack::bindings::bindBatch(m);
+  kinstack::bindings::bindHierarchical(m);
   kinstack::bindings::bindGeometry(m);
   kinstack::bindings::bindSimulator(m);
   kinstack::bindings::bindCommandCycle(m);

@@ -16,6 +16,7 @@
 #include "kinstack/robot_model.hpp"
 #include "kinstack/rotation.hpp"
 #include "kinstack/activation.hpp"
+#include "kinstack/hierarchical_solver.hpp"
 #include "kinstack/recursive_solver.hpp"
 #include "kinstack/status.hpp"
 #include "kinstack/task_priority.hpp"

@@ -15,6 +15,9 @@ enum class Status : int {
   Saturated = 2,
   /// Both of the above.
   RankDeficientAndSaturated = 3,
+  /// The hierarchical QP (solver "hqp") reached its iteration limit: zeta is its last iterate,
+  /// which keeps the bounds on zeta and every inequality it had met (usable, maybe not optimal).
+  IterationLimit = 4,
   /// Bad input (size, NaN) or a non-finite intermediate result; zeta is zero.
   InvalidInput = -1,
   NonFiniteResult = -2,
@@ -27,6 +30,7 @@ inline const char* statusString(Status s) {
     case Status::RankDeficient: return "rank deficient (singular task, least-squares result)";
     case Status::Saturated: return "saturated (scaled to max_velocity)";
     case Status::RankDeficientAndSaturated: return "rank deficient and saturated";
+    case Status::IterationLimit: return "iteration limit (hierarchical QP: last feasible iterate)";
     case Status::InvalidInput: return "invalid input (zero command)";
     case Status::NonFiniteResult: return "non-finite result (zero command)";
   }
