@@ -5,3 +5,6 @@ target_compile_definitions(bench_cycle PRIVATE KINSTACK_URDF_DIR="${PROJECT_SOUR
 add_executable(bench_worst_case bench_worst_case.cpp)
 target_link_libraries(bench_worst_case PRIVATE kinstack::kinstack)
 target_compile_definitions(bench_worst_case PRIVATE KINSTACK_URDF_DIR="${PROJECT_SOURCE_DIR}/urdf")
+add_executable(bench_hqp bench_hqp.cpp)
+target_link_libraries(bench_hqp PRIVATE kinstack::kinstack)
+target_compile_definitions(bench_hqp PRIVATE KINSTACK_URDF_DIR="${PROJECT_SOURCE_DIR}/urdf")

@@ -94,9 +94,11 @@ allocated per call when ``out`` is given.
 )doc")
       .def(py::init([](const std::shared_ptr<Robot>& robot, const std::vector<std::shared_ptr<tasks::Task>>& tasks, int n,
                        const py::object& threads, double damping, const py::object& max_velocity, double tolerance,
-                       const std::string& switching, const std::string& saturation) {
+                       const std::string& switching, const std::string& saturation, const std::string& solver,
+                       const py::object& max_acceleration, double dt) {
              if (!robot) throw InvalidArgument("robot must be a kinstack.Robot, received None");
-             const ControllerOptions o = controllerOptions(*robot, damping, max_velocity, tolerance, switching, saturation);
+             const ControllerOptions o = controllerOptions(*robot, damping, max_velocity, tolerance, switching, saturation,
+                                                           solver, max_acceleration, dt);
              int workers = 0;
              if (!threads.is_none()) {
                long long t = 0;
@@ -110,7 +112,8 @@ allocated per call when ``out`` is given.
            }),
            py::arg("robot"), py::arg("tasks"), py::arg("n"), py::kw_only(), py::arg("threads") = py::none(),
            py::arg("damping") = 0.0, py::arg("max_velocity") = py::none(), py::arg("tolerance") = 1e-6,
-           py::arg("switching") = "discrete", py::arg("saturation") = "uniform")
+           py::arg("switching") = "discrete", py::arg("saturation") = "uniform", py::arg("solver") = "recursive",
+           py::arg("max_acceleration") = py::none(), py::arg("dt") = 0.0)
       .def_property_readonly("n", &Batch::size, "The number of copies.")
       .def("__len__", &Batch::size)
       .def_property_readonly("threads", &Batch::threads, "The number of threads of the pool.")

@@ -98,7 +98,9 @@ const char* statusName(Status s);
 /// TaskPriority's keyword options as ControllerOptions (InvalidArgument naming a bad one); the
 /// one reading of them for TaskPriority and Batch.
 ControllerOptions controllerOptions(const Robot& robot, double damping, const py::object& max_velocity, double tolerance,
-                                    const std::string& switching, const std::string& saturation);
+                                    const std::string& switching, const std::string& saturation,
+                                    const std::string& solver = "recursive", const py::object& max_acceleration = py::none(),
+                                    double dt = 0.0);
 
 // One update at a time per controller. A controller's workspace serves one cycle; with a custom
 // Python task, another thread (or compute() itself) can call update while a cycle is under way

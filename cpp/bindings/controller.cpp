@@ -65,7 +65,8 @@ Saturation saturationValue(const std::string& mode) {
 }  // namespace
 
 ControllerOptions controllerOptions(const Robot& robot, double damping, const py::object& max_velocity, double tolerance,
-                                    const std::string& switching, const std::string& saturation) {
+                                    const std::string& switching, const std::string& saturation, const std::string& solver,
+                                    const py::object& max_acceleration, double dt) {
   if (switching != "discrete" && switching != "continuous") {
     throw InvalidArgument("switching must be \"discrete\" or \"continuous\", received \"" + switching + "\"");
   }
@@ -74,6 +75,20 @@ ControllerOptions controllerOptions(const Robot& robot, double damping, const py
   o.switching = switching == "continuous" ? Switching::Continuous : Switching::Discrete;
   o.damping = damping;
   o.tolerance = tolerance;
+  if (solver != "recursive" && solver != "hqp") {
+    throw InvalidArgument("solver must be \"recursive\" or \"hqp\", received \"" + solver + "\"");
+  }
+  o.solver = solver == "hqp" ? SolverKind::Hqp : SolverKind::Recursive;
+  o.dt = dt;
+  if (!max_acceleration.is_none()) {
+    if (o.solver != SolverKind::Hqp) {
+      throw InvalidArgument("max_acceleration is a hard bound of solver 'hqp'; the recursion has no acceleration limit");
+    }
+    const bool scalar = PyFloat_Check(max_acceleration.ptr()) || PyLong_Check(max_acceleration.ptr()) ||
+                        (py::isinstance<py::array>(max_acceleration) && py::reinterpret_borrow<py::array>(max_acceleration).ndim() == 0);
+    o.max_acceleration = scalar ? Eigen::VectorXd::Constant(1, activationValue(max_acceleration, "max_acceleration"))
+                                : vectorX(max_acceleration, "max_acceleration", robot.model().dof());
+  }
   if (py::isinstance<py::str>(max_velocity)) {
     // Each joint's <limit velocity>, none on the base axes.
     if (max_velocity.cast<std::string>() != "urdf") {
@@ -285,7 +300,11 @@ fast paths), ``requested`` (``(m,)``: ``a xdot``), ``achieved`` (``(m,)``: ``J z
 ``"skipped"``, ``"cholesky"``, ``"eigen"`` or ``"svd"``) and ``saturation`` (with
 ``saturation="priority"``: ``"scaled"`` for the level whose increment was scaled to fit the
 velocity bounds, ``"dropped"`` for the active levels below it, left out for the cycle, whose rank 0
-is the cut and not a conflict; ``"none"`` otherwise).
+is the cut and not a conflict; ``"none"`` otherwise). With ``solver="hqp"`` also ``slack`` (the
+violation of the level's rows: equality rows ``norm(J zeta - xdot)``, a set task's damper rows how
+far they are outside their bounds) and ``active_inequalities`` (the level's inequality rows held at
+a bound); a set task is then ``active`` when it holds one, its ``requested`` is zero and its
+``residual`` the slack.
 )doc")
       .def_readonly("name", &LevelReportView::name)
       .def_property_readonly("active", [](const LevelReportView& v) { return v.r.active; })
@@ -298,6 +317,8 @@ is the cut and not a conflict; ``"none"`` otherwise).
       .def_property_readonly("residual", [](const LevelReportView& v) { return v.r.residual; })
       .def_readonly("method", &LevelReportView::method)
       .def_property_readonly("saturation", [](const LevelReportView& v) { return saturationName(v.r.saturation); })
+      .def_property_readonly("slack", [](const LevelReportView& v) { return v.r.slack; })
+      .def_property_readonly("active_inequalities", [](const LevelReportView& v) { return v.r.active_inequalities; })
       .def("__repr__", [](const LevelReportView& v) {
         char buf[200];
         std::snprintf(buf, sizeof buf, "active=%s, a=%g, rank=%d/%d, residual=%.3g, path=%s%s%s)", v.r.active ? "True" : "False",
@@ -326,6 +347,17 @@ Args:
         blend of t + 1 discrete solves (the j most active on, coefficients given by the sorted
         activations), so the command does not jump when a task switches and the cost grows
         linearly with t.
+    solver: ``"recursive"`` (default: the lecture's extended recursive algorithm, set tasks switched
+        on by their activations, ``max_velocity`` met by scaling) or ``"hqp"`` (the hierarchical
+        QP, :class:`kinstack.HierarchicalSolver`: level 0, hard, ``|zeta_j| <= max_velocity_j`` and
+        ``|zeta - zeta_prev| <= max_acceleration dt``; each task one level in stack order, an
+        equality task ``J zeta = xdot``, a set task its velocity-damper rows
+        ``J_sigma zeta >= (rate / band) (edge - sigma)``; solved lexicographically, ``zeta`` the
+        minimum-norm vector among the optima; never infeasible, never scaled).
+    max_acceleration: ``solver="hqp"`` only: None, one bound or one per DOF ([rad/s^2] or
+        [m/s^2]) on ``|zeta - zeta_prev| / dt``, hard; where the previous command lies too far
+        outside ``max_velocity`` for both, ``max_velocity`` wins (:attr:`acceleration_overridden`).
+    dt: the control period [s] for ``max_acceleration``.
     saturation: what ``max_velocity`` does to a command beyond a bound: ``"uniform"`` (default,
         the whole zeta scaled down; keeps its direction, so a low level that asks for too much
         slows the set tasks' push too) or ``"priority"`` (the levels above the first one whose
@@ -338,14 +370,33 @@ current state, then runs the recursion.
 )doc")
       .def(py::init([](const std::shared_ptr<Robot>& robot, const std::vector<std::shared_ptr<tasks::Task>>& tasks,
                        double damping, const py::object& max_velocity, double tolerance, const std::string& switching,
-                       const std::string& saturation) {
+                       const std::string& saturation, const std::string& solver, const py::object& max_acceleration,
+                       double dt) {
              if (!robot) throw InvalidArgument("robot must be a kinstack.Robot, received None");
-             const ControllerOptions o = controllerOptions(*robot, damping, max_velocity, tolerance, switching, saturation);
+             const ControllerOptions o = controllerOptions(*robot, damping, max_velocity, tolerance, switching, saturation,
+                                                           solver, max_acceleration, dt);
              return std::make_shared<TaskPriority>(robot->modelPtr(), tasks, o);
            }),
            py::arg("robot"), py::arg("tasks"), py::arg("damping") = 0.0, py::arg("max_velocity") = py::none(),
            py::arg("tolerance") = 1e-6, py::arg("switching") = "discrete", py::arg("saturation") = "uniform",
+           py::arg("solver") = "recursive", py::arg("max_acceleration") = py::none(), py::arg("dt") = 0.0,
            py::keep_alive<1, 2>())
+      .def_property_readonly("solver", [](const TaskPriority& c) { return solverKindName(c.options().solver); },
+                             "``\"recursive\"`` (the lecture's recursion) or ``\"hqp\"`` (the hierarchical QP).")
+      .def_property_readonly(
+          "solver_iterations",
+          [](const TaskPriority& c) { return c.hierarchicalSolver() ? c.hierarchicalSolver()->iterations() : 1; },
+          "``solver='hqp'``: the active-set iterations (recursions) of the last update; 1 for the recursion.")
+      .def(
+          "set_previous_command",
+          [](TaskPriority& c, const Array& zeta) { c.setPreviousCommand(vectorView(zeta, "previous command", c.model().dof())); },
+          py::arg("zeta"),
+          "The command the next update's ``max_acceleration`` starts from (``zeta`` until then): the measured "
+          "velocity when the controller takes over a moving robot.")
+      .def_property_readonly("acceleration_overridden", &TaskPriority::accelerationOverridden,
+                             "``solver='hqp'`` with ``max_acceleration``: whether ``max_velocity`` won over the "
+                             "acceleration bound for some DOF in the last update (the previous command was too far "
+                             "outside it).")
       .def_property(
           "saturation",
           [](const TaskPriority& c) { return c.options().saturation == Saturation::Priority ? "priority" : "uniform"; },

@@ -139,8 +139,7 @@ violated).
           py::arg("level"), "Inequality rows of level ``k`` held at a bound (level 0: bounds on ``zeta``).")
       .def(
           "rank", [](const Solver& s, int level) {
-            const int k = levelIndex(s.solver, level);
-            return k == 0 ? 0 : s.solver.rank(k);
+            return s.solver.rank(levelIndex(s.solver, level));
           },
           py::arg("level"), "Rank of level ``k``'s held rows in what the levels above leave.")
       .def(

@@ -81,6 +81,16 @@ activation ``a`` (0 skips the task).
       .def_property_readonly("kind", [](const Task& t) { return t.kind() == Task::Kind::Set ? "set" : "equality"; })
       .def_property_readonly("jacobian", [](const Task& t) { return t.jacobian(); }, "J after the last update, (dim, dof).")
       .def_property_readonly("desired_velocity", [](const Task& t) { return t.desiredVelocity(); }, "xdot after the last update.")
+      .def_property_readonly(
+          "inequality_jacobian", [](const Task& t) { return t.inequalityJacobian(); },
+          "Set tasks, ``solver='hqp'``: ``C`` of the damper rows ``lower <= C zeta <= upper`` after the last update, "
+          "(rows, dof); empty for equality tasks.")
+      .def_property_readonly("inequality_lower", [](const Task& t) { return t.inequalityLower(); },
+                             "The damper rows' lower bounds, ``(rate / band) (lower edge - sigma)`` (-inf for none).")
+      .def_property_readonly("inequality_upper", [](const Task& t) { return t.inequalityUpper(); },
+                             "The damper rows' upper bounds, ``(rate / band) (upper edge - sigma)`` (+inf for none).")
+      .def_property_readonly("damper_band", &Task::damperBand,
+                             "The damper's band [units of sigma]: the activation distance from the edge (NaN without dampers).")
       .def_property_readonly("activation", &Task::activation, "Activation after the last update.")
       .def_property_readonly("error", [](const Task& t) { return t.error(); },
                              "Equality tasks: sigma_d - sigma. Set tasks: distance to the border of the safe set.")

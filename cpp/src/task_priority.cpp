@@ -109,9 +109,13 @@ TaskPriority::TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, Cont
   }
   base_motion_ = Eigen::VectorXd::Zero(model_->nBase());
   setSwitching(options_.switching);
+  if (options_.solver == SolverKind::Hqp) setUpHierarchical();
 }
 
 void TaskPriority::setSwitching(Switching switching) {
+  if (hqp_ && switching == Switching::Continuous) {
+    throw InvalidArgument("solver 'hqp' has no activations to ramp: switching='continuous' belongs to the recursion");
+  }
   options_.switching = switching;
   for (auto& t : tasks_) t->setContinuousActivation(switching == Switching::Continuous);
 }
@@ -172,6 +176,10 @@ void TaskPriority::runCycle(bool arm_only, const Eigen::VectorXd* base_motion) {
     status_ = Status::InvalidInput;
     return;
   }
+  if (hqp_) {
+    runHierarchical(arm_only, base_motion);
+    return;
+  }
   if (base_motion != nullptr || xdot_shifted_) shiftDesiredVelocities(base_motion);
   // Column scales D = W^-1/2 of the weighted pseudo-inverse; zero freezes a DOF.
   const int nb = model_->nBase();
@@ -229,6 +237,10 @@ void TaskPriority::holdBoundaries() {
 void TaskPriority::fillReport() const {
   // From the last update's state: the tasks' J, xdot and activations, the solver's per-level
   // figures and the recursion's command zeta / scale (before the uniform velocity scaling).
+  if (hqp_) {
+    fillHierarchicalReport();
+    return;
+  }
   first_deficient_ = -1;
   const Eigen::Index n = zeta_.size();
   const double* z = zeta_.data();
@@ -302,6 +314,10 @@ void TaskPriority::throwFailure() const {
                            (t.jacobian().allFinite() ? std::string("desired velocity") : std::string("Jacobian")));
     }
   }
+  if (status_ == Status::NonFiniteResult && hqp_) {
+    throw NonFiniteError("the hierarchical QP's command overflowed (is not finite); scale the tasks or bound their "
+                         "desired velocities");
+  }
   if (status_ == Status::NonFiniteResult) {
     const int level = std::max(solver_.firstNonFiniteLevel(), 0);
     const tasks::Task& t = *tasks_[static_cast<std::size_t>(level)];
@@ -313,12 +329,17 @@ void TaskPriority::throwFailure() const {
   throw Error(std::string("update failed: ") + statusString(status_));
 }
 
-void TaskPriority::applyScaling() {
-  scale_ = velocity_scale_;
+double TaskPriority::remedyScale() const {
+  double scale = velocity_scale_;
   if (slowdown_enabled_) {
     const double d = goalDistance(slowdown_.goal_task);
-    scale_ *= slowdown_.min_scale + (1.0 - slowdown_.min_scale) * std::min(1.0, d / slowdown_.distance);
+    scale *= slowdown_.min_scale + (1.0 - slowdown_.min_scale) * std::min(1.0, d / slowdown_.distance);
   }
+  return scale;
+}
+
+void TaskPriority::applyScaling() {
+  scale_ = remedyScale();
   saturated_level_ = -1;
   saturated_fraction_ = 1.0;
   if (options_.saturation == Saturation::Priority && !withinBounds(zeta_, scale_)) {
@@ -478,6 +499,7 @@ void TaskPriority::margins(const Eigen::Ref<const Eigen::VectorXd>& eta, const E
 
 void TaskPriority::reset() {
   for (auto& t : tasks_) t->reset();
+  if (hqp_) hqp_->resetWorkingSet();
   zeta_.setZero();
   activations_.setZero();
   scale_ = 1.0;
@@ -486,6 +508,9 @@ void TaskPriority::reset() {
 }
 
 void TaskPriority::setDamping(double damping) {
+  if (hqp_ && damping != 0.0) {
+    throw InvalidArgument("solver 'hqp' solves each level exactly (damping belongs to the recursion)");
+  }
   solver_.setOptions(SolverOptions{damping, options_.tolerance});
   options_.damping = damping;
 }
@@ -521,6 +546,10 @@ void TaskPriority::setSlowdown(const DistanceSlowdown& s) {
 }
 
 void TaskPriority::setReachWeighting(const ReachWeighting& r) {
+  if (hqp_) {
+    throw InvalidArgument("reach weighting is a weighted pseudo-inverse of the recursion; solver 'hqp' (minimum-norm "
+                          "last level, unweighted) does not support it");
+  }
   checkGoalTask(r.goal_task, "reach weighting");
   if (!std::isfinite(r.inner) || !std::isfinite(r.outer) || r.inner < 0 || !(r.outer > r.inner)) {
     throw InvalidArgument("reach weighting: need 0 <= inner < outer [m], received inner " + std::to_string(r.inner) +
@@ -535,6 +564,10 @@ void TaskPriority::setReachWeighting(const ReachWeighting& r) {
 }
 
 void TaskPriority::setWeights(const Eigen::VectorXd& weights) {
+  if (hqp_) {
+    throw InvalidArgument("weights are a weighted pseudo-inverse of the recursion; solver 'hqp' (minimum-norm last "
+                          "level, unweighted) does not support them");
+  }
   checks::vectorSize("weights", weights.size(), model_->dof());
   if (!weights.allFinite() || (weights.array() <= 0).any()) throw InvalidArgument("weights must be finite and > 0");
   if (weights.maxCoeff() / weights.minCoeff() > 1e12 || !std::isfinite(weights.maxCoeff() / weights.minCoeff())) {

@@ -6,7 +6,8 @@
                                      (--plant mujoco: on the MuJoCo physics engine)
   kinstack experiment NAME           base_dynamics, multirate or switching: the practical
                                      extensions of the lecture, measured (summary.json, plots);
-                                     physics, coupling: kinematic plant against MuJoCo
+                                     physics, coupling: kinematic plant against MuJoCo;
+                                     solvers: every scenario with the recursion and the HQP
   kinstack demo                      print the tip pose and Jacobian of a shipped robot
   kinstack sweep SWEEP.toml --out DIR  thousands of randomised runs of a scenario (local cores or
                                      Ray): runs.csv, summary.json, plots, failures/*.toml
@@ -125,8 +126,8 @@ def _experiment(args: argparse.Namespace) -> int:
     from kinstack import experiments
 
     out = Path(args.out) if args.out else Path("out") / f"experiment_{args.name}"
-    if args.scenarios and args.name != "physics":
-        raise kinstack.InvalidArgumentError(f"experiment {args.name}: scenarios are given to 'physics' only "
+    if args.scenarios and args.name not in ("physics", "solvers"):
+        raise kinstack.InvalidArgumentError(f"experiment {args.name}: scenarios are given to 'physics' and 'solvers' only "
                                             f"(kinstack experiment physics SCENARIO ...), received {args.scenarios}")
     results = experiments.experiment(args.name, out, scenarios=args.scenarios or None)
     print(experiments.format_table(args.name, results))
@@ -262,10 +263,11 @@ def build_parser() -> argparse.ArgumentParser:
                      help="progress bar (default: on for long runs on a terminal)")
     run.set_defaults(func=_run)
     exp = sub.add_parser("experiment", help="the practical extensions, measured: base_dynamics, multirate, switching; "
-                                                  "on MuJoCo: physics, coupling")
-    exp.add_argument("name", choices=["base_dynamics", "multirate", "switching", "physics", "coupling"])
+                                            "on MuJoCo: physics, coupling; both solvers side by side: solvers")
+    exp.add_argument("name", choices=["base_dynamics", "multirate", "switching", "solvers", "physics", "coupling"])
     exp.add_argument("scenarios", nargs="*", metavar="SCENARIO",
-                     help="physics: the scenarios to run on both plants (names or .toml files; default: the shipped ones)")
+                     help="physics: the scenarios to run on both plants; solvers: with both solvers (names or .toml "
+                          "files; default: the shipped ones)")
     exp.add_argument("--out", help="output folder (default: out/experiment_NAME)")
     exp.set_defaults(func=_experiment)
     swp = sub.add_parser("sweep", help="randomised runs of a scenario, on this machine's cores or on Ray")

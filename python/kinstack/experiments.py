@@ -212,6 +212,59 @@ def run_switching(names=("joint_limits", "obstacle")):
     return out, logs
 
 
+SOLVERS = ("recursive", "hqp")
+
+
+def cycle_times(path, solver, log):
+    """Per-cycle time [us] of the scenario's controller along the states of `log` (a fresh copy
+    replays them in order, so the hierarchical QP's warm start sees what it saw in the run)."""
+    import time
+
+    ctrl = load_scenario(path, {"controller.solver": solver}).controller
+    clock = time.perf_counter_ns
+    times = np.empty(len(log.t))
+    for k, (eta, q) in enumerate(zip(log.eta, log.q)):
+        t0 = clock()
+        ctrl.update(eta, q)
+        times[k] = (clock() - t0) / 1000.0
+    return times
+
+
+def run_solvers(names=None):
+    """Every shipped scenario with each solver on the kinematic plant: time to goal, final error,
+    minimum clearance and joint margin, limit and bound violations, command smoothness, cycle time."""
+    paths = [Path(n) if str(n).endswith(".toml") else ROOT_SCENARIOS / f"{n}.toml" for n in names] if names \
+        else sorted(ROOT_SCENARIOS.glob("*.toml"))
+    out, logs = {}, {}
+    for path in paths:
+        name = path.stem
+        for solver in SOLVERS:
+            sc = load_scenario(path, {"controller.solver": solver})
+            log = simulate_scenario(sc)
+            summary = summarize(log, sc)
+            clearances = [summary["min_obstacle_clearance"]] if summary.get("min_obstacle_clearance") is not None else []
+            clearances += list((summary.get("min_clearance") or {}).values())
+            margins = log.task_margins[:, [i for i, t in enumerate(sc.tasks) if t.kind == "set"]] \
+                if log.task_margins is not None else np.zeros((len(log.t), 0))
+            bound = sc.controller_options.get("max_velocity")
+            bound = np.inf if bound is None or isinstance(bound, str) else np.max(bound)
+            switches = sum((summary.get("activation_switches") or {}).values())
+            times = cycle_times(path, solver, log)
+            out[f"{name}/{solver}"] = jump_metrics(log) | {
+                "converged": summary["converged"], "time_to_converge": summary["time_to_converge"],
+                "final_position_error": summary["final_position_error"],
+                "min_clearance": float(min(clearances)) if clearances else None,
+                "min_set_margin": float(np.nanmin(margins)) if margins.size else None,
+                "max_joint_limit_violation": summary["max_joint_limit_violation"],
+                "max_velocity_excess": float(max(0.0, np.max(np.abs(log.zeta)) - bound)),
+                "activation_switches": int(switches),
+                "cycle_median_us": float(np.median(times)), "cycle_p99_us": float(np.percentile(times, 99)),
+                "problems": summary.get("problems", []),
+            }
+            logs[f"{name}/{solver}"] = log
+    return out, logs
+
+
 # --- plots and the command line -------------------------------------------------------------
 def _plot_errors(logs, path, title, goal_of=None):
     import matplotlib
@@ -277,6 +330,9 @@ def experiment(name: str, out_dir, scenarios=None) -> dict:
     elif name == "switching":
         results, logs = run_switching()
         _plot_zeta(logs, out / "zeta.png", "commanded quasi-velocities, discrete and continuous switching")
+    elif name == "solvers":
+        results, logs = run_solvers(scenarios)
+        _plot_errors(logs, out / "goal_error.png", "goal error, the recursion and the hierarchical QP")
     elif name in PHYSICS_EXPERIMENTS:  # on MuJoCo (kinstack[mujoco]): imported only here
         from kinstack import mujoco_experiments
         if name == "physics":
@@ -291,7 +347,7 @@ def experiment(name: str, out_dir, scenarios=None) -> dict:
 
 
 PHYSICS_EXPERIMENTS = ("physics", "coupling")
-EXPERIMENTS = ("base_dynamics", "multirate", "switching", *PHYSICS_EXPERIMENTS)
+EXPERIMENTS = ("base_dynamics", "multirate", "switching", "solvers", *PHYSICS_EXPERIMENTS)
 
 
 def format_table(name: str, results: dict) -> str:
@@ -310,6 +366,13 @@ def format_table(name: str, results: dict) -> str:
                           f"{results['two_pass_rms_reduction']:.2f}x (two-pass, held command), "
                           f"{results['two_pass_measured_rms_reduction']:.2f}x (two-pass, measured base velocity); "
                           f"maximum {results['max_reduction']:.2f}x (lecture's)."])
+    elif name == "solvers":
+        cols = ["converged", "time_to_converge", "final_position_error", "min_clearance", "min_set_margin",
+                "max_joint_limit_violation", "max_velocity_excess", "max_jump", "activation_switches", "cycle_median_us",
+                "cycle_p99_us"]
+        head = ("| scenario / solver | converged | time to goal [s] | final error [m] | min clearance [m] | min set margin |"
+                " joint-limit violation | bound excess | largest change of zeta | switches | cycle median [us] |"
+                " cycle p99 [us] |")
     else:
         cols = ["max_jump", "typical_change", "jump_ratio", "converged", "time_to_converge", "final_position_error",
                 "max_joint_limit_violation", "min_obstacle_clearance"]

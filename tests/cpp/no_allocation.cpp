@@ -436,3 +436,98 @@ TEST(NoAllocation, BatchUpdateAndIntegrateOnThePool) {
   EXPECT_EQ(allocations, 0);
   EXPECT_TRUE(std::isfinite(sink));
 }
+
+TEST(NoAllocation, HierarchicalQpWithEveryTaskKind) {
+  // solver = Hqp on the intervention stack (every whole-body set task as damper rows) and on a
+  // planar arm's stack with joint limits, obstacles and every equality task, velocity and
+  // acceleration bounds hard; full, arm-only and two-pass updates and the report.
+  auto arm = std::make_shared<const RobotModel>(
+      RobotModel::fromUrdfFile(test::urdfPath("arm7.urdf"), "tcp", "", baseAxesFromPreset("planar")));
+  auto rov = std::make_shared<const RobotModel>(
+      RobotModel::fromUrdfFile(test::urdfPath("bluerov2_alpha.urdf"), "jaws", "", baseAxesFromPreset("floating")));
+  using namespace kinstack::tasks;
+  std::vector<TaskPriority::TaskPtr> arm_stack;
+  for (int j = 0; j < 7; ++j) arm_stack.push_back(std::make_shared<JointLimit>(j, 0.3, 0.5));
+  // Obstacles where the tip goes: around the tip of the first state (three rows) and beside it (one row).
+  std::mt19937 first(7);
+  const test::State s0 = test::randomState(*arm, first);
+  KinematicsData d0(*arm);
+  computeKinematics(*arm, d0, s0.eta, s0.q);
+  const Eigen::Vector3d tip0 = d0.T_world_tip.translation();
+  arm_stack.push_back(std::make_shared<Obstacle>(tip0 + Eigen::Vector3d(0.05, 0, 0), 0.1, 0.3, 0.4));
+  arm_stack.push_back(std::make_shared<Obstacle>(tip0 - Eigen::Vector3d(0.05, 0, 0), 0.1, 0.3, 0.4, 1.0, true));
+  Eigen::Isometry3d goal = Eigen::Isometry3d::Identity();
+  goal.translation() << 0.6, 0.2, 0.4;
+  arm_stack.push_back(std::make_shared<Pose>(goal, 1.0));
+  arm_stack.push_back(std::make_shared<JointPosition>(std::string("joint4"), -1.5, 1.0));
+  arm_stack.push_back(std::make_shared<Posture>(Eigen::VectorXd::Zero(7), 0.2));
+  arm_stack.push_back(std::make_shared<BasePosition>(Eigen::Vector3d(1.0, 0.0, 0.0), 0.5));
+  arm_stack.push_back(std::make_shared<BaseHeading>(0.3, 0.5));
+  auto hull = std::make_shared<Capsule>(0.13, Eigen::Vector3d(-0.1, 0.16, 0), Eigen::Vector3d(0.1, 0.16, 0),
+                                        FrameRef("bluerov2"), "hull");
+  auto jaws = std::make_shared<Sphere>(0.03, FrameRef("jaws"), Eigen::Vector3d::Zero(), "jaws");
+  auto rock = std::make_shared<Sphere>(0.3, std::nullopt, Eigen::Vector3d(0.5, 0.0, 0.5), "rock");
+  auto seabed = std::make_shared<Plane>(Eigen::Vector3d(0, 0, -1), -1.0, "seabed");
+  const Eigen::Vector3d target(0.5, 0.3, 1.0);
+  std::vector<TaskPriority::TaskPtr> rov_stack{
+      std::make_shared<JointLimit>(1, 0.3, 0.5),
+      std::make_shared<Altitude>(0.2, 1.0, 1.5, 0.3, FrameRef::root(), Eigen::Vector3d::Zero(), seabed),
+      std::make_shared<HorizontalAttitude>(0.5, 0.4, 0.3),
+      std::make_shared<Clearance>(hull, rock, 0.8, 1.0),
+      std::make_shared<Clearance>(jaws, hull, 0.2, 0.3),
+      std::make_shared<FieldOfView>(FrameRef("camera"), Eigen::Vector3d::UnitZ(), target, 1.2, 1.0, 0.8),
+      std::make_shared<Manipulability>(1e-4, 1.5e-3, 2e-3),
+      std::make_shared<Reach>(target, 2.5, 2.0, 1.8),
+      std::make_shared<ToolAxisTilt>(0.8, 0.7, 0.6),
+      std::make_shared<AxisAlignment>(Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ(), 1.0),
+      std::make_shared<Position>(target, 1.0),
+      std::make_shared<Orientation>(Eigen::Matrix3d::Identity(), 0.5, FrameRef("camera")),
+  };
+  for (int robot = 0; robot < 2; ++robot) {
+    const auto& model = robot == 0 ? arm : rov;
+    const auto& stack = robot == 0 ? arm_stack : rov_stack;
+    ControllerOptions options;
+    options.solver = SolverKind::Hqp;
+    options.max_velocity = Eigen::VectorXd::Constant(1, 0.5);
+    options.max_acceleration = Eigen::VectorXd::Constant(1, 20.0);
+    options.dt = 0.01;
+    auto ctrl_ptr = std::make_shared<TaskPriority>(model, stack, options);
+    TaskPriority& ctrl = *ctrl_ptr;
+    ctrl.setSlowdown(DistanceSlowdown{robot == 0 ? 9 : 10, 1.0, 0.3});
+    MultiRateScheduler sched(ctrl_ptr, 10.0, 100.0);
+    MultiRateScheduler two_pass(ctrl_ptr, 10.0, 100.0, ArmTick::KnownBaseMotion);
+    std::mt19937 gen(7);
+    std::vector<test::State> states;
+    for (int i = 0; i < 100; ++i) states.push_back(test::randomState(*model, gen));
+    const int n_set = robot == 0 ? 9 : 9;
+    std::vector<long> held(stack.size(), 0);
+    long bounds_held = 0, iterations = 0;
+    double sink = 0;
+    Eigen::VectorXd out(model->dof());
+    Eigen::VectorXd q_work(model->nJoints());
+    const long n = test::countAllocations([&] {
+      for (int k = 0; k < 2000; ++k) {
+        // Small steps around each random state: the warm start's case, and jumps between them.
+        const auto& s = states[static_cast<std::size_t>((k / 20) % 100)];
+        q_work = s.q.array() + 0.002 * (k % 20);
+        const Eigen::VectorXd& q = q_work;
+        sink += ctrl.update(s.eta, q)[0];
+        sink += static_cast<double>(ctrl.update(s.eta, q, out));
+        iterations += ctrl.hierarchicalSolver()->iterations();
+        bounds_held += ctrl.hierarchicalSolver()->activeInequalities(0) > 0;
+        const auto& report = ctrl.report();
+        for (std::size_t i = 0; i < stack.size(); ++i) held[i] += report[i].active_inequalities > 0;
+        sink += ctrl.updateArmOnly(s.eta, q)[model->dof() - 1];
+        sink += sched.step(s.eta, q)[4];
+        sink += two_pass.step(s.eta, q)[4];
+      }
+    });
+    EXPECT_EQ(n, 0) << "robot " << robot;
+    EXPECT_TRUE(std::isfinite(sink));
+    EXPECT_GT(bounds_held, 0) << "the velocity bounds were held";
+    for (int i = 0; i < n_set; ++i) {
+      EXPECT_GT(held[static_cast<std::size_t>(i)], 0) << ctrl.tasks()[static_cast<std::size_t>(i)]->name() << " never held";
+    }
+    std::printf("robot %d: %.2f active-set iterations per update\n", robot, static_cast<double>(iterations) / 2000.0);
+  }
+}

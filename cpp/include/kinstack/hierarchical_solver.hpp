@@ -93,9 +93,9 @@ class HierarchicalSolver {
   /// Inequality rows of the level held at a bound in the solution (level 0: bounds on zeta).
   int activeInequalities(int level) const { return active_count_[static_cast<std::size_t>(level)]; }
   /// Rank of the level's held rows projected into what the levels above leave (the recursion's).
-  int rank(int level) const { return recursion_.rank(level); }
-  /// Factorisation of the level in the final recursion (LevelMethod).
-  LevelMethod method(int level) const { return recursion_.method(level); }
+  int rank(int level) const { return level == 0 ? 0 : recursion_.rank(level - 1); }
+  /// Factorisation of the level in the final recursion (LevelMethod; Skipped for level 0).
+  LevelMethod method(int level) const { return level == 0 ? LevelMethod::Skipped : recursion_.method(level - 1); }
   /// Whether row `row` of `level` is held at a bound: -1 lower, +1 upper, 2 an equality, 0 free.
   int rowState(int level, int row) const {
     return state_[static_cast<std::size_t>(level)][static_cast<std::size_t>(row)];
@@ -137,7 +137,8 @@ class HierarchicalSolver {
   std::vector<std::vector<char>> locked_;  // the multiplier pass: rows a level above needs held
   std::vector<Eigen::MatrixXd> held_A_;
   std::vector<Eigen::VectorXd> held_b_;
-  std::vector<int> held_count_;
+  std::vector<int> held_count_;   // rows held per level (equalities included)
+  std::vector<int> active_held_;  // rows held at a bound per level (the inequalities)
   std::vector<TaskTerm> terms_;
   bool warm_ = false;
   // Iterates and the multiplier pass's buffers.

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "kinstack/hierarchical_solver.hpp"
 #include "kinstack/kinematics.hpp"
 #include "kinstack/recursive_solver.hpp"
 #include "kinstack/robot_model.hpp"
@@ -47,6 +48,23 @@ enum class Saturation {
   Priority,
 };
 
+/// Which solver runs the stack (one stack of tasks, two schemes).
+enum class SolverKind {
+  /// The lecture's extended recursive algorithm: set tasks switched on as equalities by their
+  /// activation, max_velocity met by scaling the command (RecursiveSolver). The default.
+  Recursive,
+  /// The hierarchical QP (HierarchicalSolver): level 0, hard, |zeta_j| <= max_velocity_j (and
+  /// |zeta - zeta_prev| <= max_acceleration dt); each task one level in stack order, an equality
+  /// task J zeta = xdot, a set task its damper rows (Task::inequalityJacobian); levels solved
+  /// lexicographically, zeta the minimum-norm vector among the optima. Never infeasible, never
+  /// scaled to fit a bound. Activations, hold, continuous switching and saturation modes belong to
+  /// the recursion and are not used.
+  Hqp,
+};
+
+/// "recursive" or "hqp", for logs and reports.
+inline const char* solverKindName(SolverKind s) { return s == SolverKind::Hqp ? "hqp" : "recursive"; }
+
 struct ControllerOptions {
   /// Damping lambda >= 0 of the velocity update (see RecursiveSolver).
   double damping = 0.0;
@@ -60,6 +78,17 @@ struct ControllerOptions {
   Switching switching = Switching::Discrete;
   /// How max_velocity saturates (see Saturation).
   Saturation saturation = Saturation::Uniform;
+  /// The solver (see SolverKind).
+  SolverKind solver = SolverKind::Recursive;
+  /// SolverKind::Hqp only: bound on |zeta_i - zeta_prev_i| / dt ([rad/s^2] or [m/s^2]), hard like
+  /// max_velocity: empty for none, one value for all DOF, or one per DOF; needs dt > 0. Where the
+  /// previous command is so far outside max_velocity that both cannot hold, max_velocity wins (the
+  /// DOF goes to the bound nearest to its acceleration window; accelerationOverridden() says so).
+  Eigen::VectorXd max_acceleration;
+  /// The control period [s] for max_acceleration.
+  double dt = 0.0;
+  /// SolverKind::Hqp only: active-set iterations per update before Status::IterationLimit.
+  int max_iterations = 200;
 };
 
 /// Remedy (b): zeta is scaled by min_scale + (1 - min_scale) min(1, d / distance)
@@ -102,6 +131,12 @@ struct LevelReport {
   /// the velocity bounds, Dropped for the active levels below it (left out for the cycle: their
   /// rank 0 is the cut, not a conflict); None otherwise.
   LevelSaturation saturation = LevelSaturation::None;
+  /// SolverKind::Hqp: the violation |w| of the level's rows (equality rows: |J zeta - xdot|; a set
+  /// task's damper rows: how far J_sigma zeta is outside its bounds), and how many of the level's
+  /// inequality rows the solution holds at a bound. A set task is `active` when it holds one; its
+  /// `requested` is zero and its `residual` is the slack. 0 with the recursion.
+  double slack = 0.0;
+  int active_inequalities = 0;
 };
 
 class TaskPriority {
@@ -202,6 +237,16 @@ class TaskPriority {
   const RobotModelPtr& modelPtr() const { return model_; }
   const KinematicsData& data() const { return data_; }
   const RecursiveSolver& solver() const { return solver_; }
+  /// SolverKind::Hqp: the hierarchical QP (level k + 1 is task k; level 0 the bounds on zeta);
+  /// null with the recursion.
+  const HierarchicalSolver* hierarchicalSolver() const { return hqp_.get(); }
+  /// SolverKind::Hqp with max_acceleration: whether, in the last update, max_velocity won over
+  /// the acceleration bound for some DOF (the previous command was too far outside it).
+  bool accelerationOverridden() const { return acceleration_overridden_; }
+  /// The command the next update's acceleration bound starts from (zeta() until the next update):
+  /// the measured velocity when the controller takes over a moving robot. ShapeError /
+  /// NonFiniteError for a wrong size or a non-finite entry.
+  void setPreviousCommand(const Eigen::Ref<const Eigen::VectorXd>& zeta);
   /// The orthonormal directions the levels of the last update used, and P = I - Q Q^T (both in
   /// the solver's coordinates): RecursiveSolver's, formed on request (not const: the last
   /// level's directions are formed only when asked for).
@@ -236,6 +281,11 @@ class TaskPriority {
 
  private:
   void runCycle(bool arm_only, const Eigen::VectorXd* base_motion = nullptr);
+  // SolverKind::Hqp: the bounds on zeta of this cycle (level 0), then the hierarchical QP.
+  void runHierarchical(bool arm_only, const Eigen::VectorXd* base_motion);
+  void setHierarchicalBounds(bool arm_only, const Eigen::VectorXd* base_motion);
+  void setUpHierarchical();
+  void fillHierarchicalReport() const;
   void shiftDesiredVelocities(const Eigen::VectorXd* base_motion);
   void fillReport() const;
   [[noreturn]] void throwFailure() const;
@@ -243,6 +293,7 @@ class TaskPriority {
                       Eigen::Ref<Eigen::VectorXd> zeta_out, bool arm_only) noexcept;
   bool refreshTasks();
   void applyScaling();
+  double remedyScale() const;  // remedies (a) and (b): the velocity scale times the slowdown's factor
   // Saturation::Priority: zeta (before the uniform factor `scale`) cut at the first level whose
   // command exceeds a bound; returns false if a solve failed (status_ says why).
   bool saturateByPriority(double scale);
@@ -278,6 +329,11 @@ class TaskPriority {
   mutable KinematicsData monitor_data_;  // margins(): the kinematics of the state it is asked about
   RecursiveSolver solver_;
   std::vector<TaskTerm> terms_;
+  // SolverKind::Hqp: the solver, each task's level (its J / xdot, or its damper rows), the bounds.
+  std::unique_ptr<HierarchicalSolver> hqp_;
+  std::vector<HqpLevel> hqp_levels_;
+  Eigen::VectorXd box_lower_, box_upper_, max_acceleration_;
+  bool acceleration_overridden_ = false;
   std::vector<Eigen::VectorXd> shifted_;  // two-pass arm-only updates: a_i xdot_i - J_i zeta_0, over a_i
   Eigen::VectorXd base_motion_;
   bool xdot_shifted_ = false;  // the terms point at shifted_ (the last cycle was two-pass)

@@ -104,6 +104,7 @@ HierarchicalSolver::HierarchicalSolver(int dof, const std::vector<int>& level_ro
     held_b_.push_back(Eigen::VectorXd::Zero(1));
   }
   held_count_.assign(rows_.size(), 0);
+  active_held_.assign(rows_.size(), 0);
   mu_.resize(std::max(widest, dof));
   M_ = Eigen::MatrixXd::Zero(widest, dof);
   for (std::size_t k = 0; k < held_A_.size(); ++k) {
@@ -167,6 +168,7 @@ double HierarchicalSolver::residual(int k, int r, const Eigen::VectorXd& x) cons
 void HierarchicalSolver::setState(int k, int r, signed char s) {
   signed char& old = state_[static_cast<std::size_t>(k)][static_cast<std::size_t>(r)];
   held_count_[static_cast<std::size_t>(k)] += (s != kFree) - (old != kFree);
+  active_held_[static_cast<std::size_t>(k)] += (s == kAtLower || s == kAtUpper) - (old == kAtLower || old == kAtUpper);
   old = s;
   if (k == 0) {  // a bound: its coordinate is fixed (scale 0) at the bound's value
     scales_[r] = s == kFree ? 1.0 : 0.0;
@@ -216,6 +218,7 @@ void HierarchicalSolver::initWorkingSet() {
   // The equalities, and the warm start's held rows (where the previous solve's still are rows
   // with that bound); a bound that excludes 0 is held from the start.
   std::fill(held_count_.begin(), held_count_.end(), 0);
+  std::fill(active_held_.begin(), active_held_.end(), 0);
   for (int k = 0; k <= numLevels(); ++k) {
     for (int r = 0; r < rows_[static_cast<std::size_t>(k)]; ++r) {
       signed char& state = state_[static_cast<std::size_t>(k)][static_cast<std::size_t>(r)];
@@ -368,7 +371,11 @@ void HierarchicalSolver::multiplierPass(int k, const Eigen::VectorXd& x, int& wo
   // gradient_ = sum over the levels j < k of A_j^T mu_j (held rows), solved from level k - 1 up:
   // Y_j^T g = (A_j Y_j)^T mu_j, mu_j the minimum-norm solution M (M^T M)^-1 Y_j^T g with
   // M = A_j Y_j; then g -= A_j^T mu_j. What is left lies in the fixed coordinates: the bounds'.
-  if (gradient_.isZero(0.0)) return;
+  // Nothing to learn when no row above is held at a bound (the equalities' multipliers have no
+  // sign to check), or when level k has no gradient.
+  int candidates = 0;
+  for (int j = 0; j < k; ++j) candidates += active_held_[static_cast<std::size_t>(j)];
+  if (candidates == 0 || gradient_.lpNorm<Eigen::Infinity>() <= options_.dual_tolerance) return;
   const auto Q = recursion_.usedDirections();
   int offset = 0;
   for (int j = 1; j < k; ++j) offset += recursion_.rank(j - 1);
@@ -488,7 +495,7 @@ Status HierarchicalSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& lower0
   warm_ = true;
   if (!converged) return Status::IterationLimit;
   for (int k = 1; k <= numLevels(); ++k) {
-    if (recursion_.rank(k - 1) < held_count_[static_cast<std::size_t>(k)] && slack_[static_cast<std::size_t>(k)] > 0.0) {
+    if (rank(k) < held_count_[static_cast<std::size_t>(k)] && slack_[static_cast<std::size_t>(k)] > 0.0) {
       status = Status::RankDeficient;
     }
   }

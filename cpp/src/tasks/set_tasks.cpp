@@ -1,4 +1,6 @@
 // The set tasks: JointLimit and Obstacle.
+#include <limits>
+
 #include "kinstack/checks.hpp"
 #include "kinstack/errors.hpp"
 #include "kinstack/tasks/joint_limit.hpp"
@@ -40,6 +42,7 @@ JointLimit::JointLimit(JointRef joint, double activation, double deactivation, s
   // Checks the thresholds now, against a dummy interval wide enough, so that a
   // bad stack fails where it is written; the limits are checked at bind time.
   IntervalHysteresis(0.0, 4.0 * std::max(std::abs(deactivation), 1.0) + 1.0, activation, deactivation);
+  band_ = activation;
 }
 
 void JointLimit::setRate(double rate) {
@@ -62,7 +65,10 @@ void JointLimit::onBind(const RobotModel& model) {
   }
 }
 
-void JointLimit::initJacobian(const RobotModel& model) { J_(0, model.nBase() + index_) = 1.0; }
+void JointLimit::initJacobian(const RobotModel& model) {
+  J_(0, model.nBase() + index_) = 1.0;
+  C_(0, model.nBase() + index_) = 1.0;
+}
 
 void JointLimit::update(const RobotModel&, const KinematicsData& data) {
   const double q = data.q[index_];
@@ -82,6 +88,7 @@ void JointLimit::update(const RobotModel&, const KinematicsData& data) {
                       : smoothStep(((hysteresis_->lower() + delta_) - q) / band);
   }
   error_[0] = std::min(q - hysteresis_->lower(), hysteresis_->upper() - q);
+  setDamper(0, q, hysteresis_->lower(), hysteresis_->upper(), rate_);
 }
 
 double JointLimit::margin(const RobotModel&, const KinematicsData& data) const {
@@ -107,6 +114,7 @@ Obstacle::Obstacle(const Eigen::Vector3d& center, double radius, double activati
   }
   requireRate("obstacle", rate);
   error_ = Eigen::VectorXd::Zero(1);
+  band_ = activation - radius;
 }
 
 void Obstacle::setCenter(const Eigen::Vector3d& center) {
@@ -145,6 +153,12 @@ void Obstacle::update(const RobotModel&, const KinematicsData& data) {
     activation_ = smoothStep((off - distance_) / (off - on));
   }
   error_[0] = distance_ - radius_;
+  if (one_row_) {
+    C_ = J_;
+  } else {
+    C_.noalias() = n.transpose() * J_;  // J_ = J_v here
+  }
+  setDamper(0, distance_, radius_, std::numeric_limits<double>::infinity(), rate_);
 }
 
 }  // namespace tasks

@@ -1,5 +1,7 @@
 #include "kinstack/tasks/task.hpp"
 
+#include <limits>
+
 #include "kinstack/checks.hpp"
 #include "kinstack/errors.hpp"
 
@@ -11,6 +13,10 @@ Task::Task(const Task& other)
       xdot_(other.xdot_),
       error_(other.error_),
       activation_(other.activation_),
+      C_(other.C_),
+      c_lower_(other.c_lower_),
+      c_upper_(other.c_upper_),
+      band_(other.band_),
       continuous_(other.continuous_),
       hold_direction_(other.hold_direction_),
       name_(other.name_),
@@ -41,9 +47,12 @@ void Task::bind(const RobotModel& model, const void* owner) {
   onBind(model);
   if (dim_ < 1) throw InvalidArgument("task '" + name_ + "' has no rows for this robot");
   J_ = Eigen::MatrixXd::Zero(dim_, model.dof());
+  C_ = Eigen::MatrixXd::Zero(inequalityRows(), model.dof());
   initJacobian(model);
   xdot_ = Eigen::VectorXd::Zero(dim_);
   if (error_.size() == 0) error_ = Eigen::VectorXd::Zero(dim_);
+  c_lower_ = Eigen::VectorXd::Constant(inequalityRows(), -std::numeric_limits<double>::infinity());
+  c_upper_ = Eigen::VectorXd::Constant(inequalityRows(), std::numeric_limits<double>::infinity());
   bound_dof_ = model.dof();
   bound_model_ = &model;
   owner_ = owner;

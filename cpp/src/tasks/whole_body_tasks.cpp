@@ -2,6 +2,7 @@
 // Manipulability, FieldOfView, Reach; and the AxisAlignment equality task.
 #include <Eigen/LU>
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <cstdio>
 
@@ -76,6 +77,7 @@ ScalarSetTask::ScalarSetTask(std::string name, Bound bound, double limit, double
   }
   setRate(rate);
   error_ = Eigen::VectorXd::Zero(1);
+  band_ = std::abs(activation - limit);
 }
 
 void ScalarSetTask::setRate(double rate) {
@@ -95,6 +97,9 @@ void ScalarSetTask::finish(double sigma) {
   activation_ = state_;
   if (continuous_) activation_ = smoothStep((off_ - sigma) / (off_ - on_));  // 1 at on_, 0 at off_, both sides
   error_[0] = lower ? sigma - limit_ : limit_ - sigma;
+  C_.row(0) = J_.row(0);
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  setDamper(0, sigma, lower ? limit_ : -kInf, lower ? kInf : limit_, rate_);
 }
 
 // --- Clearance ---

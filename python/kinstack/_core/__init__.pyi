@@ -15,7 +15,7 @@ import typing
 from . import tasks
 from . import sim
 from . import cdr
-__all__: list[str] = ['Batch', 'Capsule', 'CommandCycle', 'Error', 'FileError', 'InvalidArgumentError', 'KinematicsData', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'align_z', 'cdr', 'exp_so3', 'export_model_header', 'integrate_pose', 'log_so3', 'quaternion_wxyz', 'rotation_from_wxyz', 'rotation_rpy', 'rpy_from_rotation', 'rpy_rates_to_body_rates', 'sim', 'solve', 'tasks']
+__all__: list[str] = ['Batch', 'Capsule', 'CommandCycle', 'Error', 'FileError', 'HierarchicalSolver', 'InvalidArgumentError', 'KinematicsData', 'LevelReport', 'ModelError', 'MultiRateScheduler', 'NonFiniteError', 'Plane', 'Robot', 'Shape', 'ShapeError', 'Sphere', 'TaskPriority', 'align_z', 'cdr', 'exp_so3', 'export_model_header', 'integrate_pose', 'log_so3', 'quaternion_wxyz', 'rotation_from_wxyz', 'rotation_rpy', 'rpy_from_rotation', 'rpy_rates_to_body_rates', 'sim', 'solve', 'tasks']
 class Robot:
     """
     A vehicle-manipulator system: an immutable chain model plus its own kinematics workspace.
@@ -390,7 +390,11 @@ class LevelReport:
     ``"skipped"``, ``"cholesky"``, ``"eigen"`` or ``"svd"``) and ``saturation`` (with
     ``saturation="priority"``: ``"scaled"`` for the level whose increment was scaled to fit the
     velocity bounds, ``"dropped"`` for the active levels below it, left out for the cycle, whose rank 0
-    is the cut and not a conflict; ``"none"`` otherwise).
+    is the cut and not a conflict; ``"none"`` otherwise). With ``solver="hqp"`` also ``slack`` (the
+    violation of the level's rows: equality rows ``norm(J zeta - xdot)``, a set task's damper rows how
+    far they are outside their bounds) and ``active_inequalities`` (the level's inequality rows held at
+    a bound); a set task is then ``active`` when it holds one, its ``requested`` is zero and its
+    ``residual`` the slack.
     """
     @staticmethod
     def __new__(*args, **kwargs):
@@ -407,6 +411,9 @@ class LevelReport:
         ...
     @property
     def active(self) -> bool:
+        ...
+    @property
+    def active_inequalities(self) -> int:
         ...
     @property
     def method(self) -> str:
@@ -432,6 +439,9 @@ class LevelReport:
     @property
     def saturation(self) -> str:
         ...
+    @property
+    def slack(self) -> float:
+        ...
 class TaskPriority:
     """
     Task-priority controller of a robot.
@@ -452,6 +462,17 @@ class TaskPriority:
             blend of t + 1 discrete solves (the j most active on, coefficients given by the sorted
             activations), so the command does not jump when a task switches and the cost grows
             linearly with t.
+        solver: ``"recursive"`` (default: the lecture's extended recursive algorithm, set tasks switched
+            on by their activations, ``max_velocity`` met by scaling) or ``"hqp"`` (the hierarchical
+            QP, :class:`kinstack.HierarchicalSolver`: level 0, hard, ``|zeta_j| <= max_velocity_j`` and
+            ``|zeta - zeta_prev| <= max_acceleration dt``; each task one level in stack order, an
+            equality task ``J zeta = xdot``, a set task its velocity-damper rows
+            ``J_sigma zeta >= (rate / band) (edge - sigma)``; solved lexicographically, ``zeta`` the
+            minimum-norm vector among the optima; never infeasible, never scaled).
+        max_acceleration: ``solver="hqp"`` only: None, one bound or one per DOF ([rad/s^2] or
+            [m/s^2]) on ``|zeta - zeta_prev| / dt``, hard; where the previous command lies too far
+            outside ``max_velocity`` for both, ``max_velocity`` wins (:attr:`acceleration_overridden`).
+        dt: the control period [s] for ``max_acceleration``.
         saturation: what ``max_velocity`` does to a command beyond a bound: ``"uniform"`` (default,
             the whole zeta scaled down; keeps its direction, so a low level that asks for too much
             slows the set tasks' push too) or ``"priority"`` (the levels above the first one whose
@@ -467,7 +488,7 @@ class TaskPriority:
         """
         Refused: create the object by calling its class (see the class's docstring).
         """
-    def __init__(self, robot: Robot, tasks: collections.abc.Sequence[tasks.Task], damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_velocity: typing.Any = None, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06, switching: str = 'discrete', saturation: str = 'uniform') -> None:
+    def __init__(self, robot: Robot, tasks: collections.abc.Sequence[tasks.Task], damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_velocity: typing.Any = None, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06, switching: str = 'discrete', saturation: str = 'uniform', solver: str = 'recursive', max_acceleration: typing.Any = None, dt: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         ...
     def clear_reach_weighting(self) -> None:
         ...
@@ -497,6 +518,10 @@ class TaskPriority:
     def reset(self) -> None:
         """
         Clear the hysteresis state of every task and the last command.
+        """
+    def set_previous_command(self, zeta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        """
+        The command the next update's ``max_acceleration`` starts from (``zeta`` until then): the measured velocity when the controller takes over a moving robot.
         """
     def set_reach_weighting(self, goal_task: typing.Any, inner: typing.SupportsFloat | typing.SupportsIndex, outer: typing.SupportsFloat | typing.SupportsIndex, base_weight: typing.SupportsFloat | typing.SupportsIndex = 100.0) -> None:
         """
@@ -537,6 +562,11 @@ class TaskPriority:
                 scheme, whose arm part together with ``base_velocity`` meets the tasks as a full update.
         """
     @property
+    def acceleration_overridden(self) -> bool:
+        """
+        ``solver='hqp'`` with ``max_acceleration``: whether ``max_velocity`` won over the acceleration bound for some DOF in the last update (the previous command was too far outside it).
+        """
+    @property
     def activations(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         Activation of each task after the last update.
@@ -573,6 +603,16 @@ class TaskPriority:
     @saturation.setter
     def saturation(self, arg1: str) -> None:
         ...
+    @property
+    def solver(self) -> str:
+        """
+        ``"recursive"`` (the lecture's recursion) or ``"hqp"`` (the hierarchical QP).
+        """
+    @property
+    def solver_iterations(self) -> int:
+        """
+        ``solver='hqp'``: the active-set iterations (recursions) of the last update; 1 for the recursion.
+        """
     @property
     def status(self) -> str:
         """
@@ -692,7 +732,7 @@ class Batch:
         """
         Refused: create the object by calling its class (see the class's docstring).
         """
-    def __init__(self, robot: Robot, tasks: collections.abc.Sequence[tasks.Task], n: typing.SupportsInt | typing.SupportsIndex, *, threads: typing.Any = None, damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_velocity: typing.Any = None, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06, switching: str = 'discrete', saturation: str = 'uniform') -> None:
+    def __init__(self, robot: Robot, tasks: collections.abc.Sequence[tasks.Task], n: typing.SupportsInt | typing.SupportsIndex, *, threads: typing.Any = None, damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, max_velocity: typing.Any = None, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06, switching: str = 'discrete', saturation: str = 'uniform', solver: str = 'recursive', max_acceleration: typing.Any = None, dt: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         ...
     def __len__(self) -> int:
         ...
@@ -774,6 +814,82 @@ class Batch:
     def threads(self) -> int:
         """
         The number of threads of the pool.
+        """
+class HierarchicalSolver:
+    """
+    Strict priorities over equalities and inequalities: the hierarchical QP on explicit rows.
+    
+    Unknowns ``zeta`` (``dof``). Level 0, hard: ``lower <= zeta <= upper``. Level ``k >= 1``:
+    ``lower_k <= A_k zeta <= upper_k`` (``lower == upper``: an equality row; ``+-inf``: no bound on that
+    side). Solved lexicographically: level ``k`` minimises the squared violation of its rows among the
+    ``zeta`` that keep every level above at its optimum; last, ``zeta`` is the minimum-norm vector
+    among the optima. Only level 0 is hard, so the problem is never infeasible.
+    
+    A primal active-set method whose equality subproblem is the lecture's recursion
+    (:func:`kinstack.solve`), warm-started from the previous solve's working set. This is the solver
+    behind ``TaskPriority(..., solver="hqp")``; on its own it takes rows built by the caller.
+    
+    Args:
+        dof: number of unknowns (>= 1).
+        level_rows: rows of each level below level 0 (each >= 0).
+        tolerance: singular values <= tolerance count as zero (rank decision), default 1e-6.
+        max_iterations: active-set iterations per solve before status ``"iteration_limit"``.
+    """
+    @staticmethod
+    def __new__(*args, **kwargs):
+        """
+        Refused: create the object by calling its class (see the class's docstring).
+        """
+    def __init__(self, dof: typing.SupportsInt | typing.SupportsIndex, level_rows: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-06, max_iterations: typing.SupportsInt | typing.SupportsIndex = 200) -> None:
+        ...
+    def active_inequalities(self, level: typing.SupportsInt | typing.SupportsIndex) -> int:
+        """
+        Inequality rows of level ``k`` held at a bound (level 0: bounds on ``zeta``).
+        """
+    def rank(self, level: typing.SupportsInt | typing.SupportsIndex) -> int:
+        """
+        Rank of level ``k``'s held rows in what the levels above leave.
+        """
+    def reset_working_set(self) -> None:
+        """
+        Forgets the working set: the next solve starts cold.
+        """
+    def row_state(self, level: typing.SupportsInt | typing.SupportsIndex, row: typing.SupportsInt | typing.SupportsIndex) -> int:
+        """
+        -1 held at its lower bound, +1 at its upper, 2 an equality, 0 free.
+        """
+    def slack_norm(self, level: typing.SupportsInt | typing.SupportsIndex) -> float:
+        """
+        ``|w_k|``: how far ``zeta`` violates level ``k``'s rows (0: all met; level 0 is always 0).
+        """
+    def solve(self, lower: typing.Any, upper: typing.Any, levels: collections.abc.Sequence) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Solves the hierarchy; returns ``zeta`` (dof,).
+        
+        Args:
+            lower, upper: (dof,) bounds on ``zeta`` (level 0, hard).
+            levels: one ``(A, lower, upper)`` per level in priority order, ``A`` of shape ``(m_k, dof)``.
+        
+        Raises ShapeError for a wrong shape, InvalidArgumentError for ``lower > upper`` (naming the level
+        and row), NonFiniteError for a NaN or infinite ``A``. ``status`` tells whether the iteration
+        limit was reached (then ``zeta`` is the last iterate: the bounds hold, no inequality it met is
+        violated).
+        """
+    @property
+    def dof(self) -> int:
+        ...
+    @property
+    def iterations(self) -> int:
+        """
+        Active-set iterations (recursions) of the last solve.
+        """
+    @property
+    def num_levels(self) -> int:
+        ...
+    @property
+    def status(self) -> str:
+        """
+        Status of the last solve: ``ok``, ``rank_deficient`` or ``iteration_limit``.
         """
 class CommandCycle:
     """

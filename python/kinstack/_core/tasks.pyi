@@ -41,6 +41,11 @@ class Task:
         Activation after the last update.
         """
     @property
+    def damper_band(self) -> float:
+        """
+        The damper's band [units of sigma]: the activation distance from the edge (NaN without dampers).
+        """
+    @property
     def desired_velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         xdot after the last update.
@@ -54,6 +59,21 @@ class Task:
     def error(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         Equality tasks: sigma_d - sigma. Set tasks: distance to the border of the safe set.
+        """
+    @property
+    def inequality_jacobian(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        Set tasks, ``solver='hqp'``: ``C`` of the damper rows ``lower <= C zeta <= upper`` after the last update, (rows, dof); empty for equality tasks.
+        """
+    @property
+    def inequality_lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The damper rows' lower bounds, ``(rate / band) (lower edge - sigma)`` (-inf for none).
+        """
+    @property
+    def inequality_upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The damper rows' upper bounds, ``(rate / band) (upper edge - sigma)`` (+inf for none).
         """
     @property
     def jacobian(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:

@@ -518,21 +518,31 @@ def from_dict(data: dict, ctx: LoadContext, here: Path, default_name: str = "sce
     # "urdf": each joint's <limit velocity>, none on the base axes, as TaskPriority reads it
     if mv is not None and mv != "urdf":
         mv = ctx.vector(mv, "controller.max_velocity", robot.dof) if isinstance(mv, list) else ctx.number(mv, "controller.max_velocity", 0.0, exclusive=True)
+    s = ctx.table(data["simulation"], "simulation", SIMULATION_KEYS)
+    control_rate = ctx.number(s.get("control_rate", 100.0), "simulation.control_rate", 0.0, exclusive=True)
+    solver = ctx.string(c.get("solver", "recursive"), "controller.solver", {"recursive", "hqp"})
+    ma = c.get("max_acceleration")
+    if ma is not None:
+        if solver != "hqp":
+            ctx.fail("controller.max_acceleration", 'a hard bound of solver "hqp"; set controller.solver = "hqp" to use it')
+        ma = (ctx.vector(ma, "controller.max_acceleration", robot.dof) if isinstance(ma, list)
+              else ctx.number(ma, "controller.max_acceleration", 0.0, exclusive=True))
     options = dict(damping=ctx.number(c.get("damping", 0.0), "controller.damping", 0.0), max_velocity=mv,
                    tolerance=ctx.number(c.get("tolerance", 1e-6), "controller.tolerance", 0.0),
                    switching=ctx.string(c.get("switching", "discrete"), "controller.switching", {"discrete", "continuous"}),
-                   saturation=ctx.string(c.get("saturation", "uniform"), "controller.saturation", {"uniform", "priority"}))
+                   saturation=ctx.string(c.get("saturation", "uniform"), "controller.saturation", {"uniform", "priority"}),
+                   solver=solver, max_acceleration=ma, dt=1.0 / control_rate)
     try:
         controller = TaskPriority(robot, stack, **options)
     except ScenarioError:
         raise
     except Error as e:
-        ctx.fail("controller.max_velocity" if str(e).startswith("max_velocity") else "tasks", str(e))
+        message = str(e)
+        key = next((f"controller.{k}" for k in ("max_velocity", "max_acceleration", "solver") if message.startswith(k)), "tasks")
+        ctx.fail(key, message)
 
-    s = ctx.table(data["simulation"], "simulation", SIMULATION_KEYS)
     plant = ctx.string(s.get("plant", "kinematic"), "simulation.plant", {"kinematic", "mujoco"})
     physics = _physics(ctx, data.get("mujoco"))
-    control_rate = ctx.number(s.get("control_rate", 100.0), "simulation.control_rate", 0.0, exclusive=True)
     plant_rate = ctx.number(s.get("plant_rate", 1000.0), "simulation.plant_rate", 0.0, exclusive=True)
     ratio = plant_rate / control_rate
     if not math.isfinite(ratio) or ratio > MAX_RATE_RATIO or abs(ratio - round(ratio)) > 1e-9:

@@ -41,7 +41,8 @@ THRUSTER_BASE_KEYS = {"model": True, "layout": False, "thrusters": False, "dampi
 THRUSTER_KEYS = {"name": True, "position": True, "direction": True}
 INITIAL_KEYS = {"eta": False, "q": False}
 GOAL_KEYS = {"position": False, "offset": False, "rpy": False}
-CONTROLLER_KEYS = {"damping": False, "max_velocity": False, "tolerance": False, "switching": False, "saturation": False}
+CONTROLLER_KEYS = {"damping": False, "max_velocity": False, "tolerance": False, "switching": False, "saturation": False,
+                   "solver": False, "max_acceleration": False}
 SIMULATION_KEYS = {"duration": True, "control_rate": False, "plant_rate": False, "tolerance": False, "plant": False}
 # The physics of a MuJoCo run (kinstack.mujoco.PhysicsOptions), key -> required.
 MUJOCO_KEYS = {"joint_gain": False, "joint_time_constant": False, "joint_armature": False, "autopilot_time_constant": False, "buoyancy": False,
@@ -141,7 +142,11 @@ DOCS = {
                    "tolerance": "singular values at or below it count as zero (default 1e-6)",
                    "switching": '`"discrete"` (the lecture\'s) or `"continuous"`',
                    "saturation": '`"uniform"` (default: the whole zeta scaled down) or `"priority"` (the levels above '
-                                 'the first that exceeds a bound keep their solution; that level is scaled, those below dropped)'},
+                                 'the first that exceeds a bound keep their solution; that level is scaled, those below dropped)',
+                   "solver": '`"recursive"` (default: the lecture\'s recursion) or `"hqp"` (the hierarchical QP: '
+                             'max_velocity and max_acceleration hard, set tasks as velocity-damper inequalities)',
+                   "max_acceleration": 'solver `"hqp"` only: one bound or one per DOF [m/s^2, rad/s^2] on the change of the '
+                                       'command per control period (dt = 1 / control_rate), hard'},
     "simulation": {"duration": "[s]", "control_rate": "[Hz] (default 100)",
                    "plant_rate": "[Hz], an integer multiple of control_rate (default 1000)",
                    "tolerance": "goal convergence threshold [m] (default 0.01)",

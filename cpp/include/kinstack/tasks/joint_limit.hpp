@@ -27,6 +27,11 @@ namespace tasks {
 /// at rest at the activation threshold, where the lecture's push-back makes the discrete mode
 /// cycle between the thresholds. Beyond the limit itself it pushes back at `rate` as usual.
 /// Continuous switching does not apply to a holding task (it is on or off).
+///
+/// Hierarchical QP (solver "hqp"): one damper row, (rate / activation) (lower - q) <= qdot_j <=
+/// (rate / activation) (upper - q): edges `lower` and `upper`, band `activation`; the joint may
+/// approach a limit at `rate` from the activation distance, and ever more slowly closer. Needs
+/// activation > 0.
 class JointLimit : public Task {
  public:
   JointLimit(JointRef joint, double activation, double deactivation, std::optional<double> lower = std::nullopt,
@@ -50,6 +55,7 @@ class JointLimit : public Task {
  protected:
   void onBind(const RobotModel& model) override;
   void initJacobian(const RobotModel& model) override;
+  int inequalityRows() const override { return 1; }
 
  private:
   JointRef joint_;

@@ -20,6 +20,9 @@ namespace tasks {
 /// velocity along n and leaves tangential motion free for the tasks below, so
 /// the tip slides around the sphere towards its goal instead of stopping:
 /// prefer it when an obstacle lies between the tip and the goal.
+///
+/// Hierarchical QP (solver "hqp"): one damper row on d, n^T J_v zeta >= (rate / (activation -
+/// radius)) (radius - d), whichever form: edge `radius`, band `activation - radius`.
 class Obstacle : public Task {
  public:
   Obstacle(const Eigen::Vector3d& center, double radius, double activation, double deactivation, double rate = 1.0,
@@ -37,6 +40,8 @@ class Obstacle : public Task {
   /// |p_tip - center| - radius [m].
   double margin(const RobotModel& model, const KinematicsData& data) const override;
   void reset() override { hysteresis_.reset(); }
+ protected:
+  int inequalityRows() const override { return 1; }
 
  private:
   Eigen::Vector3d center_;

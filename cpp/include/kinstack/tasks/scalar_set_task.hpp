@@ -12,6 +12,8 @@
 //                sigma <= deactivation.
 // In continuous mode a smooth ramp across [activation, deactivation] replaces the switch.
 // error() is the margin to the limit (>= 0 inside the safe set).
+// Hierarchical QP (solver "hqp"): one damper row on sigma, edge `limit`, band
+// |activation - limit| (see Task::inequalityJacobian).
 #pragma once
 
 #include <string>
@@ -48,8 +50,10 @@ class ScalarSetTask : public Task {
   /// Checks the thresholds' order for `bound` (InvalidArgument naming the task and `unit`).
   ScalarSetTask(std::string name, Bound bound, double limit, double activation, double deactivation, double rate,
                 const char* unit);
-  /// Sets xdot, the activation and the error from sigma (J row 0 already holds dsigma/dt).
+  /// Sets xdot, the activation, the error and the damper from sigma (J row 0 already holds
+  /// dsigma/dt).
   void finish(double sigma);
+  int inequalityRows() const override { return 1; }
 
  private:
   Bound bound_;

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <string>
@@ -97,6 +98,23 @@ class Task {
   /// cone), and otherwise leaves it off: the joint stops at the band instead of being pushed back
   /// and forth between the thresholds, and leaves it as soon as the tasks below move it away.
   double holdDirection() const { return hold_direction_; }
+  /// Set tasks in the hierarchical QP (ControllerOptions::solver = SolverKind::Hqp): the rows
+  /// lower <= C zeta <= upper that keep the task's value sigma inside its set, refreshed by
+  /// update() whatever the activation. Each is a velocity damper on the set's edge: for a set
+  /// sigma >= edge, J_sigma zeta >= xi (edge - sigma), for sigma <= edge, J_sigma zeta <=
+  /// xi (edge - sigma), with xi = rate / band [1/s] (the task's rate and band: see each task).
+  /// The speed towards an edge is then at most `rate` at the band's distance and falls to zero at
+  /// the edge; in discrete time, with xi dt <= 1, a linear sigma never crosses it. Outside the set
+  /// the row asks for the way back at that rate. Empty (0 rows) for equality tasks, whose level
+  /// is J zeta = xdot, and for set tasks written in Python.
+  int inequalityDim() const { return static_cast<int>(C_.rows()); }
+  const Eigen::MatrixXd& inequalityJacobian() const { return C_; }
+  const Eigen::VectorXd& inequalityLower() const { return c_lower_; }
+  const Eigen::VectorXd& inequalityUpper() const { return c_upper_; }
+  /// The damper's band [units of sigma] (NaN for tasks without dampers); the hierarchical QP
+  /// needs it > 0.
+  double damperBand() const { return band_; }
+
   /// Task error sigma_tilde = sigma_d - sigma for equality tasks; for set tasks
   /// the signed distance to the border of the safe set (>= 0 inside).
   const Eigen::VectorXd& error() const { return error_; }
@@ -111,6 +129,15 @@ class Task {
   /// state (joint and base-axis selections) write it here, not in every update().
   virtual void initJacobian(const RobotModel& model) { (void)model; }
   void setDim(int dim) { dim_ = dim; }
+  /// Rows of the hierarchical QP's dampers (sized at bind; 0 for none).
+  virtual int inequalityRows() const { return 0; }
+  /// Row `row` of the dampers: bounds from sigma, the set's edges (+-inf for none), band and
+  /// rate; the caller writes J_sigma into C_.row(row).
+  void setDamper(int row, double sigma, double lower_edge, double upper_edge, double rate) {
+    const double xi = rate / band_;
+    c_lower_[row] = std::isfinite(lower_edge) ? xi * (lower_edge - sigma) : -std::numeric_limits<double>::infinity();
+    c_upper_[row] = std::isfinite(upper_edge) ? xi * (upper_edge - sigma) : std::numeric_limits<double>::infinity();
+  }
   /// Resolves `frame` for `model` and declares it used (call from onBind); returns its index.
   int useFrame(const RobotModel& model, const FrameRef& frame);
 
@@ -118,6 +145,9 @@ class Task {
   Eigen::VectorXd xdot_;
   Eigen::VectorXd error_;
   double activation_ = 1.0;
+  Eigen::MatrixXd C_;                 // the dampers' rows (hierarchical QP)
+  Eigen::VectorXd c_lower_, c_upper_;
+  double band_ = std::numeric_limits<double>::quiet_NaN();
   bool continuous_ = false;
   double hold_direction_ = 0.0;
 

@@ -1,0 +1,160 @@
+// TaskPriority with SolverKind::Hqp: the stack as a hierarchical QP (see SolverKind and
+// HierarchicalSolver). Level 0 is the bounds on zeta; task i is level i + 1, an equality task's
+// rows J zeta = xdot, a set task's its damper rows.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "kinstack/checks.hpp"
+#include "kinstack/errors.hpp"
+#include "kinstack/task_priority.hpp"
+
+namespace kinstack {
+
+void TaskPriority::setUpHierarchical() {
+  const ControllerOptions& o = options_;
+  if (o.damping != 0.0) {
+    throw InvalidArgument("solver 'hqp' solves each level exactly (damping belongs to the recursion); received damping " +
+                          std::to_string(o.damping));
+  }
+  if (o.switching == Switching::Continuous) {
+    throw InvalidArgument("solver 'hqp' has no activations to ramp: switching='continuous' belongs to the recursion");
+  }
+  if (o.saturation == Saturation::Priority) {
+    throw InvalidArgument("solver 'hqp' never scales the command to fit max_velocity (the bounds are hard): "
+                          "saturation='priority' belongs to the recursion");
+  }
+  const Eigen::Index n = model_->dof();
+  max_acceleration_ = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
+  const auto& ma = o.max_acceleration;
+  if (ma.size() == 1) {
+    max_acceleration_.setConstant(ma[0]);
+  } else if (ma.size() == n) {
+    max_acceleration_ = ma;
+  } else if (ma.size() != 0) {
+    throw ShapeError("max_acceleration: expected one value or one per DOF (" + std::to_string(n) + "), received " +
+                     std::to_string(ma.size()));
+  }
+  if (max_acceleration_.array().isNaN().any() || (max_acceleration_.array() <= 0).any()) {
+    throw InvalidArgument("max_acceleration: every bound must be > 0 (inf for none)");
+  }
+  if (ma.size() != 0 && !(std::isfinite(o.dt) && o.dt > 0.0)) {
+    throw InvalidArgument("max_acceleration needs the control period dt > 0 [s], received " + std::to_string(o.dt));
+  }
+  std::vector<int> rows;
+  for (std::size_t i = 0; i < tasks_.size(); ++i) {
+    const tasks::Task& t = *tasks_[i];
+    const std::string who = "task " + std::to_string(i) + " ('" + t.name() + "')";
+    if (t.kind() == tasks::Task::Kind::Equality) {
+      rows.push_back(t.dim());
+      hqp_levels_.push_back(HqpLevel{&t.jacobian(), &t.desiredVelocity(), &t.desiredVelocity()});
+      continue;
+    }
+    if (t.inequalityDim() == 0) {
+      throw InvalidArgument(who + " is a set task without inequality rows (a set task written in Python); solver 'hqp' "
+                                  "needs the task's damper rows: use solver='recursive' for it");
+    }
+    if (!(t.damperBand() > 0.0)) {
+      throw InvalidArgument(who + ": its activation threshold lies on its limit, which leaves the velocity damper of "
+                                  "solver 'hqp' no band (xi = rate / band); give an activation distance > 0");
+    }
+    rows.push_back(t.inequalityDim());
+    hqp_levels_.push_back(HqpLevel{&t.inequalityJacobian(), &t.inequalityLower(), &t.inequalityUpper()});
+  }
+  HqpOptions ho;
+  ho.tolerance = o.tolerance;
+  ho.max_iterations = o.max_iterations;
+  hqp_ = std::make_unique<HierarchicalSolver>(static_cast<int>(n), rows, ho);
+  box_lower_ = Eigen::VectorXd::Zero(n);
+  box_upper_ = Eigen::VectorXd::Zero(n);
+}
+
+void TaskPriority::setHierarchicalBounds(bool arm_only, const Eigen::VectorXd* base_motion) {
+  // |zeta| <= max_velocity, and |zeta - zeta_prev| <= max_acceleration dt around the last command;
+  // where the two cannot both hold, max_velocity wins at the bound nearest to the window.
+  acceleration_overridden_ = false;
+  const Eigen::Index n = zeta_.size();
+  const double dt = options_.dt;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double lo = -max_velocity_[j], hi = max_velocity_[j];
+    if (std::isfinite(max_acceleration_[j])) {
+      const double reach = max_acceleration_[j] * dt;
+      const double wlo = zeta_[j] - reach, whi = zeta_[j] + reach;
+      if (wlo > hi || whi < lo) {
+        acceleration_overridden_ = true;
+        lo = hi = wlo > hi ? hi : lo;
+      } else {
+        lo = std::max(lo, wlo);
+        hi = std::min(hi, whi);
+      }
+    }
+    box_lower_[j] = lo;
+    box_upper_[j] = hi;
+  }
+  // The multi-rate updates: the base held (arm only), or moving at the given rates (two-pass).
+  const int nb = model_->nBase();
+  if (arm_only) {
+    for (int j = 0; j < nb; ++j) {
+      const double v = base_motion != nullptr ? std::min(std::max((*base_motion)[j], box_lower_[j]), box_upper_[j]) : 0.0;
+      box_lower_[j] = box_upper_[j] = v;
+    }
+  }
+}
+
+void TaskPriority::setPreviousCommand(const Eigen::Ref<const Eigen::VectorXd>& zeta) {
+  checks::vectorSize("previous command", zeta.size(), model_->dof());
+  checks::finite("previous command", zeta);
+  zeta_ = zeta;
+}
+
+void TaskPriority::runHierarchical(bool arm_only, const Eigen::VectorXd* base_motion) {
+  setHierarchicalBounds(arm_only, base_motion);
+  status_ = hqp_->solve(box_lower_, box_upper_, hqp_levels_.data(), zeta_);
+  if (isFailure(status_)) {
+    zeta_.setZero();
+    return;
+  }
+  if (base_motion != nullptr) zeta_.head(model_->nBase()).setZero();  // the base's part is the caller's
+  // Remedies (a) and (b) slow the whole command down: every bound and damper still holds.
+  scale_ = remedyScale();
+  saturated_level_ = -1;
+  saturated_fraction_ = 1.0;
+  if (scale_ != 1.0) zeta_ *= scale_;
+}
+
+void TaskPriority::fillHierarchicalReport() const {
+  first_deficient_ = -1;
+  const bool failed = isFailure(status_);
+  const double unscale = scale_ > 0.0 ? 1.0 / scale_ : 1.0;
+  for (std::size_t i = 0; i < tasks_.size(); ++i) {
+    const tasks::Task& t = *tasks_[i];
+    LevelReport& r = report_[i];
+    const int level = static_cast<int>(i) + 1;
+    const bool set = t.kind() == tasks::Task::Kind::Set;
+    r.activation = activations_[static_cast<Eigen::Index>(i)];
+    r.rank = failed ? 0 : hqp_->rank(level);
+    r.method = failed ? LevelMethod::Skipped : hqp_->method(level);
+    r.min_singular_value = 0.0;
+    r.saturation = LevelSaturation::None;
+    r.slack = failed ? 0.0 : hqp_->slackNorm(level);
+    r.active_inequalities = failed ? 0 : hqp_->activeInequalities(level);
+    r.active = !failed && (!set || r.active_inequalities > 0);
+    r.achieved.noalias() = t.jacobian() * zeta_;
+    r.achieved *= unscale;
+    if (set) {
+      r.requested.setZero();
+      r.residual = r.slack;
+    } else {
+      r.requested = t.desiredVelocity();
+      r.residual = (r.requested - r.achieved).norm();
+    }
+    if (failed) {
+      r.achieved.setZero();
+      r.requested.setZero();
+      r.residual = 0.0;
+    }
+    if (first_deficient_ < 0 && !failed && !set && r.rank < std::min(r.rows, model_->dof())) first_deficient_ = level - 1;
+  }
+}
+
+}  // namespace kinstack

@@ -1,0 +1,248 @@
+"""TaskPriority(..., solver="hqp"): the stack of tasks as a hierarchical QP.
+
+Checked independently: the damper rows against the issue's formulas written out here from the
+task's own parameters and the kinematics; the solve against DAQP (through the explicit solver on
+the controller's rows, on unit rows as DAQP measures violations per unit row); equality-only stacks
+against the recursion; the limits in closed loop from starts inside and outside them, with the
+joint-limit rows seen held (so that the property cannot hold vacuously).
+"""
+
+import numpy as np
+import pytest
+
+import kinstack
+from kinstack import tasks as T
+from test_hqp_solver import daqp_hierarchy, lexicographically_no_worse, level_costs
+
+ARMS = ["girona500_arm", "bluerov2_alpha", "youbot", "kobuki_swift", "multirotor_arm", "arm7", "car_arm"]
+
+
+def limited_joints(robot):
+    lim = robot.joint_limits
+    return [j for j in range(robot.n_joints) if np.all(np.isfinite(lim[j]))]
+
+
+def random_state(robot, rng, inside=True):
+    lim = robot.joint_limits
+    q = np.zeros(robot.n_joints)
+    for j in range(robot.n_joints):
+        lo, hi = lim[j] if np.all(np.isfinite(lim[j])) else (-np.pi, np.pi)
+        q[j] = rng.uniform(lo, hi) if inside else rng.uniform(lo - 0.3, hi + 0.3)
+    eta = np.r_[rng.uniform(-1, 1, 3), rng.uniform(-0.2, 0.2, 2), rng.uniform(-np.pi, np.pi)]
+    return eta, q
+
+
+def stack_for(robot, rng, activation=0.2):
+    """Joint limits on every limited joint, an obstacle near the tip, a position goal through it,
+    a posture below: conflicting levels, bounds and set rows that bind."""
+    eta, q = random_state(robot, rng)
+    tip = robot.ee_pose(eta, q)[:3, 3]
+    goal = tip + rng.normal(size=3) * 0.6
+    limits = [T.JointLimit(j, activation, 2 * activation, rate=0.5) for j in limited_joints(robot)]
+    obstacle = T.Obstacle((tip + goal) / 2, 0.1, 0.25, 0.3, rate=0.5, one_row=bool(rng.integers(0, 2)))
+    return limits + [obstacle, T.Position(goal, gain=1.0), T.Posture(np.zeros(robot.n_joints), gain=0.3)]
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_damper_rows_are_the_issue_formulas(name):
+    robot = kinstack.load_robot(name)
+    rng = np.random.default_rng(1)
+    nb = robot.dof - robot.n_joints
+    for _ in range(10):
+        stack = stack_for(robot, rng)
+        ctrl = kinstack.TaskPriority(robot, stack, solver="hqp", max_velocity=0.5)
+        eta, q = random_state(robot, rng, inside=False)
+        ctrl.update(eta, q)
+        for t in stack:
+            if isinstance(t, T.JointLimit):
+                xi = t.rate / t.activation_threshold
+                j = t.joint_index
+                row = np.zeros(robot.dof)
+                row[nb + j] = 1.0
+                assert np.array_equal(t.inequality_jacobian, row[None, :])
+                assert t.inequality_lower[0] == pytest.approx(xi * (t.lower - q[j]), rel=1e-14, abs=1e-14)
+                assert t.inequality_upper[0] == pytest.approx(xi * (t.upper - q[j]), rel=1e-14, abs=1e-14)
+            elif isinstance(t, T.Obstacle):
+                p = robot.ee_pose(eta, q)[:3, 3]
+                d = np.linalg.norm(p - t.center)
+                n = (p - t.center) / d
+                Jv = robot.jacobian(eta, q)[:3]
+                xi = t.rate / (t.activation_distance - t.radius)
+                assert t.damper_band == pytest.approx(t.activation_distance - t.radius)
+                assert np.allclose(t.inequality_jacobian, n @ Jv, atol=1e-12)
+                assert t.inequality_lower[0] == pytest.approx(xi * (t.radius - d), rel=1e-12)
+                assert t.inequality_upper[0] == np.inf
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_controller_solves_its_rows_as_daqp_does(name):
+    robot = kinstack.load_robot(name)
+    rng = np.random.default_rng(2)
+    held_bounds = held_rows = 0
+    for trial in range(15):
+        stack = stack_for(robot, rng)
+        ctrl = kinstack.TaskPriority(robot, stack, solver="hqp", max_velocity=0.4)
+        eta, q = random_state(robot, rng, inside=trial % 3 != 0)
+        zeta = ctrl.update(eta, q)
+        levels = []
+        for t in stack:
+            if t.kind == "set":
+                levels.append((t.inequality_jacobian, t.inequality_lower, t.inequality_upper))
+            else:
+                levels.append((t.jacobian, t.desired_velocity, t.desired_velocity))
+        b = np.full(robot.dof, 0.4)
+        # The controller is the explicit solver on its tasks' rows ...
+        hqp = kinstack.HierarchicalSolver(robot.dof, [len(lo) for _, lo, _ in levels])
+        assert np.allclose(zeta, hqp.solve(-b, b, levels), rtol=0, atol=1e-12)
+        held_bounds += hqp.active_inequalities(0)
+        held_rows += sum(r.active_inequalities for r in ctrl.report())
+        # ... and on unit rows it is DAQP's answer (or a lexicographically better one).
+        unit = []
+        for A, lo, hi in levels:
+            s = np.maximum(np.linalg.norm(A, axis=1), 1e-300)
+            unit.append((A / s[:, None], lo / s, hi / s))
+        ours = kinstack.HierarchicalSolver(robot.dof, [len(lo) for _, lo, _ in unit]).solve(-b, b, unit)
+        oracle = daqp_hierarchy(-b, b, unit)
+        error = np.linalg.norm(ours - oracle) / max(1.0, np.linalg.norm(oracle))
+        if error > 1e-6:
+            assert lexicographically_no_worse(level_costs(ours, -b, b, unit), level_costs(oracle, -b, b, unit)), (trial, error)
+    assert held_bounds > 0 and held_rows > 0
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_equality_only_stack_equals_the_recursion(name):
+    robot = kinstack.load_robot(name)
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        eta, q = random_state(robot, rng)
+        tip = robot.ee_pose(eta, q)[:3, 3]
+        make = lambda: [T.Position(tip + rng.normal(size=3) * 0.3, gain=1.0), T.Posture(np.zeros(robot.n_joints), gain=0.5)]
+        state = rng.bit_generator.state
+        a = kinstack.TaskPriority(robot, make()).update(eta, q)
+        rng.bit_generator.state = state
+        b = kinstack.TaskPriority(robot, make(), solver="hqp").update(eta, q)
+        assert np.allclose(a, b, rtol=1e-9, atol=1e-9 * max(1.0, np.linalg.norm(a)))
+
+
+def closed_loop(robot, stack, eta, q, solver, steps=400, dt=0.01, vmax=0.5):
+    ctrl = kinstack.TaskPriority(robot, stack, solver=solver, max_velocity=vmax)
+    limits = robot.joint_limits
+    joints = [t.joint_index for t in stack if isinstance(t, T.JointLimit)]
+    worst, speed, held = -np.inf, 0.0, 0
+    margins = []
+    for _ in range(steps):
+        zeta = ctrl.update(eta, q)
+        speed = max(speed, float(np.max(np.abs(zeta))))
+        held += sum(r.active_inequalities for r, t in zip(ctrl.report(), stack) if isinstance(t, T.JointLimit))
+        eta, q = robot.integrate(eta, q, zeta, dt)
+        beyond = max(max(limits[j][0] - q[j], q[j] - limits[j][1]) for j in joints)
+        worst = max(worst, beyond)
+        margins.append(-beyond)
+    return worst, speed, held, np.array(margins)
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_limits_hold_in_closed_loop_from_inside(name):
+    robot = kinstack.load_robot(name)
+    rng = np.random.default_rng(4)
+    held_total = 0
+    for _ in range(4):
+        stack = stack_for(robot, rng, activation=0.3)
+        # A goal pulling a joint into its limit: the posture asks for a joint far beyond it.
+        lim = robot.joint_limits
+        j = limited_joints(robot)[int(rng.integers(0, len(limited_joints(robot))))]
+        posture = np.zeros(robot.n_joints)
+        posture[j] = lim[j][1] + 1.0
+        stack[-1] = T.Posture(posture, gain=2.0)
+        eta, q = random_state(robot, rng)
+        worst, speed, held, _ = closed_loop(robot, stack, eta, q, "hqp")
+        assert worst <= 1e-9, f"a joint went {worst} beyond its limit"
+        assert speed <= 0.5 + 1e-12, f"|zeta| reached {speed} > max_velocity"
+        held_total += held
+    assert held_total > 0, "the joint-limit rows were never held: the property held vacuously"
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_starts_outside_the_limits_recover_monotonically(name):
+    robot = kinstack.load_robot(name)
+    rng = np.random.default_rng(5)
+    lim = robot.joint_limits
+    for _ in range(3):
+        stack = stack_for(robot, rng, activation=0.3)
+        eta, q = random_state(robot, rng)
+        j = limited_joints(robot)[0]
+        q[j] = lim[j][1] + 0.2  # 0.2 beyond the upper limit, and a posture pushing further out
+        posture = np.zeros(robot.n_joints)
+        posture[j] = lim[j][1] + 1.0
+        stack[-1] = T.Posture(posture, gain=2.0)
+        worst, speed, held, margins = closed_loop(robot, stack, eta, q, "hqp", steps=300, vmax=2.0)
+        assert held > 0
+        recovering = margins[: np.argmax(margins >= 0)] if np.any(margins >= 0) else margins
+        assert np.all(np.diff(recovering) >= -1e-12), "the way back was not monotone"
+        # At least the damper's rate: beyond_(k+1) <= (1 - xi dt) beyond_k, xi = rate / band.
+        xi = 0.5 / 0.3
+        assert -margins[-1] <= 0.2 * (1 - xi * 0.01) ** 300 + 1e-12, "slower than the damper's rate"
+        assert speed <= 2.0 + 1e-12
+
+
+def test_acceleration_bound_holds_and_max_velocity_wins():
+    robot = kinstack.load_robot("girona500_arm")
+    rng = np.random.default_rng(6)
+    stack = stack_for(robot, rng)
+    dt, amax = 0.01, 2.0
+    ctrl = kinstack.TaskPriority(robot, stack, solver="hqp", max_velocity=0.5, max_acceleration=amax, dt=dt)
+    eta, q = random_state(robot, rng)
+    previous = np.zeros(robot.dof)
+    jumps = 0
+    for _ in range(200):
+        zeta = ctrl.update(eta, q)
+        change = np.max(np.abs(zeta - previous))
+        assert change <= amax * dt + 1e-12
+        jumps += change >= amax * dt - 1e-9  # the bound was the one that held the command
+        previous = zeta.copy()
+        eta, q = robot.integrate(eta, q, zeta, dt)
+    assert jumps > 0
+    assert not ctrl.acceleration_overridden
+    # Taking over a robot moving at 2 m/s: the box [-0.5, 0.5] wins over the acceleration window.
+    moving = np.zeros(robot.dof)
+    moving[1] = 2.0
+    ctrl.set_previous_command(moving)
+    zeta = ctrl.update(eta, q)
+    assert ctrl.acceleration_overridden and zeta[1] == pytest.approx(0.5)
+    assert np.all(np.abs(zeta) <= 0.5 + 1e-12)
+
+
+def test_bad_options_are_named():
+    robot = kinstack.load_robot("girona500_arm")
+    pos = lambda: T.Position([1, 0, 0])
+    with pytest.raises(kinstack.InvalidArgumentError, match='solver must be "recursive" or "hqp"'):
+        kinstack.TaskPriority(robot, [pos()], solver="qp")
+    with pytest.raises(kinstack.InvalidArgumentError, match="no band"):
+        kinstack.TaskPriority(robot, [T.JointLimit(0, 0.0, 0.1), pos()], solver="hqp")
+    with pytest.raises(kinstack.InvalidArgumentError, match="damping belongs to the recursion"):
+        kinstack.TaskPriority(robot, [pos()], solver="hqp", damping=0.1)
+    with pytest.raises(kinstack.InvalidArgumentError, match="switching='continuous' belongs to the recursion"):
+        kinstack.TaskPriority(robot, [pos()], solver="hqp", switching="continuous")
+    with pytest.raises(kinstack.InvalidArgumentError, match="max_acceleration is a hard bound of solver 'hqp'"):
+        kinstack.TaskPriority(robot, [pos()], max_acceleration=1.0, dt=0.01)
+    with pytest.raises(kinstack.InvalidArgumentError, match="needs the control period dt > 0"):
+        kinstack.TaskPriority(robot, [pos()], solver="hqp", max_acceleration=1.0)
+    with pytest.raises(kinstack.ShapeError, match=r"max_acceleration.*\(8,\)"):
+        kinstack.TaskPriority(robot, [pos()], solver="hqp", max_acceleration=[1.0, 2.0], dt=0.01)
+    with pytest.raises(kinstack.InvalidArgumentError, match="max_acceleration: every bound must be > 0"):
+        kinstack.TaskPriority(robot, [pos()], solver="hqp", max_acceleration=-1.0, dt=0.01)
+    ctrl = kinstack.TaskPriority(robot, [pos()], solver="hqp")
+    with pytest.raises(kinstack.InvalidArgumentError, match="solver 'hqp'.*does not support"):
+        ctrl.set_reach_weighting(0, 0.5, 0.8, 100.0)
+    with pytest.raises(kinstack.ShapeError, match="previous command"):
+        ctrl.set_previous_command(np.zeros(3))
+
+    class Custom(T.Task):
+        def __init__(self):
+            super().__init__(1, name="custom_set", kind="set")
+
+        def update(self, robot, data):
+            pass
+
+    with pytest.raises(kinstack.InvalidArgumentError, match="set task without inequality rows"):
+        kinstack.TaskPriority(robot, [Custom(), pos()], solver="hqp")
