@@ -2,8 +2,8 @@
 // kinematics, every task's rows, the active-set solve) against the recursion's, in closed loop:
 // each cycle's command is integrated (kinematic plant, dt = 0.01 s) so that the warm start sees
 // what a control loop gives it. Episodes of `steps` cycles from the problem's initial state,
-// repeated; per-cycle median, p99 and maximum, and the mean active-set iterations, as JSON for
-// benchmarks/RESULTS.md.
+// repeated; per-cycle median, p99 and maximum (each the median over three rounds that alternate
+// between the cases), and the mean active-set iterations, as JSON for benchmarks/RESULTS.md.
 //
 //   bench_hqp [--cycles N] [--json FILE]
 #include <algorithm>
@@ -73,14 +73,36 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--cycles") == 0 && i + 1 < argc) cycles = std::atol(argv[++i]);
     if (std::strcmp(argv[i], "--json") == 0 && i + 1 < argc) json = argv[++i];
   }
+  // Three rounds that alternate between the cases; each figure is the median over the rounds (a
+  // burst of load from another tenant of this shared machine moves one round only).
+  constexpr int kRounds = 3;
+  std::vector<std::vector<Figures>> rounds(4);
+  for (int round = 0; round < kRounds; ++round) {
+    int c = 0;
+    for (SolverKind s : {SolverKind::Recursive, SolverKind::Hqp}) {
+      rounds[static_cast<std::size_t>(c++)].push_back(run("uvms", bench::uvms(), s, cycles, 2000));
+      rounds[static_cast<std::size_t>(c++)].push_back(run("mobile10", bench::mobile10(), s, cycles, 1000));
+    }
+  }
   std::vector<Figures> all;
-  for (SolverKind s : {SolverKind::Recursive, SolverKind::Hqp}) {
-    all.push_back(run("uvms", bench::uvms(), s, cycles, 2000));
-    all.push_back(run("mobile10", bench::mobile10(), s, cycles, 1000));
+  for (auto& r : rounds) {
+    Figures f = r[0];
+    auto middle = [&](double Figures::*field) {
+      std::vector<double> v;
+      for (const Figures& x : r) v.push_back(x.*field);
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    };
+    f.median = middle(&Figures::median);
+    f.p99 = middle(&Figures::p99);
+    f.max = middle(&Figures::max);
+    std::printf("median of %d rounds: %-10s %-9s median %6.2f us  p99 %6.2f us\n", kRounds, f.name.c_str(), f.solver.c_str(),
+                f.median, f.p99);
+    all.push_back(f);
   }
   if (!json.empty()) {
     std::ofstream out(json);
-    out << "{\n  \"cycles\": " << cycles << ",\n  \"dt\": 0.01,\n  \"cases\": [\n";
+    out << "{\n  \"cycles\": " << cycles << ",\n  \"rounds\": " << kRounds << ",\n  \"dt\": 0.01,\n  \"cases\": [\n";
     for (std::size_t i = 0; i < all.size(); ++i) {
       const Figures& f = all[i];
       char line[320];

@@ -125,7 +125,15 @@ def main(argv=None):
     args = parser.parse_args(argv)
     import daqp  # noqa: F401  (fail early: the baseline is required)
 
-    results = {"steps": STEPS, "max_velocity": VMAX, "uvms": run("uvms", uvms), "mobile10": run("mobile10", mobile10)}
+    import datetime
+    import os
+    from importlib.metadata import version
+
+    from bench_batch import cpu_model
+
+    results = {"date": datetime.date.today().isoformat(), "cpu": cpu_model(), "cores": os.cpu_count(),
+               "command": "OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_hqp.py", "daqp": version("daqp"),
+               "steps": STEPS, "max_velocity": VMAX, "uvms": run("uvms", uvms), "mobile10": run("mobile10", mobile10)}
     if args.out:
         args.out.write_text(json.dumps(results, indent=2) + "\n")
 

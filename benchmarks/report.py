@@ -254,6 +254,41 @@ def batch_section(r: dict) -> list[str]:
     return lines
 
 
+def hqp_section(cpp: dict, py: dict) -> list[str]:
+    """The hierarchical QP (bench_hqp.cpp, bench_hqp.py): the whole cycle against the recursion's and
+    against daqp.solve on the same rows."""
+    case = {(c["problem"], c["solver"]): c for c in cpp["cases"]}
+    lines = [
+        "## Hierarchical QP (solver=\"hqp\")",
+        "",
+        f"Measured on {py['date']} ({py['cpu']}, {py['cores']} cores; daqp {py['daqp']}) by "
+        "`build/bench/benchmarks/bench_hqp` (C++) and `" + py["command"] + "` (Python). Closed loop: each cycle's command "
+        f"integrated kinematically (dt = {cpp['dt']} s), max_velocity = {py['max_velocity']}; C++: {cpp['cycles']:,} "
+        f"cycles in episodes from the problem's initial state; Python: {py['steps']} states of such a loop, replayed "
+        "three times in order (the warm start as in the loop), kinstack's cycles and DAQP's solves on that cycle's rows "
+        "(bounds, one break point per task, I zeta = 0 last) in separate passes. The method: docs/site/hqp.md.",
+        "",
+        "| problem | recursion, C++ median / p99 [us] | HQP, C++ median / p99 [us] | HQP iterations per cycle | "
+        "HQP through Python, median / p99 [us] | daqp.solve through Python, median [us] | DAQP's own setup + solve [us] | "
+        "DAQP's Python call / kinstack's cycle |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for name in ("uvms", "mobile10"):
+        r, h, p = case[(name, "recursive")], case[(name, "hqp")], py[name]
+        lines.append(f"| {name} ({p['dof']} DOF, {p['rows']} rows in {p['levels']} levels) | {r['median_us']:.2f} / "
+                     f"{r['p99_us']:.2f} | {h['median_us']:.2f} / {h['p99_us']:.2f} | {h['iterations_per_cycle']:.2f} | "
+                     f"{p['kinstack_cycle_python']['median_us']:.2f} / {p['kinstack_cycle_python']['p99_us']:.2f} | "
+                     f"{p['daqp_solve_python']['median_us']:.2f} | {p['daqp_solve_c']['median_us']:.2f} | "
+                     f"{p['ratio_daqp_python_to_kinstack_cycle']:.2f}x |")
+    u, up = case[("uvms", "hqp")], py["uvms"]
+    lines += ["", "Targets (issue 36), uvms stack:", "", "| target | measured | met |", "|---|---|---|",
+              f"| C++ median <= 10 us | {u['median_us']:.2f} | {'yes' if u['median_us'] <= 10 else 'no'} |",
+              f"| C++ p99 <= 25 us | {u['p99_us']:.2f} | {'yes' if u['p99_us'] <= 25 else 'no'} |",
+              f"| through Python >= 3x faster than daqp.solve | {up['ratio_daqp_python_to_kinstack_cycle']:.2f}x | "
+              f"{'yes' if up['ratio_daqp_python_to_kinstack_cycle'] >= 3 else 'no'} |", ""]
+    return lines
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser()
     parser.add_argument("--cpp", default=str(HERE / "cpp_results.json"))
@@ -264,6 +299,8 @@ def main(argv=None):
     parser.add_argument("--simulator", default=str(HERE / "simulator_results.json"))
     parser.add_argument("--ros2", default=str(HERE / "ros2_results.json"))
     parser.add_argument("--batch", default=str(HERE / "batch_results.json"))
+    parser.add_argument("--hqp-cpp", default=str(HERE / "hqp_cpp_results.json"))
+    parser.add_argument("--hqp-python", default=str(HERE / "hqp_results.json"))
     parser.add_argument("--out", default=str(HERE / "RESULTS.md"))
     args = parser.parse_args(argv)
     cpp = json.loads(Path(args.cpp).read_text())
@@ -408,6 +445,8 @@ def main(argv=None):
         lines += ros2_section(json.loads(Path(args.ros2).read_text()))
     if Path(args.batch).exists():
         lines += batch_section(json.loads(Path(args.batch).read_text()))
+    if Path(args.hqp_cpp).exists() and Path(args.hqp_python).exists():
+        lines += hqp_section(json.loads(Path(args.hqp_cpp).read_text()), json.loads(Path(args.hqp_python).read_text()))
     notes = HERE / "NOTES.md"
     if notes.exists():
         lines += [notes.read_text().rstrip(), ""]

@@ -22,9 +22,11 @@ cmake --build build/bench -j "$(nproc)" >/dev/null
 build/bench/benchmarks/bench_cycle --json benchmarks/cpp_results.json --benchmark_repetitions=3 \
   --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true
 build/bench/benchmarks/bench_worst_case --cycles 1000000 --json benchmarks/worst_case_results.json
+build/bench/benchmarks/bench_hqp --cycles 100000 --json benchmarks/hqp_cpp_results.json
 # One BLAS thread: numpy's OpenBLAS threads otherwise keep spinning between calls on the
 # second of this machine's two cores, competing with whatever is being measured.
 OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_python.py --out benchmarks/python_results.json
+OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_hqp.py --out benchmarks/hqp_results.json
 OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_simulator.py
 OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_sweep.py
 OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_mujoco.py

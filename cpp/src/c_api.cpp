@@ -137,18 +137,37 @@ kinstack_status kinstack_task_set_position_target(kinstack_task* task, const dou
 
 void kinstack_task_destroy(kinstack_task* task) { delete task; }
 
+namespace {
+
+// The stack of a create call as the controller's tasks; InvalidArgument naming a NULL.
+std::vector<kinstack::TaskPriority::TaskPtr> cStack(const char* who, const kinstack_model* model, kinstack_task* const* tasks,
+                                                    int n_tasks) {
+  if (model == nullptr) throw kinstack::InvalidArgument(std::string(who) + ": the model is NULL");
+  if (tasks == nullptr || n_tasks < 1) throw kinstack::InvalidArgument(std::string(who) + ": no tasks");
+  std::vector<kinstack::TaskPriority::TaskPtr> stack;
+  for (int i = 0; i < n_tasks; ++i) {
+    if (tasks[i] == nullptr) throw kinstack::InvalidArgument(std::string(who) + ": task " + std::to_string(i) + " is NULL");
+    stack.push_back(tasks[i]->task);
+  }
+  return stack;
+}
+
+kinstack_controller* cController(const kinstack_model* model, std::vector<kinstack::TaskPriority::TaskPtr> stack,
+                                 const kinstack::ControllerOptions& options) {
+  kinstack::Status status = kinstack::Status::Ok;
+  std::string message;
+  auto controller = kinstack::TaskPriority::create(model->model, std::move(stack), options, status, &message);
+  if (!controller) throw kinstack::InvalidArgument(message);
+  const int dof = model->model->dof();
+  return new kinstack_controller{std::move(controller), Eigen::VectorXd::Zero(dof)};
+}
+
+}  // namespace
+
 kinstack_controller* kinstack_controller_create(const kinstack_model* model, kinstack_task* const* tasks, int n_tasks,
                                                 double damping, double max_velocity, char* error, size_t error_size) {
   return guarded(error, error_size, [&]() -> kinstack_controller* {
-    if (model == nullptr) throw kinstack::InvalidArgument("kinstack_controller_create: the model is NULL");
-    if (tasks == nullptr || n_tasks < 1) throw kinstack::InvalidArgument("kinstack_controller_create: no tasks");
-    std::vector<kinstack::TaskPriority::TaskPtr> stack;
-    for (int i = 0; i < n_tasks; ++i) {
-      if (tasks[i] == nullptr) {
-        throw kinstack::InvalidArgument("kinstack_controller_create: task " + std::to_string(i) + " is NULL");
-      }
-      stack.push_back(tasks[i]->task);
-    }
+    auto stack = cStack("kinstack_controller_create", model, tasks, n_tasks);
     if (std::isnan(max_velocity)) {
       throw kinstack::InvalidArgument("kinstack_controller_create: max_velocity is NaN; give a bound > 0 (or <= 0 for none)");
     }
@@ -158,12 +177,24 @@ kinstack_controller* kinstack_controller_create(const kinstack_model* model, kin
       options.max_velocity = Eigen::VectorXd::Constant(1, max_velocity);
       options.saturation = kinstack::Saturation::Priority;
     }
-    kinstack::Status status = kinstack::Status::Ok;
-    std::string message;
-    auto controller = kinstack::TaskPriority::create(model->model, std::move(stack), options, status, &message);
-    if (!controller) throw kinstack::InvalidArgument(message);
-    const int dof = model->model->dof();
-    return new kinstack_controller{std::move(controller), Eigen::VectorXd::Zero(dof)};
+    return cController(model, std::move(stack), options);
+  });
+}
+
+kinstack_controller* kinstack_controller_create_hqp(const kinstack_model* model, kinstack_task* const* tasks, int n_tasks,
+                                                    double max_velocity, double max_acceleration, double dt, char* error,
+                                                    size_t error_size) {
+  return guarded(error, error_size, [&]() -> kinstack_controller* {
+    auto stack = cStack("kinstack_controller_create_hqp", model, tasks, n_tasks);
+    if (std::isnan(max_velocity) || std::isnan(max_acceleration)) {
+      throw kinstack::InvalidArgument("kinstack_controller_create_hqp: a bound is NaN; give a bound > 0 (or <= 0 for none)");
+    }
+    kinstack::ControllerOptions options;
+    options.solver = kinstack::SolverKind::Hqp;
+    options.dt = dt;
+    if (max_velocity > 0) options.max_velocity = Eigen::VectorXd::Constant(1, max_velocity);
+    if (max_acceleration > 0) options.max_acceleration = Eigen::VectorXd::Constant(1, max_acceleration);
+    return cController(model, std::move(stack), options);
   });
 }
 

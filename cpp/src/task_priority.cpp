@@ -99,6 +99,7 @@ TaskPriority::TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, Cont
       data_.requireFrame(f);
       monitor_data_.requireFrame(f);
     }
+    tasks_[i]->enableDampers(options_.solver == SolverKind::Hqp);  // the rows only the hierarchical QP reads
     terms_[i].J = &tasks_[i]->jacobian();
     shifted_.push_back(Eigen::VectorXd::Zero(tasks_[i]->dim()));
     terms_[i].xdot = &tasks_[i]->desiredVelocity();

@@ -82,5 +82,44 @@ int main(void) {
   kinstack_model_destroy(m2);
   kinstack_task_destroy(tasks[1]);
   kinstack_controller_destroy(ctrl);
+
+  /* A hierarchical QP: a posture below the position task pulls joint 2 beyond its limit, which holds
+   * (never crossed, not only at the end), |zeta| <= 0.8 and |zeta - zeta_prev| <= 5 * 0.01. */
+  kinstack_model* m3 = kinstack_model_from_dh(3, dh, "fixed", NULL, limits, err, sizeof err);
+  const double far[3] = {0.0, 1.15, 0.0};
+  const double bent[3] = {0.0, 1.5, 0.0};
+  kinstack_task* hqp_tasks[3] = {kinstack_task_joint_limit(1, 0.1, 0.2, 0.5), kinstack_task_position(far, 2.0),
+                                 kinstack_task_configuration(bent, 3, 1.0)};
+  kinstack_controller* hqp = kinstack_controller_create_hqp(m3, hqp_tasks, 3, 0.8, 5.0, 0.01, err, sizeof err);
+  failures += check(hqp != NULL, err);
+  if (hqp != NULL) {
+    double qh[3] = {0.3, 0.2, 0.4}, prev[3] = {0, 0, 0}, worst = 1.0, fastest = 0.0, jerk = 0.0;
+    for (int k = 0; k < 600; ++k) {
+      if (kinstack_controller_update(hqp, eta, qh, zeta) < 0) {
+        failures += check(0, "hqp update");
+        break;
+      }
+      for (int i = 0; i < 3; ++i) {
+        fastest = fmax(fastest, fabs(zeta[i]));
+        jerk = fmax(jerk, fabs(zeta[i] - prev[i]));
+        prev[i] = zeta[i];
+        qh[i] += 0.01 * zeta[i];
+      }
+      worst = fmin(worst, 0.6 - fabs(qh[1]));
+    }
+    printf("c_api_program: hqp joint 2 margin %.3g rad, max |zeta| %.3g, max change %.3g\n", worst, fastest, jerk);
+    failures += check(worst > -1e-12 && worst < 0.05, "hqp: the joint went up to its limit and not beyond");
+    failures += check(fastest <= 0.8 + 1e-12 && jerk <= 0.05 + 1e-12, "hqp: velocity and acceleration bounds held");
+    kinstack_controller_destroy(hqp);
+  }
+  kinstack_task* no_band[1] = {kinstack_task_joint_limit(1, 0.0, 0.2, 0.5)};
+  failures += check(kinstack_controller_create_hqp(m3, no_band, 1, 0.8, 0.0, 0.0, err, sizeof err) == NULL &&
+                        strstr(err, "no band") != NULL,
+                    "hqp: a joint limit with activation 0 is refused, named");
+  kinstack_task_destroy(no_band[0]);
+  kinstack_task_destroy(hqp_tasks[0]);
+  kinstack_task_destroy(hqp_tasks[1]);
+  kinstack_task_destroy(hqp_tasks[2]);
+  kinstack_model_destroy(m3);
   return failures == 0 ? 0 : 1;
 }

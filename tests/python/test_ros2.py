@@ -541,6 +541,18 @@ def test_a_bad_parameter_is_an_error_naming_it():
 
 
 @ros
+def test_the_solver_parameter_runs_the_hierarchical_qp():
+    rb = _bench()
+    with rb.RosBench() as bench:
+        good = bench.kinstack("ros2", "flagship", "--duration", "1", "--ros-args", "-p", "solver:=hqp")
+        out = bench.finish(good, timeout=60)
+        bad = bench.kinstack("ros2", "flagship", "--ros-args", "-p", "solver:=qp")
+        out2 = bench.finish(bad, timeout=60)
+    assert good.returncode == 0 and "solver hqp" in out, out
+    assert bad.returncode == 1 and 'parameter \'solver\' must be "recursive" or "hqp"' in out2, out2
+
+
+@ros
 def test_every_bad_parameter_is_one_line_naming_it_and_a_run_time_change_is_applied_or_refused(tmp_path):
     """Issue #34 item 9: 9 of 25 bad start values gave raw tracebacks (an integer rate, 1e-300,
     an empty joint list, topic names rclpy refuses, malformed --ros-args), and ``ros2 param set``

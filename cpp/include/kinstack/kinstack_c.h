@@ -35,6 +35,8 @@ typedef enum kinstack_status {
   KINSTACK_RANK_DEFICIENT = 1,
   KINSTACK_SATURATED = 2,
   KINSTACK_RANK_DEFICIENT_AND_SATURATED = 3,
+  /// The hierarchical QP reached its iteration limit; the command is its last feasible iterate.
+  KINSTACK_ITERATION_LIMIT = 4,
   KINSTACK_INVALID_INPUT = -1,
   KINSTACK_NON_FINITE_RESULT = -2
 } kinstack_status;
@@ -87,6 +89,13 @@ void kinstack_task_destroy(kinstack_task* task);
 /// serves one controller. NULL on error (the reason in `error`).
 kinstack_controller* kinstack_controller_create(const kinstack_model* model, kinstack_task* const* tasks, int n_tasks,
                                                 double damping, double max_velocity, char* error, size_t error_size);
+/// The same stack solved as a hierarchical QP (solver "hqp"): |zeta_i| <= max_velocity and
+/// |zeta_i - zeta_prev_i| <= max_acceleration dt hard (each <= 0 for none; max_acceleration needs
+/// dt > 0), set tasks as velocity-damper inequalities, levels solved lexicographically. NULL on
+/// error (the reason in `error`, e.g. a joint limit whose activation distance is 0).
+kinstack_controller* kinstack_controller_create_hqp(const kinstack_model* model, kinstack_task* const* tasks, int n_tasks,
+                                                    double max_velocity, double max_acceleration, double dt, char* error,
+                                                    size_t error_size);
 /// One control cycle at the measured eta (6) and q (n_joints): zeta (dof values) written into
 /// zeta_out. On a failure (< 0) zeta_out is all zeros. Allocates nothing.
 kinstack_status kinstack_controller_update(kinstack_controller* controller, const double eta[6], const double* q,

@@ -88,7 +88,7 @@ void JointLimit::update(const RobotModel&, const KinematicsData& data) {
                       : smoothStep(((hysteresis_->lower() + delta_) - q) / band);
   }
   error_[0] = std::min(q - hysteresis_->lower(), hysteresis_->upper() - q);
-  setDamper(0, q, hysteresis_->lower(), hysteresis_->upper(), rate_);
+  if (dampers_) setDamper(0, q, hysteresis_->lower(), hysteresis_->upper(), rate_);
 }
 
 double JointLimit::margin(const RobotModel&, const KinematicsData& data) const {
@@ -153,6 +153,7 @@ void Obstacle::update(const RobotModel&, const KinematicsData& data) {
     activation_ = smoothStep((off - distance_) / (off - on));
   }
   error_[0] = distance_ - radius_;
+  if (!dampers_) return;
   if (one_row_) {
     C_ = J_;
   } else {

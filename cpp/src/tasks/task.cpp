@@ -17,6 +17,7 @@ Task::Task(const Task& other)
       c_lower_(other.c_lower_),
       c_upper_(other.c_upper_),
       band_(other.band_),
+      dampers_(other.dampers_),
       continuous_(other.continuous_),
       hold_direction_(other.hold_direction_),
       name_(other.name_),

@@ -97,6 +97,7 @@ void ScalarSetTask::finish(double sigma) {
   activation_ = state_;
   if (continuous_) activation_ = smoothStep((off_ - sigma) / (off_ - on_));  // 1 at on_, 0 at off_, both sides
   error_[0] = lower ? sigma - limit_ : limit_ - sigma;
+  if (!dampers_) return;
   C_.row(0) = J_.row(0);
   constexpr double kInf = std::numeric_limits<double>::infinity();
   setDamper(0, sigma, lower ? limit_ : -kInf, lower ? kInf : limit_, rate_);

@@ -80,7 +80,8 @@ def controller(args, ros_args) -> int:
 
     node = ControllerNode(sc, record=bool(args.out))
     p = node.params
-    print(f"kinstack ros2: {sc.name} at {p['rate']} Hz ({p['trigger']}); in {p['joint_states_topic']}"
+    print(f"kinstack ros2: {sc.name} at {p['rate']} Hz ({p['trigger']}, solver {node.controller.solver}); "
+          f"in {p['joint_states_topic']}"
           + (f", {p['odom_topic']}" if node.n_base else "") + f"; out {p['joint_command_topic']}"
           + ((f", {p['thrusters_topic']}" if node.thrusters else f", {p['cmd_vel_topic']}") if node.n_base else ""),
           flush=True)

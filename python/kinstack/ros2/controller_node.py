@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from kinstack._core import CommandCycle, cdr
+from kinstack._core import CommandCycle, InvalidArgumentError, cdr
 from kinstack.bases import loop_plant
 from kinstack.dynamics import kinematic_model
 from kinstack.ros2 import messages
@@ -202,10 +202,17 @@ class ControllerNode(_Node):
 
         ros2.require()
         super().__init__(node_name, **node_options)
+        p = self.params = messages.declare(self, messages.controller_parameters(scenario))
+        if p["solver"] != scenario.controller.solver:  # -p solver:=hqp: the scenario again, with that solver
+            if scenario.path is None:
+                raise InvalidArgumentError("parameter 'solver': this scenario was not loaded from a file; give its "
+                                           "[controller] solver instead")
+            from kinstack.scenario import load
+
+            scenario = load(scenario.path, {**scenario.overrides, "controller.solver": p["solver"]})
         sc = self.scenario = scenario
         self.robot, self.controller, self.base = sc.robot, sc.controller, sc.base
         self.kinematic = kinematic_model(sc.base) if sc.base is not None else None
-        p = self.params = messages.declare(self, messages.controller_parameters(sc))
         ros2.check_executor(p["spin"], p["realtime_priority"])
         self.frames = TopicFrames(sc.z_down, p["frames"])
         self.period = 1.0 / p["rate"]

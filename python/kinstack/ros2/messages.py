@@ -59,6 +59,7 @@ def controller_parameters(sc) -> dict:
     return {
         **common_parameters(sc),
         "rate": float(sc.control_rate),  # [Hz]
+        "solver": sc.controller.solver,  # "recursive" or "hqp" (the scenario's [controller] solver by default)
         "trigger": "timer",  # or "joint_states": a control step on each joint state
         "diagnostics_topic": "/diagnostics",
         "diagnostics_rate": 10.0,  # [Hz], and at once on each change of the fault
@@ -134,6 +135,8 @@ def _bad_parameter(name: str, value) -> str | None:
         return None if ok else "in [0, 3600] s (0: five control periods)"
     if name == "frames":
         return None if value in CONVENTIONS else f"one of {CONVENTIONS}"
+    if name == "solver":
+        return None if value in ("recursive", "hqp") else '"recursive" or "hqp"'
     if name == "trigger":
         return None if value in TRIGGERS else f"one of {TRIGGERS}"
     if name == "spin":

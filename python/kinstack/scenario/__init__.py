@@ -162,6 +162,10 @@ class Scenario:
     disabled_pairs: list = field(default_factory=list)
     # The [controller] table's options of `controller` (TaskPriority's keyword arguments).
     controller_options: dict = field(default_factory=dict)
+    # Where it was loaded from and with which overrides (None for a scenario from a string): what
+    # loading it again with one more override needs (the ROS 2 node's "solver" parameter).
+    path: Path | None = None
+    overrides: dict = field(default_factory=dict)
 
     def batch(self, n: int, threads: int | None = None) -> Batch:
         """``n`` copies of this scenario's stack with its controller's options, in one
@@ -399,7 +403,9 @@ def load(path, overrides: dict | None = None) -> Scenario:
         raise FileError(f"scenario file '{path}' does not exist") from None
     except UnicodeDecodeError as e:
         raise ScenarioError(f"scenario '{path}': not UTF-8 text (byte {e.start}: {e.reason})") from None
-    return from_dict(apply_overrides(_parse_toml(text, ctx), overrides or {}, ctx.source), ctx, path.parent, path.stem)
+    sc = from_dict(apply_overrides(_parse_toml(text, ctx), overrides or {}, ctx.source), ctx, path.parent, path.stem)
+    sc.path, sc.overrides = path, dict(overrides or {})
+    return sc
 
 
 # A scenario is a few kB; TOML nested deeper than this (arrays in arrays ...) is refused before

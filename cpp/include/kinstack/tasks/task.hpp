@@ -114,6 +114,10 @@ class Task {
   /// The damper's band [units of sigma] (NaN for tasks without dampers); the hierarchical QP
   /// needs it > 0.
   double damperBand() const { return band_; }
+  /// Whether update() refreshes the damper rows: set by the controller that binds the task (on
+  /// with solver "hqp"), so that the recursion does not pay for rows it never reads.
+  void enableDampers(bool on) { dampers_ = on; }
+  bool dampersEnabled() const { return dampers_; }
 
   /// Task error sigma_tilde = sigma_d - sigma for equality tasks; for set tasks
   /// the signed distance to the border of the safe set (>= 0 inside).
@@ -148,6 +152,7 @@ class Task {
   Eigen::MatrixXd C_;                 // the dampers' rows (hierarchical QP)
   Eigen::VectorXd c_lower_, c_upper_;
   double band_ = std::numeric_limits<double>::quiet_NaN();
+  bool dampers_ = false;
   bool continuous_ = false;
   double hold_direction_ = 0.0;
 
