@@ -264,7 +264,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.set_defaults(func=_run)
     exp = sub.add_parser("experiment", help="the practical extensions, measured: base_dynamics, multirate, switching; "
                                             "on MuJoCo: physics, coupling; both solvers side by side: solvers")
-    exp.add_argument("name", choices=["base_dynamics", "multirate", "switching", "solvers", "physics", "coupling"])
+    exp.add_argument("name", choices=["base_dynamics", "multirate", "switching", "solvers", "limits", "physics", "coupling"])
     exp.add_argument("scenarios", nargs="*", metavar="SCENARIO",
                      help="physics: the scenarios to run on both plants; solvers: with both solvers (names or .toml "
                           "files; default: the shipped ones)")

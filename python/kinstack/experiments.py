@@ -265,6 +265,67 @@ def run_solvers(names=None):
     return out, logs
 
 
+def _limits_run(robot, solver, rng, outside, steps=400, dt=0.01, vmax=0.5):
+    """One closed-loop run of the limits campaign: joint limits on every limited joint, a one-row
+    obstacle between the tip and a random goal, a posture that pulls one joint 1 rad beyond its
+    upper limit; the start inside the limits, or with that joint 0.15 rad beyond it."""
+    lim = robot.joint_limits
+    limited = [j for j in range(robot.n_joints) if np.all(np.isfinite(lim[j]))]
+    q = np.array([rng.uniform(*lim[j]) if j in limited else rng.uniform(-np.pi, np.pi) for j in range(robot.n_joints)])
+    eta = np.r_[rng.uniform(-1, 1, 3), 0.0, 0.0, rng.uniform(-np.pi, np.pi)]
+    tip = robot.ee_pose(eta, q)[:3, 3]
+    goal = tip + rng.normal(size=3) * 0.5
+    pulled = limited[int(rng.integers(0, len(limited)))]
+    if outside:
+        q[pulled] = lim[pulled][1] + 0.15
+    posture = np.zeros(robot.n_joints)
+    posture[pulled] = lim[pulled][1] + 1.0
+    centre = (tip + goal) / 2
+    stack = [tasks.JointLimit(j, 0.2, 0.4, rate=0.5) for j in limited]
+    stack += [tasks.Obstacle(centre, 0.08, 0.2, 0.3, rate=0.5, one_row=True), tasks.Position(goal, gain=1.0),
+              tasks.Posture(posture, gain=2.0)]
+    ctrl = kinstack.TaskPriority(robot, stack, solver=solver, max_velocity=vmax)
+    excess, speed, clearance, engaged = [], 0.0, math.inf, 0
+    for _ in range(steps):
+        zeta = ctrl.update(eta, q)
+        speed = max(speed, float(np.max(np.abs(zeta))))
+        report = ctrl.report()
+        engaged += sum(r.active for r, t in zip(report, stack) if isinstance(t, tasks.JointLimit))
+        eta, q = robot.integrate(eta, q, zeta, dt)
+        excess.append(max(max(lim[j][0] - q[j], q[j] - lim[j][1]) for j in limited))
+        clearance = min(clearance, float(np.linalg.norm(robot.ee_pose(eta, q)[:3, 3] - centre)) - 0.08)
+    excess = np.array(excess)
+    back = int(np.argmax(excess <= 0)) if np.any(excess <= 0) else len(excess)
+    return {"max_excess": float(max(0.0, excess.max())), "monotone": bool(np.all(np.diff(excess[:back]) <= 1e-12)),
+            "final_excess": float(max(0.0, excess[-1])), "velocity_excess": max(0.0, speed - vmax),
+            "min_obstacle_clearance": clearance, "joint_limits_engaged": engaged > 0}
+
+
+def run_limits_campaign(runs=20, seed=36):
+    """Limits in closed loop over the shipped robots: random goals that pull into a joint limit and
+    past an obstacle, starts inside and outside the limits, both solvers (kinematic plant)."""
+    out = {}
+    from kinstack.robots import ROBOTS
+
+    for name in ROBOTS:
+        robot = kinstack.load_robot(name)
+        for start in ("inside", "outside"):
+            for solver in SOLVERS:
+                rng = np.random.default_rng(seed)  # the same runs for both solvers
+                rs = [_limits_run(robot, solver, rng, start == "outside") for _ in range(runs)]
+                out[f"{name}/{start}/{solver}"] = {
+                    "runs": runs,
+                    "max_joint_excess": max(r["max_excess"] for r in rs),
+                    "runs_beyond_a_limit": sum(r["max_excess"] > 1e-9 for r in rs) if start == "inside" else None,
+                    "monotone_recovery": sum(r["monotone"] for r in rs) if start == "outside" else None,
+                    "max_final_excess": max(r["final_excess"] for r in rs),
+                    "max_velocity_excess": max(r["velocity_excess"] for r in rs),
+                    "min_obstacle_clearance": min(r["min_obstacle_clearance"] for r in rs),
+                    "runs_with_limits_engaged": sum(r["joint_limits_engaged"] for r in rs),
+                }
+    return out
+
+
 # --- plots and the command line -------------------------------------------------------------
 def _plot_errors(logs, path, title, goal_of=None):
     import matplotlib
@@ -333,6 +394,8 @@ def experiment(name: str, out_dir, scenarios=None) -> dict:
     elif name == "solvers":
         results, logs = run_solvers(scenarios)
         _plot_errors(logs, out / "goal_error.png", "goal error, the recursion and the hierarchical QP")
+    elif name == "limits":
+        results = run_limits_campaign()
     elif name in PHYSICS_EXPERIMENTS:  # on MuJoCo (kinstack[mujoco]): imported only here
         from kinstack import mujoco_experiments
         if name == "physics":
@@ -347,7 +410,7 @@ def experiment(name: str, out_dir, scenarios=None) -> dict:
 
 
 PHYSICS_EXPERIMENTS = ("physics", "coupling")
-EXPERIMENTS = ("base_dynamics", "multirate", "switching", "solvers", *PHYSICS_EXPERIMENTS)
+EXPERIMENTS = ("base_dynamics", "multirate", "switching", "solvers", "limits", *PHYSICS_EXPERIMENTS)
 
 
 def format_table(name: str, results: dict) -> str:
@@ -366,6 +429,12 @@ def format_table(name: str, results: dict) -> str:
                           f"{results['two_pass_rms_reduction']:.2f}x (two-pass, held command), "
                           f"{results['two_pass_measured_rms_reduction']:.2f}x (two-pass, measured base velocity); "
                           f"maximum {results['max_reduction']:.2f}x (lecture's)."])
+    elif name == "limits":
+        cols = ["runs", "runs_with_limits_engaged", "max_joint_excess", "runs_beyond_a_limit", "monotone_recovery",
+                "max_final_excess", "max_velocity_excess", "min_obstacle_clearance"]
+        head = ("| robot / start / solver | runs | joint limits engaged | largest excess beyond a limit [rad or m] |"
+                " runs beyond a limit | monotone recoveries | excess at the end | velocity bound excess |"
+                " min obstacle clearance [m] |")
     elif name == "solvers":
         cols = ["converged", "time_to_converge", "final_position_error", "min_clearance", "min_set_margin",
                 "max_joint_limit_violation", "max_velocity_excess", "max_jump", "activation_switches", "cycle_median_us",

@@ -246,3 +246,32 @@ def test_bad_options_are_named():
 
     with pytest.raises(kinstack.InvalidArgumentError, match="set task without inequality rows"):
         kinstack.TaskPriority(robot, [Custom(), pos()], solver="hqp")
+
+
+def test_the_solvers_experiment_runs_both_schemes_and_reports_them():
+    from kinstack import experiments as E
+
+    out, logs = E.run_solvers(["joint_limits", "obstacle"])
+    assert set(out) == {"joint_limits/recursive", "joint_limits/hqp", "obstacle/recursive", "obstacle/hqp"}
+    for key, r in out.items():
+        assert r["converged"] and r["max_joint_limit_violation"] == 0.0, key
+        assert r["max_velocity_excess"] <= 1e-12 and r["cycle_median_us"] > 0.0, key
+    # the obstacle was approached (its damper or activation engaged), and never entered, by both
+    for solver in E.SOLVERS:
+        assert 0.0 < out[f"obstacle/{solver}"]["min_clearance"] < 0.1
+    table = E.format_table("solvers", out)
+    assert "obstacle/hqp" in table and "cycle p99" in table
+
+
+def test_the_limits_campaign_holds_the_limits_with_hqp(monkeypatch):
+    from kinstack import experiments as E
+    from kinstack import robots
+
+    monkeypatch.setattr(robots, "ROBOTS", {k: robots.ROBOTS[k] for k in ("girona500_arm", "arm7")})
+    out = E.run_limits_campaign(runs=4)
+    for name in ("girona500_arm", "arm7"):
+        inside, outside = out[f"{name}/inside/hqp"], out[f"{name}/outside/hqp"]
+        assert inside["runs_with_limits_engaged"] > 0 and outside["runs_with_limits_engaged"] > 0
+        assert inside["runs_beyond_a_limit"] == 0 and inside["max_joint_excess"] == 0.0
+        assert outside["monotone_recovery"] == 4 and outside["max_final_excess"] < 1e-4
+        assert inside["max_velocity_excess"] == 0.0 and outside["max_velocity_excess"] == 0.0
