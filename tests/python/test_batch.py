@@ -105,6 +105,41 @@ def test_the_uvms_intervention_stack_batched_equals_its_controllers():
     assert "set" in kinds
 
 
+def test_the_hierarchical_qp_batched_equals_its_controllers():
+    # solver="hqp" in every copy (the scenario's options), each row its own controller's command
+    # bit for bit, the warm start included (the same sequence of states).
+    overrides = {"controller.solver": "hqp", "controller.max_acceleration": 3.0}
+    sc = S.load("uvms_intervention", overrides)
+    n, steps, dt = 4, 40, 1.0 / sc.control_rate
+    rng = np.random.default_rng(4)
+    eta = np.tile(sc.eta0, (n, 1)) + rng.normal(0, 0.05, size=(n, 6))
+    q = np.tile(sc.q0, (n, 1)) + rng.normal(0, 0.1, size=(n, sc.robot.n_joints))
+    batch = sc.batch(n, threads=2)
+    zb, _, _ = rollout_batch(batch, eta, q, steps, dt)
+    held = 0
+    for i in range(n):
+        fresh = S.load("uvms_intervention", overrides)
+        assert fresh.controller.solver == "hqp"
+        e, qi = eta[i].copy(), q[i].copy()
+        previous = np.zeros(sc.robot.dof)
+        for k in range(steps):
+            z = fresh.controller.update(e, qi)
+            np.testing.assert_array_equal(zb[k, i], z, err_msg=f"row {i}, step {k}")
+            assert np.max(np.abs(z - previous)) <= 3.0 * dt + 1e-12  # the scenario's max_acceleration
+            assert np.max(np.abs(z)) <= 0.3 + 1e-12  # its max_velocity, hard
+            previous = z.copy()
+            held += sum(r.active_inequalities for r in fresh.controller.report())
+            e, qi = fresh.robot.integrate(e, qi, z, dt)
+    assert held > 0
+
+
+def test_max_acceleration_in_a_scenario_needs_the_hqp():
+    with pytest.raises(S.ScenarioError, match="controller.max_acceleration"):
+        S.load("joint_limits", {"controller.max_acceleration": 1.0})
+    with pytest.raises(S.ScenarioError, match="controller.solver"):
+        S.load("joint_limits", {"controller.solver": "qp"})
+
+
 def test_a_nan_row_fails_alone_and_the_others_are_untouched():
     robot = panda()
     q0 = np.array([0, -0.5, 0, -2.0, 0, 1.6, 0.8])
