@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from kinstack._core import Capsule, FileError, ModelError, Shape, Sphere
+from kinstack.files import package_file
 
 MAX_XML_BYTES = 64 << 20  # as the URDF loader
 MAX_MESH_BYTES = 256 << 20
@@ -69,23 +70,6 @@ def _origin(element, where: str) -> np.ndarray:
         T[:3, 3] = _numbers(o.get("xyz", "0 0 0"), 3, f"{where} origin xyz")
         T[:3, :3] = rotation_rpy(*_numbers(o.get("rpy", "0 0 0"), 3, f"{where} origin rpy"))
     return T
-
-
-def _resolve(filename: str, urdf: Path | None, package_dirs) -> Path | None:
-    """A mesh file: ``package://pkg/rel`` under one of ``package_dirs`` (or an ancestor of the
-    URDF that holds ``pkg``), ``file://`` or a path relative to the URDF."""
-    if filename.startswith("file://"):
-        return Path(filename[7:])
-    if filename.startswith("package://"):
-        rel = filename[len("package://"):]
-        roots = [Path(d) for d in package_dirs] + (list(urdf.parents) if urdf else [])
-        for root in roots:
-            for candidate in (root / rel, root / rel.split("/", 1)[-1]):
-                if candidate.is_file():
-                    return candidate
-        return None
-    p = Path(filename)
-    return p if p.is_absolute() or urdf is None else urdf.parent / p
 
 
 def _stl_vertices(data: bytes) -> np.ndarray:
@@ -161,7 +145,7 @@ def _body(link: str, name: str, geometry, T: np.ndarray, where: str, urdf: Path 
         return Capsule(r, a, b, frame=link, name=name)
     if kind == "mesh":
         filename = geometry.get("filename", "")
-        path = _resolve(filename, urdf, package_dirs)
+        path = package_file(filename, urdf, package_dirs)
         scale = _numbers(geometry.get("scale", "1 1 1"), 3, f"{where} mesh scale")
         try:
             if path is None or not path.is_file():

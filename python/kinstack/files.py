@@ -13,6 +13,8 @@
   it did not write.
 - :func:`preallocate` reserves a memory-mapped file's blocks on disk up front, so that a full
   disk is an error when the file is created instead of a SIGBUS when a page is written.
+- :func:`package_file` finds the file a URDF names (``package://``, ``file://`` or relative): the
+  one resolver of collision meshes, the viewer's meshes and the MuJoCo plant's.
 """
 
 from __future__ import annotations
@@ -201,3 +203,23 @@ def write_folder(target, write, owns, force: bool = False, what: str = "output f
         import shutil
 
         shutil.rmtree(work, ignore_errors=True)  # holds only what this call wrote (and a replaced folder of kinstack's)
+
+
+def package_file(filename: str, urdf: Path | str | None = None, package_dirs=()) -> Path | None:
+    """The existing file a URDF's ``filename`` names, or None.
+
+    ``package://pkg/rel`` is looked up under each of ``package_dirs`` (the caller's folders first),
+    then the URDF's folder and each of its parents; under each root, ``root/pkg/rel``, then
+    ``root/share/pkg/rel`` (an install prefix), then ``root/rel`` (a root that is the package
+    itself). ``file:///abs`` is that path; any other name is relative to the URDF's folder."""
+    urdf = Path(urdf) if urdf is not None else None
+    if filename.startswith("file://"):
+        candidates = [Path(filename[len("file://"):])]
+    elif filename.startswith("package://"):
+        pkg, _, rel = filename[len("package://"):].partition("/")
+        roots = [Path(d) for d in package_dirs] + ([urdf.parent, *urdf.parents] if urdf is not None else [])
+        candidates = [c for root in roots for c in (root / pkg / rel, root / "share" / pkg / rel, root / rel)]
+    else:
+        p = Path(filename)
+        candidates = [p if p.is_absolute() or urdf is None else urdf.parent / p]
+    return next((c for c in candidates if c.is_file()), None)

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from kinstack.export import load_run, robot_of
+from kinstack.files import package_file
 from kinstack.geometry import align_z as _align_z
 from kinstack.geometry import quaternion_wxyz as _wxyz
 from kinstack.geometry import rotation_rpy
@@ -38,25 +39,6 @@ ROBOT_COLOR = (235, 120, 30)  # links without a URDF material
 BODY_COLOR = (90, 140, 200)  # collision bodies
 OBSTACLE_COLOR = (200, 60, 50)
 GOAL_COLOR = (40, 170, 60)
-
-
-def _resolve_mesh(filename: str, urdf: Path, search: list[Path]) -> Path | None:
-    """package://pkg/rel or file:// or a relative path, looked up beside the URDF and under the
-    search folders (a package's share directory)."""
-    if filename.startswith("file://"):
-        p = Path(filename[7:])
-        return p if p.is_file() else None
-    if filename.startswith("package://"):
-        pkg, _, rel = filename[10:].partition("/")
-        roots = [urdf.parent, *urdf.parents, *search]
-        for root in roots:
-            for cand in (root / pkg / rel, root / rel, root / "share" / pkg / rel):
-                if cand.is_file():
-                    return cand
-        return None
-    p = Path(filename)
-    p = p if p.is_absolute() else urdf.parent / p
-    return p if p.is_file() else None
 
 
 def urdf_visuals(urdf: Path, search: list[Path] = ()) -> dict:
@@ -92,7 +74,7 @@ def urdf_visuals(urdf: Path, search: list[Path] = ()) -> dict:
             elif shape.tag == "sphere":
                 visuals.append(("sphere", T, [float(shape.get("radius"))], rgb))
             elif shape.tag == "mesh":
-                path = _resolve_mesh(shape.get("filename", ""), urdf, list(search))
+                path = package_file(shape.get("filename", ""), urdf, list(search))
                 scale = [float(x) for x in shape.get("scale", "1 1 1").split()]
                 visuals.append(("mesh", T, [path, scale], rgb))
         out[link.get("name")] = visuals

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import kinstack
+from kinstack.files import package_file
 from conftest import example_robot_urdf
 from kinstack import collision as C
 from kinstack import scenario as S
@@ -62,7 +63,7 @@ def test_every_body_contains_its_primitive(name):
         T = C._origin(element, b.name)
         if geometry.tag == "mesh":
             meshes += 1
-            path = C._resolve(geometry.get("filename"), robot.urdf_path and __import__("pathlib").Path(robot.urdf_path), ())
+            path = package_file(geometry.get("filename"), robot.urdf_path, ())
             points = C._transform(T, C._mesh_vertices(path) * C._numbers(geometry.get("scale", "1 1 1"), 3, "scale"))
         elif geometry.tag == "box":
             points = C._transform(T, C._box_corners(C._numbers(geometry.get("size"), 3, "size")))
@@ -221,3 +222,43 @@ duration = 1.0
     assert (np.abs(log.zeta) <= sc.robot.velocity_limits() * (1 + 1e-9)).all()  # each joint within its URDF limit
     assert (np.abs(log.zeta).max(axis=0) > 0.5 * sc.robot.velocity_limits()).any()  # and some limit was reached
     assert all(v["min_margin"] is None or v["min_margin"] > -1e-3 for v in summary["set_tasks"].values())
+
+
+def test_one_package_resolver_for_collision_viewer_and_mujoco(tmp_path):
+    """Issue 35 item 4: package:// was resolved twice, in different orders (collision and the
+    viewer), so a mesh could resolve for one and not the other. One resolver, one order: the
+    caller's package folders, then the URDF's folder and its parents; under each, pkg/rel,
+    share/pkg/rel, rel."""
+    import inspect
+
+    from kinstack import viewer
+    from kinstack.mujoco import model as mj_model
+
+    urdf = tmp_path / "ws" / "src" / "robot_description" / "urdf" / "robot.urdf"
+    urdf.parent.mkdir(parents=True)
+    urdf.write_text("<robot name='r'/>")
+    layouts = {
+        "beside": tmp_path / "ws" / "src" / "robot_description" / "meshes" / "a.stl",  # an ancestor holds pkg/
+        "install": tmp_path / "prefix" / "share" / "robot_description" / "meshes" / "b.stl",
+        "package_root": tmp_path / "pkgroot" / "meshes" / "c.stl",
+    }
+    for f in layouts.values():
+        f.parent.mkdir(parents=True, exist_ok=True)
+        f.write_bytes(b"solid x\nendsolid x\n")
+    dirs = (tmp_path / "prefix", tmp_path / "pkgroot")
+    assert package_file("package://robot_description/meshes/a.stl", urdf) == layouts["beside"]
+    assert package_file("package://robot_description/meshes/b.stl", urdf, dirs) == layouts["install"]
+    assert package_file("package://robot_description/meshes/c.stl", urdf, dirs) == layouts["package_root"]
+    assert package_file("package://robot_description/meshes/b.stl", urdf) is None  # not without its folder
+    assert package_file(f"file://{layouts['install']}", urdf) == layouts["install"]
+    assert package_file("../meshes/a.stl", urdf) == urdf.parent / "../meshes/a.stl"
+    assert package_file("missing.stl", urdf) is None
+    # The caller's folders win over the URDF's ancestors: a copy in the install prefix is found first.
+    shadow = tmp_path / "prefix" / "robot_description" / "meshes" / "a.stl"
+    shadow.parent.mkdir(parents=True)
+    shadow.write_bytes(b"solid y\nendsolid y\n")
+    assert package_file("package://robot_description/meshes/a.stl", urdf, dirs) == shadow
+    # ... and it is the one the three consumers call (no resolver of their own left).
+    for module in (C, viewer, mj_model):
+        source = inspect.getsource(module)
+        assert "package_file(" in source and "def _resolve" not in source, module.__name__

@@ -60,6 +60,7 @@ from pathlib import Path
 import numpy as np
 
 from kinstack._core import InvalidArgumentError
+from kinstack.files import package_file
 
 VELOCITY_BASES = ("floating", "girona500", "multirotor")  # commanded by body velocities: an autopilot tracks them
 WHEELED_BASES = ("unicycle", "differential_drive")  # real wheels on a ground plane
@@ -210,7 +211,6 @@ class RobotScene:
 def _prepared_urdf(path: Path, package_dirs, bodies_by_link) -> tuple[str, list]:
     """The URDF's text for MuJoCo: visuals dropped, mesh paths resolved, meshes MuJoCo cannot
     read removed (listed in the second value, to be replaced)."""
-    from kinstack.collision import _resolve
 
     try:
         root = ET.fromstring(path.read_text())
@@ -225,7 +225,7 @@ def _prepared_urdf(path: Path, package_dirs, bodies_by_link) -> tuple[str, list]
             if mesh is None:
                 continue
             filename = mesh.get("filename", "")
-            found = _resolve(filename, path, package_dirs)
+            found = package_file(filename, path, package_dirs)
             if found is not None and found.is_file() and found.suffix.lower() in MESH_SUFFIXES:
                 mesh.set("filename", str(found.resolve()))
                 continue
