@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from kinstack._core import FileError, InvalidArgumentError
+from kinstack.extras import require
 from kinstack.geometry import align_z, quaternion_wxyz, rotation_rpy
 
 
@@ -299,10 +300,7 @@ def _scene_entities(arrays, scene, t0, world="world") -> list[dict]:
 
 def to_mcap(run, out=None) -> Path:
     """Writes the run (a folder or its log.npz) as MCAP; returns the file (default RUN/log.mcap)."""
-    try:
-        from mcap.writer import Writer
-    except ImportError:
-        raise InvalidArgumentError("MCAP export needs the mcap package: pip install 'kinstack[viewer]'") from None
+    Writer = require("mcap.writer", "MCAP export", "viewer").Writer
     arrays, scene = load_run(run)
     out = _output_file(run, out, "log.mcap")
     robot = robot_of(scene)

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from kinstack.export import load_run, robot_of
+from kinstack.extras import require
 from kinstack.files import package_file
 from kinstack.geometry import align_z as _align_z
 from kinstack.geometry import quaternion_wxyz as _wxyz
@@ -327,13 +328,7 @@ class Viewer:
 
 
 def _import_viser():
-    try:
-        import viser
-    except ImportError:
-        from kinstack._core import InvalidArgumentError
-
-        raise InvalidArgumentError("the viewer needs viser: pip install 'kinstack[viewer]'") from None
-    return viser
+    return require("viser", "the viewer", "viewer")
 
 
 class _SameOrigin:

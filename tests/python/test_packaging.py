@@ -203,3 +203,34 @@ def test_results_holds_only_what_the_pages_show():
     summaries = [f for f in other if f.endswith((".json", ".md", ".toml")) and "/failures/" not in f
                  and (ROOT / f).stat().st_size < 64 * 1024]
     assert summaries == other, f"results/ holds more than figures and small summaries: {sorted(set(other) - set(summaries))}"
+
+
+def test_one_optional_import_helper_names_the_extra(monkeypatch):
+    """Issue 35 item 4: four helpers imported the extras, each with its own message; one now
+    (kinstack.extras.require), whose table of extras is pyproject.toml's."""
+    import importlib
+    import tomllib
+
+    from kinstack import extras
+
+    extras_in_pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]
+    assert set(extras.EXTRAS) <= set(extras_in_pyproject)
+    real = importlib.import_module
+
+    def fake(name, *a, **k):
+        if name.split(".")[0] == "viser":
+            raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+        return real(name, *a, **k)
+
+    monkeypatch.setattr(importlib, "import_module", fake)
+    with pytest.raises(kinstack.InvalidArgumentError, match=r"the viewer needs the viser package: pip install 'kinstack\[viewer\]'"):
+        extras.require("viser", "the viewer", "viewer")
+    with pytest.raises(ValueError, match="does not provide"):
+        extras.require("viser", "the viewer", "mujoco")
+    # No other module raises an error of its own for a missing extra.
+    import re
+
+    own = re.compile(r"Error\([^\n]*pip install")
+    for path in (ROOT / "python" / "kinstack").rglob("*.py"):
+        if path.name != "extras.py":
+            assert not own.search(path.read_text()), path

@@ -60,6 +60,7 @@ from pathlib import Path
 import numpy as np
 
 from kinstack._core import InvalidArgumentError
+from kinstack.extras import require
 from kinstack.files import package_file
 
 VELOCITY_BASES = ("floating", "girona500", "multirotor")  # commanded by body velocities: an autopilot tracks them
@@ -79,11 +80,7 @@ class MeshFallbackWarning(UserWarning):
 
 
 def _mujoco():
-    try:
-        import mujoco
-    except ImportError:
-        raise InvalidArgumentError("the MuJoCo plant needs the mujoco package: pip install 'kinstack[mujoco]'") from None
-    return mujoco
+    return require("mujoco", "the MuJoCo plant", "mujoco")
 
 
 def mujoco_version() -> str:

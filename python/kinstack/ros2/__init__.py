@@ -38,14 +38,10 @@ LOOPBACK_PROFILE = Path(__file__).with_name("loopback_profile.xml")
 
 def require():
     """Imports rclpy, or an InvalidArgumentError that says what to install."""
-    try:
-        import rclpy  # noqa: F401
-        from diagnostic_msgs.msg import DiagnosticArray  # noqa: F401
-        from nav_msgs.msg import Odometry  # noqa: F401
-        from visualization_msgs.msg import MarkerArray  # noqa: F401
-    except ImportError as e:
-        raise InvalidArgumentError(f"the ROS 2 nodes need ROS 2 Jazzy's rclpy and messages ({e.name or e} is "
-                                   "missing): pip install 'kinstack[ros2]'") from None
+    from kinstack.extras import require as require_extra
+
+    for module in ("rclpy", "diagnostic_msgs.msg", "nav_msgs.msg", "visualization_msgs.msg"):
+        require_extra(module, "a ROS 2 node (ROS 2 Jazzy's rclpy and messages)", "ros2")
 
 
 def loopback_environment(domain_id: int) -> dict:

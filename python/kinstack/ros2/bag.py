@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from kinstack._core import InvalidArgumentError
+from kinstack.extras import require
 from kinstack.ros2.frames import TopicFrames, body_twist_between, quaternion_xyzw
 
 TOPICS = {
@@ -47,11 +47,8 @@ BASE_FRAME = "base_link"
 
 
 def _typestore():
-    try:
-        from rosbags.typesys import Stores, get_typestore
-    except ImportError:
-        raise InvalidArgumentError("the rosbag2 export needs the rosbags package: pip install 'kinstack[rosbag]'") from None
-    return get_typestore(Stores.ROS2_JAZZY)
+    typesys = require("rosbags.typesys", "the rosbag2 export", "rosbag")
+    return typesys.get_typestore(typesys.Stores.ROS2_JAZZY)
 
 
 class _Builder:

@@ -9,6 +9,7 @@ import os
 import sys
 from pathlib import Path
 
+from kinstack.extras import require
 from kinstack.sweep.results import _write_results
 from kinstack.sweep.runs import SweepInterrupted, _Journal, _Progress, _worker_run, run_one
 from kinstack.sweep.spec import MAX_RUNS, Sweep, SweepError, load
@@ -108,10 +109,7 @@ def _run_on_pool(sweep, todo, workers, record):
 
 
 def _run_on_ray(sweep, todo, workers, address, record):
-    try:
-        import ray
-    except ImportError:
-        raise SweepError("engine \"ray\" needs Ray: pip install 'kinstack[ray]'") from None
+    ray = require("ray", 'engine "ray"', "ray", SweepError)
     started = _ray_init(ray, workers, address)
     try:
         remote = ray.remote(num_cpus=1)(run_one)
@@ -186,11 +184,8 @@ def _run_on_ray_tune(sweep, todo, workers, address, record, out: Path):
     """A tuning sweep on Ray: the runs are the trials of a Ray Tune experiment (``Tuner``; its
     results and logs in ``out/tune``), each trial one run ``i`` of the sweep with the parameters
     drawn from ``(seed, i)``, so the table is the one a local random search gives."""
-    try:
-        import ray
-        from ray import tune
-    except ImportError:
-        raise SweepError("engine \"ray\" with an objective needs Ray Tune: pip install 'kinstack[ray]'") from None
+    ray = require("ray", 'engine "ray" with an objective', "ray", SweepError)
+    tune = require("ray.tune", 'engine "ray" with an objective (Ray Tune)', "ray", SweepError)
     started = _ray_init(ray, workers, address)
     try:
         ref = ray.put(sweep)
