@@ -129,7 +129,9 @@ def _experiment(args: argparse.Namespace) -> int:
     if args.scenarios and args.name not in ("physics", "solvers"):
         raise kinstack.InvalidArgumentError(f"experiment {args.name}: scenarios are given to 'physics' and 'solvers' only "
                                             f"(kinstack experiment physics SCENARIO ...), received {args.scenarios}")
-    results = experiments.experiment(args.name, out, scenarios=args.scenarios or None)
+    if args.plant and args.name != "solvers":
+        raise kinstack.InvalidArgumentError(f"experiment {args.name}: --plant is for 'solvers' only")
+    results = experiments.experiment(args.name, out, scenarios=args.scenarios or None, plant=args.plant)
     print(experiments.format_table(args.name, results))
     print(f"wrote {out}/summary.json and plots")
     return 0
@@ -269,6 +271,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="physics: the scenarios to run on both plants; solvers: with both solvers (names or .toml "
                           "files; default: the shipped ones)")
     exp.add_argument("--out", help="output folder (default: out/experiment_NAME)")
+    exp.add_argument("--plant", choices=["kinematic", "mujoco"],
+                     help="solvers: the plant every scenario runs on (default: each scenario's own)")
     exp.set_defaults(func=_experiment)
     swp = sub.add_parser("sweep", help="randomised runs of a scenario, on this machine's cores or on Ray")
     swp.add_argument("sweep", help="a sweep file (TOML: scenario, runs, seed, [[vary]] keys and distributions)")

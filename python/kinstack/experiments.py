@@ -230,9 +230,10 @@ def cycle_times(path, solver, log):
     return times
 
 
-def run_solvers(names=None):
-    """Every shipped scenario with each solver on the kinematic plant: time to goal, final error,
-    minimum clearance and joint margin, limit and bound violations, command smoothness, cycle time."""
+def run_solvers(names=None, plant=None):
+    """Every shipped scenario with each solver: time to goal, final error, minimum clearance and
+    joint margin, limit and bound violations, command smoothness, cycle time; on the scenario's
+    plant, or ``plant`` ("kinematic" or "mujoco": then MuJoCo's contacts too)."""
     paths = [Path(n) if str(n).endswith(".toml") else ROOT_SCENARIOS / f"{n}.toml" for n in names] if names \
         else sorted(ROOT_SCENARIOS.glob("*.toml"))
     out, logs = {}, {}
@@ -240,7 +241,7 @@ def run_solvers(names=None):
         name = path.stem
         for solver in SOLVERS:
             sc = load_scenario(path, {"controller.solver": solver})
-            log = simulate_scenario(sc)
+            log = simulate_scenario(sc, **({"plant": plant} if plant else {}))
             summary = summarize(log, sc)
             clearances = [summary["min_obstacle_clearance"]] if summary.get("min_obstacle_clearance") is not None else []
             clearances += list((summary.get("min_clearance") or {}).values())
@@ -261,6 +262,11 @@ def run_solvers(names=None):
                 "cycle_median_us": float(np.median(times)), "cycle_p99_us": float(np.percentile(times, 99)),
                 "problems": summary.get("problems", []),
             }
+            if log.physics:  # MuJoCo's contacts, the independent check (not those of the initial pose)
+                made = [c for c in log.contacts if not c.get("at_start")]
+                out[f"{name}/{solver}"] |= {
+                    "robot_obstacle_contacts": sum(c["kind"] == "robot-obstacle" for c in made),
+                    "robot_self_contacts": sum(c["kind"] == "robot-self" for c in made)}
             logs[f"{name}/{solver}"] = log
     return out, logs
 
@@ -374,9 +380,10 @@ def _plot_zeta(logs, path, title):
     return path
 
 
-def experiment(name: str, out_dir, scenarios=None) -> dict:
+def experiment(name: str, out_dir, scenarios=None, plant=None) -> dict:
     """Runs experiment ``name`` and writes its summary.json and plots in ``out_dir``;
-    ``scenarios`` (names or .toml paths) are the ones ``physics`` runs (default: the shipped ones)."""
+    ``scenarios`` (names or .toml paths) are the ones ``physics`` and ``solvers`` run (default: the
+    shipped ones); ``plant`` the one ``solvers`` runs on (default: each scenario's)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     if name == "base_dynamics":
@@ -392,7 +399,7 @@ def experiment(name: str, out_dir, scenarios=None) -> dict:
         results, logs = run_switching()
         _plot_zeta(logs, out / "zeta.png", "commanded quasi-velocities, discrete and continuous switching")
     elif name == "solvers":
-        results, logs = run_solvers(scenarios)
+        results, logs = run_solvers(scenarios, plant)
         _plot_errors(logs, out / "goal_error.png", "goal error, the recursion and the hierarchical QP")
     elif name == "limits":
         results = run_limits_campaign()
@@ -442,6 +449,9 @@ def format_table(name: str, results: dict) -> str:
         head = ("| scenario / solver | converged | time to goal [s] | final error [m] | min clearance [m] | min set margin |"
                 " joint-limit violation | bound excess | largest change of zeta | switches | cycle median [us] |"
                 " cycle p99 [us] |")
+        if any("robot_obstacle_contacts" in r for r in results.values()):
+            cols += ["robot_obstacle_contacts", "robot_self_contacts"]
+            head += " contacts robot-world | contacts robot-self |"
     else:
         cols = ["max_jump", "typical_change", "jump_ratio", "converged", "time_to_converge", "final_position_error",
                 "max_joint_limit_violation", "min_obstacle_clearance"]

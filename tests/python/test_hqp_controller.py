@@ -12,6 +12,7 @@ import pytest
 
 import kinstack
 from kinstack import tasks as T
+from conftest import require
 from test_hqp_solver import daqp_hierarchy, lexicographically_no_worse, level_costs
 
 ARMS = ["girona500_arm", "bluerov2_alpha", "youbot", "kobuki_swift", "multirotor_arm", "arm7", "car_arm"]
@@ -275,3 +276,15 @@ def test_the_limits_campaign_holds_the_limits_with_hqp(monkeypatch):
         assert inside["runs_beyond_a_limit"] == 0 and inside["max_joint_excess"] == 0.0
         assert outside["monotone_recovery"] == 4 and outside["max_final_excess"] < 1e-4
         assert inside["max_velocity_excess"] == 0.0 and outside["max_velocity_excess"] == 0.0
+
+
+def test_the_solvers_experiment_on_mujoco_counts_the_contacts():
+    require("mujoco", "the MuJoCo plant")
+    from kinstack import experiments as E
+
+    out, _ = E.run_solvers(["obstacle"], plant="mujoco")
+    for solver in E.SOLVERS:
+        r = out[f"obstacle/{solver}"]
+        assert r["converged"] and r["robot_obstacle_contacts"] == 0 and r["robot_self_contacts"] == 0, (solver, r)
+        assert 0.0 < r["min_clearance"] < 0.1
+    assert "contacts robot-world" in E.format_table("solvers", out)
