@@ -11,6 +11,11 @@
 
 namespace kinstack {
 
+namespace {
+// A level's slack below this counts as met (the solver's rounding, in the rows' units).
+constexpr double kUnmetSlack = 1e-9;
+}  // namespace
+
 void TaskPriority::setUpHierarchical() {
   const ControllerOptions& o = options_;
   if (o.damping != 0.0) {
@@ -114,12 +119,23 @@ void TaskPriority::runHierarchical(bool arm_only, const Eigen::VectorXd* base_mo
     zeta_.setZero();
     return;
   }
+  if (status_ != Status::IterationLimit) status_ = hierarchicalStatus();
   if (base_motion != nullptr) zeta_.head(model_->nBase()).setZero();  // the base's part is the caller's
   // Remedies (a) and (b) slow the whole command down: every bound and damper still holds.
   scale_ = remedyScale();
   saturated_level_ = -1;
   saturated_fraction_ = 1.0;
   if (scale_ != 1.0) zeta_ *= scale_;
+}
+
+Status TaskPriority::hierarchicalStatus() const {
+  // As the recursion says it: Ok when every level is met; when one is not (slack > 0), Saturated
+  // if bounds on zeta are held (they took part in stopping it), else RankDeficient (the levels
+  // above took what it needed).
+  bool unmet = false;
+  for (int k = 1; k <= hqp_->numLevels(); ++k) unmet = unmet || hqp_->slackNorm(k) > kUnmetSlack;
+  if (!unmet) return Status::Ok;
+  return hqp_->activeInequalities(0) > 0 ? Status::Saturated : Status::RankDeficient;
 }
 
 void TaskPriority::fillHierarchicalReport() const {

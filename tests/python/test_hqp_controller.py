@@ -288,3 +288,21 @@ def test_the_solvers_experiment_on_mujoco_counts_the_contacts():
         assert r["converged"] and r["robot_obstacle_contacts"] == 0 and r["robot_self_contacts"] == 0, (solver, r)
         assert 0.0 < r["min_clearance"] < 0.1
     assert "contacts robot-world" in E.format_table("solvers", out)
+
+
+def test_the_status_says_which_level_was_not_met_and_why():
+    robot = kinstack.load_robot("arm7")
+    eta, q = np.zeros(6), np.array([0.1, -0.3, 0.2, -2.0, 0.1, 1.8, 0.7])
+    tip = robot.ee_pose(eta, q)[:3, 3]
+    near = kinstack.TaskPriority(robot, [T.Position(tip + [0.01, 0, 0], gain=1.0)], solver="hqp", max_velocity=1.0)
+    near.update(eta, q)
+    assert near.status == "ok"
+    # A goal that needs more than the bounds give: the bounds stopped the level.
+    far = kinstack.TaskPriority(robot, [T.Position(tip + [5.0, 0, 0], gain=1.0)], solver="hqp", max_velocity=0.1)
+    far.update(eta, q)
+    assert far.status.startswith("saturated") and far.report()[0].slack > 0
+    # Two levels that want the tip in two places, no bounds: the level above took it.
+    both = kinstack.TaskPriority(robot, [T.Position(tip + [0.1, 0, 0], gain=1.0), T.Position(tip - [0.1, 0, 0], gain=1.0)],
+                                 solver="hqp")
+    both.update(eta, q)
+    assert both.status.startswith("rank_deficient") and both.report()[1].slack > 0.1

@@ -58,7 +58,9 @@ enum class SolverKind {
   /// task J zeta = xdot, a set task its damper rows (Task::inequalityJacobian); levels solved
   /// lexicographically, zeta the minimum-norm vector among the optima. Never infeasible, never
   /// scaled to fit a bound. Activations, hold, continuous switching and saturation modes belong to
-  /// the recursion and are not used.
+  /// the recursion and are not used. Status: Ok when every level is met; when one is not, Saturated
+  /// if bounds on zeta are held, else RankDeficient (the levels above took what it needed);
+  /// IterationLimit (see HierarchicalSolver).
   Hqp,
 };
 
@@ -286,6 +288,7 @@ class TaskPriority {
   void setHierarchicalBounds(bool arm_only, const Eigen::VectorXd* base_motion);
   void setUpHierarchical();
   void fillHierarchicalReport() const;
+  Status hierarchicalStatus() const;  // Ok, Saturated, RankDeficient from the levels' slack and the bounds held
   void shiftDesiredVelocities(const Eigen::VectorXd* base_motion);
   void fillReport() const;
   [[noreturn]] void throwFailure() const;
