@@ -310,7 +310,14 @@ void TaskPriority::throwFailure() const {
       throw InvalidArgument(who + " is a set task and returned activation " + value +
                             "; a set task's activation lies in [-1, 1]");
     }
-    if (t.activation() != 0.0 && (!t.jacobian().allFinite() || !t.desiredVelocity().allFinite())) {
+    if (hqp_ && t.kind() == tasks::Task::Kind::Set &&
+        (!t.inequalityJacobian().allFinite() || t.inequalityLower().array().isNaN().any() ||
+         t.inequalityUpper().array().isNaN().any())) {
+      throw NonFiniteError(who + " produced a non-finite damper row (solver 'hqp' reads it whatever the activation)");
+    }
+    // The J and xdot the solver reads: an active task's (the recursion), every equality task's (hqp).
+    const bool read = hqp_ ? t.kind() == tasks::Task::Kind::Equality : t.activation() != 0.0;
+    if (read && (!t.jacobian().allFinite() || !t.desiredVelocity().allFinite())) {
       throw NonFiniteError(who + " produced a non-finite " +
                            (t.jacobian().allFinite() ? std::string("desired velocity") : std::string("Jacobian")));
     }

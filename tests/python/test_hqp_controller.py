@@ -306,3 +306,16 @@ def test_the_status_says_which_level_was_not_met_and_why():
                                  solver="hqp")
     both.update(eta, q)
     assert both.status.startswith("rank_deficient") and both.report()[1].slack > 0.1
+
+
+def test_a_non_finite_row_is_named_whatever_the_activation():
+    robot = kinstack.load_robot("girona500_arm")
+    # The tip 2e308 m from the centre: the distance overflows, so the damper's direction is NaN
+    # (the task is far from active: the recursion would not read it; the HQP does).
+    obstacle = T.Obstacle([-1e308, 0.0, 0.0], 0.1, 0.3, 0.4)
+    ctrl = kinstack.TaskPriority(robot, [obstacle, T.JointPosition(0, 0.0)], solver="hqp")
+    eta = np.zeros(6)
+    eta[0] = 1e308
+    with pytest.raises(kinstack.NonFiniteError, match=r"task 0 \('obstacle'\) produced a non-finite damper row"):
+        ctrl.update(eta, np.zeros(4))
+    assert ctrl.status == "invalid_input" and np.all(ctrl.zeta == 0.0)
