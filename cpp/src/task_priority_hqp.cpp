@@ -114,6 +114,14 @@ void TaskPriority::setPreviousCommand(const Eigen::Ref<const Eigen::VectorXd>& z
 
 void TaskPriority::runHierarchical(bool arm_only, const Eigen::VectorXd* base_motion) {
   setHierarchicalBounds(arm_only, base_motion);
+  // Remedies (a) and (b) slow the whole command down by scale s in (0, 1]: the QP runs on the
+  // bounds divided by s, so that s zeta keeps max_velocity and max_acceleration exactly (and every
+  // damper whose bound allows standing still, s J zeta >= s lower >= lower).
+  scale_ = remedyScale();
+  if (scale_ != 1.0) {
+    box_lower_ /= scale_;
+    box_upper_ /= scale_;
+  }
   status_ = hqp_->solve(box_lower_, box_upper_, hqp_levels_.data(), zeta_);
   if (isFailure(status_)) {
     zeta_.setZero();
@@ -121,8 +129,6 @@ void TaskPriority::runHierarchical(bool arm_only, const Eigen::VectorXd* base_mo
   }
   if (status_ != Status::IterationLimit) status_ = hierarchicalStatus();
   if (base_motion != nullptr) zeta_.head(model_->nBase()).setZero();  // the base's part is the caller's
-  // Remedies (a) and (b) slow the whole command down: every bound and damper still holds.
-  scale_ = remedyScale();
   saturated_level_ = -1;
   saturated_fraction_ = 1.0;
   if (scale_ != 1.0) zeta_ *= scale_;

@@ -319,3 +319,20 @@ def test_a_non_finite_row_is_named_whatever_the_activation():
     with pytest.raises(kinstack.NonFiniteError, match=r"task 0 \('obstacle'\) produced a non-finite damper row"):
         ctrl.update(eta, np.zeros(4))
     assert ctrl.status == "invalid_input" and np.all(ctrl.zeta == 0.0)
+
+
+def test_the_velocity_scale_keeps_the_hard_bounds():
+    robot = kinstack.load_robot("girona500_arm")
+    rng = np.random.default_rng(8)
+    dt, amax = 0.01, 2.0
+    ctrl = kinstack.TaskPriority(robot, stack_for(robot, rng), solver="hqp", max_velocity=0.5, max_acceleration=amax, dt=dt)
+    ctrl.velocity_scale_setting = 0.4
+    eta, q = random_state(robot, rng)
+    previous, moved = np.zeros(robot.dof), 0.0
+    for _ in range(100):
+        zeta = ctrl.update(eta, q)
+        assert np.max(np.abs(zeta - previous)) <= amax * dt + 1e-12 and np.max(np.abs(zeta)) <= 0.5 + 1e-12
+        moved = max(moved, float(np.max(np.abs(zeta))))
+        previous = zeta.copy()
+        eta, q = robot.integrate(eta, q, zeta, dt)
+    assert ctrl.velocity_scale == pytest.approx(0.4) and moved > 0.3  # scaled, and the bounds were reached
