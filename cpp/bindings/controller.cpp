@@ -319,6 +319,9 @@ a bound); a set task is then ``active`` when it holds one, its ``requested`` is 
       .def_property_readonly("saturation", [](const LevelReportView& v) { return saturationName(v.r.saturation); })
       .def_property_readonly("slack", [](const LevelReportView& v) { return v.r.slack; })
       .def_property_readonly("active_inequalities", [](const LevelReportView& v) { return v.r.active_inequalities; })
+      .def_property_readonly("deficient", [](const LevelReportView& v) { return v.r.deficient; },
+                             "The level lost rank to the levels above (active, solved, rank below its rows and dof): "
+                             "the one rule of the log's task_deficient and the node's diagnostics.")
       .def("__repr__", [](const LevelReportView& v) {
         char buf[200];
         std::snprintf(buf, sizeof buf, "active=%s, a=%g, rank=%d/%d, residual=%.3g, path=%s%s%s)", v.r.active ? "True" : "False",

@@ -259,6 +259,8 @@ void TaskPriority::fillReport() const {
     r.saturation = saturated_level_ < 0 || level < saturated_level_ || !r.active ? LevelSaturation::None
                    : level == saturated_level_                                 ? LevelSaturation::Scaled
                                                                               : LevelSaturation::Dropped;
+    r.deficient = r.active && r.saturation != LevelSaturation::Dropped && r.method != LevelMethod::Skipped &&
+                  r.rank < std::min(r.rows, model_->dof());
     if (!r.active) {  // nothing asked, nothing computed (an inactive custom task may have any J)
       r.requested.setZero();
       r.achieved.setZero();
@@ -279,10 +281,7 @@ void TaskPriority::fillReport() const {
       residual2 += (r.requested[row] - sum) * (r.requested[row] - sum);
     }
     r.residual = std::sqrt(residual2);
-    if (first_deficient_ < 0 && r.saturation != LevelSaturation::Dropped && r.method != LevelMethod::Skipped &&
-        r.rank < std::min(r.rows, model_->dof())) {
-      first_deficient_ = level;
-    }
+    if (first_deficient_ < 0 && r.deficient) first_deficient_ = level;
   }
 }
 

@@ -175,7 +175,9 @@ void TaskPriority::fillHierarchicalReport() const {
       r.requested.setZero();
       r.residual = 0.0;
     }
-    if (first_deficient_ < 0 && !failed && !set && r.rank < std::min(r.rows, model_->dof())) first_deficient_ = level - 1;
+    const int rows = set ? r.active_inequalities : r.rows;  // a set task: the damper rows it holds
+    r.deficient = r.active && r.method != LevelMethod::Skipped && r.rank < std::min(rows, model_->dof());
+    if (first_deficient_ < 0 && r.deficient) first_deficient_ = level - 1;
   }
 }
 

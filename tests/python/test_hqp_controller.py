@@ -336,3 +336,22 @@ def test_the_velocity_scale_keeps_the_hard_bounds():
         previous = zeta.copy()
         eta, q = robot.integrate(eta, q, zeta, dt)
     assert ctrl.velocity_scale == pytest.approx(0.4) and moved > 0.3  # scaled, and the bounds were reached
+
+
+def test_a_held_damper_row_is_not_a_rank_deficiency():
+    # A three-row obstacle contributes one damper row with solver hqp: held, it is full rank.
+    robot = kinstack.load_robot("arm7")
+    eta, q = np.zeros(6), np.array([0.1, -0.3, 0.2, -2.0, 0.1, 1.8, 0.7])
+    tip = robot.ee_pose(eta, q)[:3, 3]
+    centre = tip + np.array([0.12, 0.0, 0.0])  # 0.02 m outside a 0.1 m sphere, the goal beyond it
+    stack = [T.Obstacle(centre, 0.1, 0.2, 0.3, rate=0.5), T.Position(tip + [0.4, 0, 0], gain=1.0)]
+    ctrl = kinstack.TaskPriority(robot, stack, solver="hqp", max_velocity=1.0)
+    ctrl.update(eta, q)
+    obstacle, position = ctrl.report()
+    assert obstacle.active and obstacle.active_inequalities == 1 and obstacle.rank == 1 and obstacle.rows == 3
+    assert not obstacle.deficient
+    assert ctrl.first_rank_deficient in (None, 1)
+    # The recursion's rule is unchanged: two goals for one tip, the second level deficient.
+    both = kinstack.TaskPriority(robot, [T.Position(tip + [0.1, 0, 0]), T.Position(tip - [0.1, 0, 0])])
+    both.update(eta, q)
+    assert [r.deficient for r in both.report()] == [False, True]

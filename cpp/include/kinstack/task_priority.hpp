@@ -139,6 +139,11 @@ struct LevelReport {
   /// `requested` is zero and its `residual` is the slack. 0 with the recursion.
   double slack = 0.0;
   int active_inequalities = 0;
+  /// The level lost rank to the levels above: active, solved (not skipped, not dropped by
+  /// Saturation::Priority) and rank < min(rows, dof), its rows being, for a set task of
+  /// SolverKind::Hqp, the damper rows it holds. The one rule the log, the recorder and the
+  /// diagnostics read.
+  bool deficient = false;
 };
 
 class TaskPriority {

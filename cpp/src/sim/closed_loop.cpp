@@ -166,17 +166,13 @@ void ClosedLoop::writeRow(long k, double t, double goal_err, double* actuators) 
   putAt(series_.goal_error, k, goal_err);
   putAt<std::int64_t>(series_.goal_index, k, goals_.index());
   const auto& levels = c_->report();
-  const int dof = columns_.dof;
   for (long i = 0; i < nt; ++i) {
     const LevelReport& r = levels[static_cast<std::size_t>(i)];
     putAt<std::int64_t>(series_.task_ranks, k * nt + i, r.rank);
     putAt(series_.task_residuals, k * nt + i, r.residual);
     putAt(series_.task_min_singular_values, k * nt + i, r.min_singular_value);
-    // A level that saturation="priority" dropped is the cut, not a level lost to a conflict.
-    const bool dropped = r.saturation == LevelSaturation::Dropped;
-    putAt(series_.task_dropped, k * nt + i, dropped);
-    putAt(series_.task_deficient, k * nt + i,
-          r.active && !dropped && r.method != LevelMethod::Skipped && r.rank < std::min(r.rows, dof));
+    putAt(series_.task_dropped, k * nt + i, r.saturation == LevelSaturation::Dropped);
+    putAt(series_.task_deficient, k * nt + i, r.deficient);
   }
 }
 

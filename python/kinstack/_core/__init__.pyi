@@ -416,6 +416,11 @@ class LevelReport:
     def active_inequalities(self) -> int:
         ...
     @property
+    def deficient(self) -> bool:
+        """
+        The level lost rank to the levels above (active, solved, rank below its rows and dof): the one rule of the log's task_deficient and the node's diagnostics.
+        """
+    @property
     def method(self) -> str:
         ...
     @property

@@ -264,8 +264,7 @@ def diagnostics(node, fault, level: str | None = None):
     for task, r, margin in zip(c.tasks, reports, margins):
         s = S()
         s.name, s.hardware_id = f"kinstack: task {task.name}", node.scenario.name
-        s.level = head.level if fault is not None else (S.WARN if (r.active and r.rank < min(r.rows, c.dof)
-                                                                     and r.method != "skipped") else S.OK)
+        s.level = head.level if fault is not None else (S.WARN if r.deficient else S.OK)
         s.message = ("active" if r.active else "inactive") + (f", rank {r.rank}/{r.rows}" if r.active else "")
         values = [_pair("kind", task.kind), _pair("activation", float(r.activation)), _pair("rank", r.rank),
                   _pair("residual", float(r.residual))]
