@@ -64,6 +64,19 @@ Saturation saturationValue(const std::string& mode) {
 
 }  // namespace
 
+namespace {
+
+// A bound given as a number (Python or numpy scalar, 0-d array: one for every DOF) or one per DOF.
+Eigen::VectorXd boundsValue(const py::object& value, const char* what, Eigen::Index dof) {
+  const bool scalar = PyFloat_Check(value.ptr()) || PyLong_Check(value.ptr()) ||
+                      (py::isinstance<py::array>(value) && py::reinterpret_borrow<py::array>(value).ndim() == 0) ||
+                      (!py::isinstance<py::sequence>(value) && !py::isinstance<py::array>(value) &&
+                       PyNumber_Check(value.ptr()));  // numpy scalars
+  return scalar ? Eigen::VectorXd::Constant(1, activationValue(value, what)) : vectorX(value, what, dof);
+}
+
+}  // namespace
+
 ControllerOptions controllerOptions(const Robot& robot, double damping, const py::object& max_velocity, double tolerance,
                                     const std::string& switching, const std::string& saturation, const std::string& solver,
                                     const py::object& max_acceleration, double dt) {
@@ -84,10 +97,7 @@ ControllerOptions controllerOptions(const Robot& robot, double damping, const py
     if (o.solver != SolverKind::Hqp) {
       throw InvalidArgument("max_acceleration is a hard bound of solver 'hqp'; the recursion has no acceleration limit");
     }
-    const bool scalar = PyFloat_Check(max_acceleration.ptr()) || PyLong_Check(max_acceleration.ptr()) ||
-                        (py::isinstance<py::array>(max_acceleration) && py::reinterpret_borrow<py::array>(max_acceleration).ndim() == 0);
-    o.max_acceleration = scalar ? Eigen::VectorXd::Constant(1, activationValue(max_acceleration, "max_acceleration"))
-                                : vectorX(max_acceleration, "max_acceleration", robot.model().dof());
+    o.max_acceleration = boundsValue(max_acceleration, "max_acceleration", robot.model().dof());
   }
   if (py::isinstance<py::str>(max_velocity)) {
     // Each joint's <limit velocity>, none on the base axes.
@@ -100,15 +110,7 @@ ControllerOptions controllerOptions(const Robot& robot, double damping, const py
     }
     o.max_velocity = robot.model().velocityLimits();
   } else if (!max_velocity.is_none()) {
-    const bool scalar = PyFloat_Check(max_velocity.ptr()) || PyLong_Check(max_velocity.ptr()) ||
-                        (py::isinstance<py::array>(max_velocity) && py::reinterpret_borrow<py::array>(max_velocity).ndim() == 0) ||
-                        (!py::isinstance<py::sequence>(max_velocity) && !py::isinstance<py::array>(max_velocity) &&
-                         PyNumber_Check(max_velocity.ptr()));  // numpy scalars
-    if (scalar) {
-      o.max_velocity = Eigen::VectorXd::Constant(1, activationValue(max_velocity, "max_velocity"));
-    } else {
-      o.max_velocity = vectorX(max_velocity, "max_velocity", robot.model().dof());
-    }
+    o.max_velocity = boundsValue(max_velocity, "max_velocity", robot.model().dof());
   }
   return o;
 }

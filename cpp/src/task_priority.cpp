@@ -11,6 +11,23 @@
 
 namespace kinstack {
 
+Eigen::VectorXd TaskPriority::perDofBounds(const char* what, const Eigen::VectorXd& given, Eigen::Index dof) {
+  // Empty: none (+inf); one value: every DOF; else one per DOF. Each > 0 (inf for none).
+  Eigen::VectorXd bounds = Eigen::VectorXd::Constant(dof, std::numeric_limits<double>::infinity());
+  if (given.size() == 1) {
+    bounds.setConstant(given[0]);
+  } else if (given.size() == dof) {
+    bounds = given;
+  } else if (given.size() != 0) {
+    throw ShapeError(std::string(what) + ": expected one value or one per DOF (" + std::to_string(dof) + "), received " +
+                     std::to_string(given.size()));
+  }
+  if (bounds.array().isNaN().any() || (bounds.array() <= 0).any()) {
+    throw InvalidArgument(std::string(what) + ": every bound must be > 0 (inf for none)");
+  }
+  return bounds;
+}
+
 std::vector<int> TaskPriority::bindAll(const RobotModel& model, const std::vector<TaskPtr>& tasks, const void* owner) {
   if (tasks.empty()) throw InvalidArgument("the task stack is empty; give at least one task");
   for (std::size_t i = 0; i < tasks.size(); ++i) {
@@ -81,18 +98,7 @@ TaskPriority::TaskPriority(RobotModelPtr model, std::vector<TaskPtr> tasks, Cont
       sat_fit_(Eigen::VectorXd::Zero(model_->dof())),
       sat_over_(Eigen::VectorXd::Zero(model_->dof())),
       sat_activation_(tasks_.size(), 0.0) {
-  const auto& mv = options_.max_velocity;
-  if (mv.size() == 1) {
-    max_velocity_.setConstant(mv[0]);
-  } else if (mv.size() == model_->dof()) {
-    max_velocity_ = mv;
-  } else if (mv.size() != 0) {
-    throw ShapeError("max_velocity: expected one value or one per DOF (" + std::to_string(model_->dof()) +
-                     "), received " + std::to_string(mv.size()));
-  }
-  if ((max_velocity_.array().isNaN()).any() || (max_velocity_.array() <= 0).any()) {
-    throw InvalidArgument("max_velocity: every bound must be > 0 (inf for none)");
-  }
+  max_velocity_ = perDofBounds("max_velocity", options_.max_velocity, model_->dof());
   for (std::size_t i = 0; i < tasks_.size(); ++i) {
     for (const int f : tasks_[i]->usedFrames()) {
       if (f == model_->tipFrame()) continue;  // the tip is always there, as T_world_tip

@@ -30,19 +30,8 @@ void TaskPriority::setUpHierarchical() {
                           "saturation='priority' belongs to the recursion");
   }
   const Eigen::Index n = model_->dof();
-  max_acceleration_ = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
+  max_acceleration_ = perDofBounds("max_acceleration", o.max_acceleration, n);
   const auto& ma = o.max_acceleration;
-  if (ma.size() == 1) {
-    max_acceleration_.setConstant(ma[0]);
-  } else if (ma.size() == n) {
-    max_acceleration_ = ma;
-  } else if (ma.size() != 0) {
-    throw ShapeError("max_acceleration: expected one value or one per DOF (" + std::to_string(n) + "), received " +
-                     std::to_string(ma.size()));
-  }
-  if (max_acceleration_.array().isNaN().any() || (max_acceleration_.array() <= 0).any()) {
-    throw InvalidArgument("max_acceleration: every bound must be > 0 (inf for none)");
-  }
   if (ma.size() != 0 && !(std::isfinite(o.dt) && o.dt > 0.0)) {
     throw InvalidArgument("max_acceleration needs the control period dt > 0 [s], received " + std::to_string(o.dt));
   }

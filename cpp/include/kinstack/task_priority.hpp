@@ -310,6 +310,8 @@ class TaskPriority {
   int checkGoalTask(int index, const char* what) const;
   // Switches on the holding tasks whose boundary the command would cross, and solves again.
   void holdBoundaries();
+  // max_velocity / max_acceleration as one bound per DOF (ShapeError / InvalidArgument naming `what`).
+  static Eigen::VectorXd perDofBounds(const char* what, const Eigen::VectorXd& given, Eigen::Index dof);
   static std::vector<int> bindAll(const RobotModel& model, const std::vector<TaskPtr>& tasks, const void* owner);
 
   // Binds the tasks for this controller and releases them when the controller goes (also when

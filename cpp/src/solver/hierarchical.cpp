@@ -9,6 +9,7 @@
 // the levels above have taken their part.
 #include "kinstack/hierarchical_solver.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -39,34 +40,6 @@ std::vector<int> recursionDims(const std::vector<int>& rows) {
   for (std::size_t k = 1; k < rows.size(); ++k) dims.push_back(std::max(rows[k], 1));
   if (dims.empty()) dims.push_back(1);
   return dims;
-}
-
-// Solves G y = c in place (G: r x r symmetric positive definite, leading dimension ld) by
-// Cholesky; G is overwritten by its factor. Returns false if G is not positive definite.
-bool choleskySolve(double* G, int r, Eigen::Index ld, double* c) {
-  for (int j = 0; j < r; ++j) {
-    double d = G[j * ld + j];
-    for (int t = 0; t < j; ++t) d -= G[t * ld + j] * G[t * ld + j];
-    if (!(d > 0.0)) return false;
-    d = std::sqrt(d);
-    G[j * ld + j] = d;
-    for (int i = j + 1; i < r; ++i) {
-      double v = G[j * ld + i];
-      for (int t = 0; t < j; ++t) v -= G[t * ld + i] * G[t * ld + j];
-      G[j * ld + i] = v / d;  // L(i, j), stored in column j
-    }
-  }
-  for (int i = 0; i < r; ++i) {  // L y = c
-    double v = c[i];
-    for (int t = 0; t < i; ++t) v -= G[t * ld + i] * c[t];
-    c[i] = v / G[i * ld + i];
-  }
-  for (int i = r - 1; i >= 0; --i) {  // L^T y = y
-    double v = c[i];
-    for (int t = i + 1; t < r; ++t) v -= G[i * ld + t] * c[t];
-    c[i] = v / G[i * ld + i];
-  }
-  return true;
 }
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -392,7 +365,9 @@ void HierarchicalSolver::multiplierPass(int k, const Eigen::VectorXd& x, int& wo
     c.noalias() = Y.transpose() * gradient_;
     auto G = gram_.topLeftCorner(rj, rj);
     G.noalias() = M.transpose() * M;
-    if (!choleskySolve(gram_.data(), rj, gram_.rows(), coef_.data())) continue;
+    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(G);  // in place: factors G where it is, allocates nothing
+    if (llt.info() != Eigen::Success) continue;
+    llt.solveInPlace(c);
     auto mu = mu_.head(m);
     mu.noalias() = M * c;
     gradient_.noalias() -= H.topRows(m).transpose() * mu;

@@ -468,6 +468,11 @@ def _output_name(ctx: LoadContext, data: dict, default_name: str) -> str:
         ctx.fail("name", str(e).removeprefix("name: "))
 
 
+def _bound(ctx, value, key: str, dof: int):
+    """A [controller] bound: one number (> 0) for every DOF, or a list of one per DOF."""
+    return ctx.vector(value, key, dof) if isinstance(value, list) else ctx.number(value, key, 0.0, exclusive=True)
+
+
 def from_dict(data: dict, ctx: LoadContext, here: Path, default_name: str = "scenario") -> Scenario:
     ctx.table(data, "", TOP_KEYS)
     base = _base(ctx, data.get("base"))
@@ -523,7 +528,7 @@ def from_dict(data: dict, ctx: LoadContext, here: Path, default_name: str = "sce
     mv = c.get("max_velocity")
     # "urdf": each joint's <limit velocity>, none on the base axes, as TaskPriority reads it
     if mv is not None and mv != "urdf":
-        mv = ctx.vector(mv, "controller.max_velocity", robot.dof) if isinstance(mv, list) else ctx.number(mv, "controller.max_velocity", 0.0, exclusive=True)
+        mv = _bound(ctx, mv, "controller.max_velocity", robot.dof)
     s = ctx.table(data["simulation"], "simulation", SIMULATION_KEYS)
     control_rate = ctx.number(s.get("control_rate", 100.0), "simulation.control_rate", 0.0, exclusive=True)
     solver = ctx.string(c.get("solver", "recursive"), "controller.solver", {"recursive", "hqp"})
@@ -531,8 +536,7 @@ def from_dict(data: dict, ctx: LoadContext, here: Path, default_name: str = "sce
     if ma is not None:
         if solver != "hqp":
             ctx.fail("controller.max_acceleration", 'a hard bound of solver "hqp"; set controller.solver = "hqp" to use it')
-        ma = (ctx.vector(ma, "controller.max_acceleration", robot.dof) if isinstance(ma, list)
-              else ctx.number(ma, "controller.max_acceleration", 0.0, exclusive=True))
+        ma = _bound(ctx, ma, "controller.max_acceleration", robot.dof)
     options = dict(damping=ctx.number(c.get("damping", 0.0), "controller.damping", 0.0), max_velocity=mv,
                    tolerance=ctx.number(c.get("tolerance", 1e-6), "controller.tolerance", 0.0),
                    switching=ctx.string(c.get("switching", "discrete"), "controller.switching", {"discrete", "continuous"}),
